@@ -1,0 +1,26 @@
+"""uvwaves: an underwater vehicle in ocean waves (Battista & Woolsey).
+
+The physical model only; it imports no FMI, file or plotting code.
+
+Modules
+-------
+waves      plane progressive waves, seaways, Pierson-Moskowitz and JONSWAP
+ellipsoid  ellipsoid volume, rigid-body mass, Lamb's added mass
+vehicle    the Table I parameters and the documented modelling choices
+attitude   quaternions, rotation matrices, ZYX Euler angles
+dynamics   eq. (3) with its forces, the state vector, RK4
+control    look-ahead depth guidance, the PD law (eq. 8), fin mapping (eq. 9)
+simulate   monolithic vehicle + seaway + controller simulation
+cylinder   the Figure 3 check: a fixed cylinder in a wave, exact vs model
+"""
+
+from .control import DepthHeadingPD
+from .dynamics import VehicleModel, initial_state
+from .simulate import SimulationError, SimulationResult, simulate
+from .vehicle import VehicleParameters
+from .waves import Seaway
+
+__version__ = "0.1.0"
+
+__all__ = ["DepthHeadingPD", "Seaway", "SimulationError", "SimulationResult",
+           "VehicleModel", "VehicleParameters", "initial_state", "simulate"]

@@ -1,0 +1,236 @@
+"""Equations of motion: the paper's eq. (3) with its forces, and RK4.
+
+The state vector is ``s = (X, q, nu)`` with 13 entries: inertial position
+``X = (x, y, z)`` [m] (z down), the body-to-inertial unit quaternion
+``q = (q0, q1, q2, q3)`` and the body velocity ``nu = (u, v, w, p, q, r)``
+[m/s, rad/s] of the CB. The dynamics integrate ``nu`` in the inertial form
+of eq. (3) (PHYSICS.md §1.3)::
+
+    (M_f + M_b) nu_dot = (M_f + Mbar) (vf_dot; 0)
+                         - [[hat(w) + Phi, 0], [hat(v_r), hat(w)]] (M_f + Mbar) nu_r
+                         - [[hat(w), 0], [hat(v), hat(w)]] (M_b - Mbar) nu
+                         + (f; tau)
+
+with ``v_f = R^T V_f(X, t)``, ``v_r = v - v_f``, ``nu_r = (v_r; w)``, the
+body-axes flow gradient ``Phi = R^T G^T R`` and the total flow derivative
+``vf_dot = hat(v_f) w + R^T dV_f/dt + Phi^T v``. ``f`` and ``tau`` collect
+gravity and buoyancy, lift and drag on the relative velocity, rotational
+damping, thrust and the stern planes, all about the CB in body axes.
+"""
+
+import math
+
+import numpy as np
+
+from .attitude import quaternion_derivative, quaternion_from_euler, rotation_matrix
+from .control import stern_plane_wrench
+from .ellipsoid import added_mass, rigid_body_mass, uniform_inertia
+from .validation import require_finite, require_positive
+
+__all__ = ["STATE_SIZE", "VehicleModel", "initial_state", "rk4_step"]
+
+#: Length of the state vector ``(X, q, nu)``.
+STATE_SIZE = 13
+
+
+def _cross(a, b):
+    # Far cheaper than numpy.cross for one pair of 3-vectors.
+    return np.array((a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]))
+
+
+def initial_state(position=(0.0, 0.0, 12.0), euler=(0.0, 0.0, 0.0),
+                  velocity=(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)):
+    """Build a state vector from position [m], ZYX Euler angles [rad] and
+    body velocity ``(u, v, w, p, q, r)`` [m/s, rad/s].
+
+    The default is the paper's start: at rest, level, 12 m deep.
+    """
+    position = [require_finite(name, value) for name, value in zip(("x0", "y0", "z0"), position)]
+    euler = [require_finite(name, value) for name, value in zip(("phi0", "theta0", "psi0"), euler)]
+    velocity = [require_finite(name, value)
+                for name, value in zip(("u0", "v0", "w0", "p0", "q0", "r0"), velocity)]
+    return np.concatenate((position, quaternion_from_euler(*euler), velocity))
+
+
+def rk4_step(derivative, t, state, step):
+    """One classical fourth-order Runge-Kutta step of ``state_dot = f(t, s)``.
+
+    The quaternion part is renormalised afterwards; that projection keeps
+    the attitude on the unit sphere without changing the order.
+    """
+    k1 = derivative(t, state)
+    k2 = derivative(t + 0.5 * step, state + (0.5 * step) * k1)
+    k3 = derivative(t + 0.5 * step, state + (0.5 * step) * k2)
+    k4 = derivative(t + step, state + step * k3)
+    new = state + (step / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+    new[3:7] /= math.sqrt(new[3] ** 2 + new[4] ** 2 + new[5] ** 2 + new[6] ** 2)
+    return new
+
+
+class VehicleModel:
+    """Constant matrices and coefficients of eq. (3) for one vehicle.
+
+    Parameters
+    ----------
+    mass : float
+        ``m`` [kg], the mass in ``Mbar = diag(m, m, m, 0, 0, 0)``.
+    rigid_body_mass : array_like, shape (6, 6)
+        ``M_b`` about the CB.
+    added_mass : array_like, shape (6, 6)
+        ``M_f`` about the CB.
+    center_of_mass : array_like, shape (3,)
+        ``r_cm`` in body axes [m].
+    gravity : float
+        ``g`` [m/s^2]; its moment about the CB is ``m g r_cm x R^T i3``.
+    net_weight : float
+        Weight minus buoyancy [N], acting along ``i3`` (0 when neutral).
+    rho, reference_area, cd0, cd1, cl_alpha : float
+        Density [kg/m^3], area [m^2] and per-radian coefficients of the
+        quasi-steady lift and drag on the relative velocity (PHYSICS.md §6).
+    damping : array_like, shape (3,)
+        Linear rotational damping ``tau_d = -damping * omega`` [N m s].
+    r_sp, fin_moment_limit, heave_fin_sign : float
+        Stern-plane arm [m], moment saturation [N m] and heave sign (eq. 9).
+    semi_axes : array_like, shape (3,), optional
+        Hull semi-axes [m], for the free-surface clearance.
+    """
+
+    def __init__(self, mass, rigid_body_mass, added_mass, center_of_mass=(0.0, 0.0, 0.0),
+                 gravity=0.0, net_weight=0.0, rho=0.0, reference_area=0.0,
+                 cd0=0.0, cd1=0.0, cl_alpha=0.0, damping=(0.0, 0.0, 0.0),
+                 r_sp=1.0, fin_moment_limit=0.0, heave_fin_sign=1, semi_axes=None):
+        self.mass = require_positive("mass", mass)
+        self.rigid_body_mass = np.array(rigid_body_mass, dtype=float)
+        self.added_mass = np.array(added_mass, dtype=float)
+        self.center_of_mass = np.array(center_of_mass, dtype=float)
+        self.gravity = float(gravity)
+        self.net_weight = float(net_weight)
+        self.drag_scale = 0.5 * rho * reference_area
+        self.cd0, self.cd1, self.cl_alpha = float(cd0), float(cd1), float(cl_alpha)
+        self.damping = np.array(damping, dtype=float)
+        self.r_sp = float(r_sp)
+        self.fin_moment_limit = float(fin_moment_limit)
+        self.heave_fin_sign = heave_fin_sign
+        self.semi_axes = None if semi_axes is None else np.array(semi_axes, dtype=float)
+
+        mass_bar = np.diag((self.mass,) * 3 + (0.0,) * 3)
+        self.mass_matrix = self.rigid_body_mass + self.added_mass
+        self.fluid_mass = self.added_mass + mass_bar          # M_f + Mbar
+        self.body_mass_excess = self.rigid_body_mass - mass_bar  # M_b - Mbar
+        self.inverse_mass = np.linalg.inv(self.mass_matrix)
+        self.weight_moment_arm = self.mass * self.gravity * self.center_of_mass
+
+    @classmethod
+    def from_parameters(cls, parameters):
+        """The model of a :class:`~uvwaves.vehicle.VehicleParameters`."""
+        p = parameters
+        a, b, c = p.semi_axes
+        inertia = uniform_inertia(p.mass, a, b, c)
+        r_cm = np.array((0.0, 0.0, p.r_cm))
+        if p.inertia_reference == "cm":
+            inertia = inertia + p.mass * (np.dot(r_cm, r_cm) * np.eye(3) - np.outer(r_cm, r_cm))
+        per_radian = 1.0 if p.coefficient_angle_unit == "rad" else 180.0 / math.pi
+        buoyancy = p.mass if p.neutral_buoyancy else p.rho * p.volume
+        return cls(
+            mass=p.mass,
+            rigid_body_mass=rigid_body_mass(p.mass, inertia, r_cm),
+            added_mass=added_mass(a, b, c, p.rho),
+            center_of_mass=r_cm, gravity=p.g,
+            net_weight=(p.mass - buoyancy) * p.g,
+            rho=p.rho, reference_area=p.lift_drag_area, cd0=p.cd0,
+            cd1=p.cd1 * per_radian**2, cl_alpha=p.cl_alpha * per_radian,
+            damping=(p.roll_damping, p.pitch_damping, p.yaw_damping),
+            r_sp=p.r_sp, fin_moment_limit=p.fin_moment_limit,
+            heave_fin_sign=p.heave_fin_sign, semi_axes=(a, b, c))
+
+    # ------------------------------------------------------------------
+    def lift_drag(self, relative_velocity):
+        """Quasi-steady lift, side force and drag [N] on ``v_r`` (PHYSICS.md §6.1)."""
+        u_r, v_r, w_r = relative_velocity
+        speed_sq = u_r * u_r + v_r * v_r + w_r * w_r
+        if speed_sq == 0.0:
+            return np.zeros(3)
+        speed = math.sqrt(speed_sq)
+        alpha = math.atan2(w_r, u_r)
+        beta = math.asin(max(-1.0, min(1.0, v_r / speed)))
+        pressure_area = self.drag_scale * speed_sq
+        drag = pressure_area * (self.cd0 + self.cd1 * (alpha * alpha + beta * beta))
+        lift = pressure_area * self.cl_alpha * alpha
+        side = -pressure_area * self.cl_alpha * beta
+        ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
+        return np.array((-drag * ca * cb - side * ca * sb + lift * sa,
+                         -drag * sb + side * cb,
+                         -drag * sa * cb - side * sa * sb - lift * ca))
+
+    def flow_in_body(self, rotation, velocity, omega, flow_velocity, flow_gradient,
+                     flow_acceleration):
+        """Body-axes flow ``v_f``, gradient ``Phi`` and total derivative ``vf_dot``."""
+        rotation_t = rotation.T
+        flow = rotation_t @ flow_velocity
+        phi = rotation_t @ flow_gradient.T @ rotation
+        flow_rate = _cross(flow, omega) + rotation_t @ flow_acceleration + phi.T @ velocity
+        return flow, phi, flow_rate
+
+    def derivative(self, t, state, seaway, control=(0.0, 0.0, 0.0)):
+        """Time derivative of the 13-entry state at time ``t`` [s].
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        state : ndarray, shape (13,)
+            ``(X, q, nu)``.
+        seaway : uvwaves.waves.Seaway
+            The background flow.
+        control : tuple of 3 floats
+            ``(thrust [N], fin_pitch_moment [N m], fin_yaw_moment [N m])``;
+            the moments are saturated and mapped to forces by eq. (9).
+        """
+        position, quaternion = state[0:3], state[3:7]
+        velocity, omega = state[7:10], state[10:13]
+        rotation = rotation_matrix(quaternion)
+        flow_velocity, flow_gradient, flow_acceleration = seaway.kinematics(position, t)
+        flow, phi, flow_rate = self.flow_in_body(rotation, velocity, omega, flow_velocity,
+                                                 flow_gradient, flow_acceleration)
+        relative = velocity - flow
+
+        fluid_momentum = self.fluid_mass @ np.concatenate((relative, omega))
+        body_momentum = self.body_mass_excess @ state[7:13]
+        fluid_linear, fluid_angular = fluid_momentum[:3], fluid_momentum[3:]
+        body_linear, body_angular = body_momentum[:3], body_momentum[3:]
+
+        down = rotation[2]  # R^T i3: gravity direction in body axes
+        thrust_force, fin_moment = stern_plane_wrench(
+            control[0], control[1], control[2], self.r_sp, self.fin_moment_limit,
+            self.heave_fin_sign)
+        force = (self.net_weight * down + self.lift_drag(relative) + thrust_force
+                 - _cross(omega, fluid_linear) - phi @ fluid_linear
+                 - _cross(omega, body_linear))
+        moment = (_cross(self.weight_moment_arm, down) - self.damping * omega
+                  + fin_moment
+                  - _cross(relative, fluid_linear) - _cross(omega, fluid_angular)
+                  - _cross(velocity, body_linear) - _cross(omega, body_angular))
+        generalized = np.concatenate((force, moment)) + self.fluid_mass[:, :3] @ flow_rate
+
+        derivative = np.empty(STATE_SIZE)
+        derivative[0:3] = rotation @ velocity
+        derivative[3:7] = quaternion_derivative(quaternion, omega)
+        derivative[7:13] = self.inverse_mass @ generalized
+        return derivative
+
+    def hull_clearance(self, state, seaway, t):
+        """Depth of the hull's highest point below the local free surface [m].
+
+        Negative when part of the hull is out of the water. The highest point
+        of the ellipsoid is found exactly; the surface is taken at its
+        horizontal position.
+        """
+        rotation = rotation_matrix(state[3:7])
+        # Support point of the ellipsoid in the direction -i3 (up).
+        shape = rotation * self.semi_axes            # R diag(a, b, c)
+        up_in_body = -shape[2]                       # diag(abc) R^T (-i3)
+        extent = math.sqrt(float(up_in_body @ up_in_body))
+        top = state[0:3] + shape @ (up_in_body / extent)
+        surface_depth = -float(seaway.elevation(top[0], top[1], t))
+        return float(top[2]) - surface_depth

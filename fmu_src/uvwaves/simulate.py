@@ -1,0 +1,194 @@
+"""In-process simulation of vehicle, seaway and controller (no FMI).
+
+:func:`simulate` is the monolithic reference against which co-simulations
+are checked: the same :class:`~uvwaves.dynamics.VehicleModel`, integrated by
+fixed-step RK4, with the controller either evaluated continuously (at every
+RK4 stage) or sampled and held like a co-simulation master does.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+
+from .attitude import euler_from_quaternion
+from .control import DepthHeadingPD
+from .dynamics import VehicleModel, initial_state as make_initial_state, rk4_step
+from .vehicle import VehicleParameters
+from .validation import require_finite, require_integer, require_positive
+from .waves import Seaway
+
+__all__ = ["SimulationResult", "SimulationError", "simulate"]
+
+STATE_NAMES = ("x", "y", "z", "q0", "q1", "q2", "q3", "u", "v", "w", "p", "q", "r")
+
+
+@dataclasses.dataclass
+class SimulationResult:
+    """Time series of a simulation.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n,)
+        Sample times [s].
+    state : ndarray, shape (n, 13)
+        ``(x, y, z, q0..q3, u, v, w, p, q, r)`` at each sample.
+    control : ndarray, shape (n, 3)
+        ``(thrust [N], fin_pitch_moment [N m], fin_yaw_moment [N m])`` as
+        commanded at each sample (before the plant's saturation).
+    status : str
+        ``"ok"``, or why the run stopped early.
+    """
+
+    time: np.ndarray
+    state: np.ndarray
+    control: np.ndarray
+    status: str = "ok"
+
+    def __getattr__(self, name):
+        if name in STATE_NAMES:
+            return self.state[:, STATE_NAMES.index(name)]
+        raise AttributeError(name)
+
+    @property
+    def euler(self):
+        """ZYX Euler angles ``(phi, theta, psi)`` [rad], shape (n, 3)."""
+        return np.array([euler_from_quaternion(q) for q in self.state[:, 3:7]])
+
+    @property
+    def phi(self):
+        return self.euler[:, 0]
+
+    @property
+    def theta(self):
+        return self.euler[:, 1]
+
+    @property
+    def psi(self):
+        return self.euler[:, 2]
+
+
+class SimulationError(RuntimeError):
+    """A run that could not go on; ``result`` holds what was computed."""
+
+    def __init__(self, message, result):
+        super().__init__(message)
+        self.result = result
+
+
+def _controller_inputs(state):
+    phi, theta, psi = euler_from_quaternion(state[3:7])
+    return state[2], phi, theta, psi, state[11], state[12]
+
+
+def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=0.01,
+             state0=None, inputs=None, control_period=None, record_every=1,
+             start_time=0.0, check_surface=True):
+    """Simulate the vehicle in a seaway under a controller, monolithically.
+
+    Parameters
+    ----------
+    parameters : VehicleParameters, optional
+        The vehicle (default: Table I).
+    seaway : Seaway, optional
+        The background flow (default: calm water).
+    controller : callable or None, optional
+        ``controller(z, phi, theta, psi, q, r) -> (thrust, tau_theta, tau_psi)``,
+        for example :class:`~uvwaves.control.DepthHeadingPD` (the default
+        when ``inputs`` is not given either).
+    duration : float
+        Simulated time [s], > 0.
+    step : float
+        RK4 step [s], > 0; ``duration`` is covered in ``round(duration/step)``
+        steps.
+    state0 : array_like, shape (13,), optional
+        Initial state (default: at rest, level, 12 m deep).
+    inputs : tuple of 3 floats, optional
+        Fixed ``(thrust, fin_pitch_moment, fin_yaw_moment)`` for an open-loop
+        run; excludes ``controller``.
+    control_period : float or None
+        ``None`` evaluates the controller at every RK4 stage (continuous
+        control). A multiple of ``step`` samples it at ``t0 + k
+        control_period`` and holds it in between, as a co-simulation master
+        with Gauss-Seidel ordering (controller first) does.
+    record_every : int
+        Record every n-th step.
+    start_time : float
+        ``t0`` [s].
+    check_surface : bool
+        Stop with :class:`SimulationError` when the hull leaves the water.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    SimulationError
+        When the state stops being finite or the vehicle broaches; its
+        ``result`` holds every sample computed before.
+    """
+    parameters = VehicleParameters() if parameters is None else parameters
+    seaway = Seaway.calm(gravity=parameters.g if parameters.g > 0 else 9.81) \
+        if seaway is None else seaway
+    if inputs is not None and controller is not None:
+        raise ValueError("parameters 'inputs' and 'controller' exclude each other: "
+                         "give one of them")
+    if inputs is None and controller is None:
+        controller = DepthHeadingPD()
+    duration = require_positive("duration", duration)
+    step = require_positive("step", step)
+    start_time = require_finite("start_time", start_time)
+    record_every = require_integer("record_every", record_every, 1)
+    n_steps = max(1, round(duration / step))
+    hold_steps = None
+    if control_period is not None and controller is not None:
+        control_period = require_positive("control_period", control_period)
+        hold_steps = round(control_period / step)
+        if hold_steps < 1 or abs(hold_steps * step - control_period) > 1e-9 * control_period:
+            raise ValueError(f"parameter 'control_period' = {control_period!r} is not "
+                             f"allowed: must be a whole multiple of step = {step!r}")
+
+    model = VehicleModel.from_parameters(parameters)
+    state = make_initial_state() if state0 is None else np.array(state0, dtype=float)
+    if state.shape != (13,) or not np.all(np.isfinite(state)):
+        raise ValueError(f"parameter 'state0' = {state0!r} is not allowed: "
+                         "must be 13 finite numbers (X, q, nu)")
+
+    held = inputs if inputs is not None else controller(*_controller_inputs(state))
+    continuous = controller is not None and hold_steps is None
+
+    if continuous:
+        def derivative(t, s):
+            return model.derivative(t, s, seaway, controller(*_controller_inputs(s)))
+    else:
+        def derivative(t, s):
+            return model.derivative(t, s, seaway, held)
+
+    times, states, controls = [start_time], [state.copy()], [tuple(held)]
+
+    def result(status):
+        return SimulationResult(np.array(times), np.array(states), np.array(controls), status)
+
+    for k in range(n_steps):
+        t = start_time + k * step
+        if hold_steps is not None and k % hold_steps == 0:
+            held = controller(*_controller_inputs(state))
+        state = rk4_step(derivative, t, state, step)
+        t_next = start_time + (k + 1) * step
+        if not np.all(np.isfinite(state)):
+            raise SimulationError(f"state is no longer finite at t = {t_next:.6g} s",
+                                  result(f"non-finite state at t = {t_next:.6g} s"))
+        if check_surface and model.hull_clearance(state, seaway, t_next) < 0.0:
+            times.append(t_next)
+            states.append(state.copy())
+            controls.append(tuple(held))
+            message = f"vehicle broached (hull above the free surface) at t = {t_next:.6g} s"
+            raise SimulationError(message, result(message))
+        if (k + 1) % record_every == 0 or k + 1 == n_steps:
+            if continuous:
+                held = controller(*_controller_inputs(state))
+            times.append(t_next)
+            states.append(state.copy())
+            controls.append(tuple(held))
+    return result("ok")
