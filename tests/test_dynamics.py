@@ -1,0 +1,263 @@
+"""Eq. (3) against invariants, exact limits and RK4's convergence order."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from uvwaves.attitude import quaternion_from_euler, rotation_matrix
+from uvwaves.dynamics import VehicleModel, initial_state, rk4_step
+from uvwaves.simulate import simulate
+from uvwaves.vehicle import VehicleParameters
+from uvwaves.waves import Seaway
+
+# Inviscid, uncontrolled vehicle: only eq. (3) and (optionally) gravity remain.
+IDEAL = VehicleParameters(cd0=0.0, cd1=0.0, cl_alpha=0.0, roll_damping=0.0,
+                          pitch_damping=0.0, yaw_damping=0.0)
+TIGHT = dict(method="DOP853", rtol=1e-12, atol=1e-12)
+STATE0 = initial_state((1.0, -2.0, 15.0), (0.2, -0.3, 0.5), (1.2, 0.3, -0.2, 0.4, -0.3, 0.25))
+
+
+def integrate_tightly(model, seaway, state0, duration, samples):
+    solution = solve_ivp(lambda t, s: model.derivative(t, s, seaway), (0.0, duration), state0,
+                         t_eval=np.linspace(0.0, duration, samples), **TIGHT)
+    assert solution.success
+    return solution.t, solution.y.T
+
+
+def momenta(model, state):
+    nu = state[7:13]
+    impulse = model.mass_matrix @ nu
+    return 0.5 * nu @ impulse, impulse[:3], impulse[3:]
+
+
+def relative_drift(values):
+    values = np.asarray(values)
+    scale = np.max(np.abs(values))
+    return np.max(np.abs(values - values[0])) / scale
+
+
+def test_kirchhoff_limit_invariants():
+    """No flow, no forces: E, R P, X x R P + R Pi, |P|^2 and P.Pi over 100 s."""
+    model = VehicleModel.from_parameters(IDEAL.replace(g=0.0))
+    _, states = integrate_tightly(model, Seaway.calm(), STATE0, 100.0, 201)
+    energy, impulse_inertial, angular_inertial, casimir_p, casimir_pp = [], [], [], [], []
+    for state in states:
+        e, p, pi = momenta(model, state)
+        rotation = rotation_matrix(state[3:7])
+        energy.append(e)
+        impulse_inertial.append(rotation @ p)
+        angular_inertial.append(np.cross(state[:3], rotation @ p) + rotation @ pi)
+        casimir_p.append(p @ p)
+        casimir_pp.append(p @ pi)
+    # Tolerance 1e-9 relative, as required; DOP853 at 1e-12 typically gives ~1e-11.
+    for series in (energy, casimir_p, casimir_pp):
+        assert relative_drift(series) < 1e-9
+    for series in (impulse_inertial, angular_inertial):
+        series = np.array(series)
+        assert np.max(np.abs(series - series[0])) < 1e-9 * np.max(np.abs(series))
+    # the motion is not trivial: the body really rotates and translates
+    assert np.ptp(states[:, 10:13], axis=0).max() > 0.05
+
+
+def test_restoring_only_invariants():
+    """Neutral, bottom-heavy, no flow: E + U, R P and the vertical angular impulse."""
+    params = IDEAL
+    model = VehicleModel.from_parameters(params)
+    _, states = integrate_tightly(model, Seaway.calm(), STATE0, 100.0, 201)
+    total, impulse_inertial, vertical_angular = [], [], []
+    r_cm = np.array((0.0, 0.0, params.r_cm))
+    for state in states:
+        e, p, pi = momenta(model, state)
+        rotation = rotation_matrix(state[3:7])
+        potential = -params.mass * params.g * (rotation @ r_cm)[2]
+        total.append(e + potential)
+        impulse_inertial.append(rotation @ p)
+        vertical_angular.append((np.cross(state[:3], rotation @ p) + rotation @ pi)[2])
+    assert relative_drift(total) < 1e-9
+    impulse_inertial = np.array(impulse_inertial)
+    assert np.max(np.abs(impulse_inertial - impulse_inertial[0])) < 1e-9 * np.max(np.abs(impulse_inertial))
+    assert relative_drift(vertical_angular) < 1e-9
+    # gravity does work here: the kinetic energy alone is not conserved
+    kinetic = [momenta(model, s)[0] for s in states]
+    assert relative_drift(kinetic) > 1e-3
+
+
+@pytest.mark.parametrize("heading", [0.0, 0.7])
+def test_single_wave_jacobi_integral(heading):
+    """PHYSICS.md §1.7: in the frame moving with the phase speed, E' is conserved."""
+    params = IDEAL
+    model = VehicleModel.from_parameters(params)
+    seaway = Seaway.regular(0.7396, 0.8603, phase=0.4, heading=heading)
+    speed = seaway.frequency[0] / seaway.wavenumber[0]
+    celerity = speed * np.array((math.cos(heading), math.sin(heading), 0.0))
+    times, states = integrate_tightly(model, seaway, STATE0, 60.0, 121)
+    r_cm = np.array((0.0, 0.0, params.r_cm))
+    jacobi = []
+    for t, state in zip(times, states):
+        rotation = rotation_matrix(state[3:7])
+        nu_moving = state[7:13] - np.concatenate((rotation.T @ celerity, np.zeros(3)))
+        flow_moving = np.concatenate((rotation.T @ (seaway.velocity(state[:3], t) - celerity), np.zeros(3)))
+        potential = -params.mass * params.g * (rotation @ r_cm)[2]
+        jacobi.append(0.5 * nu_moving @ model.mass_matrix @ nu_moving
+                      - 0.5 * flow_moving @ model.fluid_mass @ flow_moving + potential)
+    assert relative_drift(jacobi) < 1e-9
+    # the wave really drives the body: its ordinary energy is far from constant
+    energy = [momenta(model, s)[0] + 0 for s in states]
+    assert relative_drift(energy) > 1e-3
+
+
+def test_neutral_body_follows_the_fluid_particle():
+    """r_cm = 0, released with the local flow velocity: it moves with the fluid (< 1e-6 m, 40 s)."""
+    params = VehicleParameters(r_cm=0.0)
+    model = VehicleModel.from_parameters(params)
+    seaway = Seaway.pierson_moskowitz(10.0, n_waves=15, seed=4)
+    position = np.array((0.0, 0.0, 3.0))
+    state = np.concatenate((position, quaternion_from_euler(0.0, 0.1, 0.3),
+                            np.zeros(6)))
+    rotation = rotation_matrix(state[3:7])
+    state[7:10] = rotation.T @ seaway.velocity(position, 0.0)
+    step, duration = 0.01, 40.0
+    for k in range(round(duration / step)):
+        state = rk4_step(lambda t, s: model.derivative(t, s, seaway), k * step, state, step)
+    particle = solve_ivp(lambda t, X: seaway.velocity(X, t), (0.0, duration), position, **TIGHT)
+    assert np.linalg.norm(state[:3] - particle.y[:, -1]) < 1e-6
+    assert np.linalg.norm(particle.y[:, -1] - position) > 0.1  # the particle did move
+
+
+def test_fixed_sphere_feels_froude_krylov_plus_added_mass():
+    """Taylor's result: a sphere held in a non-uniform unsteady flow feels
+    (m + rho V/2) DV/Dt with m = rho V (PHYSICS.md §1.6), here from eq. (3)."""
+    radius, rho = 0.3, 1025.0
+    displaced = rho * 4 / 3 * math.pi * radius**3
+    params = VehicleParameters(mass=displaced, length=2 * radius, beam=2 * radius,
+                               draft=2 * radius, rho=rho, r_cm=0.0, cd0=0.0, cd1=0.0,
+                               cl_alpha=0.0)
+    model = VehicleModel.from_parameters(params)
+    seaway = Seaway.pierson_moskowitz(10.0, seed=2, spreading_exponent=2.0)
+    state = initial_state((2.0, 1.0, 6.0), (0.1, -0.2, 0.7))
+    velocity, gradient, acceleration = seaway.kinematics(state[:3], 3.0)
+    generalized = model.mass_matrix @ model.derivative(3.0, state, seaway)[7:13]
+    force = rotation_matrix(state[3:7]) @ generalized[:3]
+    np.testing.assert_allclose(force, 1.5 * displaced * (acceleration + gradient @ velocity),
+                               rtol=1e-12)
+    np.testing.assert_allclose(generalized[3:], 0.0, atol=1e-12)
+
+
+def test_rk4_converges_at_fourth_order():
+    """The full closed-loop model in a 15-wave sea: errors fall 16-fold per halving.
+
+    The start keeps the stern planes unsaturated and the angle of attack
+    small, where the right-hand side is smooth (saturation and the
+    atan2 branch cut at |alpha| = 180 deg are not).
+    """
+    seaway = Seaway.pierson_moskowitz(10.0, seed=1)
+    state0 = initial_state((1.0, -2.0, 10.3), (0.05, 0.0, 0.16), (2.2, 0.1, 0.05, 0.1, 0.05, 0.03))
+
+    def final_state(step):
+        result = simulate(seaway=seaway, duration=4.0, step=step, state0=state0,
+                          record_every=10**6)
+        assert np.max(np.abs(result.control[:, 1:])) < 69.6
+        return result.state[-1]
+
+    reference = final_state(0.00125)
+    errors = [np.linalg.norm(final_state(step) - reference) for step in (0.04, 0.02, 0.01)]
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    np.testing.assert_allclose(orders, 4.0, atol=0.3)
+
+
+def test_inertial_form_matches_eq3_for_the_relative_velocity():
+    """nu_dot_r from the paper's eq. (3) as printed equals nu_dot - (vf_dot; 0)."""
+    model = VehicleModel.from_parameters(VehicleParameters())
+    seaway = Seaway.pierson_moskowitz(15.0, seed=9, spreading_exponent=3.0)
+    state, t = STATE0.copy(), 2.0
+    rotation = rotation_matrix(state[3:7])
+    v, w = state[7:10], state[10:13]
+    flow_velocity, gradient, acceleration = seaway.kinematics(state[:3], t)
+    vf = rotation.T @ flow_velocity
+    phi = rotation.T @ gradient.T @ rotation
+    vf_dot = np.cross(vf, w) + rotation.T @ acceleration + phi.T @ v
+    vr = v - vf
+
+    def hat(a):
+        return np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+
+    def block(top_left, bottom_left, bottom_right):
+        return np.block([[top_left, np.zeros((3, 3))], [bottom_left, bottom_right]])
+
+    mbar = np.diag([model.mass] * 3 + [0.0] * 3)
+    nu, nu_r = state[7:13], np.concatenate((vr, w))
+    external = model.mass_matrix @ model.derivative(t, state, seaway, (50.0, 10.0, 5.0))[7:13]
+    # Remove the inertial terms to recover (f; tau), then assemble eq. (3) literally.
+    inertial = ((model.added_mass + mbar)[:, :3] @ vf_dot
+                - block(hat(w) + phi, hat(vr), hat(w)) @ (model.added_mass + mbar) @ nu_r
+                - block(hat(w), hat(v), hat(w)) @ (model.rigid_body_mass - mbar) @ nu)
+    forces = external - inertial
+    printed_rhs = (-block(hat(w) + phi, hat(vr), hat(w)) @ (model.added_mass + mbar) @ nu_r
+                   + (mbar - model.rigid_body_mass)[:, :3] @ vf_dot
+                   - block(hat(w), hat(v), hat(w)) @ (model.rigid_body_mass - mbar) @ nu + forces)
+    nu_r_dot = np.linalg.solve(model.mass_matrix, printed_rhs)
+    nu_dot = model.derivative(t, state, seaway, (50.0, 10.0, 5.0))[7:13]
+    np.testing.assert_allclose(nu_r_dot + np.concatenate((vf_dot, np.zeros(3))), nu_dot,
+                               rtol=1e-12, atol=1e-14)
+
+
+def test_lift_and_drag_on_relative_velocity():
+    params = VehicleParameters()
+    model = VehicleModel.from_parameters(params)
+    area = math.pi * 0.135 * 0.15
+    # pure surge at 2 m/s: drag only, q S C_D0
+    force = model.lift_drag(np.array((2.0, 0.0, 0.0)))
+    np.testing.assert_allclose(force, (-0.5 * 1025 * 4 * area * 0.28, 0, 0), rtol=1e-14)
+    # lift is perpendicular to the flow, drag opposes it
+    relative = np.array((2.0, 0.3, 0.4))
+    force = model.lift_drag(relative)
+    speed = np.linalg.norm(relative)
+    alpha = math.atan2(0.4, 2.0)
+    beta = math.asin(0.3 / speed)
+    qs = 0.5 * 1025 * speed**2 * area
+    drag = qs * (0.28 + 0.0056 * (alpha**2 + beta**2))
+    assert -force @ relative / speed == pytest.approx(drag, rel=1e-12)
+    assert model.lift_drag(np.zeros(3)).tolist() == [0.0, 0.0, 0.0]
+    # steady surge speed under 50 N thrust, PHYSICS.md §6.2: 2.340 m/s on frontal area
+    assert math.sqrt(2 * 50 / (1025 * params.lift_drag_area * 0.28)) == pytest.approx(2.340, abs=5e-4)
+
+
+def test_hull_clearance():
+    model = VehicleModel.from_parameters(VehicleParameters())
+    calm = Seaway.calm()
+    assert model.hull_clearance(initial_state((0, 0, 2.0)), calm, 0.0) == pytest.approx(2.0 - 0.15)
+    pitched = initial_state((0, 0, 2.0), (0.0, 0.5, 0.0))
+    top = math.hypot(1.0 * math.sin(0.5), 0.15 * math.cos(0.5))
+    assert model.hull_clearance(pitched, calm, 0.0) == pytest.approx(2.0 - top, rel=1e-12)
+    crest = Seaway.regular(1.0, 0.8)   # crest over x = 0 at t = 0: the surface is 1 m higher
+    assert model.hull_clearance(initial_state((0, 0, 2.0)), crest, 0.0) == pytest.approx(2.85)
+    assert model.hull_clearance(initial_state((0, 0, 0.1)), calm, 0.0) < 0
+
+
+@pytest.mark.parametrize("field,value", [("mass", -1.0), ("length", 0.0), ("beam", -0.2),
+                                         ("draft", float("nan")), ("rho", 0.0), ("r_sp", 0.0),
+                                         ("cd0", -0.1), ("r_cm", 0.2), ("heave_fin_sign", 0),
+                                         ("coefficient_angle_unit", "grad"),
+                                         ("inertia_reference", "cg")])
+def test_bad_vehicle_parameters(field, value):
+    with pytest.raises(ValueError, match=f"'{field}'"):
+        VehicleParameters(**{field: value})
+
+
+def test_degree_coefficients_are_converted():
+    per_degree = VehicleParameters(coefficient_angle_unit="deg")
+    model = VehicleModel.from_parameters(per_degree)
+    assert model.cd1 == pytest.approx(0.0056 * (180 / math.pi)**2)  # 18.38 per rad^2
+    assert model.cd1 == pytest.approx(18.38, abs=0.01)
+    assert model.cl_alpha == pytest.approx(0.15 * 180 / math.pi)
+
+
+def test_buoyancy_choice():
+    neutral = VehicleModel.from_parameters(VehicleParameters())
+    literal = VehicleModel.from_parameters(VehicleParameters(neutral_buoyancy=False))
+    assert neutral.net_weight == 0.0
+    # PHYSICS.md §1.4: (88.7 kg - rho V) g, "17.3 N" there
+    assert literal.net_weight == pytest.approx((88.7 - 1025 * 0.0848230) * 9.81, rel=1e-5)
+    assert literal.net_weight == pytest.approx(17.3, abs=0.1)

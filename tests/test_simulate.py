@@ -1,0 +1,128 @@
+"""The paper's closed-loop scenario (Section IV) with uvwaves.simulate."""
+
+import math
+
+import numpy as np
+import pytest
+
+from uvwaves import DepthHeadingPD, Seaway, SimulationError, VehicleParameters, simulate
+
+REGULAR = Seaway.regular(0.7396, 0.8603)        # PHYSICS.md §3.1 single wave
+NATURAL = Seaway.pierson_moskowitz(10.0, seed=0)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {name: simulate(seaway=seaway, duration=60.0, step=0.01)
+            for name, seaway in (("calm", Seaway.calm()), ("regular", REGULAR),
+                                 ("natural", NATURAL))}
+
+
+def test_still_water_reaches_depth_and_heading(runs):
+    result = runs["calm"]
+    after15, after30 = result.time >= 15.0, result.time >= 30.0
+    assert np.max(np.abs(result.z[after15] - 10.0)) < 0.5
+    assert np.max(np.abs(np.degrees(result.psi[after30]) - 10.0)) < 0.5
+    # neutral buoyancy: no steady depth error, and the cruise speed of PHYSICS.md §6.2
+    assert result.z[-1] == pytest.approx(10.0, abs=1e-3)
+    assert result.u[-1] == pytest.approx(2.340, abs=0.005)
+
+
+@pytest.mark.parametrize("name,bound", [("regular", 0.6), ("natural", 0.6)])
+def test_waves_give_bounded_oscillation_about_the_setpoint(runs, name, bound):
+    """Measured (seed 0, dt = 0.01 s): regular [9.49, 10.51] m, natural [9.55, 10.48] m."""
+    result = runs[name]
+    settled = result.time >= 30.0
+    error = result.z[settled] - 10.0
+    assert np.max(np.abs(error)) < bound
+    assert abs(np.mean(error)) < 0.1
+    assert np.ptp(result.z[settled]) > 0.3        # the waves do move it: not still water
+    assert np.max(np.abs(np.degrees(result.psi[settled]) - 10.0)) < 0.5
+
+
+def test_regular_wave_oscillation_is_steady(runs):
+    """Figure 7: after the transient the depth oscillates at the wave's encounter period."""
+    result = runs["regular"]
+    first = (result.time >= 30) & (result.time < 45)
+    second = result.time >= 45
+    assert np.ptp(result.z[first]) == pytest.approx(np.ptp(result.z[second]), rel=0.05)
+
+
+def test_published_sanity_runs_with_literal_buoyancy():
+    """PHYSICS.md §7.2, run with rho = 1025 and the 17.3 N net weight left in:
+    still water z = 10.12 m, theta = 1.95 deg, tau_theta = -11.71 N m, u = 2.327 m/s;
+    the single wave keeps z in [9.61, 10.62] m after 30 s."""
+    literal = VehicleParameters(neutral_buoyancy=False)
+    calm = simulate(literal, duration=80.0, step=0.01)
+    assert calm.z[-1] == pytest.approx(10.12, abs=0.005)
+    assert math.degrees(calm.theta[-1]) == pytest.approx(1.95, abs=0.005)
+    assert calm.control[-1, 1] == pytest.approx(-11.71, abs=0.01)
+    assert calm.u[-1] == pytest.approx(2.327, abs=0.001)
+    wave = simulate(literal, seaway=REGULAR, duration=60.0, step=0.01)
+    settled = wave.z[wave.time > 30.0]
+    assert settled.min() == pytest.approx(9.61, abs=0.01)
+    assert settled.max() == pytest.approx(10.62, abs=0.01)
+
+
+def test_printed_heave_sign_loses_control():
+    """PHYSICS.md §7.2: with -tau_theta/r_sp the pitch runs away (up to 73 deg)."""
+    result = simulate(VehicleParameters(heave_fin_sign=-1), duration=60.0, step=0.01,
+                      check_surface=False)
+    assert np.max(np.abs(np.degrees(result.theta))) > 60.0
+
+
+def test_open_loop_pitch_instability():
+    """PHYSICS.md §6.2: the Munk moment (379 N m/rad at cruise) beats the restoring
+    moment (34.8 N m/rad), so with thrust and no fins the paper's start tips over
+    (PHYSICS.md reports -78 deg within 20 s; here -78 deg is passed at t = 5 s)."""
+    result = simulate(inputs=(50.0, 0.0, 0.0), duration=20.0, step=0.01, check_surface=False)
+    pitch = np.degrees(result.theta)
+    assert pitch.min() < -60.0
+    assert np.max(np.abs(pitch[result.time < 1.5])) < 5.0   # it starts level and diverges
+
+
+def test_reproducible_bit_for_bit():
+    a = simulate(seaway=Seaway.pierson_moskowitz(10.0, seed=3), duration=5.0)
+    b = simulate(seaway=Seaway.pierson_moskowitz(10.0, seed=3), duration=5.0)
+    c = simulate(seaway=Seaway.pierson_moskowitz(10.0, seed=4), duration=5.0)
+    assert np.array_equal(a.state, b.state)
+    assert not np.array_equal(a.state, c.state)
+
+
+def test_sampled_control_converges_to_continuous():
+    """Holding the controller over a period h: depth error shrinks as h does (first order)."""
+    continuous = simulate(seaway=NATURAL, duration=30.0, step=0.01)
+    errors = []
+    for period in (0.04, 0.02, 0.01):
+        held = simulate(seaway=NATURAL, duration=30.0, step=0.01, control_period=period)
+        errors.append(np.max(np.abs(held.z - continuous.z)))
+    assert errors[0] > errors[1] > errors[2] > 0
+    assert errors[0] / errors[1] == pytest.approx(2.0, rel=0.3)
+
+
+def test_recording_and_duration():
+    result = simulate(duration=1.0, step=0.01, record_every=10)
+    assert len(result.time) == 11
+    np.testing.assert_allclose(result.time, np.linspace(0, 1, 11), atol=1e-12)
+    assert result.time[-1] == 1.0
+
+
+def test_broaching_keeps_computed_results():
+    """A vehicle driven to the surface stops with the samples computed so far."""
+    shallow = DepthHeadingPD(depth_setpoint=-1.0)
+    with pytest.raises(SimulationError, match="broached") as error:
+        simulate(controller=shallow, seaway=REGULAR, duration=60.0, step=0.01)
+    partial = error.value.result
+    assert partial.status.startswith("vehicle broached")
+    assert 1.0 < partial.time[-1] < 60.0
+    assert partial.z[-1] < 2.0 and np.all(np.isfinite(partial.state))
+
+
+@pytest.mark.parametrize("kwargs,name", [
+    (dict(duration=-1.0), "duration"), (dict(step=0.0), "step"),
+    (dict(record_every=0), "record_every"), (dict(control_period=0.015), "control_period"),
+    (dict(state0=np.full(13, np.nan)), "state0"),
+    (dict(inputs=(1.0, 0, 0), controller=DepthHeadingPD()), "inputs")])
+def test_bad_arguments(kwargs, name):
+    with pytest.raises(ValueError, match=f"'{name}'"):
+        simulate(**kwargs)
