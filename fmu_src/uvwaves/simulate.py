@@ -83,7 +83,7 @@ def _controller_inputs(state):
 
 def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=0.01,
              state0=None, inputs=None, control_period=None, record_every=1,
-             start_time=0.0, check_surface=True):
+             start_time=0.0, check_surface=True, progress=None):
     """Simulate the vehicle in a seaway under a controller, monolithically.
 
     Parameters
@@ -117,6 +117,9 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
         ``t0`` [s].
     check_surface : bool
         Stop with :class:`SimulationError` when the hull leaves the water.
+    progress : callable, optional
+        Called as ``progress(steps_done, n_steps)`` after every step, for
+        progress bars on long runs.
 
     Returns
     -------
@@ -191,4 +194,6 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
             times.append(t_next)
             states.append(state.copy())
             controls.append(tuple(held))
+        if progress is not None:
+            progress(k + 1, n_steps)
     return result("ok")

@@ -1,0 +1,69 @@
+"""Figures: depth, pitch and heading against time, as in the paper's Figs. 7-8."""
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only: no display is needed or assumed
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+__all__ = ["plot_depth_pitch_heading"]
+
+
+def _narrow_heading_axis(axis, time, heading, heading_setpoint):
+    """Zoom the heading panel on the settled half, as the paper's Fig. 7 does,
+    so that the small wave-induced yaw is visible; the turn from the start
+    heading then runs off the axis, which the panel says."""
+    centre = float(np.degrees(np.mean(heading_setpoint)))
+    settled = np.degrees(heading[time >= time[0] + 0.5 * np.ptp(time)])
+    if settled.size == 0:
+        return
+    spread = max(0.25, 1.5 * float(np.max(np.abs(settled - centre))))
+    if np.min(np.degrees(heading)) < centre - spread or np.max(np.degrees(heading)) > centre + spread:
+        axis.set_ylim(centre - spread, centre + spread)
+        axis.text(0.01, 0.04, "axis narrowed around the set-point", transform=axis.transAxes,
+                  fontsize="x-small", color="0.4")
+
+
+def plot_depth_pitch_heading(path, time, depth, pitch, heading, depth_setpoint=None,
+                             pitch_setpoint=None, heading_setpoint=None, title=None):
+    """Three stacked panels: depth [m], pitch [deg] and heading [deg].
+
+    Parameters
+    ----------
+    path : str or Path
+        PNG file to write.
+    time : array_like
+        Time [s].
+    depth, pitch, heading : array_like
+        ``z`` [m] (down), ``theta`` and ``psi`` [rad].
+    depth_setpoint, pitch_setpoint, heading_setpoint : float or array_like, optional
+        Set-points ``z_d`` [m], ``theta_d`` and ``psi_d`` [rad], drawn dashed.
+    title : str, optional
+        Figure title.
+    """
+    time = np.asarray(time, dtype=float)
+    figure, axes = plt.subplots(3, 1, figsize=(8.0, 7.5), sharex=True, constrained_layout=True)
+    panels = (
+        (axes[0], np.asarray(depth, dtype=float), depth_setpoint, 1.0, "depth z [m]", r"$z_d$"),
+        (axes[1], np.asarray(pitch, dtype=float), pitch_setpoint, 180.0 / np.pi,
+         r"pitch $\theta$ [deg]", r"$\theta_d$"),
+        (axes[2], np.asarray(heading, dtype=float), heading_setpoint, 180.0 / np.pi,
+         r"heading $\psi$ [deg]", r"$\psi_d$"),
+    )
+    for axis, values, setpoint, scale, label, setpoint_label in panels:
+        axis.plot(time, values * scale, color="tab:blue", linewidth=1.2, label="vehicle")
+        if setpoint is not None:
+            setpoint = np.broadcast_to(np.asarray(setpoint, dtype=float), time.shape)
+            axis.plot(time, setpoint * scale, color="tab:red", linestyle="--", linewidth=1.0,
+                      label=setpoint_label)
+        axis.set_ylabel(label)
+        axis.grid(True, alpha=0.3)
+        axis.legend(loc="upper right", fontsize="small")
+    axes[0].invert_yaxis()  # depth grows downwards, as the vehicle sees it
+    if heading_setpoint is not None:
+        _narrow_heading_axis(axes[2], time, np.asarray(heading, dtype=float), heading_setpoint)
+    axes[2].set_xlabel("time t [s]")
+    if title:
+        axes[0].set_title(title)
+    figure.savefig(path, dpi=120)
+    plt.close(figure)

@@ -1,0 +1,74 @@
+"""Result files: CSV time series with units in the header, and run records.
+
+A results CSV has one header row of ``name [unit]`` cells and one row per
+sample, so that any spreadsheet or ``numpy.genfromtxt`` reads it and a
+reader still knows the units.
+"""
+
+import csv
+import json
+import platform
+import re
+from importlib import metadata
+
+import numpy as np
+
+__all__ = ["write_csv", "read_csv", "write_run_record", "package_versions"]
+
+_HEADER = re.compile(r"^\s*(?P<name>[^\[\]]+?)\s*(\[(?P<unit>[^\]]*)\])?\s*$")
+
+
+def write_csv(path, columns):
+    """Write ``columns`` (name -> (values, unit)) as a CSV file.
+
+    Every column must have the same length. Values are written with
+    ``repr`` precision, so reading the file back gives the same floats.
+    """
+    names = list(columns)
+    arrays = [np.asarray(columns[name][0], dtype=float) for name in names]
+    lengths = {array.shape[0] for array in arrays}
+    if len(lengths) > 1:
+        raise ValueError(f"columns have different lengths {sorted(lengths)}: all must agree")
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow([f"{name} [{columns[name][1]}]" for name in names])
+        for row in zip(*arrays):
+            writer.writerow([repr(float(value)) for value in row])
+
+
+def read_csv(path):
+    """Read a results CSV: returns ``(columns, units)``, two dicts by name."""
+    with open(path, newline="") as handle:
+        reader = csv.reader(handle)
+        try:
+            header = next(reader)
+        except StopIteration:
+            raise ValueError(f"{path}: empty file, expected a header row of 'name [unit]' cells")
+        names, units = [], {}
+        for cell in header:
+            match = _HEADER.match(cell)
+            if match is None:
+                raise ValueError(f"{path}: header cell {cell!r} is not of the form 'name [unit]'")
+            names.append(match["name"])
+            units[match["name"]] = match["unit"] or ""
+        rows = [[float(value) for value in row] for row in reader if row]
+    data = np.array(rows, dtype=float).reshape(len(rows), len(names))
+    return {name: data[:, i] for i, name in enumerate(names)}, units
+
+
+def package_versions(names=("uvwaves", "numpy", "scipy", "fmpy", "pythonfmu", "matplotlib")):
+    """Installed versions of the packages a run depends on (None if absent)."""
+    versions = {"python": platform.python_version()}
+    for name in names:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    return versions
+
+
+def write_run_record(path, record):
+    """Write a run's record (scenario, versions, status, timing) as JSON."""
+    with open(path, "w") as handle:
+        json.dump(record, handle, indent=2, sort_keys=True, default=float)
+        handle.write("\n")

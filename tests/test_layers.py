@@ -1,0 +1,34 @@
+"""The physics package stays free of FMI, file and plotting code."""
+
+import ast
+import pathlib
+import subprocess
+import sys
+
+PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "fmu_src" / "uvwaves"
+FORBIDDEN_MODULES = {"fmpy", "pythonfmu", "matplotlib", "tqdm", "orchestrator", "csv", "json",
+                     "pickle", "pathlib", "os", "io", "shutil"}
+
+
+def test_physics_package_imports_only_numerics():
+    for path in PACKAGE.glob("*.py"):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                names = [node.module or ""] if node.level == 0 else []
+            elif isinstance(node, ast.Call) and getattr(node.func, "id", None) == "open":
+                raise AssertionError(f"{path.name}:{node.lineno} opens a file")
+            else:
+                continue
+            for name in names:
+                assert name.split(".")[0] not in FORBIDDEN_MODULES, f"{path.name} imports {name}"
+
+
+def test_importing_uvwaves_loads_no_fmi_or_plotting_module():
+    code = ("import sys, uvwaves, uvwaves.cylinder; "
+            "bad = sorted(m for m in ('fmpy', 'pythonfmu', 'matplotlib', 'tqdm') if m in sys.modules); "
+            "print(','.join(bad))")
+    output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert output.stdout.strip() == ""
