@@ -6,6 +6,7 @@ and ``plot.png``.
 """
 
 import argparse
+import json
 import math
 import pathlib
 import sys
@@ -103,6 +104,56 @@ def command_simulate(arguments):
     return 0
 
 
+def verification_figures():
+    """The headline checks of the physics, as (name, measured, requirement) rows."""
+    from uvwaves import verification
+
+    rows = []
+    for name, drift in verification.kirchhoff_drifts().items():
+        rows.append((f"Kirchhoff limit, 100 s: relative drift of {name}", drift, "< 1e-9"))
+    restoring = verification.restoring_drifts()
+    rows.append(("restoring only, 100 s: relative drift of E + U",
+                 restoring["energy_plus_potential"], "< 1e-9"))
+    for heading in (0.0, 0.7):
+        rows.append((f"single wave (heading {heading} rad), 60 s: Jacobi integral drift",
+                     verification.jacobi_drift(heading)[0], "< 1e-9"))
+    rows.append(("neutral body vs fluid particle after 40 s [m]",
+                 verification.fluid_following_error()[0], "< 1e-6"))
+    orders = verification.rk4_orders()[1]
+    rows.append(("RK4 observed orders (h = 0.04/0.02, 0.02/0.01)",
+                 ", ".join(f"{order:.3f}" for order in orders), "4 +- 0.3"))
+    cylinder = verification.cylinder_agreement()
+    rows.append(("cylinder (paper case): first-harmonic relative difference",
+                 cylinder["first_harmonic_rel"], "< 1e-6"))
+    rows.append(("cylinder: mean-force ratio model/exact vs ka/I1(2ka)",
+                 f"{cylinder['mean_ratio']:.9f} vs {cylinder['mean_ratio_theory']:.9f}",
+                 "equal to 1e-6"))
+    controller = uvwaves.DepthHeadingPD()
+    for case in PAPER_CASES:
+        result = uvwaves.simulate(seaway=paper_seaway(case, 0), controller=controller,
+                                  duration=60.0, step=0.01)
+        depth = result.z[result.time >= 15.0]
+        heading = np.degrees(result.psi[result.time >= 30.0])
+        rows.append((f"{case}: depth range for t >= 15 s [m]",
+                     f"[{depth.min():.4f}, {depth.max():.4f}]", "bounded about 10"))
+        rows.append((f"{case}: heading range for t >= 30 s [deg]",
+                     f"[{heading.min():.4f}, {heading.max():.4f}]", "within 0.5 of 10"))
+    return rows
+
+
+def command_verify(arguments):
+    """Print the verification figures; returns the process exit code."""
+    rows = verification_figures()
+    if arguments.json:
+        print(json.dumps({name: measured for name, measured, _ in rows}, indent=2))
+        return 0
+    width = max(len(name) for name, _, _ in rows)
+    for name, measured, requirement in rows:
+        shown = f"{measured:.3g}" if isinstance(measured, float) else measured
+        print(f"{name:<{width}}  {shown:>28}  ({requirement})")
+    return 0
+
+
 def _positive(text):
     value = float(text)
     if not (value > 0 and math.isfinite(value)):
@@ -137,6 +188,12 @@ def build_parser():
                           help="RK4 step in s (default 0.01)")
     simulate.add_argument("--quiet", action="store_true", help="no progress bar")
     simulate.set_defaults(handler=command_simulate)
+    verify = commands.add_parser(
+        "verify", help="print the physics checks with their measured figures",
+        description="Run the model against theory (invariants, limits, convergence, the "
+                    "cylinder check, the paper scenario) and print what was measured.")
+    verify.add_argument("--json", action="store_true", help="one JSON object instead of a table")
+    verify.set_defaults(handler=command_verify)
     return parser
 
 

@@ -45,3 +45,14 @@ def test_bad_arguments_give_one_clear_error(args, message):
     assert process.returncode == 2
     assert message in process.stderr
     assert "Traceback" not in process.stderr
+
+
+def test_verify_prints_every_figure_within_its_requirement(capsys):
+    assert main(["verify", "--json"]) == 0
+    figures = json.loads(capsys.readouterr().out)
+    drifts = [value for name, value in figures.items() if "drift" in name]
+    assert len(drifts) == 8 and max(drifts) < 1e-9
+    assert figures["neutral body vs fluid particle after 40 s [m]"] < 1e-6
+    assert figures["cylinder (paper case): first-harmonic relative difference"] < 1e-6
+    low, high = json.loads(figures["natural_seaway: depth range for t >= 15 s [m]"])
+    assert 9.0 < low < 10.0 < high < 11.0

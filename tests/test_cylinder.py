@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.special import iv
 
+from uvwaves import verification
 from uvwaves.cylinder import CylinderInWave
 
 PAPER_CASE = CylinderInWave()  # a = 0.1 m, h = 2 m, A = 0.5 m, omega = 1 rad/s
@@ -53,17 +54,13 @@ def test_time_series_agree_pointwise():
 @pytest.mark.parametrize("ka", [0.001, 0.01, 0.03, 0.1, 0.3, 0.5, 1.0])
 def test_sweep_over_ka(ka):
     """First harmonic equal for every ka; mean force ratio follows ka / I1(2 ka)."""
-    frequency = 1.0
-    radius = ka * 9.81 / frequency**2
-    case = CylinderInWave(radius=radius, depth=max(2.0, 3 * radius), amplitude=0.5 * radius,
-                          frequency=frequency)
-    harmonics = case.harmonics()
-    exact_mean, exact_first = harmonics["exact"]
-    model_mean, model_first = harmonics["model"]
-    assert np.max(np.abs(model_first - exact_first)) < 1e-6 * np.max(np.abs(exact_first))
-    expected_ratio = ka / iv(1, 2 * ka)
-    assert expected_ratio == pytest.approx(case.mean_force_ratio(), rel=1e-14)
-    assert model_mean[1] / exact_mean[1] == pytest.approx(expected_ratio, rel=1e-6)
+    radius = ka * 9.81
+    case = CylinderInWave(radius=radius, depth=max(2.0, 3 * radius), amplitude=0.5 * radius)
+    agreement = verification.cylinder_agreement(case)
+    assert agreement["ka"] == pytest.approx(ka, rel=1e-12)
+    assert agreement["first_harmonic_rel"] < 1e-6
+    assert agreement["mean_ratio_theory"] == pytest.approx(ka / iv(1, 2 * ka), rel=1e-14)
+    assert agreement["mean_ratio"] == pytest.approx(agreement["mean_ratio_theory"], rel=1e-6)
 
 
 def test_published_mean_force_ratios():

@@ -6,124 +6,65 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from uvwaves.attitude import quaternion_from_euler, rotation_matrix
-from uvwaves.dynamics import VehicleModel, initial_state, rk4_step
-from uvwaves.simulate import simulate
+from uvwaves import verification
+from uvwaves.attitude import rotation_matrix
+from uvwaves.dynamics import VehicleModel, initial_state
 from uvwaves.vehicle import VehicleParameters
 from uvwaves.waves import Seaway
 
-# Inviscid, uncontrolled vehicle: only eq. (3) and (optionally) gravity remain.
-IDEAL = VehicleParameters(cd0=0.0, cd1=0.0, cl_alpha=0.0, roll_damping=0.0,
-                          pitch_damping=0.0, yaw_damping=0.0)
-TIGHT = dict(method="DOP853", rtol=1e-12, atol=1e-12)
-STATE0 = initial_state((1.0, -2.0, 15.0), (0.2, -0.3, 0.5), (1.2, 0.3, -0.2, 0.4, -0.3, 0.25))
-
-
-def integrate_tightly(model, seaway, state0, duration, samples):
-    solution = solve_ivp(lambda t, s: model.derivative(t, s, seaway), (0.0, duration), state0,
-                         t_eval=np.linspace(0.0, duration, samples), **TIGHT)
-    assert solution.success
-    return solution.t, solution.y.T
-
-
-def momenta(model, state):
-    nu = state[7:13]
-    impulse = model.mass_matrix @ nu
-    return 0.5 * nu @ impulse, impulse[:3], impulse[3:]
-
-
-def relative_drift(values):
-    values = np.asarray(values)
-    scale = np.max(np.abs(values))
-    return np.max(np.abs(values - values[0])) / scale
+STATE0 = verification.TUMBLING_START
 
 
 def test_kirchhoff_limit_invariants():
-    """No flow, no forces: E, R P, X x R P + R Pi, |P|^2 and P.Pi over 100 s."""
-    model = VehicleModel.from_parameters(IDEAL.replace(g=0.0))
-    _, states = integrate_tightly(model, Seaway.calm(), STATE0, 100.0, 201)
-    energy, impulse_inertial, angular_inertial, casimir_p, casimir_pp = [], [], [], [], []
-    for state in states:
-        e, p, pi = momenta(model, state)
-        rotation = rotation_matrix(state[3:7])
-        energy.append(e)
-        impulse_inertial.append(rotation @ p)
-        angular_inertial.append(np.cross(state[:3], rotation @ p) + rotation @ pi)
-        casimir_p.append(p @ p)
-        casimir_pp.append(p @ pi)
-    # Tolerance 1e-9 relative, as required; DOP853 at 1e-12 typically gives ~1e-11.
-    for series in (energy, casimir_p, casimir_pp):
-        assert relative_drift(series) < 1e-9
-    for series in (impulse_inertial, angular_inertial):
-        series = np.array(series)
-        assert np.max(np.abs(series - series[0])) < 1e-9 * np.max(np.abs(series))
-    # the motion is not trivial: the body really rotates and translates
-    assert np.ptp(states[:, 10:13], axis=0).max() > 0.05
+    """No flow, no forces: E, R P, X x R P + R Pi, |P|^2 and P.Pi over 100 s.
+
+    Tolerance 1e-9 relative, as required; DOP853 at rtol 1e-12 gives ~1e-11.
+    """
+    drifts = verification.kirchhoff_drifts()
+    for name, drift in drifts.items():
+        assert drift < 1e-9, name
 
 
 def test_restoring_only_invariants():
     """Neutral, bottom-heavy, no flow: E + U, R P and the vertical angular impulse."""
-    params = IDEAL
-    model = VehicleModel.from_parameters(params)
-    _, states = integrate_tightly(model, Seaway.calm(), STATE0, 100.0, 201)
-    total, impulse_inertial, vertical_angular = [], [], []
-    r_cm = np.array((0.0, 0.0, params.r_cm))
-    for state in states:
-        e, p, pi = momenta(model, state)
-        rotation = rotation_matrix(state[3:7])
-        potential = -params.mass * params.g * (rotation @ r_cm)[2]
-        total.append(e + potential)
-        impulse_inertial.append(rotation @ p)
-        vertical_angular.append((np.cross(state[:3], rotation @ p) + rotation @ pi)[2])
-    assert relative_drift(total) < 1e-9
-    impulse_inertial = np.array(impulse_inertial)
-    assert np.max(np.abs(impulse_inertial - impulse_inertial[0])) < 1e-9 * np.max(np.abs(impulse_inertial))
-    assert relative_drift(vertical_angular) < 1e-9
-    # gravity does work here: the kinetic energy alone is not conserved
-    kinetic = [momenta(model, s)[0] for s in states]
-    assert relative_drift(kinetic) > 1e-3
+    drifts = verification.restoring_drifts()
+    assert drifts["energy_plus_potential"] < 1e-9
+    assert drifts["linear_impulse"] < 1e-9
+    assert drifts["vertical_angular_impulse"] < 1e-9
+    assert drifts["kinetic_energy_alone"] > 1e-3  # gravity does work: E alone is not conserved
 
 
 @pytest.mark.parametrize("heading", [0.0, 0.7])
 def test_single_wave_jacobi_integral(heading):
     """PHYSICS.md §1.7: in the frame moving with the phase speed, E' is conserved."""
-    params = IDEAL
-    model = VehicleModel.from_parameters(params)
-    seaway = Seaway.regular(0.7396, 0.8603, phase=0.4, heading=heading)
-    speed = seaway.frequency[0] / seaway.wavenumber[0]
-    celerity = speed * np.array((math.cos(heading), math.sin(heading), 0.0))
-    times, states = integrate_tightly(model, seaway, STATE0, 60.0, 121)
-    r_cm = np.array((0.0, 0.0, params.r_cm))
-    jacobi = []
-    for t, state in zip(times, states):
-        rotation = rotation_matrix(state[3:7])
-        nu_moving = state[7:13] - np.concatenate((rotation.T @ celerity, np.zeros(3)))
-        flow_moving = np.concatenate((rotation.T @ (seaway.velocity(state[:3], t) - celerity), np.zeros(3)))
-        potential = -params.mass * params.g * (rotation @ r_cm)[2]
-        jacobi.append(0.5 * nu_moving @ model.mass_matrix @ nu_moving
-                      - 0.5 * flow_moving @ model.fluid_mass @ flow_moving + potential)
-    assert relative_drift(jacobi) < 1e-9
-    # the wave really drives the body: its ordinary energy is far from constant
-    energy = [momenta(model, s)[0] + 0 for s in states]
-    assert relative_drift(energy) > 1e-3
+    jacobi, energy = verification.jacobi_drift(heading)
+    assert jacobi < 1e-9
+    assert energy > 1e-3  # the wave really drives the body
+
+
+def test_invariants_detect_a_wrong_sign():
+    """The checks can fail: flipping the sign of Phi in eq. (3) breaks the Jacobi integral."""
+    model = VehicleModel.from_parameters(verification.IDEAL_VEHICLE)
+    original = model.flow_in_body
+
+    def flipped(*args):
+        flow, phi, rate = original(*args)
+        return flow, -phi, rate
+
+    model.flow_in_body = flipped
+    seaway = Seaway.regular(0.7396, 0.8603, phase=0.4)
+    solution = solve_ivp(lambda t, s: model.derivative(t, s, seaway), (0, 30), STATE0,
+                         t_eval=[0.0, 30.0], method="DOP853", rtol=1e-10, atol=1e-10)
+    values = [verification.jacobi_integral(verification.IDEAL_VEHICLE, model, seaway, s, t)
+              for t, s in zip(solution.t, solution.y.T)]
+    assert abs(values[1] - values[0]) / abs(values[0]) > 1e-6
 
 
 def test_neutral_body_follows_the_fluid_particle():
     """r_cm = 0, released with the local flow velocity: it moves with the fluid (< 1e-6 m, 40 s)."""
-    params = VehicleParameters(r_cm=0.0)
-    model = VehicleModel.from_parameters(params)
-    seaway = Seaway.pierson_moskowitz(10.0, n_waves=15, seed=4)
-    position = np.array((0.0, 0.0, 3.0))
-    state = np.concatenate((position, quaternion_from_euler(0.0, 0.1, 0.3),
-                            np.zeros(6)))
-    rotation = rotation_matrix(state[3:7])
-    state[7:10] = rotation.T @ seaway.velocity(position, 0.0)
-    step, duration = 0.01, 40.0
-    for k in range(round(duration / step)):
-        state = rk4_step(lambda t, s: model.derivative(t, s, seaway), k * step, state, step)
-    particle = solve_ivp(lambda t, X: seaway.velocity(X, t), (0.0, duration), position, **TIGHT)
-    assert np.linalg.norm(state[:3] - particle.y[:, -1]) < 1e-6
-    assert np.linalg.norm(particle.y[:, -1] - position) > 0.1  # the particle did move
+    error, travelled = verification.fluid_following_error()
+    assert error < 1e-6
+    assert travelled > 0.1  # the particle did move
 
 
 def test_fixed_sphere_feels_froude_krylov_plus_added_mass():
@@ -146,25 +87,10 @@ def test_fixed_sphere_feels_froude_krylov_plus_added_mass():
 
 
 def test_rk4_converges_at_fourth_order():
-    """The full closed-loop model in a 15-wave sea: errors fall 16-fold per halving.
-
-    The start keeps the stern planes unsaturated and the angle of attack
-    small, where the right-hand side is smooth (saturation and the
-    atan2 branch cut at |alpha| = 180 deg are not).
-    """
-    seaway = Seaway.pierson_moskowitz(10.0, seed=1)
-    state0 = initial_state((1.0, -2.0, 10.3), (0.05, 0.0, 0.16), (2.2, 0.1, 0.05, 0.1, 0.05, 0.03))
-
-    def final_state(step):
-        result = simulate(seaway=seaway, duration=4.0, step=step, state0=state0,
-                          record_every=10**6)
-        assert np.max(np.abs(result.control[:, 1:])) < 69.6
-        return result.state[-1]
-
-    reference = final_state(0.00125)
-    errors = [np.linalg.norm(final_state(step) - reference) for step in (0.04, 0.02, 0.01)]
-    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    """The full closed-loop model in a 15-wave sea: errors fall 16-fold per halving."""
+    errors, orders = verification.rk4_orders()
     np.testing.assert_allclose(orders, 4.0, atol=0.3)
+    assert errors[-1] < 1e-5
 
 
 def test_inertial_form_matches_eq3_for_the_relative_velocity():
