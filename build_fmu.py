@@ -27,6 +27,7 @@ PACKAGES = ("uvwaves", "uvwaves_fmi")
 FMUS = {
     "UnderwaterVehicle": "underwater_vehicle.py",
     "DepthHeadingPD": "depth_heading_pd.py",
+    "DepthHeadingFeedforward": "depth_heading_feedforward.py",
 }
 
 DEFAULT_DEST = HERE / "build" / "fmus"
@@ -69,8 +70,10 @@ def build_one(model_identifier, dest):
             project.append(target)
         text = _rename_imports((SOURCE / script).read_text(), tag)
         # The tag becomes a class attribute of the slave: its GUID and version.
-        text = text.replace(f"class {model_identifier}(Fmi2Slave):\n",
-                            f"class {model_identifier}(Fmi2Slave):\n    BUILD_TAG = {tag!r}\n", 1)
+        text, count = re.subn(rf"^(class {model_identifier}\(\w+\):\n)",
+                              rf"\1    BUILD_TAG = {tag!r}\n", text, count=1, flags=re.MULTILINE)
+        if count != 1:
+            raise RuntimeError(f"{script}: no 'class {model_identifier}(...):' line to tag")
         module = f"{pathlib.Path(script).stem}_{tag}"
         script_copy = temp / f"{module}.py"
         script_copy.write_text(text)

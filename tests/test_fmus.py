@@ -39,10 +39,11 @@ def instances():
 def cosimulate(plant, controller, duration, step, record=("z",)):
     """Gauss-Seidel, controller first: t_k = k h, inputs held over each step."""
     n_steps = round(duration / step)
+    measured = [v.name for v in controller.description.modelVariables if v.causality == "input"]
     history = [plant.get(list(record))]
     for k in range(n_steps):
         time = k * step
-        controller.set(dict(zip(MEASUREMENTS, plant.get(MEASUREMENTS))))
+        controller.set(dict(zip(measured, plant.get(measured))))
         plant.set(dict(zip(COMMANDS, controller.get(COMMANDS))))
         assert controller.step(time, step) == "OK"
         assert plant.step(time, step) == "OK"
@@ -61,7 +62,7 @@ def run_plant(plant, duration, step, start=0.0):
 # --------------------------------------------------------------------------
 # model description
 
-@pytest.mark.parametrize("name", ["UnderwaterVehicle", "DepthHeadingPD"])
+@pytest.mark.parametrize("name", ["UnderwaterVehicle", "DepthHeadingPD", "DepthHeadingFeedforward"])
 def test_fmus_validate(fmus, name):
     assert validate_fmu(str(fmus[name])) == []
 
@@ -153,6 +154,21 @@ def test_cosimulation_reproduces_sampled_monolithic_run_exactly(fmus, instances)
     depth = cosimulate(plant, controller, 20.0, 0.02)[:, 0]
     sampled = uvwaves.simulate(seaway=NATURAL, duration=20.0, step=0.01, control_period=0.02,
                                record_every=2)
+    assert np.max(np.abs(depth - sampled.z)) < 1e-12
+
+
+def test_feedforward_controller_cosimulation(fmus, instances):
+    """The feedforward FMU reads the flow outputs too and matches its uvwaves law exactly."""
+    description = read_model_description(fmus["DepthHeadingFeedforward"])
+    inputs = [v.name for v in description.modelVariables if v.causality == "input"]
+    assert inputs == MEASUREMENTS + ["flow_u", "flow_v", "flow_w", "flow_du", "flow_dv", "flow_dw"]
+    regular = {"wave_model": 1}
+    plant = instances(fmus["UnderwaterVehicle"], "plant", parameters=regular)
+    controller = instances(fmus["DepthHeadingFeedforward"], "controller", parameters={})
+    depth = cosimulate(plant, controller, 20.0, 0.01)[:, 0]
+    sampled = uvwaves.simulate(seaway=uvwaves.Seaway.regular(0.7396, 0.8603),
+                               controller=uvwaves.DepthHeadingFeedforward(), duration=20.0,
+                               step=0.01, control_period=0.01)
     assert np.max(np.abs(depth - sampled.z)) < 1e-12
 
 
@@ -384,3 +400,13 @@ def test_log_messages_escape_percent(fmus):
     finally:
         sys.path.pop(0)
     assert _escape("100% of %s and %d") == "100%% of %%s and %%d"
+
+
+def test_many_instances_in_one_process(fmus):
+    """pythonfmu 0.7.0's loader drops a reference to the script's namespace at every
+    instantiation; the adapter makes up for it. A sweep instantiates hundreds of times."""
+    for k in range(40):
+        for name in ("DepthHeadingPD", "UnderwaterVehicle"):
+            instance = Instance(fmus[name], name=f"{name}{k}", parameters={})
+            assert instance.step(0.0, 0.01) == "OK"
+            instance.close()

@@ -14,7 +14,7 @@ simulate   monolithic vehicle + seaway + controller simulation
 cylinder   the Figure 3 check: a fixed cylinder in a wave, exact vs model
 """
 
-from .control import DepthHeadingPD
+from .control import DepthHeadingFeedforward, DepthHeadingPD
 from .dynamics import VehicleModel, initial_state
 from .simulate import SimulationError, SimulationResult, simulate
 from .vehicle import VehicleParameters
@@ -22,5 +22,5 @@ from .waves import Seaway
 
 __version__ = "0.1.0"
 
-__all__ = ["DepthHeadingPD", "Seaway", "SimulationError", "SimulationResult",
+__all__ = ["DepthHeadingFeedforward", "DepthHeadingPD", "Seaway", "SimulationError", "SimulationResult",
            "VehicleModel", "VehicleParameters", "initial_state", "simulate"]

@@ -6,12 +6,13 @@ angles in radians, moments in N m, forces in N.
 
 import dataclasses
 import math
+from typing import ClassVar
 
 from .attitude import euler_rates
 from .validation import require_finite, require_nonnegative, require_positive
 
 __all__ = ["wrap_angle", "depth_guidance", "saturate", "stern_plane_wrench",
-           "DepthHeadingPD"]
+           "vertical_flow", "DepthHeadingPD", "DepthHeadingFeedforward"]
 
 
 def wrap_angle(angle):
@@ -112,6 +113,22 @@ class DepthHeadingPD:
         require_positive("look_ahead", self.look_ahead)
         require_positive("vehicle_length", self.vehicle_length)
 
+    #: Plant outputs the law reads, by name (see ``uvwaves.dynamics.OUTPUT_NAMES``).
+    inputs: ClassVar[tuple] = ("z", "phi", "theta", "psi", "q", "r")
+
+    def commands(self, z, phi, theta, psi, q, r, pitch_offset=0.0, pitch_offset_rate=0.0):
+        """``(thrust, tau_theta, tau_psi)`` with the pitch target
+        ``theta_d + pitch_offset`` moving at ``pitch_offset_rate`` [rad/s]."""
+        _, theta_rate, psi_rate = euler_rates(phi, theta, 0.0, q, r)
+        theta_target = depth_guidance(z, self.depth_setpoint, self.look_ahead,
+                                      self.vehicle_length) + pitch_offset
+        tau_theta = (self.kp_pitch * (theta_target - theta)
+                     - self.kd_pitch * (theta_rate - pitch_offset_rate))
+        tau_psi = (self.kp_yaw * wrap_angle(self.heading_setpoint - psi)
+                   - self.kd_yaw * psi_rate)
+        return (self.thrust_command, saturate(tau_theta, self.moment_limit),
+                saturate(tau_psi, self.moment_limit))
+
     def __call__(self, z, phi, theta, psi, q, r):
         """Commands ``(thrust, tau_theta, tau_psi)`` from the measured state.
 
@@ -119,11 +136,58 @@ class DepthHeadingPD:
         ``q``, ``r`` [rad/s]; ``theta_dot`` and ``psi_dot`` come from the
         ZYX kinematics (the roll rate ``p`` does not enter them).
         """
-        _, theta_rate, psi_rate = euler_rates(phi, theta, 0.0, q, r)
-        theta_d = depth_guidance(z, self.depth_setpoint, self.look_ahead,
-                                 self.vehicle_length)
-        tau_theta = self.kp_pitch * (theta_d - theta) - self.kd_pitch * theta_rate
-        tau_psi = (self.kp_yaw * wrap_angle(self.heading_setpoint - psi)
-                   - self.kd_yaw * psi_rate)
-        return (self.thrust_command, saturate(tau_theta, self.moment_limit),
-                saturate(tau_psi, self.moment_limit))
+        return self.commands(z, phi, theta, psi, q, r)
+
+
+def vertical_flow(phi, theta, q, r, flow, flow_rate):
+    """Inertial vertical flow ``W`` [m/s] at the vehicle and its rate [m/s^2].
+
+    From the body-axes flow ``v_f`` and its total derivative ``vf_dot``:
+    ``W = i3 . R v_f`` and ``W_dot = i3 . R (vf_dot + omega x v_f)``, with
+    the roll rate taken as zero (it is not measured by the controller).
+    """
+    row = (-math.sin(theta), math.cos(theta) * math.sin(phi), math.cos(theta) * math.cos(phi))
+    fu, fv, fw = flow
+    turning = (q * fw - r * fv, r * fu, -q * fu)   # (0, q, r) x v_f
+    vertical = row[0] * fu + row[1] * fv + row[2] * fw
+    rate = sum(row[i] * (flow_rate[i] + turning[i]) for i in range(3))
+    return vertical, rate
+
+
+@dataclasses.dataclass(frozen=True)
+class DepthHeadingFeedforward(DepthHeadingPD):
+    """The PD law plus feedforward rejection of the wave's vertical flow.
+
+    The vehicle moves through the water at about ``cruise_speed`` ``U``, so
+    its depth rate is ``W - U sin(theta)`` (``W`` the local vertical flow,
+    positive down). Pitching by ``theta_ff = atan((W + T W_dot) / U)`` on top
+    of the guidance cancels the flow's push, with the lead ``T`` making up
+    for the lag of the pitch loop; ``W_dot / U`` feeds the derivative term.
+    This is the feedforward the paper proposes as the cure for the steady
+    oscillation (Section IV-C).
+
+    Parameters
+    ----------
+    cruise_speed : float
+        ``U``, the speed through the water [m/s] (2.34 at 50 N thrust).
+    feedforward_lead : float
+        ``T`` [s].
+    """
+
+    cruise_speed: float = 2.34
+    feedforward_lead: float = 0.35
+
+    inputs: ClassVar[tuple] = DepthHeadingPD.inputs + (
+        "flow_u", "flow_v", "flow_w", "flow_du", "flow_dv", "flow_dw")
+
+    def __post_init__(self):
+        super().__post_init__()
+        require_positive("cruise_speed", self.cruise_speed)
+        require_nonnegative("feedforward_lead", self.feedforward_lead)
+
+    def __call__(self, z, phi, theta, psi, q, r, flow_u, flow_v, flow_w, flow_du, flow_dv,
+                 flow_dw):
+        vertical, rate = vertical_flow(phi, theta, q, r, (flow_u, flow_v, flow_w),
+                                       (flow_du, flow_dv, flow_dw))
+        offset = math.atan((vertical + self.feedforward_lead * rate) / self.cruise_speed)
+        return self.commands(z, phi, theta, psi, q, r, offset, rate / self.cruise_speed)

@@ -22,15 +22,20 @@ import math
 
 import numpy as np
 
-from .attitude import quaternion_derivative, quaternion_from_euler, rotation_matrix
+from .attitude import (euler_from_rotation, quaternion_derivative, quaternion_from_euler,
+                       rotation_matrix)
 from .control import stern_plane_wrench
 from .ellipsoid import added_mass, rigid_body_mass, uniform_inertia
 from .validation import require_finite, require_positive
 
-__all__ = ["STATE_SIZE", "VehicleModel", "initial_state", "rk4_step"]
+__all__ = ["STATE_SIZE", "OUTPUT_NAMES", "VehicleModel", "initial_state", "rk4_step"]
 
 #: Length of the state vector ``(X, q, nu)``.
 STATE_SIZE = 13
+
+#: What the plant reports (:meth:`VehicleModel.outputs`), as named in the plant FMU.
+OUTPUT_NAMES = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+                "wave_elevation", "flow_u", "flow_v", "flow_w", "flow_du", "flow_dv", "flow_dw")
 
 
 def _cross(a, b):
@@ -218,6 +223,22 @@ class VehicleModel:
         derivative[3:7] = quaternion_derivative(quaternion, omega)
         derivative[7:13] = self.inverse_mass @ generalized
         return derivative
+
+    def outputs(self, state, seaway, t):
+        """The plant's outputs at one instant, by :data:`OUTPUT_NAMES`.
+
+        Position [m], ZYX Euler angles [rad], body velocity [m/s, rad/s], the
+        free-surface elevation above the vehicle [m], the background flow at
+        the CB in body axes [m/s] and its total time derivative along the
+        motion [m/s^2].
+        """
+        rotation = rotation_matrix(state[3:7])
+        flow_velocity, flow_gradient, flow_acceleration = seaway.kinematics(state[0:3], t)
+        flow, _, flow_rate = self.flow_in_body(rotation, state[7:10], state[10:13], flow_velocity,
+                                               flow_gradient, flow_acceleration)
+        values = (tuple(state[0:3]) + euler_from_rotation(rotation) + tuple(state[7:13])
+                  + (seaway.elevation(state[0], state[1], t),) + tuple(flow) + tuple(flow_rate))
+        return {name: float(value) for name, value in zip(OUTPUT_NAMES, values)}
 
     def hull_clearance(self, state, seaway, t):
         """Depth of the hull's highest point below the local free surface [m].

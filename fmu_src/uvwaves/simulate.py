@@ -76,11 +76,6 @@ class SimulationError(RuntimeError):
         self.result = result
 
 
-def _controller_inputs(state):
-    phi, theta, psi = euler_from_quaternion(state[3:7])
-    return state[2], phi, theta, psi, state[11], state[12]
-
-
 def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=0.01,
              state0=None, inputs=None, control_period=None, record_every=1,
              start_time=0.0, check_surface=True, progress=None):
@@ -93,9 +88,12 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
     seaway : Seaway, optional
         The background flow (default: calm water).
     controller : callable or None, optional
-        ``controller(z, phi, theta, psi, q, r) -> (thrust, tau_theta, tau_psi)``,
-        for example :class:`~uvwaves.control.DepthHeadingPD` (the default
-        when ``inputs`` is not given either).
+        Called with the plant outputs it names in its ``inputs`` attribute
+        (``uvwaves.dynamics.OUTPUT_NAMES``; default ``z, phi, theta, psi,
+        q, r``) as keyword arguments; returns ``(thrust, tau_theta,
+        tau_psi)``. For example :class:`~uvwaves.control.DepthHeadingPD`
+        (the default when ``inputs`` is not given either) or
+        :class:`~uvwaves.control.DepthHeadingFeedforward`.
     duration : float
         Simulated time [s], > 0.
     step : float
@@ -158,12 +156,19 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
         raise ValueError(f"parameter 'state0' = {state0!r} is not allowed: "
                          "must be 13 finite numbers (X, q, nu)")
 
-    held = inputs if inputs is not None else controller(*_controller_inputs(state))
+    if controller is not None:
+        names = getattr(controller, "inputs", DepthHeadingPD.inputs)
+
+        def command(t, s):
+            outputs = model.outputs(s, seaway, t)
+            return controller(**{name: outputs[name] for name in names})
+
+    held = inputs if inputs is not None else command(start_time, state)
     continuous = controller is not None and hold_steps is None
 
     if continuous:
         def derivative(t, s):
-            return model.derivative(t, s, seaway, controller(*_controller_inputs(s)))
+            return model.derivative(t, s, seaway, command(t, s))
     else:
         def derivative(t, s):
             return model.derivative(t, s, seaway, held)
@@ -176,7 +181,7 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
     for k in range(n_steps):
         t = start_time + k * step
         if hold_steps is not None and k % hold_steps == 0:
-            held = controller(*_controller_inputs(state))
+            held = command(t, state)
         state = rk4_step(derivative, t, state, step)
         t_next = start_time + (k + 1) * step
         if not np.all(np.isfinite(state)):
@@ -190,7 +195,7 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
             raise SimulationError(message, result(message))
         if (k + 1) % record_every == 0 or k + 1 == n_steps:
             if continuous:
-                held = controller(*_controller_inputs(state))
+                held = command(t_next, state)
             times.append(t_next)
             states.append(state.copy())
             controls.append(tuple(held))

@@ -21,6 +21,7 @@ non-fatal failure (fmi2Discard).
 
 import json
 import math
+import sys
 import uuid
 from typing import NamedTuple
 from xml.etree.ElementTree import Element, SubElement
@@ -29,7 +30,7 @@ from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
-__all__ = ["Variable", "AdapterSlave", "UNITS"]
+__all__ = ["Variable", "AdapterSlave", "FeedthroughSlave", "UNITS"]
 
 #: SI units used by the interfaces: name -> (base-unit exponents, display units).
 #: A display unit is (name, factor) with value_display = factor * value.
@@ -67,6 +68,17 @@ class Variable(NamedTuple):
     kind: str = "Real"
 
 
+#: References that make up for a reference-count bug of pythonfmu 0.7.0's
+#: loader: every fmi2Instantiate releases one reference to the script
+#: module's namespace that it never took (``Py_DECREF`` of the borrowed
+#: ``PyModule_GetDict`` result in ``findClass``, right after importing the
+#: script and executing its source once more). Without this the namespace is
+#: freed and the host crashes, on the second instance of a script with few
+#: functions. A reference is taken when a slave class is defined (which that
+#: re-execution repeats) and one per instance; they cost 8 bytes each.
+_NAMESPACE_REFERENCES = []
+
+
 def _escape(message):
     # pythonfmu hands the message to the FMI logger as a printf format.
     return str(message).replace("%", "%%")
@@ -84,9 +96,16 @@ class AdapterSlave(Fmi2Slave):
     VARIABLES = ()
     BUILD_TAG = "development"
 
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        module = sys.modules.get(cls.__module__)
+        if module is not None:
+            _NAMESPACE_REFERENCES.append(vars(module))
+
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         cls = type(self)
+        _NAMESPACE_REFERENCES.append(vars(sys.modules[cls.__module__]))
         self.guid = uuid.uuid5(uuid.NAMESPACE_URL, f"uvwaves/{cls.__name__}/{cls.BUILD_TAG}")
         self.version = cls.BUILD_TAG
         self.initialized = False
@@ -229,3 +248,44 @@ class AdapterSlave(Fmi2Slave):
             for unknown in outputs:
                 SubElement(initial, "Unknown", {"index": unknown.get("index")})
         return root
+
+
+class FeedthroughSlave(AdapterSlave):
+    """A stateless law ``outputs = law(**inputs)``, for controller FMUs.
+
+    Subclasses set ``LAW``, a class built from the parameter values as
+    keyword arguments and called with the inputs as keyword arguments,
+    returning the outputs in declaration order. The outputs are recomputed
+    whenever an input is set (direct feedthrough), so a Gauss-Seidel master
+    reads the commands for the inputs it has just given. A NaN or infinite
+    input leaves the last good outputs in place and makes ``doStep``
+    return Discard.
+    """
+
+    LAW = None
+
+    def initialize_model(self):
+        self.law = type(self).LAW(**{name: getattr(self, name) for name in self._parameters})
+        self._update_outputs()
+
+    def _update_outputs(self):
+        if self.nonfinite_inputs():
+            return
+        commands = self.law(**{name: getattr(self, name) for name in self._inputs})
+        for name, value in zip(self._outputs, commands):
+            setattr(self, name, float(value))
+
+    def set_real(self, vrs, values):
+        super().set_real(vrs, values)
+        if self.initialized:
+            self._update_outputs()
+
+    def advance(self, time, step):
+        bad = self.nonfinite_inputs()
+        if bad:
+            listing = ", ".join(f"'{name}' = {value!r}" for name, value in bad)
+            return f"doStep at t = {time!r} s refused: input {listing} is not finite"
+        return None
+
+    def restore_internal_state(self, state):
+        self.initialize_model()

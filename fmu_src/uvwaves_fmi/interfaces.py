@@ -1,0 +1,166 @@
+"""The FMU interfaces: every variable of every uvwaves FMU, defined once.
+
+Names, causalities, units, descriptions and start values. The start values
+come from the physics package's defaults (the paper's case), so an FMU and
+``uvwaves.simulate`` start from the same numbers. Scenario files, other FMI
+tools and other controller FMUs rely on these names.
+"""
+
+import math
+
+from uvwaves import DepthHeadingFeedforward, DepthHeadingPD, VehicleParameters
+from uvwaves.waves import (pierson_moskowitz_peak_frequency,
+                           pierson_moskowitz_significant_wave_height)
+
+from . import Variable
+
+__all__ = ["CALM", "REGULAR", "PIERSON_MOSKOWITZ", "JONSWAP", "PLANT_VARIABLES",
+           "PD_VARIABLES", "FEEDFORWARD_VARIABLES"]
+
+_VEHICLE = VehicleParameters()
+_PD = DepthHeadingPD()
+_FEEDFORWARD = DepthHeadingFeedforward()
+
+#: wave_model values.
+CALM, REGULAR, PIERSON_MOSKOWITZ, JONSWAP = 0, 1, 2, 3
+
+_STATE_OUTPUTS = (
+    ("x", "m", "North position of the centre of buoyancy (NED)"),
+    ("y", "m", "East position of the centre of buoyancy (NED)"),
+    ("z", "m", "Depth of the centre of buoyancy (NED, positive down)"),
+    ("phi", "rad", "Roll angle (ZYX Euler)"),
+    ("theta", "rad", "Pitch angle (ZYX Euler, positive nose up)"),
+    ("psi", "rad", "Yaw angle (ZYX Euler, from North towards East)"),
+    ("u", "m/s", "Surge velocity, body axes"),
+    ("v", "m/s", "Sway velocity, body axes"),
+    ("w", "m/s", "Heave velocity, body axes"),
+    ("p", "rad/s", "Roll rate, body axes"),
+    ("q", "rad/s", "Pitch rate, body axes"),
+    ("r", "rad/s", "Yaw rate, body axes"),
+)
+
+PLANT_VARIABLES = (
+    Variable("thrust", "input", "N", "Propeller thrust along the body x axis", 0.0),
+    Variable("fin_pitch_moment", "input", "N.m",
+             "Commanded stern-plane pitch moment (saturated at fin_moment_limit)", 0.0),
+    Variable("fin_yaw_moment", "input", "N.m",
+             "Commanded stern-plane yaw moment (saturated at fin_moment_limit)", 0.0),
+) + tuple(Variable(name, "output", unit, description) for name, unit, description in _STATE_OUTPUTS) + (
+    Variable("wave_elevation", "output", "m", "Free-surface elevation above the vehicle (positive up)"),
+    Variable("flow_u", "output", "m/s", "Background flow at the CB, body x component"),
+    Variable("flow_v", "output", "m/s", "Background flow at the CB, body y component"),
+    Variable("flow_w", "output", "m/s", "Background flow at the CB, body z component"),
+    Variable("flow_du", "output", "m/s2",
+             "Total time derivative of the body-axes flow along the motion, x component"),
+    Variable("flow_dv", "output", "m/s2",
+             "Total time derivative of the body-axes flow along the motion, y component"),
+    Variable("flow_dw", "output", "m/s2",
+             "Total time derivative of the body-axes flow along the motion, z component"),
+    # seaway
+    Variable("wave_model", "parameter", "1",
+             "Seaway: 0 calm, 1 regular wave, 2 Pierson-Moskowitz, 3 JONSWAP", PIERSON_MOSKOWITZ,
+             "Integer"),
+    Variable("wave_amplitude", "parameter", "m", "Regular wave: amplitude A", 0.7396),
+    Variable("wave_frequency", "parameter", "rad/s", "Regular wave: angular frequency omega", 0.8603),
+    Variable("wave_phase", "parameter", "rad", "Regular wave: phase epsilon", 0.0),
+    Variable("wave_heading", "parameter", "rad",
+             "Propagation direction of the waves (mean direction for a spread sea), from North "
+             "towards East", 0.0),
+    Variable("wind_speed", "parameter", "m/s", "Pierson-Moskowitz: wind speed at 19.5 m", 10.0),
+    Variable("n_waves", "parameter", "1", "Spectral seaways: number of wave components", 15,
+             "Integer"),
+    Variable("omega_min", "parameter", "rad/s", "Spectral seaways: lowest component frequency", 0.6),
+    Variable("omega_max", "parameter", "rad/s", "Spectral seaways: highest component frequency", 2.0),
+    Variable("seed", "parameter", "1", "Spectral seaways: seed of the random phases (and headings)",
+             0, "Integer"),
+    Variable("significant_wave_height", "parameter", "m", "JONSWAP: significant wave height Hs",
+             pierson_moskowitz_significant_wave_height(10.0)),
+    Variable("peak_period", "parameter", "s", "JONSWAP: peak period Tp",
+             2.0 * math.pi / pierson_moskowitz_peak_frequency(10.0)),
+    Variable("jonswap_gamma", "parameter", "1", "JONSWAP: peak enhancement factor gamma (1 = PM)", 3.3),
+    Variable("spreading_exponent", "parameter", "1",
+             "Spectral seaways: cos-2s spreading exponent s (0 = unidirectional)", 0.0),
+    Variable("water_depth", "parameter", "m", "Water depth (0 = deep water)", 0.0),
+    # vehicle (Table I)
+    Variable("mass", "parameter", "kg", "Vehicle mass m", _VEHICLE.mass),
+    Variable("length", "parameter", "m", "Hull length L (ellipsoid semi-axis L/2)", _VEHICLE.length),
+    Variable("beam", "parameter", "m", "Hull beam B (semi-axis B/2)", _VEHICLE.beam),
+    Variable("draft", "parameter", "m", "Hull draft D (semi-axis D/2)", _VEHICLE.draft),
+    Variable("rho", "parameter", "kg/m3", "Water density", _VEHICLE.rho),
+    Variable("g", "parameter", "m/s2", "Gravitational acceleration", _VEHICLE.g),
+    Variable("r_cm", "parameter", "m", "Centre of mass below the centre of buoyancy", _VEHICLE.r_cm),
+    Variable("r_sp", "parameter", "m", "Stern-plane moment arm behind the centre of buoyancy",
+             _VEHICLE.r_sp),
+    Variable("cd0", "parameter", "1", "Parasite drag coefficient C_D0 (frontal area)", _VEHICLE.cd0),
+    Variable("cd1", "parameter", "1", "Induced drag coefficient C_D1, per rad^2", _VEHICLE.cd1),
+    Variable("cl_alpha", "parameter", "1", "Lift-curve slope C_L_alpha, per rad", _VEHICLE.cl_alpha),
+    Variable("roll_damping", "parameter", "N.m.s", "Linear roll damping", _VEHICLE.roll_damping),
+    Variable("pitch_damping", "parameter", "N.m.s", "Linear pitch damping", _VEHICLE.pitch_damping),
+    Variable("yaw_damping", "parameter", "N.m.s", "Linear yaw damping", _VEHICLE.yaw_damping),
+    Variable("fin_moment_limit", "parameter", "N.m", "Saturation of the stern-plane moments",
+             _VEHICLE.fin_moment_limit),
+    # initial state
+    Variable("x0", "parameter", "m", "Initial North position", 0.0),
+    Variable("y0", "parameter", "m", "Initial East position", 0.0),
+    Variable("z0", "parameter", "m", "Initial depth (> 0)", 12.0),
+    Variable("phi0", "parameter", "rad", "Initial roll angle", 0.0),
+    Variable("theta0", "parameter", "rad", "Initial pitch angle", 0.0),
+    Variable("psi0", "parameter", "rad", "Initial yaw angle", 0.0),
+    Variable("u0", "parameter", "m/s", "Initial surge velocity", 0.0),
+    Variable("v0", "parameter", "m/s", "Initial sway velocity", 0.0),
+    Variable("w0", "parameter", "m/s", "Initial heave velocity", 0.0),
+    Variable("p0", "parameter", "rad/s", "Initial roll rate", 0.0),
+    Variable("q0", "parameter", "rad/s", "Initial pitch rate", 0.0),
+    Variable("r0", "parameter", "rad/s", "Initial yaw rate", 0.0),
+    # numerics
+    Variable("max_step", "parameter", "s",
+             "Largest internal RK4 step; a communication step h is split into ceil(h/max_step) "
+             "equal substeps", 0.01),
+)
+
+#: Plant outputs a controller reads, with their plant descriptions.
+_PLANT = {variable.name: variable for variable in PLANT_VARIABLES}
+
+
+def _measured(name):
+    """A controller input fed by the plant output ``name``; it starts at the
+    plant's initial value (``z`` at ``z0``) where the plant has one."""
+    plant = _PLANT[name]
+    initial = _PLANT.get(name + "0")
+    return Variable(name, "input", plant.unit, f"Measured: {plant.description[0].lower()}"
+                    f"{plant.description[1:]}", initial.start if initial else 0.0)
+
+
+_COMMANDS = (
+    Variable("thrust", "output", "N", "Commanded propeller thrust f_u"),
+    Variable("fin_pitch_moment", "output", "N.m", "Commanded stern-plane pitch moment tau_theta"),
+    Variable("fin_yaw_moment", "output", "N.m", "Commanded stern-plane yaw moment tau_psi"),
+)
+
+_PD_PARAMETERS = (
+    Variable("depth_setpoint", "parameter", "m", "Desired depth z_d", _PD.depth_setpoint),
+    Variable("heading_setpoint", "parameter", "rad", "Desired heading psi_d", _PD.heading_setpoint),
+    Variable("kp_pitch", "parameter", "N.m/rad", "Pitch proportional gain", _PD.kp_pitch),
+    Variable("kd_pitch", "parameter", "N.m.s/rad", "Pitch derivative gain", _PD.kd_pitch),
+    Variable("kp_yaw", "parameter", "N.m/rad", "Yaw proportional gain", _PD.kp_yaw),
+    Variable("kd_yaw", "parameter", "N.m.s/rad", "Yaw derivative gain", _PD.kd_yaw),
+    Variable("look_ahead", "parameter", "1", "Look-ahead factor k_x (distance k_x L)",
+             _PD.look_ahead),
+    Variable("vehicle_length", "parameter", "m", "Vehicle length L", _PD.vehicle_length),
+    Variable("thrust_command", "parameter", "N", "Constant thrust f_u", _PD.thrust_command),
+    Variable("moment_limit", "parameter", "N.m", "Saturation of the commanded moments",
+             _PD.moment_limit),
+)
+
+#: DepthHeadingPD: the paper's PD law (eq. 8).
+PD_VARIABLES = (tuple(_measured(name) for name in DepthHeadingPD.inputs) + _COMMANDS
+                + _PD_PARAMETERS)
+
+#: DepthHeadingFeedforward: the PD law plus wave feedforward; reads the flow outputs too.
+FEEDFORWARD_VARIABLES = (
+    tuple(_measured(name) for name in DepthHeadingFeedforward.inputs) + _COMMANDS + _PD_PARAMETERS
+    + (Variable("cruise_speed", "parameter", "m/s",
+                "Speed through the water U used by the feedforward", _FEEDFORWARD.cruise_speed),
+       Variable("feedforward_lead", "parameter", "s",
+                "Lead T of the feedforward pitch: atan((W + T dW/dt) / U)",
+                _FEEDFORWARD.feedforward_lead)))
