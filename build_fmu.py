@@ -3,21 +3,24 @@
     python build_fmu.py [--dest DIR]        # default build/fmus/
 
 Each FMU bundles its script from ``fmu_src/``, the physics package
-``uvwaves`` and the adapter package ``uvwaves_fmi``. All three are copied
-under names that carry a hash of their sources (``uvwaves_<tag>``, ...),
-because a pythonfmu FMU imports its modules into the host's interpreter:
-with plain names, a host that has ``uvwaves`` imported, or two FMUs built
-from different sources, would share (or silently swap) code. The same tag
-makes the GUID, so it identifies the source version of an FMU.
+``uvwaves``, the adapter package ``uvwaves_fmi`` and pythonfmu's Python
+files. All four are stored under names that carry a hash of their sources
+(``uvwaves_<tag>``, ``pythonfmu_<tag>``, ...), because a pythonfmu FMU
+imports its modules into the host's interpreter: with plain names, a host
+that has ``uvwaves`` or ``pythonfmu`` imported, or two FMUs built from
+different sources, would share (or silently swap) code, and a host that
+imports pythonfmu after loading an FMU would get the FMU's copy. The same
+tag is the FMU's ``version`` and makes its GUID.
 """
 
 import argparse
 import hashlib
+from importlib import metadata
 import pathlib
 import re
-import shutil
 import sys
 import tempfile
+import zipfile
 
 HERE = pathlib.Path(__file__).resolve().parent
 SOURCE = HERE / "fmu_src"
@@ -32,6 +35,7 @@ FMUS = {
 
 DEFAULT_DEST = HERE / "build" / "fmus"
 _IMPORT = re.compile(r"^(\s*(?:from|import)\s+)(uvwaves_fmi|uvwaves)\b", re.MULTILINE)
+_PYTHONFMU_IMPORT = re.compile(r"^(\s*(?:from|import)\s+)pythonfmu\b", re.MULTILINE)
 
 
 def _package_files(package):
@@ -39,8 +43,9 @@ def _package_files(package):
 
 
 def source_tag(script):
-    """Hash of everything an FMU bundles: its script and both packages."""
-    digest = hashlib.sha256()
+    """Hash of everything an FMU bundles: its script, both packages and the
+    pythonfmu version."""
+    digest = hashlib.sha256(metadata.version("pythonfmu").encode())
     for path in [SOURCE / script] + [f for p in PACKAGES for f in _package_files(p)]:
         digest.update(path.relative_to(SOURCE).as_posix().encode())
         digest.update(path.read_bytes())
@@ -49,6 +54,29 @@ def source_tag(script):
 
 def _rename_imports(text, tag):
     return _IMPORT.sub(lambda m: f"{m.group(1)}{m.group(2)}_{tag}", text)
+
+
+def _rename_pythonfmu(built, final, tag):
+    """Copy the FMU, moving resources/pythonfmu/ to resources/pythonfmu_<tag>/.
+
+    The build itself needs the installed pythonfmu (its builder checks the
+    slave's base class), so the rename happens on the finished archive.
+    """
+    prefix = "resources/pythonfmu/"
+    with zipfile.ZipFile(built) as source, zipfile.ZipFile(final, "w", zipfile.ZIP_DEFLATED) as target:
+        for entry in source.infolist():
+            data = source.read(entry)
+            name = entry.filename
+            if name.startswith(prefix):
+                name = f"resources/pythonfmu_{tag}/" + name[len(prefix):]
+            if name.startswith("resources/") and name.endswith(".py"):
+                data = _PYTHONFMU_IMPORT.sub(lambda m: f"{m.group(1)}pythonfmu_{tag}",
+                                             data.decode("utf-8")).encode("utf-8")
+            target.writestr(name, data)
+        binaries = [n for n in source.namelist() if n.startswith("binaries/")]
+    if not binaries:
+        raise RuntimeError(f"{final}: pythonfmu wrote no binaries; is the pythonfmu in use an "
+                           "FMU's bundled copy instead of the installed package?")
 
 
 def build_one(model_identifier, dest):
@@ -81,9 +109,11 @@ def build_one(model_identifier, dest):
         sys.path.insert(0, added_path)
         before = set(sys.modules)
         try:
-            built = FmuBuilder.build_FMU(script_copy, dest=dest / f"{model_identifier}.fmu",
+            built = FmuBuilder.build_FMU(script_copy, dest=temp / f"{model_identifier}.fmu",
                                          project_files=project, canGetAndSetFMUstate=True,
                                          canSerializeFMUstate=True)
+            final = dest / f"{model_identifier}.fmu"
+            _rename_pythonfmu(built, final, tag)
         finally:
             # The builder imports the script; leave this process as it was.
             for name in set(sys.modules) - before:
@@ -92,7 +122,7 @@ def build_one(model_identifier, dest):
             for entry in (added_path, str(temp)):
                 while entry in sys.path:
                     sys.path.remove(entry)
-    return pathlib.Path(built)
+    return final
 
 
 def build_all(dest=DEFAULT_DEST):

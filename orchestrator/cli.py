@@ -1,8 +1,17 @@
 """The ``uvwaves`` command line.
 
-``uvwaves simulate CASE`` runs one of the paper's cases in process with
-:func:`uvwaves.simulate` (no FMI) and writes ``results.csv``, ``run.json``
-and ``plot.png``.
+=====================  ===============================================================
+``build``              build the FMUs into the build folder
+``run SCENARIO``       co-simulate a scenario file: results.csv, run.json, plot.png
+``plot RESULTS.csv``   redraw the plot of a run
+``figures``            the paper's Figures 3, 4, 5, 7 and 8 as PNG files
+``compare-controllers``  RMS depth error of both controllers in both seaways
+``simulate CASE``      a paper case in process with uvwaves.simulate (no FMI)
+``verify``             the physics checks with their measured figures
+=====================  ===============================================================
+
+Errors in what the user gave (a scenario, an argument) end with one line on
+stderr and exit status 2; a run that stops early exits with status 1.
 """
 
 import argparse
@@ -18,8 +27,9 @@ from tqdm import tqdm
 import uvwaves
 from uvwaves.control import depth_guidance
 
-from .plots import plot_depth_pitch_heading
+from .plots import plot_depth_pitch_heading, plot_run
 from .results import package_versions, write_csv, write_run_record
+from .scenario import ScenarioError
 
 #: The paper's three cases (Section IV and PHYSICS.md §3.1, §7.4).
 PAPER_CASES = {
@@ -59,7 +69,7 @@ def _columns(result):
 
 def command_simulate(arguments):
     """Run a paper case monolithically; returns the process exit code."""
-    out = pathlib.Path(arguments.out)
+    out = pathlib.Path(arguments.out or pathlib.Path("results") / f"{arguments.case}_monolithic")
     out.mkdir(parents=True, exist_ok=True)
     controller = uvwaves.DepthHeadingPD()
     seaway = paper_seaway(arguments.case, arguments.seed)
@@ -154,6 +164,118 @@ def command_verify(arguments):
     return 0
 
 
+class _Progress:
+    """A tqdm bar fed by the master's progress callback."""
+
+    def __init__(self, label, quiet):
+        self.label, self.quiet, self.bar = label, quiet, None
+
+    def __call__(self, done, total):
+        if self.bar is None:
+            self.bar = tqdm(total=total, unit="step", desc=self.label, disable=self.quiet,
+                            mininterval=0.5, leave=False)
+        if done % 100 == 0 or done == total:
+            self.bar.update(done - self.bar.n)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _run(scenario, out, arguments, label):
+    from .run import run_scenario
+
+    progress = _Progress(label, getattr(arguments, "quiet", False))
+    try:
+        return run_scenario(scenario, out, getattr(arguments, "fmu_dir", None), progress)
+    finally:
+        progress.close()
+
+
+def command_build(arguments):
+    from .fmus import builder
+
+    for name, path in builder().build_all(arguments.dest).items():
+        print(f"{name}: {path} ({path.stat().st_size / 1024:.0f} kB)")
+    return 0
+
+
+def command_run(arguments):
+    scenario_path = pathlib.Path(arguments.scenario)
+    out = pathlib.Path(arguments.out or pathlib.Path("results") / scenario_path.stem)
+    outcome = _run(scenario_path, out, arguments, scenario_path.stem)
+    record = outcome.record
+    if not outcome.ok:
+        print(f"uvwaves: run stopped ({outcome.status}): {outcome.message}; partial results in "
+              f"{out}/", file=sys.stderr)
+        return 1
+    print(f"{scenario_path.stem}: {record['end_time_s']:.1f} s simulated in "
+          f"{record['wall_time_s']:.1f} s ({record['real_time_factor']:.0f}x real time); "
+          f"results in {out}/")
+    return 0
+
+
+def command_plot(arguments):
+    results = pathlib.Path(arguments.results)
+    if not results.is_file():
+        raise ScenarioError(results, "file", "not found")
+    record_path = results.parent / "run.json"
+    record = json.loads(record_path.read_text()) if record_path.is_file() else None
+    out = pathlib.Path(arguments.out or results.with_name("plot.png"))
+    if not plot_run(results, out, record):
+        print(f"uvwaves: {results} has fewer than two rows: nothing to plot", file=sys.stderr)
+        return 1
+    print(out)
+    return 0
+
+
+def command_figures(arguments):
+    from .figures import write_figures
+
+    progress = _Progress("figures", arguments.quiet)
+    try:
+        paths = write_figures(arguments.out, progress, arguments.fmu_dir)
+    finally:
+        progress.close()
+    for number, path in sorted(paths.items()):
+        print(f"figure {number}: {path}")
+    return 0
+
+
+def rms_depth_error(outcome, start=20.0, stop=60.0):
+    """RMS of z - z_d over [start, stop] s of a run [m]."""
+    columns, _ = outcome.results()
+    depth_setpoint = outcome.record["setpoints"]["depth_setpoint"]
+    window = (columns["time"] >= start - 1e-9) & (columns["time"] <= stop + 1e-9)
+    return float(np.sqrt(np.mean((columns["plant.z"][window] - depth_setpoint) ** 2)))
+
+
+def command_compare_controllers(arguments):
+    from .figures import SCENARIOS
+
+    out = pathlib.Path(arguments.out)
+    table = {}
+    for seaway in ("regular_wave", "natural_seaway"):
+        table[seaway] = {}
+        for controller, suffix in (("DepthHeadingPD", ""), ("DepthHeadingFeedforward", "_feedforward")):
+            name = f"{seaway}{suffix}"
+            outcome = _run(SCENARIOS / f"{name}.toml", out / name, arguments, name)
+            if not outcome.ok:
+                print(f"uvwaves: {name} stopped ({outcome.status}): {outcome.message}",
+                      file=sys.stderr)
+                return 1
+            table[seaway][controller] = rms_depth_error(outcome)
+    if arguments.json:
+        print(json.dumps(table))
+        return 0
+    print("RMS depth error over t in [20, 60] s [m]")
+    print(f"{'seaway':<16}{'DepthHeadingPD':>16}{'DepthHeadingFeedforward':>26}{'ratio':>8}")
+    for seaway, values in table.items():
+        pd, ff = values["DepthHeadingPD"], values["DepthHeadingFeedforward"]
+        print(f"{seaway:<16}{pd:>16.4f}{ff:>26.4f}{ff / pd:>8.3f}")
+    return 0
+
+
 def _positive(text):
     value = float(text)
     if not (value > 0 and math.isfinite(value)):
@@ -170,9 +292,54 @@ def _seed(text):
 
 def build_parser():
     parser = argparse.ArgumentParser(
-        prog="uvwaves", description="An underwater vehicle in ocean waves (Battista & Woolsey).")
+        prog="uvwaves", description="An underwater vehicle in ocean waves (Battista & Woolsey), "
+                                    "as FMI co-simulation components.")
     parser.add_argument("--version", action="version", version=f"uvwaves {uvwaves.__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
+
+    build = commands.add_parser("build", help="build the FMUs",
+                                description="Build UnderwaterVehicle, DepthHeadingPD and "
+                                            "DepthHeadingFeedforward (FMI 2.0 co-simulation).")
+    build.add_argument("--dest", default=None, help="output folder (default: the FMU build "
+                                                     "folder, build/fmus or $UVWAVES_FMU_DIR)")
+    build.set_defaults(handler=command_build)
+
+    run = commands.add_parser("run", help="co-simulate a scenario file",
+                              description="Co-simulate a TOML scenario (building the FMUs when "
+                                          "missing or older than their sources) and write "
+                                          "results.csv, run.json and plot.png.")
+    run.add_argument("scenario", help="scenario file, e.g. scenarios/natural_seaway.toml")
+    run.add_argument("--out", default=None, help="output folder (default results/SCENARIO)")
+    run.add_argument("--fmu-dir", default=None, help="FMU build folder (default build/fmus)")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.set_defaults(handler=command_run)
+
+    plot = commands.add_parser("plot", help="redraw the plot of a run",
+                               description="Plot depth, pitch and heading of a results.csv "
+                                           "(set-points from the run.json beside it).")
+    plot.add_argument("results", help="results.csv of a run")
+    plot.add_argument("--out", default=None, help="PNG file (default plot.png beside the CSV)")
+    plot.set_defaults(handler=command_plot)
+
+    figures = commands.add_parser("figures", help="the paper's Figures 3, 4, 5, 7 and 8",
+                                  description="Write figure3.png ... figure8.png.")
+    figures.add_argument("--out", default="figures", help="output folder (default figures/)")
+    figures.add_argument("--fmu-dir", default=None, help="FMU build folder")
+    figures.add_argument("--quiet", action="store_true", help="no progress bar")
+    figures.set_defaults(handler=command_figures)
+
+    compare = commands.add_parser(
+        "compare-controllers", help="RMS depth error of both controllers in both seaways",
+        description="Run the regular-wave and natural-seaway scenarios with DepthHeadingPD "
+                    "and DepthHeadingFeedforward; print the RMS depth error over t in "
+                    "[20, 60] s.")
+    compare.add_argument("--json", action="store_true", help="print one JSON object (metres)")
+    compare.add_argument("--out", default="results/compare-controllers",
+                         help="folder for the four runs")
+    compare.add_argument("--fmu-dir", default=None, help="FMU build folder")
+    compare.add_argument("--quiet", action="store_true", help="no progress bars")
+    compare.set_defaults(handler=command_compare_controllers)
+
     simulate = commands.add_parser(
         "simulate", help="run a paper case in process (no FMI)",
         description="Run one of the paper's cases with uvwaves.simulate and write "
@@ -200,10 +367,11 @@ def build_parser():
 def main(argv=None):
     """Entry point of the ``uvwaves`` console script."""
     arguments = build_parser().parse_args(argv)
-    if getattr(arguments, "out", "") is None:
-        arguments.out = str(pathlib.Path("results") / arguments.case)
     try:
         return arguments.handler(arguments)
+    except ScenarioError as error:
+        print(f"uvwaves: {error}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("uvwaves: interrupted", file=sys.stderr)
         return 130

@@ -6,7 +6,11 @@ matplotlib.use("Agg")  # files only: no display is needed or assumed
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["plot_depth_pitch_heading"]
+from uvwaves.control import depth_guidance  # noqa: E402
+
+from .results import read_csv  # noqa: E402
+
+__all__ = ["plot_depth_pitch_heading", "plot_run"]
 
 
 def _narrow_heading_axis(axis, time, heading, heading_setpoint):
@@ -46,7 +50,7 @@ def plot_depth_pitch_heading(path, time, depth, pitch, heading, depth_setpoint=N
     panels = (
         (axes[0], np.asarray(depth, dtype=float), depth_setpoint, 1.0, "depth z [m]", r"$z_d$"),
         (axes[1], np.asarray(pitch, dtype=float), pitch_setpoint, 180.0 / np.pi,
-         r"pitch $\theta$ [deg]", r"$\theta_d$"),
+         r"pitch $\theta$ [deg]", r"$\theta_d$ (guidance)"),
         (axes[2], np.asarray(heading, dtype=float), heading_setpoint, 180.0 / np.pi,
          r"heading $\psi$ [deg]", r"$\psi_d$"),
     )
@@ -67,3 +71,44 @@ def plot_depth_pitch_heading(path, time, depth, pitch, heading, depth_setpoint=N
         axes[0].set_title(title)
     figure.savefig(path, dpi=120)
     plt.close(figure)
+
+
+def _vehicle_prefix(columns):
+    for name in columns:
+        if name.endswith(".z"):
+            prefix = name[:-2]
+            if f"{prefix}.theta" in columns and f"{prefix}.psi" in columns:
+                return prefix
+    return None
+
+
+def plot_run(csv_path, png_path, record=None):
+    """Plot a results CSV (as written by ``uvwaves run``) as depth/pitch/heading.
+
+    The vehicle is the instance with ``z``, ``theta`` and ``psi`` columns;
+    set-points come from the run record (``run.json``) when given: the
+    pitch set-point drawn is the look-ahead guidance ``theta_d(z)``.
+    Returns False (and writes nothing) when there is nothing to plot.
+    """
+    columns, _ = read_csv(csv_path)
+    prefix = _vehicle_prefix(columns)
+    if prefix is None:
+        raise ValueError(f"{csv_path}: no INSTANCE.z, INSTANCE.theta and INSTANCE.psi columns "
+                         "to plot")
+    if len(columns["time"]) < 2:
+        return False
+    setpoints = (record or {}).get("setpoints") or {}
+    depth = columns[f"{prefix}.z"]
+    pitch_setpoint = None
+    if {"depth_setpoint", "look_ahead", "vehicle_length"} <= set(setpoints):
+        pitch_setpoint = np.array([depth_guidance(z, setpoints["depth_setpoint"],
+                                                  setpoints["look_ahead"],
+                                                  setpoints["vehicle_length"]) for z in depth])
+    title = (record or {}).get("scenario", {}).get("title")
+    status = (record or {}).get("status", "ok")
+    if status != "ok":
+        title = f"{title or ''} [stopped: {status}]"
+    plot_depth_pitch_heading(png_path, columns["time"], depth, columns[f"{prefix}.theta"],
+                             columns[f"{prefix}.psi"], setpoints.get("depth_setpoint"),
+                             pitch_setpoint, setpoints.get("heading_setpoint"), title=title)
+    return True

@@ -13,7 +13,7 @@ from importlib import metadata
 
 import numpy as np
 
-__all__ = ["write_csv", "read_csv", "write_run_record", "package_versions"]
+__all__ = ["write_csv", "read_csv", "CsvRecorder", "write_run_record", "package_versions"]
 
 _HEADER = re.compile(r"^\s*(?P<name>[^\[\]]+?)\s*(\[(?P<unit>[^\]]*)\])?\s*$")
 
@@ -34,6 +34,36 @@ def write_csv(path, columns):
         writer.writerow([f"{name} [{columns[name][1]}]" for name in names])
         for row in zip(*arrays):
             writer.writerow([repr(float(value)) for value in row])
+
+
+class CsvRecorder:
+    """Write a results CSV row by row as a run produces it.
+
+    Rows are flushed every ``flush_every`` rows and on :meth:`close`, so a
+    run that fails or is interrupted keeps everything it computed.
+    """
+
+    def __init__(self, path, names, units, flush_every=200):
+        self._handle = open(path, "w", newline="")
+        self._writer = csv.writer(self._handle)
+        self._writer.writerow(["time [s]"] + [f"{name} [{unit}]" for name, unit in zip(names, units)])
+        self._flush_every = flush_every
+        self.rows = 0
+
+    def __call__(self, time, values):
+        self._writer.writerow([repr(float(time))] + [repr(float(value)) for value in values])
+        self.rows += 1
+        if self.rows % self._flush_every == 0:
+            self._handle.flush()
+
+    def close(self):
+        self._handle.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
 
 
 def read_csv(path):

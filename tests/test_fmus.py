@@ -45,8 +45,8 @@ def cosimulate(plant, controller, duration, step, record=("z",)):
         time = k * step
         controller.set(dict(zip(measured, plant.get(measured))))
         plant.set(dict(zip(COMMANDS, controller.get(COMMANDS))))
-        assert controller.step(time, step) == "OK"
-        assert plant.step(time, step) == "OK"
+        assert controller.step(time, step) == "ok"
+        assert plant.step(time, step) == "ok"
         history.append(plant.get(list(record)))
     return np.array(history)
 
@@ -54,7 +54,7 @@ def cosimulate(plant, controller, duration, step, record=("z",)):
 def run_plant(plant, duration, step, start=0.0):
     history = []
     for k in range(round(duration / step)):
-        assert plant.step(start + k * step, step) == "OK"
+        assert plant.step(start + k * step, step) == "ok"
         history.append(plant.get(STATE_OUTPUTS))
     return np.array(history)
 
@@ -269,7 +269,7 @@ def test_two_plants_in_one_process_stay_independent(fmus, instances):
         plant.set({"thrust": 50.0})
     history_a, history_b = [], []
     for k in range(40):
-        assert a.step(k * 0.05, 0.05) == "OK" and b.step(k * 0.05, 0.05) == "OK"
+        assert a.step(k * 0.05, 0.05) == "ok" and b.step(k * 0.05, 0.05) == "ok"
         history_a.append(a.get(["z"])[0])
         history_b.append(b.get(["z"])[0])
     ref_a = uvwaves.simulate(seaway=uvwaves.Seaway.pierson_moskowitz(10.0, seed=1),
@@ -343,19 +343,19 @@ def test_fmus_run_with_only_fmpy_numpy_and_scipy(fmus, tmp_path):
 ])
 def test_invalid_parameter_fails_initialization_without_fatal(fmus, instances, parameters, name):
     plant = instances(fmus["UnderwaterVehicle"], parameters=parameters)
-    errors = [message for status, message in plant.messages if status == "ERROR"]
+    errors = [message for status, message in plant.messages if status == "error"]
     assert len(errors) == 1, plant.messages
     assert f"'{name}'" in errors[0] and "allowed" in errors[0]
-    assert plant.step(0.0, 0.01) == "DISCARD"
+    assert plant.step(0.0, 0.01) == "discard"
     assert "refused" in plant.messages[-1][1] and f"'{name}'" in plant.messages[-1][1]
     plant.get(["z"])  # the instance is still alive and answers
 
 
 def test_invalid_controller_parameter(fmus, instances):
     controller = instances(fmus["DepthHeadingPD"], parameters={"look_ahead": 0.0})
-    assert any(status == "ERROR" and "'look_ahead'" in message
+    assert any(status == "error" and "'look_ahead'" in message
                for status, message in controller.messages)
-    assert controller.step(0.0, 0.01) == "DISCARD"
+    assert controller.step(0.0, 0.01) == "discard"
 
 
 @pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
@@ -365,27 +365,27 @@ def test_nonfinite_input_discards_and_keeps_last_outputs(fmus, instances, value)
     run_plant(plant, 1.0, 0.05)
     last = plant.get(STATE_OUTPUTS)
     plant.set({"fin_pitch_moment": value})
-    assert plant.step(1.0, 0.05) == "DISCARD"
+    assert plant.step(1.0, 0.05) == "discard"
     status, message = plant.messages[-1]
-    assert status == "DISCARD" and "'fin_pitch_moment'" in message and "t = 1.0 s" in message
+    assert status == "discard" and "'fin_pitch_moment'" in message and "t = 1.0 s" in message
     assert plant.get(STATE_OUTPUTS) == last
     controller = instances(fmus["DepthHeadingPD"], parameters={})
     good = controller.get(COMMANDS)
     controller.set({"z": value})
     assert controller.get(COMMANDS) == good
-    assert controller.step(0.0, 0.05) == "DISCARD"
+    assert controller.step(0.0, 0.05) == "discard"
     assert "'z'" in controller.messages[-1][1]
 
 
 def test_broaching_discards_with_time_and_keeps_last_outputs(fmus, instances):
     plant = instances(fmus["UnderwaterVehicle"], parameters={"z0": 1.5, "wave_model": 1})
     plant.set({"thrust": 50.0, "fin_pitch_moment": 60.0})
-    last, status, time = None, "OK", 0.0
-    while status == "OK" and time < 60.0:
+    last, status, time = None, "ok", 0.0
+    while status == "ok" and time < 60.0:
         last = plant.get(STATE_OUTPUTS)
         status = plant.step(time, 0.05)
         time += 0.05
-    assert status == "DISCARD"
+    assert status == "discard"
     message = plant.messages[-1][1]
     assert "broached" in message and "t = " in message
     assert plant.get(STATE_OUTPUTS) == last
@@ -408,5 +408,5 @@ def test_many_instances_in_one_process(fmus):
     for k in range(40):
         for name in ("DepthHeadingPD", "UnderwaterVehicle"):
             instance = Instance(fmus[name], name=f"{name}{k}", parameters={})
-            assert instance.step(0.0, 0.01) == "OK"
+            assert instance.step(0.0, 0.01) == "ok"
             instance.close()

@@ -1,0 +1,108 @@
+"""The paper's figures: 3 (cylinder check), 4 (spectra), 5 (free surface), 7 and 8 (runs).
+
+Figures 7 and 8 are co-simulations of the shipped scenarios, through the
+FMUs, exactly as ``uvwaves run`` does them.
+"""
+
+import pathlib
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from uvwaves.cylinder import CylinderInWave  # noqa: E402
+from uvwaves.waves import Seaway, pierson_moskowitz  # noqa: E402
+
+from .fmus import ROOT  # noqa: E402
+from .run import run_scenario  # noqa: E402
+
+__all__ = ["figure3", "figure4", "figure5", "write_figures", "SCENARIOS"]
+
+SCENARIOS = ROOT / "scenarios"
+
+
+def figure3(path, case=None):
+    """Force on a fixed cylinder in a wave: exact potential flow against the model.
+
+    Forces are shown as coefficients ``F / (rho g A 2a)`` per unit length
+    (the paper does not give its normalisation), in ``i1``, ``i3`` and
+    magnitude, over two wave periods of the paper's case.
+    """
+    case = case or CylinderInWave()
+    times, exact, model = case.time_series(n_periods=2.0, n_samples=240)
+    scale = case.rho * case.gravity * case.amplitude * 2.0 * case.radius
+    figure, axes = plt.subplots(3, 1, figsize=(8.0, 7.5), sharex=True, constrained_layout=True)
+    series = ((exact[:, 0], model[:, 0], r"$C_{x}$ ($i_1$)"),
+              (exact[:, 1], model[:, 1], r"$C_{z}$ ($i_3$, down)"),
+              (np.linalg.norm(exact, axis=1), np.linalg.norm(model, axis=1), r"$|C|$"))
+    for axis, (a, b, label) in zip(axes, series):
+        axis.plot(times, a / scale, color="black", linewidth=2.2, label="exact potential flow")
+        axis.plot(times, b / scale, color="tab:orange", linestyle="--", linewidth=1.4,
+                  label="model, eq. (3)")
+        axis.set_ylabel(label)
+        axis.grid(True, alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize="small")
+    axes[2].set_xlabel("time t [s]")
+    axes[0].set_title(f"Fixed cylinder in a plane progressive wave, force coefficients "
+                      f"F / (ρ g A 2a)\na = {case.radius} m, h = {case.depth} m, "
+                      f"A = {case.amplitude} m, ω = {case.frequency} rad/s, "
+                      f"ka = {case.wavenumber * case.radius:.4f}", fontsize="medium")
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+
+
+def figure4(path, wind_speeds=(5.0, 10.0, 15.0, 20.0)):
+    """The Pierson-Moskowitz spectrum (eq. 6) for several wind speeds."""
+    omega = np.linspace(0.2, 3.0, 600)
+    figure, axis = plt.subplots(figsize=(8.0, 4.8), constrained_layout=True)
+    for speed in wind_speeds:
+        axis.plot(omega, pierson_moskowitz(omega, speed), label=f"U = {speed:g} m/s")
+    axis.set_xlabel("frequency ω [rad/s]")
+    axis.set_ylabel("S(ω) [m² s]")
+    axis.set_title("Pierson–Moskowitz spectrum, eq. (6)")
+    axis.grid(True, alpha=0.3)
+    axis.legend()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+
+
+def figure5(path, seed=0):
+    """The free surface of the paper's natural seaway (U = 10 m/s, 15 waves)."""
+    seaway = Seaway.pierson_moskowitz(10.0, n_waves=15, omega_min=0.6, omega_max=2.0, seed=seed)
+    x = np.linspace(0.0, 200.0, 401)
+    t = np.linspace(0.0, 60.0, 301)
+    elevation = np.array([seaway.elevation(x, 0.0, time) for time in t])
+    figure, (top, bottom) = plt.subplots(2, 1, figsize=(8.0, 7.0), constrained_layout=True,
+                                         gridspec_kw={"height_ratios": (1, 2)})
+    top.plot(x, elevation[0], color="tab:blue")
+    top.set_xlabel("x [m] (direction of travel)")
+    top.set_ylabel("η [m]")
+    top.set_title(f"Free surface, Pierson–Moskowitz U = 10 m/s, 15 waves on [0.6, 2] rad/s, "
+                  f"seed {seed} (Hs = {seaway.significant_wave_height:.3f} m)", fontsize="medium")
+    top.grid(True, alpha=0.3)
+    image = bottom.pcolormesh(x, t, elevation, cmap="RdBu_r", shading="auto",
+                              vmin=-np.max(np.abs(elevation)), vmax=np.max(np.abs(elevation)))
+    bottom.set_xlabel("x [m]")
+    bottom.set_ylabel("time t [s]")
+    figure.colorbar(image, ax=bottom, label="elevation η [m] (positive up)")
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+
+
+def write_figures(out, progress=None, fmu_directory=None):
+    """Write figure3.png ... figure8.png into ``out``; returns their paths."""
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {}
+    for number, make in ((3, figure3), (4, figure4), (5, figure5)):
+        paths[number] = out / f"figure{number}.png"
+        make(paths[number])
+    for number, name in ((7, "regular_wave"), (8, "natural_seaway")):
+        outcome = run_scenario(SCENARIOS / f"{name}.toml", out / name, fmu_directory, progress)
+        if not outcome.ok:
+            raise RuntimeError(f"figure {number}: the {name} run stopped: {outcome.message}")
+        paths[number] = out / f"figure{number}.png"
+        (out / name / "plot.png").replace(paths[number])
+    return paths

@@ -1,0 +1,81 @@
+"""Finding and building the project's FMUs.
+
+A scenario names an FMU by path or by the name of one of the project's
+FMUs (``UnderwaterVehicle.fmu``). Names resolve in the FMU build folder
+(``build/fmus/`` in the checkout, or ``$UVWAVES_FMU_DIR``); an FMU there is
+rebuilt when it is missing or was built from other sources than the
+checkout's (its modelDescription ``version`` is the hash of its sources).
+"""
+
+import importlib.util
+import os
+import pathlib
+
+from fmpy import read_model_description
+
+__all__ = ["ROOT", "builder", "fmu_directory", "stale_fmus", "ensure_fmus", "resolve_fmu"]
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+_builder = None
+
+
+def builder():
+    """The checkout's ``build_fmu.py`` as a module."""
+    global _builder
+    if _builder is None:
+        path = ROOT / "build_fmu.py"
+        if not path.exists():
+            raise FileNotFoundError(f"{path} not found: building FMUs needs the uvwaves source "
+                                    "checkout (install it with pip install -e .)")
+        spec = importlib.util.spec_from_file_location("uvwaves_build_fmu", path)
+        _builder = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(_builder)
+    return _builder
+
+
+def fmu_directory():
+    """The FMU build folder."""
+    return pathlib.Path(os.environ.get("UVWAVES_FMU_DIR", ROOT / "build" / "fmus"))
+
+
+def stale_fmus(directory=None, names=None):
+    """Names of the project's FMUs that are missing or older than their sources."""
+    directory = pathlib.Path(directory or fmu_directory())
+    build = builder()
+    stale = []
+    for name in names or build.FMUS:
+        path = directory / f"{name}.fmu"
+        if not path.exists() or read_model_description(path).version != build.source_tag(
+                build.FMUS[name]):
+            stale.append(name)
+    return stale
+
+
+def ensure_fmus(directory=None, names=None):
+    """Build what :func:`stale_fmus` reports; returns the names built."""
+    directory = pathlib.Path(directory or fmu_directory())
+    stale = stale_fmus(directory, names)
+    for name in stale:
+        builder().build_one(name, directory)
+    return stale
+
+
+def resolve_fmu(spec, base_directory, directory=None):
+    """The FMU file for a scenario's ``fmu = ...`` value.
+
+    An existing path (relative to the scenario's folder, then to the current
+    folder) is used as it is; otherwise the name of a project FMU resolves in
+    the build folder, built first if needed. Raises ``FileNotFoundError``.
+    """
+    for candidate in (pathlib.Path(base_directory) / spec, pathlib.Path(spec)):
+        if candidate.is_file():
+            return candidate.resolve()
+    name = pathlib.Path(spec).name
+    name = name[:-4] if name.endswith(".fmu") else name
+    known = builder().FMUS if (ROOT / "build_fmu.py").exists() else {}
+    if name in known:
+        directory = pathlib.Path(directory or fmu_directory())
+        ensure_fmus(directory, [name])
+        return (directory / f"{name}.fmu").resolve()
+    raise FileNotFoundError(f"FMU '{spec}' not found (looked in {base_directory} and the "
+                            f"current folder; project FMUs are {', '.join(known) or 'unavailable'})")

@@ -1,0 +1,333 @@
+"""The co-simulation master: FMI 2.0 co-simulation FMUs driven through fmpy.
+
+Two layers, as in fmpy itself:
+
+* :class:`FMUInstance` - one FMU instance: instantiation with a logger that
+  keeps the FMU's messages, typed and batched value access by name,
+  initialization, stepping that reports the FMI status, and a ``close``
+  that always frees the instance;
+* :func:`cosimulate` - the master algorithm: fixed communication step
+  ``h`` with integer step counting (``t_k = t0 + k h``), Gauss-Seidel in a
+  stated order (default) or Jacobi, initial outputs propagated through the
+  connections before the first step, one get and one set call per FMU and
+  step, results handed to a recorder as they are produced, and every
+  instance terminated and freed on every path (success, FMU failure,
+  Ctrl-C).
+
+Gauss-Seidel: for each instance in order, set its inputs from the latest
+outputs, step it, read its outputs; a later instance sees the new outputs
+of an earlier one. With a direct-feedthrough controller first and the plant
+second this is the controller sampled at ``t_k`` and held over the step.
+Jacobi: every instance gets the outputs of ``t_k``, then all step.
+"""
+
+import ctypes
+import dataclasses
+import shutil
+import time as clock
+
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+__all__ = ["FMUInstance", "CosimulationResult", "cosimulate", "STATUS_NAMES"]
+
+STATUS_NAMES = ("ok", "warning", "discard", "error", "fatal", "pending")
+_libc = ctypes.CDLL(None)
+_libc.calloc.restype = ctypes.c_void_p
+_libc.calloc.argtypes = (ctypes.c_size_t, ctypes.c_size_t)
+_libc.free.argtypes = (ctypes.c_void_p,)
+_ALLOCATE = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
+_FREE = fmi2CallbackFreeMemoryTYPE(_libc.free)
+_MAX_MESSAGES = 200
+
+
+class FMUInstance:
+    """One instance of an FMI 2.0 co-simulation FMU.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.fmu`` file.
+    name : str
+        Instance name (shown in the FMU's log messages).
+    description : fmpy ModelDescription, optional
+        Read from the file when not given.
+    """
+
+    def __init__(self, path, name, description=None):
+        self.path = str(path)
+        self.name = name
+        self.description = description or read_model_description(self.path)
+        if self.description.coSimulation is None:
+            raise ValueError(f"{self.path}: not a co-simulation FMU")
+        self.variables = {v.name: v for v in self.description.modelVariables}
+        self.messages = []
+        self.fatal = False
+        self._directory = extract(self.path)
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks.allocateMemory = _ALLOCATE
+        self._callbacks.freeMemory = _FREE
+        self._fmu = FMU2Slave(guid=self.description.guid, unzipDirectory=self._directory,
+                              modelIdentifier=self.description.coSimulation.modelIdentifier,
+                              instanceName=name)
+        self._instantiated = False
+        try:
+            self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        except Exception:
+            shutil.rmtree(self._directory, ignore_errors=True)
+            raise
+        self._instantiated = True
+
+    def _log(self, environment, instance, status, category, message):
+        self.messages.append((STATUS_NAMES[status] if 0 <= status < 6 else str(status),
+                              message.decode("utf-8", "replace")))
+        del self.messages[:-_MAX_MESSAGES]
+
+    @property
+    def fmu(self):
+        """The underlying :class:`fmpy.fmi2.FMU2Slave`."""
+        return self._fmu
+
+    def last_problem(self):
+        """The latest warning/discard/error/fatal message, or ''."""
+        for status, message in reversed(self.messages):
+            if status != "ok":
+                return message
+        return ""
+
+    # ------------------------------------------------------------------
+    def _groups(self, names):
+        groups = {}
+        for position, name in enumerate(names):
+            variable = self.variables[name]
+            vrs, positions = groups.setdefault(variable.type, ([], []))
+            vrs.append(variable.valueReference)
+            positions.append(position)
+        return groups
+
+    def setter(self, names):
+        """A function that sets ``names`` from a list of values, one FMI call per type."""
+        groups = [(self._set[kind], vrs, positions)
+                  for kind, (vrs, positions) in self._groups(names).items()]
+        if len(groups) == 1 and groups[0][0] == self._set["Real"]:
+            set_real, vrs = self._fmu.setReal, groups[0][1]
+            return lambda values: set_real(vrs, values)
+        return lambda values: [function(vrs, [values[p] for p in positions])
+                               for function, vrs, positions in groups]
+
+    def getter(self, names):
+        """A function returning the values of ``names`` as a list, one FMI call per type."""
+        groups = [(self._get[kind], vrs, positions)
+                  for kind, (vrs, positions) in self._groups(names).items()]
+        if len(groups) == 1 and groups[0][0] == self._get["Real"]:
+            get_real, vrs = self._fmu.getReal, groups[0][1]
+            return lambda: get_real(vrs)
+        size = len(names)
+
+        def get():
+            result = [None] * size
+            for function, vrs, positions in groups:
+                for position, value in zip(positions, function(vrs)):
+                    result[position] = value
+            return result
+        return get
+
+    def set_values(self, values):
+        """Set variables by name ({name: value})."""
+        self.setter(list(values))(list(values.values()))
+
+    def get_values(self, names):
+        """Values of ``names`` as a list."""
+        return self.getter(list(names))()
+
+    @property
+    def _set(self):
+        fmu = self._fmu
+        return {"Real": fmu.setReal,
+                "Integer": lambda vrs, v: fmu.setInteger(vrs, [int(x) for x in v]),
+                "Boolean": lambda vrs, v: fmu.setBoolean(vrs, [bool(x) for x in v]),
+                "String": lambda vrs, v: fmu.setString(vrs, [str(x).encode() for x in v])}
+
+    @property
+    def _get(self):
+        fmu = self._fmu
+        return {"Real": fmu.getReal, "Integer": fmu.getInteger, "Boolean": fmu.getBoolean,
+                "String": lambda vrs: [s.decode() for s in fmu.getString(vrs)]}
+
+    def initialize(self, start_time, stop_time, start_values):
+        """setupExperiment, start values in initialization mode, exit."""
+        self._fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
+        self._fmu.enterInitializationMode()
+        if start_values:
+            self.set_values(start_values)
+        self._fmu.exitInitializationMode()
+
+    def step(self, time, step):
+        """doStep; returns the status name ("ok", "warning", "discard", ...)."""
+        try:
+            self._fmu.doStep(time, step)
+        except FMICallException as error:
+            if error.status == 4:
+                self.fatal = True
+            return STATUS_NAMES[error.status]
+        return "ok"
+
+    def close(self):
+        """Terminate (unless the FMU died) and free the instance; idempotent."""
+        if self._instantiated:
+            self._instantiated = False
+            try:
+                if not self.fatal:
+                    self._fmu.terminate()
+            except FMICallException:
+                pass
+            finally:
+                self._fmu.freeInstance()
+        shutil.rmtree(self._directory, ignore_errors=True)
+
+
+@dataclasses.dataclass
+class CosimulationResult:
+    """How a co-simulation ended.
+
+    ``status`` is "ok", "discard", "error", "fatal" or "interrupted";
+    ``message`` says why it stopped early (with the FMU's own log message);
+    ``time`` is the last communication point reached [s].
+    """
+
+    status: str
+    message: str
+    time: float
+    steps: int
+    wall_time: float
+    guids: dict
+
+
+class _Wiring:
+    """Precomputed per-instance value-reference lists for the step loop."""
+
+    def __init__(self, instances, connections, record):
+        self.reads = {name: [] for name in instances}
+        for connection in connections:
+            if connection.source_variable not in self.reads[connection.source_instance]:
+                self.reads[connection.source_instance].append(connection.source_variable)
+        for qualified in record:
+            instance, _, variable = qualified.partition(".")
+            if variable not in self.reads[instance]:
+                self.reads[instance].append(variable)
+        # Inputs of each instance: (target variable, source instance, index in its reads).
+        self.feeds = {name: [] for name in instances}
+        for connection in connections:
+            self.feeds[connection.target_instance].append(
+                (connection.target_variable, connection.source_instance,
+                 self.reads[connection.source_instance].index(connection.source_variable)))
+        self.record = [(q.partition(".")[0], self.reads[q.partition(".")[0]].index(q.partition(".")[2]))
+                       for q in record]
+
+
+def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress=None):
+    """Run a bound scenario.
+
+    Parameters
+    ----------
+    scenario : orchestrator.scenario.Scenario
+        Experiment, instances, algorithm and order.
+    fmu_paths : dict
+        Instance name -> FMU file.
+    connections : list of Connection
+        As returned by ``Scenario.bind``.
+    record : list of str
+        Recorded "instance.variable" names.
+    recorder : callable, optional
+        ``recorder(time, values)`` for every recorded communication point,
+        called as the run goes (so results survive a failure).
+    progress : callable, optional
+        ``progress(steps_done, n_steps)`` after every step.
+
+    Returns
+    -------
+    CosimulationResult
+    """
+    started = clock.perf_counter()
+    instances = {}
+    status, message, steps_done = "ok", "", 0
+    time_now = scenario.start
+    try:
+        for name in scenario.instances:
+            instances[name] = FMUInstance(fmu_paths[name], name)
+        for name, spec in scenario.instances.items():
+            instances[name].initialize(scenario.start, scenario.stop, spec.parameters)
+            problem = [m for s, m in instances[name].messages if s in ("error", "fatal")]
+            if problem:
+                status, message = "error", f"{name}: {problem[-1]}"
+                return _result(status, message, time_now, 0, started, instances)
+
+        wiring = _Wiring(instances, connections, record)
+        readers = {name: instances[name].getter(wiring.reads[name]) for name in instances}
+        writers = {name: instances[name].setter([target for target, _, _ in wiring.feeds[name]])
+                   for name in instances if wiring.feeds[name]}
+        outputs = {name: readers[name]() for name in instances}
+        order = list(scenario.order)
+
+        def feed(name, source_outputs):
+            if name in writers:
+                writers[name]([source_outputs[source][index]
+                               for _, source, index in wiring.feeds[name]])
+
+        # Initial outputs through the connections (twice: any order settles
+        # for feedthrough chains of length two, like controller and plant).
+        for _ in range(2):
+            for name in order:
+                feed(name, outputs)
+                outputs[name] = readers[name]()
+
+        def emit(t):
+            if recorder is not None:
+                recorder(t, [outputs[name][index] for name, index in wiring.record])
+
+        emit(scenario.start)
+        n_steps, step = scenario.n_steps, scenario.step
+        jacobi = scenario.algorithm == "jacobi"
+        for k in range(n_steps):
+            time_now = scenario.start + k * step
+            if jacobi:
+                snapshot = dict(outputs)
+                for name in order:
+                    feed(name, snapshot)
+            for name in order:
+                if not jacobi:
+                    feed(name, outputs)
+                instance = instances[name]
+                outcome = instance.step(time_now, step)
+                if outcome not in ("ok", "warning"):
+                    status = outcome
+                    message = (f"{name} returned {outcome} in the step from "
+                               f"t = {time_now:.6g} s: {instance.last_problem() or 'no message'}")
+                    return _result(status, message, time_now, k, started, instances)
+                if not jacobi:
+                    outputs[name] = readers[name]()
+            if jacobi:
+                for name in order:
+                    outputs[name] = readers[name]()
+            steps_done = k + 1
+            time_now = scenario.start + steps_done * step
+            if steps_done % scenario.record_every == 0 or steps_done == n_steps:
+                emit(time_now)
+            if progress is not None:
+                progress(steps_done, n_steps)
+        return _result("ok", "", time_now, steps_done, started, instances)
+    except KeyboardInterrupt:
+        return _result("interrupted", f"interrupted by the user at t = {time_now:.6g} s",
+                       time_now, steps_done, started, instances)
+    finally:
+        for instance in instances.values():
+            instance.close()
+
+
+def _result(status, message, time_now, steps, started, instances):
+    guids = {name: instance.description.guid for name, instance in instances.items()}
+    return CosimulationResult(status, message, time_now, steps,
+                              clock.perf_counter() - started, guids)

@@ -1,0 +1,128 @@
+"""Running a scenario: FMUs, master, result files, plot.
+
+:func:`run_scenario` is what ``uvwaves run`` does and what the figures,
+controller comparison and sweeps build on: it resolves (and if needed
+builds) the FMUs, checks the scenario against them, co-simulates, writes
+``results.csv`` as the run goes, then ``run.json`` and ``plot.png``.
+"""
+
+import dataclasses
+import math
+import pathlib
+import time
+
+from fmpy import read_model_description
+
+from .fmus import resolve_fmu
+from .master import cosimulate
+from .plots import plot_run
+from .results import CsvRecorder, package_versions, read_csv, write_run_record
+from .scenario import ScenarioError, load_scenario
+
+__all__ = ["RunOutcome", "prepare", "run_scenario", "controller_setpoints"]
+
+
+@dataclasses.dataclass
+class RunOutcome:
+    """What a run produced: its status and message, and where its files are."""
+
+    status: str
+    message: str
+    out: pathlib.Path
+    record: dict
+
+    @property
+    def ok(self):
+        return self.status == "ok"
+
+    def results(self):
+        """The recorded time series: ({column: array}, {column: unit})."""
+        return read_csv(self.out / "results.csv")
+
+
+def prepare(scenario, fmu_directory=None):
+    """Resolve the FMUs of a scenario and bind it to their model descriptions.
+
+    Returns ``(paths, descriptions, connections, record)``; raises
+    :class:`~orchestrator.scenario.ScenarioError` for a scenario that cannot run.
+    """
+    paths, descriptions = {}, {}
+    for name, instance in scenario.instances.items():
+        try:
+            paths[name] = resolve_fmu(instance.fmu, scenario.base_directory, fmu_directory)
+            descriptions[name] = read_model_description(paths[name])
+        except FileNotFoundError as error:
+            raise ScenarioError(scenario.source, f"instances.{name}.fmu", str(error)) from None
+        except Exception as error:  # a broken archive or modelDescription
+            raise ScenarioError(scenario.source, f"instances.{name}.fmu",
+                                f"cannot read {instance.fmu!r}: {error}") from None
+        if descriptions[name].coSimulation is None:
+            raise ScenarioError(scenario.source, f"instances.{name}.fmu",
+                                f"{instance.fmu!r} is not a co-simulation FMU")
+    connections, record = scenario.bind(descriptions)
+    return paths, descriptions, connections, record
+
+
+def _unit(description, name):
+    variable = next(v for v in description.modelVariables if v.name == name)
+    unit = variable.unit or (variable.declaredType.unit if variable.declaredType else None)
+    return unit or ""
+
+
+def controller_setpoints(scenario, descriptions):
+    """Depth and heading set-points and guidance constants of the controller
+    instance (the one with a ``depth_setpoint`` parameter), or None."""
+    for name, description in descriptions.items():
+        variables = {v.name: v for v in description.modelVariables}
+        if "depth_setpoint" not in variables:
+            continue
+        values = {}
+        for key in ("depth_setpoint", "heading_setpoint", "look_ahead", "vehicle_length"):
+            if key in variables:
+                values[key] = float(scenario.instances[name].parameters.get(
+                    key, variables[key].start))
+        values["instance"] = name
+        return values
+    return None
+
+
+def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True):
+    """Co-simulate a scenario (a path or a loaded Scenario) into ``out``.
+
+    Returns a :class:`RunOutcome`. Results are written as the run goes; a
+    failed or interrupted run still writes ``results.csv`` up to its last
+    good point and ``run.json`` with the status and the FMU's message.
+    """
+    if not hasattr(scenario, "instances"):
+        scenario = load_scenario(scenario)
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    paths, descriptions, connections, record = prepare(scenario, fmu_directory)
+    units = [_unit(descriptions[q.partition(".")[0]], q.partition(".")[2]) for q in record]
+    started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
+    with CsvRecorder(out / "results.csv", record, units) as recorder:
+        result = cosimulate(scenario, paths, connections, record, recorder, progress)
+    seeds = {f"{name}.seed": value for name, instance in scenario.instances.items()
+             for key, value in instance.parameters.items() if key == "seed"}
+    for name, description in descriptions.items():
+        variables = {v.name: v for v in description.modelVariables}
+        if "seed" in variables and f"{name}.seed" not in seeds:
+            seeds[f"{name}.seed"] = int(variables["seed"].start)
+    run_record = {
+        "scenario": scenario.to_dict(), "scenario_file": scenario.source, "started": started,
+        "fmus": {name: {"path": str(paths[name]), "guid": descriptions[name].guid,
+                        "model": descriptions[name].coSimulation.modelIdentifier,
+                        "version": descriptions[name].version}
+                 for name in paths},
+        "connections": [{"from": c.source, "to": c.target} for c in connections],
+        "seeds": seeds, "setpoints": controller_setpoints(scenario, descriptions),
+        "status": result.status, "message": result.message, "end_time_s": result.time,
+        "steps": result.steps, "wall_time_s": result.wall_time,
+        "real_time_factor": (result.time - scenario.start) / result.wall_time
+        if result.wall_time > 0 else math.inf,
+        "versions": package_versions(),
+    }
+    write_run_record(out / "run.json", run_record)
+    if plot:
+        plot_run(out / "results.csv", out / "plot.png", run_record)
+    return RunOutcome(result.status, result.message, out, run_record)

@@ -1,0 +1,366 @@
+"""Scenario files: a co-simulation experiment described in TOML.
+
+::
+
+    [experiment]
+    start = 0.0                 # s
+    stop = 60.0                 # s, > start, a whole number of steps
+    step = 0.01                 # s, the communication step h
+    algorithm = "gauss-seidel"  # or "jacobi"
+    order = ["controller", "plant"]   # Gauss-Seidel order (default: as listed)
+
+    [instances.plant]
+    fmu = "UnderwaterVehicle.fmu"     # a path (relative to this file) or a built FMU's name
+    [instances.plant.parameters]
+    wave_model = 2
+
+    [[connections]]             # optional: when omitted, every input is fed by the
+    from = "plant.z"            # output of the same name on another instance
+    to = "controller.z"
+
+    [record]
+    variables = ["plant.z"]     # default: every output of every instance
+    every = 1                   # record every n-th communication point
+
+:func:`load_scenario` checks the file's structure; :meth:`Scenario.bind`
+checks it against the FMUs' model descriptions. Each problem raises one
+:class:`ScenarioError` naming the file, the key and what is allowed.
+"""
+
+import dataclasses
+import math
+import pathlib
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
+__all__ = ["ScenarioError", "Scenario", "Instance", "Connection", "load_scenario",
+           "parse_scenario", "ALGORITHMS"]
+
+ALGORITHMS = ("gauss-seidel", "jacobi")
+_TOP_KEYS = ("title", "description", "experiment", "instances", "connections", "record")
+_EXPERIMENT_KEYS = ("start", "stop", "step", "algorithm", "order")
+_INSTANCE_KEYS = ("fmu", "parameters")
+_CONNECTION_KEYS = ("from", "to")
+_RECORD_KEYS = ("variables", "every")
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot run, with the file and key at fault."""
+
+    def __init__(self, source, key, problem):
+        self.source, self.key, self.problem = source, key, problem
+        super().__init__(f"{source}: {key}: {problem}")
+
+
+@dataclasses.dataclass
+class Instance:
+    """One FMU instance: its name, FMU file and parameter (or start) values."""
+
+    name: str
+    fmu: str
+    parameters: dict
+
+
+@dataclasses.dataclass(frozen=True)
+class Connection:
+    """An output of one instance feeding an input of another."""
+
+    source: str      # "instance.variable"
+    target: str
+
+    @property
+    def source_instance(self):
+        return self.source.split(".", 1)[0]
+
+    @property
+    def source_variable(self):
+        return self.source.split(".", 1)[1]
+
+    @property
+    def target_instance(self):
+        return self.target.split(".", 1)[0]
+
+    @property
+    def target_variable(self):
+        return self.target.split(".", 1)[1]
+
+
+@dataclasses.dataclass
+class Scenario:
+    """A checked scenario; see the module docstring for the file format."""
+
+    source: str
+    title: str
+    start: float
+    stop: float
+    step: float
+    algorithm: str
+    order: list
+    instances: dict
+    connections: list          # None until bound when the file gives none
+    record: list               # None: every output
+    record_every: int
+    base_directory: pathlib.Path
+
+    @property
+    def n_steps(self):
+        """Number of communication steps, ``(stop - start) / step``."""
+        return round((self.stop - self.start) / self.step)
+
+    def with_overrides(self, experiment=None, parameters=None, fmus=None):
+        """A copy with experiment values, parameters ("inst.name": value) or
+        FMU paths ({instance: path}) replaced, checked again."""
+        data = self.to_dict()
+        for key, value in (experiment or {}).items():
+            data["experiment"][key] = value
+        for key, value in (parameters or {}).items():
+            instance, _, name = key.partition(".")
+            if instance not in data["instances"]:
+                raise ScenarioError(self.source, key, f"no instance '{instance}'; instances are "
+                                    f"{', '.join(data['instances'])}")
+            data["instances"][instance].setdefault("parameters", {})[name] = value
+        for instance, path in (fmus or {}).items():
+            if instance not in data["instances"]:
+                raise ScenarioError(self.source, f"{instance}.fmu", f"no instance '{instance}'")
+            data["instances"][instance]["fmu"] = str(path)
+        return parse_scenario(data, self.source, self.base_directory)
+
+    def to_dict(self):
+        """The scenario as the TOML structure it came from."""
+        data = {"title": self.title,
+                "experiment": {"start": self.start, "stop": self.stop, "step": self.step,
+                               "algorithm": self.algorithm, "order": list(self.order)},
+                "instances": {name: {"fmu": instance.fmu, "parameters": dict(instance.parameters)}
+                              for name, instance in self.instances.items()},
+                "record": {"every": self.record_every}}
+        if self.connections is not None:
+            data["connections"] = [{"from": c.source, "to": c.target} for c in self.connections]
+        if self.record is not None:
+            data["record"]["variables"] = list(self.record)
+        return data
+
+    # ------------------------------------------------------------------
+    def bind(self, descriptions):
+        """Check the scenario against the FMUs and resolve implicit parts.
+
+        Parameters
+        ----------
+        descriptions : dict
+            Instance name -> fmpy ``ModelDescription``.
+
+        Returns
+        -------
+        (connections, record) : list of Connection, list of str
+            The connections (derived by name when the file gives none) and
+            the recorded variables.
+        """
+        variables = {name: {v.name: v for v in description.modelVariables}
+                     for name, description in descriptions.items()}
+        for name, instance in self.instances.items():
+            for key, value in instance.parameters.items():
+                self._check_start_value(name, key, value, variables[name])
+        connections = (self._connections_by_name(variables) if self.connections is None
+                       else self.connections)
+        fed = {}
+        for index, connection in enumerate(connections):
+            key = f"connections[{index}]"
+            source = self._variable(variables, connection.source, f"{key}.from")
+            target = self._variable(variables, connection.target, f"{key}.to")
+            if source.causality != "output":
+                raise ScenarioError(self.source, f"{key}.from", f"'{connection.source}' has "
+                                    f"causality '{source.causality}'; a connection must start "
+                                    "at an output")
+            if target.causality != "input":
+                raise ScenarioError(self.source, f"{key}.to", f"'{connection.target}' has "
+                                    f"causality '{target.causality}'; a connection must end "
+                                    "at an input")
+            if source.type != target.type:
+                raise ScenarioError(self.source, key, f"'{connection.source}' is {source.type} "
+                                    f"but '{connection.target}' is {target.type}; types must "
+                                    "match")
+            if connection.target in fed:
+                raise ScenarioError(self.source, f"{key}.to", f"'{connection.target}' is "
+                                    f"already fed by '{fed[connection.target]}'; an input takes "
+                                    "one connection")
+            fed[connection.target] = connection.source
+        if self.record is None:
+            record = [f"{name}.{v.name}" for name, description in descriptions.items()
+                      for v in description.modelVariables if v.causality == "output"]
+        else:
+            record = list(self.record)
+            for index, name in enumerate(record):
+                self._variable(variables, name, f"record.variables[{index}]")
+        return connections, record
+
+    def _variable(self, variables, qualified, key):
+        instance, _, name = qualified.partition(".")
+        if instance not in variables:
+            raise ScenarioError(self.source, key, f"'{qualified}' names no instance; instances "
+                                f"are {', '.join(variables)}")
+        if name not in variables[instance]:
+            raise ScenarioError(self.source, key, f"'{qualified}': {instance} has no variable "
+                                f"'{name}'; it has {', '.join(sorted(variables[instance]))}")
+        return variables[instance][name]
+
+    def _check_start_value(self, instance, key, value, variables):
+        where = f"instances.{instance}.parameters.{key}"
+        if key not in variables:
+            settable = sorted(n for n, v in variables.items()
+                              if v.causality in ("parameter", "input"))
+            raise ScenarioError(self.source, where, f"the FMU has no variable '{key}'; its "
+                                f"parameters and inputs are {', '.join(settable)}")
+        variable = variables[key]
+        if variable.causality not in ("parameter", "input"):
+            raise ScenarioError(self.source, where, f"'{key}' has causality "
+                                f"'{variable.causality}'; only parameters and inputs take values")
+        if variable.type == "Real":
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool) \
+                and math.isfinite(value)
+        elif variable.type == "Integer":
+            ok = isinstance(value, int) and not isinstance(value, bool) \
+                or isinstance(value, float) and value.is_integer()
+        elif variable.type == "Boolean":
+            ok = isinstance(value, bool)
+        else:
+            ok = isinstance(value, str)
+        if not ok:
+            raise ScenarioError(self.source, where, f"{value!r} is not allowed: '{key}' is "
+                                f"{variable.type}" + (" (a finite number)"
+                                                      if variable.type == "Real" else ""))
+
+    def _connections_by_name(self, variables):
+        outputs = {}
+        for instance, names in variables.items():
+            for name, variable in names.items():
+                if variable.causality == "output":
+                    outputs.setdefault(name, []).append(instance)
+        connections = []
+        for instance, names in variables.items():
+            for name, variable in names.items():
+                if variable.causality != "input":
+                    continue
+                sources = [other for other in outputs.get(name, ()) if other != instance]
+                if len(sources) > 1:
+                    raise ScenarioError(self.source, "connections", f"input '{instance}.{name}' "
+                                        f"could be fed by {', '.join(s + '.' + name for s in sources)};"
+                                        " give [[connections]] explicitly")
+                if sources:
+                    connections.append(Connection(f"{sources[0]}.{name}", f"{instance}.{name}"))
+        return connections
+
+
+# ----------------------------------------------------------------------
+def _table(source, data, key, allowed):
+    if not isinstance(data, dict):
+        raise ScenarioError(source, key, f"must be a table with keys {', '.join(allowed)}")
+    for name in data:
+        if name not in allowed:
+            raise ScenarioError(source, f"{key}.{name}" if key else name,
+                                f"unknown key; allowed keys are {', '.join(allowed)}")
+    return data
+
+
+def _number(source, key, value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ScenarioError(source, key, f"{value!r} is not allowed: must be a finite number")
+    return float(value)
+
+
+def parse_scenario(data, source="<scenario>", base_directory="."):
+    """Check a scenario given as the dict a TOML file parses into."""
+    _table(source, data, "", _TOP_KEYS)
+    experiment = _table(source, data.get("experiment"), "experiment", _EXPERIMENT_KEYS) \
+        if "experiment" in data else None
+    if experiment is None:
+        raise ScenarioError(source, "experiment", "missing; give a table with stop and step")
+    start = _number(source, "experiment.start", experiment.get("start", 0.0))
+    if "stop" not in experiment:
+        raise ScenarioError(source, "experiment.stop", "missing; the end time in s")
+    if "step" not in experiment:
+        raise ScenarioError(source, "experiment.step", "missing; the communication step in s")
+    stop = _number(source, "experiment.stop", experiment["stop"])
+    step = _number(source, "experiment.step", experiment["step"])
+    if step <= 0.0:
+        raise ScenarioError(source, "experiment.step", f"{step!r} is not allowed: must be > 0 s")
+    if stop <= start:
+        raise ScenarioError(source, "experiment.stop", f"{stop!r} is not allowed: must be > "
+                            f"experiment.start = {start!r}")
+    steps = (stop - start) / step
+    if abs(steps - round(steps)) > 1e-9 * max(1.0, steps):
+        raise ScenarioError(source, "experiment.step", f"{step!r} is not allowed: stop - start = "
+                            f"{stop - start!r} s must be a whole number of steps")
+    algorithm = experiment.get("algorithm", "gauss-seidel")
+    if algorithm not in ALGORITHMS:
+        raise ScenarioError(source, "experiment.algorithm", f"{algorithm!r} is not allowed: "
+                            f"must be one of {', '.join(ALGORITHMS)}")
+
+    instances_data = data.get("instances")
+    if not isinstance(instances_data, dict) or not instances_data:
+        raise ScenarioError(source, "instances", "missing; give at least one [instances.NAME] "
+                            "table with an fmu")
+    instances = {}
+    for name, spec in instances_data.items():
+        key = f"instances.{name}"
+        if not name.isidentifier():
+            raise ScenarioError(source, key, "an instance name must be a plain identifier "
+                                "(letters, digits, underscores)")
+        _table(source, spec, key, _INSTANCE_KEYS)
+        if not isinstance(spec.get("fmu"), str) or not spec["fmu"]:
+            raise ScenarioError(source, f"{key}.fmu", "missing; a path to an .fmu file or the "
+                                "name of a built FMU")
+        parameters = spec.get("parameters", {})
+        if not isinstance(parameters, dict):
+            raise ScenarioError(source, f"{key}.parameters", "must be a table of name = value")
+        instances[name] = Instance(name, spec["fmu"], dict(parameters))
+
+    order = experiment.get("order", list(instances))
+    if not isinstance(order, list) or sorted(order) != sorted(instances):
+        raise ScenarioError(source, "experiment.order", f"{order!r} is not allowed: must list "
+                            f"each instance once ({', '.join(instances)})")
+
+    connections = None
+    if "connections" in data:
+        if not isinstance(data["connections"], list):
+            raise ScenarioError(source, "connections", "must be an array of tables "
+                                "([[connections]] with from and to)")
+        connections = []
+        for index, spec in enumerate(data["connections"]):
+            key = f"connections[{index}]"
+            _table(source, spec, key, _CONNECTION_KEYS)
+            for end in _CONNECTION_KEYS:
+                value = spec.get(end)
+                if not isinstance(value, str) or value.count(".") < 1:
+                    raise ScenarioError(source, f"{key}.{end}", f"{value!r} is not allowed: "
+                                        "must be \"instance.variable\"")
+            connections.append(Connection(spec["from"], spec["to"]))
+
+    record_data = _table(source, data.get("record", {}), "record", _RECORD_KEYS)
+    record = record_data.get("variables")
+    if record is not None and (not isinstance(record, list)
+                               or not all(isinstance(v, str) and "." in v for v in record)):
+        raise ScenarioError(source, "record.variables", "must be a list of \"instance.variable\"")
+    every = record_data.get("every", 1)
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise ScenarioError(source, "record.every", f"{every!r} is not allowed: must be a whole "
+                            "number >= 1")
+    title = data.get("title", pathlib.Path(source).stem)
+    return Scenario(source=str(source), title=str(title), start=start, stop=stop, step=step,
+                    algorithm=algorithm, order=list(order), instances=instances,
+                    connections=connections, record=record, record_every=every,
+                    base_directory=pathlib.Path(base_directory))
+
+
+def load_scenario(path):
+    """Read and check a scenario file (structure only; see :meth:`Scenario.bind`)."""
+    path = pathlib.Path(path)
+    try:
+        with open(path, "rb") as handle:
+            data = tomllib.load(handle)
+    except FileNotFoundError:
+        raise ScenarioError(path, "file", "not found") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ScenarioError(path, "file", f"not valid TOML: {error}") from None
+    return parse_scenario(data, str(path), path.resolve().parent)
