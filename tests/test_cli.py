@@ -1,6 +1,7 @@
 """The uvwaves command line, end to end in a temporary folder."""
 
 import json
+import pathlib
 import subprocess
 import sys
 
@@ -9,6 +10,76 @@ import pytest
 
 from orchestrator.cli import main
 from orchestrator.results import read_csv
+
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def fmu_dir(fmus):
+    return str(next(iter(fmus.values())).parent)
+
+
+def is_png(path, minimum=20_000):
+    data = pathlib.Path(path).read_bytes()
+    return data.startswith(b"\x89PNG") and len(data) > minimum
+
+
+def test_run_plot_end_to_end(tmp_path, fmu_dir, capsys):
+    out = tmp_path / "run"
+    assert main(["run", str(ROOT / "scenarios" / "natural_seaway.toml"), "--out", str(out),
+                 "--fmu-dir", fmu_dir, "--quiet"]) == 0
+    assert "natural_seaway: 60.0 s simulated" in capsys.readouterr().out
+    columns, units = read_csv(out / "results.csv")
+    assert units["plant.z"] == "m" and units["controller.fin_pitch_moment"] == "N.m"
+    assert columns["time"][-1] == 60.0
+    record = json.loads((out / "run.json").read_text())
+    assert record["status"] == "ok" and record["seeds"] == {"plant.seed": 0}
+    assert set(record["fmus"]) == {"plant", "controller"}
+    assert all(len(fmu["guid"]) == 36 for fmu in record["fmus"].values())
+    assert record["versions"]["fmpy"] and record["wall_time_s"] > 0
+    assert record["scenario"]["experiment"]["step"] == 0.01
+    assert is_png(out / "plot.png")
+    (out / "plot.png").unlink()
+    assert main(["plot", str(out / "results.csv"), "--out", str(tmp_path / "again.png")]) == 0
+    assert is_png(tmp_path / "again.png")
+
+
+def test_failed_run_exits_nonzero_with_one_line(tmp_path, fmu_dir):
+    scenario = (ROOT / "scenarios" / "regular_wave.toml").read_text().replace(
+        "depth_setpoint = 10.0", "depth_setpoint = -1.0")
+    path = tmp_path / "surface.toml"
+    path.write_text(scenario)
+    process = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(path), "--out",
+                              str(tmp_path / "out"), "--fmu-dir", fmu_dir, "--quiet"],
+                             capture_output=True, text=True)
+    assert process.returncode == 1
+    lines = process.stderr.strip().splitlines()
+    assert len(lines) == 1 and "discard" in lines[0] and "broached" in lines[0]
+    record = json.loads((tmp_path / "out" / "run.json").read_text())
+    assert record["status"] == "discard"
+    columns, _ = read_csv(tmp_path / "out" / "results.csv")
+    assert 1.0 < columns["time"][-1] < 60.0
+    assert is_png(tmp_path / "out" / "plot.png")
+
+
+def test_figures(tmp_path, fmu_dir):
+    assert main(["figures", "--out", str(tmp_path), "--fmu-dir", fmu_dir, "--quiet"]) == 0
+    for number in (3, 4, 5, 7, 8):
+        assert is_png(tmp_path / f"figure{number}.png"), number
+
+
+def test_compare_controllers_json(tmp_path, fmu_dir, capsys):
+    assert main(["compare-controllers", "--json", "--out", str(tmp_path), "--fmu-dir", fmu_dir,
+                 "--quiet"]) == 0
+    table = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert set(table) == {"regular_wave", "natural_seaway"}
+    for seaway in table.values():
+        assert set(seaway) == {"DepthHeadingPD", "DepthHeadingFeedforward"}
+    # the targets: at most half the PD error in the regular wave, lower in the natural sea
+    assert table["regular_wave"]["DepthHeadingFeedforward"] <= 0.5 * table["regular_wave"]["DepthHeadingPD"]
+    assert table["natural_seaway"]["DepthHeadingFeedforward"] < table["natural_seaway"]["DepthHeadingPD"]
+    assert 0.2 < table["regular_wave"]["DepthHeadingPD"] < 0.6   # metres; 0.364 measured
 
 
 def test_simulate_writes_results_record_and_plot(tmp_path):

@@ -1,0 +1,153 @@
+"""The fmpy master: convergence to the monolithic model, algorithms, failures, clean-up."""
+
+import json
+import math
+import pathlib
+
+import numpy as np
+import pytest
+from fmpy.fmi2 import FMU2Slave
+
+import uvwaves
+from orchestrator import master
+from orchestrator.run import run_scenario
+from orchestrator.scenario import load_scenario
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+SCENARIOS = ROOT / "scenarios"
+NATURAL = uvwaves.Seaway.pierson_moskowitz(10.0, seed=0)
+
+
+@pytest.fixture(scope="module")
+def fmu_dir(fmus):
+    return next(iter(fmus.values())).parent
+
+
+def run(fmu_dir, tmp_path, name="natural_seaway", experiment=None, parameters=None, fmus=None,
+        progress=None, tag="run"):
+    scenario = load_scenario(SCENARIOS / f"{name}.toml")
+    scenario = scenario.with_overrides(experiment=experiment, parameters=parameters, fmus=fmus)
+    outcome = run_scenario(scenario, tmp_path / tag, fmu_dir, progress, plot=False)
+    columns, _ = outcome.results()
+    return outcome, columns
+
+
+def test_master_reproduces_sampled_monolithic_run_exactly(fmu_dir, tmp_path):
+    outcome, columns = run(fmu_dir, tmp_path, experiment={"stop": 20.0, "step": 0.02})
+    assert outcome.ok
+    sampled = uvwaves.simulate(seaway=NATURAL, duration=20.0, step=0.01, control_period=0.02,
+                               record_every=2)
+    np.testing.assert_allclose(columns["time"], sampled.time, rtol=0, atol=1e-12)
+    assert np.max(np.abs(columns["plant.z"] - sampled.z)) < 1e-12
+
+
+def test_master_converges_to_continuous_control_and_algorithms_agree(fmu_dir, tmp_path):
+    reference = uvwaves.simulate(seaway=NATURAL, duration=30.0, step=0.01)
+    gauss_seidel, jacobi, between = {}, {}, {}
+    for step in (0.04, 0.02, 0.01):
+        stride = round(step / 0.01)
+        runs = {}
+        for algorithm in ("gauss-seidel", "jacobi"):
+            _, columns = run(fmu_dir, tmp_path, experiment={"stop": 30.0, "step": step,
+                                                            "algorithm": algorithm},
+                             tag=f"{algorithm}{step}")
+            runs[algorithm] = columns["plant.z"]
+        gauss_seidel[step] = np.max(np.abs(runs["gauss-seidel"] - reference.z[::stride]))
+        jacobi[step] = np.max(np.abs(runs["jacobi"] - reference.z[::stride]))
+        between[step] = np.max(np.abs(runs["gauss-seidel"] - runs["jacobi"]))
+    # First order in h (the inputs are held over each step). Measured: Gauss-Seidel
+    # 6.1e-4, 3.1e-4, 1.6e-4 m; Jacobi 2.7e-3, 1.0e-3, 5.0e-4 m (its extra step of
+    # delay through the controller is pre-asymptotic at 0.04 s).
+    for errors in (gauss_seidel, jacobi, between):
+        assert errors[0.04] > errors[0.02] > errors[0.01] > 0
+        assert errors[0.02] / errors[0.01] == pytest.approx(2.0, rel=0.25)
+        assert 1.5 < errors[0.04] / errors[0.02] < 3.5
+    assert gauss_seidel[0.04] / gauss_seidel[0.02] == pytest.approx(2.0, rel=0.25)
+    assert gauss_seidel[0.01] < 1e-3 and jacobi[0.01] < 2e-3   # metres
+
+
+def test_regular_wave_means(fmu_dir, tmp_path):
+    """Figure 7: mean depth within 0.3 m of 10 m, mean heading within 0.5 deg of 10 deg."""
+    outcome, columns = run(fmu_dir, tmp_path, "regular_wave")
+    assert outcome.ok
+    window = (columns["time"] >= 30.0) & (columns["time"] <= 60.0)
+    assert abs(np.mean(columns["plant.z"][window]) - 10.0) < 0.3
+    assert abs(np.degrees(np.mean(columns["plant.psi"][window])) - 10.0) < 0.5
+    assert np.ptp(columns["plant.z"][window]) > 0.5       # the steady oscillation is there
+
+
+def test_natural_seaway_runs_to_the_end(fmu_dir, tmp_path):
+    outcome, columns = run(fmu_dir, tmp_path)
+    assert outcome.ok and outcome.record["end_time_s"] == 60.0
+    assert len(columns["time"]) == 6001 and columns["time"][-1] == 60.0
+    assert outcome.record["steps"] == 6000 and outcome.record["seeds"] == {"plant.seed": 0}
+
+
+def test_integer_step_counting(fmu_dir, tmp_path):
+    _, columns = run(fmu_dir, tmp_path, experiment={"start": 0.1, "stop": 3.1, "step": 0.1})
+    expected = [0.1 + k * 0.1 for k in range(31)]
+    assert columns["time"].tolist() == expected   # t_k = t0 + k h, no accumulated drift
+
+
+def test_failure_mid_run_keeps_partial_results(fmu_dir, tmp_path):
+    """A set-point above the surface: the plant broaches, returns Discard, the run stops."""
+    outcome, columns = run(fmu_dir, tmp_path, "regular_wave",
+                           parameters={"controller.depth_setpoint": -1.0})
+    assert outcome.status == "discard"
+    assert "plant returned discard" in outcome.message and "broached" in outcome.message
+    record = json.loads((outcome.out / "run.json").read_text())
+    assert record["status"] == "discard" and "broached" in record["message"]
+    assert 1.0 < record["end_time_s"] < 60.0
+    assert columns["time"][-1] == pytest.approx(record["end_time_s"], abs=1e-9)
+    assert len(columns["time"]) == record["steps"] + 1
+    assert np.all(np.isfinite(columns["plant.z"]))
+
+
+def test_invalid_parameter_stops_before_the_first_step(fmu_dir, tmp_path):
+    outcome, columns = run(fmu_dir, tmp_path, parameters={"plant.n_waves": 0})
+    assert outcome.status == "error"
+    assert "'n_waves' = 0" in outcome.message and "allowed" in outcome.message
+    assert len(columns["time"]) == 0
+
+
+@pytest.mark.parametrize("ending", ["ok", "discard", "interrupt"])
+def test_every_instance_is_freed(fmu_dir, tmp_path, monkeypatch, ending):
+    closed = []
+    original = master.FMUInstance.close
+
+    def close(self):
+        closed.append(self.name)
+        original(self)
+
+    monkeypatch.setattr(master.FMUInstance, "close", close)
+    parameters = {"controller.depth_setpoint": -1.0} if ending == "discard" else None
+
+    def progress(done, total):
+        if ending == "interrupt" and done == 50:
+            raise KeyboardInterrupt
+
+    outcome, columns = run(fmu_dir, tmp_path, "regular_wave", experiment={"stop": 20.0},
+                           parameters=parameters, progress=progress)
+    assert outcome.status == {"ok": "ok", "discard": "discard", "interrupt": "interrupted"}[ending]
+    assert sorted(closed) == ["controller", "plant"]
+    if ending == "interrupt":
+        assert outcome.record["end_time_s"] == pytest.approx(0.5)
+        assert columns["time"][-1] == pytest.approx(0.5)
+
+
+def test_one_get_and_one_set_per_fmu_and_step(fmu_dir, tmp_path, monkeypatch):
+    counts = {"getReal": 0, "setReal": 0}
+    for name in counts:
+        original = getattr(FMU2Slave, name)
+
+        def counted(self, *args, _original=original, _name=name):
+            counts[_name] += 1
+            return _original(self, *args)
+
+        monkeypatch.setattr(FMU2Slave, name, counted)
+    outcome, _ = run(fmu_dir, tmp_path, experiment={"stop": 2.0})
+    assert outcome.ok
+    steps = 200
+    # per step: one get per FMU; one set per FMU with inputs; plus initialization
+    assert 2 * steps <= counts["getReal"] <= 2 * steps + 10
+    assert 2 * steps <= counts["setReal"] <= 2 * steps + 10
