@@ -410,3 +410,23 @@ def test_many_instances_in_one_process(fmus):
             instance = Instance(fmus[name], name=f"{name}{k}", parameters={})
             assert instance.step(0.0, 0.01) == "ok"
             instance.close()
+
+
+def test_outputs_can_be_read_in_initialization_mode(fmus, instances):
+    """FMI 2.0 lets a master read calculated outputs before exitInitializationMode
+    (libcosim does): they follow the values set so far."""
+    plant = instances(fmus["UnderwaterVehicle"], initialize=False)
+    plant.fmu.setupExperiment(startTime=0.0)
+    plant.fmu.enterInitializationMode()
+    plant.set({"z0": 15.0})
+    assert plant.get(["z"]) == [15.0]
+    plant.fmu.exitInitializationMode()
+    controller = instances(fmus["DepthHeadingPD"], initialize=False)
+    controller.fmu.setupExperiment(startTime=0.0)
+    controller.fmu.enterInitializationMode()
+    controller.set({"z": 11.0})
+    assert controller.get(["fin_pitch_moment"]) == [69.6]
+    controller.set({"z": 10.0})
+    assert controller.get(["fin_pitch_moment"]) == [
+        pytest.approx(uvwaves.DepthHeadingPD()(10.0, 0, 0, 0, 0, 0)[1])]
+    controller.fmu.exitInitializationMode()

@@ -109,6 +109,7 @@ class AdapterSlave(Fmi2Slave):
         self.guid = uuid.uuid5(uuid.NAMESPACE_URL, f"uvwaves/{cls.__name__}/{cls.BUILD_TAG}")
         self.version = cls.BUILD_TAG
         self.initialized = False
+        self.in_initialization = False
         self.failure = None
         self._names = [variable.name for variable in cls.VARIABLES]
         self._inputs = [v.name for v in cls.VARIABLES if v.causality == "input"]
@@ -147,7 +148,25 @@ class AdapterSlave(Fmi2Slave):
 
     # ------------------------------------------------------------------
     # FMI life cycle
+    def enter_initialization_mode(self):
+        self.in_initialization = True
+
+    def get_real(self, vrs):
+        if self.in_initialization:
+            self._preview_outputs()
+        return super().get_real(vrs)
+
+    def _preview_outputs(self):
+        """Outputs read in initialization mode follow the values set so far
+        (FMI 2.0 allows such reads; libcosim's initialization does them). An
+        invalid parameter is reported at exitInitializationMode instead."""
+        try:
+            self.initialize_model()
+        except Exception:
+            pass
+
     def exit_initialization_mode(self):
+        self.in_initialization = False
         try:
             self.initialize_model()
         except ValueError as error:
