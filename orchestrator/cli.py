@@ -187,7 +187,8 @@ def _run(scenario, out, arguments, label):
 
     progress = _Progress(label, getattr(arguments, "quiet", False))
     try:
-        return run_scenario(scenario, out, getattr(arguments, "fmu_dir", None), progress)
+        return run_scenario(scenario, out, getattr(arguments, "fmu_dir", None), progress,
+                            engine=getattr(arguments, "engine", "fmpy"))
     finally:
         progress.close()
 
@@ -205,6 +206,9 @@ def command_run(arguments):
     out = pathlib.Path(arguments.out or pathlib.Path("results") / scenario_path.stem)
     outcome = _run(scenario_path, out, arguments, scenario_path.stem)
     record = outcome.record
+    if record["algorithm"] != record["scenario"]["experiment"]["algorithm"]:
+        print(f"uvwaves: note: {arguments.engine} runs {record['algorithm']}; the scenario asks "
+              f"for {record['scenario']['experiment']['algorithm']}", file=sys.stderr)
     if not outcome.ok:
         print(f"uvwaves: run stopped ({outcome.status}): {outcome.message}; partial results in "
               f"{out}/", file=sys.stderr)
@@ -212,6 +216,15 @@ def command_run(arguments):
     print(f"{scenario_path.stem}: {record['end_time_s']:.1f} s simulated in "
           f"{record['wall_time_s']:.1f} s ({record['real_time_factor']:.0f}x real time); "
           f"results in {out}/")
+    return 0
+
+
+def command_export_ssp(arguments):
+    from .scenario import load_scenario
+    from .ssp import export_ssp
+
+    path = export_ssp(load_scenario(arguments.scenario), arguments.output, arguments.fmu_dir)
+    print(f"{path} ({path.stat().st_size / 1024:.0f} kB)")
     return 0
 
 
@@ -311,8 +324,20 @@ def build_parser():
     run.add_argument("scenario", help="scenario file, e.g. scenarios/natural_seaway.toml")
     run.add_argument("--out", default=None, help="output folder (default results/SCENARIO)")
     run.add_argument("--fmu-dir", default=None, help="FMU build folder (default build/fmus)")
+    run.add_argument("--engine", choices=("fmpy", "libcosim"), default="fmpy",
+                     help="co-simulation engine: the uvwaves master on fmpy (default) or Open "
+                          "Simulation Platform's libcosim (Jacobi)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(handler=command_run)
+
+    export = commands.add_parser(
+        "export-ssp", help="write a scenario as an SSP 1.0 archive",
+        description="Write SystemStructure.ssd (components, connectors, connections, parameter "
+                    "values) and the FMUs into one .ssp file that libcosim and uvwaves run.")
+    export.add_argument("scenario", help="scenario file")
+    export.add_argument("-o", "--output", required=True, help="the .ssp file to write")
+    export.add_argument("--fmu-dir", default=None, help="FMU build folder")
+    export.set_defaults(handler=command_export_ssp)
 
     plot = commands.add_parser("plot", help="redraw the plot of a run",
                                description="Plot depth, pitch and heading of a results.csv "

@@ -14,6 +14,7 @@ import time
 from fmpy import read_model_description
 
 from .fmus import resolve_fmu
+from .libcosim_engine import cosimulate_libcosim
 from .master import cosimulate
 from .plots import plot_run
 from .results import CsvRecorder, package_versions, read_csv, write_run_record
@@ -86,13 +87,21 @@ def controller_setpoints(scenario, descriptions):
     return None
 
 
-def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True):
+ENGINES = ("fmpy", "libcosim")
+
+
+def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, engine="fmpy"):
     """Co-simulate a scenario (a path or a loaded Scenario) into ``out``.
 
+    ``engine`` is ``"fmpy"`` (the master of :mod:`orchestrator.master`) or
+    ``"libcosim"`` (Open Simulation Platform's libcosim; Jacobi only).
     Returns a :class:`RunOutcome`. Results are written as the run goes; a
     failed or interrupted run still writes ``results.csv`` up to its last
     good point and ``run.json`` with the status and the FMU's message.
     """
+    if engine not in ENGINES:
+        raise ValueError(f"parameter 'engine' = {engine!r} is not allowed: must be one of "
+                         f"{', '.join(ENGINES)}")
     if not hasattr(scenario, "instances"):
         scenario = load_scenario(scenario)
     out = pathlib.Path(out)
@@ -101,7 +110,11 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True):
     units = [_unit(descriptions[q.partition(".")[0]], q.partition(".")[2]) for q in record]
     started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
     with CsvRecorder(out / "results.csv", record, units) as recorder:
-        result = cosimulate(scenario, paths, connections, record, recorder, progress)
+        if engine == "libcosim":
+            result = cosimulate_libcosim(scenario, paths, descriptions, connections, record,
+                                         recorder, progress)
+        else:
+            result = cosimulate(scenario, paths, connections, record, recorder, progress)
     seeds = {f"{name}.seed": value for name, instance in scenario.instances.items()
              for key, value in instance.parameters.items() if key == "seed"}
     for name, description in descriptions.items():
@@ -110,6 +123,8 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True):
             seeds[f"{name}.seed"] = int(variables["seed"].start)
     run_record = {
         "scenario": scenario.to_dict(), "scenario_file": scenario.source, "started": started,
+        "engine": engine,
+        "algorithm": "jacobi" if engine == "libcosim" else scenario.algorithm,
         "fmus": {name: {"path": str(paths[name]), "guid": descriptions[name].guid,
                         "model": descriptions[name].coSimulation.modelIdentifier,
                         "version": descriptions[name].version}

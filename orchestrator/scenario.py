@@ -354,8 +354,14 @@ def parse_scenario(data, source="<scenario>", base_directory="."):
 
 
 def load_scenario(path):
-    """Read and check a scenario file (structure only; see :meth:`Scenario.bind`)."""
+    """Read and check a scenario file (structure only; see :meth:`Scenario.bind`).
+
+    A ``.ssp`` archive is read by :func:`orchestrator.ssp.load_ssp`.
+    """
     path = pathlib.Path(path)
+    if path.suffix.lower() == ".ssp":
+        from .ssp import load_ssp
+        return load_ssp(path)
     try:
         with open(path, "rb") as handle:
             data = tomllib.load(handle)

@@ -1,0 +1,185 @@
+"""SSP 1.0 archives: a whole co-simulated system in one file.
+
+:func:`export_ssp` writes a scenario as ``SystemStructure.ssd`` (components
+with their connectors, connections, parameter values as inline SSV
+ParameterBindings, units, the default experiment) plus the FMUs under
+``resources/``. The experiment's step, algorithm, order and recorded
+variables, which SSP 1.0 has no element for, go into an annotation of type
+``org.uvwaves.experiment``. :func:`load_ssp` reads such an archive back
+into a :class:`~orchestrator.scenario.Scenario` (validating the SSD against
+the SSP 1.0 schema with fmpy), so ``uvwaves run SYSTEM.ssp`` runs it; libcosim
+runs the same archive directly.
+"""
+
+import json
+import pathlib
+import shutil
+import tempfile
+import zipfile
+from xml.etree import ElementTree
+
+from fmpy.ssp.ssd import read_ssd
+
+from .scenario import ScenarioError, parse_scenario
+
+__all__ = ["export_ssp", "load_ssp", "ANNOTATION_TYPE"]
+
+SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
+SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
+SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+ANNOTATION_TYPE = "org.uvwaves.experiment"
+_KINDS = {"input": "input", "output": "output", "parameter": "parameter"}
+_BASE_UNIT_KEYS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad", "factor", "offset")
+
+ElementTree.register_namespace("ssd", SSD)
+ElementTree.register_namespace("ssc", SSC)
+ElementTree.register_namespace("ssv", SSV)
+
+
+def _q(namespace, tag):
+    return f"{{{namespace}}}{tag}"
+
+
+def _value_element(parent, kind, value, unit=None):
+    attributes = {"value": str(value).lower() if kind == "Boolean" else repr(value)
+                  if kind == "Real" else str(value)}
+    if unit:
+        attributes["unit"] = unit
+    return ElementTree.SubElement(parent, _q(SSV, kind), attributes)
+
+
+def export_ssp(scenario, path, fmu_directory=None):
+    """Write ``scenario`` (bound to its FMUs) as an SSP 1.0 archive at ``path``."""
+    from .run import prepare
+
+    paths, descriptions, connections, record = prepare(scenario, fmu_directory)
+    root = ElementTree.Element(_q(SSD, "SystemStructureDescription"),
+                               {"version": "1.0", "name": scenario.title,
+                                "generationTool": "uvwaves"})
+    system = ElementTree.SubElement(root, _q(SSD, "System"), {"name": "system"})
+    elements = ElementTree.SubElement(system, _q(SSD, "Elements"))
+    resources, units = {}, {}
+    for name in scenario.order:
+        description = descriptions[name]
+        resource = f"resources/{pathlib.Path(paths[name]).name}"
+        resources[resource] = paths[name]
+        component = ElementTree.SubElement(elements, _q(SSD, "Component"), {
+            "name": name, "type": "application/x-fmu-sharedlibrary", "source": resource})
+        connectors = ElementTree.SubElement(component, _q(SSD, "Connectors"))
+        for variable in description.modelVariables:
+            if variable.causality not in _KINDS:
+                continue
+            connector = ElementTree.SubElement(connectors, _q(SSD, "Connector"), {
+                "name": variable.name, "kind": _KINDS[variable.causality]})
+            attributes = {}
+            if variable.type == "Real" and variable.unit:
+                attributes["unit"] = variable.unit
+                units[variable.unit] = next(u for u in description.unitDefinitions
+                                            if u.name == variable.unit)
+            ElementTree.SubElement(connector, _q(SSC, variable.type), attributes)
+        parameters = scenario.instances[name].parameters
+        if parameters:
+            variables = {v.name: v for v in description.modelVariables}
+            bindings = ElementTree.SubElement(component, _q(SSD, "ParameterBindings"))
+            binding = ElementTree.SubElement(bindings, _q(SSD, "ParameterBinding"))
+            values = ElementTree.SubElement(binding, _q(SSD, "ParameterValues"))
+            parameter_set = ElementTree.SubElement(values, _q(SSV, "ParameterSet"),
+                                                   {"version": "1.0", "name": name})
+            entries = ElementTree.SubElement(parameter_set, _q(SSV, "Parameters"))
+            for key, value in parameters.items():
+                variable = variables[key]
+                entry = ElementTree.SubElement(entries, _q(SSV, "Parameter"), {"name": key})
+                kind = variable.type
+                value = float(value) if kind == "Real" else int(value) if kind == "Integer" \
+                    else value
+                _value_element(entry, kind, value, variable.unit if kind == "Real" else None)
+    wires = ElementTree.SubElement(system, _q(SSD, "Connections"))
+    for connection in connections:
+        ElementTree.SubElement(wires, _q(SSD, "Connection"), {
+            "startElement": connection.source_instance,
+            "startConnector": connection.source_variable,
+            "endElement": connection.target_instance, "endConnector": connection.target_variable})
+    if units:
+        unit_list = ElementTree.SubElement(root, _q(SSD, "Units"))
+        for name, definition in sorted(units.items()):
+            unit = ElementTree.SubElement(unit_list, _q(SSC, "Unit"), {"name": name})
+            base = definition.baseUnit
+            attributes = {key: str(getattr(base, key)) for key in _BASE_UNIT_KEYS
+                          if base is not None and getattr(base, key, None) not in (None, 0, 0.0)
+                          and not (key == "factor" and getattr(base, key) == 1.0)}
+            ElementTree.SubElement(unit, _q(SSC, "BaseUnit"), attributes)
+    ElementTree.SubElement(root, _q(SSD, "DefaultExperiment"),
+                           {"startTime": repr(scenario.start), "stopTime": repr(scenario.stop)})
+    annotations = ElementTree.SubElement(root, _q(SSD, "Annotations"))
+    annotation = ElementTree.SubElement(annotations, _q(SSC, "Annotation"),
+                                        {"type": ANNOTATION_TYPE})
+    experiment = ElementTree.SubElement(annotation, "Experiment")
+    experiment.text = json.dumps({"step": scenario.step, "algorithm": scenario.algorithm,
+                                  "order": list(scenario.order), "record": record,
+                                  "record_every": scenario.record_every})
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr("SystemStructure.ssd",
+                         ElementTree.tostring(root, encoding="utf-8", xml_declaration=True))
+        for resource, source in resources.items():
+            archive.write(source, resource)
+    return path
+
+
+def load_ssp(path, directory=None):
+    """Read an SSP archive as a Scenario; its FMUs are extracted to ``directory``
+    (a new temporary folder by default). The SSD is validated on reading."""
+    path = pathlib.Path(path)
+    try:
+        ssd = read_ssd(str(path))
+    except FileNotFoundError:
+        raise ScenarioError(path, "file", "not found") from None
+    except Exception as error:
+        raise ScenarioError(path, "SystemStructure.ssd", f"not a valid SSP 1.0 archive: "
+                            f"{str(error).splitlines()[0]}") from None
+    directory = pathlib.Path(directory or tempfile.mkdtemp(prefix="uvwaves_ssp_"))
+    with zipfile.ZipFile(path) as archive:
+        root = ElementTree.fromstring(archive.read("SystemStructure.ssd"))
+        for name in archive.namelist():
+            if name.startswith("resources/"):
+                target = directory / name
+                target.parent.mkdir(parents=True, exist_ok=True)
+                with archive.open(name) as source, open(target, "wb") as sink:
+                    shutil.copyfileobj(source, sink)
+    experiment_node = root.find(f"{{{SSD}}}DefaultExperiment")
+    settings = {}
+    for annotation in root.iter(f"{{{SSC}}}Annotation"):
+        if annotation.get("type") == ANNOTATION_TYPE:
+            settings = json.loads(annotation.find("Experiment").text)
+    if "step" not in settings:
+        raise ScenarioError(path, "Annotations", f"no {ANNOTATION_TYPE} annotation with the "
+                            "communication step; export the system with uvwaves export-ssp")
+    instances = {}
+    for component in ssd.system.elements:
+        parameters = {}
+        for binding in component.parameterBindings:
+            for parameter_set in binding.parameterValues:
+                for parameter in parameter_set.parameters:
+                    convert = {"Real": float, "Integer": int,
+                               "Boolean": lambda v: v.lower() == "true"}.get(parameter.type, str)
+                    parameters[parameter.name] = convert(parameter.value)
+        instances[component.name] = {"fmu": str(directory / component.source),
+                                     "parameters": parameters}
+    data = {
+        "title": root.get("name", path.stem),
+        "experiment": {"start": float(experiment_node.get("startTime", 0.0))
+                       if experiment_node is not None else 0.0,
+                       "stop": float(experiment_node.get("stopTime")),
+                       "step": settings["step"], "algorithm": settings.get("algorithm",
+                                                                             "gauss-seidel"),
+                       "order": settings.get("order", list(instances))},
+        "instances": instances,
+        "connections": [{"from": f"{c.startElement}.{c.startConnector}",
+                         "to": f"{c.endElement}.{c.endConnector}"}
+                        for c in ssd.system.connections],
+        "record": {"variables": settings.get("record"), "every": settings.get("record_every", 1)},
+    }
+    if data["record"]["variables"] is None:
+        del data["record"]["variables"]
+    return parse_scenario(data, str(path), directory)
