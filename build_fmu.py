@@ -1,26 +1,30 @@
-"""Build the uvwaves FMUs (FMI 2.0 co-simulation) with pythonfmu.
+"""Build the uvwaves FMUs: FMI 2.0 co-simulation (pythonfmu), and FMI 3.0 (pythonfmu3).
 
-    python build_fmu.py [--dest DIR]        # default build/fmus/
+    python build_fmu.py [--dest DIR] [--fmi {2,3}]   # default build/fmus/, FMI 2.0
 
-Each FMU bundles its script from ``fmu_src/``, the physics package
-``uvwaves``, the adapter package ``uvwaves_fmi`` and pythonfmu's Python
-files. All four are stored under names that carry a hash of their sources
+``--fmi 3`` builds the FMI 3.0 versions as well, into ``DIR/fmi3/``. Both
+come from the same scripts in ``fmu_src/``: only the adapter module the
+bundled ``uvwaves_fmi`` selects (``target.FMI_VERSION``) differs.
+
+Each FMU bundles its script, the physics package ``uvwaves``, the adapter
+package ``uvwaves_fmi`` and pythonfmu's Python files. All four are stored
+under names that carry a hash of their sources and FMI version
 (``uvwaves_<tag>``, ``pythonfmu_<tag>``, ...), because a pythonfmu FMU
 imports its modules into the host's interpreter: with plain names, a host
 that has ``uvwaves`` or ``pythonfmu`` imported, or two FMUs built from
-different sources, would share (or silently swap) code, and a host that
-imports pythonfmu after loading an FMU would get the FMU's copy. The same
-tag is the FMU's ``version`` and makes its GUID.
+different sources or for different FMI versions, would share (or silently
+swap) code, and a host that imports pythonfmu after loading an FMU would get
+the FMU's copy. The same tag is the FMU's ``version`` and makes its GUID.
 """
 
 import argparse
 import hashlib
-from importlib import metadata
 import pathlib
 import re
 import sys
 import tempfile
 import zipfile
+from importlib import metadata
 
 HERE = pathlib.Path(__file__).resolve().parent
 SOURCE = HERE / "fmu_src"
@@ -33,87 +37,112 @@ FMUS = {
     "DepthHeadingFeedforward": "depth_heading_feedforward.py",
 }
 
+#: FMI version -> (pythonfmu distribution, adapter module it needs, output subfolder).
+VERSIONS = {2: ("pythonfmu", "fmi2.py", ""), 3: ("pythonfmu3", "fmi3.py", "fmi3")}
+
 DEFAULT_DEST = HERE / "build" / "fmus"
 _IMPORT = re.compile(r"^(\s*(?:from|import)\s+)(uvwaves_fmi|uvwaves)\b", re.MULTILINE)
-_PYTHONFMU_IMPORT = re.compile(r"^(\s*(?:from|import)\s+)pythonfmu\b", re.MULTILINE)
 
 
-def _package_files(package):
-    return sorted((SOURCE / package).glob("*.py"))
+def _package_files(package, fmi):
+    """The package's modules an FMU of this FMI version bundles."""
+    unused = {name for version, (_, name, _) in VERSIONS.items() if version != fmi}
+    return sorted(path for path in (SOURCE / package).glob("*.py")
+                  if package != "uvwaves_fmi" or path.name not in unused)
 
 
-def source_tag(script):
-    """Hash of everything an FMU bundles: its script, both packages and the
-    pythonfmu version."""
-    digest = hashlib.sha256(metadata.version("pythonfmu").encode())
-    for path in [SOURCE / script] + [f for p in PACKAGES for f in _package_files(p)]:
+def source_tag(script, fmi=2):
+    """Hash of everything an FMU bundles: its script, both packages, the FMI
+    version and the version of the pythonfmu package that builds it."""
+    digest = hashlib.sha256(f"FMI {fmi} {metadata.version(VERSIONS[fmi][0])}".encode())
+    for path in [SOURCE / script] + [f for p in PACKAGES for f in _package_files(p, fmi)]:
         digest.update(path.relative_to(SOURCE).as_posix().encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:12]
+
+
+def fmu_path(model_identifier, dest=DEFAULT_DEST, fmi=2):
+    """Where ``build_one`` writes an FMU."""
+    return pathlib.Path(dest) / VERSIONS[fmi][2] / f"{model_identifier}.fmu"
 
 
 def _rename_imports(text, tag):
     return _IMPORT.sub(lambda m: f"{m.group(1)}{m.group(2)}_{tag}", text)
 
 
-def _rename_pythonfmu(built, final, tag):
-    """Copy the FMU, moving resources/pythonfmu/ to resources/pythonfmu_<tag>/.
+def _rename_pythonfmu(built, final, package, tag):
+    """Copy the FMU, moving resources/<package>/ to resources/<package>_<tag>/.
 
-    The build itself needs the installed pythonfmu (its builder checks the
+    The build itself needs the installed package (its builder checks the
     slave's base class), so the rename happens on the finished archive.
     """
-    prefix = "resources/pythonfmu/"
-    with zipfile.ZipFile(built) as source, zipfile.ZipFile(final, "w", zipfile.ZIP_DEFLATED) as target:
+    prefix = f"resources/{package}/"
+    imports = re.compile(rf"^(\s*(?:from|import)\s+){package}\b", re.MULTILINE)
+    with zipfile.ZipFile(built) as source, \
+            zipfile.ZipFile(final, "w", zipfile.ZIP_DEFLATED) as target:
         for entry in source.infolist():
             data = source.read(entry)
             name = entry.filename
             if name.startswith(prefix):
-                name = f"resources/pythonfmu_{tag}/" + name[len(prefix):]
+                name = f"resources/{package}_{tag}/" + name[len(prefix):]
             if name.startswith("resources/") and name.endswith(".py"):
-                data = _PYTHONFMU_IMPORT.sub(lambda m: f"{m.group(1)}pythonfmu_{tag}",
-                                             data.decode("utf-8")).encode("utf-8")
+                data = imports.sub(lambda m: f"{m.group(1)}{package}_{tag}",
+                                   data.decode("utf-8")).encode("utf-8")
             target.writestr(name, data)
         binaries = [n for n in source.namelist() if n.startswith("binaries/")]
     if not binaries:
-        raise RuntimeError(f"{final}: pythonfmu wrote no binaries; is the pythonfmu in use an "
+        raise RuntimeError(f"{final}: {package} wrote no binaries; is the {package} in use an "
                            "FMU's bundled copy instead of the installed package?")
 
 
-def build_one(model_identifier, dest):
-    """Build one FMU into ``dest``; returns its path."""
-    from pythonfmu.builder import FmuBuilder
+def _script_text(model_identifier, script, tag, fmi):
+    text = _rename_imports((SOURCE / script).read_text(), tag)
+    # The tag becomes a class attribute of the slave: its GUID and version. For
+    # FMI 3.0 the class line also names Fmi3Slave, which pythonfmu3's loader and
+    # builder look for in the source text.
+    extra_base = ", Fmi3Slave" if fmi == 3 else ""
+    text, count = re.subn(rf"^class {model_identifier}\((\w+)\):\n",
+                          rf"class {model_identifier}(\1{extra_base}):\n"
+                          rf"    BUILD_TAG = {tag!r}\n", text, count=1, flags=re.MULTILINE)
+    if count != 1:
+        raise RuntimeError(f"{script}: no 'class {model_identifier}(...):' line to tag")
+    if fmi == 3:
+        text = "from pythonfmu3 import Fmi3Slave\n" + text
+    return text
 
+
+def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2):
+    """Build one FMU (FMI version ``fmi``) under ``dest``; returns its path."""
+    if fmi == 3:
+        from pythonfmu3.builder import FmuBuilder
+        options = dict(canGetAndSetFMUState=True, canSerializeFMUState=True)
+    else:
+        from pythonfmu.builder import FmuBuilder
+        options = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True)
     script = FMUS[model_identifier]
-    tag = source_tag(script)
-    dest = pathlib.Path(dest)
-    dest.mkdir(parents=True, exist_ok=True)
+    tag = source_tag(script, fmi)
+    final = fmu_path(model_identifier, dest, fmi)
+    final.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="uvwaves_fmu_") as temp:
         temp = pathlib.Path(temp)
         project = []
         for package in PACKAGES:
             target = temp / "src" / f"{package}_{tag}"
             target.mkdir(parents=True)
-            for path in _package_files(package):
+            for path in _package_files(package, fmi):
                 (target / path.name).write_text(_rename_imports(path.read_text(), tag))
             project.append(target)
-        text = _rename_imports((SOURCE / script).read_text(), tag)
-        # The tag becomes a class attribute of the slave: its GUID and version.
-        text, count = re.subn(rf"^(class {model_identifier}\(\w+\):\n)",
-                              rf"\1    BUILD_TAG = {tag!r}\n", text, count=1, flags=re.MULTILINE)
-        if count != 1:
-            raise RuntimeError(f"{script}: no 'class {model_identifier}(...):' line to tag")
-        module = f"{pathlib.Path(script).stem}_{tag}"
-        script_copy = temp / f"{module}.py"
-        script_copy.write_text(text)
+        (temp / "src" / f"uvwaves_fmi_{tag}" / "target.py").write_text(
+            f'"""Written by build_fmu.py."""\n\nFMI_VERSION = {fmi}\n')
+        script_copy = temp / f"{pathlib.Path(script).stem}_{tag}.py"
+        script_copy.write_text(_script_text(model_identifier, script, tag, fmi))
         added_path = str(temp / "src")
         sys.path.insert(0, added_path)
         before = set(sys.modules)
         try:
             built = FmuBuilder.build_FMU(script_copy, dest=temp / f"{model_identifier}.fmu",
-                                         project_files=project, canGetAndSetFMUstate=True,
-                                         canSerializeFMUstate=True)
-            final = dest / f"{model_identifier}.fmu"
-            _rename_pythonfmu(built, final, tag)
+                                         project_files=project, **options)
+            _rename_pythonfmu(built, final, VERSIONS[fmi][0], tag)
         finally:
             # The builder imports the script; leave this process as it was.
             for name in set(sys.modules) - before:
@@ -125,18 +154,25 @@ def build_one(model_identifier, dest):
     return final
 
 
-def build_all(dest=DEFAULT_DEST):
-    """Build every FMU into ``dest``; returns {model identifier: path}."""
-    return {name: build_one(name, dest) for name in FMUS}
+def build_all(dest=DEFAULT_DEST, fmi=2):
+    """Build every FMU under ``dest``: FMI 2.0, and with ``fmi=3`` FMI 3.0 too.
+
+    Returns {(model identifier, FMI version): path}.
+    """
+    versions = (2, 3) if fmi == 3 else (2,)
+    return {(name, version): build_one(name, dest, version)
+            for version in versions for name in FMUS}
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description="Build the uvwaves FMUs (FMI 2.0 co-simulation).")
+    parser = argparse.ArgumentParser(description="Build the uvwaves FMUs (FMI co-simulation).")
     parser.add_argument("--dest", default=str(DEFAULT_DEST),
                         help=f"output folder (default {DEFAULT_DEST.relative_to(HERE)})")
+    parser.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                        help="2: FMI 2.0 only (default); 3: FMI 3.0 as well, into DEST/fmi3/")
     arguments = parser.parse_args(argv)
-    for name, path in build_all(arguments.dest).items():
-        print(f"{name}: {path} ({path.stat().st_size / 1024:.0f} kB)")
+    for (name, version), path in build_all(arguments.dest, arguments.fmi).items():
+        print(f"{name} (FMI {version}.0): {path} ({path.stat().st_size / 1024:.0f} kB)")
     return 0
 
 

@@ -194,10 +194,11 @@ def _run(scenario, out, arguments, label):
 
 
 def command_build(arguments):
-    from .fmus import builder
+    from .fmus import builder, fmu_directory
 
-    for name, path in builder().build_all(arguments.dest).items():
-        print(f"{name}: {path} ({path.stat().st_size / 1024:.0f} kB)")
+    built = builder().build_all(arguments.dest or fmu_directory(), arguments.fmi)
+    for (name, version), path in built.items():
+        print(f"{name} (FMI {version}.0): {path} ({path.stat().st_size / 1024:.0f} kB)")
     return 0
 
 
@@ -315,6 +316,8 @@ def build_parser():
                                             "DepthHeadingFeedforward (FMI 2.0 co-simulation).")
     build.add_argument("--dest", default=None, help="output folder (default: the FMU build "
                                                      "folder, build/fmus or $UVWAVES_FMU_DIR)")
+    build.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                       help="2: FMI 2.0 (default); 3: FMI 3.0 as well, into DEST/fmi3/")
     build.set_defaults(handler=command_build)
 
     run = commands.add_parser("run", help="co-simulate a scenario file",

@@ -1,10 +1,11 @@
 """Finding and building the project's FMUs.
 
 A scenario names an FMU by path or by the name of one of the project's
-FMUs (``UnderwaterVehicle.fmu``). Names resolve in the FMU build folder
-(``build/fmus/`` in the checkout, or ``$UVWAVES_FMU_DIR``); an FMU there is
-rebuilt when it is missing or was built from other sources than the
-checkout's (its modelDescription ``version`` is the hash of its sources).
+FMUs (``UnderwaterVehicle.fmu``, or ``fmi3/UnderwaterVehicle.fmu`` for the
+FMI 3.0 build). Names resolve in the FMU build folder (``build/fmus/`` in
+the checkout, or ``$UVWAVES_FMU_DIR``); an FMU there is rebuilt when it is
+missing or was built from other sources than the checkout's (its
+modelDescription ``version`` is the hash of its sources).
 """
 
 import importlib.util
@@ -38,25 +39,25 @@ def fmu_directory():
     return pathlib.Path(os.environ.get("UVWAVES_FMU_DIR", ROOT / "build" / "fmus"))
 
 
-def stale_fmus(directory=None, names=None):
+def stale_fmus(directory=None, names=None, fmi=2):
     """Names of the project's FMUs that are missing or older than their sources."""
     directory = pathlib.Path(directory or fmu_directory())
     build = builder()
     stale = []
     for name in names or build.FMUS:
-        path = directory / f"{name}.fmu"
+        path = build.fmu_path(name, directory, fmi)
         if not path.exists() or read_model_description(path).version != build.source_tag(
-                build.FMUS[name]):
+                build.FMUS[name], fmi):
             stale.append(name)
     return stale
 
 
-def ensure_fmus(directory=None, names=None):
+def ensure_fmus(directory=None, names=None, fmi=2):
     """Build what :func:`stale_fmus` reports; returns the names built."""
     directory = pathlib.Path(directory or fmu_directory())
-    stale = stale_fmus(directory, names)
+    stale = stale_fmus(directory, names, fmi)
     for name in stale:
-        builder().build_one(name, directory)
+        builder().build_one(name, directory, fmi)
     return stale
 
 
@@ -64,18 +65,21 @@ def resolve_fmu(spec, base_directory, directory=None):
     """The FMU file for a scenario's ``fmu = ...`` value.
 
     An existing path (relative to the scenario's folder, then to the current
-    folder) is used as it is; otherwise the name of a project FMU resolves in
-    the build folder, built first if needed. Raises ``FileNotFoundError``.
+    folder) is used as it is; otherwise the name of a project FMU
+    (``NAME.fmu``, or ``fmi3/NAME.fmu``) resolves in the build folder, built
+    first if needed. Raises ``FileNotFoundError``.
     """
     for candidate in (pathlib.Path(base_directory) / spec, pathlib.Path(spec)):
         if candidate.is_file():
             return candidate.resolve()
-    name = pathlib.Path(spec).name
-    name = name[:-4] if name.endswith(".fmu") else name
+    relative = pathlib.PurePosixPath(spec)
+    name = relative.name[:-4] if relative.name.endswith(".fmu") else relative.name
+    fmi = 3 if relative.parent.name == "fmi3" else 2
     known = builder().FMUS if (ROOT / "build_fmu.py").exists() else {}
-    if name in known:
+    if name in known and str(relative.parent) in (".", "fmi3"):
         directory = pathlib.Path(directory or fmu_directory())
-        ensure_fmus(directory, [name])
-        return (directory / f"{name}.fmu").resolve()
+        ensure_fmus(directory, [name], fmi)
+        return builder().fmu_path(name, directory, fmi).resolve()
     raise FileNotFoundError(f"FMU '{spec}' not found (looked in {base_directory} and the "
-                            f"current folder; project FMUs are {', '.join(known) or 'unavailable'})")
+                            f"current folder; project FMUs are "
+                            f"{', '.join(known) or 'unavailable'}, as NAME.fmu or fmi3/NAME.fmu)")

@@ -1,8 +1,9 @@
-"""The co-simulation master: FMI 2.0 co-simulation FMUs driven through fmpy.
+"""The co-simulation master: FMI 2.0 and 3.0 co-simulation FMUs driven through fmpy.
 
 Two layers, as in fmpy itself:
 
-* :class:`FMUInstance` - one FMU instance: instantiation with a logger that
+* :class:`FMUInstance` - one FMU instance (FMI 2.0 or 3.0, so systems may mix
+  them): instantiation with a logger that
   keeps the FMU's messages, typed and batched value access by name,
   initialization, stepping that reports the FMI status, and a ``close``
   that always frees the instance;
@@ -30,6 +31,9 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.fmi3 import FMU3Slave
+
+from .scenario import value_kind
 
 __all__ = ["FMUInstance", "CosimulationResult", "cosimulate", "STATUS_NAMES"]
 
@@ -44,7 +48,7 @@ _MAX_MESSAGES = 200
 
 
 class FMUInstance:
-    """One instance of an FMI 2.0 co-simulation FMU.
+    """One instance of an FMI 2.0 or FMI 3.0 co-simulation FMU.
 
     Parameters
     ----------
@@ -65,30 +69,41 @@ class FMUInstance:
         self.variables = {v.name: v for v in self.description.modelVariables}
         self.messages = []
         self.fatal = False
+        self.fmi3 = self.description.fmiVersion.startswith("3")
         self._directory = extract(self.path)
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
-        self._callbacks.allocateMemory = _ALLOCATE
-        self._callbacks.freeMemory = _FREE
-        self._fmu = FMU2Slave(guid=self.description.guid, unzipDirectory=self._directory,
-                              modelIdentifier=self.description.coSimulation.modelIdentifier,
-                              instanceName=name)
+        slave = FMU3Slave if self.fmi3 else FMU2Slave
+        self._fmu = slave(guid=self.description.guid, unzipDirectory=self._directory,
+                          modelIdentifier=self.description.coSimulation.modelIdentifier,
+                          instanceName=name)
         self._instantiated = False
         try:
-            self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+            if self.fmi3:
+                self._fmu.instantiate(loggingOn=True, logMessage=self._log3)
+            else:
+                self._callbacks = fmi2CallbackFunctions()
+                self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log2)
+                self._callbacks.allocateMemory = _ALLOCATE
+                self._callbacks.freeMemory = _FREE
+                self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
         except Exception:
             shutil.rmtree(self._directory, ignore_errors=True)
             raise
         self._instantiated = True
 
-    def _log(self, environment, instance, status, category, message):
+    def _log2(self, environment, instance, status, category, message):
+        self._log(status, message)
+
+    def _log3(self, environment, status, category, message):
+        self._log(status, message)
+
+    def _log(self, status, message):
         self.messages.append((STATUS_NAMES[status] if 0 <= status < 6 else str(status),
                               message.decode("utf-8", "replace")))
         del self.messages[:-_MAX_MESSAGES]
 
     @property
     def fmu(self):
-        """The underlying :class:`fmpy.fmi2.FMU2Slave`."""
+        """The underlying fmpy :class:`~fmpy.fmi2.FMU2Slave` or :class:`~fmpy.fmi3.FMU3Slave`."""
         return self._fmu
 
     def last_problem(self):
@@ -103,33 +118,35 @@ class FMUInstance:
         groups = {}
         for position, name in enumerate(names):
             variable = self.variables[name]
-            vrs, positions = groups.setdefault(variable.type, ([], []))
+            vrs, positions = groups.setdefault(value_kind(variable.type), ([], []))
             vrs.append(variable.valueReference)
             positions.append(position)
         return groups
 
     def setter(self, names):
         """A function that sets ``names`` from a list of values, one FMI call per type."""
-        groups = [(self._set[kind], vrs, positions)
+        functions = self._set
+        groups = [(kind, functions[kind], vrs, positions)
                   for kind, (vrs, positions) in self._groups(names).items()]
-        if len(groups) == 1 and groups[0][0] == self._set["Real"]:
-            set_real, vrs = self._fmu.setReal, groups[0][1]
+        if len(groups) == 1 and groups[0][0] == "Real":
+            _, set_real, vrs, _ = groups[0]
             return lambda values: set_real(vrs, values)
         return lambda values: [function(vrs, [values[p] for p in positions])
-                               for function, vrs, positions in groups]
+                               for _, function, vrs, positions in groups]
 
     def getter(self, names):
         """A function returning the values of ``names`` as a list, one FMI call per type."""
-        groups = [(self._get[kind], vrs, positions)
+        functions = self._get
+        groups = [(kind, functions[kind], vrs, positions)
                   for kind, (vrs, positions) in self._groups(names).items()]
-        if len(groups) == 1 and groups[0][0] == self._get["Real"]:
-            get_real, vrs = self._fmu.getReal, groups[0][1]
+        if len(groups) == 1 and groups[0][0] == "Real":
+            _, get_real, vrs, _ = groups[0]
             return lambda: get_real(vrs)
         size = len(names)
 
         def get():
             result = [None] * size
-            for function, vrs, positions in groups:
+            for _, function, vrs, positions in groups:
                 for position, value in zip(positions, function(vrs)):
                     result[position] = value
             return result
@@ -146,6 +163,11 @@ class FMUInstance:
     @property
     def _set(self):
         fmu = self._fmu
+        if self.fmi3:
+            return {"Real": fmu.setFloat64,
+                    "Integer": lambda vrs, v: fmu.setInt32(vrs, [int(x) for x in v]),
+                    "Boolean": lambda vrs, v: fmu.setBoolean(vrs, [bool(x) for x in v]),
+                    "String": lambda vrs, v: fmu.setString(vrs, [str(x) for x in v])}
         return {"Real": fmu.setReal,
                 "Integer": lambda vrs, v: fmu.setInteger(vrs, [int(x) for x in v]),
                 "Boolean": lambda vrs, v: fmu.setBoolean(vrs, [bool(x) for x in v]),
@@ -154,13 +176,19 @@ class FMUInstance:
     @property
     def _get(self):
         fmu = self._fmu
+        if self.fmi3:
+            return {"Real": fmu.getFloat64, "Integer": fmu.getInt32, "Boolean": fmu.getBoolean,
+                    "String": fmu.getString}
         return {"Real": fmu.getReal, "Integer": fmu.getInteger, "Boolean": fmu.getBoolean,
                 "String": lambda vrs: [s.decode() for s in fmu.getString(vrs)]}
 
     def initialize(self, start_time, stop_time, start_values):
-        """setupExperiment, start values in initialization mode, exit."""
-        self._fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
-        self._fmu.enterInitializationMode()
+        """Enter initialization mode at ``start_time``, set the start values, exit."""
+        if self.fmi3:
+            self._fmu.enterInitializationMode(startTime=start_time, stopTime=stop_time)
+        else:
+            self._fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
+            self._fmu.enterInitializationMode()
         if start_values:
             self.set_values(start_values)
         self._fmu.exitInitializationMode()

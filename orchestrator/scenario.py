@@ -37,7 +37,7 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
 __all__ = ["ScenarioError", "Scenario", "Instance", "Connection", "load_scenario",
-           "parse_scenario", "ALGORITHMS"]
+           "parse_scenario", "ALGORITHMS", "value_kind"]
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 _TOP_KEYS = ("title", "description", "experiment", "instances", "connections", "record")
@@ -45,6 +45,20 @@ _EXPERIMENT_KEYS = ("start", "stop", "step", "algorithm", "order")
 _INSTANCE_KEYS = ("fmu", "parameters")
 _CONNECTION_KEYS = ("from", "to")
 _RECORD_KEYS = ("variables", "every")
+
+
+#: FMI 2.0 and 3.0 variable types -> the kind of value they hold.
+_KINDS = {"Real": "Real", "Float64": "Real", "Float32": "Real",
+          "Integer": "Integer", "Int8": "Integer", "UInt8": "Integer", "Int16": "Integer",
+          "UInt16": "Integer", "Int32": "Integer", "UInt32": "Integer", "Int64": "Integer",
+          "UInt64": "Integer", "Enumeration": "Integer",
+          "Boolean": "Boolean", "String": "String"}
+
+
+def value_kind(variable_type):
+    """"Real", "Integer", "Boolean" or "String" for an FMI 2.0 or 3.0 type name,
+    so that FMUs of both versions connect."""
+    return _KINDS.get(variable_type, variable_type)
 
 
 class ScenarioError(ValueError):
@@ -177,7 +191,7 @@ class Scenario:
                 raise ScenarioError(self.source, f"{key}.to", f"'{connection.target}' has "
                                     f"causality '{target.causality}'; a connection must end "
                                     "at an input")
-            if source.type != target.type:
+            if value_kind(source.type) != value_kind(target.type):
                 raise ScenarioError(self.source, key, f"'{connection.source}' is {source.type} "
                                     f"but '{connection.target}' is {target.type}; types must "
                                     "match")
@@ -213,23 +227,24 @@ class Scenario:
             raise ScenarioError(self.source, where, f"the FMU has no variable '{key}'; its "
                                 f"parameters and inputs are {', '.join(settable)}")
         variable = variables[key]
+        kind = value_kind(variable.type)
         if variable.causality not in ("parameter", "input"):
             raise ScenarioError(self.source, where, f"'{key}' has causality "
                                 f"'{variable.causality}'; only parameters and inputs take values")
-        if variable.type == "Real":
+        if kind == "Real":
             ok = isinstance(value, (int, float)) and not isinstance(value, bool) \
                 and math.isfinite(value)
-        elif variable.type == "Integer":
+        elif kind == "Integer":
             ok = isinstance(value, int) and not isinstance(value, bool) \
                 or isinstance(value, float) and value.is_integer()
-        elif variable.type == "Boolean":
+        elif kind == "Boolean":
             ok = isinstance(value, bool)
         else:
             ok = isinstance(value, str)
         if not ok:
             raise ScenarioError(self.source, where, f"{value!r} is not allowed: '{key}' is "
                                 f"{variable.type}" + (" (a finite number)"
-                                                      if variable.type == "Real" else ""))
+                                                      if kind == "Real" else ""))
 
     def _connections_by_name(self, variables):
         outputs = {}

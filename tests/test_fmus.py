@@ -396,7 +396,7 @@ def test_log_messages_escape_percent(fmus):
     """A '%' in a message would be read as a printf directive by the host's logger."""
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "fmu_src"))
     try:
-        from uvwaves_fmi import _escape
+        from uvwaves_fmi.core import escape as _escape
     finally:
         sys.path.pop(0)
     assert _escape("100% of %s and %d") == "100%% of %%s and %%d"

@@ -1,0 +1,289 @@
+"""What every uvwaves FMU does, whatever the FMI version.
+
+An FMU script declares its interface once, as a tuple of :class:`Variable`
+(see ``interfaces.py``), and implements three hooks on a subclass of the
+adapter base class:
+
+* ``initialize_model()`` - build the model from the parameter values at the
+  end of initialization and compute the initial outputs; raise
+  ``ValueError`` for an invalid parameter;
+* ``advance(time, step)`` - one communication step; return ``None`` on
+  success or a message saying why the step is refused (Discard);
+* ``internal_state()`` / ``restore_internal_state(state)`` - everything
+  beyond the FMI variables that the FMU state must cover.
+
+:class:`SlaveCore` holds that logic; ``fmi2.py`` and ``fmi3.py`` adapt it to
+pythonfmu and pythonfmu3: how variables are registered, how statuses are
+spelled, how a step reports Discard, and what the modelDescription adds
+(units with display units, InitialUnknowns). No exception reaches the host
+as Fatal: pythonfmu maps every Python exception to Fatal, and only a step can
+report a non-fatal failure.
+"""
+
+import json
+import math
+import sys
+import uuid
+from typing import NamedTuple
+from xml.etree.ElementTree import Element, SubElement
+
+__all__ = ["Variable", "UNITS", "SlaveCore", "FeedthroughCore", "escape",
+           "unit_definitions"]
+
+#: SI units used by the interfaces: name -> (base-unit exponents, display units).
+#: A display unit is (name, factor) with value_display = factor * value.
+UNITS = {
+    "1": ({}, ()),
+    "m": ({"m": 1}, ()),
+    "s": ({"s": 1}, ()),
+    "kg": ({"kg": 1}, ()),
+    "rad": ({"rad": 1}, (("deg", 180.0 / math.pi),)),
+    "m/s": ({"m": 1, "s": -1}, ()),
+    "rad/s": ({"rad": 1, "s": -1}, (("deg/s", 180.0 / math.pi),)),
+    "m/s2": ({"m": 1, "s": -2}, ()),
+    "kg/m3": ({"kg": 1, "m": -3}, ()),
+    "N": ({"kg": 1, "m": 1, "s": -2}, ()),
+    "N.m": ({"kg": 1, "m": 2, "s": -2}, ()),
+    "N.m.s": ({"kg": 1, "m": 2, "s": -1}, ()),
+    "N.m/rad": ({"kg": 1, "m": 2, "s": -2, "rad": -1}, ()),
+    "N.m.s/rad": ({"kg": 1, "m": 2, "s": -1, "rad": -1}, ()),
+}
+
+
+class Variable(NamedTuple):
+    """One FMI variable of an FMU interface.
+
+    ``causality`` is ``"parameter"``, ``"input"`` or ``"output"``; ``kind``
+    is ``"Real"`` or ``"Integer"`` (Float64 and Int32 in FMI 3.0).
+    Parameters and inputs need a ``start``; outputs are calculated at
+    initialization and have none.
+    """
+
+    name: str
+    causality: str
+    unit: str
+    description: str
+    start: float = None
+    kind: str = "Real"
+
+
+def escape(message):
+    """A log message with ``%`` doubled: hosts use it as a printf format."""
+    return str(message).replace("%", "%%")
+
+
+def unit_definitions(variables):
+    """The ``UnitDefinitions`` element for the Real variables' units."""
+    definitions = Element("UnitDefinitions")
+    for name in sorted({v.unit for v in variables if v.kind == "Real"}):
+        exponents, display_units = UNITS[name]
+        unit = SubElement(definitions, "Unit", {"name": name})
+        SubElement(unit, "BaseUnit", {key: str(value) for key, value in exponents.items()})
+        for display, factor in display_units:
+            SubElement(unit, "DisplayUnit", {"name": display, "factor": repr(factor)})
+    return definitions
+
+
+def insert_unit_definitions(root, variables, scalar_elements):
+    """Add UnitDefinitions after CoSimulation (where both schemas put it) and
+    ``unit``/``displayUnit`` to each Real variable's element.
+
+    ``scalar_elements`` maps variable name -> the XML element that carries
+    the unit attribute (``Real`` in FMI 2.0, ``Float64`` in FMI 3.0).
+    """
+    position = list(root).index(root.find("CoSimulation")) + 1
+    root.insert(position, unit_definitions(variables))
+    for variable in variables:
+        element = scalar_elements.get(variable.name)
+        if element is None or variable.kind != "Real":
+            continue
+        element.set("unit", variable.unit)
+        if UNITS[variable.unit][1]:
+            element.set("displayUnit", UNITS[variable.unit][1][0][0])
+
+
+#: References that make up for a reference-count bug of pythonfmu 0.7.0's
+#: loader: every fmi2Instantiate releases one reference to the script
+#: module's namespace that it never took (``Py_DECREF`` of the borrowed
+#: ``PyModule_GetDict`` result in ``findClass``, right after importing the
+#: script and executing its source once more). Without this the namespace is
+#: freed and the host crashes, on the second instance of a script with few
+#: functions. A reference is taken when a slave class is defined (which that
+#: re-execution repeats) and one per instance; they cost 8 bytes each.
+_NAMESPACE_REFERENCES = []
+
+
+def _hold_namespace(cls):
+    # A builder may run the script without registering it in sys.modules.
+    module = sys.modules.get(cls.__module__)
+    if module is not None:
+        _NAMESPACE_REFERENCES.append(vars(module))
+
+
+class SlaveCore:
+    """Version-independent logic of a uvwaves FMU slave (a mixin).
+
+    The FMI-version adapter supplies ``_register(variable)``,
+    ``_status(name)`` (the pythonfmu status enum member for "ok",
+    "discard", "error") and calls :meth:`_step`, :meth:`_before_get` and
+    :meth:`_after_set` from its own entry points.
+    """
+
+    VARIABLES = ()
+    BUILD_TAG = "development"
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        _hold_namespace(cls)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        cls = type(self)
+        _hold_namespace(cls)
+        for attribute in ("description", "author"):   # pythonfmu3 reads the instance's
+            setattr(self, attribute, getattr(cls, attribute, None))
+        self.guid = uuid.uuid5(uuid.NAMESPACE_URL, f"uvwaves/{cls.__name__}/{cls.BUILD_TAG}")
+        self.version = cls.BUILD_TAG
+        self.initialized = False
+        self.in_initialization = False
+        self.failure = None
+        self._names = [variable.name for variable in cls.VARIABLES]
+        self._inputs = [v.name for v in cls.VARIABLES if v.causality == "input"]
+        self._outputs = [v.name for v in cls.VARIABLES if v.causality == "output"]
+        self._parameters = [v.name for v in cls.VARIABLES if v.causality == "parameter"]
+        for variable in cls.VARIABLES:
+            value = variable.start
+            if value is None:
+                value = 0 if variable.kind == "Integer" else math.nan
+            setattr(self, variable.name, value)
+            self._register(variable)
+
+    # ------------------------------------------------------------------
+    def log_event(self, message, status="ok"):
+        """Log a message safely (``%`` escaped) with a status name."""
+        self.log(escape(message), self._status(status))
+
+    def enter_initialization_mode(self):
+        self.in_initialization = True
+
+    def _before_get(self):
+        """Outputs read in initialization mode follow the values set so far
+        (FMI allows such reads; libcosim's initialization does them). An
+        invalid parameter is reported at exitInitializationMode instead."""
+        if self.in_initialization:
+            try:
+                self.initialize_model()
+            except Exception:
+                pass
+
+    def _after_set(self):
+        """Hook after values are set (feedthrough slaves recompute outputs)."""
+
+    def exit_initialization_mode(self):
+        self.in_initialization = False
+        try:
+            self.initialize_model()
+        except ValueError as error:
+            self.failure = f"initialization failed: {error}"
+            self.log_event(self.failure, "error")
+        except Exception as error:  # never Fatal: report and refuse to step
+            self.failure = f"initialization failed: {type(error).__name__}: {error}"
+            self.log_event(self.failure, "error")
+        else:
+            self.initialized = True
+
+    def _step(self, current_time, step_size):
+        """One step; True on success, False (with a logged reason) for Discard."""
+        if self.failure is not None:
+            self.log_event(f"doStep at t = {current_time!r} s refused: {self.failure}", "discard")
+            return False
+        if not self.initialized:
+            self.log_event("doStep refused: the FMU was not initialized", "discard")
+            return False
+        try:
+            refusal = self.advance(current_time, step_size)
+        except Exception as error:
+            refusal = f"internal error at t = {current_time!r} s: {type(error).__name__}: {error}"
+        if refusal is not None:
+            self.log_event(refusal, "discard")
+            return False
+        return True
+
+    def nonfinite_inputs(self):
+        """Names and values of inputs that are NaN or infinite."""
+        return [(name, getattr(self, name)) for name in self._inputs
+                if not math.isfinite(getattr(self, name))]
+
+    # ------------------------------------------------------------------
+    # FMU state: every variable plus the subclass's internal state
+    def _get_fmu_state(self):
+        return {
+            "variables": {name: getattr(self, name) for name in self._names},
+            "initialized": self.initialized,
+            "failure": self.failure,
+            "internal": self.internal_state() if self.initialized else None,
+        }
+
+    def _set_fmu_state(self, state):
+        for name, value in state["variables"].items():
+            setattr(self, name, value)
+        self.initialized = state["initialized"]
+        self.failure = state["failure"]
+        if state["internal"] is not None:
+            self.restore_internal_state(state["internal"])
+
+    @staticmethod
+    def _fmu_state_to_bytes(state):
+        # json writes floats with repr, so the round trip is exact.
+        return json.dumps(state).encode("utf-8")
+
+    @staticmethod
+    def _fmu_state_from_bytes(data):
+        return json.loads(data.decode("utf-8"))
+
+    def internal_state(self):
+        """JSON-compatible internal state beyond the FMI variables."""
+        return {}
+
+    def restore_internal_state(self, state):
+        """Restore what :meth:`internal_state` returned."""
+
+
+class FeedthroughCore:
+    """A stateless law ``outputs = law(**inputs)``, for controller FMUs (a mixin).
+
+    Subclasses set ``LAW``, a class built from the parameter values as
+    keyword arguments and called with the inputs as keyword arguments,
+    returning the outputs in declaration order. The outputs are recomputed
+    whenever an input is set (direct feedthrough), so a Gauss-Seidel master
+    reads the commands for the inputs it has just given. A NaN or infinite
+    input leaves the last good outputs in place and makes the step return
+    Discard.
+    """
+
+    LAW = None
+
+    def initialize_model(self):
+        self.law = type(self).LAW(**{name: getattr(self, name) for name in self._parameters})
+        self._update_outputs()
+
+    def _update_outputs(self):
+        if self.nonfinite_inputs():
+            return
+        commands = self.law(**{name: getattr(self, name) for name in self._inputs})
+        for name, value in zip(self._outputs, commands):
+            setattr(self, name, float(value))
+
+    def _after_set(self):
+        if self.initialized:
+            self._update_outputs()
+
+    def advance(self, time, step):
+        bad = self.nonfinite_inputs()
+        if bad:
+            listing = ", ".join(f"'{name}' = {value!r}" for name, value in bad)
+            return f"doStep at t = {time!r} s refused: input {listing} is not finite"
+        return None
+
+    def restore_internal_state(self, state):
+        self.initialize_model()

@@ -1,0 +1,62 @@
+"""The FMI 2.0 adapter (pythonfmu)."""
+
+from pythonfmu import Fmi2Slave
+from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
+from pythonfmu.variables import Integer, Real
+
+from .core import FeedthroughCore, SlaveCore, insert_unit_definitions
+
+__all__ = ["AdapterSlave", "FeedthroughSlave"]
+
+_CAUSALITY = {
+    "parameter": (Fmi2Causality.parameter, Fmi2Variability.fixed, Fmi2Initial.exact),
+    "input": (Fmi2Causality.input, Fmi2Variability.continuous, None),
+    "output": (Fmi2Causality.output, Fmi2Variability.continuous, Fmi2Initial.calculated),
+}
+
+
+class AdapterSlave(SlaveCore, Fmi2Slave):
+    """Base class of the uvwaves FMI 2.0 slaves."""
+
+    def _register(self, variable):
+        causality, variability, initial = _CAUSALITY[variable.causality]
+        if variable.kind == "Integer":
+            variability = Fmi2Variability.fixed if variable.causality == "parameter" \
+                else Fmi2Variability.discrete
+        scalar_type = Integer if variable.kind == "Integer" else Real
+        self.register_variable(scalar_type(variable.name, causality=causality,
+                                           variability=variability, initial=initial,
+                                           description=variable.description))
+
+    @staticmethod
+    def _status(name):
+        return getattr(Fmi2Status, name)
+
+    def do_step(self, current_time, step_size):
+        return self._step(current_time, step_size)
+
+    def get_real(self, vrs):
+        self._before_get()
+        return super().get_real(vrs)
+
+    def set_real(self, vrs, values):
+        super().set_real(vrs, values)
+        self._after_set()
+
+    def to_xml(self, model_options=dict()):
+        root = super().to_xml(model_options)
+        elements = {scalar.get("name"): scalar.find("Real")
+                    for scalar in root.find("ModelVariables")}
+        insert_unit_definitions(root, type(self).VARIABLES, elements)
+        structure = root.find("ModelStructure")
+        outputs = structure.find("Outputs")
+        if outputs is not None:
+            initial = structure.makeelement("InitialUnknowns", {})
+            structure.append(initial)
+            for unknown in outputs:
+                initial.append(initial.makeelement("Unknown", {"index": unknown.get("index")}))
+        return root
+
+
+class FeedthroughSlave(FeedthroughCore, AdapterSlave):
+    """A stateless controller law as an FMI 2.0 slave."""

@@ -1,0 +1,71 @@
+"""The FMI 3.0 adapter (pythonfmu3)."""
+
+from pythonfmu3 import Fmi3Slave
+from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variability
+from pythonfmu3.fmi3slave import Fmi3StepResult
+from pythonfmu3.variables import Float64, Int32
+
+from .core import FeedthroughCore, SlaveCore, insert_unit_definitions
+
+__all__ = ["AdapterSlave", "FeedthroughSlave"]
+
+_CAUSALITY = {
+    "parameter": (Fmi3Causality.parameter, Fmi3Variability.fixed, Fmi3Initial.exact),
+    "input": (Fmi3Causality.input, Fmi3Variability.continuous, None),
+    "output": (Fmi3Causality.output, Fmi3Variability.continuous, Fmi3Initial.calculated),
+}
+
+
+class AdapterSlave(SlaveCore, Fmi3Slave):
+    """Base class of the uvwaves FMI 3.0 slaves; adds the independent ``time``."""
+
+    time = 0.0
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.register_variable(Float64("time", causality=Fmi3Causality.independent,
+                                       variability=Fmi3Variability.continuous,
+                                       description="Simulation time [s]"))
+
+    def _register(self, variable):
+        causality, variability, initial = _CAUSALITY[variable.causality]
+        if variable.kind == "Integer":
+            variability = Fmi3Variability.fixed if variable.causality == "parameter" \
+                else Fmi3Variability.discrete
+        scalar_type = Int32 if variable.kind == "Integer" else Float64
+        self.register_variable(scalar_type(variable.name, causality=causality,
+                                           variability=variability, initial=initial,
+                                           description=variable.description))
+
+    @staticmethod
+    def _status(name):
+        return getattr(Fmi3Status, name)
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self.time = float(start_time)
+        super().setup_experiment(start_time)
+
+    def do_step(self, current_time, step_size):
+        if self._step(current_time, step_size):
+            self.time = current_time + step_size
+            return Fmi3StepResult()
+        return Fmi3StepResult(status=Fmi3Status.discard)
+
+    def get_float64(self, vrs):
+        self._before_get()
+        return super().get_float64(vrs)
+
+    def set_float64(self, vrs, values):
+        super().set_float64(vrs, values)
+        self._after_set()
+
+    def to_xml(self, model_options=dict()):
+        root = super().to_xml(model_options)
+        elements = {element.get("name"): element for element in root.find("ModelVariables")
+                    if element.tag == "Float64"}
+        insert_unit_definitions(root, type(self).VARIABLES, elements)
+        return root
+
+
+class FeedthroughSlave(FeedthroughCore, AdapterSlave):
+    """A stateless controller law as an FMI 3.0 slave."""
