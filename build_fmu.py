@@ -138,6 +138,11 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2):
         script_copy.write_text(_script_text(model_identifier, script, tag, fmi))
         added_path = str(temp / "src")
         sys.path.insert(0, added_path)
+        # An FMU of the same sources loaded in this process has put modules of
+        # this tag (importing its bundled pythonfmu copy) into sys.modules; the
+        # build must import the fresh copies, which use the installed pythonfmu.
+        for name in [name for name in sys.modules if tag in name]:
+            del sys.modules[name]
         before = set(sys.modules)
         try:
             built = FmuBuilder.build_FMU(script_copy, dest=temp / f"{model_identifier}.fmu",
