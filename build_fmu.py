@@ -37,6 +37,12 @@ FMUS = {
     "DepthHeadingFeedforward": "depth_heading_feedforward.py",
 }
 
+#: Benchmark fixtures (``uvwaves bench``): the interfaces above, no model.
+BENCHMARK_FMUS = {
+    "EmptyPlant": "empty_plant.py",
+    "EmptyController": "empty_controller.py",
+}
+
 #: FMI version -> (pythonfmu distribution, adapter module it needs, output subfolder).
 VERSIONS = {2: ("pythonfmu", "fmi2.py", ""), 3: ("pythonfmu3", "fmi3.py", "fmi3")}
 
@@ -119,7 +125,7 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2):
     else:
         from pythonfmu.builder import FmuBuilder
         options = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True)
-    script = FMUS[model_identifier]
+    script = {**FMUS, **BENCHMARK_FMUS}[model_identifier]
     tag = source_tag(script, fmi)
     final = fmu_path(model_identifier, dest, fmi)
     final.parent.mkdir(parents=True, exist_ok=True)

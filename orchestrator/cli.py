@@ -290,6 +290,19 @@ def command_compare_controllers(arguments):
     return 0
 
 
+def command_bench(arguments):
+    from .bench import FIGURES, run_benchmark
+
+    figures = run_benchmark(arguments.repeats, progress=(lambda message: None) if arguments.json
+                            else (lambda message: print(message, file=sys.stderr)))
+    if arguments.json:
+        print(json.dumps(figures))
+        return 0
+    for name, (unit, description) in FIGURES.items():
+        print(f"{name:<20}{figures[name]:>12.4g} {unit:<3} {description}")
+    return 0
+
+
 def _positive(text):
     value = float(text)
     if not (value > 0 and math.isfinite(value)):
@@ -383,6 +396,15 @@ def build_parser():
                           help="RK4 step in s (default 0.01)")
     simulate.add_argument("--quiet", action="store_true", help="no progress bar")
     simulate.set_defaults(handler=command_simulate)
+    bench = commands.add_parser(
+        "bench", help="measure what a step costs (right-hand side, co-simulation, memory)",
+        description="Measure, in one run, the right-hand-side cost, real-time factors of the "
+                    "monolithic and co-simulated natural seaway, the master's floor, the cost "
+                    "of 1000 waves, start-up and peak memory (medians after a warm-up).")
+    bench.add_argument("--json", action="store_true", help="print one JSON object")
+    bench.add_argument("--repeats", type=int, default=3, help="runs per figure (default 3)")
+    bench.set_defaults(handler=command_bench)
+
     verify = commands.add_parser(
         "verify", help="print the physics checks with their measured figures",
         description="Run the model against theory (invariants, limits, convergence, the "

@@ -127,3 +127,17 @@ def test_verify_prints_every_figure_within_its_requirement(capsys):
     assert figures["cylinder (paper case): first-harmonic relative difference"] < 1e-6
     low, high = json.loads(figures["natural_seaway: depth range for t >= 15 s [m]"])
     assert 9.0 < low < 10.0 < high < 11.0
+
+
+def test_bench_json_prints_every_figure(monkeypatch, capsys, fmus):
+    """The benchmark runs end to end (one short repeat); the figures are not judged here."""
+    from orchestrator import bench
+
+    full = bench.run_benchmark
+    monkeypatch.setenv("UVWAVES_FMU_DIR", str(next(iter(fmus.values())).parent))
+    monkeypatch.setattr(bench, "run_benchmark",
+                        lambda repeats, progress: full(1, duration=2.0, progress=progress))
+    assert main(["bench", "--json"]) == 0
+    figures = json.loads(capsys.readouterr().out)
+    assert set(figures) == set(bench.FIGURES)
+    assert all(value > 0 for value in figures.values())
