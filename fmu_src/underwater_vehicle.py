@@ -11,7 +11,8 @@ import math
 import numpy as np
 
 from uvwaves import Seaway, VehicleModel, VehicleParameters, initial_state
-from uvwaves.dynamics import rk4_step
+from uvwaves.dynamics import OUTPUT_NAMES
+from uvwaves.fastpath import FastPlant
 from uvwaves.validation import require_choice, require_nonnegative, require_positive
 from uvwaves_fmi import AdapterSlave
 from uvwaves_fmi.interfaces import CALM, JONSWAP, PIERSON_MOSKOWITZ, PLANT_VARIABLES, REGULAR
@@ -52,6 +53,7 @@ class UnderwaterVehicle(AdapterSlave):
                                             for name in _VEHICLE_FIELDS})
         self.model = VehicleModel.from_parameters(self.vehicle)
         self.seaway = seaway
+        self.plant = FastPlant(self.model, seaway)
         self.max_step_value = require_positive("max_step", self.max_step)
 
     def initialize_model(self):
@@ -60,47 +62,43 @@ class UnderwaterVehicle(AdapterSlave):
         self.state = initial_state((self.x0, self.y0, self.z0), (self.phi0, self.theta0, self.psi0),
                                    (self.u0, self.v0, self.w0, self.p0, self.q0, self.r0))
         self.time = self.start_time
-        clearance = self.model.hull_clearance(self.state, self.seaway, self.time)
-        if clearance < 0.0:
+        values = self.plant.outputs(self.time, self.state)
+        if values[-1] < 0.0:
             raise ValueError(f"parameter 'z0' = {self.z0!r} is not allowed: the hull starts "
-                             f"{-clearance:.3g} m above the free surface")
-        self._update_outputs()
+                             f"{-values[-1]:.3g} m above the free surface")
+        self._set_outputs(values)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.start_time = float(start_time)
+        super().setup_experiment(start_time, stop_time, tolerance)
 
-    def _update_outputs(self):
-        for name, value in self.model.outputs(self.state, self.seaway, self.time).items():
-            setattr(self, name, value)
+    def _set_outputs(self, values):
+        self.__dict__.update(zip(OUTPUT_NAMES, values.tolist()))
 
     def advance(self, time, step):
-        bad = self.nonfinite_inputs()
-        if bad:
-            listing = ", ".join(f"'{name}' = {value!r}" for name, value in bad)
+        control = (self.thrust, self.fin_pitch_moment, self.fin_yaw_moment)
+        if not math.isfinite(control[0] + control[1] + control[2]):
+            listing = ", ".join(f"'{name}' = {value!r}" for name, value in self.nonfinite_inputs())
             return f"doStep at t = {time!r} s refused: input {listing} is not finite"
         if not (step > 0.0 and math.isfinite(step)):
             return f"doStep at t = {time!r} s refused: step size {step!r} must be > 0"
-        control = (self.thrust, self.fin_pitch_moment, self.fin_yaw_moment)
         substeps = max(1, math.ceil(step / self.max_step_value - 1e-9))
-        substep = step / substeps
-        model, seaway = self.model, self.seaway
-
-        def derivative(t, s):
-            return model.derivative(t, s, seaway, control)
-
-        state = self.state
-        for j in range(substeps):
-            state = rk4_step(derivative, time + j * substep, state, substep)
+        # The host's t_k and this FMU's own end of the last step agree up to
+        # rounding; continuing from the FMU's own time lets the seaway's flow,
+        # already evaluated there for the outputs, be reused.
+        if abs(time - self.time) <= 1e-9 * max(1.0, abs(time)):
+            time = self.time
+        state = self.plant.advance(time, self.state, step / substeps, substeps, control)
         end = time + step
-        if not np.all(np.isfinite(state)):
+        values = self.plant.outputs(end, state)
+        if not math.isfinite(values.sum()):
             return f"doStep from t = {time!r} s to {end!r} s refused: the state became non-finite"
-        clearance = model.hull_clearance(state, seaway, end)
-        if clearance < 0.0:
+        if values[-1] < 0.0:
             return (f"doStep from t = {time!r} s to {end!r} s refused: the vehicle broached "
-                    f"(hull {-clearance:.3g} m above the free surface at x = {state[0]:.3f} m, "
+                    f"(hull {-values[-1]:.3g} m above the free surface at x = {state[0]:.3f} m, "
                     f"y = {state[1]:.3f} m)")
         self.state, self.time = state, end
-        self._update_outputs()
+        self._set_outputs(values)
         return None
 
     def internal_state(self):

@@ -4,7 +4,9 @@ Every figure is the median over repeated runs after a warm-up, so that
 ratios come from one run of a shared, noisy machine:
 
 * ``rhs_us`` - one evaluation of the plant's right-hand side (eq. 3) with
-  the paper's 15-component seaway [us];
+  the paper's 15-component seaway, as the plant FMU evaluates it (the
+  compiled kernel of ``uvwaves.fastpath`` when numba is installed) [us];
+  ``rhs_reference_us`` - the same with the reference implementation;
 * ``monolithic_rtf`` - real-time factor of ``uvwaves.simulate`` for the
   natural-seaway case, 60 s at 0.01 s;
 * ``cosim_rtf``, ``cosim_step_us`` - the same case co-simulated through the
@@ -27,7 +29,10 @@ import sys
 import tempfile
 import time
 
+import numpy as np
+
 import uvwaves
+from uvwaves.fastpath import FastPlant
 
 from .fmus import ROOT, builder, ensure_fmus, fmu_directory
 from .master import FMUInstance, cosimulate
@@ -38,7 +43,8 @@ __all__ = ["run_benchmark", "FIGURES"]
 
 #: name -> (unit, description), in the order printed.
 FIGURES = {
-    "rhs_us": ("us", "one right-hand-side evaluation, 15 waves"),
+    "rhs_us": ("us", "one right-hand-side evaluation, 15 waves, as the plant FMU does it"),
+    "rhs_reference_us": ("us", "the same, reference implementation (numpy)"),
     "monolithic_rtf": ("x", "uvwaves.simulate real-time factor, natural seaway, 0.01 s"),
     "cosim_rtf": ("x", "co-simulation real-time factor, plant + DepthHeadingPD FMUs, h = 0.01 s"),
     "cosim_step_us": ("us", "co-simulation wall time per communication step"),
@@ -106,10 +112,18 @@ def run_benchmark(repeats=3, duration=60.0, progress=print):
     state = uvwaves.initial_state(velocity=(2.3, 0.05, 0.1, 0.01, 0.02, 0.03))
     calls = 2000
 
+    plant = FastPlant(model, seaway)
+    control = np.array((50.0, 10.0, -5.0))
+
     def rhs():
+        for _ in range(calls):
+            plant.derivative(1.0, state, control)
+
+    def rhs_reference():
         for _ in range(calls):
             model.derivative(1.0, state, seaway, (50.0, 10.0, -5.0))
     figures["rhs_us"] = _median_time(rhs, 5 * repeats) / calls * 1e6
+    figures["rhs_reference_us"] = _median_time(rhs_reference, 5 * repeats) / calls * 1e6
 
     progress("monolithic simulation ...")
     figures["monolithic_rtf"] = duration / _median_time(

@@ -76,6 +76,7 @@ class FMUInstance:
                           modelIdentifier=self.description.coSimulation.modelIdentifier,
                           instanceName=name)
         self._instantiated = False
+        self._do_step = None
         try:
             if self.fmi3:
                 self._fmu.instantiate(loggingOn=True, logMessage=self._log3)
@@ -123,14 +124,34 @@ class FMUInstance:
             positions.append(position)
         return groups
 
+    def _raw_real(self, name, vrs):
+        """fmi2Get/SetReal through fmpy's ctypes function with preallocated
+        arrays: fmpy's Python wrapper costs more than the call itself."""
+        function = self._fmu._functions[name]
+        component = self._fmu.component
+        size = len(vrs)
+        references = (ctypes.c_uint * size)(*vrs)
+        buffer = (ctypes.c_double * size)()
+        return function, component, size, references, buffer
+
     def setter(self, names):
         """A function that sets ``names`` from a list of values, one FMI call per type."""
         functions = self._set
         groups = [(kind, functions[kind], vrs, positions)
                   for kind, (vrs, positions) in self._groups(names).items()]
         if len(groups) == 1 and groups[0][0] == "Real":
-            _, set_real, vrs, _ = groups[0]
-            return lambda values: set_real(vrs, values)
+            if self.fmi3:
+                _, set_real, vrs, _ = groups[0]
+                return lambda values: set_real(vrs, values)
+            function, component, size, references, buffer = self._raw_real("fmi2SetReal",
+                                                                            groups[0][2])
+
+            def set_real(values):
+                buffer[:] = values
+                status = function(component, references, size, buffer)
+                if status > 1:
+                    raise FMICallException("fmi2SetReal", status)
+            return set_real
         return lambda values: [function(vrs, [values[p] for p in positions])
                                for _, function, vrs, positions in groups]
 
@@ -140,8 +161,18 @@ class FMUInstance:
         groups = [(kind, functions[kind], vrs, positions)
                   for kind, (vrs, positions) in self._groups(names).items()]
         if len(groups) == 1 and groups[0][0] == "Real":
-            _, get_real, vrs, _ = groups[0]
-            return lambda: get_real(vrs)
+            if self.fmi3:
+                _, get_real, vrs, _ = groups[0]
+                return lambda: get_real(vrs)
+            function, component, size, references, buffer = self._raw_real("fmi2GetReal",
+                                                                            groups[0][2])
+
+            def get_real():
+                status = function(component, references, size, buffer)
+                if status > 1:
+                    raise FMICallException("fmi2GetReal", status)
+                return buffer[:]
+            return get_real
         size = len(names)
 
         def get():
@@ -195,13 +226,20 @@ class FMUInstance:
 
     def step(self, time, step):
         """doStep; returns the status name ("ok", "warning", "discard", ...)."""
-        try:
-            self._fmu.doStep(time, step)
-        except FMICallException as error:
-            if error.status == 4:
-                self.fatal = True
-            return STATUS_NAMES[error.status]
-        return "ok"
+        if self.fmi3:
+            try:
+                self._fmu.doStep(time, step)
+            except FMICallException as error:
+                status = error.status
+            else:
+                status = 0
+        else:
+            if self._do_step is None:
+                self._do_step = self._fmu._functions["fmi2DoStep"]
+            status = self._do_step(self._fmu.component, time, step, 1)
+        if status == 4:
+            self.fatal = True
+        return STATUS_NAMES[status] if 0 <= status < 6 else str(status)
 
     def close(self):
         """Terminate (unless the FMU died) and free the instance; idempotent."""

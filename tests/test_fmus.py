@@ -294,7 +294,8 @@ def test_same_seed_same_outputs_different_seed_different_sea(fmus, instances):
 
 def test_fmus_run_with_only_fmpy_numpy_and_scipy(fmus, tmp_path):
     """A subprocess without site-packages: only fmpy, numpy, scipy (and fmpy's own
-    dependencies) are reachable; neither uvwaves nor pythonfmu is."""
+    dependencies) are reachable; neither uvwaves nor pythonfmu is, nor numba: the
+    plant then steps with the reference implementation and gives the same numbers."""
     allowed = tmp_path / "site"
     allowed.mkdir()
     for name in ("numpy", "scipy", "fmpy", "attr", "attrs", "lxml"):
@@ -305,7 +306,7 @@ def test_fmus_run_with_only_fmpy_numpy_and_scipy(fmus, tmp_path):
     code = textwrap.dedent(f"""
         import sys
         sys.path.insert(0, {str(allowed)!r})
-        for forbidden in ("uvwaves", "pythonfmu", "orchestrator"):
+        for forbidden in ("uvwaves", "pythonfmu", "orchestrator", "numba"):
             try:
                 __import__(forbidden)
             except ImportError:

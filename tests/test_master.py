@@ -6,7 +6,6 @@ import pathlib
 
 import numpy as np
 import pytest
-from fmpy.fmi2 import FMU2Slave
 
 import uvwaves
 from orchestrator import master
@@ -136,18 +135,21 @@ def test_every_instance_is_freed(fmu_dir, tmp_path, monkeypatch, ending):
 
 
 def test_one_get_and_one_set_per_fmu_and_step(fmu_dir, tmp_path, monkeypatch):
-    counts = {"getReal": 0, "setReal": 0}
-    for name in counts:
-        original = getattr(FMU2Slave, name)
+    counts = {"fmi2GetReal": 0, "fmi2SetReal": 0}
+    original = master.FMUInstance._raw_real
 
-        def counted(self, *args, _original=original, _name=name):
-            counts[_name] += 1
-            return _original(self, *args)
+    def counting(self, name, vrs):
+        function, *rest = original(self, name, vrs)
 
-        monkeypatch.setattr(FMU2Slave, name, counted)
+        def counted(*args):
+            counts[name] += 1
+            return function(*args)
+        return (counted, *rest)
+
+    monkeypatch.setattr(master.FMUInstance, "_raw_real", counting)
     outcome, _ = run(fmu_dir, tmp_path, experiment={"stop": 2.0})
     assert outcome.ok
     steps = 200
     # per step: one get per FMU; one set per FMU with inputs; plus initialization
-    assert 2 * steps <= counts["getReal"] <= 2 * steps + 10
-    assert 2 * steps <= counts["setReal"] <= 2 * steps + 10
+    assert 2 * steps <= counts["fmi2GetReal"] <= 2 * steps + 10
+    assert 2 * steps <= counts["fmi2SetReal"] <= 2 * steps + 10

@@ -157,6 +157,7 @@ class SlaveCore:
                 value = 0 if variable.kind == "Integer" else math.nan
             setattr(self, variable.name, value)
             self._register(variable)
+        self._names_by_reference = {v.value_reference: v.name for v in self.vars.values()}
 
     # ------------------------------------------------------------------
     def log_event(self, message, status="ok"):

@@ -17,15 +17,16 @@ _CAUSALITY = {
 
 
 class AdapterSlave(SlaveCore, Fmi3Slave):
-    """Base class of the uvwaves FMI 3.0 slaves; adds the independent ``time``."""
-
-    time = 0.0
+    """Base class of the uvwaves FMI 3.0 slaves; adds the independent ``time``
+    (kept apart from any ``time`` attribute a model uses for its own clock)."""
 
     def __init__(self, **kwargs):
+        self._independent_time = 0.0
         super().__init__(**kwargs)
         self.register_variable(Float64("time", causality=Fmi3Causality.independent,
                                        variability=Fmi3Variability.continuous,
-                                       description="Simulation time [s]"))
+                                       description="Simulation time [s]",
+                                       getter=lambda: self._independent_time))
 
     def _register(self, variable):
         causality, variability, initial = _CAUSALITY[variable.causality]
@@ -42,12 +43,12 @@ class AdapterSlave(SlaveCore, Fmi3Slave):
         return getattr(Fmi3Status, name)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        self.time = float(start_time)
+        self._independent_time = float(start_time)
         super().setup_experiment(start_time)
 
     def do_step(self, current_time, step_size):
         if self._step(current_time, step_size):
-            self.time = current_time + step_size
+            self._independent_time = current_time + step_size
             return Fmi3StepResult()
         return Fmi3StepResult(status=Fmi3Status.discard)
 

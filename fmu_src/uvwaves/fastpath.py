@@ -1,0 +1,427 @@
+"""The hot path: eq. (3) and RK4 as one compiled kernel (numba), with a fallback.
+
+:meth:`uvwaves.dynamics.VehicleModel.derivative` is the reference
+implementation of eq. (3), written with block matrices as the paper states
+it. This module evaluates the same model (the same matrices and
+coefficients, taken from a :class:`~uvwaves.dynamics.VehicleModel` and a
+:class:`~uvwaves.waves.Seaway`) in scalar form, so that numba can compile a
+whole communication step - all RK4 substeps - into machine code. It agrees
+with the reference to rounding (a test holds it to 1e-12 relative on random
+states).
+
+numba is optional: without it :class:`FastPlant` falls back to the
+reference implementation (``VehicleModel.derivative``, ``rk4_step``,
+``VehicleModel.outputs``), which gives the same numbers to rounding, at
+numpy speed. The plant FMU steps through :class:`FastPlant`.
+"""
+
+import math
+
+import numpy as np
+
+from .dynamics import OUTPUT_NAMES, rk4_step
+
+try:
+    import numba
+except ImportError:  # the fallback: the same code, interpreted
+    numba = None
+
+__all__ = ["COMPILED", "FastPlant"]
+
+#: True when the kernel is compiled by numba.
+COMPILED = numba is not None
+
+
+# Layout of the packed vehicle constants (see _pack_model).
+_FLUID = 0          # (M_f + Mbar), 6 x 6 row-major
+_FINITE_DEPTH = 36  # 1.0 when the water has a finite depth
+_SEMI_AXES = 37     # hull semi-axes a, b, c
+_SLOPE = 40         # sum of A k over the wave components: the steepest surface slope
+_BODY = 72          # (M_b - Mbar), 6 x 6
+_DRAG = 108         # 1/2 rho S, cd0, cd1, cl_alpha
+_NET_WEIGHT = 112
+_DAMPING = 113      # roll, pitch, yaw
+_LIMIT = 116        # fin moment limit
+_ARM = 117          # stern-plane arm r_sp
+_WEIGHT_ARM = 118   # m g r_cm, 3 entries
+_HEAVE_SIGN = 121
+_INVERSE = 122      # (M_b + M_f)^-1, 6 x 6
+_PACKED_SIZE = 158
+
+
+def _jit(function):
+    # Without numba the kernels stay plain Python; FastPlant then uses the reference.
+    return numba.njit(cache=True, nogil=True)(function) if COMPILED else function
+
+
+@_jit
+def _flow_at(x, y, z, t, waves, coefficients, finite):
+    """Velocity, local acceleration and gradient of the seaway (Seaway.kinematics),
+    and the free-surface elevation over (x, y) (Seaway.elevation), which shares
+    the phases."""
+    vx = vy = vz = ax = ay = az = 0.0
+    gxx = gxy = gyy = gzz = gxz = gyz = 0.0
+    elevation = 0.0
+    for i in range(waves.shape[1]):
+        theta = waves[0, i] * x + waves[1, i] * y - waves[2, i] * t + waves[3, i]
+        c = math.cos(theta)
+        sn = math.sin(theta)
+        direct = math.exp(-waves[4, i] * z)
+        if finite:
+            image = waves[5, i] / direct
+            horizontal = (direct + image) * waves[6, i]
+            vertical = (direct - image) * waves[6, i]
+        else:
+            horizontal = direct
+            vertical = direct
+        elevation += waves[7, i] * c
+        hc = horizontal * c
+        vs = vertical * sn
+        hs = horizontal * sn
+        vc = vertical * c
+        vx += coefficients[0, i] * hc
+        vy += coefficients[1, i] * hc
+        vz += coefficients[2, i] * vs
+        ax += coefficients[3, i] * hs
+        ay += coefficients[4, i] * hs
+        gxx += coefficients[5, i] * hs
+        gxy += coefficients[6, i] * hs
+        gyy += coefficients[7, i] * hs
+        gzz += coefficients[8, i] * hs
+        az += coefficients[9, i] * vc
+        gxz += coefficients[10, i] * vc
+        gyz += coefficients[11, i] * vc
+    return vx, vy, vz, ax, ay, az, gxx, gxy, gyy, gzz, gxz, gyz, elevation
+
+
+@_jit
+def _rotation(q0, q1, q2, q3):
+    """Body-to-inertial rotation of a (not necessarily unit) quaternion, row-major."""
+    scale = 2.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    return (1.0 - scale * (q2 * q2 + q3 * q3), scale * (q1 * q2 - q0 * q3),
+            scale * (q1 * q3 + q0 * q2), scale * (q1 * q2 + q0 * q3),
+            1.0 - scale * (q1 * q1 + q3 * q3), scale * (q2 * q3 - q0 * q1),
+            scale * (q1 * q3 - q0 * q2), scale * (q2 * q3 + q0 * q1),
+            1.0 - scale * (q1 * q1 + q2 * q2))
+
+
+@_jit
+def _body_flow(rot, flow, u, v, w, p, q, r):
+    """v_f = R^T V, vf_dot = v_f x omega + R^T dV/dt + Phi^T v and Phi = R^T G R
+    (VehicleModel.flow_in_body; G is symmetric)."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    vx, vy, vz, ax, ay, az, gxx, gxy, gyy, gzz, gxz, gyz, _ = flow
+    fu = r00 * vx + r10 * vy + r20 * vz
+    fv = r01 * vx + r11 * vy + r21 * vz
+    fw = r02 * vx + r12 * vy + r22 * vz
+    a00 = gxx * r00 + gxy * r10 + gxz * r20      # A = G R
+    a01 = gxx * r01 + gxy * r11 + gxz * r21
+    a02 = gxx * r02 + gxy * r12 + gxz * r22
+    a10 = gxy * r00 + gyy * r10 + gyz * r20
+    a11 = gxy * r01 + gyy * r11 + gyz * r21
+    a12 = gxy * r02 + gyy * r12 + gyz * r22
+    a20 = gxz * r00 + gyz * r10 + gzz * r20
+    a21 = gxz * r01 + gyz * r11 + gzz * r21
+    a22 = gxz * r02 + gyz * r12 + gzz * r22
+    p00 = r00 * a00 + r10 * a10 + r20 * a20      # Phi = R^T A
+    p01 = r00 * a01 + r10 * a11 + r20 * a21
+    p02 = r00 * a02 + r10 * a12 + r20 * a22
+    p10 = r01 * a00 + r11 * a10 + r21 * a20
+    p11 = r01 * a01 + r11 * a11 + r21 * a21
+    p12 = r01 * a02 + r11 * a12 + r21 * a22
+    p20 = r02 * a00 + r12 * a10 + r22 * a20
+    p21 = r02 * a01 + r12 * a11 + r22 * a21
+    p22 = r02 * a02 + r12 * a12 + r22 * a22
+    du = (fv * r - fw * q) + (r00 * ax + r10 * ay + r20 * az) + (p00 * u + p10 * v + p20 * w)
+    dv = (fw * p - fu * r) + (r01 * ax + r11 * ay + r21 * az) + (p01 * u + p11 * v + p21 * w)
+    dw = (fu * q - fv * p) + (r02 * ax + r12 * ay + r22 * az) + (p02 * u + p12 * v + p22 * w)
+    return fu, fv, fw, du, dv, dw, (p00, p01, p02, p10, p11, p12, p20, p21, p22)
+
+
+@_jit
+def _derivative(t, s, control, out, model, waves, coefficients):
+    """State derivative of eq. (3) (see ``VehicleModel.derivative``) into ``out``.
+
+    ``model`` packs the vehicle constants (see :func:`_pack_model`), ``waves``
+    the per-component wave numbers (rows kx, ky, omega, phase, k, reflection,
+    norm, amplitude) and ``coefficients`` the 12 x N weights of
+    ``Seaway._precompute``.
+    """
+    flow = _flow_at(s[0], s[1], s[2], t, waves, coefficients, model[_FINITE_DEPTH] != 0.0)
+    _derivative_in_flow(s, control, out, model, flow)
+
+
+@_jit
+def _derivative_in_flow(s, control, out, model, flow):
+    """The state derivative given the seaway's flow at the CB (see _flow_at)."""
+    u, v, w, p, q, r = s[7], s[8], s[9], s[10], s[11], s[12]
+    q0, q1, q2, q3 = s[3], s[4], s[5], s[6]
+    rot = _rotation(q0, q1, q2, q3)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    fu, fv, fw, du, dv, dw, phi = _body_flow(rot, flow, u, v, w, p, q, r)
+    p00, p01, p02, p10, p11, p12, p20, p21, p22 = phi
+    ur = u - fu
+    vr = v - fv
+    wr = w - fw
+
+    # --- momenta: (M_f + Mbar) nu_r and (M_b - Mbar) nu (model[0:36], model[36:72])
+    relative = (ur, vr, wr, p, q, r)
+    absolute = (u, v, w, p, q, r)
+    fluid = [0.0] * 6
+    body = [0.0] * 6
+    for i in range(6):
+        fluid_i = 0.0
+        body_i = 0.0
+        for j in range(6):
+            fluid_i += model[_FLUID + 6 * i + j] * relative[j]
+            body_i += model[_BODY + 6 * i + j] * absolute[j]
+        fluid[i] = fluid_i
+        body[i] = body_i
+    fl0, fl1, fl2, fa0, fa1, fa2 = fluid[0], fluid[1], fluid[2], fluid[3], fluid[4], fluid[5]
+    bl0, bl1, bl2, ba0, ba1, ba2 = body[0], body[1], body[2], body[3], body[4], body[5]
+
+    # --- lift and drag on the relative velocity (VehicleModel.lift_drag)
+    lx = ly = lz = 0.0
+    speed_sq = ur * ur + vr * vr + wr * wr
+    if speed_sq != 0.0:
+        speed = math.sqrt(speed_sq)
+        alpha = math.atan2(wr, ur)
+        beta = math.asin(max(-1.0, min(1.0, vr / speed)))
+        pressure_area = model[_DRAG] * speed_sq
+        drag = pressure_area * (model[_DRAG + 1] + model[_DRAG + 2] * (alpha * alpha + beta * beta))
+        lift = pressure_area * model[_DRAG + 3] * alpha
+        side = -pressure_area * model[_DRAG + 3] * beta
+        ca = math.cos(alpha)
+        sa = math.sin(alpha)
+        cb = math.cos(beta)
+        sb = math.sin(beta)
+        lx = -drag * ca * cb - side * ca * sb + lift * sa
+        ly = -drag * sb + side * cb
+        lz = -drag * sa * cb - side * sa * sb - lift * ca
+
+    # --- thrust and stern planes (control.stern_plane_wrench)
+    limit = model[_LIMIT]
+    tau_theta = min(limit, max(-limit, control[1]))
+    tau_psi = min(limit, max(-limit, control[2]))
+    r_sp = model[_ARM]
+
+    # --- generalized force (f; tau)
+    net_weight = model[_NET_WEIGHT]
+    mx, my, mz = model[_WEIGHT_ARM], model[_WEIGHT_ARM + 1], model[_WEIGHT_ARM + 2]
+    f0 = (net_weight * r20 + lx + control[0] - (q * fl2 - r * fl1)
+          - (p00 * fl0 + p01 * fl1 + p02 * fl2) - (q * bl2 - r * bl1))
+    f1 = (net_weight * r21 + ly - tau_psi / r_sp - (r * fl0 - p * fl2)
+          - (p10 * fl0 + p11 * fl1 + p12 * fl2) - (r * bl0 - p * bl2))
+    f2 = (net_weight * r22 + lz + model[_HEAVE_SIGN] * tau_theta / r_sp - (p * fl1 - q * fl0)
+          - (p20 * fl0 + p21 * fl1 + p22 * fl2) - (p * bl1 - q * bl0))
+    m0 = ((my * r22 - mz * r21) - model[_DAMPING] * p
+          - (vr * fl2 - wr * fl1) - (q * fa2 - r * fa1) - (v * bl2 - w * bl1) - (q * ba2 - r * ba1))
+    m1 = ((mz * r20 - mx * r22) - model[_DAMPING + 1] * q + tau_theta
+          - (wr * fl0 - ur * fl2) - (r * fa0 - p * fa2) - (w * bl0 - u * bl2) - (r * ba0 - p * ba2))
+    m2 = ((mx * r21 - my * r20) - model[_DAMPING + 2] * r + tau_psi
+          - (ur * fl1 - vr * fl0) - (p * fa1 - q * fa0) - (u * bl1 - v * bl0) - (p * ba1 - q * ba0))
+    generalized = (f0, f1, f2, m0, m1, m2)
+    rate = (du, dv, dw)
+    total = [0.0] * 6
+    for i in range(6):
+        value = generalized[i]
+        for j in range(3):
+            value += model[_FLUID + 6 * i + j] * rate[j]     # (M_f + Mbar)[:, :3] vf_dot
+        total[i] = value
+
+    # --- kinematics and nu_dot = M^-1 (...)
+    out[0] = r00 * u + r01 * v + r02 * w
+    out[1] = r10 * u + r11 * v + r12 * w
+    out[2] = r20 * u + r21 * v + r22 * w
+    out[3] = 0.5 * (-q1 * p - q2 * q - q3 * r)
+    out[4] = 0.5 * (q0 * p + q2 * r - q3 * q)
+    out[5] = 0.5 * (q0 * q + q3 * p - q1 * r)
+    out[6] = 0.5 * (q0 * r + q1 * q - q2 * p)
+    for i in range(6):
+        value = 0.0
+        for j in range(6):
+            value += model[_INVERSE + 6 * i + j] * total[j]
+        out[7 + i] = value
+
+
+@_jit
+def _advance(t, state, step, substeps, control, model, waves, coefficients, start_flow):
+    """``substeps`` RK4 steps of ``step`` from ``t`` (as ``dynamics.rk4_step``).
+
+    ``start_flow`` is the seaway's flow at ``(t, state[0:3])`` (from
+    :func:`_outputs`), which the first stage would otherwise compute again.
+    """
+    s = state.copy()
+    k1 = np.empty(13)
+    k2 = np.empty(13)
+    k3 = np.empty(13)
+    k4 = np.empty(13)
+    stage = np.empty(13)
+    finite = model[_FINITE_DEPTH] != 0.0
+    for n in range(substeps):
+        time = t + n * step
+        if n == 0:
+            flow = (start_flow[0], start_flow[1], start_flow[2], start_flow[3], start_flow[4],
+                    start_flow[5], start_flow[6], start_flow[7], start_flow[8], start_flow[9],
+                    start_flow[10], start_flow[11], start_flow[12])
+        else:
+            flow = _flow_at(s[0], s[1], s[2], time, waves, coefficients, finite)
+        _derivative_in_flow(s, control, k1, model, flow)
+        for i in range(13):
+            stage[i] = s[i] + (0.5 * step) * k1[i]
+        _derivative(time + 0.5 * step, stage, control, k2, model, waves, coefficients)
+        for i in range(13):
+            stage[i] = s[i] + (0.5 * step) * k2[i]
+        _derivative(time + 0.5 * step, stage, control, k3, model, waves, coefficients)
+        for i in range(13):
+            stage[i] = s[i] + step * k3[i]
+        _derivative(time + step, stage, control, k4, model, waves, coefficients)
+        for i in range(13):
+            s[i] = s[i] + (step / 6.0) * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+        norm = math.sqrt(s[3] * s[3] + s[4] * s[4] + s[5] * s[5] + s[6] * s[6])
+        for i in range(3, 7):
+            s[i] /= norm
+    return s
+
+
+@_jit
+def _outputs(t, s, out, model, waves, coefficients, flow_out):
+    """The plant outputs (``dynamics.OUTPUT_NAMES``) into ``out[0:19]``; the flow
+    at the CB goes to ``flow_out`` for the next step.
+
+    ``out[19]`` has the sign of the hull clearance below the free surface
+    (``VehicleModel.hull_clearance``): a lower bound of it when the hull is
+    clearly submerged, the clearance itself otherwise.
+    """
+    u, v, w, p, q, r = s[7], s[8], s[9], s[10], s[11], s[12]
+    rot = _rotation(s[3], s[4], s[5], s[6])
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    flow = _flow_at(s[0], s[1], s[2], t, waves, coefficients, model[_FINITE_DEPTH] != 0.0)
+    for i in range(13):
+        flow_out[i] = flow[i]
+    fu, fv, fw, du, dv, dw, _ = _body_flow(rot, flow, u, v, w, p, q, r)
+    out[0], out[1], out[2] = s[0], s[1], s[2]
+    out[3] = math.atan2(r21, r22)                          # euler_from_rotation
+    out[4] = -math.asin(min(1.0, max(-1.0, r20)))
+    out[5] = math.atan2(r10, r00)
+    for i in range(6):
+        out[6 + i] = s[7 + i]
+    elevation = flow[12]
+    out[12] = elevation
+    out[13], out[14], out[15] = fu, fv, fw
+    out[16], out[17], out[18] = du, dv, dw
+    # highest hull point: support point of the ellipsoid towards -i3
+    a, b, c = model[_SEMI_AXES], model[_SEMI_AXES + 1], model[_SEMI_AXES + 2]
+    ua, ub, uc = -r20 * a, -r21 * b, -r22 * c
+    extent = math.sqrt(ua * ua + ub * ub + uc * uc)
+    top_x = s[0] + (r00 * a * ua + r01 * b * ub + r02 * c * uc) / extent
+    top_y = s[1] + (r10 * a * ua + r11 * b * ub + r12 * c * uc) / extent
+    top_z = s[2] + (r20 * a * ua + r21 * b * ub + r22 * c * uc) / extent
+    # The surface over the top point differs from that over the CB by at most the
+    # steepest slope sum(A k) times the horizontal offset: only a hull that may be
+    # near the surface needs the second sum.
+    offset = math.sqrt((top_x - s[0]) ** 2 + (top_y - s[1]) ** 2)
+    bound = top_z + elevation - model[_SLOPE] * offset
+    out[19] = bound if bound > 0.0 else top_z + _elevation(top_x, top_y, t, waves)
+
+
+@_jit
+def _elevation(x, y, t, waves):
+    total = 0.0
+    for i in range(waves.shape[1]):
+        total += waves[7, i] * math.cos(waves[0, i] * x + waves[1, i] * y - waves[2, i] * t
+                                        + waves[3, i])
+    return total
+
+
+def _pack_model(model):
+    """The vehicle constants as one flat array (layout read by ``_derivative``)."""
+    packed = np.zeros(_PACKED_SIZE)
+    packed[_FLUID:_FLUID + 36] = model.fluid_mass.ravel()
+    packed[_BODY:_BODY + 36] = model.body_mass_excess.ravel()
+    packed[_DRAG:_DRAG + 4] = (model.drag_scale, model.cd0, model.cd1, model.cl_alpha)
+    packed[_NET_WEIGHT] = model.net_weight
+    packed[_DAMPING:_DAMPING + 3] = model.damping
+    packed[_LIMIT] = model.fin_moment_limit
+    packed[_ARM] = model.r_sp
+    packed[_WEIGHT_ARM:_WEIGHT_ARM + 3] = model.weight_moment_arm
+    packed[_HEAVE_SIGN] = model.heave_fin_sign
+    packed[_INVERSE:_INVERSE + 36] = model.inverse_mass.ravel()
+    if model.semi_axes is not None:
+        packed[_SEMI_AXES:_SEMI_AXES + 3] = model.semi_axes
+    return packed
+
+
+class FastPlant:
+    """A vehicle model and seaway prepared for the compiled kernel.
+
+    Parameters
+    ----------
+    model : uvwaves.dynamics.VehicleModel
+    seaway : uvwaves.waves.Seaway
+    compiled : bool, optional
+        Use the numba kernel (default: when numba is installed); False uses
+        the reference implementation.
+    """
+
+    def __init__(self, model, seaway, compiled=COMPILED):
+        self.reference_model, self.seaway = model, seaway
+        self.compiled = bool(compiled) and COMPILED
+        self.model = _pack_model(model)
+        n = seaway.n_waves
+        self.waves = np.zeros((8, n))
+        self.waves[7] = seaway.amplitude
+        self.waves[0], self.waves[1] = seaway._kx, seaway._ky
+        self.waves[2], self.waves[3], self.waves[4] = (seaway.frequency, seaway.phase,
+                                                       seaway.wavenumber)
+        if not math.isinf(seaway.water_depth):
+            self.model[_FINITE_DEPTH] = 1.0
+            self.waves[5], self.waves[6] = seaway._bottom_reflection, seaway._finite_norm
+        self.coefficients = np.ascontiguousarray(np.vstack((
+            seaway._coef_hc, seaway._coef_vs, seaway._coef_hs[:2], seaway._coef_hs[2:6],
+            seaway._coef_vc))) if n else np.zeros((12, 0))
+        self.model[_SLOPE] = float(np.sum(seaway.amplitude * seaway.wavenumber))
+        # the flow at the point where outputs() last looked, reused by advance()
+        self._flow = np.empty(13)
+        self._flow_at = None
+
+    def derivative(self, t, state, control):
+        """The state derivative [13]."""
+        state = np.asarray(state, dtype=float)
+        if not self.compiled:
+            return self.reference_model.derivative(t, state, self.seaway, tuple(control))
+        out = np.empty(13)
+        _derivative(float(t), state, np.asarray(control, dtype=float), out, self.model,
+                    self.waves, self.coefficients)
+        return out
+
+    def outputs(self, t, state):
+        """The 19 plant outputs (``dynamics.OUTPUT_NAMES``) and, last, a number with the
+        sign of the hull clearance [m] (exact when it is not clearly positive)."""
+        state = np.asarray(state, dtype=float)
+        if not self.compiled:
+            values = self.reference_model.outputs(state, self.seaway, t)
+            return np.array([values[name] for name in OUTPUT_NAMES] + [
+                self.reference_model.hull_clearance(state, self.seaway, t)])
+        out = np.empty(20)
+        _outputs(float(t), state, out, self.model, self.waves, self.coefficients, self._flow)
+        self._flow_at = (float(t), state[0], state[1], state[2])
+        return out
+
+    def advance(self, t, state, step, substeps, control):
+        """The state after ``substeps`` RK4 steps of ``step`` [s] from ``t``."""
+        state = np.asarray(state, dtype=float)
+        if not self.compiled:
+            model, seaway, held = self.reference_model, self.seaway, tuple(control)
+            for n in range(substeps):
+                state = rk4_step(lambda time, s: model.derivative(time, s, seaway, held),
+                                 t + n * step, state, step)
+            return state
+        if self._flow_at != (float(t), state[0], state[1], state[2]):
+            flow = _flow_at(state[0], state[1], state[2], float(t), self.waves,
+                            self.coefficients, self.model[_FINITE_DEPTH] != 0.0)
+            self._flow[:] = flow
+            self._flow_at = (float(t), state[0], state[1], state[2])
+        return _advance(float(t), state, float(step), int(substeps),
+                        np.asarray(control, dtype=float), self.model, self.waves,
+                        self.coefficients, self._flow)

@@ -1,0 +1,85 @@
+"""The compiled hot path against the reference implementation of eq. (3)."""
+
+import numpy as np
+import pytest
+
+import uvwaves
+from uvwaves import fastpath
+from uvwaves.dynamics import OUTPUT_NAMES, rk4_step
+
+MODEL = uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters())
+SEAWAYS = {
+    "paper": uvwaves.Seaway.pierson_moskowitz(10.0, seed=0),
+    "spread_finite_depth": uvwaves.Seaway.jonswap(3.0, 9.0, n_waves=40, seed=2,
+                                                  spreading_exponent=3.0, water_depth=30.0),
+    "calm": uvwaves.Seaway.calm(),
+}
+
+
+def random_states(count, seed=1):
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        state = np.concatenate((rng.normal(size=3) * 5 + (0, 0, 15), rng.normal(size=4),
+                                rng.normal(size=6)))
+        state[3:7] /= np.linalg.norm(state[3:7])
+        yield state, rng.normal(size=3) * 40
+
+
+requires_numba = pytest.mark.skipif(not fastpath.COMPILED, reason="numba is not installed")
+
+
+@requires_numba
+@pytest.mark.parametrize("name", SEAWAYS)
+def test_compiled_derivative_matches_the_reference(name):
+    """1e-12 relative (to the largest entry) on random states; measured ~1e-14."""
+    seaway = SEAWAYS[name]
+    plant = fastpath.FastPlant(MODEL, seaway)
+    for state, control in random_states(200):
+        reference = MODEL.derivative(1.3, state, seaway, tuple(control))
+        fast = plant.derivative(1.3, state, control)
+        assert np.max(np.abs(fast - reference)) <= 1e-12 * np.max(np.abs(reference))
+
+
+@requires_numba
+@pytest.mark.parametrize("name", ["paper", "spread_finite_depth"])
+def test_compiled_outputs_match_the_reference(name):
+    seaway = SEAWAYS[name]
+    plant = fastpath.FastPlant(MODEL, seaway)
+    for state, _ in random_states(100, seed=3):
+        reference = MODEL.outputs(state, seaway, 2.0)
+        fast = plant.outputs(2.0, state)
+        expected = np.array([reference[key] for key in OUTPUT_NAMES])
+        np.testing.assert_allclose(fast[:19], expected, rtol=1e-12, atol=1e-12)
+        clearance = MODEL.hull_clearance(state, seaway, 2.0)
+        assert (fast[19] > 0) == (clearance > 0) and fast[19] <= clearance + 1e-12
+        if fast[19] <= 0:
+            assert fast[19] == pytest.approx(clearance, abs=1e-12)
+
+
+@requires_numba
+def test_compiled_steps_follow_the_reference_trajectory():
+    """Ten seconds in two substeps per call, as the FMU steps: the same RK4 steps as
+    the reference, apart by rounding only (measured ~1e-13)."""
+    seaway = SEAWAYS["paper"]
+    plant = fastpath.FastPlant(MODEL, seaway)
+    control = (50.0, 10.0, -5.0)
+    state = reference = uvwaves.initial_state(velocity=(2.3, 0.05, 0.1, 0.01, 0.02, 0.03))
+    for k in range(1000):
+        plant.outputs(k * 0.01, state)        # as the FMU does: outputs, then the next step
+        state = plant.advance(k * 0.01, state, 0.005, 2, control)
+        for j in range(2):
+            reference = rk4_step(lambda t, s: MODEL.derivative(t, s, seaway, control),
+                                 k * 0.01 + j * 0.005, reference, 0.005)
+    assert np.max(np.abs(state - reference)) < 1e-10
+
+
+def test_the_fallback_is_the_reference():
+    seaway = SEAWAYS["spread_finite_depth"]
+    plant = fastpath.FastPlant(MODEL, seaway, compiled=False)
+    for state, control in random_states(20):
+        assert np.array_equal(plant.derivative(0.7, state, control),
+                              MODEL.derivative(0.7, state, seaway, tuple(control)))
+    state = uvwaves.initial_state()
+    expected = rk4_step(lambda t, s: MODEL.derivative(t, s, seaway, (50.0, 0, 0)), 0.0, state,
+                        0.01)
+    assert np.array_equal(plant.advance(0.0, state, 0.01, 1, (50.0, 0.0, 0.0)), expected)
