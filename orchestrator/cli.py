@@ -303,6 +303,60 @@ def command_bench(arguments):
     return 0
 
 
+def command_sweep(arguments):
+    from .sweep import load_sweep, run_sweep
+
+    sweep = load_sweep(arguments.sweep)
+    out = pathlib.Path(arguments.out or pathlib.Path("results") / pathlib.Path(arguments.sweep).stem)
+    total = sum(1 for _ in sweep.runs())
+    bar = tqdm(total=total, unit="run", desc=pathlib.Path(arguments.sweep).stem,
+               disable=arguments.quiet)
+
+    def progress(row, summary):
+        if bar.n == 0 and summary["skipped"]:
+            bar.update(summary["skipped"])
+        bar.update(1)
+        bar.set_postfix(done=summary["ran"] + summary["skipped"], failed=summary["failed"],
+                        remaining=summary["runs"] - summary["ran"] - summary["skipped"])
+
+    try:
+        summary = run_sweep(sweep, out, arguments.scheduler, arguments.workers, arguments.resume,
+                            progress, arguments.fmu_dir)
+    except KeyboardInterrupt:
+        bar.close()
+        print(f"uvwaves: sweep interrupted; finished runs are in {out / 'runs.csv'} "
+              "(uvwaves sweep --resume runs the rest)", file=sys.stderr)
+        return 130
+    bar.close()
+    print(f"{summary['runs']} runs ({summary['skipped']} already done, {summary['ran']} run, "
+          f"{summary['failed']} not ok) in {summary['wall_time']:.1f} s; results in {out}/")
+    return 0
+
+
+def command_operability(arguments):
+    from .plots import plot_operability
+    from .sweep import read_runs
+
+    runs = pathlib.Path(arguments.runs)
+    if not runs.is_file():
+        raise ScenarioError(runs, "file", "not found")
+    out = pathlib.Path(arguments.out or runs.with_name("operability.png"))
+    summary = plot_operability(read_runs(runs), out)
+    if arguments.json:
+        print(json.dumps({label: {str(wind): dict(zip(
+            ("median", "p10", "p90", "broached", "runs"), values)) for wind, values in rows.items()}
+            for label, rows in summary.items()}))
+        return 0
+    print(f"{'controller':<26}{'U [m/s]':>8}{'median':>9}{'p10':>8}{'p90':>8}{'broached':>10}"
+          f"{'runs':>6}")
+    for label, rows in summary.items():
+        for wind, (median, low, high, broached, count) in rows.items():
+            print(f"{label:<26}{wind:>8.1f}{median:>9.3f}{low:>8.3f}{high:>8.3f}"
+                  f"{broached:>10.2f}{count:>6d}")
+    print(out)
+    return 0
+
+
 def _positive(text):
     value = float(text)
     if not (value > 0 and math.isfinite(value)):
@@ -396,6 +450,32 @@ def build_parser():
                           help="RK4 step in s (default 0.01)")
     simulate.add_argument("--quiet", action="store_true", help="no progress bar")
     simulate.set_defaults(handler=command_simulate)
+    sweep = commands.add_parser(
+        "sweep", help="run a sea-state sweep on dask.distributed",
+        description="Run every combination of the values a sweep file varies (co-simulations "
+                    "of its base scenario) on an embedded LocalCluster or a Dask scheduler; "
+                    "write runs.csv (and runs.parquet) with one row of metrics per run.")
+    sweep.add_argument("sweep", help="sweep file, e.g. sweeps/operability.toml")
+    sweep.add_argument("--scheduler", default=None,
+                       help="address of a running Dask scheduler (default: embedded cluster)")
+    sweep.add_argument("--workers", type=int, default=None,
+                       help="worker processes of the embedded cluster (default: one per core)")
+    sweep.add_argument("--out", default=None, help="output folder (default results/SWEEP)")
+    sweep.add_argument("--resume", action="store_true", help="run only the runs not yet in runs.csv")
+    sweep.add_argument("--fmu-dir", default=None, help="FMU build folder")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(handler=command_sweep)
+
+    operability = commands.add_parser(
+        "operability", help="plot RMS depth error and broaching against wind speed",
+        description="Plot a sweep's RMS depth error (median and 10-90 %% band over seeds) "
+                    "against wind speed, one curve per controller, and the fraction of runs "
+                    "that broached.")
+    operability.add_argument("runs", help="runs.parquet or runs.csv of a sweep")
+    operability.add_argument("--out", default=None, help="PNG file (default operability.png)")
+    operability.add_argument("--json", action="store_true", help="print the figures as JSON")
+    operability.set_defaults(handler=command_operability)
+
     bench = commands.add_parser(
         "bench", help="measure what a step costs (right-hand side, co-simulation, memory)",
         description="Measure, in one run, the right-hand-side cost, real-time factors of the "

@@ -10,7 +10,7 @@ from uvwaves.control import depth_guidance  # noqa: E402
 
 from .results import read_csv  # noqa: E402
 
-__all__ = ["plot_depth_pitch_heading", "plot_run"]
+__all__ = ["plot_depth_pitch_heading", "plot_run", "plot_operability"]
 
 
 def _narrow_heading_axis(axis, time, heading, heading_setpoint):
@@ -112,3 +112,52 @@ def plot_run(csv_path, png_path, record=None):
                              columns[f"{prefix}.psi"], setpoints.get("depth_setpoint"),
                              pitch_setpoint, setpoints.get("heading_setpoint"), title=title)
     return True
+
+
+def plot_operability(rows, path, wind_key="plant.wind_speed", controller_key="controller.fmu"):
+    """Operability of a sweep: RMS depth error against wind speed, one curve per
+    controller (median and 10-90 % band over the other varied values, runs that
+    finished), and the fraction of runs that broached.
+
+    Returns {controller: {wind speed: (median, p10, p90, broached fraction, runs)}}.
+    """
+    if not rows or wind_key not in rows[0]:
+        raise ValueError(f"the sweep did not vary '{wind_key}': nothing to plot against")
+    table = {}
+    for row in rows:
+        label = str(row.get(controller_key, "controller")).removesuffix(".fmu")
+        table.setdefault(label, {}).setdefault(float(row[wind_key]), []).append(row)
+    figure, (top, bottom) = plt.subplots(2, 1, figsize=(8.0, 7.0), sharex=True,
+                                         constrained_layout=True,
+                                         gridspec_kw={"height_ratios": (2, 1)})
+    summary = {}
+    for label, by_wind in sorted(table.items()):
+        winds = sorted(by_wind)
+        medians, lows, highs, broached = [], [], [], []
+        summary[label] = {}
+        for wind in winds:
+            runs = by_wind[wind]
+            errors = [r["rms_depth_error"] for r in runs
+                      if r.get("status") == "ok" and r.get("rms_depth_error") is not None]
+            fraction = float(np.mean([bool(r.get("broached")) for r in runs]))
+            median, low, high = (np.percentile(errors, (50, 10, 90)) if errors
+                                 else (np.nan, np.nan, np.nan))
+            medians.append(median)
+            lows.append(low)
+            highs.append(high)
+            broached.append(fraction)
+            summary[label][wind] = (float(median), float(low), float(high), fraction, len(runs))
+        line, = top.plot(winds, medians, marker="o", label=label)
+        top.fill_between(winds, lows, highs, color=line.get_color(), alpha=0.2)
+        bottom.plot(winds, broached, marker="s", color=line.get_color(), label=label)
+    top.set_ylabel("RMS depth error [m]\n(median, 10–90 % over seeds)")
+    top.grid(True, alpha=0.3)
+    top.legend()
+    top.set_title("Operability: depth keeping against sea state")
+    bottom.set_ylabel("fraction broached")
+    bottom.set_xlabel("wind speed U at 19.5 m [m/s]")
+    bottom.set_ylim(-0.05, 1.05)
+    bottom.grid(True, alpha=0.3)
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+    return summary
