@@ -76,17 +76,14 @@ def _cosim_seconds(scenario, fmu_dir):
     return run
 
 
-# The probe leaves with os._exit: it measures start-up only, and tearing down
-# pythonfmu's interpreter state at exit has been seen to abort now and then
-# ("corrupted double-linked list") in such short-lived processes.
 _STARTUP = """
-import json, os, sys, time
+import json, sys, time
 from orchestrator.master import FMUInstance
 started = time.perf_counter()
 instance = FMUInstance(sys.argv[1], "startup")
 instance.initialize(0.0, None, {})
 print(json.dumps(time.perf_counter() - started), flush=True)
-os._exit(0)
+instance.close()
 """
 
 

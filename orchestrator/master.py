@@ -45,6 +45,27 @@ _libc.free.argtypes = (ctypes.c_void_p,)
 _ALLOCATE = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
 _FREE = fmi2CallbackFreeMemoryTYPE(_libc.free)
 _MAX_MESSAGES = 200
+_numba_ready = False
+
+
+def _initialize_numba_here():
+    """Let numba set up LLVM in the host's own thread before any FMU does.
+
+    The plant FMU compiles its kernel with numba when numba is installed. When
+    that first compilation happened inside an FMU call, short-lived host
+    processes were seen to abort at exit ("corrupted double-linked list",
+    about half of the runs on a loaded machine); with numba initialized by the
+    host first, none did.
+    """
+    global _numba_ready
+    if _numba_ready:
+        return
+    _numba_ready = True
+    try:
+        import numba
+    except ImportError:
+        return
+    numba.njit(lambda value: value + 1.0)(1.0)
 
 
 class FMUInstance:
@@ -61,6 +82,7 @@ class FMUInstance:
     """
 
     def __init__(self, path, name, description=None):
+        _initialize_numba_here()
         self.path = str(path)
         self.name = name
         self.description = description or read_model_description(self.path)
