@@ -3,20 +3,13 @@
 A benchmark fixture (``uvwaves bench``), the partner of EmptyPlant.
 """
 
-from uvwaves_fmi import AdapterSlave
+from uvwaves_fmi import EmptySlave
 from uvwaves_fmi.interfaces import PD_VARIABLES
 
 
-class EmptyController(AdapterSlave):
+class EmptyController(EmptySlave):
     """The controller's variables; every output stays 0 and a step changes nothing."""
 
     VARIABLES = PD_VARIABLES
     description = "uvwaves benchmark fixture: the controller's interface, no law"
     author = "uvwaves"
-
-    def initialize_model(self):
-        for name in self._outputs:
-            setattr(self, name, 0.0)
-
-    def advance(self, time, step):
-        return None

@@ -5,20 +5,13 @@ EmptyController measures what the master and the FMI layer cost per step,
 the floor under any plant.
 """
 
-from uvwaves_fmi import AdapterSlave
+from uvwaves_fmi import EmptySlave
 from uvwaves_fmi.interfaces import PLANT_VARIABLES
 
 
-class EmptyPlant(AdapterSlave):
+class EmptyPlant(EmptySlave):
     """The plant's variables; every output stays 0 and a step changes nothing."""
 
     VARIABLES = PLANT_VARIABLES
     description = "uvwaves benchmark fixture: the plant's interface, no model"
     author = "uvwaves"
-
-    def initialize_model(self):
-        for name in self._outputs:
-            setattr(self, name, 0.0)
-
-    def advance(self, time, step):
-        return None

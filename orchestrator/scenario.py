@@ -377,11 +377,15 @@ def load_scenario(path):
     if path.suffix.lower() == ".ssp":
         from .ssp import load_ssp
         return load_ssp(path)
+    return parse_scenario(read_toml(path), str(path), path.resolve().parent)
+
+
+def read_toml(path):
+    """A TOML file as a dict; a missing or malformed file is a ScenarioError."""
     try:
         with open(path, "rb") as handle:
-            data = tomllib.load(handle)
+            return tomllib.load(handle)
     except FileNotFoundError:
         raise ScenarioError(path, "file", "not found") from None
     except tomllib.TOMLDecodeError as error:
         raise ScenarioError(path, "file", f"not valid TOML: {error}") from None
-    return parse_scenario(data, str(path), path.resolve().parent)

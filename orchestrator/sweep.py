@@ -35,12 +35,7 @@ import time
 
 import numpy as np
 
-from .scenario import ScenarioError, load_scenario, parse_scenario
-
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib
+from .scenario import ScenarioError, load_scenario, parse_scenario, read_toml
 
 __all__ = ["Sweep", "load_sweep", "run_sweep", "run_one", "METRICS", "read_runs"]
 
@@ -113,13 +108,7 @@ def _range(source, key, spec):
 def load_sweep(path):
     """Read and check a sweep file (and its base scenario)."""
     path = pathlib.Path(path)
-    try:
-        with open(path, "rb") as handle:
-            data = tomllib.load(handle)
-    except FileNotFoundError:
-        raise ScenarioError(path, "file", "not found") from None
-    except tomllib.TOMLDecodeError as error:
-        raise ScenarioError(path, "file", f"not valid TOML: {error}") from None
+    data = read_toml(path)
     for key in data:
         if key not in _TOP_KEYS:
             raise ScenarioError(path, key, f"unknown key; allowed keys are {', '.join(_TOP_KEYS)}")

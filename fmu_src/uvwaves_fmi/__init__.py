@@ -11,8 +11,8 @@ from .core import UNITS, Variable
 from .target import FMI_VERSION
 
 if FMI_VERSION == 3:
-    from .fmi3 import AdapterSlave, FeedthroughSlave
+    from .fmi3 import AdapterSlave, EmptySlave, FeedthroughSlave
 else:
-    from .fmi2 import AdapterSlave, FeedthroughSlave
+    from .fmi2 import AdapterSlave, EmptySlave, FeedthroughSlave
 
-__all__ = ["AdapterSlave", "FeedthroughSlave", "FMI_VERSION", "UNITS", "Variable"]
+__all__ = ["AdapterSlave", "EmptySlave", "FeedthroughSlave", "FMI_VERSION", "UNITS", "Variable"]

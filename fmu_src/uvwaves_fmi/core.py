@@ -27,7 +27,7 @@ import uuid
 from typing import NamedTuple
 from xml.etree.ElementTree import Element, SubElement
 
-__all__ = ["Variable", "UNITS", "SlaveCore", "FeedthroughCore", "escape",
+__all__ = ["Variable", "UNITS", "SlaveCore", "FeedthroughCore", "EmptyCore", "escape",
            "unit_definitions"]
 
 #: SI units used by the interfaces: name -> (base-unit exponents, display units).
@@ -288,3 +288,15 @@ class FeedthroughCore:
 
     def restore_internal_state(self, state):
         self.initialize_model()
+
+
+class EmptyCore:
+    """An interface with no model (a mixin): outputs stay 0, a step changes
+    nothing. Benchmark fixtures use it to measure the master's floor."""
+
+    def initialize_model(self):
+        for name in self._outputs:
+            setattr(self, name, 0.0)
+
+    def advance(self, time, step):
+        return None

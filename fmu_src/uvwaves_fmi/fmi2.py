@@ -4,9 +4,9 @@ from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
-from .core import FeedthroughCore, SlaveCore, insert_unit_definitions
+from .core import EmptyCore, FeedthroughCore, SlaveCore, insert_unit_definitions
 
-__all__ = ["AdapterSlave", "FeedthroughSlave"]
+__all__ = ["AdapterSlave", "FeedthroughSlave", "EmptySlave"]
 
 _CAUSALITY = {
     "parameter": (Fmi2Causality.parameter, Fmi2Variability.fixed, Fmi2Initial.exact),
@@ -67,3 +67,7 @@ class AdapterSlave(SlaveCore, Fmi2Slave):
 
 class FeedthroughSlave(FeedthroughCore, AdapterSlave):
     """A stateless controller law as an FMI 2.0 slave."""
+
+
+class EmptySlave(EmptyCore, AdapterSlave):
+    """An interface without a model as an FMI 2.0 slave (benchmark fixtures)."""

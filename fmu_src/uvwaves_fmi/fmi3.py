@@ -5,9 +5,9 @@ from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variabi
 from pythonfmu3.fmi3slave import Fmi3StepResult
 from pythonfmu3.variables import Float64, Int32
 
-from .core import FeedthroughCore, SlaveCore, insert_unit_definitions
+from .core import EmptyCore, FeedthroughCore, SlaveCore, insert_unit_definitions
 
-__all__ = ["AdapterSlave", "FeedthroughSlave"]
+__all__ = ["AdapterSlave", "FeedthroughSlave", "EmptySlave"]
 
 _CAUSALITY = {
     "parameter": (Fmi3Causality.parameter, Fmi3Variability.fixed, Fmi3Initial.exact),
@@ -70,3 +70,7 @@ class AdapterSlave(SlaveCore, Fmi3Slave):
 
 class FeedthroughSlave(FeedthroughCore, AdapterSlave):
     """A stateless controller law as an FMI 3.0 slave."""
+
+
+class EmptySlave(EmptyCore, AdapterSlave):
+    """An interface without a model as an FMI 3.0 slave (benchmark fixtures)."""
