@@ -83,3 +83,31 @@ def test_the_fallback_is_the_reference():
     expected = rk4_step(lambda t, s: MODEL.derivative(t, s, seaway, (50.0, 0, 0)), 0.0, state,
                         0.01)
     assert np.array_equal(plant.advance(0.0, state, 0.01, 1, (50.0, 0.0, 0.0)), expected)
+
+
+try:
+    from hypothesis import assume, given, settings, strategies
+except ImportError:  # pragma: no cover - hypothesis is in the test extra
+    given = None
+
+if given is not None:
+    _unit = strategies.floats(-1.0, 1.0, allow_nan=False)
+    _speed = strategies.floats(-3.0, 3.0, allow_nan=False)
+
+    @requires_numba
+    @settings(max_examples=300, deadline=None)
+    @given(position=strategies.tuples(strategies.floats(-50, 50), strategies.floats(-50, 50),
+                                      strategies.floats(0.5, 60.0)),
+           quaternion=strategies.tuples(_unit, _unit, _unit, _unit),
+           velocity=strategies.tuples(*[_speed] * 6),
+           control=strategies.tuples(*[strategies.floats(-100.0, 100.0)] * 3),
+           t=strategies.floats(0.0, 600.0))
+    def test_compiled_derivative_property(position, quaternion, velocity, control, t):
+        """Any state: the compiled right-hand side equals the reference to 1e-12."""
+        norm = np.linalg.norm(quaternion)
+        assume(norm > 1e-3)
+        state = np.concatenate((position, np.array(quaternion) / norm, velocity))
+        seaway = SEAWAYS["spread_finite_depth"]
+        reference = MODEL.derivative(t, state, seaway, control)
+        fast = fastpath.FastPlant(MODEL, seaway).derivative(t, state, control)
+        assert np.max(np.abs(fast - reference)) <= 1e-12 * max(1.0, np.max(np.abs(reference)))

@@ -106,6 +106,19 @@ def test_operability_plot(tmp_path, fmu_dir, capsys):
     assert png.startswith(b"\x89PNG") and len(png) > 20_000
 
 
+def test_parquet_holds_the_same_rows(tmp_path, fmu_dir, capsys):
+    pytest.importorskip("pyarrow")
+    path = sweep_file(tmp_path, {"plant.seed": [0, 1], "plant.wind_speed": [8.0]})
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "1",
+                 "--fmu-dir", str(fmu_dir), "--quiet"]) == 0
+    from_csv = by_run(read_runs(tmp_path / "out" / "runs.csv"))
+    from_parquet = by_run(read_runs(tmp_path / "out" / "runs.parquet"))
+    assert from_csv == from_parquet
+    capsys.readouterr()
+    assert main(["operability", str(tmp_path / "out" / "runs.parquet"), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out.strip().splitlines()[-1])["controller"]["8.0"]["runs"] == 2
+
+
 @pytest.mark.parametrize("text,key", [
     ('scenario = "x.toml"\n', "file"),
     ('[vary]\n"plant.seed" = [1]\n', "scenario"),
