@@ -1,7 +1,6 @@
 """The fmpy master: convergence to the monolithic model, algorithms, failures, clean-up."""
 
 import json
-import math
 import pathlib
 
 import numpy as np

@@ -7,7 +7,6 @@ RK4 stage) or sampled and held like a co-simulation master does.
 """
 
 import dataclasses
-import math
 
 import numpy as np
 

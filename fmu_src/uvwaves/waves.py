@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from .validation import (require_choice, require_finite, require_integer,
+from .validation import (require_finite, require_integer,
                          require_less, require_nonnegative, require_positive)
 
 __all__ = [
