@@ -68,7 +68,7 @@ def plot_depth_pitch_heading(path, time, depth, pitch, heading, depth_setpoint=N
         _narrow_heading_axis(axes[2], time, np.asarray(heading, dtype=float), heading_setpoint)
     axes[2].set_xlabel("time t [s]")
     if title:
-        axes[0].set_title(title)
+        axes[0].set_title(title, fontsize="medium")
     figure.savefig(path, dpi=120)
     plt.close(figure)
 
@@ -107,7 +107,7 @@ def plot_run(csv_path, png_path, record=None):
     title = (record or {}).get("scenario", {}).get("title")
     status = (record or {}).get("status", "ok")
     if status != "ok":
-        title = f"{title or ''} [stopped: {status}]"
+        title = f"{title or ''}\nstopped early ({status}) at t = {columns['time'][-1]:.6g} s"
     plot_depth_pitch_heading(png_path, columns["time"], depth, columns[f"{prefix}.theta"],
                              columns[f"{prefix}.psi"], setpoints.get("depth_setpoint"),
                              pitch_setpoint, setpoints.get("heading_setpoint"), title=title)
