@@ -28,7 +28,8 @@ from .control import stern_plane_wrench
 from .ellipsoid import added_mass, rigid_body_mass, uniform_inertia
 from .validation import require_finite, require_positive
 
-__all__ = ["STATE_SIZE", "OUTPUT_NAMES", "VehicleModel", "initial_state", "rk4_step"]
+__all__ = ["STATE_SIZE", "OUTPUT_NAMES", "STATE_OUTPUT_NAMES", "VehicleModel", "initial_state",
+           "rk4_step"]
 
 #: Length of the state vector ``(X, q, nu)``.
 STATE_SIZE = 13
@@ -36,6 +37,8 @@ STATE_SIZE = 13
 #: What the plant reports (:meth:`VehicleModel.outputs`), as named in the plant FMU.
 OUTPUT_NAMES = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
                 "wave_elevation", "flow_u", "flow_v", "flow_w", "flow_du", "flow_dv", "flow_dw")
+#: The outputs that come from the state alone (position, attitude, velocity).
+STATE_OUTPUT_NAMES = OUTPUT_NAMES[:12]
 
 
 def _cross(a, b):
@@ -224,15 +227,19 @@ class VehicleModel:
         derivative[7:13] = self.inverse_mass @ generalized
         return derivative
 
-    def outputs(self, state, seaway, t):
+    def outputs(self, state, seaway, t, with_flow=True):
         """The plant's outputs at one instant, by :data:`OUTPUT_NAMES`.
 
         Position [m], ZYX Euler angles [rad], body velocity [m/s, rad/s], the
         free-surface elevation above the vehicle [m], the background flow at
         the CB in body axes [m/s] and its total time derivative along the
-        motion [m/s^2].
+        motion [m/s^2]. With ``with_flow=False`` only the first twelve
+        (:data:`STATE_OUTPUT_NAMES`), which need no seaway evaluation.
         """
         rotation = rotation_matrix(state[3:7])
+        if not with_flow:
+            values = tuple(state[0:3]) + euler_from_rotation(rotation) + tuple(state[7:13])
+            return {name: float(value) for name, value in zip(STATE_OUTPUT_NAMES, values)}
         flow_velocity, flow_gradient, flow_acceleration = seaway.kinematics(state[0:3], t)
         flow, _, flow_rate = self.flow_in_body(rotation, state[7:10], state[10:13], flow_velocity,
                                                flow_gradient, flow_acceleration)

@@ -7,12 +7,13 @@ RK4 stage) or sampled and held like a co-simulation master does.
 """
 
 import dataclasses
+import functools
 
 import numpy as np
 
 from .attitude import euler_from_quaternion
 from .control import DepthHeadingPD
-from .dynamics import VehicleModel, initial_state as make_initial_state, rk4_step
+from .dynamics import STATE_OUTPUT_NAMES, VehicleModel, initial_state as make_initial_state, rk4_step
 from .vehicle import VehicleParameters
 from .validation import require_finite, require_integer, require_positive
 from .waves import Seaway
@@ -49,7 +50,7 @@ class SimulationResult:
             return self.state[:, STATE_NAMES.index(name)]
         raise AttributeError(name)
 
-    @property
+    @functools.cached_property
     def euler(self):
         """ZYX Euler angles ``(phi, theta, psi)`` [rad], shape (n, 3)."""
         return np.array([euler_from_quaternion(q) for q in self.state[:, 3:7]])
@@ -157,9 +158,12 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
 
     if controller is not None:
         names = getattr(controller, "inputs", DepthHeadingPD.inputs)
+        # The flow outputs cost a second seaway evaluation per RK4 stage: only
+        # controllers that read them (feedforward) pay for it.
+        with_flow = not set(names) <= set(STATE_OUTPUT_NAMES)
 
         def command(t, s):
-            outputs = model.outputs(s, seaway, t)
+            outputs = model.outputs(s, seaway, t, with_flow)
             return controller(**{name: outputs[name] for name in names})
 
     held = inputs if inputs is not None else command(start_time, state)

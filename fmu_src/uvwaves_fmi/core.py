@@ -28,7 +28,7 @@ from typing import NamedTuple
 from xml.etree.ElementTree import Element, SubElement
 
 __all__ = ["Variable", "UNITS", "SlaveCore", "FeedthroughCore", "EmptyCore", "escape",
-           "unit_definitions"]
+           "fmi_roles", "unit_definitions"]
 
 #: SI units used by the interfaces: name -> (base-unit exponents, display units).
 #: A display unit is (name, factor) with value_display = factor * value.
@@ -65,6 +65,18 @@ class Variable(NamedTuple):
     description: str
     start: float = None
     kind: str = "Real"
+
+
+def fmi_roles(variable):
+    """``(causality, variability, initial)`` names of a variable in FMI 2.0 and 3.0
+    alike (``initial`` None where the standard's default applies)."""
+    causality = variable.causality
+    if variable.kind == "Integer":
+        variability = "fixed" if causality == "parameter" else "discrete"
+    else:
+        variability = "fixed" if causality == "parameter" else "continuous"
+    initial = {"parameter": "exact", "input": None, "output": "calculated"}[causality]
+    return causality, variability, initial
 
 
 def escape(message):

@@ -4,29 +4,21 @@ from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
-from .core import EmptyCore, FeedthroughCore, SlaveCore, insert_unit_definitions
+from .core import EmptyCore, FeedthroughCore, SlaveCore, fmi_roles, insert_unit_definitions
 
 __all__ = ["AdapterSlave", "FeedthroughSlave", "EmptySlave"]
-
-_CAUSALITY = {
-    "parameter": (Fmi2Causality.parameter, Fmi2Variability.fixed, Fmi2Initial.exact),
-    "input": (Fmi2Causality.input, Fmi2Variability.continuous, None),
-    "output": (Fmi2Causality.output, Fmi2Variability.continuous, Fmi2Initial.calculated),
-}
-
 
 class AdapterSlave(SlaveCore, Fmi2Slave):
     """Base class of the uvwaves FMI 2.0 slaves."""
 
     def _register(self, variable):
-        causality, variability, initial = _CAUSALITY[variable.causality]
-        if variable.kind == "Integer":
-            variability = Fmi2Variability.fixed if variable.causality == "parameter" \
-                else Fmi2Variability.discrete
+        causality, variability, initial = fmi_roles(variable)
         scalar_type = Integer if variable.kind == "Integer" else Real
-        self.register_variable(scalar_type(variable.name, causality=causality,
-                                           variability=variability, initial=initial,
-                                           description=variable.description))
+        self.register_variable(scalar_type(
+            variable.name, causality=getattr(Fmi2Causality, causality),
+            variability=getattr(Fmi2Variability, variability),
+            initial=None if initial is None else getattr(Fmi2Initial, initial),
+            description=variable.description))
 
     @staticmethod
     def _status(name):

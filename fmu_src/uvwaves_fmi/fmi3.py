@@ -5,16 +5,9 @@ from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variabi
 from pythonfmu3.fmi3slave import Fmi3StepResult
 from pythonfmu3.variables import Float64, Int32
 
-from .core import EmptyCore, FeedthroughCore, SlaveCore, insert_unit_definitions
+from .core import EmptyCore, FeedthroughCore, SlaveCore, fmi_roles, insert_unit_definitions
 
 __all__ = ["AdapterSlave", "FeedthroughSlave", "EmptySlave"]
-
-_CAUSALITY = {
-    "parameter": (Fmi3Causality.parameter, Fmi3Variability.fixed, Fmi3Initial.exact),
-    "input": (Fmi3Causality.input, Fmi3Variability.continuous, None),
-    "output": (Fmi3Causality.output, Fmi3Variability.continuous, Fmi3Initial.calculated),
-}
-
 
 class AdapterSlave(SlaveCore, Fmi3Slave):
     """Base class of the uvwaves FMI 3.0 slaves; adds the independent ``time``
@@ -29,14 +22,13 @@ class AdapterSlave(SlaveCore, Fmi3Slave):
                                        getter=lambda: self._independent_time))
 
     def _register(self, variable):
-        causality, variability, initial = _CAUSALITY[variable.causality]
-        if variable.kind == "Integer":
-            variability = Fmi3Variability.fixed if variable.causality == "parameter" \
-                else Fmi3Variability.discrete
+        causality, variability, initial = fmi_roles(variable)
         scalar_type = Int32 if variable.kind == "Integer" else Float64
-        self.register_variable(scalar_type(variable.name, causality=causality,
-                                           variability=variability, initial=initial,
-                                           description=variable.description))
+        self.register_variable(scalar_type(
+            variable.name, causality=getattr(Fmi3Causality, causality),
+            variability=getattr(Fmi3Variability, variability),
+            initial=None if initial is None else getattr(Fmi3Initial, initial),
+            description=variable.description))
 
     @staticmethod
     def _status(name):
