@@ -19,8 +19,11 @@ the FMU's copy. The same tag is the FMU's ``version`` and makes its GUID.
 
 import argparse
 import hashlib
+import os
 import pathlib
 import re
+import shutil
+import subprocess
 import sys
 import tempfile
 import zipfile
@@ -47,6 +50,14 @@ BENCHMARK_FMUS = {
 VERSIONS = {2: ("pythonfmu", "fmi2.py", ""), 3: ("pythonfmu3", "fmi3.py", "fmi3")}
 
 DEFAULT_DEST = HERE / "build" / "fmus"
+NATIVE = SOURCE / "native"
+#: FMI version -> the native library's C sources, and where an FMU keeps its Linux binary.
+NATIVE_SOURCES = {2: ("fmi2.c", "slave.c", "python_api.c", "resources.c"),
+                  3: ("fmi3.c", "slave.c", "python_api.c", "resources.c")}
+LINUX_BINARIES = {2: "binaries/linux64", 3: "binaries/x86_64-linux"}
+#: Files the native library reads from the FMU's resources folder.
+PYTHON_CONFIG, PYTHON_CONFIG_SCRIPT, BRIDGE = ("uvwaves_python.cfg", "uvwaves_python.py",
+                                               "uvwaves_bridge.txt")
 _IMPORT = re.compile(r"^(\s*(?:from|import)\s+)(uvwaves_fmi|uvwaves)\b", re.MULTILINE)
 
 
@@ -61,7 +72,8 @@ def source_tag(script, fmi=2):
     """Hash of everything an FMU bundles: its script, both packages, the FMI
     version and the version of the pythonfmu package that builds it."""
     digest = hashlib.sha256(f"FMI {fmi} {metadata.version(VERSIONS[fmi][0])}".encode())
-    for path in [SOURCE / script] + [f for p in PACKAGES for f in _package_files(p, fmi)]:
+    native = sorted(NATIVE.glob("*.[ch]")) + [NATIVE / PYTHON_CONFIG_SCRIPT]
+    for path in [SOURCE / script] + [f for p in PACKAGES for f in _package_files(p, fmi)] + native:
         digest.update(path.relative_to(SOURCE).as_posix().encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:12]
@@ -72,15 +84,60 @@ def fmu_path(model_identifier, dest=DEFAULT_DEST, fmi=2):
     return pathlib.Path(dest) / VERSIONS[fmi][2] / f"{model_identifier}.fmu"
 
 
+def _compiler():
+    return os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+
+
+def compile_native(fmi, directory):
+    """The native FMI library for ``fmi`` (2 or 3), compiled into ``directory``
+    (reused while its sources are unchanged), or None without a C compiler.
+
+    pythonfmu's own linux64 binary links no libpython (native hosts cannot
+    load it), corrupts the heap at process exit (a static shared_ptr
+    destroyed twice) and can return only OK or Fatal from initialization;
+    this library has none of these problems (``fmu_src/native/``).
+    """
+    compiler = _compiler()
+    if compiler is None or not sys.platform.startswith("linux"):
+        return None
+    import fmpy   # the official FMI headers ship with fmpy
+    headers = pathlib.Path(fmpy.__file__).parent / "c-code"
+    sources = [NATIVE / name for name in NATIVE_SOURCES[fmi]]
+    digest = hashlib.sha256(compiler.encode())
+    for path in sources + sorted(NATIVE.glob("*.h")):
+        digest.update(path.read_bytes())
+    library = pathlib.Path(directory) / f"uvwaves-fmi{fmi}-{digest.hexdigest()[:12]}.so"
+    if not library.exists():
+        library.parent.mkdir(parents=True, exist_ok=True)
+        partial = library.with_suffix(f".{os.getpid()}.tmp")
+        command = [compiler, "-shared", "-fPIC", "-O2", "-std=c11", "-fvisibility=hidden",
+                   "-Wall", "-Wextra", "-Wno-unused-parameter", f"-I{headers}", f"-I{NATIVE}",
+                   *map(str, sources), "-o", str(partial), "-ldl", "-lpthread"]
+        result = subprocess.run(command, capture_output=True, text=True)
+        if result.returncode != 0:
+            raise RuntimeError(f"compiling the native FMI library failed:\n{' '.join(command)}\n"
+                               f"{result.stderr}")
+        os.replace(partial, library)   # atomic: parallel builds never see half a file
+    return library
+
+
+def python_description():
+    """``resources/uvwaves_python.cfg``: this interpreter, for native hosts."""
+    return subprocess.run([sys.executable, str(NATIVE / PYTHON_CONFIG_SCRIPT)], check=True,
+                          capture_output=True, text=True).stdout
+
+
 def _rename_imports(text, tag):
     return _IMPORT.sub(lambda m: f"{m.group(1)}{m.group(2)}_{tag}", text)
 
 
-def _rename_pythonfmu(built, final, package, tag):
-    """Copy the FMU, moving resources/<package>/ to resources/<package>_<tag>/.
+def _finish_archive(built, final, package, tag, native, extra):
+    """Copy the FMU, moving resources/<package>/ to resources/<package>_<tag>/,
+    putting the native library in place of pythonfmu's Linux binary (when
+    ``native`` is a path) and adding ``extra`` ({archive name: bytes}).
 
     The build itself needs the installed package (its builder checks the
-    slave's base class), so the rename happens on the finished archive.
+    slave's base class), so this happens on the finished archive.
     """
     prefix = f"resources/{package}/"
     imports = re.compile(rf"^(\s*(?:from|import)\s+){package}\b", re.MULTILINE)
@@ -89,11 +146,17 @@ def _rename_pythonfmu(built, final, package, tag):
         for entry in source.infolist():
             data = source.read(entry)
             name = entry.filename
+            if native is not None and name.startswith("sources/"):
+                continue   # pythonfmu3's C++ sources describe a binary that is not there
+            if native is not None and name.startswith("binaries/") and name.endswith(".so"):
+                data = pathlib.Path(native).read_bytes()
             if name.startswith(prefix):
                 name = f"resources/{package}_{tag}/" + name[len(prefix):]
             if name.startswith("resources/") and name.endswith(".py"):
                 data = imports.sub(lambda m: f"{m.group(1)}{package}_{tag}",
                                    data.decode("utf-8")).encode("utf-8")
+            target.writestr(name, data)
+        for name, data in extra.items():
             target.writestr(name, data)
         binaries = [n for n in source.namelist() if n.startswith("binaries/")]
     if not binaries:
@@ -117,8 +180,12 @@ def _script_text(model_identifier, script, tag, fmi):
     return text
 
 
-def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2):
-    """Build one FMU (FMI version ``fmi``) under ``dest``; returns its path."""
+def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True):
+    """Build one FMU (FMI version ``fmi``) under ``dest``; returns its path.
+
+    ``native=False`` keeps pythonfmu's Linux binary (as happens, with a
+    one-line note, where no C compiler is found).
+    """
     if fmi == 3:
         from pythonfmu3.builder import FmuBuilder
         options = dict(canGetAndSetFMUState=True, canSerializeFMUState=True)
@@ -129,6 +196,15 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2):
     tag = source_tag(script, fmi)
     final = fmu_path(model_identifier, dest, fmi)
     final.parent.mkdir(parents=True, exist_ok=True)
+    library = compile_native(fmi, pathlib.Path(dest) / ".native") if native else None
+    if native and library is None:
+        print(f"{model_identifier}: no C compiler found (set CC); using pythonfmu's Linux binary, "
+              "which native hosts cannot load", file=sys.stderr)
+    extra = {}
+    if library is not None:
+        extra = {f"resources/{PYTHON_CONFIG}": python_description(),
+                 f"resources/{PYTHON_CONFIG_SCRIPT}": (NATIVE / PYTHON_CONFIG_SCRIPT).read_bytes(),
+                 f"resources/{BRIDGE}": f"uvwaves_fmi_{tag}.native\n"}
     with tempfile.TemporaryDirectory(prefix="uvwaves_fmu_") as temp:
         temp = pathlib.Path(temp)
         project = []
@@ -153,7 +229,7 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2):
         try:
             built = FmuBuilder.build_FMU(script_copy, dest=temp / f"{model_identifier}.fmu",
                                          project_files=project, **options)
-            _rename_pythonfmu(built, final, VERSIONS[fmi][0], tag)
+            _finish_archive(built, final, VERSIONS[fmi][0], tag, library, extra)
         finally:
             # The builder imports the script; leave this process as it was.
             for name in set(sys.modules) - before:

@@ -55,6 +55,7 @@ class UnderwaterVehicle(AdapterSlave):
         self.seaway = seaway
         self.plant = FastPlant(self.model, seaway)
         self.max_step_value = require_positive("max_step", self.max_step)
+        self._output_references = self.references(OUTPUT_NAMES)
 
     def initialize_model(self):
         self._build(self._make_seaway())
@@ -73,7 +74,8 @@ class UnderwaterVehicle(AdapterSlave):
         super().setup_experiment(start_time, stop_time, tolerance)
 
     def _set_outputs(self, values):
-        self.__dict__.update(zip(OUTPUT_NAMES, values.tolist()))
+        # the last value is the hull's clearance below the surface, no output
+        self.reals[self._output_references] = values[:len(OUTPUT_NAMES)]
 
     def advance(self, time, step):
         control = (self.thrust, self.fin_pitch_moment, self.fin_yaw_moment)

@@ -45,27 +45,6 @@ _libc.free.argtypes = (ctypes.c_void_p,)
 _ALLOCATE = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
 _FREE = fmi2CallbackFreeMemoryTYPE(_libc.free)
 _MAX_MESSAGES = 200
-_numba_ready = False
-
-
-def _initialize_numba_here():
-    """Let numba set up LLVM in the host's own thread before any FMU does.
-
-    The plant FMU compiles its kernel with numba when numba is installed. When
-    that first compilation happened inside an FMU call, short-lived host
-    processes were seen to abort at exit ("corrupted double-linked list",
-    about half of the runs on a loaded machine); with numba initialized by the
-    host first, none did.
-    """
-    global _numba_ready
-    if _numba_ready:
-        return
-    _numba_ready = True
-    try:
-        import numba
-    except ImportError:
-        return
-    numba.njit(lambda value: value + 1.0)(1.0)
 
 
 class FMUInstance:
@@ -82,7 +61,6 @@ class FMUInstance:
     """
 
     def __init__(self, path, name, description=None):
-        _initialize_numba_here()
         self.path = str(path)
         self.name = name
         self.description = description or read_model_description(self.path)
@@ -236,7 +214,11 @@ class FMUInstance:
                 "String": lambda vrs: [s.decode() for s in fmu.getString(vrs)]}
 
     def initialize(self, start_time, stop_time, start_values):
-        """Enter initialization mode at ``start_time``, set the start values, exit."""
+        """Enter initialization mode at ``start_time``, set the start values, exit.
+
+        Returns the status name of exitInitializationMode: "ok", or "error"
+        where the FMU refuses its parameters (its log says why).
+        """
         if self.fmi3:
             self._fmu.enterInitializationMode(startTime=start_time, stopTime=stop_time)
         else:
@@ -244,7 +226,13 @@ class FMUInstance:
             self._fmu.enterInitializationMode()
         if start_values:
             self.set_values(start_values)
-        self._fmu.exitInitializationMode()
+        try:
+            self._fmu.exitInitializationMode()
+        except FMICallException as error:
+            if error.status == 4:
+                self.fatal = True
+            return STATUS_NAMES[error.status]
+        return "ok"
 
     def step(self, time, step):
         """doStep; returns the status name ("ok", "warning", "discard", ...)."""
@@ -347,10 +335,11 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
         for name in scenario.instances:
             instances[name] = FMUInstance(fmu_paths[name], name)
         for name, spec in scenario.instances.items():
-            instances[name].initialize(scenario.start, scenario.stop, spec.parameters)
+            outcome = instances[name].initialize(scenario.start, scenario.stop, spec.parameters)
             problem = [m for s, m in instances[name].messages if s in ("error", "fatal")]
-            if problem:
-                status, message = "error", f"{name}: {problem[-1]}"
+            if outcome != "ok" or problem:
+                status = outcome if outcome in ("error", "fatal") else "error"
+                message = f"{name}: {problem[-1] if problem else 'initialization ' + outcome}"
                 return _result(status, message, time_now, 0, started, instances)
 
         wiring = _Wiring(instances, connections, record)

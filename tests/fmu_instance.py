@@ -13,7 +13,7 @@ class Instance(FMUInstance):
             self.initialize(parameters or {})
 
     def initialize(self, parameters):
-        super().initialize(self.start_time, None, parameters)
+        self.initialization = super().initialize(self.start_time, None, parameters)
 
     def set(self, values):
         self.set_values(values)

@@ -344,19 +344,21 @@ def test_fmus_run_with_only_fmpy_numpy_and_scipy(fmus, tmp_path):
 ])
 def test_invalid_parameter_fails_initialization_without_fatal(fmus, instances, parameters, name):
     plant = instances(fmus["UnderwaterVehicle"], parameters=parameters)
+    assert plant.initialization == "error"   # fmi2ExitInitializationMode returned fmi2Error
     errors = [message for status, message in plant.messages if status == "error"]
     assert len(errors) == 1, plant.messages
     assert f"'{name}'" in errors[0] and "allowed" in errors[0]
-    assert plant.step(0.0, 0.01) == "discard"
+    assert plant.step(0.0, 0.01) == "error"
     assert "refused" in plant.messages[-1][1] and f"'{name}'" in plant.messages[-1][1]
     plant.get(["z"])  # the instance is still alive and answers
 
 
 def test_invalid_controller_parameter(fmus, instances):
     controller = instances(fmus["DepthHeadingPD"], parameters={"look_ahead": 0.0})
+    assert controller.initialization == "error"
     assert any(status == "error" and "'look_ahead'" in message
                for status, message in controller.messages)
-    assert controller.step(0.0, 0.01) == "discard"
+    assert controller.step(0.0, 0.01) == "error"
 
 
 @pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])

@@ -15,9 +15,14 @@ adapter base class:
 :class:`SlaveCore` holds that logic; ``fmi2.py`` and ``fmi3.py`` adapt it to
 pythonfmu and pythonfmu3: how variables are registered, how statuses are
 spelled, how a step reports Discard, and what the modelDescription adds
-(units with display units, InitialUnknowns). No exception reaches the host
-as Fatal: pythonfmu maps every Python exception to Fatal, and only a step can
-report a non-fatal failure.
+(units with display units, InitialUnknowns). ``native.py`` drives the same
+slaves from the project's own FMI library (``fmu_src/native/``).
+
+The values of the variables live in two arrays indexed by value reference,
+``reals`` and ``integers``; each variable is also an attribute (a property
+over its element). Under the native library the arrays are views of the
+library's own buffers, so a host's get and set calls never enter Python.
+No exception reaches the host as Fatal.
 """
 
 import json
@@ -26,6 +31,8 @@ import sys
 import uuid
 from typing import NamedTuple
 from xml.etree.ElementTree import Element, SubElement
+
+import numpy as np
 
 __all__ = ["Variable", "UNITS", "SlaveCore", "FeedthroughCore", "EmptyCore", "escape",
            "fmi_roles", "unit_definitions"]
@@ -132,6 +139,16 @@ def _hold_namespace(cls):
         _NAMESPACE_REFERENCES.append(vars(module))
 
 
+def _real_property(index):
+    return property(lambda self: float(self.reals[index]),
+                    lambda self, value: self.reals.__setitem__(index, value))
+
+
+def _integer_property(index):
+    return property(lambda self: int(self.integers[index]),
+                    lambda self, value: self.integers.__setitem__(index, value))
+
+
 class SlaveCore:
     """Version-independent logic of a uvwaves FMU slave (a mixin).
 
@@ -147,6 +164,11 @@ class SlaveCore:
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
         _hold_namespace(cls)
+        if "VARIABLES" in cls.__dict__:
+            # value reference = position in VARIABLES (the order of registration)
+            for index, variable in enumerate(cls.VARIABLES):
+                make = _integer_property if variable.kind == "Integer" else _real_property
+                setattr(cls, variable.name, make(index))
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -163,13 +185,27 @@ class SlaveCore:
         self._inputs = [v.name for v in cls.VARIABLES if v.causality == "input"]
         self._outputs = [v.name for v in cls.VARIABLES if v.causality == "output"]
         self._parameters = [v.name for v in cls.VARIABLES if v.causality == "parameter"]
+        self.reals = np.zeros(len(cls.VARIABLES))
+        self.integers = np.zeros(len(cls.VARIABLES), dtype=np.int32)
         for variable in cls.VARIABLES:
             value = variable.start
             if value is None:
                 value = 0 if variable.kind == "Integer" else math.nan
             setattr(self, variable.name, value)
             self._register(variable)
-        self._names_by_reference = {v.value_reference: v.name for v in self.vars.values()}
+            if self.vars[len(self.vars) - 1].name != variable.name:
+                raise RuntimeError(f"{variable.name}: value references must follow VARIABLES")
+
+    def references(self, names):
+        """Value references (indices into ``reals``/``integers``) of ``names``."""
+        return np.array([self._names.index(name) for name in names], dtype=np.intp)
+
+    def attach(self, reals, integers):
+        """Move the values into ``reals`` and ``integers`` (arrays at least as
+        long as VARIABLES; the native library's buffers) and keep them there."""
+        n = len(self._names)
+        reals[:n], integers[:n] = self.reals, self.integers
+        self.reals, self.integers = reals[:n], integers[:n]
 
     # ------------------------------------------------------------------
     def log_event(self, message, status="ok"):

@@ -28,18 +28,14 @@ class AdapterSlave(SlaveCore, Fmi2Slave):
         return self._step(current_time, step_size)
 
     # pythonfmu's get_real/set_real check each variable's type and call a
-    # getter per variable; reading and writing the attributes directly halves
-    # the cost of a step's value exchange.
+    # getter per variable; the values are an array indexed by value reference.
     def get_real(self, vrs):
         if self.in_initialization:
             self._before_get()
-        names = self._names_by_reference
-        return [getattr(self, names[vr]) for vr in vrs]
+        return self.reals[vrs].tolist()
 
     def set_real(self, vrs, values):
-        names = self._names_by_reference
-        for vr, value in zip(vrs, values):
-            setattr(self, names[vr], value)
+        self.reals[vrs] = values
         self._after_set()
 
     def to_xml(self, model_options=dict()):

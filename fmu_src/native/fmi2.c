@@ -1,0 +1,298 @@
+/* FMI 2.0 co-simulation API over slave.c (the official FMI 2.0 headers). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "resources.h"
+#include "slave.h"
+
+typedef struct {
+    fmi2CallbackFunctions callbacks;
+} Host;
+
+static void log_fmi2(Slave *slave, int status, const char *category, const char *message)
+{
+    Host *host = slave->host;
+    if (host->callbacks.logger != NULL)
+        host->callbacks.logger(host->callbacks.componentEnvironment, slave->name,
+                               (fmi2Status)status, category, message);
+}
+
+#define SLAVE(c)                                   \
+    Slave *slave = (Slave *)(c);                   \
+    if (slave == NULL) return fmi2Error
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation,
+                              const fmi2CallbackFunctions *functions, fmi2Boolean visible,
+                              fmi2Boolean loggingOn)
+{
+    Host *host = calloc(1, sizeof(Host));
+    if (host == NULL) return NULL;
+    if (functions != NULL) host->callbacks = *functions;
+    Slave failed = {.name = (char *)(instanceName != NULL ? instanceName : ""), .host = host,
+                    .logger = log_fmi2};
+    char resources[RESOURCE_PATH];
+    if (fmuType != fmi2CoSimulation) {
+        slave_log(&failed, STATUS_ERROR, "uvwaves: this FMU supports co-simulation only");
+    } else if (resource_path(fmuResourceLocation, resources, sizeof(resources)) != 0) {
+        slave_log(&failed, STATUS_ERROR, "uvwaves: fmuResourceLocation '%s' is not a file URI",
+                  fmuResourceLocation != NULL ? fmuResourceLocation : "(null)");
+    } else {
+        Slave *slave = slave_new(instanceName, resources, fmuGUID, visible, loggingOn, log_fmi2,
+                                 host);
+        if (slave != NULL) return slave;
+    }
+    free(host);
+    return NULL;
+}
+
+void fmi2FreeInstance(fmi2Component c)
+{
+    Slave *slave = c;
+    if (slave == NULL) return;
+    void *host = slave->host;
+    slave_free(slave);
+    free(host);
+}
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                               const fmi2String categories[])
+{
+    SLAVE(c);
+    (void)nCategories;
+    (void)categories;
+    slave->logging_on = loggingOn;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
+                               fmi2Real tolerance, fmi2Real startTime,
+                               fmi2Boolean stopTimeDefined, fmi2Real stopTime)
+{
+    SLAVE(c);
+    (void)toleranceDefined;
+    (void)tolerance;
+    return (fmi2Status)slave_setup_experiment(slave, startTime, stopTimeDefined, stopTime);
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c)
+{
+    SLAVE(c);
+    return (fmi2Status)slave_enter_initialization(slave);
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c)
+{
+    SLAVE(c);
+    return (fmi2Status)slave_exit_initialization(slave);
+}
+
+fmi2Status fmi2Terminate(fmi2Component c)
+{
+    SLAVE(c);
+    return (fmi2Status)slave_terminate(slave);
+}
+
+fmi2Status fmi2Reset(fmi2Component c)
+{
+    SLAVE(c);
+    return (fmi2Status)slave_reset(slave);
+}
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                       fmi2Real value[])
+{
+    SLAVE(c);
+    return (fmi2Status)slave_get(slave, 'R', vr, nvr, value);
+}
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                          fmi2Integer value[])
+{
+    SLAVE(c);
+    return (fmi2Status)slave_get(slave, 'I', vr, nvr, value);
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                       const fmi2Real value[])
+{
+    SLAVE(c);
+    return (fmi2Status)slave_set(slave, 'R', vr, nvr, value);
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                          const fmi2Integer value[])
+{
+    SLAVE(c);
+    return (fmi2Status)slave_set(slave, 'I', vr, nvr, value);
+}
+
+/* The interfaces have no Boolean or String variables. */
+static fmi2Status no_variables(Slave *slave, size_t nvr, const char *kind)
+{
+    if (nvr == 0) return fmi2OK;
+    slave_log(slave, STATUS_ERROR, "uvwaves: this FMU has no %s variables", kind);
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                          fmi2Boolean value[])
+{
+    SLAVE(c);
+    (void)vr;
+    (void)value;
+    return no_variables(slave, nvr, "Boolean");
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                         fmi2String value[])
+{
+    SLAVE(c);
+    (void)vr;
+    (void)value;
+    return no_variables(slave, nvr, "String");
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                          const fmi2Boolean value[])
+{
+    SLAVE(c);
+    (void)vr;
+    (void)value;
+    return no_variables(slave, nvr, "Boolean");
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                         const fmi2String value[])
+{
+    SLAVE(c);
+    (void)vr;
+    (void)value;
+    return no_variables(slave, nvr, "String");
+}
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
+{
+    SLAVE(c);
+    return (fmi2Status)slave_get_state(slave, FMUstate);
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
+{
+    SLAVE(c);
+    return (fmi2Status)slave_set_state(slave, FMUstate);
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
+{
+    SLAVE(c);
+    return (fmi2Status)slave_free_state(slave, FMUstate);
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
+{
+    SLAVE(c);
+    return (fmi2Status)slave_serialized_size(slave, FMUstate, size);
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serialized[],
+                                 size_t size)
+{
+    SLAVE(c);
+    return (fmi2Status)slave_serialize(slave, FMUstate, serialized, size);
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serialized[], size_t size,
+                                   fmi2FMUstate *FMUstate)
+{
+    SLAVE(c);
+    return (fmi2Status)slave_deserialize(slave, serialized, size, FMUstate);
+}
+
+static fmi2Status unsupported(Slave *slave, const char *function)
+{
+    slave_log(slave, STATUS_ERROR, "uvwaves: %s is not supported by this FMU", function);
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[],
+                                        size_t nUnknown, const fmi2ValueReference vKnown_ref[],
+                                        size_t nKnown, const fmi2Real dvKnown[],
+                                        fmi2Real dvUnknown[])
+{
+    SLAVE(c);
+    (void)vUnknown_ref, (void)nUnknown, (void)vKnown_ref, (void)nKnown, (void)dvKnown,
+        (void)dvUnknown;
+    return unsupported(slave, "fmi2GetDirectionalDerivative");
+}
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                       size_t nvr, const fmi2Integer order[],
+                                       const fmi2Real value[])
+{
+    SLAVE(c);
+    (void)vr, (void)nvr, (void)order, (void)value;
+    return unsupported(slave, "fmi2SetRealInputDerivatives");
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                        size_t nvr, const fmi2Integer order[], fmi2Real value[])
+{
+    SLAVE(c);
+    (void)vr, (void)nvr, (void)order, (void)value;
+    return unsupported(slave, "fmi2GetRealOutputDerivatives");
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
+                      fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
+{
+    SLAVE(c);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    return (fmi2Status)slave_do_step(slave, currentCommunicationPoint, communicationStepSize);
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c)
+{
+    SLAVE(c);
+    return unsupported(slave, "fmi2CancelStep (doStep never runs asynchronously)");
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
+{
+    SLAVE(c);
+    (void)s, (void)value;
+    return unsupported(slave, "fmi2GetStatus (doStep never runs asynchronously)");
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
+{
+    SLAVE(c);
+    if (s != fmi2LastSuccessfulTime) return unsupported(slave, "fmi2GetRealStatus of this kind");
+    *value = slave->time;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
+{
+    SLAVE(c);
+    (void)s, (void)value;
+    return unsupported(slave, "fmi2GetIntegerStatus");
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
+{
+    SLAVE(c);
+    (void)s, (void)value;
+    return unsupported(slave, "fmi2GetBooleanStatus");
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
+{
+    SLAVE(c);
+    (void)s, (void)value;
+    return unsupported(slave, "fmi2GetStringStatus");
+}

@@ -1,0 +1,499 @@
+/* One FMU instance over its Python slave: see slave.h. */
+#include "slave.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define BRIDGE_FILE "uvwaves_bridge.txt"
+#define MESSAGE 2048
+
+static char *copy_text(const char *text)
+{
+    size_t n = strlen(text) + 1;
+    char *copy = malloc(n);
+    if (copy != NULL) memcpy(copy, text, n);
+    return copy;
+}
+
+void slave_log(Slave *slave, int status, const char *format, ...)
+{
+    char text[MESSAGE], escaped[2 * MESSAGE];
+    va_list arguments;
+    va_start(arguments, format);
+    vsnprintf(text, sizeof(text), format, arguments);
+    va_end(arguments);
+    size_t n = 0;
+    for (const char *c = text; *c != '\0' && n + 2 < sizeof(escaped); ++c) {
+        if (*c == '%') escaped[n++] = '%';   /* hosts use the message as a format */
+        escaped[n++] = *c;
+    }
+    escaped[n] = '\0';
+    if (slave->logger != NULL && (status != STATUS_OK || slave->logging_on)) {
+        static const char *categories[] = {"logAll", "logStatusWarning", "logStatusDiscard",
+                                           "logStatusError", "logStatusFatal"};
+        slave->logger(slave, status, categories[status < 5 ? status : 4], escaped);
+    }
+}
+
+/* Called by the bridge through ctypes (its messages are escaped already). */
+static void log_from_python(void *instance, int status, const char *category,
+                            const char *message)
+{
+    Slave *slave = instance;
+    if (slave->logger != NULL && (status != STATUS_OK || slave->logging_on))
+        slave->logger(slave, status, category, message);
+}
+
+/* ``target.method(*arguments)`` (a new reference), or NULL with the error logged. */
+static PyObject *vcall(Slave *slave, PyObject *target, const char *method, const char *format,
+                       va_list arguments)
+{
+    PyObject *tuple = format != NULL ? python.VaBuildValue(format, arguments) : NULL;
+    PyObject *function = python.GetAttrString(target, method);
+    PyObject *result = NULL;
+    if (function != NULL && (format == NULL || tuple != NULL))
+        result = python.CallObject(function, tuple);
+    if (function != NULL) python.DecRef(function);
+    if (tuple != NULL) python.DecRef(tuple);
+    if (result == NULL) {
+        char text[MESSAGE];
+        python_error_text(text, sizeof(text));
+        slave_log(slave, STATUS_ERROR, "uvwaves: %s failed: %s", method, text);
+    }
+    return result;
+}
+
+static PyObject *call_on(Slave *slave, PyObject *target, const char *method,
+                         const char *format, ...)
+{
+    va_list arguments;
+    va_start(arguments, format);
+    PyObject *result = vcall(slave, target, method, format, arguments);
+    va_end(arguments);
+    return result;
+}
+
+/* A bridge method's result (a new reference), or NULL with the error logged. */
+static PyObject *call_object(Slave *slave, const char *method, const char *format, ...)
+{
+    va_list arguments;
+    va_start(arguments, format);
+    PyObject *result = vcall(slave, slave->python, method, format, arguments);
+    va_end(arguments);
+    return result;
+}
+
+/* A bridge method that returns a status. */
+static int call_status(Slave *slave, const char *method, const char *format, ...)
+{
+    va_list arguments;
+    va_start(arguments, format);
+    PyObject *result = vcall(slave, slave->python, method, format, arguments);
+    va_end(arguments);
+    if (result == NULL) return STATUS_ERROR;
+    long status = python.LongAsLong(result);
+    python.DecRef(result);
+    if (status < 0 || status > STATUS_FATAL) {
+        python.ErrClear();
+        return STATUS_ERROR;
+    }
+    return (int)status;
+}
+
+/* A copy of a bytes attribute of the bridge object; *size gets its length. */
+static char *bytes_attribute(Slave *slave, const char *name, size_t *size)
+{
+    PyObject *value = python.GetAttrString(slave->python, name);
+    if (value == NULL) return NULL;
+    char *data = python.BytesAsString(value);
+    Py_ssize_t n = data != NULL ? python.BytesSize(value) : -1;
+    char *copy = NULL;
+    if (n >= 0 && (copy = malloc((size_t)n + 1)) != NULL) {
+        memcpy(copy, data, (size_t)n);
+        copy[n] = '\0';
+        *size = (size_t)n;
+    }
+    python.DecRef(value);
+    return copy;
+}
+
+static int read_layout(Slave *slave)
+{
+    size_t n_types = 0, n_causalities = 0, n_names = 0;
+    slave->types = bytes_attribute(slave, "types", &n_types);
+    slave->causalities = bytes_attribute(slave, "causalities", &n_causalities);
+    slave->name_buffer = bytes_attribute(slave, "names", &n_names);
+    PyObject *feedthrough = python.GetAttrString(slave->python, "feedthrough");
+    if (slave->types == NULL || slave->causalities == NULL || slave->name_buffer == NULL ||
+        feedthrough == NULL || n_types != n_causalities)
+        return -1;
+    slave->feedthrough = (int)python.LongAsLong(feedthrough);
+    python.DecRef(feedthrough);
+    slave->n = (int)n_types;
+    slave->names = calloc((size_t)slave->n + 1, sizeof(char *));
+    slave->reals = calloc((size_t)slave->n + 1, sizeof(double));
+    slave->integers = calloc((size_t)slave->n + 1, sizeof(int32_t));
+    if (slave->names == NULL || slave->reals == NULL || slave->integers == NULL) return -1;
+    char *name = slave->name_buffer;   /* names separated by NUL bytes */
+    for (int i = 0; i < slave->n; ++i) {
+        slave->names[i] = name;
+        name += strlen(name) + (name < slave->name_buffer + n_names ? 1 : 0);
+    }
+    return 0;
+}
+
+static void release(Slave *slave)
+{
+    free(slave->reals);
+    free(slave->integers);
+    free(slave->types);
+    free(slave->causalities);
+    free(slave->names);
+    free(slave->name_buffer);
+    free(slave->name);
+    free(slave->resources);
+    free(slave);
+}
+
+static PyObject *import_bridge(Slave *slave)
+{
+    char path[4096], module[512] = "";
+    snprintf(path, sizeof(path), "%s/%s", slave->resources, BRIDGE_FILE);
+    FILE *stream = fopen(path, "r");
+    if (stream == NULL || fgets(module, sizeof(module), stream) == NULL) {
+        if (stream != NULL) fclose(stream);
+        slave_log(slave, STATUS_ERROR, "uvwaves: the FMU has no readable %s in '%s'; rebuild it",
+                  BRIDGE_FILE, slave->resources);
+        return NULL;
+    }
+    fclose(stream);
+    module[strcspn(module, "\r\n")] = '\0';
+    /* The FMU's modules carry a build tag in their names, so putting its
+       resources on sys.path (once) cannot shadow the host's modules. */
+    PyObject *sys_path = python.SysGetObject("path");
+    PyObject *entry = python.UnicodeFromString(slave->resources);
+    if (sys_path != NULL && entry != NULL && python.SequenceContains(sys_path, entry) == 0)
+        python.ListInsert(sys_path, 0, entry);
+    if (entry != NULL) python.DecRef(entry);
+    PyObject *bridge = python.ImportModule(module);
+    if (bridge == NULL) {
+        char text[MESSAGE];
+        python_error_text(text, sizeof(text));
+        slave_log(slave, STATUS_ERROR, "uvwaves: cannot import the FMU's Python code (%s); the "
+                  "interpreter needs numpy and scipy: install them there or set UVWAVES_PYTHON "
+                  "to a Python 3 interpreter that has them", text);
+    }
+    return bridge;
+}
+
+Slave *slave_new(const char *name, const char *resources, const char *token, int visible,
+                 int logging_on, SlaveLogger logger, void *host)
+{
+    Slave *slave = calloc(1, sizeof(Slave));
+    if (slave == NULL) return NULL;
+    slave->name = copy_text(name != NULL ? name : "");
+    slave->resources = copy_text(resources);
+    slave->logger = logger;
+    slave->host = host;
+    slave->logging_on = logging_on;
+    slave->mode = MODE_INSTANTIATED;
+    char error[MESSAGE];
+    if (slave->name == NULL || slave->resources == NULL) {
+        release(slave);
+        return NULL;
+    }
+    if (python_start(resources, error, sizeof(error)) != 0) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: cannot start Python: %s", error);
+        release(slave);
+        return NULL;
+    }
+    PyGILState_STATE gil = python.GILStateEnsure();
+    PyObject *bridge = import_bridge(slave);
+    if (bridge != NULL) {
+        slave->python = call_on(slave, bridge, "instantiate", "(sssiKK)", resources,
+                                slave->name, token != NULL ? token : "", visible, (unsigned long long)(uintptr_t)log_from_python,
+                                (unsigned long long)(uintptr_t)slave);
+        python.DecRef(bridge);
+    }
+    int ok = slave->python != NULL && read_layout(slave) == 0 &&
+             call_status(slave, "bind", "(KK)", (unsigned long long)(uintptr_t)slave->reals,
+                         (unsigned long long)(uintptr_t)slave->integers) <= STATUS_WARNING;
+    if (!ok && slave->python != NULL) {
+        if (python.ErrOccurred() != NULL) python.ErrClear();
+        slave_log(slave, STATUS_ERROR, "uvwaves: the FMU's Python slave could not be set up");
+        python.DecRef(slave->python);
+    }
+    python.GILStateRelease(gil);
+    if (!ok) {
+        release(slave);
+        return NULL;
+    }
+    slave->dirty = 1;
+    return slave;
+}
+
+void slave_free(Slave *slave)
+{
+    if (slave == NULL) return;
+    PyGILState_STATE gil = python.GILStateEnsure();
+    PyObject *result = call_object(slave, "free", NULL);
+    if (result != NULL) python.DecRef(result);
+    python.DecRef(slave->python);
+    python.GILStateRelease(gil);
+    release(slave);
+}
+
+#define WITH_GIL(expression)                                   \
+    do {                                                       \
+        PyGILState_STATE gil_ = python.GILStateEnsure();       \
+        status = (expression);                                 \
+        python.GILStateRelease(gil_);                          \
+    } while (0)
+
+static double read_time(Slave *slave)
+{
+    PyObject *value = python.GetAttrString(slave->python, "time");
+    double time = value != NULL ? python.FloatAsDouble(value) : NAN;
+    if (value != NULL) python.DecRef(value);
+    if (python.ErrOccurred() != NULL) python.ErrClear();
+    return time;
+}
+
+int slave_setup_experiment(Slave *slave, double start, int stop_defined, double stop)
+{
+    int status;
+    WITH_GIL(call_status(slave, "setup_experiment", "(did)", start, stop_defined, stop));
+    slave->time = start;
+    return status;
+}
+
+int slave_enter_initialization(Slave *slave)
+{
+    int status;
+    if (slave->mode != MODE_INSTANTIATED) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: enterInitializationMode is allowed only once, "
+                  "right after instantiation or reset");
+        return STATUS_ERROR;
+    }
+    WITH_GIL(call_status(slave, "enter_initialization", NULL));
+    slave->mode = MODE_INITIALIZATION;
+    slave->dirty = 1;
+    return status;
+}
+
+int slave_exit_initialization(Slave *slave)
+{
+    int status;
+    if (slave->mode != MODE_INITIALIZATION) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: exitInitializationMode outside initialization "
+                  "mode");
+        return STATUS_ERROR;
+    }
+    WITH_GIL(call_status(slave, "exit_initialization", NULL));
+    slave->mode = MODE_STEP;
+    slave->dirty = 0;
+    return status;
+}
+
+int slave_do_step(Slave *slave, double time, double step)
+{
+    int status;
+    if (slave->mode != MODE_STEP) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: doStep at t = %g s before exitInitializationMode "
+                  "(or after terminate)", time);
+        return STATUS_ERROR;
+    }
+    WITH_GIL(call_status(slave, "do_step", "(dd)", time, step));
+    if (status <= STATUS_WARNING) slave->time = time + step;
+    return status;
+}
+
+int slave_terminate(Slave *slave)
+{
+    int status;
+    WITH_GIL(call_status(slave, "terminate", NULL));
+    slave->mode = MODE_TERMINATED;
+    return status;
+}
+
+int slave_reset(Slave *slave)
+{
+    int status;
+    WITH_GIL(call_status(slave, "reset", NULL));
+    slave->mode = MODE_INSTANTIATED;
+    slave->dirty = 1;
+    slave->time = 0.0;
+    return status;
+}
+
+static const char *kind_name(char kind)
+{
+    return kind == 'R' ? "Real (Float64)" : kind == 'I' ? "Integer (Int32)" : "?";
+}
+
+/* STATUS_OK when every reference names a variable of that kind. */
+static int check_references(Slave *slave, char kind, const unsigned int *references, size_t n,
+                            const char *action)
+{
+    for (size_t i = 0; i < n; ++i) {
+        unsigned int vr = references[i];
+        char type = vr < (unsigned int)slave->n ? slave->types[vr] : '\0';
+        if (type == kind || (kind == 'R' && type == 'T')) continue;
+        if (type == '\0')
+            slave_log(slave, STATUS_ERROR, "uvwaves: %s: value reference %u is not a variable of "
+                      "this FMU (it has %d)", action, vr, slave->n);
+        else
+            slave_log(slave, STATUS_ERROR, "uvwaves: %s: variable '%s' (value reference %u) is "
+                      "not a %s variable", action, slave->names[vr], vr, kind_name(kind));
+        return STATUS_ERROR;
+    }
+    return STATUS_OK;
+}
+
+int slave_get(Slave *slave, char kind, const unsigned int *references, size_t n, void *values)
+{
+    int status = check_references(slave, kind, references, n, "get");
+    if (status != STATUS_OK) return status;
+    int refresh = slave->dirty && (slave->mode == MODE_INITIALIZATION ||
+                                   (slave->mode == MODE_STEP && slave->feedthrough));
+    for (size_t i = 0; refresh && i < n; ++i) {
+        if (slave->causalities[references[i]] == 'o') {
+            WITH_GIL(call_status(slave, "refresh_outputs", NULL));
+            if (status > STATUS_WARNING) return status;
+            slave->dirty = 0;
+            break;
+        }
+    }
+    for (size_t i = 0; i < n; ++i) {
+        unsigned int vr = references[i];
+        if (kind == 'R')
+            ((double *)values)[i] = slave->types[vr] == 'T' ? slave->time : slave->reals[vr];
+        else
+            ((int32_t *)values)[i] = slave->integers[vr];
+    }
+    return STATUS_OK;
+}
+
+int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
+              const void *values)
+{
+    int status = check_references(slave, kind, references, n, "set");
+    if (status != STATUS_OK) return status;
+    for (size_t i = 0; i < n; ++i) {
+        unsigned int vr = references[i];
+        char causality = slave->causalities[vr];
+        if (causality == 'o' || causality == 'x') {
+            slave_log(slave, STATUS_ERROR, "uvwaves: set: variable '%s' is %s and cannot be set",
+                      slave->names[vr], causality == 'o' ? "an output" : "the independent time");
+            return STATUS_ERROR;
+        }
+        if (causality == 'p' && slave->mode != MODE_INSTANTIATED &&
+            slave->mode != MODE_INITIALIZATION) {
+            slave_log(slave, STATUS_ERROR, "uvwaves: set: parameter '%s' is fixed after "
+                      "initialization (reset the FMU to change it)", slave->names[vr]);
+            return STATUS_ERROR;
+        }
+    }
+    for (size_t i = 0; i < n; ++i) {
+        if (kind == 'R') slave->reals[references[i]] = ((const double *)values)[i];
+        else slave->integers[references[i]] = ((const int32_t *)values)[i];
+    }
+    if (n > 0) slave->dirty = 1;
+    return STATUS_OK;
+}
+
+int slave_get_state(Slave *slave, void **state)
+{
+    PyGILState_STATE gil = python.GILStateEnsure();
+    PyObject *result = call_object(slave, "get_state", NULL);
+    python.GILStateRelease(gil);
+    if (result == NULL) return STATUS_ERROR;
+    if (*state != NULL) slave_free_state(slave, state);
+    *state = result;
+    return STATUS_OK;
+}
+
+int slave_set_state(Slave *slave, void *state)
+{
+    int status;
+    if (state == NULL) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: setFMUState: the state is NULL");
+        return STATUS_ERROR;
+    }
+    PyGILState_STATE gil = python.GILStateEnsure();
+    status = call_status(slave, "set_state", "(O)", (PyObject *)state);
+    if (status <= STATUS_WARNING) slave->time = read_time(slave);
+    python.GILStateRelease(gil);
+    if (slave->mode == MODE_INITIALIZATION || slave->mode == MODE_INSTANTIATED)
+        slave->dirty = 1;
+    return status;
+}
+
+int slave_free_state(Slave *slave, void **state)
+{
+    (void)slave;
+    if (state != NULL && *state != NULL) {
+        PyGILState_STATE gil = python.GILStateEnsure();
+        python.DecRef((PyObject *)*state);
+        python.GILStateRelease(gil);
+        *state = NULL;
+    }
+    return STATUS_OK;
+}
+
+/* The serialized state (a new bytes object), or NULL. */
+static PyObject *serialized(Slave *slave, void *state)
+{
+    if (state == NULL) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: serialize: the state is NULL");
+        return NULL;
+    }
+    return call_object(slave, "serialize", "(O)", (PyObject *)state);
+}
+
+int slave_serialized_size(Slave *slave, void *state, size_t *size)
+{
+    PyGILState_STATE gil = python.GILStateEnsure();
+    PyObject *bytes = serialized(slave, state);
+    if (bytes != NULL) {
+        *size = (size_t)python.BytesSize(bytes);
+        python.DecRef(bytes);
+    }
+    python.GILStateRelease(gil);
+    return bytes != NULL ? STATUS_OK : STATUS_ERROR;
+}
+
+int slave_serialize(Slave *slave, void *state, char *buffer, size_t size)
+{
+    int status = STATUS_ERROR;
+    PyGILState_STATE gil = python.GILStateEnsure();
+    PyObject *bytes = serialized(slave, state);
+    if (bytes != NULL) {
+        size_t n = (size_t)python.BytesSize(bytes);
+        if (n <= size) {
+            memcpy(buffer, python.BytesAsString(bytes), n);
+            status = STATUS_OK;
+        } else {
+            slave_log(slave, STATUS_ERROR, "uvwaves: serialize: buffer of %zu bytes for a state "
+                      "of %zu bytes", size, n);
+        }
+        python.DecRef(bytes);
+    }
+    python.GILStateRelease(gil);
+    return status;
+}
+
+int slave_deserialize(Slave *slave, const char *buffer, size_t size, void **state)
+{
+    PyGILState_STATE gil = python.GILStateEnsure();
+    PyObject *bytes = python.BytesFromStringAndSize(buffer, (Py_ssize_t)size);
+    PyObject *result = bytes != NULL ? call_object(slave, "deserialize", "(O)", bytes) : NULL;
+    if (bytes != NULL) python.DecRef(bytes);
+    python.GILStateRelease(gil);
+    if (result == NULL) return STATUS_ERROR;
+    *state = result;
+    return STATUS_OK;
+}

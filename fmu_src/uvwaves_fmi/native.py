@@ -1,0 +1,169 @@
+"""The Python half of the FMUs' native FMI library (``fmu_src/native/``).
+
+The library (C, the FMI 2.0 and 3.0 co-simulation APIs) owns the values of
+all variables in two buffers and calls into Python only to instantiate,
+initialize, step, reset and handle the FMU state. It calls
+:func:`instantiate` once per instance and then the methods of the returned
+:class:`NativeSlave`; every method returns an FMI status (0 OK ... 4 Fatal)
+and never raises: a Python exception is logged and becomes Error (Discard
+in a step), so a host never sees a crash or a Fatal it did not earn.
+Messages go to the host's logger through a C function of the library.
+"""
+
+import ctypes
+import importlib
+import pathlib
+import sys
+
+import numpy as np
+
+from .core import FeedthroughCore, SlaveCore, escape
+
+__all__ = ["instantiate", "NativeSlave"]
+
+OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
+_LOGGER = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
+# Codes of the layout the library reads: kind and causality per value reference.
+_KINDS = {"Real": b"R", "Integer": b"I"}
+_CAUSALITIES = {"parameter": b"p", "input": b"i", "output": b"o"}
+
+if not hasattr(sys, "argv"):   # an interpreter the library started has none
+    sys.argv = [""]
+
+
+def _slave_class(resources):
+    module_name = (pathlib.Path(resources) / "slavemodule.txt").read_text().strip()
+    module = importlib.import_module(module_name)
+    classes = [value for value in vars(module).values()
+               if isinstance(value, type) and issubclass(value, SlaveCore)
+               and value.__module__ == module.__name__]
+    if len(classes) != 1:
+        raise RuntimeError(f"{module_name} defines {len(classes)} slave classes, not one")
+    return classes[0]
+
+
+def instantiate(resources, instance_name, token, visible, logger_address, handle):
+    """A :class:`NativeSlave` for the FMU whose resources folder is ``resources``.
+
+    ``token`` is the GUID (instantiation token) the host read from the
+    modelDescription; ``logger_address`` is the library's C logging function
+    and ``handle`` the library's instance, passed back to it.
+    """
+    return NativeSlave(resources, instance_name, token, bool(visible), logger_address, handle)
+
+
+class NativeSlave:
+    """One FMU instance as the native library sees it."""
+
+    def __init__(self, resources, instance_name, token, visible, logger_address, handle):
+        self._logger = _LOGGER(logger_address)
+        self._handle = handle
+        self._class = _slave_class(resources)
+        self._arguments = dict(instance_name=instance_name, resources=resources,
+                               visible=visible)
+        self.slave = self._class(**self._arguments)
+        if token and token != str(self.slave.guid):
+            raise ValueError(f"the host's GUID '{token}' is not this FMU's ('{self.slave.guid}'):"
+                             " its modelDescription and its code come from different builds")
+        kinds = {v.name: v.kind for v in self._class.VARIABLES}
+        causalities = {v.name: v.causality for v in self._class.VARIABLES}
+        variables = [self.slave.vars[vr] for vr in sorted(self.slave.vars)]
+        # FMI 3.0's independent "time" is the one variable beyond VARIABLES.
+        self.types = b"".join(_KINDS[kinds[v.name]] if v.name in kinds else b"T"
+                              for v in variables)
+        self.causalities = b"".join(_CAUSALITIES[causalities[v.name]] if v.name in kinds
+                                    else b"x" for v in variables)
+        self.names = b"\0".join(v.name.encode() for v in variables)
+        self.feedthrough = int(isinstance(self.slave, FeedthroughCore))
+        self.time = 0.0
+        self._buffers = None
+
+    # ------------------------------------------------------------------
+    def _flush(self):
+        queue = self.slave.log_queue
+        for entry in queue:
+            self._logger(self._handle, int(getattr(entry.status, "value", entry.status)),
+                         str(entry.category).encode(), str(entry.msg).encode("utf-8", "replace"))
+        queue.clear()
+
+    def _log(self, status, message):
+        self._logger(self._handle, status, b"logStatusError" if status == ERROR else b"logAll",
+                     escape(message).encode("utf-8", "replace"))
+
+    def _run(self, what, function, *arguments, failure=ERROR):
+        try:
+            status = function(*arguments)
+        except Exception as error:  # never let an exception reach the host
+            self._flush()
+            self._log(failure, f"{what} failed: {type(error).__name__}: {error}")
+            return failure
+        self._flush()
+        return OK if status is None else status
+
+    # ------------------------------------------------------------------
+    def bind(self, reals_address, integers_address):
+        """Keep the values in the library's buffers from now on."""
+        n = len(self.types)
+        reals = np.ctypeslib.as_array((ctypes.c_double * n).from_address(reals_address))
+        integers = np.ctypeslib.as_array((ctypes.c_int32 * n).from_address(integers_address))
+        self._buffers = (reals, integers)
+        return self._run("bind", self.slave.attach, reals, integers)
+
+    def setup_experiment(self, start, stop_defined, stop):
+        self.time = float(start)
+        return self._run("setupExperiment", self.slave.setup_experiment, start,
+                         stop if stop_defined else None, None)
+
+    def enter_initialization(self):
+        return self._run("enterInitializationMode", self.slave.enter_initialization_mode)
+
+    def exit_initialization(self):
+        def exit_initialization():
+            self.slave.exit_initialization_mode()
+            return ERROR if self.slave.failure is not None else OK
+        return self._run("exitInitializationMode", exit_initialization)
+
+    def refresh_outputs(self):
+        """Bring the outputs up to date with the values set since."""
+        slave = self.slave
+        if slave.in_initialization:
+            return self._run("output update", slave._before_get)
+        return self._run("output update", slave._after_set) if slave.initialized else OK
+
+    def do_step(self, time, step):
+        def do_step():
+            if self.slave._step(time, step):
+                self.time = time + step
+                return OK
+            return ERROR if self.slave.failure is not None else DISCARD
+        return self._run("doStep", do_step, failure=DISCARD)
+
+    def terminate(self):
+        return self._run("terminate", self.slave.terminate)
+
+    def reset(self):
+        """A fresh slave at its start values, in the same buffers."""
+        def reset():
+            self.slave = self._class(**self._arguments)
+            self.slave.attach(*self._buffers)
+            self.time = 0.0
+        return self._run("reset", reset)
+
+    def get_state(self):
+        return {"slave": self.slave._get_fmu_state(), "time": self.time}
+
+    def set_state(self, state):
+        def set_state():
+            self.slave._set_fmu_state(state["slave"])
+            self.time = state["time"]
+        return self._run("setFMUState", set_state)
+
+    def serialize(self, state):
+        return self.slave._fmu_state_to_bytes(state)
+
+    def deserialize(self, data):
+        return self.slave._fmu_state_from_bytes(bytes(data))
+
+    def free(self):
+        """Drop everything that points into the library before it frees them."""
+        self.slave = self._buffers = self._logger = None
