@@ -12,7 +12,7 @@ import numpy as np
 
 from uvwaves import Seaway, VehicleModel, VehicleParameters, initial_state
 from uvwaves.dynamics import OUTPUT_NAMES
-from uvwaves.fastpath import FastPlant
+from uvwaves.fastpath import STEP_BAD_INPUT, STEP_BROACHED, STEP_OK, FastPlant, ensure_compiled
 from uvwaves.validation import require_choice, require_nonnegative, require_positive
 from uvwaves_fmi import AdapterSlave
 from uvwaves_fmi.interfaces import CALM, JONSWAP, PIERSON_MOSKOWITZ, PLANT_VARIABLES, REGULAR
@@ -56,8 +56,11 @@ class UnderwaterVehicle(AdapterSlave):
         self.plant = FastPlant(self.model, seaway)
         self.max_step_value = require_positive("max_step", self.max_step)
         self._output_references = self.references(OUTPUT_NAMES)
+        self._step_references = self.references(
+            ("thrust", "fin_pitch_moment", "fin_yaw_moment") + OUTPUT_NAMES).astype(np.int64)
 
     def initialize_model(self):
+        ensure_compiled()
         self._build(self._make_seaway())
         require_positive("z0", self.z0)
         self.state = initial_state((self.x0, self.y0, self.z0), (self.phi0, self.theta0, self.psi0),
@@ -78,30 +81,29 @@ class UnderwaterVehicle(AdapterSlave):
         self.reals[self._output_references] = values[:len(OUTPUT_NAMES)]
 
     def advance(self, time, step):
-        control = (self.thrust, self.fin_pitch_moment, self.fin_yaw_moment)
-        if not math.isfinite(control[0] + control[1] + control[2]):
-            listing = ", ".join(f"'{name}' = {value!r}" for name, value in self.nonfinite_inputs())
-            return f"doStep at t = {time!r} s refused: input {listing} is not finite"
         if not (step > 0.0 and math.isfinite(step)):
             return f"doStep at t = {time!r} s refused: step size {step!r} must be > 0"
         substeps = max(1, math.ceil(step / self.max_step_value - 1e-9))
         # The host's t_k and this FMU's own end of the last step agree up to
         # rounding; continuing from the FMU's own time lets the seaway's flow,
         # already evaluated there for the outputs, be reused.
-        if abs(time - self.time) <= 1e-9 * max(1.0, abs(time)):
-            time = self.time
-        state = self.plant.advance(time, self.state, step / substeps, substeps, control)
-        end = time + step
-        values = self.plant.outputs(end, state)
-        if not math.isfinite(values.sum()):
-            return f"doStep from t = {time!r} s to {end!r} s refused: the state became non-finite"
-        if values[-1] < 0.0:
-            return (f"doStep from t = {time!r} s to {end!r} s refused: the vehicle broached "
-                    f"(hull {-values[-1]:.3g} m above the free surface at x = {state[0]:.3f} m, "
-                    f"y = {state[1]:.3f} m)")
-        self.state, self.time = state, end
-        self._set_outputs(values)
-        return None
+        start = self.time if abs(time - self.time) <= 1e-9 * max(1.0, abs(time)) else time
+        end = start + step
+        outcome = self.plant.step(start, end, self.state, step / substeps, substeps, self.reals,
+                                  self._step_references)
+        if outcome == STEP_OK:
+            self.time = end
+            return None
+        if outcome == STEP_BAD_INPUT:
+            listing = ", ".join(f"'{name}' = {value!r}" for name, value in self.nonfinite_inputs())
+            return f"doStep at t = {time!r} s refused: input {listing} is not finite"
+        if outcome == STEP_BROACHED:
+            scratch = self.plant.scratch
+            return (f"doStep from t = {time!r} s to {time + step!r} s refused: the vehicle broached "
+                    f"(hull {-scratch[32]:.3g} m above the free surface at x = {scratch[0]:.3f} m, "
+                    f"y = {scratch[1]:.3f} m)")
+        return (f"doStep from t = {time!r} s to {time + step!r} s refused: the state became "
+                "non-finite")
 
     def internal_state(self):
         seaway = self.seaway

@@ -125,63 +125,114 @@ class FMUInstance:
         return groups
 
     def _raw_real(self, name, vrs):
-        """fmi2Get/SetReal through fmpy's ctypes function with preallocated
-        arrays: fmpy's Python wrapper costs more than the call itself."""
+        """fmi2Get/SetReal (fmi3Get/SetFloat64) through fmpy's ctypes function
+        with preallocated arrays: fmpy's Python wrapper costs more than the call."""
         function = self._fmu._functions[name]
         component = self._fmu.component
         size = len(vrs)
         references = (ctypes.c_uint * size)(*vrs)
-        buffer = (ctypes.c_double * size)()
+        buffer = (ctypes.c_double * max(1, size))()
         return function, component, size, references, buffer
+
+    def _raw_call(self, kind, vrs):
+        """``(call, buffer)`` for kind "Get" or "Set" of Real variables ``vrs``."""
+        name = f"fmi3{kind}Float64" if self.fmi3 else f"fmi2{kind}Real"
+        function, component, size, references, buffer = self._raw_real(name, vrs)
+        if self.fmi3:
+            return (lambda: function(component, references, size, buffer, size)), buffer
+        return (lambda: function(component, references, size, buffer)), buffer
+
+    def buffered_getter(self, names):
+        """``(get, buffer)``: ``get()`` reads ``names`` into the ctypes array
+        ``buffer`` (by position) and returns the FMI status; one FMI call for
+        Real variables, through fmpy's wrappers per type otherwise."""
+        groups = self._groups(names)
+        if list(groups) == ["Real"]:
+            return self._raw_call("Get", groups["Real"][0])
+        buffer = (ctypes.c_double * max(1, len(names)))()
+        functions = self._get
+
+        def get():
+            for kind, (vrs, positions) in groups.items():
+                for position, value in zip(positions, functions[kind](vrs)):
+                    buffer[position] = float(value)
+            return 0
+        return get, buffer
+
+    def buffered_setter(self, names):
+        """``(set, buffer)``: ``set()`` writes the ctypes array ``buffer`` to
+        ``names`` (by position) and returns the FMI status."""
+        groups = self._groups(names)
+        if list(groups) == ["Real"]:
+            return self._raw_call("Set", groups["Real"][0])
+        buffer = (ctypes.c_double * max(1, len(names)))()
+        functions = self._set
+
+        def set_():
+            for kind, (vrs, positions) in groups.items():
+                functions[kind](vrs, [buffer[p] for p in positions])
+            return 0
+        return set_, buffer
 
     def setter(self, names):
         """A function that sets ``names`` from a list of values, one FMI call per type."""
-        functions = self._set
-        groups = [(kind, functions[kind], vrs, positions)
-                  for kind, (vrs, positions) in self._groups(names).items()]
-        if len(groups) == 1 and groups[0][0] == "Real":
-            if self.fmi3:
-                _, set_real, vrs, _ = groups[0]
-                return lambda values: set_real(vrs, values)
-            function, component, size, references, buffer = self._raw_real("fmi2SetReal",
-                                                                            groups[0][2])
+        call, buffer = self.buffered_setter(names)
+        size = len(names)
 
-            def set_real(values):
-                buffer[:] = values
-                status = function(component, references, size, buffer)
-                if status > 1:
-                    raise FMICallException("fmi2SetReal", status)
-            return set_real
-        return lambda values: [function(vrs, [values[p] for p in positions])
-                               for _, function, vrs, positions in groups]
+        def set_values(values):
+            buffer[:size] = [float(value) for value in values]
+            status = call()
+            if status > 1:
+                raise FMICallException("set", status)
+        return set_values
 
     def getter(self, names):
         """A function returning the values of ``names`` as a list, one FMI call per type."""
-        functions = self._get
-        groups = [(kind, functions[kind], vrs, positions)
-                  for kind, (vrs, positions) in self._groups(names).items()]
-        if len(groups) == 1 and groups[0][0] == "Real":
-            if self.fmi3:
-                _, get_real, vrs, _ = groups[0]
-                return lambda: get_real(vrs)
-            function, component, size, references, buffer = self._raw_real("fmi2GetReal",
-                                                                            groups[0][2])
+        groups = self._groups(names)
+        if list(groups) != ["Real"]:   # keep Integer values integers
+            functions, size = self._get, len(names)
 
-            def get_real():
-                status = function(component, references, size, buffer)
-                if status > 1:
-                    raise FMICallException("fmi2GetReal", status)
-                return buffer[:]
-            return get_real
+            def get():
+                result = [None] * size
+                for kind, (vrs, positions) in groups.items():
+                    for position, value in zip(positions, functions[kind](vrs)):
+                        result[position] = value
+                return result
+            return get
+        call, buffer = self._raw_call("Get", groups["Real"][0])
         size = len(names)
 
-        def get():
-            result = [None] * size
-            for _, function, vrs, positions in groups:
-                for position, value in zip(positions, function(vrs)):
-                    result[position] = value
-            return result
-        return get
+        def get_real():
+            status = call()
+            if status > 1:
+                raise FMICallException("get", status)
+            return buffer[:size]
+        return get_real
+
+    def raw_step(self):
+        """A function ``(time, step) -> status`` calling doStep directly."""
+        component = self._fmu.component
+        if self.fmi3:
+            function = self._fmu._functions["fmi3DoStep"]
+            flags = [ctypes.c_bool(False) for _ in range(3)]
+            last = ctypes.c_double()
+            pointers = [ctypes.byref(flag) for flag in flags] + [ctypes.byref(last)]
+
+            def do_step(time, step):
+                status = function(component, time, step, 1, *pointers)
+                if flags[1].value and status < 2:   # terminateSimulation
+                    self.messages.append(("error", "the FMU asked to terminate the simulation"))
+                    return 3
+                return status
+            return do_step
+        function = self._fmu._functions["fmi2DoStep"]
+        return lambda time, step: function(component, time, step, 1)
+
+    def step_status(self, status):
+        """The status name of a doStep result (marks the instance dead on Fatal)."""
+        if status == 4:
+            self.fatal = True
+        return STATUS_NAMES[status] if 0 <= status < 6 else str(status)
 
     def set_values(self, values):
         """Set variables by name ({name: value})."""
@@ -236,20 +287,9 @@ class FMUInstance:
 
     def step(self, time, step):
         """doStep; returns the status name ("ok", "warning", "discard", ...)."""
-        if self.fmi3:
-            try:
-                self._fmu.doStep(time, step)
-            except FMICallException as error:
-                status = error.status
-            else:
-                status = 0
-        else:
-            if self._do_step is None:
-                self._do_step = self._fmu._functions["fmi2DoStep"]
-            status = self._do_step(self._fmu.component, time, step, 1)
-        if status == 4:
-            self.fatal = True
-        return STATUS_NAMES[status] if 0 <= status < 6 else str(status)
+        if self._do_step is None:
+            self._do_step = self.raw_step()
+        return self.step_status(self._do_step(time, step))
 
     def close(self):
         """Terminate (unless the FMU died) and free the instance; idempotent."""
@@ -304,6 +344,49 @@ class _Wiring:
                        for q in record]
 
 
+class _Stage:
+    """One instance in the step loop: its raw doStep, its output buffer, and its
+    inputs' buffer with where each input comes from."""
+
+    def __init__(self, name, instance, reads, targets):
+        self.name, self.instance = name, instance
+        self.do_step = instance.raw_step()
+        self.get, self.outputs = instance.buffered_getter(reads)
+        self.set, self.inputs = instance.buffered_setter(targets) if targets else (None, None)
+        self.feeds = []
+
+
+class _StepLoop:
+    """The per-step work of :func:`cosimulate`, prepared once: every value
+    moves between preallocated ctypes buffers, one get and one set call per
+    FMU and step, with no per-step lists."""
+
+    def __init__(self, instances, wiring, order):
+        targets = {name: [target for target, _, _ in wiring.feeds[name]] for name in instances}
+        self.stages = [_Stage(name, instances[name], wiring.reads[name], targets[name])
+                       for name in order]
+        by_name = {stage.name: stage for stage in self.stages}
+        for stage in self.stages:
+            stage.feeds = [(position, by_name[source].outputs, index) for position,
+                           (_, source, index) in enumerate(wiring.feeds[stage.name])]
+        self.record = [(by_name[name].outputs, index) for name, index in wiring.record]
+
+    def feed(self, stage):
+        inputs = stage.inputs
+        for position, outputs, index in stage.feeds:
+            inputs[position] = outputs[index]
+        self.check(stage, stage.set())
+
+    def read_all(self):
+        for stage in self.stages:
+            self.check(stage, stage.get())
+
+    @staticmethod
+    def check(stage, status):
+        if status > 1:
+            raise FMICallException("get/set", status)
+
+
 def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress=None):
     """Run a bound scenario.
 
@@ -343,52 +426,42 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
                 return _result(status, message, time_now, 0, started, instances)
 
         wiring = _Wiring(instances, connections, record)
-        readers = {name: instances[name].getter(wiring.reads[name]) for name in instances}
-        writers = {name: instances[name].setter([target for target, _, _ in wiring.feeds[name]])
-                   for name in instances if wiring.feeds[name]}
-        outputs = {name: readers[name]() for name in instances}
-        order = list(scenario.order)
-
-        def feed(name, source_outputs):
-            if name in writers:
-                writers[name]([source_outputs[source][index]
-                               for _, source, index in wiring.feeds[name]])
-
+        loop = _StepLoop(instances, wiring, scenario.order)
         # Initial outputs through the connections (twice: any order settles
         # for feedthrough chains of length two, like controller and plant).
+        loop.read_all()
         for _ in range(2):
-            for name in order:
-                feed(name, outputs)
-                outputs[name] = readers[name]()
+            for stage in loop.stages:
+                loop.feed(stage)
+                loop.check(stage, stage.get())
 
         def emit(t):
             if recorder is not None:
-                recorder(t, [outputs[name][index] for name, index in wiring.record])
+                recorder(t, [buffer[index] for buffer, index in loop.record])
 
         emit(scenario.start)
         n_steps, step = scenario.n_steps, scenario.step
         jacobi = scenario.algorithm == "jacobi"
+        stages, feed = loop.stages, loop.feed
         for k in range(n_steps):
             time_now = scenario.start + k * step
             if jacobi:
-                snapshot = dict(outputs)
-                for name in order:
-                    feed(name, snapshot)
-            for name in order:
-                if not jacobi:
-                    feed(name, outputs)
-                instance = instances[name]
-                outcome = instance.step(time_now, step)
-                if outcome not in ("ok", "warning"):
-                    status = outcome
-                    message = (f"{name} returned {outcome} in the step from "
-                               f"t = {time_now:.6g} s: {instance.last_problem() or 'no message'}")
+                for stage in stages:
+                    feed(stage)
+            for stage in stages:
+                if not jacobi and stage.feeds:
+                    feed(stage)
+                status = stage.do_step(time_now, step)
+                if status > 1:
+                    status = stage.instance.step_status(status)
+                    message = (f"{stage.name} returned {status} in the step from "
+                               f"t = {time_now:.6g} s: "
+                               f"{stage.instance.last_problem() or 'no message'}")
                     return _result(status, message, time_now, k, started, instances)
-                if not jacobi:
-                    outputs[name] = readers[name]()
+                if not jacobi and stage.get() > 1:
+                    loop.check(stage, 3)
             if jacobi:
-                for name in order:
-                    outputs[name] = readers[name]()
+                loop.read_all()
             steps_done = k + 1
             time_now = scenario.start + steps_done * step
             if steps_done % scenario.record_every == 0 or steps_done == n_steps:

@@ -10,8 +10,14 @@ FORBIDDEN_MODULES = {"fmpy", "pythonfmu", "matplotlib", "tqdm", "orchestrator", 
                      "pickle", "pathlib", "os", "io", "shutil"}
 
 
+#: The one module that touches the file system: numba's compile cache.
+KERNEL_CACHE = "kernel_cache.py"
+
+
 def test_physics_package_imports_only_numerics():
     for path in PACKAGE.glob("*.py"):
+        if path.name == KERNEL_CACHE:
+            continue
         tree = ast.parse(path.read_text())
         for node in ast.walk(tree):
             if isinstance(node, ast.Import):
@@ -32,3 +38,9 @@ def test_importing_uvwaves_loads_no_fmi_or_plotting_module():
             "print(','.join(bad))")
     output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert output.stdout.strip() == ""
+
+
+def test_only_the_compiled_kernel_uses_the_kernel_cache():
+    users = sorted(path.name for path in PACKAGE.glob("*.py")
+                   if "kernel_cache" in path.read_text() and path.name != KERNEL_CACHE)
+    assert users == ["fastpath.py"]

@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from . import kernel_cache
 from .dynamics import OUTPUT_NAMES, rk4_step
 
 try:
@@ -26,10 +27,15 @@ try:
 except ImportError:  # the fallback: the same code, interpreted
     numba = None
 
-__all__ = ["COMPILED", "FastPlant"]
+__all__ = ["COMPILED", "FastPlant", "ensure_compiled", "STEP_OK", "STEP_BAD_INPUT",
+           "STEP_NOT_FINITE", "STEP_BROACHED"]
 
 #: True when the kernel is compiled by numba.
 COMPILED = numba is not None
+#: Outcomes of FastPlant.step.
+STEP_OK, STEP_BAD_INPUT, STEP_NOT_FINITE, STEP_BROACHED = 0, 1, 2, 3
+if COMPILED:
+    kernel_cache.install()
 
 
 # Layout of the packed vehicle constants (see _pack_model).
@@ -51,7 +57,12 @@ _PACKED_SIZE = 158
 
 def _jit(function):
     # Without numba the kernels stay plain Python; FastPlant then uses the reference.
-    return numba.njit(cache=True, nogil=True)(function) if COMPILED else function
+    if not COMPILED:
+        return function
+    try:
+        return numba.njit(cache=True, nogil=True)(function)
+    except RuntimeError:   # no cache folder numba can use: compile in each process
+        return numba.njit(nogil=True)(function)
 
 
 @_jit
@@ -334,6 +345,44 @@ def _elevation(x, y, t, waves):
     return total
 
 
+@_jit
+def _step(t, t_end, step, substeps, state, values, references, scratch, model, waves,
+          coefficients, flow):
+    """One communication step of the plant FMU, committed only when it succeeds
+    (``substeps`` RK4 steps of ``step`` from ``t``; the outputs at ``t_end``).
+
+    The inputs (thrust, fin moments) are read from ``values`` at
+    ``references[0:3]``; on success the state moves on in place, the 19
+    outputs go to ``values`` at ``references[3:22]`` and ``flow`` to the new
+    point. Returns a ``STEP_*`` outcome; on failure nothing changes but
+    ``scratch`` (new state, outputs and clearance, flow: 13 + 20 + 13).
+    """
+    control = np.empty(3)
+    for i in range(3):
+        control[i] = values[references[i]]
+        if not math.isfinite(control[i]):
+            return 1
+    new_flow = scratch[33:46]
+    new = _advance(t, state, step, substeps, control, model, waves, coefficients, flow)
+    for i in range(13):
+        scratch[i] = new[i]
+        if not math.isfinite(new[i]):
+            return 2
+    out = scratch[13:33]
+    _outputs(t_end, new, out, model, waves, coefficients, new_flow)
+    for i in range(20):
+        if not math.isfinite(out[i]):
+            return 2
+    if out[19] < 0.0:
+        return 3
+    for i in range(13):
+        state[i] = new[i]
+        flow[i] = new_flow[i]
+    for i in range(19):
+        values[references[3 + i]] = out[i]
+    return 0
+
+
 def _pack_model(model):
     """The vehicle constants as one flat array (layout read by ``_derivative``)."""
     packed = np.zeros(_PACKED_SIZE)
@@ -384,6 +433,7 @@ class FastPlant:
         # the flow at the point where outputs() last looked, reused by advance()
         self._flow = np.empty(13)
         self._flow_at = None
+        self.scratch = np.zeros(46)
 
     def derivative(self, t, state, control):
         """The state derivative [13]."""
@@ -425,3 +475,70 @@ class FastPlant:
         return _advance(float(t), state, float(step), int(substeps),
                         np.asarray(control, dtype=float), self.model, self.waves,
                         self.coefficients, self._flow)
+
+    def step(self, t, t_end, state, step, substeps, values, references):
+        """One communication step for an FMU: ``substeps`` RK4 steps of ``step``
+        from ``t`` to ``t_end`` with the inputs read from ``values[references[0:3]]``.
+
+        On success the state (a float array) moves on in place and the 19
+        outputs go to ``values[references[3:22]]``. Returns a ``STEP_*``
+        outcome; on failure ``state`` and ``values`` are unchanged and
+        :attr:`scratch` ``[13:33]`` holds the refused outputs (the clearance last).
+        """
+        if not self.compiled or self._flow_at != (t, state[0], state[1], state[2]):
+            return self._step_reference(t, t_end, state, step, substeps, values, references)
+        outcome = _step(t, t_end, step, substeps, state, values, references, self.scratch,
+                        self.model, self.waves, self.coefficients, self._flow)
+        if outcome == STEP_OK:
+            self._flow_at = (t_end, state[0], state[1], state[2])
+        return outcome
+
+    def _step_reference(self, t, t_end, state, step, substeps, values, references):
+        control = values[references[:3]]
+        if not np.all(np.isfinite(control)):
+            return STEP_BAD_INPUT
+        new = self.advance(t, state, step, substeps, control)
+        self.scratch[:13] = new
+        if not np.all(np.isfinite(new)):
+            return STEP_NOT_FINITE
+        out = self.outputs(t_end, new)
+        self.scratch[13:33] = out
+        if not np.all(np.isfinite(out)):
+            return STEP_NOT_FINITE
+        if out[19] < 0.0:
+            return STEP_BROACHED
+        state[:] = new
+        values[references[3:]] = out[:19]
+        return STEP_OK
+
+
+def ensure_compiled():
+    """Compile (or load from the cache) every kernel the plant uses, once per
+    process, so that no FMU call pays for it later. A cache entry that fails
+    to load is deleted and compiled again."""
+    if not COMPILED or _compiled:
+        return
+    from .dynamics import VehicleModel, initial_state
+    from .vehicle import VehicleParameters
+    from .waves import Seaway
+    try:
+        _exercise(VehicleModel.from_parameters(VehicleParameters()), Seaway, initial_state)
+    except Exception:   # a cache entry that does not load: compile afresh
+        kernel_cache.clear()
+        _exercise(VehicleModel.from_parameters(VehicleParameters()), Seaway, initial_state)
+    kernel_cache.record()
+    _compiled.append(True)
+
+
+def _exercise(model, seaway_type, initial_state):
+    for seaway in (seaway_type.pierson_moskowitz(10.0, n_waves=2, seed=0),
+                   seaway_type.pierson_moskowitz(10.0, n_waves=2, seed=0, water_depth=30.0)):
+        plant = FastPlant(model, seaway)
+        state = initial_state()
+        plant.derivative(0.0, state, (0.0, 0.0, 0.0))
+        values = np.zeros(22)
+        plant.outputs(0.0, state)
+        plant.step(0.0, 0.01, state, 0.01, 1, values, np.arange(22))
+
+
+_compiled = []

@@ -1,0 +1,83 @@
+"""The compiled kernel's cache across processes (uvwaves.kernel_cache)."""
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+from uvwaves.fastpath import COMPILED
+
+pytestmark = pytest.mark.skipif(not COMPILED, reason="numba is not installed")
+
+# Compile (or load) the kernels in a fresh process and report numba's cache
+# statistics and a trajectory computed with them.
+_PROBE = """
+import json, warnings
+warnings.simplefilter("default")
+import numpy as np
+import uvwaves
+from uvwaves import fastpath
+fastpath.ensure_compiled()
+kernels = [fastpath._step, fastpath._advance, fastpath._outputs, fastpath._derivative]
+hits = sum(sum(k.stats.cache_hits.values()) for k in kernels)
+misses = sum(sum(k.stats.cache_misses.values()) for k in kernels)
+plant = fastpath.FastPlant(uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters()),
+                           uvwaves.Seaway.pierson_moskowitz(10.0, seed=3))
+state = uvwaves.initial_state()
+values = np.zeros(22); values[0] = 50.0
+plant.outputs(0.0, state)
+for k in range(100):
+    assert plant.step(k * 0.01, (k + 1) * 0.01, state, 0.01, 1, values, np.arange(22)) == 0
+print(json.dumps({"hits": hits, "misses": misses, "z": float(state[2])}))
+"""
+
+
+def probe(cache):
+    run = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True,
+                         env={**os.environ, "UVWAVES_CACHE_DIR": str(cache)}, timeout=300)
+    assert run.returncode == 0, run.stderr[-3000:]
+    return json.loads(run.stdout.strip().splitlines()[-1]), run.stderr
+
+
+def cache_files(cache, suffix):
+    return sorted(pathlib.Path(cache).glob(f"kernels/uvwaves.fastpath-*/*{suffix}"))
+
+
+def test_second_process_loads_the_kernels(tmp_path):
+    first, _ = probe(tmp_path)
+    second, _ = probe(tmp_path)
+    assert first["misses"] > 0 and first["hits"] == 0
+    assert second["hits"] >= 3 and second["misses"] == 0
+    assert second["z"] == first["z"]
+    assert cache_files(tmp_path, "manifest.sha256")
+
+
+def test_corrupted_entry_is_rebuilt_not_loaded(tmp_path):
+    reference, _ = probe(tmp_path)
+    victim = next(path for path in cache_files(tmp_path, ".nbc") if "_step-" in path.name)
+    victim.write_bytes(b"\x80\x04garbage" + victim.read_bytes()[10:])   # same size, other bytes
+    after, _ = probe(tmp_path)
+    assert after["misses"] >= 1 and after["z"] == reference["z"]
+    # a file the manifest does not know (written later by another process) that
+    # does not load: the whole cache is rebuilt
+    for manifest in cache_files(tmp_path, "manifest.sha256"):
+        manifest.unlink()
+    for path in cache_files(tmp_path, ".nbc"):
+        path.write_bytes(path.read_bytes()[: len(path.read_bytes()) // 2])   # truncated
+    rebuilt, _ = probe(tmp_path)
+    assert rebuilt["misses"] >= 1 and rebuilt["z"] == reference["z"]
+    final, _ = probe(tmp_path)
+    assert final["misses"] == 0
+
+
+def test_unusable_cache_folder_warns_once_and_compiles(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    result, stderr = probe(blocker / "cache")
+    warnings = [line for line in stderr.splitlines() if "kernel cache folder" in line]
+    assert len(warnings) == 1 and "UVWAVES_CACHE_DIR" in warnings[0]
+    reference, _ = probe(tmp_path / "good")
+    assert result["z"] == reference["z"]
