@@ -120,18 +120,33 @@ static char *bytes_attribute(Slave *slave, const char *name, size_t *size)
     return copy;
 }
 
+/* An int attribute of the bridge object, or -1. */
+static long int_attribute(Slave *slave, const char *name)
+{
+    PyObject *value = python.GetAttrString(slave->python, name);
+    if (value == NULL) return -1;
+    long result = python.LongAsLong(value);
+    python.DecRef(value);
+    if (python.ErrOccurred() != NULL) {
+        python.ErrClear();
+        return -1;
+    }
+    return result;
+}
+
 static int read_layout(Slave *slave)
 {
     size_t n_types = 0, n_causalities = 0, n_names = 0;
     slave->types = bytes_attribute(slave, "types", &n_types);
     slave->causalities = bytes_attribute(slave, "causalities", &n_causalities);
     slave->name_buffer = bytes_attribute(slave, "names", &n_names);
-    PyObject *feedthrough = python.GetAttrString(slave->python, "feedthrough");
+    long feedthrough = int_attribute(slave, "feedthrough");
+    long stateless = int_attribute(slave, "stateless");
     if (slave->types == NULL || slave->causalities == NULL || slave->name_buffer == NULL ||
-        feedthrough == NULL || n_types != n_causalities)
+        feedthrough < 0 || stateless < 0 || n_types != n_causalities)
         return -1;
-    slave->feedthrough = (int)python.LongAsLong(feedthrough);
-    python.DecRef(feedthrough);
+    slave->feedthrough = (int)feedthrough;
+    slave->stateless = (int)stateless;
     slave->n = (int)n_types;
     slave->names = calloc((size_t)slave->n + 1, sizeof(char *));
     slave->reals = calloc((size_t)slave->n + 1, sizeof(double));
@@ -295,7 +310,55 @@ int slave_exit_initialization(Slave *slave)
     WITH_GIL(call_status(slave, "exit_initialization", NULL));
     slave->mode = MODE_STEP;
     slave->dirty = 0;
+    slave->failed = status >= STATUS_ERROR;
     return status;
+}
+
+/* ``value`` as Python's repr() writes a float (the shortest text that reads back). */
+static void format_float(char *text, size_t size, double value)
+{
+    if (isnan(value)) {
+        snprintf(text, size, "nan");
+        return;
+    }
+    if (isinf(value)) {
+        snprintf(text, size, value > 0 ? "inf" : "-inf");
+        return;
+    }
+    for (int precision = 1; precision <= 17; ++precision) {
+        snprintf(text, size, "%.*g", precision, value);
+        if (strtod(text, NULL) == value) break;
+    }
+    if (strpbrk(text, ".e") == NULL && strlen(text) + 2 < size) strcat(text, ".0");
+}
+
+/* The step of a slave whose step only checks its inputs (a controller law). */
+static int stateless_step(Slave *slave, double time, double step)
+{
+    char when[32], value[32];
+    format_float(when, sizeof(when), time);
+    if (slave->failed) {
+        slave_log(slave, STATUS_ERROR, "doStep at t = %s s refused: the FMU's initialization "
+                  "failed (see the Error message of exitInitializationMode)", when);
+        return STATUS_ERROR;
+    }
+    for (int vr = 0; vr < slave->n; ++vr) {
+        if (slave->causalities[vr] == 'i' && slave->types[vr] == 'R' &&
+            !isfinite(slave->reals[vr])) {
+            format_float(value, sizeof(value), slave->reals[vr]);
+            slave_log(slave, STATUS_DISCARD, "doStep at t = %s s refused: input '%s' = %s is "
+                      "not finite", when, slave->names[vr], value);
+            return STATUS_DISCARD;
+        }
+    }
+    if (!(step > 0.0) || !isfinite(step)) {
+        format_float(value, sizeof(value), step);
+        slave_log(slave, STATUS_DISCARD, "doStep at t = %s s refused: step size %s must be > 0",
+                  when, value);
+        return STATUS_DISCARD;
+    }
+    slave->time = time + step;
+    return STATUS_OK;
 }
 
 int slave_do_step(Slave *slave, double time, double step)
@@ -306,6 +369,7 @@ int slave_do_step(Slave *slave, double time, double step)
                   "(or after terminate)", time);
         return STATUS_ERROR;
     }
+    if (slave->stateless) return stateless_step(slave, time, step);
     WITH_GIL(call_status(slave, "do_step", "(dd)", time, step));
     if (status <= STATUS_WARNING) slave->time = time + step;
     return status;
@@ -323,6 +387,7 @@ int slave_reset(Slave *slave)
 {
     int status;
     WITH_GIL(call_status(slave, "reset", NULL));
+    slave->failed = 0;
     slave->mode = MODE_INSTANTIATED;
     slave->dirty = 1;
     slave->time = 0.0;
@@ -408,7 +473,7 @@ int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
 int slave_get_state(Slave *slave, void **state)
 {
     PyGILState_STATE gil = python.GILStateEnsure();
-    PyObject *result = call_object(slave, "get_state", NULL);
+    PyObject *result = call_object(slave, "get_state", "(d)", slave->time);
     python.GILStateRelease(gil);
     if (result == NULL) return STATUS_ERROR;
     if (*state != NULL) slave_free_state(slave, state);
@@ -425,7 +490,10 @@ int slave_set_state(Slave *slave, void *state)
     }
     PyGILState_STATE gil = python.GILStateEnsure();
     status = call_status(slave, "set_state", "(O)", (PyObject *)state);
-    if (status <= STATUS_WARNING) slave->time = read_time(slave);
+    if (status <= STATUS_WARNING) {
+        slave->time = read_time(slave);
+        slave->failed = int_attribute(slave, "failed") == 1;
+    }
     python.GILStateRelease(gil);
     if (slave->mode == MODE_INITIALIZATION || slave->mode == MODE_INSTANTIATED)
         slave->dirty = 1;

@@ -44,6 +44,8 @@ struct Slave {
     char **names;
     char *name_buffer;
     int feedthrough;
+    int stateless;         /* a step only checks the inputs: done here, not in Python */
+    int failed;            /* initialization failed: every step is refused */
     int dirty;             /* values set since the outputs were last brought up to date */
     int mode;
     double time;

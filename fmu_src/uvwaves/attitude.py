@@ -12,6 +12,12 @@ import math
 
 import numpy as np
 
+try:   # lets the compiled kernel (uvwaves.fastpath) inline the function
+    from numba.extending import register_jitable as jitable
+except ImportError:
+    def jitable(function):
+        return function
+
 __all__ = ["rotation_matrix", "quaternion_from_euler", "euler_from_rotation",
            "euler_from_quaternion", "quaternion_derivative", "euler_rates"]
 
@@ -68,6 +74,7 @@ def quaternion_derivative(quaternion, omega):
                            q0 * r + q1 * q - q2 * p))
 
 
+@jitable
 def euler_rates(phi, theta, p, q, r):
     """ZYX Euler-angle rates from body rates (PHYSICS.md §0).
 

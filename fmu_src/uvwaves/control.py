@@ -8,19 +8,33 @@ import dataclasses
 import math
 from typing import ClassVar
 
-from .attitude import euler_rates
+from .attitude import euler_rates, jitable
 from .validation import require_finite, require_nonnegative, require_positive
 
 __all__ = ["wrap_angle", "depth_guidance", "saturate", "stern_plane_wrench",
-           "vertical_flow", "DepthHeadingPD", "DepthHeadingFeedforward"]
+           "vertical_flow", "pd_law", "feedforward_law", "DepthHeadingPD",
+           "DepthHeadingFeedforward"]
+
+# The laws are plain scalar functions marked jitable: Python calls them as
+# they are, and the compiled kernel (uvwaves.fastpath) inlines the same code.
+
+_TWO_PI = 2.0 * math.pi
 
 
+@jitable
 def wrap_angle(angle):
-    """Wrap an angle [rad] into ``(-pi, pi]``."""
-    wrapped = math.remainder(angle, 2.0 * math.pi)
-    return math.pi if wrapped == -math.pi else wrapped
+    """Wrap an angle [rad] into ``(-pi, pi]``.
+
+    ``angle - 2 pi n`` with ``n`` the nearest whole number of turns: exact
+    (Sterbenz) for ``|angle| < 3 pi``, the differences of two wrapped angles.
+    """
+    wrapped = angle - _TWO_PI * round(angle / _TWO_PI)
+    if wrapped <= -math.pi:
+        return wrapped + _TWO_PI
+    return wrapped - _TWO_PI if wrapped > math.pi else wrapped
 
 
+@jitable
 def depth_guidance(depth, depth_setpoint, look_ahead, vehicle_length):
     """Look-ahead pitch command ``theta_d = atan((z - z_d) / (k_x L))`` [rad].
 
@@ -43,6 +57,7 @@ def depth_guidance(depth, depth_setpoint, look_ahead, vehicle_length):
     return math.atan((depth - depth_setpoint) / (look_ahead * vehicle_length))
 
 
+@jitable
 def saturate(value, limit):
     """Clip ``value`` to ``[-limit, limit]``."""
     return min(limit, max(-limit, value))
@@ -70,6 +85,21 @@ def stern_plane_wrench(thrust, pitch_moment, yaw_moment, r_sp, moment_limit,
     tau_psi = saturate(yaw_moment, moment_limit)
     force = (thrust, -tau_psi / r_sp, heave_sign * tau_theta / r_sp)
     return force, (0.0, tau_theta, tau_psi)
+
+
+@jitable
+def pd_law(gains, z, phi, theta, psi, q, r, pitch_offset, pitch_offset_rate):
+    """Eq. (8): ``(thrust, tau_theta, tau_psi)`` [N, N m, N m].
+
+    ``gains`` is :attr:`DepthHeadingPD.gains`; the pitch target is
+    ``theta_d + pitch_offset`` moving at ``pitch_offset_rate`` [rad/s]
+    (both 0 for the paper's law).
+    """
+    _, theta_rate, psi_rate = euler_rates(phi, theta, 0.0, q, r)
+    theta_target = depth_guidance(z, gains[0], gains[6], gains[7]) + pitch_offset
+    tau_theta = gains[2] * (theta_target - theta) - gains[3] * (theta_rate - pitch_offset_rate)
+    tau_psi = gains[4] * wrap_angle(gains[1] - psi) - gains[5] * psi_rate
+    return gains[8], saturate(tau_theta, gains[9]), saturate(tau_psi, gains[9])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -116,18 +146,16 @@ class DepthHeadingPD:
     #: Plant outputs the law reads, by name (see ``uvwaves.dynamics.OUTPUT_NAMES``).
     inputs: ClassVar[tuple] = ("z", "phi", "theta", "psi", "q", "r")
 
-    def commands(self, z, phi, theta, psi, q, r, pitch_offset=0.0, pitch_offset_rate=0.0):
-        """``(thrust, tau_theta, tau_psi)`` with the pitch target
-        ``theta_d + pitch_offset`` moving at ``pitch_offset_rate`` [rad/s]."""
-        _, theta_rate, psi_rate = euler_rates(phi, theta, 0.0, q, r)
-        theta_target = depth_guidance(z, self.depth_setpoint, self.look_ahead,
-                                      self.vehicle_length) + pitch_offset
-        tau_theta = (self.kp_pitch * (theta_target - theta)
-                     - self.kd_pitch * (theta_rate - pitch_offset_rate))
-        tau_psi = (self.kp_yaw * wrap_angle(self.heading_setpoint - psi)
-                   - self.kd_yaw * psi_rate)
-        return (self.thrust_command, saturate(tau_theta, self.moment_limit),
-                saturate(tau_psi, self.moment_limit))
+    #: Number of the law in the compiled kernel (uvwaves.fastpath).
+    kernel: ClassVar[int] = 0
+
+    @property
+    def gains(self):
+        """The parameters as the tuple :func:`pd_law` reads."""
+        return (float(self.depth_setpoint), float(self.heading_setpoint), float(self.kp_pitch),
+                float(self.kd_pitch), float(self.kp_yaw), float(self.kd_yaw),
+                float(self.look_ahead), float(self.vehicle_length), float(self.thrust_command),
+                float(self.moment_limit))
 
     def __call__(self, z, phi, theta, psi, q, r):
         """Commands ``(thrust, tau_theta, tau_psi)`` from the measured state.
@@ -136,9 +164,10 @@ class DepthHeadingPD:
         ``q``, ``r`` [rad/s]; ``theta_dot`` and ``psi_dot`` come from the
         ZYX kinematics (the roll rate ``p`` does not enter them).
         """
-        return self.commands(z, phi, theta, psi, q, r)
+        return pd_law(self.gains, z, phi, theta, psi, q, r, 0.0, 0.0)
 
 
+@jitable
 def vertical_flow(phi, theta, q, r, flow, flow_rate):
     """Inertial vertical flow ``W`` [m/s] at the vehicle and its rate [m/s^2].
 
@@ -146,12 +175,25 @@ def vertical_flow(phi, theta, q, r, flow, flow_rate):
     ``W = i3 . R v_f`` and ``W_dot = i3 . R (vf_dot + omega x v_f)``, with
     the roll rate taken as zero (it is not measured by the controller).
     """
-    row = (-math.sin(theta), math.cos(theta) * math.sin(phi), math.cos(theta) * math.cos(phi))
+    row0, row1, row2 = (-math.sin(theta), math.cos(theta) * math.sin(phi),
+                        math.cos(theta) * math.cos(phi))
     fu, fv, fw = flow
-    turning = (q * fw - r * fv, r * fu, -q * fu)   # (0, q, r) x v_f
-    vertical = row[0] * fu + row[1] * fv + row[2] * fw
-    rate = sum(row[i] * (flow_rate[i] + turning[i]) for i in range(3))
+    vertical = row0 * fu + row1 * fv + row2 * fw
+    # (0, q, r) x v_f = (q fw - r fv, r fu, -q fu)
+    rate = (0.0 + row0 * (flow_rate[0] + (q * fw - r * fv)) + row1 * (flow_rate[1] + r * fu)
+            + row2 * (flow_rate[2] + -q * fu))
     return vertical, rate
+
+
+@jitable
+def feedforward_law(gains, z, phi, theta, psi, q, r, flow_u, flow_v, flow_w, flow_du, flow_dv,
+                    flow_dw):
+    """:func:`pd_law` with the pitch offset ``atan((W + T W_dot) / U)``;
+    ``gains`` is :attr:`DepthHeadingFeedforward.gains` (the PD gains, ``U``, ``T``)."""
+    vertical, rate = vertical_flow(phi, theta, q, r, (flow_u, flow_v, flow_w),
+                                   (flow_du, flow_dv, flow_dw))
+    offset = math.atan((vertical + gains[11] * rate) / gains[10])
+    return pd_law(gains, z, phi, theta, psi, q, r, offset, rate / gains[10])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -185,9 +227,14 @@ class DepthHeadingFeedforward(DepthHeadingPD):
         require_positive("cruise_speed", self.cruise_speed)
         require_nonnegative("feedforward_lead", self.feedforward_lead)
 
+    kernel: ClassVar[int] = 1
+
+    @property
+    def gains(self):
+        """The parameters as the tuple :func:`feedforward_law` reads."""
+        return super().gains + (float(self.cruise_speed), float(self.feedforward_lead))
+
     def __call__(self, z, phi, theta, psi, q, r, flow_u, flow_v, flow_w, flow_du, flow_dv,
                  flow_dw):
-        vertical, rate = vertical_flow(phi, theta, q, r, (flow_u, flow_v, flow_w),
-                                       (flow_du, flow_dv, flow_dw))
-        offset = math.atan((vertical + self.feedforward_lead * rate) / self.cruise_speed)
-        return self.commands(z, phi, theta, psi, q, r, offset, rate / self.cruise_speed)
+        return feedforward_law(self.gains, z, phi, theta, psi, q, r, flow_u, flow_v, flow_w,
+                               flow_du, flow_dv, flow_dw)

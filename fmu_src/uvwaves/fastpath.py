@@ -20,6 +20,7 @@ import math
 import numpy as np
 
 from . import kernel_cache
+from .control import DepthHeadingFeedforward, DepthHeadingPD, feedforward_law, pd_law
 from .dynamics import OUTPUT_NAMES, rk4_step
 
 try:
@@ -27,7 +28,7 @@ try:
 except ImportError:  # the fallback: the same code, interpreted
     numba = None
 
-__all__ = ["COMPILED", "FastPlant", "ensure_compiled", "STEP_OK", "STEP_BAD_INPUT",
+__all__ = ["COMPILED", "FastPlant", "FastLaw", "ensure_compiled", "STEP_OK", "STEP_BAD_INPUT",
            "STEP_NOT_FINITE", "STEP_BROACHED"]
 
 #: True when the kernel is compiled by numba.
@@ -43,6 +44,8 @@ _FLUID = 0          # (M_f + Mbar), 6 x 6 row-major
 _FINITE_DEPTH = 36  # 1.0 when the water has a finite depth
 _SEMI_AXES = 37     # hull semi-axes a, b, c
 _SLOPE = 40         # sum of A k over the wave components: the steepest surface slope
+_K_MAX = 41         # largest wavenumber and frequency of the components
+_OMEGA_MAX = 42
 _BODY = 72          # (M_b - Mbar), 6 x 6
 _DRAG = 108         # 1/2 rho S, cd0, cd1, cl_alpha
 _NET_WEIGHT = 112
@@ -65,26 +68,96 @@ def _jit(function):
         return numba.njit(nogil=True)(function)
 
 
+# --- the seaway, vectorizable --------------------------------------------------
+#
+# Every wave component needs cos and sin of its phase and exp(-k z) at every
+# RK4 stage. numba cannot vectorize the calls to libm, so these are written
+# as arithmetic the compiler vectorizes over components: at a step's start
+# (and end) the phases are evaluated exactly (range reduction by a three-part
+# 2 pi, half-angle Taylor series, exp by scaling and squaring; ~1e-16
+# relative), and the later stages rotate those by the small phase change
+# since (Taylor series of cos, sin and exp of the increment). The weighted
+# sums (velocity, acceleration, gradient, elevation) are a loop of their own.
+
+_TWO_PI_HI = 6.2831853069365025      # 2 pi in three parts; turns * part is exact
+_TWO_PI_MID = 2.4308402025215864e-10
+_TWO_PI_LO = 8.089064995183803e-21
+_INV_TWO_PI = 1.0 / (2.0 * math.pi)
+#: largest phase (or k dz) increment the shifted evaluation takes [rad]
+_MAX_SHIFT = 0.25
+
+
+def _jit_sums(function):
+    # reassociation lets the reduction over components vectorize
+    if not COMPILED:
+        return function
+    try:
+        return numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})(function)
+    except RuntimeError:
+        return numba.njit(nogil=True, fastmath={"reassoc", "contract"})(function)
+
+
 @_jit
-def _flow_at(x, y, z, t, waves, coefficients, finite):
+def _exact_phases(x, y, z, t, waves, out, k_max):
+    """cos and sin of every component's phase, exp(-k z) and the bottom image's
+    factor (reflection / exp(-k z), 0 in deep water), into out[0:4]; ``k_max``
+    is the largest wavenumber."""
+    # exp(-k z) = exp(-k z / 2^m)^(2^m), with |k z| / 2^m <= 1/4 for the series
+    kz_max = abs(z) * k_max
+    squarings = 6
+    while kz_max > 0.25 * 2.0 ** squarings and squarings < 1100:
+        squarings += 1
+    scale = 0.5 ** squarings
+    for i in range(waves.shape[1]):
+        theta = waves[0, i] * x + waves[1, i] * y - waves[2, i] * t + waves[3, i]
+        turns = np.floor(theta * _INV_TWO_PI + 0.5)
+        r = ((theta - turns * _TWO_PI_HI) - turns * _TWO_PI_MID) - turns * _TWO_PI_LO
+        h = 0.5 * r                      # |h| <= pi/2 (and a little)
+        h2 = h * h
+        sh = h * (1.0 + h2 * (-1.0 / 6.0 + h2 * (1.0 / 120.0 + h2 * (-1.0 / 5040.0 + h2 * (
+            1.0 / 362880.0 + h2 * (-1.0 / 39916800.0 + h2 * (1.0 / 6227020800.0 + h2 * (
+                -1.0 / 1307674368000.0 + h2 * (1.0 / 355687428096000.0 + h2 * (
+                    -1.0 / 121645100408832000.0 + h2 / 51090942171709440000.0))))))))))
+        ch = 1.0 + h2 * (-0.5 + h2 * (1.0 / 24.0 + h2 * (-1.0 / 720.0 + h2 * (1.0 / 40320.0 + h2 * (
+            -1.0 / 3628800.0 + h2 * (1.0 / 479001600.0 + h2 * (-1.0 / 87178291200.0 + h2 * (
+                1.0 / 20922789888000.0 + h2 * (-1.0 / 6402373705728000.0 + h2 * (
+                    1.0 / 2432902008176640000.0 - h2 / 1124000727777607680000.0))))))))))
+        out[0, i] = ch * ch - sh * sh
+        out[1, i] = 2.0 * sh * ch
+        u = -waves[4, i] * z * scale
+        e = 1.0 + u * (1.0 + u * (0.5 + u * (1.0 / 6.0 + u * (1.0 / 24.0 + u * (1.0 / 120.0 + u * (
+            1.0 / 720.0 + u * (1.0 / 5040.0 + u * (1.0 / 40320.0 + u * (1.0 / 362880.0 + u * (
+                1.0 / 3628800.0 + u * (1.0 / 39916800.0 + u / 479001600.0)))))))))))
+        e *= e
+        e *= e
+        e *= e
+        e *= e
+        e *= e
+        e *= e
+        out[2, i] = e
+    for _ in range(squarings - 6):   # only far below the waves' reach
+        for i in range(waves.shape[1]):
+            out[2, i] = out[2, i] * out[2, i]
+    for i in range(waves.shape[1]):   # finite depth: the bottom's image (0 in deep water)
+        out[3, i] = waves[5, i] / out[2, i]
+
+
+@_jit_sums
+def _sums(phases, waves, coefficients):
     """Velocity, local acceleration and gradient of the seaway (Seaway.kinematics),
-    and the free-surface elevation over (x, y) (Seaway.elevation), which shares
-    the phases."""
+    and the free-surface elevation over the point (Seaway.elevation), from the
+    components' phases (_exact_phases)."""
     vx = vy = vz = ax = ay = az = 0.0
     gxx = gxy = gyy = gzz = gxz = gyz = 0.0
     elevation = 0.0
     for i in range(waves.shape[1]):
-        theta = waves[0, i] * x + waves[1, i] * y - waves[2, i] * t + waves[3, i]
-        c = math.cos(theta)
-        sn = math.sin(theta)
-        direct = math.exp(-waves[4, i] * z)
-        if finite:
-            image = waves[5, i] / direct
-            horizontal = (direct + image) * waves[6, i]
-            vertical = (direct - image) * waves[6, i]
-        else:
-            horizontal = direct
-            vertical = direct
+        c = phases[0, i]
+        sn = phases[1, i]
+        direct = phases[2, i]
+        # deep water has image 0 and norm 1: the same numbers, and no branch
+        image = phases[3, i]
+        horizontal = (direct + image) * waves[6, i]
+        vertical = (direct - image) * waves[6, i]
         elevation += waves[7, i] * c
         hc = horizontal * c
         vs = vertical * sn
@@ -103,6 +176,80 @@ def _flow_at(x, y, z, t, waves, coefficients, finite):
         gxz += coefficients[10, i] * vc
         gyz += coefficients[11, i] * vc
     return vx, vy, vz, ax, ay, az, gxx, gxy, gyy, gzz, gxz, gyz, elevation
+
+
+@_jit
+def _flow_at(x, y, z, t, waves, coefficients):
+    """The seaway's flow and elevation at (x, y, z, t) (see _sums)."""
+    phases = np.empty((4, waves.shape[1]))
+    k_max = 0.0
+    for i in range(waves.shape[1]):
+        k_max = max(k_max, waves[4, i])
+    _exact_phases(x, y, z, t, waves, phases, k_max)
+    return _sums(phases, waves, coefficients)
+
+
+@_jit_sums
+def _shifted_sums(dx, dy, dz, dt, waves, coefficients, base):
+    """:func:`_sums` at a point moved by (dx, dy, dz) and dt from the one of the
+    phases ``base``, rotating them through each phase increment (one loop)."""
+    vx = vy = vz = ax = ay = az = 0.0
+    gxx = gxy = gyy = gzz = gxz = gyz = 0.0
+    elevation = 0.0
+    for i in range(waves.shape[1]):
+        d = waves[0, i] * dx + waves[1, i] * dy - waves[2, i] * dt
+        d2 = d * d
+        sd = d * (1.0 + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (
+            1.0 / 362880.0 + d2 * (-1.0 / 39916800.0 + d2 / 6227020800.0))))))
+        cd = 1.0 + d2 * (-0.5 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40320.0 + d2 * (
+            -1.0 / 3628800.0 + d2 * (1.0 / 479001600.0 - d2 / 87178291200.0))))))
+        c = base[0, i] * cd - base[1, i] * sd
+        sn = base[1, i] * cd + base[0, i] * sd
+        u = -waves[4, i] * dz
+        # exp(u) and exp(-u) from their even and odd parts
+        u2 = u * u
+        even = 1.0 + u2 * (0.5 + u2 * (1.0 / 24.0 + u2 * (1.0 / 720.0 + u2 * (1.0 / 40320.0 + u2 * (
+            1.0 / 3628800.0 + u2 / 479001600.0)))))
+        odd = u * (1.0 + u2 * (1.0 / 6.0 + u2 * (1.0 / 120.0 + u2 * (1.0 / 5040.0 + u2 * (
+            1.0 / 362880.0 + u2 / 39916800.0)))))
+        direct = base[2, i] * (even + odd)
+        image = base[3, i] * (even - odd)   # deep water: 0
+        horizontal = (direct + image) * waves[6, i]
+        vertical = (direct - image) * waves[6, i]
+        elevation += waves[7, i] * c
+        hc = horizontal * c
+        vs = vertical * sn
+        hs = horizontal * sn
+        vc = vertical * c
+        vx += coefficients[0, i] * hc
+        vy += coefficients[1, i] * hc
+        vz += coefficients[2, i] * vs
+        ax += coefficients[3, i] * hs
+        ay += coefficients[4, i] * hs
+        gxx += coefficients[5, i] * hs
+        gxy += coefficients[6, i] * hs
+        gyy += coefficients[7, i] * hs
+        gzz += coefficients[8, i] * hs
+        az += coefficients[9, i] * vc
+        gxz += coefficients[10, i] * vc
+        gyz += coefficients[11, i] * vc
+    return vx, vy, vz, ax, ay, az, gxx, gxy, gyy, gzz, gxz, gyz, elevation
+
+
+@_jit
+def _flow_near(point, origin, base, work, model, waves, coefficients):
+    """The flow at ``point`` (x, y, z, t), from the phases ``base`` at ``origin``
+    when the increments are small enough, else evaluated afresh (into ``work``)."""
+    dx = point[0] - origin[0]
+    dy = point[1] - origin[1]
+    dz = point[2] - origin[2]
+    dt = point[3] - origin[3]
+    k_max = model[_K_MAX]
+    if (k_max * (abs(dx) + abs(dy)) + model[_OMEGA_MAX] * abs(dt) <= _MAX_SHIFT
+            and k_max * abs(dz) <= _MAX_SHIFT):
+        return _shifted_sums(dx, dy, dz, dt, waves, coefficients, base)
+    _exact_phases(point[0], point[1], point[2], point[3], waves, work, k_max)
+    return _sums(work, waves, coefficients)
 
 
 @_jit
@@ -158,7 +305,7 @@ def _derivative(t, s, control, out, model, waves, coefficients):
     norm, amplitude) and ``coefficients`` the 12 x N weights of
     ``Seaway._precompute``.
     """
-    flow = _flow_at(s[0], s[1], s[2], t, waves, coefficients, model[_FINITE_DEPTH] != 0.0)
+    flow = _flow_at(s[0], s[1], s[2], t, waves, coefficients)
     _derivative_in_flow(s, control, out, model, flow)
 
 
@@ -256,11 +403,13 @@ def _derivative_in_flow(s, control, out, model, flow):
 
 
 @_jit
-def _advance(t, state, step, substeps, control, model, waves, coefficients, start_flow):
+def _advance(t, state, step, substeps, control, model, waves, coefficients, start_flow, base,
+             work):
     """``substeps`` RK4 steps of ``step`` from ``t`` (as ``dynamics.rk4_step``).
 
-    ``start_flow`` is the seaway's flow at ``(t, state[0:3])`` (from
-    :func:`_outputs`), which the first stage would otherwise compute again.
+    ``start_flow`` is the seaway's flow at ``(t, state[0:3])`` and ``base``
+    the components' phases there (from :func:`_outputs`), which the first
+    stage would otherwise compute again; the later stages shift them.
     """
     s = state.copy()
     k1 = np.empty(13)
@@ -268,7 +417,8 @@ def _advance(t, state, step, substeps, control, model, waves, coefficients, star
     k3 = np.empty(13)
     k4 = np.empty(13)
     stage = np.empty(13)
-    finite = model[_FINITE_DEPTH] != 0.0
+    later = np.empty_like(base) if substeps > 1 else base   # phases at later substeps
+    origin_phases = base
     for n in range(substeps):
         time = t + n * step
         if n == 0:
@@ -276,17 +426,26 @@ def _advance(t, state, step, substeps, control, model, waves, coefficients, star
                     start_flow[5], start_flow[6], start_flow[7], start_flow[8], start_flow[9],
                     start_flow[10], start_flow[11], start_flow[12])
         else:
-            flow = _flow_at(s[0], s[1], s[2], time, waves, coefficients, finite)
+            origin_phases = later
+            _exact_phases(s[0], s[1], s[2], time, waves, origin_phases, model[_K_MAX])
+            flow = _sums(origin_phases, waves, coefficients)
+        origin = (s[0], s[1], s[2], time)
         _derivative_in_flow(s, control, k1, model, flow)
         for i in range(13):
             stage[i] = s[i] + (0.5 * step) * k1[i]
-        _derivative(time + 0.5 * step, stage, control, k2, model, waves, coefficients)
+        flow = _flow_near((stage[0], stage[1], stage[2], time + 0.5 * step), origin,
+                          origin_phases, work, model, waves, coefficients)
+        _derivative_in_flow(stage, control, k2, model, flow)
         for i in range(13):
             stage[i] = s[i] + (0.5 * step) * k2[i]
-        _derivative(time + 0.5 * step, stage, control, k3, model, waves, coefficients)
+        flow = _flow_near((stage[0], stage[1], stage[2], time + 0.5 * step), origin,
+                          origin_phases, work, model, waves, coefficients)
+        _derivative_in_flow(stage, control, k3, model, flow)
         for i in range(13):
             stage[i] = s[i] + step * k3[i]
-        _derivative(time + step, stage, control, k4, model, waves, coefficients)
+        flow = _flow_near((stage[0], stage[1], stage[2], time + step), origin, origin_phases,
+                          work, model, waves, coefficients)
+        _derivative_in_flow(stage, control, k4, model, flow)
         for i in range(13):
             s[i] = s[i] + (step / 6.0) * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
         norm = math.sqrt(s[3] * s[3] + s[4] * s[4] + s[5] * s[5] + s[6] * s[6])
@@ -296,9 +455,10 @@ def _advance(t, state, step, substeps, control, model, waves, coefficients, star
 
 
 @_jit
-def _outputs(t, s, out, model, waves, coefficients, flow_out):
+def _outputs(t, s, out, model, waves, coefficients, flow_out, phases_out):
     """The plant outputs (``dynamics.OUTPUT_NAMES``) into ``out[0:19]``; the flow
-    at the CB goes to ``flow_out`` for the next step.
+    at the CB goes to ``flow_out`` and the components' phases to ``phases_out``,
+    for the next step.
 
     ``out[19]`` has the sign of the hull clearance below the free surface
     (``VehicleModel.hull_clearance``): a lower bound of it when the hull is
@@ -307,7 +467,8 @@ def _outputs(t, s, out, model, waves, coefficients, flow_out):
     u, v, w, p, q, r = s[7], s[8], s[9], s[10], s[11], s[12]
     rot = _rotation(s[3], s[4], s[5], s[6])
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
-    flow = _flow_at(s[0], s[1], s[2], t, waves, coefficients, model[_FINITE_DEPTH] != 0.0)
+    _exact_phases(s[0], s[1], s[2], t, waves, phases_out, model[_K_MAX])
+    flow = _sums(phases_out, waves, coefficients)
     for i in range(13):
         flow_out[i] = flow[i]
     fu, fv, fw, du, dv, dw, _ = _body_flow(rot, flow, u, v, w, p, q, r)
@@ -347,7 +508,7 @@ def _elevation(x, y, t, waves):
 
 @_jit
 def _step(t, t_end, step, substeps, state, values, references, scratch, model, waves,
-          coefficients, flow):
+          coefficients, flow, base, next_base, work):
     """One communication step of the plant FMU, committed only when it succeeds
     (``substeps`` RK4 steps of ``step`` from ``t``; the outputs at ``t_end``).
 
@@ -355,7 +516,9 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
     ``references[0:3]``; on success the state moves on in place, the 19
     outputs go to ``values`` at ``references[3:22]`` and ``flow`` to the new
     point. Returns a ``STEP_*`` outcome; on failure nothing changes but
-    ``scratch`` (new state, outputs and clearance, flow: 13 + 20 + 13).
+    ``scratch`` (new state, outputs and clearance, flow: 13 + 20 + 13) and
+    ``next_base``. ``base`` holds the components' phases at the start; on
+    success ``next_base`` holds them at the end (the caller swaps the two).
     """
     control = np.empty(3)
     for i in range(3):
@@ -363,13 +526,14 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
         if not math.isfinite(control[i]):
             return 1
     new_flow = scratch[33:46]
-    new = _advance(t, state, step, substeps, control, model, waves, coefficients, flow)
+    new = _advance(t, state, step, substeps, control, model, waves, coefficients, flow, base,
+                   work)
     for i in range(13):
         scratch[i] = new[i]
         if not math.isfinite(new[i]):
             return 2
     out = scratch[13:33]
-    _outputs(t_end, new, out, model, waves, coefficients, new_flow)
+    _outputs(t_end, new, out, model, waves, coefficients, new_flow, next_base)
     for i in range(20):
         if not math.isfinite(out[i]):
             return 2
@@ -381,6 +545,68 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
     for i in range(19):
         values[references[3 + i]] = out[i]
     return 0
+
+
+@_jit
+def _law(kernel, gains, inputs):
+    """Commands of the control law number ``kernel`` (``DepthHeadingPD.kernel``,
+    ...) for the plant outputs ``inputs`` it reads, in its ``inputs`` order."""
+    if kernel == 0:
+        return pd_law(gains, inputs[0], inputs[1], inputs[2], inputs[3], inputs[4], inputs[5],
+                      0.0, 0.0)
+    return feedforward_law(gains, inputs[0], inputs[1], inputs[2], inputs[3], inputs[4],
+                           inputs[5], inputs[6], inputs[7], inputs[8], inputs[9], inputs[10],
+                           inputs[11])
+
+
+@_jit
+def _control(kernel, gains, values, references, n_inputs):
+    """A controller FMU's outputs: the law's commands from ``values`` at
+    ``references[:n_inputs]`` into ``values`` at the next three references.
+    Returns 1 (changing nothing) when an input is not finite, else 0."""
+    inputs = np.empty(n_inputs)
+    for i in range(n_inputs):
+        inputs[i] = values[references[i]]
+        if not math.isfinite(inputs[i]):
+            return 1
+    commands = _law(kernel, gains, inputs)
+    for i in range(3):
+        values[references[n_inputs + i]] = commands[i]
+    return 0
+
+
+class FastLaw:
+    """A control law of :mod:`uvwaves.control` evaluated by the compiled kernel.
+
+    Parameters
+    ----------
+    law : DepthHeadingPD or DepthHeadingFeedforward
+        See :meth:`supports`.
+    references : sequence of int
+        Indices into the value array of the law's inputs (in ``law.inputs``
+        order), then of ``thrust``, ``fin_pitch_moment``, ``fin_yaw_moment``.
+    """
+
+    #: kernel number -> the law's own __call__ the kernel reproduces
+    _LAWS = {DepthHeadingPD.kernel: DepthHeadingPD.__call__,
+             DepthHeadingFeedforward.kernel: DepthHeadingFeedforward.__call__}
+
+    def __init__(self, law, references):
+        self.kernel = int(law.kernel)
+        self.gains = np.array(law.gains, dtype=float)
+        self.references = np.asarray(references, dtype=np.int64)
+        self.n_inputs = len(law.inputs)
+
+    @classmethod
+    def supports(cls, law):
+        """True for a law the kernel reproduces (not a subclass overriding ``__call__``)."""
+        kernel = getattr(law, "kernel", None)
+        return COMPILED and kernel in cls._LAWS and type(law).__call__ is cls._LAWS[kernel]
+
+    def update(self, values):
+        """Write the commands for the inputs in ``values``; False (nothing
+        written) when an input is not finite."""
+        return _control(self.kernel, self.gains, values, self.references, self.n_inputs) == 0
 
 
 def _pack_model(model):
@@ -423,6 +649,7 @@ class FastPlant:
         self.waves[0], self.waves[1] = seaway._kx, seaway._ky
         self.waves[2], self.waves[3], self.waves[4] = (seaway.frequency, seaway.phase,
                                                        seaway.wavenumber)
+        self.waves[6] = 1.0
         if not math.isinf(seaway.water_depth):
             self.model[_FINITE_DEPTH] = 1.0
             self.waves[5], self.waves[6] = seaway._bottom_reflection, seaway._finite_norm
@@ -430,9 +657,15 @@ class FastPlant:
             seaway._coef_hc, seaway._coef_vs, seaway._coef_hs[:2], seaway._coef_hs[2:6],
             seaway._coef_vc))) if n else np.zeros((12, 0))
         self.model[_SLOPE] = float(np.sum(seaway.amplitude * seaway.wavenumber))
+        if n:
+            self.model[_K_MAX] = float(np.max(seaway.wavenumber))
+            self.model[_OMEGA_MAX] = float(np.max(seaway.frequency))
         # the flow at the point where outputs() last looked, reused by advance()
         self._flow = np.empty(13)
         self._flow_at = None
+        self._phases = np.zeros((4, n))    # at the point of _flow (see _exact_phases)
+        self._next_phases = np.zeros((4, n))
+        self._work = np.zeros((4, n))
         self.scratch = np.zeros(46)
 
     def derivative(self, t, state, control):
@@ -454,7 +687,8 @@ class FastPlant:
             return np.array([values[name] for name in OUTPUT_NAMES] + [
                 self.reference_model.hull_clearance(state, self.seaway, t)])
         out = np.empty(20)
-        _outputs(float(t), state, out, self.model, self.waves, self.coefficients, self._flow)
+        _outputs(float(t), state, out, self.model, self.waves, self.coefficients, self._flow,
+                 self._phases)
         self._flow_at = (float(t), state[0], state[1], state[2])
         return out
 
@@ -468,13 +702,13 @@ class FastPlant:
                                  t + n * step, state, step)
             return state
         if self._flow_at != (float(t), state[0], state[1], state[2]):
-            flow = _flow_at(state[0], state[1], state[2], float(t), self.waves,
-                            self.coefficients, self.model[_FINITE_DEPTH] != 0.0)
-            self._flow[:] = flow
+            _exact_phases(state[0], state[1], state[2], float(t), self.waves, self._phases,
+                          self.model[_K_MAX])
+            self._flow[:] = _sums(self._phases, self.waves, self.coefficients)
             self._flow_at = (float(t), state[0], state[1], state[2])
         return _advance(float(t), state, float(step), int(substeps),
                         np.asarray(control, dtype=float), self.model, self.waves,
-                        self.coefficients, self._flow)
+                        self.coefficients, self._flow, self._phases, self._work)
 
     def step(self, t, t_end, state, step, substeps, values, references):
         """One communication step for an FMU: ``substeps`` RK4 steps of ``step``
@@ -488,9 +722,11 @@ class FastPlant:
         if not self.compiled or self._flow_at != (t, state[0], state[1], state[2]):
             return self._step_reference(t, t_end, state, step, substeps, values, references)
         outcome = _step(t, t_end, step, substeps, state, values, references, self.scratch,
-                        self.model, self.waves, self.coefficients, self._flow)
+                        self.model, self.waves, self.coefficients, self._flow, self._phases,
+                        self._next_phases, self._work)
         if outcome == STEP_OK:
             self._flow_at = (t_end, state[0], state[1], state[2])
+            self._phases, self._next_phases = self._next_phases, self._phases
         return outcome
 
     def _step_reference(self, t, t_end, state, step, substeps, values, references):
@@ -531,6 +767,8 @@ def ensure_compiled():
 
 
 def _exercise(model, seaway_type, initial_state):
+    for law in (DepthHeadingPD(), DepthHeadingFeedforward()):
+        FastLaw(law, np.arange(len(law.inputs) + 3)).update(np.ones(len(law.inputs) + 3))
     for seaway in (seaway_type.pierson_moskowitz(10.0, n_waves=2, seed=0),
                    seaway_type.pierson_moskowitz(10.0, n_waves=2, seed=0, water_depth=30.0)):
         plant = FastPlant(model, seaway)

@@ -34,6 +34,8 @@ from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
 
+from uvwaves.fastpath import FastLaw
+
 __all__ = ["Variable", "UNITS", "SlaveCore", "FeedthroughCore", "EmptyCore", "escape",
            "fmi_roles", "unit_definitions"]
 
@@ -303,25 +305,33 @@ class FeedthroughCore:
 
     Subclasses set ``LAW``, a class built from the parameter values as
     keyword arguments and called with the inputs as keyword arguments,
-    returning the outputs in declaration order. The outputs are recomputed
-    whenever an input is set (direct feedthrough), so a Gauss-Seidel master
-    reads the commands for the inputs it has just given. A NaN or infinite
-    input leaves the last good outputs in place and makes the step return
-    Discard.
+    returning the outputs in declaration order; the laws of
+    :mod:`uvwaves.control` run in the compiled kernel (``FastLaw``). The
+    outputs are recomputed whenever an input is set (direct feedthrough),
+    so a Gauss-Seidel master reads the commands for the inputs it has just
+    given. A NaN or infinite input leaves the last good outputs in place and
+    makes the step return Discard. A step changes nothing else, so the
+    native library takes it without entering Python (``stateless``).
     """
 
     LAW = None
+    stateless = True
 
     def initialize_model(self):
         self.law = type(self).LAW(**{name: getattr(self, name) for name in self._parameters})
+        self._input_references = self.references(self._inputs)
+        self._output_references = self.references(self._outputs)
+        self._fast_law = (FastLaw(self.law, self.references(self._inputs + self._outputs))
+                          if FastLaw.supports(self.law) else None)
         self._update_outputs()
 
     def _update_outputs(self):
-        if self.nonfinite_inputs():
+        if self._fast_law is not None:
+            self._fast_law.update(self.reals)
             return
-        commands = self.law(**{name: getattr(self, name) for name in self._inputs})
-        for name, value in zip(self._outputs, commands):
-            setattr(self, name, float(value))
+        values = self.reals[self._input_references].tolist()
+        if all(map(math.isfinite, values)):
+            self.reals[self._output_references] = self.law(**dict(zip(self._inputs, values)))
 
     def _after_set(self):
         if self.initialized:

@@ -75,6 +75,8 @@ class NativeSlave:
                                     else b"x" for v in variables)
         self.names = b"\0".join(v.name.encode() for v in variables)
         self.feedthrough = int(isinstance(self.slave, FeedthroughCore))
+        # a step that only checks the inputs: the library does it itself
+        self.stateless = int(bool(getattr(self.slave, "stateless", False)))
         self.time = 0.0
         self._buffers = None
 
@@ -90,13 +92,11 @@ class NativeSlave:
         self._logger(self._handle, status, b"logStatusError" if status == ERROR else b"logAll",
                      escape(message).encode("utf-8", "replace"))
 
-    def _run(self, what, function, *arguments, failure=ERROR):
+    def _run(self, what, function, *arguments):
         try:
             status = function(*arguments)
         except Exception as error:  # never let an exception reach the host
-            self._flush()
-            self._log(failure, f"{what} failed: {type(error).__name__}: {error}")
-            return failure
+            return self._failed(what, error, ERROR)
         self._flush()
         return OK if status is None else status
 
@@ -126,17 +126,33 @@ class NativeSlave:
     def refresh_outputs(self):
         """Bring the outputs up to date with the values set since."""
         slave = self.slave
-        if slave.in_initialization:
-            return self._run("output update", slave._before_get)
-        return self._run("output update", slave._after_set) if slave.initialized else OK
+        try:
+            if slave.in_initialization:
+                slave._before_get()
+            elif slave.initialized:
+                slave._after_set()
+        except Exception as error:
+            return self._failed("output update", error, ERROR)
+        return OK
 
     def do_step(self, time, step):
-        def do_step():
-            if self.slave._step(time, step):
-                self.time = time + step
-                return OK
-            return ERROR if self.slave.failure is not None else DISCARD
-        return self._run("doStep", do_step, failure=DISCARD)
+        # the hot path: no wrappers
+        slave = self.slave
+        try:
+            status = OK if slave._step(time, step) else (
+                ERROR if slave.failure is not None else DISCARD)
+        except Exception as error:
+            return self._failed("doStep", error, DISCARD)
+        if slave.log_queue:
+            self._flush()
+        if status == OK:
+            self.time = time + step
+        return status
+
+    def _failed(self, what, error, status):
+        self._flush()
+        self._log(status, f"{what} failed: {type(error).__name__}: {error}")
+        return status
 
     def terminate(self):
         return self._run("terminate", self.slave.terminate)
@@ -149,8 +165,14 @@ class NativeSlave:
             self.time = 0.0
         return self._run("reset", reset)
 
-    def get_state(self):
-        return {"slave": self.slave._get_fmu_state(), "time": self.time}
+    @property
+    def failed(self):
+        """1 when initialization failed (every step is refused)."""
+        return int(self.slave.failure is not None)
+
+    def get_state(self, time):
+        """The FMU state; ``time`` is the library's own (it steps stateless slaves)."""
+        return {"slave": self.slave._get_fmu_state(), "time": time}
 
     def set_state(self, state):
         def set_state():
