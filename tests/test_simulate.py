@@ -5,6 +5,9 @@ import math
 import numpy as np
 import pytest
 
+import uvwaves
+import uvwaves.attitude
+import uvwaves.fastpath
 from uvwaves import DepthHeadingPD, Seaway, SimulationError, VehicleParameters, simulate
 
 REGULAR = Seaway.regular(0.7396, 0.8603)        # PHYSICS.md §3.1 single wave
@@ -126,3 +129,35 @@ def test_broaching_keeps_computed_results():
 def test_bad_arguments(kwargs, name):
     with pytest.raises(ValueError, match=f"'{name}'"):
         simulate(**kwargs)
+
+
+@pytest.mark.skipif(not uvwaves.fastpath.COMPILED, reason="numba is not installed")
+@pytest.mark.parametrize("law", [uvwaves.DepthHeadingPD(), uvwaves.DepthHeadingFeedforward()])
+@pytest.mark.parametrize("control_period", [None, 0.05])
+def test_compiled_run_follows_the_reference(law, control_period):
+    """60 s of the natural seaway: the compiled kernel and the reference
+    implementation of eq. (3) agree to 1e-9 (measured 1e-13 in the state)."""
+    seaway = uvwaves.Seaway.pierson_moskowitz(10.0, seed=0)
+    kwargs = dict(seaway=seaway, controller=law, duration=60.0, step=0.01,
+                  control_period=control_period, record_every=5)
+    compiled = uvwaves.simulate(**kwargs)
+    reference = uvwaves.simulate(**kwargs, reference=True)
+    assert np.array_equal(compiled.time, reference.time)
+    assert np.max(np.abs(compiled.state - reference.state)) < 1e-9
+    assert np.max(np.abs(compiled.control - reference.control)) < 1e-9
+
+
+def test_other_controllers_take_the_reference_path():
+    """A controller the kernel does not know (here a subclass overriding the
+    law) runs in Python, with its own commands."""
+    class Stiffer(uvwaves.DepthHeadingPD):
+        def __call__(self, z, phi, theta, psi, q, r):
+            thrust, pitch, yaw = super().__call__(z, phi, theta, psi, q, r)
+            return thrust, 0.5 * pitch, yaw
+    assert not uvwaves.fastpath.FastLaw.supports(Stiffer())
+    base = uvwaves.simulate(duration=5.0, step=0.01)
+    other = uvwaves.simulate(controller=Stiffer(), duration=5.0, step=0.01)
+    assert np.max(np.abs(other.control[1:, 1] - 0.5 * np.array(
+        [uvwaves.DepthHeadingPD()(s[2], *uvwaves.attitude.euler_from_quaternion(s[3:7]),
+                                  s[11], s[12])[1] for s in other.state[1:]]))) < 1e-12
+    assert np.max(np.abs(other.z - base.z)) > 1e-4

@@ -28,7 +28,7 @@ try:
 except ImportError:  # the fallback: the same code, interpreted
     numba = None
 
-__all__ = ["COMPILED", "FastPlant", "FastLaw", "ensure_compiled", "STEP_OK", "STEP_BAD_INPUT",
+__all__ = ["COMPILED", "FastPlant", "FastLaw", "ensure_compiled", "simulate_compiled", "STEP_OK", "STEP_BAD_INPUT",
            "STEP_NOT_FINITE", "STEP_BROACHED"]
 
 #: True when the kernel is compiled by numba.
@@ -403,13 +403,47 @@ def _derivative_in_flow(s, control, out, model, flow):
 
 
 @_jit
+def _commands(law, gains, s, flow, inputs, control):
+    """The commands of law number ``law`` (see _law) at the state ``s`` with the
+    seaway's ``flow`` there, into ``control``; ``inputs`` is scratch (12)."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation(s[3], s[4], s[5], s[6])
+    inputs[0] = s[2]
+    inputs[1] = math.atan2(r21, r22)                     # euler_from_rotation
+    inputs[2] = -math.asin(min(1.0, max(-1.0, r20)))
+    inputs[3] = math.atan2(r10, r00)
+    inputs[4] = s[11]
+    inputs[5] = s[12]
+    if law == 1:
+        fu, fv, fw, du, dv, dw, _ = _body_flow((r00, r01, r02, r10, r11, r12, r20, r21, r22),
+                                               flow, s[7], s[8], s[9], s[10], s[11], s[12])
+        inputs[6], inputs[7], inputs[8] = fu, fv, fw
+        inputs[9], inputs[10], inputs[11] = du, dv, dw
+    commands = _law(law, gains, inputs)
+    for i in range(3):
+        control[i] = commands[i]
+
+
+@_jit
+def _stage(s, held, law, gains, out, model, flow, inputs, control):
+    """One RK4 stage's derivative: the held commands, or (law >= 0) the law's at
+    this stage (continuous control)."""
+    if law >= 0:
+        _commands(law, gains, s, flow, inputs, control)
+        _derivative_in_flow(s, control, out, model, flow)
+    else:
+        _derivative_in_flow(s, held, out, model, flow)
+
+
+@_jit
 def _advance(t, state, step, substeps, control, model, waves, coefficients, start_flow, base,
-             work):
+             work, law, gains):
     """``substeps`` RK4 steps of ``step`` from ``t`` (as ``dynamics.rk4_step``).
 
     ``start_flow`` is the seaway's flow at ``(t, state[0:3])`` and ``base``
     the components' phases there (from :func:`_outputs`), which the first
-    stage would otherwise compute again; the later stages shift them.
+    stage would otherwise compute again; the later stages shift them. With
+    ``law`` < 0 the commands ``control`` are held over the step; otherwise
+    the law of that number (with ``gains``) gives them at every stage.
     """
     s = state.copy()
     k1 = np.empty(13)
@@ -417,6 +451,8 @@ def _advance(t, state, step, substeps, control, model, waves, coefficients, star
     k3 = np.empty(13)
     k4 = np.empty(13)
     stage = np.empty(13)
+    inputs = np.empty(12)
+    commands = np.empty(3)
     later = np.empty_like(base) if substeps > 1 else base   # phases at later substeps
     origin_phases = base
     for n in range(substeps):
@@ -430,28 +466,69 @@ def _advance(t, state, step, substeps, control, model, waves, coefficients, star
             _exact_phases(s[0], s[1], s[2], time, waves, origin_phases, model[_K_MAX])
             flow = _sums(origin_phases, waves, coefficients)
         origin = (s[0], s[1], s[2], time)
-        _derivative_in_flow(s, control, k1, model, flow)
+        _stage(s, control, law, gains, k1, model, flow, inputs, commands)
         for i in range(13):
             stage[i] = s[i] + (0.5 * step) * k1[i]
         flow = _flow_near((stage[0], stage[1], stage[2], time + 0.5 * step), origin,
                           origin_phases, work, model, waves, coefficients)
-        _derivative_in_flow(stage, control, k2, model, flow)
+        _stage(stage, control, law, gains, k2, model, flow, inputs, commands)
         for i in range(13):
             stage[i] = s[i] + (0.5 * step) * k2[i]
         flow = _flow_near((stage[0], stage[1], stage[2], time + 0.5 * step), origin,
                           origin_phases, work, model, waves, coefficients)
-        _derivative_in_flow(stage, control, k3, model, flow)
+        _stage(stage, control, law, gains, k3, model, flow, inputs, commands)
         for i in range(13):
             stage[i] = s[i] + step * k3[i]
         flow = _flow_near((stage[0], stage[1], stage[2], time + step), origin, origin_phases,
                           work, model, waves, coefficients)
-        _derivative_in_flow(stage, control, k4, model, flow)
+        _stage(stage, control, law, gains, k4, model, flow, inputs, commands)
         for i in range(13):
             s[i] = s[i] + (step / 6.0) * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
         norm = math.sqrt(s[3] * s[3] + s[4] * s[4] + s[5] * s[5] + s[6] * s[6])
         for i in range(3, 7):
             s[i] /= norm
     return s
+
+
+@_jit
+def _simulate(t0, step, k_begin, k_end, n_steps, state, control, law, gains, hold_steps,
+              record_every, check_surface, model, waves, coefficients, flow, phases, work, out,
+              times, states, controls, n_recorded):
+    """Steps ``k_begin`` to ``k_end`` of a monolithic run (``uvwaves.simulate``),
+    recording into ``times``, ``states``, ``controls`` from row ``n_recorded``.
+
+    ``state``, ``control``, ``flow``, ``phases`` and ``out`` (the outputs at
+    the current point) carry the run between calls. ``law`` < 0 holds
+    ``control``; with ``hold_steps`` 0 the law acts at every RK4 stage,
+    else it is sampled every ``hold_steps`` steps. Returns ``(rows recorded,
+    outcome, step)``: outcome 0 ok, 1 non-finite state, 2 broached.
+    """
+    inputs = np.empty(12)
+    continuous = law >= 0 and hold_steps == 0
+    for k in range(k_begin, k_end):
+        t = t0 + k * step
+        if law >= 0 and hold_steps > 0 and k % hold_steps == 0:
+            _commands(law, gains, state, flow, inputs, control)
+        new = _advance(t, state, step, 1, control, model, waves, coefficients, flow, phases,
+                       work, law if continuous else -1, gains)
+        t_next = t0 + (k + 1) * step
+        for i in range(13):
+            if not math.isfinite(new[i]):
+                return n_recorded, 1, k
+        _outputs(t_next, new, out, model, waves, coefficients, flow, phases)
+        for i in range(13):
+            state[i] = new[i]
+        broached = check_surface and out[19] < 0.0
+        if broached or (k + 1) % record_every == 0 or k + 1 == n_steps:
+            if continuous and not broached:
+                _commands(law, gains, state, flow, inputs, control)
+            times[n_recorded] = t_next
+            states[n_recorded, :] = state
+            controls[n_recorded, :] = control
+            n_recorded += 1
+        if broached:
+            return n_recorded, 2, k
+    return n_recorded, 0, k_end
 
 
 @_jit
@@ -527,7 +604,7 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
             return 1
     new_flow = scratch[33:46]
     new = _advance(t, state, step, substeps, control, model, waves, coefficients, flow, base,
-                   work)
+                   work, -1, control)
     for i in range(13):
         scratch[i] = new[i]
         if not math.isfinite(new[i]):
@@ -706,9 +783,10 @@ class FastPlant:
                           self.model[_K_MAX])
             self._flow[:] = _sums(self._phases, self.waves, self.coefficients)
             self._flow_at = (float(t), state[0], state[1], state[2])
-        return _advance(float(t), state, float(step), int(substeps),
-                        np.asarray(control, dtype=float), self.model, self.waves,
-                        self.coefficients, self._flow, self._phases, self._work)
+        control = np.asarray(control, dtype=float)
+        return _advance(float(t), state, float(step), int(substeps), control, self.model,
+                        self.waves, self.coefficients, self._flow, self._phases, self._work, -1,
+                        control)
 
     def step(self, t, t_end, state, step, substeps, values, references):
         """One communication step for an FMU: ``substeps`` RK4 steps of ``step``
@@ -748,6 +826,40 @@ class FastPlant:
         return STEP_OK
 
 
+def simulate_compiled(plant, law, state, start_time, step, n_steps, control, hold_steps,
+                      record_every, check_surface, progress=None, chunk=2000):
+    """A monolithic run on the compiled kernel (``uvwaves.simulate`` with
+    ``reference=False``): ``plant`` a :class:`FastPlant`, ``law`` a control law
+    :meth:`FastLaw.supports` (or None: ``control`` held), ``hold_steps`` 0 for
+    continuous control. Returns ``(times, states, controls, outcome, step)``
+    with the outcome of :func:`_simulate`."""
+    state = np.array(state, dtype=float)
+    rows = n_steps // record_every + 3
+    times, states, controls = np.empty(rows), np.empty((rows, 13)), np.empty((rows, 3))
+    out = plant.outputs(start_time, state)
+    kernel = -1 if law is None else int(law.kernel)
+    gains = np.array(law.gains if law is not None else (0.0,), dtype=float)
+    control = np.array(control, dtype=float)
+    if law is not None:
+        names = list(OUTPUT_NAMES)
+        control[:] = law(*[out[names.index(name)] for name in law.inputs])
+    times[0], states[0], controls[0] = start_time, state, control
+    recorded, outcome, k = 1, 0, 0
+    for begin in range(0, n_steps, chunk):
+        end = min(n_steps, begin + chunk)
+        recorded, outcome, k = _simulate(
+            float(start_time), float(step), begin, end, n_steps, state, control, kernel, gains,
+            int(hold_steps), int(record_every), bool(check_surface), plant.model, plant.waves,
+            plant.coefficients, plant._flow, plant._phases, plant._work, out, times, states,
+            controls, recorded)
+        if outcome:
+            break
+        if progress is not None:
+            progress(end, n_steps)
+    plant._flow_at = None
+    return times[:recorded], states[:recorded], controls[:recorded], outcome, k
+
+
 def ensure_compiled():
     """Compile (or load from the cache) every kernel the plant uses, once per
     process, so that no FMU call pays for it later. A cache entry that fails
@@ -767,6 +879,11 @@ def ensure_compiled():
 
 
 def _exercise(model, seaway_type, initial_state):
+    plant = FastPlant(model, seaway_type.pierson_moskowitz(10.0, n_waves=2, seed=0))
+    for law in (None, DepthHeadingPD(), DepthHeadingFeedforward()):
+        for hold in (0, 1):
+            simulate_compiled(plant, law, initial_state(), 0.0, 0.01, 2, (50.0, 0.0, 0.0), hold,
+                              1, True)
     for law in (DepthHeadingPD(), DepthHeadingFeedforward()):
         FastLaw(law, np.arange(len(law.inputs) + 3)).update(np.ones(len(law.inputs) + 3))
     for seaway in (seaway_type.pierson_moskowitz(10.0, n_waves=2, seed=0),

@@ -14,6 +14,7 @@ import numpy as np
 from .attitude import euler_from_quaternion
 from .control import DepthHeadingPD
 from .dynamics import STATE_OUTPUT_NAMES, VehicleModel, initial_state as make_initial_state, rk4_step
+from .fastpath import COMPILED, FastLaw, FastPlant, ensure_compiled, simulate_compiled
 from .vehicle import VehicleParameters
 from .validation import require_finite, require_integer, require_positive
 from .waves import Seaway
@@ -78,7 +79,7 @@ class SimulationError(RuntimeError):
 
 def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=0.01,
              state0=None, inputs=None, control_period=None, record_every=1,
-             start_time=0.0, check_surface=True, progress=None):
+             start_time=0.0, check_surface=True, progress=None, reference=False):
     """Simulate the vehicle in a seaway under a controller, monolithically.
 
     Parameters
@@ -116,8 +117,17 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
     check_surface : bool
         Stop with :class:`SimulationError` when the hull leaves the water.
     progress : callable, optional
-        Called as ``progress(steps_done, n_steps)`` after every step, for
-        progress bars on long runs.
+        Called as ``progress(steps_done, n_steps)`` as the run goes (after
+        every step, or every 2000 steps on the compiled kernel), for progress
+        bars on long runs.
+    reference : bool
+        Integrate the reference implementation of eq. (3)
+        (:class:`~uvwaves.dynamics.VehicleModel`) step by step in Python.
+        By default a run whose controller is one of :mod:`uvwaves.control`'s
+        laws (or open loop) runs on the compiled kernel
+        (:mod:`uvwaves.fastpath`; the same model, agreeing to about 1e-12),
+        about 50 times faster; other controllers always take the reference
+        path.
 
     Returns
     -------
@@ -166,6 +176,10 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
             outputs = model.outputs(s, seaway, t, with_flow)
             return controller(**{name: outputs[name] for name in names})
 
+    if not reference and COMPILED and (controller is None or FastLaw.supports(controller)):
+        return _simulate_compiled(model, seaway, controller, state, inputs, start_time, step,
+                                  n_steps, hold_steps, record_every, check_surface, progress)
+
     held = inputs if inputs is not None else command(start_time, state)
     continuous = controller is not None and hold_steps is None
 
@@ -205,3 +219,22 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
         if progress is not None:
             progress(k + 1, n_steps)
     return result("ok")
+
+
+def _simulate_compiled(model, seaway, controller, state, inputs, start_time, step, n_steps,
+                       hold_steps, record_every, check_surface, progress):
+    ensure_compiled()
+    plant = FastPlant(model, seaway)
+    times, states, controls, outcome, k = simulate_compiled(
+        plant, controller, state, start_time, step, n_steps,
+        inputs if inputs is not None else (0.0, 0.0, 0.0), hold_steps or 0, record_every,
+        check_surface, progress)
+    t_next = start_time + (k + 1) * step
+    if outcome == 1:
+        message = f"state is no longer finite at t = {t_next:.6g} s"
+        raise SimulationError(message, SimulationResult(times, states, controls,
+                                                        f"non-finite state at t = {t_next:.6g} s"))
+    if outcome == 2:
+        message = f"vehicle broached (hull above the free surface) at t = {t_next:.6g} s"
+        raise SimulationError(message, SimulationResult(times, states, controls, message))
+    return SimulationResult(times, states, controls, "ok")
