@@ -60,7 +60,7 @@ class UnderwaterVehicle(AdapterSlave):
             ("thrust", "fin_pitch_moment", "fin_yaw_moment") + OUTPUT_NAMES).astype(np.int64)
 
     def initialize_model(self):
-        ensure_compiled()
+        ensure_compiled("plant")
         self._build(self._make_seaway())
         require_positive("z0", self.z0)
         self.state = initial_state((self.x0, self.y0, self.z0), (self.phi0, self.theta0, self.psi0),

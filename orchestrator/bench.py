@@ -8,20 +8,28 @@ ratios come from one run of a shared, noisy machine:
   compiled kernel of ``uvwaves.fastpath`` when numba is installed) [us];
   ``rhs_reference_us`` - the same with the reference implementation;
 * ``monolithic_rtf`` - real-time factor of ``uvwaves.simulate`` for the
-  natural-seaway case, 60 s at 0.01 s;
+  natural-seaway case, 60 s at 0.01 s (its compiled path);
 * ``cosim_rtf``, ``cosim_step_us`` - the same case co-simulated through the
   UnderwaterVehicle and DepthHeadingPD FMUs by the fmpy master at h = 0.01 s
-  with max_step = 0.01 s (no recording);
+  with max_step = 0.01 s (no recording), per step in steady state: the
+  difference of a 2T and a T run over T (start-up is its own figure);
 * ``empty_step_us`` - the same master loop over two FMUs with the same
   variables whose step does nothing (EmptyPlant, EmptyController);
-* ``waves_1000_over_15`` - co-simulation wall time with 1000 wave
+* ``waves_1000_over_15`` - the co-simulation's step cost with 1000 wave
   components over that with 15;
-* ``startup_first_s``, ``startup_next_s`` - instantiating and initializing
-  the plant FMU, the first time in the process and after;
+* ``startup_process_s`` - instantiating and initializing the plant FMU in a
+  fresh process (once a first process has filled the kernel cache);
+  ``startup_next_s`` - the same again in a process that has done it;
+* ``run_command_s`` - wall time of the README's main command
+  (``uvwaves run scenarios/natural_seaway.toml``, FMUs built);
+* ``long_run_rss_ratio`` - peak resident memory of a 3600 s ``uvwaves run``
+  over that of a 60 s one;
 * ``peak_rss_mb`` - peak resident memory of this process.
 """
 
 import json
+import pathlib
+import re
 import resource
 import statistics
 import subprocess
@@ -49,9 +57,11 @@ FIGURES = {
     "cosim_rtf": ("x", "co-simulation real-time factor, plant + DepthHeadingPD FMUs, h = 0.01 s"),
     "cosim_step_us": ("us", "co-simulation wall time per communication step"),
     "empty_step_us": ("us", "the same master loop over two do-nothing FMUs"),
-    "waves_1000_over_15": ("x", "co-simulation wall time, 1000 waves over 15"),
-    "startup_first_s": ("s", "plant FMU instantiation + initialization in a fresh process"),
+    "waves_1000_over_15": ("x", "co-simulation step cost, 1000 waves over 15"),
+    "startup_process_s": ("s", "plant FMU instantiation + initialization in a fresh process"),
     "startup_next_s": ("s", "later plant FMU instantiation + initialization"),
+    "run_command_s": ("s", "wall time of 'uvwaves run scenarios/natural_seaway.toml'"),
+    "long_run_rss_ratio": ("x", "peak memory of a 3600 s 'uvwaves run' over a 60 s one"),
     "peak_rss_mb": ("MB", "peak resident memory of the benchmark process"),
 }
 
@@ -74,6 +84,44 @@ def _cosim_seconds(scenario, fmu_dir):
         if result.status != "ok":
             raise RuntimeError(f"benchmark run stopped: {result.message}")
     return run
+
+
+def _step_seconds(scenario, fmu_dir, repeats):
+    """Steady-state wall time per communication step: runs of T and 2T, so that
+    instantiation, initialization and freeing cancel."""
+    long = scenario.with_overrides(experiment={"stop": scenario.start
+                                               + 2 * (scenario.stop - scenario.start)})
+    short_time = _median_time(_cosim_seconds(scenario, fmu_dir), repeats)
+    long_time = _median_time(_cosim_seconds(long, fmu_dir), repeats)
+    return (long_time - short_time) / (long.n_steps - scenario.n_steps)
+
+
+_RUN = """
+import resource, sys, time
+from orchestrator.cli import main
+status = main(sys.argv[1:])
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, flush=True)
+sys.exit(status)
+"""
+
+
+def _run_command(scenario_path, out, stop=None):
+    """``uvwaves run`` in a fresh process: (wall time [s], peak RSS [kB])."""
+    path = pathlib.Path(scenario_path)
+    if stop is not None:
+        text = path.read_text()
+        changed = re.sub(r"(?m)^stop\s*=\s*[0-9.eE+-]+", f"stop = {stop!r}", text, count=1)
+        path = pathlib.Path(out) / f"stop{stop}.toml"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        # fmu names resolve in the build folder, so the copy may live elsewhere
+        path.write_text(changed)
+    started = time.perf_counter()
+    run = subprocess.run([sys.executable, "-c", _RUN, "run", str(path), "--out", str(out),
+                          "--quiet"], capture_output=True, text=True, cwd=ROOT)
+    elapsed = time.perf_counter() - started
+    if run.returncode != 0:
+        raise RuntimeError(f"'uvwaves run {path}' failed: {run.stderr.strip()[-500:]}")
+    return elapsed, int(run.stdout.strip().splitlines()[-1])
 
 
 _STARTUP = """
@@ -130,9 +178,9 @@ def run_benchmark(repeats=3, duration=60.0, progress=print):
     progress("co-simulation ...")
     natural = load_scenario(ROOT / "scenarios" / "natural_seaway.toml").with_overrides(
         experiment={"stop": duration, "step": 0.01}, parameters={"plant.max_step": 0.01})
-    seconds = _median_time(_cosim_seconds(natural, fmu_dir), repeats)
-    figures["cosim_rtf"] = duration / seconds
-    figures["cosim_step_us"] = seconds / natural.n_steps * 1e6
+    step_seconds = _step_seconds(natural, fmu_dir, repeats)
+    figures["cosim_rtf"] = 0.01 / step_seconds
+    figures["cosim_step_us"] = step_seconds * 1e6
 
     progress("empty co-simulation ...")
     with tempfile.TemporaryDirectory(prefix="uvwaves_bench_") as folder:
@@ -140,16 +188,16 @@ def run_benchmark(repeats=3, duration=60.0, progress=print):
         empty = {"plant": build.build_one("EmptyPlant", folder),
                  "controller": build.build_one("EmptyController", folder)}
         empty_scenario = natural.with_overrides(fmus=empty)
-        figures["empty_step_us"] = _median_time(_cosim_seconds(empty_scenario, folder),
-                                                repeats) / natural.n_steps * 1e6
+        figures["empty_step_us"] = _step_seconds(empty_scenario, folder, repeats) * 1e6
 
     progress("1000 waves ...")
     many = natural.with_overrides(parameters={"plant.n_waves": 1000})
-    figures["waves_1000_over_15"] = _median_time(_cosim_seconds(many, fmu_dir), repeats) / seconds
+    figures["waves_1000_over_15"] = _step_seconds(many, fmu_dir, repeats) / step_seconds
 
     progress("start-up ...")
     plant_path = builder().fmu_path("UnderwaterVehicle", fmu_dir)
-    figures["startup_first_s"] = statistics.median(
+    _fresh_process_startup(plant_path)   # fills the kernel cache for this build
+    figures["startup_process_s"] = statistics.median(
         _fresh_process_startup(plant_path) for _ in range(repeats))
     startups = []
     for k in range(repeats):
@@ -159,5 +207,16 @@ def run_benchmark(repeats=3, duration=60.0, progress=print):
         startups.append(time.perf_counter() - started)
         instance.close()
     figures["startup_next_s"] = statistics.median(startups)
+
+    progress("the run command, a long run ...")
+    scenario_path = ROOT / "scenarios" / "natural_seaway.toml"
+    with tempfile.TemporaryDirectory(prefix="uvwaves_bench_") as folder:
+        _run_command(scenario_path, pathlib.Path(folder) / "warm")
+        figures["run_command_s"] = statistics.median(
+            _run_command(scenario_path, pathlib.Path(folder) / f"run{k}")[0]
+            for k in range(repeats))
+        _, short_rss = _run_command(scenario_path, pathlib.Path(folder) / "short", 60.0)
+        _, long_rss = _run_command(scenario_path, pathlib.Path(folder) / "long", 3600.0)
+        figures["long_run_rss_ratio"] = long_rss / short_rss
     figures["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return figures

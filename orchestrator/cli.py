@@ -24,10 +24,6 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-import uvwaves
-from uvwaves.control import depth_guidance
-
-from .plots import plot_depth_pitch_heading, plot_run
 from .results import package_versions, write_csv, write_run_record
 from .scenario import ScenarioError
 
@@ -44,6 +40,7 @@ STATE_UNITS = (("x", "m"), ("y", "m"), ("z", "m"), ("u", "m/s"), ("v", "m/s"), (
 
 def paper_seaway(case, seed):
     """The seaway of a paper case."""
+    import uvwaves   # the physics only where a command needs it: start-up of the others
     if case == "calm_water":
         return uvwaves.Seaway.calm()
     if case == "regular_wave":
@@ -68,6 +65,10 @@ def _columns(result):
 
 
 def command_simulate(arguments):
+    import uvwaves
+    from uvwaves.control import depth_guidance
+
+    from .plots import plot_depth_pitch_heading
     """Run a paper case monolithically; returns the process exit code."""
     out = pathlib.Path(arguments.out or pathlib.Path("results") / f"{arguments.case}_monolithic")
     out.mkdir(parents=True, exist_ok=True)
@@ -115,6 +116,7 @@ def command_simulate(arguments):
 
 
 def verification_figures():
+    import uvwaves
     """The headline checks of the physics, as (name, measured, requirement) rows."""
     from uvwaves import verification
 
@@ -230,6 +232,7 @@ def command_export_ssp(arguments):
 
 
 def command_plot(arguments):
+    from .plots import plot_run
     results = pathlib.Path(arguments.results)
     if not results.is_file():
         raise ScenarioError(results, "file", "not found")
@@ -375,7 +378,7 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog="uvwaves", description="An underwater vehicle in ocean waves (Battista & Woolsey), "
                                     "as FMI co-simulation components.")
-    parser.add_argument("--version", action="version", version=f"uvwaves {uvwaves.__version__}")
+    parser.add_argument("--version", action="version", version=f"uvwaves {package_versions(('uvwaves',))['uvwaves']}")
     commands = parser.add_subparsers(dest="command", required=True)
 
     build = commands.add_parser("build", help="build the FMUs",

@@ -13,7 +13,8 @@ from importlib import metadata
 
 import numpy as np
 
-__all__ = ["write_csv", "read_csv", "CsvRecorder", "write_run_record", "package_versions"]
+__all__ = ["write_csv", "read_csv", "read_header", "read_columns", "CsvRecorder", "write_run_record",
+           "package_versions"]
 
 _HEADER = re.compile(r"^\s*(?P<name>[^\[\]]+?)\s*(\[(?P<unit>[^\]]*)\])?\s*$")
 
@@ -66,24 +67,70 @@ class CsvRecorder:
         self.close()
 
 
+def _header(path, handle):
+    try:
+        header = next(csv.reader([handle.readline()]))
+    except StopIteration:
+        raise ValueError(f"{path}: empty file, expected a header row of 'name [unit]' cells")
+    names, units = [], {}
+    for cell in header:
+        match = _HEADER.match(cell)
+        if match is None:
+            raise ValueError(f"{path}: header cell {cell!r} is not of the form 'name [unit]'")
+        names.append(match["name"])
+        units[match["name"]] = match["unit"] or ""
+    return names, units
+
+
+def read_header(path):
+    """The column names and ``{name: unit}`` of a results CSV."""
+    with open(path, newline="") as handle:
+        return _header(path, handle)
+
+
 def read_csv(path):
     """Read a results CSV: returns ``(columns, units)``, two dicts by name."""
     with open(path, newline="") as handle:
-        reader = csv.reader(handle)
-        try:
-            header = next(reader)
-        except StopIteration:
-            raise ValueError(f"{path}: empty file, expected a header row of 'name [unit]' cells")
-        names, units = [], {}
-        for cell in header:
-            match = _HEADER.match(cell)
-            if match is None:
-                raise ValueError(f"{path}: header cell {cell!r} is not of the form 'name [unit]'")
-            names.append(match["name"])
-            units[match["name"]] = match["unit"] or ""
-        rows = [[float(value) for value in row] for row in reader if row]
-    data = np.array(rows, dtype=float).reshape(len(rows), len(names))
+        names, units = _header(path, handle)
+        data = np.loadtxt(handle, delimiter=",", ndmin=2).reshape(-1, len(names))
     return {name: data[:, i] for i, name in enumerate(names)}, units
+
+
+def _count_rows(path):
+    count, last = 0, b"\n"
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            count += block.count(b"\n")
+            last = block[-1:]
+    return count - 1 + (last != b"\n")   # less the header; a last row without newline
+
+
+def read_columns(path, names, max_rows=20_000, chunk=50_000):
+    """Some columns of a results CSV, thinned to at most about ``max_rows`` rows
+    (every n-th row, the last one always kept), reading the file in chunks:
+    memory stays the same however long the run was. Returns ``(columns, units)``.
+    """
+    rows = _count_rows(path)
+    stride = max(1, -(-rows // max_rows))
+    with open(path, newline="") as handle:
+        all_names, units = _header(path, handle)
+        missing = [name for name in names if name not in all_names]
+        if missing:
+            raise ValueError(f"{path}: no column {missing[0]!r} (it has {', '.join(all_names)})")
+        wanted = [all_names.index(name) for name in names]
+        pieces, offset = [], 0
+        while offset < rows:
+            block = np.loadtxt(handle, delimiter=",", ndmin=2, usecols=wanted,
+                               max_rows=min(chunk, rows - offset)).reshape(-1, len(names))
+            if block.shape[0] == 0:
+                break
+            keep = np.arange((-offset) % stride, block.shape[0], stride)
+            if offset + block.shape[0] >= rows and (block.shape[0] - 1) not in keep:
+                keep = np.append(keep, block.shape[0] - 1)
+            pieces.append(block[keep])
+            offset += block.shape[0]
+    data = np.vstack(pieces) if pieces else np.zeros((0, len(names)))
+    return {name: data[:, i] for i, name in enumerate(names)}, {n: units[n] for n in names}
 
 
 def package_versions(names=("uvwaves", "numpy", "scipy", "fmpy", "pythonfmu", "matplotlib")):

@@ -860,40 +860,50 @@ def simulate_compiled(plant, law, state, start_time, step, n_steps, control, hol
     return times[:recorded], states[:recorded], controls[:recorded], outcome, k
 
 
-def ensure_compiled():
-    """Compile (or load from the cache) every kernel the plant uses, once per
-    process, so that no FMU call pays for it later. A cache entry that fails
-    to load is deleted and compiled again."""
-    if not COMPILED or _compiled:
+def ensure_compiled(*parts):
+    """Compile (or load from the cache) the kernels of ``parts`` - "plant"
+    (the plant FMU's step), "laws" (the controller FMUs), "simulate"
+    (:func:`uvwaves.simulate`); all by default - once per process, so that no
+    FMU call pays for it later. A cache entry that fails to load is deleted
+    and compiled again."""
+    parts = [part for part in parts or _EXERCISES if part not in _compiled]
+    if not COMPILED or not parts:
         return
     from .dynamics import VehicleModel, initial_state
     from .vehicle import VehicleParameters
     from .waves import Seaway
-    try:
-        _exercise(VehicleModel.from_parameters(VehicleParameters()), Seaway, initial_state)
-    except Exception:   # a cache entry that does not load: compile afresh
-        kernel_cache.clear()
-        _exercise(VehicleModel.from_parameters(VehicleParameters()), Seaway, initial_state)
+    model = VehicleModel.from_parameters(VehicleParameters())
+    for part in parts:
+        try:
+            _EXERCISES[part](model, Seaway, initial_state)
+        except Exception:   # a cache entry that does not load: compile afresh
+            kernel_cache.clear()
+            _EXERCISES[part](model, Seaway, initial_state)
+        _compiled.append(part)
     kernel_cache.record()
-    _compiled.append(True)
 
 
-def _exercise(model, seaway_type, initial_state):
+def _exercise_plant(model, seaway_type, initial_state):
+    # the FMU's step path: outputs, then fused steps (the rest loads when used)
+    plant = FastPlant(model, seaway_type.pierson_moskowitz(10.0, n_waves=2, seed=0))
+    state = initial_state()
+    plant.outputs(0.0, state)
+    plant.step(0.0, 0.01, state, 0.01, 1, np.zeros(22), np.arange(22))
+
+
+def _exercise_laws(model, seaway_type, initial_state):
+    for law in (DepthHeadingPD(), DepthHeadingFeedforward()):
+        FastLaw(law, np.arange(len(law.inputs) + 3)).update(np.ones(len(law.inputs) + 3))
+
+
+def _exercise_simulate(model, seaway_type, initial_state):
     plant = FastPlant(model, seaway_type.pierson_moskowitz(10.0, n_waves=2, seed=0))
     for law in (None, DepthHeadingPD(), DepthHeadingFeedforward()):
         for hold in (0, 1):
             simulate_compiled(plant, law, initial_state(), 0.0, 0.01, 2, (50.0, 0.0, 0.0), hold,
                               1, True)
-    for law in (DepthHeadingPD(), DepthHeadingFeedforward()):
-        FastLaw(law, np.arange(len(law.inputs) + 3)).update(np.ones(len(law.inputs) + 3))
-    for seaway in (seaway_type.pierson_moskowitz(10.0, n_waves=2, seed=0),
-                   seaway_type.pierson_moskowitz(10.0, n_waves=2, seed=0, water_depth=30.0)):
-        plant = FastPlant(model, seaway)
-        state = initial_state()
-        plant.derivative(0.0, state, (0.0, 0.0, 0.0))
-        values = np.zeros(22)
-        plant.outputs(0.0, state)
-        plant.step(0.0, 0.01, state, 0.01, 1, values, np.arange(22))
+    plant.derivative(0.0, initial_state(), (0.0, 0.0, 0.0))
 
 
+_EXERCISES = {"plant": _exercise_plant, "laws": _exercise_laws, "simulate": _exercise_simulate}
 _compiled = []

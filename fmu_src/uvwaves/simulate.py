@@ -223,7 +223,7 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
 
 def _simulate_compiled(model, seaway, controller, state, inputs, start_time, step, n_steps,
                        hold_steps, record_every, check_surface, progress):
-    ensure_compiled()
+    ensure_compiled("simulate")
     plant = FastPlant(model, seaway)
     times, states, controls, outcome, k = simulate_compiled(
         plant, controller, state, start_time, step, n_steps,

@@ -34,7 +34,7 @@ from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
 
-from uvwaves.fastpath import FastLaw
+from uvwaves.fastpath import FastLaw, ensure_compiled
 
 __all__ = ["Variable", "UNITS", "SlaveCore", "FeedthroughCore", "EmptyCore", "escape",
            "fmi_roles", "unit_definitions"]
@@ -321,8 +321,10 @@ class FeedthroughCore:
         self.law = type(self).LAW(**{name: getattr(self, name) for name in self._parameters})
         self._input_references = self.references(self._inputs)
         self._output_references = self.references(self._outputs)
-        self._fast_law = (FastLaw(self.law, self.references(self._inputs + self._outputs))
-                          if FastLaw.supports(self.law) else None)
+        self._fast_law = None
+        if FastLaw.supports(self.law):
+            ensure_compiled("laws")
+            self._fast_law = FastLaw(self.law, self.references(self._inputs + self._outputs))
         self._update_outputs()
 
     def _update_outputs(self):
