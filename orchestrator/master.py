@@ -354,6 +354,21 @@ class _Stage:
         self.get, self.outputs = instance.buffered_getter(reads)
         self.set, self.inputs = instance.buffered_setter(targets) if targets else (None, None)
         self.feeds = []
+        self.copies = []
+
+    def plan_copies(self):
+        """The feeds as runs of consecutive values: (to, from, bytes) for memmove."""
+        size = ctypes.sizeof(ctypes.c_double)
+        runs = []
+        for position, outputs, index in self.feeds:
+            if runs and runs[-1][1] is outputs and runs[-1][0] + runs[-1][3] == position \
+                    and runs[-1][2] + runs[-1][3] == index:
+                runs[-1][3] += 1
+            else:
+                runs.append([position, outputs, index, 1])
+        base = ctypes.addressof(self.inputs) if self.inputs is not None else 0
+        self.copies = [(base + position * size, ctypes.addressof(outputs) + index * size,
+                        count * size) for position, outputs, index, count in runs]
 
 
 class _StepLoop:
@@ -369,13 +384,16 @@ class _StepLoop:
         for stage in self.stages:
             stage.feeds = [(position, by_name[source].outputs, index) for position,
                            (_, source, index) in enumerate(wiring.feeds[stage.name])]
+            stage.plan_copies()
         self.record = [(by_name[name].outputs, index) for name, index in wiring.record]
 
-    def feed(self, stage):
-        inputs = stage.inputs
-        for position, outputs, index in stage.feeds:
-            inputs[position] = outputs[index]
-        self.check(stage, stage.set())
+    @staticmethod
+    def feed(stage, memmove=ctypes.memmove):
+        for target, source, size in stage.copies:
+            memmove(target, source, size)
+        status = stage.set()
+        if status > 1:
+            raise FMICallException("set", status)
 
     def read_all(self):
         for stage in self.stages:

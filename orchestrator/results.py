@@ -6,6 +6,7 @@ reader still knows the units.
 """
 
 import csv
+import io
 import json
 import platform
 import re
@@ -92,7 +93,9 @@ def read_csv(path):
     """Read a results CSV: returns ``(columns, units)``, two dicts by name."""
     with open(path, newline="") as handle:
         names, units = _header(path, handle)
-        data = np.loadtxt(handle, delimiter=",", ndmin=2).reshape(-1, len(names))
+        rest = handle.read()
+    data = (np.loadtxt(io.StringIO(rest), delimiter=",", ndmin=2) if rest.strip()
+            else np.zeros((0, len(names)))).reshape(-1, len(names))
     return {name: data[:, i] for i, name in enumerate(names)}, units
 
 

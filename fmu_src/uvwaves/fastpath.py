@@ -508,7 +508,7 @@ def _simulate(t0, step, k_begin, k_end, n_steps, state, control, law, gains, hol
     for k in range(k_begin, k_end):
         t = t0 + k * step
         if law >= 0 and hold_steps > 0 and k % hold_steps == 0:
-            _commands(law, gains, state, flow, inputs, control)
+            _commands(law, gains, state, flow[:13], inputs, control)
         new = _advance(t, state, step, 1, control, model, waves, coefficients, flow, phases,
                        work, law if continuous else -1, gains)
         t_next = t0 + (k + 1) * step
@@ -521,7 +521,7 @@ def _simulate(t0, step, k_begin, k_end, n_steps, state, control, law, gains, hol
         broached = check_surface and out[19] < 0.0
         if broached or (k + 1) % record_every == 0 or k + 1 == n_steps:
             if continuous and not broached:
-                _commands(law, gains, state, flow, inputs, control)
+                _commands(law, gains, state, flow[:13], inputs, control)
             times[n_recorded] = t_next
             states[n_recorded, :] = state
             controls[n_recorded, :] = control
@@ -594,14 +594,22 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
     outputs go to ``values`` at ``references[3:22]`` and ``flow`` to the new
     point. Returns a ``STEP_*`` outcome; on failure nothing changes but
     ``scratch`` (new state, outputs and clearance, flow: 13 + 20 + 13) and
-    ``next_base``. ``base`` holds the components' phases at the start; on
-    success ``next_base`` holds them at the end (the caller swaps the two).
+    ``next_base``. ``flow`` (13, then the point x, y, z, t it belongs to) and
+    ``base`` hold the seaway's flow and the components' phases at the start,
+    computed here when they belong to another point; on success ``next_base``
+    holds the phases at the end (the caller swaps the two).
     """
     control = np.empty(3)
     for i in range(3):
         control[i] = values[references[i]]
         if not math.isfinite(control[i]):
             return 1
+    if not (flow[13] == state[0] and flow[14] == state[1] and flow[15] == state[2]
+            and flow[16] == t):   # the start's flow and phases are not at hand
+        _exact_phases(state[0], state[1], state[2], t, waves, base, model[_K_MAX])
+        start = _sums(base, waves, coefficients)
+        for i in range(13):
+            flow[i] = start[i]
     new_flow = scratch[33:46]
     new = _advance(t, state, step, substeps, control, model, waves, coefficients, flow, base,
                    work, -1, control)
@@ -619,6 +627,7 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
     for i in range(13):
         state[i] = new[i]
         flow[i] = new_flow[i]
+    flow[13], flow[14], flow[15], flow[16] = new[0], new[1], new[2], t_end
     for i in range(19):
         values[references[3 + i]] = out[i]
     return 0
@@ -738,8 +747,7 @@ class FastPlant:
             self.model[_K_MAX] = float(np.max(seaway.wavenumber))
             self.model[_OMEGA_MAX] = float(np.max(seaway.frequency))
         # the flow at the point where outputs() last looked, reused by advance()
-        self._flow = np.empty(13)
-        self._flow_at = None
+        self._flow = np.full(17, np.nan)   # the flow, then the point (x, y, z, t) it is at
         self._phases = np.zeros((4, n))    # at the point of _flow (see _exact_phases)
         self._next_phases = np.zeros((4, n))
         self._work = np.zeros((4, n))
@@ -766,7 +774,7 @@ class FastPlant:
         out = np.empty(20)
         _outputs(float(t), state, out, self.model, self.waves, self.coefficients, self._flow,
                  self._phases)
-        self._flow_at = (float(t), state[0], state[1], state[2])
+        self._flow[13:17] = state[0], state[1], state[2], t
         return out
 
     def advance(self, t, state, step, substeps, control):
@@ -778,11 +786,11 @@ class FastPlant:
                 state = rk4_step(lambda time, s: model.derivative(time, s, seaway, held),
                                  t + n * step, state, step)
             return state
-        if self._flow_at != (float(t), state[0], state[1], state[2]):
+        if not np.array_equal(self._flow[13:17], (state[0], state[1], state[2], t)):
             _exact_phases(state[0], state[1], state[2], float(t), self.waves, self._phases,
                           self.model[_K_MAX])
-            self._flow[:] = _sums(self._phases, self.waves, self.coefficients)
-            self._flow_at = (float(t), state[0], state[1], state[2])
+            self._flow[:13] = _sums(self._phases, self.waves, self.coefficients)
+            self._flow[13:17] = state[0], state[1], state[2], t
         control = np.asarray(control, dtype=float)
         return _advance(float(t), state, float(step), int(substeps), control, self.model,
                         self.waves, self.coefficients, self._flow, self._phases, self._work, -1,
@@ -797,13 +805,12 @@ class FastPlant:
         outcome; on failure ``state`` and ``values`` are unchanged and
         :attr:`scratch` ``[13:33]`` holds the refused outputs (the clearance last).
         """
-        if not self.compiled or self._flow_at != (t, state[0], state[1], state[2]):
+        if not self.compiled:
             return self._step_reference(t, t_end, state, step, substeps, values, references)
         outcome = _step(t, t_end, step, substeps, state, values, references, self.scratch,
                         self.model, self.waves, self.coefficients, self._flow, self._phases,
                         self._next_phases, self._work)
         if outcome == STEP_OK:
-            self._flow_at = (t_end, state[0], state[1], state[2])
             self._phases, self._next_phases = self._next_phases, self._phases
         return outcome
 
@@ -856,7 +863,7 @@ def simulate_compiled(plant, law, state, start_time, step, n_steps, control, hol
             break
         if progress is not None:
             progress(end, n_steps)
-    plant._flow_at = None
+    plant._flow[13:17] = np.nan   # the flow left behind belongs to no recorded point
     return times[:recorded], states[:recorded], controls[:recorded], outcome, k
 
 
