@@ -145,7 +145,7 @@ def _fresh_process_startup(path):
     return json.loads(output.stdout.strip().splitlines()[-1])
 
 
-def run_benchmark(repeats=3, duration=60.0, progress=print):
+def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
     """Measure every figure of :data:`FIGURES`; returns {name: value}."""
     fmu_dir = fmu_directory()
     ensure_fmus(fmu_dir)
@@ -216,7 +216,7 @@ def run_benchmark(repeats=3, duration=60.0, progress=print):
             _run_command(scenario_path, pathlib.Path(folder) / f"run{k}")[0]
             for k in range(repeats))
         _, short_rss = _run_command(scenario_path, pathlib.Path(folder) / "short", 60.0)
-        _, long_rss = _run_command(scenario_path, pathlib.Path(folder) / "long", 3600.0)
+        _, long_rss = _run_command(scenario_path, pathlib.Path(folder) / "long", long_run)
         figures["long_run_rss_ratio"] = long_rss / short_rss
     figures["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return figures

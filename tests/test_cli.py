@@ -136,7 +136,8 @@ def test_bench_json_prints_every_figure(monkeypatch, capsys, fmus):
     full = bench.run_benchmark
     monkeypatch.setenv("UVWAVES_FMU_DIR", str(next(iter(fmus.values())).parent))
     monkeypatch.setattr(bench, "run_benchmark",
-                        lambda repeats, progress: full(1, duration=2.0, progress=progress))
+                        lambda repeats, progress: full(1, duration=2.0, progress=progress,
+                                                       long_run=120.0))
     assert main(["bench", "--json"]) == 0
     figures = json.loads(capsys.readouterr().out)
     assert set(figures) == set(bench.FIGURES)
