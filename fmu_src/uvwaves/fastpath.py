@@ -142,40 +142,13 @@ def _exact_phases(x, y, z, t, waves, out, k_max):
         out[3, i] = waves[5, i] / out[2, i]
 
 
-@_jit_sums
+@_jit
 def _sums(phases, waves, coefficients):
     """Velocity, local acceleration and gradient of the seaway (Seaway.kinematics),
     and the free-surface elevation over the point (Seaway.elevation), from the
-    components' phases (_exact_phases)."""
-    vx = vy = vz = ax = ay = az = 0.0
-    gxx = gxy = gyy = gzz = gxz = gyz = 0.0
-    elevation = 0.0
-    for i in range(waves.shape[1]):
-        c = phases[0, i]
-        sn = phases[1, i]
-        direct = phases[2, i]
-        # deep water has image 0 and norm 1: the same numbers, and no branch
-        image = phases[3, i]
-        horizontal = (direct + image) * waves[6, i]
-        vertical = (direct - image) * waves[6, i]
-        elevation += waves[7, i] * c
-        hc = horizontal * c
-        vs = vertical * sn
-        hs = horizontal * sn
-        vc = vertical * c
-        vx += coefficients[0, i] * hc
-        vy += coefficients[1, i] * hc
-        vz += coefficients[2, i] * vs
-        ax += coefficients[3, i] * hs
-        ay += coefficients[4, i] * hs
-        gxx += coefficients[5, i] * hs
-        gxy += coefficients[6, i] * hs
-        gyy += coefficients[7, i] * hs
-        gzz += coefficients[8, i] * hs
-        az += coefficients[9, i] * vc
-        gxz += coefficients[10, i] * vc
-        gyz += coefficients[11, i] * vc
-    return vx, vy, vz, ax, ay, az, gxx, gxy, gyy, gzz, gxz, gyz, elevation
+    components' phases there (_exact_phases): :func:`_shifted_sums` with no
+    shift, whose series then give exactly 1 and 0."""
+    return _shifted_sums(0.0, 0.0, 0.0, 0.0, waves, coefficients, phases)
 
 
 @_jit
@@ -191,8 +164,10 @@ def _flow_at(x, y, z, t, waves, coefficients):
 
 @_jit_sums
 def _shifted_sums(dx, dy, dz, dt, waves, coefficients, base):
-    """:func:`_sums` at a point moved by (dx, dy, dz) and dt from the one of the
-    phases ``base``, rotating them through each phase increment (one loop)."""
+    """The seaway's velocity, local acceleration, gradient and elevation (as
+    Seaway.kinematics and Seaway.elevation) at a point moved by (dx, dy, dz)
+    and dt from that of the phases ``base``, rotating them through each
+    component's phase increment, in one vectorizable loop."""
     vx = vy = vz = ax = ay = az = 0.0
     gxx = gxy = gyy = gzz = gxz = gyz = 0.0
     elevation = 0.0
