@@ -22,8 +22,10 @@ second this is the controller sampled at ``t_k`` and held over the step.
 Jacobi: every instance gets the outputs of ``t_k``, then all step.
 """
 
+import atexit
 import ctypes
 import dataclasses
+import os
 import shutil
 import time as clock
 
@@ -45,6 +47,28 @@ _libc.free.argtypes = (ctypes.c_void_p,)
 _ALLOCATE = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
 _FREE = fmi2CallbackFreeMemoryTYPE(_libc.free)
 _MAX_MESSAGES = 200
+#: (path, modification time, size) of an FMU -> its folder, extracted once per process
+_EXTRACTED = {}
+
+
+def _extracted(path):
+    """The FMU's unzipped folder, shared by its instances (its files are read
+    only): a sweep's thousands of runs unzip each FMU once, and the FMU's
+    resources enter ``sys.path`` once. The folders go at exit."""
+    status = os.stat(path)
+    key = (os.path.realpath(path), status.st_mtime_ns, status.st_size)
+    folder = _EXTRACTED.get(key)
+    if folder is None or not os.path.isdir(folder):
+        if not _EXTRACTED:
+            atexit.register(_remove_extracted)
+        folder = _EXTRACTED[key] = extract(path)
+    return folder
+
+
+def _remove_extracted():
+    for folder in _EXTRACTED.values():
+        shutil.rmtree(folder, ignore_errors=True)
+    _EXTRACTED.clear()
 
 
 class FMUInstance:
@@ -70,7 +94,7 @@ class FMUInstance:
         self.messages = []
         self.fatal = False
         self.fmi3 = self.description.fmiVersion.startswith("3")
-        self._directory = extract(self.path)
+        self._directory = _extracted(self.path)
         slave = FMU3Slave if self.fmi3 else FMU2Slave
         self._fmu = slave(guid=self.description.guid, unzipDirectory=self._directory,
                           modelIdentifier=self.description.coSimulation.modelIdentifier,
@@ -87,7 +111,7 @@ class FMUInstance:
                 self._callbacks.freeMemory = _FREE
                 self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
         except Exception:
-            shutil.rmtree(self._directory, ignore_errors=True)
+            self._fmu.freeLibrary()
             raise
         self._instantiated = True
 
@@ -302,7 +326,6 @@ class FMUInstance:
                 pass
             finally:
                 self._fmu.freeInstance()
-        shutil.rmtree(self._directory, ignore_errors=True)
 
 
 @dataclasses.dataclass
@@ -405,7 +428,8 @@ class _StepLoop:
             raise FMICallException("get/set", status)
 
 
-def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress=None):
+def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress=None,
+               descriptions=None):
     """Run a bound scenario.
 
     Parameters
@@ -423,6 +447,8 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
         called as the run goes (so results survive a failure).
     progress : callable, optional
         ``progress(steps_done, n_steps)`` after every step.
+    descriptions : dict, optional
+        Instance name -> its FMU's fmpy ModelDescription, when already read.
 
     Returns
     -------
@@ -434,7 +460,8 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
     time_now = scenario.start
     try:
         for name in scenario.instances:
-            instances[name] = FMUInstance(fmu_paths[name], name)
+            instances[name] = FMUInstance(fmu_paths[name], name,
+                                          (descriptions or {}).get(name))
         for name, spec in scenario.instances.items():
             outcome = instances[name].initialize(scenario.start, scenario.stop, spec.parameters)
             problem = [m for s, m in instances[name].messages if s in ("error", "fatal")]

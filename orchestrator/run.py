@@ -114,7 +114,8 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
             result = cosimulate_libcosim(scenario, paths, descriptions, connections, record,
                                          recorder, progress)
         else:
-            result = cosimulate(scenario, paths, connections, record, recorder, progress)
+            result = cosimulate(scenario, paths, connections, record, recorder, progress,
+                                descriptions)
     seeds = {f"{name}.seed": value for name, instance in scenario.instances.items()
              for key, value in instance.parameters.items() if key == "seed"}
     for name, description in descriptions.items():

@@ -216,7 +216,7 @@ def run_one(identifier, values, base, base_directory, fmu_blobs, settling_time):
         record = ["plant.z", "plant.theta", "plant.psi"]
         samples = []
         result = cosimulate(scenario, files, connections, record,
-                            lambda t, v: samples.append((t, *v)))
+                            lambda t, v: samples.append((t, *v)), descriptions=descriptions)
         setpoints = controller_setpoints(scenario, descriptions)
         series = np.array(samples, dtype=float).reshape(-1, 4)
         if len(series):
