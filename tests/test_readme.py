@@ -1,0 +1,64 @@
+"""The README's examples run as written: a broken example fails the suite.
+
+Python blocks run in a fresh interpreter from a folder whose ``build/fmus``
+holds the FMUs built for this session; TOML blocks load with the project's
+scenario and sweep readers. (The shell commands are the CLI tests' and the
+native-host tests' subject.)
+"""
+
+import os
+import pathlib
+import re
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from orchestrator.scenario import load_scenario
+from orchestrator.sweep import load_sweep
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+BLOCKS = re.findall(r"```(\w+)\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+PYTHON = [code for language, code in BLOCKS if language == "python"]
+TOML = [code for language, code in BLOCKS if language == "toml"]
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory, fmus):
+    """A user's working folder: build/fmus as after the first run, and the scenarios."""
+    work = tmp_path_factory.mktemp("readme")
+    (work / "build").mkdir()
+    (work / "build" / "fmus").symlink_to(next(iter(fmus.values())).parent)
+    shutil.copytree(ROOT / "scenarios", work / "scenarios")
+    return work
+
+
+def test_the_readme_has_its_examples():
+    assert len(PYTHON) >= 3 and len(TOML) >= 2
+
+
+@pytest.mark.parametrize("code", PYTHON, ids=[f"python{i}" for i in range(len(PYTHON))])
+def test_python_example_runs(code, folder):
+    if "libcosimpy" in code:
+        pytest.importorskip("libcosimpy")
+    run = subprocess.run([sys.executable, "-c", code], cwd=folder, capture_output=True,
+                         text=True, timeout=300, env={**os.environ, "MPLBACKEND": "Agg"})
+    assert run.returncode == 0, run.stderr[-2000:]
+
+
+def test_scenario_example_loads(folder):
+    scenario_text = next(code for code in TOML if "[experiment]" in code and "[instances" in code)
+    path = folder / "scenarios" / "readme_example.toml"
+    path.write_text(scenario_text)
+    scenario = load_scenario(path)
+    assert scenario.stop == 60.0 and set(scenario.instances) == {"plant", "controller"}
+
+
+def test_sweep_example_loads(folder):
+    sweep_text = next(code for code in TOML if "[vary]" in code)
+    (folder / "sweeps").mkdir(exist_ok=True)
+    path = folder / "sweeps" / "readme_example.toml"
+    path.write_text(sweep_text)
+    sweep = load_sweep(path)
+    assert len(list(sweep.runs())) == 7 * 8 * 2
