@@ -163,6 +163,7 @@ def _scenario_for(base, base_directory, values, fmu_files=None):
 # what a worker does
 
 _WORKER_FMUS = {}
+_WORKER_DESCRIPTIONS = {}   # FMU file -> its model description, read once per worker
 
 
 def _materialize(blob):
@@ -211,7 +212,11 @@ def run_one(identifier, values, base, base_directory, fmu_blobs, settling_time):
                 blob = blob[values[f"{instance}.fmu"]]
             files[instance] = _materialize(blob)
         scenario = _scenario_for(base, base_directory, values, files)
-        descriptions = {name: read_model_description(path) for name, path in files.items()}
+        descriptions = {}
+        for name, path in files.items():
+            if path not in _WORKER_DESCRIPTIONS:
+                _WORKER_DESCRIPTIONS[path] = read_model_description(path)
+            descriptions[name] = _WORKER_DESCRIPTIONS[path]
         connections, _ = scenario.bind(descriptions)
         record = ["plant.z", "plant.theta", "plant.psi"]
         samples = []
@@ -301,7 +306,7 @@ def run_sweep(sweep, out, scheduler=None, workers=None, resume=False, progress=N
         if scheduler is None:
             cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
                                    threads_per_worker=1, processes=True,
-                                   dashboard_address=":0")
+                                   dashboard_address=None)
             client = Client(cluster)
         else:
             client = Client(scheduler)
