@@ -134,6 +134,27 @@ static long int_attribute(Slave *slave, const char *name)
     return result;
 }
 
+/* The bridge's fast_outputs (six int64), or none; called with the GIL after
+ * anything that may rebuild the law (initialization, FMU state, reset). */
+static void read_fast_outputs(Slave *slave)
+{
+    size_t size = 0;
+    int64_t fields[6];
+    char *data = bytes_attribute(slave, "fast_outputs", &size);
+    memset(&slave->fast, 0, sizeof(slave->fast));
+    if (data != NULL && size == sizeof(fields)) {
+        memcpy(fields, data, sizeof(fields));
+        slave->fast.function = (LawFunction)(uintptr_t)fields[0];
+        slave->fast.kernel = fields[1];
+        slave->fast.gains = (double *)(uintptr_t)fields[2];
+        slave->fast.n_gains = fields[3];
+        slave->fast.references = (int64_t *)(uintptr_t)fields[4];
+        slave->fast.n_inputs = fields[5];
+    }
+    if (python.ErrOccurred() != NULL) python.ErrClear();
+    free(data);
+}
+
 static int read_layout(Slave *slave)
 {
     size_t n_types = 0, n_causalities = 0, n_names = 0;
@@ -307,7 +328,10 @@ int slave_exit_initialization(Slave *slave)
                   "mode");
         return STATUS_ERROR;
     }
-    WITH_GIL(call_status(slave, "exit_initialization", NULL));
+    PyGILState_STATE gil = python.GILStateEnsure();
+    status = call_status(slave, "exit_initialization", NULL);
+    read_fast_outputs(slave);
+    python.GILStateRelease(gil);
     slave->mode = MODE_STEP;
     slave->dirty = 0;
     slave->failed = status >= STATUS_ERROR;
@@ -387,6 +411,7 @@ int slave_reset(Slave *slave)
 {
     int status;
     WITH_GIL(call_status(slave, "reset", NULL));
+    memset(&slave->fast, 0, sizeof(slave->fast));
     slave->failed = 0;
     slave->mode = MODE_INSTANTIATED;
     slave->dirty = 1;
@@ -426,8 +451,16 @@ int slave_get(Slave *slave, char kind, const unsigned int *references, size_t n,
                                    (slave->mode == MODE_STEP && slave->feedthrough));
     for (size_t i = 0; refresh && i < n; ++i) {
         if (slave->causalities[references[i]] == 'o') {
-            WITH_GIL(call_status(slave, "refresh_outputs", NULL));
-            if (status > STATUS_WARNING) return status;
+            FastOutputs *fast = &slave->fast;
+            if (slave->mode == MODE_STEP && fast->function != NULL) {
+                /* a compiled law: no Python, no GIL (non-finite inputs leave
+                   the last outputs, as the Python path does) */
+                fast->function(fast->kernel, fast->gains, fast->n_gains, slave->reals, slave->n,
+                               fast->references, fast->n_inputs);
+            } else {
+                WITH_GIL(call_status(slave, "refresh_outputs", NULL));
+                if (status > STATUS_WARNING) return status;
+            }
             slave->dirty = 0;
             break;
         }
@@ -493,6 +526,7 @@ int slave_set_state(Slave *slave, void *state)
     if (status <= STATUS_WARNING) {
         slave->time = read_time(slave);
         slave->failed = int_attribute(slave, "failed") == 1;
+        read_fast_outputs(slave);
     }
     python.GILStateRelease(gil);
     if (slave->mode == MODE_INITIALIZATION || slave->mode == MODE_INSTANTIATED)

@@ -25,6 +25,19 @@ enum { MODE_INSTANTIATED, MODE_INITIALIZATION, MODE_STEP, MODE_TERMINATED };
 
 typedef struct Slave Slave;
 
+/* A controller's compiled law, called without Python (see FastLaw.native). */
+typedef int64_t (*LawFunction)(int64_t kernel, double *gains, int64_t n_gains, double *values,
+                               int64_t n_values, int64_t *references, int64_t n_inputs);
+
+typedef struct {
+    LawFunction function;  /* NULL: update the outputs through Python */
+    int64_t kernel;
+    double *gains;
+    int64_t n_gains;
+    int64_t *references;
+    int64_t n_inputs;
+} FastOutputs;
+
 /* The FMI adapter's logger: the message is already safe as a printf format. */
 typedef void (*SlaveLogger)(Slave *slave, int status, const char *category,
                             const char *message);
@@ -47,6 +60,7 @@ struct Slave {
     int stateless;         /* a step only checks the inputs: done here, not in Python */
     int failed;            /* initialization failed: every step is refused */
     int dirty;             /* values set since the outputs were last brought up to date */
+    FastOutputs fast;
     int mode;
     double time;
 };

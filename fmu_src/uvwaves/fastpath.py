@@ -669,6 +669,44 @@ class FastLaw:
         written) when an input is not finite."""
         return _control(self.kernel, self.gains, values, self.references, self.n_inputs) == 0
 
+    def native(self):
+        """The law for a caller in C: ``(address, kernel, gains, n_gains,
+        references, n_inputs)``, with ``address`` that of
+        ``int64 f(int64 kernel, double *gains, int64 n_gains, double *values,
+        int64 n_values, int64 *references, int64 n_inputs)`` (the same as
+        :meth:`update`, 1 for a non-finite input) and the arrays' addresses,
+        valid while this object lives. None without numba."""
+        function = _control_cfunc()
+        if function is None:
+            return None
+        return (function.address, self.kernel, self.gains.ctypes.data, len(self.gains),
+                self.references.ctypes.data, self.n_inputs)
+
+
+def _control_entry(kernel, gains, n_gains, values, n_values, references, n_inputs):
+    return _control(kernel, numba.carray(gains, n_gains), numba.carray(values, n_values),
+                    numba.carray(references, n_inputs + 3), n_inputs)
+
+
+_cfuncs = {}
+
+
+def _control_cfunc():
+    """:func:`_control` as a C function (numba cfunc), made on first use so that
+    importing the package stays cheap."""
+    if not COMPILED:
+        return None
+    if "control" not in _cfuncs:
+        types = numba.types
+        signature = types.int64(types.int64, types.CPointer(types.float64), types.int64,
+                                types.CPointer(types.float64), types.int64,
+                                types.CPointer(types.int64), types.int64)
+        try:
+            _cfuncs["control"] = numba.cfunc(signature, cache=True, nopython=True)(_control_entry)
+        except RuntimeError:   # no cache folder numba can use
+            _cfuncs["control"] = numba.cfunc(signature, nopython=True)(_control_entry)
+    return _cfuncs["control"]
+
 
 def _pack_model(model):
     """The vehicle constants as one flat array (layout read by ``_derivative``)."""
@@ -876,6 +914,7 @@ def _exercise_plant(model, seaway_type, initial_state):
 def _exercise_laws(model, seaway_type, initial_state):
     for law in (DepthHeadingPD(), DepthHeadingFeedforward()):
         FastLaw(law, np.arange(len(law.inputs) + 3)).update(np.ones(len(law.inputs) + 3))
+    _control_cfunc()
 
 
 def _exercise_simulate(model, seaway_type, initial_state):

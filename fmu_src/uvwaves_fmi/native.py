@@ -13,6 +13,7 @@ Messages go to the host's logger through a C function of the library.
 import ctypes
 import importlib
 import pathlib
+import struct
 import sys
 
 import numpy as np
@@ -164,6 +165,15 @@ class NativeSlave:
             self.slave.attach(*self._buffers)
             self.time = 0.0
         return self._run("reset", reset)
+
+    @property
+    def fast_outputs(self):
+        """For a controller on a compiled law: its C function and arguments
+        (six int64, see ``FastLaw.native``) for the library to update the
+        outputs without Python; empty otherwise."""
+        law = getattr(self.slave, "_fast_law", None)
+        native = law.native() if law is not None and self.slave.initialized else None
+        return struct.pack("<6q", *native) if native else b""
 
     @property
     def failed(self):
