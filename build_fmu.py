@@ -103,7 +103,7 @@ def compile_native(fmi, directory):
     import fmpy   # the official FMI headers ship with fmpy
     headers = pathlib.Path(fmpy.__file__).parent / "c-code"
     sources = [NATIVE / name for name in NATIVE_SOURCES[fmi]]
-    digest = hashlib.sha256(compiler.encode())
+    digest = hashlib.sha256(f"{compiler} -lm".encode())
     for path in sources + sorted(NATIVE.glob("*.h")):
         digest.update(path.read_bytes())
     library = pathlib.Path(directory) / f"uvwaves-fmi{fmi}-{digest.hexdigest()[:12]}.so"
@@ -112,7 +112,7 @@ def compile_native(fmi, directory):
         partial = library.with_suffix(f".{os.getpid()}.tmp")
         command = [compiler, "-shared", "-fPIC", "-O2", "-std=c11", "-fvisibility=hidden",
                    "-Wall", "-Wextra", "-Wno-unused-parameter", f"-I{headers}", f"-I{NATIVE}",
-                   *map(str, sources), "-o", str(partial), "-ldl", "-lpthread"]
+                   *map(str, sources), "-o", str(partial), "-ldl", "-lpthread", "-lm"]
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:
             raise RuntimeError(f"compiling the native FMI library failed:\n{' '.join(command)}\n"

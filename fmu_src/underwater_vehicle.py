@@ -48,6 +48,24 @@ class UnderwaterVehicle(AdapterSlave):
         return Seaway.jonswap(self.significant_wave_height, self.peak_period, self.jonswap_gamma,
                               **spectral)
 
+    # The FMU's own clock lives in an array: the native library advances it when
+    # it takes a step without Python (native_step).
+    @property
+    def time(self):
+        return float(self._clock[0])
+
+    @time.setter
+    def time(self, value):
+        self._clock[0] = value
+
+    def native_step(self):
+        """For the native library: the plant's compiled step as a C function with
+        its arrays (``FastPlant.native_step``), the clock's address and max_step;
+        None without numba."""
+        native = self.plant.native_step(self.state, self._step_references)
+        return None if native is None else (*native, self._clock.ctypes.data,
+                                            self.max_step_value)
+
     def _build(self, seaway):
         self.vehicle = VehicleParameters(**{name: float(getattr(self, name))
                                             for name in _VEHICLE_FIELDS})
@@ -58,6 +76,7 @@ class UnderwaterVehicle(AdapterSlave):
         self._output_references = self.references(OUTPUT_NAMES)
         self._step_references = self.references(
             ("thrust", "fin_pitch_moment", "fin_yaw_moment") + OUTPUT_NAMES).astype(np.int64)
+        self._clock = np.zeros(1)
 
     def initialize_model(self):
         ensure_compiled("plant")

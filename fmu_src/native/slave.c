@@ -155,6 +155,59 @@ static void read_fast_outputs(Slave *slave)
     free(data);
 }
 
+/* The bridge's fast_step, or none (like read_fast_outputs). */
+static void read_fast_step(Slave *slave)
+{
+    size_t size = 0;
+    int64_t fields[13];
+    double max_step;
+    char *data = bytes_attribute(slave, "fast_step", &size);
+    FastStep *fast = &slave->fast_step;
+    memset(fast, 0, sizeof(*fast));
+    if (data != NULL && size == sizeof(fields) + sizeof(double)) {
+        memcpy(fields, data, sizeof(fields));
+        memcpy(&max_step, data + sizeof(fields), sizeof(double));
+        fast->function = (StepFunction)(uintptr_t)fields[0];
+        fast->state = (double *)(uintptr_t)fields[1];
+        fast->references = (int64_t *)(uintptr_t)fields[2];
+        fast->scratch = (double *)(uintptr_t)fields[3];
+        fast->model = (double *)(uintptr_t)fields[4];
+        fast->waves = (double *)(uintptr_t)fields[5];
+        fast->n_waves = fields[6];
+        fast->coefficients = (double *)(uintptr_t)fields[7];
+        fast->flow = (double *)(uintptr_t)fields[8];
+        fast->phases = (double *)(uintptr_t)fields[9];
+        fast->next_phases = (double *)(uintptr_t)fields[10];
+        fast->work = (double *)(uintptr_t)fields[11];
+        fast->clock = (double *)(uintptr_t)fields[12];
+        fast->max_step = max_step;
+    }
+    if (python.ErrOccurred() != NULL) python.ErrClear();
+    free(data);
+}
+
+/* A step by the compiled function alone; STATUS_OK, or -1 when Python must
+ * take it (a refusal, whose message the Python step writes). The same
+ * arithmetic as the plant's advance(). */
+static int fast_step(Slave *slave, double time, double step)
+{
+    FastStep *fast = &slave->fast_step;
+    if (!(step > 0.0) || !isfinite(step)) return -1;
+    double clock = *fast->clock;
+    double start = fabs(time - clock) <= 1e-9 * fmax(1.0, fabs(time)) ? clock : time;
+    double parts = ceil(step / fast->max_step - 1e-9);
+    int64_t substeps = parts < 1.0 ? 1 : (int64_t)parts;
+    double end = start + step;
+    int64_t outcome = fast->function(start, end, step / (double)substeps, substeps, fast->state,
+                                     slave->reals, slave->n, fast->references, fast->scratch,
+                                     fast->model, fast->waves, fast->n_waves,
+                                     fast->coefficients, fast->flow, fast->phases,
+                                     fast->next_phases, fast->work);
+    if (outcome != 0) return -1;
+    *fast->clock = end;
+    return STATUS_OK;
+}
+
 static int read_layout(Slave *slave)
 {
     size_t n_types = 0, n_causalities = 0, n_names = 0;
@@ -331,6 +384,7 @@ int slave_exit_initialization(Slave *slave)
     PyGILState_STATE gil = python.GILStateEnsure();
     status = call_status(slave, "exit_initialization", NULL);
     read_fast_outputs(slave);
+    read_fast_step(slave);
     python.GILStateRelease(gil);
     slave->mode = MODE_STEP;
     slave->dirty = 0;
@@ -394,6 +448,11 @@ int slave_do_step(Slave *slave, double time, double step)
         return STATUS_ERROR;
     }
     if (slave->stateless) return stateless_step(slave, time, step);
+    if (slave->fast_step.function != NULL && !slave->failed &&
+        fast_step(slave, time, step) == STATUS_OK) {
+        slave->time = time + step;
+        return STATUS_OK;
+    }
     WITH_GIL(call_status(slave, "do_step", "(dd)", time, step));
     if (status <= STATUS_WARNING) slave->time = time + step;
     return status;
@@ -412,6 +471,7 @@ int slave_reset(Slave *slave)
     int status;
     WITH_GIL(call_status(slave, "reset", NULL));
     memset(&slave->fast, 0, sizeof(slave->fast));
+    memset(&slave->fast_step, 0, sizeof(slave->fast_step));
     slave->failed = 0;
     slave->mode = MODE_INSTANTIATED;
     slave->dirty = 1;
@@ -527,6 +587,7 @@ int slave_set_state(Slave *slave, void *state)
         slave->time = read_time(slave);
         slave->failed = int_attribute(slave, "failed") == 1;
         read_fast_outputs(slave);
+        read_fast_step(slave);
     }
     python.GILStateRelease(gil);
     if (slave->mode == MODE_INITIALIZATION || slave->mode == MODE_INSTANTIATED)

@@ -29,6 +29,24 @@ typedef struct Slave Slave;
 typedef int64_t (*LawFunction)(int64_t kernel, double *gains, int64_t n_gains, double *values,
                                int64_t n_values, int64_t *references, int64_t n_inputs);
 
+/* The plant's compiled step, called without Python (see FastPlant.native_step). */
+typedef int64_t (*StepFunction)(double t, double t_end, double step, int64_t substeps,
+                                double *state, double *values, int64_t n_values,
+                                int64_t *references, double *scratch, double *model,
+                                double *waves, int64_t n_waves, double *coefficients,
+                                double *flow, double *phases, double *next_phases, double *work);
+
+typedef struct {
+    StepFunction function; /* NULL: step through Python */
+    double *state;
+    int64_t *references;
+    double *scratch, *model, *waves;
+    int64_t n_waves;
+    double *coefficients, *flow, *phases, *next_phases, *work;
+    double *clock;         /* the slave's own end of the last step */
+    double max_step;
+} FastStep;
+
 typedef struct {
     LawFunction function;  /* NULL: update the outputs through Python */
     int64_t kernel;
@@ -61,6 +79,7 @@ struct Slave {
     int failed;            /* initialization failed: every step is refused */
     int dirty;             /* values set since the outputs were last brought up to date */
     FastOutputs fast;
+    FastStep fast_step;
     int mode;
     double time;
 };

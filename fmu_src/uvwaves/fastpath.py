@@ -28,11 +28,11 @@ try:
 except ImportError:  # the fallback: the same code, interpreted
     numba = None
 
-__all__ = ["COMPILED", "FastPlant", "FastLaw", "ensure_compiled", "simulate_compiled", "STEP_OK", "STEP_BAD_INPUT",
-           "STEP_NOT_FINITE", "STEP_BROACHED"]
+__all__ = ["COMPILED", "FastPlant", "FastLaw", "ensure_compiled", "simulate_compiled",
+           "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE", "STEP_BROACHED"]
 
-#: True when the kernel is compiled by numba.
-COMPILED = numba is not None
+#: True when the kernel is compiled by numba (not with NUMBA_DISABLE_JIT set).
+COMPILED = numba is not None and not numba.config.DISABLE_JIT
 #: Outcomes of FastPlant.step.
 STEP_OK, STEP_BAD_INPUT, STEP_NOT_FINITE, STEP_BROACHED = 0, 1, 2, 3
 if COMPILED:
@@ -571,8 +571,8 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
     ``scratch`` (new state, outputs and clearance, flow: 13 + 20 + 13) and
     ``next_base``. ``flow`` (13, then the point x, y, z, t it belongs to) and
     ``base`` hold the seaway's flow and the components' phases at the start,
-    computed here when they belong to another point; on success ``next_base``
-    holds the phases at the end (the caller swaps the two).
+    computed here when they belong to another point; on success ``base``
+    moves on to the end too (``next_base`` is scratch).
     """
     control = np.empty(3)
     for i in range(3):
@@ -603,6 +603,7 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
         state[i] = new[i]
         flow[i] = new_flow[i]
     flow[13], flow[14], flow[15], flow[16] = new[0], new[1], new[2], t_end
+    base[:, :] = next_base
     for i in range(19):
         values[references[3 + i]] = out[i]
     return 0
@@ -676,7 +677,7 @@ class FastLaw:
         int64 n_values, int64 *references, int64 n_inputs)`` (the same as
         :meth:`update`, 1 for a non-finite input) and the arrays' addresses,
         valid while this object lives. None without numba."""
-        function = _control_cfunc()
+        function = _cfunc("control")
         if function is None:
             return None
         return (function.address, self.kernel, self.gains.ctypes.data, len(self.gains),
@@ -688,24 +689,43 @@ def _control_entry(kernel, gains, n_gains, values, n_values, references, n_input
                     numba.carray(references, n_inputs + 3), n_inputs)
 
 
+def _step_entry(t, t_end, step, substeps, state, values, n_values, references, scratch, model,
+                waves, n_waves, coefficients, flow, phases, next_phases, work):
+    return _step(t, t_end, step, substeps, numba.carray(state, 13),
+                 numba.carray(values, n_values), numba.carray(references, 22),
+                 numba.carray(scratch, 46), numba.carray(model, _PACKED_SIZE),
+                 numba.carray(waves, (8, n_waves)), numba.carray(coefficients, (12, n_waves)),
+                 numba.carray(flow, 17), numba.carray(phases, (4, n_waves)),
+                 numba.carray(next_phases, (4, n_waves)), numba.carray(work, (4, n_waves)))
+
+
 _cfuncs = {}
 
 
-def _control_cfunc():
-    """:func:`_control` as a C function (numba cfunc), made on first use so that
-    importing the package stays cheap."""
+def _cfunc(name):
+    """:func:`_control` ("control") or :func:`_step` ("step") as a C function
+    (a numba cfunc), made on first use so that importing the package stays cheap."""
     if not COMPILED:
         return None
-    if "control" not in _cfuncs:
+    if name not in _cfuncs:
         types = numba.types
-        signature = types.int64(types.int64, types.CPointer(types.float64), types.int64,
-                                types.CPointer(types.float64), types.int64,
-                                types.CPointer(types.int64), types.int64)
+        real, integer = types.float64, types.int64
+        pointer, integers = types.CPointer(types.float64), types.CPointer(types.int64)
+        entry, signature = {
+            "control": (_control_entry, types.int64(integer, pointer, integer, pointer, integer,
+                                                    integers, integer)),
+            "step": (_step_entry, types.int64(real, real, real, integer, pointer, pointer,
+                                              integer, integers, pointer, pointer, pointer,
+                                              integer, pointer, pointer, pointer, pointer,
+                                              pointer)),
+        }[name]
         try:
-            _cfuncs["control"] = numba.cfunc(signature, cache=True, nopython=True)(_control_entry)
+            _cfuncs[name] = numba.cfunc(signature, cache=True, nopython=True)(entry)
         except RuntimeError:   # no cache folder numba can use
-            _cfuncs["control"] = numba.cfunc(signature, nopython=True)(_control_entry)
-    return _cfuncs["control"]
+            _cfuncs[name] = numba.cfunc(signature, nopython=True)(entry)
+        except Exception:      # cannot be compiled here: callers keep the Python path
+            _cfuncs[name] = None
+    return _cfuncs[name]
 
 
 def _pack_model(model):
@@ -823,9 +843,25 @@ class FastPlant:
         outcome = _step(t, t_end, step, substeps, state, values, references, self.scratch,
                         self.model, self.waves, self.coefficients, self._flow, self._phases,
                         self._next_phases, self._work)
-        if outcome == STEP_OK:
-            self._phases, self._next_phases = self._next_phases, self._phases
         return outcome
+
+    def native_step(self, state, references):
+        """:meth:`step` for a caller in C: ``(address, pointers...)`` for
+        ``int64 f(double t, double t_end, double step, int64 substeps,
+        double *state, double *values, int64 n_values, int64 *references,
+        double *scratch, double *model, double *waves, int64 n_waves,
+        double *coefficients, double *flow, double *phases, double *next_phases,
+        double *work)`` and the addresses of this plant's arrays in that order
+        (``state`` and ``references`` as given; ``values`` is the caller's),
+        valid while this object and those arrays live. None without numba."""
+        function = _cfunc("step")
+        if function is None or not self.compiled:
+            return None
+        data = [array.ctypes.data for array in (state, references, self.scratch, self.model,
+                                                self.waves)]
+        return (function.address, *data, self.waves.shape[1],
+                *[array.ctypes.data for array in (self.coefficients, self._flow, self._phases,
+                                                  self._next_phases, self._work)])
 
     def _step_reference(self, t, t_end, state, step, substeps, values, references):
         control = values[references[:3]]
@@ -909,12 +945,13 @@ def _exercise_plant(model, seaway_type, initial_state):
     state = initial_state()
     plant.outputs(0.0, state)
     plant.step(0.0, 0.01, state, 0.01, 1, np.zeros(22), np.arange(22))
+    _cfunc("step")
 
 
 def _exercise_laws(model, seaway_type, initial_state):
     for law in (DepthHeadingPD(), DepthHeadingFeedforward()):
         FastLaw(law, np.arange(len(law.inputs) + 3)).update(np.ones(len(law.inputs) + 3))
-    _control_cfunc()
+    _cfunc("control")
 
 
 def _exercise_simulate(model, seaway_type, initial_state):

@@ -176,6 +176,16 @@ class NativeSlave:
         return struct.pack("<6q", *native) if native else b""
 
     @property
+    def fast_step(self):
+        """For a slave that can step without Python (the plant): its C function,
+        arrays, clock and max_step (13 int64, one double: ``native_step`` of the
+        slave); empty otherwise."""
+        native = getattr(self.slave, "native_step", None)
+        fields = (native() if native is not None and self.slave.initialized
+                  and self.slave.failure is None else None)
+        return struct.pack("<13qd", *fields) if fields else b""
+
+    @property
     def failed(self):
         """1 when initialization failed (every step is refused)."""
         return int(self.slave.failure is not None)
