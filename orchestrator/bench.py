@@ -11,8 +11,8 @@ ratios come from one run of a shared, noisy machine:
   natural-seaway case, 60 s at 0.01 s (its compiled path);
 * ``cosim_rtf``, ``cosim_step_us`` - the same case co-simulated through the
   UnderwaterVehicle and DepthHeadingPD FMUs by the fmpy master at h = 0.01 s
-  with max_step = 0.01 s (no recording), per step in steady state: the
-  difference of a 2T and a T run over T (start-up is its own figure);
+  with max_step = 0.01 s (no recording), per step in steady state: timed
+  from the tenth of the run to its end (start-up is its own figure);
 * ``empty_step_us`` - the same master loop over two FMUs with the same
   variables whose step does nothing (EmptyPlant, EmptyController);
 * ``waves_1000_over_15`` - the co-simulation's step cost with 1000 wave
@@ -76,24 +76,25 @@ def _median_time(function, repeats):
     return statistics.median(times)
 
 
-def _cosim_seconds(scenario, fmu_dir):
-    paths, _, connections, record = prepare(scenario, fmu_dir)
+def _step_seconds(scenario, fmu_dir, repeats):
+    """Steady-state wall time per communication step: the time from the tenth
+    of the run to its end over the steps in between (start-up excluded),
+    median over ``repeats`` runs after a warm-up."""
+    paths, _, connections, _ = prepare(scenario, fmu_dir)
+    first = max(1, scenario.n_steps // 10)
 
-    def run():
-        result = cosimulate(scenario, paths, connections, [], None, None)
+    def one_run():
+        stamps = {}
+
+        def progress(done, total):
+            if done == first or done == total:
+                stamps[done] = time.perf_counter()
+        result = cosimulate(scenario, paths, connections, [], None, progress)
         if result.status != "ok":
             raise RuntimeError(f"benchmark run stopped: {result.message}")
-    return run
-
-
-def _step_seconds(scenario, fmu_dir, repeats):
-    """Steady-state wall time per communication step: runs of T and 2T, so that
-    instantiation, initialization and freeing cancel."""
-    long = scenario.with_overrides(experiment={"stop": scenario.start
-                                               + 2 * (scenario.stop - scenario.start)})
-    short_time = _median_time(_cosim_seconds(scenario, fmu_dir), repeats)
-    long_time = _median_time(_cosim_seconds(long, fmu_dir), repeats)
-    return (long_time - short_time) / (long.n_steps - scenario.n_steps)
+        return (stamps[scenario.n_steps] - stamps[first]) / (scenario.n_steps - first)
+    one_run()
+    return statistics.median(one_run() for _ in range(repeats))
 
 
 _RUN = """
