@@ -73,7 +73,6 @@ class UnderwaterVehicle(AdapterSlave):
         self.seaway = seaway
         self.plant = FastPlant(self.model, seaway)
         self.max_step_value = require_positive("max_step", self.max_step)
-        self._output_references = self.references(OUTPUT_NAMES)
         self._step_references = self.references(
             ("thrust", "fin_pitch_moment", "fin_yaw_moment") + OUTPUT_NAMES).astype(np.int64)
         self._clock = np.zeros(1)
@@ -97,7 +96,7 @@ class UnderwaterVehicle(AdapterSlave):
 
     def _set_outputs(self, values):
         # the last value is the hull's clearance below the surface, no output
-        self.reals[self._output_references] = values[:len(OUTPUT_NAMES)]
+        self.reals[self._step_references[3:]] = values[:len(OUTPUT_NAMES)]
 
     def advance(self, time, step):
         if not (step > 0.0 and math.isfinite(step)):

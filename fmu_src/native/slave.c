@@ -134,56 +134,57 @@ static long int_attribute(Slave *slave, const char *name)
     return result;
 }
 
-/* The bridge's fast_outputs (six int64), or none; called with the GIL after
- * anything that may rebuild the law (initialization, FMU state, reset). */
-static void read_fast_outputs(Slave *slave)
+/* Copy the bridge's bytes attribute ``name`` into ``target`` when it has
+ * exactly ``size`` bytes; 0 when it does (an empty or other one: -1). Called
+ * with the GIL after anything that may rebuild what it describes
+ * (initialization, FMU state, reset). */
+static int read_packed(Slave *slave, const char *name, void *target, size_t size)
 {
-    size_t size = 0;
-    int64_t fields[6];
-    char *data = bytes_attribute(slave, "fast_outputs", &size);
-    memset(&slave->fast, 0, sizeof(slave->fast));
-    if (data != NULL && size == sizeof(fields)) {
-        memcpy(fields, data, sizeof(fields));
-        slave->fast.function = (LawFunction)(uintptr_t)fields[0];
-        slave->fast.kernel = fields[1];
-        slave->fast.gains = (double *)(uintptr_t)fields[2];
-        slave->fast.n_gains = fields[3];
-        slave->fast.references = (int64_t *)(uintptr_t)fields[4];
-        slave->fast.n_inputs = fields[5];
-    }
+    size_t length = 0;
+    char *data = bytes_attribute(slave, name, &length);
+    int found = data != NULL && length == size;
+    if (found) memcpy(target, data, size);
     if (python.ErrOccurred() != NULL) python.ErrClear();
     free(data);
+    return found ? 0 : -1;
 }
 
-/* The bridge's fast_step, or none (like read_fast_outputs). */
+/* The bridge's fast_outputs (six int64; see FastLaw.native), or none. */
+static void read_fast_outputs(Slave *slave)
+{
+    int64_t fields[6];
+    memset(&slave->fast, 0, sizeof(slave->fast));
+    if (read_packed(slave, "fast_outputs", fields, sizeof(fields)) != 0) return;
+    slave->fast.function = (LawFunction)(uintptr_t)fields[0];
+    slave->fast.kernel = fields[1];
+    slave->fast.gains = (double *)(uintptr_t)fields[2];
+    slave->fast.n_gains = fields[3];
+    slave->fast.references = (int64_t *)(uintptr_t)fields[4];
+    slave->fast.n_inputs = fields[5];
+}
+
+/* The bridge's fast_step (13 int64 and a double; see native_step), or none. */
 static void read_fast_step(Slave *slave)
 {
-    size_t size = 0;
-    int64_t fields[13];
-    double max_step;
-    char *data = bytes_attribute(slave, "fast_step", &size);
+    struct { int64_t fields[13]; double max_step; } packed;
     FastStep *fast = &slave->fast_step;
     memset(fast, 0, sizeof(*fast));
-    if (data != NULL && size == sizeof(fields) + sizeof(double)) {
-        memcpy(fields, data, sizeof(fields));
-        memcpy(&max_step, data + sizeof(fields), sizeof(double));
-        fast->function = (StepFunction)(uintptr_t)fields[0];
-        fast->state = (double *)(uintptr_t)fields[1];
-        fast->references = (int64_t *)(uintptr_t)fields[2];
-        fast->scratch = (double *)(uintptr_t)fields[3];
-        fast->model = (double *)(uintptr_t)fields[4];
-        fast->waves = (double *)(uintptr_t)fields[5];
-        fast->n_waves = fields[6];
-        fast->coefficients = (double *)(uintptr_t)fields[7];
-        fast->flow = (double *)(uintptr_t)fields[8];
-        fast->phases = (double *)(uintptr_t)fields[9];
-        fast->next_phases = (double *)(uintptr_t)fields[10];
-        fast->work = (double *)(uintptr_t)fields[11];
-        fast->clock = (double *)(uintptr_t)fields[12];
-        fast->max_step = max_step;
-    }
-    if (python.ErrOccurred() != NULL) python.ErrClear();
-    free(data);
+    if (read_packed(slave, "fast_step", &packed, sizeof(packed)) != 0) return;
+    int64_t *fields = packed.fields;
+    fast->function = (StepFunction)(uintptr_t)fields[0];
+    fast->state = (double *)(uintptr_t)fields[1];
+    fast->references = (int64_t *)(uintptr_t)fields[2];
+    fast->scratch = (double *)(uintptr_t)fields[3];
+    fast->model = (double *)(uintptr_t)fields[4];
+    fast->waves = (double *)(uintptr_t)fields[5];
+    fast->n_waves = fields[6];
+    fast->coefficients = (double *)(uintptr_t)fields[7];
+    fast->flow = (double *)(uintptr_t)fields[8];
+    fast->phases = (double *)(uintptr_t)fields[9];
+    fast->next_phases = (double *)(uintptr_t)fields[10];
+    fast->work = (double *)(uintptr_t)fields[11];
+    fast->clock = (double *)(uintptr_t)fields[12];
+    fast->max_step = packed.max_step;
 }
 
 /* A step by the compiled function alone; STATUS_OK, or -1 when Python must

@@ -41,7 +41,6 @@ if COMPILED:
 
 # Layout of the packed vehicle constants (see _pack_model).
 _FLUID = 0          # (M_f + Mbar), 6 x 6 row-major
-_FINITE_DEPTH = 36  # 1.0 when the water has a finite depth
 _SEMI_AXES = 37     # hull semi-axes a, b, c
 _SLOPE = 40         # sum of A k over the wave components: the steepest surface slope
 _K_MAX = 41         # largest wavenumber and frequency of the components
@@ -378,19 +377,23 @@ def _derivative_in_flow(s, control, out, model, flow):
 
 
 @_jit
+def _euler_angles(rot):
+    """ZYX Euler angles (phi, theta, psi) of a rotation (euler_from_rotation)."""
+    return (math.atan2(rot[7], rot[8]), -math.asin(min(1.0, max(-1.0, rot[6]))),
+            math.atan2(rot[3], rot[0]))
+
+
+@_jit
 def _commands(law, gains, s, flow, inputs, control):
     """The commands of law number ``law`` (see _law) at the state ``s`` with the
     seaway's ``flow`` there, into ``control``; ``inputs`` is scratch (12)."""
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation(s[3], s[4], s[5], s[6])
+    rot = _rotation(s[3], s[4], s[5], s[6])
     inputs[0] = s[2]
-    inputs[1] = math.atan2(r21, r22)                     # euler_from_rotation
-    inputs[2] = -math.asin(min(1.0, max(-1.0, r20)))
-    inputs[3] = math.atan2(r10, r00)
+    inputs[1], inputs[2], inputs[3] = _euler_angles(rot)
     inputs[4] = s[11]
     inputs[5] = s[12]
     if law == 1:
-        fu, fv, fw, du, dv, dw, _ = _body_flow((r00, r01, r02, r10, r11, r12, r20, r21, r22),
-                                               flow, s[7], s[8], s[9], s[10], s[11], s[12])
+        fu, fv, fw, du, dv, dw, _ = _body_flow(rot, flow, s[7], s[8], s[9], s[10], s[11], s[12])
         inputs[6], inputs[7], inputs[8] = fu, fv, fw
         inputs[9], inputs[10], inputs[11] = du, dv, dw
     commands = _law(law, gains, inputs)
@@ -525,9 +528,7 @@ def _outputs(t, s, out, model, waves, coefficients, flow_out, phases_out):
         flow_out[i] = flow[i]
     fu, fv, fw, du, dv, dw, _ = _body_flow(rot, flow, u, v, w, p, q, r)
     out[0], out[1], out[2] = s[0], s[1], s[2]
-    out[3] = math.atan2(r21, r22)                          # euler_from_rotation
-    out[4] = -math.asin(min(1.0, max(-1.0, r20)))
-    out[5] = math.atan2(r10, r00)
+    out[3], out[4], out[5] = _euler_angles(rot)
     for i in range(6):
         out[6 + i] = s[7 + i]
     elevation = flow[12]
@@ -768,9 +769,8 @@ class FastPlant:
         self.waves[0], self.waves[1] = seaway._kx, seaway._ky
         self.waves[2], self.waves[3], self.waves[4] = (seaway.frequency, seaway.phase,
                                                        seaway.wavenumber)
-        self.waves[6] = 1.0
+        self.waves[6] = 1.0   # deep water: no bottom image (reflection 0), norm 1
         if not math.isinf(seaway.water_depth):
-            self.model[_FINITE_DEPTH] = 1.0
             self.waves[5], self.waves[6] = seaway._bottom_reflection, seaway._finite_norm
         self.coefficients = np.ascontiguousarray(np.vstack((
             seaway._coef_hc, seaway._coef_vs, seaway._coef_hs[:2], seaway._coef_hs[2:6],
@@ -840,10 +840,9 @@ class FastPlant:
         """
         if not self.compiled:
             return self._step_reference(t, t_end, state, step, substeps, values, references)
-        outcome = _step(t, t_end, step, substeps, state, values, references, self.scratch,
-                        self.model, self.waves, self.coefficients, self._flow, self._phases,
-                        self._next_phases, self._work)
-        return outcome
+        return _step(t, t_end, step, substeps, state, values, references, self.scratch,
+                     self.model, self.waves, self.coefficients, self._flow, self._phases,
+                     self._next_phases, self._work)
 
     def native_step(self, state, references):
         """:meth:`step` for a caller in C: ``(address, pointers...)`` for
