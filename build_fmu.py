@@ -68,10 +68,12 @@ def _package_files(package, fmi):
                   if package != "uvwaves_fmi" or path.name not in unused)
 
 
-def source_tag(script, fmi=2):
-    """Hash of everything an FMU bundles: its script, both packages, the FMI
-    version and the version of the pythonfmu package that builds it."""
+def source_tag(script, fmi=2, extra=""):
+    """Hash of everything an FMU bundles: its script (and ``extra`` text added
+    to it), both packages, the FMI version and the version of the pythonfmu
+    package that builds it."""
     digest = hashlib.sha256(f"FMI {fmi} {metadata.version(VERSIONS[fmi][0])}".encode())
+    digest.update(extra.encode())
     native = sorted(NATIVE.glob("*.[ch]")) + [NATIVE / PYTHON_CONFIG_SCRIPT]
     for path in [SOURCE / script] + [f for p in PACKAGES for f in _package_files(p, fmi)] + native:
         digest.update(path.relative_to(SOURCE).as_posix().encode())
@@ -164,8 +166,8 @@ def _finish_archive(built, final, package, tag, native, extra):
                            "FMU's bundled copy instead of the installed package?")
 
 
-def _script_text(model_identifier, script, tag, fmi):
-    text = _rename_imports((SOURCE / script).read_text(), tag)
+def _script_text(model_identifier, script, tag, fmi, extra=""):
+    text = _rename_imports((SOURCE / script).read_text() + extra, tag)
     # The tag becomes a class attribute of the slave: its GUID and version. For
     # FMI 3.0 the class line also names Fmi3Slave, which pythonfmu3's loader and
     # builder look for in the source text.
@@ -180,11 +182,41 @@ def _script_text(model_identifier, script, tag, fmi):
     return text
 
 
-def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True):
+def vehicle_class(vehicle_file):
+    """``(model identifier, source text)`` of the plant class for a vehicle
+    file: a subclass of UnderwaterVehicle holding the file's tables and its
+    hull coefficients', appended to the plant's script."""
+    from uvwaves.vehicle_file import (VehicleFileError, coefficients_path, load_vehicle,
+                                      read_vehicle_file)
+    vehicle = load_vehicle(vehicle_file)   # checks the file (and its coefficients)
+    if vehicle.name in FMUS or vehicle.name in BENCHMARK_FMUS:
+        raise VehicleFileError(f"{vehicle_file}: key 'name' = {vehicle.name!r} is not allowed: it is "
+                         "the name of one of the project's FMUs")
+    data = read_vehicle_file(vehicle_file)
+    sidecar = coefficients_path(vehicle_file, data)
+    coefficients = read_vehicle_file(sidecar) if sidecar is not None and sidecar.exists() else None
+    description = "uvwaves plant: " + data.get("description", vehicle.name)
+    return vehicle.name, (
+        f"\n\nclass {vehicle.name}(UnderwaterVehicle):\n"
+        f"    VEHICLE_FILE = {data!r}\n"
+        f"    HULL_COEFFICIENTS = {coefficients!r}\n"
+        f"    VARIABLES = plant_variables(vehicle_from_mapping(VEHICLE_FILE, HULL_COEFFICIENTS))\n"
+        f"    description = {description!r}\n")
+
+
+def vehicle_tag(vehicle_file, fmi=2):
+    """The source tag of the plant FMU for a vehicle file (see source_tag)."""
+    _, extra = vehicle_class(vehicle_file)
+    return source_tag(FMUS["UnderwaterVehicle"], fmi, extra)
+
+
+def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=None):
     """Build one FMU (FMI version ``fmi``) under ``dest``; returns its path.
 
     ``native=False`` keeps pythonfmu's Linux binary (as happens, with a
-    one-line note, where no C compiler is found).
+    one-line note, where no C compiler is found). With ``vehicle`` (a vehicle
+    file) the plant is built for that vehicle, named after it; then
+    ``model_identifier`` is ignored.
     """
     if fmi == 3:
         from pythonfmu3.builder import FmuBuilder
@@ -192,17 +224,22 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True):
     else:
         from pythonfmu.builder import FmuBuilder
         options = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True)
-    script = {**FMUS, **BENCHMARK_FMUS}[model_identifier]
-    tag = source_tag(script, fmi)
+    extra = ""
+    if vehicle is not None:
+        model_identifier, extra = vehicle_class(vehicle)
+        script = FMUS["UnderwaterVehicle"]
+    else:
+        script = {**FMUS, **BENCHMARK_FMUS}[model_identifier]
+    tag = source_tag(script, fmi, extra)
     final = fmu_path(model_identifier, dest, fmi)
     final.parent.mkdir(parents=True, exist_ok=True)
     library = compile_native(fmi, pathlib.Path(dest) / ".native") if native else None
     if native and library is None:
         print(f"{model_identifier}: no C compiler found (set CC); using pythonfmu's Linux binary, "
               "which native hosts cannot load", file=sys.stderr)
-    extra = {}
+    resources = {}
     if library is not None:
-        extra = {f"resources/{PYTHON_CONFIG}": python_description(),
+        resources = {f"resources/{PYTHON_CONFIG}": python_description(),
                  f"resources/{PYTHON_CONFIG_SCRIPT}": (NATIVE / PYTHON_CONFIG_SCRIPT).read_bytes(),
                  f"resources/{BRIDGE}": f"uvwaves_fmi_{tag}.native\n"}
     with tempfile.TemporaryDirectory(prefix="uvwaves_fmu_") as temp:
@@ -217,7 +254,7 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True):
         (temp / "src" / f"uvwaves_fmi_{tag}" / "target.py").write_text(
             f'"""Written by build_fmu.py."""\n\nFMI_VERSION = {fmi}\n')
         script_copy = temp / f"{pathlib.Path(script).stem}_{tag}.py"
-        script_copy.write_text(_script_text(model_identifier, script, tag, fmi))
+        script_copy.write_text(_script_text(model_identifier, script, tag, fmi, extra))
         added_path = str(temp / "src")
         sys.path.insert(0, added_path)
         # An FMU of the same sources loaded in this process has put modules of
@@ -229,7 +266,7 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True):
         try:
             built = FmuBuilder.build_FMU(script_copy, dest=temp / f"{model_identifier}.fmu",
                                          project_files=project, **options)
-            _finish_archive(built, final, VERSIONS[fmi][0], tag, library, extra)
+            _finish_archive(built, final, VERSIONS[fmi][0], tag, library, resources)
         finally:
             # The builder imports the script; leave this process as it was.
             for name in set(sys.modules) - before:
@@ -257,8 +294,17 @@ def main(argv=None):
                         help=f"output folder (default {DEFAULT_DEST.relative_to(HERE)})")
     parser.add_argument("--fmi", type=int, choices=(2, 3), default=2,
                         help="2: FMI 2.0 only (default); 3: FMI 3.0 as well, into DEST/fmi3/")
+    parser.add_argument("--vehicle", default=None,
+                        help="build only the plant, for this vehicle file (named after it)")
     arguments = parser.parse_args(argv)
-    for (name, version), path in build_all(arguments.dest, arguments.fmi).items():
+    if arguments.vehicle is not None:
+        built = {}
+        for version in ((2, 3) if arguments.fmi == 3 else (2,)):
+            path = build_one(None, arguments.dest, version, vehicle=arguments.vehicle)
+            built[(path.stem, version)] = path
+    else:
+        built = build_all(arguments.dest, arguments.fmi)
+    for (name, version), path in built.items():
         print(f"{name} (FMI {version}.0): {path} ({path.stat().st_size / 1024:.0f} kB)")
     return 0
 

@@ -1,7 +1,8 @@
 """UnderwaterVehicle: the wave-plus-vehicle plant as an FMI 2.0 co-simulation FMU.
 
 A thin adapter from FMI variables to :mod:`uvwaves`: the parameters build a
-:class:`uvwaves.VehicleParameters` and a :class:`uvwaves.Seaway`, and each
+:class:`uvwaves.VehicleParameters` (or tune the vehicle of a vehicle file, for
+a plant built with ``uvwaves build --vehicle``) and a :class:`uvwaves.Seaway`, and each
 communication step integrates :class:`uvwaves.VehicleModel` with RK4 in
 ``ceil(h / max_step)`` equal substeps, the inputs held over the step.
 """
@@ -14,8 +15,10 @@ from uvwaves import Seaway, VehicleModel, VehicleParameters, initial_state
 from uvwaves.dynamics import OUTPUT_NAMES
 from uvwaves.fastpath import STEP_BAD_INPUT, STEP_BROACHED, STEP_OK, FastPlant, ensure_compiled
 from uvwaves.validation import require_choice, require_nonnegative, require_positive
+from uvwaves.vehicle_file import vehicle_from_mapping
 from uvwaves_fmi import AdapterSlave
-from uvwaves_fmi.interfaces import CALM, JONSWAP, PIERSON_MOSKOWITZ, PLANT_VARIABLES, REGULAR
+from uvwaves_fmi.interfaces import (CALM, JONSWAP, PIERSON_MOSKOWITZ, PLANT_VARIABLES, REGULAR,
+                                    plant_variables)
 
 _VEHICLE_FIELDS = ("mass", "length", "beam", "draft", "rho", "g", "r_cm", "r_sp", "cd0", "cd1",
                    "cl_alpha", "roll_damping", "pitch_damping", "yaw_damping", "fin_moment_limit")
@@ -28,6 +31,30 @@ class UnderwaterVehicle(AdapterSlave):
     description = "Underwater vehicle in ocean waves (Battista & Woolsey), uvwaves plant"
     author = "uvwaves"
     start_time = 0.0
+    #: A vehicle file's tables and its hull coefficients' (a plant built for a
+    #: vehicle file: ``build_fmu.build_vehicle``); None: the paper's vehicle.
+    VEHICLE_FILE = None
+    HULL_COEFFICIENTS = None
+
+    @classmethod
+    def file_vehicle(cls):
+        """The vehicle of VEHICLE_FILE, before the host's parameters."""
+        return vehicle_from_mapping(cls.VEHICLE_FILE, cls.HULL_COEFFICIENTS,
+                                    where=f"the vehicle of {cls.__name__}")
+
+    def _vehicle_model(self):
+        if self.VEHICLE_FILE is None:
+            self.vehicle = VehicleParameters(**{name: float(getattr(self, name))
+                                                for name in _VEHICLE_FIELDS})
+            return VehicleModel.from_parameters(self.vehicle)
+        base = self.file_vehicle()
+        self.vehicle = base.tuned(
+            mass=self.mass, rho=self.rho, g=self.g,
+            center_of_mass=(base.center_of_mass[0], base.center_of_mass[1], self.r_cm),
+            r_sp=self.r_sp, cd0=self.cd0, cd1=self.cd1, cl_alpha=self.cl_alpha,
+            damping=(self.roll_damping, self.pitch_damping, self.yaw_damping),
+            fin_moment_limit=self.fin_moment_limit)
+        return VehicleModel.from_vehicle(self.vehicle)
 
     def _make_seaway(self):
         model = require_choice("wave_model", int(self.wave_model), (CALM, REGULAR,
@@ -67,9 +94,7 @@ class UnderwaterVehicle(AdapterSlave):
                                             self.max_step_value)
 
     def _build(self, seaway):
-        self.vehicle = VehicleParameters(**{name: float(getattr(self, name))
-                                            for name in _VEHICLE_FIELDS})
-        self.model = VehicleModel.from_parameters(self.vehicle)
+        self.model = self._vehicle_model()
         self.seaway = seaway
         self.plant = FastPlant(self.model, seaway)
         self.max_step_value = require_positive("max_step", self.max_step)
@@ -139,3 +164,4 @@ class UnderwaterVehicle(AdapterSlave):
                            wave["water_depth"], wave["gravity"]))
         self.state = np.array(state["state"], dtype=float)
         self.time = state["time"]
+

@@ -1,11 +1,12 @@
 """The ``uvwaves`` command line.
 
 =====================  ===============================================================
-``build``              build the FMUs into the build folder
+``build``              build the FMUs into the build folder (``--vehicle FILE``: a plant for it)
+``vehicle compute FILE``  hull coefficients of a vehicle file by BEM (capytaine)
 ``run SCENARIO``       co-simulate a scenario file: results.csv, run.json, plot.png
 ``plot RESULTS.csv``   redraw the plot of a run
 ``figures``            the paper's Figures 3, 4, 5, 7 and 8 as PNG files
-``compare-controllers``  RMS depth error of both controllers in both seaways
+``compare-controllers``  RMS depth error of both controllers in each seaway and vehicle
 ``simulate CASE``      a paper case in process with uvwaves.simulate (no FMI)
 ``verify``             the physics checks with their measured figures
 =====================  ===============================================================
@@ -195,12 +196,38 @@ def _run(scenario, out, arguments, label):
         progress.close()
 
 
+def _vehicle_file_errors(command):
+    """A vehicle command: a bad vehicle file (or no capytaine) ends in one line, status 2."""
+    def run(arguments):
+        from uvwaves.vehicle_file import VehicleFileError
+        try:
+            return command(arguments)
+        except (VehicleFileError, ImportError) as error:
+            print(f"uvwaves: {error}", file=sys.stderr)
+            return 2
+    return run
+
+
 def command_build(arguments):
     from .fmus import builder, fmu_directory
 
-    built = builder().build_all(arguments.dest or fmu_directory(), arguments.fmi)
+    dest = arguments.dest or fmu_directory()
+    if arguments.vehicle is not None:
+        versions = (2, 3) if arguments.fmi == 3 else (2,)
+        paths = [builder().build_one(None, dest, version, vehicle=arguments.vehicle)
+                 for version in versions]
+        built = {(path.stem, version): path for version, path in zip(versions, paths)}
+    else:
+        built = builder().build_all(dest, arguments.fmi)
     for (name, version), path in built.items():
         print(f"{name} (FMI {version}.0): {path} ({path.stat().st_size / 1024:.0f} kB)")
+    return 0
+
+
+def command_vehicle(arguments):
+    from .bem import compute_coefficients
+
+    compute_coefficients(arguments.file, report=print)
     return 0
 
 
@@ -259,37 +286,24 @@ def command_figures(arguments):
     return 0
 
 
-def rms_depth_error(outcome, start=20.0, stop=60.0):
-    """RMS of z - z_d over [start, stop] s of a run [m]."""
-    columns, _ = outcome.results()
-    depth_setpoint = outcome.record["setpoints"]["depth_setpoint"]
-    window = (columns["time"] >= start - 1e-9) & (columns["time"] <= stop + 1e-9)
-    return float(np.sqrt(np.mean((columns["plant.z"][window] - depth_setpoint) ** 2)))
-
-
 def command_compare_controllers(arguments):
-    from .figures import SCENARIOS
+    from .compare import CONTROLLERS, compare_controllers
 
-    out = pathlib.Path(arguments.out)
-    table = {}
-    for seaway in ("regular_wave", "natural_seaway"):
-        table[seaway] = {}
-        for controller, suffix in (("DepthHeadingPD", ""), ("DepthHeadingFeedforward", "_feedforward")):
-            name = f"{seaway}{suffix}"
-            outcome = _run(SCENARIOS / f"{name}.toml", out / name, arguments, name)
-            if not outcome.ok:
-                print(f"uvwaves: {name} stopped ({outcome.status}): {outcome.message}",
-                      file=sys.stderr)
-                return 1
-            table[seaway][controller] = rms_depth_error(outcome)
+    try:
+        table = compare_controllers(
+            lambda scenario, out, label: _run(scenario, out, arguments, label),
+            pathlib.Path(arguments.out))
+    except RuntimeError as error:
+        print(f"uvwaves: {error}", file=sys.stderr)
+        return 1
     if arguments.json:
         print(json.dumps(table))
         return 0
     print("RMS depth error over t in [20, 60] s [m]")
-    print(f"{'seaway':<16}{'DepthHeadingPD':>16}{'DepthHeadingFeedforward':>26}{'ratio':>8}")
-    for seaway, values in table.items():
-        pd, ff = values["DepthHeadingPD"], values["DepthHeadingFeedforward"]
-        print(f"{seaway:<16}{pd:>16.4f}{ff:>26.4f}{ff / pd:>8.3f}")
+    print(f"{'case':<26}{CONTROLLERS[0]:>16}{CONTROLLERS[1]:>26}{'ratio':>8}")
+    for case, values in table.items():
+        pd, ff = values[CONTROLLERS[0]], values[CONTROLLERS[1]]
+        print(f"{case:<26}{pd:>16.4f}{ff:>26.4f}{ff / pd:>8.3f}")
     return 0
 
 
@@ -388,7 +402,20 @@ def build_parser():
                                                      "folder, build/fmus or $UVWAVES_FMU_DIR)")
     build.add_argument("--fmi", type=int, choices=(2, 3), default=2,
                        help="2: FMI 2.0 (default); 3: FMI 3.0 as well, into DEST/fmi3/")
-    build.set_defaults(handler=command_build)
+    build.add_argument("--vehicle", default=None,
+                       help="build only a plant FMU, for this vehicle file (named after it)")
+    build.set_defaults(handler=_vehicle_file_errors(command_build))
+
+    vehicle = commands.add_parser("vehicle", help="vehicle files: compute hull coefficients",
+                                  description="Vehicle files (vehicles/*.toml).")
+    vehicle_commands = vehicle.add_subparsers(dest="vehicle_command", required=True)
+    compute = vehicle_commands.add_parser(
+        "compute", help="hull coefficients by BEM",
+        description="Mesh the hull, compute its displaced volume and unbounded-fluid added mass "
+                    "with capytaine at two mesh sizes (printed side by side, extrapolated), and "
+                    "write them to the coefficients file the vehicle file names.")
+    compute.add_argument("file", help="vehicle file, e.g. vehicles/remus100.toml")
+    compute.set_defaults(handler=_vehicle_file_errors(command_vehicle))
 
     run = commands.add_parser("run", help="co-simulate a scenario file",
                               description="Co-simulate a TOML scenario (building the FMUs when "

@@ -1,8 +1,9 @@
 """Finding and building the project's FMUs.
 
-A scenario names an FMU by path or by the name of one of the project's
+A scenario names an FMU by path, by the name of one of the project's
 FMUs (``UnderwaterVehicle.fmu``, or ``fmi3/UnderwaterVehicle.fmu`` for the
-FMI 3.0 build). Names resolve in the FMU build folder (``build/fmus/`` in
+FMI 3.0 build), or by a vehicle file (``../vehicles/remus100.toml``: the
+plant FMU built for that vehicle). Names resolve in the FMU build folder (``build/fmus/`` in
 the checkout, or ``$UVWAVES_FMU_DIR``); an FMU there is rebuilt when it is
 missing or was built from other sources than the checkout's (its
 modelDescription ``version`` is the hash of its sources).
@@ -14,7 +15,8 @@ import pathlib
 
 from fmpy import read_model_description
 
-__all__ = ["ROOT", "builder", "fmu_directory", "stale_fmus", "ensure_fmus", "resolve_fmu"]
+__all__ = ["ROOT", "builder", "fmu_directory", "stale_fmus", "ensure_fmus", "resolve_fmu",
+           "ensure_vehicle_fmu"]
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 _builder = None
@@ -61,16 +63,32 @@ def ensure_fmus(directory=None, names=None, fmi=2):
     return stale
 
 
+def ensure_vehicle_fmu(vehicle_file, directory=None, fmi=2):
+    """The plant FMU of a vehicle file in the build folder, built when missing
+    or built from other sources or another version of the file."""
+    directory = pathlib.Path(directory or fmu_directory())
+    build = builder()
+    name, _ = build.vehicle_class(vehicle_file)
+    path = build.fmu_path(name, directory, fmi)
+    if not path.exists() or read_model_description(path).version != build.vehicle_tag(
+            vehicle_file, fmi):
+        build.build_one(None, directory, fmi, vehicle=vehicle_file)
+    return path.resolve()
+
+
 def resolve_fmu(spec, base_directory, directory=None):
     """The FMU file for a scenario's ``fmu = ...`` value.
 
     An existing path (relative to the scenario's folder, then to the current
     folder) is used as it is; otherwise the name of a project FMU
     (``NAME.fmu``, or ``fmi3/NAME.fmu``) resolves in the build folder, built
-    first if needed. Raises ``FileNotFoundError``.
+    first if needed; a vehicle file (``*.toml``) gives its plant FMU
+    (:func:`ensure_vehicle_fmu`). Raises ``FileNotFoundError``.
     """
     for candidate in (pathlib.Path(base_directory) / spec, pathlib.Path(spec)):
         if candidate.is_file():
+            if candidate.suffix == ".toml":
+                return ensure_vehicle_fmu(candidate, directory)
             return candidate.resolve()
     relative = pathlib.PurePosixPath(spec)
     name = relative.name[:-4] if relative.name.endswith(".fmu") else relative.name

@@ -73,12 +73,14 @@ def test_compare_controllers_json(tmp_path, fmu_dir, capsys):
     assert main(["compare-controllers", "--json", "--out", str(tmp_path), "--fmu-dir", fmu_dir,
                  "--quiet"]) == 0
     table = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert set(table) == {"regular_wave", "natural_seaway"}
+    assert set(table) == {"regular_wave", "natural_seaway", "remus100_natural_seaway"}
     for seaway in table.values():
         assert set(seaway) == {"DepthHeadingPD", "DepthHeadingFeedforward"}
     # the targets: at most half the PD error in the regular wave, lower in the natural sea
     assert table["regular_wave"]["DepthHeadingFeedforward"] <= 0.5 * table["regular_wave"]["DepthHeadingPD"]
     assert table["natural_seaway"]["DepthHeadingFeedforward"] < table["natural_seaway"]["DepthHeadingPD"]
+    remus = table["remus100_natural_seaway"]
+    assert remus["DepthHeadingFeedforward"] < 0.2 * remus["DepthHeadingPD"]   # 0.011 vs 0.160 m
     assert 0.2 < table["regular_wave"]["DepthHeadingPD"] < 0.6   # metres; 0.364 measured
 
 

@@ -10,13 +10,15 @@ FORBIDDEN_MODULES = {"fmpy", "pythonfmu", "matplotlib", "tqdm", "orchestrator", 
                      "pickle", "pathlib", "os", "io", "shutil"}
 
 
-#: The one module that touches the file system: numba's compile cache.
+#: The modules that touch the file system: numba's compile cache, and the reader
+#: of vehicle files (which writes nothing; `uvwaves vehicle compute` writes).
 KERNEL_CACHE = "kernel_cache.py"
+FILE_READERS = (KERNEL_CACHE, "vehicle_file.py")
 
 
 def test_physics_package_imports_only_numerics():
     for path in PACKAGE.glob("*.py"):
-        if path.name == KERNEL_CACHE:
+        if path.name in FILE_READERS:
             continue
         tree = ast.parse(path.read_text())
         for node in ast.walk(tree):
@@ -44,3 +46,14 @@ def test_only_the_compiled_kernel_uses_the_kernel_cache():
     users = sorted(path.name for path in PACKAGE.glob("*.py")
                    if "kernel_cache" in path.read_text() and path.name != KERNEL_CACHE)
     assert users == ["fastpath.py"]
+
+
+def test_the_vehicle_file_reader_only_reads():
+    source = (PACKAGE / "vehicle_file.py").read_text()
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "open":
+            modes = [arg.value for arg in node.args[1:] if isinstance(arg, ast.Constant)]
+            assert modes == ["rb"], f"vehicle_file.py:{node.lineno} opens a file for {modes}"
+        if isinstance(node, ast.Attribute):
+            assert node.attr not in ("write_text", "write_bytes", "unlink", "mkdir"), node.lineno

@@ -2,8 +2,9 @@
 
 Python blocks run in a fresh interpreter from a folder whose ``build/fmus``
 holds the FMUs built for this session; TOML blocks load with the project's
-scenario and sweep readers. (The shell commands are the CLI tests' and the
-native-host tests' subject.)
+scenario and sweep readers; the "Your own vehicle" walk-through runs as a shell
+script. (The other shell commands are the CLI tests' and the native-host
+tests' subject.)
 """
 
 import os
@@ -31,6 +32,7 @@ def folder(tmp_path_factory, fmus):
     (work / "build").mkdir()
     (work / "build" / "fmus").symlink_to(next(iter(fmus.values())).parent)
     shutil.copytree(ROOT / "scenarios", work / "scenarios")
+    shutil.copytree(ROOT / "vehicles", work / "vehicles")
     return work
 
 
@@ -62,3 +64,22 @@ def test_sweep_example_loads(folder):
     path.write_text(sweep_text)
     sweep = load_sweep(path)
     assert len(list(sweep.runs())) == 7 * 8 * 2
+
+
+def test_the_own_vehicle_walkthrough_runs(tmp_path, fmus):
+    """The README's five-minute walk-through, command by command, in a user's folder."""
+    pytest.importorskip("capytaine", reason="uvwaves vehicle compute needs capytaine")
+    script = next(code for language, code in BLOCKS
+                  if language == "bash" and "uvwaves vehicle compute" in code)
+    shutil.copytree(ROOT / "scenarios", tmp_path / "scenarios")
+    shutil.copytree(ROOT / "vehicles", tmp_path / "vehicles")
+    fmu_dir = next(iter(fmus.values())).parent
+    path = os.pathsep.join((str(pathlib.Path(sys.executable).parent), os.environ["PATH"]))
+    run = subprocess.run(["bash", "-e", "-c", script], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=600,
+                         env={**os.environ, "PATH": path, "MPLBACKEND": "Agg",
+                              "UVWAVES_FMU_DIR": str(fmu_dir)})
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert (tmp_path / "vehicles" / "my_auv.hull.toml").is_file()
+    assert (fmu_dir / "MyAUV.fmu").is_file()
+    assert (tmp_path / "results" / "my_auv" / "plot.png").is_file()

@@ -6,7 +6,9 @@ Modules
 -------
 waves      plane progressive waves, seaways, Pierson-Moskowitz and JONSWAP
 ellipsoid  ellipsoid volume, rigid-body mass, Lamb's added mass
-vehicle    the Table I parameters and the documented modelling choices
+hull       hull shapes: ellipsoid, Myring profile, surface mesh
+vehicle    any vehicle, the Table I parameters and the documented modelling choices
+vehicle_file  vehicle files (TOML) and their hull coefficients
 attitude   quaternions, rotation matrices, ZYX Euler angles
 dynamics   eq. (3) with its forces, the state vector, RK4
 control    look-ahead depth guidance, the PD law (eq. 8), fin mapping (eq. 9)
@@ -17,10 +19,10 @@ cylinder   the Figure 3 check: a fixed cylinder in a wave, exact vs model
 from .control import DepthHeadingFeedforward, DepthHeadingPD
 from .dynamics import VehicleModel, initial_state
 from .simulate import SimulationError, SimulationResult, simulate
-from .vehicle import VehicleParameters
+from .vehicle import Vehicle, VehicleParameters
 from .waves import Seaway
 
 __version__ = "0.1.0"
 
 __all__ = ["DepthHeadingFeedforward", "DepthHeadingPD", "Seaway", "SimulationError", "SimulationResult",
-           "VehicleModel", "VehicleParameters", "initial_state", "simulate"]
+           "Vehicle", "VehicleModel", "VehicleParameters", "initial_state", "simulate"]

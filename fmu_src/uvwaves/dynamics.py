@@ -82,7 +82,8 @@ class VehicleModel:
     Parameters
     ----------
     mass : float
-        ``m`` [kg], the mass in ``Mbar = diag(m, m, m, 0, 0, 0)``.
+        ``m`` [kg], the mass in ``Mbar = diag(m, m, m, 0, 0, 0)`` (the
+        displaced fluid's).
     rigid_body_mass : array_like, shape (6, 6)
         ``M_b`` about the CB.
     added_mass : array_like, shape (6, 6)
@@ -101,14 +102,21 @@ class VehicleModel:
     r_sp, fin_moment_limit, heave_fin_sign : float
         Stern-plane arm [m], moment saturation [N m] and heave sign (eq. 9).
     semi_axes : array_like, shape (3,), optional
-        Hull semi-axes [m], for the free-surface clearance.
+        Ellipsoid semi-axes [m], for the free-surface clearance.
+    hull_discs : array_like, shape (n, 4), optional
+        For any other hull: discs normal to ``b1`` (centre x, y, z, radius
+        [m]) whose union holds the hull (``Hull.clearance_discs``).
+    body_mass : float, optional
+        The vehicle's own mass [kg] (its weight's moment arm); default ``mass``.
     """
 
     def __init__(self, mass, rigid_body_mass, added_mass, center_of_mass=(0.0, 0.0, 0.0),
                  gravity=0.0, net_weight=0.0, rho=0.0, reference_area=0.0,
                  cd0=0.0, cd1=0.0, cl_alpha=0.0, damping=(0.0, 0.0, 0.0),
-                 r_sp=1.0, fin_moment_limit=0.0, heave_fin_sign=1, semi_axes=None):
+                 r_sp=1.0, fin_moment_limit=0.0, heave_fin_sign=1, semi_axes=None,
+                 hull_discs=None, body_mass=None):
         self.mass = require_positive("mass", mass)
+        body_mass = self.mass if body_mass is None else require_positive("body_mass", body_mass)
         self.rigid_body_mass = np.array(rigid_body_mass, dtype=float)
         self.added_mass = np.array(added_mass, dtype=float)
         self.center_of_mass = np.array(center_of_mass, dtype=float)
@@ -121,36 +129,36 @@ class VehicleModel:
         self.fin_moment_limit = float(fin_moment_limit)
         self.heave_fin_sign = heave_fin_sign
         self.semi_axes = None if semi_axes is None else np.array(semi_axes, dtype=float)
+        self.hull_discs = None if hull_discs is None else np.array(hull_discs, dtype=float)
 
         mass_bar = np.diag((self.mass,) * 3 + (0.0,) * 3)
         self.mass_matrix = self.rigid_body_mass + self.added_mass
         self.fluid_mass = self.added_mass + mass_bar          # M_f + Mbar
         self.body_mass_excess = self.rigid_body_mass - mass_bar  # M_b - Mbar
         self.inverse_mass = np.linalg.inv(self.mass_matrix)
-        self.weight_moment_arm = self.mass * self.gravity * self.center_of_mass
+        self.weight_moment_arm = body_mass * self.gravity * self.center_of_mass
 
     @classmethod
     def from_parameters(cls, parameters):
         """The model of a :class:`~uvwaves.vehicle.VehicleParameters`."""
-        p = parameters
-        a, b, c = p.semi_axes
-        inertia = uniform_inertia(p.mass, a, b, c)
-        r_cm = np.array((0.0, 0.0, p.r_cm))
-        if p.inertia_reference == "cm":
-            inertia = inertia + p.mass * (np.dot(r_cm, r_cm) * np.eye(3) - np.outer(r_cm, r_cm))
-        per_radian = 1.0 if p.coefficient_angle_unit == "rad" else 180.0 / math.pi
-        buoyancy = p.mass if p.neutral_buoyancy else p.rho * p.volume
+        return cls.from_vehicle(parameters.vehicle())
+
+    @classmethod
+    def from_vehicle(cls, vehicle):
+        """The model of a :class:`~uvwaves.vehicle.Vehicle`."""
+        v = vehicle
+        r_cm = np.array(v.center_of_mass, dtype=float)
+        buoyancy = v.mass if v.neutral_buoyancy else v.rho * v.hull.volume
+        discs = v.hull.clearance_discs()
         return cls(
-            mass=p.mass,
-            rigid_body_mass=rigid_body_mass(p.mass, inertia, r_cm),
-            added_mass=added_mass(a, b, c, p.rho),
-            center_of_mass=r_cm, gravity=p.g,
-            net_weight=(p.mass - buoyancy) * p.g,
-            rho=p.rho, reference_area=p.lift_drag_area, cd0=p.cd0,
-            cd1=p.cd1 * per_radian**2, cl_alpha=p.cl_alpha * per_radian,
-            damping=(p.roll_damping, p.pitch_damping, p.yaw_damping),
-            r_sp=p.r_sp, fin_moment_limit=p.fin_moment_limit,
-            heave_fin_sign=p.heave_fin_sign, semi_axes=(a, b, c))
+            mass=v.displaced_mass,
+            rigid_body_mass=rigid_body_mass(v.mass, v.inertia, r_cm),
+            added_mass=v.added_mass, center_of_mass=r_cm, gravity=v.g,
+            net_weight=(v.mass - buoyancy) * v.g, body_mass=v.mass,
+            rho=v.rho, reference_area=v.reference_area, cd0=v.cd0, cd1=v.cd1,
+            cl_alpha=v.cl_alpha, damping=v.damping, r_sp=v.r_sp,
+            fin_moment_limit=v.fin_moment_limit, heave_fin_sign=v.heave_fin_sign,
+            semi_axes=v.hull.semi_axes if discs is None else None, hull_discs=discs)
 
     # ------------------------------------------------------------------
     def lift_drag(self, relative_velocity):
@@ -251,14 +259,24 @@ class VehicleModel:
         """Depth of the hull's highest point below the local free surface [m].
 
         Negative when part of the hull is out of the water. The highest point
-        of the ellipsoid is found exactly; the surface is taken at its
-        horizontal position.
+        of an ellipsoid is found exactly, that of another hull over its
+        clearance discs; the surface is taken at its horizontal position.
         """
         rotation = rotation_matrix(state[3:7])
-        # Support point of the ellipsoid in the direction -i3 (up).
-        shape = rotation * self.semi_axes            # R diag(a, b, c)
-        up_in_body = -shape[2]                       # diag(abc) R^T (-i3)
-        extent = math.sqrt(float(up_in_body @ up_in_body))
-        top = state[0:3] + shape @ (up_in_body / extent)
+        up = -rotation[2]                            # R^T (-i3): up in body axes
+        if self.hull_discs is None:
+            # support point of the ellipsoid in the direction up
+            shape = rotation * self.semi_axes        # R diag(a, b, c)
+            up_in_body = self.semi_axes * up         # diag(abc) R^T (-i3)
+            extent = math.sqrt(float(up_in_body @ up_in_body))
+            top = state[0:3] + shape @ (up_in_body / extent)
+        else:
+            # support point of each disc: its centre moved by its radius along
+            # the part of "up" in the disc's plane
+            across = math.hypot(up[1], up[2])
+            offset = np.zeros(3) if across == 0.0 else np.array((0.0, up[1], up[2])) / across
+            heights = self.hull_discs[:, :3] @ up + self.hull_discs[:, 3] * across
+            best = self.hull_discs[int(np.argmax(heights))]
+            top = state[0:3] + rotation @ (best[:3] + best[3] * offset)
         surface_depth = -float(seaway.elevation(top[0], top[1], t))
         return float(top[2]) - surface_depth

@@ -22,6 +22,7 @@ import numpy as np
 from . import kernel_cache
 from .control import DepthHeadingFeedforward, DepthHeadingPD, feedforward_law, pd_law
 from .dynamics import OUTPUT_NAMES, rk4_step
+from .hull import CLEARANCE_DISCS
 
 try:
     import numba
@@ -41,7 +42,7 @@ if COMPILED:
 
 # Layout of the packed vehicle constants (see _pack_model).
 _FLUID = 0          # (M_f + Mbar), 6 x 6 row-major
-_SEMI_AXES = 37     # hull semi-axes a, b, c
+_SEMI_AXES = 37     # ellipsoid semi-axes a, b, c
 _SLOPE = 40         # sum of A k over the wave components: the steepest surface slope
 _K_MAX = 41         # largest wavenumber and frequency of the components
 _OMEGA_MAX = 42
@@ -54,7 +55,9 @@ _ARM = 117          # stern-plane arm r_sp
 _WEIGHT_ARM = 118   # m g r_cm, 3 entries
 _HEAVE_SIGN = 121
 _INVERSE = 122      # (M_b + M_f)^-1, 6 x 6
-_PACKED_SIZE = 158
+_N_DISCS = 158      # number of clearance discs (0: the ellipsoid of _SEMI_AXES)
+_DISCS = 159        # the discs: centre x, y, z and radius each
+_PACKED_SIZE = _DISCS + 4 * CLEARANCE_DISCS
 
 
 def _jit(function):
@@ -521,7 +524,6 @@ def _outputs(t, s, out, model, waves, coefficients, flow_out, phases_out):
     """
     u, v, w, p, q, r = s[7], s[8], s[9], s[10], s[11], s[12]
     rot = _rotation(s[3], s[4], s[5], s[6])
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
     _exact_phases(s[0], s[1], s[2], t, waves, phases_out, model[_K_MAX])
     flow = _sums(phases_out, waves, coefficients)
     for i in range(13):
@@ -535,19 +537,47 @@ def _outputs(t, s, out, model, waves, coefficients, flow_out, phases_out):
     out[12] = elevation
     out[13], out[14], out[15] = fu, fv, fw
     out[16], out[17], out[18] = du, dv, dw
-    # highest hull point: support point of the ellipsoid towards -i3
-    a, b, c = model[_SEMI_AXES], model[_SEMI_AXES + 1], model[_SEMI_AXES + 2]
-    ua, ub, uc = -r20 * a, -r21 * b, -r22 * c
-    extent = math.sqrt(ua * ua + ub * ub + uc * uc)
-    top_x = s[0] + (r00 * a * ua + r01 * b * ub + r02 * c * uc) / extent
-    top_y = s[1] + (r10 * a * ua + r11 * b * ub + r12 * c * uc) / extent
-    top_z = s[2] + (r20 * a * ua + r21 * b * ub + r22 * c * uc) / extent
+    top_x, top_y, top_z = _hull_top(s, rot, model)
     # The surface over the top point differs from that over the CB by at most the
     # steepest slope sum(A k) times the horizontal offset: only a hull that may be
     # near the surface needs the second sum.
     offset = math.sqrt((top_x - s[0]) ** 2 + (top_y - s[1]) ** 2)
     bound = top_z + elevation - model[_SLOPE] * offset
     out[19] = bound if bound > 0.0 else top_z + _elevation(top_x, top_y, t, waves)
+
+
+@_jit
+def _hull_top(s, rot, model):
+    """The hull's highest point (VehicleModel.hull_clearance): the support point
+    of the ellipsoid, or of the clearance discs, towards -i3."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    n_discs = int(model[_N_DISCS])
+    if n_discs == 0:
+        a, b, c = model[_SEMI_AXES], model[_SEMI_AXES + 1], model[_SEMI_AXES + 2]
+        ua, ub, uc = -r20 * a, -r21 * b, -r22 * c
+        extent = math.sqrt(ua * ua + ub * ub + uc * uc)
+        return (s[0] + (r00 * a * ua + r01 * b * ub + r02 * c * uc) / extent,
+                s[1] + (r10 * a * ua + r11 * b * ub + r12 * c * uc) / extent,
+                s[2] + (r20 * a * ua + r21 * b * ub + r22 * c * uc) / extent)
+    up0, up1, up2 = -r20, -r21, -r22
+    across = math.hypot(up1, up2)
+    o1 = o2 = 0.0
+    if across != 0.0:
+        o1, o2 = up1 / across, up2 / across
+    best = 0
+    highest = -math.inf
+    for i in range(n_discs):
+        disc = _DISCS + 4 * i
+        height = (model[disc] * up0 + model[disc + 1] * up1 + model[disc + 2] * up2
+                  + model[disc + 3] * across)
+        if height > highest:
+            highest, best = height, i
+    disc = _DISCS + 4 * best
+    px = model[disc]
+    py = model[disc + 1] + model[disc + 3] * o1
+    pz = model[disc + 2] + model[disc + 3] * o2
+    return (s[0] + r00 * px + r01 * py + r02 * pz, s[1] + r10 * px + r11 * py + r12 * pz,
+            s[2] + r20 * px + r21 * py + r22 * pz)
 
 
 @_jit
@@ -744,6 +774,13 @@ def _pack_model(model):
     packed[_INVERSE:_INVERSE + 36] = model.inverse_mass.ravel()
     if model.semi_axes is not None:
         packed[_SEMI_AXES:_SEMI_AXES + 3] = model.semi_axes
+    if model.hull_discs is not None:
+        discs = model.hull_discs
+        if len(discs) > CLEARANCE_DISCS:
+            raise ValueError(f"a hull of {len(discs)} clearance discs is not allowed: "
+                             f"at most {CLEARANCE_DISCS}")
+        packed[_N_DISCS] = len(discs)
+        packed[_DISCS:_DISCS + discs.size] = discs.ravel()
     return packed
 
 

@@ -15,7 +15,7 @@ from .attitude import euler_from_quaternion
 from .control import DepthHeadingPD
 from .dynamics import STATE_OUTPUT_NAMES, VehicleModel, initial_state as make_initial_state, rk4_step
 from .fastpath import COMPILED, FastLaw, FastPlant, ensure_compiled, simulate_compiled
-from .vehicle import VehicleParameters
+from .vehicle import Vehicle, VehicleParameters
 from .validation import require_finite, require_integer, require_positive
 from .waves import Seaway
 
@@ -79,13 +79,13 @@ class SimulationError(RuntimeError):
 
 def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=0.01,
              state0=None, inputs=None, control_period=None, record_every=1,
-             start_time=0.0, check_surface=True, progress=None, reference=False):
+             start_time=0.0, check_surface=True, progress=None, reference=False, vehicle=None):
     """Simulate the vehicle in a seaway under a controller, monolithically.
 
     Parameters
     ----------
     parameters : VehicleParameters, optional
-        The vehicle (default: Table I).
+        The paper's vehicle with these parameters (default: Table I).
     seaway : Seaway, optional
         The background flow (default: calm water).
     controller : callable or None, optional
@@ -128,6 +128,9 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
         (:mod:`uvwaves.fastpath`; the same model, agreeing to about 1e-12),
         about 50 times faster; other controllers always take the reference
         path.
+    vehicle : Vehicle, VehicleParameters, str or path, optional
+        The vehicle instead of ``parameters``: a :class:`~uvwaves.vehicle.Vehicle`,
+        parameters, or a vehicle file (:mod:`uvwaves.vehicle_file`).
 
     Returns
     -------
@@ -139,8 +142,12 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
         When the state stops being finite or the vehicle broaches; its
         ``result`` holds every sample computed before.
     """
-    parameters = VehicleParameters() if parameters is None else parameters
-    seaway = Seaway.calm(gravity=parameters.g if parameters.g > 0 else 9.81) \
+    if vehicle is not None and parameters is not None:
+        raise ValueError("parameters 'parameters' and 'vehicle' exclude each other: "
+                         "give one of them")
+    vehicle = _vehicle(VehicleParameters() if parameters is None else parameters) \
+        if vehicle is None else _vehicle(vehicle)
+    seaway = Seaway.calm(gravity=vehicle.g if vehicle.g > 0 else 9.81) \
         if seaway is None else seaway
     if inputs is not None and controller is not None:
         raise ValueError("parameters 'inputs' and 'controller' exclude each other: "
@@ -160,7 +167,7 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
             raise ValueError(f"parameter 'control_period' = {control_period!r} is not "
                              f"allowed: must be a whole multiple of step = {step!r}")
 
-    model = VehicleModel.from_parameters(parameters)
+    model = VehicleModel.from_vehicle(vehicle)
     state = make_initial_state() if state0 is None else np.array(state0, dtype=float)
     if state.shape != (13,) or not np.all(np.isfinite(state)):
         raise ValueError(f"parameter 'state0' = {state0!r} is not allowed: "
@@ -219,6 +226,15 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
         if progress is not None:
             progress(k + 1, n_steps)
     return result("ok")
+
+
+def _vehicle(vehicle):
+    if isinstance(vehicle, VehicleParameters):
+        return vehicle.vehicle()
+    if isinstance(vehicle, Vehicle):
+        return vehicle
+    from .vehicle_file import load_vehicle   # a file: its reader only when one is given
+    return load_vehicle(vehicle)
 
 
 def _simulate_compiled(model, seaway, controller, state, inputs, start_time, step, n_steps,

@@ -1,7 +1,11 @@
-"""Vehicle parameters: the paper's Table I and the choices it leaves open.
+"""Vehicles: the paper's Table I, its open choices, and any vehicle of a file.
 
-:class:`VehicleParameters` holds every number that defines the vehicle, with
-the paper's values as defaults. Where the paper is silent (PHYSICS.md §9)
+:class:`Vehicle` is what eq. (3) needs of any vehicle: a hull
+(:mod:`uvwaves.hull`), mass properties about the CB, the added mass, the
+lift/drag and damping coefficients and the stern planes.
+:class:`VehicleParameters` is the paper's ellipsoid by its Table I numbers,
+with the paper's values as defaults; ``VehicleParameters().vehicle()`` is
+its :class:`Vehicle`. Where the paper is silent (PHYSICS.md §9)
 the choice is a documented field rather than a hidden constant:
 
 * ``reference_area`` - lift/drag reference area; ``None`` is the frontal
@@ -22,10 +26,123 @@ the choice is a documented field rather than a hidden constant:
 import dataclasses
 import math
 
+import numpy as np
+
+from .ellipsoid import added_mass
+from .hull import EllipsoidHull
 from .validation import (require_choice, require_finite, require_nonnegative,
                          require_positive)
 
-__all__ = ["VehicleParameters"]
+__all__ = ["Vehicle", "VehicleParameters", "inertia_about_cb"]
+
+
+def inertia_about_cb(inertia_cm, mass, center_of_mass):
+    """Parallel-axis shift of an inertia about the CM to the CB [kg m^2]:
+    ``J_cm + m (|r|^2 I - r r^T)`` with ``r = r_cm`` from the CB."""
+    r_cm = np.asarray(center_of_mass, dtype=float)
+    return inertia_cm + mass * (np.dot(r_cm, r_cm) * np.eye(3) - np.outer(r_cm, r_cm))
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Vehicle:
+    """Everything eq. (3) and the plant need of one vehicle, in SI units.
+
+    Body axes fore, starboard, down; the origin is the centre of buoyancy.
+
+    Parameters
+    ----------
+    name : str
+        The vehicle's name (a plant FMU built for it is named after it).
+    hull : EllipsoidHull, MyringHull or MeshHull
+        The shape (:mod:`uvwaves.hull`): volume, clearance to the surface.
+    mass : float
+        ``m`` [kg].
+    center_of_mass : array_like, shape (3,)
+        ``r_cm`` from the CB [m].
+    inertia : array_like, shape (3, 3)
+        Inertia about the CB [kg m^2].
+    added_mass : array_like, shape (6, 6)
+        ``M_f`` about the CB at density ``rho`` [kg, kg m, kg m^2].
+    displaced_mass : float
+        The mass in ``Mbar = diag(m_d, m_d, m_d, 0, 0, 0)`` [kg]: the displaced
+        fluid's, ``rho V`` of the hull, or ``m`` where a vehicle is taken to
+        displace its own mass (the paper's rule for its neutral vehicle).
+    neutral_buoyancy : bool
+        Buoyancy equal to weight (``True``) or ``rho V g`` (``False``).
+    rho, g : float
+        Water density [kg/m^3] and gravity [m/s^2].
+    reference_area : float
+        Lift/drag reference area ``S`` [m^2].
+    cd0, cd1, cl_alpha : float
+        Parasite drag [-], induced drag [per rad^2], lift slope [per rad].
+    damping : array_like, shape (3,)
+        Linear roll, pitch, yaw damping [N m s].
+    r_sp, fin_moment_limit : float
+        Stern-plane arm behind the CB [m] and moment saturation [N m].
+    heave_fin_sign : {1, -1}
+        Sign of the stern planes' heave force ``+-tau_theta / r_sp``.
+    """
+
+    name: str
+    hull: object
+    mass: float
+    center_of_mass: tuple
+    inertia: np.ndarray
+    added_mass: np.ndarray
+    displaced_mass: float
+    neutral_buoyancy: bool = True
+    rho: float = 1025.0
+    g: float = 9.81
+    reference_area: float = 1.0
+    cd0: float = 0.0
+    cd1: float = 0.0
+    cl_alpha: float = 0.0
+    damping: tuple = (0.0, 0.0, 0.0)
+    r_sp: float = 1.0
+    fin_moment_limit: float = 0.0
+    heave_fin_sign: int = 1
+
+    def __post_init__(self):
+        for name in ("mass", "rho", "reference_area", "r_sp", "displaced_mass"):
+            require_positive(name, getattr(self, name))
+        for name in ("g", "cd0", "cd1", "fin_moment_limit"):
+            require_nonnegative(name, getattr(self, name))
+        require_finite("cl_alpha", self.cl_alpha)
+        for i, value in enumerate(self.damping):
+            require_nonnegative(f"damping[{i}]", value)
+        for i, value in enumerate(self.center_of_mass):
+            require_finite(f"center_of_mass[{i}]", value)
+        require_choice("heave_fin_sign", self.heave_fin_sign, (1, -1))
+        require_choice("neutral_buoyancy", self.neutral_buoyancy, (True, False))
+        for name, shape in (("inertia", (3, 3)), ("added_mass", (6, 6))):
+            matrix = np.asarray(getattr(self, name), dtype=float)
+            if matrix.shape != shape or not np.all(np.isfinite(matrix)):
+                raise ValueError(f"parameter '{name}' is not allowed: must be a finite "
+                                 f"{shape[0]} x {shape[1]} matrix, got shape {matrix.shape}")
+            if np.max(np.abs(matrix - matrix.T)) > 1e-9 * max(1.0, np.max(np.abs(matrix))):
+                # (BEM gives symmetric matrices to its accuracy, far better than this)
+                raise ValueError(f"parameter '{name}' is not allowed: must be symmetric")
+            scale = max(1.0, np.max(np.abs(matrix)))
+            if np.min(np.linalg.eigvalsh(0.5 * (matrix + matrix.T))) < -1e-12 * scale:
+                raise ValueError(f"parameter '{name}' is not allowed: must be positive "
+                                 "semi-definite")
+
+    def tuned(self, **changes):
+        """A copy with some fields changed, the dependent ones following: a new
+        ``mass`` scales the inertia with it (the same distribution) and, for a
+        neutrally buoyant vehicle, the displaced mass; a new ``rho`` scales the
+        added mass."""
+        mass = changes.get("mass", self.mass)
+        rho = changes.get("rho", self.rho)
+        if mass != self.mass:
+            changes.setdefault("inertia", np.asarray(self.inertia) * (mass / self.mass))
+            if self.displaced_mass == self.mass:     # Mbar holds m (the paper's rule)
+                changes.setdefault("displaced_mass", mass)
+        if rho != self.rho:
+            changes.setdefault("added_mass", np.asarray(self.added_mass) * (rho / self.rho))
+            if self.displaced_mass == self.rho * self.hull.volume:   # Mbar holds rho V
+                changes.setdefault("displaced_mass", rho * self.hull.volume)
+        return dataclasses.replace(self, **changes)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -129,3 +246,23 @@ class VehicleParameters:
     def replace(self, **changes):
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
+
+    def vehicle(self, name="PaperEllipsoid"):
+        """This vehicle as a :class:`Vehicle` (the choices above applied)."""
+        hull = EllipsoidHull(*self.semi_axes)
+        a, b, c = self.semi_axes
+        inertia = hull.uniform_inertia(self.mass)
+        r_cm = (0.0, 0.0, self.r_cm)
+        if self.inertia_reference == "cm":
+            inertia = inertia_about_cb(inertia, self.mass, r_cm)
+        per_radian = 1.0 if self.coefficient_angle_unit == "rad" else 180.0 / math.pi
+        # The paper's Mbar holds m (= rho V for its neutrally buoyant vehicle),
+        # also when the literal buoyancy rho V g is chosen (PHYSICS.md section 1.4).
+        return Vehicle(
+            name=name, hull=hull, mass=self.mass, center_of_mass=r_cm, inertia=inertia,
+            added_mass=added_mass(a, b, c, self.rho), displaced_mass=self.mass,
+            neutral_buoyancy=self.neutral_buoyancy, rho=self.rho, g=self.g,
+            reference_area=self.lift_drag_area, cd0=self.cd0, cd1=self.cd1 * per_radian**2,
+            cl_alpha=self.cl_alpha * per_radian,
+            damping=(self.roll_damping, self.pitch_damping, self.yaw_damping), r_sp=self.r_sp,
+            fin_moment_limit=self.fin_moment_limit, heave_fin_sign=self.heave_fin_sign)

@@ -15,7 +15,7 @@ from uvwaves.waves import (pierson_moskowitz_peak_frequency,
 from . import Variable
 
 __all__ = ["CALM", "REGULAR", "PIERSON_MOSKOWITZ", "JONSWAP", "PLANT_VARIABLES",
-           "PD_VARIABLES", "FEEDFORWARD_VARIABLES"]
+           "PD_VARIABLES", "FEEDFORWARD_VARIABLES", "plant_variables", "TUNABLE_VEHICLE_FIELDS"]
 
 _VEHICLE = VehicleParameters()
 _PD = DepthHeadingPD()
@@ -91,7 +91,8 @@ PLANT_VARIABLES = (
     Variable("r_cm", "parameter", "m", "Centre of mass below the centre of buoyancy", _VEHICLE.r_cm),
     Variable("r_sp", "parameter", "m", "Stern-plane moment arm behind the centre of buoyancy",
              _VEHICLE.r_sp),
-    Variable("cd0", "parameter", "1", "Parasite drag coefficient C_D0 (frontal area)", _VEHICLE.cd0),
+    Variable("cd0", "parameter", "1", "Parasite drag coefficient C_D0 (on the reference area)",
+             _VEHICLE.cd0),
     Variable("cd1", "parameter", "1", "Induced drag coefficient C_D1, per rad^2", _VEHICLE.cd1),
     Variable("cl_alpha", "parameter", "1", "Lift-curve slope C_L_alpha, per rad", _VEHICLE.cl_alpha),
     Variable("roll_damping", "parameter", "N.m.s", "Linear roll damping", _VEHICLE.roll_damping),
@@ -117,6 +118,25 @@ PLANT_VARIABLES = (
              "Largest internal RK4 step; a communication step h is split into ceil(h/max_step) "
              "equal substeps", 0.01),
 )
+
+#: The parameters of a plant built for a vehicle file (the hull is the file's).
+TUNABLE_VEHICLE_FIELDS = ("mass", "rho", "g", "r_cm", "r_sp", "cd0", "cd1", "cl_alpha",
+                          "roll_damping", "pitch_damping", "yaw_damping", "fin_moment_limit")
+_HULL_PARAMETERS = ("length", "beam", "draft")
+
+
+def plant_variables(vehicle):
+    """The plant's variables for a :class:`uvwaves.vehicle.Vehicle`: those of
+    PLANT_VARIABLES without the ellipsoid's dimensions, the vehicle's values
+    as the parameters' start values."""
+    starts = {"mass": vehicle.mass, "rho": vehicle.rho, "g": vehicle.g,
+              "r_cm": vehicle.center_of_mass[2], "r_sp": vehicle.r_sp, "cd0": vehicle.cd0,
+              "cd1": vehicle.cd1, "cl_alpha": vehicle.cl_alpha,
+              "roll_damping": vehicle.damping[0], "pitch_damping": vehicle.damping[1],
+              "yaw_damping": vehicle.damping[2], "fin_moment_limit": vehicle.fin_moment_limit}
+    return tuple(variable._replace(start=starts.get(variable.name, variable.start))
+                 for variable in PLANT_VARIABLES if variable.name not in _HULL_PARAMETERS)
+
 
 #: Plant outputs a controller reads, with their plant descriptions.
 _PLANT = {variable.name: variable for variable in PLANT_VARIABLES}

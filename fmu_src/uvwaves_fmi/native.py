@@ -35,9 +35,12 @@ if not hasattr(sys, "argv"):   # an interpreter the library started has none
 def _slave_class(resources):
     module_name = (pathlib.Path(resources) / "slavemodule.txt").read_text().strip()
     module = importlib.import_module(module_name)
-    classes = [value for value in vars(module).values()
+    defined = [value for value in vars(module).values()
                if isinstance(value, type) and issubclass(value, SlaveCore)
                and value.__module__ == module.__name__]
+    # the most derived one (a vehicle's plant subclasses the plant), as pythonfmu's builder picks
+    classes = [cls for cls in defined if not any(other is not cls and issubclass(other, cls)
+                                                 for other in defined)]
     if len(classes) != 1:
         raise RuntimeError(f"{module_name} defines {len(classes)} slave classes, not one")
     return classes[0]

@@ -1,0 +1,60 @@
+"""``uvwaves compare-controllers``: the controllers side by side in each seaway.
+
+Each case runs its scenario once per controller and reports the RMS depth
+error over [20, 60] s. The paper's vehicle has a scenario file per
+controller; the REMUS 100-class case swaps the controller FMU of one
+scenario (its feedforward uses the vehicle's own cruise speed and lead).
+"""
+
+import numpy as np
+
+from .figures import SCENARIOS
+from .scenario import load_scenario
+
+__all__ = ["CASES", "CONTROLLERS", "rms_depth_error", "compare_controllers"]
+
+CONTROLLERS = ("DepthHeadingPD", "DepthHeadingFeedforward")
+
+_REMUS_FEEDFORWARD = {
+    "fmus": {"controller": "DepthHeadingFeedforward.fmu"},
+    # U: the 1.5 m/s cruise; T: the best of 0 ... 1 s in this sea (0.3 s)
+    "parameters": {"controller.cruise_speed": 1.5, "controller.feedforward_lead": 0.3},
+}
+
+#: case -> controller -> (scenario file, overrides of Scenario.with_overrides)
+CASES = {
+    "regular_wave": {"DepthHeadingPD": ("regular_wave.toml", {}),
+                     "DepthHeadingFeedforward": ("regular_wave_feedforward.toml", {})},
+    "natural_seaway": {"DepthHeadingPD": ("natural_seaway.toml", {}),
+                       "DepthHeadingFeedforward": ("natural_seaway_feedforward.toml", {})},
+    "remus100_natural_seaway": {
+        "DepthHeadingPD": ("remus100_natural_seaway.toml", {}),
+        "DepthHeadingFeedforward": ("remus100_natural_seaway.toml", _REMUS_FEEDFORWARD)},
+}
+
+
+def rms_depth_error(outcome, start=20.0, stop=60.0):
+    """RMS of z - z_d over [start, stop] s of a run [m]."""
+    columns, _ = outcome.results()
+    depth_setpoint = outcome.record["setpoints"]["depth_setpoint"]
+    window = (columns["time"] >= start - 1e-9) & (columns["time"] <= stop + 1e-9)
+    return float(np.sqrt(np.mean((columns["plant.z"][window] - depth_setpoint) ** 2)))
+
+
+def compare_controllers(run, out):
+    """{case: {controller: RMS depth error [m]}}, each run by ``run(scenario,
+    out_folder, label)`` (returning a RunOutcome) into ``out/<label>``; raises
+    RuntimeError naming the run that stopped."""
+    table = {}
+    for case, controllers in CASES.items():
+        table[case] = {}
+        for controller, (file, overrides) in controllers.items():
+            label = case if controller == CONTROLLERS[0] else f"{case}_feedforward"
+            scenario = load_scenario(SCENARIOS / file)
+            if overrides:
+                scenario = scenario.with_overrides(**overrides)
+            outcome = run(scenario, out / label, label)
+            if not outcome.ok:
+                raise RuntimeError(f"{label} stopped ({outcome.status}): {outcome.message}")
+            table[case][controller] = rms_depth_error(outcome)
+    return table
