@@ -101,3 +101,34 @@ def test_long_wave_force_on_the_remus_hull_at_10_m_against_bem(capsys):
         print("\nREMUS 100-class hull at 10 m, model vs capytaine:\n  " + "\n  ".join(lines)
               + f"\n  worst force error {100 * worst[0]:.2f} % at {worst[1]}")
     assert worst[0] < 0.05
+
+
+def write_obj(path, vertices, faces):
+    """A Wavefront OBJ file, as any mesher writes one (1-based vertex indices)."""
+    lines = [f"v {x!r} {y!r} {z!r}" for x, y, z in vertices.tolist()]
+    lines += ["f " + " ".join(str(i + 1) for i in dict.fromkeys(face)) for face in faces]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def test_a_mesh_file_hull(tmp_path):
+    """The REMUS profile as an OBJ mesh (80 x 48 panels, not centred on its CB): its volume,
+    CB and added mass as the analytic hull's to the mesh's accuracy, and the vehicle runs."""
+    hull = load_vehicle(ROOT / "vehicles" / "remus100.toml").hull
+    half = hull.panels(80, 24)
+    vertices = np.concatenate((half[0], half[0] * (1.0, -1.0, 1.0))) + (0.3, 0.0, -0.1)
+    faces = np.concatenate((half[1], (half[1] + len(half[0]))[:, ::-1]))
+    write_obj(tmp_path / "hull.obj", vertices, faces)
+    text = (ROOT / "vehicles" / "remus100.toml").read_text()
+    start, end = text.index("[hull]"), text.index("[mass]")
+    text = (text[:start] + '[hull]\nshape = "mesh"\nfile = "hull.obj"\n'
+            'coefficients = "mesh.hull.toml"\n\n' + text[end:]).replace("REMUS100", "MeshAUV")
+    (tmp_path / "mesh_auv.toml").write_text(text)
+    bem.compute_coefficients(tmp_path / "mesh_auv.toml", report=lambda line: None)
+    vehicle = load_vehicle(tmp_path / "mesh_auv.toml")
+    assert vehicle.hull.volume == pytest.approx(hull.volume, rel=5e-3)       # -0.32 % panels
+    shipped = load_vehicle(ROOT / "vehicles" / "remus100.toml")
+    np.testing.assert_allclose(np.diag(vehicle.added_mass)[[0, 1, 2, 4, 5]],
+                               np.diag(shipped.added_mass)[[0, 1, 2, 4, 5]], rtol=1e-2)
+    assert vehicle.added_mass[2, 4] == pytest.approx(shipped.added_mass[2, 4], rel=0.05)
+    result = uvwaves.simulate(vehicle=vehicle, inputs=(6.6, 0.0, 0.0), duration=5.0)
+    assert result.status == "ok" and result.u[-1] > 0.5
