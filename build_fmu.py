@@ -1,4 +1,5 @@
-"""Build the uvwaves FMUs: FMI 2.0 co-simulation (pythonfmu), and FMI 3.0 (pythonfmu3).
+"""Build the uvwaves FMUs: FMI 2.0 co-simulation (pythonfmu), FMI 3.0 (pythonfmu3), and
+the C controller FMU (no Python inside).
 
     python build_fmu.py [--dest DIR] [--fmi {2,3}]   # default build/fmus/, FMI 2.0
 
@@ -38,7 +39,11 @@ FMUS = {
     "UnderwaterVehicle": "underwater_vehicle.py",
     "DepthHeadingPD": "depth_heading_pd.py",
     "DepthHeadingFeedforward": "depth_heading_feedforward.py",
+    "DepthHeadingLQR": "depth_heading_lqr.py",
 }
+
+#: FMUs written in C with no Python inside -> (their C source, the FMU whose interface they have).
+C_FMUS = {"DepthHeadingPDC": ("c_fmus/depth_heading_pd.c", "DepthHeadingPD")}
 
 #: Benchmark fixtures (``uvwaves bench``): the interfaces above, no model.
 BENCHMARK_FMUS = {
@@ -278,14 +283,95 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
     return final
 
 
+def c_fmu_tag(model_identifier):
+    """Hash of a C FMU's source and of its twin's interface (see source_tag)."""
+    source, twin = C_FMUS[model_identifier]
+    digest = hashlib.sha256((SOURCE / source).read_bytes())
+    digest.update(source_tag(FMUS[twin], 2).encode())
+    return digest.hexdigest()[:12]
+
+
+def build_c_fmu(model_identifier, dest=DEFAULT_DEST):
+    """Build a C FMU (FMI 2.0; no Python inside) under ``dest``; returns its path,
+    or None without a C compiler.
+
+    Its modelDescription is its twin's (the same variables, value references,
+    units and start values) with its own name and capabilities: no FMU state,
+    no variable communication step size, no execution tool; the value
+    references and start values reach the C code as ``variables.h``.
+    """
+    import uuid
+    import xml.etree.ElementTree as ElementTree
+    compiler = _compiler()
+    if compiler is None or not sys.platform.startswith("linux"):
+        print(f"{model_identifier}: no C compiler found (set CC); not built", file=sys.stderr)
+        return None
+    import fmpy
+    source, twin = C_FMUS[model_identifier]
+    tag = c_fmu_tag(model_identifier)
+    final = fmu_path(model_identifier, dest)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="uvwaves_c_fmu_") as temp:
+        temp = pathlib.Path(temp)
+        with zipfile.ZipFile(build_one(twin, temp, 2, native=False)) as archive:
+            root = ElementTree.fromstring(archive.read("modelDescription.xml"))
+        guid = str(uuid.uuid5(uuid.NAMESPACE_URL, f"uvwaves/{model_identifier}/{tag}"))
+        root.set("modelName", model_identifier)
+        root.set("guid", guid)
+        root.set("version", tag)
+        root.set("generationTool", "uvwaves build_fmu.py (C, no Python)")
+        root.set("description", root.get("description", "").replace("uvwaves", "uvwaves, in C"))
+        cosimulation = root.find("CoSimulation")
+        cosimulation.attrib.clear()
+        cosimulation.attrib.update({
+            "modelIdentifier": model_identifier, "needsExecutionTool": "false",
+            "canHandleVariableCommunicationStepSize": "false", "canInterpolateInputs": "false",
+            "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUstate": "false",
+            "canSerializeFMUstate": "false", "canNotUseMemoryManagementFunctions": "true"})
+        variables = root.find("ModelVariables").findall("ScalarVariable")
+        header = [f'#define GUID "{guid}"', f"#define N_VARIABLES {len(variables)}"]
+        starts = []
+        for variable in variables:
+            if variable.find("Real") is None:
+                raise RuntimeError(f"{model_identifier}: variable {variable.get('name')} is not "
+                                   "Real; the C FMU has Real variables only")
+            header.append(f"#define VR_{variable.get('name')} {variable.get('valueReference')}")
+            start = variable.find("Real").get("start")
+            starts.append(repr(float(start)) if start is not None else "NAN")
+        header.append(f"static const double START_VALUES[N_VARIABLES] = {{{', '.join(starts)}}};")
+        (temp / "variables.h").write_text("\n".join(header) + "\n")
+        library = temp / f"{model_identifier}.so"
+        headers = pathlib.Path(fmpy.__file__).parent / "c-code"
+        command = [compiler, "-shared", "-fPIC", "-O2", "-std=c11", "-D_GNU_SOURCE", "-Wall",
+                   "-Wextra", "-Wno-unused-parameter", f"-I{headers}", f"-I{temp}",
+                   str(SOURCE / source), "-o", str(library), "-lm"]
+        result = subprocess.run(command, capture_output=True, text=True)
+        if result.returncode != 0:
+            raise RuntimeError(f"compiling {model_identifier} failed:\n{' '.join(command)}\n"
+                               f"{result.stderr}")
+        partial = final.with_suffix(f".{os.getpid()}.tmp")
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
+            archive.writestr("modelDescription.xml", ElementTree.tostring(
+                root, encoding="UTF-8", xml_declaration=True))
+            archive.write(library, f"binaries/linux64/{model_identifier}.so")
+        os.replace(partial, final)
+    return final
+
+
 def build_all(dest=DEFAULT_DEST, fmi=2):
-    """Build every FMU under ``dest``: FMI 2.0, and with ``fmi=3`` FMI 3.0 too.
+    """Build every FMU under ``dest``: FMI 2.0, and with ``fmi=3`` FMI 3.0 too;
+    the C FMUs (FMI 2.0) where a C compiler is found.
 
     Returns {(model identifier, FMI version): path}.
     """
     versions = (2, 3) if fmi == 3 else (2,)
-    return {(name, version): build_one(name, dest, version)
-            for version in versions for name in FMUS}
+    built = {(name, version): build_one(name, dest, version)
+             for version in versions for name in FMUS}
+    for name in C_FMUS:
+        path = build_c_fmu(name, dest)
+        if path is not None:
+            built[(name, 2)] = path
+    return built
 
 
 def main(argv=None):

@@ -15,7 +15,6 @@ pi about x, so vectors and matrices map through ``diag(1, -1, -1)`` for
 both forces and moments.
 """
 
-import math
 import pathlib
 
 import numpy as np
@@ -23,6 +22,8 @@ import numpy as np
 from uvwaves.hull import MeshHull
 from uvwaves.vehicle_file import (VehicleFileError, coefficients_path, hull_from_mapping,
                                   load_vehicle, read_vehicle_file)
+
+from .results import write_toml
 
 __all__ = ["DEFAULT_MESHES", "compute_coefficients", "added_mass", "excitation", "hull_body",
            "write_coefficients", "DOF_NAMES"]
@@ -182,32 +183,9 @@ def _report_matrix(report, matrices, extrapolated, faces):
 
 
 def write_coefficients(path, table, vehicle_file):
-    """Write the hull-coefficients TOML (numbers printed to round-trip exactly)."""
-    lines = [f"# Hull coefficients of {pathlib.Path(vehicle_file).name}, written by "
-             "`uvwaves vehicle compute`; do not edit by hand.",
-             "# Units: m^3, m, m^2, kg/m^3; added mass in kg, kg m, kg m^2 about the CB,",
-             "# uvwaves body axes (x fore, y starboard, z down)."]
-    for name, values in table.items():
-        lines.append(f"\n[{name}]")
-        for key, value in values.items():
-            lines.append(f"{key} = {_toml(value)}")
-    partial = pathlib.Path(path).with_suffix(".tmp")
-    partial.write_text("\n".join(lines) + "\n")
-    partial.replace(path)
-
-
-def _toml(value):
-    if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(value, (list, tuple)):
-        if value and isinstance(value[0], (list, tuple)):
-            return "[\n" + "".join(f"    {_toml(row)},\n" for row in value) + "]"
-        return "[" + ", ".join(_toml(item) for item in value) + "]"
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    number = float(value)
-    if not math.isfinite(number):
-        raise ValueError(f"a hull coefficient is not finite: {number!r}")
-    return repr(number)
+    """Write the hull-coefficients TOML (floats as repr: they round-trip exactly)."""
+    header = (f"# Hull coefficients of {pathlib.Path(vehicle_file).name}, written by "
+              "`uvwaves vehicle compute`; do not edit by hand.\n"
+              "# Units: m^3, m, m^2, kg/m^3; added mass in kg, kg m, kg m^2 about the CB,\n"
+              "# uvwaves body axes (x fore, y starboard, z down).\n\n")
+    write_toml(path, table, header)

@@ -3,6 +3,8 @@
 =====================  ===============================================================
 ``build``              build the FMUs into the build folder (``--vehicle FILE``: a plant for it)
 ``vehicle compute FILE``  hull coefficients of a vehicle file by BEM (capytaine)
+``linearize``          the trim and the named open-loop modes of the linearized plant
+``design-lqr SCENARIO``   an LQR controller for a scenario's vehicle, written into a scenario
 ``run SCENARIO``       co-simulate a scenario file: results.csv, run.json, plot.png
 ``plot RESULTS.csv``   redraw the plot of a run
 ``figures``            the paper's Figures 3, 4, 5, 7 and 8 as PNG files
@@ -191,7 +193,8 @@ def _run(scenario, out, arguments, label):
     progress = _Progress(label, getattr(arguments, "quiet", False))
     try:
         return run_scenario(scenario, out, getattr(arguments, "fmu_dir", None), progress,
-                            engine=getattr(arguments, "engine", "fmpy"))
+                            engine=getattr(arguments, "engine", "fmpy"),
+                            resume=getattr(arguments, "resume", False))
     finally:
         progress.close()
 
@@ -228,6 +231,25 @@ def command_vehicle(arguments):
     from .bem import compute_coefficients
 
     compute_coefficients(arguments.file, report=print)
+    return 0
+
+
+def command_linearize(arguments):
+    from .design import format_summary, linearization_summary
+
+    summary = linearization_summary(arguments.vehicle, arguments.thrust)
+    print(json.dumps(summary) if arguments.json else format_summary(summary))
+    return 0
+
+
+def command_design_lqr(arguments):
+    from .design import lqr_scenario
+
+    base = pathlib.Path(arguments.scenario)
+    out = pathlib.Path(arguments.out or base.with_name(f"{base.stem}_lqr.toml"))
+    law, closed_loop = lqr_scenario(base, out)
+    print(f"LQR for {base}: closed-loop eigenvalues (real parts) from "
+          f"{closed_loop.real.min():.3f} to {closed_loop.real.max():.3f} 1/s; wrote {out}")
     return 0
 
 
@@ -300,10 +322,9 @@ def command_compare_controllers(arguments):
         print(json.dumps(table))
         return 0
     print("RMS depth error over t in [20, 60] s [m]")
-    print(f"{'case':<26}{CONTROLLERS[0]:>16}{CONTROLLERS[1]:>26}{'ratio':>8}")
+    print(f"{'case':<26}" + "".join(f"{name:>26}" for name in CONTROLLERS))
     for case, values in table.items():
-        pd, ff = values[CONTROLLERS[0]], values[CONTROLLERS[1]]
-        print(f"{case:<26}{pd:>16.4f}{ff:>26.4f}{ff / pd:>8.3f}")
+        print(f"{case:<26}" + "".join(f"{values[name]:>26.4f}" for name in CONTROLLERS))
     return 0
 
 
@@ -417,6 +438,26 @@ def build_parser():
     compute.add_argument("file", help="vehicle file, e.g. vehicles/remus100.toml")
     compute.set_defaults(handler=_vehicle_file_errors(command_vehicle))
 
+    linear = commands.add_parser(
+        "linearize", help="trim and open-loop modes of the linearized plant",
+        description="Find the steady level trim at a thrust, linearize the plant about it (central "
+                    "differences of the compiled kernel) and print the trim and the open-loop "
+                    "eigenvalues, each with its mode and cause.")
+    linear.add_argument("--vehicle", default=None, help="vehicle file (default: the paper's)")
+    linear.add_argument("--thrust", type=_positive, default=50.0, help="thrust in N (default 50)")
+    linear.add_argument("--json", action="store_true", help="print JSON")
+    linear.set_defaults(handler=_vehicle_file_errors(command_linearize))
+
+    lqr = commands.add_parser(
+        "design-lqr", help="an LQR controller for a scenario, written into a scenario",
+        description="Design an LQR depth and heading controller with python-control for the "
+                    "scenario's vehicle (its plant's vehicle file, else the paper's), thrust, fin "
+                    "limit and set-points, and write the scenario with DepthHeadingLQR and the "
+                    "gains as its controller.")
+    lqr.add_argument("scenario", help="base scenario, e.g. scenarios/natural_seaway.toml")
+    lqr.add_argument("--out", default=None, help="scenario to write (default SCENARIO_lqr.toml)")
+    lqr.set_defaults(handler=_vehicle_file_errors(command_design_lqr))
+
     run = commands.add_parser("run", help="co-simulate a scenario file",
                               description="Co-simulate a TOML scenario (building the FMUs when "
                                           "missing or older than their sources) and write "
@@ -428,6 +469,9 @@ def build_parser():
                      help="co-simulation engine: the uvwaves master on fmpy (default) or Open "
                           "Simulation Platform's libcosim (Jacobi)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--resume", action="store_true",
+                     help="continue from the last checkpoint in the output folder (a scenario "
+                          "with experiment.checkpoint_every writes them)")
     run.set_defaults(handler=command_run)
 
     export = commands.add_parser(

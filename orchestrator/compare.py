@@ -1,9 +1,10 @@
 """``uvwaves compare-controllers``: the controllers side by side in each seaway.
 
 Each case runs its scenario once per controller and reports the RMS depth
-error over [20, 60] s. The paper's vehicle has a scenario file per
-controller; the REMUS 100-class case swaps the controller FMU of one
-scenario (its feedforward uses the vehicle's own cruise speed and lead).
+error over [20, 60] s: the paper's PD, the feedforward and the LQR (its
+scenarios written by ``uvwaves design-lqr``). The REMUS 100-class case's
+feedforward swaps the controller FMU of its PD scenario (with the vehicle's
+own cruise speed and lead).
 """
 
 import numpy as np
@@ -13,7 +14,7 @@ from .scenario import load_scenario
 
 __all__ = ["CASES", "CONTROLLERS", "rms_depth_error", "compare_controllers"]
 
-CONTROLLERS = ("DepthHeadingPD", "DepthHeadingFeedforward")
+CONTROLLERS = ("DepthHeadingPD", "DepthHeadingFeedforward", "DepthHeadingLQR")
 
 _REMUS_FEEDFORWARD = {
     "fmus": {"controller": "DepthHeadingFeedforward.fmu"},
@@ -24,12 +25,15 @@ _REMUS_FEEDFORWARD = {
 #: case -> controller -> (scenario file, overrides of Scenario.with_overrides)
 CASES = {
     "regular_wave": {"DepthHeadingPD": ("regular_wave.toml", {}),
-                     "DepthHeadingFeedforward": ("regular_wave_feedforward.toml", {})},
+                     "DepthHeadingFeedforward": ("regular_wave_feedforward.toml", {}),
+                     "DepthHeadingLQR": ("regular_wave_lqr.toml", {})},
     "natural_seaway": {"DepthHeadingPD": ("natural_seaway.toml", {}),
-                       "DepthHeadingFeedforward": ("natural_seaway_feedforward.toml", {})},
+                       "DepthHeadingFeedforward": ("natural_seaway_feedforward.toml", {}),
+                       "DepthHeadingLQR": ("natural_seaway_lqr.toml", {})},
     "remus100_natural_seaway": {
         "DepthHeadingPD": ("remus100_natural_seaway.toml", {}),
-        "DepthHeadingFeedforward": ("remus100_natural_seaway.toml", _REMUS_FEEDFORWARD)},
+        "DepthHeadingFeedforward": ("remus100_natural_seaway.toml", _REMUS_FEEDFORWARD),
+        "DepthHeadingLQR": ("remus100_natural_seaway_lqr.toml", {})},
 }
 
 
@@ -49,7 +53,8 @@ def compare_controllers(run, out):
     for case, controllers in CASES.items():
         table[case] = {}
         for controller, (file, overrides) in controllers.items():
-            label = case if controller == CONTROLLERS[0] else f"{case}_feedforward"
+            label = case + {"DepthHeadingPD": "", "DepthHeadingFeedforward": "_feedforward",
+                            "DepthHeadingLQR": "_lqr"}[controller]
             scenario = load_scenario(SCENARIOS / file)
             if overrides:
                 scenario = scenario.with_overrides(**overrides)

@@ -48,8 +48,9 @@ def stale_fmus(directory=None, names=None, fmi=2):
     stale = []
     for name in names or build.FMUS:
         path = build.fmu_path(name, directory, fmi)
-        if not path.exists() or read_model_description(path).version != build.source_tag(
-                build.FMUS[name], fmi):
+        tag = build.c_fmu_tag(name) if name in build.C_FMUS else build.source_tag(
+            build.FMUS[name], fmi)
+        if not path.exists() or read_model_description(path).version != tag:
             stale.append(name)
     return stale
 
@@ -59,7 +60,12 @@ def ensure_fmus(directory=None, names=None, fmi=2):
     directory = pathlib.Path(directory or fmu_directory())
     stale = stale_fmus(directory, names, fmi)
     for name in stale:
-        builder().build_one(name, directory, fmi)
+        if name in builder().C_FMUS:
+            if builder().build_c_fmu(name, directory) is None:
+                raise FileNotFoundError(f"{name}.fmu is written in C and needs a C compiler "
+                                        "to be built (set CC)")
+        else:
+            builder().build_one(name, directory, fmi)
     return stale
 
 
@@ -93,8 +99,9 @@ def resolve_fmu(spec, base_directory, directory=None):
     relative = pathlib.PurePosixPath(spec)
     name = relative.name[:-4] if relative.name.endswith(".fmu") else relative.name
     fmi = 3 if relative.parent.name == "fmi3" else 2
-    known = builder().FMUS if (ROOT / "build_fmu.py").exists() else {}
-    if name in known and str(relative.parent) in (".", "fmi3"):
+    known = {**builder().FMUS, **builder().C_FMUS} if (ROOT / "build_fmu.py").exists() else {}
+    if name in known and (str(relative.parent) == "." or (
+            str(relative.parent) == "fmi3" and name not in builder().C_FMUS)):
         directory = pathlib.Path(directory or fmu_directory())
         ensure_fmus(directory, [name], fmi)
         return builder().fmu_path(name, directory, fmi).resolve()

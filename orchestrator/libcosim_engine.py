@@ -11,6 +11,7 @@ import time as clock
 import types
 
 from .master import CosimulationResult
+from .scenario import ScenarioError
 
 __all__ = ["cosimulate_libcosim", "available"]
 
@@ -55,6 +56,10 @@ def cosimulate_libcosim(scenario, fmu_paths, descriptions, connections, record, 
                         progress=None):
     """Run a bound scenario on libcosim; same arguments and result as
     :func:`orchestrator.master.cosimulate` (plus the model descriptions)."""
+    if scenario.uneven or scenario.checkpoint_every is not None:
+        key = "experiment.stop" if scenario.uneven else "experiment.checkpoint_every"
+        raise ScenarioError(scenario.source, key, "the libcosim engine takes whole fixed steps "
+                            "and keeps no checkpoints: run this scenario with the fmpy engine")
     lib = _libcosim()
     last_error = lib.last_error
     started = clock.perf_counter()

@@ -315,6 +315,24 @@ class FMUInstance:
             self._do_step = self.raw_step()
         return self.step_status(self._do_step(time, step))
 
+    def save_state(self):
+        """The instance's FMU state, serialized (bytes)."""
+        state = self.fmu.getFMUState()
+        try:
+            return bytes(self.fmu.serializeFMUState(state))
+        finally:
+            self.fmu.freeFMUState(state)
+
+    def restore_state(self, data):
+        """Put the instance in a state :meth:`save_state` gave."""
+        deserialize = getattr(self.fmu, "deSerializeFMUstate", None) or \
+            self.fmu.deserializeFMUState
+        state = deserialize(data)
+        try:
+            self.fmu.setFMUState(state)
+        finally:
+            self.fmu.freeFMUState(state)
+
     def close(self):
         """Terminate (unless the FMU died) and free the instance; idempotent."""
         if self._instantiated:
@@ -429,7 +447,7 @@ class _StepLoop:
 
 
 def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress=None,
-               descriptions=None):
+               descriptions=None, checkpoint=None, resume=None):
     """Run a bound scenario.
 
     Parameters
@@ -449,6 +467,12 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
         ``progress(steps_done, n_steps)`` after every step.
     descriptions : dict, optional
         Instance name -> its FMU's fmpy ModelDescription, when already read.
+    checkpoint : callable, optional
+        ``checkpoint(steps_done, time, states)`` every ``scenario.checkpoint_steps``
+        steps, ``states`` the FMUs' serialized states by instance name.
+    resume : (int, dict), optional
+        ``(steps_done, states)`` of a checkpoint: the FMUs are initialized,
+        put in those states, and the run goes on from there.
 
     Returns
     -------
@@ -484,12 +508,22 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
             if recorder is not None:
                 recorder(t, [buffer[index] for buffer, index in loop.record])
 
-        emit(scenario.start)
+        first = 0
+        if resume is not None:
+            first, states = resume
+            for name, data in states.items():
+                instances[name].restore_state(data)
+            loop.read_all()
+        else:
+            emit(scenario.start)
         n_steps, step = scenario.n_steps, scenario.step
+        last, every = n_steps - 1, scenario.checkpoint_steps
         jacobi = scenario.algorithm == "jacobi"
         stages, feed = loop.stages, loop.feed
-        for k in range(n_steps):
+        for k in range(first, n_steps):
             time_now = scenario.start + k * step
+            if k == last:
+                step = scenario.last_step
             if jacobi:
                 for stage in stages:
                     feed(stage)
@@ -508,9 +542,12 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
             if jacobi:
                 loop.read_all()
             steps_done = k + 1
-            time_now = scenario.start + steps_done * step
+            time_now = scenario.stop if k == last else scenario.start + steps_done * step
             if steps_done % scenario.record_every == 0 or steps_done == n_steps:
                 emit(time_now)
+            if checkpoint is not None and every and steps_done % every == 0 and k < last:
+                checkpoint(steps_done, time_now,
+                           {name: instance.save_state() for name, instance in instances.items()})
             if progress is not None:
                 progress(steps_done, n_steps)
         return _result("ok", "", time_now, steps_done, started, instances)

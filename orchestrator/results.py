@@ -1,4 +1,4 @@
-"""Result files: CSV time series with units in the header, and run records.
+"""Result files: CSV time series with units in the header, run records, TOML files.
 
 A results CSV has one header row of ``name [unit]`` cells and one row per
 sample, so that any spreadsheet or ``numpy.genfromtxt`` reads it and a
@@ -8,6 +8,7 @@ reader still knows the units.
 import csv
 import io
 import json
+import os
 import platform
 import re
 from importlib import metadata
@@ -15,9 +16,21 @@ from importlib import metadata
 import numpy as np
 
 __all__ = ["write_csv", "read_csv", "read_header", "read_columns", "CsvRecorder", "write_run_record",
-           "package_versions"]
+           "package_versions", "write_toml"]
 
 _HEADER = re.compile(r"^\s*(?P<name>[^\[\]]+?)\s*(\[(?P<unit>[^\]]*)\])?\s*$")
+
+
+def write_toml(path, data, header=""):
+    """Write ``data`` as TOML after the comment lines ``header``, atomically
+    (a reader never sees half a file); floats round-trip exactly."""
+    import pathlib
+
+    import tomli_w
+    path = pathlib.Path(path)
+    partial = path.with_name(path.name + ".partial")
+    partial.write_text(header + tomli_w.dumps(data))
+    partial.replace(path)
 
 
 def write_csv(path, columns):
@@ -42,21 +55,40 @@ class CsvRecorder:
     """Write a results CSV row by row as a run produces it.
 
     Rows are flushed every ``flush_every`` rows and on :meth:`close`, so a
-    run that fails or is interrupted keeps everything it computed.
+    run that fails or is interrupted keeps everything it computed. With
+    ``keep_rows`` the file is continued after its first ``keep_rows`` rows
+    (a run resumed from a checkpoint), the rest cut off.
     """
 
-    def __init__(self, path, names, units, flush_every=200):
-        self._handle = open(path, "w", newline="")
-        self._writer = csv.writer(self._handle)
-        self._writer.writerow(["time [s]"] + [f"{name} [{unit}]" for name, unit in zip(names, units)])
+    def __init__(self, path, names, units, flush_every=200, keep_rows=None):
+        header = ["time [s]"] + [f"{name} [{unit}]" for name, unit in zip(names, units)]
+        if keep_rows is None:
+            self._handle = open(path, "w", newline="")
+            self._writer = csv.writer(self._handle)
+            self._writer.writerow(header)
+        else:
+            with open(path, "rb") as existing:
+                if next(csv.reader([existing.readline().decode()])) != header:
+                    raise ValueError(f"{path}: its columns are not this run's; cannot continue it")
+                for _ in range(keep_rows):
+                    if not existing.readline():
+                        raise ValueError(f"{path}: fewer than the {keep_rows} rows the "
+                                         "checkpoint recorded; cannot continue it")
+                end = existing.tell()
+            os.truncate(path, end)
+            self._handle = open(path, "a", newline="")
+            self._writer = csv.writer(self._handle)
         self._flush_every = flush_every
-        self.rows = 0
+        self.rows = keep_rows or 0
 
     def __call__(self, time, values):
         self._writer.writerow([repr(float(time))] + [repr(float(value)) for value in values])
         self.rows += 1
         if self.rows % self._flush_every == 0:
             self._handle.flush()
+
+    def flush(self):
+        self._handle.flush()
 
     def close(self):
         self._handle.close()

@@ -7,8 +7,10 @@ builds) the FMUs, checks the scenario against them, co-simulates, writes
 """
 
 import dataclasses
+import json
 import math
 import pathlib
+import shutil
 import time
 
 from fmpy import read_model_description
@@ -64,6 +66,49 @@ def prepare(scenario, fmu_directory=None):
     return paths, descriptions, connections, record
 
 
+class Checkpoints:
+    """A run's checkpoints: every FMU's serialized state, the step count and
+    the rows recorded, in one folder; a checkpoint is complete or absent."""
+
+    def __init__(self, folder, scenario, descriptions):
+        self.folder, self.scenario, self.descriptions = folder, scenario, descriptions
+
+    def _identity(self):
+        # a checkpoint resumes only the run it came from: the same scenario and FMUs
+        return {"scenario": self.scenario.to_dict(),
+                "guids": {name: d.guid for name, d in self.descriptions.items()}}
+
+    def saver(self, recorder):
+        def save(steps, time_now, states):
+            recorder.flush()
+            partial = self.folder.with_name(self.folder.name + ".partial")
+            shutil.rmtree(partial, ignore_errors=True)
+            partial.mkdir(parents=True)
+            for name, data in states.items():
+                (partial / f"{name}.fmustate").write_bytes(data)
+            (partial / "checkpoint.json").write_text(json.dumps(
+                {"steps": steps, "time": time_now, "rows": recorder.rows, **self._identity()}))
+            shutil.rmtree(self.folder, ignore_errors=True)
+            partial.rename(self.folder)
+        return save
+
+    def load(self):
+        """The last checkpoint: {"steps", "rows", "states"}; a ScenarioError
+        when there is none or it belongs to another run."""
+        try:
+            record = json.loads((self.folder / "checkpoint.json").read_text())
+        except (OSError, ValueError):
+            raise ScenarioError(self.folder, "checkpoint", "no checkpoint to resume from (a run "
+                                "with experiment.checkpoint_every writes one)") from None
+        if {key: record.get(key) for key in ("scenario", "guids")} != json.loads(
+                json.dumps(self._identity())):
+            raise ScenarioError(self.folder, "checkpoint", "this checkpoint belongs to another "
+                                "scenario or other FMUs; it cannot resume this run")
+        record["states"] = {name: (self.folder / f"{name}.fmustate").read_bytes()
+                            for name in self.scenario.instances}
+        return record
+
+
 def _unit(description, name):
     variable = next(v for v in description.modelVariables if v.name == name)
     unit = variable.unit or (variable.declaredType.unit if variable.declaredType else None)
@@ -90,7 +135,8 @@ def controller_setpoints(scenario, descriptions):
 ENGINES = ("fmpy", "libcosim")
 
 
-def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, engine="fmpy"):
+def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, engine="fmpy",
+                 resume=False):
     """Co-simulate a scenario (a path or a loaded Scenario) into ``out``.
 
     ``engine`` is ``"fmpy"`` (the master of :mod:`orchestrator.master`) or
@@ -98,6 +144,9 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
     Returns a :class:`RunOutcome`. Results are written as the run goes; a
     failed or interrupted run still writes ``results.csv`` up to its last
     good point and ``run.json`` with the status and the FMU's message.
+    With ``experiment.checkpoint_every`` the FMUs' states are saved in
+    ``out/checkpoint/`` as the run goes; ``resume=True`` continues the run
+    from the last checkpoint there (the same numbers as a run never stopped).
     """
     if engine not in ENGINES:
         raise ValueError(f"parameter 'engine' = {engine!r} is not allowed: must be one of "
@@ -109,13 +158,22 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
     paths, descriptions, connections, record = prepare(scenario, fmu_directory)
     units = [_unit(descriptions[q.partition(".")[0]], q.partition(".")[2]) for q in record]
     started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
-    with CsvRecorder(out / "results.csv", record, units) as recorder:
+    checkpoints = Checkpoints(out / "checkpoint", scenario, descriptions)
+    restart = checkpoints.load() if resume else None
+    try:
+        recorder = CsvRecorder(out / "results.csv", record, units,
+                               keep_rows=None if restart is None else restart["rows"])
+    except ValueError as error:
+        raise ScenarioError(out / "results.csv", "file", str(error)) from None
+    with recorder:
         if engine == "libcosim":
             result = cosimulate_libcosim(scenario, paths, descriptions, connections, record,
                                          recorder, progress)
         else:
-            result = cosimulate(scenario, paths, connections, record, recorder, progress,
-                                descriptions)
+            result = cosimulate(
+                scenario, paths, connections, record, recorder, progress, descriptions,
+                checkpoint=checkpoints.saver(recorder) if scenario.checkpoint_every else None,
+                resume=None if restart is None else (restart["steps"], restart["states"]))
     seeds = {f"{name}.seed": value for name, instance in scenario.instances.items()
              for key, value in instance.parameters.items() if key == "seed"}
     for name, description in descriptions.items():

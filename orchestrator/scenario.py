@@ -4,10 +4,11 @@
 
     [experiment]
     start = 0.0                 # s
-    stop = 60.0                 # s, > start, a whole number of steps
+    stop = 60.0                 # s, > start (off the step grid: a shorter last step)
     step = 0.01                 # s, the communication step h
     algorithm = "gauss-seidel"  # or "jacobi"
     order = ["controller", "plant"]   # Gauss-Seidel order (default: as listed)
+    checkpoint_every = 600.0    # s, optional: save every FMU's state (uvwaves run --resume)
 
     [instances.plant]
     fmu = "UnderwaterVehicle.fmu"     # a path (relative to this file) or a built FMU's name
@@ -41,7 +42,7 @@ __all__ = ["ScenarioError", "Scenario", "Instance", "Connection", "load_scenario
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 _TOP_KEYS = ("title", "description", "experiment", "instances", "connections", "record")
-_EXPERIMENT_KEYS = ("start", "stop", "step", "algorithm", "order")
+_EXPERIMENT_KEYS = ("start", "stop", "step", "algorithm", "order", "checkpoint_every")
 _INSTANCE_KEYS = ("fmu", "parameters")
 _CONNECTION_KEYS = ("from", "to")
 _RECORD_KEYS = ("variables", "every")
@@ -118,11 +119,28 @@ class Scenario:
     record: list               # None: every output
     record_every: int
     base_directory: pathlib.Path
+    checkpoint_every: float = None
 
     @property
     def n_steps(self):
-        """Number of communication steps, ``(stop - start) / step``."""
-        return round((self.stop - self.start) / self.step)
+        """Number of communication steps: ``(stop - start) / step``, rounded up."""
+        return max(1, math.ceil((self.stop - self.start) / self.step - 1e-9))
+
+    @property
+    def last_step(self):
+        """The last communication step [s]: ``step``, or shorter where ``stop`` is
+        off the step grid."""
+        return self.stop - (self.start + (self.n_steps - 1) * self.step)
+
+    @property
+    def uneven(self):
+        """True when the last step is shorter than the others."""
+        return abs(self.last_step - self.step) > 1e-9 * self.step
+
+    @property
+    def checkpoint_steps(self):
+        """Steps between checkpoints (0: none)."""
+        return 0 if self.checkpoint_every is None else round(self.checkpoint_every / self.step)
 
     def with_overrides(self, experiment=None, parameters=None, fmus=None):
         """A copy with experiment values, parameters ("inst.name": value) or
@@ -146,7 +164,9 @@ class Scenario:
         """The scenario as the TOML structure it came from."""
         data = {"title": self.title,
                 "experiment": {"start": self.start, "stop": self.stop, "step": self.step,
-                               "algorithm": self.algorithm, "order": list(self.order)},
+                               "algorithm": self.algorithm, "order": list(self.order),
+                               **({} if self.checkpoint_every is None else
+                                  {"checkpoint_every": self.checkpoint_every})},
                 "instances": {name: {"fmu": instance.fmu, "parameters": dict(instance.parameters)}
                               for name, instance in self.instances.items()},
                 "record": {"every": self.record_every}}
@@ -157,6 +177,26 @@ class Scenario:
         return data
 
     # ------------------------------------------------------------------
+    def _check_capabilities(self, descriptions):
+        """What the experiment asks of the FMUs against what they declare."""
+        if not self.uneven and self.checkpoint_every is None:
+            return
+        for name, description in descriptions.items():
+            capabilities = description.coSimulation
+            model = capabilities.modelIdentifier
+            if self.uneven and not capabilities.canHandleVariableCommunicationStepSize:
+                raise ScenarioError(
+                    self.source, "experiment.stop", f"{self.stop!r} is off the grid of "
+                    f"{self.step!r} s steps from {self.start!r} s, so the last step would be "
+                    f"{self.last_step:.6g} s, but instance '{name}' ({model}) cannot handle a "
+                    "variable communication step size: make stop - start a whole number of steps")
+            if self.checkpoint_every is not None and not (
+                    capabilities.canGetAndSetFMUstate and capabilities.canSerializeFMUstate):
+                raise ScenarioError(
+                    self.source, "experiment.checkpoint_every", f"instance '{name}' ({model}) "
+                    "cannot get and serialize its FMU state, which checkpoints need: remove "
+                    "checkpoint_every or use another FMU")
+
     def bind(self, descriptions):
         """Check the scenario against the FMUs and resolve implicit parts.
 
@@ -173,6 +213,7 @@ class Scenario:
         """
         variables = {name: {v.name: v for v in description.modelVariables}
                      for name, description in descriptions.items()}
+        self._check_capabilities(descriptions)
         for name, instance in self.instances.items():
             for key, value in instance.parameters.items():
                 self._check_start_value(name, key, value, variables[name])
@@ -303,10 +344,13 @@ def parse_scenario(data, source="<scenario>", base_directory="."):
     if stop <= start:
         raise ScenarioError(source, "experiment.stop", f"{stop!r} is not allowed: must be > "
                             f"experiment.start = {start!r}")
-    steps = (stop - start) / step
-    if abs(steps - round(steps)) > 1e-9 * max(1.0, steps):
-        raise ScenarioError(source, "experiment.step", f"{step!r} is not allowed: stop - start = "
-                            f"{stop - start!r} s must be a whole number of steps")
+    checkpoint_every = experiment.get("checkpoint_every")
+    if checkpoint_every is not None:
+        checkpoint_every = _number(source, "experiment.checkpoint_every", checkpoint_every)
+        multiple = checkpoint_every / step
+        if checkpoint_every <= 0.0 or abs(multiple - round(multiple)) > 1e-9 * max(1.0, multiple):
+            raise ScenarioError(source, "experiment.checkpoint_every", f"{checkpoint_every!r} is "
+                                f"not allowed: must be a whole number of steps of {step!r} s")
     algorithm = experiment.get("algorithm", "gauss-seidel")
     if algorithm not in ALGORITHMS:
         raise ScenarioError(source, "experiment.algorithm", f"{algorithm!r} is not allowed: "
@@ -365,7 +409,8 @@ def parse_scenario(data, source="<scenario>", base_directory="."):
     return Scenario(source=str(source), title=str(title), start=start, stop=stop, step=step,
                     algorithm=algorithm, order=list(order), instances=instances,
                     connections=connections, record=record, record_every=every,
-                    base_directory=pathlib.Path(base_directory))
+                    base_directory=pathlib.Path(base_directory),
+                    checkpoint_every=checkpoint_every)
 
 
 def load_scenario(path):

@@ -47,7 +47,8 @@ def error_of(tmp_path, text):
     (BASE.replace("step = 0.01", "step = -0.01"), "experiment.step", "must be > 0"),
     (BASE.replace("stop = 1.0", "stop = 0.0"), "experiment.stop", "must be > experiment.start"),
     (BASE.replace("stop = 1.0", "stop = -5.0"), "experiment.stop", "must be > experiment.start"),
-    (BASE.replace("step = 0.01", "step = 0.3"), "experiment.step", "whole number of steps"),
+    (BASE.replace("step = 0.01", "step = 0.01\ncheckpoint_every = 0.015"),
+     "experiment.checkpoint_every", "whole number of steps"),
     (BASE.replace("stop = 1.0", "stop = \"late\""), "experiment.stop", "finite number"),
     (BASE.replace("stop = 1.0\n", ""), "experiment.stop", "missing"),
     (BASE + "", None, None),
@@ -83,7 +84,8 @@ def test_missing_file(tmp_path):
 def descriptions(fmus):
     return {"plant": read_model_description(fmus["UnderwaterVehicle"]),
             "controller": read_model_description(fmus["DepthHeadingPD"]),
-            "feedforward": read_model_description(fmus["DepthHeadingFeedforward"])}
+            "feedforward": read_model_description(fmus["DepthHeadingFeedforward"]),
+            "lqr": read_model_description(fmus["DepthHeadingLQR"])}
 
 
 def bind(tmp_path, text, descriptions, names=("plant", "controller")):
@@ -157,7 +159,7 @@ def test_ambiguous_implicit_connection(tmp_path, descriptions):
 def test_shipped_scenarios_bind(path, descriptions):
     scenario = load_scenario(path)
     assert set(scenario.instances) == {"plant", "controller"}
-    controller = "feedforward" if "feedforward" in path.stem else "controller"
+    controller = next((kind for kind in ("feedforward", "lqr") if kind in path.stem), "controller")
     connections, record = scenario.bind({"plant": descriptions["plant"],
                                          "controller": descriptions[controller]})
     assert scenario.n_steps == 6000 and "plant.z" in record
@@ -181,3 +183,9 @@ def test_cli_reports_a_bad_scenario_in_one_line(tmp_path):
     assert process.returncode == 2
     lines = process.stderr.strip().splitlines()
     assert len(lines) == 1 and "experiment.step" in lines[0] and str(path) in lines[0]
+
+
+def test_a_stop_off_the_step_grid_makes_a_shorter_last_step(tmp_path):
+    scenario = load_scenario(write(tmp_path, BASE.replace("step = 0.01", "step = 0.3")))
+    assert scenario.n_steps == 4 and scenario.uneven
+    assert scenario.last_step == pytest.approx(0.1, abs=1e-12)

@@ -141,5 +141,5 @@ def test_bad_sweep_files(tmp_path, fmu_dir, text, key):
 def test_shipped_sweep_loads():
     sweep = load_sweep(ROOT / "sweeps" / "operability.toml")
     runs = list(sweep.runs())
-    assert len(runs) == 7 * 8 * 2
+    assert len(runs) == 7 * 8 * 3
     assert sweep.values["plant.wind_speed"] == [5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0]

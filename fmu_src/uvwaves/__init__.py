@@ -16,7 +16,7 @@ simulate   monolithic vehicle + seaway + controller simulation
 cylinder   the Figure 3 check: a fixed cylinder in a wave, exact vs model
 """
 
-from .control import DepthHeadingFeedforward, DepthHeadingPD
+from .control import DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD
 from .dynamics import VehicleModel, initial_state
 from .simulate import SimulationError, SimulationResult, simulate
 from .vehicle import Vehicle, VehicleParameters
@@ -24,5 +24,5 @@ from .waves import Seaway
 
 __version__ = "0.1.0"
 
-__all__ = ["DepthHeadingFeedforward", "DepthHeadingPD", "Seaway", "SimulationError", "SimulationResult",
+__all__ = ["DepthHeadingFeedforward", "DepthHeadingLQR", "DepthHeadingPD", "Seaway", "SimulationError", "SimulationResult",
            "Vehicle", "VehicleModel", "VehicleParameters", "initial_state", "simulate"]

@@ -12,8 +12,8 @@ from .attitude import euler_rates, jitable
 from .validation import require_finite, require_nonnegative, require_positive
 
 __all__ = ["wrap_angle", "depth_guidance", "saturate", "stern_plane_wrench",
-           "vertical_flow", "pd_law", "feedforward_law", "DepthHeadingPD",
-           "DepthHeadingFeedforward"]
+           "vertical_flow", "pd_law", "feedforward_law", "lqr_law", "DepthHeadingPD",
+           "DepthHeadingFeedforward", "DepthHeadingLQR", "LQR_STATES", "LQR_GAIN_NAMES"]
 
 # The laws are plain scalar functions marked jitable: Python calls them as
 # they are, and the compiled kernel (uvwaves.fastpath) inlines the same code.
@@ -238,3 +238,98 @@ class DepthHeadingFeedforward(DepthHeadingPD):
                  flow_dw):
         return feedforward_law(self.gains, z, phi, theta, psi, q, r, flow_u, flow_v, flow_w,
                                flow_du, flow_dv, flow_dw)
+
+
+#: The states the LQR law feeds back, in its gain matrix's column order.
+LQR_STATES = ("z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+#: The LQR law's gain parameters: row "pitch" (tau_theta) and row "yaw" (tau_psi).
+LQR_GAIN_NAMES = tuple(f"k_{axis}_{state}" for axis in ("pitch", "yaw") for state in LQR_STATES)
+_LQR_TRIM = ("trim_theta", "trim_u", "trim_w", "trim_pitch_moment")
+
+
+@jitable
+def lqr_law(gains, z, phi, theta, psi, u, v, w, p, q, r):
+    """State feedback about a trim: ``(thrust, tau_theta, tau_psi)`` [N, N m, N m].
+
+    ``tau = tau_trim - K (x - x_ref)`` with ``x = (z, phi, theta, psi, u, v,
+    w, p, q, r)`` and ``x_ref = (z_d, 0, theta_trim, psi_d, u_trim, 0, w_trim,
+    0, 0, 0)``, the heading error wrapped and the depth error clipped at the
+    depth error limit (so that a far set-point is approached at a bounded
+    pitch, not at the full fin moment); ``gains`` is
+    :attr:`DepthHeadingLQR.gains` (set-points, thrust, limit, trim, depth
+    error limit, then ``K`` row by row).
+    """
+    error = (saturate(z - gains[0], gains[8]), phi, theta - gains[4], wrap_angle(psi - gains[1]),
+             u - gains[5], v, w - gains[6], p, q, r)
+    tau_theta = gains[7]
+    tau_psi = 0.0
+    for i in range(10):
+        tau_theta -= gains[9 + i] * error[i]
+        tau_psi -= gains[19 + i] * error[i]
+    return gains[2], saturate(tau_theta, gains[3]), saturate(tau_psi, gains[3])
+
+
+@dataclasses.dataclass(frozen=True)
+class _LQRSettings:
+    depth_setpoint: float = 10.0
+    heading_setpoint: float = math.radians(10.0)
+    thrust_command: float = 50.0
+    moment_limit: float = 69.6
+    trim_theta: float = 0.0
+    trim_u: float = 2.340300
+    trim_w: float = 0.0
+    trim_pitch_moment: float = 0.0
+    depth_error_limit: float = 0.2
+
+    #: Plant outputs the law reads (see ``uvwaves.dynamics.OUTPUT_NAMES``).
+    inputs: ClassVar[tuple] = LQR_STATES
+    #: Number of the law in the compiled kernel (uvwaves.fastpath).
+    kernel: ClassVar[int] = 2
+
+    def __post_init__(self):
+        for name in ("depth_setpoint", "heading_setpoint", "thrust_command") + _LQR_TRIM + \
+                LQR_GAIN_NAMES:
+            require_finite(name, getattr(self, name))
+        require_nonnegative("moment_limit", self.moment_limit)
+        require_positive("depth_error_limit", self.depth_error_limit)
+
+    @property
+    def gain_matrix(self):
+        """``K`` [N m per state unit], 2 x 10 (rows tau_theta, tau_psi)."""
+        return [[float(getattr(self, f"k_{axis}_{state}")) for state in LQR_STATES]
+                for axis in ("pitch", "yaw")]
+
+    @property
+    def gains(self):
+        """The parameters as the tuple :func:`lqr_law` reads."""
+        return ((float(self.depth_setpoint), float(self.heading_setpoint),
+                 float(self.thrust_command), float(self.moment_limit))
+                + tuple(float(getattr(self, name)) for name in _LQR_TRIM)
+                + (float(self.depth_error_limit),)
+                + tuple(value for row in self.gain_matrix for value in row))
+
+    def __call__(self, z, phi, theta, psi, u, v, w, p, q, r):
+        return lqr_law(self.gains, z, phi, theta, psi, u, v, w, p, q, r)
+
+
+#: The default gains: ``uvwaves.design.design_lqr()`` for the paper's vehicle at
+#: 50 N (a test holds them to it), rows tau_theta and tau_psi over LQR_STATES.
+_PAPER_LQR_GAINS = (-1392.0, 0.0, 2198.262, 0.0, 4.590400, 0.0, -442.0638, 0.0, 454.1728, 0.0,
+                    0.0, -14.25655, 0.0, 6960.0, 0.0, -221.7313, 0.0, 49.14825, 0.0, 802.5207)
+
+DepthHeadingLQR = dataclasses.make_dataclass(
+    "DepthHeadingLQR", [(name, float, dataclasses.field(default=value))
+                        for name, value in zip(LQR_GAIN_NAMES, _PAPER_LQR_GAINS)],
+    bases=(_LQRSettings,), frozen=True)
+DepthHeadingLQR.__module__ = __name__
+DepthHeadingLQR.__doc__ = """Linear-quadratic depth and heading control about a trim.
+
+    The stern planes' moments by state feedback ``tau = tau_trim - K (x -
+    x_ref)`` (:func:`lqr_law`), the thrust constant; ``K`` comes from an LQR
+    design on the linearized plant (``uvwaves design-lqr``,
+    :func:`uvwaves.design.design_lqr`). Parameters: ``depth_setpoint`` [m],
+    ``heading_setpoint`` [rad], ``thrust_command`` [N], ``moment_limit``
+    [N m], the trim (``trim_theta`` [rad], ``trim_u``, ``trim_w`` [m/s],
+    ``trim_pitch_moment`` [N m]), ``depth_error_limit`` [m] and the gains ``k_pitch_<state>``,
+    ``k_yaw_<state>`` of :data:`LQR_STATES` [N m per m, rad, m/s or rad/s].
+    """

@@ -20,7 +20,8 @@ import math
 import numpy as np
 
 from . import kernel_cache
-from .control import DepthHeadingFeedforward, DepthHeadingPD, feedforward_law, pd_law
+from .control import (DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD, feedforward_law,
+                      lqr_law, pd_law)
 from .dynamics import OUTPUT_NAMES, rk4_step
 from .hull import CLEARANCE_DISCS
 
@@ -393,8 +394,12 @@ def _commands(law, gains, s, flow, inputs, control):
     rot = _rotation(s[3], s[4], s[5], s[6])
     inputs[0] = s[2]
     inputs[1], inputs[2], inputs[3] = _euler_angles(rot)
-    inputs[4] = s[11]
-    inputs[5] = s[12]
+    if law == 2:      # the LQR law reads the whole velocity
+        for i in range(6):
+            inputs[4 + i] = s[7 + i]
+    else:
+        inputs[4] = s[11]
+        inputs[5] = s[12]
     if law == 1:
         fu, fv, fw, du, dv, dw, _ = _body_flow(rot, flow, s[7], s[8], s[9], s[10], s[11], s[12])
         inputs[6], inputs[7], inputs[8] = fu, fv, fw
@@ -644,6 +649,9 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
 def _law(kernel, gains, inputs):
     """Commands of the control law number ``kernel`` (``DepthHeadingPD.kernel``,
     ...) for the plant outputs ``inputs`` it reads, in its ``inputs`` order."""
+    if kernel == 2:
+        return lqr_law(gains, inputs[0], inputs[1], inputs[2], inputs[3], inputs[4], inputs[5],
+                       inputs[6], inputs[7], inputs[8], inputs[9])
     if kernel == 0:
         return pd_law(gains, inputs[0], inputs[1], inputs[2], inputs[3], inputs[4], inputs[5],
                       0.0, 0.0)
@@ -682,7 +690,8 @@ class FastLaw:
 
     #: kernel number -> the law's own __call__ the kernel reproduces
     _LAWS = {DepthHeadingPD.kernel: DepthHeadingPD.__call__,
-             DepthHeadingFeedforward.kernel: DepthHeadingFeedforward.__call__}
+             DepthHeadingFeedforward.kernel: DepthHeadingFeedforward.__call__,
+             DepthHeadingLQR.kernel: DepthHeadingLQR.__call__}
 
     def __init__(self, law, references):
         self.kernel = int(law.kernel)
@@ -831,6 +840,16 @@ class FastPlant:
         out = np.empty(13)
         _derivative(float(t), state, np.asarray(control, dtype=float), out, self.model,
                     self.waves, self.coefficients)
+        return out
+
+    def derivative_in_flow(self, state, control, flow):
+        """The state derivative [13] in a given flow at the CB instead of the
+        seaway's: ``flow`` holds the inertial velocity [m/s] and local
+        acceleration [m/s^2] (3 each), the gradient (xx, xy, yy, zz, xz, yz)
+        [1/s] and the elevation [m], as :func:`_sums` gives them."""
+        out = np.empty(13)
+        _derivative_in_flow(np.asarray(state, dtype=float), np.asarray(control, dtype=float),
+                            out, self.model, tuple(float(value) for value in flow))
         return out
 
     def outputs(self, t, state):
@@ -985,14 +1004,14 @@ def _exercise_plant(model, seaway_type, initial_state):
 
 
 def _exercise_laws(model, seaway_type, initial_state):
-    for law in (DepthHeadingPD(), DepthHeadingFeedforward()):
+    for law in (DepthHeadingPD(), DepthHeadingFeedforward(), DepthHeadingLQR()):
         FastLaw(law, np.arange(len(law.inputs) + 3)).update(np.ones(len(law.inputs) + 3))
     _cfunc("control")
 
 
 def _exercise_simulate(model, seaway_type, initial_state):
     plant = FastPlant(model, seaway_type.pierson_moskowitz(10.0, n_waves=2, seed=0))
-    for law in (None, DepthHeadingPD(), DepthHeadingFeedforward()):
+    for law in (None, DepthHeadingPD(), DepthHeadingFeedforward(), DepthHeadingLQR()):
         for hold in (0, 1):
             simulate_compiled(plant, law, initial_state(), 0.0, 0.01, 2, (50.0, 0.0, 0.0), hold,
                               1, True)

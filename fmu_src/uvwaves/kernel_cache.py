@@ -5,8 +5,8 @@ keeps it beside the file. An FMU extracts its copy of this package into a
 new temporary folder in every process, so that cache never hit and every
 process compiled the kernels again (about 1.5 s). This module gives numba a
 cache locator for the package's own functions that keys them by the
-*content* of their source file instead, with the numba and llvmlite
-versions:
+*content* of the package's source files instead (the kernels inline
+functions of other modules), with the numba and llvmlite versions:
 
     $UVWAVES_CACHE_DIR, else $XDG_CACHE_HOME/uvwaves, else ~/.cache/uvwaves
         kernels/<module>-<hash>/ numba's index (.nbi) and data (.nbc) files
@@ -53,9 +53,14 @@ def _folder_for(source_file, module):
         return _sources[source_file]
     import llvmlite
     import numba
+    # numba inlines the functions the kernels call from other modules (the
+    # control laws, the attitude helpers): every module of the package is in the key
     digest = hashlib.sha256()
-    with open(source_file, "rb") as source:
-        digest.update(source.read())
+    package = os.path.dirname(os.path.abspath(source_file))
+    for name in sorted(os.listdir(package)):
+        if name.endswith(".py"):
+            with open(os.path.join(package, name), "rb") as source:
+                digest.update(name.encode() + b"\0" + source.read())
     digest.update(f"numba {numba.__version__} llvmlite {llvmlite.__version__} "
                   f"python {sys.version}".encode())
     folder = os.path.join(cache_root(), "kernels", f"{module}-{digest.hexdigest()[:20]}")

@@ -8,18 +8,21 @@ tools and other controller FMUs rely on these names.
 
 import math
 
-from uvwaves import DepthHeadingFeedforward, DepthHeadingPD, VehicleParameters
+from uvwaves import DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD, VehicleParameters
+from uvwaves.control import LQR_STATES
 from uvwaves.waves import (pierson_moskowitz_peak_frequency,
                            pierson_moskowitz_significant_wave_height)
 
 from . import Variable
 
 __all__ = ["CALM", "REGULAR", "PIERSON_MOSKOWITZ", "JONSWAP", "PLANT_VARIABLES",
-           "PD_VARIABLES", "FEEDFORWARD_VARIABLES", "plant_variables", "TUNABLE_VEHICLE_FIELDS"]
+           "PD_VARIABLES", "FEEDFORWARD_VARIABLES", "LQR_VARIABLES", "plant_variables",
+           "TUNABLE_VEHICLE_FIELDS"]
 
 _VEHICLE = VehicleParameters()
 _PD = DepthHeadingPD()
 _FEEDFORWARD = DepthHeadingFeedforward()
+_LQR = DepthHeadingLQR()
 
 #: wave_model values.
 CALM, REGULAR, PIERSON_MOSKOWITZ, JONSWAP = 0, 1, 2, 3
@@ -184,3 +187,32 @@ FEEDFORWARD_VARIABLES = (
        Variable("feedforward_lead", "parameter", "s",
                 "Lead T of the feedforward pitch: atan((W + T dW/dt) / U)",
                 _FEEDFORWARD.feedforward_lead)))
+
+
+#: Units of an LQR gain by the state it multiplies (the output is a moment).
+_GAIN_UNITS = {"z": "N.m/m", "phi": "N.m/rad", "theta": "N.m/rad", "psi": "N.m/rad",
+               "u": "N.m.s/m", "v": "N.m.s/m", "w": "N.m.s/m",
+               "p": "N.m.s/rad", "q": "N.m.s/rad", "r": "N.m.s/rad"}
+
+#: DepthHeadingLQR: state feedback about a trim, gains from `uvwaves design-lqr`.
+LQR_VARIABLES = (
+    tuple(_measured(name) for name in LQR_STATES) + _COMMANDS + (
+        Variable("depth_setpoint", "parameter", "m", "Desired depth z_d", _LQR.depth_setpoint),
+        Variable("heading_setpoint", "parameter", "rad", "Desired heading psi_d",
+                 _LQR.heading_setpoint),
+        Variable("thrust_command", "parameter", "N", "Constant thrust f_u (the trim's)",
+                 _LQR.thrust_command),
+        Variable("moment_limit", "parameter", "N.m", "Saturation of the commanded moments",
+                 _LQR.moment_limit),
+        Variable("trim_theta", "parameter", "rad", "Trim pitch angle", _LQR.trim_theta),
+        Variable("trim_u", "parameter", "m/s", "Trim surge velocity", _LQR.trim_u),
+        Variable("trim_w", "parameter", "m/s", "Trim heave velocity", _LQR.trim_w),
+        Variable("trim_pitch_moment", "parameter", "N.m", "Trim stern-plane pitch moment",
+                 _LQR.trim_pitch_moment),
+        Variable("depth_error_limit", "parameter", "m",
+                 "Largest depth error the law acts on (a far set-point is approached gently)",
+                 _LQR.depth_error_limit),
+    ) + tuple(Variable(f"k_{axis}_{state}", "parameter", _GAIN_UNITS[state],
+                       f"LQR gain from {state} to the {axis} moment tau_{'theta' if axis == 'pitch' else 'psi'}",
+                       getattr(_LQR, f"k_{axis}_{state}"))
+              for axis in ("pitch", "yaw") for state in LQR_STATES))
