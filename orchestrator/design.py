@@ -68,7 +68,10 @@ def lqr_scenario(base, out, deviations=None):
     controller["fmu"] = LQR_FMU
     controller["parameters"] = {field.name: float(getattr(law, field.name))
                                 for field in dataclasses.fields(law)}
-    data["title"] = f"{data.get('title', base.stem)}, LQR controller"
+    title = data.get("title", base.stem)
+    for controller_words in (", the paper's PD controller", ", PD re-tuned"):
+        title = title.replace(controller_words, "")
+    data["title"] = f"{title}, LQR controller"
     data["description"] = (
         f"The scenario of {base.name} with its controller replaced by DepthHeadingLQR, designed by "
         "`uvwaves design-lqr` (python-control's lqr on the plant linearized about its trim at "

@@ -75,7 +75,8 @@ def test_compare_controllers_json(tmp_path, fmu_dir, capsys):
     table = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert set(table) == {"regular_wave", "natural_seaway", "remus100_natural_seaway"}
     for seaway in table.values():
-        assert set(seaway) == {"DepthHeadingPD", "DepthHeadingFeedforward"}
+        assert set(seaway) == {"DepthHeadingPD", "DepthHeadingFeedforward", "DepthHeadingLQR"}
+        assert seaway["DepthHeadingLQR"] < seaway["DepthHeadingPD"]
     # the targets: at most half the PD error in the regular wave, lower in the natural sea
     assert table["regular_wave"]["DepthHeadingFeedforward"] <= 0.5 * table["regular_wave"]["DepthHeadingPD"]
     assert table["natural_seaway"]["DepthHeadingFeedforward"] < table["natural_seaway"]["DepthHeadingPD"]
@@ -144,3 +145,27 @@ def test_bench_json_prints_every_figure(monkeypatch, capsys, fmus):
     figures = json.loads(capsys.readouterr().out)
     assert set(figures) == set(bench.FIGURES)
     assert all(value > 0 for value in figures.values())
+
+
+def test_linearize_json(capsys):
+    assert main(["linearize", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["trim"]["u"] == pytest.approx(2.3403, abs=1e-4)
+    unstable = [mode["mode"] for mode in summary["modes"] if mode["stability"] == "unstable"]
+    assert "pitch-heave divergence" in unstable and "yaw-sway divergence" in unstable
+
+
+@pytest.mark.parametrize("base", ["natural_seaway", "remus100_natural_seaway"])
+def test_design_lqr_writes_the_shipped_scenario(tmp_path, base, capsys):
+    """The shipped *_lqr.toml scenarios are what `uvwaves design-lqr` writes (gains
+    to 1e-9: the same design on this machine)."""
+    pytest.importorskip("control", reason="design-lqr needs python-control")
+    import tomllib
+    out = tmp_path / f"{base}_lqr.toml"
+    assert main(["design-lqr", str(ROOT / "scenarios" / f"{base}.toml"), "--out", str(out)]) == 0
+    written, shipped = (tomllib.loads(path.read_text())["instances"]["controller"]
+                        for path in (out, ROOT / "scenarios" / f"{base}_lqr.toml"))
+    assert written["fmu"] == shipped["fmu"] == "DepthHeadingLQR.fmu"
+    assert written["parameters"].keys() == shipped["parameters"].keys()
+    for name, value in shipped["parameters"].items():
+        assert written["parameters"][name] == pytest.approx(value, rel=1e-9, abs=1e-9), name

@@ -81,3 +81,20 @@ def test_unusable_cache_folder_warns_once_and_compiles(tmp_path):
     assert len(warnings) == 1 and "UVWAVES_CACHE_DIR" in warnings[0]
     reference, _ = probe(tmp_path / "good")
     assert result["z"] == reference["z"]
+
+
+def test_the_key_covers_the_modules_the_kernels_inline(tmp_path, monkeypatch):
+    """A change to another module of the package (the control laws the kernels
+    inline) gives another cache folder: no stale kernel is loaded."""
+    from uvwaves import kernel_cache
+    package = tmp_path / "package"
+    package.mkdir()
+    (package / "fastpath.py").write_text("# kernels\n")
+    (package / "control.py").write_text("def law(): return 1\n")
+    monkeypatch.setenv("UVWAVES_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setattr(kernel_cache, "_sources", {})
+    before = kernel_cache._folder_for(str(package / "fastpath.py"), "package.fastpath")
+    (package / "control.py").write_text("def law(): return 2\n")
+    monkeypatch.setattr(kernel_cache, "_sources", {})
+    after = kernel_cache._folder_for(str(package / "fastpath.py"), "package.fastpath")
+    assert before != after and os.path.isdir(after)

@@ -66,11 +66,17 @@ def test_sweep_example_loads(folder):
     assert len(list(sweep.runs())) == 7 * 8 * 2
 
 
-def test_the_own_vehicle_walkthrough_runs(tmp_path, fmus):
-    """The README's five-minute walk-through, command by command, in a user's folder."""
+WALKTHROUGHS = {"own_vehicle": "uvwaves vehicle compute", "controller_design": "uvwaves design-lqr"}
+
+
+@pytest.mark.parametrize("name", WALKTHROUGHS)
+def test_a_walkthrough_runs(tmp_path, fmus, name):
+    """The README's walk-throughs ("Your own vehicle", "Designing a controller"),
+    command by command, in a user's folder."""
     pytest.importorskip("capytaine", reason="uvwaves vehicle compute needs capytaine")
+    pytest.importorskip("control", reason="uvwaves design-lqr needs python-control")
     script = next(code for language, code in BLOCKS
-                  if language == "bash" and "uvwaves vehicle compute" in code)
+                  if language == "bash" and WALKTHROUGHS[name] in code)
     shutil.copytree(ROOT / "scenarios", tmp_path / "scenarios")
     shutil.copytree(ROOT / "vehicles", tmp_path / "vehicles")
     fmu_dir = next(iter(fmus.values())).parent
@@ -80,6 +86,8 @@ def test_the_own_vehicle_walkthrough_runs(tmp_path, fmus):
                          env={**os.environ, "PATH": path, "MPLBACKEND": "Agg",
                               "UVWAVES_FMU_DIR": str(fmu_dir)})
     assert run.returncode == 0, run.stderr[-2000:]
-    assert (tmp_path / "vehicles" / "my_auv.hull.toml").is_file()
-    assert (fmu_dir / "MyAUV.fmu").is_file()
-    assert (tmp_path / "results" / "my_auv" / "plot.png").is_file()
+    result = {"own_vehicle": "my_auv", "controller_design": "my_lqr"}[name]
+    assert (tmp_path / "results" / result / "plot.png").is_file()
+    if name == "own_vehicle":
+        assert (tmp_path / "vehicles" / "my_auv.hull.toml").is_file()
+        assert (fmu_dir / "MyAUV.fmu").is_file()
