@@ -74,6 +74,14 @@ def _solver(free_surface):
     return cpt.BEMSolver(method="direct", **({"green_function": green} if green else {}))
 
 
+def _mesh_hydrostatics(hull, mesh):
+    """capytaine's volume and centre of buoyancy of the panel mesh [m^3, m, body
+    axes], the hull taken 10 m under the surface so that all of it counts."""
+    body = hull_body(hull, mesh, depth=10.0)
+    centre = np.asarray(body.mesh.center_of_buoyancy) - (0.0, 0.0, -10.0)
+    return float(body.mesh.volume), (centre * _FLIP[:3]).tolist()
+
+
 def added_mass(body, rho):
     """The unbounded-fluid added mass of ``body`` [kg, kg m, kg m^2], 6 x 6 in
     uvwaves' body axes, at density ``rho``."""
@@ -141,11 +149,12 @@ def compute_coefficients(vehicle_file, meshes=DEFAULT_MESHES, report=print):
         _report_matrix(report, [matrix], matrix, [len(hull.faces)])
     else:
         hull = hull_from_mapping(data, where=str(vehicle_file))
-        matrices, faces = [], []
+        matrices, faces, checks = [], [], []
         for mesh in meshes:
             body = hull_body(hull, mesh)
             matrices.append(added_mass(body, rho))
             faces.append(int(body.mesh.nb_faces))
+            checks.append(_mesh_hydrostatics(hull, mesh))
         coarse, fine = matrices[0], matrices[-1]
         ratio = meshes[-1][0] / meshes[0][0]
         matrix = fine + (fine - coarse) / (ratio**2 - 1.0)
@@ -153,8 +162,13 @@ def compute_coefficients(vehicle_file, meshes=DEFAULT_MESHES, report=print):
         table["source"]["faces"] = faces
         table["source"]["extrapolation"] = (f"Richardson, second order: fine + (fine - coarse)"
                                             f" / {ratio**2 - 1.0:g}")
-        report(f"{vehicle_file}: {shape} hull, V = {hull.volume:.6g} m^3, "
-               f"length {hull.length:.4g} m")
+        table["hull"] = {"volume": hull.volume, "displaced_mass": rho * hull.volume,
+                         "mesh_volumes": [volume for volume, _ in checks],
+                         "mesh_centers_of_buoyancy": [centre for _, centre in checks]}
+        report(f"{vehicle_file}: {shape} hull, V = {hull.volume:.6g} m^3 (the meshes "
+               + ", ".join(f"{volume:.6g}" for volume, _ in checks) + f"), rho V = "
+               f"{rho * hull.volume:.4g} kg, length {hull.length:.4g} m, CB at the origin (the "
+               "meshes' within " + f"{max(max(map(abs, c)) for _, c in checks):.1e} m)")
         _report_matrix(report, matrices, matrix, faces)
     table["added_mass"] = {"rho": rho, "matrix": matrix.tolist()}
     write_coefficients(target, table, vehicle_file)
@@ -166,15 +180,16 @@ def compute_coefficients(vehicle_file, meshes=DEFAULT_MESHES, report=print):
 def _report_matrix(report, matrices, extrapolated, faces):
     columns = "".join(f"{f'{n} faces':>14}" for n in faces)
     spread = len(matrices) > 1
-    report(f"  {'':8}{columns}" + (f"{'difference':>12}{'extrapolated':>14}" if spread else ""))
+    report(f"  {'':8}{columns}" + (f"{'difference':>14}{'extrapolated':>14}" if spread else ""))
     for i, name in enumerate(_COEFFICIENT_NAMES):
-        values = "".join(f"{-m[i, i]:14.5g}" for m in matrices)
+        # (0.0 - x: a term that is zero prints as 0, not -0)
+        values = "".join(f"{0.0 - m[i, i]:14.5g}" for m in matrices)
         line = f"  {name:8}{values}"
         if spread:
             first, last = matrices[0][i, i], matrices[-1][i, i]
-            difference = f"{100.0 * abs(last - first) / abs(last):11.2f}%" if last else \
-                f"{'0 (symmetry)':>12}"
-            line += f"{difference}{-extrapolated[i, i]:14.5g}"
+            difference = f"{100.0 * abs(last - first) / abs(last):.2f} %" if last else \
+                "0 (symmetry)"
+            line += f"{difference:>14}{0.0 - extrapolated[i, i]:14.5g}"
         report(line)
     off = np.abs(extrapolated - np.diag(np.diag(extrapolated)))
     i, j = np.unravel_index(np.argmax(off), off.shape)

@@ -133,3 +133,14 @@ def test_lqr_holds_depth_and_beats_pd_in_the_regular_wave():
                                                      control_period=0.01))
               for name, law in (("lqr", lqr), ("pd", pd))}
     assert errors["lqr"] < 0.5 * errors["pd"]
+
+
+def test_the_linear_model_as_a_python_control_state_space():
+    control = pytest.importorskip("control", reason="python-control is the control extra")
+    system = PAPER.statespace(with_disturbances=True)
+    assert isinstance(system, control.StateSpace)
+    assert system.ninputs == 7 and system.noutputs == 12 and system.nstates == 12
+    np.testing.assert_allclose(np.sort_complex(system.poles()), np.sort_complex(
+        PAPER.eigenvalues()), atol=1e-9)
+    assert system.input_labels[3:] == ["flow_north", "flow_down", "flow_north_rate",
+                                       "flow_down_rate"]
