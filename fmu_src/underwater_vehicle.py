@@ -12,9 +12,11 @@ import math
 import numpy as np
 
 from uvwaves import Seaway, VehicleModel, VehicleParameters, initial_state
-from uvwaves.dynamics import OUTPUT_NAMES
-from uvwaves.fastpath import STEP_BAD_INPUT, STEP_BROACHED, STEP_OK, FastPlant, ensure_compiled
-from uvwaves.validation import require_choice, require_nonnegative, require_positive
+from uvwaves.dynamics import OUTPUT_NAMES, WAVE_FORCINGS
+from uvwaves.fastpath import (MAX_SECTIONS, STEP_BAD_INPUT, STEP_BROACHED, STEP_OK, FastPlant,
+                              ensure_compiled)
+from uvwaves.validation import (require_choice, require_integer, require_nonnegative,
+                                require_positive)
 from uvwaves.vehicle_file import vehicle_from_mapping
 from uvwaves_fmi import AdapterSlave
 from uvwaves_fmi.interfaces import (CALM, JONSWAP, PIERSON_MOSKOWITZ, PLANT_VARIABLES, REGULAR,
@@ -43,10 +45,15 @@ class UnderwaterVehicle(AdapterSlave):
                                     where=f"the vehicle of {cls.__name__}")
 
     def _vehicle_model(self):
+        forcing = WAVE_FORCINGS[require_choice("wave_forcing", int(self.wave_forcing), (0, 1))]
+        sections = require_integer("n_sections", self.n_sections, 1)
+        if sections > MAX_SECTIONS:
+            raise ValueError(f"parameter 'n_sections' = {sections!r} is not allowed: must be "
+                             f"at most {MAX_SECTIONS}")
         if self.VEHICLE_FILE is None:
             self.vehicle = VehicleParameters(**{name: float(getattr(self, name))
                                                 for name in _VEHICLE_FIELDS})
-            return VehicleModel.from_parameters(self.vehicle)
+            return VehicleModel.from_parameters(self.vehicle, forcing, sections)
         base = self.file_vehicle()
         self.vehicle = base.tuned(
             mass=self.mass, rho=self.rho, g=self.g,
@@ -54,7 +61,7 @@ class UnderwaterVehicle(AdapterSlave):
             r_sp=self.r_sp, cd0=self.cd0, cd1=self.cd1, cl_alpha=self.cl_alpha,
             damping=(self.roll_damping, self.pitch_damping, self.yaw_damping),
             fin_moment_limit=self.fin_moment_limit)
-        return VehicleModel.from_vehicle(self.vehicle)
+        return VehicleModel.from_vehicle(self.vehicle, forcing, sections)
 
     def _make_seaway(self):
         model = require_choice("wave_model", int(self.wave_model), (CALM, REGULAR,

@@ -26,7 +26,10 @@ from uvwaves.vehicle_file import (VehicleFileError, coefficients_path, hull_from
 from .results import write_toml
 
 __all__ = ["DEFAULT_MESHES", "compute_coefficients", "added_mass", "excitation", "hull_body",
-           "write_coefficients", "DOF_NAMES"]
+           "write_coefficients", "DOF_NAMES", "excitation_table", "EXCITATION_FREQUENCIES"]
+
+#: Wave frequencies of the excitation tables [rad/s]: the paper's band.
+EXCITATION_FREQUENCIES = (0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0)
 
 #: (panels along, panels around the half hull) of the two meshes of the convergence check
 DEFAULT_MESHES = ((40, 12), (80, 24))
@@ -113,6 +116,31 @@ def excitation(body, omega, heading, rho, g=9.81):
     froude_krylov = froude_krylov_force(problem)
     forces = np.array([result.forces[dof] + froude_krylov[dof] for dof in DOF_NAMES])
     return _FLIP * forces
+
+
+def excitation_table(vehicle_file, depths=(10.0, 2.0), headings=(0.0, 45.0, 90.0),
+                     frequencies=EXCITATION_FREQUENCIES, mesh=DEFAULT_MESHES[1], report=print):
+    """capytaine's wave excitation on a vehicle file's fixed hull, per metre of
+    amplitude, for each depth [m], heading [deg] and frequency [rad/s]: a JSON-ready
+    dict with the capytaine version and mesh (minutes of BEM: computed once,
+    kept as a data file, `uvwaves vehicle excitation`)."""
+    cpt = _capytaine()
+    vehicle = load_vehicle(vehicle_file)
+    rows = []
+    for depth in depths:
+        body = hull_body(vehicle.hull, mesh, depth=depth)
+        for heading in headings:
+            for omega in frequencies:
+                force = excitation(body, omega, np.radians(heading), vehicle.rho, vehicle.g)
+                rows.append({"depth": depth, "heading_deg": heading, "omega": omega,
+                             "real": force.real.tolist(), "imag": force.imag.tolist()})
+            report(f"{vehicle.name}: depth {depth:g} m, heading {heading:g} deg done")
+    return {"vehicle": pathlib.Path(vehicle_file).name, "capytaine": cpt.__version__,
+            "mesh": list(mesh), "faces": int(body.mesh.nb_faces), "rho": vehicle.rho,
+            "g": vehicle.g, "method": "direct BEM, Liang-Wu-Noblesse Green function, infinite "
+            "depth, free surface z = 0; Froude-Krylov + diffraction; time factor exp(-i omega "
+            "t); uvwaves body axes (x fore, y starboard, z down), moments about the CB",
+            "rows": rows}
 
 
 def compute_coefficients(vehicle_file, meshes=DEFAULT_MESHES, report=print):

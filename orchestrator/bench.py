@@ -13,6 +13,8 @@ ratios come from one run of a shared, noisy machine:
   UnderwaterVehicle and DepthHeadingPD FMUs by the fmpy master at h = 0.01 s
   with max_step = 0.01 s (no recording), per step in steady state: timed
   from the tenth of the run to its end (start-up is its own figure);
+* ``cosim_rtf_strip`` - the same with the strip model of the wave forcing
+  (16 sections);
 * ``empty_step_us`` - the same master loop over two FMUs with the same
   variables whose step does nothing (EmptyPlant, EmptyController);
 * ``waves_1000_over_15`` - the co-simulation's step cost with 1000 wave
@@ -56,6 +58,7 @@ FIGURES = {
     "monolithic_rtf": ("x", "uvwaves.simulate real-time factor, natural seaway, 0.01 s"),
     "cosim_rtf": ("x", "co-simulation real-time factor, plant + DepthHeadingPD FMUs, h = 0.01 s"),
     "cosim_step_us": ("us", "co-simulation wall time per communication step"),
+    "cosim_rtf_strip": ("x", "co-simulation real-time factor with the strip model (16 sections)"),
     "empty_step_us": ("us", "the same master loop over two do-nothing FMUs"),
     "waves_1000_over_15": ("x", "co-simulation step cost, 1000 waves over 15"),
     "startup_process_s": ("s", "plant FMU instantiation + initialization in a fresh process"),
@@ -182,6 +185,8 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
     step_seconds = _step_seconds(natural, fmu_dir, repeats)
     figures["cosim_rtf"] = 0.01 / step_seconds
     figures["cosim_step_us"] = step_seconds * 1e6
+    strip = natural.with_overrides(parameters={"plant.wave_forcing": 1})
+    figures["cosim_rtf_strip"] = 0.01 / _step_seconds(strip, fmu_dir, repeats)
 
     progress("empty co-simulation ...")
     with tempfile.TemporaryDirectory(prefix="uvwaves_bench_") as folder:

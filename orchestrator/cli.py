@@ -7,7 +7,7 @@
 ``design-lqr SCENARIO``   an LQR controller for a scenario's vehicle, written into a scenario
 ``run SCENARIO``       co-simulate a scenario file: results.csv, run.json, plot.png
 ``plot RESULTS.csv``   redraw the plot of a run
-``figures``            the paper's Figures 3, 4, 5, 7 and 8 as PNG files
+``figures``            the paper's Figures 3, 4, 5, 7 and 8 and the near-surface one, as PNG files
 ``compare-controllers``  RMS depth error of both controllers in each seaway and vehicle
 ``simulate CASE``      a paper case in process with uvwaves.simulate (no FMI)
 ``verify``             the physics checks with their measured figures
@@ -253,6 +253,15 @@ def command_design_lqr(arguments):
     return 0
 
 
+def command_vehicle_excitation(arguments):
+    from .bem import excitation_table
+
+    table = excitation_table(arguments.file, report=lambda line: print(line, file=sys.stderr))
+    pathlib.Path(arguments.out).write_text(json.dumps(table, indent=1) + "\n")
+    print(f"wrote {arguments.out}")
+    return 0
+
+
 def command_run(arguments):
     scenario_path = pathlib.Path(arguments.scenario)
     out = pathlib.Path(arguments.out or pathlib.Path("results") / scenario_path.stem)
@@ -303,7 +312,7 @@ def command_figures(arguments):
         paths = write_figures(arguments.out, progress, arguments.fmu_dir)
     finally:
         progress.close()
-    for number, path in sorted(paths.items()):
+    for number, path in paths.items():
         print(f"figure {number}: {path}")
     return 0
 
@@ -437,6 +446,14 @@ def build_parser():
                     "write them to the coefficients file the vehicle file names.")
     compute.add_argument("file", help="vehicle file, e.g. vehicles/remus100.toml")
     compute.set_defaults(handler=_vehicle_file_errors(command_vehicle))
+    excitation = vehicle_commands.add_parser(
+        "excitation", help="BEM wave excitation on the fixed hull (minutes), as JSON",
+        description="capytaine's Froude-Krylov + diffraction force on the fixed hull at 10 m and "
+                    "2 m depth, headings 0, 45, 90 deg, omega 0.6-2 rad/s, per metre of wave "
+                    "amplitude: the data the strip model's tests compare with.")
+    excitation.add_argument("file", help="vehicle file")
+    excitation.add_argument("--out", required=True, help="JSON file to write")
+    excitation.set_defaults(handler=_vehicle_file_errors(command_vehicle_excitation))
 
     linear = commands.add_parser(
         "linearize", help="trim and open-loop modes of the linearized plant",

@@ -4,7 +4,8 @@ Each case runs its scenario once per controller and reports the RMS depth
 error over [20, 60] s: the paper's PD, the feedforward and the LQR (its
 scenarios written by ``uvwaves design-lqr``). The REMUS 100-class case's
 feedforward swaps the controller FMU of its PD scenario (with the vehicle's
-own cruise speed and lead).
+own cruise speed and lead); the near-surface case runs with the point and
+the strip model of the wave forcing.
 """
 
 import numpy as np
@@ -22,6 +23,15 @@ _REMUS_FEEDFORWARD = {
     "parameters": {"controller.cruise_speed": 1.5, "controller.feedforward_lead": 0.3},
 }
 
+_FEEDFORWARD = {"fmus": {"controller": "DepthHeadingFeedforward.fmu"}}
+
+
+def _strip(overrides):
+    """The same run with the strip model of the wave forcing."""
+    fmus = overrides.get("fmus")
+    return {**({"fmus": fmus} if fmus else {}), "parameters": {"plant.wave_forcing": 1}}
+
+
 #: case -> controller -> (scenario file, overrides of Scenario.with_overrides)
 CASES = {
     "regular_wave": {"DepthHeadingPD": ("regular_wave.toml", {}),
@@ -34,7 +44,13 @@ CASES = {
         "DepthHeadingPD": ("remus100_natural_seaway.toml", {}),
         "DepthHeadingFeedforward": ("remus100_natural_seaway.toml", _REMUS_FEEDFORWARD),
         "DepthHeadingLQR": ("remus100_natural_seaway_lqr.toml", {})},
+    "near_surface": {"DepthHeadingPD": ("near_surface.toml", {}),
+                     "DepthHeadingFeedforward": ("near_surface.toml", _FEEDFORWARD),
+                     "DepthHeadingLQR": ("near_surface_lqr.toml", {})},
 }
+#: the near-surface case again with the strip model of the wave forcing
+CASES["near_surface_strip"] = {controller: (file, _strip(overrides)) for controller, (
+    file, overrides) in CASES["near_surface"].items()}
 
 
 def rms_depth_error(outcome, start=20.0, stop=60.0):

@@ -1,7 +1,8 @@
-"""The paper's figures: 3 (cylinder check), 4 (spectra), 5 (free surface), 7 and 8 (runs).
+"""The paper's figures: 3 (cylinder check), 4 (spectra), 5 (free surface), 7 and 8 (runs),
+and the near-surface run with both models of the wave forcing.
 
-Figures 7 and 8 are co-simulations of the shipped scenarios, through the
-FMUs, exactly as ``uvwaves run`` does them.
+Figures 7 and 8 and the near-surface figure are co-simulations of the
+shipped scenarios, through the FMUs, exactly as ``uvwaves run`` does them.
 """
 
 import pathlib
@@ -18,7 +19,7 @@ from uvwaves.waves import Seaway, pierson_moskowitz  # noqa: E402
 from .fmus import ROOT  # noqa: E402
 from .run import run_scenario  # noqa: E402
 
-__all__ = ["figure3", "figure4", "figure5", "write_figures", "SCENARIOS"]
+__all__ = ["figure3", "figure4", "figure5", "near_surface_figure", "write_figures", "SCENARIOS"]
 
 SCENARIOS = ROOT / "scenarios"
 
@@ -91,8 +92,52 @@ def figure5(path, seed=0):
     plt.close(figure)
 
 
+def near_surface_figure(path, out, fmu_directory=None, progress=None):
+    """Depth and pitch of the near-surface scenario with the point and the strip
+    model of the wave forcing, and their differences; returns the two runs'
+    RMS depth and pitch differences over t >= 20 s [m, rad]."""
+    from .scenario import load_scenario
+    runs = {}
+    for forcing, label in ((0, "point"), (1, "strip")):
+        scenario = load_scenario(SCENARIOS / "near_surface.toml").with_overrides(
+            parameters={"plant.wave_forcing": forcing})
+        outcome = run_scenario(scenario, out / f"near_surface_{label}", fmu_directory, progress,
+                               plot=False)
+        if not outcome.ok:
+            raise RuntimeError(f"the near-surface run ({label} model) stopped: {outcome.message}")
+        runs[label] = outcome.results()[0]
+    time = runs["point"]["time"]
+    late = time >= 20.0
+    figure, axes = plt.subplots(4, 1, figsize=(8.0, 9.0), sharex=True)
+    depth_difference = runs["strip"]["plant.z"] - runs["point"]["plant.z"]
+    pitch_difference = np.degrees(runs["strip"]["plant.theta"] - runs["point"]["plant.theta"])
+    for label, style in (("point", "-"), ("strip", "--")):
+        axes[0].plot(time, runs[label]["plant.z"], style, label=f"{label} model")
+        axes[1].plot(time, np.degrees(runs[label]["plant.theta"]), style, label=f"{label} model")
+    axes[2].plot(time, depth_difference, color="tab:red")
+    axes[3].plot(time, pitch_difference, color="tab:red")
+    axes[0].invert_yaxis()
+    for axis, label in zip(axes, ("depth z [m]", "pitch θ [deg]", "z strip − point [m]",
+                                  "θ strip − point [deg]")):
+        axis.set_ylabel(label)
+        axis.grid(True, alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize="small")
+    axes[1].legend(loc="upper right", fontsize="small")
+    axes[3].set_xlabel("time t [s]")
+    rms = (float(np.sqrt(np.mean(depth_difference[late] ** 2))),
+           float(np.sqrt(np.mean(np.radians(pitch_difference[late]) ** 2))))
+    axes[0].set_title(f"3 m depth in the paper's natural seaway, PD: the point and the strip model"
+                      f"\nRMS difference from 20 s: depth {100 * rms[0]:.1f} cm, pitch "
+                      f"{np.degrees(rms[1]):.2f} deg", fontsize="medium")
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+    return rms
+
+
 def write_figures(out, progress=None, fmu_directory=None):
-    """Write figure3.png ... figure8.png into ``out``; returns their paths."""
+    """Write figure3.png ... figure8.png and near_surface.png into ``out``;
+    returns their paths."""
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = {}
@@ -105,4 +150,6 @@ def write_figures(out, progress=None, fmu_directory=None):
             raise RuntimeError(f"figure {number}: the {name} run stopped: {outcome.message}")
         paths[number] = out / f"figure{number}.png"
         (out / name / "plot.png").replace(paths[number])
+    paths["near surface"] = out / "near_surface.png"
+    near_surface_figure(paths["near surface"], out, fmu_directory, progress)
     return paths

@@ -67,13 +67,15 @@ def test_figures(tmp_path, fmu_dir):
     assert main(["figures", "--out", str(tmp_path), "--fmu-dir", fmu_dir, "--quiet"]) == 0
     for number in (3, 4, 5, 7, 8):
         assert is_png(tmp_path / f"figure{number}.png"), number
+    assert is_png(tmp_path / "near_surface.png")
 
 
 def test_compare_controllers_json(tmp_path, fmu_dir, capsys):
     assert main(["compare-controllers", "--json", "--out", str(tmp_path), "--fmu-dir", fmu_dir,
                  "--quiet"]) == 0
     table = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert set(table) == {"regular_wave", "natural_seaway", "remus100_natural_seaway"}
+    assert set(table) == {"regular_wave", "natural_seaway", "remus100_natural_seaway",
+                          "near_surface", "near_surface_strip"}
     for seaway in table.values():
         assert set(seaway) == {"DepthHeadingPD", "DepthHeadingFeedforward", "DepthHeadingLQR"}
         assert seaway["DepthHeadingLQR"] < seaway["DepthHeadingPD"]

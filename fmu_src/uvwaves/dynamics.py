@@ -26,10 +26,13 @@ from .attitude import (euler_from_rotation, quaternion_derivative, quaternion_fr
                        rotation_matrix)
 from .control import stern_plane_wrench
 from .ellipsoid import added_mass, rigid_body_mass, uniform_inertia
-from .validation import require_finite, require_positive
+from .validation import require_choice, require_finite, require_positive
 
-__all__ = ["STATE_SIZE", "OUTPUT_NAMES", "STATE_OUTPUT_NAMES", "VehicleModel", "initial_state",
-           "rk4_step"]
+__all__ = ["STATE_SIZE", "OUTPUT_NAMES", "STATE_OUTPUT_NAMES", "WAVE_FORCINGS", "VehicleModel",
+           "initial_state", "rk4_step"]
+
+#: The wave forcing models: the paper's point model, the strip model.
+WAVE_FORCINGS = ("point", "strip")
 
 #: Length of the state vector ``(X, q, nu)``.
 STATE_SIZE = 13
@@ -130,6 +133,7 @@ class VehicleModel:
         self.heave_fin_sign = heave_fin_sign
         self.semi_axes = None if semi_axes is None else np.array(semi_axes, dtype=float)
         self.hull_discs = None if hull_discs is None else np.array(hull_discs, dtype=float)
+        self.strip = None   # the strip model's sections: (x [m], masses [kg] (n, 3))
 
         mass_bar = np.diag((self.mass,) * 3 + (0.0,) * 3)
         self.mass_matrix = self.rigid_body_mass + self.added_mass
@@ -139,13 +143,68 @@ class VehicleModel:
         self.weight_moment_arm = body_mass * self.gravity * self.center_of_mass
 
     @classmethod
-    def from_parameters(cls, parameters):
+    def from_parameters(cls, parameters, wave_forcing="point", n_sections=16):
         """The model of a :class:`~uvwaves.vehicle.VehicleParameters`."""
-        return cls.from_vehicle(parameters.vehicle())
+        return cls.from_vehicle(parameters.vehicle(), wave_forcing, n_sections)
+
+    def strip_sections(self, hull, n_sections):
+        """The strip model of the wave forcing: the hull cut into ``n_sections``.
+
+        The paper's point model takes the flow at the CB only: the wave force
+        is ``(M_f + Mbar)[:, :3] vf_dot(CB)``, exact for a flow uniform over
+        the hull (a body small against the wavelength). The strip model lets
+        each section feel the flow at its own centroid ``r_i = (x_i, 0, 0)``:
+        a slender section of volume ``V_i`` in a flow accelerating at ``a``
+        takes the Froude-Krylov force ``rho V_i a`` and the added-mass force
+        ``m'_i a`` of its cross-section (2-D added mass: an ellipse of
+        half-width p and half-height q has ``rho pi q^2`` across,
+        ``rho pi p^2`` up and down; G. I. Taylor's long-wave inertia force,
+        as in strip theory), ``a`` the flow's rate of change following the
+        section (:meth:`flow_in_body` at ``r_i``, moving with ``v + omega x
+        r_i``). Slender-body theory overestimates the 3-D added mass
+        (no end effects); the end correction scales each direction's section
+        masses so that their sums are the point model's ``Mbar + M_f``
+        (Froude-Krylov part by volume, added part by the 2-D added mass),
+        and the forcing is the point model's plus the sections' share of the
+        flow's variation along the hull::
+
+            F = K vf_dot(CB) + sum_i m_i (vf_dot(r_i) - vf_dot(CB)),
+            M = K_M vf_dot(CB) + sum_i r_i x m_i (vf_dot(r_i) - vf_dot(CB))
+
+        so that in a uniform flow both are the point model's exactly. The
+        variation gives the pitch and yaw moments of a long hull in shorter
+        waves that the point model lacks. Assumed: sections on the hull's
+        axis, no free-surface or depth effect on the section added masses,
+        the relative-velocity terms (lift, drag, Munk) still at the CB.
+
+        Returns
+        -------
+        (x, masses) : ndarray (n,), ndarray (n, 3)
+            Section centroids [m] and their masses along b1, b2, b3 [kg].
+        """
+        x, volume, sway, heave = hull.sections(n_sections)
+        share = volume / volume.sum()
+        fluid = np.diag(self.fluid_mass)[:3]
+        added = np.diag(self.added_mass)[:3]
+        froude_krylov = fluid - added
+        masses = np.empty((len(x), 3))
+        masses[:, 0] = fluid[0] * share
+        masses[:, 1] = froude_krylov[1] * share + added[1] * sway / sway.sum()
+        masses[:, 2] = froude_krylov[2] * share + added[2] * heave / heave.sum()
+        return x, masses
 
     @classmethod
-    def from_vehicle(cls, vehicle):
-        """The model of a :class:`~uvwaves.vehicle.Vehicle`."""
+    def from_vehicle(cls, vehicle, wave_forcing="point", n_sections=16):
+        """The model of a :class:`~uvwaves.vehicle.Vehicle`; ``wave_forcing``
+        "point" (the paper's) or "strip" in ``n_sections`` (see :meth:`strip_sections`)."""
+        model = cls._from_vehicle(vehicle)
+        require_choice("wave_forcing", wave_forcing, WAVE_FORCINGS)
+        if wave_forcing == "strip":
+            model.strip = model.strip_sections(vehicle.hull, n_sections)
+        return model
+
+    @classmethod
+    def _from_vehicle(cls, vehicle):
         v = vehicle
         r_cm = np.array(v.center_of_mass, dtype=float)
         buoyancy = v.mass if v.neutral_buoyancy else v.rho * v.hull.volume
@@ -227,13 +286,34 @@ class VehicleModel:
                   + fin_moment
                   - _cross(relative, fluid_linear) - _cross(omega, fluid_angular)
                   - _cross(velocity, body_linear) - _cross(omega, body_angular))
-        generalized = np.concatenate((force, moment)) + self.fluid_mass[:, :3] @ flow_rate
+        generalized = np.concatenate((force, moment)) + self.flow_forcing(
+            t, state, rotation, seaway, flow_rate)
 
         derivative = np.empty(STATE_SIZE)
         derivative[0:3] = rotation @ velocity
         derivative[3:7] = quaternion_derivative(quaternion, omega)
         derivative[7:13] = self.inverse_mass @ generalized
         return derivative
+
+    def flow_forcing(self, t, state, rotation, seaway, flow_rate):
+        """The force and moment [6] of the flow's rate of change, ``flow_rate`` at
+        the CB: ``(M_f + Mbar)[:, :3] vf_dot`` (the point model), plus the strip
+        model's share of its variation along the hull (:meth:`strip_sections`).
+        On a hull held still it is the whole linear wave force."""
+        total = self.fluid_mass[:, :3] @ flow_rate
+        if self.strip is None:
+            return total
+        velocity, omega = state[7:10], state[10:13]
+        for x, masses in zip(*self.strip):
+            arm = np.array((x, 0.0, 0.0))
+            point = state[0:3] + rotation @ arm
+            flow_velocity, flow_gradient, flow_acceleration = seaway.kinematics(point, t)
+            _, _, rate = self.flow_in_body(rotation, velocity + _cross(omega, arm), omega,
+                                           flow_velocity, flow_gradient, flow_acceleration)
+            force = masses * (rate - flow_rate)
+            total[:3] += force
+            total[3:] += _cross(arm, force)
+        return total
 
     def outputs(self, state, seaway, t, with_flow=True):
         """The plant's outputs at one instant, by :data:`OUTPUT_NAMES`.

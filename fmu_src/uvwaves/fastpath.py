@@ -58,7 +58,11 @@ _HEAVE_SIGN = 121
 _INVERSE = 122      # (M_b + M_f)^-1, 6 x 6
 _N_DISCS = 158      # number of clearance discs (0: the ellipsoid of _SEMI_AXES)
 _DISCS = 159        # the discs: centre x, y, z and radius each
-_PACKED_SIZE = _DISCS + 4 * CLEARANCE_DISCS
+_N_SECTIONS = _DISCS + 4 * CLEARANCE_DISCS   # strip model sections (0: the point model)
+_SECTIONS = _N_SECTIONS + 1                  # x, then the masses along b1, b2, b3 each
+#: Most sections the strip model takes.
+MAX_SECTIONS = 64
+_PACKED_SIZE = _SECTIONS + 4 * MAX_SECTIONS
 
 
 def _jit(function):
@@ -275,6 +279,31 @@ def _body_flow(rot, flow, u, v, w, p, q, r):
 
 
 @_jit
+def _strip_forcing(t, s, rot, model, waves, coefficients, du, dv, dw):
+    """The strip model's share of the flow's variation along the hull
+    (VehicleModel.strip_sections): force and moment, given the flow's rate
+    (du, dv, dw) at the CB."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    u, v, w, p, q, r = s[7], s[8], s[9], s[10], s[11], s[12]
+    f0 = f1 = f2 = m1 = m2 = 0.0
+    for i in range(int(model[_N_SECTIONS])):
+        section = _SECTIONS + 4 * i
+        x = model[section]
+        flow = _flow_at(s[0] + r00 * x, s[1] + r10 * x, s[2] + r20 * x, t, waves, coefficients)
+        # the section moves with v + omega x (x, 0, 0) = (u, v + r x, w - q x)
+        _, _, _, su, sv, sw, _ = _body_flow(rot, flow, u, v + r * x, w - q * x, p, q, r)
+        g0 = model[section + 1] * (su - du)
+        g1 = model[section + 2] * (sv - dv)
+        g2 = model[section + 3] * (sw - dw)
+        f0 += g0
+        f1 += g1
+        f2 += g2
+        m1 -= x * g2          # (x, 0, 0) x (g0, g1, g2) = (0, -x g2, x g1)
+        m2 += x * g1
+    return f0, f1, f2, 0.0, m1, m2
+
+
+@_jit
 def _derivative(t, s, control, out, model, waves, coefficients):
     """State derivative of eq. (3) (see ``VehicleModel.derivative``) into ``out``.
 
@@ -284,12 +313,13 @@ def _derivative(t, s, control, out, model, waves, coefficients):
     ``Seaway._precompute``.
     """
     flow = _flow_at(s[0], s[1], s[2], t, waves, coefficients)
-    _derivative_in_flow(s, control, out, model, flow)
+    _derivative_in_flow(s, control, out, model, flow, t, waves, coefficients)
 
 
 @_jit
-def _derivative_in_flow(s, control, out, model, flow):
-    """The state derivative given the seaway's flow at the CB (see _flow_at)."""
+def _derivative_in_flow(s, control, out, model, flow, t, waves, coefficients):
+    """The state derivative given the seaway's flow at the CB (see _flow_at);
+    the strip model evaluates the seaway along the hull at time ``t`` too."""
     u, v, w, p, q, r = s[7], s[8], s[9], s[10], s[11], s[12]
     q0, q1, q2, q3 = s[3], s[4], s[5], s[6]
     rot = _rotation(q0, q1, q2, q3)
@@ -356,6 +386,14 @@ def _derivative_in_flow(s, control, out, model, flow):
           - (wr * fl0 - ur * fl2) - (r * fa0 - p * fa2) - (w * bl0 - u * bl2) - (r * ba0 - p * ba2))
     m2 = ((mx * r21 - my * r20) - model[_DAMPING + 2] * r + tau_psi
           - (ur * fl1 - vr * fl0) - (p * fa1 - q * fa0) - (u * bl1 - v * bl0) - (p * ba1 - q * ba0))
+    if model[_N_SECTIONS] > 0.0:
+        s0, s1, s2, s3, s4, s5 = _strip_forcing(t, s, rot, model, waves, coefficients, du, dv, dw)
+        f0 += s0
+        f1 += s1
+        f2 += s2
+        m0 += s3
+        m1 += s4
+        m2 += s5
     generalized = (f0, f1, f2, m0, m1, m2)
     rate = (du, dv, dw)
     total = [0.0] * 6
@@ -410,14 +448,14 @@ def _commands(law, gains, s, flow, inputs, control):
 
 
 @_jit
-def _stage(s, held, law, gains, out, model, flow, inputs, control):
-    """One RK4 stage's derivative: the held commands, or (law >= 0) the law's at
-    this stage (continuous control)."""
+def _stage(t, s, held, law, gains, out, model, flow, inputs, control, waves, coefficients):
+    """One RK4 stage's derivative at time ``t``: the held commands, or (law >= 0)
+    the law's at this stage (continuous control)."""
     if law >= 0:
         _commands(law, gains, s, flow, inputs, control)
-        _derivative_in_flow(s, control, out, model, flow)
+        _derivative_in_flow(s, control, out, model, flow, t, waves, coefficients)
     else:
-        _derivative_in_flow(s, held, out, model, flow)
+        _derivative_in_flow(s, held, out, model, flow, t, waves, coefficients)
 
 
 @_jit
@@ -452,22 +490,26 @@ def _advance(t, state, step, substeps, control, model, waves, coefficients, star
             _exact_phases(s[0], s[1], s[2], time, waves, origin_phases, model[_K_MAX])
             flow = _sums(origin_phases, waves, coefficients)
         origin = (s[0], s[1], s[2], time)
-        _stage(s, control, law, gains, k1, model, flow, inputs, commands)
+        _stage(time, s, control, law, gains, k1, model, flow, inputs, commands, waves,
+               coefficients)
         for i in range(13):
             stage[i] = s[i] + (0.5 * step) * k1[i]
         flow = _flow_near((stage[0], stage[1], stage[2], time + 0.5 * step), origin,
                           origin_phases, work, model, waves, coefficients)
-        _stage(stage, control, law, gains, k2, model, flow, inputs, commands)
+        _stage(time + 0.5 * step, stage, control, law, gains, k2, model, flow, inputs, commands,
+               waves, coefficients)
         for i in range(13):
             stage[i] = s[i] + (0.5 * step) * k2[i]
         flow = _flow_near((stage[0], stage[1], stage[2], time + 0.5 * step), origin,
                           origin_phases, work, model, waves, coefficients)
-        _stage(stage, control, law, gains, k3, model, flow, inputs, commands)
+        _stage(time + 0.5 * step, stage, control, law, gains, k3, model, flow, inputs, commands,
+               waves, coefficients)
         for i in range(13):
             stage[i] = s[i] + step * k3[i]
         flow = _flow_near((stage[0], stage[1], stage[2], time + step), origin, origin_phases,
                           work, model, waves, coefficients)
-        _stage(stage, control, law, gains, k4, model, flow, inputs, commands)
+        _stage(time + step, stage, control, law, gains, k4, model, flow, inputs, commands, waves,
+               coefficients)
         for i in range(13):
             s[i] = s[i] + (step / 6.0) * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
         norm = math.sqrt(s[3] * s[3] + s[4] * s[4] + s[5] * s[5] + s[6] * s[6])
@@ -790,6 +832,13 @@ def _pack_model(model):
                              f"at most {CLEARANCE_DISCS}")
         packed[_N_DISCS] = len(discs)
         packed[_DISCS:_DISCS + discs.size] = discs.ravel()
+    if model.strip is not None:
+        x, masses = model.strip
+        if len(x) > MAX_SECTIONS:
+            raise ValueError(f"parameter 'n_sections' = {len(x)} is not allowed: at most "
+                             f"{MAX_SECTIONS}")
+        packed[_N_SECTIONS] = len(x)
+        packed[_SECTIONS:_SECTIONS + 4 * len(x)] = np.column_stack((x, masses)).ravel()
     return packed
 
 
@@ -843,13 +892,17 @@ class FastPlant:
         return out
 
     def derivative_in_flow(self, state, control, flow):
-        """The state derivative [13] in a given flow at the CB instead of the
-        seaway's: ``flow`` holds the inertial velocity [m/s] and local
-        acceleration [m/s^2] (3 each), the gradient (xx, xy, yy, zz, xz, yz)
-        [1/s] and the elevation [m], as :func:`_sums` gives them."""
+        """The state derivative [13] of the point model in a given flow at the CB
+        instead of the seaway's: ``flow`` holds the inertial velocity [m/s] and
+        local acceleration [m/s^2] (3 each), the gradient (xx, xy, yy, zz, xz,
+        yz) [1/s] and the elevation [m], as :func:`_sums` gives them."""
+        if self.reference_model.strip is not None:
+            raise ValueError("derivative_in_flow is the point model's: the strip model needs "
+                             "the flow along the hull")
         out = np.empty(13)
         _derivative_in_flow(np.asarray(state, dtype=float), np.asarray(control, dtype=float),
-                            out, self.model, tuple(float(value) for value in flow))
+                            out, self.model, tuple(float(value) for value in flow), 0.0,
+                            self.waves, self.coefficients)
         return out
 
     def outputs(self, t, state):

@@ -15,7 +15,12 @@ eq. (3) and the plant need of a hull besides its added mass:
   plant finds the hull's highest point (``None`` for the ellipsoid, whose
   highest point is found exactly);
 * ``panels(n_axial, n_around)``: a quadrilateral surface mesh of the
-  starboard half (y >= 0), for the boundary-element solver.
+  starboard half (y >= 0), for the boundary-element solver;
+* ``sections(n)``: the hull cut into ``n`` equal lengths along ``b1``, each
+  with its volume centroid ``x`` [m], volume [m^3] and the integrals over
+  it of the cross-section's 2-D added mass per density for sway and heave
+  [m^3] (an ellipse of half-width p and half-height q: ``pi q^2`` across,
+  ``pi p^2`` up and down), for the strip model of the wave forcing.
 
 :class:`EllipsoidHull` is the paper's; :class:`MyringHull` the nose - parallel
 middle body - tail profile of Myring (1976) that REMUS uses (Prestero 2001);
@@ -76,6 +81,13 @@ class EllipsoidHull:
 
     def clearance_discs(self):
         return None
+
+    def sections(self, n):
+        # cross-section at x: an ellipse of semi-axes b r, c r with r^2 = 1 - x^2/a^2
+        profile = lambda x: np.sqrt(np.clip(1.0 - (x / self.a) ** 2, 0.0, None))  # noqa: E731
+        return _sections(-self.a, self.a, n, lambda x: (
+            math.pi * self.b * self.c * profile(x) ** 2, math.pi * (self.c * profile(x)) ** 2,
+            math.pi * (self.b * profile(x)) ** 2))
 
     def panels(self, n_axial, n_around):
         stations = _cosine_stations(self.a, -self.a, n_axial)   # nose first
@@ -187,6 +199,12 @@ class MyringHull:
         transverse = math.pi * density * (0.25 * self._moment(0, radius_power=4)
                                           + self._moment(2, origin=self._xi_cb))
         return np.diag((axial, transverse, transverse))
+
+    def sections(self, n):
+        def areas(x):
+            circle = math.pi * self.radius(x) ** 2
+            return circle, circle, circle
+        return _sections(self._xi_cb - self._xi_end, self._xi_cb - self.nose_offset, n, areas)
 
     def clearance_discs(self):
         # exact radii at cosine-spaced stations, ends included; between two
@@ -330,6 +348,22 @@ class TabulatedHull:
 
     def clearance_discs(self):
         return self._discs.copy()
+
+
+def _sections(start, end, n, areas):
+    """``n`` equal lengths of [start, end] along the axis: centroid x, volume
+    and the sway and heave 2-D added-mass integrals of ``areas(x)`` = (cross-section
+    area, sway, heave) [m^2], each by 16-point Gauss-Legendre (arrays of n)."""
+    n = require_integer("n_sections", n, 1)
+    nodes, weights = np.polynomial.legendre.leggauss(16)
+    edges = np.linspace(start, end, n + 1)
+    half = 0.5 * np.diff(edges)
+    x = (0.5 * (edges[:-1] + edges[1:]))[:, None] + half[:, None] * nodes[None, :]
+    w = half[:, None] * weights[None, :]
+    area, sway, heave = (np.asarray(values) for values in areas(x))
+    volume = np.sum(w * area, axis=1)
+    centroid = np.sum(w * area * x, axis=1) / volume
+    return centroid, volume, np.sum(w * sway, axis=1), np.sum(w * heave, axis=1)
 
 
 def _cosine_stations(start, end, n_intervals):

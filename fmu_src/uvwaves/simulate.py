@@ -79,7 +79,8 @@ class SimulationError(RuntimeError):
 
 def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=0.01,
              state0=None, inputs=None, control_period=None, record_every=1,
-             start_time=0.0, check_surface=True, progress=None, reference=False, vehicle=None):
+             start_time=0.0, check_surface=True, progress=None, reference=False, vehicle=None,
+             wave_forcing="point", n_sections=16):
     """Simulate the vehicle in a seaway under a controller, monolithically.
 
     Parameters
@@ -131,6 +132,11 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
     vehicle : Vehicle, VehicleParameters, str or path, optional
         The vehicle instead of ``parameters``: a :class:`~uvwaves.vehicle.Vehicle`,
         parameters, or a vehicle file (:mod:`uvwaves.vehicle_file`).
+    wave_forcing : {"point", "strip"}
+        The paper's point model, or the strip model of the wave forcing in
+        ``n_sections`` (:meth:`~uvwaves.dynamics.VehicleModel.strip_sections`).
+    n_sections : int
+        Strip model sections.
 
     Returns
     -------
@@ -167,7 +173,7 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
             raise ValueError(f"parameter 'control_period' = {control_period!r} is not "
                              f"allowed: must be a whole multiple of step = {step!r}")
 
-    model = VehicleModel.from_vehicle(vehicle)
+    model = VehicleModel.from_vehicle(vehicle, wave_forcing, n_sections)
     state = make_initial_state() if state0 is None else np.array(state0, dtype=float)
     if state.shape != (13,) or not np.all(np.isfinite(state)):
         raise ValueError(f"parameter 'state0' = {state0!r} is not allowed: "

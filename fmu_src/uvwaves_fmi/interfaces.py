@@ -120,6 +120,12 @@ PLANT_VARIABLES = (
     Variable("max_step", "parameter", "s",
              "Largest internal RK4 step; a communication step h is split into ceil(h/max_step) "
              "equal substeps", 0.01),
+    # wave forcing
+    Variable("wave_forcing", "parameter", "1",
+             "Wave forcing: 0 the paper's point model (the flow at the CB), 1 the strip model "
+             "(the flow along the hull, for runs near the surface)", 0, "Integer"),
+    Variable("n_sections", "parameter", "1", "Strip model: number of hull sections (1 to 64)",
+             16, "Integer"),
 )
 
 #: The parameters of a plant built for a vehicle file (the hull is the file's).
