@@ -3,6 +3,7 @@
 =====================  ===============================================================
 ``build``              build the FMUs into the build folder (``--vehicle FILE``: a plant for it)
 ``vehicle compute FILE``  hull coefficients of a vehicle file by BEM (capytaine)
+``vehicle excitation FILE``  BEM wave excitation on the fixed hull (the strip model's test data)
 ``linearize``          the trim and the named open-loop modes of the linearized plant
 ``design-lqr SCENARIO``   an LQR controller for a scenario's vehicle, written into a scenario
 ``run SCENARIO``       co-simulate a scenario file: results.csv, run.json, plot.png

@@ -170,3 +170,10 @@ def test_the_plant_fmu_takes_the_strip_model(fmus, tmp_path):
                                state0=uvwaves.initial_state((0.0, 0.0, 5.0)), duration=20.0,
                                control_period=0.01, wave_forcing="strip")
     assert np.max(np.abs(depth - sampled.z)) < 1e-9
+
+
+def test_a_mesh_hull_has_no_strip_model():
+    from uvwaves.hull import TabulatedHull
+    hull = TabulatedHull(1.0, 2.0, 0.1, 0.5, np.eye(3), np.zeros((4, 4)))
+    with pytest.raises(ValueError, match="'wave_forcing' = 'strip' is not allowed for a mesh"):
+        hull.sections(16)

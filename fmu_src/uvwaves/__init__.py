@@ -1,6 +1,7 @@
 """uvwaves: an underwater vehicle in ocean waves (Battista & Woolsey).
 
-The physical model only; it imports no FMI, file or plotting code.
+The physical model only; it imports no FMI or plotting code, and reads files
+in two places only: vehicle files (vehicle_file) and numba's kernel cache.
 
 Modules
 -------
@@ -11,7 +12,9 @@ vehicle    any vehicle, the Table I parameters and the documented modelling choi
 vehicle_file  vehicle files (TOML) and their hull coefficients
 attitude   quaternions, rotation matrices, ZYX Euler angles
 dynamics   eq. (3) with its forces, the state vector, RK4
-control    look-ahead depth guidance, the PD law (eq. 8), fin mapping (eq. 9)
+control    look-ahead depth guidance, the PD law (eq. 8), feedforward, LQR, fin mapping (eq. 9)
+linearize  trim and linearization of the plant, its named modes
+design     LQR design (python-control)
 simulate   monolithic vehicle + seaway + controller simulation
 cylinder   the Figure 3 check: a fixed cylinder in a wave, exact vs model
 """

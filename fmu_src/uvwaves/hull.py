@@ -349,6 +349,11 @@ class TabulatedHull:
     def clearance_discs(self):
         return self._discs.copy()
 
+    def sections(self, n):
+        raise ValueError("parameter 'wave_forcing' = 'strip' is not allowed for a mesh hull: "
+                         "the strip model needs the hull's cross-sections (an ellipsoid or a "
+                         "Myring profile)")
+
 
 def _sections(start, end, n, areas):
     """``n`` equal lengths of [start, end] along the axis: centroid x, volume
