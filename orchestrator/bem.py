@@ -164,7 +164,11 @@ def compute_coefficients(vehicle_file, meshes=DEFAULT_MESHES, report=print):
                         "unbounded fluid, direct BEM, half mesh mirrored about y = 0"}}
     shape = (data.get("hull") or {}).get("shape")
     if shape == "mesh":
-        mesh_file = vehicle_file.parent / str(data["hull"]["file"])
+        mesh_file = vehicle_file.parent / str(data["hull"].get("file", ""))
+        if not mesh_file.is_file():
+            raise VehicleFileError(f"{vehicle_file}: key 'hull.file' = "
+                                   f"{data['hull'].get('file')!r} is not allowed: no such mesh "
+                                   f"file beside the vehicle file")
         loaded = cpt.load_mesh(str(mesh_file))
         hull = MeshHull(np.asarray(loaded.vertices), np.asarray(loaded.faces))
         table["hull"] = hull.summary()

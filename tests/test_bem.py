@@ -132,3 +132,13 @@ def test_a_mesh_file_hull(tmp_path):
     assert vehicle.added_mass[2, 4] == pytest.approx(shipped.added_mass[2, 4], rel=0.05)
     result = uvwaves.simulate(vehicle=vehicle, inputs=(6.6, 0.0, 0.0), duration=5.0)
     assert result.status == "ok" and result.u[-1] > 0.5
+
+
+def test_a_missing_mesh_file_is_one_line(tmp_path, capsys):
+    (tmp_path / "v.toml").write_text(
+        (ROOT / "vehicles" / "remus100.toml").read_text()
+        .replace('shape = "myring"', 'shape = "mesh"\nfile = "nowhere.stl"'))
+    from orchestrator.cli import main
+    assert main(["vehicle", "compute", str(tmp_path / "v.toml")]) == 2
+    error = capsys.readouterr().err.strip()
+    assert "\n" not in error and "'hull.file' = 'nowhere.stl'" in error

@@ -58,7 +58,11 @@ def design_lqr(vehicle=None, thrust=50.0, depth_setpoint=10.0, heading_setpoint=
         The closed-loop eigenvalues of the linear model [1/s].
     linear : uvwaves.linearize.LinearModel
     """
-    import control
+    try:
+        import control
+    except ImportError:
+        raise ImportError("the LQR design needs python-control: pip install -e '.[control]'") \
+            from None
     linear = linearize(vehicle, thrust=thrust)
     rows = [STATE_NAMES.index(name) for name in LQR_STATES]
     A = linear.A[np.ix_(rows, rows)]
