@@ -22,6 +22,7 @@ import argparse
 import hashlib
 import os
 import pathlib
+import platform
 import re
 import shutil
 import subprocess
@@ -125,6 +126,83 @@ def compile_native(fmi, directory):
             raise RuntimeError(f"compiling the native FMI library failed:\n{' '.join(command)}\n"
                                f"{result.stderr}")
         os.replace(partial, library)   # atomic: parallel builds never see half a file
+    return library
+
+
+#: The precompiled kernel in an FMU's resources, and the CPU flags it needs.
+KERNELS, KERNELS_TARGET = "uvwaves_kernels.so", "uvwaves_kernels.cpu"
+_EMIT_KERNELS = "import sys; from uvwaves import fastpath; sys.stdout.buffer.write(fastpath.native_object())"
+
+
+def cpu_flags():
+    """This machine's CPU flags (``/proc/cpuinfo``), one line; "" where unknown."""
+    try:
+        with open("/proc/cpuinfo") as info:
+            for line in info:
+                if line.startswith("flags"):
+                    return " ".join(sorted(line.split(":", 1)[1].split()))
+    except OSError:
+        pass
+    return ""
+
+
+def kernels_folder():
+    """Where compiled kernel libraries are kept: the user's uvwaves cache
+    (``$UVWAVES_CACHE_DIR`` or ``~/.cache/uvwaves``), shared by every build."""
+    from uvwaves.kernel_cache import cache_root
+    return pathlib.Path(cache_root()) / "precompiled"
+
+
+def compile_kernels(directory=None):
+    """The plant's and the controllers' kernel compiled ahead of time into a
+    shared library in ``directory`` (default :func:`kernels_folder`; reused
+    while the package, numba and this CPU are unchanged: compiling takes
+    about 10 s), or None where that cannot be done here (no compiler, no
+    numba, not Linux x86_64; with a one-line note where numba fails).
+
+    An FMU that carries it runs without importing numba: in a fresh process
+    the plant starts in about a tenth of the time (numba's import and its
+    first cached kernel cost about 0.4 s). The code is numba's for this CPU
+    (``fastpath.native_object``), so the library computes what the JIT kernel
+    does, bit for bit; an FMU takes it only on a CPU with all of this one's
+    flags, and numba otherwise.
+    """
+    compiler = _compiler()
+    flags = cpu_flags()
+    if compiler is None or not flags or platform.machine() != "x86_64":
+        return None
+    try:
+        versions = f"numba {metadata.version('numba')} llvmlite {metadata.version('llvmlite')}"
+    except metadata.PackageNotFoundError:
+        return None
+    digest = hashlib.sha256(f"{compiler} {versions} {flags}".encode())
+    for path in [f for f in _package_files("uvwaves", 2)] + [NATIVE / "kernels.c"]:
+        digest.update(path.read_bytes())
+    library = pathlib.Path(directory or kernels_folder()) / \
+        f"uvwaves-kernels-{digest.hexdigest()[:12]}.so"
+    if library.exists():
+        return library
+    library.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="uvwaves_kernels_") as temp:
+        # a fresh process with an empty kernel cache: numba's cache keeps no IR
+        emitted = subprocess.run([sys.executable, "-c", _EMIT_KERNELS], capture_output=True,
+                                 cwd=SOURCE, env={**os.environ, "UVWAVES_CACHE_DIR": temp})
+        if emitted.returncode != 0 or not emitted.stdout:
+            error = emitted.stderr.decode(errors="replace").strip().splitlines()
+            print("no precompiled kernel (FMUs will use numba at run time): "
+                  f"{error[-1] if error else 'nothing emitted'}", file=sys.stderr)
+            return None
+        objects = pathlib.Path(temp) / "kernels.o"
+        objects.write_bytes(emitted.stdout)
+        partial = library.with_suffix(f".{os.getpid()}.tmp")
+        command = [compiler, "-shared", "-fPIC", "-O2", "-std=c11", "-Wall", "-Wextra",
+                   str(NATIVE / "kernels.c"), str(objects), "-o", str(partial), "-lm",
+                   "-Wl,--no-undefined"]
+        result = subprocess.run(command, capture_output=True, text=True)
+        if result.returncode != 0:
+            raise RuntimeError(f"linking the precompiled kernel failed:\n{' '.join(command)}\n"
+                               f"{result.stderr}")
+        os.replace(partial, library)
     return library
 
 
@@ -243,8 +321,17 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
         print(f"{model_identifier}: no C compiler found (set CC); using pythonfmu's Linux binary, "
               "which native hosts cannot load", file=sys.stderr)
     resources = {}
+    kernels = None
+    if native:
+        try:
+            kernels = compile_kernels()
+        except OSError:   # no usable cache folder: keep the library with the build
+            kernels = compile_kernels(pathlib.Path(dest) / ".native")
+    if kernels is not None:
+        resources = {f"resources/{KERNELS}": kernels.read_bytes(),
+                     f"resources/{KERNELS_TARGET}": cpu_flags() + "\n"}
     if library is not None:
-        resources = {f"resources/{PYTHON_CONFIG}": python_description(),
+        resources |= {f"resources/{PYTHON_CONFIG}": python_description(),
                  f"resources/{PYTHON_CONFIG_SCRIPT}": (NATIVE / PYTHON_CONFIG_SCRIPT).read_bytes(),
                  f"resources/{BRIDGE}": f"uvwaves_fmi_{tag}.native\n"}
     with tempfile.TemporaryDirectory(prefix="uvwaves_fmu_") as temp:

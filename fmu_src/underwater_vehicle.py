@@ -21,6 +21,7 @@ from uvwaves.vehicle_file import vehicle_from_mapping
 from uvwaves_fmi import AdapterSlave
 from uvwaves_fmi.interfaces import (CALM, JONSWAP, PIERSON_MOSKOWITZ, PLANT_VARIABLES, REGULAR,
                                     plant_variables)
+from uvwaves_fmi.kernels import precompiled
 
 _VEHICLE_FIELDS = ("mass", "length", "beam", "draft", "rho", "g", "r_cm", "r_sp", "cd0", "cd1",
                    "cl_alpha", "roll_damping", "pitch_damping", "yaw_damping", "fin_moment_limit")
@@ -103,14 +104,15 @@ class UnderwaterVehicle(AdapterSlave):
     def _build(self, seaway):
         self.model = self._vehicle_model()
         self.seaway = seaway
-        self.plant = FastPlant(self.model, seaway)
+        self.plant = FastPlant(self.model, seaway, kernels=precompiled())
         self.max_step_value = require_positive("max_step", self.max_step)
         self._step_references = self.references(
             ("thrust", "fin_pitch_moment", "fin_yaw_moment") + OUTPUT_NAMES).astype(np.int64)
         self._clock = np.zeros(1)
 
     def initialize_model(self):
-        ensure_compiled("plant")
+        if precompiled() is None:   # numba's kernel, compiled or from the kernel cache
+            ensure_compiled("plant")
         self._build(self._make_seaway())
         require_positive("z0", self.z0)
         self.state = initial_state((self.x0, self.y0, self.z0), (self.phi0, self.theta0, self.psi0),

@@ -4,10 +4,11 @@ import math
 
 import numpy as np
 import pytest
-from scipy import integrate
+from hypothesis import given, settings, strategies as st
+from scipy import integrate, special
 
 from uvwaves.dynamics import VehicleModel
-from uvwaves.ellipsoid import (added_mass, lamb_coefficients, rigid_body_mass,
+from uvwaves.ellipsoid import (added_mass, carlson_rd, lamb_coefficients, rigid_body_mass,
                                uniform_inertia, volume)
 from uvwaves.vehicle import VehicleParameters
 
@@ -18,6 +19,24 @@ A, B, C = 1.0, 0.135, 0.150
 def test_volume_of_paper_vehicle():
     assert volume(A, B, C) == pytest.approx(0.08482, rel=5e-5)
     assert VehicleParameters().volume == pytest.approx(0.08482, rel=5e-5)
+
+
+def test_carlson_rd_published_values():
+    # Carlson (1995), Numer. Algorithms 10, sect. 3: test values of R_D
+    assert carlson_rd(0.0, 2.0, 1.0) == pytest.approx(1.7972103521034, rel=1e-13)
+    assert carlson_rd(2.0, 3.0, 4.0) == pytest.approx(0.16510527294261, rel=1e-13)
+    # R_D(x, x, x) = x^(-3/2)
+    assert carlson_rd(4.0, 4.0, 4.0) == pytest.approx(0.125, rel=1e-15)
+
+
+_positive = st.floats(1e-6, 1e4)
+
+
+@settings(max_examples=400, deadline=None)
+@given(_positive, _positive, _positive, st.booleans())
+def test_carlson_rd_equals_scipy(x, y, z, zero_x):
+    x = 0.0 if zero_x else x
+    assert carlson_rd(x, y, z) == pytest.approx(float(special.elliprd(x, y, z)), rel=2e-15)
 
 
 @pytest.mark.parametrize("axes", [(A, B, C), (2.0, 1.0, 0.5), (0.3, 0.7, 0.9)])

@@ -14,6 +14,8 @@ FORBIDDEN_MODULES = {"fmpy", "pythonfmu", "matplotlib", "tqdm", "orchestrator", 
 #: of vehicle files (which writes nothing; `uvwaves vehicle compute` writes).
 KERNEL_CACHE = "kernel_cache.py"
 FILE_READERS = (KERNEL_CACHE, "vehicle_file.py")
+#: Modules allowed one forbidden import, and why: numba's loader reads NUMBA_DISABLE_JIT.
+ALLOWED = {"jit.py": {"os"}}
 
 
 def test_physics_package_imports_only_numerics():
@@ -31,7 +33,9 @@ def test_physics_package_imports_only_numerics():
             else:
                 continue
             for name in names:
-                assert name.split(".")[0] not in FORBIDDEN_MODULES, f"{path.name} imports {name}"
+                top = name.split(".")[0]
+                assert top not in FORBIDDEN_MODULES - ALLOWED.get(path.name, set()), \
+                    f"{path.name} imports {name}"
 
 
 def test_importing_uvwaves_loads_no_fmi_or_plotting_module():
@@ -45,7 +49,7 @@ def test_importing_uvwaves_loads_no_fmi_or_plotting_module():
 def test_only_the_compiled_kernel_uses_the_kernel_cache():
     users = sorted(path.name for path in PACKAGE.glob("*.py")
                    if "kernel_cache" in path.read_text() and path.name != KERNEL_CACHE)
-    assert users == ["fastpath.py"]
+    assert users == ["fastpath.py", "jit.py"]
 
 
 def test_the_vehicle_file_reader_only_reads():

@@ -28,7 +28,8 @@ def test_the_trim_is_the_published_one():
     """Neutral: level at 2.3403 m/s; literal buoyancy: PHYSICS.md 7.2 (theta = 1.949 deg,
     tau_theta = -11.71 N m, u = 2.3266 m/s)."""
     assert PAPER.trim.state[6] == pytest.approx(2.3403, abs=1e-4)
-    assert PAPER.trim.state[4] == 0.0 and PAPER.trim.inputs[1] == pytest.approx(0.0, abs=1e-9)
+    assert PAPER.trim.state[4] == pytest.approx(0.0, abs=1e-12)
+    assert PAPER.trim.inputs[1] == pytest.approx(0.0, abs=1e-9)
     heavy = find_trim(uvwaves.VehicleParameters(neutral_buoyancy=False))
     assert math.degrees(heavy.state[4]) == pytest.approx(1.949, abs=1e-3)
     assert heavy.inputs[1] == pytest.approx(-11.71, abs=5e-3)

@@ -340,9 +340,11 @@ def test_valgrind_finds_no_invalid_access_in_the_fmu_library(fmus, tmp_path):
         simulate_fmu({str(fmus["UnderwaterVehicle"])!r}, stop_time=0.1, output_interval=0.01,
                      start_values={{"thrust": 50.0}})
     """)
-    # The FMU's reference path (numba's JIT off) keeps the run short; the
-    # library's own code is the same either way.
-    environment = {**os.environ, "PYTHONMALLOC": "malloc", "NUMBA_DISABLE_JIT": "1"}
+    # The FMU's reference path (no precompiled kernel, numba's JIT off) keeps the
+    # run short and within valgrind's CPU (it has no AVX-512); the library's own
+    # code is the same either way.
+    environment = {**os.environ, "PYTHONMALLOC": "malloc", "NUMBA_DISABLE_JIT": "1",
+                   "UVWAVES_PRECOMPILED": "0"}
     log = tmp_path / "valgrind.log"
     run = subprocess.run([valgrind, f"--log-file={log}", "--num-callers=30", sys.executable,
                           "-c", code], env=environment, capture_output=True, text=True,

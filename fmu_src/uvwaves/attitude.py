@@ -12,11 +12,7 @@ import math
 
 import numpy as np
 
-try:   # lets the compiled kernel (uvwaves.fastpath) inline the function
-    from numba.extending import register_jitable as jitable
-except ImportError:
-    def jitable(function):
-        return function
+from .jit import jitable   # lets the compiled kernel (uvwaves.fastpath) inline the function
 
 __all__ = ["rotation_matrix", "quaternion_from_euler", "euler_from_rotation",
            "euler_from_quaternion", "quaternion_derivative", "euler_rates"]

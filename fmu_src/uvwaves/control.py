@@ -8,7 +8,8 @@ import dataclasses
 import math
 from typing import ClassVar
 
-from .attitude import euler_rates, jitable
+from .attitude import euler_rates
+from .jit import jitable
 from .validation import require_finite, require_nonnegative, require_positive
 
 __all__ = ["wrap_angle", "depth_guidance", "saturate", "stern_plane_wrench",

@@ -9,11 +9,10 @@ along ``b1``, ``b2``, ``b3`` (PHYSICS.md §4). The Table I vehicle has
 import math
 
 import numpy as np
-from scipy.special import elliprd
 
 from .validation import require_nonnegative, require_positive
 
-__all__ = ["volume", "lamb_coefficients", "added_mass", "uniform_inertia",
+__all__ = ["volume", "carlson_rd", "lamb_coefficients", "added_mass", "uniform_inertia",
            "rigid_body_mass", "hat"]
 
 
@@ -34,6 +33,41 @@ def volume(a, b, c):
     return 4.0 / 3.0 * math.pi * a * b * c
 
 
+def carlson_rd(x, y, z):
+    """Carlson's symmetric elliptic integral of the second kind,
+    ``R_D(x, y, z) = 3/2 int_0^inf dt / ((t + z) sqrt((t + x)(t + y)(t + z)))``.
+
+    For x, y >= 0 (not both 0) and z > 0, by Carlson's duplication algorithm
+    (B. C. Carlson, "Numerical computation of real or complex elliptic
+    integrals", Numer. Algorithms 10, 1995, sect. 2) to about 1e-16
+    relative: the algorithm scipy.special.elliprd implements too (the tests
+    hold the two together), written out so that a plant starts without
+    importing scipy (a fifth of a second).
+    """
+    tolerance = 1e-17      # the truncated series is then below double rounding
+    mean0 = (x + y + 3.0 * z) / 5.0
+    reach = (tolerance / 4.0) ** (-1.0 / 6.0) * max(abs(mean0 - x), abs(mean0 - y),
+                                                    abs(mean0 - z))
+    x0, y0 = x, y
+    mean, scale, tail = mean0, 1.0, 0.0      # scale = 4^-m after m duplications
+    while scale * reach >= abs(mean):
+        sx, sy, sz = math.sqrt(x), math.sqrt(y), math.sqrt(z)
+        lam = sx * sy + sx * sz + sy * sz
+        tail += scale / (sz * (z + lam))
+        scale *= 0.25
+        x, y, z, mean = (x + lam) / 4.0, (y + lam) / 4.0, (z + lam) / 4.0, (mean + lam) / 4.0
+    dx = (mean0 - x0) * scale / mean
+    dy = (mean0 - y0) * scale / mean
+    dz = -(dx + dy) / 3.0
+    e2 = dx * dy - 6.0 * dz * dz
+    e3 = (3.0 * dx * dy - 8.0 * dz * dz) * dz
+    e4 = 3.0 * (dx * dy - dz * dz) * dz * dz
+    e5 = dx * dy * dz * dz * dz
+    series = (1.0 - 3.0 * e2 / 14.0 + e3 / 6.0 + 9.0 * e2 * e2 / 88.0 - 3.0 * e4 / 22.0
+              - 9.0 * e2 * e3 / 52.0 + 3.0 * e5 / 26.0)
+    return scale * mean ** -1.5 * series + 3.0 * tail
+
+
 def lamb_coefficients(a, b, c):
     """Lamb's integrals ``(alpha0, beta0, gamma0)`` of the ellipsoid [-].
 
@@ -45,9 +79,9 @@ def lamb_coefficients(a, b, c):
     a, b, c = _semi_axes(a, b, c)
     scale = 2.0 / 3.0 * a * b * c
     a2, b2, c2 = a * a, b * b, c * c
-    return (scale * float(elliprd(b2, c2, a2)),
-            scale * float(elliprd(c2, a2, b2)),
-            scale * float(elliprd(a2, b2, c2)))
+    return (scale * carlson_rd(b2, c2, a2),
+            scale * carlson_rd(c2, a2, b2),
+            scale * carlson_rd(a2, b2, c2))
 
 
 def _rotational_added_inertia(displaced_mass, p2, q2, coef_p, coef_q):

@@ -19,26 +19,22 @@ import math
 
 import numpy as np
 
-from . import kernel_cache
+from . import jit, kernel_cache
 from .control import (DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD, feedforward_law,
                       lqr_law, pd_law)
 from .dynamics import OUTPUT_NAMES, rk4_step
 from .hull import CLEARANCE_DISCS
 
-try:
-    import numba
-except ImportError:  # the fallback: the same code, interpreted
-    numba = None
+#: numba, once a compiled kernel has been called (jit.load); the C entries need it
+numba = None
 
 __all__ = ["COMPILED", "FastPlant", "FastLaw", "ensure_compiled", "simulate_compiled",
            "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE", "STEP_BROACHED"]
 
 #: True when the kernel is compiled by numba (not with NUMBA_DISABLE_JIT set).
-COMPILED = numba is not None and not numba.config.DISABLE_JIT
+COMPILED = jit.AVAILABLE
 #: Outcomes of FastPlant.step.
 STEP_OK, STEP_BAD_INPUT, STEP_NOT_FINITE, STEP_BROACHED = 0, 1, 2, 3
-if COMPILED:
-    kernel_cache.install()
 
 
 # Layout of the packed vehicle constants (see _pack_model).
@@ -63,16 +59,19 @@ _SECTIONS = _N_SECTIONS + 1                  # x, then the masses along b1, b2, 
 #: Most sections the strip model takes.
 MAX_SECTIONS = 64
 _PACKED_SIZE = _SECTIONS + 4 * MAX_SECTIONS
+#: RK4 scratch of _advance: the state, four stages, a stage point, law inputs and commands.
+RK_SCRATCH = 6 * 13 + 12 + 3
+#: FastPlant.scratch: _step's new state, outputs, flow, inputs, then the RK4 scratch.
+STEP_SCRATCH = 49 + RK_SCRATCH
 
 
-def _jit(function):
-    # Without numba the kernels stay plain Python; FastPlant then uses the reference.
-    if not COMPILED:
-        return function
-    try:
-        return numba.njit(cache=True, nogil=True)(function)
-    except RuntimeError:   # no cache folder numba can use: compile in each process
-        return numba.njit(nogil=True)(function)
+#: numba options of every kernel: no GIL, and IEEE results (inf, nan) instead of
+#: Python's ZeroDivisionError, so that no code path raises and the kernel links
+#: without numba's runtime (the outcome checks catch the non-finite values).
+_OPTIONS = {"nogil": True, "error_model": "numpy"}
+_jit = jit.kernel(**_OPTIONS)
+# reassociation lets the reduction over components vectorize
+_jit_sums = jit.kernel(fastmath={"reassoc", "contract"}, **_OPTIONS)
 
 
 # --- the seaway, vectorizable --------------------------------------------------
@@ -92,16 +91,6 @@ _TWO_PI_LO = 8.089064995183803e-21
 _INV_TWO_PI = 1.0 / (2.0 * math.pi)
 #: largest phase (or k dz) increment the shifted evaluation takes [rad]
 _MAX_SHIFT = 0.25
-
-
-def _jit_sums(function):
-    # reassociation lets the reduction over components vectorize
-    if not COMPILED:
-        return function
-    try:
-        return numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})(function)
-    except RuntimeError:
-        return numba.njit(nogil=True, fastmath={"reassoc", "contract"})(function)
 
 
 @_jit
@@ -159,14 +148,14 @@ def _sums(phases, waves, coefficients):
 
 
 @_jit
-def _flow_at(x, y, z, t, waves, coefficients):
-    """The seaway's flow and elevation at (x, y, z, t) (see _sums)."""
-    phases = np.empty((4, waves.shape[1]))
+def _flow_at(x, y, z, t, waves, coefficients, work):
+    """The seaway's flow and elevation at (x, y, z, t) (see _sums); ``work``
+    (4 x the components) is scratch."""
     k_max = 0.0
     for i in range(waves.shape[1]):
         k_max = max(k_max, waves[4, i])
-    _exact_phases(x, y, z, t, waves, phases, k_max)
-    return _sums(phases, waves, coefficients)
+    _exact_phases(x, y, z, t, waves, work, k_max)
+    return _sums(work, waves, coefficients)
 
 
 @_jit_sums
@@ -279,17 +268,18 @@ def _body_flow(rot, flow, u, v, w, p, q, r):
 
 
 @_jit
-def _strip_forcing(t, s, rot, model, waves, coefficients, du, dv, dw):
+def _strip_forcing(t, s, rot, model, waves, coefficients, work, du, dv, dw):
     """The strip model's share of the flow's variation along the hull
     (VehicleModel.strip_sections): force and moment, given the flow's rate
-    (du, dv, dw) at the CB."""
+    (du, dv, dw) at the CB; ``work`` is scratch for the seaway."""
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
     u, v, w, p, q, r = s[7], s[8], s[9], s[10], s[11], s[12]
     f0 = f1 = f2 = m1 = m2 = 0.0
     for i in range(int(model[_N_SECTIONS])):
         section = _SECTIONS + 4 * i
         x = model[section]
-        flow = _flow_at(s[0] + r00 * x, s[1] + r10 * x, s[2] + r20 * x, t, waves, coefficients)
+        flow = _flow_at(s[0] + r00 * x, s[1] + r10 * x, s[2] + r20 * x, t, waves, coefficients,
+                        work)
         # the section moves with v + omega x (x, 0, 0) = (u, v + r x, w - q x)
         _, _, _, su, sv, sw, _ = _body_flow(rot, flow, u, v + r * x, w - q * x, p, q, r)
         g0 = model[section + 1] * (su - du)
@@ -304,6 +294,16 @@ def _strip_forcing(t, s, rot, model, waves, coefficients, du, dv, dw):
 
 
 @_jit
+def _row(model, offset, i, vector, n, start):
+    """``start + sum_j M[i, j] vector[j]`` over ``j < n`` for the 6 x 6 row-major
+    matrix at ``model[offset]``, summed in that order."""
+    value = start
+    for j in range(n):
+        value += model[offset + 6 * i + j] * vector[j]
+    return value
+
+
+@_jit
 def _derivative(t, s, control, out, model, waves, coefficients):
     """State derivative of eq. (3) (see ``VehicleModel.derivative``) into ``out``.
 
@@ -312,14 +312,16 @@ def _derivative(t, s, control, out, model, waves, coefficients):
     norm, amplitude) and ``coefficients`` the 12 x N weights of
     ``Seaway._precompute``.
     """
-    flow = _flow_at(s[0], s[1], s[2], t, waves, coefficients)
-    _derivative_in_flow(s, control, out, model, flow, t, waves, coefficients)
+    work = np.empty((4, waves.shape[1]))
+    flow = _flow_at(s[0], s[1], s[2], t, waves, coefficients, work)
+    _derivative_in_flow(s, control, out, model, flow, t, waves, coefficients, work)
 
 
 @_jit
-def _derivative_in_flow(s, control, out, model, flow, t, waves, coefficients):
+def _derivative_in_flow(s, control, out, model, flow, t, waves, coefficients, work):
     """The state derivative given the seaway's flow at the CB (see _flow_at);
-    the strip model evaluates the seaway along the hull at time ``t`` too."""
+    the strip model evaluates the seaway along the hull at time ``t`` too
+    (``work``, 4 x the components, is its scratch)."""
     u, v, w, p, q, r = s[7], s[8], s[9], s[10], s[11], s[12]
     q0, q1, q2, q3 = s[3], s[4], s[5], s[6]
     rot = _rotation(q0, q1, q2, q3)
@@ -333,18 +335,14 @@ def _derivative_in_flow(s, control, out, model, flow, t, waves, coefficients):
     # --- momenta: (M_f + Mbar) nu_r and (M_b - Mbar) nu (model[0:36], model[36:72])
     relative = (ur, vr, wr, p, q, r)
     absolute = (u, v, w, p, q, r)
-    fluid = [0.0] * 6
-    body = [0.0] * 6
-    for i in range(6):
-        fluid_i = 0.0
-        body_i = 0.0
-        for j in range(6):
-            fluid_i += model[_FLUID + 6 * i + j] * relative[j]
-            body_i += model[_BODY + 6 * i + j] * absolute[j]
-        fluid[i] = fluid_i
-        body[i] = body_i
-    fl0, fl1, fl2, fa0, fa1, fa2 = fluid[0], fluid[1], fluid[2], fluid[3], fluid[4], fluid[5]
-    bl0, bl1, bl2, ba0, ba1, ba2 = body[0], body[1], body[2], body[3], body[4], body[5]
+    fl0, fl1, fl2 = (_row(model, _FLUID, 0, relative, 6, 0.0), _row(model, _FLUID, 1, relative, 6, 0.0),
+                     _row(model, _FLUID, 2, relative, 6, 0.0))
+    fa0, fa1, fa2 = (_row(model, _FLUID, 3, relative, 6, 0.0), _row(model, _FLUID, 4, relative, 6, 0.0),
+                     _row(model, _FLUID, 5, relative, 6, 0.0))
+    bl0, bl1, bl2 = (_row(model, _BODY, 0, absolute, 6, 0.0), _row(model, _BODY, 1, absolute, 6, 0.0),
+                     _row(model, _BODY, 2, absolute, 6, 0.0))
+    ba0, ba1, ba2 = (_row(model, _BODY, 3, absolute, 6, 0.0), _row(model, _BODY, 4, absolute, 6, 0.0),
+                     _row(model, _BODY, 5, absolute, 6, 0.0))
 
     # --- lift and drag on the relative velocity (VehicleModel.lift_drag)
     lx = ly = lz = 0.0
@@ -387,21 +385,18 @@ def _derivative_in_flow(s, control, out, model, flow, t, waves, coefficients):
     m2 = ((mx * r21 - my * r20) - model[_DAMPING + 2] * r + tau_psi
           - (ur * fl1 - vr * fl0) - (p * fa1 - q * fa0) - (u * bl1 - v * bl0) - (p * ba1 - q * ba0))
     if model[_N_SECTIONS] > 0.0:
-        s0, s1, s2, s3, s4, s5 = _strip_forcing(t, s, rot, model, waves, coefficients, du, dv, dw)
+        s0, s1, s2, s3, s4, s5 = _strip_forcing(t, s, rot, model, waves, coefficients, work, du,
+                                                    dv, dw)
         f0 += s0
         f1 += s1
         f2 += s2
         m0 += s3
         m1 += s4
         m2 += s5
-    generalized = (f0, f1, f2, m0, m1, m2)
-    rate = (du, dv, dw)
-    total = [0.0] * 6
-    for i in range(6):
-        value = generalized[i]
-        for j in range(3):
-            value += model[_FLUID + 6 * i + j] * rate[j]     # (M_f + Mbar)[:, :3] vf_dot
-        total[i] = value
+    rate = (du, dv, dw)     # (M_f + Mbar)[:, :3] vf_dot joins the generalized force
+    total = (_row(model, _FLUID, 0, rate, 3, f0), _row(model, _FLUID, 1, rate, 3, f1),
+             _row(model, _FLUID, 2, rate, 3, f2), _row(model, _FLUID, 3, rate, 3, m0),
+             _row(model, _FLUID, 4, rate, 3, m1), _row(model, _FLUID, 5, rate, 3, m2))
 
     # --- kinematics and nu_dot = M^-1 (...)
     out[0] = r00 * u + r01 * v + r02 * w
@@ -412,10 +407,7 @@ def _derivative_in_flow(s, control, out, model, flow, t, waves, coefficients):
     out[5] = 0.5 * (q0 * q + q3 * p - q1 * r)
     out[6] = 0.5 * (q0 * r + q1 * q - q2 * p)
     for i in range(6):
-        value = 0.0
-        for j in range(6):
-            value += model[_INVERSE + 6 * i + j] * total[j]
-        out[7 + i] = value
+        out[7 + i] = _row(model, _INVERSE, i, total, 6, 0.0)
 
 
 @_jit
@@ -448,19 +440,19 @@ def _commands(law, gains, s, flow, inputs, control):
 
 
 @_jit
-def _stage(t, s, held, law, gains, out, model, flow, inputs, control, waves, coefficients):
+def _stage(t, s, held, law, gains, out, model, flow, inputs, control, waves, coefficients, work):
     """One RK4 stage's derivative at time ``t``: the held commands, or (law >= 0)
     the law's at this stage (continuous control)."""
     if law >= 0:
         _commands(law, gains, s, flow, inputs, control)
-        _derivative_in_flow(s, control, out, model, flow, t, waves, coefficients)
+        _derivative_in_flow(s, control, out, model, flow, t, waves, coefficients, work)
     else:
-        _derivative_in_flow(s, held, out, model, flow, t, waves, coefficients)
+        _derivative_in_flow(s, held, out, model, flow, t, waves, coefficients, work)
 
 
 @_jit
 def _advance(t, state, step, substeps, control, model, waves, coefficients, start_flow, base,
-             work, law, gains):
+             work, later, rk, law, gains):
     """``substeps`` RK4 steps of ``step`` from ``t`` (as ``dynamics.rk4_step``).
 
     ``start_flow`` is the seaway's flow at ``(t, state[0:3])`` and ``base``
@@ -468,16 +460,21 @@ def _advance(t, state, step, substeps, control, model, waves, coefficients, star
     stage would otherwise compute again; the later stages shift them. With
     ``law`` < 0 the commands ``control`` are held over the step; otherwise
     the law of that number (with ``gains``) gives them at every stage.
+    The caller's scratch: ``work`` and ``later`` (phases at the later
+    substeps) like ``base``, ``rk`` (RK_SCRATCH) whose first 13 entries
+    the new state is returned in: nothing here allocates, so the kernel runs
+    without numba's runtime (the precompiled library).
     """
-    s = state.copy()
-    k1 = np.empty(13)
-    k2 = np.empty(13)
-    k3 = np.empty(13)
-    k4 = np.empty(13)
-    stage = np.empty(13)
-    inputs = np.empty(12)
-    commands = np.empty(3)
-    later = np.empty_like(base) if substeps > 1 else base   # phases at later substeps
+    s = rk[0:13]
+    k1 = rk[13:26]
+    k2 = rk[26:39]
+    k3 = rk[39:52]
+    k4 = rk[52:65]
+    stage = rk[65:78]
+    inputs = rk[78:90]
+    commands = rk[90:93]
+    for i in range(13):
+        s[i] = state[i]
     origin_phases = base
     for n in range(substeps):
         time = t + n * step
@@ -491,25 +488,25 @@ def _advance(t, state, step, substeps, control, model, waves, coefficients, star
             flow = _sums(origin_phases, waves, coefficients)
         origin = (s[0], s[1], s[2], time)
         _stage(time, s, control, law, gains, k1, model, flow, inputs, commands, waves,
-               coefficients)
+               coefficients, work)
         for i in range(13):
             stage[i] = s[i] + (0.5 * step) * k1[i]
         flow = _flow_near((stage[0], stage[1], stage[2], time + 0.5 * step), origin,
                           origin_phases, work, model, waves, coefficients)
         _stage(time + 0.5 * step, stage, control, law, gains, k2, model, flow, inputs, commands,
-               waves, coefficients)
+               waves, coefficients, work)
         for i in range(13):
             stage[i] = s[i] + (0.5 * step) * k2[i]
         flow = _flow_near((stage[0], stage[1], stage[2], time + 0.5 * step), origin,
                           origin_phases, work, model, waves, coefficients)
         _stage(time + 0.5 * step, stage, control, law, gains, k3, model, flow, inputs, commands,
-               waves, coefficients)
+               waves, coefficients, work)
         for i in range(13):
             stage[i] = s[i] + step * k3[i]
         flow = _flow_near((stage[0], stage[1], stage[2], time + step), origin, origin_phases,
                           work, model, waves, coefficients)
         _stage(time + step, stage, control, law, gains, k4, model, flow, inputs, commands, waves,
-               coefficients)
+               coefficients, work)
         for i in range(13):
             s[i] = s[i] + (step / 6.0) * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
         norm = math.sqrt(s[3] * s[3] + s[4] * s[4] + s[5] * s[5] + s[6] * s[6])
@@ -532,13 +529,14 @@ def _simulate(t0, step, k_begin, k_end, n_steps, state, control, law, gains, hol
     outcome, step)``: outcome 0 ok, 1 non-finite state, 2 broached.
     """
     inputs = np.empty(12)
+    rk = np.empty(RK_SCRATCH)
     continuous = law >= 0 and hold_steps == 0
     for k in range(k_begin, k_end):
         t = t0 + k * step
         if law >= 0 and hold_steps > 0 and k % hold_steps == 0:
             _commands(law, gains, state, flow[:13], inputs, control)
         new = _advance(t, state, step, 1, control, model, waves, coefficients, flow, phases,
-                       work, law if continuous else -1, gains)
+                       work, phases, rk, law if continuous else -1, gains)
         t_next = t0 + (k + 1) * step
         for i in range(13):
             if not math.isfinite(new[i]):
@@ -646,13 +644,13 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
     ``references[0:3]``; on success the state moves on in place, the 19
     outputs go to ``values`` at ``references[3:22]`` and ``flow`` to the new
     point. Returns a ``STEP_*`` outcome; on failure nothing changes but
-    ``scratch`` (new state, outputs and clearance, flow: 13 + 20 + 13) and
-    ``next_base``. ``flow`` (13, then the point x, y, z, t it belongs to) and
+    ``scratch`` (new state, outputs and clearance, flow: 13 + 20 + 13, then
+    the inputs and the RK4 scratch: STEP_SCRATCH in all) and ``next_base``. ``flow`` (13, then the point x, y, z, t it belongs to) and
     ``base`` hold the seaway's flow and the components' phases at the start,
     computed here when they belong to another point; on success ``base``
     moves on to the end too (``next_base`` is scratch).
     """
-    control = np.empty(3)
+    control = scratch[46:49]
     for i in range(3):
         control[i] = values[references[i]]
         if not math.isfinite(control[i]):
@@ -665,7 +663,7 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
             flow[i] = start[i]
     new_flow = scratch[33:46]
     new = _advance(t, state, step, substeps, control, model, waves, coefficients, flow, base,
-                   work, -1, control)
+                   work, next_base, scratch[49:49 + RK_SCRATCH], -1, control)
     for i in range(13):
         scratch[i] = new[i]
         if not math.isfinite(new[i]):
@@ -681,7 +679,9 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
         state[i] = new[i]
         flow[i] = new_flow[i]
     flow[13], flow[14], flow[15], flow[16] = new[0], new[1], new[2], t_end
-    base[:, :] = next_base
+    for row in range(4):
+        for i in range(base.shape[1]):
+            base[row, i] = next_base[row, i]
     for i in range(19):
         values[references[3 + i]] = out[i]
     return 0
@@ -703,15 +703,24 @@ def _law(kernel, gains, inputs):
 
 
 @_jit
+def _input(values, references, n_inputs, i):
+    return values[references[i]] if i < n_inputs else 0.0
+
+
+@_jit
 def _control(kernel, gains, values, references, n_inputs):
     """A controller FMU's outputs: the law's commands from ``values`` at
     ``references[:n_inputs]`` into ``values`` at the next three references.
     Returns 1 (changing nothing) when an input is not finite, else 0."""
-    inputs = np.empty(n_inputs)
     for i in range(n_inputs):
-        inputs[i] = values[references[i]]
-        if not math.isfinite(inputs[i]):
+        if not math.isfinite(values[references[i]]):
             return 1
+    inputs = (_input(values, references, n_inputs, 0), _input(values, references, n_inputs, 1),
+              _input(values, references, n_inputs, 2), _input(values, references, n_inputs, 3),
+              _input(values, references, n_inputs, 4), _input(values, references, n_inputs, 5),
+              _input(values, references, n_inputs, 6), _input(values, references, n_inputs, 7),
+              _input(values, references, n_inputs, 8), _input(values, references, n_inputs, 9),
+              _input(values, references, n_inputs, 10), _input(values, references, n_inputs, 11))
     commands = _law(kernel, gains, inputs)
     for i in range(3):
         values[references[n_inputs + i]] = commands[i]
@@ -728,6 +737,9 @@ class FastLaw:
     references : sequence of int
         Indices into the value array of the law's inputs (in ``law.inputs``
         order), then of ``thrust``, ``fin_pitch_moment``, ``fin_yaw_moment``.
+    kernels : optional
+        A precompiled kernel library (``uvwaves_fmi.kernels.PrecompiledKernels``)
+        to run instead of numba's.
     """
 
     #: kernel number -> the law's own __call__ the kernel reproduces
@@ -735,22 +747,26 @@ class FastLaw:
              DepthHeadingFeedforward.kernel: DepthHeadingFeedforward.__call__,
              DepthHeadingLQR.kernel: DepthHeadingLQR.__call__}
 
-    def __init__(self, law, references):
+    def __init__(self, law, references, kernels=None):
+        self.kernels = kernels
         self.kernel = int(law.kernel)
         self.gains = np.array(law.gains, dtype=float)
         self.references = np.asarray(references, dtype=np.int64)
         self.n_inputs = len(law.inputs)
 
     @classmethod
-    def supports(cls, law):
-        """True for a law the kernel reproduces (not a subclass overriding ``__call__``)."""
+    def supports(cls, law, kernels=None):
+        """True for a law the kernel (numba's, or the precompiled ``kernels``)
+        reproduces (not a subclass overriding ``__call__``)."""
         kernel = getattr(law, "kernel", None)
-        return COMPILED and kernel in cls._LAWS and type(law).__call__ is cls._LAWS[kernel]
+        return ((COMPILED or kernels is not None) and kernel in cls._LAWS
+                and type(law).__call__ is cls._LAWS[kernel])
 
     def update(self, values):
         """Write the commands for the inputs in ``values``; False (nothing
         written) when an input is not finite."""
-        return _control(self.kernel, self.gains, values, self.references, self.n_inputs) == 0
+        control = _control if self.kernels is None else self.kernels.control
+        return control(self.kernel, self.gains, values, self.references, self.n_inputs) == 0
 
     def native(self):
         """The law for a caller in C: ``(address, kernel, gains, n_gains,
@@ -759,10 +775,11 @@ class FastLaw:
         int64 n_values, int64 *references, int64 n_inputs)`` (the same as
         :meth:`update`, 1 for a non-finite input) and the arrays' addresses,
         valid while this object lives. None without numba."""
-        function = _cfunc("control")
-        if function is None:
+        address = self.kernels.address("control") if self.kernels is not None else getattr(
+            _cfunc("control"), "address", None)
+        if address is None:
             return None
-        return (function.address, self.kernel, self.gains.ctypes.data, len(self.gains),
+        return (address, self.kernel, self.gains.ctypes.data, len(self.gains),
                 self.references.ctypes.data, self.n_inputs)
 
 
@@ -775,36 +792,58 @@ def _step_entry(t, t_end, step, substeps, state, values, n_values, references, s
                 waves, n_waves, coefficients, flow, phases, next_phases, work):
     return _step(t, t_end, step, substeps, numba.carray(state, 13),
                  numba.carray(values, n_values), numba.carray(references, 22),
-                 numba.carray(scratch, 46), numba.carray(model, _PACKED_SIZE),
+                 numba.carray(scratch, STEP_SCRATCH), numba.carray(model, _PACKED_SIZE),
                  numba.carray(waves, (8, n_waves)), numba.carray(coefficients, (12, n_waves)),
                  numba.carray(flow, 17), numba.carray(phases, (4, n_waves)),
                  numba.carray(next_phases, (4, n_waves)), numba.carray(work, (4, n_waves)))
 
 
+def _outputs_entry(t, state, out, model, waves, n_waves, coefficients, flow, phases):
+    _outputs(t, numba.carray(state, 13), numba.carray(out, 20), numba.carray(model, _PACKED_SIZE),
+             numba.carray(waves, (8, n_waves)), numba.carray(coefficients, (12, n_waves)),
+             numba.carray(flow, 17), numba.carray(phases, (4, n_waves)))
+    return 0
+
+
+def _c_signature(*arguments):
+    types = numba.types
+    kinds = {"real": types.float64, "integer": types.int64,
+             "reals": types.CPointer(types.float64), "integers": types.CPointer(types.int64)}
+    return types.int64(*[kinds[kind] for kind in arguments])
+
+
+#: name -> (entry, C signature), made when numba is at hand
+_C_ENTRIES = {
+    "control": lambda: (_control_entry, _c_signature(
+        "integer", "reals", "integer", "reals", "integer", "integers", "integer")),
+    "step": lambda: (_step_entry, _c_signature(
+        "real", "real", "real", "integer", "reals", "reals", "integer", "integers", "reals",
+        "reals", "reals", "integer", "reals", "reals", "reals", "reals", "reals")),
+    "outputs": lambda: (_outputs_entry, _c_signature(
+        "real", "reals", "reals", "reals", "reals", "integer", "reals", "reals", "reals")),
+}
+_C_OPTIONS = {"nopython": True, "error_model": "numpy"}
 _cfuncs = {}
 
 
+def _load_numba():
+    global numba
+    numba = jit.load()
+    return numba
+
+
 def _cfunc(name):
-    """:func:`_control` ("control") or :func:`_step` ("step") as a C function
-    (a numba cfunc), made on first use so that importing the package stays cheap."""
+    """An entry of NATIVE_ENTRIES as a C function (a numba cfunc), made on first
+    use so that importing the package stays cheap."""
     if not COMPILED:
         return None
     if name not in _cfuncs:
-        types = numba.types
-        real, integer = types.float64, types.int64
-        pointer, integers = types.CPointer(types.float64), types.CPointer(types.int64)
-        entry, signature = {
-            "control": (_control_entry, types.int64(integer, pointer, integer, pointer, integer,
-                                                    integers, integer)),
-            "step": (_step_entry, types.int64(real, real, real, integer, pointer, pointer,
-                                              integer, integers, pointer, pointer, pointer,
-                                              integer, pointer, pointer, pointer, pointer,
-                                              pointer)),
-        }[name]
+        _load_numba()
+        entry, signature = _C_ENTRIES[name]()
         try:
-            _cfuncs[name] = numba.cfunc(signature, cache=True, nopython=True)(entry)
+            _cfuncs[name] = numba.cfunc(signature, cache=True, **_C_OPTIONS)(entry)
         except RuntimeError:   # no cache folder numba can use
-            _cfuncs[name] = numba.cfunc(signature, nopython=True)(entry)
+            _cfuncs[name] = numba.cfunc(signature, **_C_OPTIONS)(entry)
         except Exception:      # cannot be compiled here: callers keep the Python path
             _cfuncs[name] = None
     return _cfuncs[name]
@@ -852,11 +891,16 @@ class FastPlant:
     compiled : bool, optional
         Use the numba kernel (default: when numba is installed); False uses
         the reference implementation.
+    kernels : optional
+        A precompiled kernel library (``uvwaves_fmi.kernels.PrecompiledKernels``)
+        for :meth:`outputs`, :meth:`step` and :meth:`native_step` instead of
+        numba's (an FMU's, which then never imports numba).
     """
 
-    def __init__(self, model, seaway, compiled=COMPILED):
+    def __init__(self, model, seaway, compiled=COMPILED, kernels=None):
         self.reference_model, self.seaway = model, seaway
-        self.compiled = bool(compiled) and COMPILED
+        self.kernels = kernels
+        self.compiled = kernels is not None or (bool(compiled) and COMPILED)
         self.model = _pack_model(model)
         n = seaway.n_waves
         self.waves = np.zeros((8, n))
@@ -879,7 +923,7 @@ class FastPlant:
         self._phases = np.zeros((4, n))    # at the point of _flow (see _exact_phases)
         self._next_phases = np.zeros((4, n))
         self._work = np.zeros((4, n))
-        self.scratch = np.zeros(46)
+        self.scratch = np.zeros(STEP_SCRATCH)
 
     def derivative(self, t, state, control):
         """The state derivative [13]."""
@@ -902,7 +946,7 @@ class FastPlant:
         out = np.empty(13)
         _derivative_in_flow(np.asarray(state, dtype=float), np.asarray(control, dtype=float),
                             out, self.model, tuple(float(value) for value in flow), 0.0,
-                            self.waves, self.coefficients)
+                            self.waves, self.coefficients, self._work)
         return out
 
     def outputs(self, t, state):
@@ -914,8 +958,9 @@ class FastPlant:
             return np.array([values[name] for name in OUTPUT_NAMES] + [
                 self.reference_model.hull_clearance(state, self.seaway, t)])
         out = np.empty(20)
-        _outputs(float(t), state, out, self.model, self.waves, self.coefficients, self._flow,
-                 self._phases)
+        outputs = _outputs if self.kernels is None else self.kernels.outputs
+        outputs(float(t), state, out, self.model, self.waves, self.coefficients, self._flow,
+                self._phases)
         self._flow[13:17] = state[0], state[1], state[2], t
         return out
 
@@ -934,9 +979,11 @@ class FastPlant:
             self._flow[:13] = _sums(self._phases, self.waves, self.coefficients)
             self._flow[13:17] = state[0], state[1], state[2], t
         control = np.asarray(control, dtype=float)
-        return _advance(float(t), state, float(step), int(substeps), control, self.model,
-                        self.waves, self.coefficients, self._flow, self._phases, self._work, -1,
-                        control)
+        rk = np.empty(RK_SCRATCH)
+        _advance(float(t), state, float(step), int(substeps), control, self.model, self.waves,
+                 self.coefficients, self._flow, self._phases, self._work,
+                 np.empty_like(self._phases), rk, -1, control)
+        return rk[:13].copy()
 
     def step(self, t, t_end, state, step, substeps, values, references):
         """One communication step for an FMU: ``substeps`` RK4 steps of ``step``
@@ -949,9 +996,10 @@ class FastPlant:
         """
         if not self.compiled:
             return self._step_reference(t, t_end, state, step, substeps, values, references)
-        return _step(t, t_end, step, substeps, state, values, references, self.scratch,
-                     self.model, self.waves, self.coefficients, self._flow, self._phases,
-                     self._next_phases, self._work)
+        kernel = _step if self.kernels is None else self.kernels.step
+        return kernel(t, t_end, step, substeps, state, values, references, self.scratch,
+                      self.model, self.waves, self.coefficients, self._flow, self._phases,
+                      self._next_phases, self._work)
 
     def native_step(self, state, references):
         """:meth:`step` for a caller in C: ``(address, pointers...)`` for
@@ -962,12 +1010,15 @@ class FastPlant:
         double *work)`` and the addresses of this plant's arrays in that order
         (``state`` and ``references`` as given; ``values`` is the caller's),
         valid while this object and those arrays live. None without numba."""
-        function = _cfunc("step")
-        if function is None or not self.compiled:
+        if not self.compiled:
+            return None
+        address = self.kernels.address("step") if self.kernels is not None else getattr(
+            _cfunc("step"), "address", None)
+        if address is None:
             return None
         data = [array.ctypes.data for array in (state, references, self.scratch, self.model,
                                                 self.waves)]
-        return (function.address, *data, self.waves.shape[1],
+        return (address, *data, self.waves.shape[1],
                 *[array.ctypes.data for array in (self.coefficients, self._flow, self._phases,
                                                   self._next_phases, self._work)])
 
@@ -1073,3 +1124,53 @@ def _exercise_simulate(model, seaway_type, initial_state):
 
 _EXERCISES = {"plant": _exercise_plant, "laws": _exercise_laws, "simulate": _exercise_simulate}
 _compiled = []
+
+
+#: The kernel's C entry points, by name (see :func:`native_object`).
+NATIVE_ENTRIES = ("step", "control", "outputs")
+
+
+def native_object():
+    """The kernel's entry points as one relocatable object file (bytes, ELF on
+    Linux) for an ahead-of-time library: ``uvwaves_<name>_kernel`` for each
+    name of NATIVE_ENTRIES, every other symbol local.
+
+    Each takes numba's calling convention, ``int32 f(int64 *result, void
+    **exception, arguments...)`` with the arguments of :func:`_cfunc`'s C
+    signature; it returns 0 (no kernel raises: they allocate nothing and
+    use IEEE arithmetic), and ``fmu_src/native/kernels.c`` gives them C
+    signatures. The code is numba's for this machine's CPU (the JIT's
+    target, position-independent), so the library computes what the JIT
+    kernel computes, bit for bit, and needs only libm. The kernels must be
+    compiled in this process (numba's cache keeps no IR): call it in a fresh
+    process with an empty kernel cache."""
+    import llvmlite.binding as llvm
+    _load_numba()
+    merged, codegen = None, None
+    for name in NATIVE_ENTRIES:
+        entry, signature = _C_ENTRIES[name]()
+        dispatcher = numba.njit(signature, no_cpython_wrapper=True, no_cfunc_wrapper=True,
+                                **_OPTIONS)(entry)
+        compiled = dispatcher.overloads[signature.args]
+        library = compiled.library
+        library._ensure_finalized()
+        codegen = library._codegen
+        module = llvm.parse_bitcode(library._final_module.as_bitcode())
+        for symbol in module.functions:
+            if symbol.is_declaration:
+                continue
+            if symbol.name == compiled.fndesc.mangled_name:
+                symbol.name = f"uvwaves_{name}_kernel"
+            else:
+                symbol.linkage = "internal"
+        for variable in module.global_variables:
+            if not variable.is_declaration:
+                variable.linkage = "internal"
+        if merged is None:
+            merged = module
+        else:
+            merged.link_in(module)
+    machine = llvm.Target.from_triple(codegen._tm.triple).create_target_machine(
+        cpu=codegen._get_host_cpu_name(), features=codegen._get_host_cpu_features(), opt=3,
+        reloc="pic", codemodel="default")
+    return machine.emit_object(merged)

@@ -36,6 +36,8 @@ import numpy as np
 
 from uvwaves.fastpath import FastLaw, ensure_compiled
 
+from .kernels import precompiled
+
 __all__ = ["Variable", "UNITS", "SlaveCore", "FeedthroughCore", "EmptyCore", "escape",
            "fmi_roles", "unit_definitions"]
 
@@ -324,9 +326,12 @@ class FeedthroughCore:
         self._input_references = self.references(self._inputs)
         self._output_references = self.references(self._outputs)
         self._fast_law = None
-        if FastLaw.supports(self.law):
-            ensure_compiled("laws")
-            self._fast_law = FastLaw(self.law, self.references(self._inputs + self._outputs))
+        kernels = precompiled()
+        if FastLaw.supports(self.law, kernels):
+            if kernels is None:   # numba's kernel, compiled or from the kernel cache
+                ensure_compiled("laws")
+            self._fast_law = FastLaw(self.law, self.references(self._inputs + self._outputs),
+                                     kernels)
         self._update_outputs()
 
     def _update_outputs(self):

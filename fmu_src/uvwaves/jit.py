@@ -1,0 +1,89 @@
+"""numba, imported on the first compiled call and not before.
+
+Importing numba and setting up its CPU target costs about 0.4 s in a fresh
+process; the plant FMU with its precompiled kernel library never needs it.
+So the package marks its kernels here instead of decorating them with numba
+directly: :func:`kernel` stands in for ``numba.njit`` and :func:`jitable` for
+``numba.extending.register_jitable``, and :func:`load` - called by the first
+call of any kernel - imports numba, installs the package's kernel cache and
+replaces each placeholder in its module by the compiled dispatcher. Without
+numba (or with ``NUMBA_DISABLE_JIT=1``) the kernels stay plain Python.
+"""
+
+import importlib.util
+import os
+import sys
+
+__all__ = ["AVAILABLE", "kernel", "jitable", "load"]
+
+#: True when numba is installed and not disabled (``NUMBA_DISABLE_JIT``).
+AVAILABLE = (importlib.util.find_spec("numba") is not None
+             and os.environ.get("NUMBA_DISABLE_JIT", "0").strip() in ("", "0"))
+
+_kernels = []    # the placeholders, in definition order
+_jitables = []   # (function, options)
+_numba = []      # the numba module once loaded
+
+
+class _Kernel:
+    """A kernel before numba compiled it: calling it loads numba and calls the dispatcher."""
+
+    def __init__(self, function, options):
+        self.function, self.options, self.dispatcher = function, options, None
+        self.__name__, self.__doc__ = function.__name__, function.__doc__
+
+    def __call__(self, *args):
+        load()
+        return self.dispatcher(*args)
+
+    def __getattr__(self, name):   # the dispatcher's attributes (stats, overloads, ...)
+        if name in ("function", "options", "dispatcher"):
+            raise AttributeError(name)
+        load()
+        return getattr(self.dispatcher, name)
+
+
+def kernel(**options):
+    """Decorator: the function is a numba ``njit`` kernel with ``options``
+    (``cache=True`` is added where numba has a cache folder)."""
+    def mark(function):
+        if not AVAILABLE:
+            return function
+        placeholder = _Kernel(function, options)
+        _kernels.append(placeholder)
+        return placeholder
+    return mark
+
+
+def jitable(function=None, **options):
+    """Decorator: a plain Python function that compiled kernels may call
+    (numba's ``register_jitable`` once numba is loaded)."""
+    def mark(function):
+        if AVAILABLE:
+            _jitables.append((function, options))
+        return function
+    return mark if function is None else mark(function)
+
+
+def load():
+    """Import numba (once), compile-on-demand every kernel, return the numba module."""
+    if _numba:
+        return _numba[0]
+    import numba
+    from numba.extending import register_jitable
+
+    from . import kernel_cache
+    kernel_cache.install()
+    for function, options in _jitables:
+        (register_jitable(**options) if options else register_jitable)(function)
+    for placeholder in _kernels:
+        try:
+            placeholder.dispatcher = numba.njit(cache=True, **placeholder.options)(
+                placeholder.function)
+        except RuntimeError:   # no cache folder numba can use: compile in each process
+            placeholder.dispatcher = numba.njit(**placeholder.options)(placeholder.function)
+        module = sys.modules[placeholder.function.__module__]
+        if getattr(module, placeholder.__name__, None) is placeholder:
+            setattr(module, placeholder.__name__, placeholder.dispatcher)
+    _numba.append(numba)
+    return numba

@@ -1,0 +1,102 @@
+"""The precompiled kernel an FMU carries in its resources (``build_fmu.py``).
+
+``resources/uvwaves_kernels.so`` holds the plant's step and outputs and the
+controllers' laws as C functions (``fmu_src/native/kernels.c`` over numba's
+code for the build machine's CPU), ``resources/uvwaves_kernels.cpu`` the CPU
+flags that code needs. On a CPU with all of them the FMU runs the library and
+never imports numba (start-up in a fresh process falls from about 0.6 s to
+a few hundredths); elsewhere, or without the files, :func:`precompiled` is
+None and the FMU compiles (or loads from the kernel cache) the same kernel
+with numba. ``UVWAVES_PRECOMPILED=0`` in the environment makes it None too
+(for CPU emulators such as valgrind, which report flags they cannot run).
+"""
+
+import ctypes
+import os
+import pathlib
+
+__all__ = ["PrecompiledKernels", "precompiled"]
+
+# resources/<this package>_<tag>/kernels.py -> resources/
+_RESOURCES = pathlib.Path(__file__).resolve().parent.parent
+_LIBRARY, _TARGET = "uvwaves_kernels.so", "uvwaves_kernels.cpu"
+
+_REAL, _INTEGER, _POINTER = ctypes.c_double, ctypes.c_int64, ctypes.c_void_p
+_SIGNATURES = {
+    "step": (_REAL, _REAL, _REAL, _INTEGER, _POINTER, _POINTER, _INTEGER, _POINTER, _POINTER,
+             _POINTER, _POINTER, _INTEGER, _POINTER, _POINTER, _POINTER, _POINTER, _POINTER),
+    "control": (_INTEGER, _POINTER, _INTEGER, _POINTER, _INTEGER, _POINTER, _INTEGER),
+    "outputs": (_REAL, _POINTER, _POINTER, _POINTER, _POINTER, _INTEGER, _POINTER, _POINTER,
+                _POINTER),
+}
+
+
+def _data(array):
+    return array.ctypes.data
+
+
+class PrecompiledKernels:
+    """The kernel library's functions behind the calls of ``uvwaves.fastpath``'s
+    numba kernels (``_step``, ``_outputs``, ``_control``), for ``FastPlant`` and
+    ``FastLaw`` (their ``kernels`` argument). Arrays must be C-contiguous
+    float64 (int64 for references), as the FastPlant and FastLaw arrays are.
+    """
+
+    def __init__(self, path):
+        self.path = str(path)
+        self._library = ctypes.CDLL(self.path)
+        self._functions = {}
+        for name, arguments in _SIGNATURES.items():
+            function = getattr(self._library, f"uvwaves_{name}")
+            function.argtypes, function.restype = arguments, ctypes.c_int64
+            self._functions[name] = function
+
+    def address(self, name):
+        """The C function ``uvwaves_<name>`` (step, control, outputs) as an address."""
+        return ctypes.cast(self._functions[name], ctypes.c_void_p).value
+
+    def step(self, t, t_end, step, substeps, state, values, references, scratch, model, waves,
+             coefficients, flow, base, next_base, work):
+        return self._functions["step"](
+            t, t_end, step, substeps, _data(state), _data(values), values.size,
+            _data(references), _data(scratch), _data(model), _data(waves), waves.shape[1],
+            _data(coefficients), _data(flow), _data(base), _data(next_base), _data(work))
+
+    def outputs(self, t, state, out, model, waves, coefficients, flow, phases):
+        self._functions["outputs"](t, _data(state), _data(out), _data(model), _data(waves),
+                                   waves.shape[1], _data(coefficients), _data(flow),
+                                   _data(phases))
+
+    def control(self, kernel, gains, values, references, n_inputs):
+        return self._functions["control"](kernel, _data(gains), gains.size, _data(values),
+                                          values.size, _data(references), n_inputs)
+
+
+def _cpu_flags():
+    try:
+        with open("/proc/cpuinfo") as info:
+            for line in info:
+                if line.startswith("flags"):
+                    return set(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    return set()
+
+
+_loaded = []
+
+
+def precompiled(resources=_RESOURCES):
+    """The FMU's :class:`PrecompiledKernels`, or None where it has none or this
+    CPU lacks a flag its code needs (loaded once per process)."""
+    if not _loaded:
+        library, target = pathlib.Path(resources) / _LIBRARY, pathlib.Path(resources) / _TARGET
+        kernels = None
+        try:
+            if (os.environ.get("UVWAVES_PRECOMPILED", "1").strip() != "0" and library.exists()
+                    and set(target.read_text().split()) <= _cpu_flags()):
+                kernels = PrecompiledKernels(library)
+        except (OSError, AttributeError):   # unreadable, or not a library for this process
+            kernels = None
+        _loaded.append(kernels)
+    return _loaded[0]
