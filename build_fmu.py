@@ -131,7 +131,11 @@ def compile_native(fmi, directory):
 
 #: The precompiled kernel in an FMU's resources, and the CPU flags it needs.
 KERNELS, KERNELS_TARGET = "uvwaves_kernels.so", "uvwaves_kernels.cpu"
-_EMIT_KERNELS = "import sys; from uvwaves import fastpath; sys.stdout.buffer.write(fastpath.native_object())"
+_EMIT_KERNELS = ("import sys; from uvwaves import fastpath; "
+                 "sys.stdout.buffer.write(fastpath.native_object())")
+#: Digests of kernels that failed to emit or link in this process: the FMUs built
+#: after the first use numba at run time without trying (and waiting) again.
+_UNEMITTED = set()
 
 
 def cpu_flags():
@@ -176,33 +180,41 @@ def compile_kernels(directory=None):
     except metadata.PackageNotFoundError:
         return None
     digest = hashlib.sha256(f"{compiler} {versions} {flags}".encode())
-    for path in [f for f in _package_files("uvwaves", 2)] + [NATIVE / "kernels.c"]:
+    for path in _package_files("uvwaves", 2) + [NATIVE / "kernels.c"]:
         digest.update(path.read_bytes())
     library = pathlib.Path(directory or kernels_folder()) / \
         f"uvwaves-kernels-{digest.hexdigest()[:12]}.so"
     if library.exists():
         return library
+    if digest.hexdigest() in _UNEMITTED:
+        return None
     library.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="uvwaves_kernels_") as temp:
         # a fresh process with an empty kernel cache: numba's cache keeps no IR
         emitted = subprocess.run([sys.executable, "-c", _EMIT_KERNELS], capture_output=True,
                                  cwd=SOURCE, env={**os.environ, "UVWAVES_CACHE_DIR": temp})
+        failure = None
         if emitted.returncode != 0 or not emitted.stdout:
-            error = emitted.stderr.decode(errors="replace").strip().splitlines()
-            print("no precompiled kernel (FMUs will use numba at run time): "
-                  f"{error[-1] if error else 'nothing emitted'}", file=sys.stderr)
-            return None
-        objects = pathlib.Path(temp) / "kernels.o"
-        objects.write_bytes(emitted.stdout)
-        partial = library.with_suffix(f".{os.getpid()}.tmp")
-        command = [compiler, "-shared", "-fPIC", "-O2", "-std=c11", "-Wall", "-Wextra",
-                   str(NATIVE / "kernels.c"), str(objects), "-o", str(partial), "-lm",
-                   "-Wl,--no-undefined"]
-        result = subprocess.run(command, capture_output=True, text=True)
-        if result.returncode != 0:
-            raise RuntimeError(f"linking the precompiled kernel failed:\n{' '.join(command)}\n"
-                               f"{result.stderr}")
-        os.replace(partial, library)
+            lines = emitted.stderr.decode(errors="replace").strip().splitlines()
+            failure = lines[-1] if lines else "nothing emitted"
+        else:
+            objects = pathlib.Path(temp) / "kernels.o"
+            objects.write_bytes(emitted.stdout)
+            partial = library.with_suffix(f".{os.getpid()}.tmp")
+            command = [compiler, "-shared", "-fPIC", "-O2", "-std=c11", "-Wall", "-Wextra",
+                       str(NATIVE / "kernels.c"), str(objects), "-o", str(partial), "-lm",
+                       "-Wl,--no-undefined"]
+            linked = subprocess.run(command, capture_output=True, text=True)
+            if linked.returncode != 0:
+                lines = linked.stderr.strip().splitlines()
+                failure = f"linking failed: {lines[-1] if lines else ' '.join(command)}"
+            else:
+                os.replace(partial, library)
+    if failure is not None:
+        print(f"no precompiled kernel (FMUs will use numba at run time): {failure}",
+              file=sys.stderr)
+        _UNEMITTED.add(digest.hexdigest())
+        return None
     return library
 
 

@@ -141,7 +141,7 @@ instance.close()
 
 def _fresh_process_startup(path):
     """Seconds to instantiate and initialize an FMU in a new interpreter (the
-    first instance pays for importing numpy and scipy into the host)."""
+    first instance pays for unzipping it and importing its bundled packages)."""
     output = subprocess.run([sys.executable, "-c", _STARTUP, str(path)], capture_output=True,
                             text=True, cwd=ROOT)
     if output.returncode != 0:

@@ -29,6 +29,15 @@ def test_carlson_rd_published_values():
     assert carlson_rd(4.0, 4.0, 4.0) == pytest.approx(0.125, rel=1e-15)
 
 
+@pytest.mark.parametrize("arguments, named", [((-1.0, 1.0, 1.0), "'x' = -1.0"),
+                                              ((1.0, 1.0, 0.0), "'z' = 0.0"),
+                                              ((1.0, math.nan, 1.0), "'y' = nan"),
+                                              ((0.0, 0.0, 1.0), "'x' = 0.0")])
+def test_carlson_rd_refuses_arguments_outside_its_domain(arguments, named):
+    with pytest.raises(ValueError, match=named):
+        carlson_rd(*arguments)
+
+
 _positive = st.floats(1e-6, 1e4)
 
 

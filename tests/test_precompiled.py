@@ -163,3 +163,13 @@ def test_importing_the_package_imports_neither_numba_nor_scipy():
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120)
     assert run.stdout.split() == ["False", "False"], run.stderr
+
+
+def test_a_kernel_that_does_not_link_leaves_numba_with_one_note(build_fmu, tmp_path, monkeypatch,
+                                                                capsys):
+    monkeypatch.setattr(build_fmu, "_compiler", lambda: "false")   # a "compiler" that fails
+    assert build_fmu.compile_kernels(tmp_path) is None
+    assert build_fmu.compile_kernels(tmp_path) is None   # not tried again in this process
+    notes = capsys.readouterr().err.strip().splitlines()
+    assert len(notes) == 1 and notes[0].startswith("no precompiled kernel") and "linking" in notes[0]
+    assert not list(tmp_path.glob("*.so"))

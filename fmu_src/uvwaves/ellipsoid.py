@@ -44,6 +44,10 @@ def carlson_rd(x, y, z):
     hold the two together), written out so that a plant starts without
     importing scipy (a fifth of a second).
     """
+    x, y = require_nonnegative("x", x), require_nonnegative("y", y)
+    z = require_positive("z", z)
+    if x + y == 0.0:
+        raise ValueError("parameters 'x' = 0.0 and 'y' = 0.0 are not allowed: at most one may be 0")
     tolerance = 1e-17      # the truncated series is then below double rounding
     mean0 = (x + y + 3.0 * z) / 5.0
     reach = (tolerance / 4.0) ** (-1.0 / 6.0) * max(abs(mean0 - x), abs(mean0 - y),

@@ -304,6 +304,14 @@ def _row(model, offset, i, vector, n, start):
 
 
 @_jit
+def _product(model, offset, vector):
+    """The 6 x 6 row-major matrix at ``model[offset]`` times a 6-vector."""
+    return (_row(model, offset, 0, vector, 6, 0.0), _row(model, offset, 1, vector, 6, 0.0),
+            _row(model, offset, 2, vector, 6, 0.0), _row(model, offset, 3, vector, 6, 0.0),
+            _row(model, offset, 4, vector, 6, 0.0), _row(model, offset, 5, vector, 6, 0.0))
+
+
+@_jit
 def _derivative(t, s, control, out, model, waves, coefficients):
     """State derivative of eq. (3) (see ``VehicleModel.derivative``) into ``out``.
 
@@ -335,14 +343,8 @@ def _derivative_in_flow(s, control, out, model, flow, t, waves, coefficients, wo
     # --- momenta: (M_f + Mbar) nu_r and (M_b - Mbar) nu (model[0:36], model[36:72])
     relative = (ur, vr, wr, p, q, r)
     absolute = (u, v, w, p, q, r)
-    fl0, fl1, fl2 = (_row(model, _FLUID, 0, relative, 6, 0.0), _row(model, _FLUID, 1, relative, 6, 0.0),
-                     _row(model, _FLUID, 2, relative, 6, 0.0))
-    fa0, fa1, fa2 = (_row(model, _FLUID, 3, relative, 6, 0.0), _row(model, _FLUID, 4, relative, 6, 0.0),
-                     _row(model, _FLUID, 5, relative, 6, 0.0))
-    bl0, bl1, bl2 = (_row(model, _BODY, 0, absolute, 6, 0.0), _row(model, _BODY, 1, absolute, 6, 0.0),
-                     _row(model, _BODY, 2, absolute, 6, 0.0))
-    ba0, ba1, ba2 = (_row(model, _BODY, 3, absolute, 6, 0.0), _row(model, _BODY, 4, absolute, 6, 0.0),
-                     _row(model, _BODY, 5, absolute, 6, 0.0))
+    fl0, fl1, fl2, fa0, fa1, fa2 = _product(model, _FLUID, relative)
+    bl0, bl1, bl2, ba0, ba1, ba2 = _product(model, _BODY, absolute)
 
     # --- lift and drag on the relative velocity (VehicleModel.lift_drag)
     lx = ly = lz = 0.0
@@ -406,8 +408,9 @@ def _derivative_in_flow(s, control, out, model, flow, t, waves, coefficients, wo
     out[4] = 0.5 * (q0 * p + q2 * r - q3 * q)
     out[5] = 0.5 * (q0 * q + q3 * p - q1 * r)
     out[6] = 0.5 * (q0 * r + q1 * q - q2 * p)
+    rates = _product(model, _INVERSE, total)
     for i in range(6):
-        out[7 + i] = _row(model, _INVERSE, i, total, 6, 0.0)
+        out[7 + i] = rates[i]
 
 
 @_jit
@@ -645,10 +648,11 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
     outputs go to ``values`` at ``references[3:22]`` and ``flow`` to the new
     point. Returns a ``STEP_*`` outcome; on failure nothing changes but
     ``scratch`` (new state, outputs and clearance, flow: 13 + 20 + 13, then
-    the inputs and the RK4 scratch: STEP_SCRATCH in all) and ``next_base``. ``flow`` (13, then the point x, y, z, t it belongs to) and
-    ``base`` hold the seaway's flow and the components' phases at the start,
-    computed here when they belong to another point; on success ``base``
-    moves on to the end too (``next_base`` is scratch).
+    the inputs and the RK4 scratch: STEP_SCRATCH in all) and ``next_base``.
+    ``flow`` (13, then the point x, y, z, t it belongs to) and ``base`` hold
+    the seaway's flow and the components' phases at the start, computed here
+    when they belong to another point; on success ``base`` moves on to the
+    end too (``next_base`` is scratch).
     """
     control = scratch[46:49]
     for i in range(3):
@@ -833,8 +837,8 @@ def _load_numba():
 
 
 def _cfunc(name):
-    """An entry of NATIVE_ENTRIES as a C function (a numba cfunc), made on first
-    use so that importing the package stays cheap."""
+    """A C entry of _C_ENTRIES (step, control, outputs) as a C function (a
+    numba cfunc), made on first use so that importing the package stays cheap."""
     if not COMPILED:
         return None
     if name not in _cfuncs:
@@ -1126,14 +1130,10 @@ _EXERCISES = {"plant": _exercise_plant, "laws": _exercise_laws, "simulate": _exe
 _compiled = []
 
 
-#: The kernel's C entry points, by name (see :func:`native_object`).
-NATIVE_ENTRIES = ("step", "control", "outputs")
-
-
 def native_object():
     """The kernel's entry points as one relocatable object file (bytes, ELF on
     Linux) for an ahead-of-time library: ``uvwaves_<name>_kernel`` for each
-    name of NATIVE_ENTRIES, every other symbol local.
+    C entry (step, control, outputs), every other symbol local.
 
     Each takes numba's calling convention, ``int32 f(int64 *result, void
     **exception, arguments...)`` with the arguments of :func:`_cfunc`'s C
@@ -1147,8 +1147,8 @@ def native_object():
     import llvmlite.binding as llvm
     _load_numba()
     merged, codegen = None, None
-    for name in NATIVE_ENTRIES:
-        entry, signature = _C_ENTRIES[name]()
+    for name, make in _C_ENTRIES.items():
+        entry, signature = make()
         dispatcher = numba.njit(signature, no_cpython_wrapper=True, no_cfunc_wrapper=True,
                                 **_OPTIONS)(entry)
         compiled = dispatcher.overloads[signature.args]

@@ -30,17 +30,11 @@ class _Kernel:
 
     def __init__(self, function, options):
         self.function, self.options, self.dispatcher = function, options, None
-        self.__name__, self.__doc__ = function.__name__, function.__doc__
+        self.__doc__ = function.__doc__
 
     def __call__(self, *args):
         load()
         return self.dispatcher(*args)
-
-    def __getattr__(self, name):   # the dispatcher's attributes (stats, overloads, ...)
-        if name in ("function", "options", "dispatcher"):
-            raise AttributeError(name)
-        load()
-        return getattr(self.dispatcher, name)
 
 
 def kernel(**options):
@@ -82,8 +76,8 @@ def load():
                 placeholder.function)
         except RuntimeError:   # no cache folder numba can use: compile in each process
             placeholder.dispatcher = numba.njit(**placeholder.options)(placeholder.function)
-        module = sys.modules[placeholder.function.__module__]
-        if getattr(module, placeholder.__name__, None) is placeholder:
-            setattr(module, placeholder.__name__, placeholder.dispatcher)
+        module, name = sys.modules[placeholder.function.__module__], placeholder.function.__name__
+        if getattr(module, name, None) is placeholder:
+            setattr(module, name, placeholder.dispatcher)
     _numba.append(numba)
     return numba
