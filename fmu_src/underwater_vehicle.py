@@ -160,7 +160,7 @@ class UnderwaterVehicle(AdapterSlave):
     def internal_state(self):
         seaway = self.seaway
         return {
-            "state": self.state.tolist(), "time": self.time,
+            "state": self.state.tolist(), "time": self.time, "memory": self.plant.memory(),
             "seaway": {"amplitude": seaway.amplitude.tolist(),
                        "frequency": seaway.frequency.tolist(),
                        "phase": seaway.phase.tolist(), "heading": seaway.heading.tolist(),
@@ -173,4 +173,5 @@ class UnderwaterVehicle(AdapterSlave):
                            wave["water_depth"], wave["gravity"]))
         self.state = np.array(state["state"], dtype=float)
         self.time = state["time"]
+        self.plant.restore_memory(state["memory"])
 

@@ -18,7 +18,7 @@ ratios come from one run of a shared, noisy machine:
 * ``empty_step_us`` - the same master loop over two FMUs with the same
   variables whose step does nothing (EmptyPlant, EmptyController);
 * ``waves_1000_over_15`` - the co-simulation's step cost with 1000 wave
-  components over that with 15;
+  components over that with 15 (the median ratio of runs of each in turn);
 * ``startup_process_s`` - instantiating and initializing the plant FMU in a
   fresh process (once a first process has filled the kernel cache);
   ``startup_next_s`` - the same again in a process that has done it;
@@ -79,10 +79,11 @@ def _median_time(function, repeats):
     return statistics.median(times)
 
 
-def _step_seconds(scenario, fmu_dir, repeats):
-    """Steady-state wall time per communication step: the time from the tenth
-    of the run to its end over the steps in between (start-up excluded),
-    median over ``repeats`` runs after a warm-up."""
+def _step_timer(scenario, fmu_dir):
+    """A function that co-simulates ``scenario`` once and returns its
+    steady-state wall time per communication step: the time from the tenth of
+    the run to its end over the steps in between (start-up excluded). Its
+    first run, a warm-up, is made here."""
     paths, _, connections, _ = prepare(scenario, fmu_dir)
     first = max(1, scenario.n_steps // 10)
 
@@ -97,7 +98,21 @@ def _step_seconds(scenario, fmu_dir, repeats):
             raise RuntimeError(f"benchmark run stopped: {result.message}")
         return (stamps[scenario.n_steps] - stamps[first]) / (scenario.n_steps - first)
     one_run()
+    return one_run
+
+
+def _step_seconds(scenario, fmu_dir, repeats):
+    """Median over ``repeats`` runs of :func:`_step_timer`'s figure."""
+    one_run = _step_timer(scenario, fmu_dir)
     return statistics.median(one_run() for _ in range(repeats))
+
+
+def _step_ratio(scenario, baseline, fmu_dir, repeats):
+    """Step cost of ``scenario`` over that of ``baseline``: the median of the
+    ratios of ``repeats`` pairs of runs, one of each in turn, so that the
+    machine's drift between runs falls on both."""
+    timers = _step_timer(scenario, fmu_dir), _step_timer(baseline, fmu_dir)
+    return statistics.median(timers[0]() / timers[1]() for _ in range(repeats))
 
 
 _RUN = """
@@ -198,7 +213,7 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
 
     progress("1000 waves ...")
     many = natural.with_overrides(parameters={"plant.n_waves": 1000})
-    figures["waves_1000_over_15"] = _step_seconds(many, fmu_dir, repeats) / step_seconds
+    figures["waves_1000_over_15"] = _step_ratio(many, natural, fmu_dir, 2 * repeats + 1)
 
     progress("start-up ...")
     plant_path = builder().fmu_path("UnderwaterVehicle", fmu_dir)

@@ -73,6 +73,64 @@ def test_compiled_steps_follow_the_reference_trajectory():
     assert np.max(np.abs(state - reference)) < 1e-10
 
 
+@requires_numba
+@pytest.mark.parametrize("name", ["paper", "spread_finite_depth"])
+def test_shifted_flow_at_the_edge_of_its_range_is_the_exact_flow(name):
+    """Phases rotated from an origin as far as the series go (_reach 1: a
+    phase change of _MAX_SHIFT or a k dz of _MAX_DECAY) give the flow of
+    phases evaluated afresh to 2e-15 of each sum's scale (the sum of its
+    terms' weights; measured up to 3.3e-16; one series term fewer would miss
+    by ~6e-15). Near t = 0 and x = 0, so that the phases themselves round by
+    less than that."""
+    plant = fastpath.FastPlant(MODEL, SEAWAYS[name])
+    weights = np.abs(plant.coefficients).sum(axis=1)
+    # the sums' order: vx, vy, vz, ax, ay, az, gxx, gxy, gyy, gzz, gxz, gyz, elevation
+    scale = np.concatenate((weights[[0, 1, 2, 3, 4, 8, 5, 6, 7]], [weights[5] + weights[7]],
+                            weights[9:], [np.sum(plant.waves[6])]))
+    origin = np.array([0.3, -0.2, 12.0, 0.4])
+    flow = np.full(fastpath._FLOW_SIZE, np.nan)
+    base = np.zeros_like(plant._phases)
+    fastpath._renew(*origin, flow, base, plant.model, plant.waves, plant.coefficients)
+    k_max, omega_max = plant.model[fastpath._K_MAX], plant.model[fastpath._OMEGA_MAX]
+    rng = np.random.default_rng(4)
+    for _ in range(50):
+        direction = rng.normal(size=3)
+        share = rng.uniform(size=2)
+        shift = np.concatenate((direction[:2] / np.abs(direction[:2]).sum() * share[0]
+                                * fastpath._MAX_SHIFT / k_max,
+                                [np.sign(direction[2]) * fastpath._MAX_DECAY / k_max],
+                                [np.sign(share[1] - 0.5) * (1 - share[0]) * fastpath._MAX_SHIFT
+                                 / omega_max]))
+        point = origin + shift
+        assert fastpath._reach(*point, flow, fastpath._ORIGIN, plant.model) == pytest.approx(1.0)
+        shifted = np.array(fastpath._shifted_sums(*shift, plant.waves, plant.coefficients, base))
+        exact = np.array(fastpath._flow_at(*point, plant.waves, plant.coefficients,
+                                           np.zeros_like(base)))
+        assert np.all(np.abs(shifted - exact) <= 2e-15 * scale)
+
+
+@requires_numba
+def test_steps_keep_their_origin_while_the_shifts_allow():
+    """At h = 0.01 s in the paper's sea a step moves the phases by ~0.03 rad:
+    several steps go by before the phases are evaluated afresh, and the
+    outputs still follow the reference's (1e-12)."""
+    seaway = SEAWAYS["paper"]
+    plant = fastpath.FastPlant(MODEL, seaway)
+    state = uvwaves.initial_state(velocity=(2.3, 0.0, 0.1, 0.0, 0.0, 0.0))
+    values, references = np.zeros(22), np.arange(22)
+    values[0] = 50.0
+    plant.outputs(0.0, state)
+    origins = set()
+    for k in range(40):
+        assert plant.step(k * 0.01, (k + 1) * 0.01, state, 0.01, 1, values,
+                          references) == fastpath.STEP_OK
+        origins.add(tuple(plant._flow[fastpath._ORIGIN:]))
+        reference = MODEL.outputs(state, seaway, (k + 1) * 0.01)
+        np.testing.assert_allclose(values[3:], [reference[key] for key in OUTPUT_NAMES],
+                                   rtol=1e-12, atol=1e-12)
+    assert 2 <= len(origins) <= 10
+
+
 def test_the_fallback_is_the_reference():
     seaway = SEAWAYS["spread_finite_depth"]
     plant = fastpath.FastPlant(MODEL, seaway, compiled=False)

@@ -209,17 +209,20 @@ def test_substeps_split_the_communication_step(fmus, instances):
     np.testing.assert_allclose(history[:, 2], reference.z[1:], rtol=0, atol=1e-9)
 
 
-def test_state_restore_and_serialization_are_bit_exact(fmus, instances):
+@pytest.mark.parametrize("step", [0.05, 0.01])
+def test_state_restore_and_serialization_are_bit_exact(fmus, instances, step):
+    """At h = 0.01 s the state is saved while the seaway's phases come from an
+    earlier origin (fastpath: several steps share one), which the state keeps."""
     parameters = {"wave_model": 3, "spreading_exponent": 4.0, "seed": 9, "water_depth": 40.0}
     plant = instances(fmus["UnderwaterVehicle"], "plant", parameters=parameters)
     plant.set({"thrust": 50.0, "fin_pitch_moment": 5.0})
-    run_plant(plant, 3.0, 0.05)
+    run_plant(plant, 3.0 + step, step)
     saved = plant.fmu.getFMUstate()
     plant.set({"fin_yaw_moment": 3.0})
-    first = run_plant(plant, 3.0, 0.05, start=3.0)
+    first = run_plant(plant, 3.0, step, start=3.0 + step)
     plant.fmu.setFMUstate(saved)
     plant.set({"fin_yaw_moment": 3.0})
-    again = run_plant(plant, 3.0, 0.05, start=3.0)
+    again = run_plant(plant, 3.0, step, start=3.0 + step)
     assert np.array_equal(first, again)
 
     data = plant.fmu.serializeFMUstate(saved)
@@ -229,7 +232,7 @@ def test_state_restore_and_serialization_are_bit_exact(fmus, instances):
     fresh.fmu.setFMUstate(restored)
     fresh.fmu.freeFMUstate(restored)
     fresh.set({"fin_yaw_moment": 3.0})
-    assert np.array_equal(run_plant(fresh, 3.0, 0.05, start=3.0), first)
+    assert np.array_equal(run_plant(fresh, 3.0, step, start=3.0 + step), first)
 
 
 def test_controller_state_round_trip(fmus, instances):

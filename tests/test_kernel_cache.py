@@ -21,7 +21,7 @@ import numpy as np
 import uvwaves
 from uvwaves import fastpath
 fastpath.ensure_compiled()
-kernels = [fastpath._step, fastpath._advance, fastpath._outputs, fastpath._derivative]
+kernels = [fastpath._step, fastpath._advance, fastpath._look, fastpath._derivative]
 hits = sum(sum(k.stats.cache_hits.values()) for k in kernels)
 misses = sum(sum(k.stats.cache_misses.values()) for k in kernels)
 plant = fastpath.FastPlant(uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters()),

@@ -78,26 +78,43 @@ _jit_sums = jit.kernel(fastmath={"reassoc", "contract"}, **_OPTIONS)
 #
 # Every wave component needs cos and sin of its phase and exp(-k z) at every
 # RK4 stage. numba cannot vectorize the calls to libm, so these are written
-# as arithmetic the compiler vectorizes over components: at a step's start
-# (and end) the phases are evaluated exactly (range reduction by a three-part
-# 2 pi, half-angle Taylor series, exp by scaling and squaring; ~1e-16
-# relative), and the later stages rotate those by the small phase change
-# since (Taylor series of cos, sin and exp of the increment). The weighted
-# sums (velocity, acceleration, gradient, elevation) are a loop of their own.
+# as arithmetic the compiler vectorizes over components: at an origin point
+# the phases are evaluated exactly (range reduction by a three-part 2 pi,
+# half-angle Taylor series, exp by scaling and squaring; ~1e-16 relative),
+# and every later point rotates those by its phase change since (Taylor
+# series of cos, sin and exp of the increment). The origin is kept from step
+# to step while the increments stay small (_MAX_SHIFT), so most steps
+# evaluate no phase afresh; every point's phases come from the exact ones in
+# one rotation, so no error builds up. The weighted sums (velocity,
+# acceleration, gradient, elevation) are a loop of their own.
+#
+# A plant's ``flow`` array carries this from step to step: the flow (13) at
+# a point, that point (x, y, z, t), then the origin (x, y, z, t) at which
+# the plant's ``base`` phases are exact (NaN: none yet).
+_FLOW_SIZE = 21
+_POINT = 13
+_ORIGIN = 17
+# A plant's ``waves``: rows kx, ky, omega, phase, k, bottom reflection (0 in
+# deep water), amplitude; its ``coefficients``: the weights of
+# Seaway._precompute for vx, vy (hc), vz (vs), ax, ay, gxx, gxy, gyy (hs),
+# az, gxz, gyz (vc), times the finite-depth norm.
+_WAVE_ROWS = 7
+_WEIGHT_ROWS = 11
 
 _TWO_PI_HI = 6.2831853069365025      # 2 pi in three parts; turns * part is exact
 _TWO_PI_MID = 2.4308402025215864e-10
 _TWO_PI_LO = 8.089064995183803e-21
 _INV_TWO_PI = 1.0 / (2.0 * math.pi)
-#: largest phase (or k dz) increment the shifted evaluation takes [rad]
+#: largest phase increment [rad] and depth change times k the shifted evaluation takes
 _MAX_SHIFT = 0.25
+_MAX_DECAY = 1.0 / 32.0
 
 
 @_jit
 def _exact_phases(x, y, z, t, waves, out, k_max):
-    """cos and sin of every component's phase, exp(-k z) and the bottom image's
-    factor (reflection / exp(-k z), 0 in deep water), into out[0:4]; ``k_max``
-    is the largest wavenumber."""
+    """cos and sin of every component's phase and its horizontal and vertical
+    decay exp(-k z) +- reflection / exp(-k z) (the bottom's image, 0 in deep
+    water), into out[0:4]; ``k_max`` is the largest wavenumber."""
     # exp(-k z) = exp(-k z / 2^m)^(2^m), with |k z| / 2^m <= 1/4 for the series
     kz_max = abs(z) * k_max
     squarings = 6
@@ -134,8 +151,11 @@ def _exact_phases(x, y, z, t, waves, out, k_max):
     for _ in range(squarings - 6):   # only far below the waves' reach
         for i in range(waves.shape[1]):
             out[2, i] = out[2, i] * out[2, i]
-    for i in range(waves.shape[1]):   # finite depth: the bottom's image (0 in deep water)
-        out[3, i] = waves[5, i] / out[2, i]
+    for i in range(waves.shape[1]):
+        direct = out[2, i]
+        image = waves[5, i] / direct
+        out[2, i] = direct + image
+        out[3, i] = direct - image
 
 
 @_jit
@@ -165,29 +185,28 @@ def _shifted_sums(dx, dy, dz, dt, waves, coefficients, base):
     and dt from that of the phases ``base``, rotating them through each
     component's phase increment, in one vectorizable loop."""
     vx = vy = vz = ax = ay = az = 0.0
-    gxx = gxy = gyy = gzz = gxz = gyz = 0.0
+    gxx = gxy = gyy = gxz = gyz = 0.0
     elevation = 0.0
     for i in range(waves.shape[1]):
+        # Taylor series to within 3e-18 for increments up to _MAX_SHIFT
         d = waves[0, i] * dx + waves[1, i] * dy - waves[2, i] * dt
         d2 = d * d
         sd = d * (1.0 + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (
-            1.0 / 362880.0 + d2 * (-1.0 / 39916800.0 + d2 / 6227020800.0))))))
+            1.0 / 362880.0 - d2 / 39916800.0)))))
         cd = 1.0 + d2 * (-0.5 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40320.0 + d2 * (
-            -1.0 / 3628800.0 + d2 * (1.0 / 479001600.0 - d2 / 87178291200.0))))))
+            -1.0 / 3628800.0 + d2 / 479001600.0)))))
         c = base[0, i] * cd - base[1, i] * sd
         sn = base[1, i] * cd + base[0, i] * sd
+        # exp(u) = even + odd, exp(-u) = even - odd, to within 3e-17 for |u| up to
+        # _MAX_DECAY: the decays (exp(-k z) +- image) move to
+        # horizontal even + vertical odd and vertical even + horizontal odd
         u = -waves[4, i] * dz
-        # exp(u) and exp(-u) from their even and odd parts
         u2 = u * u
-        even = 1.0 + u2 * (0.5 + u2 * (1.0 / 24.0 + u2 * (1.0 / 720.0 + u2 * (1.0 / 40320.0 + u2 * (
-            1.0 / 3628800.0 + u2 / 479001600.0)))))
-        odd = u * (1.0 + u2 * (1.0 / 6.0 + u2 * (1.0 / 120.0 + u2 * (1.0 / 5040.0 + u2 * (
-            1.0 / 362880.0 + u2 / 39916800.0)))))
-        direct = base[2, i] * (even + odd)
-        image = base[3, i] * (even - odd)   # deep water: 0
-        horizontal = (direct + image) * waves[6, i]
-        vertical = (direct - image) * waves[6, i]
-        elevation += waves[7, i] * c
+        even = 1.0 + u2 * (0.5 + u2 * (1.0 / 24.0 + u2 / 720.0))
+        odd = u * (1.0 + u2 * (1.0 / 6.0 + u2 * (1.0 / 120.0 + u2 / 5040.0)))
+        horizontal = base[2, i] * even + base[3, i] * odd
+        vertical = base[3, i] * even + base[2, i] * odd
+        elevation += waves[6, i] * c
         hc = horizontal * c
         vs = vertical * sn
         hs = horizontal * sn
@@ -200,27 +219,54 @@ def _shifted_sums(dx, dy, dz, dt, waves, coefficients, base):
         gxx += coefficients[5, i] * hs
         gxy += coefficients[6, i] * hs
         gyy += coefficients[7, i] * hs
-        gzz += coefficients[8, i] * hs
-        az += coefficients[9, i] * vc
-        gxz += coefficients[10, i] * vc
-        gyz += coefficients[11, i] * vc
-    return vx, vy, vz, ax, ay, az, gxx, gxy, gyy, gzz, gxz, gyz, elevation
+        az += coefficients[8, i] * vc
+        gxz += coefficients[9, i] * vc
+        gyz += coefficients[10, i] * vc
+    # every component is a potential flow: the gradient is traceless
+    return vx, vy, vz, ax, ay, az, gxx, gxy, gyy, -(gxx + gyy), gxz, gyz, elevation
 
 
 @_jit
-def _flow_near(point, origin, base, work, model, waves, coefficients):
-    """The flow at ``point`` (x, y, z, t), from the phases ``base`` at ``origin``
-    when the increments are small enough, else evaluated afresh (into ``work``)."""
-    dx = point[0] - origin[0]
-    dy = point[1] - origin[1]
-    dz = point[2] - origin[2]
-    dt = point[3] - origin[3]
+def _reach(x, y, z, t, flow, at, model):
+    """How far (x, y, z, t) lies from the point ``flow[at:at + 4]`` for the
+    shifted evaluation: the largest change of any component's phase over
+    _MAX_SHIFT or of its k z over _MAX_DECAY (NaN when the point is unset)."""
     k_max = model[_K_MAX]
-    if (k_max * (abs(dx) + abs(dy)) + model[_OMEGA_MAX] * abs(dt) <= _MAX_SHIFT
-            and k_max * abs(dz) <= _MAX_SHIFT):
-        return _shifted_sums(dx, dy, dz, dt, waves, coefficients, base)
-    _exact_phases(point[0], point[1], point[2], point[3], waves, work, k_max)
+    return max((k_max * (abs(x - flow[at]) + abs(y - flow[at + 1]))
+                + model[_OMEGA_MAX] * abs(t - flow[at + 3])) / _MAX_SHIFT,
+               k_max * abs(z - flow[at + 2]) / _MAX_DECAY)
+
+
+@_jit
+def _flow_near(x, y, z, t, flow, base, work, model, waves, coefficients):
+    """The flow at (x, y, z, t), from the ``base`` phases at the origin of
+    ``flow`` when the increments are small enough, else evaluated afresh
+    (into ``work``)."""
+    if _reach(x, y, z, t, flow, _ORIGIN, model) <= 1.0:
+        return _shifted_sums(x - flow[_ORIGIN], y - flow[_ORIGIN + 1], z - flow[_ORIGIN + 2],
+                             t - flow[_ORIGIN + 3], waves, coefficients, base)
+    _exact_phases(x, y, z, t, waves, work, model[_K_MAX])
     return _sums(work, waves, coefficients)
+
+
+@_jit
+def _renew(x, y, z, t, flow, base, model, waves, coefficients):
+    """Make (x, y, z, t) the origin and the point of ``flow``: ``base``
+    evaluated there afresh, and the flow from it."""
+    _exact_phases(x, y, z, t, waves, base, model[_K_MAX])
+    values = _sums(base, waves, coefficients)
+    for i in range(13):
+        flow[i] = values[i]
+    _place(flow, x, y, z, t, True)
+
+
+@_jit
+def _place(flow, x, y, z, t, origin):
+    """Record (x, y, z, t) as the point of ``flow`` (with ``origin``, as its
+    origin too)."""
+    flow[_POINT], flow[_POINT + 1], flow[_POINT + 2], flow[_POINT + 3] = x, y, z, t
+    if origin:
+        flow[_ORIGIN], flow[_ORIGIN + 1], flow[_ORIGIN + 2], flow[_ORIGIN + 3] = x, y, z, t
 
 
 @_jit
@@ -316,9 +362,8 @@ def _derivative(t, s, control, out, model, waves, coefficients):
     """State derivative of eq. (3) (see ``VehicleModel.derivative``) into ``out``.
 
     ``model`` packs the vehicle constants (see :func:`_pack_model`), ``waves``
-    the per-component wave numbers (rows kx, ky, omega, phase, k, reflection,
-    norm, amplitude) and ``coefficients`` the 12 x N weights of
-    ``Seaway._precompute``.
+    the per-component wave numbers and ``coefficients`` their weights (see
+    _WAVE_ROWS).
     """
     work = np.empty((4, waves.shape[1]))
     flow = _flow_at(s[0], s[1], s[2], t, waves, coefficients, work)
@@ -454,19 +499,18 @@ def _stage(t, s, held, law, gains, out, model, flow, inputs, control, waves, coe
 
 
 @_jit
-def _advance(t, state, step, substeps, control, model, waves, coefficients, start_flow, base,
-             work, later, rk, law, gains):
+def _advance(t, state, step, substeps, control, model, waves, coefficients, flow, base, work, rk,
+             law, gains):
     """``substeps`` RK4 steps of ``step`` from ``t`` (as ``dynamics.rk4_step``).
 
-    ``start_flow`` is the seaway's flow at ``(t, state[0:3])`` and ``base``
-    the components' phases there (from :func:`_outputs`), which the first
-    stage would otherwise compute again; the later stages shift them. With
-    ``law`` < 0 the commands ``control`` are held over the step; otherwise
-    the law of that number (with ``gains``) gives them at every stage.
-    The caller's scratch: ``work`` and ``later`` (phases at the later
-    substeps) like ``base``, ``rk`` (RK_SCRATCH) whose first 13 entries
-    the new state is returned in: nothing here allocates, so the kernel runs
-    without numba's runtime (the precompiled library).
+    ``flow`` holds the seaway's flow at ``(state[0:3], t)``, which the first
+    stage would otherwise compute again, and the origin of the phases
+    ``base`` (see _FLOW_SIZE), which the later stages shift. With ``law`` < 0
+    the commands ``control`` are held over the step; otherwise the law of
+    that number (with ``gains``) gives them at every stage. The caller's
+    scratch: ``work`` like ``base``, ``rk`` (RK_SCRATCH) whose first 13
+    entries the new state is returned in: nothing here allocates, so the
+    kernel runs without numba's runtime (the precompiled library).
     """
     s = rk[0:13]
     k1 = rk[13:26]
@@ -478,37 +522,33 @@ def _advance(t, state, step, substeps, control, model, waves, coefficients, star
     commands = rk[90:93]
     for i in range(13):
         s[i] = state[i]
-    origin_phases = base
     for n in range(substeps):
         time = t + n * step
         if n == 0:
-            flow = (start_flow[0], start_flow[1], start_flow[2], start_flow[3], start_flow[4],
-                    start_flow[5], start_flow[6], start_flow[7], start_flow[8], start_flow[9],
-                    start_flow[10], start_flow[11], start_flow[12])
+            start = (flow[0], flow[1], flow[2], flow[3], flow[4], flow[5], flow[6], flow[7],
+                     flow[8], flow[9], flow[10], flow[11], flow[12])
         else:
-            origin_phases = later
-            _exact_phases(s[0], s[1], s[2], time, waves, origin_phases, model[_K_MAX])
-            flow = _sums(origin_phases, waves, coefficients)
-        origin = (s[0], s[1], s[2], time)
-        _stage(time, s, control, law, gains, k1, model, flow, inputs, commands, waves,
+            start = _flow_near(s[0], s[1], s[2], time, flow, base, work, model, waves,
+                               coefficients)
+        _stage(time, s, control, law, gains, k1, model, start, inputs, commands, waves,
                coefficients, work)
         for i in range(13):
             stage[i] = s[i] + (0.5 * step) * k1[i]
-        flow = _flow_near((stage[0], stage[1], stage[2], time + 0.5 * step), origin,
-                          origin_phases, work, model, waves, coefficients)
-        _stage(time + 0.5 * step, stage, control, law, gains, k2, model, flow, inputs, commands,
-               waves, coefficients, work)
+        middle = _flow_near(stage[0], stage[1], stage[2], time + 0.5 * step, flow, base, work,
+                            model, waves, coefficients)
+        _stage(time + 0.5 * step, stage, control, law, gains, k2, model, middle, inputs,
+               commands, waves, coefficients, work)
         for i in range(13):
             stage[i] = s[i] + (0.5 * step) * k2[i]
-        flow = _flow_near((stage[0], stage[1], stage[2], time + 0.5 * step), origin,
-                          origin_phases, work, model, waves, coefficients)
-        _stage(time + 0.5 * step, stage, control, law, gains, k3, model, flow, inputs, commands,
-               waves, coefficients, work)
+        middle = _flow_near(stage[0], stage[1], stage[2], time + 0.5 * step, flow, base, work,
+                            model, waves, coefficients)
+        _stage(time + 0.5 * step, stage, control, law, gains, k3, model, middle, inputs,
+               commands, waves, coefficients, work)
         for i in range(13):
             stage[i] = s[i] + step * k3[i]
-        flow = _flow_near((stage[0], stage[1], stage[2], time + step), origin, origin_phases,
-                          work, model, waves, coefficients)
-        _stage(time + step, stage, control, law, gains, k4, model, flow, inputs, commands, waves,
+        end = _flow_near(stage[0], stage[1], stage[2], time + step, flow, base, work, model,
+                         waves, coefficients)
+        _stage(time + step, stage, control, law, gains, k4, model, end, inputs, commands, waves,
                coefficients, work)
         for i in range(13):
             s[i] = s[i] + (step / 6.0) * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
@@ -525,8 +565,8 @@ def _simulate(t0, step, k_begin, k_end, n_steps, state, control, law, gains, hol
     """Steps ``k_begin`` to ``k_end`` of a monolithic run (``uvwaves.simulate``),
     recording into ``times``, ``states``, ``controls`` from row ``n_recorded``.
 
-    ``state``, ``control``, ``flow``, ``phases`` and ``out`` (the outputs at
-    the current point) carry the run between calls. ``law`` < 0 holds
+    ``state``, ``control``, ``flow`` and ``phases`` (see _FLOW_SIZE) and
+    ``out`` (the outputs at the current point) carry the run between calls. ``law`` < 0 holds
     ``control``; with ``hold_steps`` 0 the law acts at every RK4 stage,
     else it is sampled every ``hold_steps`` steps. Returns ``(rows recorded,
     outcome, step)``: outcome 0 ok, 1 non-finite state, 2 broached.
@@ -539,12 +579,12 @@ def _simulate(t0, step, k_begin, k_end, n_steps, state, control, law, gains, hol
         if law >= 0 and hold_steps > 0 and k % hold_steps == 0:
             _commands(law, gains, state, flow[:13], inputs, control)
         new = _advance(t, state, step, 1, control, model, waves, coefficients, flow, phases,
-                       work, phases, rk, law if continuous else -1, gains)
+                       work, rk, law if continuous else -1, gains)
         t_next = t0 + (k + 1) * step
         for i in range(13):
             if not math.isfinite(new[i]):
                 return n_recorded, 1, k
-        _outputs(t_next, new, out, model, waves, coefficients, flow, phases)
+        _look(t_next, new, out, model, waves, coefficients, flow, phases)
         for i in range(13):
             state[i] = new[i]
         broached = check_surface and out[19] < 0.0
@@ -561,27 +601,39 @@ def _simulate(t0, step, k_begin, k_end, n_steps, state, control, law, gains, hol
 
 
 @_jit
-def _outputs(t, s, out, model, waves, coefficients, flow_out, phases_out):
-    """The plant outputs (``dynamics.OUTPUT_NAMES``) into ``out[0:19]``; the flow
-    at the CB goes to ``flow_out`` and the components' phases to ``phases_out``,
-    for the next step.
+def _outputs(t, s, out, model, waves, coefficients, flow, base, fresh, flow_out):
+    """The plant outputs (``dynamics.OUTPUT_NAMES``) into ``out[0:19]``, and the
+    seaway's flow at the CB into ``flow_out``, for the next step.
+
+    The flow comes from ``base`` (see _FLOW_SIZE) unless a step as long as
+    the one from the point of ``flow`` would then carry the shifts beyond
+    the series' range (_reach): then the phases are evaluated afresh into ``fresh`` (which
+    may be ``base``) and True returned: the point is to become the origin.
 
     ``out[19]`` has the sign of the hull clearance below the free surface
     (``VehicleModel.hull_clearance``): a lower bound of it when the hull is
     clearly submerged, the clearance itself otherwise.
     """
+    x, y, z = s[0], s[1], s[2]
+    renew = not (_reach(x, y, z, t, flow, _ORIGIN, model) + _reach(x, y, z, t, flow, _POINT, model)
+                 <= 1.0)
+    if renew:
+        _exact_phases(x, y, z, t, waves, fresh, model[_K_MAX])
+        flow_at_cb = _sums(fresh, waves, coefficients)
+    else:
+        flow_at_cb = _shifted_sums(x - flow[_ORIGIN], y - flow[_ORIGIN + 1],
+                                   z - flow[_ORIGIN + 2], t - flow[_ORIGIN + 3], waves,
+                                   coefficients, base)
+    for i in range(13):
+        flow_out[i] = flow_at_cb[i]
     u, v, w, p, q, r = s[7], s[8], s[9], s[10], s[11], s[12]
     rot = _rotation(s[3], s[4], s[5], s[6])
-    _exact_phases(s[0], s[1], s[2], t, waves, phases_out, model[_K_MAX])
-    flow = _sums(phases_out, waves, coefficients)
-    for i in range(13):
-        flow_out[i] = flow[i]
-    fu, fv, fw, du, dv, dw, _ = _body_flow(rot, flow, u, v, w, p, q, r)
-    out[0], out[1], out[2] = s[0], s[1], s[2]
+    fu, fv, fw, du, dv, dw, _ = _body_flow(rot, flow_at_cb, u, v, w, p, q, r)
+    out[0], out[1], out[2] = x, y, z
     out[3], out[4], out[5] = _euler_angles(rot)
     for i in range(6):
         out[6 + i] = s[7 + i]
-    elevation = flow[12]
+    elevation = flow_at_cb[12]
     out[12] = elevation
     out[13], out[14], out[15] = fu, fv, fw
     out[16], out[17], out[18] = du, dv, dw
@@ -589,9 +641,17 @@ def _outputs(t, s, out, model, waves, coefficients, flow_out, phases_out):
     # The surface over the top point differs from that over the CB by at most the
     # steepest slope sum(A k) times the horizontal offset: only a hull that may be
     # near the surface needs the second sum.
-    offset = math.sqrt((top_x - s[0]) ** 2 + (top_y - s[1]) ** 2)
+    offset = math.sqrt((top_x - x) ** 2 + (top_y - y) ** 2)
     bound = top_z + elevation - model[_SLOPE] * offset
     out[19] = bound if bound > 0.0 else top_z + _elevation(top_x, top_y, t, waves)
+    return renew
+
+
+@_jit
+def _look(t, s, out, model, waves, coefficients, flow, base):
+    """:func:`_outputs` at (s, t), moving ``flow`` (and ``base``) there."""
+    renewed = _outputs(t, s, out, model, waves, coefficients, flow, base, base, flow)
+    _place(flow, s[0], s[1], s[2], t, renewed)
 
 
 @_jit
@@ -632,7 +692,7 @@ def _hull_top(s, rot, model):
 def _elevation(x, y, t, waves):
     total = 0.0
     for i in range(waves.shape[1]):
-        total += waves[7, i] * math.cos(waves[0, i] * x + waves[1, i] * y - waves[2, i] * t
+        total += waves[6, i] * math.cos(waves[0, i] * x + waves[1, i] * y - waves[2, i] * t
                                         + waves[3, i])
     return total
 
@@ -645,35 +705,31 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
 
     The inputs (thrust, fin moments) are read from ``values`` at
     ``references[0:3]``; on success the state moves on in place, the 19
-    outputs go to ``values`` at ``references[3:22]`` and ``flow`` to the new
-    point. Returns a ``STEP_*`` outcome; on failure nothing changes but
-    ``scratch`` (new state, outputs and clearance, flow: 13 + 20 + 13, then
-    the inputs and the RK4 scratch: STEP_SCRATCH in all) and ``next_base``.
-    ``flow`` (13, then the point x, y, z, t it belongs to) and ``base`` hold
-    the seaway's flow and the components' phases at the start, computed here
-    when they belong to another point; on success ``base`` moves on to the
-    end too (``next_base`` is scratch).
+    outputs go to ``values`` at ``references[3:22]`` and ``flow`` (with
+    ``base``, see _FLOW_SIZE) to the new point. Returns a ``STEP_*``
+    outcome; on failure nothing changes but ``scratch`` (new state, outputs
+    and clearance, flow: 13 + 20 + 13, then the inputs and the RK4 scratch:
+    STEP_SCRATCH in all) and ``next_base``, and ``flow`` and ``base``, if
+    they did not belong to the start, are moved there.
     """
     control = scratch[46:49]
     for i in range(3):
         control[i] = values[references[i]]
         if not math.isfinite(control[i]):
             return 1
-    if not (flow[13] == state[0] and flow[14] == state[1] and flow[15] == state[2]
-            and flow[16] == t):   # the start's flow and phases are not at hand
-        _exact_phases(state[0], state[1], state[2], t, waves, base, model[_K_MAX])
-        start = _sums(base, waves, coefficients)
-        for i in range(13):
-            flow[i] = start[i]
+    if not (flow[_POINT] == state[0] and flow[_POINT + 1] == state[1]
+            and flow[_POINT + 2] == state[2] and flow[_POINT + 3] == t):
+        _renew(state[0], state[1], state[2], t, flow, base, model, waves, coefficients)
     new_flow = scratch[33:46]
     new = _advance(t, state, step, substeps, control, model, waves, coefficients, flow, base,
-                   work, next_base, scratch[49:49 + RK_SCRATCH], -1, control)
+                   work, scratch[49:49 + RK_SCRATCH], -1, control)
     for i in range(13):
         scratch[i] = new[i]
         if not math.isfinite(new[i]):
             return 2
     out = scratch[13:33]
-    _outputs(t_end, new, out, model, waves, coefficients, new_flow, next_base)
+    renewed = _outputs(t_end, new, out, model, waves, coefficients, flow, base, next_base,
+                       new_flow)
     for i in range(20):
         if not math.isfinite(out[i]):
             return 2
@@ -682,10 +738,11 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
     for i in range(13):
         state[i] = new[i]
         flow[i] = new_flow[i]
-    flow[13], flow[14], flow[15], flow[16] = new[0], new[1], new[2], t_end
-    for row in range(4):
-        for i in range(base.shape[1]):
-            base[row, i] = next_base[row, i]
+    _place(flow, new[0], new[1], new[2], t_end, renewed)
+    if renewed:
+        for row in range(4):
+            for i in range(base.shape[1]):
+                base[row, i] = next_base[row, i]
     for i in range(19):
         values[references[3 + i]] = out[i]
     return 0
@@ -797,15 +854,17 @@ def _step_entry(t, t_end, step, substeps, state, values, n_values, references, s
     return _step(t, t_end, step, substeps, numba.carray(state, 13),
                  numba.carray(values, n_values), numba.carray(references, 22),
                  numba.carray(scratch, STEP_SCRATCH), numba.carray(model, _PACKED_SIZE),
-                 numba.carray(waves, (8, n_waves)), numba.carray(coefficients, (12, n_waves)),
-                 numba.carray(flow, 17), numba.carray(phases, (4, n_waves)),
+                 numba.carray(waves, (_WAVE_ROWS, n_waves)),
+          numba.carray(coefficients, (_WEIGHT_ROWS, n_waves)),
+                 numba.carray(flow, _FLOW_SIZE), numba.carray(phases, (4, n_waves)),
                  numba.carray(next_phases, (4, n_waves)), numba.carray(work, (4, n_waves)))
 
 
 def _outputs_entry(t, state, out, model, waves, n_waves, coefficients, flow, phases):
-    _outputs(t, numba.carray(state, 13), numba.carray(out, 20), numba.carray(model, _PACKED_SIZE),
-             numba.carray(waves, (8, n_waves)), numba.carray(coefficients, (12, n_waves)),
-             numba.carray(flow, 17), numba.carray(phases, (4, n_waves)))
+    _look(t, numba.carray(state, 13), numba.carray(out, 20), numba.carray(model, _PACKED_SIZE),
+          numba.carray(waves, (_WAVE_ROWS, n_waves)),
+          numba.carray(coefficients, (_WEIGHT_ROWS, n_waves)),
+          numba.carray(flow, _FLOW_SIZE), numba.carray(phases, (4, n_waves)))
     return 0
 
 
@@ -907,24 +966,25 @@ class FastPlant:
         self.compiled = kernels is not None or (bool(compiled) and COMPILED)
         self.model = _pack_model(model)
         n = seaway.n_waves
-        self.waves = np.zeros((8, n))
-        self.waves[7] = seaway.amplitude
+        self.waves = np.zeros((_WAVE_ROWS, n))
         self.waves[0], self.waves[1] = seaway._kx, seaway._ky
         self.waves[2], self.waves[3], self.waves[4] = (seaway.frequency, seaway.phase,
                                                        seaway.wavenumber)
-        self.waves[6] = 1.0   # deep water: no bottom image (reflection 0), norm 1
-        if not math.isinf(seaway.water_depth):
-            self.waves[5], self.waves[6] = seaway._bottom_reflection, seaway._finite_norm
-        self.coefficients = np.ascontiguousarray(np.vstack((
-            seaway._coef_hc, seaway._coef_vs, seaway._coef_hs[:2], seaway._coef_hs[2:6],
-            seaway._coef_vc))) if n else np.zeros((12, 0))
+        self.waves[6] = seaway.amplitude
+        weights = np.vstack((seaway._coef_hc, seaway._coef_vs, seaway._coef_hs[:5],
+                             seaway._coef_vc)) if n else np.zeros((_WEIGHT_ROWS, 0))
+        if not math.isinf(seaway.water_depth):   # else no bottom image (reflection 0)
+            self.waves[5] = seaway._bottom_reflection
+            weights = weights * seaway._finite_norm
+        self.coefficients = np.ascontiguousarray(weights)
         self.model[_SLOPE] = float(np.sum(seaway.amplitude * seaway.wavenumber))
         if n:
             self.model[_K_MAX] = float(np.max(seaway.wavenumber))
             self.model[_OMEGA_MAX] = float(np.max(seaway.frequency))
-        # the flow at the point where outputs() last looked, reused by advance()
-        self._flow = np.full(17, np.nan)   # the flow, then the point (x, y, z, t) it is at
-        self._phases = np.zeros((4, n))    # at the point of _flow (see _exact_phases)
+        # the flow where outputs() last looked, reused by advance(), and the phases
+        # at its origin (see _FLOW_SIZE)
+        self._flow = np.full(_FLOW_SIZE, np.nan)
+        self._phases = np.zeros((4, n))
         self._next_phases = np.zeros((4, n))
         self._work = np.zeros((4, n))
         self.scratch = np.zeros(STEP_SCRATCH)
@@ -962,10 +1022,9 @@ class FastPlant:
             return np.array([values[name] for name in OUTPUT_NAMES] + [
                 self.reference_model.hull_clearance(state, self.seaway, t)])
         out = np.empty(20)
-        outputs = _outputs if self.kernels is None else self.kernels.outputs
-        outputs(float(t), state, out, self.model, self.waves, self.coefficients, self._flow,
-                self._phases)
-        self._flow[13:17] = state[0], state[1], state[2], t
+        look = _look if self.kernels is None else self.kernels.outputs
+        look(float(t), state, out, self.model, self.waves, self.coefficients, self._flow,
+             self._phases)
         return out
 
     def advance(self, t, state, step, substeps, control):
@@ -977,17 +1036,26 @@ class FastPlant:
                 state = rk4_step(lambda time, s: model.derivative(time, s, seaway, held),
                                  t + n * step, state, step)
             return state
-        if not np.array_equal(self._flow[13:17], (state[0], state[1], state[2], t)):
-            _exact_phases(state[0], state[1], state[2], float(t), self.waves, self._phases,
-                          self.model[_K_MAX])
-            self._flow[:13] = _sums(self._phases, self.waves, self.coefficients)
-            self._flow[13:17] = state[0], state[1], state[2], t
+        if not np.array_equal(self._flow[_POINT:_POINT + 4], (state[0], state[1], state[2], t)):
+            _renew(state[0], state[1], state[2], float(t), self._flow, self._phases, self.model,
+                   self.waves, self.coefficients)
         control = np.asarray(control, dtype=float)
         rk = np.empty(RK_SCRATCH)
         _advance(float(t), state, float(step), int(substeps), control, self.model, self.waves,
-                 self.coefficients, self._flow, self._phases, self._work,
-                 np.empty_like(self._phases), rk, -1, control)
+                 self.coefficients, self._flow, self._phases, self._work, rk, -1, control)
         return rk[:13].copy()
+
+    def memory(self):
+        """What the plant carries from step to step besides the state: the flow
+        at the last point and the phases at its origin (see _FLOW_SIZE), for
+        an FMU state that continues bit for bit (:meth:`restore_memory`)."""
+        return {"flow": self._flow.tolist(), "phases": self._phases.tolist()}
+
+    def restore_memory(self, memory):
+        """Take back what :meth:`memory` gave (in place: the native library
+        holds these arrays' addresses)."""
+        self._flow[:] = memory["flow"]
+        self._phases[:] = memory["phases"]
 
     def step(self, t, t_end, state, step, substeps, values, references):
         """One communication step for an FMU: ``substeps`` RK4 steps of ``step``
@@ -1075,7 +1143,7 @@ def simulate_compiled(plant, law, state, start_time, step, n_steps, control, hol
             break
         if progress is not None:
             progress(end, n_steps)
-    plant._flow[13:17] = np.nan   # the flow left behind belongs to no recorded point
+    plant._flow[_POINT:_POINT + 4] = np.nan   # the flow left behind is at no recorded point
     return times[:recorded], states[:recorded], controls[:recorded], outcome, k
 
 
