@@ -20,6 +20,7 @@ the FMU's copy. The same tag is the FMU's ``version`` and makes its GUID.
 
 import argparse
 import hashlib
+import importlib.util
 import os
 import pathlib
 import platform
@@ -129,8 +130,18 @@ def compile_native(fmi, directory):
     return library
 
 
-#: The precompiled kernel in an FMU's resources, and the CPU flags it needs.
-KERNELS, KERNELS_TARGET = "uvwaves_kernels.so", "uvwaves_kernels.cpu"
+def _load_source(name):
+    """A module of the FMUs' sources by its file (``fmu_src/<name>.py``): the
+    bundled packages are not installed in the build's environment."""
+    spec = importlib.util.spec_from_file_location(f"_build_{name.replace('/', '_')}",
+                                                  SOURCE / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+#: how an FMU finds and checks its precompiled kernel (file names, CPU flags)
+_KERNELS = _load_source("uvwaves_fmi/kernels")
 _EMIT_KERNELS = ("import sys; from uvwaves import fastpath; "
                  "sys.stdout.buffer.write(fastpath.native_object())")
 #: Digests of kernels that failed to emit or link in this process: the FMUs built
@@ -139,15 +150,9 @@ _UNEMITTED = set()
 
 
 def cpu_flags():
-    """This machine's CPU flags (``/proc/cpuinfo``), one line; "" where unknown."""
-    try:
-        with open("/proc/cpuinfo") as info:
-            for line in info:
-                if line.startswith("flags"):
-                    return " ".join(sorted(line.split(":", 1)[1].split()))
-    except OSError:
-        pass
-    return ""
+    """This machine's CPU flags, sorted on one line ("" where unknown): what
+    an FMU's kernel library needs of the CPU that runs it."""
+    return " ".join(sorted(_KERNELS.cpu_flags()))
 
 
 def kernels_folder():
@@ -340,8 +345,8 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
         except OSError:   # no usable cache folder: keep the library with the build
             kernels = compile_kernels(pathlib.Path(dest) / ".native")
     if kernels is not None:
-        resources = {f"resources/{KERNELS}": kernels.read_bytes(),
-                     f"resources/{KERNELS_TARGET}": cpu_flags() + "\n"}
+        resources = {f"resources/{_KERNELS.LIBRARY}": kernels.read_bytes(),
+                     f"resources/{_KERNELS.TARGET}": cpu_flags() + "\n"}
     if library is not None:
         resources |= {f"resources/{PYTHON_CONFIG}": python_description(),
                  f"resources/{PYTHON_CONFIG_SCRIPT}": (NATIVE / PYTHON_CONFIG_SCRIPT).read_bytes(),

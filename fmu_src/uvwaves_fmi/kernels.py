@@ -15,11 +15,12 @@ import ctypes
 import os
 import pathlib
 
-__all__ = ["PrecompiledKernels", "precompiled"]
+__all__ = ["LIBRARY", "TARGET", "PrecompiledKernels", "cpu_flags", "precompiled"]
 
 # resources/<this package>_<tag>/kernels.py -> resources/
 _RESOURCES = pathlib.Path(__file__).resolve().parent.parent
-_LIBRARY, _TARGET = "uvwaves_kernels.so", "uvwaves_kernels.cpu"
+#: The library's and its CPU flags' file names in an FMU's resources.
+LIBRARY, TARGET = "uvwaves_kernels.so", "uvwaves_kernels.cpu"
 
 _REAL, _INTEGER, _POINTER = ctypes.c_double, ctypes.c_int64, ctypes.c_void_p
 _SIGNATURES = {
@@ -37,7 +38,7 @@ def _data(array):
 
 class PrecompiledKernels:
     """The kernel library's functions behind the calls of ``uvwaves.fastpath``'s
-    numba kernels (``_step``, ``_outputs``, ``_control``), for ``FastPlant`` and
+    numba kernels (``_step``, ``_look``, ``_control``), for ``FastPlant`` and
     ``FastLaw`` (their ``kernels`` argument). Arrays must be C-contiguous
     float64 (int64 for references), as the FastPlant and FastLaw arrays are.
     """
@@ -72,7 +73,8 @@ class PrecompiledKernels:
                                           values.size, _data(references), n_inputs)
 
 
-def _cpu_flags():
+def cpu_flags():
+    """This machine's CPU flags (``/proc/cpuinfo``), a set; empty where unknown."""
     try:
         with open("/proc/cpuinfo") as info:
             for line in info:
@@ -90,11 +92,11 @@ def precompiled(resources=_RESOURCES):
     """The FMU's :class:`PrecompiledKernels`, or None where it has none or this
     CPU lacks a flag its code needs (loaded once per process)."""
     if not _loaded:
-        library, target = pathlib.Path(resources) / _LIBRARY, pathlib.Path(resources) / _TARGET
+        library, target = pathlib.Path(resources) / LIBRARY, pathlib.Path(resources) / TARGET
         kernels = None
         try:
             if (os.environ.get("UVWAVES_PRECOMPILED", "1").strip() != "0" and library.exists()
-                    and set(target.read_text().split()) <= _cpu_flags()):
+                    and set(target.read_text().split()) <= cpu_flags()):
                 kernels = PrecompiledKernels(library)
         except (OSError, AttributeError):   # unreadable, or not a library for this process
             kernels = None
