@@ -13,15 +13,23 @@ import numpy as np
 
 from uvwaves import Seaway, VehicleModel, VehicleParameters, initial_state
 from uvwaves.dynamics import OUTPUT_NAMES, WAVE_FORCINGS
-from uvwaves.fastpath import (MAX_SECTIONS, STEP_BAD_INPUT, STEP_BROACHED, STEP_OK, FastPlant,
-                              ensure_compiled)
+from uvwaves.fastpath import (MAX_SECTIONS, STEP_BAD_INPUT, STEP_BROACHED, STEP_GROUNDED,
+                              STEP_OK, STEP_OUT_OF_RANGE, FastPlant, ensure_compiled)
 from uvwaves.validation import (require_choice, require_integer, require_nonnegative,
                                 require_positive)
 from uvwaves.vehicle_file import vehicle_from_mapping
-from uvwaves_fmi import AdapterSlave
+from uvwaves.waves import POSITION_RANGE
+from uvwaves_fmi import AdapterSlave, Retryable
 from uvwaves_fmi.interfaces import (CALM, JONSWAP, PIERSON_MOSKOWITZ, PLANT_VARIABLES, REGULAR,
                                     plant_variables)
 from uvwaves_fmi.kernels import precompiled
+
+#: Smallest max_step [s]: the vehicle's fastest modes take tenths of a second,
+#: so finer steps change nothing but the run time.
+MIN_MAX_STEP = 1e-6
+#: Most RK4 substeps one communication step may take (a step of h > this many
+#: times max_step is refused): a few seconds of work, never an endless call.
+MAX_SUBSTEPS = 1_000_000
 
 _VEHICLE_FIELDS = ("mass", "length", "beam", "draft", "rho", "g", "r_cm", "r_sp", "cd0", "cd1",
                    "cl_alpha", "roll_damping", "pitch_damping", "yaw_damping", "fin_moment_limit")
@@ -99,13 +107,17 @@ class UnderwaterVehicle(AdapterSlave):
         None without numba."""
         native = self.plant.native_step(self.state, self._step_references)
         return None if native is None else (*native, self._clock.ctypes.data,
-                                            self.max_step_value)
+                                            self.max_step_value, float(MAX_SUBSTEPS))
 
     def _build(self, seaway):
         self.model = self._vehicle_model()
         self.seaway = seaway
         self.plant = FastPlant(self.model, seaway, kernels=precompiled())
         self.max_step_value = require_positive("max_step", self.max_step)
+        if self.max_step_value < MIN_MAX_STEP:
+            raise ValueError(f"parameter 'max_step' = {self.max_step!r} is not allowed: must be "
+                             f">= {MIN_MAX_STEP!r} s (finer steps change nothing but the time a "
+                             "step takes)")
         self._step_references = self.references(
             ("thrust", "fin_pitch_moment", "fin_yaw_moment") + OUTPUT_NAMES).astype(np.int64)
         self._clock = np.zeros(1)
@@ -115,6 +127,11 @@ class UnderwaterVehicle(AdapterSlave):
             ensure_compiled("plant")
         self._build(self._make_seaway())
         require_positive("z0", self.z0)
+        for name in ("x0", "y0", "z0"):
+            if not abs(getattr(self, name)) <= POSITION_RANGE:
+                raise ValueError(f"parameter '{name}' = {getattr(self, name)!r} is not allowed: "
+                                 f"must be within {POSITION_RANGE:g} m of the origin, where the "
+                                 "wave phases keep their precision")
         self.state = initial_state((self.x0, self.y0, self.z0), (self.phi0, self.theta0, self.psi0),
                                    (self.u0, self.v0, self.w0, self.p0, self.q0, self.r0))
         self.time = self.start_time
@@ -122,6 +139,11 @@ class UnderwaterVehicle(AdapterSlave):
         if values[-1] < 0.0:
             raise ValueError(f"parameter 'z0' = {self.z0!r} is not allowed: the hull starts "
                              f"{-values[-1]:.3g} m above the free surface")
+        bottom = self.model.hull_bottom(self.state)
+        if bottom >= self.seaway.water_depth:
+            raise ValueError(f"parameter 'water_depth' = {self.water_depth!r} is not allowed: "
+                             f"the hull starts with its lowest point {bottom:.4g} m deep, so the "
+                             f"water must be deeper than that (or 0 for deep water)")
         self._set_outputs(values)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
@@ -133,9 +155,11 @@ class UnderwaterVehicle(AdapterSlave):
         self.reals[self._step_references[3:]] = values[:len(OUTPUT_NAMES)]
 
     def advance(self, time, step):
-        if not (step > 0.0 and math.isfinite(step)):
-            return f"doStep at t = {time!r} s refused: step size {step!r} must be > 0"
         substeps = max(1, math.ceil(step / self.max_step_value - 1e-9))
+        if substeps > MAX_SUBSTEPS:
+            return Retryable(f"doStep at t = {time!r} s refused: a step of {step!r} s would take "
+                             f"{substeps} substeps of max_step = {self.max_step_value!r} s; at most "
+                             f"{MAX_SUBSTEPS} are allowed (take shorter steps or raise max_step)")
         # The host's t_k and this FMU's own end of the last step agree up to
         # rounding; continuing from the FMU's own time lets the seaway's flow,
         # already evaluated there for the outputs, be reused.
@@ -154,6 +178,17 @@ class UnderwaterVehicle(AdapterSlave):
             return (f"doStep from t = {time!r} s to {time + step!r} s refused: the vehicle broached "
                     f"(hull {-scratch[32]:.3g} m above the free surface at x = {scratch[0]:.3f} m, "
                     f"y = {scratch[1]:.3f} m)")
+        if outcome == STEP_GROUNDED:
+            scratch = self.plant.scratch
+            return (f"doStep from t = {time!r} s to {time + step!r} s refused: the hull hit the sea "
+                    f"bottom (its lowest point {self.model.hull_bottom(scratch[:13]):.4g} m deep, "
+                    f"water_depth = {self.seaway.water_depth!r} m, at x = {scratch[0]:.3f} m, "
+                    f"y = {scratch[1]:.3f} m)")
+        if outcome == STEP_OUT_OF_RANGE:
+            scratch = self.plant.scratch
+            return (f"doStep from t = {time!r} s to {time + step!r} s refused: the vehicle left "
+                    f"the {POSITION_RANGE:g} m around the origin in which the wave phases keep "
+                    f"their precision (x = {scratch[0]:.6g} m, y = {scratch[1]:.6g} m)")
         return (f"doStep from t = {time!r} s to {time + step!r} s refused: the state became "
                 "non-finite")
 

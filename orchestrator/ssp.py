@@ -5,14 +5,22 @@ with their connectors, connections, parameter values as inline SSV
 ParameterBindings, units, the default experiment) plus the FMUs under
 ``resources/``. The experiment's step, algorithm, order and recorded
 variables, which SSP 1.0 has no element for, go into an annotation of type
-``org.uvwaves.experiment``. :func:`load_ssp` reads such an archive back
-into a :class:`~orchestrator.scenario.Scenario` (validating the SSD against
-the SSP 1.0 schema with fmpy), so ``uvwaves run SYSTEM.ssp`` runs it; libcosim
-runs the same archive directly.
+``org.uvwaves.experiment`` inside the DefaultExperiment; the step also into
+OpenModelica's ``org.openmodelica`` annotation of the system (a fixed-step
+master), so OMSimulator takes it from the file. The SSD's name is an
+identifier (the scenario file's name), the title its description: stricter
+importers (OMSimulator) refuse a name that is not an identifier and any
+annotation at the SSD's root.
+
+:func:`load_ssp` reads such an archive back into a
+:class:`~orchestrator.scenario.Scenario` (validating the SSD against the SSP
+1.0 schema with fmpy), so ``uvwaves run SYSTEM.ssp`` runs it; libcosim, ecos
+and OMSimulator run the same archive directly.
 """
 
 import json
 import pathlib
+import re
 import shutil
 import tempfile
 import zipfile
@@ -28,12 +36,16 @@ SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 ANNOTATION_TYPE = "org.uvwaves.experiment"
+#: OMSimulator's annotation of a system, and its schema's namespace.
+OPENMODELICA_TYPE = "org.openmodelica"
+OMS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"
 _KINDS = {"input": "input", "output": "output", "parameter": "parameter"}
 _BASE_UNIT_KEYS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad", "factor", "offset")
 
 ElementTree.register_namespace("ssd", SSD)
 ElementTree.register_namespace("ssc", SSC)
 ElementTree.register_namespace("ssv", SSV)
+ElementTree.register_namespace("oms", OMS)
 
 
 def _q(namespace, tag):
@@ -48,14 +60,20 @@ def _value_element(parent, kind, value, unit=None):
     return ElementTree.SubElement(parent, _q(SSV, kind), attributes)
 
 
+def system_name(scenario):
+    """The SSD's name: the scenario file's name as an identifier."""
+    name = re.sub(r"\W", "_", pathlib.Path(scenario.source).stem) or "system"
+    return name if name[0].isalpha() or name[0] == "_" else f"_{name}"
+
+
 def export_ssp(scenario, path, fmu_directory=None):
     """Write ``scenario`` (bound to its FMUs) as an SSP 1.0 archive at ``path``."""
     from .run import prepare
 
     paths, descriptions, connections, record = prepare(scenario, fmu_directory)
     root = ElementTree.Element(_q(SSD, "SystemStructureDescription"),
-                               {"version": "1.0", "name": scenario.title,
-                                "generationTool": "uvwaves"})
+                               {"version": "1.0", "name": system_name(scenario),
+                                "description": scenario.title, "generationTool": "uvwaves"})
     system = ElementTree.SubElement(root, _q(SSD, "System"), {"name": "system"})
     elements = ElementTree.SubElement(system, _q(SSD, "Elements"))
     resources, units = {}, {}
@@ -108,11 +126,16 @@ def export_ssp(scenario, path, fmu_directory=None):
                           if base is not None and getattr(base, key, None) not in (None, 0, 0.0)
                           and not (key == "factor" and getattr(base, key) == 1.0)}
             ElementTree.SubElement(unit, _q(SSC, "BaseUnit"), attributes)
-    ElementTree.SubElement(root, _q(SSD, "DefaultExperiment"),
-                           {"startTime": repr(scenario.start), "stopTime": repr(scenario.stop)})
-    annotations = ElementTree.SubElement(root, _q(SSD, "Annotations"))
-    annotation = ElementTree.SubElement(annotations, _q(SSC, "Annotation"),
-                                        {"type": ANNOTATION_TYPE})
+    # OMSimulator's fixed-step master with the scenario's step (the system's last child)
+    information = _annotation(system, OPENMODELICA_TYPE, _q(OMS, "Annotations"))
+    ElementTree.SubElement(ElementTree.SubElement(information, _q(OMS, "SimulationInformation")),
+                           _q(OMS, "FixedStepMaster"),
+                           {"description": "oms-ma", "stepSize": repr(scenario.step),
+                            "relativeTolerance": "0.0001"})
+    default = ElementTree.SubElement(root, _q(SSD, "DefaultExperiment"),
+                                     {"startTime": repr(scenario.start),
+                                      "stopTime": repr(scenario.stop)})
+    annotation = _annotation(default, ANNOTATION_TYPE)
     experiment = ElementTree.SubElement(annotation, "Experiment")
     experiment.text = json.dumps({"step": scenario.step, "algorithm": scenario.algorithm,
                                   "order": list(scenario.order), "record": record,
@@ -125,6 +148,14 @@ def export_ssp(scenario, path, fmu_directory=None):
         for resource, source in resources.items():
             archive.write(source, resource)
     return path
+
+
+def _annotation(parent, kind, child=None):
+    """A new ``ssc:Annotation`` of type ``kind`` in ``parent``'s Annotations;
+    returns it, or its new ``child`` element."""
+    annotations = ElementTree.SubElement(parent, _q(SSD, "Annotations"))
+    annotation = ElementTree.SubElement(annotations, _q(SSC, "Annotation"), {"type": kind})
+    return annotation if child is None else ElementTree.SubElement(annotation, child)
 
 
 def load_ssp(path, directory=None):
@@ -167,7 +198,7 @@ def load_ssp(path, directory=None):
         instances[component.name] = {"fmu": str(directory / component.source),
                                      "parameters": parameters}
     data = {
-        "title": root.get("name", path.stem),
+        "title": root.get("description") or root.get("name", path.stem),
         "experiment": {"start": float(experiment_node.get("startTime", 0.0))
                        if experiment_node is not None else 0.0,
                        "stop": float(experiment_node.get("stopTime")),

@@ -122,6 +122,13 @@ def test_the_c_fmu_refuses_what_it_cannot_do(fmu_dir, fmus, tmp_path):
         with pytest.raises(Exception):
             slave.exitInitializationMode()
         assert "'vehicle_length' = 0 is not allowed: must be > 0" in messages[-1]
+        # the instance is in the Error state: only a reset takes it back
+        with pytest.raises(Exception):
+            slave.setReal([references["vehicle_length"]], [2.0])
+        assert "fmi2SetReal is not allowed in state Error" in messages[-1]
+        slave.reset()
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
         slave.setReal([references["vehicle_length"]], [2.0])
         slave.exitInitializationMode()
         slave.doStep(0.0, 0.01)

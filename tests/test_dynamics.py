@@ -162,6 +162,19 @@ def test_hull_clearance():
     assert model.hull_clearance(initial_state((0, 0, 0.1)), calm, 0.0) < 0
 
 
+def test_hull_bottom():
+    """The ellipsoid's lowest point: c below the CB level, the support point
+    hypot(a sin(theta), c cos(theta)) pitched, and a roll turns b in."""
+    model = VehicleModel.from_parameters(VehicleParameters())   # a, b, c = 1, 0.15, 0.15 m
+    assert model.hull_bottom(initial_state((0, 0, 12.0))) == pytest.approx(12.15, abs=1e-12)
+    for pitch in (0.3, -0.5, 1.2):
+        pitched = initial_state((0, 0, 12.0), (0.0, pitch, 0.0))
+        low = math.hypot(1.0 * math.sin(pitch), 0.15 * math.cos(pitch))
+        assert model.hull_bottom(pitched) == pytest.approx(12.0 + low, rel=1e-12)
+    # the hull's reach bounds every point
+    assert model.hull_reach == 1.0
+
+
 @pytest.mark.parametrize("field,value", [("mass", -1.0), ("length", 0.0), ("beam", -0.2),
                                          ("draft", float("nan")), ("rho", 0.0), ("r_sp", 0.0),
                                          ("cd0", -0.1), ("r_cm", 0.2), ("heave_fin_sign", 0),

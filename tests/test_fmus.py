@@ -351,8 +351,10 @@ def test_invalid_parameter_fails_initialization_without_fatal(fmus, instances, p
     errors = [message for status, message in plant.messages if status == "error"]
     assert len(errors) == 1, plant.messages
     assert f"'{name}'" in errors[0] and "allowed" in errors[0]
+    # the instance is in FMI's Error state: a step is refused, naming why
     assert plant.step(0.0, 0.01) == "error"
-    assert "refused" in plant.messages[-1][1] and f"'{name}'" in plant.messages[-1][1]
+    assert "fmi2DoStep is not allowed in state Error" in plant.messages[-1][1]
+    assert f"'{name}'" in plant.messages[-1][1]
     plant.get(["z"])  # the instance is still alive and answers
 
 

@@ -228,7 +228,11 @@ def test_python_host_of_another_minor_version(python, unzipped):
 
 @pytest.fixture(scope="module")
 def ecos(tmp_path_factory):
-    ecospy = pytest.importorskip("ecospy", reason="ecospy is not installed")
+    try:
+        import ecospy
+    except Exception as error:   # without Debian's libtbb12 its import raises OSError
+        pytest.skip(f"ecospy cannot be imported here ({type(error).__name__}: {error}); "
+                    "it needs Debian's libtbb12")
     binaries = tmp_path_factory.mktemp("ecos") / "binaries"
     shutil.copytree(pathlib.Path(ecospy.__file__).parent / "binaries", binaries)
     executable = binaries / "ecos"

@@ -88,6 +88,33 @@ def test_refused_steps_give_the_same_outcomes(kernels):
             fastpath.STEP_BROACHED
 
 
+@pytest.mark.parametrize("pitch", [0.0, 0.4])
+def test_the_sea_bottom_and_the_range_are_checked_alike(kernels, pitch):
+    """A step that takes the hull's lowest point (VehicleModel.hull_bottom)
+    below the sea bottom is refused by the reference, numba and the precompiled
+    kernel alike, and so is one that leaves POSITION_RANGE; 1 mm either side."""
+    from uvwaves.waves import POSITION_RANGE
+    model = _model(None, "point")
+    start = uvwaves.initial_state((0.0, 0.0, 10.0), (0.0, pitch, 0.0))
+    plants = [fastpath.FastPlant(model, uvwaves.Seaway.calm(), compiled=False)]
+    plants[0].step(0.0, 1e-3, start.copy(), 1e-3, 1, np.zeros(22), np.arange(22))
+    bottom = model.hull_bottom(plants[0].scratch[:13])   # where the hull is after the step
+    for depth, expected in ((bottom + 1e-3, fastpath.STEP_OK),
+                            (bottom - 1e-3, fastpath.STEP_GROUNDED)):
+        seaway = uvwaves.Seaway.calm(water_depth=depth)
+        for plant in (fastpath.FastPlant(model, seaway, compiled=False),
+                      fastpath.FastPlant(model, seaway),
+                      fastpath.FastPlant(model, seaway, kernels=kernels)):
+            assert plant.step(0.0, 1e-3, start.copy(), 1e-3, 1, np.zeros(22),
+                              np.arange(22)) == expected, (depth, plant.compiled, plant.kernels)
+    edge = uvwaves.initial_state((POSITION_RANGE - 1e-3, 0.0, 10.0), velocity=(2.0, 0, 0, 0, 0, 0))
+    for plant in (fastpath.FastPlant(model, uvwaves.Seaway.calm(), compiled=False),
+                  fastpath.FastPlant(model, uvwaves.Seaway.calm()),
+                  fastpath.FastPlant(model, uvwaves.Seaway.calm(), kernels=kernels)):
+        assert plant.step(0.0, 0.01, edge.copy(), 0.01, 1, np.zeros(22), np.arange(22)) == \
+            fastpath.STEP_OUT_OF_RANGE
+
+
 @pytest.mark.parametrize("law", [DepthHeadingPD(), DepthHeadingFeedforward(), DepthHeadingLQR()])
 def test_control_laws_equal_numba_bit_for_bit(kernels, law):
     rng = np.random.default_rng(7)

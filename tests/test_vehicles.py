@@ -86,6 +86,10 @@ def test_clearance_of_an_axisymmetric_hull():
         for state in (level, nose_up):
             assert plant.outputs(0.0, state)[19] == pytest.approx(
                 model.hull_clearance(state, calm, 0.0), abs=1e-12)
+    # the lowest point, by the same discs: d/2 below level, the tail tip nose up
+    assert model.hull_bottom(level) == pytest.approx(2.0 + 0.0955, abs=1e-12)
+    assert model.hull_bottom(nose_up) > 2.0 + 0.5 * REMUS.hull.length - ahead - 0.05
+    assert model.hull_reach >= max(ahead, 0.0955)
 
 
 # --- vehicle files -------------------------------------------------------------------

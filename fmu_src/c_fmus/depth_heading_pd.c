@@ -24,7 +24,48 @@
 #include "fmi2Functions.h"
 #include "variables.h"   /* written by build_fmu.py: VR_<name>, N_VARIABLES, START_VALUES, GUID */
 
-typedef enum { INSTANTIATED, INITIALIZING, RUNNING, TERMINATED } Phase;
+/* FMI 2.0's co-simulation states, a bit each: every entry states where it may
+ * be called as one mask (the table below), as the Reference FMUs do. */
+typedef enum {
+    INSTANTIATED = 1 << 0, INITIALIZING = 1 << 1, RUNNING = 1 << 2, /* stepComplete */
+    STEP_FAILED = 1 << 3,  /* a step refused for a non-finite input: no retry helps */
+    TERMINATED = 1 << 4, FAILED = 1 << 5 /* initialization refused the parameters */
+} Phase;
+
+#define ANY (INSTANTIATED | INITIALIZING | RUNNING | STEP_FAILED | TERMINATED | FAILED)
+#define READABLE (INITIALIZING | RUNNING | STEP_FAILED | TERMINATED | FAILED)
+#define WRITABLE (INSTANTIATED | INITIALIZING | RUNNING)
+#define STEPPED (RUNNING | STEP_FAILED | TERMINATED)
+#define MASK_fmi2SetDebugLogging ANY
+#define MASK_fmi2SetupExperiment INSTANTIATED
+#define MASK_fmi2EnterInitializationMode INSTANTIATED
+#define MASK_fmi2ExitInitializationMode INITIALIZING
+#define MASK_fmi2Terminate (RUNNING | STEP_FAILED | FAILED)
+#define MASK_fmi2Reset ANY
+#define MASK_fmi2GetReal READABLE
+#define MASK_fmi2GetInteger READABLE
+#define MASK_fmi2GetBoolean READABLE
+#define MASK_fmi2GetString READABLE
+#define MASK_fmi2SetReal WRITABLE
+#define MASK_fmi2SetInteger WRITABLE
+#define MASK_fmi2SetBoolean WRITABLE
+#define MASK_fmi2SetString WRITABLE
+#define MASK_fmi2GetFMUstate ANY
+#define MASK_fmi2SetFMUstate ANY
+#define MASK_fmi2FreeFMUstate ANY
+#define MASK_fmi2SerializedFMUstateSize ANY
+#define MASK_fmi2SerializeFMUstate ANY
+#define MASK_fmi2DeSerializeFMUstate ANY
+#define MASK_fmi2GetDirectionalDerivative READABLE
+#define MASK_fmi2SetRealInputDerivatives WRITABLE
+#define MASK_fmi2GetRealOutputDerivatives (STEPPED | FAILED)
+#define MASK_fmi2DoStep RUNNING
+#define MASK_fmi2CancelStep 0
+#define MASK_fmi2GetStatus STEPPED
+#define MASK_fmi2GetRealStatus STEPPED
+#define MASK_fmi2GetIntegerStatus STEPPED
+#define MASK_fmi2GetBooleanStatus STEPPED
+#define MASK_fmi2GetStringStatus STEPPED
 
 typedef struct {
     fmi2CallbackFunctions callbacks;
@@ -33,6 +74,7 @@ typedef struct {
     Phase phase;
     double values[N_VARIABLES];
     double step_size;       /* of the first doStep; 0 before it */
+    double time;            /* the last communication point reached */
     int bad_input;          /* an input was not finite at the last evaluation */
 } Instance;
 
@@ -49,6 +91,38 @@ static void log_message(Instance *instance, fmi2Status status, const char *categ
         instance->callbacks.logger(instance->callbacks.componentEnvironment, instance->name,
                                    status, category, text);
 }
+
+static const char *phase_name(int phase) {
+    switch (phase) {
+    case INSTANTIATED: return "Instantiated";
+    case INITIALIZING: return "InitializationMode";
+    case RUNNING: return "StepComplete";
+    case STEP_FAILED: return "StepFailed";
+    case TERMINATED: return "Terminated";
+    case FAILED: return "Error";
+    default: return "?";
+    }
+}
+
+/* 1 when the instance is in one of ``allowed`` phases; else 0 after one logged line. */
+static int allowed(Instance *instance, int allowed_phases, const char *call) {
+    if (instance->phase & allowed_phases) return 1;
+    char where[160] = "";
+    for (int phase = INSTANTIATED; phase & ANY; phase <<= 1) {
+        if (!(phase & allowed_phases)) continue;
+        if (where[0]) strncat(where, ", ", sizeof where - strlen(where) - 1);
+        strncat(where, phase_name(phase), sizeof where - strlen(where) - 1);
+    }
+    log_message(instance, fmi2Error, "logStatusError", "%s is not allowed in state %s; it is "
+                "allowed in: %s", call, phase_name(instance->phase), where[0] ? where : "no state");
+    return 0;
+}
+
+/* The instance of ``c``, in a phase where ``call`` may be made. */
+#define BEGIN(c, call)                                                  \
+    Instance *instance = (Instance *)(c);                               \
+    if (!instance) return fmi2Error;                                    \
+    if (!allowed(instance, MASK_##call, #call)) return fmi2Error
 
 /* --- the law: uvwaves.control.pd_law with its helpers -------------------- */
 
@@ -153,44 +227,58 @@ void fmi2FreeInstance(fmi2Component c) {
 }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cat[]) {
-    ((Instance *)c)->logging = on;
+    BEGIN(c, fmi2SetDebugLogging);
+    instance->logging = on;
     return fmi2OK;
 }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined, fmi2Real tolerance,
                                fmi2Real start, fmi2Boolean stop_defined, fmi2Real stop) {
+    BEGIN(c, fmi2SetupExperiment);
+    instance->time = start;
     return fmi2OK;
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
-    ((Instance *)c)->phase = INITIALIZING;
+    BEGIN(c, fmi2EnterInitializationMode);
+    instance->phase = INITIALIZING;
     return fmi2OK;
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
-    Instance *instance = c;
-    if (invalid_parameters(instance)) return fmi2Error;
+    BEGIN(c, fmi2ExitInitializationMode);
+    if (invalid_parameters(instance)) {
+        instance->phase = FAILED;
+        return fmi2Error;
+    }
     update_outputs(instance);
     instance->phase = RUNNING;
     return fmi2OK;
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
-    ((Instance *)c)->phase = TERMINATED;
+    BEGIN(c, fmi2Terminate);
+    instance->phase = TERMINATED;
     return fmi2OK;
 }
 
 fmi2Status fmi2Reset(fmi2Component c) {
-    Instance *instance = c;
+    BEGIN(c, fmi2Reset);
     memcpy(instance->values, START_VALUES, sizeof instance->values);
     instance->phase = INSTANTIATED;
     instance->step_size = 0.0;
+    instance->time = 0.0;
     instance->bad_input = 0;
     return fmi2OK;
 }
 
 static int check_references(Instance *instance, const fmi2ValueReference vr[], size_t n,
-                            const char *call) {
+                            const void *values, const char *call) {
+    if (n > 0 && (!vr || !values)) {
+        log_message(instance, fmi2Error, "logStatusError", "%s: NULL arrays for %u values",
+                    call, (unsigned)n);
+        return 1;
+    }
     for (size_t i = 0; i < n; ++i) {
         if (vr[i] >= N_VARIABLES) {
             log_message(instance, fmi2Error, "logStatusError",
@@ -203,16 +291,16 @@ static int check_references(Instance *instance, const fmi2ValueReference vr[], s
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        fmi2Real value[]) {
-    Instance *instance = c;
-    if (check_references(instance, vr, n, "fmi2GetReal")) return fmi2Error;
+    BEGIN(c, fmi2GetReal);
+    if (check_references(instance, vr, n, value, "fmi2GetReal")) return fmi2Error;
     for (size_t i = 0; i < n; ++i) value[i] = instance->values[vr[i]];
     return fmi2OK;
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        const fmi2Real value[]) {
-    Instance *instance = c;
-    if (check_references(instance, vr, n, "fmi2SetReal")) return fmi2Error;
+    BEGIN(c, fmi2SetReal);
+    if (check_references(instance, vr, n, value, "fmi2SetReal")) return fmi2Error;
     for (size_t i = 0; i < n; ++i) {
         if (is_output(vr[i]) || (is_parameter(vr[i]) && instance->phase == RUNNING)) {
             log_message(instance, fmi2Error, "logStatusError",
@@ -227,79 +315,79 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     return fmi2OK;
 }
 
-static fmi2Status no_such_variables(fmi2Component c, size_t n, const char *call) {
+static fmi2Status no_such_variables(fmi2Component c, int mask, size_t n, const char *call) {
+    Instance *instance = c;
+    if (!instance) return fmi2Error;
+    if (!allowed(instance, mask, call)) return fmi2Error;
     if (n == 0) return fmi2OK;
     log_message(c, fmi2Error, "logStatusError", "%s: this FMU has only Real variables", call);
     return fmi2Error;
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                          fmi2Integer value[]) { return no_such_variables(c, n, "fmi2GetInteger"); }
+                          fmi2Integer value[]) { return no_such_variables(c, MASK_fmi2GetInteger, n, "fmi2GetInteger"); }
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                          fmi2Boolean value[]) { return no_such_variables(c, n, "fmi2GetBoolean"); }
+                          fmi2Boolean value[]) { return no_such_variables(c, MASK_fmi2GetBoolean, n, "fmi2GetBoolean"); }
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                         fmi2String value[]) { return no_such_variables(c, n, "fmi2GetString"); }
+                         fmi2String value[]) { return no_such_variables(c, MASK_fmi2GetString, n, "fmi2GetString"); }
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                           const fmi2Integer value[]) {
-    return no_such_variables(c, n, "fmi2SetInteger");
+    return no_such_variables(c, MASK_fmi2SetInteger, n, "fmi2SetInteger");
 }
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                           const fmi2Boolean value[]) {
-    return no_such_variables(c, n, "fmi2SetBoolean");
+    return no_such_variables(c, MASK_fmi2SetBoolean, n, "fmi2SetBoolean");
 }
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                          const fmi2String value[]) {
-    return no_such_variables(c, n, "fmi2SetString");
+    return no_such_variables(c, MASK_fmi2SetString, n, "fmi2SetString");
 }
 
-static fmi2Status unsupported(fmi2Component c, const char *call) {
+static fmi2Status unsupported(fmi2Component c, int mask, const char *call) {
+    if (!c) return fmi2Error;
+    if (!allowed(c, mask, call)) return fmi2Error;
     log_message(c, fmi2Error, "logStatusError",
                 "%s: not supported by this FMU (see its modelDescription's capabilities)", call);
     return fmi2Error;
 }
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    return unsupported(c, "fmi2GetFMUstate");
+    return unsupported(c, MASK_fmi2GetFMUstate, "fmi2GetFMUstate");
 }
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
-    return unsupported(c, "fmi2SetFMUstate");
+    return unsupported(c, MASK_fmi2SetFMUstate, "fmi2SetFMUstate");
 }
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    return unsupported(c, "fmi2FreeFMUstate");
+    return unsupported(c, MASK_fmi2FreeFMUstate, "fmi2FreeFMUstate");
 }
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
-    return unsupported(c, "fmi2SerializedFMUstateSize");
+    return unsupported(c, MASK_fmi2SerializedFMUstateSize, "fmi2SerializedFMUstateSize");
 }
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[],
                                  size_t size) {
-    return unsupported(c, "fmi2SerializeFMUstate");
+    return unsupported(c, MASK_fmi2SerializeFMUstate, "fmi2SerializeFMUstate");
 }
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
                                    fmi2FMUstate *state) {
-    return unsupported(c, "fmi2DeSerializeFMUstate");
+    return unsupported(c, MASK_fmi2DeSerializeFMUstate, "fmi2DeSerializeFMUstate");
 }
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference unknowns[],
                                         size_t n_unknowns, const fmi2ValueReference knowns[],
                                         size_t n_knowns, const fmi2Real seed[],
                                         fmi2Real derivative[]) {
-    return unsupported(c, "fmi2GetDirectionalDerivative");
+    return unsupported(c, MASK_fmi2GetDirectionalDerivative, "fmi2GetDirectionalDerivative");
 }
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                                        const fmi2Integer order[], const fmi2Real value[]) {
-    return unsupported(c, "fmi2SetRealInputDerivatives");
+    return unsupported(c, MASK_fmi2SetRealInputDerivatives, "fmi2SetRealInputDerivatives");
 }
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                                         const fmi2Integer order[], fmi2Real value[]) {
-    return unsupported(c, "fmi2GetRealOutputDerivatives");
+    return unsupported(c, MASK_fmi2GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives");
 }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real time, fmi2Real step, fmi2Boolean no_prior) {
-    Instance *instance = c;
-    if (instance->phase != RUNNING) {
-        log_message(instance, fmi2Error, "logStatusError",
-                    "doStep at t = %.17g s refused: the FMU is not initialized", time);
-        return fmi2Error;
-    }
+    BEGIN(c, fmi2DoStep);
     if (!(step > 0.0) || !isfinite(step)) {
         log_message(instance, fmi2Error, "logStatusError",
                     "doStep at t = %.17g s refused: step size %.17g must be > 0", time, step);
@@ -317,25 +405,44 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real time, fmi2Real step, fmi2Boolean
     if (instance->bad_input) {
         log_message(instance, fmi2Discard, "logStatusDiscard",
                     "doStep at t = %.17g s refused: an input is not finite", time);
+        instance->phase = STEP_FAILED;
         return fmi2Discard;
     }
+    instance->time = time + step;
     return fmi2OK;
 }
 
-fmi2Status fmi2CancelStep(fmi2Component c) { return unsupported(c, "fmi2CancelStep"); }
+fmi2Status fmi2CancelStep(fmi2Component c) { return unsupported(c, MASK_fmi2CancelStep, "fmi2CancelStep"); }
+
+/* A status this FMU does not have: Discard (FMI 2.0 section 4.2.3), not Error. */
+static fmi2Status no_status(Instance *instance, const char *call) {
+    log_message(instance, fmi2Discard, "logStatusDiscard",
+                "%s: this FMU has no status of that kind (its steps never run asynchronously)",
+                call);
+    return fmi2Discard;
+}
 
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind kind, fmi2Status *value) {
-    return unsupported(c, "fmi2GetStatus");
+    BEGIN(c, fmi2GetStatus);
+    return no_status(instance, "fmi2GetStatus");
 }
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind kind, fmi2Real *value) {
-    return unsupported(c, "fmi2GetRealStatus");
+    BEGIN(c, fmi2GetRealStatus);
+    if (kind != fmi2LastSuccessfulTime || !value) return no_status(instance, "fmi2GetRealStatus");
+    *value = instance->time;
+    return fmi2OK;
 }
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind kind, fmi2Integer *value) {
-    return unsupported(c, "fmi2GetIntegerStatus");
+    BEGIN(c, fmi2GetIntegerStatus);
+    return no_status(instance, "fmi2GetIntegerStatus");
 }
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind kind, fmi2Boolean *value) {
-    return unsupported(c, "fmi2GetBooleanStatus");
+    BEGIN(c, fmi2GetBooleanStatus);
+    if (kind != fmi2Terminated || !value) return no_status(instance, "fmi2GetBooleanStatus");
+    *value = instance->phase & (STEP_FAILED | FAILED) ? fmi2True : fmi2False;
+    return fmi2OK;
 }
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind kind, fmi2String *value) {
-    return unsupported(c, "fmi2GetStringStatus");
+    BEGIN(c, fmi2GetStringStatus);
+    return no_status(instance, "fmi2GetStringStatus");
 }

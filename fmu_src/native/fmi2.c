@@ -18,9 +18,50 @@ static void log_fmi2(Slave *slave, int status, const char *category, const char 
                                (fmi2Status)status, category, message);
 }
 
-#define SLAVE(c)                                   \
-    Slave *slave = (Slave *)(c);                   \
-    if (slave == NULL) return fmi2Error
+/* Where each entry may be called: FMI 2.0's co-simulation state machine
+ * (section 4.2.4), with Terminate also taken after an Error (it only ends the
+ * instance, and hosts call it whatever happened). This FMU never runs a step
+ * asynchronously, so it has no StepInProgress or StepCanceled state. */
+#define READABLE (STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED | \
+                  STATE_TERMINATED | STATE_ERROR)
+#define WRITABLE (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE)
+#define STEPPED (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED)
+#define MASK_fmi2SetDebugLogging STATES_ALL
+#define MASK_fmi2SetupExperiment STATE_INSTANTIATED
+#define MASK_fmi2EnterInitializationMode STATE_INSTANTIATED
+#define MASK_fmi2ExitInitializationMode STATE_INITIALIZATION
+#define MASK_fmi2Terminate (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_ERROR)
+#define MASK_fmi2Reset STATES_ALL
+#define MASK_fmi2GetReal READABLE
+#define MASK_fmi2GetInteger READABLE
+#define MASK_fmi2GetBoolean READABLE
+#define MASK_fmi2GetString READABLE
+#define MASK_fmi2SetReal WRITABLE
+#define MASK_fmi2SetInteger WRITABLE
+#define MASK_fmi2SetBoolean WRITABLE
+#define MASK_fmi2SetString WRITABLE
+#define MASK_fmi2GetFMUstate STATES_ALL
+#define MASK_fmi2SetFMUstate STATES_ALL
+#define MASK_fmi2FreeFMUstate STATES_ALL
+#define MASK_fmi2SerializedFMUstateSize STATES_ALL
+#define MASK_fmi2SerializeFMUstate STATES_ALL
+#define MASK_fmi2DeSerializeFMUstate STATES_ALL
+#define MASK_fmi2GetDirectionalDerivative READABLE
+#define MASK_fmi2SetRealInputDerivatives WRITABLE
+#define MASK_fmi2GetRealOutputDerivatives (STEPPED | STATE_ERROR)
+#define MASK_fmi2DoStep STATE_STEP_COMPLETE
+#define MASK_fmi2CancelStep 0
+#define MASK_fmi2GetStatus STEPPED
+#define MASK_fmi2GetRealStatus STEPPED
+#define MASK_fmi2GetIntegerStatus STEPPED
+#define MASK_fmi2GetBooleanStatus STEPPED
+#define MASK_fmi2GetStringStatus STEPPED
+
+/* The instance of ``c`` as ``slave``, in a state where ``function`` may be called. */
+#define BEGIN(c, function)                                           \
+    Slave *slave = (Slave *)(c);                                     \
+    if (slave == NULL) return fmi2Error;                             \
+    if (!slave_allowed(slave, MASK_##function, #function)) return fmi2Error
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
@@ -62,7 +103,7 @@ void fmi2FreeInstance(fmi2Component c)
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[])
 {
-    SLAVE(c);
+    BEGIN(c, fmi2SetDebugLogging);
     (void)nCategories;
     (void)categories;
     slave->logging_on = loggingOn;
@@ -73,7 +114,7 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
                                fmi2Real tolerance, fmi2Real startTime,
                                fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2SetupExperiment);
     (void)toleranceDefined;
     (void)tolerance;
     return (fmi2Status)slave_setup_experiment(slave, startTime, stopTimeDefined, stopTime);
@@ -81,53 +122,53 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2EnterInitializationMode);
     return (fmi2Status)slave_enter_initialization(slave);
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2ExitInitializationMode);
     return (fmi2Status)slave_exit_initialization(slave);
 }
 
 fmi2Status fmi2Terminate(fmi2Component c)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2Terminate);
     return (fmi2Status)slave_terminate(slave);
 }
 
 fmi2Status fmi2Reset(fmi2Component c)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2Reset);
     return (fmi2Status)slave_reset(slave);
 }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        fmi2Real value[])
 {
-    SLAVE(c);
+    BEGIN(c, fmi2GetReal);
     return (fmi2Status)slave_get(slave, 'R', vr, nvr, value);
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           fmi2Integer value[])
 {
-    SLAVE(c);
+    BEGIN(c, fmi2GetInteger);
     return (fmi2Status)slave_get(slave, 'I', vr, nvr, value);
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        const fmi2Real value[])
 {
-    SLAVE(c);
+    BEGIN(c, fmi2SetReal);
     return (fmi2Status)slave_set(slave, 'R', vr, nvr, value);
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Integer value[])
 {
-    SLAVE(c);
+    BEGIN(c, fmi2SetInteger);
     return (fmi2Status)slave_set(slave, 'I', vr, nvr, value);
 }
 
@@ -142,7 +183,7 @@ static fmi2Status no_variables(Slave *slave, size_t nvr, const char *kind)
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           fmi2Boolean value[])
 {
-    SLAVE(c);
+    BEGIN(c, fmi2GetBoolean);
     (void)vr;
     (void)value;
     return no_variables(slave, nvr, "Boolean");
@@ -151,7 +192,7 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                          fmi2String value[])
 {
-    SLAVE(c);
+    BEGIN(c, fmi2GetString);
     (void)vr;
     (void)value;
     return no_variables(slave, nvr, "String");
@@ -160,7 +201,7 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Boolean value[])
 {
-    SLAVE(c);
+    BEGIN(c, fmi2SetBoolean);
     (void)vr;
     (void)value;
     return no_variables(slave, nvr, "Boolean");
@@ -169,7 +210,7 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                          const fmi2String value[])
 {
-    SLAVE(c);
+    BEGIN(c, fmi2SetString);
     (void)vr;
     (void)value;
     return no_variables(slave, nvr, "String");
@@ -177,39 +218,39 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2GetFMUstate);
     return (fmi2Status)slave_get_state(slave, FMUstate);
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2SetFMUstate);
     return (fmi2Status)slave_set_state(slave, FMUstate);
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2FreeFMUstate);
     return (fmi2Status)slave_free_state(slave, FMUstate);
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2SerializedFMUstateSize);
     return (fmi2Status)slave_serialized_size(slave, FMUstate, size);
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serialized[],
                                  size_t size)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2SerializeFMUstate);
     return (fmi2Status)slave_serialize(slave, FMUstate, serialized, size);
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serialized[], size_t size,
                                    fmi2FMUstate *FMUstate)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2DeSerializeFMUstate);
     return (fmi2Status)slave_deserialize(slave, serialized, size, FMUstate);
 }
 
@@ -219,12 +260,20 @@ static fmi2Status unsupported(Slave *slave, const char *function)
     return fmi2Error;
 }
 
+/* A status this FMU does not have (FMI 2.0 section 4.2.3: Discard, not Error). */
+static fmi2Status no_status(Slave *slave, const char *function)
+{
+    slave_log(slave, STATUS_DISCARD, "uvwaves: %s: this FMU has no status of that kind (its "
+              "steps never run asynchronously)", function);
+    return fmi2Discard;
+}
+
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[],
                                         size_t nUnknown, const fmi2ValueReference vKnown_ref[],
                                         size_t nKnown, const fmi2Real dvKnown[],
                                         fmi2Real dvUnknown[])
 {
-    SLAVE(c);
+    BEGIN(c, fmi2GetDirectionalDerivative);
     (void)vUnknown_ref, (void)nUnknown, (void)vKnown_ref, (void)nKnown, (void)dvKnown,
         (void)dvUnknown;
     return unsupported(slave, "fmi2GetDirectionalDerivative");
@@ -234,7 +283,7 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
                                        size_t nvr, const fmi2Integer order[],
                                        const fmi2Real value[])
 {
-    SLAVE(c);
+    BEGIN(c, fmi2SetRealInputDerivatives);
     (void)vr, (void)nvr, (void)order, (void)value;
     return unsupported(slave, "fmi2SetRealInputDerivatives");
 }
@@ -242,7 +291,7 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
                                         size_t nvr, const fmi2Integer order[], fmi2Real value[])
 {
-    SLAVE(c);
+    BEGIN(c, fmi2GetRealOutputDerivatives);
     (void)vr, (void)nvr, (void)order, (void)value;
     return unsupported(slave, "fmi2GetRealOutputDerivatives");
 }
@@ -250,49 +299,50 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2DoStep);
     (void)noSetFMUStatePriorToCurrentPoint;
     return (fmi2Status)slave_do_step(slave, currentCommunicationPoint, communicationStepSize);
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2CancelStep);
     return unsupported(slave, "fmi2CancelStep (doStep never runs asynchronously)");
 }
 
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2GetStatus);
     (void)s, (void)value;
-    return unsupported(slave, "fmi2GetStatus (doStep never runs asynchronously)");
+    return no_status(slave, "fmi2GetStatus");
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
 {
-    SLAVE(c);
-    if (s != fmi2LastSuccessfulTime) return unsupported(slave, "fmi2GetRealStatus of this kind");
+    BEGIN(c, fmi2GetRealStatus);
+    if (s != fmi2LastSuccessfulTime || value == NULL) return no_status(slave, "fmi2GetRealStatus");
     *value = slave->time;
     return fmi2OK;
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2GetIntegerStatus);
     (void)s, (void)value;
-    return unsupported(slave, "fmi2GetIntegerStatus");
+    return no_status(slave, "fmi2GetIntegerStatus");
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
 {
-    SLAVE(c);
-    (void)s, (void)value;
-    return unsupported(slave, "fmi2GetBooleanStatus");
+    BEGIN(c, fmi2GetBooleanStatus);
+    if (s != fmi2Terminated || value == NULL) return no_status(slave, "fmi2GetBooleanStatus");
+    *value = slave_cannot_continue(slave) ? fmi2True : fmi2False;
+    return fmi2OK;
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
 {
-    SLAVE(c);
+    BEGIN(c, fmi2GetStringStatus);
     (void)s, (void)value;
-    return unsupported(slave, "fmi2GetStringStatus");
+    return no_status(slave, "fmi2GetStringStatus");
 }

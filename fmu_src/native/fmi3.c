@@ -22,9 +22,39 @@ static void log_fmi3(Slave *slave, int status, const char *category, const char 
         host->log_message(host->environment, (fmi3Status)status, category, message);
 }
 
-#define SLAVE(c)                                   \
-    Slave *slave = (Slave *)(c);                   \
-    if (slave == NULL) return fmi3Error
+/* Where each entry may be called: FMI 3.0's co-simulation state machine
+ * (section 4.3) for an FMU without event mode or clocks (StepComplete is Step
+ * Mode, StepFailed Step Discarded), with Terminate also taken after an Error
+ * (it only ends the instance, and hosts call it whatever happened). */
+#define READABLE (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | \
+                  STATE_STEP_FAILED | STATE_TERMINATED | STATE_ERROR)
+#define WRITABLE (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE)
+#define MASK_fmi3SetDebugLogging STATES_ALL
+#define MASK_fmi3EnterInitializationMode STATE_INSTANTIATED
+#define MASK_fmi3ExitInitializationMode STATE_INITIALIZATION
+#define MASK_fmi3EnterStepMode STATE_STEP_COMPLETE
+#define MASK_fmi3Terminate (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_ERROR)
+#define MASK_fmi3Reset STATES_ALL
+#define MASK_fmi3GetFloat64 READABLE
+#define MASK_fmi3GetInt32 READABLE
+#define MASK_fmi3SetFloat64 WRITABLE
+#define MASK_fmi3SetInt32 WRITABLE
+#define MASK_fmi3GetFMUState STATES_ALL
+#define MASK_fmi3SetFMUState STATES_ALL
+#define MASK_fmi3FreeFMUState STATES_ALL
+#define MASK_fmi3SerializedFMUStateSize STATES_ALL
+#define MASK_fmi3SerializeFMUState STATES_ALL
+#define MASK_fmi3DeserializeFMUState STATES_ALL
+#define MASK_fmi3DoStep STATE_STEP_COMPLETE
+/* the getters and setters of types these FMUs have no variables of */
+#define MASK_NO_GETTER READABLE
+#define MASK_NO_SETTER WRITABLE
+
+/* The instance of ``c`` as ``slave``, in a state where ``function`` may be called. */
+#define BEGIN(c, mask, function)                                     \
+    Slave *slave = (Slave *)(c);                                     \
+    if (slave == NULL) return fmi3Error;                             \
+    if (!slave_allowed(slave, mask, function)) return fmi3Error
 
 const char *fmi3GetVersion(void) { return fmi3Version; }
 
@@ -94,7 +124,7 @@ void fmi3FreeInstance(fmi3Instance instance)
 fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
                                const fmi3String categories[])
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3SetDebugLogging, "fmi3SetDebugLogging");
     (void)nCategories, (void)categories;
     slave->logging_on = loggingOn;
     return fmi3OK;
@@ -104,7 +134,7 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
                                        fmi3Float64 tolerance, fmi3Float64 startTime,
                                        fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3EnterInitializationMode, "fmi3EnterInitializationMode");
     (void)toleranceDefined, (void)tolerance;
     int status = slave_setup_experiment(slave, startTime, stopTimeDefined, stopTime);
     if (status > STATUS_WARNING) return (fmi3Status)status;
@@ -113,32 +143,32 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3ExitInitializationMode, "fmi3ExitInitializationMode");
     return (fmi3Status)slave_exit_initialization(slave);
 }
 
 fmi3Status fmi3EnterStepMode(fmi3Instance instance)
 {
-    SLAVE(instance);
-    return slave->mode == MODE_STEP ? fmi3OK : fmi3Error;
+    BEGIN(instance, MASK_fmi3EnterStepMode, "fmi3EnterStepMode");
+    return fmi3OK;   /* exitInitializationMode enters Step Mode: no event mode */
 }
 
 fmi3Status fmi3Terminate(fmi3Instance instance)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3Terminate, "fmi3Terminate");
     return (fmi3Status)slave_terminate(slave);
 }
 
 fmi3Status fmi3Reset(fmi3Instance instance)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3Reset, "fmi3Reset");
     return (fmi3Status)slave_reset(slave);
 }
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, fmi3Float64 values[], size_t nValues)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3GetFloat64, "fmi3GetFloat64");
     (void)nValues;
     return (fmi3Status)slave_get(slave, 'R', valueReferences, nValueReferences, values);
 }
@@ -146,7 +176,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
 fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                         size_t nValueReferences, fmi3Int32 values[], size_t nValues)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3GetInt32, "fmi3GetInt32");
     (void)nValues;
     return (fmi3Status)slave_get(slave, 'I', valueReferences, nValueReferences, values);
 }
@@ -154,7 +184,7 @@ fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, const fmi3Float64 values[], size_t nValues)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3SetFloat64, "fmi3SetFloat64");
     (void)nValues;
     return (fmi3Status)slave_set(slave, 'R', valueReferences, nValueReferences, values);
 }
@@ -162,46 +192,46 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
 fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                         size_t nValueReferences, const fmi3Int32 values[], size_t nValues)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3SetInt32, "fmi3SetInt32");
     (void)nValues;
     return (fmi3Status)slave_set(slave, 'I', valueReferences, nValueReferences, values);
 }
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3GetFMUState, "fmi3GetFMUState");
     return (fmi3Status)slave_get_state(slave, FMUState);
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3SetFMUState, "fmi3SetFMUState");
     return (fmi3Status)slave_set_state(slave, FMUState);
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3FreeFMUState, "fmi3FreeFMUState");
     return (fmi3Status)slave_free_state(slave, FMUState);
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3SerializedFMUStateSize, "fmi3SerializedFMUStateSize");
     return (fmi3Status)slave_serialized_size(slave, FMUState, size);
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState,
                                  fmi3Byte serializedState[], size_t size)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3SerializeFMUState, "fmi3SerializeFMUState");
     return (fmi3Status)slave_serialize(slave, FMUState, (char *)serializedState, size);
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[],
                                    size_t size, fmi3FMUState *FMUState)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3DeserializeFMUState, "fmi3DeserializeFMUState");
     return (fmi3Status)slave_deserialize(slave, (const char *)serializedState, size, FMUState);
 }
 
@@ -211,11 +241,12 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
                       fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation,
                       fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime)
 {
-    SLAVE(instance);
+    BEGIN(instance, MASK_fmi3DoStep, "fmi3DoStep");
     (void)noSetFMUStatePriorToCurrentPoint;
     int status = slave_do_step(slave, currentCommunicationPoint, communicationStepSize);
     if (eventHandlingNeeded != NULL) *eventHandlingNeeded = fmi3False;
-    if (terminateSimulation != NULL) *terminateSimulation = fmi3False;
+    if (terminateSimulation != NULL)
+        *terminateSimulation = slave_cannot_continue(slave) ? fmi3True : fmi3False;
     if (earlyReturn != NULL) *earlyReturn = fmi3False;
     if (lastSuccessfulTime != NULL) *lastSuccessfulTime = slave->time;
     return (fmi3Status)status;
@@ -230,11 +261,12 @@ static fmi3Status unsupported(fmi3Instance instance, const char *function)
     return fmi3Error;
 }
 
-static fmi3Status no_variables(fmi3Instance instance, size_t n, const char *type)
+static fmi3Status no_variables(fmi3Instance instance, int mask, const char *function, size_t n,
+                               const char *type)
 {
+    BEGIN(instance, mask, function);
     if (n == 0) return fmi3OK;
-    if (instance == NULL) return fmi3Error;
-    slave_log(instance, STATUS_ERROR, "uvwaves: this FMU has no %s variables", type);
+    slave_log(slave, STATUS_ERROR, "uvwaves: this FMU has no %s variables", type);
     return fmi3Error;
 }
 
@@ -245,14 +277,14 @@ static fmi3Status no_variables(fmi3Instance instance, size_t n, const char *type
     fmi3Status name(fmi3Instance instance, const fmi3ValueReference valueReferences[],         \
                     size_t nValueReferences, ctype values[], size_t nValues)                   \
     {                                                                                          \
-        return no_variables(instance, nValueReferences, type);                                 \
+        return no_variables(instance, MASK_NO_GETTER, #name, nValueReferences, type);          \
     }
 
 #define NO_SETTER(name, type, ctype)                                                           \
     fmi3Status name(fmi3Instance instance, const fmi3ValueReference valueReferences[],         \
                     size_t nValueReferences, const ctype values[], size_t nValues)             \
     {                                                                                          \
-        return no_variables(instance, nValueReferences, type);                                 \
+        return no_variables(instance, MASK_NO_SETTER, #name, nValueReferences, type);          \
     }
 
 NO_GETTER(fmi3GetFloat32, "Float32", fmi3Float32)
@@ -280,26 +312,26 @@ fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueRe
                          size_t nValueReferences, size_t valueSizes[], fmi3Binary values[],
                          size_t nValues)
 {
-    return no_variables(instance, nValueReferences, "Binary");
+    return no_variables(instance, MASK_NO_GETTER, "fmi3GetBinary", nValueReferences, "Binary");
 }
 
 fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                          size_t nValueReferences, const size_t valueSizes[],
                          const fmi3Binary values[], size_t nValues)
 {
-    return no_variables(instance, nValueReferences, "Binary");
+    return no_variables(instance, MASK_NO_SETTER, "fmi3SetBinary", nValueReferences, "Binary");
 }
 
 fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                         size_t nValueReferences, fmi3Clock values[])
 {
-    return no_variables(instance, nValueReferences, "Clock");
+    return no_variables(instance, MASK_NO_GETTER, "fmi3GetClock", nValueReferences, "Clock");
 }
 
 fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                         size_t nValueReferences, const fmi3Clock values[])
 {
-    return no_variables(instance, nValueReferences, "Clock");
+    return no_variables(instance, MASK_NO_SETTER, "fmi3SetClock", nValueReferences, "Clock");
 }
 
 UNSUPPORTED(fmi3EnterEventMode, (fmi3Instance instance))

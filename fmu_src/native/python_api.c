@@ -135,7 +135,7 @@ static int read_config(const char *resources, InterpreterConfig *config, char *e
         char command[3 * LINE], executable[LINE], script[LINE];
         if (access(chosen, X_OK) != 0) {
             snprintf(error, size, "UVWAVES_PYTHON='%s' is not an executable file; set it to a "
-                     "Python 3 interpreter that has numpy and scipy", chosen);
+                     "Python 3 interpreter that has numpy", chosen);
             return -1;
         }
         snprintf(path, sizeof(path), "%s/%s", resources, CONFIG_SCRIPT);
@@ -160,15 +160,15 @@ static int read_config(const char *resources, InterpreterConfig *config, char *e
     FILE *stream = fopen(path, "r");
     if (stream == NULL) {
         snprintf(error, size, "no Python interpreter in this process and no %s in the FMU's "
-                 "resources; set UVWAVES_PYTHON to a Python 3 interpreter that has numpy and "
-                 "scipy", CONFIG_FILE);
+                 "resources; set UVWAVES_PYTHON to a Python 3 interpreter that has numpy",
+                 CONFIG_FILE);
         return -1;
     }
     parse_config(stream, config);
     fclose(stream);
     if (config->library[0] == '\0') {
         snprintf(error, size, "the FMU was built with a Python that has no shared libpython; set "
-                 "UVWAVES_PYTHON to a Python 3 interpreter with one, that has numpy and scipy");
+                 "UVWAVES_PYTHON to a Python 3 interpreter with one, that has numpy");
         return -1;
     }
     return 0;
@@ -206,17 +206,17 @@ static int start_interpreter(const char *resources, char *error, size_t size)
     static InterpreterConfig config;    /* large; used once */
     char reason[LINE];
     if (read_config(resources, &config, error, size) != 0) return -1;
-    const char *fix = "set UVWAVES_PYTHON to a Python 3 interpreter that has numpy and scipy";
+    const char *fix = "set UVWAVES_PYTHON to a Python 3 interpreter that has numpy";
     if (access(config.library, R_OK) != 0) {
-        snprintf(error, size, "the Python library '%s' recorded for this FMU does not exist; %s",
-                 config.library, fix);
+        snprintf(error, size, "the Python library '%s' of the interpreter '%s' recorded for this "
+                 "FMU does not exist; %s", config.library, config.executable, fix);
         return -1;
     }
     char landmark[LINE + 8];
     snprintf(landmark, sizeof(landmark), "%s/os.py", config.stdlib);
     if (access(landmark, R_OK) != 0) {
-        snprintf(error, size, "the Python standard library '%s' recorded for this FMU does not "
-                 "exist; %s", config.stdlib, fix);
+        snprintf(error, size, "the Python standard library '%s' of the interpreter '%s' recorded "
+                 "for this FMU does not exist; %s", config.stdlib, config.executable, fix);
         return -1;
     }
     void *handle = dlopen(config.library, RTLD_NOW | RTLD_GLOBAL);

@@ -38,6 +38,46 @@ void slave_log(Slave *slave, int status, const char *format, ...)
     }
 }
 
+static const char *state_name(int state)
+{
+    switch (state) {
+    case STATE_INSTANTIATED: return "Instantiated";
+    case STATE_INITIALIZATION: return "InitializationMode";
+    case STATE_STEP_COMPLETE: return "StepComplete";
+    case STATE_STEP_FAILED: return "StepFailed";
+    case STATE_TERMINATED: return "Terminated";
+    case STATE_ERROR: return "Error";
+    default: return "?";
+    }
+}
+
+int slave_allowed(Slave *slave, int allowed, const char *function)
+{
+    if (slave->state & allowed) return 1;
+    char where[160] = "";
+    for (int state = STATE_INSTANTIATED; state & STATES_ALL; state <<= 1) {
+        if (!(state & allowed)) continue;
+        if (where[0] != '\0') strncat(where, ", ", sizeof(where) - strlen(where) - 1);
+        strncat(where, state_name(state), sizeof(where) - strlen(where) - 1);
+    }
+    slave_log(slave, STATUS_ERROR, "uvwaves: %s is not allowed in state %s%s%s%s; it is "
+              "allowed in: %s", function, state_name(slave->state),
+              slave->cause[0] != '\0' ? " (" : "", slave->cause,
+              slave->cause[0] != '\0' ? ")" : "", where[0] != '\0' ? where : "no state");
+    return 0;
+}
+
+int slave_cannot_continue(const Slave *slave)
+{
+    return (slave->state & (STATE_STEP_FAILED | STATE_ERROR)) != 0;
+}
+
+static void enter_state(Slave *slave, int state, const char *cause)
+{
+    slave->state = state;
+    snprintf(slave->cause, sizeof(slave->cause), "%s", cause != NULL ? cause : "");
+}
+
 /* Called by the bridge through ctypes (its messages are escaped already). */
 static void log_from_python(void *instance, int status, const char *category,
                             const char *message)
@@ -163,10 +203,10 @@ static void read_fast_outputs(Slave *slave)
     slave->fast.n_inputs = fields[5];
 }
 
-/* The bridge's fast_step (13 int64 and a double; see native_step), or none. */
+/* The bridge's fast_step (13 int64 and two doubles; see native_step), or none. */
 static void read_fast_step(Slave *slave)
 {
-    struct { int64_t fields[13]; double max_step; } packed;
+    struct { int64_t fields[13]; double max_step, max_substeps; } packed;
     FastStep *fast = &slave->fast_step;
     memset(fast, 0, sizeof(*fast));
     if (read_packed(slave, "fast_step", &packed, sizeof(packed)) != 0) return;
@@ -185,6 +225,7 @@ static void read_fast_step(Slave *slave)
     fast->work = (double *)(uintptr_t)fields[11];
     fast->clock = (double *)(uintptr_t)fields[12];
     fast->max_step = packed.max_step;
+    fast->max_substeps = packed.max_substeps;
 }
 
 /* A step by the compiled function alone; STATUS_OK, or -1 when Python must
@@ -197,6 +238,7 @@ static int fast_step(Slave *slave, double time, double step)
     double clock = *fast->clock;
     double start = fabs(time - clock) <= 1e-9 * fmax(1.0, fabs(time)) ? clock : time;
     double parts = ceil(step / fast->max_step - 1e-9);
+    if (!(parts <= fast->max_substeps)) return -1;
     int64_t substeps = parts < 1.0 ? 1 : (int64_t)parts;
     double end = start + step;
     int64_t outcome = fast->function(start, end, step / (double)substeps, substeps, fast->state,
@@ -273,8 +315,8 @@ static PyObject *import_bridge(Slave *slave)
         char text[MESSAGE];
         python_error_text(text, sizeof(text));
         slave_log(slave, STATUS_ERROR, "uvwaves: cannot import the FMU's Python code (%s); the "
-                  "interpreter needs numpy and scipy: install them there or set UVWAVES_PYTHON "
-                  "to a Python 3 interpreter that has them", text);
+                  "interpreter needs numpy: install it there or set UVWAVES_PYTHON to a Python 3 "
+                  "interpreter that has it", text);
     }
     return bridge;
 }
@@ -289,7 +331,7 @@ Slave *slave_new(const char *name, const char *resources, const char *token, int
     slave->logger = logger;
     slave->host = host;
     slave->logging_on = logging_on;
-    slave->mode = MODE_INSTANTIATED;
+    enter_state(slave, STATE_INSTANTIATED, NULL);
     char error[MESSAGE];
     if (slave->name == NULL || slave->resources == NULL) {
         release(slave);
@@ -363,13 +405,8 @@ int slave_setup_experiment(Slave *slave, double start, int stop_defined, double 
 int slave_enter_initialization(Slave *slave)
 {
     int status;
-    if (slave->mode != MODE_INSTANTIATED) {
-        slave_log(slave, STATUS_ERROR, "uvwaves: enterInitializationMode is allowed only once, "
-                  "right after instantiation or reset");
-        return STATUS_ERROR;
-    }
     WITH_GIL(call_status(slave, "enter_initialization", NULL));
-    slave->mode = MODE_INITIALIZATION;
+    enter_state(slave, STATE_INITIALIZATION, NULL);
     slave->dirty = 1;
     return status;
 }
@@ -377,19 +414,22 @@ int slave_enter_initialization(Slave *slave)
 int slave_exit_initialization(Slave *slave)
 {
     int status;
-    if (slave->mode != MODE_INITIALIZATION) {
-        slave_log(slave, STATUS_ERROR, "uvwaves: exitInitializationMode outside initialization "
-                  "mode");
-        return STATUS_ERROR;
-    }
     PyGILState_STATE gil = python.GILStateEnsure();
     status = call_status(slave, "exit_initialization", NULL);
     read_fast_outputs(slave);
     read_fast_step(slave);
+    if (status >= STATUS_ERROR) {
+        size_t size = 0;
+        char *failure = bytes_attribute(slave, "failure", &size);   /* the Python slave's reason */
+        if (python.ErrOccurred() != NULL) python.ErrClear();
+        enter_state(slave, STATE_ERROR, failure != NULL && size > 0 ? failure :
+                    "its initialization failed: see the Error message of exitInitializationMode");
+        free(failure);
+    } else {
+        enter_state(slave, STATE_STEP_COMPLETE, NULL);
+    }
     python.GILStateRelease(gil);
-    slave->mode = MODE_STEP;
     slave->dirty = 0;
-    slave->failed = status >= STATUS_ERROR;
     return status;
 }
 
@@ -416,17 +456,13 @@ static int stateless_step(Slave *slave, double time, double step)
 {
     char when[32], value[32];
     format_float(when, sizeof(when), time);
-    if (slave->failed) {
-        slave_log(slave, STATUS_ERROR, "doStep at t = %s s refused: the FMU's initialization "
-                  "failed (see the Error message of exitInitializationMode)", when);
-        return STATUS_ERROR;
-    }
     for (int vr = 0; vr < slave->n; ++vr) {
         if (slave->causalities[vr] == 'i' && slave->types[vr] == 'R' &&
             !isfinite(slave->reals[vr])) {
             format_float(value, sizeof(value), slave->reals[vr]);
             slave_log(slave, STATUS_DISCARD, "doStep at t = %s s refused: input '%s' = %s is "
                       "not finite", when, slave->names[vr], value);
+            enter_state(slave, STATE_STEP_FAILED, "a step was refused: its input was not finite");
             return STATUS_DISCARD;
         }
     }
@@ -443,18 +479,19 @@ static int stateless_step(Slave *slave, double time, double step)
 int slave_do_step(Slave *slave, double time, double step)
 {
     int status;
-    if (slave->mode != MODE_STEP) {
-        slave_log(slave, STATUS_ERROR, "uvwaves: doStep at t = %g s before exitInitializationMode "
-                  "(or after terminate)", time);
-        return STATUS_ERROR;
-    }
     if (slave->stateless) return stateless_step(slave, time, step);
-    if (slave->fast_step.function != NULL && !slave->failed &&
-        fast_step(slave, time, step) == STATUS_OK) {
+    if (slave->fast_step.function != NULL && fast_step(slave, time, step) == STATUS_OK) {
         slave->time = time + step;
         return STATUS_OK;
     }
-    WITH_GIL(call_status(slave, "do_step", "(dd)", time, step));
+    PyGILState_STATE gil = python.GILStateEnsure();
+    status = call_status(slave, "do_step", "(dd)", time, step);
+    if (status == STATUS_DISCARD && int_attribute(slave, "terminated") == 1)
+        enter_state(slave, STATE_STEP_FAILED, "a step was refused and the instance cannot go "
+                    "on: see that step's Discard message");
+    else if (status >= STATUS_ERROR)
+        enter_state(slave, STATE_ERROR, "a step failed: see its Error message");
+    python.GILStateRelease(gil);
     if (status <= STATUS_WARNING) slave->time = time + step;
     return status;
 }
@@ -463,7 +500,7 @@ int slave_terminate(Slave *slave)
 {
     int status;
     WITH_GIL(call_status(slave, "terminate", NULL));
-    slave->mode = MODE_TERMINATED;
+    enter_state(slave, STATE_TERMINATED, NULL);
     return status;
 }
 
@@ -473,8 +510,10 @@ int slave_reset(Slave *slave)
     WITH_GIL(call_status(slave, "reset", NULL));
     memset(&slave->fast, 0, sizeof(slave->fast));
     memset(&slave->fast_step, 0, sizeof(slave->fast_step));
-    slave->failed = 0;
-    slave->mode = MODE_INSTANTIATED;
+    if (status >= STATUS_ERROR)
+        enter_state(slave, STATE_ERROR, "a reset failed: see its Error message");
+    else
+        enter_state(slave, STATE_INSTANTIATED, NULL);
     slave->dirty = 1;
     slave->time = 0.0;
     return status;
@@ -487,8 +526,13 @@ static const char *kind_name(char kind)
 
 /* STATUS_OK when every reference names a variable of that kind. */
 static int check_references(Slave *slave, char kind, const unsigned int *references, size_t n,
-                            const char *action)
+                            const void *values, const char *action)
 {
+    if (n > 0 && (references == NULL || values == NULL)) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: %s: %zu values asked for with a NULL %s",
+                  action, n, references == NULL ? "array of value references" : "value array");
+        return STATUS_ERROR;
+    }
     for (size_t i = 0; i < n; ++i) {
         unsigned int vr = references[i];
         char type = vr < (unsigned int)slave->n ? slave->types[vr] : '\0';
@@ -506,14 +550,14 @@ static int check_references(Slave *slave, char kind, const unsigned int *referen
 
 int slave_get(Slave *slave, char kind, const unsigned int *references, size_t n, void *values)
 {
-    int status = check_references(slave, kind, references, n, "get");
+    int status = check_references(slave, kind, references, n, values, "get");
     if (status != STATUS_OK) return status;
-    int refresh = slave->dirty && (slave->mode == MODE_INITIALIZATION ||
-                                   (slave->mode == MODE_STEP && slave->feedthrough));
+    int refresh = slave->dirty && (slave->state == STATE_INITIALIZATION ||
+                                   (slave->state == STATE_STEP_COMPLETE && slave->feedthrough));
     for (size_t i = 0; refresh && i < n; ++i) {
         if (slave->causalities[references[i]] == 'o') {
             FastOutputs *fast = &slave->fast;
-            if (slave->mode == MODE_STEP && fast->function != NULL) {
+            if (slave->state == STATE_STEP_COMPLETE && fast->function != NULL) {
                 /* a compiled law: no Python, no GIL (non-finite inputs leave
                    the last outputs, as the Python path does) */
                 fast->function(fast->kernel, fast->gains, fast->n_gains, slave->reals, slave->n,
@@ -539,7 +583,7 @@ int slave_get(Slave *slave, char kind, const unsigned int *references, size_t n,
 int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
               const void *values)
 {
-    int status = check_references(slave, kind, references, n, "set");
+    int status = check_references(slave, kind, references, n, values, "set");
     if (status != STATUS_OK) return status;
     for (size_t i = 0; i < n; ++i) {
         unsigned int vr = references[i];
@@ -549,8 +593,8 @@ int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
                       slave->names[vr], causality == 'o' ? "an output" : "the independent time");
             return STATUS_ERROR;
         }
-        if (causality == 'p' && slave->mode != MODE_INSTANTIATED &&
-            slave->mode != MODE_INITIALIZATION) {
+        if (causality == 'p' && slave->state != STATE_INSTANTIATED &&
+            slave->state != STATE_INITIALIZATION) {
             slave_log(slave, STATUS_ERROR, "uvwaves: set: parameter '%s' is fixed after "
                       "initialization (reset the FMU to change it)", slave->names[vr]);
             return STATUS_ERROR;
@@ -564,8 +608,18 @@ int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
     return STATUS_OK;
 }
 
+/* STATUS_OK when ``pointer`` is not NULL; else an Error naming ``what``. */
+static int require(Slave *slave, const void *pointer, const char *what)
+{
+    if (pointer != NULL) return STATUS_OK;
+    slave_log(slave, STATUS_ERROR, "uvwaves: %s is NULL", what);
+    return STATUS_ERROR;
+}
+
 int slave_get_state(Slave *slave, void **state)
 {
+    if (require(slave, state, "getFMUState: the pointer to the state") != STATUS_OK)
+        return STATUS_ERROR;
     PyGILState_STATE gil = python.GILStateEnsure();
     PyObject *result = call_object(slave, "get_state", "(d)", slave->time);
     python.GILStateRelease(gil);
@@ -586,12 +640,18 @@ int slave_set_state(Slave *slave, void *state)
     status = call_status(slave, "set_state", "(O)", (PyObject *)state);
     if (status <= STATUS_WARNING) {
         slave->time = read_time(slave);
-        slave->failed = int_attribute(slave, "failed") == 1;
         read_fast_outputs(slave);
         read_fast_step(slave);
+        /* a state of an initialized instance takes it back to stepping */
+        if (int_attribute(slave, "failed") == 1)
+            enter_state(slave, STATE_ERROR, "the FMU state set is that of a failed instance");
+        else if (int_attribute(slave, "initialized") == 1)
+            enter_state(slave, STATE_STEP_COMPLETE, NULL);
+    } else {
+        enter_state(slave, STATE_ERROR, "setting an FMU state failed: see its Error message");
     }
     python.GILStateRelease(gil);
-    if (slave->mode == MODE_INITIALIZATION || slave->mode == MODE_INSTANTIATED)
+    if (slave->state == STATE_INITIALIZATION || slave->state == STATE_INSTANTIATED)
         slave->dirty = 1;
     return status;
 }
@@ -620,6 +680,8 @@ static PyObject *serialized(Slave *slave, void *state)
 
 int slave_serialized_size(Slave *slave, void *state, size_t *size)
 {
+    if (require(slave, size, "serializedFMUStateSize: the pointer to the size") != STATUS_OK)
+        return STATUS_ERROR;
     PyGILState_STATE gil = python.GILStateEnsure();
     PyObject *bytes = serialized(slave, state);
     if (bytes != NULL) {
@@ -633,6 +695,7 @@ int slave_serialized_size(Slave *slave, void *state, size_t *size)
 int slave_serialize(Slave *slave, void *state, char *buffer, size_t size)
 {
     int status = STATUS_ERROR;
+    if (require(slave, buffer, "serializeFMUState: the buffer") != STATUS_OK) return status;
     PyGILState_STATE gil = python.GILStateEnsure();
     PyObject *bytes = serialized(slave, state);
     if (bytes != NULL) {
@@ -652,6 +715,9 @@ int slave_serialize(Slave *slave, void *state, char *buffer, size_t size)
 
 int slave_deserialize(Slave *slave, const char *buffer, size_t size, void **state)
 {
+    if (require(slave, buffer, "deserializeFMUState: the buffer") != STATUS_OK ||
+        require(slave, state, "deserializeFMUState: the pointer to the state") != STATUS_OK)
+        return STATUS_ERROR;
     PyGILState_STATE gil = python.GILStateEnsure();
     PyObject *bytes = python.BytesFromStringAndSize(buffer, (Py_ssize_t)size);
     PyObject *result = bytes != NULL ? call_object(slave, "deserialize", "(O)", bytes) : NULL;

@@ -21,7 +21,20 @@
 enum { STATUS_OK = 0, STATUS_WARNING = 1, STATUS_DISCARD = 2, STATUS_ERROR = 3,
        STATUS_FATAL = 4 };
 
-enum { MODE_INSTANTIATED, MODE_INITIALIZATION, MODE_STEP, MODE_TERMINATED };
+/* The instance's place in FMI's co-simulation state machine, a bit each, so
+ * that every entry point of an adapter states where it may be called as one
+ * mask (its table: fmi2.c, fmi3.c) and slave_allowed() checks it. */
+enum {
+    STATE_INSTANTIATED = 1 << 0,
+    STATE_INITIALIZATION = 1 << 1,
+    STATE_STEP_COMPLETE = 1 << 2,  /* FMI 3.0: Step Mode */
+    STATE_STEP_FAILED = 1 << 3,    /* a doStep was refused and the instance cannot go on
+                                      (FMI 3.0: Step Discarded) */
+    STATE_TERMINATED = 1 << 4,
+    STATE_ERROR = 1 << 5,          /* initialization failed or the model's state is lost */
+};
+#define STATES_ALL (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | \
+                    STATE_STEP_FAILED | STATE_TERMINATED | STATE_ERROR)
 
 typedef struct Slave Slave;
 
@@ -45,6 +58,7 @@ typedef struct {
     double *coefficients, *flow, *phases, *next_phases, *work;
     double *clock;         /* the slave's own end of the last step */
     double max_step;
+    double max_substeps;   /* more per communication step: Python refuses the step */
 } FastStep;
 
 typedef struct {
@@ -76,12 +90,12 @@ struct Slave {
     char *name_buffer;
     int feedthrough;
     int stateless;         /* a step only checks the inputs: done here, not in Python */
-    int failed;            /* initialization failed: every step is refused */
     int dirty;             /* values set since the outputs were last brought up to date */
     FastOutputs fast;
     FastStep fast_step;
-    int mode;
-    double time;
+    int state;             /* one STATE_* */
+    char cause[512];       /* why the instance is in STATE_STEP_FAILED or STATE_ERROR */
+    double time;           /* the last communication point reached */
 };
 
 /* NULL (after logging one line saying why) when the slave cannot be made;
@@ -93,6 +107,14 @@ void slave_free(Slave *slave);
 
 /* printf-like, through the logger; '%' in the text is escaped for the host. */
 void slave_log(Slave *slave, int status, const char *format, ...);
+
+/* 1 when the slave's state is one of ``allowed``; otherwise 0, after logging
+ * one Error line naming ``function``, the state and where it may be called. */
+int slave_allowed(Slave *slave, int allowed, const char *function);
+
+/* fmi2Terminated / FMI 3.0's terminateSimulation: 1 when no further step can
+ * succeed (a refused step that a retry cannot mend, or a failed instance). */
+int slave_cannot_continue(const Slave *slave);
 
 int slave_setup_experiment(Slave *slave, double start, int stop_defined, double stop);
 int slave_enter_initialization(Slave *slave);

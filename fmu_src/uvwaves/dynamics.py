@@ -134,6 +134,12 @@ class VehicleModel:
         self.semi_axes = None if semi_axes is None else np.array(semi_axes, dtype=float)
         self.hull_discs = None if hull_discs is None else np.array(hull_discs, dtype=float)
         self.strip = None   # the strip model's sections: (x [m], masses [kg] (n, 3))
+        #: no hull point is farther from the CB than this [m]
+        if self.hull_discs is not None:
+            self.hull_reach = float(np.max(np.linalg.norm(self.hull_discs[:, :3], axis=1)
+                                           + self.hull_discs[:, 3]))
+        else:
+            self.hull_reach = 0.0 if self.semi_axes is None else float(np.max(self.semi_axes))
 
         mass_bar = np.diag((self.mass,) * 3 + (0.0,) * 3)
         self.mass_matrix = self.rigid_body_mass + self.added_mass
@@ -342,8 +348,19 @@ class VehicleModel:
         of an ellipsoid is found exactly, that of another hull over its
         clearance discs; the surface is taken at its horizontal position.
         """
+        top = self._hull_support(state, 1.0)
+        surface_depth = -float(seaway.elevation(top[0], top[1], t))
+        return float(top[2]) - surface_depth
+
+    def hull_bottom(self, state):
+        """Depth of the hull's lowest point [m] (NED z, positive down), found as
+        :meth:`hull_clearance` finds the highest: the sea bottom must lie below it."""
+        return float(self._hull_support(state, -1.0)[2])
+
+    def _hull_support(self, state, sign):
+        """The hull point farthest towards ``-sign i3`` (up for 1, down for -1)."""
         rotation = rotation_matrix(state[3:7])
-        up = -rotation[2]                            # R^T (-i3): up in body axes
+        up = -sign * rotation[2]                     # R^T (-sign i3) in body axes
         if self.hull_discs is None:
             # support point of the ellipsoid in the direction up
             shape = rotation * self.semi_axes        # R diag(a, b, c)
@@ -358,5 +375,4 @@ class VehicleModel:
             heights = self.hull_discs[:, :3] @ up + self.hull_discs[:, 3] * across
             best = self.hull_discs[int(np.argmax(heights))]
             top = state[0:3] + rotation @ (best[:3] + best[3] * offset)
-        surface_depth = -float(seaway.elevation(top[0], top[1], t))
-        return float(top[2]) - surface_depth
+        return top

@@ -24,17 +24,19 @@ from .control import (DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD, 
                       lqr_law, pd_law)
 from .dynamics import OUTPUT_NAMES, rk4_step
 from .hull import CLEARANCE_DISCS
+from .waves import POSITION_RANGE
 
 #: numba, once a compiled kernel has been called (jit.load); the C entries need it
 numba = None
 
 __all__ = ["COMPILED", "FastPlant", "FastLaw", "ensure_compiled", "simulate_compiled",
-           "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE", "STEP_BROACHED"]
+           "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE", "STEP_BROACHED", "STEP_GROUNDED",
+           "STEP_OUT_OF_RANGE"]
 
 #: True when the kernel is compiled by numba (not with NUMBA_DISABLE_JIT set).
 COMPILED = jit.AVAILABLE
 #: Outcomes of FastPlant.step.
-STEP_OK, STEP_BAD_INPUT, STEP_NOT_FINITE, STEP_BROACHED = 0, 1, 2, 3
+STEP_OK, STEP_BAD_INPUT, STEP_NOT_FINITE, STEP_BROACHED, STEP_GROUNDED, STEP_OUT_OF_RANGE = range(6)
 
 
 # Layout of the packed vehicle constants (see _pack_model).
@@ -43,6 +45,8 @@ _SEMI_AXES = 37     # ellipsoid semi-axes a, b, c
 _SLOPE = 40         # sum of A k over the wave components: the steepest surface slope
 _K_MAX = 41         # largest wavenumber and frequency of the components
 _OMEGA_MAX = 42
+_WATER_DEPTH = 43   # the sea bottom's depth (inf: deep water)
+_HULL_REACH = 44    # no hull point is farther from the CB
 _BODY = 72          # (M_b - Mbar), 6 x 6
 _DRAG = 108         # 1/2 rho S, cd0, cd1, cl_alpha
 _NET_WEIGHT = 112
@@ -637,7 +641,7 @@ def _outputs(t, s, out, model, waves, coefficients, flow, base, fresh, flow_out)
     out[12] = elevation
     out[13], out[14], out[15] = fu, fv, fw
     out[16], out[17], out[18] = du, dv, dw
-    top_x, top_y, top_z = _hull_top(s, rot, model)
+    top_x, top_y, top_z = _hull_support(s, rot, model, 1.0)
     # The surface over the top point differs from that over the CB by at most the
     # steepest slope sum(A k) times the horizontal offset: only a hull that may be
     # near the surface needs the second sum.
@@ -655,19 +659,20 @@ def _look(t, s, out, model, waves, coefficients, flow, base):
 
 
 @_jit
-def _hull_top(s, rot, model):
-    """The hull's highest point (VehicleModel.hull_clearance): the support point
-    of the ellipsoid, or of the clearance discs, towards -i3."""
+def _hull_support(s, rot, model, up):
+    """The hull's highest point (``up`` = 1; VehicleModel.hull_clearance) or
+    lowest (``up`` = -1; VehicleModel.hull_bottom): the support point of the
+    ellipsoid, or of the clearance discs, towards -up i3."""
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
     n_discs = int(model[_N_DISCS])
     if n_discs == 0:
         a, b, c = model[_SEMI_AXES], model[_SEMI_AXES + 1], model[_SEMI_AXES + 2]
-        ua, ub, uc = -r20 * a, -r21 * b, -r22 * c
+        ua, ub, uc = -up * r20 * a, -up * r21 * b, -up * r22 * c
         extent = math.sqrt(ua * ua + ub * ub + uc * uc)
         return (s[0] + (r00 * a * ua + r01 * b * ub + r02 * c * uc) / extent,
                 s[1] + (r10 * a * ua + r11 * b * ub + r12 * c * uc) / extent,
                 s[2] + (r20 * a * ua + r21 * b * ub + r22 * c * uc) / extent)
-    up0, up1, up2 = -r20, -r21, -r22
+    up0, up1, up2 = -up * r20, -up * r21, -up * r22
     across = math.hypot(up1, up2)
     o1 = o2 = 0.0
     if across != 0.0:
@@ -735,6 +740,12 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
             return 2
     if out[19] < 0.0:
         return 3
+    if new[2] + model[_HULL_REACH] >= model[_WATER_DEPTH]:
+        bottom = _hull_support(new, _rotation(new[3], new[4], new[5], new[6]), model, -1.0)
+        if bottom[2] >= model[_WATER_DEPTH]:
+            return 4
+    if not (abs(new[0]) <= POSITION_RANGE and abs(new[1]) <= POSITION_RANGE):
+        return 5
     for i in range(13):
         state[i] = new[i]
         flow[i] = new_flow[i]
@@ -925,6 +936,7 @@ def _pack_model(model):
     packed[_WEIGHT_ARM:_WEIGHT_ARM + 3] = model.weight_moment_arm
     packed[_HEAVE_SIGN] = model.heave_fin_sign
     packed[_INVERSE:_INVERSE + 36] = model.inverse_mass.ravel()
+    packed[_HULL_REACH] = model.hull_reach
     if model.semi_axes is not None:
         packed[_SEMI_AXES:_SEMI_AXES + 3] = model.semi_axes
     if model.hull_discs is not None:
@@ -978,6 +990,7 @@ class FastPlant:
             weights = weights * seaway._finite_norm
         self.coefficients = np.ascontiguousarray(weights)
         self.model[_SLOPE] = float(np.sum(seaway.amplitude * seaway.wavenumber))
+        self.model[_WATER_DEPTH] = seaway.water_depth
         if n:
             self.model[_K_MAX] = float(np.max(seaway.wavenumber))
             self.model[_OMEGA_MAX] = float(np.max(seaway.frequency))
@@ -1108,6 +1121,10 @@ class FastPlant:
             return STEP_NOT_FINITE
         if out[19] < 0.0:
             return STEP_BROACHED
+        if self.reference_model.hull_bottom(new) >= self.seaway.water_depth:
+            return STEP_GROUNDED
+        if not (abs(new[0]) <= POSITION_RANGE and abs(new[1]) <= POSITION_RANGE):
+            return STEP_OUT_OF_RANGE
         state[:] = new
         values[references[3:]] = out[:19]
         return STEP_OK

@@ -42,9 +42,11 @@ def require_nonnegative(name, value):
     return number
 
 
-def require_integer(name, value, minimum):
-    """Return ``int(value)``; require a whole number >= ``minimum``."""
-    allowed = f"must be a whole number >= {minimum}"
+def require_integer(name, value, minimum, maximum=None):
+    """Return ``int(value)``; require a whole number >= ``minimum`` (and <=
+    ``maximum`` when given)."""
+    allowed = (f"must be a whole number >= {minimum}" if maximum is None else
+               f"must be a whole number from {minimum} to {maximum}")
     try:
         whole = not isinstance(value, bool) and float(value).is_integer()
     except (TypeError, ValueError, OverflowError):
@@ -52,7 +54,7 @@ def require_integer(name, value, minimum):
     if not whole:
         _fail(name, value, allowed)
     number = int(value)
-    if number < minimum:
+    if number < minimum or (maximum is not None and number > maximum):
         _fail(name, value, allowed)
     return number
 

@@ -36,7 +36,7 @@ __all__ = [
     "GRAVITY", "PM_ALPHA", "PM_BETA", "pierson_moskowitz",
     "pierson_moskowitz_significant_wave_height",
     "pierson_moskowitz_peak_frequency", "jonswap", "spreading_density",
-    "wavenumber", "Seaway",
+    "wavenumber", "Seaway", "MAX_WAVES", "POSITION_RANGE",
 ]
 
 #: Standard gravity used throughout [m/s^2] (PHYSICS.md uses 9.81).
@@ -45,6 +45,16 @@ GRAVITY = 9.81
 PM_ALPHA = 8.1e-3
 #: Shape constant of the Pierson-Moskowitz spectrum, eq. (6) [-].
 PM_BETA = 0.74
+#: Most components a spectral seaway takes. Its cost grows with them (about
+#: 20 ns and 200 bytes each per co-simulation step); past some thousands the
+#: statistics of a seaway no longer change, and a mistyped count must not take
+#: a host's memory or time.
+MAX_WAVES = 20_000
+#: Largest horizontal distance from the origin [m] at which the wave phases
+#: ``k x - omega t`` keep their precision: at 1e6 m they are about 4e5 rad for
+#: the shortest waves of the paper's band, known to 1e-10 rad; far beyond they
+#: carry no digit at all (at 1e16 m, one rounding step of x exceeds a wavelength).
+POSITION_RANGE = 1.0e6
 
 
 def pierson_moskowitz(omega, wind_speed, gravity=GRAVITY):
@@ -318,7 +328,7 @@ class Seaway:
         spectrum : callable
             ``S(omega)`` [m^2 s] for an array of frequencies [rad/s].
         n_waves : int
-            Number of components ``N``, >= 1.
+            Number of components ``N``, 1 to :data:`MAX_WAVES`.
         omega_min, omega_max : float
             Band edges [rad/s], ``0 < omega_min < omega_max``.
         seed : int
@@ -328,7 +338,7 @@ class Seaway:
         spreading_exponent : float
             ``s`` of the cos-2s spreading [-], >= 0.
         """
-        n_waves = require_integer("n_waves", n_waves, 1)
+        n_waves = require_integer("n_waves", n_waves, 1, MAX_WAVES)
         omega_min = require_positive("omega_min", omega_min)
         omega_max = require_positive("omega_max", omega_max)
         require_less("omega_min", omega_min, "omega_max", omega_max)

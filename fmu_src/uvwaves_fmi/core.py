@@ -7,8 +7,10 @@ adapter base class:
 * ``initialize_model()`` - build the model from the parameter values at the
   end of initialization and compute the initial outputs; raise
   ``ValueError`` for an invalid parameter;
-* ``advance(time, step)`` - one communication step; return ``None`` on
-  success or a message saying why the step is refused (Discard);
+* ``advance(time, step)`` - one communication step (of a size > 0); return
+  ``None`` on success or a message saying why the step is refused (Discard):
+  a plain ``str`` when the instance cannot go on (fmi2Terminated), a
+  :class:`Retryable` one when the same step could succeed with another size;
 * ``internal_state()`` / ``restore_internal_state(state)`` - everything
   beyond the FMI variables that the FMU state must cover.
 
@@ -38,8 +40,8 @@ from uvwaves.fastpath import FastLaw, ensure_compiled
 
 from .kernels import precompiled
 
-__all__ = ["Variable", "UNITS", "SlaveCore", "FeedthroughCore", "EmptyCore", "escape",
-           "fmi_roles", "unit_definitions"]
+__all__ = ["Variable", "UNITS", "SlaveCore", "FeedthroughCore", "EmptyCore", "Retryable",
+           "escape", "fmi_roles", "output_dependencies", "unit_definitions"]
 
 #: SI units used by the interfaces: name -> (base-unit exponents, display units).
 #: A display unit is (name, factor) with value_display = factor * value.
@@ -63,13 +65,20 @@ UNITS = {
 }
 
 
+class Retryable(str):
+    """A step's refusal that another step size could avoid: the instance stays
+    able to step (fmi2Terminated false). Any other refusal ends its run."""
+
+
 class Variable(NamedTuple):
     """One FMI variable of an FMU interface.
 
     ``causality`` is ``"parameter"``, ``"input"`` or ``"output"``; ``kind``
     is ``"Real"`` or ``"Integer"`` (Float64 and Int32 in FMI 3.0).
     Parameters and inputs need a ``start``; outputs are calculated at
-    initialization and have none.
+    initialization and have none. ``depends_on`` names the inputs an output
+    follows within a communication point (direct feedthrough; the
+    modelDescription's ``dependencies``): none for a plant's outputs.
     """
 
     name: str
@@ -78,6 +87,18 @@ class Variable(NamedTuple):
     description: str
     start: float = None
     kind: str = "Real"
+    depends_on: tuple = ()
+
+
+def output_dependencies(variables, key, initial=False):
+    """``{output name: "its dependencies attribute"}``: the inputs each output
+    depends on (with ``initial``, at initialization: those and every
+    parameter), as ``key(position)`` spells one (FMI 2.0 the 1-based index,
+    FMI 3.0 the value reference: both follow VARIABLES), space separated."""
+    position = {variable.name: index for index, variable in enumerate(variables)}
+    parameters = [v.name for v in variables if initial and v.causality == "parameter"]
+    return {v.name: " ".join(str(key(position[name])) for name in (*v.depends_on, *parameters))
+            for v in variables if v.causality == "output"}
 
 
 def fmi_roles(variable):
@@ -187,6 +208,7 @@ class SlaveCore:
         self.initialized = False
         self.in_initialization = False
         self.failure = None
+        self.terminated = False
         self._names = [variable.name for variable in cls.VARIABLES]
         self._inputs = [v.name for v in cls.VARIABLES if v.causality == "input"]
         self._outputs = [v.name for v in cls.VARIABLES if v.causality == "output"]
@@ -248,17 +270,22 @@ class SlaveCore:
             self.initialized = True
 
     def _step(self, current_time, step_size):
-        """One step; True on success, False (with a logged reason) for Discard."""
+        """One step; True on success, False (with a logged reason) for Discard,
+        setting :attr:`terminated` when the instance cannot go on."""
         if self.failure is not None:
-            self.log_event(f"doStep at t = {current_time!r} s refused: {self.failure}", "discard")
-            return False
-        if not self.initialized:
-            self.log_event("doStep refused: the FMU was not initialized", "discard")
-            return False
-        try:
-            refusal = self.advance(current_time, step_size)
-        except Exception as error:
-            refusal = f"internal error at t = {current_time!r} s: {type(error).__name__}: {error}"
+            refusal = f"doStep at t = {current_time!r} s refused: {self.failure}"
+        elif not self.initialized:
+            refusal = "doStep refused: the FMU was not initialized"
+        elif not (step_size > 0.0 and math.isfinite(step_size)):
+            refusal = Retryable(f"doStep at t = {current_time!r} s refused: step size "
+                                f"{step_size!r} must be > 0")
+        else:
+            try:
+                refusal = self.advance(current_time, step_size)
+            except Exception as error:
+                refusal = (f"internal error at t = {current_time!r} s: {type(error).__name__}: "
+                           f"{error}")
+        self.terminated = refusal is not None and not isinstance(refusal, Retryable)
         if refusal is not None:
             self.log_event(refusal, "discard")
             return False
@@ -284,6 +311,7 @@ class SlaveCore:
             setattr(self, name, value)
         self.initialized = state["initialized"]
         self.failure = state["failure"]
+        self.terminated = False   # a restored state has not been refused
         if state["internal"] is not None:
             self.restore_internal_state(state["internal"])
 

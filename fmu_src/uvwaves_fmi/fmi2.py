@@ -4,7 +4,8 @@ from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
-from .core import EmptyCore, FeedthroughCore, SlaveCore, fmi_roles, insert_unit_definitions
+from .core import (EmptyCore, FeedthroughCore, SlaveCore, fmi_roles, insert_unit_definitions,
+                   output_dependencies)
 
 __all__ = ["AdapterSlave", "FeedthroughSlave", "EmptySlave"]
 
@@ -46,10 +47,17 @@ class AdapterSlave(SlaveCore, Fmi2Slave):
         structure = root.find("ModelStructure")
         outputs = structure.find("Outputs")
         if outputs is not None:
+            variables = type(self).VARIABLES
+            stepping = output_dependencies(variables, lambda index: index + 1)   # 1-based
+            starting = output_dependencies(variables, lambda index: index + 1, initial=True)
+            names = [scalar.get("name") for scalar in root.find("ModelVariables")]
             initial = structure.makeelement("InitialUnknowns", {})
             structure.append(initial)
             for unknown in outputs:
-                initial.append(initial.makeelement("Unknown", {"index": unknown.get("index")}))
+                name = names[int(unknown.get("index")) - 1]
+                unknown.set("dependencies", stepping[name])
+                initial.append(initial.makeelement("Unknown", {"index": unknown.get("index"),
+                                                               "dependencies": starting[name]}))
         return root
 
 

@@ -5,7 +5,8 @@ from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variabi
 from pythonfmu3.fmi3slave import Fmi3StepResult
 from pythonfmu3.variables import Float64, Int32
 
-from .core import EmptyCore, FeedthroughCore, SlaveCore, fmi_roles, insert_unit_definitions
+from .core import (EmptyCore, FeedthroughCore, SlaveCore, fmi_roles, insert_unit_definitions,
+                   output_dependencies)
 
 __all__ = ["AdapterSlave", "FeedthroughSlave", "EmptySlave"]
 
@@ -57,6 +58,15 @@ class AdapterSlave(SlaveCore, Fmi3Slave):
         elements = {element.get("name"): element for element in root.find("ModelVariables")
                     if element.tag == "Float64"}
         insert_unit_definitions(root, type(self).VARIABLES, elements)
+        # value references follow VARIABLES
+        stepping = output_dependencies(type(self).VARIABLES, lambda index: index)
+        starting = output_dependencies(type(self).VARIABLES, lambda index: index, initial=True)
+        names = {element.get("valueReference"): element.get("name")
+                 for element in root.find("ModelVariables")}
+        structure = root.find("ModelStructure")
+        for kind, dependencies in (("Output", stepping), ("InitialUnknown", starting)):
+            for unknown in structure.iter(kind):
+                unknown.set("dependencies", dependencies[names[unknown.get("valueReference")]])
         return root
 
 

@@ -160,11 +160,16 @@ def _measured(name):
                     f"{plant.description[1:]}", initial.start if initial else 0.0)
 
 
-_COMMANDS = (
-    Variable("thrust", "output", "N", "Commanded propeller thrust f_u"),
-    Variable("fin_pitch_moment", "output", "N.m", "Commanded stern-plane pitch moment tau_theta"),
-    Variable("fin_yaw_moment", "output", "N.m", "Commanded stern-plane yaw moment tau_psi"),
-)
+def _commands(inputs):
+    """A controller's outputs: a constant thrust, and moments that follow the
+    measured ``inputs`` at once (direct feedthrough)."""
+    return (
+        Variable("thrust", "output", "N", "Commanded propeller thrust f_u"),
+        Variable("fin_pitch_moment", "output", "N.m",
+                 "Commanded stern-plane pitch moment tau_theta", depends_on=tuple(inputs)),
+        Variable("fin_yaw_moment", "output", "N.m", "Commanded stern-plane yaw moment tau_psi",
+                 depends_on=tuple(inputs)),
+    )
 
 _PD_PARAMETERS = (
     Variable("depth_setpoint", "parameter", "m", "Desired depth z_d", _PD.depth_setpoint),
@@ -182,12 +187,13 @@ _PD_PARAMETERS = (
 )
 
 #: DepthHeadingPD: the paper's PD law (eq. 8).
-PD_VARIABLES = (tuple(_measured(name) for name in DepthHeadingPD.inputs) + _COMMANDS
-                + _PD_PARAMETERS)
+PD_VARIABLES = (tuple(_measured(name) for name in DepthHeadingPD.inputs)
+                + _commands(DepthHeadingPD.inputs) + _PD_PARAMETERS)
 
 #: DepthHeadingFeedforward: the PD law plus wave feedforward; reads the flow outputs too.
 FEEDFORWARD_VARIABLES = (
-    tuple(_measured(name) for name in DepthHeadingFeedforward.inputs) + _COMMANDS + _PD_PARAMETERS
+    tuple(_measured(name) for name in DepthHeadingFeedforward.inputs)
+    + _commands(DepthHeadingFeedforward.inputs) + _PD_PARAMETERS
     + (Variable("cruise_speed", "parameter", "m/s",
                 "Speed through the water U used by the feedforward", _FEEDFORWARD.cruise_speed),
        Variable("feedforward_lead", "parameter", "s",
@@ -202,7 +208,7 @@ _GAIN_UNITS = {"z": "N.m/m", "phi": "N.m/rad", "theta": "N.m/rad", "psi": "N.m/r
 
 #: DepthHeadingLQR: state feedback about a trim, gains from `uvwaves design-lqr`.
 LQR_VARIABLES = (
-    tuple(_measured(name) for name in LQR_STATES) + _COMMANDS + (
+    tuple(_measured(name) for name in LQR_STATES) + _commands(LQR_STATES) + (
         Variable("depth_setpoint", "parameter", "m", "Desired depth z_d", _LQR.depth_setpoint),
         Variable("heading_setpoint", "parameter", "rad", "Desired heading psi_d",
                  _LQR.heading_setpoint),

@@ -181,17 +181,32 @@ class NativeSlave:
     @property
     def fast_step(self):
         """For a slave that can step without Python (the plant): its C function,
-        arrays, clock and max_step (13 int64, one double: ``native_step`` of the
-        slave); empty otherwise."""
+        arrays, clock, max_step and the most substeps a step may take (13 int64,
+        two doubles: ``native_step`` of the slave); empty otherwise."""
         native = getattr(self.slave, "native_step", None)
         fields = (native() if native is not None and self.slave.initialized
                   and self.slave.failure is None else None)
-        return struct.pack("<13qd", *fields) if fields else b""
+        return struct.pack("<13q2d", *fields) if fields else b""
 
     @property
     def failed(self):
         """1 when initialization failed (every step is refused)."""
         return int(self.slave.failure is not None)
+
+    @property
+    def failure(self):
+        """Why initialization failed (UTF-8; empty when it did not)."""
+        return (self.slave.failure or "").encode("utf-8", "replace")
+
+    @property
+    def initialized(self):
+        """1 once initialization succeeded (also for a restored FMU state)."""
+        return int(self.slave.initialized)
+
+    @property
+    def terminated(self):
+        """1 when the last refused step cannot succeed on a retry (fmi2Terminated)."""
+        return int(self.slave.terminated)
 
     def get_state(self, time):
         """The FMU state; ``time`` is the library's own (it steps stateless slaves)."""

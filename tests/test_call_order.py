@@ -1,0 +1,165 @@
+"""FMI 2.0's state machine on every call: each function from each state, in a
+native C host (``call_order_host.c``), against the standard's table.
+
+The table below is written from FMI 2.0 section 4.2.4 (co-simulation), not
+from the FMUs' own mask tables, with the project's one stated deviation:
+fmi2Terminate is also taken in the Error state. A call where it is not
+allowed must answer Error with one logged line naming the call and the
+state; an allowed call must do its work. The plant runs once more under
+valgrind: no invalid access in the FMU's library, whatever the call order.
+"""
+
+import os
+import pathlib
+import re
+import shutil
+import subprocess
+
+import pytest
+from fmpy import read_model_description
+
+from test_native import CLEAN_ENVIRONMENT, compiler, unzip
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+STATES = ("Instantiated", "InitializationMode", "StepComplete", "StepFailed", "Terminated",
+          "Error")
+_ALL = set(STATES)
+_READABLE = {"InitializationMode", "StepComplete", "StepFailed", "Terminated", "Error"}
+_WRITABLE = {"Instantiated", "InitializationMode", "StepComplete"}
+_STEPPED = {"StepComplete", "StepFailed", "Terminated"}
+_STATE_FUNCTIONS = ("fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate",
+                    "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate",
+                    "fmi2DeSerializeFMUstate")
+
+#: function -> the states it may be called in
+ALLOWED = {
+    "fmi2SetDebugLogging": _ALL,
+    "fmi2SetupExperiment": {"Instantiated"},
+    "fmi2EnterInitializationMode": {"Instantiated"},
+    "fmi2ExitInitializationMode": {"InitializationMode"},
+    "fmi2Terminate": {"StepComplete", "StepFailed", "Error"},
+    "fmi2Reset": _ALL,
+    **{f"fmi2Get{kind}": _READABLE for kind in ("Real", "Integer", "Boolean", "String")},
+    **{f"fmi2Set{kind}": _WRITABLE for kind in ("Real", "Integer", "Boolean", "String")},
+    **{name: _ALL for name in _STATE_FUNCTIONS},
+    "fmi2GetDirectionalDerivative": _READABLE,
+    "fmi2SetRealInputDerivatives": _WRITABLE,
+    "fmi2GetRealOutputDerivatives": _STEPPED | {"Error"},
+    "fmi2DoStep": {"StepComplete"},
+    "fmi2CancelStep": set(),
+    **{f"fmi2Get{kind}Status": _STEPPED for kind in ("", "Real", "Integer", "Boolean", "String")},
+}
+#: what none of the FMUs has (an Error saying so where the call is allowed)
+UNSUPPORTED = {"fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives",
+               "fmi2GetRealOutputDerivatives"}
+#: status kinds the FMUs do not have: Discard (section 4.2.3), not Error
+NO_STATUS = {"fmi2GetStatus", "fmi2GetIntegerStatus", "fmi2GetStringStatus"}
+
+#: FMU -> (input set to NaN for StepFailed, output read, parameter and a bad value for Error)
+CASES = {
+    "UnderwaterVehicle": ("thrust", "z", "mass", "-1"),
+    "DepthHeadingPD": ("z", "fin_pitch_moment", "vehicle_length", "-1"),
+    "DepthHeadingPDC": ("z", "fin_pitch_moment", "vehicle_length", "-1"),
+}
+
+
+@pytest.fixture(scope="module")
+def call_order_host(tmp_path_factory):
+    cc = compiler()
+    if cc is None:
+        pytest.skip("no C compiler (cc or gcc) to build the call-order host")
+    import fmpy
+    executable = tmp_path_factory.mktemp("call_order") / "call_order_host"
+    subprocess.run([cc, "-std=c11", "-g", "-Wall", "-Wextra", "-Werror", "-I",
+                    str(pathlib.Path(fmpy.__file__).parent / "c-code"),
+                    str(ROOT / "tests" / "call_order_host.c"), "-o", str(executable), "-ldl",
+                    "-lm"], check=True)
+    return executable
+
+
+def host_command(executable, fmus, name, directory):
+    unzip(fmus[name], directory)
+    description = read_model_description(directory)
+    references = {v.name: v.valueReference for v in description.modelVariables}
+    nan_input, output, parameter, bad = CASES[name]
+    return [str(executable), str(directory), name, description.guid,
+            str(references[nan_input]), str(references[output]), str(references[parameter]),
+            bad]
+
+
+def calls(stdout):
+    """{(function, state): (status, value, n_messages, message)} from the host's lines."""
+    found = {}
+    for line in stdout.splitlines():
+        if line.startswith("call "):
+            _, function, state, status, value, count, *message = line.split(" ")
+            found[function, state] = (int(status), float(value), int(count), " ".join(message))
+    return found
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_every_function_from_every_state(call_order_host, fmus, tmp_path, name):
+    run = subprocess.run(host_command(call_order_host, fmus, name, tmp_path / name),
+                         capture_output=True, text=True, env=CLEAN_ENVIRONMENT, timeout=300)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    found = calls(run.stdout)
+    assert len(found) == len(ALLOWED) * len(STATES)
+    stateless = name == "DepthHeadingPDC"   # no FMU state, on purpose
+    for (function, state), (status, value, count, message) in found.items():
+        where = f"{function} in {state}: status {status}, {count} messages: {message}"
+        if state not in ALLOWED[function]:
+            assert status == 3 and count == 1, where
+            assert function in message and f"state {state}" in message, where
+        elif function in UNSUPPORTED or (stateless and function in _STATE_FUNCTIONS):
+            assert status == 3 and count == 1 and "not supported" in message, where
+        elif function in NO_STATUS:
+            assert status == 2 and count == 1, where
+        else:
+            assert status == 0 and count == 0, where
+    # fmi2Terminated: true only where the instance cannot go on
+    assert found["fmi2GetBooleanStatus", "StepComplete"][1] == 0.0
+    assert found["fmi2GetBooleanStatus", "StepFailed"][1] == 1.0
+    assert found["fmi2GetBooleanStatus", "Terminated"][1] == 0.0
+    # the last successful time: the end of the one good step
+    assert found["fmi2GetRealStatus", "StepFailed"][1] == pytest.approx(0.01, abs=1e-15)
+
+
+def test_every_function_from_every_state_under_valgrind(call_order_host, fmus, tmp_path):
+    """The plant's library, every call in every state: no invalid read, write or free."""
+    valgrind = shutil.which("valgrind")
+    if valgrind is None:
+        pytest.skip("valgrind is not installed (Debian package valgrind)")
+    log = tmp_path / "valgrind.log"
+    command = host_command(call_order_host, fmus, "UnderwaterVehicle", tmp_path / "plant")
+    # the FMU's reference path keeps valgrind within the instructions it knows;
+    # the library's own code is the same either way
+    environment = {**CLEAN_ENVIRONMENT, "PYTHONMALLOC": "malloc", "NUMBA_DISABLE_JIT": "1",
+                   "UVWAVES_PRECOMPILED": "0"}
+    run = subprocess.run([valgrind, f"--log-file={log}", "--num-callers=30", *command],
+                         capture_output=True, text=True, env=environment, timeout=900)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert len(calls(run.stdout)) == len(ALLOWED) * len(STATES)
+    report = log.read_text()
+    assert "ERROR SUMMARY" in report
+    assert [record for record in re.split(r"^==\d+== $", report, flags=re.MULTILINE)
+            if ours(record)] == []
+
+
+#: C library functions an error is reported in on behalf of their caller
+_LIBC = re.compile(r": (str\w*|mem\w*|__\w*_chk|free|malloc|calloc|realloc) \(")
+#: the code under test: the FMU's library (no debug information) and the host
+_OURS = re.compile(r"(UnderwaterVehicle\.so\)|call_order_host\.c:)")
+
+
+def ours(record):
+    """True for a memory error whose innermost frame, past C library string and
+    memory functions, is the FMU's library or the host (not the dynamic loader
+    or Python, whose own reports valgrind shows too)."""
+    if not re.search(r"== (Invalid (read|write|free)|Mismatched free|Conditional jump|"
+                     r"Use of uninitialised)", record):
+        return False
+    frames = [line for line in record.splitlines() if re.search(r"==\s+(at|by) 0x", line)]
+    while frames and _LIBC.search(frames[0]):
+        frames.pop(0)
+    return bool(frames) and bool(_OURS.search(frames[0]))

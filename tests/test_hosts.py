@@ -1,0 +1,310 @@
+"""The FMUs in FMI hosts no one here wrote, and on the unhappy path.
+
+Plain ``fmpy.simulate_fmu`` in fresh processes, the Modelica Association's
+reference simulator fmusim and OpenModelica's OMSimulator (prebuilt in
+``../shared/hosts/``, see its README; ``$UVWAVES_TEST_HOSTS`` moves it): a
+refused step ends a run cleanly with every row before it, a bad parameter is
+refused at initialization with its name, quickly and in little memory, and
+the hosts' results equal ours.
+"""
+
+import csv
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+from fmpy import fmi2, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+
+from orchestrator.run import run_scenario
+from orchestrator.scenario import load_scenario
+from orchestrator.ssp import export_ssp
+from test_native import CLEAN_ENVIRONMENT, unzip
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+HOSTS = pathlib.Path(os.environ.get("UVWAVES_TEST_HOSTS", ROOT.parent / "shared" / "hosts"))
+
+
+def host(relative, executable=True):
+    path = HOSTS / relative
+    if not os.access(path, os.X_OK if executable else os.R_OK):
+        pytest.skip(f"{path} is missing: the prebuilt FMI hosts are not on this machine")
+    return path
+
+
+def fresh_python(code, *arguments, timeout=300):
+    """``code`` in a new interpreter (nothing of this process's set-up)."""
+    run = subprocess.run([sys.executable, "-c", textwrap.dedent(code), *map(str, arguments)],
+                         capture_output=True, text=True, timeout=timeout)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
+# --------------------------------------------------------------------------
+# plain fmpy after a refused step
+
+_NAN_THRUST = """
+    import json, sys
+    import numpy as np
+    from fmpy import simulate_fmu
+    signal = np.array([(0.0, 50.0), (1.995, 50.0), (2.0, np.nan), (5.0, np.nan)],
+                      dtype=[("time", float), ("thrust", float)])
+    messages = []
+    result = simulate_fmu(sys.argv[1], stop_time=5.0, output_interval=0.01, input=signal,
+                          logger=lambda *a: messages.append((a[2], a[-1].decode())))
+    print(json.dumps({"time": result["time"].tolist(), "z": result["z"].tolist(),
+                      "messages": messages}))
+"""
+
+
+def test_plain_fmpy_stops_at_a_refused_step_with_every_row_before_it(fmus):
+    """The thrust turns NaN at t = 2 s: fmpy asks fmi2GetBooleanStatus(fmi2Terminated),
+    which answers true, records the last successful time and terminates cleanly."""
+    outcome = fresh_python(_NAN_THRUST, fmus["UnderwaterVehicle"])
+    time = np.array(outcome["time"])
+    # 0, 0.01, ..., 2.0, then the last successful time recorded once more
+    assert len(time) == 202 and time[-2] == pytest.approx(2.0) and time[-1] == time[-2]
+    assert np.all(np.isfinite(outcome["z"]))
+    statuses = [status for status, _ in outcome["messages"]]
+    assert statuses == [2], outcome["messages"]   # one Discard, no Error
+    assert "'thrust' = nan is not finite" in outcome["messages"][0][1]
+
+
+_BAD_PARAMETERS = """
+    import json, resource, sys, time
+    from fmpy.fmi1 import FMICallException
+    from fmpy import simulate_fmu
+    cases = json.loads(sys.argv[2])
+    found = []
+    simulate_fmu(sys.argv[1], stop_time=0.01)   # the first instance's start-up, not measured
+    for name, value in cases:
+        messages = []
+        before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        start = time.perf_counter()
+        try:
+            simulate_fmu(sys.argv[1], stop_time=1.0, start_values={name: value},
+                         logger=lambda *a: messages.append((a[2], a[-1].decode())))
+            status = 0
+        except FMICallException as error:
+            status = error.status
+        found.append({"name": name, "status": status, "messages": messages,
+                      "seconds": time.perf_counter() - start,
+                      "grown_kB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before})
+    print(json.dumps(found))
+"""
+
+
+def test_bad_parameters_are_refused_at_initialization_quickly(fmus):
+    """Values that once hung the host, killed it out of memory or ran without
+    precision: each an Error of exitInitializationMode naming it, within a
+    second, the process's peak memory flat."""
+    cases = [("water_depth", 1.0), ("n_waves", 2**31 - 1), ("n_waves", 10**7),
+             ("max_step", 1e-12), ("y0", 1e300), ("x0", -2e6)]
+    found = fresh_python(_BAD_PARAMETERS, fmus["UnderwaterVehicle"], json.dumps(cases))
+    for case in found:
+        assert case["status"] == 3, case
+        assert [status for status, _ in case["messages"]] == [3], case
+        message = case["messages"][0][1]
+        assert f"'{case['name']}'" in message and "not allowed" in message, case
+        assert case["seconds"] < 1.0 and case["grown_kB"] < 20_000, case
+    depth = next(case for case in found if case["name"] == "water_depth")["messages"][0][1]
+    assert "lowest point 12.15 m deep" in depth   # z0 = 12 m plus the half draft, 0.15 m
+
+
+def _slave(path, directory):
+    """An instance in this process with a logger of its own (kept with the slave)."""
+    unzip(path, directory)
+    description = read_model_description(directory)
+    slave = FMU2Slave(guid=description.guid, unzipDirectory=str(directory),
+                      modelIdentifier=description.coSimulation.modelIdentifier,
+                      instanceName="instance")
+    messages = []
+    logger = fmi2.fmi2CallbackLoggerTYPE(
+        lambda environment, name, status, category, message:
+        messages.append((status, message.decode())))
+    slave.instantiate(callbacks=fmi2.fmi2CallbackFunctions(
+        logger=logger, allocateMemory=fmi2.fmi2CallbackAllocateMemoryTYPE(),
+        freeMemory=fmi2.fmi2CallbackFreeMemoryTYPE()))
+    return slave, {v.name: v.valueReference for v in description.modelVariables}, messages
+
+
+def _statuses(slave):
+    from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
+    return slave.getBooleanStatus(fmi2Terminated), slave.getRealStatus(fmi2LastSuccessfulTime)
+
+
+def test_a_step_into_the_sea_bottom_is_refused_for_good(fmus, tmp_path):
+    """Sinking at 1 m/s from 19.5 m in 20 m of water: the hull (0.15 m below
+    its CB) reaches the bottom after about 0.35 s."""
+    messages = []
+    result = simulate_fmu(fmus["UnderwaterVehicle"], stop_time=3.0, output_interval=0.01,
+                          start_values={"water_depth": 20.0, "z0": 19.5, "w0": 1.0},
+                          logger=lambda *a: messages.append((a[2], a[-1].decode())))
+    assert [status for status, _ in messages] == [2]
+    assert "hit the sea bottom" in messages[0][1] and "water_depth = 20.0 m" in messages[0][1]
+    assert 0.3 < result["time"][-1] < 0.4
+    assert result["z"][-1] + 0.15 < 20.0 < result["z"][-1] + 0.15 + 0.02
+
+
+def test_a_refusal_a_retry_can_mend_leaves_the_instance_stepping(fmus, tmp_path):
+    """A step of size 0, or one that would need more than a million substeps
+    of max_step, is refused with fmi2Terminated false: a proper step then works."""
+    from fmpy.fmi1 import FMICallException
+    slave, names, messages = _slave(fmus["UnderwaterVehicle"], tmp_path / "plant")
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.setReal([names["max_step"]], [1e-5])
+    slave.exitInitializationMode()
+    for size in (0.0, 20.0):   # 20 s / 1e-5 s = 2e6 substeps
+        with pytest.raises(FMICallException) as refused:
+            slave.doStep(0.0, size)
+        assert refused.value.status == 2
+        assert _statuses(slave) == (False, 0.0)
+    assert [status for status, _ in messages] == [2, 2]
+    assert "step size 0.0 must be > 0" in messages[0][1]
+    assert "2000000 substeps of max_step = 1e-05 s" in messages[1][1]
+    slave.doStep(0.0, 0.01)
+    assert _statuses(slave) == (False, pytest.approx(0.01))
+    slave.setReal([names["thrust"]], [float("inf")])
+    with pytest.raises(FMICallException):
+        slave.doStep(0.01, 0.01)
+    assert _statuses(slave) == (True, pytest.approx(0.01))
+    slave.terminate()
+    slave.freeInstance()
+
+
+def test_fmi3_do_step_says_when_the_simulation_must_end(fmus3, tmp_path):
+    """FMI 3.0 has no status functions: doStep's terminateSimulation and
+    lastSuccessfulTime carry it (fmpy's own wrapper raises on Discard, so the
+    function is called as a C host calls it)."""
+    import ctypes
+    from fmpy.fmi3 import FMU3Slave
+    directory = unzip(fmus3["UnderwaterVehicle"], tmp_path / "plant3")
+    description = read_model_description(directory)
+    names = {v.name: v.valueReference for v in description.modelVariables}
+    slave = FMU3Slave(guid=description.guid, unzipDirectory=str(directory),
+                      modelIdentifier=description.coSimulation.modelIdentifier,
+                      instanceName="plant3")
+    slave.instantiate()
+    slave.enterInitializationMode(startTime=0.0)
+    slave.exitInitializationMode()
+    do_step = slave.dll.fmi3DoStep
+    do_step.restype = ctypes.c_int
+    flags = [ctypes.c_bool() for _ in range(3)]
+    last = ctypes.c_double()
+
+    def step(time, size):
+        return do_step(ctypes.c_void_p(slave.component), ctypes.c_double(time),
+                       ctypes.c_double(size), ctypes.c_bool(True),
+                       *[ctypes.byref(flag) for flag in flags], ctypes.byref(last))
+
+    assert step(0.0, 0.01) == 0 and not flags[1].value and last.value == pytest.approx(0.01)
+    assert step(0.01, 0.0) == 2 and not flags[1].value   # a retry can mend it
+    slave.setFloat64([names["thrust"]], [float("nan")])
+    assert step(0.01, 0.01) == 2 and flags[1].value and last.value == pytest.approx(0.01)
+    slave.terminate()
+    slave.freeInstance()
+
+
+# --------------------------------------------------------------------------
+# fmusim, the Modelica Association's reference simulator
+
+def fmusim(fmu, directory, *options):
+    """Run fmusim under ``env -i``; returns (exit status, its CSV rows, the FMI call log)."""
+    output, calls = directory / "fmusim.csv", directory / "calls.log"
+    run = subprocess.run([str(host("fmusim")), "--interface-type", "cs", *map(str, options),
+                          "--output-file", str(output), "--log-fmi-calls", "--fmi-log-file",
+                          str(calls), str(fmu)], capture_output=True, text=True,
+                         env=CLEAN_ENVIRONMENT, cwd=directory, timeout=300)
+    rows = list(csv.reader(output.open())) if output.exists() else []
+    return run.returncode, rows, calls.read_text() if calls.exists() else ""
+
+
+def test_fmusim_runs_the_plant_as_fmpy_does(fmus, tmp_path):
+    status, rows, calls = fmusim(fmus["UnderwaterVehicle"], tmp_path, "--stop-time", "10",
+                                 "--output-interval", "0.01", "--start-value", "thrust", "50")
+    assert status == 0, calls[-2000:]
+    header = rows[0]
+    ours = simulate_fmu(fmus["UnderwaterVehicle"], stop_time=10.0, output_interval=0.01,
+                        start_values={"thrust": 50.0})
+    assert float(rows[-1][0]) == pytest.approx(10.0) and len(rows) - 1 == len(ours)
+    for name in ("x", "z", "theta", "w"):
+        theirs = np.array([float(row[header.index(name)]) for row in rows[1:]])
+        assert np.max(np.abs(theirs - ours[name])) < 1e-9, name
+    assert "-> Error" not in calls and "-> Fatal" not in calls
+
+
+def test_fmusim_stops_cleanly_at_a_refused_step(fmus, tmp_path):
+    (tmp_path / "inputs.csv").write_text('"time","thrust"\n0,50\n1.995,50\n2,nan\n5,nan\n')
+    status, rows, calls = fmusim(fmus["UnderwaterVehicle"], tmp_path, "--stop-time", "5",
+                                 "--output-interval", "0.01", "--input-file", "inputs.csv")
+    assert status == 0, calls[-2000:]
+    assert "fmi2DoStep" in calls and "-> Discard" in calls
+    assert "-> Error" not in calls and "-> Fatal" not in calls
+    assert "fmi2GetBooleanStatus" in calls
+    assert 1.9 < float(rows[-1][0]) <= 2.0
+
+
+# --------------------------------------------------------------------------
+# OMSimulator, OpenModelica's SSP engine
+
+def test_omsimulator_runs_the_exported_ssp_unmodified(fmus, tmp_path):
+    executable = host("omsimulator/bin/OMSimulator")
+    fmu_dir = fmus["UnderwaterVehicle"].parent
+    scenario = load_scenario(ROOT / "scenarios" / "natural_seaway.toml")
+    system = export_ssp(scenario, tmp_path / "natural_seaway.ssp", fmu_dir)
+    # the step comes from the file (OMSimulator's annotation), not the command line; the
+    # stop time OMSimulator takes from its command line only (1 s otherwise)
+    run = subprocess.run([str(executable), str(system), "--stopTime=60", "--resultFile=oms.csv"],
+                         cwd=tmp_path,
+                         capture_output=True, text=True, env=CLEAN_ENVIRONMENT, timeout=600)
+    log = run.stdout + run.stderr
+    assert run.returncode == 0, log[-3000:]
+    assert "0 errors" in log and "Alg. loop" not in log   # every output declares its inputs
+    rows = list(csv.reader((tmp_path / "oms.csv").open(), skipinitialspace=True))
+    header, last = rows[0], rows[-1]
+    assert float(last[0]) == pytest.approx(60.0) and float(rows[2][0]) == pytest.approx(0.01)
+    depth = float(last[header.index("natural_seaway.system.plant.z")])
+    ours = run_scenario(scenario, tmp_path / "ours", fmu_dir, plot=False)
+    assert ours.ok
+    assert depth == pytest.approx(float(ours.results()[0]["plant.z"][-1]), abs=1e-6)
+
+
+_OMSIMULATOR_PYTHON = """
+    import csv, json, sys
+    from OMSimulator import SSP
+    model = SSP(sys.argv[1]).instantiate()
+    model.setResultFile("python.csv")
+    model.setStopTime(60.0)
+    model.setFixedStepSize(0.01)   # its Python API does not read the step annotation
+    model.initialize()
+    model.simulate()
+    model.terminate()
+    model.delete()
+    rows = list(csv.reader(open("python.csv"), skipinitialspace=True))
+    print(json.dumps({"time": float(rows[-1][0]),
+                      "z": float(rows[-1][rows[0].index("system.plant.z")])}))
+"""
+
+
+def test_omsimulator_python_api_loads_the_exported_ssp(fmus, tmp_path):
+    """OMSimulator's own Python SSP reader, in a Python with numpy: the FMUs run on
+    that interpreter."""
+    library = host("omsimulator/lib/x86_64-linux-gnu/libOMSimulator.so", executable=False).parent
+    fmu_dir = fmus["UnderwaterVehicle"].parent
+    scenario = load_scenario(ROOT / "scenarios" / "natural_seaway.toml")
+    system = export_ssp(scenario, tmp_path / "natural_seaway.ssp", fmu_dir)
+    run = subprocess.run([sys.executable, "-c", textwrap.dedent(_OMSIMULATOR_PYTHON),
+                          str(system)], capture_output=True, text=True, cwd=tmp_path,
+                         timeout=600, env={**os.environ, "PYTHONPATH": str(library),
+                                           "LD_LIBRARY_PATH": str(library)})
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    found = json.loads(run.stdout.strip().splitlines()[-1])
+    ours = run_scenario(scenario, tmp_path / "ours", fmu_dir, plot=False)
+    assert found["time"] == pytest.approx(60.0)
+    assert found["z"] == pytest.approx(float(ours.results()[0]["plant.z"][-1]), abs=1e-6)

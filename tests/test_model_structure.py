@@ -1,0 +1,105 @@
+"""Every FMU's ModelStructure: which inputs each output depends on.
+
+FMI reads a missing ``dependencies`` attribute as "depends on every input";
+hosts that honour it (OMSimulator) then solve an algebraic loop at every
+step. The plant has no direct feedthrough; a controller's moments follow its
+inputs at once and its thrust is a parameter. The declared dependencies are
+held to the FMUs' behaviour: changing an input no output declares leaves
+every output as it was.
+"""
+
+import zipfile
+from xml.etree import ElementTree
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+from test_native import unzip
+
+
+def structure(path):
+    """{output name: [names of the inputs it depends on]} of the outputs, and
+    {name: [...]} of the InitialUnknowns, read from the modelDescription."""
+    with zipfile.ZipFile(path) as archive:
+        root = ElementTree.fromstring(archive.read("modelDescription.xml"))
+    variables = list(root.find("ModelVariables"))
+    fmi3 = root.get("fmiVersion", "").startswith("3")
+    by_key = ({v.get("valueReference"): v.get("name") for v in variables} if fmi3 else
+              {str(i + 1): v.get("name") for i, v in enumerate(variables)})
+    key = "valueReference" if fmi3 else "index"
+    model = root.find("ModelStructure")
+    tags = (("Output", "InitialUnknown") if fmi3 else ("Outputs/Unknown", "InitialUnknowns/Unknown"))
+    found = []
+    for tag in tags:
+        entries = {}
+        for unknown in model.findall(tag):
+            assert unknown.get("dependencies") is not None, (path, tag, unknown.attrib)
+            entries[by_key[unknown.get(key)]] = [by_key[k]
+                                                 for k in unknown.get("dependencies").split()]
+        found.append(entries)
+    return found
+
+
+def test_every_output_of_every_fmu_declares_its_dependencies(built_fmus):
+    for (name, version), path in built_fmus.items():
+        description = read_model_description(str(path))
+        causality = {v.name: v.causality for v in description.modelVariables}
+        inputs = [v.name for v in description.modelVariables if v.causality == "input"]
+        parameters = {v.name for v in description.modelVariables if v.causality == "parameter"}
+        outputs, initial = structure(path)
+        assert set(outputs) == {n for n, c in causality.items() if c == "output"}, name
+        assert set(initial) == set(outputs), name
+        for output, dependencies in outputs.items():
+            assert all(causality[d] == "input" for d in dependencies), (name, output)
+            # at initialization: the same inputs and every parameter
+            assert set(initial[output]) == set(dependencies) | parameters, (name, output)
+        if name in ("UnderwaterVehicle", "REMUS100"):
+            assert all(d == [] for d in outputs.values()), name
+        else:
+            assert outputs["thrust"] == [], name
+            assert outputs["fin_pitch_moment"] == outputs["fin_yaw_moment"] == inputs, name
+
+
+@pytest.mark.parametrize("name", ["DepthHeadingPD", "DepthHeadingFeedforward",
+                                  "DepthHeadingLQR", "DepthHeadingPDC"])
+def test_declared_dependencies_hold(fmus, tmp_path, name):
+    """Each input moved in turn: an output that changes declares that input."""
+    directory = unzip(fmus[name], tmp_path / name)
+    description = read_model_description(directory)
+    outputs, _ = structure(fmus[name])
+    references = {v.name: v.valueReference for v in description.modelVariables}
+    starts = {v.name: float(v.start) for v in description.modelVariables
+              if v.causality == "input"}
+    parameters = {v.name: float(v.start) for v in description.modelVariables
+                  if v.causality == "parameter"}
+    slave = FMU2Slave(guid=description.guid, unzipDirectory=str(directory),
+                      modelIdentifier=description.coSimulation.modelIdentifier,
+                      instanceName="dependencies")
+    slave.instantiate()
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    names = sorted(outputs)
+    # a state just off the set-points and the trim, so that no law saturates or sits at zero
+    state = {**starts, "z": parameters["depth_setpoint"] + 0.02,
+             "theta": parameters.get("trim_theta", 0.0) + 0.01,
+             "psi": parameters["heading_setpoint"] + 0.01, "q": 0.001, "r": -0.002, "phi": 0.003,
+             "u": parameters.get("trim_u", 2.0), "w": parameters.get("trim_w", 0.0) + 0.01,
+             "flow_w": 0.01}
+    state = {k: v for k, v in state.items() if k in starts}
+    slave.setReal([references[k] for k in state], list(state.values()))
+    base = np.array(slave.getReal([references[n] for n in names]))
+    moved = set()
+    for input_name, value in state.items():
+        slave.setReal([references[input_name]], [value + 0.01])
+        now = np.array(slave.getReal([references[n] for n in names]))
+        slave.setReal([references[input_name]], [value])
+        moved |= {(names[i], input_name) for i in np.flatnonzero(now != base)}
+    declared = {(output, i) for output, inputs in outputs.items() for i in inputs}
+    assert moved and moved <= declared
+    # and the moments do follow their inputs at once (the feedthrough is real)
+    assert {output for output, _ in moved} == {"fin_pitch_moment", "fin_yaw_moment"}
+    slave.terminate()
+    slave.freeInstance()
