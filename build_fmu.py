@@ -447,7 +447,7 @@ def build_c_fmu(model_identifier, dest=DEFAULT_DEST):
         library = temp / f"{model_identifier}.so"
         headers = pathlib.Path(fmpy.__file__).parent / "c-code"
         command = [compiler, "-shared", "-fPIC", "-O2", "-std=c11", "-D_GNU_SOURCE", "-Wall",
-                   "-Wextra", "-Wno-unused-parameter", f"-I{headers}", f"-I{temp}",
+                   "-Wextra", "-Wno-unused-parameter", f"-I{headers}", f"-I{temp}", f"-I{NATIVE}",
                    str(SOURCE / source), "-o", str(library), "-lm"]
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:

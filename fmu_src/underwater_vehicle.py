@@ -173,24 +173,20 @@ class UnderwaterVehicle(AdapterSlave):
         if outcome == STEP_BAD_INPUT:
             listing = ", ".join(f"'{name}' = {value!r}" for name, value in self.nonfinite_inputs())
             return f"doStep at t = {time!r} s refused: input {listing} is not finite"
+        refused = f"doStep from t = {time!r} s to {time + step!r} s refused: "
+        new = self.plant.scratch   # the refused state, then its outputs (the clearance last)
+        where = f"at x = {new[0]:.3f} m, y = {new[1]:.3f} m"
         if outcome == STEP_BROACHED:
-            scratch = self.plant.scratch
-            return (f"doStep from t = {time!r} s to {time + step!r} s refused: the vehicle broached "
-                    f"(hull {-scratch[32]:.3g} m above the free surface at x = {scratch[0]:.3f} m, "
-                    f"y = {scratch[1]:.3f} m)")
+            return (f"{refused}the vehicle broached (hull {-new[32]:.3g} m above the free "
+                    f"surface {where})")
         if outcome == STEP_GROUNDED:
-            scratch = self.plant.scratch
-            return (f"doStep from t = {time!r} s to {time + step!r} s refused: the hull hit the sea "
-                    f"bottom (its lowest point {self.model.hull_bottom(scratch[:13]):.4g} m deep, "
-                    f"water_depth = {self.seaway.water_depth!r} m, at x = {scratch[0]:.3f} m, "
-                    f"y = {scratch[1]:.3f} m)")
+            return (f"{refused}the hull hit the sea bottom (its lowest point "
+                    f"{self.model.hull_bottom(new[:13]):.4g} m deep, water_depth = "
+                    f"{self.seaway.water_depth!r} m, {where})")
         if outcome == STEP_OUT_OF_RANGE:
-            scratch = self.plant.scratch
-            return (f"doStep from t = {time!r} s to {time + step!r} s refused: the vehicle left "
-                    f"the {POSITION_RANGE:g} m around the origin in which the wave phases keep "
-                    f"their precision (x = {scratch[0]:.6g} m, y = {scratch[1]:.6g} m)")
-        return (f"doStep from t = {time!r} s to {time + step!r} s refused: the state became "
-                "non-finite")
+            return (f"{refused}the vehicle left the {POSITION_RANGE:g} m around the origin in "
+                    f"which the wave phases keep their precision ({where})")
+        return f"{refused}the state became non-finite"
 
     def internal_state(self):
         seaway = self.seaway

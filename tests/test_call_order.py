@@ -18,7 +18,7 @@ import subprocess
 import pytest
 from fmpy import read_model_description
 
-from test_native import CLEAN_ENVIRONMENT, compiler, unzip
+from test_native import CLEAN_ENVIRONMENT, build_host, unzip
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
@@ -66,16 +66,7 @@ CASES = {
 
 @pytest.fixture(scope="module")
 def call_order_host(tmp_path_factory):
-    cc = compiler()
-    if cc is None:
-        pytest.skip("no C compiler (cc or gcc) to build the call-order host")
-    import fmpy
-    executable = tmp_path_factory.mktemp("call_order") / "call_order_host"
-    subprocess.run([cc, "-std=c11", "-g", "-Wall", "-Wextra", "-Werror", "-I",
-                    str(pathlib.Path(fmpy.__file__).parent / "c-code"),
-                    str(ROOT / "tests" / "call_order_host.c"), "-o", str(executable), "-ldl",
-                    "-lm"], check=True)
-    return executable
+    return build_host("call_order_host", tmp_path_factory.mktemp("call_order"))
 
 
 def host_command(executable, fmus, name, directory):

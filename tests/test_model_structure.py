@@ -14,9 +14,8 @@ from xml.etree import ElementTree
 import numpy as np
 import pytest
 from fmpy import read_model_description
-from fmpy.fmi2 import FMU2Slave
 
-from test_native import unzip
+from test_hosts import _slave
 
 
 def structure(path):
@@ -66,18 +65,13 @@ def test_every_output_of_every_fmu_declares_its_dependencies(built_fmus):
                                   "DepthHeadingLQR", "DepthHeadingPDC"])
 def test_declared_dependencies_hold(fmus, tmp_path, name):
     """Each input moved in turn: an output that changes declares that input."""
-    directory = unzip(fmus[name], tmp_path / name)
-    description = read_model_description(directory)
+    slave, references, _ = _slave(fmus[name], tmp_path / name)
+    description = read_model_description(tmp_path / name)
     outputs, _ = structure(fmus[name])
-    references = {v.name: v.valueReference for v in description.modelVariables}
     starts = {v.name: float(v.start) for v in description.modelVariables
               if v.causality == "input"}
     parameters = {v.name: float(v.start) for v in description.modelVariables
                   if v.causality == "parameter"}
-    slave = FMU2Slave(guid=description.guid, unzipDirectory=str(directory),
-                      modelIdentifier=description.coSimulation.modelIdentifier,
-                      instanceName="dependencies")
-    slave.instantiate()
     slave.setupExperiment(startTime=0.0)
     slave.enterInitializationMode()
     slave.exitInitializationMode()

@@ -86,17 +86,24 @@ def test_fresh_fmpy_processes_exit_cleanly_fmi3(fmus3):
 # --------------------------------------------------------------------------
 # a native C host
 
-@pytest.fixture(scope="module")
-def native_host(tmp_path_factory):
+def build_host(name, folder):
+    """The C host ``tests/<name>.c`` compiled into ``folder`` (warnings are errors);
+    skips without a C compiler."""
     cc = compiler()
     if cc is None:
-        pytest.skip("no C compiler (cc or gcc) to build the native test host")
+        pytest.skip(f"no C compiler (cc or gcc) to build the test host {name}")
     import fmpy
-    executable = tmp_path_factory.mktemp("host") / "native_host"
-    subprocess.run([cc, "-std=c11", "-Wall", "-I", str(pathlib.Path(fmpy.__file__).parent / "c-code"),
-                    str(ROOT / "tests" / "native_host.c"), "-o", str(executable), "-ldl"],
+    executable = folder / name
+    subprocess.run([cc, "-std=c11", "-g", "-Wall", "-Wextra", "-Werror", "-I",
+                    str(pathlib.Path(fmpy.__file__).parent / "c-code"),
+                    str(ROOT / "tests" / f"{name}.c"), "-o", str(executable), "-ldl", "-lm"],
                    check=True)
     return executable
+
+
+@pytest.fixture(scope="module")
+def native_host(tmp_path_factory):
+    return build_host("native_host", tmp_path_factory.mktemp("host"))
 
 
 @pytest.fixture(scope="module")

@@ -22,56 +22,16 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+#include "states.h"      /* FMI 2.0's states and where each call is allowed, as the
+                            project's native library checks them */
 #include "variables.h"   /* written by build_fmu.py: VR_<name>, N_VARIABLES, START_VALUES, GUID */
 
-/* FMI 2.0's co-simulation states, a bit each: every entry states where it may
- * be called as one mask (the table below), as the Reference FMUs do. */
-typedef enum {
-    INSTANTIATED = 1 << 0, INITIALIZING = 1 << 1, RUNNING = 1 << 2, /* stepComplete */
-    STEP_FAILED = 1 << 3,  /* a step refused for a non-finite input: no retry helps */
-    TERMINATED = 1 << 4, FAILED = 1 << 5 /* initialization refused the parameters */
-} Phase;
-
-#define ANY (INSTANTIATED | INITIALIZING | RUNNING | STEP_FAILED | TERMINATED | FAILED)
-#define READABLE (INITIALIZING | RUNNING | STEP_FAILED | TERMINATED | FAILED)
-#define WRITABLE (INSTANTIATED | INITIALIZING | RUNNING)
-#define STEPPED (RUNNING | STEP_FAILED | TERMINATED)
-#define MASK_fmi2SetDebugLogging ANY
-#define MASK_fmi2SetupExperiment INSTANTIATED
-#define MASK_fmi2EnterInitializationMode INSTANTIATED
-#define MASK_fmi2ExitInitializationMode INITIALIZING
-#define MASK_fmi2Terminate (RUNNING | STEP_FAILED | FAILED)
-#define MASK_fmi2Reset ANY
-#define MASK_fmi2GetReal READABLE
-#define MASK_fmi2GetInteger READABLE
-#define MASK_fmi2GetBoolean READABLE
-#define MASK_fmi2GetString READABLE
-#define MASK_fmi2SetReal WRITABLE
-#define MASK_fmi2SetInteger WRITABLE
-#define MASK_fmi2SetBoolean WRITABLE
-#define MASK_fmi2SetString WRITABLE
-#define MASK_fmi2GetFMUstate ANY
-#define MASK_fmi2SetFMUstate ANY
-#define MASK_fmi2FreeFMUstate ANY
-#define MASK_fmi2SerializedFMUstateSize ANY
-#define MASK_fmi2SerializeFMUstate ANY
-#define MASK_fmi2DeSerializeFMUstate ANY
-#define MASK_fmi2GetDirectionalDerivative READABLE
-#define MASK_fmi2SetRealInputDerivatives WRITABLE
-#define MASK_fmi2GetRealOutputDerivatives (STEPPED | FAILED)
-#define MASK_fmi2DoStep RUNNING
-#define MASK_fmi2CancelStep 0
-#define MASK_fmi2GetStatus STEPPED
-#define MASK_fmi2GetRealStatus STEPPED
-#define MASK_fmi2GetIntegerStatus STEPPED
-#define MASK_fmi2GetBooleanStatus STEPPED
-#define MASK_fmi2GetStringStatus STEPPED
 
 typedef struct {
     fmi2CallbackFunctions callbacks;
     char *name;
     int logging;
-    Phase phase;
+    int phase;              /* one STATE_* */
     double values[N_VARIABLES];
     double step_size;       /* of the first doStep; 0 before it */
     double time;            /* the last communication point reached */
@@ -92,29 +52,13 @@ static void log_message(Instance *instance, fmi2Status status, const char *categ
                                    status, category, text);
 }
 
-static const char *phase_name(int phase) {
-    switch (phase) {
-    case INSTANTIATED: return "Instantiated";
-    case INITIALIZING: return "InitializationMode";
-    case RUNNING: return "StepComplete";
-    case STEP_FAILED: return "StepFailed";
-    case TERMINATED: return "Terminated";
-    case FAILED: return "Error";
-    default: return "?";
-    }
-}
-
-/* 1 when the instance is in one of ``allowed`` phases; else 0 after one logged line. */
-static int allowed(Instance *instance, int allowed_phases, const char *call) {
-    if (instance->phase & allowed_phases) return 1;
-    char where[160] = "";
-    for (int phase = INSTANTIATED; phase & ANY; phase <<= 1) {
-        if (!(phase & allowed_phases)) continue;
-        if (where[0]) strncat(where, ", ", sizeof where - strlen(where) - 1);
-        strncat(where, phase_name(phase), sizeof where - strlen(where) - 1);
-    }
+/* 1 when the instance is in one of the ``allowed_states``; else 0 after one logged line. */
+static int allowed(Instance *instance, int allowed_states, const char *call) {
+    if (instance->phase & allowed_states) return 1;
+    char where[160];
+    state_names(allowed_states, where, sizeof where);
     log_message(instance, fmi2Error, "logStatusError", "%s is not allowed in state %s; it is "
-                "allowed in: %s", call, phase_name(instance->phase), where[0] ? where : "no state");
+                "allowed in: %s", call, state_name(instance->phase), where);
     return 0;
 }
 
@@ -215,7 +159,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     instance->name = strdup(name ? name : "");
     instance->logging = logging;
     memcpy(instance->values, START_VALUES, sizeof instance->values);
-    instance->phase = INSTANTIATED;
+    instance->phase = STATE_INSTANTIATED;
     return instance;
 }
 
@@ -241,31 +185,31 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined, f
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     BEGIN(c, fmi2EnterInitializationMode);
-    instance->phase = INITIALIZING;
+    instance->phase = STATE_INITIALIZATION;
     return fmi2OK;
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     BEGIN(c, fmi2ExitInitializationMode);
     if (invalid_parameters(instance)) {
-        instance->phase = FAILED;
+        instance->phase = STATE_ERROR;
         return fmi2Error;
     }
     update_outputs(instance);
-    instance->phase = RUNNING;
+    instance->phase = STATE_STEP_COMPLETE;
     return fmi2OK;
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
     BEGIN(c, fmi2Terminate);
-    instance->phase = TERMINATED;
+    instance->phase = STATE_TERMINATED;
     return fmi2OK;
 }
 
 fmi2Status fmi2Reset(fmi2Component c) {
     BEGIN(c, fmi2Reset);
     memcpy(instance->values, START_VALUES, sizeof instance->values);
-    instance->phase = INSTANTIATED;
+    instance->phase = STATE_INSTANTIATED;
     instance->step_size = 0.0;
     instance->time = 0.0;
     instance->bad_input = 0;
@@ -302,7 +246,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     BEGIN(c, fmi2SetReal);
     if (check_references(instance, vr, n, value, "fmi2SetReal")) return fmi2Error;
     for (size_t i = 0; i < n; ++i) {
-        if (is_output(vr[i]) || (is_parameter(vr[i]) && instance->phase == RUNNING)) {
+        if (is_output(vr[i]) || (is_parameter(vr[i]) && instance->phase == STATE_STEP_COMPLETE)) {
             log_message(instance, fmi2Error, "logStatusError",
                         "fmi2SetReal: value reference %u is %s", (unsigned)vr[i],
                         is_output(vr[i]) ? "an output" : "a fixed parameter, set after "
@@ -311,7 +255,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
         }
     }
     for (size_t i = 0; i < n; ++i) instance->values[vr[i]] = value[i];
-    if (instance->phase == RUNNING) update_outputs(instance);   /* direct feedthrough */
+    if (instance->phase == STATE_STEP_COMPLETE) update_outputs(instance);   /* direct feedthrough */
     return fmi2OK;
 }
 
@@ -405,7 +349,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real time, fmi2Real step, fmi2Boolean
     if (instance->bad_input) {
         log_message(instance, fmi2Discard, "logStatusDiscard",
                     "doStep at t = %.17g s refused: an input is not finite", time);
-        instance->phase = STEP_FAILED;
+        instance->phase = STATE_STEP_FAILED;
         return fmi2Discard;
     }
     instance->time = time + step;
@@ -439,7 +383,7 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind kind, fmi2
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind kind, fmi2Boolean *value) {
     BEGIN(c, fmi2GetBooleanStatus);
     if (kind != fmi2Terminated || !value) return no_status(instance, "fmi2GetBooleanStatus");
-    *value = instance->phase & (STEP_FAILED | FAILED) ? fmi2True : fmi2False;
+    *value = instance->phase & (STATE_STEP_FAILED | STATE_ERROR) ? fmi2True : fmi2False;
     return fmi2OK;
 }
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind kind, fmi2String *value) {

@@ -18,46 +18,8 @@ static void log_fmi2(Slave *slave, int status, const char *category, const char 
                                (fmi2Status)status, category, message);
 }
 
-/* Where each entry may be called: FMI 2.0's co-simulation state machine
- * (section 4.2.4), with Terminate also taken after an Error (it only ends the
- * instance, and hosts call it whatever happened). This FMU never runs a step
- * asynchronously, so it has no StepInProgress or StepCanceled state. */
-#define READABLE (STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED | \
-                  STATE_TERMINATED | STATE_ERROR)
-#define WRITABLE (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE)
-#define STEPPED (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED)
-#define MASK_fmi2SetDebugLogging STATES_ALL
-#define MASK_fmi2SetupExperiment STATE_INSTANTIATED
-#define MASK_fmi2EnterInitializationMode STATE_INSTANTIATED
-#define MASK_fmi2ExitInitializationMode STATE_INITIALIZATION
-#define MASK_fmi2Terminate (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_ERROR)
-#define MASK_fmi2Reset STATES_ALL
-#define MASK_fmi2GetReal READABLE
-#define MASK_fmi2GetInteger READABLE
-#define MASK_fmi2GetBoolean READABLE
-#define MASK_fmi2GetString READABLE
-#define MASK_fmi2SetReal WRITABLE
-#define MASK_fmi2SetInteger WRITABLE
-#define MASK_fmi2SetBoolean WRITABLE
-#define MASK_fmi2SetString WRITABLE
-#define MASK_fmi2GetFMUstate STATES_ALL
-#define MASK_fmi2SetFMUstate STATES_ALL
-#define MASK_fmi2FreeFMUstate STATES_ALL
-#define MASK_fmi2SerializedFMUstateSize STATES_ALL
-#define MASK_fmi2SerializeFMUstate STATES_ALL
-#define MASK_fmi2DeSerializeFMUstate STATES_ALL
-#define MASK_fmi2GetDirectionalDerivative READABLE
-#define MASK_fmi2SetRealInputDerivatives WRITABLE
-#define MASK_fmi2GetRealOutputDerivatives (STEPPED | STATE_ERROR)
-#define MASK_fmi2DoStep STATE_STEP_COMPLETE
-#define MASK_fmi2CancelStep 0
-#define MASK_fmi2GetStatus STEPPED
-#define MASK_fmi2GetRealStatus STEPPED
-#define MASK_fmi2GetIntegerStatus STEPPED
-#define MASK_fmi2GetBooleanStatus STEPPED
-#define MASK_fmi2GetStringStatus STEPPED
-
-/* The instance of ``c`` as ``slave``, in a state where ``function`` may be called. */
+/* The instance of ``c`` as ``slave``, in a state where ``function`` may be
+ * called (its MASK_ in states.h: FMI 2.0's table). */
 #define BEGIN(c, function)                                           \
     Slave *slave = (Slave *)(c);                                     \
     if (slave == NULL) return fmi2Error;                             \

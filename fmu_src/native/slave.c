@@ -38,32 +38,15 @@ void slave_log(Slave *slave, int status, const char *format, ...)
     }
 }
 
-static const char *state_name(int state)
-{
-    switch (state) {
-    case STATE_INSTANTIATED: return "Instantiated";
-    case STATE_INITIALIZATION: return "InitializationMode";
-    case STATE_STEP_COMPLETE: return "StepComplete";
-    case STATE_STEP_FAILED: return "StepFailed";
-    case STATE_TERMINATED: return "Terminated";
-    case STATE_ERROR: return "Error";
-    default: return "?";
-    }
-}
-
 int slave_allowed(Slave *slave, int allowed, const char *function)
 {
     if (slave->state & allowed) return 1;
-    char where[160] = "";
-    for (int state = STATE_INSTANTIATED; state & STATES_ALL; state <<= 1) {
-        if (!(state & allowed)) continue;
-        if (where[0] != '\0') strncat(where, ", ", sizeof(where) - strlen(where) - 1);
-        strncat(where, state_name(state), sizeof(where) - strlen(where) - 1);
-    }
+    char where[160];
+    state_names(allowed, where, sizeof(where));
     slave_log(slave, STATUS_ERROR, "uvwaves: %s is not allowed in state %s%s%s%s; it is "
               "allowed in: %s", function, state_name(slave->state),
               slave->cause[0] != '\0' ? " (" : "", slave->cause,
-              slave->cause[0] != '\0' ? ")" : "", where[0] != '\0' ? where : "no state");
+              slave->cause[0] != '\0' ? ")" : "", where);
     return 0;
 }
 

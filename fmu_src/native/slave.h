@@ -17,24 +17,11 @@
 #include <stdint.h>
 
 #include "python_api.h"
+#include "states.h"   /* the instance's place in FMI's state machine, checked by slave_allowed() */
 
 enum { STATUS_OK = 0, STATUS_WARNING = 1, STATUS_DISCARD = 2, STATUS_ERROR = 3,
        STATUS_FATAL = 4 };
 
-/* The instance's place in FMI's co-simulation state machine, a bit each, so
- * that every entry point of an adapter states where it may be called as one
- * mask (its table: fmi2.c, fmi3.c) and slave_allowed() checks it. */
-enum {
-    STATE_INSTANTIATED = 1 << 0,
-    STATE_INITIALIZATION = 1 << 1,
-    STATE_STEP_COMPLETE = 1 << 2,  /* FMI 3.0: Step Mode */
-    STATE_STEP_FAILED = 1 << 3,    /* a doStep was refused and the instance cannot go on
-                                      (FMI 3.0: Step Discarded) */
-    STATE_TERMINATED = 1 << 4,
-    STATE_ERROR = 1 << 5,          /* initialization failed or the model's state is lost */
-};
-#define STATES_ALL (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | \
-                    STATE_STEP_FAILED | STATE_TERMINATED | STATE_ERROR)
 
 typedef struct Slave Slave;
 

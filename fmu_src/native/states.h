@@ -1,0 +1,88 @@
+/* FMI's co-simulation states, a bit each, so that every entry point states
+ * where it may be called as one mask, and the table of those masks for FMI 2.0
+ * (section 4.2.4) that the native library (fmi2.c) and the C FMUs share; FMI
+ * 3.0's is in fmi3.c. These FMUs never run a step asynchronously, so they
+ * have no StepInProgress or StepCanceled state; fmi2Terminate is also taken
+ * in the Error state (it only ends the instance, and hosts call it whatever
+ * happened). Header only: a C FMU includes it without the library.
+ */
+#ifndef UVWAVES_STATES_H
+#define UVWAVES_STATES_H
+
+#include <stddef.h>
+#include <string.h>
+
+enum {
+    STATE_INSTANTIATED = 1 << 0,
+    STATE_INITIALIZATION = 1 << 1,
+    STATE_STEP_COMPLETE = 1 << 2,  /* FMI 3.0: Step Mode */
+    STATE_STEP_FAILED = 1 << 3,    /* a doStep was refused and the instance cannot go on
+                                      (FMI 3.0: Step Discarded) */
+    STATE_TERMINATED = 1 << 4,
+    STATE_ERROR = 1 << 5,          /* initialization failed or the model's state is lost */
+};
+#define STATES_ALL (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | \
+                    STATE_STEP_FAILED | STATE_TERMINATED | STATE_ERROR)
+
+#define FMI2_READABLE (STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED | \
+                       STATE_TERMINATED | STATE_ERROR)
+#define FMI2_WRITABLE (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE)
+#define FMI2_STEPPED (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED)
+#define MASK_fmi2SetDebugLogging STATES_ALL
+#define MASK_fmi2SetupExperiment STATE_INSTANTIATED
+#define MASK_fmi2EnterInitializationMode STATE_INSTANTIATED
+#define MASK_fmi2ExitInitializationMode STATE_INITIALIZATION
+#define MASK_fmi2Terminate (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_ERROR)
+#define MASK_fmi2Reset STATES_ALL
+#define MASK_fmi2GetReal FMI2_READABLE
+#define MASK_fmi2GetInteger FMI2_READABLE
+#define MASK_fmi2GetBoolean FMI2_READABLE
+#define MASK_fmi2GetString FMI2_READABLE
+#define MASK_fmi2SetReal FMI2_WRITABLE
+#define MASK_fmi2SetInteger FMI2_WRITABLE
+#define MASK_fmi2SetBoolean FMI2_WRITABLE
+#define MASK_fmi2SetString FMI2_WRITABLE
+#define MASK_fmi2GetFMUstate STATES_ALL
+#define MASK_fmi2SetFMUstate STATES_ALL
+#define MASK_fmi2FreeFMUstate STATES_ALL
+#define MASK_fmi2SerializedFMUstateSize STATES_ALL
+#define MASK_fmi2SerializeFMUstate STATES_ALL
+#define MASK_fmi2DeSerializeFMUstate STATES_ALL
+#define MASK_fmi2GetDirectionalDerivative FMI2_READABLE
+#define MASK_fmi2SetRealInputDerivatives FMI2_WRITABLE
+#define MASK_fmi2GetRealOutputDerivatives (FMI2_STEPPED | STATE_ERROR)
+#define MASK_fmi2DoStep STATE_STEP_COMPLETE
+#define MASK_fmi2CancelStep 0
+#define MASK_fmi2GetStatus FMI2_STEPPED
+#define MASK_fmi2GetRealStatus FMI2_STEPPED
+#define MASK_fmi2GetIntegerStatus FMI2_STEPPED
+#define MASK_fmi2GetBooleanStatus FMI2_STEPPED
+#define MASK_fmi2GetStringStatus FMI2_STEPPED
+
+static inline const char *state_name(int state)
+{
+    switch (state) {
+    case STATE_INSTANTIATED: return "Instantiated";
+    case STATE_INITIALIZATION: return "InitializationMode";
+    case STATE_STEP_COMPLETE: return "StepComplete";
+    case STATE_STEP_FAILED: return "StepFailed";
+    case STATE_TERMINATED: return "Terminated";
+    case STATE_ERROR: return "Error";
+    default: return "?";
+    }
+}
+
+/* The names of the states of ``mask``, comma separated, into ``text`` ("no
+ * state" for none): the "allowed in" of a refused call's message. */
+static inline void state_names(int mask, char *text, size_t size)
+{
+    text[0] = '\0';
+    for (int state = STATE_INSTANTIATED; state & STATES_ALL; state <<= 1) {
+        if (!(state & mask)) continue;
+        if (text[0] != '\0') strncat(text, ", ", size - strlen(text) - 1);
+        strncat(text, state_name(state), size - strlen(text) - 1);
+    }
+    if (text[0] == '\0') strncat(text, "no state", size - 1);
+}
+
+#endif
