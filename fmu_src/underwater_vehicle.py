@@ -75,6 +75,7 @@ class UnderwaterVehicle(AdapterSlave):
     def _make_seaway(self):
         model = require_choice("wave_model", int(self.wave_model), (CALM, REGULAR,
                                                                      PIERSON_MOSKOWITZ, JONSWAP))
+        require_positive("g", self.g)   # before the seaway, which needs it
         depth = require_nonnegative("water_depth", self.water_depth)
         depth = math.inf if depth == 0.0 else depth
         common = dict(water_depth=depth, gravity=self.g)

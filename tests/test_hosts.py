@@ -308,3 +308,86 @@ def test_omsimulator_python_api_loads_the_exported_ssp(fmus, tmp_path):
     ours = run_scenario(scenario, tmp_path / "ours", fmu_dir, plot=False)
     assert found["time"] == pytest.approx(60.0)
     assert found["z"] == pytest.approx(float(ours.results()[0]["plant.z"][-1]), abs=1e-6)
+
+
+_EXTREMES = """
+    import json, math, resource, sys, time
+    from fmpy import read_model_description
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+    directory = sys.argv[1]
+    description = read_model_description(directory)
+    outputs = [v.valueReference for v in description.modelVariables if v.causality == "output"]
+    messages = []
+    callbacks = fmi2CallbackFunctions(
+        logger=fmi2CallbackLoggerTYPE(lambda e, n, s, c, m: messages.append((s, m.decode()))),
+        allocateMemory=fmi2CallbackAllocateMemoryTYPE(), freeMemory=fmi2CallbackFreeMemoryTYPE())
+    reals = [0.0, -1.0, 1e-300, 1e300, -1e300, math.nan, math.inf, -math.inf, 1e-9, 1e9]
+    integers = [0, -1, 1, 3, 64, 65, 2**31 - 1, -2**31]
+    found = []
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    for variable in description.modelVariables:
+        if variable.causality not in ("parameter", "input"):
+            continue
+        for value in integers if variable.type == "Integer" else reals:
+            messages.clear()
+            slave = FMU2Slave(guid=description.guid, unzipDirectory=directory,
+                              modelIdentifier=description.coSimulation.modelIdentifier,
+                              instanceName="extremes")
+            slave.instantiate(callbacks=callbacks)
+            start = time.perf_counter()
+            case = {"name": variable.name, "value": repr(value), "init": 0, "steps": 0,
+                    "refused": 0, "nonfinite_outputs": 0}
+            try:
+                slave.setupExperiment(startTime=0.0)
+                slave.enterInitializationMode()
+                setter = slave.setInteger if variable.type == "Integer" else slave.setReal
+                setter([variable.valueReference], [value])
+                slave.exitInitializationMode()
+            except FMICallException as error:
+                case["init"] = error.status
+            for k in range(20 if case["init"] == 0 else 0):
+                try:
+                    slave.doStep(k * 0.05, 0.05)
+                except FMICallException as error:
+                    case["refused"] = error.status
+                    break
+                case["steps"] += 1
+                values = slave.getReal(outputs)
+                case["nonfinite_outputs"] += sum(not math.isfinite(v) for v in values)
+            if case["init"] == 0:
+                slave.terminate()
+            slave.freeInstance()
+            case["seconds"] = time.perf_counter() - start
+            case["messages"] = [m for m in messages if m[0] > 0]
+            found.append(case)
+    print(json.dumps({"cases": found,
+                      "grown_kB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before}))
+"""
+
+
+def test_extreme_values_of_every_parameter_and_input_end_in_a_message(fmus, tmp_path):
+    """Every parameter and input of the plant set in turn to zero, -1, the
+    extremes of a double (tiny, huge, NaN, infinite) or of an Int32: each run
+    initializes and steps, or is refused (Error at initialization, Discard in a
+    step) with one message saying why; none takes over a second, none gives a
+    non-finite output from a step it accepted, and memory stays flat."""
+    directory = unzip(fmus["UnderwaterVehicle"], tmp_path / "plant")
+    outcome = fresh_python(_EXTREMES, directory, timeout=600)
+    cases = outcome["cases"]
+    assert len(cases) > 400 and outcome["grown_kB"] < 100_000
+    for case in cases:
+        assert case["seconds"] < 1.0 and case["nonfinite_outputs"] == 0, case
+        assert case["init"] in (0, 3) and case["refused"] in (0, 2), case
+        statuses = [status for status, _ in case["messages"]]
+        if case["init"] == 3:
+            assert statuses == [3] and "not allowed" in case["messages"][0][1], case
+        elif case["refused"]:
+            assert statuses == [2] and "refused" in case["messages"][0][1], case
+        else:
+            assert statuses == [] and case["steps"] == 20, case
+    refused = sum(case["init"] == 3 for case in cases)
+    print(f"{len(cases)} cases: {refused} refused at initialization, "
+          f"{sum(case['refused'] == 2 for case in cases)} in a step, the rest ran; "
+          f"slowest {max(case['seconds'] for case in cases):.3f} s")

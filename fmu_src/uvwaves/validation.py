@@ -7,7 +7,7 @@ scenario file or FMU parameter is diagnosed in one read.
 
 import math
 
-__all__ = ["require_finite", "require_positive", "require_nonnegative",
+__all__ = ["require_finite", "require_positive", "require_nonnegative", "require_within",
            "require_integer", "require_less", "require_choice"]
 
 
@@ -39,6 +39,14 @@ def require_nonnegative(name, value):
     number = require_finite(name, value)
     if number < 0.0:
         _fail(name, value, "must be >= 0")
+    return number
+
+
+def require_within(name, value, low, high, unit):
+    """Return ``float(value)``; require ``low <= value <= high`` [``unit``]."""
+    number = require_finite(name, value)
+    if not low <= number <= high:
+        _fail(name, value, f"must be from {low:g} to {high:g} {unit}")
     return number
 
 

@@ -31,9 +31,14 @@ import numpy as np
 from .ellipsoid import added_mass
 from .hull import EllipsoidHull
 from .validation import (require_choice, require_finite, require_nonnegative,
-                         require_positive)
+                         require_positive, require_within)
 
-__all__ = ["Vehicle", "VehicleParameters", "inertia_about_cb"]
+__all__ = ["Vehicle", "VehicleParameters", "inertia_about_cb", "HULL_SIZES"]
+
+#: Smallest and largest hull dimension (length, beam, draft) [m]: from a model
+#: in a tank to a submarine, with margins; beyond, the hull's integrals under-
+#: or overflow.
+HULL_SIZES = (1e-3, 1e3)
 
 
 def inertia_about_cb(inertia_cm, mass, center_of_mass):
@@ -205,8 +210,10 @@ class VehicleParameters:
     heave_fin_sign: int = 1
 
     def __post_init__(self):
-        for name in ("mass", "length", "beam", "draft", "rho", "r_sp"):
+        for name in ("mass", "rho", "r_sp"):
             require_positive(name, getattr(self, name))
+        for name in ("length", "beam", "draft"):   # Lamb's integrals stay finite
+            require_within(name, getattr(self, name), *HULL_SIZES, "m")
         for name in ("g", "cd0", "cd1", "roll_damping", "pitch_damping",
                      "yaw_damping", "fin_moment_limit"):
             require_nonnegative(name, getattr(self, name))

@@ -339,6 +339,7 @@ class Seaway:
             ``s`` of the cos-2s spreading [-], >= 0.
         """
         n_waves = require_integer("n_waves", n_waves, 1, MAX_WAVES)
+        gravity = require_positive("g", gravity)
         omega_min = require_positive("omega_min", omega_min)
         omega_max = require_positive("omega_max", omega_max)
         require_less("omega_min", omega_min, "omega_max", omega_max)
@@ -352,8 +353,17 @@ class Seaway:
         else:
             omega = np.linspace(omega_min, omega_max, n_waves)
             width = (omega_max - omega_min) / (n_waves - 1)
-        density = np.asarray(spectrum(omega), dtype=float)
-        amplitude = np.sqrt(2.0 * density * width)
+        with np.errstate(all="ignore"):
+            try:
+                density = np.asarray(spectrum(omega), dtype=float)
+            except OverflowError:
+                density = np.full(n_waves, math.inf)
+            amplitude = np.sqrt(2.0 * density * width)
+        if not np.all(np.isfinite(amplitude)):
+            where = float(omega[np.flatnonzero(~np.isfinite(amplitude))[0]])
+            raise ValueError(f"parameter 'omega_min' = {omega_min!r} is not allowed with "
+                             f"omega_max = {omega_max!r} and g = {gravity!r}: the spectrum or its "
+                             f"components are not finite at omega = {where:.6g} rad/s")
         rng = np.random.default_rng(seed)
         phase = rng.uniform(0.0, 2.0 * math.pi, n_waves)
         if spreading_exponent > 0.0:
