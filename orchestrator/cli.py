@@ -31,7 +31,7 @@ from tqdm import tqdm
 from .results import package_versions, write_csv, write_run_record
 from .scenario import ScenarioError
 
-#: The paper's three cases (Section IV and PHYSICS.md §3.1, §7.4).
+#: The paper's three cases (Section IV and docs/theory.rst §3.1, §7.4).
 PAPER_CASES = {
     "calm_water": "still water",
     "regular_wave": "one plane progressive wave, A = 0.7396 m, omega = 0.8603 rad/s (Fig. 7)",

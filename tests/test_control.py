@@ -12,7 +12,7 @@ from uvwaves.control import (DepthHeadingPD, depth_guidance, saturate,
 
 
 def zyx_matrix(phi, theta, psi):
-    """PHYSICS.md §0, written out."""
+    """docs/theory.rst §0, written out."""
     cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta),
                               math.sin(theta), math.cos(psi), math.sin(psi))
     return np.array([[cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st],

@@ -25,7 +25,7 @@ def test_exact_solution_satisfies_the_body_boundary_condition():
 
 
 def test_paper_case_first_harmonic_and_mean():
-    """PHYSICS.md §8.3: 26.26 N/m first harmonic in x and z, mean F_z = -1.092 N/m."""
+    """docs/theory.rst §8.3: 26.26 N/m first harmonic in x and z, mean F_z = -1.092 N/m."""
     case = PAPER_CASE
     harmonics = case.harmonics()
     exact_mean, exact_first = harmonics["exact"]
@@ -44,7 +44,7 @@ def test_paper_case_first_harmonic_and_mean():
 
 
 def test_time_series_agree_pointwise():
-    """|F(t)| of the two agrees to 5.7e-5 N/m (PHYSICS.md §8.3): the mean-force gap."""
+    """|F(t)| of the two agrees to 5.7e-5 N/m (docs/theory.rst §8.3): the mean-force gap."""
     times, exact, model = PAPER_CASE.time_series(n_periods=2, n_samples=101)
     gap = np.max(np.abs(np.linalg.norm(exact, axis=1) - np.linalg.norm(model, axis=1)))
     assert gap == pytest.approx(5.7e-5, rel=0.05)
@@ -64,7 +64,7 @@ def test_sweep_over_ka(ka):
 
 
 def test_published_mean_force_ratios():
-    """The PHYSICS.md §8.4 table."""
+    """The docs/theory.rst §8.4 table."""
     table = {0.001: 0.9999995, 0.01: 0.99995, 0.03: 0.9996, 0.1: 0.9950, 0.3: 0.9563,
              0.5: 0.8847, 1.0: 0.6287}
     for ka, ratio in table.items():

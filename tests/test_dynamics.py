@@ -36,7 +36,7 @@ def test_restoring_only_invariants():
 
 @pytest.mark.parametrize("heading", [0.0, 0.7])
 def test_single_wave_jacobi_integral(heading):
-    """PHYSICS.md §1.7: in the frame moving with the phase speed, E' is conserved."""
+    """docs/theory.rst §1.7: in the frame moving with the phase speed, E' is conserved."""
     jacobi, energy = verification.jacobi_drift(heading)
     assert jacobi < 1e-9
     assert energy > 1e-3  # the wave really drives the body
@@ -69,7 +69,7 @@ def test_neutral_body_follows_the_fluid_particle():
 
 def test_fixed_sphere_feels_froude_krylov_plus_added_mass():
     """Taylor's result: a sphere held in a non-uniform unsteady flow feels
-    (m + rho V/2) DV/Dt with m = rho V (PHYSICS.md §1.6), here from eq. (3)."""
+    (m + rho V/2) DV/Dt with m = rho V (docs/theory.rst §1.6), here from eq. (3)."""
     radius, rho = 0.3, 1025.0
     displaced = rho * 4 / 3 * math.pi * radius**3
     params = VehicleParameters(mass=displaced, length=2 * radius, beam=2 * radius,
@@ -146,7 +146,7 @@ def test_lift_and_drag_on_relative_velocity():
     drag = qs * (0.28 + 0.0056 * (alpha**2 + beta**2))
     assert -force @ relative / speed == pytest.approx(drag, rel=1e-12)
     assert model.lift_drag(np.zeros(3)).tolist() == [0.0, 0.0, 0.0]
-    # steady surge speed under 50 N thrust, PHYSICS.md §6.2: 2.340 m/s on frontal area
+    # steady surge speed under 50 N thrust, docs/theory.rst §6.2: 2.340 m/s on frontal area
     assert math.sqrt(2 * 50 / (1025 * params.lift_drag_area * 0.28)) == pytest.approx(2.340, abs=5e-4)
 
 
@@ -197,6 +197,6 @@ def test_buoyancy_choice():
     neutral = VehicleModel.from_parameters(VehicleParameters())
     literal = VehicleModel.from_parameters(VehicleParameters(neutral_buoyancy=False))
     assert neutral.net_weight == 0.0
-    # PHYSICS.md §1.4: (88.7 kg - rho V) g, "17.3 N" there
+    # docs/theory.rst §1.4: (88.7 kg - rho V) g, "17.3 N" there
     assert literal.net_weight == pytest.approx((88.7 - 1025 * 0.0848230) * 9.81, rel=1e-5)
     assert literal.net_weight == pytest.approx(17.3, abs=0.1)

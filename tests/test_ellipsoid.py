@@ -1,4 +1,4 @@
-"""Ellipsoid mass properties against Lamb's closed forms and PHYSICS.md §4-5."""
+"""Ellipsoid mass properties against Lamb's closed forms and docs/theory.rst §4-5."""
 
 import math
 
@@ -99,7 +99,7 @@ def test_prolate_spheroid_closed_form(ratio):
     (2.0, (0.2100, 0.7042, 0.2394), (0.209, 0.702, 0.240)),
     (9.97, (0.0208, 0.9601, 0.8830), (0.021, 0.960, 0.883))])
 def test_prolate_spheroid_against_lambs_1918_table(ratio, computed, table):
-    """PHYSICS.md §4.3: k1, k2, k' to four figures, and Lamb's printed table to its three."""
+    """docs/theory.rst §4.3: k1, k2, k' to four figures, and Lamb's printed table to its three."""
     a, b = 1.0, 1.0 / ratio
     displaced = RHO * 4 / 3 * math.pi * a * b * b
     diagonal = np.diag(added_mass(a, b, b, RHO))
@@ -113,7 +113,7 @@ def test_prolate_spheroid_against_lambs_1918_table(ratio, computed, table):
     (1025.0, (3.096, 90.09, 73.10, 0.007702, 12.86, 15.95)),
     (1045.7, (3.159, 91.91, 74.57, 0.007858, 13.12, 16.27))])
 def test_paper_vehicle_added_mass(rho, expected):
-    """PHYSICS.md §4.2, four significant figures."""
+    """docs/theory.rst §4.2, four significant figures."""
     matrix = added_mass(A, B, C, rho)
     np.testing.assert_allclose(np.diag(matrix), expected, rtol=6e-4)
     assert np.count_nonzero(matrix - np.diag(np.diag(matrix))) == 0
@@ -121,7 +121,7 @@ def test_paper_vehicle_added_mass(rho, expected):
 
 
 def test_paper_vehicle_rigid_body_mass():
-    """PHYSICS.md §5: J_cm, J_CB and the CM coupling terms of M_b."""
+    """docs/theory.rst §5: J_cm, J_CB and the CM coupling terms of M_b."""
     params = VehicleParameters()
     np.testing.assert_allclose(np.diag(uniform_inertia(88.7, A, B, C)), (0.7225, 18.14, 18.06), rtol=5e-4)
     model = VehicleModel.from_parameters(params)

@@ -25,7 +25,7 @@ def as_state12(s):
 
 
 def test_the_trim_is_the_published_one():
-    """Neutral: level at 2.3403 m/s; literal buoyancy: PHYSICS.md 7.2 (theta = 1.949 deg,
+    """Neutral: level at 2.3403 m/s; literal buoyancy: docs/theory.rst §7.2 (theta = 1.949 deg,
     tau_theta = -11.71 N m, u = 2.3266 m/s)."""
     assert PAPER.trim.state[6] == pytest.approx(2.3403, abs=1e-4)
     assert PAPER.trim.state[4] == pytest.approx(0.0, abs=1e-12)

@@ -10,7 +10,7 @@ import uvwaves.attitude
 import uvwaves.fastpath
 from uvwaves import DepthHeadingPD, Seaway, SimulationError, VehicleParameters, simulate
 
-REGULAR = Seaway.regular(0.7396, 0.8603)        # PHYSICS.md §3.1 single wave
+REGULAR = Seaway.regular(0.7396, 0.8603)        # docs/theory.rst §3.1 single wave
 NATURAL = Seaway.pierson_moskowitz(10.0, seed=0)
 
 
@@ -26,7 +26,7 @@ def test_still_water_reaches_depth_and_heading(runs):
     after15, after30 = result.time >= 15.0, result.time >= 30.0
     assert np.max(np.abs(result.z[after15] - 10.0)) < 0.5
     assert np.max(np.abs(np.degrees(result.psi[after30]) - 10.0)) < 0.5
-    # neutral buoyancy: no steady depth error, and the cruise speed of PHYSICS.md §6.2
+    # neutral buoyancy: no steady depth error, and the cruise speed of docs/theory.rst §6.2
     assert result.z[-1] == pytest.approx(10.0, abs=1e-3)
     assert result.u[-1] == pytest.approx(2.340, abs=0.005)
 
@@ -52,7 +52,7 @@ def test_regular_wave_oscillation_is_steady(runs):
 
 
 def test_published_sanity_runs_with_literal_buoyancy():
-    """PHYSICS.md §7.2, run with rho = 1025 and the 17.3 N net weight left in:
+    """docs/theory.rst §7.2, run with rho = 1025 and the 17.3 N net weight left in:
     still water z = 10.12 m, theta = 1.95 deg, tau_theta = -11.71 N m, u = 2.327 m/s;
     the single wave keeps z in [9.61, 10.62] m after 30 s."""
     literal = VehicleParameters(neutral_buoyancy=False)
@@ -68,16 +68,16 @@ def test_published_sanity_runs_with_literal_buoyancy():
 
 
 def test_printed_heave_sign_loses_control():
-    """PHYSICS.md §7.2: with -tau_theta/r_sp the pitch runs away (up to 73 deg)."""
+    """docs/theory.rst §7.2: with -tau_theta/r_sp the pitch runs away (up to 73 deg)."""
     result = simulate(VehicleParameters(heave_fin_sign=-1), duration=60.0, step=0.01,
                       check_surface=False)
     assert np.max(np.abs(np.degrees(result.theta))) > 60.0
 
 
 def test_open_loop_pitch_instability():
-    """PHYSICS.md §6.2: the Munk moment (379 N m/rad at cruise) beats the restoring
+    """docs/theory.rst §6.2: the Munk moment (379 N m/rad at cruise) beats the restoring
     moment (34.8 N m/rad), so with thrust and no fins the paper's start tips over
-    (PHYSICS.md reports -78 deg within 20 s; here -78 deg is passed at t = 5 s)."""
+    (docs/theory.rst reports -78 deg within 20 s; here -78 deg is passed at t = 5 s)."""
     result = simulate(inputs=(50.0, 0.0, 0.0), duration=20.0, step=0.01, check_surface=False)
     pitch = np.degrees(result.theta)
     assert pitch.min() < -60.0

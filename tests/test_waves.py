@@ -99,7 +99,7 @@ def test_plane_wave_matches_paper_eq5():
 
 
 def test_paper_single_wave_magnitudes():
-    """PHYSICS.md §3.1: |V_f| = 0.2992 m/s, |dV/dt| = 0.2574 m/s^2 at 10 m."""
+    """docs/theory.rst §3.1: |V_f| = 0.2992 m/s, |dV/dt| = 0.2574 m/s^2 at 10 m."""
     seaway = Seaway.regular(0.7396, 0.8603)
     point = np.array((0.0, 0.0, 10.0))
     assert np.linalg.norm(seaway.velocity(point, 0.3)) == pytest.approx(0.2992, rel=5e-4)
@@ -149,7 +149,7 @@ def test_pierson_moskowitz_moments_against_closed_forms(wind_speed):
     (5.0, 0.01777, 0.5332, 1.721), (10.0, 0.2843, 2.133, 0.8605),
     (15.0, 1.440, 4.799, 0.5737), (20.0, 4.550, 8.532, 0.4302)])
 def test_pierson_moskowitz_published_table(wind_speed, m0, hs, omega_p):
-    """PHYSICS.md §3 table (4 significant figures) and Stewart's 0.21 U^2/g."""
+    """docs/theory.rst §3 table (4 significant figures) and Stewart's 0.21 U^2/g."""
     assert PM_ALPHA * wind_speed**4 / (4 * PM_BETA * G**2) == pytest.approx(m0, rel=5e-4)
     assert pierson_moskowitz_significant_wave_height(wind_speed) == pytest.approx(hs, rel=5e-4)
     assert pierson_moskowitz_peak_frequency(wind_speed) == pytest.approx(omega_p, rel=1e-3)
@@ -177,7 +177,7 @@ def test_jonswap_peak_enhancement_keeps_the_variance():
 
 
 def test_paper_discretisation():
-    """PHYSICS.md §3.1: 15 components on [0.6, 2] at 10 m/s give Hs = 2.092 m."""
+    """docs/theory.rst §3.1: 15 components on [0.6, 2] at 10 m/s give Hs = 2.092 m."""
     seaway = Seaway.pierson_moskowitz(10.0)
     np.testing.assert_allclose(seaway.frequency, np.linspace(0.6, 2.0, 15))
     expected = [0.1006, 0.2311, 0.2988, 0.3048, 0.2803, 0.2462, 0.2122, 0.1817, 0.1557,

@@ -4,7 +4,7 @@
 Quaternions are scalar-first ``(q0, q1, q2, q3)``. Euler angles are the
 SNAME/Fossen ZYX set ``R = Rz(psi) Ry(theta) Rx(phi)``: roll ``phi``, pitch
 ``theta`` (positive nose up), yaw ``psi`` (from ``i1`` towards ``i2``), all
-in radians (PHYSICS.md §0). The dynamics integrate the quaternion; Euler
+in radians (docs/theory.rst §0). The dynamics integrate the quaternion; Euler
 angles are only for the controller and for output.
 """
 
@@ -72,7 +72,7 @@ def quaternion_derivative(quaternion, omega):
 
 @jitable
 def euler_rates(phi, theta, p, q, r):
-    """ZYX Euler-angle rates from body rates (PHYSICS.md §0).
+    """ZYX Euler-angle rates from body rates (docs/theory.rst §0).
 
     Returns ``(phi_dot, theta_dot, psi_dot)`` [rad/s]; singular at
     ``theta = +-90 deg``.

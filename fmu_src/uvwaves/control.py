@@ -1,6 +1,6 @@
 """Depth and heading control: look-ahead guidance, the PD law, the fin mapping.
 
-Paper eqs. (8) and (9), Table II, and PHYSICS.md §7. All functions are pure;
+Paper eqs. (8) and (9), Table II, and docs/theory.rst §7. All functions are pure;
 angles in radians, moments in N m, forces in N.
 """
 
@@ -73,7 +73,7 @@ def stern_plane_wrench(thrust, pitch_moment, yaw_moment, r_sp, moment_limit,
     ``f_c = (f_u, -tau_psi / r_sp, heave_sign * tau_theta / r_sp)`` together
     with the moment ``tau_c = (0, tau_theta, tau_psi)``. ``heave_sign = +1``
     is the sign consistent with ``tau = r x F`` for aft planes; the paper
-    prints ``-1`` (PHYSICS.md §7.2).
+    prints ``-1`` (docs/theory.rst §7.2).
 
     Returns
     -------

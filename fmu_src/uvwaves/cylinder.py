@@ -2,7 +2,7 @@
 
 A circular cylinder of radius ``a`` with its axis along ``i2`` is held fixed
 with its centre at depth ``h`` in a deep-water plane progressive wave. Two
-forces per unit length are compared (PHYSICS.md §8):
+forces per unit length are compared (docs/theory.rst §8):
 
 * the **exact** potential-flow force: the incident complex potential
   ``f(zeta, t) = -i (A omega/k) exp(i(k zeta - omega t + eps))`` with

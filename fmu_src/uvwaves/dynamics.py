@@ -4,7 +4,7 @@ The state vector is ``s = (X, q, nu)`` with 13 entries: inertial position
 ``X = (x, y, z)`` [m] (z down), the body-to-inertial unit quaternion
 ``q = (q0, q1, q2, q3)`` and the body velocity ``nu = (u, v, w, p, q, r)``
 [m/s, rad/s] of the CB. The dynamics integrate ``nu`` in the inertial form
-of eq. (3) (PHYSICS.md §1.3)::
+of eq. (3) (docs/theory.rst §1.3)::
 
     (M_f + M_b) nu_dot = (M_f + Mbar) (vf_dot; 0)
                          - [[hat(w) + Phi, 0], [hat(v_r), hat(w)]] (M_f + Mbar) nu_r
@@ -99,7 +99,7 @@ class VehicleModel:
         Weight minus buoyancy [N], acting along ``i3`` (0 when neutral).
     rho, reference_area, cd0, cd1, cl_alpha : float
         Density [kg/m^3], area [m^2] and per-radian coefficients of the
-        quasi-steady lift and drag on the relative velocity (PHYSICS.md §6).
+        quasi-steady lift and drag on the relative velocity (docs/theory.rst §6).
     damping : array_like, shape (3,)
         Linear rotational damping ``tau_d = -damping * omega`` [N m s].
     r_sp, fin_moment_limit, heave_fin_sign : float
@@ -227,7 +227,7 @@ class VehicleModel:
 
     # ------------------------------------------------------------------
     def lift_drag(self, relative_velocity):
-        """Quasi-steady lift, side force and drag [N] on ``v_r`` (PHYSICS.md §6.1)."""
+        """Quasi-steady lift, side force and drag [N] on ``v_r`` (docs/theory.rst §6.1)."""
         u_r, v_r, w_r = relative_velocity
         speed_sq = u_r * u_r + v_r * v_r + w_r * w_r
         if speed_sq == 0.0:

@@ -2,7 +2,7 @@
 
 Body axes are fore, starboard, down with the origin at the centre of
 buoyancy (the ellipsoid centre); the semi-axes ``a``, ``b``, ``c`` [m] lie
-along ``b1``, ``b2``, ``b3`` (PHYSICS.md §4). The Table I vehicle has
+along ``b1``, ``b2``, ``b3`` (docs/theory.rst §4). The Table I vehicle has
 ``a = L/2 = 1.0``, ``b = B/2 = 0.135`` and ``c = D/2 = 0.15`` m.
 """
 

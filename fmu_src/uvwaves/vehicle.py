@@ -5,22 +5,22 @@
 lift/drag and damping coefficients and the stern planes.
 :class:`VehicleParameters` is the paper's ellipsoid by its Table I numbers,
 with the paper's values as defaults; ``VehicleParameters().vehicle()`` is
-its :class:`Vehicle`. Where the paper is silent (PHYSICS.md §9)
+its :class:`Vehicle`. Where the paper is silent (docs/theory.rst §9)
 the choice is a documented field rather than a hidden constant:
 
 * ``reference_area`` - lift/drag reference area; ``None`` is the frontal
-  area ``pi b c`` (PHYSICS.md §6.2, cruise speed 2.34 m/s at 50 N);
+  area ``pi b c`` (docs/theory.rst §6.2, cruise speed 2.34 m/s at 50 N);
 * ``coefficient_angle_unit`` - ``"rad"``: ``cd1`` per rad^2 and ``cl_alpha``
-  per rad (PHYSICS.md §6.1); ``"deg"`` reads them per degree;
+  per rad (docs/theory.rst §6.1); ``"deg"`` reads them per degree;
 * ``neutral_buoyancy`` - ``True``: buoyancy equals weight, so gravity and
-  buoyancy only make the restoring moment (PHYSICS.md §1.4); ``False``:
+  buoyancy only make the restoring moment (docs/theory.rst §1.4); ``False``:
   buoyancy is ``rho V g`` of the ellipsoid;
 * ``inertia_reference`` - ``"cm"``: uniform-ellipsoid inertia about the
-  CM, shifted to the CB by the parallel-axis theorem (PHYSICS.md §5);
+  CM, shifted to the CB by the parallel-axis theorem (docs/theory.rst §5);
   ``"cb"``: the uniform values taken about the CB;
 * ``heave_fin_sign`` - ``+1``: heave fin force ``+tau_theta/r_sp``, the
   sign consistent with stern planes aft of the CB; ``-1``: the sign as
-  printed in eq. (9) (PHYSICS.md §7.2).
+  printed in eq. (9) (docs/theory.rst §7.2).
 """
 
 import dataclasses
@@ -264,7 +264,7 @@ class VehicleParameters:
             inertia = inertia_about_cb(inertia, self.mass, r_cm)
         per_radian = 1.0 if self.coefficient_angle_unit == "rad" else 180.0 / math.pi
         # The paper's Mbar holds m (= rho V for its neutrally buoyant vehicle),
-        # also when the literal buoyancy rho V g is chosen (PHYSICS.md section 1.4).
+        # also when the literal buoyancy rho V g is chosen (docs/theory.rst §1.4).
         return Vehicle(
             name=name, hull=hull, mass=self.mass, center_of_mass=r_cm, inertia=inertia,
             added_mass=added_mass(a, b, c, self.rho), displaced_mass=self.mass,

@@ -1,6 +1,6 @@
 """Checks of the model against theory, returning the measured figures.
 
-Each function runs one check from PHYSICS.md and returns what it measured
+Each function runs one check from docs/theory.rst and returns what it measured
 (relative drifts, errors, ratios), so that the test suite can assert
 tolerances and ``uvwaves verify`` can print the numbers a user may quote.
 
@@ -59,7 +59,7 @@ def restoring_potential(parameters, state):
 
 
 def jacobi_integral(parameters, model, seaway, state, t):
-    """Wave-frame Jacobi integral of a single plane wave (PHYSICS.md §1.7) [J]."""
+    """Wave-frame Jacobi integral of a single plane wave (docs/theory.rst §1.7) [J]."""
     heading = seaway.heading[0]
     celerity = seaway.frequency[0] / seaway.wavenumber[0] * np.array(
         (math.cos(heading), math.sin(heading), 0.0))

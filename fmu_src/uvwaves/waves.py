@@ -1,6 +1,6 @@
 """Linear ocean waves: plane progressive waves, their superposition, spectra.
 
-Conventions (PHYSICS.md §0, §2): inertial axes are NED-like with ``z``
+Conventions (docs/theory.rst §0, §2): inertial axes are NED-like with ``z``
 pointing **down**, so ``z`` is depth below the mean free surface. A wave
 component ``i`` has amplitude ``A_i`` [m], angular frequency ``omega_i``
 [rad/s], wavenumber ``k_i`` [rad/m], phase ``epsilon_i`` [rad] and heading
@@ -17,7 +17,7 @@ heading:
 The free-surface elevation ``eta = A cos theta`` is positive **up** (the
 surface lies at ``z = -eta``). Finite water depth ``h`` (bottom at
 ``z = +h``) uses the tanh dispersion relation and cosh kinematics
-(PHYSICS.md §2.3).
+(docs/theory.rst §2.3).
 
 The :class:`Seaway` evaluates the sum over components with one vectorised
 pass per call; :meth:`Seaway.kinematics` returns velocity, velocity gradient
@@ -39,7 +39,7 @@ __all__ = [
     "wavenumber", "Seaway", "MAX_WAVES", "POSITION_RANGE",
 ]
 
-#: Standard gravity used throughout [m/s^2] (PHYSICS.md uses 9.81).
+#: Standard gravity used throughout [m/s^2] (docs/theory.rst uses 9.81).
 GRAVITY = 9.81
 #: Phillips constant of the Pierson-Moskowitz spectrum, eq. (6) [-].
 PM_ALPHA = 8.1e-3
