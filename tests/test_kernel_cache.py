@@ -3,6 +3,7 @@
 import json
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 
@@ -12,16 +13,16 @@ from uvwaves.fastpath import COMPILED
 
 pytestmark = pytest.mark.skipif(not COMPILED, reason="numba is not installed")
 
-# Compile (or load) the kernels in a fresh process and report numba's cache
-# statistics and a trajectory computed with them.
+# Compile (or load) the plant FMU's kernels in a fresh process and report
+# numba's cache statistics and a trajectory computed with them.
 _PROBE = """
 import json, warnings
 warnings.simplefilter("default")
 import numpy as np
 import uvwaves
 from uvwaves import fastpath
-fastpath.ensure_compiled()
-kernels = [fastpath._step, fastpath._advance, fastpath._look, fastpath._derivative]
+fastpath.ensure_compiled("plant")
+kernels = [fastpath._step, fastpath._advance, fastpath._look]
 hits = sum(sum(k.stats.cache_hits.values()) for k in kernels)
 misses = sum(sum(k.stats.cache_misses.values()) for k in kernels)
 plant = fastpath.FastPlant(uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters()),
@@ -46,17 +47,31 @@ def cache_files(cache, suffix):
     return sorted(pathlib.Path(cache).glob(f"kernels/uvwaves.fastpath-*/*{suffix}"))
 
 
-def test_second_process_loads_the_kernels(tmp_path):
-    first, _ = probe(tmp_path)
-    second, _ = probe(tmp_path)
+@pytest.fixture(scope="module")
+def filled(tmp_path_factory):
+    """A cache the first process filled (compiling costs ~15 s: done once), and
+    what that process computed; tests work on copies."""
+    cache = tmp_path_factory.mktemp("filled")
+    first, _ = probe(cache)
+    return cache, first
+
+
+def copy_of(filled, tmp_path):
+    shutil.copytree(filled[0], tmp_path, dirs_exist_ok=True)
+    return tmp_path
+
+
+def test_second_process_loads_the_kernels(filled, tmp_path):
+    cache, first = copy_of(filled, tmp_path), filled[1]
+    second, _ = probe(cache)
     assert first["misses"] > 0 and first["hits"] == 0
-    assert second["hits"] >= 3 and second["misses"] == 0
+    assert second["hits"] >= 2 and second["misses"] == 0   # _step and _look
     assert second["z"] == first["z"]
-    assert cache_files(tmp_path, "manifest.sha256")
+    assert cache_files(cache, "manifest.sha256")
 
 
-def test_corrupted_entry_is_rebuilt_not_loaded(tmp_path):
-    reference, _ = probe(tmp_path)
+def test_corrupted_entry_is_rebuilt_not_loaded(filled, tmp_path):
+    tmp_path, reference = copy_of(filled, tmp_path), filled[1]
     victim = next(path for path in cache_files(tmp_path, ".nbc") if "_step-" in path.name)
     victim.write_bytes(b"\x80\x04garbage" + victim.read_bytes()[10:])   # same size, other bytes
     after, _ = probe(tmp_path)
@@ -73,14 +88,13 @@ def test_corrupted_entry_is_rebuilt_not_loaded(tmp_path):
     assert final["misses"] == 0
 
 
-def test_unusable_cache_folder_warns_once_and_compiles(tmp_path):
+def test_unusable_cache_folder_warns_once_and_compiles(filled, tmp_path):
     blocker = tmp_path / "a-file"
     blocker.write_text("not a folder")
     result, stderr = probe(blocker / "cache")
     warnings = [line for line in stderr.splitlines() if "kernel cache folder" in line]
     assert len(warnings) == 1 and "UVWAVES_CACHE_DIR" in warnings[0]
-    reference, _ = probe(tmp_path / "good")
-    assert result["z"] == reference["z"]
+    assert result["z"] == filled[1]["z"]
 
 
 def test_the_key_covers_the_modules_the_kernels_inline(tmp_path, monkeypatch):
