@@ -115,19 +115,41 @@ def compile_native(fmi, directory):
     digest = hashlib.sha256(f"{compiler} -lm".encode())
     for path in sources + sorted(NATIVE.glob("*.h")):
         digest.update(path.read_bytes())
+    abi = write_abi(directory)
+    digest.update(abi.name.encode())
     library = pathlib.Path(directory) / f"uvwaves-fmi{fmi}-{digest.hexdigest()[:12]}.so"
     if not library.exists():
         library.parent.mkdir(parents=True, exist_ok=True)
         partial = library.with_suffix(f".{os.getpid()}.tmp")
         command = [compiler, "-shared", "-fPIC", "-O2", "-std=c11", "-fvisibility=hidden",
                    "-Wall", "-Wextra", "-Wno-unused-parameter", f"-I{headers}", f"-I{NATIVE}",
-                   *map(str, sources), "-o", str(partial), "-ldl", "-lpthread", "-lm"]
+                   f"-I{abi}", *map(str, sources), "-o", str(partial), "-ldl", "-lpthread", "-lm"]
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:
             raise RuntimeError(f"compiling the native FMI library failed:\n{' '.join(command)}\n"
                                f"{result.stderr}")
         os.replace(partial, library)   # atomic: parallel builds never see half a file
     return library
+
+
+def write_abi(directory):
+    """A folder under ``directory`` holding ``kernel_abi.h`` and ``kernels.c``,
+    written from ``uvwaves.kernel_abi`` (the kernel's contract, stated once);
+    its name carries their digest."""
+    from uvwaves import kernel_abi
+    files = {"kernel_abi.h": kernel_abi.c_header(), "kernels.c": kernel_abi.c_kernels_source()}
+    digest = hashlib.sha256("".join(files.values()).encode()).hexdigest()[:12]
+    folder = pathlib.Path(directory) / f"abi-{digest}"
+    if not folder.exists():
+        partial = folder.with_name(f"{folder.name}.{os.getpid()}.tmp")
+        partial.mkdir(parents=True, exist_ok=True)
+        for name, text in files.items():
+            (partial / name).write_text(text)
+        try:
+            os.replace(partial, folder)   # atomic: parallel builds never see half of it
+        except OSError:                   # another build wrote it first
+            shutil.rmtree(partial, ignore_errors=True)
+    return folder
 
 
 def _load_source(name):
@@ -185,7 +207,7 @@ def compile_kernels(directory=None):
     except metadata.PackageNotFoundError:
         return None
     digest = hashlib.sha256(f"{compiler} {versions} {flags}".encode())
-    for path in _package_files("uvwaves", 2) + [NATIVE / "kernels.c"]:
+    for path in _package_files("uvwaves", 2):
         digest.update(path.read_bytes())
     library = pathlib.Path(directory or kernels_folder()) / \
         f"uvwaves-kernels-{digest.hexdigest()[:12]}.so"
@@ -206,9 +228,10 @@ def compile_kernels(directory=None):
             objects = pathlib.Path(temp) / "kernels.o"
             objects.write_bytes(emitted.stdout)
             partial = library.with_suffix(f".{os.getpid()}.tmp")
+            abi = write_abi(temp)
             command = [compiler, "-shared", "-fPIC", "-O2", "-std=c11", "-Wall", "-Wextra",
-                       str(NATIVE / "kernels.c"), str(objects), "-o", str(partial), "-lm",
-                       "-Wl,--no-undefined"]
+                       f"-I{abi}", str(abi / "kernels.c"), str(objects), "-o", str(partial),
+                       "-lm", "-Wl,--no-undefined"]
             linked = subprocess.run(command, capture_output=True, text=True)
             if linked.returncode != 0:
                 lines = linked.stderr.strip().splitlines()

@@ -13,6 +13,7 @@ import numpy as np
 
 from uvwaves import Seaway, VehicleModel, VehicleParameters, initial_state
 from uvwaves.dynamics import OUTPUT_NAMES, WAVE_FORCINGS
+from uvwaves.kernel_abi import STEP_SCRATCH
 from uvwaves.fastpath import (MAX_SECTIONS, STEP_BAD_INPUT, STEP_BROACHED, STEP_GROUNDED,
                               STEP_OK, STEP_OUT_OF_RANGE, FastPlant, ensure_compiled)
 from uvwaves.validation import (require_choice, require_integer, require_nonnegative,
@@ -103,12 +104,14 @@ class UnderwaterVehicle(AdapterSlave):
         self._clock[0] = value
 
     def native_step(self):
-        """For the native library: the plant's compiled step as a C function with
-        its arrays (``FastPlant.native_step``), the clock's address and max_step;
-        None without numba."""
+        """For the native library: the fields of ``kernel_abi``'s "step"
+        descriptor, the plant's compiled step with its arrays
+        (``FastPlant.native_step``), the clock's address, max_step and the
+        most substeps a step may take; None without numba."""
         native = self.plant.native_step(self.state, self._step_references)
-        return None if native is None else (*native, self._clock.ctypes.data,
-                                            self.max_step_value, float(MAX_SUBSTEPS))
+        return None if native is None else {
+            **native, "clock": self._clock.ctypes.data, "max_step": self.max_step_value,
+            "max_substeps": float(MAX_SUBSTEPS)}
 
     def _build(self, seaway):
         self.model = self._vehicle_model()
@@ -175,14 +178,15 @@ class UnderwaterVehicle(AdapterSlave):
             listing = ", ".join(f"'{name}' = {value!r}" for name, value in self.nonfinite_inputs())
             return f"doStep at t = {time!r} s refused: input {listing} is not finite"
         refused = f"doStep from t = {time!r} s to {time + step!r} s refused: "
-        new = self.plant.scratch   # the refused state, then its outputs (the clearance last)
+        new = self.plant.scratch[STEP_SCRATCH["state"]]   # the refused state
+        clearance = self.plant.scratch[STEP_SCRATCH.outputs + 19]
         where = f"at x = {new[0]:.3f} m, y = {new[1]:.3f} m"
         if outcome == STEP_BROACHED:
-            return (f"{refused}the vehicle broached (hull {-new[32]:.3g} m above the free "
+            return (f"{refused}the vehicle broached (hull {-clearance:.3g} m above the free "
                     f"surface {where})")
         if outcome == STEP_GROUNDED:
             return (f"{refused}the hull hit the sea bottom (its lowest point "
-                    f"{self.model.hull_bottom(new[:13]):.4g} m deep, water_depth = "
+                    f"{self.model.hull_bottom(new):.4g} m deep, water_depth = "
                     f"{self.seaway.water_depth!r} m, {where})")
         if outcome == STEP_OUT_OF_RANGE:
             return (f"{refused}the vehicle left the {POSITION_RANGE:g} m around the origin in "

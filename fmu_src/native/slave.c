@@ -172,43 +172,18 @@ static int read_packed(Slave *slave, const char *name, void *target, size_t size
     return found ? 0 : -1;
 }
 
-/* The bridge's fast_outputs (six int64; see FastLaw.native), or none. */
+/* The bridge's fast_outputs (kernel_abi's LawDescriptor, see FastLaw.native), or none. */
 static void read_fast_outputs(Slave *slave)
 {
-    int64_t fields[6];
-    memset(&slave->fast, 0, sizeof(slave->fast));
-    if (read_packed(slave, "fast_outputs", fields, sizeof(fields)) != 0) return;
-    slave->fast.function = (LawFunction)(uintptr_t)fields[0];
-    slave->fast.kernel = fields[1];
-    slave->fast.gains = (double *)(uintptr_t)fields[2];
-    slave->fast.n_gains = fields[3];
-    slave->fast.references = (int64_t *)(uintptr_t)fields[4];
-    slave->fast.n_inputs = fields[5];
+    if (read_packed(slave, "fast_outputs", &slave->fast, sizeof(slave->fast)) != 0)
+        memset(&slave->fast, 0, sizeof(slave->fast));
 }
 
-/* The bridge's fast_step (13 int64 and two doubles; see native_step), or none. */
+/* The bridge's fast_step (kernel_abi's StepDescriptor, see native_step), or none. */
 static void read_fast_step(Slave *slave)
 {
-    struct { int64_t fields[13]; double max_step, max_substeps; } packed;
-    FastStep *fast = &slave->fast_step;
-    memset(fast, 0, sizeof(*fast));
-    if (read_packed(slave, "fast_step", &packed, sizeof(packed)) != 0) return;
-    int64_t *fields = packed.fields;
-    fast->function = (StepFunction)(uintptr_t)fields[0];
-    fast->state = (double *)(uintptr_t)fields[1];
-    fast->references = (int64_t *)(uintptr_t)fields[2];
-    fast->scratch = (double *)(uintptr_t)fields[3];
-    fast->model = (double *)(uintptr_t)fields[4];
-    fast->waves = (double *)(uintptr_t)fields[5];
-    fast->n_waves = fields[6];
-    fast->coefficients = (double *)(uintptr_t)fields[7];
-    fast->flow = (double *)(uintptr_t)fields[8];
-    fast->phases = (double *)(uintptr_t)fields[9];
-    fast->next_phases = (double *)(uintptr_t)fields[10];
-    fast->work = (double *)(uintptr_t)fields[11];
-    fast->clock = (double *)(uintptr_t)fields[12];
-    fast->max_step = packed.max_step;
-    fast->max_substeps = packed.max_substeps;
+    if (read_packed(slave, "fast_step", &slave->fast_step, sizeof(slave->fast_step)) != 0)
+        memset(&slave->fast_step, 0, sizeof(slave->fast_step));
 }
 
 /* A step by the compiled function alone; STATUS_OK, or -1 when Python must
@@ -216,7 +191,7 @@ static void read_fast_step(Slave *slave)
  * arithmetic as the plant's advance(). */
 static int fast_step(Slave *slave, double time, double step)
 {
-    FastStep *fast = &slave->fast_step;
+    StepDescriptor *fast = &slave->fast_step;
     if (!(step > 0.0) || !isfinite(step)) return -1;
     double clock = *fast->clock;
     double start = fabs(time - clock) <= 1e-9 * fmax(1.0, fabs(time)) ? clock : time;
@@ -539,11 +514,11 @@ int slave_get(Slave *slave, char kind, const unsigned int *references, size_t n,
                                    (slave->state == STATE_STEP_COMPLETE && slave->feedthrough));
     for (size_t i = 0; refresh && i < n; ++i) {
         if (slave->causalities[references[i]] == 'o') {
-            FastOutputs *fast = &slave->fast;
+            LawDescriptor *fast = &slave->fast;
             if (slave->state == STATE_STEP_COMPLETE && fast->function != NULL) {
                 /* a compiled law: no Python, no GIL (non-finite inputs leave
                    the last outputs, as the Python path does) */
-                fast->function(fast->kernel, fast->gains, fast->n_gains, slave->reals, slave->n,
+                fast->function(fast->law, fast->gains, fast->n_gains, slave->reals, slave->n,
                                fast->references, fast->n_inputs);
             } else {
                 WITH_GIL(call_status(slave, "refresh_outputs", NULL));

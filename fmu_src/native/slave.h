@@ -16,6 +16,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "kernel_abi.h"   /* written by build_fmu.py from uvwaves/kernel_abi.py */
 #include "python_api.h"
 #include "states.h"   /* the instance's place in FMI's state machine, checked by slave_allowed() */
 
@@ -24,38 +25,6 @@ enum { STATUS_OK = 0, STATUS_WARNING = 1, STATUS_DISCARD = 2, STATUS_ERROR = 3,
 
 
 typedef struct Slave Slave;
-
-/* A controller's compiled law, called without Python (see FastLaw.native). */
-typedef int64_t (*LawFunction)(int64_t kernel, double *gains, int64_t n_gains, double *values,
-                               int64_t n_values, int64_t *references, int64_t n_inputs);
-
-/* The plant's compiled step, called without Python (see FastPlant.native_step). */
-typedef int64_t (*StepFunction)(double t, double t_end, double step, int64_t substeps,
-                                double *state, double *values, int64_t n_values,
-                                int64_t *references, double *scratch, double *model,
-                                double *waves, int64_t n_waves, double *coefficients,
-                                double *flow, double *phases, double *next_phases, double *work);
-
-typedef struct {
-    StepFunction function; /* NULL: step through Python */
-    double *state;
-    int64_t *references;
-    double *scratch, *model, *waves;
-    int64_t n_waves;
-    double *coefficients, *flow, *phases, *next_phases, *work;
-    double *clock;         /* the slave's own end of the last step */
-    double max_step;
-    double max_substeps;   /* more per communication step: Python refuses the step */
-} FastStep;
-
-typedef struct {
-    LawFunction function;  /* NULL: update the outputs through Python */
-    int64_t kernel;
-    double *gains;
-    int64_t n_gains;
-    int64_t *references;
-    int64_t n_inputs;
-} FastOutputs;
 
 /* The FMI adapter's logger: the message is already safe as a printf format. */
 typedef void (*SlaveLogger)(Slave *slave, int status, const char *category,
@@ -78,8 +47,8 @@ struct Slave {
     int feedthrough;
     int stateless;         /* a step only checks the inputs: done here, not in Python */
     int dirty;             /* values set since the outputs were last brought up to date */
-    FastOutputs fast;
-    FastStep fast_step;
+    LawDescriptor fast;        /* a controller's compiled law (function NULL: Python's) */
+    StepDescriptor fast_step;  /* the plant's compiled step (function NULL: Python's) */
     int state;             /* one STATE_* */
     char cause[512];       /* why the instance is in STATE_STEP_FAILED or STATE_ERROR */
     double time;           /* the last communication point reached */

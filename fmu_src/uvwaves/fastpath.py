@@ -23,7 +23,11 @@ from . import jit, kernel_cache
 from .control import (DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD, feedforward_law,
                       lqr_law, pd_law)
 from .dynamics import OUTPUT_NAMES, rk4_step
+from . import kernel_abi
 from .hull import CLEARANCE_DISCS
+from .kernel_abi import FLOW, MAX_SECTIONS, MODEL
+from .kernel_abi import RK_SCRATCH as _RK
+from .kernel_abi import STEP_SCRATCH as _SCRATCH
 from .waves import POSITION_RANGE
 
 #: numba, once a compiled kernel has been called (jit.load); the C entries need it
@@ -39,34 +43,22 @@ COMPILED = jit.AVAILABLE
 STEP_OK, STEP_BAD_INPUT, STEP_NOT_FINITE, STEP_BROACHED, STEP_GROUNDED, STEP_OUT_OF_RANGE = range(6)
 
 
-# Layout of the packed vehicle constants (see _pack_model).
-_FLUID = 0          # (M_f + Mbar), 6 x 6 row-major
-_SEMI_AXES = 37     # ellipsoid semi-axes a, b, c
-_SLOPE = 40         # sum of A k over the wave components: the steepest surface slope
-_K_MAX = 41         # largest wavenumber and frequency of the components
-_OMEGA_MAX = 42
-_WATER_DEPTH = 43   # the sea bottom's depth (inf: deep water)
-_HULL_REACH = 44    # no hull point is farther from the CB
-_BODY = 72          # (M_b - Mbar), 6 x 6
-_DRAG = 108         # 1/2 rho S, cd0, cd1, cl_alpha
-_NET_WEIGHT = 112
-_DAMPING = 113      # roll, pitch, yaw
-_LIMIT = 116        # fin moment limit
-_ARM = 117          # stern-plane arm r_sp
-_WEIGHT_ARM = 118   # m g r_cm, 3 entries
-_HEAVE_SIGN = 121
-_INVERSE = 122      # (M_b + M_f)^-1, 6 x 6
-_N_DISCS = 158      # number of clearance discs (0: the ellipsoid of _SEMI_AXES)
-_DISCS = 159        # the discs: centre x, y, z and radius each
-_N_SECTIONS = _DISCS + 4 * CLEARANCE_DISCS   # strip model sections (0: the point model)
-_SECTIONS = _N_SECTIONS + 1                  # x, then the masses along b1, b2, b3 each
-#: Most sections the strip model takes.
-MAX_SECTIONS = 64
-_PACKED_SIZE = _SECTIONS + 4 * MAX_SECTIONS
-#: RK4 scratch of _advance: the state, four stages, a stage point, law inputs and commands.
-RK_SCRATCH = 6 * 13 + 12 + 3
-#: FastPlant.scratch: _step's new state, outputs, flow, inputs, then the RK4 scratch.
-STEP_SCRATCH = 49 + RK_SCRATCH
+# Offsets into the packed arrays, from their one description (kernel_abi);
+# numba takes module constants as compile-time constants.
+_FLUID, _BODY, _INVERSE = MODEL.fluid, MODEL.body, MODEL.inverse
+_SEMI_AXES, _SLOPE, _K_MAX, _OMEGA_MAX = MODEL.semi_axes, MODEL.slope, MODEL.k_max, MODEL.omega_max
+_WATER_DEPTH, _HULL_REACH = MODEL.water_depth, MODEL.hull_reach
+_DRAG, _NET_WEIGHT, _DAMPING, _LIMIT = MODEL.drag, MODEL.net_weight, MODEL.damping, MODEL.limit
+_ARM, _WEIGHT_ARM, _HEAVE_SIGN = MODEL.arm, MODEL.weight_arm, MODEL.heave_sign
+_N_DISCS, _DISCS = MODEL.n_discs, MODEL.discs
+_N_SECTIONS, _SECTIONS = MODEL.n_sections, MODEL.sections
+_PACKED_SIZE = MODEL.size
+#: The RK4 scratch of _advance and FastPlant.scratch (kernel_abi.RK_SCRATCH, .STEP_SCRATCH).
+RK_SCRATCH, STEP_SCRATCH = _RK.size, _SCRATCH.size
+_RK_K1, _RK_K2, _RK_K3, _RK_K4 = _RK.k1, _RK.k2, _RK.k3, _RK.k4
+_RK_STAGE, _RK_INPUTS, _RK_COMMANDS = _RK.stage, _RK.inputs, _RK.commands
+_S_OUTPUTS, _S_FLOW, _S_INPUTS, _S_RK = (_SCRATCH.outputs, _SCRATCH.flow, _SCRATCH.inputs,
+                                         _SCRATCH.rk)
 
 
 #: numba options of every kernel: no GIL, and IEEE results (inf, nan) instead of
@@ -95,9 +87,7 @@ _jit_sums = jit.kernel(fastmath={"reassoc", "contract"}, **_OPTIONS)
 # A plant's ``flow`` array carries this from step to step: the flow (13) at
 # a point, that point (x, y, z, t), then the origin (x, y, z, t) at which
 # the plant's ``base`` phases are exact (NaN: none yet).
-_FLOW_SIZE = 21
-_POINT = 13
-_ORIGIN = 17
+_FLOW_SIZE, _POINT, _ORIGIN = FLOW.size, FLOW.point, FLOW.origin
 # A plant's ``waves``: rows kx, ky, omega, phase, k, bottom reflection (0 in
 # deep water), amplitude; its ``coefficients``: the weights of
 # Seaway._precompute for vx, vy (hc), vz (vs), ax, ay, gxx, gxy, gyy (hs),
@@ -517,13 +507,13 @@ def _advance(t, state, step, substeps, control, model, waves, coefficients, flow
     kernel runs without numba's runtime (the precompiled library).
     """
     s = rk[0:13]
-    k1 = rk[13:26]
-    k2 = rk[26:39]
-    k3 = rk[39:52]
-    k4 = rk[52:65]
-    stage = rk[65:78]
-    inputs = rk[78:90]
-    commands = rk[90:93]
+    k1 = rk[_RK_K1:_RK_K1 + 13]
+    k2 = rk[_RK_K2:_RK_K2 + 13]
+    k3 = rk[_RK_K3:_RK_K3 + 13]
+    k4 = rk[_RK_K4:_RK_K4 + 13]
+    stage = rk[_RK_STAGE:_RK_STAGE + 13]
+    inputs = rk[_RK_INPUTS:_RK_INPUTS + 12]
+    commands = rk[_RK_COMMANDS:_RK_COMMANDS + 3]
     for i in range(13):
         s[i] = state[i]
     for n in range(substeps):
@@ -717,7 +707,7 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
     STEP_SCRATCH in all) and ``next_base``, and ``flow`` and ``base``, if
     they did not belong to the start, are moved there.
     """
-    control = scratch[46:49]
+    control = scratch[_S_INPUTS:_S_INPUTS + 3]
     for i in range(3):
         control[i] = values[references[i]]
         if not math.isfinite(control[i]):
@@ -725,14 +715,14 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
     if not (flow[_POINT] == state[0] and flow[_POINT + 1] == state[1]
             and flow[_POINT + 2] == state[2] and flow[_POINT + 3] == t):
         _renew(state[0], state[1], state[2], t, flow, base, model, waves, coefficients)
-    new_flow = scratch[33:46]
+    new_flow = scratch[_S_FLOW:_S_FLOW + 13]
     new = _advance(t, state, step, substeps, control, model, waves, coefficients, flow, base,
-                   work, scratch[49:49 + RK_SCRATCH], -1, control)
+                   work, scratch[_S_RK:_S_RK + RK_SCRATCH], -1, control)
     for i in range(13):
         scratch[i] = new[i]
         if not math.isfinite(new[i]):
             return 2
-    out = scratch[13:33]
+    out = scratch[_S_OUTPUTS:_S_OUTPUTS + 20]
     renewed = _outputs(t_end, new, out, model, waves, coefficients, flow, base, next_base,
                        new_flow)
     for i in range(20):
@@ -841,18 +831,17 @@ class FastLaw:
         return control(self.kernel, self.gains, values, self.references, self.n_inputs) == 0
 
     def native(self):
-        """The law for a caller in C: ``(address, kernel, gains, n_gains,
-        references, n_inputs)``, with ``address`` that of
-        ``int64 f(int64 kernel, double *gains, int64 n_gains, double *values,
-        int64 n_values, int64 *references, int64 n_inputs)`` (the same as
-        :meth:`update`, 1 for a non-finite input) and the arrays' addresses,
-        valid while this object lives. None without numba."""
+        """The law for a caller in C: the fields of ``kernel_abi``'s "control"
+        descriptor, ``function`` the address of its entry (what :meth:`update`
+        does, 1 for a non-finite input) and the arrays' addresses, valid while
+        this object lives. None without numba."""
         address = self.kernels.address("control") if self.kernels is not None else getattr(
             _cfunc("control"), "address", None)
         if address is None:
             return None
-        return (address, self.kernel, self.gains.ctypes.data, len(self.gains),
-                self.references.ctypes.data, self.n_inputs)
+        return {"function": address, "law": self.kernel, "gains": self.gains.ctypes.data,
+                "n_gains": len(self.gains), "references": self.references.ctypes.data,
+                "n_inputs": self.n_inputs}
 
 
 def _control_entry(kernel, gains, n_gains, values, n_values, references, n_inputs):
@@ -879,23 +868,12 @@ def _outputs_entry(t, state, out, model, waves, n_waves, coefficients, flow, pha
     return 0
 
 
-def _c_signature(*arguments):
-    types = numba.types
-    kinds = {"real": types.float64, "integer": types.int64,
-             "reals": types.CPointer(types.float64), "integers": types.CPointer(types.int64)}
-    return types.int64(*[kinds[kind] for kind in arguments])
-
-
+#: kernel_abi.ENTRIES name -> the function numba compiles for it
+_ENTRY_FUNCTIONS = {"control": _control_entry, "step": _step_entry, "outputs": _outputs_entry}
 #: name -> (entry, C signature), made when numba is at hand
-_C_ENTRIES = {
-    "control": lambda: (_control_entry, _c_signature(
-        "integer", "reals", "integer", "reals", "integer", "integers", "integer")),
-    "step": lambda: (_step_entry, _c_signature(
-        "real", "real", "real", "integer", "reals", "reals", "integer", "integers", "reals",
-        "reals", "reals", "integer", "reals", "reals", "reals", "reals", "reals")),
-    "outputs": lambda: (_outputs_entry, _c_signature(
-        "real", "reals", "reals", "reals", "reals", "integer", "reals", "reals", "reals")),
-}
+_C_ENTRIES = {name: (lambda function=function, name=name:
+                     (function, kernel_abi.numba_signature(name, numba.types)))
+              for name, function in _ENTRY_FUNCTIONS.items()}
 _C_OPTIONS = {"nopython": True, "error_model": "numpy"}
 _cfuncs = {}
 
@@ -1087,25 +1065,23 @@ class FastPlant:
                       self._next_phases, self._work)
 
     def native_step(self, state, references):
-        """:meth:`step` for a caller in C: ``(address, pointers...)`` for
-        ``int64 f(double t, double t_end, double step, int64 substeps,
-        double *state, double *values, int64 n_values, int64 *references,
-        double *scratch, double *model, double *waves, int64 n_waves,
-        double *coefficients, double *flow, double *phases, double *next_phases,
-        double *work)`` and the addresses of this plant's arrays in that order
-        (``state`` and ``references`` as given; ``values`` is the caller's),
-        valid while this object and those arrays live. None without numba."""
+        """:meth:`step` for a caller in C: the fields of ``kernel_abi``'s "step"
+        descriptor this plant knows, ``function`` the address of the step
+        entry and the addresses of the arrays (``state`` and ``references`` as
+        given; ``values`` is the caller's), valid while this object and those
+        arrays live. None without numba."""
         if not self.compiled:
             return None
         address = self.kernels.address("step") if self.kernels is not None else getattr(
             _cfunc("step"), "address", None)
         if address is None:
             return None
-        data = [array.ctypes.data for array in (state, references, self.scratch, self.model,
-                                                self.waves)]
-        return (address, *data, self.waves.shape[1],
-                *[array.ctypes.data for array in (self.coefficients, self._flow, self._phases,
-                                                  self._next_phases, self._work)])
+        arrays = {"state": state, "references": references, "scratch": self.scratch,
+                  "model": self.model, "waves": self.waves, "coefficients": self.coefficients,
+                  "flow": self._flow, "phases": self._phases, "next_phases": self._next_phases,
+                  "work": self._work}
+        return {"function": address, "n_waves": self.waves.shape[1],
+                **{name: array.ctypes.data for name, array in arrays.items()}}
 
     def _step_reference(self, t, t_end, state, step, substeps, values, references):
         control = values[references[:3]]
@@ -1116,7 +1092,7 @@ class FastPlant:
         if not np.all(np.isfinite(new)):
             return STEP_NOT_FINITE
         out = self.outputs(t_end, new)
-        self.scratch[13:33] = out
+        self.scratch[_S_OUTPUTS:_S_OUTPUTS + 20] = out
         if not np.all(np.isfinite(out)):
             return STEP_NOT_FINITE
         if out[19] < 0.0:
@@ -1223,7 +1199,7 @@ def native_object():
     Each takes numba's calling convention, ``int32 f(int64 *result, void
     **exception, arguments...)`` with the arguments of :func:`_cfunc`'s C
     signature; it returns 0 (no kernel raises: they allocate nothing and
-    use IEEE arithmetic), and ``fmu_src/native/kernels.c`` gives them C
+    use IEEE arithmetic), and ``kernel_abi.c_kernels_source`` gives them C
     signatures. The code is numba's for this machine's CPU (the JIT's
     target, position-independent), so the library computes what the JIT
     kernel computes, bit for bit, and needs only libm. The kernels must be

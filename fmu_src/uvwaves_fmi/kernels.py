@@ -1,7 +1,8 @@
 """The precompiled kernel an FMU carries in its resources (``build_fmu.py``).
 
 ``resources/uvwaves_kernels.so`` holds the plant's step and outputs and the
-controllers' laws as C functions (``fmu_src/native/kernels.c`` over numba's
+controllers' laws as C functions (``kernels.c``, written from
+``uvwaves.kernel_abi`` by the build, over numba's
 code for the build machine's CPU), ``resources/uvwaves_kernels.cpu`` the CPU
 flags that code needs. On a CPU with all of them the FMU runs the library and
 never imports numba (start-up in a fresh process falls from about 0.6 s to
@@ -15,6 +16,8 @@ import ctypes
 import os
 import pathlib
 
+from uvwaves import kernel_abi
+
 __all__ = ["LIBRARY", "TARGET", "PrecompiledKernels", "cpu_flags", "precompiled"]
 
 # resources/<this package>_<tag>/kernels.py -> resources/
@@ -22,14 +25,6 @@ _RESOURCES = pathlib.Path(__file__).resolve().parent.parent
 #: The library's and its CPU flags' file names in an FMU's resources.
 LIBRARY, TARGET = "uvwaves_kernels.so", "uvwaves_kernels.cpu"
 
-_REAL, _INTEGER, _POINTER = ctypes.c_double, ctypes.c_int64, ctypes.c_void_p
-_SIGNATURES = {
-    "step": (_REAL, _REAL, _REAL, _INTEGER, _POINTER, _POINTER, _INTEGER, _POINTER, _POINTER,
-             _POINTER, _POINTER, _INTEGER, _POINTER, _POINTER, _POINTER, _POINTER, _POINTER),
-    "control": (_INTEGER, _POINTER, _INTEGER, _POINTER, _INTEGER, _POINTER, _INTEGER),
-    "outputs": (_REAL, _POINTER, _POINTER, _POINTER, _POINTER, _INTEGER, _POINTER, _POINTER,
-                _POINTER),
-}
 
 
 def _data(array):
@@ -47,9 +42,10 @@ class PrecompiledKernels:
         self.path = str(path)
         self._library = ctypes.CDLL(self.path)
         self._functions = {}
-        for name, arguments in _SIGNATURES.items():
+        for name in kernel_abi.ENTRIES:
             function = getattr(self._library, f"uvwaves_{name}")
-            function.argtypes, function.restype = arguments, ctypes.c_int64
+            function.argtypes = kernel_abi.ctypes_arguments(name)
+            function.restype = ctypes.c_int64
             self._functions[name] = function
 
     def address(self, name):

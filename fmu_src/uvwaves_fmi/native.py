@@ -13,10 +13,11 @@ Messages go to the host's logger through a C function of the library.
 import ctypes
 import importlib
 import pathlib
-import struct
 import sys
 
 import numpy as np
+
+from uvwaves import kernel_abi
 
 from .core import FeedthroughCore, SlaveCore, escape
 
@@ -171,22 +172,21 @@ class NativeSlave:
 
     @property
     def fast_outputs(self):
-        """For a controller on a compiled law: its C function and arguments
-        (six int64, see ``FastLaw.native``) for the library to update the
-        outputs without Python; empty otherwise."""
+        """For a controller on a compiled law: ``kernel_abi``'s "control"
+        descriptor (``FastLaw.native``) for the library to update the outputs
+        without Python; empty otherwise."""
         law = getattr(self.slave, "_fast_law", None)
         native = law.native() if law is not None and self.slave.initialized else None
-        return struct.pack("<6q", *native) if native else b""
+        return bytes(kernel_abi.descriptor_type("control")(**native)) if native else b""
 
     @property
     def fast_step(self):
-        """For a slave that can step without Python (the plant): its C function,
-        arrays, clock, max_step and the most substeps a step may take (13 int64,
-        two doubles: ``native_step`` of the slave); empty otherwise."""
+        """For a slave that can step without Python (the plant): ``kernel_abi``'s
+        "step" descriptor (``native_step`` of the slave); empty otherwise."""
         native = getattr(self.slave, "native_step", None)
         fields = (native() if native is not None and self.slave.initialized
                   and self.slave.failure is None else None)
-        return struct.pack("<13q2d", *fields) if fields else b""
+        return bytes(kernel_abi.descriptor_type("step")(**fields)) if fields else b""
 
     @property
     def failed(self):

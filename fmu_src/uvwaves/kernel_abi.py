@@ -1,0 +1,278 @@
+"""The compiled kernel's contract, stated once, as data.
+
+Everything the Python side, numba's kernels and the FMUs' C library must
+agree on is described here, and every other statement of it is generated:
+
+* the packed arrays the kernels read and write (:class:`Layout`: named
+  fields with sizes, offsets computed, so no two fields can overlap): the
+  vehicle constants (:data:`MODEL`), the flow a plant carries from step to
+  step (:data:`FLOW`), a step's scratch (:data:`STEP_SCRATCH`) and the RK4
+  scratch (:data:`RK_SCRATCH`);
+* the C entry points of the kernel (:data:`ENTRIES`: name, arguments and
+  their kinds), from which come the numba C signatures
+  (:func:`numba_signature`), the ctypes signatures (:func:`ctypes_arguments`)
+  and the C prototypes and function-pointer types;
+* the descriptors the FMU's Python half fills for the C library
+  (:data:`DESCRIPTORS`: the plant's step and a controller's law), as ctypes
+  structures (:func:`descriptor_type`) that C reads by field name;
+* :func:`c_header` writes all of it as ``kernel_abi.h``, which the build
+  (``build_fmu.py``) places beside the library's sources, like
+  ``variables.h``; ``tests/test_kernel_abi.py`` compiles it and checks that C
+  sees every size and offset Python does.
+
+No numba here: the FMU's Python half and the build read it too.
+"""
+
+import ctypes
+
+from .hull import CLEARANCE_DISCS
+
+__all__ = ["Layout", "Entry", "MAX_SECTIONS", "MODEL", "FLOW", "STEP_SCRATCH", "RK_SCRATCH", "ENTRIES",
+           "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
+           "c_kernels_source"]
+
+
+class Layout:
+    """A flat float64 array of named fields, in order.
+
+    ``fields`` is a sequence of ``(name, size, description)``; a field's
+    offset is the sum of the sizes before it. ``layout.name`` is the offset of
+    the field ``name`` and ``layout[name]`` its ``slice``; ``layout.size`` the
+    whole length.
+    """
+
+    def __init__(self, name, description, fields):
+        self.name, self.description = name, description
+        self.fields = tuple(fields)
+        self._offsets, offset = {}, 0
+        for field, size, _ in self.fields:
+            if field in self._offsets or not isinstance(size, int) or size < 0:
+                raise ValueError(f"layout {name}: field {field!r} repeated or of size {size!r}")
+            self._offsets[field] = (offset, size)
+            offset += size
+        self.size = offset
+
+    def __getattr__(self, field):
+        try:
+            return self.__dict__["_offsets"][field][0]
+        except KeyError:
+            raise AttributeError(f"layout {self.__dict__.get('name')} has no field {field!r}") \
+                from None
+
+    def __getitem__(self, field):
+        offset, size = self._offsets[field]
+        return slice(offset, offset + size)
+
+    def length(self, field):
+        return self._offsets[field][1]
+
+    def c_defines(self):
+        """``#define`` lines of the offsets and the size, for C."""
+        prefix = f"UVWAVES_{self.name.upper()}"
+        lines = [f"/* {self.description} */"]
+        lines += [f"#define {prefix}_{field.upper()} {self._offsets[field][0]}  /* {text} */"
+                  for field, _, text in self.fields]
+        return lines + [f"#define {prefix}_SIZE {self.size}"]
+
+
+#: Most sections the strip model takes.
+MAX_SECTIONS = 64
+
+MODEL = Layout("model", "the vehicle constants, packed by fastpath._pack_model", (
+    ("fluid", 36, "M_f + Mbar, 6 x 6 row-major"),
+    ("body", 36, "M_b - Mbar, 6 x 6"),
+    ("inverse", 36, "(M_b + M_f)^-1, 6 x 6"),
+    ("semi_axes", 3, "ellipsoid semi-axes a, b, c [m]"),
+    ("slope", 1, "sum of A k over the wave components: the steepest surface slope"),
+    ("k_max", 1, "largest wavenumber of the components [1/m]"),
+    ("omega_max", 1, "largest frequency of the components [rad/s]"),
+    ("water_depth", 1, "the sea bottom's depth [m] (inf: deep water)"),
+    ("hull_reach", 1, "no hull point is farther from the CB [m]"),
+    ("drag", 4, "1/2 rho S, cd0, cd1, cl_alpha"),
+    ("net_weight", 1, "weight minus buoyancy [N]"),
+    ("damping", 3, "roll, pitch, yaw [N m s]"),
+    ("limit", 1, "fin moment limit [N m]"),
+    ("arm", 1, "stern-plane arm r_sp [m]"),
+    ("weight_arm", 3, "m g r_cm [N m]"),
+    ("heave_sign", 1, "sign of the heave fin force (eq. 9)"),
+    ("n_discs", 1, "number of clearance discs (0: the ellipsoid of semi_axes)"),
+    ("discs", 4 * CLEARANCE_DISCS, "the discs: centre x, y, z and radius each [m]"),
+    ("n_sections", 1, "strip-model sections (0: the point model)"),
+    ("sections", 4 * MAX_SECTIONS, "x, then the masses along b1, b2, b3 of each section"),
+))
+
+FLOW = Layout("flow", "what a plant carries from step to step: the flow at a point, the point, "
+              "and the origin at which its phases are exact (NaN: none yet)", (
+    ("values", 13, "velocity, acceleration, gradient (xx xy yy zz xz yz), elevation"),
+    ("point", 4, "x, y, z, t of the flow values"),
+    ("origin", 4, "x, y, z, t of the exact phases"),
+))
+
+RK_SCRATCH = Layout("rk", "the RK4 scratch of fastpath._advance", (
+    ("state", 13, "the state, on return the new one"),
+    ("k1", 13, "stage derivatives"), ("k2", 13, ""), ("k3", 13, ""), ("k4", 13, ""),
+    ("stage", 13, "a stage's point"),
+    ("inputs", 12, "a law's inputs"),
+    ("commands", 3, "its commands"),
+))
+
+STEP_SCRATCH = Layout("scratch", "a plant step's scratch (FastPlant.scratch)", (
+    ("state", 13, "the new state"),
+    ("outputs", 20, "its outputs, the hull clearance last"),
+    ("flow", 13, "the flow at the new point"),
+    ("inputs", 3, "thrust and the fin moments held over the step"),
+    ("rk", RK_SCRATCH.size, "the RK4 scratch"),
+))
+
+
+class Entry:
+    """A C entry point of the kernel: ``int64 uvwaves_<name>(arguments)``.
+
+    ``arguments`` is a sequence of ``(name, kind)`` with the kinds ``real``
+    (double), ``integer`` (int64), ``reals`` (double *) and ``integers``
+    (int64 *).
+    """
+
+    C_TYPES = {"real": "double", "integer": "int64_t", "reals": "double *",
+               "integers": "int64_t *"}
+
+    def __init__(self, name, description, arguments):
+        self.name, self.description = name, description
+        self.arguments = tuple(arguments)
+
+    @property
+    def kinds(self):
+        return tuple(kind for _, kind in self.arguments)
+
+    def c_parameters(self):
+        return ", ".join(f"{self.C_TYPES[kind]}{'' if kind.endswith('s') else ' '}{name}"
+                         for name, kind in self.arguments)
+
+
+ENTRIES = {entry.name: entry for entry in (
+    Entry("step", "one communication step of the plant (FastPlant.step); 0 or a STEP_ outcome",
+          (("t", "real"), ("t_end", "real"), ("step", "real"), ("substeps", "integer"),
+           ("state", "reals"), ("values", "reals"), ("n_values", "integer"),
+           ("references", "integers"), ("scratch", "reals"), ("model", "reals"),
+           ("waves", "reals"), ("n_waves", "integer"), ("coefficients", "reals"),
+           ("flow", "reals"), ("phases", "reals"), ("next_phases", "reals"),
+           ("work", "reals"))),
+    Entry("control", "a controller's outputs (FastLaw.update); 1 for a non-finite input",
+          (("law", "integer"), ("gains", "reals"), ("n_gains", "integer"), ("values", "reals"),
+           ("n_values", "integer"), ("references", "integers"), ("n_inputs", "integer"))),
+    Entry("outputs", "the plant's outputs at a point (FastPlant.outputs); 0",
+          (("t", "real"), ("state", "reals"), ("out", "reals"), ("model", "reals"),
+           ("waves", "reals"), ("n_waves", "integer"), ("coefficients", "reals"),
+           ("flow", "reals"), ("phases", "reals"))),
+)}
+
+_CTYPES = {"real": ctypes.c_double, "integer": ctypes.c_int64, "reals": ctypes.c_void_p,
+           "integers": ctypes.c_void_p}
+
+
+def ctypes_arguments(name):
+    """The ctypes argument types of the entry ``name``."""
+    return tuple(_CTYPES[kind] for kind in ENTRIES[name].kinds)
+
+
+def numba_signature(name, types):
+    """The numba C signature of the entry ``name`` (``types``: ``numba.types``)."""
+    kinds = {"real": types.float64, "integer": types.int64,
+             "reals": types.CPointer(types.float64), "integers": types.CPointer(types.int64)}
+    return types.int64(*[kinds[kind] for kind in ENTRIES[name].kinds])
+
+
+#: What the FMU's Python half hands the C library so that it calls a kernel
+#: itself: descriptor name -> (C type name, fields (name, kind, description)).
+#: ``function`` is the address of the entry named.
+DESCRIPTORS = {
+    "step": ("StepDescriptor", (
+        ("function", "step", "the plant's step entry (NULL: step through Python)"),
+        ("state", "reals", "the state [13]"),
+        ("references", "integers", "value references of the inputs, then of the outputs"),
+        ("scratch", "reals", "the step's scratch"),
+        ("model", "reals", "the packed vehicle constants"),
+        ("waves", "reals", "the wave components"),
+        ("n_waves", "integer", "their number"),
+        ("coefficients", "reals", "their weights"),
+        ("flow", "reals", "the flow carried from step to step"),
+        ("phases", "reals", "the phases at its origin"),
+        ("next_phases", "reals", "the phases at a new origin"),
+        ("work", "reals", "the phases at a point"),
+        ("clock", "reals", "the slave's own end of the last step [1]"),
+        ("max_step", "real", "largest RK4 substep [s]"),
+        ("max_substeps", "real", "more substeps per step: Python refuses the step"),
+    )),
+    "control": ("LawDescriptor", (
+        ("function", "control", "the law entry (NULL: outputs through Python)"),
+        ("law", "integer", "the law's number"),
+        ("gains", "reals", "its gains"),
+        ("n_gains", "integer", "their number"),
+        ("references", "integers", "value references of the inputs, then of the commands"),
+        ("n_inputs", "integer", "the number of inputs"),
+    )),
+}
+
+
+def _field_ctype(kind):
+    return ctypes.c_void_p if kind in ENTRIES else _CTYPES[kind]
+
+
+_descriptor_types = {}
+
+
+def descriptor_type(name):
+    """The ctypes Structure of the descriptor ``name`` (made once)."""
+    if name not in _descriptor_types:
+        type_name, fields = DESCRIPTORS[name]
+        _descriptor_types[name] = type(type_name, (ctypes.Structure,), {
+            "_fields_": [(field, _field_ctype(kind)) for field, kind, _ in fields]})
+    return _descriptor_types[name]
+
+
+def c_header():
+    """``kernel_abi.h``: the layouts' offsets, the entries' prototypes and
+    function-pointer types, and the descriptors' structs."""
+    lines = ["/* Written by build_fmu.py from uvwaves/kernel_abi.py: do not edit. */",
+             "#ifndef UVWAVES_KERNEL_ABI_H", "#define UVWAVES_KERNEL_ABI_H", "",
+             "#include <stdint.h>", ""]
+    for layout in (MODEL, FLOW, RK_SCRATCH, STEP_SCRATCH):
+        lines += layout.c_defines() + [""]
+    for entry in ENTRIES.values():
+        lines += [f"/* {entry.description} */",
+                  f"typedef int64_t (*{entry.name.capitalize()}Entry)({entry.c_parameters()});",
+                  f"int64_t uvwaves_{entry.name}({entry.c_parameters()});", ""]
+    for type_name, fields in DESCRIPTORS.values():
+        lines.append("typedef struct {")
+        for field, kind, text in fields:
+            declaration = (f"{kind.capitalize()}Entry {field}" if kind in ENTRIES else
+                           f"{Entry.C_TYPES[kind]}{'' if kind.endswith('s') else ' '}{field}")
+            lines.append(f"    {declaration};  /* {text} */")
+        lines += [f"}} {type_name};", ""]
+    return "\n".join(lines + ["#endif", ""])
+
+
+def c_kernels_source():
+    """The C entry points over the object numba emits (fastpath.native_object),
+    whose functions ``uvwaves_<name>_kernel`` use numba's calling convention:
+    a status (0 when the function returned), a pointer for the result and one
+    for exception details, then the arguments. The kernels cannot raise (they
+    allocate nothing and run with numba's IEEE error model); were one to, the
+    entry returns -1, which every caller takes as a refused step or update."""
+    lines = ["/* Written by build_fmu.py from uvwaves/kernel_abi.py: do not edit. */",
+             '#include "kernel_abi.h"', ""]
+    for entry in ENTRIES.values():
+        names = ", ".join(name for name, _ in entry.arguments)
+        lines += [f"int32_t uvwaves_{entry.name}_kernel(int64_t *result, void **exception, "
+                  f"{entry.c_parameters()});", "",
+                  f"int64_t uvwaves_{entry.name}({entry.c_parameters()})", "{",
+                  "    int64_t result = 0;", "    void *exception = 0;",
+                  f"    int32_t status = uvwaves_{entry.name}_kernel(&result, &exception, "
+                  f"{names});", "    return status == 0 ? result : -1;", "}", ""]
+    lines += ["/* numba's inline reference counting names this for an array whose count",
+              " * drops to zero; the kernels' arrays all wrap the caller's memory (no",
+              " * count), so it is never called, but the library must link without",
+              " * numba's runtime. */",
+              '__attribute__((visibility("hidden"))) void NRT_MemInfo_call_dtor(void *meminfo)',
+              "{", "    (void)meminfo;", "}", ""]
+    return "\n".join(lines)
