@@ -22,7 +22,7 @@ from uvwaves.vehicle_file import vehicle_from_mapping
 from uvwaves.waves import POSITION_RANGE
 from uvwaves_fmi import AdapterSlave, Retryable
 from uvwaves_fmi.interfaces import (CALM, JONSWAP, PIERSON_MOSKOWITZ, PLANT_VARIABLES, REGULAR,
-                                    plant_variables)
+                                    plant_variables)  # noqa: F401 (a vehicle file's class uses it)
 from uvwaves_fmi.kernels import precompiled
 
 #: Smallest max_step [s]: the vehicle's fastest modes take tenths of a second,

@@ -46,7 +46,7 @@ from uvwaves.fastpath import FastPlant
 
 from .fmus import ROOT, builder, ensure_fmus, fmu_directory
 from .master import FMUInstance, cosimulate
-from .run import prepare
+from .binding import prepare
 from .scenario import load_scenario
 
 __all__ = ["run_benchmark", "FIGURES"]
@@ -241,3 +241,9 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
         figures["long_run_rss_ratio"] = long_rss / short_rss
     figures["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return figures
+
+
+def format_figures(figures):
+    """:func:`run_benchmark`'s figures as text, one line each with its unit."""
+    return "\n".join(f"{name:<20}{figures[name]:>12.4g} {unit:<3} {description}"
+                     for name, (unit, description) in FIGURES.items())

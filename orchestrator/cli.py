@@ -1,18 +1,24 @@
-"""The ``uvwaves`` command line.
+"""The ``uvwaves`` command line: it parses and dispatches; each command's
+work is in the module of its topic (named in the table).
 
-=====================  ===============================================================
-``build``              build the FMUs into the build folder (``--vehicle FILE``: a plant for it)
-``vehicle compute FILE``  hull coefficients of a vehicle file by BEM (capytaine)
-``vehicle excitation FILE``  BEM wave excitation on the fixed hull (the strip model's test data)
-``linearize``          the trim and the named open-loop modes of the linearized plant
-``design-lqr SCENARIO``   an LQR controller for a scenario's vehicle, written into a scenario
-``run SCENARIO``       co-simulate a scenario file: results.csv, run.json, plot.png
-``plot RESULTS.csv``   redraw the plot of a run
-``figures``            the paper's Figures 3, 4, 5, 7 and 8 and the near-surface one, as PNG files
-``compare-controllers``  RMS depth error of both controllers in each seaway and vehicle
-``simulate CASE``      a paper case in process with uvwaves.simulate (no FMI)
-``verify``             the physics checks with their measured figures
-=====================  ===============================================================
+===============================  ==========================================================
+``build``                        the FMUs into the build folder (``--vehicle FILE``: a plant
+                                 for it; ``fmus``)
+``vehicle compute FILE``         hull coefficients of a vehicle file by BEM (``bem``)
+``vehicle excitation FILE``      BEM wave excitation on the fixed hull (``bem``)
+``linearize``                    the trim and named open-loop modes (``design``)
+``design-lqr SCENARIO``          an LQR controller written into a scenario (``design``)
+``run SCENARIO``                 co-simulate a scenario or SSP file (``run``)
+``export-ssp SCENARIO``          the scenario as an SSP 1.0 archive (``ssp``)
+``plot RESULTS.csv``             redraw the plot of a run (``plots``)
+``figures``                      the paper's figures and the near-surface one (``figures``)
+``compare-controllers``          RMS depth error of every controller in each case (``compare``)
+``simulate CASE``                a paper case in process, no FMI (``monolithic``)
+``sweep SWEEP``                  a sea-state sweep on dask.distributed (``sweep``)
+``operability RUNS``             a sweep's RMS depth error against wind speed (``plots``)
+``bench``                        what a step costs (``bench``)
+``verify``                       the physics checks with their figures (``verify``)
+===============================  ==========================================================
 
 Errors in what the user gave (a scenario, an argument) end with one line on
 stderr and exit status 2; a run that stops early exits with status 1.
@@ -23,91 +29,26 @@ import json
 import math
 import pathlib
 import sys
-import time
 
-import numpy as np
 from tqdm import tqdm
 
-from .results import package_versions, write_csv, write_run_record
+from .monolithic import PAPER_CASES
+from .results import package_versions
 from .scenario import ScenarioError
 
-#: The paper's three cases (Section IV and docs/theory.rst §3.1, §7.4).
-PAPER_CASES = {
-    "calm_water": "still water",
-    "regular_wave": "one plane progressive wave, A = 0.7396 m, omega = 0.8603 rad/s (Fig. 7)",
-    "natural_seaway": "Pierson-Moskowitz, U = 10 m/s, 15 waves on [0.6, 2] rad/s (Fig. 8)",
-}
-
-STATE_UNITS = (("x", "m"), ("y", "m"), ("z", "m"), ("u", "m/s"), ("v", "m/s"), ("w", "m/s"),
-               ("p", "rad/s"), ("q", "rad/s"), ("r", "rad/s"))
-
-
-def paper_seaway(case, seed):
-    """The seaway of a paper case."""
-    import uvwaves   # the physics only where a command needs it: start-up of the others
-    if case == "calm_water":
-        return uvwaves.Seaway.calm()
-    if case == "regular_wave":
-        return uvwaves.Seaway.regular(0.7396, 0.8603)
-    return uvwaves.Seaway.pierson_moskowitz(10.0, n_waves=15, omega_min=0.6, omega_max=2.0,
-                                            seed=seed)
-
-
-def _columns(result):
-    columns = {"time": (result.time, "s")}
-    euler = result.euler
-    for name, unit in STATE_UNITS[:3]:
-        columns[name] = (getattr(result, name), unit)
-    for index, name in enumerate(("phi", "theta", "psi")):
-        columns[name] = (euler[:, index], "rad")
-    for name, unit in STATE_UNITS[3:]:
-        columns[name] = (getattr(result, name), unit)
-    for index, (name, unit) in enumerate((("thrust", "N"), ("fin_pitch_moment", "N.m"),
-                                          ("fin_yaw_moment", "N.m"))):
-        columns[name] = (result.control[:, index], unit)
-    return columns
-
-
 def command_simulate(arguments):
-    import uvwaves
-    from uvwaves.control import depth_guidance
-
-    from .plots import plot_depth_pitch_heading
     """Run a paper case monolithically; returns the process exit code."""
+    from .monolithic import simulate_case
+
     out = pathlib.Path(arguments.out or pathlib.Path("results") / f"{arguments.case}_monolithic")
-    out.mkdir(parents=True, exist_ok=True)
-    controller = uvwaves.DepthHeadingPD()
-    seaway = paper_seaway(arguments.case, arguments.seed)
     n_steps = max(1, round(arguments.duration / arguments.step))
-    started = time.perf_counter()
     with tqdm(total=n_steps, unit="step", desc=arguments.case, disable=arguments.quiet,
               mininterval=0.5) as bar:
         def progress(done, total):
             if done % 100 == 0 or done == total:
                 bar.update(done - bar.n)
-        try:
-            result = uvwaves.simulate(seaway=seaway, controller=controller,
-                                      duration=arguments.duration, step=arguments.step,
-                                      progress=progress)
-        except uvwaves.SimulationError as error:
-            result = error.result
-    wall_time = time.perf_counter() - started
-
-    write_csv(out / "results.csv", _columns(result))
-    write_run_record(out / "run.json", {
-        "case": arguments.case, "description": PAPER_CASES[arguments.case],
-        "engine": "uvwaves.simulate (monolithic, continuous control)",
-        "seed": arguments.seed, "duration_s": arguments.duration, "step_s": arguments.step,
-        "significant_wave_height_m": seaway.significant_wave_height,
-        "status": result.status, "wall_time_s": wall_time,
-        "versions": package_versions(),
-    })
-    pitch_setpoint = np.array([depth_guidance(z, controller.depth_setpoint, controller.look_ahead,
-                                              controller.vehicle_length) for z in result.z])
-    plot_depth_pitch_heading(out / "plot.png", result.time, result.z, result.theta, result.psi,
-                             controller.depth_setpoint, pitch_setpoint,
-                             controller.heading_setpoint,
-                             title=f"{arguments.case.replace('_', ' ')}: {PAPER_CASES[arguments.case]}")
+        result, wall_time = simulate_case(arguments.case, out, arguments.seed,
+                                          arguments.duration, arguments.step, progress)
     if result.status != "ok":
         print(f"uvwaves: run stopped: {result.status}; partial results in {out}", file=sys.stderr)
         return 1
@@ -119,54 +60,13 @@ def command_simulate(arguments):
     return 0
 
 
-def verification_figures():
-    import uvwaves
-    """The headline checks of the physics, as (name, measured, requirement) rows."""
-    from uvwaves import verification
-
-    rows = []
-    for name, drift in verification.kirchhoff_drifts().items():
-        rows.append((f"Kirchhoff limit, 100 s: relative drift of {name}", drift, "< 1e-9"))
-    restoring = verification.restoring_drifts()
-    rows.append(("restoring only, 100 s: relative drift of E + U",
-                 restoring["energy_plus_potential"], "< 1e-9"))
-    for heading in (0.0, 0.7):
-        rows.append((f"single wave (heading {heading} rad), 60 s: Jacobi integral drift",
-                     verification.jacobi_drift(heading)[0], "< 1e-9"))
-    rows.append(("neutral body vs fluid particle after 40 s [m]",
-                 verification.fluid_following_error()[0], "< 1e-6"))
-    orders = verification.rk4_orders()[1]
-    rows.append(("RK4 observed orders (h = 0.04/0.02, 0.02/0.01)",
-                 ", ".join(f"{order:.3f}" for order in orders), "4 +- 0.3"))
-    cylinder = verification.cylinder_agreement()
-    rows.append(("cylinder (paper case): first-harmonic relative difference",
-                 cylinder["first_harmonic_rel"], "< 1e-6"))
-    rows.append(("cylinder: mean-force ratio model/exact vs ka/I1(2ka)",
-                 f"{cylinder['mean_ratio']:.9f} vs {cylinder['mean_ratio_theory']:.9f}",
-                 "equal to 1e-6"))
-    controller = uvwaves.DepthHeadingPD()
-    for case in PAPER_CASES:
-        result = uvwaves.simulate(seaway=paper_seaway(case, 0), controller=controller,
-                                  duration=60.0, step=0.01)
-        depth = result.z[result.time >= 15.0]
-        heading = np.degrees(result.psi[result.time >= 30.0])
-        rows.append((f"{case}: depth range for t >= 15 s [m]",
-                     f"[{depth.min():.4f}, {depth.max():.4f}]", "bounded about 10"))
-        rows.append((f"{case}: heading range for t >= 30 s [deg]",
-                     f"[{heading.min():.4f}, {heading.max():.4f}]", "within 0.5 of 10"))
-    return rows
-
-
 def command_verify(arguments):
     """Print the verification figures; returns the process exit code."""
+    from .verify import format_figures, verification_figures
+
     rows = verification_figures()
-    if arguments.json:
-        print(json.dumps({name: measured for name, measured, _ in rows}, indent=2))
-        return 0
-    width = max(len(name) for name, _, _ in rows)
-    for name, measured, requirement in rows:
-        shown = f"{measured:.3g}" if isinstance(measured, float) else measured
-        print(f"{name:<{width}}  {shown:>28}  ({requirement})")
+    print(json.dumps({name: measured for name, measured, _ in rows}, indent=2) if arguments.json
+          else format_figures(rows))
     return 0
 
 
@@ -213,17 +113,10 @@ def _vehicle_file_errors(command):
 
 
 def command_build(arguments):
-    from .fmus import builder, fmu_directory
+    from .fmus import build_fmus
 
-    dest = arguments.dest or fmu_directory()
-    if arguments.vehicle is not None:
-        versions = (2, 3) if arguments.fmi == 3 else (2,)
-        paths = [builder().build_one(None, dest, version, vehicle=arguments.vehicle)
-                 for version in versions]
-        built = {(path.stem, version): path for version, path in zip(versions, paths)}
-    else:
-        built = builder().build_all(dest, arguments.fmi)
-    for (name, version), path in built.items():
+    for (name, version), path in build_fmus(arguments.dest, arguments.fmi,
+                                            arguments.vehicle).items():
         print(f"{name} (FMI {version}.0): {path} ({path.stat().st_size / 1024:.0f} kB)")
     return 0
 
@@ -282,10 +175,10 @@ def command_run(arguments):
 
 
 def command_export_ssp(arguments):
-    from .scenario import load_scenario
     from .ssp import export_ssp
+    from .systems import load_system
 
-    path = export_ssp(load_scenario(arguments.scenario), arguments.output, arguments.fmu_dir)
+    path = export_ssp(load_system(arguments.scenario), arguments.output, arguments.fmu_dir)
     print(f"{path} ({path.stat().st_size / 1024:.0f} kB)")
     return 0
 
@@ -319,7 +212,7 @@ def command_figures(arguments):
 
 
 def command_compare_controllers(arguments):
-    from .compare import CONTROLLERS, compare_controllers
+    from .compare import compare_controllers, format_table
 
     try:
         table = compare_controllers(
@@ -328,26 +221,16 @@ def command_compare_controllers(arguments):
     except RuntimeError as error:
         print(f"uvwaves: {error}", file=sys.stderr)
         return 1
-    if arguments.json:
-        print(json.dumps(table))
-        return 0
-    print("RMS depth error over t in [20, 60] s [m]")
-    print(f"{'case':<26}" + "".join(f"{name:>26}" for name in CONTROLLERS))
-    for case, values in table.items():
-        print(f"{case:<26}" + "".join(f"{values[name]:>26.4f}" for name in CONTROLLERS))
+    print(json.dumps(table) if arguments.json else format_table(table))
     return 0
 
 
 def command_bench(arguments):
-    from .bench import FIGURES, run_benchmark
+    from .bench import format_figures, run_benchmark
 
     figures = run_benchmark(arguments.repeats, progress=(lambda message: None) if arguments.json
                             else (lambda message: print(message, file=sys.stderr)))
-    if arguments.json:
-        print(json.dumps(figures))
-        return 0
-    for name, (unit, description) in FIGURES.items():
-        print(f"{name:<20}{figures[name]:>12.4g} {unit:<3} {description}")
+    print(json.dumps(figures) if arguments.json else format_figures(figures))
     return 0
 
 
@@ -382,7 +265,7 @@ def command_sweep(arguments):
 
 
 def command_operability(arguments):
-    from .plots import plot_operability
+    from .plots import format_operability, operability_record, plot_operability
     from .sweep import read_runs
 
     runs = pathlib.Path(arguments.runs)
@@ -390,18 +273,8 @@ def command_operability(arguments):
         raise ScenarioError(runs, "file", "not found")
     out = pathlib.Path(arguments.out or runs.with_name("operability.png"))
     summary = plot_operability(read_runs(runs), out)
-    if arguments.json:
-        print(json.dumps({label: {str(wind): dict(zip(
-            ("median", "p10", "p90", "broached", "runs"), values)) for wind, values in rows.items()}
-            for label, rows in summary.items()}))
-        return 0
-    print(f"{'controller':<26}{'U [m/s]':>8}{'median':>9}{'p10':>8}{'p90':>8}{'broached':>10}"
-          f"{'runs':>6}")
-    for label, rows in summary.items():
-        for wind, (median, low, high, broached, count) in rows.items():
-            print(f"{label:<26}{wind:>8.1f}{median:>9.3f}{low:>8.3f}{high:>8.3f}"
-                  f"{broached:>10.2f}{count:>6d}")
-    print(out)
+    print(json.dumps(operability_record(summary)) if arguments.json
+          else f"{format_operability(summary)}\n{out}")
     return 0
 
 
@@ -427,8 +300,9 @@ def build_parser():
     commands = parser.add_subparsers(dest="command", required=True)
 
     build = commands.add_parser("build", help="build the FMUs",
-                                description="Build UnderwaterVehicle, DepthHeadingPD and "
-                                            "DepthHeadingFeedforward (FMI 2.0 co-simulation).")
+                                description="Build the plant, the controller FMUs and the C "
+                                            "controller (FMI 2.0 co-simulation; 3.0 too with "
+                                            "--fmi 3).")
     build.add_argument("--dest", default=None, help="output folder (default: the FMU build "
                                                      "folder, build/fmus or $UVWAVES_FMU_DIR)")
     build.add_argument("--fmi", type=int, choices=(2, 3), default=2,
@@ -495,7 +369,8 @@ def build_parser():
     export = commands.add_parser(
         "export-ssp", help="write a scenario as an SSP 1.0 archive",
         description="Write SystemStructure.ssd (components, connectors, connections, parameter "
-                    "values) and the FMUs into one .ssp file that libcosim and uvwaves run.")
+                    "values) and the FMUs into one .ssp file that uvwaves, libcosim, ecos and "
+                    "OMSimulator run.")
     export.add_argument("scenario", help="scenario file")
     export.add_argument("-o", "--output", required=True, help="the .ssp file to write")
     export.add_argument("--fmu-dir", default=None, help="FMU build folder")
@@ -516,10 +391,10 @@ def build_parser():
     figures.set_defaults(handler=command_figures)
 
     compare = commands.add_parser(
-        "compare-controllers", help="RMS depth error of both controllers in both seaways",
-        description="Run the regular-wave and natural-seaway scenarios with DepthHeadingPD "
-                    "and DepthHeadingFeedforward; print the RMS depth error over t in "
-                    "[20, 60] s.")
+        "compare-controllers", help="RMS depth error of every controller in each case",
+        description="Run the regular-wave and natural-seaway scenarios (and the REMUS-class "
+                    "vehicle's) with each of the project's controllers; print the RMS depth "
+                    "error over t in [20, 60] s.")
     compare.add_argument("--json", action="store_true", help="print one JSON object (metres)")
     compare.add_argument("--out", default="results/compare-controllers",
                          help="folder for the four runs")

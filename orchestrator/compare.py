@@ -13,7 +13,7 @@ import numpy as np
 from .figures import SCENARIOS
 from .scenario import load_scenario
 
-__all__ = ["CASES", "CONTROLLERS", "rms_depth_error", "compare_controllers"]
+__all__ = ["CASES", "CONTROLLERS", "rms_depth_error", "compare_controllers", "format_table"]
 
 CONTROLLERS = ("DepthHeadingPD", "DepthHeadingFeedforward", "DepthHeadingLQR")
 
@@ -79,3 +79,12 @@ def compare_controllers(run, out):
                 raise RuntimeError(f"{label} stopped ({outcome.status}): {outcome.message}")
             table[case][controller] = rms_depth_error(outcome)
     return table
+
+
+def format_table(table):
+    """:func:`compare_controllers`'s table as text, a row per case."""
+    lines = ["RMS depth error over t in [20, 60] s [m]",
+             f"{'case':<26}" + "".join(f"{name:>26}" for name in CONTROLLERS)]
+    lines += [f"{case:<26}" + "".join(f"{values[name]:>26.4f}" for name in CONTROLLERS)
+              for case, values in table.items()]
+    return "\n".join(lines)

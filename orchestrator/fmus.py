@@ -16,7 +16,7 @@ import pathlib
 from fmpy import read_model_description
 
 __all__ = ["ROOT", "builder", "fmu_directory", "stale_fmus", "ensure_fmus", "resolve_fmu",
-           "ensure_vehicle_fmu"]
+           "ensure_vehicle_fmu", "build_fmus"]
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 _builder = None
@@ -108,3 +108,15 @@ def resolve_fmu(spec, base_directory, directory=None):
     raise FileNotFoundError(f"FMU '{spec}' not found (looked in {base_directory} and the "
                             f"current folder; project FMUs are "
                             f"{', '.join(known) or 'unavailable'}, as NAME.fmu or fmi3/NAME.fmu)")
+
+
+def build_fmus(dest=None, fmi=2, vehicle=None):
+    """``uvwaves build``: every FMU (or, with ``vehicle``, the plant for that
+    vehicle file) into ``dest`` (default the build folder), FMI 2.0 and with
+    ``fmi=3`` 3.0 too. Returns {(model identifier, FMI version): path}."""
+    dest = dest or fmu_directory()
+    if vehicle is None:
+        return builder().build_all(dest, fmi)
+    versions = (2, 3) if fmi == 3 else (2,)
+    paths = [builder().build_one(None, dest, version, vehicle=vehicle) for version in versions]
+    return {(path.stem, version): path for version, path in zip(versions, paths)}

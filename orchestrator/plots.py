@@ -10,7 +10,8 @@ from uvwaves.control import depth_guidance  # noqa: E402
 
 from .results import read_columns, read_header  # noqa: E402
 
-__all__ = ["plot_depth_pitch_heading", "plot_run", "plot_operability"]
+__all__ = ["plot_depth_pitch_heading", "plot_run", "plot_operability", "operability_record",
+           "format_operability"]
 
 
 def _narrow_heading_axis(axis, time, heading, heading_setpoint):
@@ -169,3 +170,19 @@ def plot_operability(rows, path, wind_key="plant.wind_speed", controller_key="co
     figure.savefig(path, dpi=120)
     plt.close(figure)
     return summary
+
+
+def operability_record(summary):
+    """:func:`plot_operability`'s summary as JSON-ready dicts."""
+    return {label: {str(wind): dict(zip(("median", "p10", "p90", "broached", "runs"), values))
+                    for wind, values in rows.items()} for label, rows in summary.items()}
+
+
+def format_operability(summary):
+    """:func:`plot_operability`'s summary as text, a row per controller and wind speed."""
+    lines = [f"{'controller':<26}{'U [m/s]':>8}{'median':>9}{'p10':>8}{'p90':>8}{'broached':>10}"
+             f"{'runs':>6}"]
+    lines += [f"{label:<26}{wind:>8.1f}{median:>9.3f}{low:>8.3f}{high:>8.3f}{broached:>10.2f}"
+              f"{count:>6d}" for label, rows in summary.items()
+              for wind, (median, low, high, broached, count) in rows.items()]
+    return "\n".join(lines)

@@ -13,16 +13,15 @@ import pathlib
 import shutil
 import time
 
-from fmpy import read_model_description
-
-from .fmus import resolve_fmu
+from .binding import prepare
 from .libcosim_engine import cosimulate_libcosim
 from .master import cosimulate
 from .plots import plot_run
 from .results import CsvRecorder, package_versions, read_csv, write_run_record
-from .scenario import ScenarioError, load_scenario
+from .scenario import ScenarioError
+from .systems import load_system
 
-__all__ = ["RunOutcome", "prepare", "run_scenario", "controller_setpoints"]
+__all__ = ["RunOutcome", "run_scenario", "controller_setpoints"]
 
 
 @dataclasses.dataclass
@@ -41,29 +40,6 @@ class RunOutcome:
     def results(self):
         """The recorded time series: ({column: array}, {column: unit})."""
         return read_csv(self.out / "results.csv")
-
-
-def prepare(scenario, fmu_directory=None):
-    """Resolve the FMUs of a scenario and bind it to their model descriptions.
-
-    Returns ``(paths, descriptions, connections, record)``; raises
-    :class:`~orchestrator.scenario.ScenarioError` for a scenario that cannot run.
-    """
-    paths, descriptions = {}, {}
-    for name, instance in scenario.instances.items():
-        try:
-            paths[name] = resolve_fmu(instance.fmu, scenario.base_directory, fmu_directory)
-            descriptions[name] = read_model_description(paths[name])
-        except FileNotFoundError as error:
-            raise ScenarioError(scenario.source, f"instances.{name}.fmu", str(error)) from None
-        except Exception as error:  # a broken archive or modelDescription
-            raise ScenarioError(scenario.source, f"instances.{name}.fmu",
-                                f"cannot read {instance.fmu!r}: {error}") from None
-        if descriptions[name].coSimulation is None:
-            raise ScenarioError(scenario.source, f"instances.{name}.fmu",
-                                f"{instance.fmu!r} is not a co-simulation FMU")
-    connections, record = scenario.bind(descriptions)
-    return paths, descriptions, connections, record
 
 
 class Checkpoints:
@@ -152,7 +128,7 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
         raise ValueError(f"parameter 'engine' = {engine!r} is not allowed: must be one of "
                          f"{', '.join(ENGINES)}")
     if not hasattr(scenario, "instances"):
-        scenario = load_scenario(scenario)
+        scenario = load_system(scenario)
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths, descriptions, connections, record = prepare(scenario, fmu_directory)

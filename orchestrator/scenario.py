@@ -416,12 +416,10 @@ def parse_scenario(data, source="<scenario>", base_directory="."):
 def load_scenario(path):
     """Read and check a scenario file (structure only; see :meth:`Scenario.bind`).
 
-    A ``.ssp`` archive is read by :func:`orchestrator.ssp.load_ssp`.
+    An SSP archive is read by :func:`orchestrator.ssp.load_ssp`; either by
+    :func:`orchestrator.systems.load_system`.
     """
     path = pathlib.Path(path)
-    if path.suffix.lower() == ".ssp":
-        from .ssp import load_ssp
-        return load_ssp(path)
     return parse_scenario(read_toml(path), str(path), path.resolve().parent)
 
 

@@ -28,6 +28,7 @@ from xml.etree import ElementTree
 
 from fmpy.ssp.ssd import read_ssd
 
+from .binding import prepare
 from .scenario import ScenarioError, parse_scenario
 
 __all__ = ["export_ssp", "load_ssp", "ANNOTATION_TYPE"]
@@ -68,8 +69,6 @@ def system_name(scenario):
 
 def export_ssp(scenario, path, fmu_directory=None):
     """Write ``scenario`` (bound to its FMUs) as an SSP 1.0 archive at ``path``."""
-    from .run import prepare
-
     paths, descriptions, connections, record = prepare(scenario, fmu_directory)
     root = ElementTree.Element(_q(SSD, "SystemStructureDescription"),
                                {"version": "1.0", "name": system_name(scenario),

@@ -34,24 +34,44 @@
 #include "fmi2Functions.h"
 
 static const char *STATES[] = {"Instantiated", "InitializationMode", "StepComplete",
-                               "StepFailed", "Terminated", "Error"};
+                               "StepFailed",   "Terminated",         "Error"};
 enum { N_STATES = 6 };
 
-static const char *FUNCTIONS[] = {
-    "fmi2SetDebugLogging", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset", "fmi2GetReal",
-    "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger",
-    "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate",
-    "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate", "fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives", "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus",
-    "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus"};
+static const char *FUNCTIONS[] = {"fmi2SetDebugLogging",
+                                  "fmi2SetupExperiment",
+                                  "fmi2EnterInitializationMode",
+                                  "fmi2ExitInitializationMode",
+                                  "fmi2Terminate",
+                                  "fmi2Reset",
+                                  "fmi2GetReal",
+                                  "fmi2GetInteger",
+                                  "fmi2GetBoolean",
+                                  "fmi2GetString",
+                                  "fmi2SetReal",
+                                  "fmi2SetInteger",
+                                  "fmi2SetBoolean",
+                                  "fmi2SetString",
+                                  "fmi2GetFMUstate",
+                                  "fmi2SetFMUstate",
+                                  "fmi2FreeFMUstate",
+                                  "fmi2SerializedFMUstateSize",
+                                  "fmi2SerializeFMUstate",
+                                  "fmi2DeSerializeFMUstate",
+                                  "fmi2GetDirectionalDerivative",
+                                  "fmi2SetRealInputDerivatives",
+                                  "fmi2GetRealOutputDerivatives",
+                                  "fmi2DoStep",
+                                  "fmi2CancelStep",
+                                  "fmi2GetStatus",
+                                  "fmi2GetRealStatus",
+                                  "fmi2GetIntegerStatus",
+                                  "fmi2GetBooleanStatus",
+                                  "fmi2GetStringStatus"};
 enum { N_FUNCTIONS = sizeof(FUNCTIONS) / sizeof(FUNCTIONS[0]) };
 
 static void *library;
 static int n_messages;
-static double value;   /* the VALUE of the line */
+static double value; /* the VALUE of the line */
 static char last_message[1024];
 
 static void logger(fmi2ComponentEnvironment environment, fmi2String name, fmi2Status status,
@@ -153,12 +173,10 @@ static int call(const char *name, fmi2Component c, const Fmu *fmu, double time)
     fmi2Status status = fmi2OK;
     fmi2ValueReference none = 0;
 #define IS(x) (strcmp(name, x) == 0)
-    if (IS("fmi2SetDebugLogging"))
-        return F(fmi2SetDebugLoggingTYPE, name)(c, fmi2False, 0, NULL);
+    if (IS("fmi2SetDebugLogging")) return F(fmi2SetDebugLoggingTYPE, name)(c, fmi2False, 0, NULL);
     if (IS("fmi2SetupExperiment"))
         return F(fmi2SetupExperimentTYPE, name)(c, fmi2False, 0.0, 0.0, fmi2False, 0.0);
-    if (IS("fmi2EnterInitializationMode"))
-        return F(fmi2EnterInitializationModeTYPE, name)(c);
+    if (IS("fmi2EnterInitializationMode")) return F(fmi2EnterInitializationModeTYPE, name)(c);
     if (IS("fmi2ExitInitializationMode")) return F(fmi2ExitInitializationModeTYPE, name)(c);
     if (IS("fmi2Terminate")) return F(fmi2TerminateTYPE, name)(c);
     if (IS("fmi2Reset")) return F(fmi2ResetTYPE, name)(c);
@@ -183,14 +201,13 @@ static int call(const char *name, fmi2Component c, const Fmu *fmu, double time)
     fmi2FMUstate state = donor != NULL ? donor_state() : NULL;
     size_t size = 0;
     char *bytes = NULL;
-    if (state != NULL &&
-        F(fmi2SerializedFMUstateSizeTYPE, "fmi2SerializedFMUstateSize")(donor, state, &size) ==
-            fmi2OK) {
+    if (state != NULL && F(fmi2SerializedFMUstateSizeTYPE,
+                           "fmi2SerializedFMUstateSize")(donor, state, &size) == fmi2OK) {
         bytes = malloc(size);
-        F(fmi2SerializeFMUstateTYPE, "fmi2SerializeFMUstate")(donor, state, (fmi2Byte *)bytes,
-                                                              size);
+        F(fmi2SerializeFMUstateTYPE, "fmi2SerializeFMUstate")
+        (donor, state, (fmi2Byte *)bytes, size);
     }
-    n_messages = 0;   /* what the donor logged is not the call's */
+    n_messages = 0; /* what the donor logged is not the call's */
     if (IS("fmi2SetFMUstate")) {
         status = F(fmi2SetFMUstateTYPE, name)(c, state);
     } else if (IS("fmi2FreeFMUstate")) {
@@ -206,8 +223,8 @@ static int call(const char *name, fmi2Component c, const Fmu *fmu, double time)
         status = F(fmi2DeSerializeFMUstateTYPE, name)(c, (fmi2Byte *)bytes, size, &restored);
         if (status == fmi2OK) F(fmi2FreeFMUstateTYPE, "fmi2FreeFMUstate")(donor, &restored);
     } else if (IS("fmi2GetDirectionalDerivative")) {
-        status = F(fmi2GetDirectionalDerivativeTYPE, name)(c, &fmu->output, 1, &fmu->input, 1,
-                                                            &one, &real);
+        status = F(fmi2GetDirectionalDerivativeTYPE, name)(c, &fmu->output, 1, &fmu->input, 1, &one,
+                                                           &real);
     } else if (IS("fmi2SetRealInputDerivatives")) {
         status = F(fmi2SetRealInputDerivativesTYPE, name)(c, &fmu->input, 1, &order, &one);
     } else if (IS("fmi2GetRealOutputDerivatives")) {
@@ -245,8 +262,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: see call_order_host.c\n");
         return 64;
     }
-    Fmu fmu = {argv[1], argv[3], (fmi2ValueReference)atoi(argv[4]),
-               (fmi2ValueReference)atoi(argv[5]), (fmi2ValueReference)atoi(argv[6]),
+    Fmu fmu = {argv[1],
+               argv[3],
+               (fmi2ValueReference)atoi(argv[4]),
+               (fmi2ValueReference)atoi(argv[5]),
+               (fmi2ValueReference)atoi(argv[6]),
                atof(argv[7])};
     char path[4096];
     snprintf(path, sizeof(path), "%s/binaries/linux64/%s.so", argv[1], argv[2]);

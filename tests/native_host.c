@@ -112,7 +112,7 @@ int main(int argc, char **argv)
     }
     unsigned thrust = (unsigned)atoi(argv[3]), z = (unsigned)atoi(argv[4]);
     int steps = atoi(argv[5]);
-    for (int round = 0; round < 2; ++round) {   /* the second after dlclose and dlopen */
+    for (int round = 0; round < 2; ++round) { /* the second after dlclose and dlopen */
         int result = run_plant(argv[1], argv[2], thrust, z, steps, round ? "second" : "first");
         if (result == 1) return 0;
         if (result != 0) return 1;

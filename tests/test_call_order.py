@@ -9,7 +9,6 @@ state; an allowed call must do its work. The plant runs once more under
 valgrind: no invalid access in the FMU's library, whatever the call order.
 """
 
-import os
 import pathlib
 import re
 import shutil

@@ -14,6 +14,7 @@ from orchestrator.results import read_csv
 from orchestrator.run import run_scenario
 from orchestrator.scenario import ScenarioError, load_scenario
 from orchestrator.ssp import export_ssp
+from orchestrator.systems import load_system
 
 libcosim = pytest.importorskip("libcosimpy")
 
@@ -126,4 +127,4 @@ def test_a_broken_ssp_is_reported(tmp_path):
     with zipfile.ZipFile(path, "w") as archive:
         archive.writestr("SystemStructure.ssd", "<nonsense/>")
     with pytest.raises(ScenarioError, match="not a valid SSP 1.0 archive"):
-        load_scenario(path)
+        load_system(path)

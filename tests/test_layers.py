@@ -6,8 +6,8 @@ import subprocess
 import sys
 
 PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "fmu_src" / "uvwaves"
-FORBIDDEN_MODULES = {"fmpy", "pythonfmu", "matplotlib", "tqdm", "orchestrator", "csv", "json",
-                     "pickle", "pathlib", "os", "io", "shutil"}
+FORBIDDEN_MODULES = {"fmpy", "pythonfmu", "pythonfmu3", "uvwaves_fmi", "matplotlib", "tqdm",
+                     "orchestrator", "csv", "json", "pickle", "pathlib", "os", "io", "shutil"}
 
 
 #: The modules that touch the file system: numba's compile cache, and the reader
@@ -61,3 +61,72 @@ def test_the_vehicle_file_reader_only_reads():
             assert modes == ["rb"], f"vehicle_file.py:{node.lineno} opens a file for {modes}"
         if isinstance(node, ast.Attribute):
             assert node.attr not in ("write_text", "write_bytes", "unlink", "mkdir"), node.lineno
+
+
+ROOT = PACKAGE.parents[1]
+#: The project's packages, by folder: every import among their modules counts.
+PACKAGES = {"uvwaves": ROOT / "fmu_src" / "uvwaves", "uvwaves_fmi": ROOT / "fmu_src" / "uvwaves_fmi",
+            "orchestrator": ROOT / "orchestrator"}
+
+
+def module_imports():
+    """{module: {project modules it imports}}, function-level imports included."""
+    graph = {}
+    for package, folder in PACKAGES.items():
+        for path in folder.rglob("*.py"):
+            name = ".".join((package, *path.relative_to(folder).with_suffix("").parts))
+            name = name.removesuffix(".__init__")
+            parent = name if path.name == "__init__.py" else name.rpartition(".")[0]
+            found = set()
+            for node in ast.walk(ast.parse(path.read_text())):
+                if isinstance(node, ast.Import):
+                    targets = [alias.name for alias in node.names]
+                elif isinstance(node, ast.ImportFrom):
+                    base = parent
+                    for _ in range(node.level - 1):
+                        base = base.rpartition(".")[0]
+                    module = node.module or ""
+                    prefix = (f"{base}.{module}" if module else base) if node.level else module
+                    # "from . import x" may name a module x
+                    targets = [prefix] + [f"{prefix}.{alias.name}" for alias in node.names]
+                else:
+                    continue
+                found.update(target for target in targets if target.split(".")[0] in PACKAGES)
+            graph[name] = found
+    return {name: {target for target in targets if target in graph and target != name}
+            for name, targets in graph.items()}
+
+
+def test_no_import_cycles():
+    """No module of the project imports, directly or through others, a module
+    that imports it (lazy imports inside functions count too). A package's
+    ``__init__`` importing its own modules is the one allowed direction."""
+    graph = module_imports()
+    for name, targets in graph.items():   # a module may import its package's __init__
+        graph[name] = {t for t in targets if not name.startswith(t + ".")}
+    cycles = []
+    for start in graph:
+        stack, seen = [(start, (start,))], set()
+        while stack:
+            node, path = stack.pop()
+            for target in graph[node]:
+                if target == start:
+                    cycles.append(path + (start,))
+                elif target not in seen:
+                    seen.add(target)
+                    stack.append((target, path + (target,)))
+    assert cycles == [], " ; ".join(" -> ".join(cycle) for cycle in cycles[:5])
+
+
+def test_the_c_sources_keep_their_format():
+    """The C sources as .clang-format formats them (skipped without clang-format)."""
+    import shutil
+    formatter = shutil.which("clang-format")
+    if formatter is None:
+        import pytest
+        pytest.skip("clang-format is not installed (Debian package clang-format)")
+    sources = sorted([*(ROOT / "fmu_src" / "native").glob("*.[ch]"),
+                      *(ROOT / "fmu_src" / "c_fmus").glob("*.c"), *(ROOT / "tests").glob("*.c")])
+    run = subprocess.run([formatter, "--dry-run", "--Werror", *map(str, sources)],
+                         capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode == 0, run.stderr[-2000:]

@@ -17,7 +17,6 @@ import textwrap
 import threading
 import zipfile
 
-import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException

@@ -195,6 +195,8 @@ def test_importing_the_package_imports_neither_numba_nor_scipy():
 def test_a_kernel_that_does_not_link_leaves_numba_with_one_note(build_fmu, tmp_path, monkeypatch,
                                                                 capsys):
     monkeypatch.setattr(build_fmu, "_compiler", lambda: "false")   # a "compiler" that fails
+    # what numba emits does not matter to the linker that fails (and emitting takes ~20 s)
+    monkeypatch.setattr(build_fmu, "_EMIT_KERNELS", "import sys; sys.stdout.write('object')")
     assert build_fmu.compile_kernels(tmp_path) is None
     assert build_fmu.compile_kernels(tmp_path) is None   # not tried again in this process
     notes = capsys.readouterr().err.strip().splitlines()

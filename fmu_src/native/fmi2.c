@@ -20,13 +20,19 @@ static void log_fmi2(Slave *slave, int status, const char *category, const char 
 
 /* The instance of ``c`` as ``slave``, in a state where ``function`` may be
  * called (its MASK_ in states.h: FMI 2.0's table). */
-#define BEGIN(c, function)                                           \
-    Slave *slave = (Slave *)(c);                                     \
-    if (slave == NULL) return fmi2Error;                             \
+#define BEGIN(c, function)                                                                         \
+    Slave *slave = (Slave *)(c);                                                                   \
+    if (slave == NULL) return fmi2Error;                                                           \
     if (!slave_allowed(slave, MASK_##function, #function)) return fmi2Error
 
-const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
-const char *fmi2GetVersion(void) { return fmi2Version; }
+const char *fmi2GetTypesPlatform(void)
+{
+    return fmi2TypesPlatform;
+}
+const char *fmi2GetVersion(void)
+{
+    return fmi2Version;
+}
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                               fmi2String fmuResourceLocation,
@@ -36,7 +42,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     Host *host = calloc(1, sizeof(Host));
     if (host == NULL) return NULL;
     if (functions != NULL) host->callbacks = *functions;
-    Slave failed = {.name = (char *)(instanceName != NULL ? instanceName : ""), .host = host,
+    Slave failed = {.name = (char *)(instanceName != NULL ? instanceName : ""),
+                    .host = host,
                     .logger = log_fmi2};
     char resources[RESOURCE_PATH];
     if (fmuType != fmi2CoSimulation) {
@@ -45,8 +52,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         slave_log(&failed, STATUS_ERROR, "uvwaves: fmuResourceLocation '%s' is not a file URI",
                   fmuResourceLocation != NULL ? fmuResourceLocation : "(null)");
     } else {
-        Slave *slave = slave_new(instanceName, resources, fmuGUID, visible, loggingOn, log_fmi2,
-                                 host);
+        Slave *slave =
+            slave_new(instanceName, resources, fmuGUID, visible, loggingOn, log_fmi2, host);
         if (slave != NULL) return slave;
     }
     free(host);
@@ -72,9 +79,8 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
     return fmi2OK;
 }
 
-fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
-                               fmi2Real tolerance, fmi2Real startTime,
-                               fmi2Boolean stopTimeDefined, fmi2Real stopTime)
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
     BEGIN(c, fmi2SetupExperiment);
     (void)toleranceDefined;
@@ -106,8 +112,7 @@ fmi2Status fmi2Reset(fmi2Component c)
     return (fmi2Status)slave_reset(slave);
 }
 
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                       fmi2Real value[])
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
 {
     BEGIN(c, fmi2GetReal);
     return (fmi2Status)slave_get(slave, 'R', vr, nvr, value);
@@ -225,8 +230,10 @@ static fmi2Status unsupported(Slave *slave, const char *function)
 /* A status this FMU does not have (FMI 2.0 section 4.2.3: Discard, not Error). */
 static fmi2Status no_status(Slave *slave, const char *function)
 {
-    slave_log(slave, STATUS_DISCARD, "uvwaves: %s: this FMU has no status of that kind (its "
-              "steps never run asynchronously)", function);
+    slave_log(slave, STATUS_DISCARD,
+              "uvwaves: %s: this FMU has no status of that kind (its "
+              "steps never run asynchronously)",
+              function);
     return fmi2Discard;
 }
 
@@ -241,17 +248,16 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
     return unsupported(slave, "fmi2GetDirectionalDerivative");
 }
 
-fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
-                                       size_t nvr, const fmi2Integer order[],
-                                       const fmi2Real value[])
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[])
 {
     BEGIN(c, fmi2SetRealInputDerivatives);
     (void)vr, (void)nvr, (void)order, (void)value;
     return unsupported(slave, "fmi2SetRealInputDerivatives");
 }
 
-fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
-                                        size_t nvr, const fmi2Integer order[], fmi2Real value[])
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[])
 {
     BEGIN(c, fmi2GetRealOutputDerivatives);
     (void)vr, (void)nvr, (void)order, (void)value;

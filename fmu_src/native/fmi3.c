@@ -26,8 +26,9 @@ static void log_fmi3(Slave *slave, int status, const char *category, const char 
  * (section 4.3) for an FMU without event mode or clocks (StepComplete is Step
  * Mode, StepFailed Step Discarded), with Terminate also taken after an Error
  * (it only ends the instance, and hosts call it whatever happened). */
-#define READABLE (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | \
-                  STATE_STEP_FAILED | STATE_TERMINATED | STATE_ERROR)
+#define READABLE                                                                                   \
+    (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED |         \
+     STATE_TERMINATED | STATE_ERROR)
 #define WRITABLE (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE)
 #define MASK_fmi3SetDebugLogging STATES_ALL
 #define MASK_fmi3EnterInitializationMode STATE_INSTANTIATED
@@ -51,12 +52,15 @@ static void log_fmi3(Slave *slave, int status, const char *category, const char 
 #define MASK_NO_SETTER WRITABLE
 
 /* The instance of ``c`` as ``slave``, in a state where ``function`` may be called. */
-#define BEGIN(c, mask, function)                                     \
-    Slave *slave = (Slave *)(c);                                     \
-    if (slave == NULL) return fmi3Error;                             \
+#define BEGIN(c, mask, function)                                                                   \
+    Slave *slave = (Slave *)(c);                                                                   \
+    if (slave == NULL) return fmi3Error;                                                           \
     if (!slave_allowed(slave, mask, function)) return fmi3Error
 
-const char *fmi3GetVersion(void) { return fmi3Version; }
+const char *fmi3GetVersion(void)
+{
+    return fmi3Version;
+}
 
 fmi3Instance fmi3InstantiateCoSimulation(
     fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
@@ -71,7 +75,8 @@ fmi3Instance fmi3InstantiateCoSimulation(
     if (host == NULL) return NULL;
     host->environment = instanceEnvironment;
     host->log_message = logMessage;
-    Slave failed = {.name = (char *)(instanceName != NULL ? instanceName : ""), .host = host,
+    Slave failed = {.name = (char *)(instanceName != NULL ? instanceName : ""),
+                    .host = host,
                     .logger = log_fmi3};
     char resources[RESOURCE_PATH];
     if (eventModeUsed) {
@@ -88,10 +93,11 @@ fmi3Instance fmi3InstantiateCoSimulation(
     return NULL;
 }
 
-fmi3Instance fmi3InstantiateModelExchange(
-    fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
-    fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
-    fmi3LogMessageCallback logMessage)
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+                                          fmi3String resourcePath, fmi3Boolean visible,
+                                          fmi3Boolean loggingOn,
+                                          fmi3InstanceEnvironment instanceEnvironment,
+                                          fmi3LogMessageCallback logMessage)
 {
     (void)instantiationToken, (void)resourcePath, (void)visible, (void)loggingOn;
     if (logMessage != NULL)
@@ -150,7 +156,7 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance)
 fmi3Status fmi3EnterStepMode(fmi3Instance instance)
 {
     BEGIN(instance, MASK_fmi3EnterStepMode, "fmi3EnterStepMode");
-    return fmi3OK;   /* exitInitializationMode enters Step Mode: no event mode */
+    return fmi3OK; /* exitInitializationMode enters Step Mode: no event mode */
 }
 
 fmi3Status fmi3Terminate(fmi3Instance instance)
@@ -270,21 +276,24 @@ static fmi3Status no_variables(fmi3Instance instance, int mask, const char *func
     return fmi3Error;
 }
 
-#define UNSUPPORTED(name, parameters) \
-    fmi3Status name parameters { return unsupported(instance, #name); }
-
-#define NO_GETTER(name, type, ctype)                                                           \
-    fmi3Status name(fmi3Instance instance, const fmi3ValueReference valueReferences[],         \
-                    size_t nValueReferences, ctype values[], size_t nValues)                   \
-    {                                                                                          \
-        return no_variables(instance, MASK_NO_GETTER, #name, nValueReferences, type);          \
+#define UNSUPPORTED(name, parameters)                                                              \
+    fmi3Status name parameters                                                                     \
+    {                                                                                              \
+        return unsupported(instance, #name);                                                       \
     }
 
-#define NO_SETTER(name, type, ctype)                                                           \
-    fmi3Status name(fmi3Instance instance, const fmi3ValueReference valueReferences[],         \
-                    size_t nValueReferences, const ctype values[], size_t nValues)             \
-    {                                                                                          \
-        return no_variables(instance, MASK_NO_SETTER, #name, nValueReferences, type);          \
+#define NO_GETTER(name, type, ctype)                                                               \
+    fmi3Status name(fmi3Instance instance, const fmi3ValueReference valueReferences[],             \
+                    size_t nValueReferences, ctype values[], size_t nValues)                       \
+    {                                                                                              \
+        return no_variables(instance, MASK_NO_GETTER, #name, nValueReferences, type);              \
+    }
+
+#define NO_SETTER(name, type, ctype)                                                               \
+    fmi3Status name(fmi3Instance instance, const fmi3ValueReference valueReferences[],             \
+                    size_t nValueReferences, const ctype values[], size_t nValues)                 \
+    {                                                                                              \
+        return no_variables(instance, MASK_NO_SETTER, #name, nValueReferences, type);              \
     }
 
 NO_GETTER(fmi3GetFloat32, "Float32", fmi3Float32)
@@ -356,15 +365,13 @@ UNSUPPORTED(fmi3GetAdjointDerivative,
              size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity))
 UNSUPPORTED(fmi3GetIntervalDecimal,
             (fmi3Instance instance, const fmi3ValueReference valueReferences[],
-             size_t nValueReferences, fmi3Float64 intervals[],
-             fmi3IntervalQualifier qualifiers[]))
+             size_t nValueReferences, fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[]))
 UNSUPPORTED(fmi3GetIntervalFraction,
             (fmi3Instance instance, const fmi3ValueReference valueReferences[],
              size_t nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[],
              fmi3IntervalQualifier qualifiers[]))
-UNSUPPORTED(fmi3GetShiftDecimal,
-            (fmi3Instance instance, const fmi3ValueReference valueReferences[],
-             size_t nValueReferences, fmi3Float64 shifts[]))
+UNSUPPORTED(fmi3GetShiftDecimal, (fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                  size_t nValueReferences, fmi3Float64 shifts[]))
 UNSUPPORTED(fmi3GetShiftFraction,
             (fmi3Instance instance, const fmi3ValueReference valueReferences[],
              size_t nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[]))
@@ -373,15 +380,12 @@ UNSUPPORTED(fmi3SetIntervalDecimal,
              size_t nValueReferences, const fmi3Float64 intervals[]))
 UNSUPPORTED(fmi3SetIntervalFraction,
             (fmi3Instance instance, const fmi3ValueReference valueReferences[],
-             size_t nValueReferences, const fmi3UInt64 counters[],
-             const fmi3UInt64 resolutions[]))
-UNSUPPORTED(fmi3SetShiftDecimal,
-            (fmi3Instance instance, const fmi3ValueReference valueReferences[],
-             size_t nValueReferences, const fmi3Float64 shifts[]))
+             size_t nValueReferences, const fmi3UInt64 counters[], const fmi3UInt64 resolutions[]))
+UNSUPPORTED(fmi3SetShiftDecimal, (fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                  size_t nValueReferences, const fmi3Float64 shifts[]))
 UNSUPPORTED(fmi3SetShiftFraction,
             (fmi3Instance instance, const fmi3ValueReference valueReferences[],
-             size_t nValueReferences, const fmi3UInt64 counters[],
-             const fmi3UInt64 resolutions[]))
+             size_t nValueReferences, const fmi3UInt64 counters[], const fmi3UInt64 resolutions[]))
 UNSUPPORTED(fmi3UpdateDiscreteStates,
             (fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
              fmi3Boolean *terminateSimulation, fmi3Boolean *nominalsOfContinuousStatesChanged,
@@ -392,8 +396,7 @@ UNSUPPORTED(fmi3CompletedIntegratorStep,
              fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation))
 UNSUPPORTED(fmi3SetTime, (fmi3Instance instance, fmi3Float64 time))
 UNSUPPORTED(fmi3SetContinuousStates,
-            (fmi3Instance instance, const fmi3Float64 continuousStates[],
-             size_t nContinuousStates))
+            (fmi3Instance instance, const fmi3Float64 continuousStates[], size_t nContinuousStates))
 UNSUPPORTED(fmi3GetContinuousStateDerivatives,
             (fmi3Instance instance, fmi3Float64 derivatives[], size_t nContinuousStates))
 UNSUPPORTED(fmi3GetEventIndicators,
@@ -409,5 +412,4 @@ UNSUPPORTED(fmi3GetOutputDerivatives,
              size_t nValueReferences, const fmi3Int32 orders[], fmi3Float64 values[],
              size_t nValues))
 UNSUPPORTED(fmi3ActivateModelPartition,
-            (fmi3Instance instance, fmi3ValueReference clockReference,
-             fmi3Float64 activationTime))
+            (fmi3Instance instance, fmi3ValueReference clockReference, fmi3Float64 activationTime))

@@ -44,13 +44,13 @@ typedef struct {
 
 static int bind(void *handle, char *error, size_t size)
 {
-#define BIND(field, symbol)                                                        \
-    do {                                                                           \
-        *(void **)(&python.field) = dlsym(handle, symbol);                         \
-        if (python.field == NULL) {                                                \
-            snprintf(error, size, "the Python library has no function " symbol);   \
-            return -1;                                                             \
-        }                                                                          \
+#define BIND(field, symbol)                                                                        \
+    do {                                                                                           \
+        *(void **)(&python.field) = dlsym(handle, symbol);                                         \
+        if (python.field == NULL) {                                                                \
+            snprintf(error, size, "the Python library has no function " symbol);                   \
+            return -1;                                                                             \
+        }                                                                                          \
     } while (0)
     BIND(IsInitialized, "Py_IsInitialized");
     BIND(InitializeEx, "Py_InitializeEx");
@@ -103,10 +103,14 @@ static void parse_config(FILE *stream, InterpreterConfig *config)
         char *value = strchr(line, '=');
         if (value == NULL) continue;
         *value++ = '\0';
-        if (strcmp(line, "library") == 0) snprintf(config->library, LINE, "%s", value);
-        else if (strcmp(line, "home") == 0) snprintf(config->home, LINE, "%s", value);
-        else if (strcmp(line, "stdlib") == 0) snprintf(config->stdlib, LINE, "%s", value);
-        else if (strcmp(line, "executable") == 0) snprintf(config->executable, LINE, "%s", value);
+        if (strcmp(line, "library") == 0)
+            snprintf(config->library, LINE, "%s", value);
+        else if (strcmp(line, "home") == 0)
+            snprintf(config->home, LINE, "%s", value);
+        else if (strcmp(line, "stdlib") == 0)
+            snprintf(config->stdlib, LINE, "%s", value);
+        else if (strcmp(line, "executable") == 0)
+            snprintf(config->executable, LINE, "%s", value);
         else if (strcmp(line, "path") == 0 && config->n_paths < MAX_PATHS)
             snprintf(config->paths[config->n_paths++], LINE, "%s", value);
     }
@@ -119,8 +123,11 @@ static void quote(char *out, size_t size, const char *text)
     if (size < 3) return;
     out[n++] = '\'';
     for (; *text != '\0' && n + 5 < size; ++text) {
-        if (*text == '\'') { memcpy(out + n, "'\\''", 4); n += 4; }
-        else out[n++] = *text;
+        if (*text == '\'') {
+            memcpy(out + n, "'\\''", 4);
+            n += 4;
+        } else
+            out[n++] = *text;
     }
     out[n++] = '\'';
     out[n] = '\0';
@@ -134,8 +141,10 @@ static int read_config(const char *resources, InterpreterConfig *config, char *e
         /* Ask that interpreter itself, with the script the build used. */
         char command[3 * LINE], executable[LINE], script[LINE];
         if (access(chosen, X_OK) != 0) {
-            snprintf(error, size, "UVWAVES_PYTHON='%s' is not an executable file; set it to a "
-                     "Python 3 interpreter that has numpy", chosen);
+            snprintf(error, size,
+                     "UVWAVES_PYTHON='%s' is not an executable file; set it to a "
+                     "Python 3 interpreter that has numpy",
+                     chosen);
             return -1;
         }
         snprintf(path, sizeof(path), "%s/%s", resources, CONFIG_SCRIPT);
@@ -150,8 +159,10 @@ static int read_config(const char *resources, InterpreterConfig *config, char *e
         parse_config(stream, config);
         int status = pclose(stream);
         if (status != 0 || config->library[0] == '\0') {
-            snprintf(error, size, "UVWAVES_PYTHON='%s' did not describe itself (is it a Python 3 "
-                     "interpreter with a shared libpython?)", chosen);
+            snprintf(error, size,
+                     "UVWAVES_PYTHON='%s' did not describe itself (is it a Python 3 "
+                     "interpreter with a shared libpython?)",
+                     chosen);
             return -1;
         }
         return 0;
@@ -159,7 +170,8 @@ static int read_config(const char *resources, InterpreterConfig *config, char *e
     snprintf(path, sizeof(path), "%s/%s", resources, CONFIG_FILE);
     FILE *stream = fopen(path, "r");
     if (stream == NULL) {
-        snprintf(error, size, "no Python interpreter in this process and no %s in the FMU's "
+        snprintf(error, size,
+                 "no Python interpreter in this process and no %s in the FMU's "
                  "resources; set UVWAVES_PYTHON to a Python 3 interpreter that has numpy",
                  CONFIG_FILE);
         return -1;
@@ -167,7 +179,8 @@ static int read_config(const char *resources, InterpreterConfig *config, char *e
     parse_config(stream, config);
     fclose(stream);
     if (config->library[0] == '\0') {
-        snprintf(error, size, "the FMU was built with a Python that has no shared libpython; set "
+        snprintf(error, size,
+                 "the FMU was built with a Python that has no shared libpython; set "
                  "UVWAVES_PYTHON to a Python 3 interpreter with one, that has numpy");
         return -1;
     }
@@ -176,13 +189,13 @@ static int read_config(const char *resources, InterpreterConfig *config, char *e
 
 static wchar_t *wide(const char *text)
 {
-    return python.DecodeLocale(text, NULL);   /* kept for the process's life */
+    return python.DecodeLocale(text, NULL); /* kept for the process's life */
 }
 
 /* sys.path becomes exactly the recorded interpreter's. */
 static int set_path(const InterpreterConfig *config, char *error, size_t size)
 {
-    PyObject *path = python.SysGetObject("path");   /* borrowed */
+    PyObject *path = python.SysGetObject("path"); /* borrowed */
     if (path == NULL) {
         snprintf(error, size, "the started interpreter has no sys.path");
         return -1;
@@ -203,20 +216,24 @@ failed:
 
 static int start_interpreter(const char *resources, char *error, size_t size)
 {
-    static InterpreterConfig config;    /* large; used once */
+    static InterpreterConfig config; /* large; used once */
     char reason[LINE];
     if (read_config(resources, &config, error, size) != 0) return -1;
     const char *fix = "set UVWAVES_PYTHON to a Python 3 interpreter that has numpy";
     if (access(config.library, R_OK) != 0) {
-        snprintf(error, size, "the Python library '%s' of the interpreter '%s' recorded for this "
-                 "FMU does not exist; %s", config.library, config.executable, fix);
+        snprintf(error, size,
+                 "the Python library '%s' of the interpreter '%s' recorded for this "
+                 "FMU does not exist; %s",
+                 config.library, config.executable, fix);
         return -1;
     }
     char landmark[LINE + 8];
     snprintf(landmark, sizeof(landmark), "%s/os.py", config.stdlib);
     if (access(landmark, R_OK) != 0) {
-        snprintf(error, size, "the Python standard library '%s' of the interpreter '%s' recorded "
-                 "for this FMU does not exist; %s", config.stdlib, config.executable, fix);
+        snprintf(error, size,
+                 "the Python standard library '%s' of the interpreter '%s' recorded "
+                 "for this FMU does not exist; %s",
+                 config.stdlib, config.executable, fix);
         return -1;
     }
     void *handle = dlopen(config.library, RTLD_NOW | RTLD_GLOBAL);
@@ -231,15 +248,17 @@ static int start_interpreter(const char *resources, char *error, size_t size)
     }
     if (!python.IsInitialized()) {
         if (python.SetProgramName == NULL || python.SetPythonHome == NULL) {
-            snprintf(error, size, "the Python library '%s' cannot be configured by this FMU "
-                     "(no Py_SetPythonHome); %s", config.library, fix);
+            snprintf(error, size,
+                     "the Python library '%s' cannot be configured by this FMU "
+                     "(no Py_SetPythonHome); %s",
+                     config.library, fix);
             return -1;
         }
         python.SetPythonHome(wide(config.home));
         python.SetProgramName(wide(config.executable));
-        python.InitializeEx(0);          /* 0: the host keeps its signal handlers */
+        python.InitializeEx(0); /* 0: the host keeps its signal handlers */
         if (set_path(&config, error, size) != 0) return -1;
-        python.EvalSaveThread();         /* the GIL is taken per call, from any thread */
+        python.EvalSaveThread(); /* the GIL is taken per call, from any thread */
     }
     return 0;
 }
@@ -273,8 +292,9 @@ void python_error_text(char *text, size_t size)
     PyObject *name_bytes = name != NULL ? python.UnicodeAsUTF8String(name) : NULL;
     PyObject *bytes = string != NULL ? python.UnicodeAsUTF8String(string) : NULL;
     if (bytes != NULL) {
-        snprintf(text, size, "%s: %s", name_bytes != NULL ? python.BytesAsString(name_bytes)
-                 : "error", python.BytesAsString(bytes));
+        snprintf(text, size, "%s: %s",
+                 name_bytes != NULL ? python.BytesAsString(name_bytes) : "error",
+                 python.BytesAsString(bytes));
     }
     PyObject *objects[] = {bytes, name_bytes, string, name, type, value, traceback};
     for (size_t i = 0; i < sizeof(objects) / sizeof(objects[0]); ++i) {

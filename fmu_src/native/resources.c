@@ -19,9 +19,12 @@ int resource_path(const char *location, char *path, size_t size)
     int uri = strncmp(location, "file:", 5) == 0;
     if (uri) {
         source = location + 5;
-        if (strncmp(source, "///", 3) == 0) source += 2;
-        else if (strncmp(source, "//localhost/", 12) == 0) source += 11;
-        else if (strncmp(source, "//", 2) == 0) return -1;   /* another host */
+        if (strncmp(source, "///", 3) == 0)
+            source += 2;
+        else if (strncmp(source, "//localhost/", 12) == 0)
+            source += 11;
+        else if (strncmp(source, "//", 2) == 0)
+            return -1; /* another host */
     } else if (strstr(location, "://") != NULL) {
         return -1;
     }

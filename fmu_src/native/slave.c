@@ -27,7 +27,7 @@ void slave_log(Slave *slave, int status, const char *format, ...)
     va_end(arguments);
     size_t n = 0;
     for (const char *c = text; *c != '\0' && n + 2 < sizeof(escaped); ++c) {
-        if (*c == '%') escaped[n++] = '%';   /* hosts use the message as a format */
+        if (*c == '%') escaped[n++] = '%'; /* hosts use the message as a format */
         escaped[n++] = *c;
     }
     escaped[n] = '\0';
@@ -43,9 +43,10 @@ int slave_allowed(Slave *slave, int allowed, const char *function)
     if (slave->state & allowed) return 1;
     char where[160];
     state_names(allowed, where, sizeof(where));
-    slave_log(slave, STATUS_ERROR, "uvwaves: %s is not allowed in state %s%s%s%s; it is "
-              "allowed in: %s", function, state_name(slave->state),
-              slave->cause[0] != '\0' ? " (" : "", slave->cause,
+    slave_log(slave, STATUS_ERROR,
+              "uvwaves: %s is not allowed in state %s%s%s%s; it is "
+              "allowed in: %s",
+              function, state_name(slave->state), slave->cause[0] != '\0' ? " (" : "", slave->cause,
               slave->cause[0] != '\0' ? ")" : "", where);
     return 0;
 }
@@ -62,8 +63,7 @@ static void enter_state(Slave *slave, int state, const char *cause)
 }
 
 /* Called by the bridge through ctypes (its messages are escaped already). */
-static void log_from_python(void *instance, int status, const char *category,
-                            const char *message)
+static void log_from_python(void *instance, int status, const char *category, const char *message)
 {
     Slave *slave = instance;
     if (slave->logger != NULL && (status != STATUS_OK || slave->logging_on))
@@ -89,8 +89,8 @@ static PyObject *vcall(Slave *slave, PyObject *target, const char *method, const
     return result;
 }
 
-static PyObject *call_on(Slave *slave, PyObject *target, const char *method,
-                         const char *format, ...)
+static PyObject *call_on(Slave *slave, PyObject *target, const char *method, const char *format,
+                         ...)
 {
     va_list arguments;
     va_start(arguments, format);
@@ -201,9 +201,8 @@ static int fast_step(Slave *slave, double time, double step)
     double end = start + step;
     int64_t outcome = fast->function(start, end, step / (double)substeps, substeps, fast->state,
                                      slave->reals, slave->n, fast->references, fast->scratch,
-                                     fast->model, fast->waves, fast->n_waves,
-                                     fast->coefficients, fast->flow, fast->phases,
-                                     fast->next_phases, fast->work);
+                                     fast->model, fast->waves, fast->n_waves, fast->coefficients,
+                                     fast->flow, fast->phases, fast->next_phases, fast->work);
     if (outcome != 0) return -1;
     *fast->clock = end;
     return STATUS_OK;
@@ -227,7 +226,7 @@ static int read_layout(Slave *slave)
     slave->reals = calloc((size_t)slave->n + 1, sizeof(double));
     slave->integers = calloc((size_t)slave->n + 1, sizeof(int32_t));
     if (slave->names == NULL || slave->reals == NULL || slave->integers == NULL) return -1;
-    char *name = slave->name_buffer;   /* names separated by NUL bytes */
+    char *name = slave->name_buffer; /* names separated by NUL bytes */
     for (int i = 0; i < slave->n; ++i) {
         slave->names[i] = name;
         name += strlen(name) + (name < slave->name_buffer + n_names ? 1 : 0);
@@ -272,9 +271,11 @@ static PyObject *import_bridge(Slave *slave)
     if (bridge == NULL) {
         char text[MESSAGE];
         python_error_text(text, sizeof(text));
-        slave_log(slave, STATUS_ERROR, "uvwaves: cannot import the FMU's Python code (%s); the "
+        slave_log(slave, STATUS_ERROR,
+                  "uvwaves: cannot import the FMU's Python code (%s); the "
                   "interpreter needs numpy: install it there or set UVWAVES_PYTHON to a Python 3 "
-                  "interpreter that has it", text);
+                  "interpreter that has it",
+                  text);
     }
     return bridge;
 }
@@ -303,8 +304,9 @@ Slave *slave_new(const char *name, const char *resources, const char *token, int
     PyGILState_STATE gil = python.GILStateEnsure();
     PyObject *bridge = import_bridge(slave);
     if (bridge != NULL) {
-        slave->python = call_on(slave, bridge, "instantiate", "(sssiKK)", resources,
-                                slave->name, token != NULL ? token : "", visible, (unsigned long long)(uintptr_t)log_from_python,
+        slave->python = call_on(slave, bridge, "instantiate", "(sssiKK)", resources, slave->name,
+                                token != NULL ? token : "", visible,
+                                (unsigned long long)(uintptr_t)log_from_python,
                                 (unsigned long long)(uintptr_t)slave);
         python.DecRef(bridge);
     }
@@ -336,11 +338,11 @@ void slave_free(Slave *slave)
     release(slave);
 }
 
-#define WITH_GIL(expression)                                   \
-    do {                                                       \
-        PyGILState_STATE gil_ = python.GILStateEnsure();       \
-        status = (expression);                                 \
-        python.GILStateRelease(gil_);                          \
+#define WITH_GIL(expression)                                                                       \
+    do {                                                                                           \
+        PyGILState_STATE gil_ = python.GILStateEnsure();                                           \
+        status = (expression);                                                                     \
+        python.GILStateRelease(gil_);                                                              \
     } while (0)
 
 static double read_time(Slave *slave)
@@ -378,10 +380,13 @@ int slave_exit_initialization(Slave *slave)
     read_fast_step(slave);
     if (status >= STATUS_ERROR) {
         size_t size = 0;
-        char *failure = bytes_attribute(slave, "failure", &size);   /* the Python slave's reason */
+        char *failure = bytes_attribute(slave, "failure", &size); /* the Python slave's reason */
         if (python.ErrOccurred() != NULL) python.ErrClear();
-        enter_state(slave, STATE_ERROR, failure != NULL && size > 0 ? failure :
-                    "its initialization failed: see the Error message of exitInitializationMode");
+        enter_state(
+            slave, STATE_ERROR,
+            failure != NULL && size > 0
+                ? failure
+                : "its initialization failed: see the Error message of exitInitializationMode");
         free(failure);
     } else {
         enter_state(slave, STATE_STEP_COMPLETE, NULL);
@@ -418,8 +423,10 @@ static int stateless_step(Slave *slave, double time, double step)
         if (slave->causalities[vr] == 'i' && slave->types[vr] == 'R' &&
             !isfinite(slave->reals[vr])) {
             format_float(value, sizeof(value), slave->reals[vr]);
-            slave_log(slave, STATUS_DISCARD, "doStep at t = %s s refused: input '%s' = %s is "
-                      "not finite", when, slave->names[vr], value);
+            slave_log(slave, STATUS_DISCARD,
+                      "doStep at t = %s s refused: input '%s' = %s is "
+                      "not finite",
+                      when, slave->names[vr], value);
             enter_state(slave, STATE_STEP_FAILED, "a step was refused: its input was not finite");
             return STATUS_DISCARD;
         }
@@ -445,7 +452,8 @@ int slave_do_step(Slave *slave, double time, double step)
     PyGILState_STATE gil = python.GILStateEnsure();
     status = call_status(slave, "do_step", "(dd)", time, step);
     if (status == STATUS_DISCARD && int_attribute(slave, "terminated") == 1)
-        enter_state(slave, STATE_STEP_FAILED, "a step was refused and the instance cannot go "
+        enter_state(slave, STATE_STEP_FAILED,
+                    "a step was refused and the instance cannot go "
                     "on: see that step's Discard message");
     else if (status >= STATUS_ERROR)
         enter_state(slave, STATE_ERROR, "a step failed: see its Error message");
@@ -487,8 +495,8 @@ static int check_references(Slave *slave, char kind, const unsigned int *referen
                             const void *values, const char *action)
 {
     if (n > 0 && (references == NULL || values == NULL)) {
-        slave_log(slave, STATUS_ERROR, "uvwaves: %s: %zu values asked for with a NULL %s",
-                  action, n, references == NULL ? "array of value references" : "value array");
+        slave_log(slave, STATUS_ERROR, "uvwaves: %s: %zu values asked for with a NULL %s", action,
+                  n, references == NULL ? "array of value references" : "value array");
         return STATUS_ERROR;
     }
     for (size_t i = 0; i < n; ++i) {
@@ -496,11 +504,15 @@ static int check_references(Slave *slave, char kind, const unsigned int *referen
         char type = vr < (unsigned int)slave->n ? slave->types[vr] : '\0';
         if (type == kind || (kind == 'R' && type == 'T')) continue;
         if (type == '\0')
-            slave_log(slave, STATUS_ERROR, "uvwaves: %s: value reference %u is not a variable of "
-                      "this FMU (it has %d)", action, vr, slave->n);
+            slave_log(slave, STATUS_ERROR,
+                      "uvwaves: %s: value reference %u is not a variable of "
+                      "this FMU (it has %d)",
+                      action, vr, slave->n);
         else
-            slave_log(slave, STATUS_ERROR, "uvwaves: %s: variable '%s' (value reference %u) is "
-                      "not a %s variable", action, slave->names[vr], vr, kind_name(kind));
+            slave_log(slave, STATUS_ERROR,
+                      "uvwaves: %s: variable '%s' (value reference %u) is "
+                      "not a %s variable",
+                      action, slave->names[vr], vr, kind_name(kind));
         return STATUS_ERROR;
     }
     return STATUS_OK;
@@ -538,8 +550,7 @@ int slave_get(Slave *slave, char kind, const unsigned int *references, size_t n,
     return STATUS_OK;
 }
 
-int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
-              const void *values)
+int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n, const void *values)
 {
     int status = check_references(slave, kind, references, n, values, "set");
     if (status != STATUS_OK) return status;
@@ -553,14 +564,18 @@ int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
         }
         if (causality == 'p' && slave->state != STATE_INSTANTIATED &&
             slave->state != STATE_INITIALIZATION) {
-            slave_log(slave, STATUS_ERROR, "uvwaves: set: parameter '%s' is fixed after "
-                      "initialization (reset the FMU to change it)", slave->names[vr]);
+            slave_log(slave, STATUS_ERROR,
+                      "uvwaves: set: parameter '%s' is fixed after "
+                      "initialization (reset the FMU to change it)",
+                      slave->names[vr]);
             return STATUS_ERROR;
         }
     }
     for (size_t i = 0; i < n; ++i) {
-        if (kind == 'R') slave->reals[references[i]] = ((const double *)values)[i];
-        else slave->integers[references[i]] = ((const int32_t *)values)[i];
+        if (kind == 'R')
+            slave->reals[references[i]] = ((const double *)values)[i];
+        else
+            slave->integers[references[i]] = ((const int32_t *)values)[i];
     }
     if (n > 0) slave->dirty = 1;
     return STATUS_OK;
@@ -662,8 +677,10 @@ int slave_serialize(Slave *slave, void *state, char *buffer, size_t size)
             memcpy(buffer, python.BytesAsString(bytes), n);
             status = STATUS_OK;
         } else {
-            slave_log(slave, STATUS_ERROR, "uvwaves: serialize: buffer of %zu bytes for a state "
-                      "of %zu bytes", size, n);
+            slave_log(slave, STATUS_ERROR,
+                      "uvwaves: serialize: buffer of %zu bytes for a state "
+                      "of %zu bytes",
+                      size, n);
         }
         python.DecRef(bytes);
     }

@@ -16,42 +16,39 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "kernel_abi.h"   /* written by build_fmu.py from uvwaves/kernel_abi.py */
+#include "kernel_abi.h" /* written by build_fmu.py from uvwaves/kernel_abi.py */
 #include "python_api.h"
-#include "states.h"   /* the instance's place in FMI's state machine, checked by slave_allowed() */
+#include "states.h" /* the instance's place in FMI's state machine, checked by slave_allowed() */
 
-enum { STATUS_OK = 0, STATUS_WARNING = 1, STATUS_DISCARD = 2, STATUS_ERROR = 3,
-       STATUS_FATAL = 4 };
-
+enum { STATUS_OK = 0, STATUS_WARNING = 1, STATUS_DISCARD = 2, STATUS_ERROR = 3, STATUS_FATAL = 4 };
 
 typedef struct Slave Slave;
 
 /* The FMI adapter's logger: the message is already safe as a printf format. */
-typedef void (*SlaveLogger)(Slave *slave, int status, const char *category,
-                            const char *message);
+typedef void (*SlaveLogger)(Slave *slave, int status, const char *category, const char *message);
 
 struct Slave {
     char *name;
     char *resources;
-    void *host;            /* the adapter's data (callbacks, environment) */
+    void *host; /* the adapter's data (callbacks, environment) */
     SlaveLogger logger;
     int logging_on;
-    PyObject *python;      /* the bridge's NativeSlave */
-    int n;                 /* number of value references */
+    PyObject *python; /* the bridge's NativeSlave */
+    int n;            /* number of value references */
     double *reals;
     int32_t *integers;
-    char *types;           /* per value reference: 'R' Real, 'I' Integer, 'T' time */
-    char *causalities;     /* 'p' parameter, 'i' input, 'o' output, 'x' independent */
+    char *types;       /* per value reference: 'R' Real, 'I' Integer, 'T' time */
+    char *causalities; /* 'p' parameter, 'i' input, 'o' output, 'x' independent */
     char **names;
     char *name_buffer;
     int feedthrough;
-    int stateless;         /* a step only checks the inputs: done here, not in Python */
-    int dirty;             /* values set since the outputs were last brought up to date */
-    LawDescriptor fast;        /* a controller's compiled law (function NULL: Python's) */
-    StepDescriptor fast_step;  /* the plant's compiled step (function NULL: Python's) */
-    int state;             /* one STATE_* */
-    char cause[512];       /* why the instance is in STATE_STEP_FAILED or STATE_ERROR */
-    double time;           /* the last communication point reached */
+    int stateless;            /* a step only checks the inputs: done here, not in Python */
+    int dirty;                /* values set since the outputs were last brought up to date */
+    LawDescriptor fast;       /* a controller's compiled law (function NULL: Python's) */
+    StepDescriptor fast_step; /* the plant's compiled step (function NULL: Python's) */
+    int state;                /* one STATE_* */
+    char cause[512];          /* why the instance is in STATE_STEP_FAILED or STATE_ERROR */
+    double time;              /* the last communication point reached */
 };
 
 /* NULL (after logging one line saying why) when the slave cannot be made;

@@ -15,17 +15,19 @@
 enum {
     STATE_INSTANTIATED = 1 << 0,
     STATE_INITIALIZATION = 1 << 1,
-    STATE_STEP_COMPLETE = 1 << 2,  /* FMI 3.0: Step Mode */
-    STATE_STEP_FAILED = 1 << 3,    /* a doStep was refused and the instance cannot go on
-                                      (FMI 3.0: Step Discarded) */
+    STATE_STEP_COMPLETE = 1 << 2, /* FMI 3.0: Step Mode */
+    STATE_STEP_FAILED = 1 << 3,   /* a doStep was refused and the instance cannot go on
+                                     (FMI 3.0: Step Discarded) */
     STATE_TERMINATED = 1 << 4,
-    STATE_ERROR = 1 << 5,          /* initialization failed or the model's state is lost */
+    STATE_ERROR = 1 << 5, /* initialization failed or the model's state is lost */
 };
-#define STATES_ALL (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | \
-                    STATE_STEP_FAILED | STATE_TERMINATED | STATE_ERROR)
+#define STATES_ALL                                                                                 \
+    (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED |         \
+     STATE_TERMINATED | STATE_ERROR)
 
-#define FMI2_READABLE (STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED | \
-                       STATE_TERMINATED | STATE_ERROR)
+#define FMI2_READABLE                                                                              \
+    (STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED |           \
+     STATE_ERROR)
 #define FMI2_WRITABLE (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE)
 #define FMI2_STEPPED (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED)
 #define MASK_fmi2SetDebugLogging STATES_ALL

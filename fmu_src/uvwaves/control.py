@@ -5,6 +5,7 @@ angles in radians, moments in N m, forces in N.
 """
 
 import dataclasses
+import enum
 import math
 from typing import ClassVar
 
@@ -14,12 +15,21 @@ from .validation import require_finite, require_nonnegative, require_positive
 
 __all__ = ["wrap_angle", "depth_guidance", "saturate", "stern_plane_wrench",
            "vertical_flow", "pd_law", "feedforward_law", "lqr_law", "DepthHeadingPD",
-           "DepthHeadingFeedforward", "DepthHeadingLQR", "LQR_STATES", "LQR_GAIN_NAMES"]
+           "DepthHeadingFeedforward", "DepthHeadingLQR", "LQR_STATES", "LQR_GAIN_NAMES",
+           "LawNumber"]
 
 # The laws are plain scalar functions marked jitable: Python calls them as
 # they are, and the compiled kernel (uvwaves.fastpath) inlines the same code.
 
 _TWO_PI = 2.0 * math.pi
+
+
+class LawNumber(enum.IntEnum):
+    """How the compiled kernel (uvwaves.fastpath) tells the laws apart."""
+
+    PD = 0
+    FEEDFORWARD = 1
+    LQR = 2
 
 
 @jitable
@@ -147,8 +157,8 @@ class DepthHeadingPD:
     #: Plant outputs the law reads, by name (see ``uvwaves.dynamics.OUTPUT_NAMES``).
     inputs: ClassVar[tuple] = ("z", "phi", "theta", "psi", "q", "r")
 
-    #: Number of the law in the compiled kernel (uvwaves.fastpath).
-    kernel: ClassVar[int] = 0
+    #: The law's number in the compiled kernel.
+    law_number: ClassVar[LawNumber] = LawNumber.PD
 
     @property
     def gains(self):
@@ -228,7 +238,7 @@ class DepthHeadingFeedforward(DepthHeadingPD):
         require_positive("cruise_speed", self.cruise_speed)
         require_nonnegative("feedforward_lead", self.feedforward_lead)
 
-    kernel: ClassVar[int] = 1
+    law_number: ClassVar[LawNumber] = LawNumber.FEEDFORWARD
 
     @property
     def gains(self):
@@ -284,8 +294,8 @@ class _LQRSettings:
 
     #: Plant outputs the law reads (see ``uvwaves.dynamics.OUTPUT_NAMES``).
     inputs: ClassVar[tuple] = LQR_STATES
-    #: Number of the law in the compiled kernel (uvwaves.fastpath).
-    kernel: ClassVar[int] = 2
+    #: The law's number in the compiled kernel.
+    law_number: ClassVar[LawNumber] = LawNumber.LQR
 
     def __post_init__(self):
         for name in ("depth_setpoint", "heading_setpoint", "thrust_command") + _LQR_TRIM + \

@@ -25,7 +25,7 @@ import numpy as np
 from .attitude import (euler_from_rotation, quaternion_derivative, quaternion_from_euler,
                        rotation_matrix)
 from .control import stern_plane_wrench
-from .ellipsoid import added_mass, rigid_body_mass, uniform_inertia
+from .ellipsoid import rigid_body_mass
 from .validation import require_choice, require_finite, require_positive
 
 __all__ = ["STATE_SIZE", "OUTPUT_NAMES", "STATE_OUTPUT_NAMES", "WAVE_FORCINGS", "VehicleModel",

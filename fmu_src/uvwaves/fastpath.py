@@ -20,8 +20,8 @@ import math
 import numpy as np
 
 from . import jit, kernel_cache
-from .control import (DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD, feedforward_law,
-                      lqr_law, pd_law)
+from .control import (DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD, LawNumber,
+                      feedforward_law, lqr_law, pd_law)
 from .dynamics import OUTPUT_NAMES, rk4_step
 from . import kernel_abi
 from .hull import CLEARANCE_DISCS
@@ -43,6 +43,8 @@ COMPILED = jit.AVAILABLE
 STEP_OK, STEP_BAD_INPUT, STEP_NOT_FINITE, STEP_BROACHED, STEP_GROUNDED, STEP_OUT_OF_RANGE = range(6)
 
 
+# The laws' numbers, as the kernel compares them.
+_PD, _FEEDFORWARD, _LQR = int(LawNumber.PD), int(LawNumber.FEEDFORWARD), int(LawNumber.LQR)
 # Offsets into the packed arrays, from their one description (kernel_abi);
 # numba takes module constants as compile-time constants.
 _FLUID, _BODY, _INVERSE = MODEL.fluid, MODEL.body, MODEL.inverse
@@ -466,13 +468,13 @@ def _commands(law, gains, s, flow, inputs, control):
     rot = _rotation(s[3], s[4], s[5], s[6])
     inputs[0] = s[2]
     inputs[1], inputs[2], inputs[3] = _euler_angles(rot)
-    if law == 2:      # the LQR law reads the whole velocity
+    if law == _LQR:      # the LQR law reads the whole velocity
         for i in range(6):
             inputs[4 + i] = s[7 + i]
     else:
         inputs[4] = s[11]
         inputs[5] = s[12]
-    if law == 1:
+    if law == _FEEDFORWARD:
         fu, fv, fw, du, dv, dw, _ = _body_flow(rot, flow, s[7], s[8], s[9], s[10], s[11], s[12])
         inputs[6], inputs[7], inputs[8] = fu, fv, fw
         inputs[9], inputs[10], inputs[11] = du, dv, dw
@@ -750,13 +752,13 @@ def _step(t, t_end, step, substeps, state, values, references, scratch, model, w
 
 
 @_jit
-def _law(kernel, gains, inputs):
-    """Commands of the control law number ``kernel`` (``DepthHeadingPD.kernel``,
-    ...) for the plant outputs ``inputs`` it reads, in its ``inputs`` order."""
-    if kernel == 2:
+def _law(number, gains, inputs):
+    """Commands of the law ``number`` (a ``control.LawNumber``) for the plant
+    outputs ``inputs`` it reads, in its ``inputs`` order."""
+    if number == _LQR:
         return lqr_law(gains, inputs[0], inputs[1], inputs[2], inputs[3], inputs[4], inputs[5],
                        inputs[6], inputs[7], inputs[8], inputs[9])
-    if kernel == 0:
+    if number == _PD:
         return pd_law(gains, inputs[0], inputs[1], inputs[2], inputs[3], inputs[4], inputs[5],
                       0.0, 0.0)
     return feedforward_law(gains, inputs[0], inputs[1], inputs[2], inputs[3], inputs[4],
@@ -770,7 +772,7 @@ def _input(values, references, n_inputs, i):
 
 
 @_jit
-def _control(kernel, gains, values, references, n_inputs):
+def _control(number, gains, values, references, n_inputs):
     """A controller FMU's outputs: the law's commands from ``values`` at
     ``references[:n_inputs]`` into ``values`` at the next three references.
     Returns 1 (changing nothing) when an input is not finite, else 0."""
@@ -783,7 +785,7 @@ def _control(kernel, gains, values, references, n_inputs):
               _input(values, references, n_inputs, 6), _input(values, references, n_inputs, 7),
               _input(values, references, n_inputs, 8), _input(values, references, n_inputs, 9),
               _input(values, references, n_inputs, 10), _input(values, references, n_inputs, 11))
-    commands = _law(kernel, gains, inputs)
+    commands = _law(number, gains, inputs)
     for i in range(3):
         values[references[n_inputs + i]] = commands[i]
     return 0
@@ -804,14 +806,13 @@ class FastLaw:
         to run instead of numba's.
     """
 
-    #: kernel number -> the law's own __call__ the kernel reproduces
-    _LAWS = {DepthHeadingPD.kernel: DepthHeadingPD.__call__,
-             DepthHeadingFeedforward.kernel: DepthHeadingFeedforward.__call__,
-             DepthHeadingLQR.kernel: DepthHeadingLQR.__call__}
+    #: law number -> the law's own __call__ the kernel reproduces
+    _LAWS = {law.law_number: law.__call__
+             for law in (DepthHeadingPD, DepthHeadingFeedforward, DepthHeadingLQR)}
 
     def __init__(self, law, references, kernels=None):
         self.kernels = kernels
-        self.kernel = int(law.kernel)
+        self.number = int(law.law_number)
         self.gains = np.array(law.gains, dtype=float)
         self.references = np.asarray(references, dtype=np.int64)
         self.n_inputs = len(law.inputs)
@@ -820,15 +821,15 @@ class FastLaw:
     def supports(cls, law, kernels=None):
         """True for a law the kernel (numba's, or the precompiled ``kernels``)
         reproduces (not a subclass overriding ``__call__``)."""
-        kernel = getattr(law, "kernel", None)
-        return ((COMPILED or kernels is not None) and kernel in cls._LAWS
-                and type(law).__call__ is cls._LAWS[kernel])
+        number = getattr(law, "law_number", None)
+        return ((COMPILED or kernels is not None) and number in cls._LAWS
+                and type(law).__call__ is cls._LAWS[number])
 
     def update(self, values):
         """Write the commands for the inputs in ``values``; False (nothing
         written) when an input is not finite."""
         control = _control if self.kernels is None else self.kernels.control
-        return control(self.kernel, self.gains, values, self.references, self.n_inputs) == 0
+        return control(self.number, self.gains, values, self.references, self.n_inputs) == 0
 
     def native(self):
         """The law for a caller in C: the fields of ``kernel_abi``'s "control"
@@ -839,13 +840,13 @@ class FastLaw:
             _cfunc("control"), "address", None)
         if address is None:
             return None
-        return {"function": address, "law": self.kernel, "gains": self.gains.ctypes.data,
+        return {"function": address, "law": self.number, "gains": self.gains.ctypes.data,
                 "n_gains": len(self.gains), "references": self.references.ctypes.data,
                 "n_inputs": self.n_inputs}
 
 
-def _control_entry(kernel, gains, n_gains, values, n_values, references, n_inputs):
-    return _control(kernel, numba.carray(gains, n_gains), numba.carray(values, n_values),
+def _control_entry(law, gains, n_gains, values, n_values, references, n_inputs):
+    return _control(law, numba.carray(gains, n_gains), numba.carray(values, n_values),
                     numba.carray(references, n_inputs + 3), n_inputs)
 
 
@@ -1117,7 +1118,7 @@ def simulate_compiled(plant, law, state, start_time, step, n_steps, control, hol
     rows = n_steps // record_every + 3
     times, states, controls = np.empty(rows), np.empty((rows, 13)), np.empty((rows, 3))
     out = plant.outputs(start_time, state)
-    kernel = -1 if law is None else int(law.kernel)
+    number = -1 if law is None else int(law.law_number)
     gains = np.array(law.gains if law is not None else (0.0,), dtype=float)
     control = np.array(control, dtype=float)
     if law is not None:
@@ -1128,7 +1129,7 @@ def simulate_compiled(plant, law, state, start_time, step, n_steps, control, hol
     for begin in range(0, n_steps, chunk):
         end = min(n_steps, begin + chunk)
         recorded, outcome, k = _simulate(
-            float(start_time), float(step), begin, end, n_steps, state, control, kernel, gains,
+            float(start_time), float(step), begin, end, n_steps, state, control, number, gains,
             int(hold_steps), int(record_every), bool(check_surface), plant.model, plant.waves,
             plant.coefficients, plant._flow, plant._phases, plant._work, out, times, states,
             controls, recorded)

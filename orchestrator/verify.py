@@ -1,0 +1,54 @@
+"""``uvwaves verify``: the headline checks of the physics with what they
+measure and what each is required to meet (the figures of docs/theory.rst)."""
+
+import numpy as np
+
+from .monolithic import PAPER_CASES, paper_seaway
+
+__all__ = ["verification_figures", "format_figures"]
+
+
+def verification_figures():
+    """The headline checks of the physics, as (name, measured, requirement) rows."""
+    import uvwaves
+    from uvwaves import verification
+
+    rows = []
+    for name, drift in verification.kirchhoff_drifts().items():
+        rows.append((f"Kirchhoff limit, 100 s: relative drift of {name}", drift, "< 1e-9"))
+    restoring = verification.restoring_drifts()
+    rows.append(("restoring only, 100 s: relative drift of E + U",
+                 restoring["energy_plus_potential"], "< 1e-9"))
+    for heading in (0.0, 0.7):
+        rows.append((f"single wave (heading {heading} rad), 60 s: Jacobi integral drift",
+                     verification.jacobi_drift(heading)[0], "< 1e-9"))
+    rows.append(("neutral body vs fluid particle after 40 s [m]",
+                 verification.fluid_following_error()[0], "< 1e-6"))
+    orders = verification.rk4_orders()[1]
+    rows.append(("RK4 observed orders (h = 0.04/0.02, 0.02/0.01)",
+                 ", ".join(f"{order:.3f}" for order in orders), "4 +- 0.3"))
+    cylinder = verification.cylinder_agreement()
+    rows.append(("cylinder (paper case): first-harmonic relative difference",
+                 cylinder["first_harmonic_rel"], "< 1e-6"))
+    rows.append(("cylinder: mean-force ratio model/exact vs ka/I1(2ka)",
+                 f"{cylinder['mean_ratio']:.9f} vs {cylinder['mean_ratio_theory']:.9f}",
+                 "equal to 1e-6"))
+    controller = uvwaves.DepthHeadingPD()
+    for case in PAPER_CASES:
+        result = uvwaves.simulate(seaway=paper_seaway(case, 0), controller=controller,
+                                  duration=60.0, step=0.01)
+        depth = result.z[result.time >= 15.0]
+        heading = np.degrees(result.psi[result.time >= 30.0])
+        rows.append((f"{case}: depth range for t >= 15 s [m]",
+                     f"[{depth.min():.4f}, {depth.max():.4f}]", "bounded about 10"))
+        rows.append((f"{case}: heading range for t >= 30 s [deg]",
+                     f"[{heading.min():.4f}, {heading.max():.4f}]", "within 0.5 of 10"))
+    return rows
+
+
+def format_figures(rows):
+    """The rows as an aligned table, one line each."""
+    width = max(len(name) for name, _, _ in rows)
+    return "\n".join(f"{name:<{width}}  "
+                     f"{(f'{measured:.3g}' if isinstance(measured, float) else measured):>28}  "
+                     f"({requirement})" for name, measured, requirement in rows)
