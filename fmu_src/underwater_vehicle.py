@@ -44,7 +44,7 @@ class UnderwaterVehicle(AdapterSlave):
     author = "uvwaves"
     start_time = 0.0
     #: A vehicle file's tables and its hull coefficients' (a plant built for a
-    #: vehicle file: ``build_fmu.build_vehicle``); None: the paper's vehicle.
+    #: vehicle file: ``orchestrator.build.vehicle_class``); None: the paper's vehicle.
     VEHICLE_FILE = None
     HULL_COEFFICIENTS = None
 

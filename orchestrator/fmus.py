@@ -9,7 +9,6 @@ missing or was built from other sources than the checkout's (its
 modelDescription ``version`` is the hash of its sources).
 """
 
-import importlib.util
 import os
 import pathlib
 
@@ -19,21 +18,16 @@ __all__ = ["ROOT", "builder", "fmu_directory", "stale_fmus", "ensure_fmus", "res
            "ensure_vehicle_fmu", "build_fmus"]
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-_builder = None
 
 
 def builder():
-    """The checkout's ``build_fmu.py`` as a module."""
-    global _builder
-    if _builder is None:
-        path = ROOT / "build_fmu.py"
-        if not path.exists():
-            raise FileNotFoundError(f"{path} not found: building FMUs needs the uvwaves source "
-                                    "checkout (install it with pip install -e .)")
-        spec = importlib.util.spec_from_file_location("uvwaves_build_fmu", path)
-        _builder = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(_builder)
-    return _builder
+    """:mod:`orchestrator.build`, imported when a command needs it (it needs the
+    checkout's ``fmu_src``: an editable install, ``pip install -e .``)."""
+    if not (ROOT / "fmu_src").is_dir():
+        raise FileNotFoundError(f"{ROOT / 'fmu_src'} not found: building FMUs needs the uvwaves "
+                                "source checkout (install it with pip install -e .)")
+    from . import build
+    return build
 
 
 def fmu_directory():
@@ -99,7 +93,7 @@ def resolve_fmu(spec, base_directory, directory=None):
     relative = pathlib.PurePosixPath(spec)
     name = relative.name[:-4] if relative.name.endswith(".fmu") else relative.name
     fmi = 3 if relative.parent.name == "fmi3" else 2
-    known = {**builder().FMUS, **builder().C_FMUS} if (ROOT / "build_fmu.py").exists() else {}
+    known = {**builder().FMUS, **builder().C_FMUS} if (ROOT / "fmu_src").is_dir() else {}
     if name in known and (str(relative.parent) == "." or (
             str(relative.parent) == "fmi3" and name not in builder().C_FMUS)):
         directory = pathlib.Path(directory or fmu_directory())
@@ -111,12 +105,6 @@ def resolve_fmu(spec, base_directory, directory=None):
 
 
 def build_fmus(dest=None, fmi=2, vehicle=None):
-    """``uvwaves build``: every FMU (or, with ``vehicle``, the plant for that
-    vehicle file) into ``dest`` (default the build folder), FMI 2.0 and with
-    ``fmi=3`` 3.0 too. Returns {(model identifier, FMI version): path}."""
-    dest = dest or fmu_directory()
-    if vehicle is None:
-        return builder().build_all(dest, fmi)
-    versions = (2, 3) if fmi == 3 else (2,)
-    paths = [builder().build_one(None, dest, version, vehicle=vehicle) for version in versions]
-    return {(path.stem, version): path for version, path in zip(versions, paths)}
+    """``uvwaves build``: :func:`orchestrator.build.build` into ``dest``
+    (default the FMU build folder)."""
+    return builder().build(dest or fmu_directory(), fmi, vehicle)

@@ -1,24 +1,14 @@
 """Shared fixtures: the FMUs built once per test session, and a small fmpy wrapper."""
 
-import importlib.util
-import pathlib
-
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-
-
-def _load_builder():
-    spec = importlib.util.spec_from_file_location("build_fmu", ROOT / "build_fmu.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from orchestrator import build
 
 
 @pytest.fixture(scope="session")
 def build_fmu():
-    """The project's build_fmu.py as a module."""
-    return _load_builder()
+    """The FMU build (orchestrator.build)."""
+    return build
 
 
 @pytest.fixture(scope="session")

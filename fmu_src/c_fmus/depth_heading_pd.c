@@ -4,7 +4,7 @@
  * controller FMU other toolchains (Simulink, Modelica tools) export.
  *
  * Its interface is DepthHeadingPD's (uvwaves_fmi.interfaces.PD_VARIABLES):
- * build_fmu.py writes the value references and start values into
+ * orchestrator/build.py writes the value references and start values into
  * variables.h and the modelDescription from the same list, so the two FMUs
  * cannot drift apart. The law is uvwaves.control.pd_law, operation for
  * operation (the tests hold the two to 1e-12 over the natural seaway).
@@ -21,10 +21,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* states.h: FMI 2.0's states and where each call is allowed, as the project's native library
+ * checks them; variables.h, written by orchestrator/build.py: VR_<name>, N_VARIABLES,
+ * START_VALUES, GUID. */
 #include "fmi2Functions.h"
-#include "states.h"    /* FMI 2.0's states and where each call is allowed, as the
-                            project's native library checks them */
-#include "variables.h" /* written by build_fmu.py: VR_<name>, N_VARIABLES, START_VALUES, GUID */
+#include "states.h"
+#include "variables.h"
 
 typedef struct {
     fmi2CallbackFunctions callbacks;

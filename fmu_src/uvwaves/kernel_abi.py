@@ -16,7 +16,7 @@ agree on is described here, and every other statement of it is generated:
   (:data:`DESCRIPTORS`: the plant's step and a controller's law), as ctypes
   structures (:func:`descriptor_type`) that C reads by field name;
 * :func:`c_header` writes all of it as ``kernel_abi.h``, which the build
-  (``build_fmu.py``) places beside the library's sources, like
+  (``orchestrator/build.py``) places beside the library's sources, like
   ``variables.h``; ``tests/test_kernel_abi.py`` compiles it and checks that C
   sees every size and offset Python does.
 
@@ -233,7 +233,7 @@ def descriptor_type(name):
 def c_header():
     """``kernel_abi.h``: the layouts' offsets, the entries' prototypes and
     function-pointer types, and the descriptors' structs."""
-    lines = ["/* Written by build_fmu.py from uvwaves/kernel_abi.py: do not edit. */",
+    lines = ["/* Written by orchestrator/build.py from uvwaves/kernel_abi.py: do not edit. */",
              "#ifndef UVWAVES_KERNEL_ABI_H", "#define UVWAVES_KERNEL_ABI_H", "",
              "#include <stdint.h>", ""]
     for layout in (MODEL, FLOW, RK_SCRATCH, STEP_SCRATCH):
@@ -259,7 +259,7 @@ def c_kernels_source():
     for exception details, then the arguments. The kernels cannot raise (they
     allocate nothing and run with numba's IEEE error model); were one to, the
     entry returns -1, which every caller takes as a refused step or update."""
-    lines = ["/* Written by build_fmu.py from uvwaves/kernel_abi.py: do not edit. */",
+    lines = ["/* Written by orchestrator/build.py from uvwaves/kernel_abi.py: do not edit. */",
              '#include "kernel_abi.h"', ""]
     for entry in ENTRIES.values():
         names = ", ".join(name for name, _ in entry.arguments)

@@ -1,4 +1,4 @@
-"""The precompiled kernel an FMU carries in its resources (``build_fmu.py``).
+"""The precompiled kernel an FMU carries in its resources (``orchestrator/build.py``).
 
 ``resources/uvwaves_kernels.so`` holds the plant's step and outputs and the
 controllers' laws as C functions (``kernels.c``, written from

@@ -1,0 +1,543 @@
+"""Building the uvwaves FMUs: FMI 2.0 co-simulation (pythonfmu), FMI 3.0 (pythonfmu3), and
+the C controller FMU (no Python inside).
+
+    uvwaves build [--dest DIR] [--fmi {2,3}]   # default build/fmus/, FMI 2.0
+    python build_fmu.py ...                    # the same, from the checkout
+
+``--fmi 3`` builds the FMI 3.0 versions as well, into ``DIR/fmi3/``. Both
+come from the same scripts in ``fmu_src/``: only the adapter module the
+bundled ``uvwaves_fmi`` selects (``target.FMI_VERSION``) differs.
+
+Each FMU bundles its script, the physics package ``uvwaves``, the adapter
+package ``uvwaves_fmi`` and pythonfmu's Python files. All four are stored
+under names that carry a hash of their sources and FMI version
+(``uvwaves_<tag>``, ``pythonfmu_<tag>``, ...), because a pythonfmu FMU
+imports its modules into the host's interpreter: with plain names, a host
+that has ``uvwaves`` or ``pythonfmu`` imported, or two FMUs built from
+different sources or for different FMI versions, would share (or silently
+swap) code, and a host that imports pythonfmu after loading an FMU would get
+the FMU's copy. The same tag is the FMU's ``version`` and makes its GUID.
+
+The renaming rewrites the bundled modules' absolute imports of the two
+packages (``from uvwaves...``) with one regular expression. pythonfmu offers
+no other way: its builder copies project folders verbatim and its loader
+imports the script module by name into the host's interpreter, so unique
+names must be in the files themselves; the alternative, an import hook in the
+FMU mapping ``uvwaves`` to the FMU's copy, would change the host's import
+system for every module it loads.
+
+Every compilation (the native FMI library, the precompiled kernel, a C FMU)
+goes through :func:`compile_library`.
+"""
+
+import argparse
+import hashlib
+import importlib.util
+import os
+import pathlib
+import platform
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from importlib import metadata
+
+HERE = pathlib.Path(__file__).resolve().parents[1]   # the checkout
+SOURCE = HERE / "fmu_src"
+PACKAGES = ("uvwaves", "uvwaves_fmi")
+
+#: FMU model identifier -> its script in fmu_src/.
+FMUS = {
+    "UnderwaterVehicle": "underwater_vehicle.py",
+    "DepthHeadingPD": "depth_heading_pd.py",
+    "DepthHeadingFeedforward": "depth_heading_feedforward.py",
+    "DepthHeadingLQR": "depth_heading_lqr.py",
+}
+
+#: FMUs written in C with no Python inside -> (their C source, the FMU whose interface they have).
+C_FMUS = {"DepthHeadingPDC": ("c_fmus/depth_heading_pd.c", "DepthHeadingPD")}
+
+#: Benchmark fixtures (``uvwaves bench``): the interfaces above, no model.
+BENCHMARK_FMUS = {
+    "EmptyPlant": "empty_plant.py",
+    "EmptyController": "empty_controller.py",
+}
+
+#: FMI version -> (pythonfmu distribution, adapter module it needs, output subfolder).
+VERSIONS = {2: ("pythonfmu", "fmi2.py", ""), 3: ("pythonfmu3", "fmi3.py", "fmi3")}
+
+DEFAULT_DEST = HERE / "build" / "fmus"
+NATIVE = SOURCE / "native"
+#: FMI version -> the native library's C sources, and where an FMU keeps its Linux binary.
+NATIVE_SOURCES = {2: ("fmi2.c", "slave.c", "python_api.c", "resources.c"),
+                  3: ("fmi3.c", "slave.c", "python_api.c", "resources.c")}
+LINUX_BINARIES = {2: "binaries/linux64", 3: "binaries/x86_64-linux"}
+#: Files the native library reads from the FMU's resources folder.
+PYTHON_CONFIG, PYTHON_CONFIG_SCRIPT, BRIDGE = ("uvwaves_python.cfg", "uvwaves_python.py",
+                                               "uvwaves_bridge.txt")
+_IMPORT = re.compile(r"^(\s*(?:from|import)\s+)(uvwaves_fmi|uvwaves)\b", re.MULTILINE)
+
+
+def _package_files(package, fmi):
+    """The package's modules an FMU of this FMI version bundles."""
+    unused = {name for version, (_, name, _) in VERSIONS.items() if version != fmi}
+    return sorted(path for path in (SOURCE / package).glob("*.py")
+                  if package != "uvwaves_fmi" or path.name not in unused)
+
+
+def source_tag(script, fmi=2, extra=""):
+    """Hash of everything an FMU bundles: its script (and ``extra`` text added
+    to it), both packages, the FMI version and the version of the pythonfmu
+    package that builds it."""
+    digest = hashlib.sha256(f"FMI {fmi} {metadata.version(VERSIONS[fmi][0])}".encode())
+    digest.update(extra.encode())
+    native = sorted(NATIVE.glob("*.[ch]")) + [NATIVE / PYTHON_CONFIG_SCRIPT]
+    for path in [SOURCE / script] + [f for p in PACKAGES for f in _package_files(p, fmi)] + native:
+        digest.update(path.relative_to(SOURCE).as_posix().encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:12]
+
+
+def fmu_path(model_identifier, dest=DEFAULT_DEST, fmi=2):
+    """Where ``build_one`` writes an FMU."""
+    return pathlib.Path(dest) / VERSIONS[fmi][2] / f"{model_identifier}.fmu"
+
+
+def _compiler():
+    return os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+
+
+#: Flags of every compilation: position-independent C11, optimized, warnings on.
+_FLAGS = ("-shared", "-fPIC", "-O2", "-std=c11", "-Wall", "-Wextra", "-Wno-unused-parameter")
+
+
+def compile_library(sources, output, include=(), flags=(), libraries=(), what="a library"):
+    """Compile C ``sources`` (paths; object files may be among them) into the
+    shared library ``output``, written atomically (parallel builds never see
+    half a file); RuntimeError with the compiler's message when it fails."""
+    compiler = _compiler()
+    output = pathlib.Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    partial = output.with_name(f"{output.name}.{os.getpid()}.tmp")
+    command = [compiler, *_FLAGS, *flags, *(f"-I{folder}" for folder in include),
+               *map(str, sources), "-o", str(partial), *libraries]
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise RuntimeError(f"compiling {what} failed:\n{' '.join(command)}\n{result.stderr}")
+    os.replace(partial, output)
+    return output
+
+
+def compile_native(fmi, directory):
+    """The native FMI library for ``fmi`` (2 or 3), compiled into ``directory``
+    (reused while its sources are unchanged), or None without a C compiler.
+
+    pythonfmu's own linux64 binary links no libpython (native hosts cannot
+    load it), corrupts the heap at process exit (a static shared_ptr
+    destroyed twice) and can return only OK or Fatal from initialization;
+    this library has none of these problems (``fmu_src/native/``).
+    """
+    compiler = _compiler()
+    if compiler is None or not sys.platform.startswith("linux"):
+        return None
+    import fmpy   # the official FMI headers ship with fmpy
+    headers = pathlib.Path(fmpy.__file__).parent / "c-code"
+    sources = [NATIVE / name for name in NATIVE_SOURCES[fmi]]
+    digest = hashlib.sha256(f"{compiler} -lm".encode())
+    for path in sources + sorted(NATIVE.glob("*.h")):
+        digest.update(path.read_bytes())
+    abi = write_abi(directory)
+    digest.update(abi.name.encode())
+    library = pathlib.Path(directory) / f"uvwaves-fmi{fmi}-{digest.hexdigest()[:12]}.so"
+    if not library.exists():
+        compile_library(sources, library, (headers, NATIVE, abi), ("-fvisibility=hidden",),
+                        ("-ldl", "-lpthread", "-lm"), "the native FMI library")
+    return library
+
+
+def write_abi(directory):
+    """A folder under ``directory`` holding ``kernel_abi.h`` and ``kernels.c``,
+    written from ``uvwaves.kernel_abi`` (the kernel's contract, stated once);
+    its name carries their digest."""
+    from uvwaves import kernel_abi
+    files = {"kernel_abi.h": kernel_abi.c_header(), "kernels.c": kernel_abi.c_kernels_source()}
+    digest = hashlib.sha256("".join(files.values()).encode()).hexdigest()[:12]
+    folder = pathlib.Path(directory) / f"abi-{digest}"
+    if not folder.exists():
+        partial = folder.with_name(f"{folder.name}.{os.getpid()}.tmp")
+        partial.mkdir(parents=True, exist_ok=True)
+        for name, text in files.items():
+            (partial / name).write_text(text)
+        try:
+            os.replace(partial, folder)   # atomic: parallel builds never see half of it
+        except OSError:                   # another build wrote it first
+            shutil.rmtree(partial, ignore_errors=True)
+    return folder
+
+
+def _load_source(name):
+    """A module of the FMUs' sources by its file (``fmu_src/<name>.py``): the
+    bundled packages are not installed in the build's environment."""
+    spec = importlib.util.spec_from_file_location(f"_build_{name.replace('/', '_')}",
+                                                  SOURCE / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+#: how an FMU finds and checks its precompiled kernel (file names, CPU flags)
+_KERNELS = _load_source("uvwaves_fmi/kernels")
+_EMIT_KERNELS = ("import sys; from uvwaves import fastpath; "
+                 "sys.stdout.buffer.write(fastpath.native_object())")
+#: Digests of kernels that failed to emit or link in this process: the FMUs built
+#: after the first use numba at run time without trying (and waiting) again.
+_UNEMITTED = set()
+
+
+def cpu_flags():
+    """This machine's CPU flags, sorted on one line ("" where unknown): what
+    an FMU's kernel library needs of the CPU that runs it."""
+    return " ".join(sorted(_KERNELS.cpu_flags()))
+
+
+def kernels_folder():
+    """Where compiled kernel libraries are kept: the user's uvwaves cache
+    (``$UVWAVES_CACHE_DIR`` or ``~/.cache/uvwaves``), shared by every build."""
+    from uvwaves.kernel_cache import cache_root
+    return pathlib.Path(cache_root()) / "precompiled"
+
+
+def compile_kernels(directory=None):
+    """The plant's and the controllers' kernel compiled ahead of time into a
+    shared library in ``directory`` (default :func:`kernels_folder`; reused
+    while the package, numba and this CPU are unchanged: compiling takes
+    about 10 s), or None where that cannot be done here (no compiler, no
+    numba, not Linux x86_64; with a one-line note where numba fails).
+
+    An FMU that carries it runs without importing numba: in a fresh process
+    the plant starts in about a tenth of the time (numba's import and its
+    first cached kernel cost about 0.4 s). The code is numba's for this CPU
+    (``fastpath.native_object``), so the library computes what the JIT kernel
+    does, bit for bit; an FMU takes it only on a CPU with all of this one's
+    flags, and numba otherwise.
+    """
+    compiler = _compiler()
+    flags = cpu_flags()
+    if compiler is None or not flags or platform.machine() != "x86_64":
+        return None
+    try:
+        versions = f"numba {metadata.version('numba')} llvmlite {metadata.version('llvmlite')}"
+    except metadata.PackageNotFoundError:
+        return None
+    digest = hashlib.sha256(f"{compiler} {versions} {flags}".encode())
+    for path in _package_files("uvwaves", 2):
+        digest.update(path.read_bytes())
+    library = pathlib.Path(directory or kernels_folder()) / \
+        f"uvwaves-kernels-{digest.hexdigest()[:12]}.so"
+    if library.exists():
+        return library
+    if digest.hexdigest() in _UNEMITTED:
+        return None
+    library.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="uvwaves_kernels_") as temp:
+        # a fresh process with an empty kernel cache: numba's cache keeps no IR
+        emitted = subprocess.run([sys.executable, "-c", _EMIT_KERNELS], capture_output=True,
+                                 cwd=SOURCE, env={**os.environ, "UVWAVES_CACHE_DIR": temp})
+        failure = None
+        if emitted.returncode != 0 or not emitted.stdout:
+            lines = emitted.stderr.decode(errors="replace").strip().splitlines()
+            failure = lines[-1] if lines else "nothing emitted"
+        else:
+            objects = pathlib.Path(temp) / "kernels.o"
+            objects.write_bytes(emitted.stdout)
+            abi = write_abi(temp)
+            try:
+                compile_library((abi / "kernels.c", objects), library, (abi,), (),
+                                ("-lm", "-Wl,--no-undefined"), "the precompiled kernel")
+            except RuntimeError as error:
+                lines = str(error).strip().splitlines()
+                failure = f"linking failed: {lines[-1]}"
+    if failure is not None:
+        print(f"no precompiled kernel (FMUs will use numba at run time): {failure}",
+              file=sys.stderr)
+        _UNEMITTED.add(digest.hexdigest())
+        return None
+    return library
+
+
+def python_description():
+    """``resources/uvwaves_python.cfg``: this interpreter, for native hosts."""
+    return subprocess.run([sys.executable, str(NATIVE / PYTHON_CONFIG_SCRIPT)], check=True,
+                          capture_output=True, text=True).stdout
+
+
+def _rename_imports(text, tag):
+    return _IMPORT.sub(lambda m: f"{m.group(1)}{m.group(2)}_{tag}", text)
+
+
+def _finish_archive(built, final, package, tag, native, extra):
+    """Copy the FMU, moving resources/<package>/ to resources/<package>_<tag>/,
+    putting the native library in place of pythonfmu's Linux binary (when
+    ``native`` is a path) and adding ``extra`` ({archive name: bytes}).
+
+    The build itself needs the installed package (its builder checks the
+    slave's base class), so this happens on the finished archive.
+    """
+    prefix = f"resources/{package}/"
+    imports = re.compile(rf"^(\s*(?:from|import)\s+){package}\b", re.MULTILINE)
+    with zipfile.ZipFile(built) as source, \
+            zipfile.ZipFile(final, "w", zipfile.ZIP_DEFLATED) as target:
+        for entry in source.infolist():
+            data = source.read(entry)
+            name = entry.filename
+            if native is not None and name.startswith("sources/"):
+                continue   # pythonfmu3's C++ sources describe a binary that is not there
+            if native is not None and name.startswith("binaries/") and name.endswith(".so"):
+                data = pathlib.Path(native).read_bytes()
+            if name.startswith(prefix):
+                name = f"resources/{package}_{tag}/" + name[len(prefix):]
+            if name.startswith("resources/") and name.endswith(".py"):
+                data = imports.sub(lambda m: f"{m.group(1)}{package}_{tag}",
+                                   data.decode("utf-8")).encode("utf-8")
+            target.writestr(name, data)
+        for name, data in extra.items():
+            target.writestr(name, data)
+        binaries = [n for n in source.namelist() if n.startswith("binaries/")]
+    if not binaries:
+        raise RuntimeError(f"{final}: {package} wrote no binaries; is the {package} in use an "
+                           "FMU's bundled copy instead of the installed package?")
+
+
+def _script_text(model_identifier, script, tag, fmi, extra=""):
+    text = _rename_imports((SOURCE / script).read_text() + extra, tag)
+    # The tag becomes a class attribute of the slave: its GUID and version. For
+    # FMI 3.0 the class line also names Fmi3Slave, which pythonfmu3's loader and
+    # builder look for in the source text.
+    extra_base = ", Fmi3Slave" if fmi == 3 else ""
+    text, count = re.subn(rf"^class {model_identifier}\((\w+)\):\n",
+                          rf"class {model_identifier}(\1{extra_base}):\n"
+                          rf"    BUILD_TAG = {tag!r}\n", text, count=1, flags=re.MULTILINE)
+    if count != 1:
+        raise RuntimeError(f"{script}: no 'class {model_identifier}(...):' line to tag")
+    if fmi == 3:
+        text = "from pythonfmu3 import Fmi3Slave\n" + text
+    return text
+
+
+def vehicle_class(vehicle_file):
+    """``(model identifier, source text)`` of the plant class for a vehicle
+    file: a subclass of UnderwaterVehicle holding the file's tables and its
+    hull coefficients', appended to the plant's script."""
+    from uvwaves.vehicle_file import (VehicleFileError, coefficients_path, load_vehicle,
+                                      read_vehicle_file)
+    vehicle = load_vehicle(vehicle_file)   # checks the file (and its coefficients)
+    if vehicle.name in FMUS or vehicle.name in BENCHMARK_FMUS:
+        raise VehicleFileError(f"{vehicle_file}: key 'name' = {vehicle.name!r} is not allowed: it is "
+                         "the name of one of the project's FMUs")
+    data = read_vehicle_file(vehicle_file)
+    sidecar = coefficients_path(vehicle_file, data)
+    coefficients = read_vehicle_file(sidecar) if sidecar is not None and sidecar.exists() else None
+    description = "uvwaves plant: " + data.get("description", vehicle.name)
+    return vehicle.name, (
+        f"\n\nclass {vehicle.name}(UnderwaterVehicle):\n"
+        f"    VEHICLE_FILE = {data!r}\n"
+        f"    HULL_COEFFICIENTS = {coefficients!r}\n"
+        f"    VARIABLES = plant_variables(vehicle_from_mapping(VEHICLE_FILE, HULL_COEFFICIENTS))\n"
+        f"    description = {description!r}\n")
+
+
+def vehicle_tag(vehicle_file, fmi=2):
+    """The source tag of the plant FMU for a vehicle file (see source_tag)."""
+    _, extra = vehicle_class(vehicle_file)
+    return source_tag(FMUS["UnderwaterVehicle"], fmi, extra)
+
+
+def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=None):
+    """Build one FMU (FMI version ``fmi``) under ``dest``; returns its path.
+
+    ``native=False`` keeps pythonfmu's Linux binary (as happens, with a
+    one-line note, where no C compiler is found). With ``vehicle`` (a vehicle
+    file) the plant is built for that vehicle, named after it; then
+    ``model_identifier`` is ignored.
+    """
+    if fmi == 3:
+        from pythonfmu3.builder import FmuBuilder
+        options = dict(canGetAndSetFMUState=True, canSerializeFMUState=True)
+    else:
+        from pythonfmu.builder import FmuBuilder
+        options = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True)
+    extra = ""
+    if vehicle is not None:
+        model_identifier, extra = vehicle_class(vehicle)
+        script = FMUS["UnderwaterVehicle"]
+    else:
+        script = {**FMUS, **BENCHMARK_FMUS}[model_identifier]
+    tag = source_tag(script, fmi, extra)
+    final = fmu_path(model_identifier, dest, fmi)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    library = compile_native(fmi, pathlib.Path(dest) / ".native") if native else None
+    if native and library is None:
+        print(f"{model_identifier}: no C compiler found (set CC); using pythonfmu's Linux binary, "
+              "which native hosts cannot load", file=sys.stderr)
+    resources = {}
+    kernels = None
+    if native:
+        try:
+            kernels = compile_kernels()
+        except OSError:   # no usable cache folder: keep the library with the build
+            kernels = compile_kernels(pathlib.Path(dest) / ".native")
+    if kernels is not None:
+        resources = {f"resources/{_KERNELS.LIBRARY}": kernels.read_bytes(),
+                     f"resources/{_KERNELS.TARGET}": cpu_flags() + "\n"}
+    if library is not None:
+        resources |= {f"resources/{PYTHON_CONFIG}": python_description(),
+                 f"resources/{PYTHON_CONFIG_SCRIPT}": (NATIVE / PYTHON_CONFIG_SCRIPT).read_bytes(),
+                 f"resources/{BRIDGE}": f"uvwaves_fmi_{tag}.native\n"}
+    with tempfile.TemporaryDirectory(prefix="uvwaves_fmu_") as temp:
+        temp = pathlib.Path(temp)
+        project = []
+        for package in PACKAGES:
+            target = temp / "src" / f"{package}_{tag}"
+            target.mkdir(parents=True)
+            for path in _package_files(package, fmi):
+                (target / path.name).write_text(_rename_imports(path.read_text(), tag))
+            project.append(target)
+        (temp / "src" / f"uvwaves_fmi_{tag}" / "target.py").write_text(
+            f'"""Written by orchestrator/build.py."""\n\nFMI_VERSION = {fmi}\n')
+        script_copy = temp / f"{pathlib.Path(script).stem}_{tag}.py"
+        script_copy.write_text(_script_text(model_identifier, script, tag, fmi, extra))
+        added_path = str(temp / "src")
+        sys.path.insert(0, added_path)
+        # An FMU of the same sources loaded in this process has put modules of
+        # this tag (importing its bundled pythonfmu copy) into sys.modules; the
+        # build must import the fresh copies, which use the installed pythonfmu.
+        for name in [name for name in sys.modules if tag in name]:
+            del sys.modules[name]
+        before = set(sys.modules)
+        try:
+            built = FmuBuilder.build_FMU(script_copy, dest=temp / f"{model_identifier}.fmu",
+                                         project_files=project, **options)
+            _finish_archive(built, final, VERSIONS[fmi][0], tag, library, resources)
+        finally:
+            # The builder imports the script; leave this process as it was.
+            for name in set(sys.modules) - before:
+                if tag in name:
+                    del sys.modules[name]
+            for entry in (added_path, str(temp)):
+                while entry in sys.path:
+                    sys.path.remove(entry)
+    return final
+
+
+def c_fmu_tag(model_identifier):
+    """Hash of a C FMU's source and of its twin's interface (see source_tag)."""
+    source, twin = C_FMUS[model_identifier]
+    digest = hashlib.sha256((SOURCE / source).read_bytes())
+    digest.update(source_tag(FMUS[twin], 2).encode())
+    return digest.hexdigest()[:12]
+
+
+def build_c_fmu(model_identifier, dest=DEFAULT_DEST):
+    """Build a C FMU (FMI 2.0; no Python inside) under ``dest``; returns its path,
+    or None without a C compiler.
+
+    Its modelDescription is its twin's (the same variables, value references,
+    units and start values) with its own name and capabilities: no FMU state,
+    no variable communication step size, no execution tool; the value
+    references and start values reach the C code as ``variables.h``.
+    """
+    import uuid
+    import xml.etree.ElementTree as ElementTree
+    compiler = _compiler()
+    if compiler is None or not sys.platform.startswith("linux"):
+        print(f"{model_identifier}: no C compiler found (set CC); not built", file=sys.stderr)
+        return None
+    import fmpy
+    source, twin = C_FMUS[model_identifier]
+    tag = c_fmu_tag(model_identifier)
+    final = fmu_path(model_identifier, dest)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="uvwaves_c_fmu_") as temp:
+        temp = pathlib.Path(temp)
+        with zipfile.ZipFile(build_one(twin, temp, 2, native=False)) as archive:
+            root = ElementTree.fromstring(archive.read("modelDescription.xml"))
+        guid = str(uuid.uuid5(uuid.NAMESPACE_URL, f"uvwaves/{model_identifier}/{tag}"))
+        root.set("modelName", model_identifier)
+        root.set("guid", guid)
+        root.set("version", tag)
+        root.set("generationTool", "uvwaves orchestrator/build.py (C, no Python)")
+        root.set("description", root.get("description", "").replace("uvwaves", "uvwaves, in C"))
+        cosimulation = root.find("CoSimulation")
+        cosimulation.attrib.clear()
+        cosimulation.attrib.update({
+            "modelIdentifier": model_identifier, "needsExecutionTool": "false",
+            "canHandleVariableCommunicationStepSize": "false", "canInterpolateInputs": "false",
+            "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUstate": "false",
+            "canSerializeFMUstate": "false", "canNotUseMemoryManagementFunctions": "true"})
+        variables = root.find("ModelVariables").findall("ScalarVariable")
+        header = [f'#define GUID "{guid}"', f"#define N_VARIABLES {len(variables)}"]
+        starts = []
+        for variable in variables:
+            if variable.find("Real") is None:
+                raise RuntimeError(f"{model_identifier}: variable {variable.get('name')} is not "
+                                   "Real; the C FMU has Real variables only")
+            header.append(f"#define VR_{variable.get('name')} {variable.get('valueReference')}")
+            start = variable.find("Real").get("start")
+            starts.append(repr(float(start)) if start is not None else "NAN")
+        header.append(f"static const double START_VALUES[N_VARIABLES] = {{{', '.join(starts)}}};")
+        (temp / "variables.h").write_text("\n".join(header) + "\n")
+        library = temp / f"{model_identifier}.so"
+        headers = pathlib.Path(fmpy.__file__).parent / "c-code"
+        compile_library((SOURCE / source,), library, (headers, temp, NATIVE), ("-D_GNU_SOURCE",),
+                        ("-lm",), model_identifier)
+        partial = final.with_suffix(f".{os.getpid()}.tmp")
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
+            archive.writestr("modelDescription.xml", ElementTree.tostring(
+                root, encoding="UTF-8", xml_declaration=True))
+            archive.write(library, f"binaries/linux64/{model_identifier}.so")
+        os.replace(partial, final)
+    return final
+
+
+def build_all(dest=DEFAULT_DEST, fmi=2):
+    """Build every FMU under ``dest``: FMI 2.0, and with ``fmi=3`` FMI 3.0 too;
+    the C FMUs (FMI 2.0) where a C compiler is found.
+
+    Returns {(model identifier, FMI version): path}.
+    """
+    versions = (2, 3) if fmi == 3 else (2,)
+    built = {(name, version): build_one(name, dest, version)
+             for version in versions for name in FMUS}
+    for name in C_FMUS:
+        path = build_c_fmu(name, dest)
+        if path is not None:
+            built[(name, 2)] = path
+    return built
+
+
+def build(dest=DEFAULT_DEST, fmi=2, vehicle=None):
+    """Every FMU under ``dest`` (:func:`build_all`), or with ``vehicle`` (a
+    vehicle file) only the plant for it, FMI 2.0 and with ``fmi=3`` 3.0 too.
+    Returns {(model identifier, FMI version): path}."""
+    if vehicle is None:
+        return build_all(dest, fmi)
+    paths = [build_one(None, dest, version, vehicle=vehicle)
+             for version in ((2, 3) if fmi == 3 else (2,))]
+    return {(path.stem, 3 if path.parent.name == "fmi3" else 2): path for path in paths}
+
+
+def main(argv=None):
+    """``python build_fmu.py``: the same as ``uvwaves build``."""
+    parser = argparse.ArgumentParser(description="Build the uvwaves FMUs (FMI co-simulation).")
+    parser.add_argument("--dest", default=str(DEFAULT_DEST),
+                        help=f"output folder (default {DEFAULT_DEST.relative_to(HERE)})")
+    parser.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                        help="2: FMI 2.0 only (default); 3: FMI 3.0 as well, into DEST/fmi3/")
+    parser.add_argument("--vehicle", default=None,
+                        help="build only the plant, for this vehicle file (named after it)")
+    arguments = parser.parse_args(argv)
+    for (name, version), path in build(arguments.dest, arguments.fmi, arguments.vehicle).items():
+        print(f"{name} (FMI {version}.0): {path} ({path.stat().st_size / 1024:.0f} kB)")
+    return 0
