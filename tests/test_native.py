@@ -145,21 +145,59 @@ def test_native_host_runs_the_plant_without_setup(native_host, unzipped, fmus):
 
 
 def test_native_host_with_a_missing_interpreter(native_host, unzipped):
-    arguments = host_arguments(unzipped, controller=False)
+    """UVWAVES_PYTHON names nothing: the recorded interpreter is taken, with one
+    Warning saying what was passed over."""
+    arguments = host_arguments(unzipped, 10, controller=False)
     status, lines, logged = run_host(native_host, arguments, {
         **CLEAN_ENVIRONMENT, "UVWAVES_PYTHON": "/nonexistent/bin/python3"})
-    assert status == 0 and "instantiate NULL" in lines
-    assert len(logged) == 1 and logged[0].startswith("log 3 ")
-    assert "UVWAVES_PYTHON='/nonexistent/bin/python3'" in logged[0]
+    assert status == 0 and sum(line.startswith("z ") for line in lines) == 2, lines
+    assert len(logged) == 1 and logged[0].startswith("log 1 "), logged
+    assert "UVWAVES_PYTHON='/nonexistent/bin/python3': not an executable file" in logged[0]
+    assert "using the recorded interpreter" in logged[0]
 
 
-def test_native_host_with_an_interpreter_without_numpy(native_host, unzipped, tmp_path):
-    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(tmp_path / "bare")],
-                   check=True)
-    status, lines, logged = run_host(native_host, host_arguments(unzipped, controller=False), {
-        **CLEAN_ENVIRONMENT, "UVWAVES_PYTHON": str(tmp_path / "bare" / "bin" / "python")})
+def bare_python(folder):
+    """A Python with no numpy (a venv without packages)."""
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(folder)], check=True)
+    return folder / "bin" / "python"
+
+
+def broken_copy(unzipped, folder):
+    """The plant FMU, unzipped, with the recorded interpreter's library gone."""
+    shutil.copytree(unzipped["UnderwaterVehicle"], folder)
+    config = folder / "resources" / "uvwaves_python.cfg"
+    config.write_text(re.sub(r"(?m)^library=.*$", "library=/gone/libpython3.so",
+                             config.read_text()))
+    return folder
+
+
+def test_native_host_finds_an_interpreter_with_numpy(native_host, unzipped, tmp_path):
+    """UVWAVES_PYTHON without numpy, the recorded interpreter gone: python3 on
+    PATH (here this venv's) is taken, with one Warning naming the other two."""
+    plant = broken_copy(unzipped, tmp_path / "plant")
+    arguments = [str(plant), *host_arguments(unzipped, 10, controller=False)[1:]]
+    status, lines, logged = run_host(native_host, arguments, {
+        "PATH": f"{pathlib.Path(sys.executable).parent}:/usr/bin:/bin",
+        "UVWAVES_PYTHON": str(bare_python(tmp_path / "bare"))})
+    assert status == 0 and sum(line.startswith("z ") for line in lines) == 2, lines
+    assert len(logged) == 1 and logged[0].startswith("log 1 "), logged
+    assert "using python3 on PATH" in logged[0] and "no numpy" in logged[0]
+    assert "its libpython is gone" in logged[0]
+
+
+def test_native_host_with_no_usable_interpreter(native_host, unzipped, tmp_path):
+    """Nothing usable: instantiate returns NULL after one line listing each try."""
+    plant = broken_copy(unzipped, tmp_path / "plant")
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    arguments = [str(plant), *host_arguments(unzipped, controller=False)[1:]]
+    status, lines, logged = run_host(native_host, arguments, {
+        "PATH": str(empty), "UVWAVES_PYTHON": str(bare_python(tmp_path / "bare"))})
     assert status == 0 and "instantiate NULL" in lines
-    assert len(logged) == 1 and "No module named 'numpy'" in logged[0], logged
+    assert len(logged) == 1 and logged[0].startswith("log 3 "), logged
+    for try_ in ("bare/bin/python': no numpy", "the recorded interpreter", "its libpython is gone",
+                 "python3 on PATH: none"):
+        assert try_ in logged[0], logged[0]
 
 
 def test_native_host_with_another_interpreter(native_host, unzipped):

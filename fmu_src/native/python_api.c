@@ -6,9 +6,12 @@
  * - another FMU's library of this kind already started one in this process:
  *   the same (its libpython was loaded RTLD_GLOBAL, so it is found the same
  *   way), so that all FMUs of a native host share one interpreter;
- * - a native host: the interpreter recorded in resources/uvwaves_python.cfg
- *   at build time (or the one the UVWAVES_PYTHON environment variable names)
- *   is loaded and started, with that interpreter's sys.path.
+ * - a native host: the first usable one of the interpreter the
+ *   UVWAVES_PYTHON environment variable names, the one recorded in
+ *   resources/uvwaves_python.cfg at build time, and python3 on PATH (usable:
+ *   its shared libpython, standard library and numpy are there) is loaded
+ *   and started, with that interpreter's sys.path; when none is, the one-line
+ *   failure says what was tried and why each was not taken.
  * The interpreter is never finalized: a host that owns it finalizes it, and
  * one this library started lives until the process exits (finalizing it
  * under numpy and numba is unsafe, and a later FMU may need it again).
@@ -38,6 +41,7 @@ typedef struct {
     char home[LINE];
     char stdlib[LINE];
     char executable[LINE];
+    char numpy[LINE]; /* numpy's __init__.py ("" without numpy) */
     char paths[MAX_PATHS][LINE];
     int n_paths;
 } InterpreterConfig;
@@ -111,6 +115,8 @@ static void parse_config(FILE *stream, InterpreterConfig *config)
             snprintf(config->stdlib, LINE, "%s", value);
         else if (strcmp(line, "executable") == 0)
             snprintf(config->executable, LINE, "%s", value);
+        else if (strcmp(line, "numpy") == 0)
+            snprintf(config->numpy, LINE, "%s", value);
         else if (strcmp(line, "path") == 0 && config->n_paths < MAX_PATHS)
             snprintf(config->paths[config->n_paths++], LINE, "%s", value);
     }
@@ -133,58 +139,106 @@ static void quote(char *out, size_t size, const char *text)
     out[n] = '\0';
 }
 
-static int read_config(const char *resources, InterpreterConfig *config, char *error, size_t size)
+/* The description of the interpreter ``executable`` by itself (the script the
+ * build used, from the FMU's resources); 0 when it gave one. */
+static int describe(const char *executable, const char *resources, InterpreterConfig *config)
 {
+    char command[3 * LINE], quoted[LINE], script[LINE], path[LINE];
+    snprintf(path, sizeof(path), "%s/%s", resources, CONFIG_SCRIPT);
+    quote(quoted, sizeof(quoted), executable);
+    quote(script, sizeof(script), path);
+    snprintf(command, sizeof(command), "%s %s 2>/dev/null", quoted, script);
+    FILE *stream = popen(command, "r");
+    if (stream == NULL) return -1;
+    parse_config(stream, config);
+    return pclose(stream) == 0 && config->library[0] != '\0' ? 0 : -1;
+}
+
+/* NULL when the described interpreter can be started here with numpy; else why not. */
+static const char *unusable(const InterpreterConfig *config)
+{
+    char landmark[LINE + 8];
+    snprintf(landmark, sizeof(landmark), "%s/os.py", config->stdlib);
+    if (config->library[0] == '\0') return "no shared libpython";
+    if (access(config->library, R_OK) != 0) return "its libpython is gone";
+    if (access(landmark, R_OK) != 0) return "its standard library is gone";
+    if (config->numpy[0] == '\0' || access(config->numpy, R_OK) != 0) return "no numpy";
+    return NULL;
+}
+
+/* python3 on PATH into ``found``; 0 when there is one. */
+static int on_path(char *found, size_t size)
+{
+    const char *path = getenv("PATH");
+    char folders[LINE];
+    snprintf(folders, sizeof(folders), "%s", path != NULL ? path : "");
+    char *rest = NULL;
+    for (char *folder = strtok_r(folders, ":", &rest); folder != NULL;
+         folder = strtok_r(NULL, ":", &rest)) {
+        snprintf(found, size, "%s/python3", folder);
+        if (access(found, X_OK) == 0) return 0;
+    }
+    return -1;
+}
+
+/* Appends "; what: why" (or "what: why" first) to the list of tries. */
+static void tried(char *list, size_t size, const char *what, const char *why)
+{
+    size_t n = strlen(list);
+    snprintf(list + n, size - n, "%s%s: %s", n > 0 ? "; " : "", what, why);
+}
+
+/* The first usable interpreter of UVWAVES_PYTHON, the recorded one and python3 on
+ * PATH into ``config``: 0, or 1 with ``note`` saying which earlier ones were
+ * passed over; -1 with ``error`` listing every try. */
+static int find_interpreter(const char *resources, InterpreterConfig *config, char *note,
+                            char *error, size_t size)
+{
+    char list[3 * LINE] = "", what[LINE + 64], path[LINE];
+    const char *why;
     const char *chosen = getenv("UVWAVES_PYTHON");
-    char path[LINE];
     if (chosen != NULL && chosen[0] != '\0') {
-        /* Ask that interpreter itself, with the script the build used. */
-        char command[3 * LINE], executable[LINE], script[LINE];
-        if (access(chosen, X_OK) != 0) {
-            snprintf(error, size,
-                     "UVWAVES_PYTHON='%s' is not an executable file; set it to a "
-                     "Python 3 interpreter that has numpy",
-                     chosen);
-            return -1;
-        }
-        snprintf(path, sizeof(path), "%s/%s", resources, CONFIG_SCRIPT);
-        quote(executable, sizeof(executable), chosen);
-        quote(script, sizeof(script), path);
-        snprintf(command, sizeof(command), "%s %s 2>/dev/null", executable, script);
-        FILE *stream = popen(command, "r");
-        if (stream == NULL) {
-            snprintf(error, size, "UVWAVES_PYTHON='%s' could not be run", chosen);
-            return -1;
-        }
-        parse_config(stream, config);
-        int status = pclose(stream);
-        if (status != 0 || config->library[0] == '\0') {
-            snprintf(error, size,
-                     "UVWAVES_PYTHON='%s' did not describe itself (is it a Python 3 "
-                     "interpreter with a shared libpython?)",
-                     chosen);
-            return -1;
-        }
-        return 0;
+        snprintf(what, sizeof(what), "UVWAVES_PYTHON='%s'", chosen);
+        if (access(chosen, X_OK) != 0)
+            tried(list, sizeof(list), what, "not an executable file");
+        else if (describe(chosen, resources, config) != 0)
+            tried(list, sizeof(list), what, "did not describe itself (a Python 3?)");
+        else if ((why = unusable(config)) != NULL)
+            tried(list, sizeof(list), what, why);
+        else
+            return 0;
     }
     snprintf(path, sizeof(path), "%s/%s", resources, CONFIG_FILE);
     FILE *stream = fopen(path, "r");
     if (stream == NULL) {
-        snprintf(error, size,
-                 "no Python interpreter in this process and no %s in the FMU's "
-                 "resources; set UVWAVES_PYTHON to a Python 3 interpreter that has numpy",
-                 CONFIG_FILE);
-        return -1;
+        tried(list, sizeof(list), "the recorded interpreter", "no " CONFIG_FILE);
+    } else {
+        parse_config(stream, config);
+        fclose(stream);
+        snprintf(what, sizeof(what), "the recorded interpreter '%s'", config->executable);
+        if ((why = unusable(config)) == NULL) goto found;
+        tried(list, sizeof(list), what, why);
     }
-    parse_config(stream, config);
-    fclose(stream);
-    if (config->library[0] == '\0') {
-        snprintf(error, size,
-                 "the FMU was built with a Python that has no shared libpython; set "
-                 "UVWAVES_PYTHON to a Python 3 interpreter with one, that has numpy");
-        return -1;
+    if (on_path(path, sizeof(path)) != 0) {
+        tried(list, sizeof(list), "python3 on PATH", "none");
+    } else {
+        snprintf(what, sizeof(what), "python3 on PATH ('%s')", path);
+        if (describe(path, resources, config) != 0)
+            tried(list, sizeof(list), what, "did not describe itself");
+        else if ((why = unusable(config)) != NULL)
+            tried(list, sizeof(list), what, why);
+        else
+            goto found;
     }
-    return 0;
+    snprintf(error, size,
+             "no usable Python interpreter (tried %s); install numpy in one, or set "
+             "UVWAVES_PYTHON to a Python 3 interpreter that has it",
+             list);
+    return -1;
+found:
+    if (list[0] == '\0') return 0;
+    snprintf(note, size, "using %s (passed over %s)", what, list);
+    return 1;
 }
 
 static wchar_t *wide(const char *text)
@@ -214,28 +268,14 @@ failed:
     return -1;
 }
 
+/* 0 (or 1 with a note in ``error``: see find_interpreter) once started; -1. */
 static int start_interpreter(const char *resources, char *error, size_t size)
 {
     static InterpreterConfig config; /* large; used once */
     char reason[LINE];
-    if (read_config(resources, &config, error, size) != 0) return -1;
+    int found = find_interpreter(resources, &config, error, error, size);
+    if (found < 0) return -1;
     const char *fix = "set UVWAVES_PYTHON to a Python 3 interpreter that has numpy";
-    if (access(config.library, R_OK) != 0) {
-        snprintf(error, size,
-                 "the Python library '%s' of the interpreter '%s' recorded for this "
-                 "FMU does not exist; %s",
-                 config.library, config.executable, fix);
-        return -1;
-    }
-    char landmark[LINE + 8];
-    snprintf(landmark, sizeof(landmark), "%s/os.py", config.stdlib);
-    if (access(landmark, R_OK) != 0) {
-        snprintf(error, size,
-                 "the Python standard library '%s' of the interpreter '%s' recorded "
-                 "for this FMU does not exist; %s",
-                 config.stdlib, config.executable, fix);
-        return -1;
-    }
     void *handle = dlopen(config.library, RTLD_NOW | RTLD_GLOBAL);
     if (handle == NULL) {
         snprintf(error, size, "cannot load the Python library '%s' (%s); %s", config.library,
@@ -260,7 +300,7 @@ static int start_interpreter(const char *resources, char *error, size_t size)
         if (set_path(&config, error, size) != 0) return -1;
         python.EvalSaveThread(); /* the GIL is taken per call, from any thread */
     }
-    return 0;
+    return found;
 }
 
 int python_start(const char *resources, char *error, size_t size)
@@ -274,7 +314,7 @@ int python_start(const char *resources, char *error, size_t size)
         } else {
             result = start_interpreter(resources, error, size);
         }
-        started = result == 0;
+        started = result >= 0;
     }
     pthread_mutex_unlock(&start_lock);
     return result;

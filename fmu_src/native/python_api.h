@@ -56,8 +56,10 @@ extern PythonApi python;
 
 /* Bind the API and make sure an interpreter runs, once per process and
  * library; ``resources`` is the FMU's resources folder (it holds the
- * interpreter recorded at build time). On failure, returns -1 with a one-line
- * reason in ``error``. Safe to call from several threads. */
+ * interpreter recorded at build time). Returns 0, or 1 when it started an
+ * interpreter after passing over others (a one-line note in ``error``); on
+ * failure -1 with a one-line reason in ``error``, listing what was tried.
+ * Safe to call from several threads. */
 int python_start(const char *resources, char *error, size_t size);
 
 /* The current Python exception as text (cleared), into ``text``. */

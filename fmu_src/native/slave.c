@@ -296,11 +296,13 @@ Slave *slave_new(const char *name, const char *resources, const char *token, int
         release(slave);
         return NULL;
     }
-    if (python_start(resources, error, sizeof(error)) != 0) {
+    int started = python_start(resources, error, sizeof(error));
+    if (started < 0) {
         slave_log(slave, STATUS_ERROR, "uvwaves: cannot start Python: %s", error);
         release(slave);
         return NULL;
     }
+    if (started > 0) slave_log(slave, STATUS_WARNING, "uvwaves: Python: %s", error);
     PyGILState_STATE gil = python.GILStateEnsure();
     PyObject *bridge = import_bridge(slave);
     if (bridge != NULL) {

@@ -7,9 +7,11 @@ too: with ``UVWAVES_PYTHON=/path/to/python`` set, the library runs it with
 that interpreter instead and uses what it prints. Standard library only.
 
 Prints ``key=value`` lines: ``library`` (the shared libpython), ``home``
-(PYTHONHOME), ``stdlib``, ``executable`` and one ``path`` per sys.path entry.
+(PYTHONHOME), ``stdlib``, ``executable``, ``numpy`` (its ``__init__.py``,
+empty without numpy) and one ``path`` per sys.path entry.
 """
 
+import importlib.util
 import os
 import sys
 import sysconfig
@@ -38,6 +40,8 @@ def description():
         f"{sys.base_prefix}{os.pathsep}{sys.base_exec_prefix}")
     lines = [f"library={shared_library()}", f"home={home}",
              f"stdlib={sysconfig.get_path('stdlib')}", f"executable={sys.executable}"]
+    numpy = importlib.util.find_spec("numpy")   # found, not imported: quick
+    lines.append(f"numpy={numpy.origin if numpy is not None and numpy.origin else ''}")
     lines += [f"path={entry}" for entry in sys.path
               if entry and os.path.exists(entry) and entry != os.path.dirname(__file__)]
     return "\n".join(lines) + "\n"
