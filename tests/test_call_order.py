@@ -1,9 +1,10 @@
-"""FMI 2.0's state machine on every call: each function from each state, in a
-native C host (``call_order_host.c``), against the standard's table.
+"""FMI's state machine on every call: each function from each state, in native
+C hosts (``call_order_host.c`` for FMI 2.0, ``call_order_host3.c`` for 3.0),
+against the standards' tables.
 
-The table below is written from FMI 2.0 section 4.2.4 (co-simulation), not
-from the FMUs' own mask tables, with the project's one stated deviation:
-fmi2Terminate is also taken in the Error state. A call where it is not
+The tables below are written from FMI 2.0 section 4.2.4 and FMI 3.0 section
+4.3 (co-simulation, no event mode), not from the FMUs' own mask tables, with
+the project's one stated deviation: terminate is also taken in the Error state. A call where it is not
 allowed must answer Error with one logged line naming the call and the
 state; an allowed call must do its work. The plant runs once more under
 valgrind: no invalid access in the FMU's library, whatever the call order.
@@ -63,9 +64,32 @@ CASES = {
 }
 
 
+STATES3 = ("Instantiated", "InitializationMode", "StepMode", "StepDiscarded", "Terminated",
+           "Error")
+_WRITABLE3 = {"Instantiated", "InitializationMode", "StepMode"}
+#: FMI 3.0: function -> the states it may be called in (None: not supported at all)
+ALLOWED3 = {
+    "fmi3SetDebugLogging": set(STATES3), "fmi3EnterInitializationMode": {"Instantiated"},
+    "fmi3ExitInitializationMode": {"InitializationMode"}, "fmi3EnterStepMode": {"StepMode"},
+    "fmi3Terminate": {"StepMode", "StepDiscarded", "Error"}, "fmi3Reset": set(STATES3),
+    **{f"fmi3Get{kind}": set(STATES3) for kind in ("Float64", "Int32", "Boolean")},
+    **{f"fmi3Set{kind}": _WRITABLE3 for kind in ("Float64", "Int32", "Boolean")},
+    **{name.replace("fmi2", "fmi3").replace("FMUstate", "FMUState").replace("DeSerialize",
+                                                                             "Deserialize"):
+       set(STATES3) for name in _STATE_FUNCTIONS},
+    "fmi3DoStep": {"StepMode"}, "fmi3EnterEventMode": None,
+    "fmi3GetDirectionalDerivative": None,
+}
+
+
 @pytest.fixture(scope="module")
 def call_order_host(tmp_path_factory):
     return build_host("call_order_host", tmp_path_factory.mktemp("call_order"))
+
+
+@pytest.fixture(scope="module")
+def call_order_host3(tmp_path_factory):
+    return build_host("call_order_host3", tmp_path_factory.mktemp("call_order3"))
 
 
 def host_command(executable, fmus, name, directory):
@@ -73,7 +97,8 @@ def host_command(executable, fmus, name, directory):
     description = read_model_description(directory)
     references = {v.name: v.valueReference for v in description.modelVariables}
     nan_input, output, parameter, bad = CASES[name]
-    return [str(executable), str(directory), name, description.guid,
+    token = description.guid or description.instantiationToken
+    return [str(executable), str(directory), name, token,
             str(references[nan_input]), str(references[output]), str(references[parameter]),
             bad]
 
@@ -113,6 +138,27 @@ def test_every_function_from_every_state(call_order_host, fmus, tmp_path, name):
     assert found["fmi2GetBooleanStatus", "Terminated"][1] == 0.0
     # the last successful time: the end of the one good step
     assert found["fmi2GetRealStatus", "StepFailed"][1] == pytest.approx(0.01, abs=1e-15)
+
+
+@pytest.mark.parametrize("name", ["UnderwaterVehicle", "DepthHeadingPD"])
+def test_every_function_from_every_state_fmi3(call_order_host3, fmus3, tmp_path, name):
+    run = subprocess.run(host_command(call_order_host3, fmus3, name, tmp_path / name),
+                         capture_output=True, text=True, env=CLEAN_ENVIRONMENT, timeout=300)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    found = calls(run.stdout)
+    assert len(found) == len(ALLOWED3) * len(STATES3)
+    for (function, state), (status, value, count, message) in found.items():
+        where = f"{function} in {state}: status {status}, {count} messages: {message}"
+        allowed = ALLOWED3[function]
+        if allowed is None:
+            assert status == 3 and count == 1 and "not supported" in message, where
+        elif state not in allowed:
+            assert status == 3 and count == 1, where
+            assert function in message and f"state {state}" in message, where
+        else:
+            assert status == 0 and count == 0, where
+    # doStep's terminateSimulation: the one step taken in Step Mode can go on
+    assert found["fmi3DoStep", "StepMode"][1] == 0.0
 
 
 def test_every_function_from_every_state_under_valgrind(call_order_host, fmus, tmp_path):

@@ -53,7 +53,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                   fmuResourceLocation != NULL ? fmuResourceLocation : "(null)");
     } else {
         Slave *slave =
-            slave_new(instanceName, resources, fmuGUID, visible, loggingOn, log_fmi2, host);
+            slave_new(2, instanceName, resources, fmuGUID, visible, loggingOn, log_fmi2, host);
         if (slave != NULL) return slave;
     }
     free(host);

@@ -42,12 +42,12 @@ int slave_allowed(Slave *slave, int allowed, const char *function)
 {
     if (slave->state & allowed) return 1;
     char where[160];
-    state_names(allowed, where, sizeof(where));
+    state_names(allowed, slave->fmi, where, sizeof(where));
     slave_log(slave, STATUS_ERROR,
               "uvwaves: %s is not allowed in state %s%s%s%s; it is "
               "allowed in: %s",
-              function, state_name(slave->state), slave->cause[0] != '\0' ? " (" : "", slave->cause,
-              slave->cause[0] != '\0' ? ")" : "", where);
+              function, state_name(slave->state, slave->fmi), slave->cause[0] != '\0' ? " (" : "",
+              slave->cause, slave->cause[0] != '\0' ? ")" : "", where);
     return 0;
 }
 
@@ -280,11 +280,12 @@ static PyObject *import_bridge(Slave *slave)
     return bridge;
 }
 
-Slave *slave_new(const char *name, const char *resources, const char *token, int visible,
+Slave *slave_new(int fmi, const char *name, const char *resources, const char *token, int visible,
                  int logging_on, SlaveLogger logger, void *host)
 {
     Slave *slave = calloc(1, sizeof(Slave));
     if (slave == NULL) return NULL;
+    slave->fmi = fmi;
     slave->name = copy_text(name != NULL ? name : "");
     slave->resources = copy_text(resources);
     slave->logger = logger;

@@ -46,15 +46,17 @@ struct Slave {
     int dirty;                /* values set since the outputs were last brought up to date */
     LawDescriptor fast;       /* a controller's compiled law (function NULL: Python's) */
     StepDescriptor fast_step; /* the plant's compiled step (function NULL: Python's) */
+    int fmi;                  /* the FMI version, 2 or 3 */
     int state;                /* one STATE_* */
     char cause[512];          /* why the instance is in STATE_STEP_FAILED or STATE_ERROR */
     double time;              /* the last communication point reached */
 };
 
 /* NULL (after logging one line saying why) when the slave cannot be made;
- * ``token`` is the GUID (FMI 2.0) or instantiation token (FMI 3.0) the host
- * read from the modelDescription, checked against the slave's. */
-Slave *slave_new(const char *name, const char *resources, const char *token, int visible,
+ * ``fmi`` is the FMI version (2 or 3: the states' names in messages), ``token``
+ * the GUID (FMI 2.0) or instantiation token (FMI 3.0) the host read from the
+ * modelDescription, checked against the slave's. */
+Slave *slave_new(int fmi, const char *name, const char *resources, const char *token, int visible,
                  int logging_on, SlaveLogger logger, void *host);
 void slave_free(Slave *slave);
 

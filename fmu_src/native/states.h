@@ -61,13 +61,14 @@ enum {
 #define MASK_fmi2GetBooleanStatus FMI2_STEPPED
 #define MASK_fmi2GetStringStatus FMI2_STEPPED
 
-static inline const char *state_name(int state)
+/* A state's name in FMI ``fmi`` (2 or 3: Step Mode and Step Discarded). */
+static inline const char *state_name(int state, int fmi)
 {
     switch (state) {
     case STATE_INSTANTIATED: return "Instantiated";
     case STATE_INITIALIZATION: return "InitializationMode";
-    case STATE_STEP_COMPLETE: return "StepComplete";
-    case STATE_STEP_FAILED: return "StepFailed";
+    case STATE_STEP_COMPLETE: return fmi == 3 ? "StepMode" : "StepComplete";
+    case STATE_STEP_FAILED: return fmi == 3 ? "StepDiscarded" : "StepFailed";
     case STATE_TERMINATED: return "Terminated";
     case STATE_ERROR: return "Error";
     default: return "?";
@@ -76,13 +77,13 @@ static inline const char *state_name(int state)
 
 /* The names of the states of ``mask``, comma separated, into ``text`` ("no
  * state" for none): the "allowed in" of a refused call's message. */
-static inline void state_names(int mask, char *text, size_t size)
+static inline void state_names(int mask, int fmi, char *text, size_t size)
 {
     text[0] = '\0';
     for (int state = STATE_INSTANTIATED; state & STATES_ALL; state <<= 1) {
         if (!(state & mask)) continue;
         if (text[0] != '\0') strncat(text, ", ", size - strlen(text) - 1);
-        strncat(text, state_name(state), size - strlen(text) - 1);
+        strncat(text, state_name(state, fmi), size - strlen(text) - 1);
     }
     if (text[0] == '\0') strncat(text, "no state", size - 1);
 }

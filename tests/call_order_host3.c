@@ -1,0 +1,239 @@
+/* call_order_host.c for FMI 3.0: every function of a co-simulation FMU that
+ * takes an instance, called from every state.
+ *
+ *   call_order_host3 FMU_DIR MODEL_IDENTIFIER TOKEN VR_INPUT VR_OUTPUT VR_PARAMETER BAD_VALUE
+ *
+ * The states (Instantiated, InitializationMode, StepMode, StepDiscarded,
+ * Terminated, Error) are reached as in call_order_host.c and the output is the
+ * same: "call FUNCTION STATE STATUS VALUE N_MESSAGES LAST_MESSAGE", VALUE the
+ * Float64 read (fmi3GetFloat64) or doStep's terminateSimulation.
+ */
+#include <dlfcn.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi3Functions.h"
+
+static const char *STATES[] = {"Instantiated", "InitializationMode", "StepMode",
+                               "StepDiscarded", "Terminated",         "Error"};
+enum { N_STATES = 6 };
+
+static const char *FUNCTIONS[] = {
+    "fmi3SetDebugLogging",        "fmi3EnterInitializationMode", "fmi3ExitInitializationMode",
+    "fmi3EnterStepMode",          "fmi3Terminate",               "fmi3Reset",
+    "fmi3GetFloat64",             "fmi3GetInt32",                "fmi3GetBoolean",
+    "fmi3SetFloat64",             "fmi3SetInt32",                "fmi3SetBoolean",
+    "fmi3GetFMUState",            "fmi3SetFMUState",             "fmi3FreeFMUState",
+    "fmi3SerializedFMUStateSize", "fmi3SerializeFMUState",       "fmi3DeserializeFMUState",
+    "fmi3DoStep",                 "fmi3EnterEventMode",          "fmi3GetDirectionalDerivative"};
+enum { N_FUNCTIONS = sizeof(FUNCTIONS) / sizeof(FUNCTIONS[0]) };
+
+static void *library;
+static int n_messages;
+static char last_message[1024];
+static double value;
+
+static void logger(fmi3InstanceEnvironment environment, fmi3Status status, fmi3String category,
+                   fmi3String message)
+{
+    (void)environment, (void)status, (void)category;
+    ++n_messages;
+    snprintf(last_message, sizeof(last_message), "%s", message);
+    for (char *c = last_message; *c; ++c)
+        if (*c == '\n') *c = ' ';
+}
+
+static void *function(const char *name)
+{
+    void *address = dlsym(library, name);
+    if (address == NULL) {
+        printf("missing %s\n", name);
+        exit(2);
+    }
+    return address;
+}
+
+#define F(type, name) ((type *)function(name))
+
+typedef struct {
+    const char *directory, *token;
+    fmi3ValueReference input, output, parameter;
+    double bad_value;
+} Fmu;
+
+static fmi3Instance instantiate(const Fmu *fmu)
+{
+    char resources[4200];
+    snprintf(resources, sizeof(resources), "%s/resources/", fmu->directory);
+    return F(fmi3InstantiateCoSimulationTYPE, "fmi3InstantiateCoSimulation")(
+        "instance", fmu->token, resources, fmi3False, fmi3False, fmi3False, fmi3False, NULL, 0,
+        NULL, logger, NULL);
+}
+
+static fmi3Status do_step(fmi3Instance c, double time, fmi3Boolean *terminate)
+{
+    fmi3Boolean event = fmi3False, early = fmi3False;
+    fmi3Float64 last = 0.0;
+    return F(fmi3DoStepTYPE, "fmi3DoStep")(c, time, 0.01, fmi3True, &event, terminate, &early,
+                                           &last);
+}
+
+static fmi3Instance reach(const Fmu *fmu, int state, double *time)
+{
+    fmi3Instance c = instantiate(fmu);
+    fmi3Boolean terminate = fmi3False;
+    *time = 0.0;
+    if (c == NULL) {
+        printf("unreachable %s instantiate returned NULL: %s\n", STATES[state], last_message);
+        return NULL;
+    }
+    const char *failed = NULL;
+    fmi3Float64 nan = NAN, bad = fmu->bad_value;
+    if (state >= 1 && F(fmi3EnterInitializationModeTYPE, "fmi3EnterInitializationMode")(
+                          c, fmi3False, 0.0, 0.0, fmi3False, 0.0) != fmi3OK)
+        failed = "initialization mode";
+    if (!failed && state == 5) {
+        F(fmi3SetFloat64TYPE, "fmi3SetFloat64")(c, &fmu->parameter, 1, &bad, 1);
+        if (F(fmi3ExitInitializationModeTYPE, "fmi3ExitInitializationMode")(c) != fmi3Error)
+            failed = "exitInitializationMode with the bad parameter did not return Error";
+    } else if (!failed && state >= 2) {
+        if (F(fmi3ExitInitializationModeTYPE, "fmi3ExitInitializationMode")(c) != fmi3OK ||
+            do_step(c, 0.0, &terminate) != fmi3OK)
+            failed = "the first step";
+        *time = 0.01;
+        if (!failed && state == 3) {
+            F(fmi3SetFloat64TYPE, "fmi3SetFloat64")(c, &fmu->input, 1, &nan, 1);
+            if (do_step(c, 0.01, &terminate) != fmi3Discard)
+                failed = "a step with a NaN input did not return Discard";
+        }
+        if (!failed && state == 4 && F(fmi3TerminateTYPE, "fmi3Terminate")(c) != fmi3OK)
+            failed = "terminate";
+    }
+    if (failed) {
+        printf("unreachable %s %s: %s\n", STATES[state], failed, last_message);
+        F(fmi3FreeInstanceTYPE, "fmi3FreeInstance")(c);
+        return NULL;
+    }
+    return c;
+}
+
+static fmi3Instance donor;
+
+static int call(const char *name, fmi3Instance c, const Fmu *fmu, double time)
+{
+    fmi3Float64 real = 0.0, one = 1.0;
+    fmi3Int32 integer = 0;
+    fmi3Boolean boolean = fmi3False;
+    fmi3Status status = fmi3OK;
+    fmi3ValueReference none = 0;
+#define IS(x) (strcmp(name, x) == 0)
+    if (IS("fmi3SetDebugLogging")) return F(fmi3SetDebugLoggingTYPE, name)(c, fmi3False, 0, NULL);
+    if (IS("fmi3EnterInitializationMode"))
+        return F(fmi3EnterInitializationModeTYPE, name)(c, fmi3False, 0.0, 0.0, fmi3False, 0.0);
+    if (IS("fmi3ExitInitializationMode")) return F(fmi3ExitInitializationModeTYPE, name)(c);
+    if (IS("fmi3EnterStepMode")) return F(fmi3EnterStepModeTYPE, name)(c);
+    if (IS("fmi3Terminate")) return F(fmi3TerminateTYPE, name)(c);
+    if (IS("fmi3Reset")) return F(fmi3ResetTYPE, name)(c);
+    if (IS("fmi3GetFloat64")) {
+        status = F(fmi3GetFloat64TYPE, name)(c, &fmu->output, 1, &real, 1);
+        value = real;
+        return status;
+    }
+    if (IS("fmi3GetInt32")) return F(fmi3GetInt32TYPE, name)(c, &none, 0, &integer, 0);
+    if (IS("fmi3GetBoolean")) return F(fmi3GetBooleanTYPE, name)(c, &none, 0, &boolean, 0);
+    if (IS("fmi3SetFloat64")) return F(fmi3SetFloat64TYPE, name)(c, &fmu->input, 1, &one, 1);
+    if (IS("fmi3SetInt32")) return F(fmi3SetInt32TYPE, name)(c, &none, 0, &integer, 0);
+    if (IS("fmi3SetBoolean")) return F(fmi3SetBooleanTYPE, name)(c, &none, 0, &boolean, 0);
+    if (IS("fmi3DoStep")) {
+        fmi3Boolean terminate = fmi3False;
+        status = do_step(c, time, &terminate);
+        value = terminate;
+        return status;
+    }
+    if (IS("fmi3EnterEventMode")) return F(fmi3EnterEventModeTYPE, name)(c);
+    if (IS("fmi3GetDirectionalDerivative"))
+        return F(fmi3GetDirectionalDerivativeTYPE, name)(c, &fmu->output, 1, &fmu->input, 1, &one,
+                                                         1, &real, 1);
+    if (IS("fmi3GetFMUState")) {
+        fmi3FMUState state = NULL;
+        status = F(fmi3GetFMUStateTYPE, name)(c, &state);
+        if (status == fmi3OK) F(fmi3FreeFMUStateTYPE, "fmi3FreeFMUState")(c, &state);
+        return status;
+    }
+    fmi3FMUState state = NULL;
+    size_t size = 0;
+    char *bytes = NULL;
+    if (F(fmi3GetFMUStateTYPE, "fmi3GetFMUState")(donor, &state) == fmi3OK &&
+        F(fmi3SerializedFMUStateSizeTYPE, "fmi3SerializedFMUStateSize")(donor, state, &size) ==
+            fmi3OK) {
+        bytes = malloc(size);
+        F(fmi3SerializeFMUStateTYPE, "fmi3SerializeFMUState")(donor, state, (fmi3Byte *)bytes,
+                                                              size);
+    }
+    n_messages = 0;
+    if (IS("fmi3SetFMUState")) {
+        status = F(fmi3SetFMUStateTYPE, name)(c, state);
+    } else if (IS("fmi3FreeFMUState")) {
+        status = F(fmi3FreeFMUStateTYPE, name)(c, &state);
+    } else if (IS("fmi3SerializedFMUStateSize")) {
+        status = F(fmi3SerializedFMUStateSizeTYPE, name)(c, state, &size);
+    } else if (IS("fmi3SerializeFMUState")) {
+        char *buffer = malloc(size + 1);
+        status = F(fmi3SerializeFMUStateTYPE, name)(c, state, (fmi3Byte *)buffer, size);
+        free(buffer);
+    } else if (IS("fmi3DeserializeFMUState")) {
+        fmi3FMUState restored = NULL;
+        status = F(fmi3DeserializeFMUStateTYPE, name)(c, (fmi3Byte *)bytes, size, &restored);
+        if (status == fmi3OK) F(fmi3FreeFMUStateTYPE, "fmi3FreeFMUState")(donor, &restored);
+    } else {
+        printf("unknown function %s\n", name);
+        exit(2);
+    }
+    if (state != NULL) F(fmi3FreeFMUStateTYPE, "fmi3FreeFMUState")(donor, &state);
+    free(bytes);
+    return status;
+#undef IS
+}
+
+int main(int argc, char **argv)
+{
+    if (argc != 8) {
+        fprintf(stderr, "usage: see call_order_host3.c\n");
+        return 64;
+    }
+    Fmu fmu = {argv[1],
+               argv[3],
+               (fmi3ValueReference)atoi(argv[4]),
+               (fmi3ValueReference)atoi(argv[5]),
+               (fmi3ValueReference)atoi(argv[6]),
+               atof(argv[7])};
+    char path[4096];
+    snprintf(path, sizeof(path), "%s/binaries/x86_64-linux/%s.so", argv[1], argv[2]);
+    library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (library == NULL) {
+        printf("dlopen failed: %s\n", dlerror());
+        return 1;
+    }
+    double time;
+    donor = reach(&fmu, 2, &time);
+    if (donor == NULL) return 1;
+    for (int state = 0; state < N_STATES; ++state) {
+        for (int i = 0; i < N_FUNCTIONS; ++i) {
+            fmi3Instance c = reach(&fmu, state, &time);
+            if (c == NULL) return 1;
+            n_messages = 0;
+            last_message[0] = '\0';
+            value = 0.0;
+            int status = call(FUNCTIONS[i], c, &fmu, time);
+            printf("call %s %s %d %.17g %d %s\n", FUNCTIONS[i], STATES[state], status, value,
+                   n_messages, n_messages > 0 ? last_message : "");
+            fflush(stdout);
+            F(fmi3FreeInstanceTYPE, "fmi3FreeInstance")(c);
+        }
+    }
+    F(fmi3FreeInstanceTYPE, "fmi3FreeInstance")(donor);
+    dlclose(library);
+    return 0;
+}
