@@ -20,7 +20,7 @@ from uvwaves.validation import (require_choice, require_integer, require_nonnega
                                 require_positive)
 from uvwaves.vehicle_file import vehicle_from_mapping
 from uvwaves.waves import POSITION_RANGE
-from uvwaves_fmi import AdapterSlave, Retryable
+from uvwaves_fmi import AdapterSlave
 from uvwaves_fmi.interfaces import (CALM, JONSWAP, PIERSON_MOSKOWITZ, PLANT_VARIABLES, REGULAR,
                                     plant_variables)  # noqa: F401 (a vehicle file's class uses it)
 from uvwaves_fmi.kernels import precompiled
@@ -161,9 +161,10 @@ class UnderwaterVehicle(AdapterSlave):
     def advance(self, time, step):
         substeps = max(1, math.ceil(step / self.max_step_value - 1e-9))
         if substeps > MAX_SUBSTEPS:
-            return Retryable(f"doStep at t = {time!r} s refused: a step of {step!r} s would take "
-                             f"{substeps} substeps of max_step = {self.max_step_value!r} s; at most "
-                             f"{MAX_SUBSTEPS} are allowed (take shorter steps or raise max_step)")
+            # for good: a master that retries the same step (fmpy does) must not loop
+            return (f"doStep at t = {time!r} s refused: a step of {step!r} s would take "
+                    f"{substeps} substeps of max_step = {self.max_step_value!r} s; at most "
+                    f"{MAX_SUBSTEPS} are allowed (take shorter steps or raise max_step)")
         # The host's t_k and this FMU's own end of the last step agree up to
         # rounding; continuing from the FMU's own time lets the seaway's flow,
         # already evaluated there for the outputs, be reused.

@@ -151,31 +151,35 @@ def test_a_step_into_the_sea_bottom_is_refused_for_good(fmus, tmp_path):
     assert result["z"][-1] + 0.15 < 20.0 < result["z"][-1] + 0.15 + 0.02
 
 
-def test_a_refusal_a_retry_can_mend_leaves_the_instance_stepping(fmus, tmp_path):
-    """A step of size 0, or one that would need more than a million substeps
-    of max_step, is refused with fmi2Terminated false: a proper step then works."""
+def test_which_refusals_end_the_run(fmus, tmp_path):
+    """A step of size 0 is refused with fmi2Terminated false (nothing happened; a
+    proper step then works); one that would need more than a million substeps
+    of max_step, or a non-finite input, ends the run (true), so that a master
+    retrying the same step, as fmpy does, cannot loop."""
     from fmpy.fmi1 import FMICallException
-    slave, names, messages = _slave(fmus["UnderwaterVehicle"], tmp_path / "plant")
-    slave.setupExperiment(startTime=0.0)
-    slave.enterInitializationMode()
-    slave.setReal([names["max_step"]], [1e-5])
-    slave.exitInitializationMode()
-    for size in (0.0, 20.0):   # 20 s / 1e-5 s = 2e6 substeps
+    for refusal in ("substeps", "input"):
+        slave, names, messages = _slave(fmus["UnderwaterVehicle"], tmp_path / refusal)
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.setReal([names["max_step"]], [1e-5])
+        slave.exitInitializationMode()
         with pytest.raises(FMICallException) as refused:
-            slave.doStep(0.0, size)
+            slave.doStep(0.0, 0.0)
+        assert refused.value.status == 2 and _statuses(slave) == (False, 0.0)
+        slave.doStep(0.0, 0.01)
+        assert _statuses(slave) == (False, pytest.approx(0.01))
+        if refusal == "input":
+            slave.setReal([names["thrust"]], [float("inf")])
+        with pytest.raises(FMICallException) as refused:
+            slave.doStep(0.01, 20.0 if refusal == "substeps" else 0.01)   # 2e6 substeps
         assert refused.value.status == 2
-        assert _statuses(slave) == (False, 0.0)
-    assert [status for status, _ in messages] == [2, 2]
-    assert "step size 0.0 must be > 0" in messages[0][1]
-    assert "2000000 substeps of max_step = 1e-05 s" in messages[1][1]
-    slave.doStep(0.0, 0.01)
-    assert _statuses(slave) == (False, pytest.approx(0.01))
-    slave.setReal([names["thrust"]], [float("inf")])
-    with pytest.raises(FMICallException):
-        slave.doStep(0.01, 0.01)
-    assert _statuses(slave) == (True, pytest.approx(0.01))
-    slave.terminate()
-    slave.freeInstance()
+        assert _statuses(slave) == (True, pytest.approx(0.01))
+        assert [status for status, _ in messages] == [2, 2]
+        assert "step size 0.0 must be > 0" in messages[0][1]
+        assert ("2000000 substeps of max_step = 1e-05 s" if refusal == "substeps"
+                else "'thrust' = inf is not finite") in messages[1][1]
+        slave.terminate()
+        slave.freeInstance()
 
 
 def test_fmi3_do_step_says_when_the_simulation_must_end(fmus3, tmp_path):

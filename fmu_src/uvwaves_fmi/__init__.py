@@ -7,7 +7,7 @@ defines every FMU's variables once. The FMU scripts import
 same for both versions: ``target.FMI_VERSION`` picks the adapter.
 """
 
-from .core import UNITS, Retryable, Variable
+from .core import UNITS, Variable
 from .target import FMI_VERSION
 
 if FMI_VERSION == 3:
@@ -15,5 +15,4 @@ if FMI_VERSION == 3:
 else:
     from .fmi2 import AdapterSlave, EmptySlave, FeedthroughSlave
 
-__all__ = ["AdapterSlave", "EmptySlave", "FeedthroughSlave", "FMI_VERSION", "Retryable", "UNITS",
-           "Variable"]
+__all__ = ["AdapterSlave", "EmptySlave", "FeedthroughSlave", "FMI_VERSION", "UNITS", "Variable"]
