@@ -15,22 +15,16 @@
  *   Error         the parameter VR_PARAMETER set to BAD_VALUE before
  *                 exitInitializationMode (Error)
  *
- * For each (function, state) it prints one line
- *
- *   call FUNCTION STATE STATUS VALUE N_MESSAGES LAST_MESSAGE
- *
- * where VALUE is what a getter of one value gave (fmi2GetReal's output,
- * fmi2GetBooleanStatus's fmi2Terminated, fmi2GetRealStatus's last successful
- * time; else 0) and the messages are those the FMU logged during that call. A state the
- * host could not reach prints "unreachable STATE WHY". The exit status is 0
- * when every instance could be made.
+ * It prints a line per (function, state), as call_order.h says; VALUE is
+ * fmi2GetReal's output, fmi2GetBooleanStatus's fmi2Terminated or
+ * fmi2GetRealStatus's last successful time.
  */
-#include <dlfcn.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "call_order.h"
 #include "fmi2Functions.h"
 
 static const char *STATES[] = {"Instantiated", "InitializationMode", "StepComplete",
@@ -69,51 +63,25 @@ static const char *FUNCTIONS[] = {"fmi2SetDebugLogging",
                                   "fmi2GetStringStatus"};
 enum { N_FUNCTIONS = sizeof(FUNCTIONS) / sizeof(FUNCTIONS[0]) };
 
-static void *library;
-static int n_messages;
-static double value; /* the VALUE of the line */
-static char last_message[1024];
-
 static void logger(fmi2ComponentEnvironment environment, fmi2String name, fmi2Status status,
                    fmi2String category, fmi2String message, ...)
 {
     (void)environment, (void)name, (void)status, (void)category;
-    ++n_messages;
-    snprintf(last_message, sizeof(last_message), "%s", message);
-    for (char *c = last_message; *c; ++c)
-        if (*c == '\n') *c = ' ';
+    record_message(message);
 }
 
 static const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
-
-static void *function(const char *name)
-{
-    void *address = dlsym(library, name);
-    if (address == NULL) {
-        printf("missing %s\n", name);
-        exit(2);
-    }
-    return address;
-}
-
-#define F(type, name) ((type *)function(name))
-
-typedef struct {
-    const char *directory, *guid;
-    fmi2ValueReference input, output, parameter;
-    double bad_value;
-} Fmu;
 
 static fmi2Component instantiate(const Fmu *fmu)
 {
     char uri[4200];
     snprintf(uri, sizeof(uri), "file://%s/resources", fmu->directory);
-    return F(fmi2InstantiateTYPE, "fmi2Instantiate")("instance", fmi2CoSimulation, fmu->guid, uri,
+    return F(fmi2InstantiateTYPE, "fmi2Instantiate")("instance", fmi2CoSimulation, fmu->token, uri,
                                                      &callbacks, fmi2False, fmi2False);
 }
 
 /* Drive a fresh instance into state ``state``; NULL (after printing why) if it fails. */
-static fmi2Component reach(const Fmu *fmu, int state, double *time)
+static void *reach(const Fmu *fmu, int state, double *time)
 {
     fmi2Component c = instantiate(fmu);
     *time = 0.0;
@@ -156,7 +124,7 @@ static fmi2Component reach(const Fmu *fmu, int state, double *time)
 
 /* A state of another instance in StepComplete, for the state functions (NULL
  * where the FMU has none), and its serialized form. */
-static fmi2Component donor;
+static void *donor;
 static fmi2FMUstate donor_state(void)
 {
     fmi2FMUstate state = NULL;
@@ -164,7 +132,7 @@ static fmi2FMUstate donor_state(void)
     return state;
 }
 
-static int call(const char *name, fmi2Component c, const Fmu *fmu, double time)
+static int call(const char *name, void *c, const Fmu *fmu, double time)
 {
     fmi2Real real = 0.0, one = 1.0;
     fmi2Integer integer = 0, order = 1;
@@ -256,43 +224,14 @@ static int call(const char *name, fmi2Component c, const Fmu *fmu, double time)
 #undef IS
 }
 
+static void release(void *c)
+{
+    F(fmi2FreeInstanceTYPE, "fmi2FreeInstance")(c);
+}
+
 int main(int argc, char **argv)
 {
-    if (argc != 8) {
-        fprintf(stderr, "usage: see call_order_host.c\n");
-        return 64;
-    }
-    Fmu fmu = {argv[1],
-               argv[3],
-               (fmi2ValueReference)atoi(argv[4]),
-               (fmi2ValueReference)atoi(argv[5]),
-               (fmi2ValueReference)atoi(argv[6]),
-               atof(argv[7])};
-    char path[4096];
-    snprintf(path, sizeof(path), "%s/binaries/linux64/%s.so", argv[1], argv[2]);
-    library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (library == NULL) {
-        printf("dlopen failed: %s\n", dlerror());
-        return 1;
-    }
-    double time;
-    donor = reach(&fmu, 2, &time);
-    if (donor == NULL) return 1;
-    for (int state = 0; state < N_STATES; ++state) {
-        for (int i = 0; i < N_FUNCTIONS; ++i) {
-            fmi2Component c = reach(&fmu, state, &time);
-            if (c == NULL) return 1;
-            n_messages = 0;
-            last_message[0] = '\0';
-            value = 0.0;
-            int status = call(FUNCTIONS[i], c, &fmu, time);
-            printf("call %s %s %d %.17g %d %s\n", FUNCTIONS[i], STATES[state], status, value,
-                   n_messages, n_messages > 0 ? last_message : "");
-            fflush(stdout);
-            F(fmi2FreeInstanceTYPE, "fmi2FreeInstance")(c);
-        }
-    }
-    F(fmi2FreeInstanceTYPE, "fmi2FreeInstance")(donor);
-    dlclose(library);
-    return 0;
+    const Host host = {"linux64", STATES, N_STATES, FUNCTIONS, N_FUNCTIONS,
+                       reach,     call,   release,  &donor};
+    return run_calls(&host, argc, argv);
 }

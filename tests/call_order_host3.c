@@ -4,72 +4,59 @@
  *   call_order_host3 FMU_DIR MODEL_IDENTIFIER TOKEN VR_INPUT VR_OUTPUT VR_PARAMETER BAD_VALUE
  *
  * The states (Instantiated, InitializationMode, StepMode, StepDiscarded,
- * Terminated, Error) are reached as in call_order_host.c and the output is the
- * same: "call FUNCTION STATE STATUS VALUE N_MESSAGES LAST_MESSAGE", VALUE the
- * Float64 read (fmi3GetFloat64) or doStep's terminateSimulation.
+ * Terminated, Error) are reached as in call_order_host.c; the lines are those
+ * of call_order.h, VALUE the Float64 read (fmi3GetFloat64) or doStep's
+ * terminateSimulation.
  */
-#include <dlfcn.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "call_order.h"
 #include "fmi3Functions.h"
 
-static const char *STATES[] = {"Instantiated", "InitializationMode", "StepMode",
+static const char *STATES[] = {"Instantiated",  "InitializationMode", "StepMode",
                                "StepDiscarded", "Terminated",         "Error"};
 enum { N_STATES = 6 };
 
-static const char *FUNCTIONS[] = {
-    "fmi3SetDebugLogging",        "fmi3EnterInitializationMode", "fmi3ExitInitializationMode",
-    "fmi3EnterStepMode",          "fmi3Terminate",               "fmi3Reset",
-    "fmi3GetFloat64",             "fmi3GetInt32",                "fmi3GetBoolean",
-    "fmi3SetFloat64",             "fmi3SetInt32",                "fmi3SetBoolean",
-    "fmi3GetFMUState",            "fmi3SetFMUState",             "fmi3FreeFMUState",
-    "fmi3SerializedFMUStateSize", "fmi3SerializeFMUState",       "fmi3DeserializeFMUState",
-    "fmi3DoStep",                 "fmi3EnterEventMode",          "fmi3GetDirectionalDerivative"};
+static const char *FUNCTIONS[] = {"fmi3SetDebugLogging",
+                                  "fmi3EnterInitializationMode",
+                                  "fmi3ExitInitializationMode",
+                                  "fmi3EnterStepMode",
+                                  "fmi3Terminate",
+                                  "fmi3Reset",
+                                  "fmi3GetFloat64",
+                                  "fmi3GetInt32",
+                                  "fmi3GetBoolean",
+                                  "fmi3SetFloat64",
+                                  "fmi3SetInt32",
+                                  "fmi3SetBoolean",
+                                  "fmi3GetFMUState",
+                                  "fmi3SetFMUState",
+                                  "fmi3FreeFMUState",
+                                  "fmi3SerializedFMUStateSize",
+                                  "fmi3SerializeFMUState",
+                                  "fmi3DeserializeFMUState",
+                                  "fmi3DoStep",
+                                  "fmi3EnterEventMode",
+                                  "fmi3GetDirectionalDerivative"};
 enum { N_FUNCTIONS = sizeof(FUNCTIONS) / sizeof(FUNCTIONS[0]) };
-
-static void *library;
-static int n_messages;
-static char last_message[1024];
-static double value;
 
 static void logger(fmi3InstanceEnvironment environment, fmi3Status status, fmi3String category,
                    fmi3String message)
 {
     (void)environment, (void)status, (void)category;
-    ++n_messages;
-    snprintf(last_message, sizeof(last_message), "%s", message);
-    for (char *c = last_message; *c; ++c)
-        if (*c == '\n') *c = ' ';
+    record_message(message);
 }
-
-static void *function(const char *name)
-{
-    void *address = dlsym(library, name);
-    if (address == NULL) {
-        printf("missing %s\n", name);
-        exit(2);
-    }
-    return address;
-}
-
-#define F(type, name) ((type *)function(name))
-
-typedef struct {
-    const char *directory, *token;
-    fmi3ValueReference input, output, parameter;
-    double bad_value;
-} Fmu;
 
 static fmi3Instance instantiate(const Fmu *fmu)
 {
     char resources[4200];
     snprintf(resources, sizeof(resources), "%s/resources/", fmu->directory);
-    return F(fmi3InstantiateCoSimulationTYPE, "fmi3InstantiateCoSimulation")(
-        "instance", fmu->token, resources, fmi3False, fmi3False, fmi3False, fmi3False, NULL, 0,
-        NULL, logger, NULL);
+    return F(fmi3InstantiateCoSimulationTYPE,
+             "fmi3InstantiateCoSimulation")("instance", fmu->token, resources, fmi3False, fmi3False,
+                                            fmi3False, fmi3False, NULL, 0, NULL, logger, NULL);
 }
 
 static fmi3Status do_step(fmi3Instance c, double time, fmi3Boolean *terminate)
@@ -80,7 +67,7 @@ static fmi3Status do_step(fmi3Instance c, double time, fmi3Boolean *terminate)
                                            &last);
 }
 
-static fmi3Instance reach(const Fmu *fmu, int state, double *time)
+static void *reach(const Fmu *fmu, int state, double *time)
 {
     fmi3Instance c = instantiate(fmu);
     fmi3Boolean terminate = fmi3False;
@@ -119,9 +106,9 @@ static fmi3Instance reach(const Fmu *fmu, int state, double *time)
     return c;
 }
 
-static fmi3Instance donor;
+static void *donor;
 
-static int call(const char *name, fmi3Instance c, const Fmu *fmu, double time)
+static int call(const char *name, void *c, const Fmu *fmu, double time)
 {
     fmi3Float64 real = 0.0, one = 1.0;
     fmi3Int32 integer = 0;
@@ -169,8 +156,8 @@ static int call(const char *name, fmi3Instance c, const Fmu *fmu, double time)
         F(fmi3SerializedFMUStateSizeTYPE, "fmi3SerializedFMUStateSize")(donor, state, &size) ==
             fmi3OK) {
         bytes = malloc(size);
-        F(fmi3SerializeFMUStateTYPE, "fmi3SerializeFMUState")(donor, state, (fmi3Byte *)bytes,
-                                                              size);
+        F(fmi3SerializeFMUStateTYPE, "fmi3SerializeFMUState")
+        (donor, state, (fmi3Byte *)bytes, size);
     }
     n_messages = 0;
     if (IS("fmi3SetFMUState")) {
@@ -197,43 +184,14 @@ static int call(const char *name, fmi3Instance c, const Fmu *fmu, double time)
 #undef IS
 }
 
+static void release(void *c)
+{
+    F(fmi3FreeInstanceTYPE, "fmi3FreeInstance")(c);
+}
+
 int main(int argc, char **argv)
 {
-    if (argc != 8) {
-        fprintf(stderr, "usage: see call_order_host3.c\n");
-        return 64;
-    }
-    Fmu fmu = {argv[1],
-               argv[3],
-               (fmi3ValueReference)atoi(argv[4]),
-               (fmi3ValueReference)atoi(argv[5]),
-               (fmi3ValueReference)atoi(argv[6]),
-               atof(argv[7])};
-    char path[4096];
-    snprintf(path, sizeof(path), "%s/binaries/x86_64-linux/%s.so", argv[1], argv[2]);
-    library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (library == NULL) {
-        printf("dlopen failed: %s\n", dlerror());
-        return 1;
-    }
-    double time;
-    donor = reach(&fmu, 2, &time);
-    if (donor == NULL) return 1;
-    for (int state = 0; state < N_STATES; ++state) {
-        for (int i = 0; i < N_FUNCTIONS; ++i) {
-            fmi3Instance c = reach(&fmu, state, &time);
-            if (c == NULL) return 1;
-            n_messages = 0;
-            last_message[0] = '\0';
-            value = 0.0;
-            int status = call(FUNCTIONS[i], c, &fmu, time);
-            printf("call %s %s %d %.17g %d %s\n", FUNCTIONS[i], STATES[state], status, value,
-                   n_messages, n_messages > 0 ? last_message : "");
-            fflush(stdout);
-            F(fmi3FreeInstanceTYPE, "fmi3FreeInstance")(c);
-        }
-    }
-    F(fmi3FreeInstanceTYPE, "fmi3FreeInstance")(donor);
-    dlclose(library);
-    return 0;
+    const Host host = {"x86_64-linux", STATES, N_STATES, FUNCTIONS, N_FUNCTIONS,
+                       reach,          call,   release,  &donor};
+    return run_calls(&host, argc, argv);
 }

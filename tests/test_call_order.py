@@ -113,25 +113,40 @@ def calls(stdout):
     return found
 
 
-@pytest.mark.parametrize("name", sorted(CASES))
-def test_every_function_from_every_state(call_order_host, fmus, tmp_path, name):
-    run = subprocess.run(host_command(call_order_host, fmus, name, tmp_path / name),
-                         capture_output=True, text=True, env=CLEAN_ENVIRONMENT, timeout=300)
+def run_calls(executable, fmus, name, directory, allowed, states):
+    """The host's calls for one FMU: every function of ``allowed`` from every state."""
+    run = subprocess.run(host_command(executable, fmus, name, directory), capture_output=True,
+                         text=True, env=CLEAN_ENVIRONMENT, timeout=300)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     found = calls(run.stdout)
-    assert len(found) == len(ALLOWED) * len(STATES)
-    stateless = name == "DepthHeadingPDC"   # no FMU state, on purpose
+    assert len(found) == len(allowed) * len(states)
+    return found
+
+
+def check(found, allowed, expected):
+    """``allowed``: {function: its states, None for none}. A call where it is not
+    allowed answers Error with one line naming it and the state; an allowed one
+    answers OK with no message, but those of ``expected`` ({function: (status,
+    text of its one message)})."""
     for (function, state), (status, value, count, message) in found.items():
         where = f"{function} in {state}: status {status}, {count} messages: {message}"
-        if state not in ALLOWED[function]:
+        if allowed[function] is not None and state not in allowed[function]:
             assert status == 3 and count == 1, where
             assert function in message and f"state {state}" in message, where
-        elif function in UNSUPPORTED or (stateless and function in _STATE_FUNCTIONS):
-            assert status == 3 and count == 1 and "not supported" in message, where
-        elif function in NO_STATUS:
-            assert status == 2 and count == 1, where
+        elif function in expected:
+            want, text = expected[function]
+            assert status == want and count == 1 and text in message, where
         else:
             assert status == 0 and count == 0, where
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_every_function_from_every_state(call_order_host, fmus, tmp_path, name):
+    found = run_calls(call_order_host, fmus, name, tmp_path / name, ALLOWED, STATES)
+    # the C FMU has no FMU state, on purpose
+    unsupported = UNSUPPORTED | (set(_STATE_FUNCTIONS) if name == "DepthHeadingPDC" else set())
+    check(found, ALLOWED, {**{f: (3, "not supported") for f in unsupported},
+                           **{f: (2, "no status") for f in NO_STATUS}})
     # fmi2Terminated: true only where the instance cannot go on
     assert found["fmi2GetBooleanStatus", "StepComplete"][1] == 0.0
     assert found["fmi2GetBooleanStatus", "StepFailed"][1] == 1.0
@@ -142,21 +157,9 @@ def test_every_function_from_every_state(call_order_host, fmus, tmp_path, name):
 
 @pytest.mark.parametrize("name", ["UnderwaterVehicle", "DepthHeadingPD"])
 def test_every_function_from_every_state_fmi3(call_order_host3, fmus3, tmp_path, name):
-    run = subprocess.run(host_command(call_order_host3, fmus3, name, tmp_path / name),
-                         capture_output=True, text=True, env=CLEAN_ENVIRONMENT, timeout=300)
-    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
-    found = calls(run.stdout)
-    assert len(found) == len(ALLOWED3) * len(STATES3)
-    for (function, state), (status, value, count, message) in found.items():
-        where = f"{function} in {state}: status {status}, {count} messages: {message}"
-        allowed = ALLOWED3[function]
-        if allowed is None:
-            assert status == 3 and count == 1 and "not supported" in message, where
-        elif state not in allowed:
-            assert status == 3 and count == 1, where
-            assert function in message and f"state {state}" in message, where
-        else:
-            assert status == 0 and count == 0, where
+    found = run_calls(call_order_host3, fmus3, name, tmp_path / name, ALLOWED3, STATES3)
+    check(found, ALLOWED3, {f: (3, "not supported") for f, states in ALLOWED3.items()
+                            if states is None})
     # doStep's terminateSimulation: the one step taken in Step Mode can go on
     assert found["fmi3DoStep", "StepMode"][1] == 0.0
 
@@ -175,7 +178,7 @@ def test_every_function_from_every_state_under_valgrind(call_order_host, fmus, t
     run = subprocess.run([valgrind, f"--log-file={log}", "--num-callers=30", *command],
                          capture_output=True, text=True, env=environment, timeout=900)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
-    assert len(calls(run.stdout)) == len(ALLOWED) * len(STATES)
+    assert len(calls(run.stdout)) == len(ALLOWED) * len(STATES)   # all reached
     report = log.read_text()
     assert "ERROR SUMMARY" in report
     assert [record for record in re.split(r"^==\d+== $", report, flags=re.MULTILINE)
