@@ -4,12 +4,12 @@ A benchmark fixture (``uvwaves bench``), the partner of EmptyPlant.
 """
 
 from uvwaves_fmi import EmptySlave
-from uvwaves_fmi.interfaces import PD_VARIABLES
+from uvwaves_fmi.interfaces import CONTROLLER_VARIABLES
 
 
 class EmptyController(EmptySlave):
     """The controller's variables; every output stays 0 and a step changes nothing."""
 
-    VARIABLES = PD_VARIABLES
+    VARIABLES = CONTROLLER_VARIABLES["DepthHeadingPD"]
     description = "uvwaves benchmark fixture: the controller's interface, no law"
     author = "uvwaves"

@@ -13,9 +13,9 @@ import numpy as np
 
 from uvwaves import Seaway, VehicleModel, VehicleParameters, initial_state
 from uvwaves.dynamics import OUTPUT_NAMES, WAVE_FORCINGS
-from uvwaves.kernel_abi import STEP_SCRATCH
-from uvwaves.fastpath import (MAX_SECTIONS, STEP_BAD_INPUT, STEP_BROACHED, STEP_GROUNDED,
-                              STEP_OK, STEP_OUT_OF_RANGE, FastPlant, ensure_compiled)
+from uvwaves.fastpath import FastPlant, ensure_compiled
+from uvwaves.kernel.abi import (MAX_SECTIONS, STEP_BAD_INPUT, STEP_BROACHED, STEP_GROUNDED,
+                                STEP_OK, STEP_OUT_OF_RANGE, STEP_SCRATCH)
 from uvwaves.validation import (require_choice, require_integer, require_nonnegative,
                                 require_positive)
 from uvwaves.vehicle_file import vehicle_from_mapping
@@ -104,7 +104,7 @@ class UnderwaterVehicle(AdapterSlave):
         self._clock[0] = value
 
     def native_step(self):
-        """For the native library: the fields of ``kernel_abi``'s "step"
+        """For the native library: the fields of ``uvwaves.kernel.abi``'s "step"
         descriptor, the plant's compiled step with its arrays
         (``FastPlant.native_step``), the clock's address, max_step and the
         most substeps a step may take; None without numba."""

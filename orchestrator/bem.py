@@ -15,7 +15,9 @@ pi about x, so vectors and matrices map through ``diag(1, -1, -1)`` for
 both forces and moments.
 """
 
+import json
 import pathlib
+import sys
 
 import numpy as np
 
@@ -25,7 +27,7 @@ from uvwaves.vehicle_file import (VehicleFileError, coefficients_path, hull_from
 
 from .results import write_toml
 
-__all__ = ["DEFAULT_MESHES", "compute_coefficients", "added_mass", "excitation", "hull_body",
+__all__ = ["compute_command", "excitation_command", "DEFAULT_MESHES", "compute_coefficients", "added_mass", "excitation", "hull_body",
            "write_coefficients", "DOF_NAMES", "excitation_table", "EXCITATION_FREQUENCIES"]
 
 #: Wave frequencies of the excitation tables [rad/s]: the paper's band.
@@ -236,3 +238,17 @@ def write_coefficients(path, table, vehicle_file):
               "# Units: m^3, m, m^2, kg/m^3; added mass in kg, kg m, kg m^2 about the CB,\n"
               "# uvwaves body axes (x fore, y starboard, z down).\n\n")
     write_toml(path, table, header)
+
+
+def compute_command(file):
+    """``uvwaves vehicle compute``: :func:`compute_coefficients`, reported on stdout."""
+    compute_coefficients(file, report=print)
+    return 0
+
+
+def excitation_command(file, out):
+    """``uvwaves vehicle excitation``: :func:`excitation_table` written as JSON to ``out``."""
+    table = excitation_table(file, report=lambda line: print(line, file=sys.stderr))
+    pathlib.Path(out).write_text(json.dumps(table, indent=1) + "\n")
+    print(f"wrote {out}")
+    return 0

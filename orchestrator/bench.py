@@ -49,7 +49,7 @@ from .master import FMUInstance, cosimulate
 from .binding import prepare
 from .scenario import load_scenario
 
-__all__ = ["run_benchmark", "FIGURES"]
+__all__ = ["bench_command", "run_benchmark", "FIGURES"]
 
 #: name -> (unit, description), in the order printed.
 FIGURES = {
@@ -247,3 +247,11 @@ def format_figures(figures):
     """:func:`run_benchmark`'s figures as text, one line each with its unit."""
     return "\n".join(f"{name:<20}{figures[name]:>12.4g} {unit:<3} {description}"
                      for name, (unit, description) in FIGURES.items())
+
+
+def bench_command(repeats=3, json_output=False):
+    """``uvwaves bench``: the figures as a table (progress on stderr) or JSON."""
+    figures = run_benchmark(repeats, progress=(lambda message: None) if json_output
+                            else (lambda message: print(message, file=sys.stderr)))
+    print(json.dumps(figures) if json_output else format_figures(figures))
+    return 0

@@ -44,17 +44,18 @@ import tempfile
 import zipfile
 from importlib import metadata
 
+from uvwaves.control import LAWS
+
 HERE = pathlib.Path(__file__).resolve().parents[1]   # the checkout
 SOURCE = HERE / "fmu_src"
 PACKAGES = ("uvwaves", "uvwaves_fmi")
 
-#: FMU model identifier -> its script in fmu_src/.
-FMUS = {
-    "UnderwaterVehicle": "underwater_vehicle.py",
-    "DepthHeadingPD": "depth_heading_pd.py",
-    "DepthHeadingFeedforward": "depth_heading_feedforward.py",
-    "DepthHeadingLQR": "depth_heading_lqr.py",
-}
+#: The script of every controller FMU, one per law of uvwaves.control.LAWS: the
+#: build appends the law's class (see _script).
+CONTROLLER_SCRIPT = "controller.py"
+#: FMU model identifier -> its script in fmu_src/: the plant, and a controller per law.
+FMUS = {"UnderwaterVehicle": "underwater_vehicle.py",
+        **{law.name: CONTROLLER_SCRIPT for law in LAWS}}
 
 #: FMUs written in C with no Python inside -> (their C source, the FMU whose interface they have).
 C_FMUS = {"DepthHeadingPDC": ("c_fmus/depth_heading_pd.c", "DepthHeadingPD")}
@@ -83,8 +84,9 @@ _IMPORT = re.compile(r"^(\s*(?:from|import)\s+)(uvwaves_fmi|uvwaves)\b", re.MULT
 def _package_files(package, fmi):
     """The package's modules an FMU of this FMI version bundles."""
     unused = {name for version, (_, name, _) in VERSIONS.items() if version != fmi}
-    return sorted(path for path in (SOURCE / package).glob("*.py")
-                  if package != "uvwaves_fmi" or path.name not in unused)
+    return sorted(path for path in (SOURCE / package).rglob("*.py")
+                  if "__pycache__" not in path.parts
+                  and (package != "uvwaves_fmi" or path.name not in unused))
 
 
 def source_tag(script, fmi=2, extra=""):
@@ -98,6 +100,25 @@ def source_tag(script, fmi=2, extra=""):
         digest.update(path.relative_to(SOURCE).as_posix().encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:12]
+
+
+def _script(model_identifier):
+    """``(script, text appended to it)`` of a Python FMU of the project: a
+    controller's script gets the class of its law (see controller.py)."""
+    script = {**FMUS, **BENCHMARK_FMUS}[model_identifier]
+    if script != CONTROLLER_SCRIPT:
+        return script, ""
+    law = next(law for law in LAWS if law.name == model_identifier)
+    return script, f'\n\nclass {law.name}(Controller):\n    """{law.description}."""\n'
+
+
+def fmu_tag(model_identifier, fmi=2):
+    """The source tag (:func:`source_tag`) of a project FMU by name, which its
+    modelDescription's ``version`` holds."""
+    if model_identifier in C_FMUS:
+        return c_fmu_tag(model_identifier)
+    script, extra = _script(model_identifier)
+    return source_tag(script, fmi, extra)
 
 
 def fmu_path(model_identifier, dest=DEFAULT_DEST, fmi=2):
@@ -159,10 +180,10 @@ def compile_native(fmi, directory):
 
 def write_abi(directory):
     """A folder under ``directory`` holding ``kernel_abi.h`` and ``kernels.c``,
-    written from ``uvwaves.kernel_abi`` (the kernel's contract, stated once);
+    written from ``uvwaves.kernel.abi`` (the kernel's contract, stated once);
     its name carries their digest."""
-    from uvwaves import kernel_abi
-    files = {"kernel_abi.h": kernel_abi.c_header(), "kernels.c": kernel_abi.c_kernels_source()}
+    from uvwaves.kernel import abi
+    files = {"kernel_abi.h": abi.c_header(), "kernels.c": abi.c_kernels_source()}
     digest = hashlib.sha256("".join(files.values()).encode()).hexdigest()[:12]
     folder = pathlib.Path(directory) / f"abi-{digest}"
     if not folder.exists():
@@ -189,8 +210,8 @@ def _load_source(name):
 
 #: how an FMU finds and checks its precompiled kernel (file names, CPU flags)
 _KERNELS = _load_source("uvwaves_fmi/kernels")
-_EMIT_KERNELS = ("import sys; from uvwaves import fastpath; "
-                 "sys.stdout.buffer.write(fastpath.native_object())")
+_EMIT_KERNELS = ("import sys; from uvwaves import fastpath; from uvwaves.kernel import entries; "
+                 "sys.stdout.buffer.write(entries.native_object())")
 #: Digests of kernels that failed to emit or link in this process: the FMUs built
 #: after the first use numba at run time without trying (and waiting) again.
 _UNEMITTED = set()
@@ -219,7 +240,7 @@ def compile_kernels(directory=None):
     An FMU that carries it runs without importing numba: in a fresh process
     the plant starts in about a tenth of the time (numba's import and its
     first cached kernel cost about 0.4 s). The code is numba's for this CPU
-    (``fastpath.native_object``), so the library computes what the JIT kernel
+    (``uvwaves.kernel.entries.native_object``), so the library computes what the JIT kernel
     does, bit for bit; an FMU takes it only on a CPU with all of this one's
     flags, and numba otherwise.
     """
@@ -368,12 +389,11 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
     else:
         from pythonfmu.builder import FmuBuilder
         options = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True)
-    extra = ""
     if vehicle is not None:
         model_identifier, extra = vehicle_class(vehicle)
         script = FMUS["UnderwaterVehicle"]
     else:
-        script = {**FMUS, **BENCHMARK_FMUS}[model_identifier]
+        script, extra = _script(model_identifier)
     tag = source_tag(script, fmi, extra)
     final = fmu_path(model_identifier, dest, fmi)
     final.parent.mkdir(parents=True, exist_ok=True)
@@ -402,7 +422,9 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
             target = temp / "src" / f"{package}_{tag}"
             target.mkdir(parents=True)
             for path in _package_files(package, fmi):
-                (target / path.name).write_text(_rename_imports(path.read_text(), tag))
+                copy = target / path.relative_to(SOURCE / package)
+                copy.parent.mkdir(parents=True, exist_ok=True)
+                copy.write_text(_rename_imports(path.read_text(), tag))
             project.append(target)
         (temp / "src" / f"uvwaves_fmi_{tag}" / "target.py").write_text(
             f'"""Written by orchestrator/build.py."""\n\nFMI_VERSION = {fmi}\n')
@@ -435,7 +457,7 @@ def c_fmu_tag(model_identifier):
     """Hash of a C FMU's source and of its twin's interface (see source_tag)."""
     source, twin = C_FMUS[model_identifier]
     digest = hashlib.sha256((SOURCE / source).read_bytes())
-    digest.update(source_tag(FMUS[twin], 2).encode())
+    digest.update(fmu_tag(twin, 2).encode())
     return digest.hexdigest()[:12]
 
 

@@ -8,12 +8,16 @@ own cruise speed and lead); the near-surface case runs with the point and
 the strip model of the wave forcing.
 """
 
+import json
+import pathlib
+import sys
+
 import numpy as np
 
 from .figures import SCENARIOS
 from .scenario import load_scenario
 
-__all__ = ["CASES", "CONTROLLERS", "rms_depth_error", "compare_controllers", "format_table"]
+__all__ = ["compare_command", "CASES", "CONTROLLERS", "rms_depth_error", "compare_controllers", "format_table"]
 
 CONTROLLERS = ("DepthHeadingPD", "DepthHeadingFeedforward", "DepthHeadingLQR")
 
@@ -88,3 +92,22 @@ def format_table(table):
     lines += [f"{case:<26}" + "".join(f"{values[name]:>26.4f}" for name in CONTROLLERS)
               for case, values in table.items()]
     return "\n".join(lines)
+
+
+def compare_command(out="results/compare-controllers", fmu_dir=None, quiet=False,
+                    json_output=False):
+    """``uvwaves compare-controllers``: every case with every controller,
+    printed as a table or JSON; returns 1 when a run stopped early."""
+    from .progress import StepProgress
+    from .run import run_scenario
+
+    def run(scenario, case_out, label):
+        with StepProgress(label, quiet) as progress:
+            return run_scenario(scenario, case_out, fmu_dir, progress)
+    try:
+        table = compare_controllers(run, pathlib.Path(out))
+    except RuntimeError as error:
+        print(f"uvwaves: {error}", file=sys.stderr)
+        return 1
+    print(json.dumps(table) if json_output else format_table(table))
+    return 0

@@ -9,6 +9,7 @@ moment limit and set-points.
 """
 
 import dataclasses
+import json
 import math
 import pathlib
 
@@ -17,7 +18,7 @@ from uvwaves.linearize import linearize, name_modes
 from .results import write_toml
 from .scenario import ScenarioError, load_scenario, read_toml
 
-__all__ = ["linearization_summary", "format_summary", "lqr_scenario"]
+__all__ = ["linearize_command", "design_lqr_command", "linearization_summary", "format_summary", "lqr_scenario"]
 
 LQR_FMU = "DepthHeadingLQR.fmu"
 
@@ -84,3 +85,21 @@ def lqr_scenario(base, out, deviations=None):
               f"# {eigenvalues}\n\n")
     write_toml(out, data, header)
     return law, closed_loop
+
+
+def linearize_command(vehicle=None, thrust=50.0, json_output=False):
+    """``uvwaves linearize``: the trim and modes, as a table or JSON; returns 0."""
+    summary = linearization_summary(vehicle, thrust)
+    print(json.dumps(summary) if json_output else format_summary(summary))
+    return 0
+
+
+def design_lqr_command(scenario, out=None):
+    """``uvwaves design-lqr``: :func:`lqr_scenario` into ``out`` (default
+    SCENARIO_lqr.toml beside it), with the closed loop's eigenvalue range; returns 0."""
+    base = pathlib.Path(scenario)
+    out = pathlib.Path(out or base.with_name(f"{base.stem}_lqr.toml"))
+    _, closed_loop = lqr_scenario(base, out)
+    print(f"LQR for {base}: closed-loop eigenvalues (real parts) from "
+          f"{closed_loop.real.min():.3f} to {closed_loop.real.max():.3f} 1/s; wrote {out}")
+    return 0

@@ -19,7 +19,7 @@ from uvwaves.waves import Seaway, pierson_moskowitz  # noqa: E402
 from .fmus import ROOT  # noqa: E402
 from .run import run_scenario  # noqa: E402
 
-__all__ = ["figure3", "figure4", "figure5", "near_surface_figure", "write_figures", "SCENARIOS"]
+__all__ = ["figures_command", "figure3", "figure4", "figure5", "near_surface_figure", "write_figures", "SCENARIOS"]
 
 SCENARIOS = ROOT / "scenarios"
 
@@ -153,3 +153,13 @@ def write_figures(out, progress=None, fmu_directory=None):
     paths["near surface"] = out / "near_surface.png"
     near_surface_figure(paths["near surface"], out, fmu_directory, progress)
     return paths
+
+
+def figures_command(out="figures", fmu_dir=None, quiet=False):
+    """``uvwaves figures``: :func:`write_figures` with a progress bar; lists them."""
+    from .progress import StepProgress
+    with StepProgress("figures", quiet) as progress:
+        paths = write_figures(out, progress, fmu_dir)
+    for number, path in paths.items():
+        print(f"figure {number}: {path}")
+    return 0

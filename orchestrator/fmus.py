@@ -14,7 +14,7 @@ import pathlib
 
 from fmpy import read_model_description
 
-__all__ = ["ROOT", "builder", "fmu_directory", "stale_fmus", "ensure_fmus", "resolve_fmu",
+__all__ = ["build_command", "ROOT", "builder", "fmu_directory", "stale_fmus", "ensure_fmus", "resolve_fmu",
            "ensure_vehicle_fmu", "build_fmus"]
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -42,9 +42,7 @@ def stale_fmus(directory=None, names=None, fmi=2):
     stale = []
     for name in names or build.FMUS:
         path = build.fmu_path(name, directory, fmi)
-        tag = build.c_fmu_tag(name) if name in build.C_FMUS else build.source_tag(
-            build.FMUS[name], fmi)
-        if not path.exists() or read_model_description(path).version != tag:
+        if not path.exists() or read_model_description(path).version != build.fmu_tag(name, fmi):
             stale.append(name)
     return stale
 
@@ -108,3 +106,10 @@ def build_fmus(dest=None, fmi=2, vehicle=None):
     """``uvwaves build``: :func:`orchestrator.build.build` into ``dest``
     (default the FMU build folder)."""
     return builder().build(dest or fmu_directory(), fmi, vehicle)
+
+
+def build_command(dest=None, fmi=2, vehicle=None):
+    """``uvwaves build``: build and list the FMUs with their sizes; returns 0."""
+    for (name, version), path in build_fmus(dest, fmi, vehicle).items():
+        print(f"{name} (FMI {version}.0): {path} ({path.stat().st_size / 1024:.0f} kB)")
+    return 0

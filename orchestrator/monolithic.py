@@ -3,13 +3,15 @@
 (``results.csv``, ``run.json``, ``plot.png``)."""
 
 import pathlib
+import sys
 import time
 
 import numpy as np
 
+from .progress import StepProgress
 from .results import package_versions, write_csv, write_run_record
 
-__all__ = ["PAPER_CASES", "paper_seaway", "simulate_case"]
+__all__ = ["simulate_command", "PAPER_CASES", "paper_seaway", "simulate_case"]
 
 #: The paper's three cases (Section IV and docs/theory.rst §3.1, §7.4).
 PAPER_CASES = {
@@ -83,3 +85,20 @@ def simulate_case(case, out, seed=0, duration=60.0, step=0.01, progress=None):
                              controller.heading_setpoint,
                              title=f"{case.replace('_', ' ')}: {PAPER_CASES[case]}")
     return result, wall_time
+
+
+def simulate_command(case, out=None, seed=0, duration=60.0, step=0.01, quiet=False):
+    """``uvwaves simulate``: a paper case in process with a progress bar;
+    returns the exit status (1: the run stopped early)."""
+    out = pathlib.Path(out or pathlib.Path("results") / f"{case}_monolithic")
+    with StepProgress(case, quiet, keep=True) as progress:
+        result, wall_time = simulate_case(case, out, seed, duration, step, progress)
+    if result.status != "ok":
+        print(f"uvwaves: run stopped: {result.status}; partial results in {out}", file=sys.stderr)
+        return 1
+    half = result.time[-1] / 2
+    settled = result.z[result.time >= half]
+    print(f"{case}: {result.time[-1]:.1f} s simulated in {wall_time:.1f} s; "
+          f"depth after {half:.0f} s in [{settled.min():.3f}, {settled.max():.3f}] m; "
+          f"results in {out}/")
+    return 0

@@ -1,5 +1,9 @@
 """Figures: depth, pitch and heading against time, as in the paper's Figs. 7-8."""
 
+import json
+import pathlib
+import sys
+
 import matplotlib
 
 matplotlib.use("Agg")  # files only: no display is needed or assumed
@@ -9,9 +13,10 @@ import numpy as np  # noqa: E402
 from uvwaves.control import depth_guidance  # noqa: E402
 
 from .results import read_columns, read_header  # noqa: E402
+from .scenario import ScenarioError  # noqa: E402
 
-__all__ = ["plot_depth_pitch_heading", "plot_run", "plot_operability", "operability_record",
-           "format_operability"]
+__all__ = ["plot_command", "plot_depth_pitch_heading", "plot_run", "plot_operability",
+           "operability_record", "format_operability"]
 
 
 def _narrow_heading_axis(axis, time, heading, heading_setpoint):
@@ -186,3 +191,19 @@ def format_operability(summary):
               f"{count:>6d}" for label, rows in summary.items()
               for wind, (median, low, high, broached, count) in rows.items()]
     return "\n".join(lines)
+
+
+def plot_command(results, out=None):
+    """``uvwaves plot``: redraw a run's plot from its results.csv (set-points
+    from the run.json beside it); returns 1 when it has too few rows."""
+    results = pathlib.Path(results)
+    if not results.is_file():
+        raise ScenarioError(results, "file", "not found")
+    record_path = results.parent / "run.json"
+    record = json.loads(record_path.read_text()) if record_path.is_file() else None
+    out = pathlib.Path(out or results.with_name("plot.png"))
+    if not plot_run(results, out, record):
+        print(f"uvwaves: {results} has fewer than two rows: nothing to plot", file=sys.stderr)
+        return 1
+    print(out)
+    return 0

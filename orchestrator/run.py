@@ -11,17 +11,19 @@ import json
 import math
 import pathlib
 import shutil
+import sys
 import time
 
 from .binding import prepare
 from .libcosim_engine import cosimulate_libcosim
 from .master import cosimulate
 from .plots import plot_run
+from .progress import StepProgress
 from .results import CsvRecorder, package_versions, read_csv, write_run_record
 from .scenario import ScenarioError
 from .systems import load_system
 
-__all__ = ["RunOutcome", "run_scenario", "controller_setpoints"]
+__all__ = ["run_command", "RunOutcome", "run_scenario", "controller_setpoints"]
 
 
 @dataclasses.dataclass
@@ -176,3 +178,25 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
     if plot:
         plot_run(out / "results.csv", out / "plot.png", run_record)
     return RunOutcome(result.status, result.message, out, run_record)
+
+
+def run_command(scenario, out=None, fmu_dir=None, engine="fmpy", quiet=False, resume=False):
+    """``uvwaves run``: co-simulate a scenario with a progress bar and report
+    in one line; returns the exit status (1: the run stopped early)."""
+    scenario_path = pathlib.Path(scenario)
+    out = pathlib.Path(out or pathlib.Path("results") / scenario_path.stem)
+    with StepProgress(scenario_path.stem, quiet) as progress:
+        outcome = run_scenario(scenario_path, out, fmu_dir, progress, engine=engine,
+                               resume=resume)
+    record = outcome.record
+    if record["algorithm"] != record["scenario"]["experiment"]["algorithm"]:
+        print(f"uvwaves: note: {engine} runs {record['algorithm']}; the scenario asks "
+              f"for {record['scenario']['experiment']['algorithm']}", file=sys.stderr)
+    if not outcome.ok:
+        print(f"uvwaves: run stopped ({outcome.status}): {outcome.message}; partial results in "
+              f"{out}/", file=sys.stderr)
+        return 1
+    print(f"{scenario_path.stem}: {record['end_time_s']:.1f} s simulated in "
+          f"{record['wall_time_s']:.1f} s ({record['real_time_factor']:.0f}x real time); "
+          f"results in {out}/")
+    return 0

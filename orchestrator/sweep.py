@@ -30,6 +30,7 @@ import json
 import math
 import os
 import pathlib
+import sys
 import tempfile
 import time
 
@@ -37,7 +38,7 @@ import numpy as np
 
 from .scenario import ScenarioError, load_scenario, parse_scenario, read_toml
 
-__all__ = ["Sweep", "load_sweep", "run_sweep", "run_one", "METRICS", "read_runs"]
+__all__ = ["operability_command", "sweep_command", "Sweep", "load_sweep", "run_sweep", "run_one", "METRICS", "read_runs"]
 
 #: Metric columns of a run row, with units.
 METRICS = {
@@ -348,3 +349,38 @@ def _write_parquet(csv_path, parquet_path):
     rows = read_runs(csv_path)
     pq.write_table(pa.Table.from_pylist(rows), parquet_path)
     return parquet_path
+
+
+def sweep_command(sweep, out=None, scheduler=None, workers=None, resume=False, fmu_dir=None,
+                  quiet=False):
+    """``uvwaves sweep``: :func:`run_sweep` with a progress bar; an
+    interruption keeps the finished runs (exit status 130)."""
+    from .progress import SweepProgress
+    name = pathlib.Path(sweep).stem
+    sweep = load_sweep(sweep)
+    out = pathlib.Path(out or pathlib.Path("results") / name)
+    progress = SweepProgress(name, sum(1 for _ in sweep.runs()), quiet)
+    try:
+        summary = run_sweep(sweep, out, scheduler, workers, resume, progress, fmu_dir)
+    except KeyboardInterrupt:
+        progress.close()
+        print(f"uvwaves: sweep interrupted; finished runs are in {out / 'runs.csv'} "
+              "(uvwaves sweep --resume runs the rest)", file=sys.stderr)
+        return 130
+    progress.close()
+    print(f"{summary['runs']} runs ({summary['skipped']} already done, {summary['ran']} run, "
+          f"{summary['failed']} not ok) in {summary['wall_time']:.1f} s; results in {out}/")
+    return 0
+
+
+def operability_command(runs, out=None, json_output=False):
+    """``uvwaves operability``: plot a sweep's runs and print the figures."""
+    from .plots import format_operability, operability_record, plot_operability
+    runs = pathlib.Path(runs)
+    if not runs.is_file():
+        raise ScenarioError(runs, "file", "not found")
+    out = pathlib.Path(out or runs.with_name("operability.png"))
+    summary = plot_operability(read_runs(runs), out)
+    print(json.dumps(operability_record(summary)) if json_output
+          else f"{format_operability(summary)}\n{out}")
+    return 0

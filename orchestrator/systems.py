@@ -6,12 +6,19 @@ of the other."""
 import pathlib
 
 from .scenario import load_scenario
-from .ssp import load_ssp
+from .ssp import export_ssp, load_ssp
 
-__all__ = ["load_system"]
+__all__ = ["export_command", "load_system"]
 
 
 def load_system(path):
     """The :class:`~orchestrator.scenario.Scenario` of a ``.toml`` or ``.ssp`` file."""
     path = pathlib.Path(path)
     return load_ssp(path) if path.suffix.lower() == ".ssp" else load_scenario(path)
+
+
+def export_command(scenario, output, fmu_dir=None):
+    """``uvwaves export-ssp``: the scenario as an SSP archive; prints its path and size."""
+    path = export_ssp(load_system(scenario), output, fmu_dir)
+    print(f"{path} ({path.stat().st_size / 1024:.0f} kB)")
+    return 0

@@ -1,11 +1,13 @@
 """``uvwaves verify``: the headline checks of the physics with what they
 measure and what each is required to meet (the figures of docs/theory.rst)."""
 
+import json
+
 import numpy as np
 
 from .monolithic import PAPER_CASES, paper_seaway
 
-__all__ = ["verification_figures", "format_figures"]
+__all__ = ["verify_command", "verification_figures", "format_figures"]
 
 
 def verification_figures():
@@ -52,3 +54,11 @@ def format_figures(rows):
     return "\n".join(f"{name:<{width}}  "
                      f"{(f'{measured:.3g}' if isinstance(measured, float) else measured):>28}  "
                      f"({requirement})" for name, measured, requirement in rows)
+
+
+def verify_command(json_output=False):
+    """``uvwaves verify``: print the figures (a table, or JSON); returns 0."""
+    rows = verification_figures()
+    print(json.dumps({name: measured for name, measured, _ in rows}, indent=2) if json_output
+          else format_figures(rows))
+    return 0

@@ -5,6 +5,9 @@ import pytest
 
 import uvwaves
 from uvwaves import fastpath
+from uvwaves.kernel import PlantArrays
+from uvwaves.kernel import seaway as kernel_seaway
+from uvwaves.kernel import abi
 from uvwaves.dynamics import OUTPUT_NAMES, rk4_step
 
 MODEL = uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters())
@@ -77,7 +80,7 @@ def test_compiled_steps_follow_the_reference_trajectory():
 @pytest.mark.parametrize("name", ["paper", "spread_finite_depth"])
 def test_shifted_flow_at_the_edge_of_its_range_is_the_exact_flow(name):
     """Phases rotated from an origin as far as the series go (_reach 1: a
-    phase change of _MAX_SHIFT or a k dz of _MAX_DECAY) give the flow of
+    phase change of MAX_SHIFT or a k dz of MAX_DECAY) give the flow of
     phases evaluated afresh to 2e-15 of each sum's scale (the sum of its
     terms' weights; measured up to 3.3e-16; one series term fewer would miss
     by ~6e-15). Near t = 0 and x = 0, so that the phases themselves round by
@@ -88,24 +91,26 @@ def test_shifted_flow_at_the_edge_of_its_range_is_the_exact_flow(name):
     scale = np.concatenate((weights[[0, 1, 2, 3, 4, 8, 5, 6, 7]], [weights[5] + weights[7]],
                             weights[9:], [np.sum(plant.waves[6])]))
     origin = np.array([0.3, -0.2, 12.0, 0.4])
-    flow = np.full(fastpath._FLOW_SIZE, np.nan)
+    flow = np.full(abi.FLOW.size, np.nan)
     base = np.zeros_like(plant._phases)
-    fastpath._renew(*origin, flow, base, plant.model, plant.waves, plant.coefficients)
-    k_max, omega_max = plant.model[fastpath._K_MAX], plant.model[fastpath._OMEGA_MAX]
+    kernel_seaway.renew(*origin, PlantArrays(plant.model, plant.waves, plant.coefficients, flow,
+                                             base, np.zeros_like(base)))
+    k_max, omega_max = plant.model[abi.MODEL.k_max], plant.model[abi.MODEL.omega_max]
     rng = np.random.default_rng(4)
     for _ in range(50):
         direction = rng.normal(size=3)
         share = rng.uniform(size=2)
         shift = np.concatenate((direction[:2] / np.abs(direction[:2]).sum() * share[0]
-                                * fastpath._MAX_SHIFT / k_max,
-                                [np.sign(direction[2]) * fastpath._MAX_DECAY / k_max],
-                                [np.sign(share[1] - 0.5) * (1 - share[0]) * fastpath._MAX_SHIFT
+                                * kernel_seaway.MAX_SHIFT / k_max,
+                                [np.sign(direction[2]) * kernel_seaway.MAX_DECAY / k_max],
+                                [np.sign(share[1] - 0.5) * (1 - share[0]) * kernel_seaway.MAX_SHIFT
                                  / omega_max]))
         point = origin + shift
-        assert fastpath._reach(*point, flow, fastpath._ORIGIN, plant.model) == pytest.approx(1.0)
-        shifted = np.array(fastpath._shifted_sums(*shift, plant.waves, plant.coefficients, base))
-        exact = np.array(fastpath._flow_at(*point, plant.waves, plant.coefficients,
-                                           np.zeros_like(base)))
+        assert kernel_seaway.reach(*point, flow, abi.FLOW.origin, plant.model) == pytest.approx(1.0)
+        shifted = np.array(kernel_seaway.shifted_sums(*shift, plant.waves, plant.coefficients,
+                                                      base))
+        exact = np.array(kernel_seaway.flow_at(*point, plant.waves, plant.coefficients,
+                                               np.zeros_like(base)))
         assert np.all(np.abs(shifted - exact) <= 2e-15 * scale)
 
 
@@ -124,7 +129,7 @@ def test_steps_keep_their_origin_while_the_shifts_allow():
     for k in range(40):
         assert plant.step(k * 0.01, (k + 1) * 0.01, state, 0.01, 1, values,
                           references) == fastpath.STEP_OK
-        origins.add(tuple(plant._flow[fastpath._ORIGIN:]))
+        origins.add(tuple(plant._flow[abi.FLOW["origin"]]))
         reference = MODEL.outputs(state, seaway, (k + 1) * 0.01)
         np.testing.assert_allclose(values[3:], [reference[key] for key in OUTPUT_NAMES],
                                    rtol=1e-12, atol=1e-12)

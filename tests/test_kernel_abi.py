@@ -1,4 +1,4 @@
-"""The kernel's contract (uvwaves.kernel_abi) as C and Python each see it.
+"""The kernel's contract (uvwaves.kernel.abi) as C and Python each see it.
 
 Nothing is written by hand on either side: the header is generated, C
 prints what it makes of it, and every size and offset must be Python's.
@@ -10,7 +10,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from uvwaves import fastpath, kernel_abi
+from uvwaves import fastpath
+from uvwaves.kernel import abi as kernel_abi
 from test_native import compiler
 
 

@@ -21,8 +21,9 @@ warnings.simplefilter("default")
 import numpy as np
 import uvwaves
 from uvwaves import fastpath
+from uvwaves.kernel import body, integrator
 fastpath.ensure_compiled("plant")
-kernels = [fastpath._step, fastpath._advance, fastpath._look]
+kernels = [integrator.step, integrator.advance, body.look]
 hits = sum(sum(k.stats.cache_hits.values()) for k in kernels)
 misses = sum(sum(k.stats.cache_misses.values()) for k in kernels)
 plant = fastpath.FastPlant(uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters()),
@@ -44,7 +45,7 @@ def probe(cache):
 
 
 def cache_files(cache, suffix):
-    return sorted(pathlib.Path(cache).glob(f"kernels/uvwaves.fastpath-*/*{suffix}"))
+    return sorted(pathlib.Path(cache).glob(f"kernels/uvwaves.*-*/*{suffix}"))
 
 
 @pytest.fixture(scope="module")
@@ -65,14 +66,15 @@ def test_second_process_loads_the_kernels(filled, tmp_path):
     cache, first = copy_of(filled, tmp_path), filled[1]
     second, _ = probe(cache)
     assert first["misses"] > 0 and first["hits"] == 0
-    assert second["hits"] >= 2 and second["misses"] == 0   # _step and _look
+    assert second["hits"] >= 2 and second["misses"] == 0   # step and look
     assert second["z"] == first["z"]
     assert cache_files(cache, "manifest.sha256")
 
 
 def test_corrupted_entry_is_rebuilt_not_loaded(filled, tmp_path):
     tmp_path, reference = copy_of(filled, tmp_path), filled[1]
-    victim = next(path for path in cache_files(tmp_path, ".nbc") if "_step-" in path.name)
+    victim = next(path for path in cache_files(tmp_path, ".nbc")
+                  if path.name.startswith("integrator.step-"))
     victim.write_bytes(b"\x80\x04garbage" + victim.read_bytes()[10:])   # same size, other bytes
     after, _ = probe(tmp_path)
     assert after["misses"] >= 1 and after["z"] == reference["z"]
@@ -99,16 +101,20 @@ def test_unusable_cache_folder_warns_once_and_compiles(filled, tmp_path):
 
 def test_the_key_covers_the_modules_the_kernels_inline(tmp_path, monkeypatch):
     """A change to another module of the package (the control laws the kernels
-    inline) gives another cache folder: no stale kernel is loaded."""
+    inline, one folder up from the kernels' subpackage) gives another cache
+    folder: no stale kernel is loaded."""
     from uvwaves import kernel_cache
     package = tmp_path / "package"
-    package.mkdir()
-    (package / "fastpath.py").write_text("# kernels\n")
+    (package / "kernel").mkdir(parents=True)
+    (package / "__init__.py").write_text("")
+    (package / "kernel" / "__init__.py").write_text("")
+    (package / "kernel" / "body.py").write_text("# kernels\n")
     (package / "control.py").write_text("def law(): return 1\n")
     monkeypatch.setenv("UVWAVES_CACHE_DIR", str(tmp_path / "cache"))
-    monkeypatch.setattr(kernel_cache, "_sources", {})
-    before = kernel_cache._folder_for(str(package / "fastpath.py"), "package.fastpath")
-    (package / "control.py").write_text("def law(): return 2\n")
-    monkeypatch.setattr(kernel_cache, "_sources", {})
-    after = kernel_cache._folder_for(str(package / "fastpath.py"), "package.fastpath")
-    assert before != after and os.path.isdir(after)
+    folders = []
+    for law in ("def law(): return 1\n", "def law(): return 2\n"):
+        (package / "control.py").write_text(law)
+        monkeypatch.setattr(kernel_cache, "_sources", {})
+        folders.append(kernel_cache._folder_for(str(package / "kernel" / "body.py"),
+                                                "package.kernel.body"))
+    assert folders[0] != folders[1] and os.path.isdir(folders[1])

@@ -19,7 +19,7 @@ ALLOWED = {"jit.py": {"os"}}
 
 
 def test_physics_package_imports_only_numerics():
-    for path in PACKAGE.glob("*.py"):
+    for path in PACKAGE.rglob("*.py"):
         if path.name in FILE_READERS:
             continue
         tree = ast.parse(path.read_text())
@@ -47,7 +47,7 @@ def test_importing_uvwaves_loads_no_fmi_or_plotting_module():
 
 
 def test_only_the_compiled_kernel_uses_the_kernel_cache():
-    users = sorted(path.name for path in PACKAGE.glob("*.py")
+    users = sorted(path.name for path in PACKAGE.rglob("*.py")
                    if "kernel_cache" in path.read_text() and path.name != KERNEL_CACHE)
     assert users == ["fastpath.py", "jit.py"]
 

@@ -172,14 +172,14 @@ static int read_packed(Slave *slave, const char *name, void *target, size_t size
     return found ? 0 : -1;
 }
 
-/* The bridge's fast_outputs (kernel_abi's LawDescriptor, see FastLaw.native), or none. */
+/* The bridge's fast_outputs (uvwaves.kernel.abi's LawDescriptor, see FastLaw.native), or none. */
 static void read_fast_outputs(Slave *slave)
 {
     if (read_packed(slave, "fast_outputs", &slave->fast, sizeof(slave->fast)) != 0)
         memset(&slave->fast, 0, sizeof(slave->fast));
 }
 
-/* The bridge's fast_step (kernel_abi's StepDescriptor, see native_step), or none. */
+/* The bridge's fast_step (uvwaves.kernel.abi's StepDescriptor, see native_step), or none. */
 static void read_fast_step(Slave *slave)
 {
     if (read_packed(slave, "fast_step", &slave->fast_step, sizeof(slave->fast_step)) != 0)

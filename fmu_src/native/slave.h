@@ -16,7 +16,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "kernel_abi.h" /* written by orchestrator/build.py from uvwaves/kernel_abi.py */
+#include "kernel_abi.h" /* written by orchestrator/build.py from uvwaves/kernel/abi.py */
 #include "python_api.h"
 #include "states.h" /* the instance's place in FMI's state machine, checked by slave_allowed() */
 

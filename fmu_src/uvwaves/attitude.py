@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .jit import jitable   # lets the compiled kernel (uvwaves.fastpath) inline the function
+from .jit import jitable   # lets the compiled kernel (uvwaves.kernel) inline the function
 
 __all__ = ["rotation_matrix", "quaternion_from_euler", "euler_from_rotation",
            "euler_from_quaternion", "quaternion_derivative", "euler_rates"]

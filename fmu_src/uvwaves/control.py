@@ -7,29 +7,27 @@ angles in radians, moments in N m, forces in N.
 import dataclasses
 import enum
 import math
-from typing import ClassVar
+from typing import Callable, ClassVar, NamedTuple
 
 from .attitude import euler_rates
 from .jit import jitable
 from .validation import require_finite, require_nonnegative, require_positive
 
 __all__ = ["wrap_angle", "depth_guidance", "saturate", "stern_plane_wrench",
-           "vertical_flow", "pd_law", "feedforward_law", "lqr_law", "DepthHeadingPD",
-           "DepthHeadingFeedforward", "DepthHeadingLQR", "LQR_STATES", "LQR_GAIN_NAMES",
-           "LawNumber"]
+           "vertical_flow", "pd_law", "feedforward_law", "lqr_law", "ControlLaw", "parameter",
+           "DepthHeadingPD", "DepthHeadingFeedforward", "DepthHeadingLQR", "LQR_STATES",
+           "LQR_GAIN_NAMES", "Law", "LAWS", "LawNumber", "law_entry"]
 
 # The laws are plain scalar functions marked jitable: Python calls them as
-# they are, and the compiled kernel (uvwaves.fastpath) inlines the same code.
+# they are, and the compiled kernel (uvwaves.kernel.laws) inlines the same code.
+#
+# Adding a law takes three things, all in this module: its parameters (a
+# ControlLaw dataclass, each field made by `parameter`), its function
+# (jitable, `(gains, inputs) -> (thrust, tau_theta, tau_psi)`), and its entry in
+# LAWS. Its number, the kernel's dispatch, its FMU's variables, its FMU script
+# and the build's list of FMUs all follow from that entry.
 
 _TWO_PI = 2.0 * math.pi
-
-
-class LawNumber(enum.IntEnum):
-    """How the compiled kernel (uvwaves.fastpath) tells the laws apart."""
-
-    PD = 0
-    FEEDFORWARD = 1
-    LQR = 2
 
 
 @jitable
@@ -98,14 +96,44 @@ def stern_plane_wrench(thrust, pitch_moment, yaw_moment, r_sp, moment_limit,
     return force, (0.0, tau_theta, tau_psi)
 
 
-@jitable
-def pd_law(gains, z, phi, theta, psi, q, r, pitch_offset, pitch_offset_rate):
-    """Eq. (8): ``(thrust, tau_theta, tau_psi)`` [N, N m, N m].
+def parameter(default, unit, description):
+    """A parameter of a control law: a dataclass field carrying its unit (FMI
+    unit name) and description, from which its FMU variable is made."""
+    return dataclasses.field(default=default, metadata={"unit": unit, "description": description})
 
-    ``gains`` is :attr:`DepthHeadingPD.gains`; the pitch target is
-    ``theta_d + pitch_offset`` moving at ``pitch_offset_rate`` [rad/s]
-    (both 0 for the paper's law).
+
+class ControlLaw:
+    """What every law of :data:`LAWS` shares.
+
+    A law is a frozen dataclass of this base whose fields are its parameters
+    (each made by :func:`parameter`), with ``inputs``, the plant outputs it
+    reads by name (see ``uvwaves.dynamics.OUTPUT_NAMES``). :attr:`gains` are
+    the fields as floats, in order: what its compiled function reads.
+    Calling the law with the inputs (positional, or by name) evaluates that
+    function: ``(thrust, tau_theta, tau_psi)`` [N, N m, N m].
     """
+
+    inputs: ClassVar[tuple] = ()
+
+    @property
+    def gains(self):
+        """The parameters as the tuple the law's function reads (field order)."""
+        return tuple(float(getattr(self, field.name)) for field in dataclasses.fields(self))
+
+    def __call__(self, *inputs, **named):
+        missing = self.inputs[len(inputs):]
+        if len(inputs) > len(self.inputs) or set(named) != set(missing):
+            raise TypeError(f"{type(self).__name__} takes the inputs {', '.join(self.inputs)}; "
+                            f"got {len(inputs)} positional and {sorted(named)} by name")
+        values = tuple(float(value) for value in inputs) + tuple(
+            float(named[name]) for name in missing)
+        return law_entry(self).function(self.gains, values)
+
+
+@jitable
+def _pd_commands(gains, z, phi, theta, psi, q, r, pitch_offset, pitch_offset_rate):
+    """Eq. (8) with the pitch target ``theta_d + pitch_offset`` moving at
+    ``pitch_offset_rate`` [rad/s] (both 0 for the paper's law)."""
     _, theta_rate, psi_rate = euler_rates(phi, theta, 0.0, q, r)
     theta_target = depth_guidance(z, gains[0], gains[6], gains[7]) + pitch_offset
     tau_theta = gains[2] * (theta_target - theta) - gains[3] * (theta_rate - pitch_offset_rate)
@@ -113,8 +141,22 @@ def pd_law(gains, z, phi, theta, psi, q, r, pitch_offset, pitch_offset_rate):
     return gains[8], saturate(tau_theta, gains[9]), saturate(tau_psi, gains[9])
 
 
+@jitable
+def pd_law(gains, inputs):
+    """Eq. (8): ``(thrust, tau_theta, tau_psi)`` [N, N m, N m].
+
+    ``gains`` is :attr:`DepthHeadingPD.gains`, ``inputs`` starts with
+    ``(z, phi, theta, psi, q, r)`` (:attr:`DepthHeadingPD.inputs`): depth
+    [m], Euler angles [rad] and the body rates ``q``, ``r`` [rad/s];
+    ``theta_dot`` and ``psi_dot`` come from the ZYX kinematics (the roll
+    rate ``p`` does not enter them).
+    """
+    return _pd_commands(gains, inputs[0], inputs[1], inputs[2], inputs[3], inputs[4], inputs[5],
+                        0.0, 0.0)
+
+
 @dataclasses.dataclass(frozen=True)
-class DepthHeadingPD:
+class DepthHeadingPD(ControlLaw):
     """The paper's PD depth-and-heading controller (eq. 8, Table II).
 
     Parameters
@@ -135,16 +177,18 @@ class DepthHeadingPD:
         Saturation of ``tau_theta`` and ``tau_psi`` [N m].
     """
 
-    depth_setpoint: float = 10.0
-    heading_setpoint: float = math.radians(10.0)
-    kp_pitch: float = 800.0
-    kd_pitch: float = 500.0
-    kp_yaw: float = 800.0
-    kd_yaw: float = 500.0
-    look_ahead: float = 3.0
-    vehicle_length: float = 2.0
-    thrust_command: float = 50.0
-    moment_limit: float = 69.6
+    depth_setpoint: float = parameter(10.0, "m", "Desired depth z_d")
+    heading_setpoint: float = parameter(math.radians(10.0), "rad", "Desired heading psi_d")
+    kp_pitch: float = parameter(800.0, "N.m/rad", "Pitch proportional gain")
+    kd_pitch: float = parameter(500.0, "N.m.s/rad", "Pitch derivative gain")
+    kp_yaw: float = parameter(800.0, "N.m/rad", "Yaw proportional gain")
+    kd_yaw: float = parameter(500.0, "N.m.s/rad", "Yaw derivative gain")
+    look_ahead: float = parameter(3.0, "1", "Look-ahead factor k_x (distance k_x L)")
+    vehicle_length: float = parameter(2.0, "m", "Vehicle length L")
+    thrust_command: float = parameter(50.0, "N", "Constant thrust f_u")
+    moment_limit: float = parameter(69.6, "N.m", "Saturation of the commanded moments")
+
+    inputs: ClassVar[tuple] = ("z", "phi", "theta", "psi", "q", "r")
 
     def __post_init__(self):
         for name in ("depth_setpoint", "heading_setpoint", "thrust_command"):
@@ -153,29 +197,6 @@ class DepthHeadingPD:
             require_nonnegative(name, getattr(self, name))
         require_positive("look_ahead", self.look_ahead)
         require_positive("vehicle_length", self.vehicle_length)
-
-    #: Plant outputs the law reads, by name (see ``uvwaves.dynamics.OUTPUT_NAMES``).
-    inputs: ClassVar[tuple] = ("z", "phi", "theta", "psi", "q", "r")
-
-    #: The law's number in the compiled kernel.
-    law_number: ClassVar[LawNumber] = LawNumber.PD
-
-    @property
-    def gains(self):
-        """The parameters as the tuple :func:`pd_law` reads."""
-        return (float(self.depth_setpoint), float(self.heading_setpoint), float(self.kp_pitch),
-                float(self.kd_pitch), float(self.kp_yaw), float(self.kd_yaw),
-                float(self.look_ahead), float(self.vehicle_length), float(self.thrust_command),
-                float(self.moment_limit))
-
-    def __call__(self, z, phi, theta, psi, q, r):
-        """Commands ``(thrust, tau_theta, tau_psi)`` from the measured state.
-
-        Parameters are depth [m], Euler angles [rad] and the body rates
-        ``q``, ``r`` [rad/s]; ``theta_dot`` and ``psi_dot`` come from the
-        ZYX kinematics (the roll rate ``p`` does not enter them).
-        """
-        return pd_law(self.gains, z, phi, theta, psi, q, r, 0.0, 0.0)
 
 
 @jitable
@@ -197,14 +218,16 @@ def vertical_flow(phi, theta, q, r, flow, flow_rate):
 
 
 @jitable
-def feedforward_law(gains, z, phi, theta, psi, q, r, flow_u, flow_v, flow_w, flow_du, flow_dv,
-                    flow_dw):
+def feedforward_law(gains, inputs):
     """:func:`pd_law` with the pitch offset ``atan((W + T W_dot) / U)``;
-    ``gains`` is :attr:`DepthHeadingFeedforward.gains` (the PD gains, ``U``, ``T``)."""
-    vertical, rate = vertical_flow(phi, theta, q, r, (flow_u, flow_v, flow_w),
-                                   (flow_du, flow_dv, flow_dw))
+    ``gains`` is :attr:`DepthHeadingFeedforward.gains` (the PD gains, ``U``,
+    ``T``), ``inputs`` the PD law's and the body-axes flow and its rate
+    (:attr:`DepthHeadingFeedforward.inputs`)."""
+    z, phi, theta, psi, q, r = inputs[0], inputs[1], inputs[2], inputs[3], inputs[4], inputs[5]
+    vertical, rate = vertical_flow(phi, theta, q, r, (inputs[6], inputs[7], inputs[8]),
+                                   (inputs[9], inputs[10], inputs[11]))
     offset = math.atan((vertical + gains[11] * rate) / gains[10])
-    return pd_law(gains, z, phi, theta, psi, q, r, offset, rate / gains[10])
+    return _pd_commands(gains, z, phi, theta, psi, q, r, offset, rate / gains[10])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -227,8 +250,10 @@ class DepthHeadingFeedforward(DepthHeadingPD):
         ``T`` [s].
     """
 
-    cruise_speed: float = 2.34
-    feedforward_lead: float = 0.35
+    cruise_speed: float = parameter(2.34, "m/s", "Speed through the water U used by the "
+                                    "feedforward")
+    feedforward_lead: float = parameter(0.35, "s", "Lead T of the feedforward pitch: "
+                                        "atan((W + T dW/dt) / U)")
 
     inputs: ClassVar[tuple] = DepthHeadingPD.inputs + (
         "flow_u", "flow_v", "flow_w", "flow_du", "flow_dv", "flow_dw")
@@ -238,40 +263,33 @@ class DepthHeadingFeedforward(DepthHeadingPD):
         require_positive("cruise_speed", self.cruise_speed)
         require_nonnegative("feedforward_lead", self.feedforward_lead)
 
-    law_number: ClassVar[LawNumber] = LawNumber.FEEDFORWARD
-
-    @property
-    def gains(self):
-        """The parameters as the tuple :func:`feedforward_law` reads."""
-        return super().gains + (float(self.cruise_speed), float(self.feedforward_lead))
-
-    def __call__(self, z, phi, theta, psi, q, r, flow_u, flow_v, flow_w, flow_du, flow_dv,
-                 flow_dw):
-        return feedforward_law(self.gains, z, phi, theta, psi, q, r, flow_u, flow_v, flow_w,
-                               flow_du, flow_dv, flow_dw)
-
 
 #: The states the LQR law feeds back, in its gain matrix's column order.
 LQR_STATES = ("z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
 #: The LQR law's gain parameters: row "pitch" (tau_theta) and row "yaw" (tau_psi).
 LQR_GAIN_NAMES = tuple(f"k_{axis}_{state}" for axis in ("pitch", "yaw") for state in LQR_STATES)
 _LQR_TRIM = ("trim_theta", "trim_u", "trim_w", "trim_pitch_moment")
+#: Units of an LQR gain by the state it multiplies (the output is a moment).
+_GAIN_UNITS = {"z": "N.m/m", "phi": "N.m/rad", "theta": "N.m/rad", "psi": "N.m/rad",
+               "u": "N.m.s/m", "v": "N.m.s/m", "w": "N.m.s/m",
+               "p": "N.m.s/rad", "q": "N.m.s/rad", "r": "N.m.s/rad"}
 
 
 @jitable
-def lqr_law(gains, z, phi, theta, psi, u, v, w, p, q, r):
+def lqr_law(gains, inputs):
     """State feedback about a trim: ``(thrust, tau_theta, tau_psi)`` [N, N m, N m].
 
     ``tau = tau_trim - K (x - x_ref)`` with ``x = (z, phi, theta, psi, u, v,
-    w, p, q, r)`` and ``x_ref = (z_d, 0, theta_trim, psi_d, u_trim, 0, w_trim,
-    0, 0, 0)``, the heading error wrapped and the depth error clipped at the
-    depth error limit (so that a far set-point is approached at a bounded
-    pitch, not at the full fin moment); ``gains`` is
+    w, p, q, r)`` (``inputs``) and ``x_ref = (z_d, 0, theta_trim, psi_d,
+    u_trim, 0, w_trim, 0, 0, 0)``, the heading error wrapped and the depth
+    error clipped at the depth error limit (so that a far set-point is
+    approached at a bounded pitch, not at the full fin moment); ``gains`` is
     :attr:`DepthHeadingLQR.gains` (set-points, thrust, limit, trim, depth
     error limit, then ``K`` row by row).
     """
-    error = (saturate(z - gains[0], gains[8]), phi, theta - gains[4], wrap_angle(psi - gains[1]),
-             u - gains[5], v, w - gains[6], p, q, r)
+    error = (saturate(inputs[0] - gains[0], gains[8]), inputs[1], inputs[2] - gains[4],
+             wrap_angle(inputs[3] - gains[1]), inputs[4] - gains[5], inputs[5],
+             inputs[6] - gains[6], inputs[7], inputs[8], inputs[9])
     tau_theta = gains[7]
     tau_psi = 0.0
     for i in range(10):
@@ -281,21 +299,19 @@ def lqr_law(gains, z, phi, theta, psi, u, v, w, p, q, r):
 
 
 @dataclasses.dataclass(frozen=True)
-class _LQRSettings:
-    depth_setpoint: float = 10.0
-    heading_setpoint: float = math.radians(10.0)
-    thrust_command: float = 50.0
-    moment_limit: float = 69.6
-    trim_theta: float = 0.0
-    trim_u: float = 2.340300
-    trim_w: float = 0.0
-    trim_pitch_moment: float = 0.0
-    depth_error_limit: float = 0.2
+class _LQRSettings(ControlLaw):
+    depth_setpoint: float = parameter(10.0, "m", "Desired depth z_d")
+    heading_setpoint: float = parameter(math.radians(10.0), "rad", "Desired heading psi_d")
+    thrust_command: float = parameter(50.0, "N", "Constant thrust f_u (the trim's)")
+    moment_limit: float = parameter(69.6, "N.m", "Saturation of the commanded moments")
+    trim_theta: float = parameter(0.0, "rad", "Trim pitch angle")
+    trim_u: float = parameter(2.340300, "m/s", "Trim surge velocity")
+    trim_w: float = parameter(0.0, "m/s", "Trim heave velocity")
+    trim_pitch_moment: float = parameter(0.0, "N.m", "Trim stern-plane pitch moment")
+    depth_error_limit: float = parameter(0.2, "m", "Largest depth error the law acts on (a far "
+                                         "set-point is approached gently)")
 
-    #: Plant outputs the law reads (see ``uvwaves.dynamics.OUTPUT_NAMES``).
     inputs: ClassVar[tuple] = LQR_STATES
-    #: The law's number in the compiled kernel.
-    law_number: ClassVar[LawNumber] = LawNumber.LQR
 
     def __post_init__(self):
         for name in ("depth_setpoint", "heading_setpoint", "thrust_command") + _LQR_TRIM + \
@@ -310,27 +326,22 @@ class _LQRSettings:
         return [[float(getattr(self, f"k_{axis}_{state}")) for state in LQR_STATES]
                 for axis in ("pitch", "yaw")]
 
-    @property
-    def gains(self):
-        """The parameters as the tuple :func:`lqr_law` reads."""
-        return ((float(self.depth_setpoint), float(self.heading_setpoint),
-                 float(self.thrust_command), float(self.moment_limit))
-                + tuple(float(getattr(self, name)) for name in _LQR_TRIM)
-                + (float(self.depth_error_limit),)
-                + tuple(value for row in self.gain_matrix for value in row))
-
-    def __call__(self, z, phi, theta, psi, u, v, w, p, q, r):
-        return lqr_law(self.gains, z, phi, theta, psi, u, v, w, p, q, r)
-
 
 #: The default gains: ``uvwaves.design.design_lqr()`` for the paper's vehicle at
 #: 50 N (a test holds them to it), rows tau_theta and tau_psi over LQR_STATES.
 _PAPER_LQR_GAINS = (-1392.0, 0.0, 2198.262, 0.0, 4.590400, 0.0, -442.0638, 0.0, 454.1728, 0.0,
                     0.0, -14.25655, 0.0, 6960.0, 0.0, -221.7313, 0.0, 49.14825, 0.0, 802.5207)
 
+
+def _gain(name, value):
+    axis, state = name[2:].split("_", 1)
+    moment = "tau_theta" if axis == "pitch" else "tau_psi"
+    return name, float, parameter(value, _GAIN_UNITS[state],
+                                  f"LQR gain from {state} to the {axis} moment {moment}")
+
+
 DepthHeadingLQR = dataclasses.make_dataclass(
-    "DepthHeadingLQR", [(name, float, dataclasses.field(default=value))
-                        for name, value in zip(LQR_GAIN_NAMES, _PAPER_LQR_GAINS)],
+    "DepthHeadingLQR", [_gain(name, value) for name, value in zip(LQR_GAIN_NAMES, _PAPER_LQR_GAINS)],
     bases=(_LQRSettings,), frozen=True)
 DepthHeadingLQR.__module__ = __name__
 DepthHeadingLQR.__doc__ = """Linear-quadratic depth and heading control about a trim.
@@ -344,3 +355,42 @@ DepthHeadingLQR.__doc__ = """Linear-quadratic depth and heading control about a 
     ``trim_pitch_moment`` [N m]), ``depth_error_limit`` [m] and the gains ``k_pitch_<state>``,
     ``k_yaw_<state>`` of :data:`LQR_STATES` [N m per m, rad, m/s or rad/s].
     """
+
+
+class Law(NamedTuple):
+    """An entry of :data:`LAWS`."""
+
+    #: the model identifier of its controller FMU
+    name: str
+    #: its parameters: a :class:`ControlLaw` dataclass
+    settings: type
+    #: its function, jitable: ``(gains, inputs) -> (thrust, tau_theta, tau_psi)``
+    function: Callable
+    #: its FMU's description
+    description: str
+
+
+#: Every control law, in the order of their numbers (:data:`LawNumber`).
+LAWS = (
+    Law("DepthHeadingPD", DepthHeadingPD, pd_law,
+        "PD depth and heading controller (Battista & Woolsey eq. 8), uvwaves"),
+    Law("DepthHeadingFeedforward", DepthHeadingFeedforward, feedforward_law,
+        "PD depth and heading controller with wave feedforward (uvwaves), for UnderwaterVehicle"),
+    Law("DepthHeadingLQR", DepthHeadingLQR, lqr_law,
+        "LQR depth and heading controller (python-control design), uvwaves"),
+)
+
+#: A law's number, as the compiled kernel tells the laws apart: its place in LAWS.
+LawNumber = enum.IntEnum("LawNumber", [(law.name, number) for number, law in enumerate(LAWS)])
+LawNumber.__module__ = __name__
+
+
+def law_entry(law):
+    """The :data:`LAWS` entry of a law (an instance or its class): that of its
+    class, else of the nearest registered base class; None if neither is."""
+    settings = law if isinstance(law, type) else type(law)
+    for base in settings.__mro__:
+        for entry in LAWS:
+            if entry.settings is base:
+                return entry
+    return None

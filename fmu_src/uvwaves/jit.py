@@ -76,8 +76,20 @@ def load():
                 placeholder.function)
         except RuntimeError:   # no cache folder numba can use: compile in each process
             placeholder.dispatcher = numba.njit(**placeholder.options)(placeholder.function)
-        module, name = sys.modules[placeholder.function.__module__], placeholder.function.__name__
-        if getattr(module, name, None) is placeholder:
-            setattr(module, name, placeholder.dispatcher)
+    _replace_placeholders()
     _numba.append(numba)
     return numba
+
+
+def _replace_placeholders():
+    """Put each kernel's dispatcher in place of its placeholder in every module
+    of its package that holds it (the defining module, and those that import
+    it by name), so that compiled callers see a dispatcher, not a Python object."""
+    dispatchers = {id(placeholder): placeholder.dispatcher for placeholder in _kernels}
+    packages = {placeholder.function.__module__.split(".")[0] for placeholder in _kernels}
+    for name, module in list(sys.modules.items()):
+        if module is None or name.split(".")[0] not in packages:
+            continue
+        for attribute, value in list(vars(module).items()):
+            if isinstance(value, _Kernel) and id(value) in dispatchers:
+                setattr(module, attribute, dispatchers[id(value)])

@@ -56,11 +56,15 @@ def _folder_for(source_file, module):
     # numba inlines the functions the kernels call from other modules (the
     # control laws, the attitude helpers): every module of the package is in the key
     digest = hashlib.sha256()
-    package = os.path.dirname(os.path.abspath(source_file))
-    for name in sorted(os.listdir(package)):
-        if name.endswith(".py"):
-            with open(os.path.join(package, name), "rb") as source:
-                digest.update(name.encode() + b"\0" + source.read())
+    package = _package_root(os.path.dirname(os.path.abspath(source_file)))
+    for folder, subfolders, names in os.walk(package):   # top-down, subfolders in order
+        subfolders[:] = sorted(name for name in subfolders if name != "__pycache__")
+        for name in sorted(names):
+            if name.endswith(".py"):
+                path = os.path.join(folder, name)
+                with open(path, "rb") as source:
+                    relative = os.path.relpath(path, package).replace(os.sep, "/")
+                    digest.update(relative.encode() + b"\0" + source.read())
     digest.update(f"numba {numba.__version__} llvmlite {llvmlite.__version__} "
                   f"python {sys.version}".encode())
     folder = os.path.join(cache_root(), "kernels", f"{module}-{digest.hexdigest()[:20]}")
@@ -77,6 +81,13 @@ def _folder_for(source_file, module):
     else:
         verify(folder)
     _sources[source_file] = folder
+    return folder
+
+
+def _package_root(folder):
+    """The top package's folder above ``folder`` (the last with an __init__.py)."""
+    while os.path.isfile(os.path.join(os.path.dirname(folder), "__init__.py")):
+        folder = os.path.dirname(folder)
     return folder
 
 

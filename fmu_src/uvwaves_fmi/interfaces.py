@@ -6,23 +6,21 @@ come from the physics package's defaults (the paper's case), so an FMU and
 tools and other controller FMUs rely on these names.
 """
 
+import dataclasses
 import math
 
-from uvwaves import DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD, VehicleParameters
-from uvwaves.control import LQR_STATES
+from uvwaves import VehicleParameters
+from uvwaves.control import LAWS
 from uvwaves.waves import (pierson_moskowitz_peak_frequency,
                            pierson_moskowitz_significant_wave_height)
 
 from . import Variable
 
 __all__ = ["CALM", "REGULAR", "PIERSON_MOSKOWITZ", "JONSWAP", "PLANT_VARIABLES",
-           "PD_VARIABLES", "FEEDFORWARD_VARIABLES", "LQR_VARIABLES", "plant_variables",
+           "CONTROLLER_VARIABLES", "controller_variables", "plant_variables",
            "TUNABLE_VEHICLE_FIELDS"]
 
 _VEHICLE = VehicleParameters()
-_PD = DepthHeadingPD()
-_FEEDFORWARD = DepthHeadingFeedforward()
-_LQR = DepthHeadingLQR()
 
 #: wave_model values.
 CALM, REGULAR, PIERSON_MOSKOWITZ, JONSWAP = 0, 1, 2, 3
@@ -171,60 +169,17 @@ def _commands(inputs):
                  depends_on=tuple(inputs)),
     )
 
-_PD_PARAMETERS = (
-    Variable("depth_setpoint", "parameter", "m", "Desired depth z_d", _PD.depth_setpoint),
-    Variable("heading_setpoint", "parameter", "rad", "Desired heading psi_d", _PD.heading_setpoint),
-    Variable("kp_pitch", "parameter", "N.m/rad", "Pitch proportional gain", _PD.kp_pitch),
-    Variable("kd_pitch", "parameter", "N.m.s/rad", "Pitch derivative gain", _PD.kd_pitch),
-    Variable("kp_yaw", "parameter", "N.m/rad", "Yaw proportional gain", _PD.kp_yaw),
-    Variable("kd_yaw", "parameter", "N.m.s/rad", "Yaw derivative gain", _PD.kd_yaw),
-    Variable("look_ahead", "parameter", "1", "Look-ahead factor k_x (distance k_x L)",
-             _PD.look_ahead),
-    Variable("vehicle_length", "parameter", "m", "Vehicle length L", _PD.vehicle_length),
-    Variable("thrust_command", "parameter", "N", "Constant thrust f_u", _PD.thrust_command),
-    Variable("moment_limit", "parameter", "N.m", "Saturation of the commanded moments",
-             _PD.moment_limit),
-)
 
-#: DepthHeadingPD: the paper's PD law (eq. 8).
-PD_VARIABLES = (tuple(_measured(name) for name in DepthHeadingPD.inputs)
-                + _commands(DepthHeadingPD.inputs) + _PD_PARAMETERS)
-
-#: DepthHeadingFeedforward: the PD law plus wave feedforward; reads the flow outputs too.
-FEEDFORWARD_VARIABLES = (
-    tuple(_measured(name) for name in DepthHeadingFeedforward.inputs)
-    + _commands(DepthHeadingFeedforward.inputs) + _PD_PARAMETERS
-    + (Variable("cruise_speed", "parameter", "m/s",
-                "Speed through the water U used by the feedforward", _FEEDFORWARD.cruise_speed),
-       Variable("feedforward_lead", "parameter", "s",
-                "Lead T of the feedforward pitch: atan((W + T dW/dt) / U)",
-                _FEEDFORWARD.feedforward_lead)))
+def controller_variables(settings):
+    """A controller FMU's variables for a law of ``uvwaves.control.LAWS`` (its
+    dataclass): the plant outputs it reads, its commands, then its parameters
+    (the dataclass's fields, with their units, descriptions and defaults)."""
+    return (tuple(_measured(name) for name in settings.inputs) + _commands(settings.inputs)
+            + tuple(Variable(field.name, "parameter", field.metadata["unit"],
+                             field.metadata["description"], field.default)
+                    for field in dataclasses.fields(settings)))
 
 
-#: Units of an LQR gain by the state it multiplies (the output is a moment).
-_GAIN_UNITS = {"z": "N.m/m", "phi": "N.m/rad", "theta": "N.m/rad", "psi": "N.m/rad",
-               "u": "N.m.s/m", "v": "N.m.s/m", "w": "N.m.s/m",
-               "p": "N.m.s/rad", "q": "N.m.s/rad", "r": "N.m.s/rad"}
-
-#: DepthHeadingLQR: state feedback about a trim, gains from `uvwaves design-lqr`.
-LQR_VARIABLES = (
-    tuple(_measured(name) for name in LQR_STATES) + _commands(LQR_STATES) + (
-        Variable("depth_setpoint", "parameter", "m", "Desired depth z_d", _LQR.depth_setpoint),
-        Variable("heading_setpoint", "parameter", "rad", "Desired heading psi_d",
-                 _LQR.heading_setpoint),
-        Variable("thrust_command", "parameter", "N", "Constant thrust f_u (the trim's)",
-                 _LQR.thrust_command),
-        Variable("moment_limit", "parameter", "N.m", "Saturation of the commanded moments",
-                 _LQR.moment_limit),
-        Variable("trim_theta", "parameter", "rad", "Trim pitch angle", _LQR.trim_theta),
-        Variable("trim_u", "parameter", "m/s", "Trim surge velocity", _LQR.trim_u),
-        Variable("trim_w", "parameter", "m/s", "Trim heave velocity", _LQR.trim_w),
-        Variable("trim_pitch_moment", "parameter", "N.m", "Trim stern-plane pitch moment",
-                 _LQR.trim_pitch_moment),
-        Variable("depth_error_limit", "parameter", "m",
-                 "Largest depth error the law acts on (a far set-point is approached gently)",
-                 _LQR.depth_error_limit),
-    ) + tuple(Variable(f"k_{axis}_{state}", "parameter", _GAIN_UNITS[state],
-                       f"LQR gain from {state} to the {axis} moment tau_{'theta' if axis == 'pitch' else 'psi'}",
-                       getattr(_LQR, f"k_{axis}_{state}"))
-              for axis in ("pitch", "yaw") for state in LQR_STATES))
+#: Every controller FMU's variables: model identifier -> variables, one per
+#: law of uvwaves.control.LAWS.
+CONTROLLER_VARIABLES = {law.name: controller_variables(law.settings) for law in LAWS}

@@ -2,7 +2,7 @@
 
 ``resources/uvwaves_kernels.so`` holds the plant's step and outputs and the
 controllers' laws as C functions (``kernels.c``, written from
-``uvwaves.kernel_abi`` by the build, over numba's
+``uvwaves.kernel.abi`` by the build, over numba's
 code for the build machine's CPU), ``resources/uvwaves_kernels.cpu`` the CPU
 flags that code needs. On a CPU with all of them the FMU runs the library and
 never imports numba (start-up in a fresh process falls from about 0.6 s to
@@ -16,7 +16,7 @@ import ctypes
 import os
 import pathlib
 
-from uvwaves import kernel_abi
+from uvwaves.kernel import abi
 
 __all__ = ["LIBRARY", "TARGET", "PrecompiledKernels", "cpu_flags", "precompiled"]
 
@@ -32,8 +32,9 @@ def _data(array):
 
 
 class PrecompiledKernels:
-    """The kernel library's functions behind the calls of ``uvwaves.fastpath``'s
-    numba kernels (``_step``, ``_look``, ``_control``), for ``FastPlant`` and
+    """The kernel library's functions in place of the numba kernels
+    ``integrator.step``, ``body.look`` and ``laws.control`` of
+    ``uvwaves.kernel``, taking the same arguments, for ``FastPlant`` and
     ``FastLaw`` (their ``kernels`` argument). Arrays must be C-contiguous
     float64 (int64 for references), as the FastPlant and FastLaw arrays are.
     """
@@ -42,9 +43,9 @@ class PrecompiledKernels:
         self.path = str(path)
         self._library = ctypes.CDLL(self.path)
         self._functions = {}
-        for name in kernel_abi.ENTRIES:
+        for name in abi.ENTRIES:
             function = getattr(self._library, f"uvwaves_{name}")
-            function.argtypes = kernel_abi.ctypes_arguments(name)
+            function.argtypes = abi.ctypes_arguments(name)
             function.restype = ctypes.c_int64
             self._functions[name] = function
 
@@ -52,20 +53,22 @@ class PrecompiledKernels:
         """The C function ``uvwaves_<name>`` (step, control, outputs) as an address."""
         return ctypes.cast(self._functions[name], ctypes.c_void_p).value
 
-    def step(self, t, t_end, step, substeps, state, values, references, scratch, model, waves,
-             coefficients, flow, base, next_base, work):
+    def step(self, t, t_end, step, substeps, state, values, references, scratch, plant,
+             next_base):
         return self._functions["step"](
             t, t_end, step, substeps, _data(state), _data(values), values.size,
-            _data(references), _data(scratch), _data(model), _data(waves), waves.shape[1],
-            _data(coefficients), _data(flow), _data(base), _data(next_base), _data(work))
+            _data(references), _data(scratch), _data(plant.model), _data(plant.waves),
+            plant.waves.shape[1], _data(plant.coefficients), _data(plant.flow),
+            _data(plant.base), _data(next_base), _data(plant.work))
 
-    def outputs(self, t, state, out, model, waves, coefficients, flow, phases):
-        self._functions["outputs"](t, _data(state), _data(out), _data(model), _data(waves),
-                                   waves.shape[1], _data(coefficients), _data(flow),
-                                   _data(phases))
+    def outputs(self, t, state, out, plant):
+        self._functions["outputs"](t, _data(state), _data(out), _data(plant.model),
+                                   _data(plant.waves), plant.waves.shape[1],
+                                   _data(plant.coefficients), _data(plant.flow),
+                                   _data(plant.base))
 
-    def control(self, kernel, gains, values, references, n_inputs):
-        return self._functions["control"](kernel, _data(gains), gains.size, _data(values),
+    def control(self, law, gains, values, references, n_inputs):
+        return self._functions["control"](law, _data(gains), gains.size, _data(values),
                                           values.size, _data(references), n_inputs)
 
 

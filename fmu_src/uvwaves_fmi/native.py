@@ -17,7 +17,7 @@ import sys
 
 import numpy as np
 
-from uvwaves import kernel_abi
+from uvwaves.kernel import abi
 
 from .core import FeedthroughCore, SlaveCore, escape
 
@@ -172,21 +172,21 @@ class NativeSlave:
 
     @property
     def fast_outputs(self):
-        """For a controller on a compiled law: ``kernel_abi``'s "control"
+        """For a controller on a compiled law: ``uvwaves.kernel.abi``'s "control"
         descriptor (``FastLaw.native``) for the library to update the outputs
         without Python; empty otherwise."""
         law = getattr(self.slave, "_fast_law", None)
         native = law.native() if law is not None and self.slave.initialized else None
-        return bytes(kernel_abi.descriptor_type("control")(**native)) if native else b""
+        return bytes(abi.descriptor_type("control")(**native)) if native else b""
 
     @property
     def fast_step(self):
-        """For a slave that can step without Python (the plant): ``kernel_abi``'s
+        """For a slave that can step without Python (the plant): ``uvwaves.kernel.abi``'s
         "step" descriptor (``native_step`` of the slave); empty otherwise."""
         native = getattr(self.slave, "native_step", None)
         fields = (native() if native is not None and self.slave.initialized
                   and self.slave.failure is None else None)
-        return bytes(kernel_abi.descriptor_type("step")(**fields)) if fields else b""
+        return bytes(abi.descriptor_type("step")(**fields)) if fields else b""
 
     @property
     def failed(self):

@@ -25,10 +25,11 @@ No numba here: the FMU's Python half and the build read it too.
 
 import ctypes
 
-from .hull import CLEARANCE_DISCS
+from ..hull import CLEARANCE_DISCS
 
-__all__ = ["Layout", "Entry", "MAX_SECTIONS", "MODEL", "FLOW", "STEP_SCRATCH", "RK_SCRATCH", "ENTRIES",
-           "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
+__all__ = ["Layout", "Entry", "MAX_SECTIONS", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
+           "STEP_BROACHED", "STEP_GROUNDED", "STEP_OUT_OF_RANGE", "MODEL", "FLOW", "STEP_SCRATCH",
+           "RK_SCRATCH", "ENTRIES", "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
            "c_kernels_source"]
 
 
@@ -78,7 +79,14 @@ class Layout:
 #: Most sections the strip model takes.
 MAX_SECTIONS = 64
 
-MODEL = Layout("model", "the vehicle constants, packed by fastpath._pack_model", (
+#: Outcomes of the plant's step (the "step" entry; FastPlant.step): it succeeded;
+#: an input was not finite; the new state or its outputs were not; the hull
+#: broke the surface; it reached the sea bottom; it left the horizontal range
+#: the wave phases keep their precision in (waves.POSITION_RANGE). Only
+#: STEP_OK commits the step.
+STEP_OK, STEP_BAD_INPUT, STEP_NOT_FINITE, STEP_BROACHED, STEP_GROUNDED, STEP_OUT_OF_RANGE = range(6)
+
+MODEL = Layout("model", "the vehicle constants, packed by fastpath.pack_model", (
     ("fluid", 36, "M_f + Mbar, 6 x 6 row-major"),
     ("body", 36, "M_b - Mbar, 6 x 6"),
     ("inverse", 36, "(M_b + M_f)^-1, 6 x 6"),
@@ -108,12 +116,12 @@ FLOW = Layout("flow", "what a plant carries from step to step: the flow at a poi
     ("origin", 4, "x, y, z, t of the exact phases"),
 ))
 
-RK_SCRATCH = Layout("rk", "the RK4 scratch of fastpath._advance", (
+RK_SCRATCH = Layout("rk", "the RK4 scratch of integrator.advance", (
     ("state", 13, "the state, on return the new one"),
     ("k1", 13, "stage derivatives"), ("k2", 13, ""), ("k3", 13, ""), ("k4", 13, ""),
     ("stage", 13, "a stage's point"),
-    ("inputs", 12, "a law's inputs"),
-    ("commands", 3, "its commands"),
+    ("outputs", 19, "the plant's outputs a law reads from"),
+    ("commands", 3, "the law's commands"),
 ))
 
 STEP_SCRATCH = Layout("scratch", "a plant step's scratch (FastPlant.scratch)", (
@@ -233,7 +241,7 @@ def descriptor_type(name):
 def c_header():
     """``kernel_abi.h``: the layouts' offsets, the entries' prototypes and
     function-pointer types, and the descriptors' structs."""
-    lines = ["/* Written by orchestrator/build.py from uvwaves/kernel_abi.py: do not edit. */",
+    lines = ["/* Written by orchestrator/build.py from uvwaves/kernel/abi.py: do not edit. */",
              "#ifndef UVWAVES_KERNEL_ABI_H", "#define UVWAVES_KERNEL_ABI_H", "",
              "#include <stdint.h>", ""]
     for layout in (MODEL, FLOW, RK_SCRATCH, STEP_SCRATCH):
@@ -253,13 +261,13 @@ def c_header():
 
 
 def c_kernels_source():
-    """The C entry points over the object numba emits (fastpath.native_object),
+    """The C entry points over the object numba emits (entries.native_object),
     whose functions ``uvwaves_<name>_kernel`` use numba's calling convention:
     a status (0 when the function returned), a pointer for the result and one
     for exception details, then the arguments. The kernels cannot raise (they
     allocate nothing and run with numba's IEEE error model); were one to, the
     entry returns -1, which every caller takes as a refused step or update."""
-    lines = ["/* Written by orchestrator/build.py from uvwaves/kernel_abi.py: do not edit. */",
+    lines = ["/* Written by orchestrator/build.py from uvwaves/kernel/abi.py: do not edit. */",
              '#include "kernel_abi.h"', ""]
     for entry in ENTRIES.values():
         names = ", ".join(name for name, _ in entry.arguments)

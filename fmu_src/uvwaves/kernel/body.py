@@ -1,0 +1,314 @@
+"""Eq. (3) in the kernel: the vehicle's derivative, its hull, its outputs.
+
+The same model as :meth:`uvwaves.dynamics.VehicleModel.derivative` and
+:meth:`~uvwaves.dynamics.VehicleModel.outputs` (docs/theory.rst §1), in
+scalar form over the packed constants (``abi.MODEL``) of a plant's arrays
+(:class:`~uvwaves.kernel.PlantArrays`).
+"""
+
+import math
+
+from . import compiled
+from .abi import FLOW, MODEL
+from .seaway import elevation, exact_phases, flow_at, place, reach, shifted_sums, sums
+
+__all__ = ["rotation", "body_flow", "strip_forcing", "derivative", "derivative_in_flow",
+           "euler_angles", "plant_outputs", "outputs", "look", "hull_support"]
+
+_FLUID, _BODY, _INVERSE = MODEL.fluid, MODEL.body, MODEL.inverse
+_SEMI_AXES, _SLOPE, _K_MAX = MODEL.semi_axes, MODEL.slope, MODEL.k_max
+_DRAG, _NET_WEIGHT, _DAMPING, _LIMIT = MODEL.drag, MODEL.net_weight, MODEL.damping, MODEL.limit
+_ARM, _WEIGHT_ARM, _HEAVE_SIGN = MODEL.arm, MODEL.weight_arm, MODEL.heave_sign
+_N_DISCS, _DISCS = MODEL.n_discs, MODEL.discs
+_N_SECTIONS, _SECTIONS = MODEL.n_sections, MODEL.sections
+_POINT, _ORIGIN = FLOW.point, FLOW.origin
+
+
+@compiled
+def rotation(q0, q1, q2, q3):
+    """Body-to-inertial rotation of a (not necessarily unit) quaternion, row-major."""
+    scale = 2.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    return (1.0 - scale * (q2 * q2 + q3 * q3), scale * (q1 * q2 - q0 * q3),
+            scale * (q1 * q3 + q0 * q2), scale * (q1 * q2 + q0 * q3),
+            1.0 - scale * (q1 * q1 + q3 * q3), scale * (q2 * q3 - q0 * q1),
+            scale * (q1 * q3 - q0 * q2), scale * (q2 * q3 + q0 * q1),
+            1.0 - scale * (q1 * q1 + q2 * q2))
+
+
+@compiled
+def body_flow(rot, flow, u, v, w, p, q, r):
+    """v_f = R^T V, vf_dot = v_f x omega + R^T dV/dt + Phi^T v and Phi = R^T G R
+    (VehicleModel.flow_in_body; G is symmetric)."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    vx, vy, vz, ax, ay, az, gxx, gxy, gyy, gzz, gxz, gyz, _ = flow
+    fu = r00 * vx + r10 * vy + r20 * vz
+    fv = r01 * vx + r11 * vy + r21 * vz
+    fw = r02 * vx + r12 * vy + r22 * vz
+    a00 = gxx * r00 + gxy * r10 + gxz * r20      # A = G R
+    a01 = gxx * r01 + gxy * r11 + gxz * r21
+    a02 = gxx * r02 + gxy * r12 + gxz * r22
+    a10 = gxy * r00 + gyy * r10 + gyz * r20
+    a11 = gxy * r01 + gyy * r11 + gyz * r21
+    a12 = gxy * r02 + gyy * r12 + gyz * r22
+    a20 = gxz * r00 + gyz * r10 + gzz * r20
+    a21 = gxz * r01 + gyz * r11 + gzz * r21
+    a22 = gxz * r02 + gyz * r12 + gzz * r22
+    p00 = r00 * a00 + r10 * a10 + r20 * a20      # Phi = R^T A
+    p01 = r00 * a01 + r10 * a11 + r20 * a21
+    p02 = r00 * a02 + r10 * a12 + r20 * a22
+    p10 = r01 * a00 + r11 * a10 + r21 * a20
+    p11 = r01 * a01 + r11 * a11 + r21 * a21
+    p12 = r01 * a02 + r11 * a12 + r21 * a22
+    p20 = r02 * a00 + r12 * a10 + r22 * a20
+    p21 = r02 * a01 + r12 * a11 + r22 * a21
+    p22 = r02 * a02 + r12 * a12 + r22 * a22
+    du = (fv * r - fw * q) + (r00 * ax + r10 * ay + r20 * az) + (p00 * u + p10 * v + p20 * w)
+    dv = (fw * p - fu * r) + (r01 * ax + r11 * ay + r21 * az) + (p01 * u + p11 * v + p21 * w)
+    dw = (fu * q - fv * p) + (r02 * ax + r12 * ay + r22 * az) + (p02 * u + p12 * v + p22 * w)
+    return fu, fv, fw, du, dv, dw, (p00, p01, p02, p10, p11, p12, p20, p21, p22)
+
+
+@compiled
+def strip_forcing(t, s, rot, plant, du, dv, dw):
+    """The strip model's share of the flow's variation along the hull
+    (VehicleModel.strip_sections): force and moment, given the flow's rate
+    (du, dv, dw) at the CB; the plant's ``work`` is the seaway's scratch."""
+    model = plant.model
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    u, v, w, p, q, r = s[7], s[8], s[9], s[10], s[11], s[12]
+    f0 = f1 = f2 = m1 = m2 = 0.0
+    for i in range(int(model[_N_SECTIONS])):
+        section = _SECTIONS + 4 * i
+        x = model[section]
+        flow = flow_at(s[0] + r00 * x, s[1] + r10 * x, s[2] + r20 * x, t, plant.waves,
+                       plant.coefficients, plant.work)
+        # the section moves with v + omega x (x, 0, 0) = (u, v + r x, w - q x)
+        _, _, _, su, sv, sw, _ = body_flow(rot, flow, u, v + r * x, w - q * x, p, q, r)
+        g0 = model[section + 1] * (su - du)
+        g1 = model[section + 2] * (sv - dv)
+        g2 = model[section + 3] * (sw - dw)
+        f0 += g0
+        f1 += g1
+        f2 += g2
+        m1 -= x * g2          # (x, 0, 0) x (g0, g1, g2) = (0, -x g2, x g1)
+        m2 += x * g1
+    return f0, f1, f2, 0.0, m1, m2
+
+
+@compiled
+def row(model, offset, i, vector, n, start):
+    """``start + sum_j M[i, j] vector[j]`` over ``j < n`` for the 6 x 6 row-major
+    matrix at ``model[offset]``, summed in that order."""
+    value = start
+    for j in range(n):
+        value += model[offset + 6 * i + j] * vector[j]
+    return value
+
+
+@compiled
+def product(model, offset, vector):
+    """The 6 x 6 row-major matrix at ``model[offset]`` times a 6-vector."""
+    return (row(model, offset, 0, vector, 6, 0.0), row(model, offset, 1, vector, 6, 0.0),
+            row(model, offset, 2, vector, 6, 0.0), row(model, offset, 3, vector, 6, 0.0),
+            row(model, offset, 4, vector, 6, 0.0), row(model, offset, 5, vector, 6, 0.0))
+
+
+@compiled
+def derivative(t, s, control, out, plant):
+    """State derivative of eq. (3) (see ``VehicleModel.derivative``) into
+    ``out``, for the plant's arrays (:class:`~uvwaves.kernel.PlantArrays`)."""
+    flow = flow_at(s[0], s[1], s[2], t, plant.waves, plant.coefficients, plant.work)
+    derivative_in_flow(s, control, out, plant, flow, t)
+
+
+@compiled
+def derivative_in_flow(s, control, out, plant, flow, t):
+    """The state derivative given the seaway's flow at the CB (see
+    seaway.flow_at); the strip model evaluates the seaway along the hull at
+    time ``t`` too."""
+    model = plant.model
+    u, v, w, p, q, r = s[7], s[8], s[9], s[10], s[11], s[12]
+    q0, q1, q2, q3 = s[3], s[4], s[5], s[6]
+    rot = rotation(q0, q1, q2, q3)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    fu, fv, fw, du, dv, dw, phi = body_flow(rot, flow, u, v, w, p, q, r)
+    p00, p01, p02, p10, p11, p12, p20, p21, p22 = phi
+    ur = u - fu
+    vr = v - fv
+    wr = w - fw
+
+    # --- momenta: (M_f + Mbar) nu_r and (M_b - Mbar) nu (model[0:36], model[36:72])
+    relative = (ur, vr, wr, p, q, r)
+    absolute = (u, v, w, p, q, r)
+    fl0, fl1, fl2, fa0, fa1, fa2 = product(model, _FLUID, relative)
+    bl0, bl1, bl2, ba0, ba1, ba2 = product(model, _BODY, absolute)
+
+    # --- lift and drag on the relative velocity (VehicleModel.lift_drag)
+    lx = ly = lz = 0.0
+    speed_sq = ur * ur + vr * vr + wr * wr
+    if speed_sq != 0.0:
+        speed = math.sqrt(speed_sq)
+        alpha = math.atan2(wr, ur)
+        beta = math.asin(max(-1.0, min(1.0, vr / speed)))
+        pressure_area = model[_DRAG] * speed_sq
+        drag = pressure_area * (model[_DRAG + 1] + model[_DRAG + 2] * (alpha * alpha + beta * beta))
+        lift = pressure_area * model[_DRAG + 3] * alpha
+        side = -pressure_area * model[_DRAG + 3] * beta
+        ca = math.cos(alpha)
+        sa = math.sin(alpha)
+        cb = math.cos(beta)
+        sb = math.sin(beta)
+        lx = -drag * ca * cb - side * ca * sb + lift * sa
+        ly = -drag * sb + side * cb
+        lz = -drag * sa * cb - side * sa * sb - lift * ca
+
+    # --- thrust and stern planes (control.stern_plane_wrench)
+    limit = model[_LIMIT]
+    tau_theta = min(limit, max(-limit, control[1]))
+    tau_psi = min(limit, max(-limit, control[2]))
+    r_sp = model[_ARM]
+
+    # --- generalized force (f; tau)
+    net_weight = model[_NET_WEIGHT]
+    mx, my, mz = model[_WEIGHT_ARM], model[_WEIGHT_ARM + 1], model[_WEIGHT_ARM + 2]
+    f0 = (net_weight * r20 + lx + control[0] - (q * fl2 - r * fl1)
+          - (p00 * fl0 + p01 * fl1 + p02 * fl2) - (q * bl2 - r * bl1))
+    f1 = (net_weight * r21 + ly - tau_psi / r_sp - (r * fl0 - p * fl2)
+          - (p10 * fl0 + p11 * fl1 + p12 * fl2) - (r * bl0 - p * bl2))
+    f2 = (net_weight * r22 + lz + model[_HEAVE_SIGN] * tau_theta / r_sp - (p * fl1 - q * fl0)
+          - (p20 * fl0 + p21 * fl1 + p22 * fl2) - (p * bl1 - q * bl0))
+    m0 = ((my * r22 - mz * r21) - model[_DAMPING] * p
+          - (vr * fl2 - wr * fl1) - (q * fa2 - r * fa1) - (v * bl2 - w * bl1) - (q * ba2 - r * ba1))
+    m1 = ((mz * r20 - mx * r22) - model[_DAMPING + 1] * q + tau_theta
+          - (wr * fl0 - ur * fl2) - (r * fa0 - p * fa2) - (w * bl0 - u * bl2) - (r * ba0 - p * ba2))
+    m2 = ((mx * r21 - my * r20) - model[_DAMPING + 2] * r + tau_psi
+          - (ur * fl1 - vr * fl0) - (p * fa1 - q * fa0) - (u * bl1 - v * bl0) - (p * ba1 - q * ba0))
+    if model[_N_SECTIONS] > 0.0:
+        s0, s1, s2, s3, s4, s5 = strip_forcing(t, s, rot, plant, du, dv, dw)
+        f0 += s0
+        f1 += s1
+        f2 += s2
+        m0 += s3
+        m1 += s4
+        m2 += s5
+    rate = (du, dv, dw)     # (M_f + Mbar)[:, :3] vf_dot joins the generalized force
+    total = (row(model, _FLUID, 0, rate, 3, f0), row(model, _FLUID, 1, rate, 3, f1),
+             row(model, _FLUID, 2, rate, 3, f2), row(model, _FLUID, 3, rate, 3, m0),
+             row(model, _FLUID, 4, rate, 3, m1), row(model, _FLUID, 5, rate, 3, m2))
+
+    # --- kinematics and nu_dot = M^-1 (...)
+    out[0] = r00 * u + r01 * v + r02 * w
+    out[1] = r10 * u + r11 * v + r12 * w
+    out[2] = r20 * u + r21 * v + r22 * w
+    out[3] = 0.5 * (-q1 * p - q2 * q - q3 * r)
+    out[4] = 0.5 * (q0 * p + q2 * r - q3 * q)
+    out[5] = 0.5 * (q0 * q + q3 * p - q1 * r)
+    out[6] = 0.5 * (q0 * r + q1 * q - q2 * p)
+    rates = product(model, _INVERSE, total)
+    for i in range(6):
+        out[7 + i] = rates[i]
+
+
+@compiled
+def euler_angles(rot):
+    """ZYX Euler angles (phi, theta, psi) of a rotation (euler_from_rotation)."""
+    return (math.atan2(rot[7], rot[8]), -math.asin(min(1.0, max(-1.0, rot[6]))),
+            math.atan2(rot[3], rot[0]))
+
+
+@compiled
+def plant_outputs(s, rot, flow, out):
+    """The 19 plant outputs (``dynamics.OUTPUT_NAMES``) at the state ``s`` (with
+    its rotation) into ``out[0:19]``, given the seaway's ``flow`` at the CB:
+    the pose, the velocities, the elevation and the flow in body axes."""
+    fu, fv, fw, du, dv, dw, _ = body_flow(rot, flow, s[7], s[8], s[9], s[10], s[11], s[12])
+    out[0], out[1], out[2] = s[0], s[1], s[2]
+    out[3], out[4], out[5] = euler_angles(rot)
+    for i in range(6):
+        out[6 + i] = s[7 + i]
+    out[12] = flow[12]
+    out[13], out[14], out[15] = fu, fv, fw
+    out[16], out[17], out[18] = du, dv, dw
+
+
+@compiled
+def outputs(t, s, out, plant, fresh, flow_out):
+    """The plant outputs (``dynamics.OUTPUT_NAMES``) into ``out[0:19]``, and the
+    seaway's flow at the CB into ``flow_out``, for the next step.
+
+    The flow comes from the plant's ``base`` phases (see abi.FLOW) unless a
+    step as long as the one from the point of its ``flow`` would then carry
+    the shifts beyond the series' range (seaway.reach): then the phases are
+    evaluated afresh into ``fresh`` (which may be ``base``) and True
+    returned: the point is to become the origin.
+
+    ``out[19]`` has the sign of the hull clearance below the free surface
+    (``VehicleModel.hull_clearance``): a lower bound of it when the hull is
+    clearly submerged, the clearance itself otherwise.
+    """
+    model, waves, coefficients, flow = plant.model, plant.waves, plant.coefficients, plant.flow
+    x, y, z = s[0], s[1], s[2]
+    renew = not (reach(x, y, z, t, flow, _ORIGIN, model) + reach(x, y, z, t, flow, _POINT, model)
+                 <= 1.0)
+    if renew:
+        exact_phases(x, y, z, t, waves, fresh, model[_K_MAX])
+        flow_at_cb = sums(fresh, waves, coefficients)
+    else:
+        flow_at_cb = shifted_sums(x - flow[_ORIGIN], y - flow[_ORIGIN + 1],
+                                  z - flow[_ORIGIN + 2], t - flow[_ORIGIN + 3], waves,
+                                  coefficients, plant.base)
+    for i in range(13):
+        flow_out[i] = flow_at_cb[i]
+    rot = rotation(s[3], s[4], s[5], s[6])
+    plant_outputs(s, rot, flow_at_cb, out)
+    elevation_at_cb = out[12]
+    top_x, top_y, top_z = hull_support(s, rot, model, 1.0)
+    # The surface over the top point differs from that over the CB by at most the
+    # steepest slope sum(A k) times the horizontal offset: only a hull that may be
+    # near the surface needs the second sum.
+    offset = math.sqrt((top_x - x) ** 2 + (top_y - y) ** 2)
+    bound = top_z + elevation_at_cb - model[_SLOPE] * offset
+    out[19] = bound if bound > 0.0 else top_z + elevation(top_x, top_y, t, waves)
+    return renew
+
+
+@compiled
+def look(t, s, out, plant):
+    """:func:`outputs` at (s, t), moving the plant's ``flow`` (and ``base``) there."""
+    renewed = outputs(t, s, out, plant, plant.base, plant.flow)
+    place(plant.flow, s[0], s[1], s[2], t, renewed)
+
+
+@compiled
+def hull_support(s, rot, model, up):
+    """The hull's highest point (``up`` = 1; VehicleModel.hull_clearance) or
+    lowest (``up`` = -1; VehicleModel.hull_bottom): the support point of the
+    ellipsoid, or of the clearance discs, towards -up i3."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    n_discs = int(model[_N_DISCS])
+    if n_discs == 0:
+        a, b, c = model[_SEMI_AXES], model[_SEMI_AXES + 1], model[_SEMI_AXES + 2]
+        ua, ub, uc = -up * r20 * a, -up * r21 * b, -up * r22 * c
+        extent = math.sqrt(ua * ua + ub * ub + uc * uc)
+        return (s[0] + (r00 * a * ua + r01 * b * ub + r02 * c * uc) / extent,
+                s[1] + (r10 * a * ua + r11 * b * ub + r12 * c * uc) / extent,
+                s[2] + (r20 * a * ua + r21 * b * ub + r22 * c * uc) / extent)
+    up0, up1, up2 = -up * r20, -up * r21, -up * r22
+    across = math.hypot(up1, up2)
+    o1 = o2 = 0.0
+    if across != 0.0:
+        o1, o2 = up1 / across, up2 / across
+    best = 0
+    highest = -math.inf
+    for i in range(n_discs):
+        disc = _DISCS + 4 * i
+        height = (model[disc] * up0 + model[disc + 1] * up1 + model[disc + 2] * up2
+                  + model[disc + 3] * across)
+        if height > highest:
+            highest, best = height, i
+    disc = _DISCS + 4 * best
+    px = model[disc]
+    py = model[disc + 1] + model[disc + 3] * o1
+    pz = model[disc + 2] + model[disc + 3] * o2
+    return (s[0] + r00 * px + r01 * py + r02 * pz, s[1] + r10 * px + r11 * py + r12 * pz,
+            s[2] + r20 * px + r21 * py + r22 * pz)

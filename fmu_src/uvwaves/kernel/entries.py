@@ -1,0 +1,138 @@
+"""The kernel's C entry points, and their code emitted ahead of time.
+
+Each entry of ``abi.ENTRIES`` (step, control, outputs) is a function of
+flat pointers and sizes that wraps them as arrays (``numba.carray``) and
+calls the kernel: :func:`cfunc` compiles it as a numba ``cfunc`` (the
+address the FMU's native library calls when numba is at hand), and
+:func:`native_object` emits all three as one relocatable object for the
+precompiled library the build links (``orchestrator/build.py``).
+"""
+
+from .. import jit
+from . import OPTIONS, PlantArrays, abi
+from .body import look
+from .integrator import step
+from .laws import control
+from .seaway import WAVE_ROWS, WEIGHT_ROWS
+
+__all__ = ["cfunc", "native_object"]
+
+#: numba, once loaded (jit.load); the entries call numba.carray
+numba = None
+# the arrays' sizes, as numbers numba takes as constants
+_MODEL_SIZE, _FLOW_SIZE, _SCRATCH_SIZE = abi.MODEL.size, abi.FLOW.size, abi.STEP_SCRATCH.size
+
+
+def _control_entry(law, gains, n_gains, values, n_values, references, n_inputs):
+    return control(law, numba.carray(gains, n_gains), numba.carray(values, n_values),
+                   numba.carray(references, n_inputs + 3), n_inputs)
+
+
+@jit.jitable
+def _plant_arrays(model, waves, n_waves, coefficients, flow, phases, work):
+    """The plant's arrays over the entry's pointers."""
+    return PlantArrays(numba.carray(model, _MODEL_SIZE),
+                       numba.carray(waves, (WAVE_ROWS, n_waves)),
+                       numba.carray(coefficients, (WEIGHT_ROWS, n_waves)),
+                       numba.carray(flow, _FLOW_SIZE), numba.carray(phases, (4, n_waves)),
+                       numba.carray(work, (4, n_waves)))
+
+
+def _step_entry(t, t_end, step_size, substeps, state, values, n_values, references, scratch,
+                model, waves, n_waves, coefficients, flow, phases, next_phases, work):
+    return step(t, t_end, step_size, substeps, numba.carray(state, 13),
+                numba.carray(values, n_values), numba.carray(references, 22),
+                numba.carray(scratch, _SCRATCH_SIZE),
+                _plant_arrays(model, waves, n_waves, coefficients, flow, phases, work),
+                numba.carray(next_phases, (4, n_waves)))
+
+
+def _outputs_entry(t, state, out, model, waves, n_waves, coefficients, flow, phases):
+    # the outputs need no phase scratch: ``phases`` stands in for it
+    look(t, numba.carray(state, 13), numba.carray(out, 20),
+         _plant_arrays(model, waves, n_waves, coefficients, flow, phases, phases))
+    return 0
+
+
+#: abi.ENTRIES name -> the function numba compiles for it
+_ENTRY_FUNCTIONS = {"control": _control_entry, "step": _step_entry, "outputs": _outputs_entry}
+_C_OPTIONS = {"nopython": True, "error_model": "numpy"}
+_cfuncs = {}
+
+
+def _load():
+    global numba
+    numba = jit.load()
+    return numba
+
+
+def _entry(name):
+    """(entry function, its numba C signature)."""
+    _load()
+    return _ENTRY_FUNCTIONS[name], abi.numba_signature(name, numba.types)
+
+
+def cfunc(name):
+    """The C entry ``name`` (step, control, outputs) as a numba cfunc, made on
+    first use so that importing the package stays cheap; None without numba
+    or where it cannot be compiled (the callers keep the Python path)."""
+    if not jit.AVAILABLE:
+        return None
+    if name not in _cfuncs:
+        entry, signature = _entry(name)
+        try:
+            _cfuncs[name] = numba.cfunc(signature, cache=True, **_C_OPTIONS)(entry)
+        except RuntimeError:   # no cache folder numba can use
+            _cfuncs[name] = numba.cfunc(signature, **_C_OPTIONS)(entry)
+        except Exception:      # cannot be compiled here: callers keep the Python path
+            _cfuncs[name] = None
+    return _cfuncs[name]
+
+
+def native_object():
+    """The kernel's entry points as one relocatable object file (bytes, ELF on
+    Linux) for an ahead-of-time library: ``uvwaves_<name>_kernel`` for each
+    C entry (step, control, outputs), every other symbol local.
+
+    Each takes numba's calling convention, ``int32 f(int64 *result, void
+    **exception, arguments...)`` with the arguments of the entry's C
+    signature (abi.ENTRIES); it returns 0 (no kernel raises: they allocate
+    nothing and use IEEE arithmetic), and ``abi.c_kernels_source`` gives
+    them C signatures. The code is numba's for this machine's CPU (the JIT's
+    target, position-independent), so the library computes what the JIT
+    kernel computes, bit for bit, and needs only libm. The kernels must be
+    compiled in this process (numba's cache keeps no IR): call it in a fresh
+    process with an empty kernel cache. This reads numba's code generator's
+    internals (its target machine and a library's final module), which is
+    why numba is pinned to the versions tested (pyproject.toml).
+    """
+    import llvmlite.binding as llvm
+    _load()
+    merged, codegen = None, None
+    for name in _ENTRY_FUNCTIONS:
+        entry, signature = _entry(name)
+        dispatcher = numba.njit(signature, no_cpython_wrapper=True, no_cfunc_wrapper=True,
+                                **OPTIONS)(entry)
+        compiled = dispatcher.overloads[signature.args]
+        library = compiled.library
+        library._ensure_finalized()
+        codegen = library._codegen
+        module = llvm.parse_bitcode(library._final_module.as_bitcode())
+        for symbol in module.functions:
+            if symbol.is_declaration:
+                continue
+            if symbol.name == compiled.fndesc.mangled_name:
+                symbol.name = f"uvwaves_{name}_kernel"
+            else:
+                symbol.linkage = "internal"
+        for variable in module.global_variables:
+            if not variable.is_declaration:
+                variable.linkage = "internal"
+        if merged is None:
+            merged = module
+        else:
+            merged.link_in(module)
+    machine = llvm.Target.from_triple(codegen._tm.triple).create_target_machine(
+        cpu=codegen._get_host_cpu_name(), features=codegen._get_host_cpu_features(), opt=3,
+        reloc="pic", codemodel="default")
+    return machine.emit_object(merged)
