@@ -23,7 +23,6 @@ from uvwaves.waves import POSITION_RANGE
 from uvwaves_fmi import AdapterSlave
 from uvwaves_fmi.interfaces import (CALM, JONSWAP, PIERSON_MOSKOWITZ, PLANT_VARIABLES, REGULAR,
                                     plant_variables)  # noqa: F401 (a vehicle file's class uses it)
-from uvwaves_fmi.kernels import precompiled
 
 #: Smallest max_step [s]: the vehicle's fastest modes take tenths of a second,
 #: so finer steps change nothing but the run time.
@@ -43,6 +42,7 @@ class UnderwaterVehicle(AdapterSlave):
     description = "Underwater vehicle in ocean waves (Battista & Woolsey), uvwaves plant"
     author = "uvwaves"
     start_time = 0.0
+    USES_KERNEL = True
     #: A vehicle file's tables and its hull coefficients' (a plant built for a
     #: vehicle file: ``orchestrator.build.vehicle_class``); None: the paper's vehicle.
     VEHICLE_FILE = None
@@ -116,7 +116,7 @@ class UnderwaterVehicle(AdapterSlave):
     def _build(self, seaway):
         self.model = self._vehicle_model()
         self.seaway = seaway
-        self.plant = FastPlant(self.model, seaway, kernels=precompiled())
+        self.plant = FastPlant(self.model, seaway, kernels=self.kernels)
         self.max_step_value = require_positive("max_step", self.max_step)
         if self.max_step_value < MIN_MAX_STEP:
             raise ValueError(f"parameter 'max_step' = {self.max_step!r} is not allowed: must be "
@@ -127,7 +127,7 @@ class UnderwaterVehicle(AdapterSlave):
         self._clock = np.zeros(1)
 
     def initialize_model(self):
-        if precompiled() is None:   # numba's kernel, compiled or from the kernel cache
+        if self.kernels is None:   # numba's kernel, compiled or from the kernel cache
             ensure_compiled("plant")
         self._build(self._make_seaway())
         require_positive("z0", self.z0)

@@ -208,19 +208,14 @@ def _load_source(name):
     return module
 
 
-#: how an FMU finds and checks its precompiled kernel (file names, CPU flags)
+#: how an FMU finds its precompiled kernel (file names)
 _KERNELS = _load_source("uvwaves_fmi/kernels")
+#: Writes a level's object code (argv[1]: the level) to stdout.
 _EMIT_KERNELS = ("import sys; from uvwaves import fastpath; from uvwaves.kernel import entries; "
-                 "sys.stdout.buffer.write(entries.native_object())")
+                 "sys.stdout.buffer.write(entries.native_object(sys.argv[1]))")
 #: Digests of kernels that failed to emit or link in this process: the FMUs built
 #: after the first use numba at run time without trying (and waiting) again.
 _UNEMITTED = set()
-
-
-def cpu_flags():
-    """This machine's CPU flags, sorted on one line ("" where unknown): what
-    an FMU's kernel library needs of the CPU that runs it."""
-    return " ".join(sorted(_KERNELS.cpu_flags()))
 
 
 def kernels_folder():
@@ -230,29 +225,55 @@ def kernels_folder():
     return pathlib.Path(cache_root()) / "precompiled"
 
 
+def _emit(levels, folder):
+    """Each level's object code, emitted by numba in fresh processes at once
+    (numba's cache keeps no IR; each targets its level from its import on):
+    ({level: object file}, None) or ({}, the reason it failed)."""
+    runs = {}
+    for level in levels:
+        cache = folder / f"cache-{level}"
+        environment = {**os.environ, "UVWAVES_CACHE_DIR": str(cache), "NUMBA_CPU_NAME": level,
+                       "NUMBA_CPU_FEATURES": ""}
+        runs[level] = subprocess.Popen([sys.executable, "-c", _EMIT_KERNELS, level], cwd=SOURCE,
+                                       env=environment, stdout=subprocess.PIPE,
+                                       stderr=subprocess.PIPE)
+    objects, failure = {}, None
+    for level, run in runs.items():
+        code, errors = run.communicate()
+        if run.returncode != 0 or not code:
+            lines = errors.decode(errors="replace").strip().splitlines()
+            failure = failure or f"{level}: {lines[-1] if lines else 'nothing emitted'}"
+        objects[level] = folder / f"kernels-{level}.o"
+        objects[level].write_bytes(code)
+    return ({}, failure) if failure else (objects, None)
+
+
 def compile_kernels(directory=None):
     """The plant's and the controllers' kernel compiled ahead of time into a
     shared library in ``directory`` (default :func:`kernels_folder`; reused
-    while the package, numba and this CPU are unchanged: compiling takes
-    about 10 s), or None where that cannot be done here (no compiler, no
-    numba, not Linux x86_64; with a one-line note where numba fails).
+    while the package and numba are unchanged: emitting takes about 30 s),
+    or None where that cannot be done here (no compiler, no numba, not
+    x86-64 Linux; with a one-line note where numba fails).
 
-    An FMU that carries it runs without importing numba: in a fresh process
-    the plant starts in about a tenth of the time (numba's import and its
-    first cached kernel cost about 0.4 s). The code is numba's for this CPU
-    (``uvwaves.kernel.entries.native_object``), so the library computes what the JIT kernel
-    does, bit for bit; an FMU takes it only on a CPU with all of this one's
-    flags, and numba otherwise.
+    The library holds the kernel for each x86-64 level of
+    ``uvwaves.kernel.abi.CPU_LEVELS`` and runs the best one the CPU has
+    (CPUID), or the one ``UVWAVES_CPU`` names. An FMU that carries it runs
+    without importing numba: in a fresh process the plant starts in about a
+    tenth of the time (numba's import and its first cached kernel cost about
+    0.4 s). Each level's code is numba's for that level
+    (``uvwaves.kernel.entries.native_object``), so the library computes what
+    the JIT kernel, which targets the same level (``uvwaves.jit``), does,
+    bit for bit.
     """
+    from uvwaves.kernel.abi import CPU_LEVELS
     compiler = _compiler()
-    flags = cpu_flags()
-    if compiler is None or not flags or platform.machine() != "x86_64":
+    if compiler is None or platform.machine() != "x86_64" or not sys.platform.startswith("linux"):
         return None
     try:
         versions = f"numba {metadata.version('numba')} llvmlite {metadata.version('llvmlite')}"
     except metadata.PackageNotFoundError:
         return None
-    digest = hashlib.sha256(f"{compiler} {versions} {flags}".encode())
+    digest = hashlib.sha256(f"{compiler} {versions} {' '.join(CPU_LEVELS)}".encode())
     for path in _package_files("uvwaves", 2):
         digest.update(path.read_bytes())
     library = pathlib.Path(directory or kernels_folder()) / \
@@ -263,20 +284,14 @@ def compile_kernels(directory=None):
         return None
     library.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="uvwaves_kernels_") as temp:
-        # a fresh process with an empty kernel cache: numba's cache keeps no IR
-        emitted = subprocess.run([sys.executable, "-c", _EMIT_KERNELS], capture_output=True,
-                                 cwd=SOURCE, env={**os.environ, "UVWAVES_CACHE_DIR": temp})
-        failure = None
-        if emitted.returncode != 0 or not emitted.stdout:
-            lines = emitted.stderr.decode(errors="replace").strip().splitlines()
-            failure = lines[-1] if lines else "nothing emitted"
-        else:
-            objects = pathlib.Path(temp) / "kernels.o"
-            objects.write_bytes(emitted.stdout)
+        objects, failure = _emit(CPU_LEVELS, pathlib.Path(temp))
+        if failure is None:
             abi = write_abi(temp)
+            partial = library.with_suffix(f".{os.getpid()}.tmp")
             try:
-                compile_library((abi / "kernels.c", objects), library, (abi,), (),
+                compile_library((abi / "kernels.c", *objects.values()), partial, (abi,), (),
                                 ("-lm", "-Wl,--no-undefined"), "the precompiled kernel")
+                os.replace(partial, library)   # atomic: parallel builds never see half of it
             except RuntimeError as error:
                 lines = str(error).strip().splitlines()
                 failure = f"linking failed: {lines[-1]}"
@@ -409,8 +424,7 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
         except OSError:   # no usable cache folder: keep the library with the build
             kernels = compile_kernels(pathlib.Path(dest) / ".native")
     if kernels is not None:
-        resources = {f"resources/{_KERNELS.LIBRARY}": kernels.read_bytes(),
-                     f"resources/{_KERNELS.TARGET}": cpu_flags() + "\n"}
+        resources = {f"resources/{_KERNELS.LIBRARY}": kernels.read_bytes()}
     if library is not None:
         resources |= {f"resources/{PYTHON_CONFIG}": python_description(),
                  f"resources/{PYTHON_CONFIG_SCRIPT}": (NATIVE / PYTHON_CONFIG_SCRIPT).read_bytes(),

@@ -171,10 +171,9 @@ def test_every_function_from_every_state_under_valgrind(call_order_host, fmus, t
         pytest.skip("valgrind is not installed (Debian package valgrind)")
     log = tmp_path / "valgrind.log"
     command = host_command(call_order_host, fmus, "UnderwaterVehicle", tmp_path / "plant")
-    # the FMU's reference path keeps valgrind within the instructions it knows;
-    # the library's own code is the same either way
-    environment = {**CLEAN_ENVIRONMENT, "PYTHONMALLOC": "malloc", "NUMBA_DISABLE_JIT": "1",
-                   "UVWAVES_PRECOMPILED": "0"}
+    # the kernel library's x86-64-v3 level runs under valgrind (no AVX-512 there:
+    # CPUID says so); numba's JIT is off in case it did not
+    environment = {**CLEAN_ENVIRONMENT, "PYTHONMALLOC": "malloc", "NUMBA_DISABLE_JIT": "1"}
     run = subprocess.run([valgrind, f"--log-file={log}", "--num-callers=30", *command],
                          capture_output=True, text=True, env=environment, timeout=900)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
@@ -188,7 +187,7 @@ def test_every_function_from_every_state_under_valgrind(call_order_host, fmus, t
 #: C library functions an error is reported in on behalf of their caller
 _LIBC = re.compile(r": (str\w*|mem\w*|__\w*_chk|free|malloc|calloc|realloc) \(")
 #: the code under test: the FMU's library (no debug information) and the host
-_OURS = re.compile(r"(UnderwaterVehicle\.so\)|call_order_host\.c:)")
+_OURS = re.compile(r"(UnderwaterVehicle\.so\)|uvwaves_kernels\.so\)|call_order_host\.c:)")
 
 
 def ours(record):

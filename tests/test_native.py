@@ -388,11 +388,10 @@ def test_valgrind_finds_no_invalid_access_in_the_fmu_library(fmus, tmp_path):
         simulate_fmu({str(fmus["UnderwaterVehicle"])!r}, stop_time=0.1, output_interval=0.01,
                      start_values={{"thrust": 50.0}})
     """)
-    # The FMU's reference path (no precompiled kernel, numba's JIT off) keeps the
-    # run short and within valgrind's CPU (it has no AVX-512); the library's own
-    # code is the same either way.
-    environment = {**os.environ, "PYTHONMALLOC": "malloc", "NUMBA_DISABLE_JIT": "1",
-                   "UVWAVES_PRECOMPILED": "0"}
+    # valgrind's CPU has no AVX-512: the kernel library picks its x86-64-v3
+    # level by CPUID there, and runs under valgrind too (numba's JIT is off in
+    # case it did not: then the reference path runs)
+    environment = {**os.environ, "PYTHONMALLOC": "malloc", "NUMBA_DISABLE_JIT": "1"}
     log = tmp_path / "valgrind.log"
     run = subprocess.run([valgrind, f"--log-file={log}", "--num-callers=30", sys.executable,
                           "-c", code], env=environment, capture_output=True, text=True,
@@ -403,4 +402,5 @@ def test_valgrind_finds_no_invalid_access_in_the_fmu_library(fmus, tmp_path):
     records = re.split(r"^==\d+== $", report, flags=re.MULTILINE)
     invalid = [record for record in records
                if re.search(r"== (Invalid (read|write|free)|Mismatched free)", record)]
-    assert [record for record in invalid if "UnderwaterVehicle.so" in record] == []
+    assert [record for record in invalid
+            if "UnderwaterVehicle.so" in record or "uvwaves_kernels.so" in record] == []

@@ -1,13 +1,14 @@
-"""The precompiled kernel library (build_fmu.compile_kernels, uvwaves_fmi.kernels):
-the same numbers as numba's kernel bit for bit, FMUs that start without numba
-or scipy, and the CPU check that falls back to numba."""
+"""The precompiled kernel library (orchestrator.build.compile_kernels,
+uvwaves_fmi.kernels): the same numbers as numba's kernel bit for bit, FMUs
+that start without numba or scipy, and the x86-64 levels chosen by CPUID or
+UVWAVES_CPU."""
 
 import importlib.util
 import json
+import os
 import pathlib
 import subprocess
 import sys
-import zipfile
 
 import numpy as np
 import pytest
@@ -17,7 +18,7 @@ from uvwaves import fastpath
 from uvwaves.control import DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-# the FMU's loader module on its own (it imports nothing of the package)
+# the FMU's loader module on its own, as the FMU has it (not a package module)
 _spec = importlib.util.spec_from_file_location("kernels_loader",
                                                ROOT / "fmu_src" / "uvwaves_fmi" / "kernels.py")
 loader = importlib.util.module_from_spec(_spec)
@@ -132,57 +133,127 @@ def test_control_laws_equal_numba_bit_for_bit(kernels, law):
     assert not fastpath.FastLaw(law, np.arange(n + 3), kernels).update(values)
 
 
-def test_a_cpu_without_the_flags_falls_back_to_numba(library, tmp_path, monkeypatch):
+def _trajectory(model, seaway, kernels, steps=300):
+    plant = fastpath.FastPlant(model, seaway, kernels=kernels)
+    state = uvwaves.initial_state()
+    values, references = np.zeros(22), np.arange(22)
+    values[0] = 50.0
+    plant.outputs(0.0, state)
+    for k in range(steps):
+        assert plant.step(k * 0.01, (k + 1) * 0.01, state, 0.01, 1, values,
+                          references) == fastpath.STEP_OK
+    return state
+
+
+def test_each_cpu_level_forced_in_turn_agrees_and_a_missing_one_is_refused(library):
+    """Every level this CPU runs, forced by UVWAVES_CPU's value, gives the
+    trajectory of numba's kernel (which targets the best level) to 1e-12, the
+    best one bit for bit; a level the CPU lacks and a name that is no level
+    are refused with messages naming UVWAVES_CPU. (The level is the
+    library's, one per process: each construction selects anew.)"""
+    from uvwaves.kernel.abi import CPU_LEVELS
+    model = uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters())
+    seaway = uvwaves.Seaway.pierson_moskowitz(10.0, seed=4)
+    jit = _trajectory(model, seaway, None)
+    best = PrecompiledKernels(library).level
+    assert best in CPU_LEVELS
+    ran = []
+    for level in CPU_LEVELS:
+        try:
+            kernels = PrecompiledKernels(library, level)
+        except ValueError as refused:
+            assert list(CPU_LEVELS).index(level) > list(CPU_LEVELS).index(best)
+            assert str(refused) == (f"UVWAVES_CPU = '{level}' is not allowed on this machine: its "
+                                    "CPU lacks instructions of that level; the best it runs is "
+                                    f"{best}")
+            continue
+        assert kernels.level == level
+        state = _trajectory(model, seaway, kernels)
+        np.testing.assert_allclose(state, jit, rtol=1e-12, atol=1e-12)
+        if level == best:
+            np.testing.assert_array_equal(state, jit)
+        ran.append(level)
+    assert ran == list(CPU_LEVELS)[:list(CPU_LEVELS).index(best) + 1]
+    with pytest.raises(ValueError, match="UVWAVES_CPU = 'x86-64-v9' is not allowed: must be one "
+                                         "of x86-64-v2, x86-64-v3, x86-64-v4"):
+        PrecompiledKernels(library, "x86-64-v9")
+    PrecompiledKernels(library)   # back to the best, for the tests after
+
+
+def test_the_fmus_loader_takes_the_library_or_says_why_not(library, tmp_path, monkeypatch):
     (tmp_path / "uvwaves_kernels.so").write_bytes(library.read_bytes())
-    (tmp_path / "uvwaves_kernels.cpu").write_text("fpu sse2 flag_no_cpu_has\n")
     loader._loaded.clear()
     try:
-        assert precompiled(tmp_path) is None
-        loader._loaded.clear()
-        (tmp_path / "uvwaves_kernels.cpu").write_text("fpu sse2\n")
         assert isinstance(precompiled(tmp_path), PrecompiledKernels)
+        assert loader.choice(precompiled(tmp_path)).startswith(
+            "kernel: precompiled for x86-64-v")
         loader._loaded.clear()
         assert precompiled(tmp_path / "missing") is None
+        assert loader.choice(None).startswith("kernel: numba's")
         loader._loaded.clear()
         monkeypatch.setenv("UVWAVES_PRECOMPILED", "0")
         assert precompiled(tmp_path) is None
+        loader._loaded.clear()
+        monkeypatch.delenv("UVWAVES_PRECOMPILED")
+        monkeypatch.setenv("UVWAVES_CPU", "bogus")
+        for _ in range(2):   # refused in every instance of the process
+            with pytest.raises(ValueError, match="UVWAVES_CPU = 'bogus' is not allowed"):
+                precompiled(tmp_path)
     finally:
         loader._loaded.clear()
+        PrecompiledKernels(library)
 
 
 _FRESH = """
 import json, sys
 import fmpy
-result = fmpy.simulate_fmu(sys.argv[1], stop_time=2.0, output_interval=0.01,
-                           start_values={"thrust": 50.0, "wave_model": 2}, output=["z", "theta"])
+log = []
+try:
+    result = fmpy.simulate_fmu(sys.argv[1], stop_time=2.0, output_interval=0.01,
+                               start_values={"thrust": 50.0, "wave_model": 2},
+                               output=["z", "theta"], debug_logging=True,
+                               logger=lambda *entry: log.append(entry[-1].decode()))
+except Exception as error:
+    print(json.dumps({"error": str(error), "log": log}))
+    sys.exit(3)
 print(json.dumps({"z": float(result["z"][-1]), "numba": "numba" in sys.modules,
-                  "scipy": "scipy" in sys.modules}))
+                  "scipy": "scipy" in sys.modules, "log": log}))
 """
 
 
-def _fresh_run(fmu):
+def _fresh_run(fmu, **environment):
     run = subprocess.run([sys.executable, "-c", _FRESH, str(fmu)], capture_output=True,
-                         text=True, timeout=300)
+                         text=True, timeout=300, env={**os.environ, **environment})
     assert run.returncode == 0, run.stderr
     return json.loads(run.stdout.strip().splitlines()[-1])
 
 
-def test_the_plant_fmu_runs_without_numba_or_scipy(fmus, library, tmp_path):
+def test_the_plant_fmu_runs_without_numba_or_scipy(fmus, library):
     fresh = _fresh_run(fmus["UnderwaterVehicle"])
     assert not fresh["numba"] and not fresh["scipy"]
-    # the same FMU told its CPU lacks a flag: numba's kernel, the same number bit for bit
-    other = tmp_path / "UnderwaterVehicle.fmu"
-    with zipfile.ZipFile(fmus["UnderwaterVehicle"]) as source, \
-            zipfile.ZipFile(other, "w", zipfile.ZIP_DEFLATED) as target:
-        for entry in source.infolist():
-            data = source.read(entry)
-            if entry.filename == "resources/uvwaves_kernels.cpu":
-                data = b"flag_no_cpu_has\n"
-            target.writestr(entry, data)
-    with_numba = _fresh_run(other)
+    # the same FMU with its library switched off: numba's kernel, the same number bit for bit
+    with_numba = _fresh_run(fmus["UnderwaterVehicle"], UVWAVES_PRECOMPILED="0")
     assert with_numba["numba"]
     assert with_numba["z"] == fresh["z"]
     assert fresh["z"] != 12.0   # it moved
+
+
+def test_the_fmu_logs_its_kernel_and_refuses_a_level_the_cpu_lacks(fmus, library):
+    """Which kernel runs is logged once at instantiation (with the host's
+    logging on); a UVWAVES_CPU that is no level fails the instantiation with
+    its message, never a crash."""
+    forced = _fresh_run(fmus["UnderwaterVehicle"], UVWAVES_CPU="x86-64-v2")
+    assert [line for line in forced["log"] if "kernel:" in line] == [
+        "kernel: precompiled for x86-64-v2 (forced by UVWAVES_CPU)"]
+    assert abs(forced["z"] - _fresh_run(fmus["UnderwaterVehicle"])["z"]) < 1e-12
+    run = subprocess.run([sys.executable, "-c", _FRESH, str(fmus["UnderwaterVehicle"])],
+                         capture_output=True, text=True, timeout=300,
+                         env={**os.environ, "UVWAVES_CPU": "x86-64-v9"})
+    assert run.returncode == 3, run.stderr[-2000:]   # fmpy's "Failed to instantiate model"
+    refused = json.loads(run.stdout.strip().splitlines()[-1])
+    assert "instantiate" in refused["error"].lower()
+    assert any("UVWAVES_CPU = 'x86-64-v9' is not allowed: must be one of x86-64-v2" in line
+               for line in refused["log"]), refused["log"]
 
 
 def test_importing_the_package_imports_neither_numba_nor_scipy():

@@ -12,6 +12,7 @@ numba (or with ``NUMBA_DISABLE_JIT=1``) the kernels stay plain Python.
 
 import importlib.util
 import os
+import platform
 import sys
 
 __all__ = ["AVAILABLE", "kernel", "jitable", "load"]
@@ -63,6 +64,7 @@ def load():
     """Import numba (once), compile-on-demand every kernel, return the numba module."""
     if _numba:
         return _numba[0]
+    _target_level()
     import numba
     from numba.extending import register_jitable
 
@@ -93,3 +95,23 @@ def _replace_placeholders():
         for attribute, value in list(vars(module).items()):
             if isinstance(value, _Kernel) and id(value) in dispatchers:
                 setattr(module, attribute, dispatchers[id(value)])
+
+
+def _target_level():
+    """Make numba compile for the x86-64 level the precompiled kernel runs on
+    this CPU (``kernel.abi.CPU_LEVELS``: the best it has, by CPUID, or the one
+    ``UVWAVES_CPU`` names), so that the JIT kernel and an FMU's library
+    compute the same bits. Only before numba's import and where the user has
+    not chosen (``NUMBA_CPU_NAME``): numba reads its target then, for the
+    whole process. Raises ValueError for a ``UVWAVES_CPU`` that is refused."""
+    if "numba" in sys.modules or "NUMBA_CPU_NAME" in os.environ or \
+            platform.machine().lower() not in ("x86_64", "amd64"):
+        return
+    import llvmlite.binding as llvm
+
+    from .kernel.abi import CPU_VARIABLE, choose_level, level_features
+    features = {name for name, present in llvm.get_host_cpu_features().items() if present}
+    level = choose_level(os.environ.get(CPU_VARIABLE),
+                         lambda candidate: set(level_features(candidate)) <= features)
+    if level is not None:
+        os.environ["NUMBA_CPU_NAME"], os.environ["NUMBA_CPU_FEATURES"] = level, ""

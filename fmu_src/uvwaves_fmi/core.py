@@ -38,7 +38,7 @@ import numpy as np
 
 from uvwaves.fastpath import FastLaw, ensure_compiled
 
-from .kernels import precompiled
+from .kernels import choice, precompiled
 
 __all__ = ["Variable", "UNITS", "SlaveCore", "FeedthroughCore", "EmptyCore", "Retryable",
            "escape", "fmi_roles", "output_dependencies", "unit_definitions"]
@@ -187,6 +187,9 @@ class SlaveCore:
 
     VARIABLES = ()
     BUILD_TAG = "development"
+    #: Whether the FMU runs the compiled kernel (the plant, the controllers): it
+    #: is chosen at instantiation, and which one runs is logged then.
+    USES_KERNEL = False
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
@@ -223,6 +226,9 @@ class SlaveCore:
             self._register(variable)
             if self.vars[len(self.vars) - 1].name != variable.name:
                 raise RuntimeError(f"{variable.name}: value references must follow VARIABLES")
+        if cls.USES_KERNEL:
+            self.kernels = precompiled()   # a UVWAVES_CPU it refuses fails the instantiation
+            self.log_event(choice(self.kernels))
 
     def references(self, names):
         """Value references (indices into ``reals``/``integers``) of ``names``."""
@@ -348,13 +354,14 @@ class FeedthroughCore:
 
     LAW = None
     stateless = True
+    USES_KERNEL = True
 
     def initialize_model(self):
         self.law = type(self).LAW(**{name: getattr(self, name) for name in self._parameters})
         self._input_references = self.references(self._inputs)
         self._output_references = self.references(self._outputs)
         self._fast_law = None
-        kernels = precompiled()
+        kernels = self.kernels
         if FastLaw.supports(self.law, kernels):
             if kernels is None:   # numba's kernel, compiled or from the kernel cache
                 ensure_compiled("laws")

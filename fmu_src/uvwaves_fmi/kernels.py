@@ -2,14 +2,15 @@
 
 ``resources/uvwaves_kernels.so`` holds the plant's step and outputs and the
 controllers' laws as C functions (``kernels.c``, written from
-``uvwaves.kernel.abi`` by the build, over numba's
-code for the build machine's CPU), ``resources/uvwaves_kernels.cpu`` the CPU
-flags that code needs. On a CPU with all of them the FMU runs the library and
-never imports numba (start-up in a fresh process falls from about 0.6 s to
-a few hundredths); elsewhere, or without the files, :func:`precompiled` is
-None and the FMU compiles (or loads from the kernel cache) the same kernel
-with numba. ``UVWAVES_PRECOMPILED=0`` in the environment makes it None too
-(for CPU emulators such as valgrind, which report flags they cannot run).
+``uvwaves.kernel.abi`` by the build), over numba's code for each x86-64
+level of ``abi.CPU_LEVELS``. The library runs the best level the CPU has
+(CPUID), or the one ``UVWAVES_CPU`` names: a level the CPU lacks, or a name
+that is no level, is refused with a message (the FMU then fails to
+instantiate, naming it), never run. Where the FMU has no library, or no
+level runs on this CPU, :func:`precompiled` is None and the FMU compiles (or
+loads from the kernel cache) the same kernel with numba; :func:`choice`
+says which in one line. ``UVWAVES_PRECOMPILED=0`` in the environment makes
+it None too.
 """
 
 import ctypes
@@ -18,13 +19,12 @@ import pathlib
 
 from uvwaves.kernel import abi
 
-__all__ = ["LIBRARY", "TARGET", "PrecompiledKernels", "cpu_flags", "precompiled"]
+__all__ = ["LIBRARY", "PrecompiledKernels", "precompiled", "choice"]
 
 # resources/<this package>_<tag>/kernels.py -> resources/
 _RESOURCES = pathlib.Path(__file__).resolve().parent.parent
-#: The library's and its CPU flags' file names in an FMU's resources.
-LIBRARY, TARGET = "uvwaves_kernels.so", "uvwaves_kernels.cpu"
-
+#: The library's file name in an FMU's resources.
+LIBRARY = "uvwaves_kernels.so"
 
 
 def _data(array):
@@ -39,9 +39,20 @@ class PrecompiledKernels:
     float64 (int64 for references), as the FastPlant and FastLaw arrays are.
     """
 
-    def __init__(self, path):
+    def __init__(self, path, requested=None):
         self.path = str(path)
         self._library = ctypes.CDLL(self.path)
+        select = self._library.uvwaves_select
+        select.argtypes = (ctypes.c_char_p, ctypes.c_char_p, ctypes.c_int64)
+        select.restype = ctypes.c_int
+        message = ctypes.create_string_buffer(512)
+        chosen = select((requested or "").encode(), message, len(message))
+        if chosen < 0:
+            raise ValueError(message.value.decode())
+        level = self._library.uvwaves_level
+        level.restype = ctypes.c_char_p
+        #: the CPU level the library runs ("" when none runs on this CPU)
+        self.level = level().decode()
         self._functions = {}
         for name in abi.ENTRIES:
             function = getattr(self._library, f"uvwaves_{name}")
@@ -72,32 +83,37 @@ class PrecompiledKernels:
                                           values.size, _data(references), n_inputs)
 
 
-def cpu_flags():
-    """This machine's CPU flags (``/proc/cpuinfo``), a set; empty where unknown."""
-    try:
-        with open("/proc/cpuinfo") as info:
-            for line in info:
-                if line.startswith("flags"):
-                    return set(line.split(":", 1)[1].split())
-    except OSError:
-        pass
-    return set()
-
-
 _loaded = []
 
 
 def precompiled(resources=_RESOURCES):
-    """The FMU's :class:`PrecompiledKernels`, or None where it has none or this
-    CPU lacks a flag its code needs (loaded once per process)."""
+    """The FMU's :class:`PrecompiledKernels` at the level chosen for this CPU,
+    or None where it has none or none of its levels runs here (loaded once
+    per process). Raises ValueError for a ``UVWAVES_CPU`` it refuses."""
     if not _loaded:
-        library, target = pathlib.Path(resources) / LIBRARY, pathlib.Path(resources) / TARGET
+        library = pathlib.Path(resources) / LIBRARY
         kernels = None
         try:
-            if (os.environ.get("UVWAVES_PRECOMPILED", "1").strip() != "0" and library.exists()
-                    and set(target.read_text().split()) <= cpu_flags()):
-                kernels = PrecompiledKernels(library)
+            if os.environ.get("UVWAVES_PRECOMPILED", "1").strip() != "0" and library.exists():
+                kernels = PrecompiledKernels(library, os.environ.get(abi.CPU_VARIABLE))
+                if not kernels.level:
+                    kernels = None
+        except ValueError as refused:   # UVWAVES_CPU: refused in every instance
+            kernels = refused
         except (OSError, AttributeError):   # unreadable, or not a library for this process
             kernels = None
         _loaded.append(kernels)
+    if isinstance(_loaded[0], ValueError):
+        raise ValueError(str(_loaded[0]))
     return _loaded[0]
+
+
+def choice(kernels):
+    """One line saying which kernel an FMU runs: ``kernels`` as
+    :func:`precompiled` gave it."""
+    if kernels is not None:
+        how = (f"forced by {abi.CPU_VARIABLE}" if os.environ.get(abi.CPU_VARIABLE, "").strip()
+               else "the best level this CPU runs")
+        return f"kernel: precompiled for {kernels.level} ({how})"
+    return ("kernel: numba's, compiled on this machine (the FMU's precompiled kernel is missing, "
+            "switched off by UVWAVES_PRECOMPILED=0, or has no level this CPU runs)")

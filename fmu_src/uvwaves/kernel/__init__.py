@@ -30,7 +30,7 @@ from collections import namedtuple
 
 from .. import jit
 
-__all__ = ["compiled", "compiled_sums", "PlantArrays", "LawArrays"]
+__all__ = ["compiled", "compiled_sums", "compiled_inline", "PlantArrays", "LawArrays"]
 
 #: numba options of every kernel: no GIL, and IEEE results (inf, nan) instead of
 #: Python's ZeroDivisionError, so that no code path raises and the kernel links
@@ -41,6 +41,9 @@ compiled = jit.kernel(**OPTIONS)
 #: Decorator of a kernel summing over wave components: reassociation lets the
 #: reduction vectorize.
 compiled_sums = jit.kernel(fastmath={"reassoc", "contract"}, **OPTIONS)
+#: Decorator of a small kernel numba inlines into its callers (in its own IR):
+#: a call that passes arrays costs their reference counting, tens of ns.
+compiled_inline = jit.kernel(inline="always", **OPTIONS)
 
 #: The arrays of one plant: the packed vehicle constants (``abi.MODEL``), the
 #: wave components (``seaway.WAVE_ROWS`` x n) and their weights

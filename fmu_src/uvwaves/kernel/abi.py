@@ -27,7 +27,8 @@ import ctypes
 
 from ..hull import CLEARANCE_DISCS
 
-__all__ = ["Layout", "Entry", "MAX_SECTIONS", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
+__all__ = ["Layout", "Entry", "MAX_SECTIONS", "CPU_LEVELS", "CPU_VARIABLE", "level_suffix",
+           "level_features", "choose_level", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
            "STEP_BROACHED", "STEP_GROUNDED", "STEP_OUT_OF_RANGE", "MODEL", "FLOW", "STEP_SCRATCH",
            "RK_SCRATCH", "ENTRIES", "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
            "c_kernels_source"]
@@ -250,6 +251,9 @@ def c_header():
         lines += [f"/* {entry.description} */",
                   f"typedef int64_t (*{entry.name.capitalize()}Entry)({entry.c_parameters()});",
                   f"int64_t uvwaves_{entry.name}({entry.c_parameters()});", ""]
+    lines += ["/* the CPU level the entries run (see c_kernels_source) */",
+              "int uvwaves_select(const char *requested, char *message, int64_t size);",
+              "const char *uvwaves_level(void);", ""]
     for type_name, fields in DESCRIPTORS.values():
         lines.append("typedef struct {")
         for field, kind, text in fields:
@@ -260,23 +264,115 @@ def c_header():
     return "\n".join(lines + ["#endif", ""])
 
 
+#: The x86-64 micro-architecture levels (the psABI's) the precompiled kernel is
+#: built for, lowest first, each with the CPU features (LLVM's names) it adds to
+#: the one before. The library holds all three and runs the best the CPU has.
+CPU_LEVELS = {
+    "x86-64-v2": ("cx16", "sahf", "popcnt", "sse3", "sse4.1", "sse4.2", "ssse3"),
+    "x86-64-v3": ("avx", "avx2", "bmi", "bmi2", "f16c", "fma", "lzcnt", "movbe", "xsave"),
+    "x86-64-v4": ("avx512f", "avx512bw", "avx512cd", "avx512dq", "avx512vl"),
+}
+#: The environment variable that forces a level (unset or empty: the best).
+CPU_VARIABLE = "UVWAVES_CPU"
+_UNKNOWN_LEVEL = ("UVWAVES_CPU = '{value}' is not allowed: must be one of "
+                  f"{', '.join(CPU_LEVELS)} (or unset: the best level this CPU runs)")
+_MISSING_LEVEL = ("UVWAVES_CPU = '{value}' is not allowed on this machine: its CPU lacks "
+                  "instructions of that level; the best it runs is {best}")
+
+
+def level_suffix(level):
+    """The suffix of a level's symbols in the library: ``v3`` for ``x86-64-v3``."""
+    return level.rsplit("-", 1)[1]
+
+
+def level_features(level):
+    """Every CPU feature a level needs (its own and the lower levels')."""
+    names = list(CPU_LEVELS)
+    return tuple(feature for lower in names[:names.index(level) + 1]
+                 for feature in CPU_LEVELS[lower])
+
+
+def choose_level(requested, runs):
+    """The level to run: the one ``requested`` names (UVWAVES_CPU's value), or
+    for None or "" the best of CPU_LEVELS for which ``runs(level)`` is true
+    (None when none is). Raises ValueError, naming UVWAVES_CPU, for an unknown
+    level or one this CPU lacks (the C library says the same: c_kernels_source)."""
+    best = next((level for level in reversed(list(CPU_LEVELS)) if runs(level)), None)
+    requested = (requested or "").strip()
+    if not requested:
+        return best
+    if requested not in CPU_LEVELS:
+        raise ValueError(_UNKNOWN_LEVEL.format(value=requested))
+    if not runs(requested):
+        raise ValueError(_MISSING_LEVEL.format(value=requested, best=best or "none"))
+    return requested
+
+
 def c_kernels_source():
-    """The C entry points over the object numba emits (entries.native_object),
-    whose functions ``uvwaves_<name>_kernel`` use numba's calling convention:
-    a status (0 when the function returned), a pointer for the result and one
-    for exception details, then the arguments. The kernels cannot raise (they
-    allocate nothing and run with numba's IEEE error model); were one to, the
-    entry returns -1, which every caller takes as a refused step or update."""
+    """The C entry points over the objects numba emits for each CPU level
+    (entries.native_object), whose functions ``uvwaves_<name>_kernel_<suffix>``
+    use numba's calling convention: a status (0 when the function returned),
+    a pointer for the result and one for exception details, then the
+    arguments. The kernels cannot raise (they allocate nothing and run with
+    numba's IEEE error model); were one to, the entry returns -1, which every
+    caller takes as a refused step or update.
+
+    ``uvwaves_<name>`` calls the level :func:`uvwaves_select` chose (the
+    best this CPU runs, by CPUID, when the library loads); it returns -1 while
+    none is chosen. ``uvwaves_select(requested, message, size)`` chooses as
+    :func:`choose_level` does: 0 with a level (``uvwaves_level`` names it), 1
+    when none runs here, -1 with the message for a refused ``requested``.
+    """
+    levels = list(CPU_LEVELS)
     lines = ["/* Written by orchestrator/build.py from uvwaves/kernel/abi.py: do not edit. */",
-             '#include "kernel_abi.h"', ""]
+             '#include "kernel_abi.h"', "#include <stdio.h>", "#include <string.h>", ""]
+    for level in levels:
+        suffix = level_suffix(level)
+        for entry in ENTRIES.values():
+            names = ", ".join(name for name, _ in entry.arguments)
+            lines += [f"int32_t uvwaves_{entry.name}_kernel_{suffix}(int64_t *result, "
+                      f"void **exception, {entry.c_parameters()});", "",
+                      f"static int64_t {entry.name}_{suffix}({entry.c_parameters()})", "{",
+                      "    int64_t result = 0;", "    void *exception = 0;",
+                      f"    int32_t status = uvwaves_{entry.name}_kernel_{suffix}(&result, "
+                      f"&exception, {names});", "    return status == 0 ? result : -1;", "}", ""]
+    lines += ["typedef struct {", "    const char *name;"]
+    lines += [f"    {entry.name.capitalize()}Entry {entry.name};" for entry in ENTRIES.values()]
+    lines += ["} Level;", "", f"static const Level LEVELS[{len(levels)}] = {{"]
+    lines += [f'    {{"{level}", ' + ", ".join(f"{entry.name}_{level_suffix(level)}"
+                                               for entry in ENTRIES.values()) + "},"
+              for level in levels]
+    lines += ["};", "static const Level *selected = 0;", "",
+              "/* Whether this CPU (and its operating system) runs a level: CPUID. */",
+              "static int level_runs(int level)", "{", "    __builtin_cpu_init();",
+              "    switch (level) {"]
+    lines += [f'    case {i}: return __builtin_cpu_supports("{level}");'
+              for i, level in enumerate(levels)]
+    lines += ["    default: return 0;", "    }", "}", "",
+              "int uvwaves_select(const char *requested, char *message, int64_t size)", "{",
+              "    int best = -1;",
+              f"    for (int i = 0; i < {len(levels)}; ++i)",
+              "        if (level_runs(i)) best = i;",
+              "    if (requested == 0 || requested[0] == 0) {",
+              "        selected = best < 0 ? 0 : &LEVELS[best];", "        return best < 0 ? 1 : 0;",
+              "    }",
+              f"    for (int i = 0; i < {len(levels)}; ++i) {{",
+              "        if (strcmp(requested, LEVELS[i].name) != 0) continue;",
+              "        if (!level_runs(i)) {",
+              f"            snprintf(message, (size_t)size, {_c_format(_MISSING_LEVEL)}, requested,",
+              '                     best < 0 ? "none" : LEVELS[best].name);',
+              "            return -1;", "        }", "        selected = &LEVELS[i];",
+              "        return 0;", "    }",
+              f"    snprintf(message, (size_t)size, {_c_format(_UNKNOWN_LEVEL)}, requested);",
+              "    return -1;", "}", "",
+              'const char *uvwaves_level(void) { return selected ? selected->name : ""; }', "",
+              "/* The best level this CPU runs, chosen when the library loads. */",
+              "__attribute__((constructor)) static void choose_best(void)", "{",
+              "    char unused[1];", "    uvwaves_select(0, unused, 0);", "}", ""]
     for entry in ENTRIES.values():
         names = ", ".join(name for name, _ in entry.arguments)
-        lines += [f"int32_t uvwaves_{entry.name}_kernel(int64_t *result, void **exception, "
-                  f"{entry.c_parameters()});", "",
-                  f"int64_t uvwaves_{entry.name}({entry.c_parameters()})", "{",
-                  "    int64_t result = 0;", "    void *exception = 0;",
-                  f"    int32_t status = uvwaves_{entry.name}_kernel(&result, &exception, "
-                  f"{names});", "    return status == 0 ? result : -1;", "}", ""]
+        lines += [f"int64_t uvwaves_{entry.name}({entry.c_parameters()})", "{",
+                  f"    return selected ? selected->{entry.name}({names}) : -1;", "}", ""]
     lines += ["/* numba's inline reference counting names this for an array whose count",
               " * drops to zero; the kernels' arrays all wrap the caller's memory (no",
               " * count), so it is never called, but the library must link without",
@@ -284,3 +380,9 @@ def c_kernels_source():
               '__attribute__((visibility("hidden"))) void NRT_MemInfo_call_dtor(void *meminfo)',
               "{", "    (void)meminfo;", "}", ""]
     return "\n".join(lines)
+
+
+def _c_format(template):
+    """A message template of choose_level as a C string literal for snprintf."""
+    text = template.replace("%", "%%").replace("{value}", "%s").replace("{best}", "%s")
+    return '"' + text.replace('"', '\\"') + '"'

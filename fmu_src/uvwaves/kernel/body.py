@@ -8,12 +8,12 @@ scalar form over the packed constants (``abi.MODEL``) of a plant's arrays
 
 import math
 
-from . import compiled
+from . import compiled, compiled_inline
 from .abi import FLOW, MODEL
 from .seaway import elevation, exact_phases, flow_at, place, reach, shifted_sums, sums
 
 __all__ = ["rotation", "body_flow", "strip_forcing", "derivative", "derivative_in_flow",
-           "euler_angles", "plant_outputs", "outputs", "look", "hull_support"]
+           "euler_angles", "pose_outputs", "plant_outputs", "outputs", "look", "hull_support"]
 
 _FLUID, _BODY, _INVERSE = MODEL.fluid, MODEL.body, MODEL.inverse
 _SEMI_AXES, _SLOPE, _K_MAX = MODEL.semi_axes, MODEL.slope, MODEL.k_max
@@ -216,16 +216,23 @@ def euler_angles(rot):
             math.atan2(rot[3], rot[0]))
 
 
-@compiled
-def plant_outputs(s, rot, flow, out):
-    """The 19 plant outputs (``dynamics.OUTPUT_NAMES``) at the state ``s`` (with
-    its rotation) into ``out[0:19]``, given the seaway's ``flow`` at the CB:
-    the pose, the velocities, the elevation and the flow in body axes."""
-    fu, fv, fw, du, dv, dw, _ = body_flow(rot, flow, s[7], s[8], s[9], s[10], s[11], s[12])
+@compiled_inline
+def pose_outputs(s, rot, out):
+    """The first 12 plant outputs (``dynamics.OUTPUT_NAMES``: the pose and the
+    velocities) at the state ``s`` with its rotation, into ``out[0:12]``."""
     out[0], out[1], out[2] = s[0], s[1], s[2]
     out[3], out[4], out[5] = euler_angles(rot)
     for i in range(6):
         out[6 + i] = s[7 + i]
+
+
+@compiled
+def plant_outputs(s, rot, flow, out):
+    """The 19 plant outputs (``dynamics.OUTPUT_NAMES``) at the state ``s`` (with
+    its rotation) into ``out[0:19]``, given the seaway's ``flow`` at the CB:
+    :func:`pose_outputs`, then the elevation and the flow in body axes."""
+    pose_outputs(s, rot, out)
+    fu, fv, fw, du, dv, dw, _ = body_flow(rot, flow, s[7], s[8], s[9], s[10], s[11], s[12])
     out[12] = flow[12]
     out[13], out[14], out[15] = fu, fv, fw
     out[16], out[17], out[18] = du, dv, dw

@@ -89,25 +89,33 @@ def cfunc(name):
     return _cfuncs[name]
 
 
-def native_object():
+def native_object(level):
     """The kernel's entry points as one relocatable object file (bytes, ELF on
-    Linux) for an ahead-of-time library: ``uvwaves_<name>_kernel`` for each
-    C entry (step, control, outputs), every other symbol local.
+    Linux) for an ahead-of-time library, for the CPU level ``level``
+    (``abi.CPU_LEVELS``): ``uvwaves_<name>_kernel_<suffix>`` for each C entry
+    (step, control, outputs; ``abi.level_suffix``), every other symbol local.
 
     Each takes numba's calling convention, ``int32 f(int64 *result, void
     **exception, arguments...)`` with the arguments of the entry's C
     signature (abi.ENTRIES); it returns 0 (no kernel raises: they allocate
     nothing and use IEEE arithmetic), and ``abi.c_kernels_source`` gives
-    them C signatures. The code is numba's for this machine's CPU (the JIT's
-    target, position-independent), so the library computes what the JIT
-    kernel computes, bit for bit, and needs only libm. The kernels must be
-    compiled in this process (numba's cache keeps no IR): call it in a fresh
-    process with an empty kernel cache. This reads numba's code generator's
+    them C signatures. The code is numba's for that level (position-
+    independent), so the library computes what the JIT kernel compiled for
+    the level computes, bit for bit, and needs only libm. numba must target
+    the level from its import on (``NUMBA_CPU_NAME`` = the level,
+    ``NUMBA_CPU_FEATURES`` empty: its optimizations then assume no more), and
+    the kernels must be compiled in this process (numba's cache keeps no IR):
+    call it in a fresh process with an empty kernel cache. This reads numba's code generator's
     internals (its target machine and a library's final module), which is
     why numba is pinned to the versions tested (pyproject.toml).
     """
     import llvmlite.binding as llvm
     _load()
+    from numba.core import config
+    if config.CPU_NAME != level or config.CPU_FEATURES != "":
+        raise RuntimeError(f"numba targets {config.CPU_NAME!r} (features "
+                           f"{config.CPU_FEATURES!r}), not {level!r}: set NUMBA_CPU_NAME and "
+                           "an empty NUMBA_CPU_FEATURES before importing it")
     merged, codegen = None, None
     for name in _ENTRY_FUNCTIONS:
         entry, signature = _entry(name)
@@ -122,7 +130,7 @@ def native_object():
             if symbol.is_declaration:
                 continue
             if symbol.name == compiled.fndesc.mangled_name:
-                symbol.name = f"uvwaves_{name}_kernel"
+                symbol.name = f"uvwaves_{name}_kernel_{abi.level_suffix(level)}"
             else:
                 symbol.linkage = "internal"
         for variable in module.global_variables:
@@ -133,6 +141,6 @@ def native_object():
         else:
             merged.link_in(module)
     machine = llvm.Target.from_triple(codegen._tm.triple).create_target_machine(
-        cpu=codegen._get_host_cpu_name(), features=codegen._get_host_cpu_features(), opt=3,
+        cpu=level, features="", opt=3,
         reloc="pic", codemodel="default")
     return machine.emit_object(merged)

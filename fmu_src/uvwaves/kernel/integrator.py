@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from ..waves import POSITION_RANGE
-from . import LawArrays, compiled
+from . import LawArrays, compiled, compiled_inline
 from .abi import (FLOW, MODEL, RK_SCRATCH, STEP_BAD_INPUT, STEP_BROACHED, STEP_GROUNDED,
                   STEP_NOT_FINITE, STEP_OK, STEP_OUT_OF_RANGE, STEP_SCRATCH)
 from .body import derivative_in_flow, hull_support, look, outputs, rotation
@@ -30,7 +30,7 @@ _S_OUTPUTS, _S_FLOW, _S_INPUTS, _S_RK = (STEP_SCRATCH.outputs, STEP_SCRATCH.flow
 _RK_SIZE = RK_SCRATCH.size   # numba takes a module's numbers as constants, not its objects
 
 
-@compiled
+@compiled_inline
 def _stage(t, s, held, law, out, plant, flow, seen, stage_commands):
     """One RK4 stage's derivative at time ``t``: the ``held`` commands, or
     (a law with a number >= 0) the law's at this stage (continuous control),

@@ -13,8 +13,8 @@ import math
 
 from .. import jit
 from ..control import LAWS
-from . import compiled
-from .body import plant_outputs, rotation
+from . import compiled, compiled_inline
+from .body import plant_outputs, pose_outputs, rotation
 
 __all__ = ["MAX_INPUTS", "law", "commands", "control"]
 
@@ -36,7 +36,7 @@ def _dispatch(entries):
             if number == last:
                 return function(gains, inputs)
             return earlier(number, gains, inputs)
-    return jit.jitable(dispatch)
+    return jit.jitable(dispatch, inline="always")
 
 
 #: The commands of law number ``number`` for its ``inputs`` (a MAX_INPUTS-tuple).
@@ -50,8 +50,12 @@ def commands(law_arrays, s, flow, outputs, control):
     """The commands of the law ``law_arrays`` (:class:`~uvwaves.kernel.LawArrays`)
     at the state ``s``, with the seaway's ``flow`` there, into ``control``;
     ``outputs`` (19) is scratch for the plant's outputs it reads from."""
-    plant_outputs(s, rotation(s[3], s[4], s[5], s[6]), flow, outputs)
     indices = law_arrays.inputs
+    rot = rotation(s[3], s[4], s[5], s[6])
+    if _reads_flow(indices):
+        plant_outputs(s, rot, flow, outputs)
+    else:   # the pose and the velocities only: the flow's terms cost as much again
+        pose_outputs(s, rot, outputs)
     result = law(law_arrays.number, law_arrays.gains, _gather(outputs, indices, len(indices)))
     for i in range(3):
         control[i] = result[i]
@@ -71,19 +75,23 @@ def control(number, gains, values, references, n_inputs):
     return 0
 
 
-@compiled
+@compiled_inline
+def _reads_flow(indices):
+    """Whether a law reads any output past the pose and velocities (12)."""
+    for i in range(len(indices)):
+        if indices[i] >= 12:
+            return True
+    return False
+
+
+@compiled_inline
 def _gather(values, indices, n):
     """``values`` at the first ``n`` of ``indices``, padded with zeros to a
-    MAX_INPUTS-tuple (the inputs every law function is given)."""
-    return (_pick(values, indices, n, 0), _pick(values, indices, n, 1),
-            _pick(values, indices, n, 2), _pick(values, indices, n, 3),
-            _pick(values, indices, n, 4), _pick(values, indices, n, 5),
-            _pick(values, indices, n, 6), _pick(values, indices, n, 7),
-            _pick(values, indices, n, 8), _pick(values, indices, n, 9),
-            _pick(values, indices, n, 10), _pick(values, indices, n, 11))
-
-
-@compiled
-def _pick(values, indices, n, i):
-    """``values[indices[i]]``, or 0 past the ``n`` indices."""
-    return values[indices[i]] if i < n else 0.0
+    MAX_INPUTS-tuple (the inputs every law function is given). Written out:
+    a call per input, each passing the arrays, cost ten times as much."""
+    return (values[indices[0]] if n > 0 else 0.0, values[indices[1]] if n > 1 else 0.0,
+            values[indices[2]] if n > 2 else 0.0, values[indices[3]] if n > 3 else 0.0,
+            values[indices[4]] if n > 4 else 0.0, values[indices[5]] if n > 5 else 0.0,
+            values[indices[6]] if n > 6 else 0.0, values[indices[7]] if n > 7 else 0.0,
+            values[indices[8]] if n > 8 else 0.0, values[indices[9]] if n > 9 else 0.0,
+            values[indices[10]] if n > 10 else 0.0, values[indices[11]] if n > 11 else 0.0)

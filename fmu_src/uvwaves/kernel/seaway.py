@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from . import compiled, compiled_sums
+from . import compiled, compiled_inline, compiled_sums
 from .abi import FLOW, MODEL
 
 __all__ = ["WAVE_ROWS", "WEIGHT_ROWS", "MAX_SHIFT", "MAX_DECAY", "exact_phases", "sums",
@@ -166,7 +166,7 @@ def shifted_sums(dx, dy, dz, dt, waves, coefficients, base):
     return vx, vy, vz, ax, ay, az, gxx, gxy, gyy, -(gxx + gyy), gxz, gyz, elevation
 
 
-@compiled
+@compiled_inline
 def reach(x, y, z, t, flow, at, model):
     """How far (x, y, z, t) lies from the point ``flow[at:at + 4]`` for the
     shifted evaluation: the largest change of any component's phase over
@@ -177,7 +177,7 @@ def reach(x, y, z, t, flow, at, model):
                k_max * abs(z - flow[at + 2]) / MAX_DECAY)
 
 
-@compiled
+@compiled_inline
 def flow_near(x, y, z, t, plant):
     """The flow at (x, y, z, t), from the plant's ``base`` phases at the
     origin of its ``flow`` when the increments are small enough, else
@@ -201,7 +201,7 @@ def renew(x, y, z, t, plant):
     place(plant.flow, x, y, z, t, True)
 
 
-@compiled
+@compiled_inline
 def place(flow, x, y, z, t, origin):
     """Record (x, y, z, t) as the point of ``flow`` (with ``origin``, as its
     origin too)."""
