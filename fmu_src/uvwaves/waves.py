@@ -168,6 +168,13 @@ def _sample_spreading(uniform, spreading_exponent):
     return np.interp(uniform, cdf, grid)
 
 
+def _tanh(values):
+    """libm's tanh of each value. numpy's own (SIMD) tanh differs from it in
+    the last bit, and by CPU; libm's is what the compiled seaway synthesis
+    (uvwaves.kernel.synthesis) calls, so both give the same wavenumbers."""
+    return np.array([math.tanh(value) for value in np.ravel(values)]).reshape(np.shape(values))
+
+
 def wavenumber(omega, water_depth=math.inf, gravity=GRAVITY):
     """Solve the linear dispersion relation ``omega^2 = g k tanh(k h)``.
 
@@ -191,9 +198,9 @@ def wavenumber(omega, water_depth=math.inf, gravity=GRAVITY):
         return deep
     kh0 = deep * water_depth
     # Fenton's explicit approximation, then Newton on f(kh) = kh tanh(kh) - kh0.
-    kh = kh0 / np.tanh(kh0**0.75)**(2.0 / 3.0)
+    kh = kh0 / _tanh(kh0**0.75)**(2.0 / 3.0)
     for _ in range(50):
-        tanh = np.tanh(kh)
+        tanh = _tanh(kh)
         residual = kh * tanh - kh0
         step = residual / (tanh + kh * (1.0 - tanh**2))
         kh = kh - step

@@ -29,7 +29,7 @@ from ..hull import CLEARANCE_DISCS
 
 __all__ = ["Layout", "Entry", "MAX_SECTIONS", "CPU_LEVELS", "CPU_VARIABLE", "level_suffix",
            "level_features", "choose_level", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
-           "STEP_BROACHED", "STEP_GROUNDED", "STEP_OUT_OF_RANGE", "MODEL", "FLOW", "STEP_SCRATCH",
+           "STEP_BROACHED", "STEP_GROUNDED", "STEP_OUT_OF_RANGE", "MODEL", "SEAWAY", "FLOW", "STEP_SCRATCH",
            "RK_SCRATCH", "ENTRIES", "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
            "c_kernels_source"]
 
@@ -108,6 +108,25 @@ MODEL = Layout("model", "the vehicle constants, packed by fastpath.pack_model", 
     ("discs", 4 * CLEARANCE_DISCS, "the discs: centre x, y, z and radius each [m]"),
     ("n_sections", 1, "strip-model sections (0: the point model)"),
     ("sections", 4 * MAX_SECTIONS, "x, then the masses along b1, b2, b3 of each section"),
+))
+
+SEAWAY = Layout("seaway", "a plant's seaway parameters, by their FMU variables' names", (
+    ("wave_model", 1, "0 calm, 1 regular wave, 2 Pierson-Moskowitz, 3 JONSWAP"),
+    ("wave_amplitude", 1, "regular wave: amplitude [m]"),
+    ("wave_frequency", 1, "regular wave: frequency [rad/s]"),
+    ("wave_phase", 1, "regular wave: phase [rad]"),
+    ("wave_heading", 1, "(mean) propagation direction [rad]"),
+    ("wind_speed", 1, "Pierson-Moskowitz: wind speed at 19.5 m [m/s]"),
+    ("n_waves", 1, "spectral seaways: number of components"),
+    ("omega_min", 1, "spectral seaways: lowest frequency [rad/s]"),
+    ("omega_max", 1, "spectral seaways: highest frequency [rad/s]"),
+    ("seed", 1, "spectral seaways: seed of the phases (and headings)"),
+    ("significant_wave_height", 1, "JONSWAP: H_s [m]"),
+    ("peak_period", 1, "JONSWAP: T_p [s]"),
+    ("jonswap_gamma", 1, "JONSWAP: peak enhancement factor"),
+    ("spreading_exponent", 1, "cos-2s spreading exponent (0: unidirectional)"),
+    ("water_depth", 1, "water depth [m] (0: deep water)"),
+    ("g", 1, "gravitational acceleration [m/s^2]"),
 ))
 
 FLOW = Layout("flow", "what a plant carries from step to step: the flow at a point, the point, "
@@ -245,7 +264,7 @@ def c_header():
     lines = ["/* Written by orchestrator/build.py from uvwaves/kernel/abi.py: do not edit. */",
              "#ifndef UVWAVES_KERNEL_ABI_H", "#define UVWAVES_KERNEL_ABI_H", "",
              "#include <stdint.h>", ""]
-    for layout in (MODEL, FLOW, RK_SCRATCH, STEP_SCRATCH):
+    for layout in (MODEL, SEAWAY, FLOW, RK_SCRATCH, STEP_SCRATCH):
         lines += layout.c_defines() + [""]
     for entry in ENTRIES.values():
         lines += [f"/* {entry.description} */",
