@@ -13,27 +13,27 @@ from uvwaves.fastpath import COMPILED
 
 pytestmark = pytest.mark.skipif(not COMPILED, reason="numba is not installed")
 
-# Compile (or load) the plant FMU's kernels in a fresh process and report
-# numba's cache statistics and a trajectory computed with them.
+# Compile (or load) the controller FMUs' kernel in a fresh process (the
+# smallest kernel: the cache's workings are the same for all) and report
+# numba's cache statistics and the commands computed with it.
 _PROBE = """
 import json, warnings
 warnings.simplefilter("default")
 import numpy as np
 import uvwaves
 from uvwaves import fastpath
-from uvwaves.kernel import body, integrator
-fastpath.ensure_compiled("plant")
-kernels = [integrator.step, integrator.advance, body.look]
+from uvwaves.kernel import laws
+fastpath.ensure_compiled("laws")
+kernels = [laws.control]
 hits = sum(sum(k.stats.cache_hits.values()) for k in kernels)
 misses = sum(sum(k.stats.cache_misses.values()) for k in kernels)
-plant = fastpath.FastPlant(uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters()),
-                           uvwaves.Seaway.pierson_moskowitz(10.0, seed=3))
-state = uvwaves.initial_state()
-values = np.zeros(22); values[0] = 50.0
-plant.outputs(0.0, state)
-for k in range(100):
-    assert plant.step(k * 0.01, (k + 1) * 0.01, state, 0.01, 1, values, np.arange(22)) == 0
-print(json.dumps({"hits": hits, "misses": misses, "z": float(state[2])}))
+commands = []
+for law in (uvwaves.DepthHeadingPD(), uvwaves.DepthHeadingFeedforward(), uvwaves.DepthHeadingLQR()):
+    n = len(law.inputs)
+    values = np.linspace(0.1, 1.1, n + 3)
+    assert fastpath.FastLaw(law, np.arange(n + 3)).update(values)
+    commands += values[n:].tolist()
+print(json.dumps({"hits": hits, "misses": misses, "commands": commands}))
 """
 
 
@@ -66,18 +66,18 @@ def test_second_process_loads_the_kernels(filled, tmp_path):
     cache, first = copy_of(filled, tmp_path), filled[1]
     second, _ = probe(cache)
     assert first["misses"] > 0 and first["hits"] == 0
-    assert second["hits"] >= 2 and second["misses"] == 0   # step and look
-    assert second["z"] == first["z"]
+    assert second["hits"] >= 1 and second["misses"] == 0
+    assert second["commands"] == first["commands"]
     assert cache_files(cache, "manifest.sha256")
 
 
 def test_corrupted_entry_is_rebuilt_not_loaded(filled, tmp_path):
     tmp_path, reference = copy_of(filled, tmp_path), filled[1]
     victim = next(path for path in cache_files(tmp_path, ".nbc")
-                  if path.name.startswith("integrator.step-"))
+                  if path.name.startswith("laws.control-"))
     victim.write_bytes(b"\x80\x04garbage" + victim.read_bytes()[10:])   # same size, other bytes
     after, _ = probe(tmp_path)
-    assert after["misses"] >= 1 and after["z"] == reference["z"]
+    assert after["misses"] >= 1 and after["commands"] == reference["commands"]
     # a file the manifest does not know (written later by another process) that
     # does not load: the whole cache is rebuilt
     for manifest in cache_files(tmp_path, "manifest.sha256"):
@@ -85,7 +85,7 @@ def test_corrupted_entry_is_rebuilt_not_loaded(filled, tmp_path):
     for path in cache_files(tmp_path, ".nbc"):
         path.write_bytes(path.read_bytes()[: len(path.read_bytes()) // 2])   # truncated
     rebuilt, _ = probe(tmp_path)
-    assert rebuilt["misses"] >= 1 and rebuilt["z"] == reference["z"]
+    assert rebuilt["misses"] >= 1 and rebuilt["commands"] == reference["commands"]
     final, _ = probe(tmp_path)
     assert final["misses"] == 0
 
@@ -96,7 +96,7 @@ def test_unusable_cache_folder_warns_once_and_compiles(filled, tmp_path):
     result, stderr = probe(blocker / "cache")
     warnings = [line for line in stderr.splitlines() if "kernel cache folder" in line]
     assert len(warnings) == 1 and "UVWAVES_CACHE_DIR" in warnings[0]
-    assert result["z"] == filled[1]["z"]
+    assert result["commands"] == filled[1]["commands"]
 
 
 def test_the_key_covers_the_modules_the_kernels_inline(tmp_path, monkeypatch):

@@ -173,8 +173,10 @@ def install():
 
         uvwaves = True
 
-        def __init__(self, folder, stamp):
+        def __init__(self, folder, stamp, py_func, py_file):
             self._folder, self._stamp = folder, stamp
+            # numba names these when it refuses to cache a function
+            self._py_file, self._lineno = py_file, py_func.__code__.co_firstlineno
 
         def get_cache_path(self):
             return self._folder
@@ -193,7 +195,7 @@ def install():
                     not os.path.isfile(py_file):
                 return None
             folder = _folder_for(py_file, py_func.__module__)
-            return None if folder is None else cls(folder, os.path.basename(folder))
+            return None if folder is None else cls(folder, os.path.basename(folder), py_func, py_file)
 
     implementations.insert(0, KernelCacheLocator)
     return True
