@@ -283,8 +283,18 @@ def compile_kernels(directory=None):
     if digest.hexdigest() in _UNEMITTED:
         return None
     library.parent.mkdir(parents=True, exist_ok=True)
+    import fcntl   # POSIX, as is everything here (Linux only)
+    with open(library.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)   # builds at once (test workers, a sweep's) emit once
+        if library.exists():
+            return library
+        return _emit_and_link(library, digest.hexdigest(), CPU_LEVELS)
+
+
+def _emit_and_link(library, digest, levels):
+    """:func:`compile_kernels`' work: the levels emitted, linked into ``library``."""
     with tempfile.TemporaryDirectory(prefix="uvwaves_kernels_") as temp:
-        objects, failure = _emit(CPU_LEVELS, pathlib.Path(temp))
+        objects, failure = _emit(levels, pathlib.Path(temp))
         if failure is None:
             abi = write_abi(temp)
             partial = library.with_suffix(f".{os.getpid()}.tmp")
@@ -298,7 +308,7 @@ def compile_kernels(directory=None):
     if failure is not None:
         print(f"no precompiled kernel (FMUs will use numba at run time): {failure}",
               file=sys.stderr)
-        _UNEMITTED.add(digest.hexdigest())
+        _UNEMITTED.add(digest)
         return None
     return library
 
@@ -455,7 +465,10 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
         try:
             built = FmuBuilder.build_FMU(script_copy, dest=temp / f"{model_identifier}.fmu",
                                          project_files=project, **options)
-            _finish_archive(built, final, VERSIONS[fmi][0], tag, library, resources)
+            partial = final.with_suffix(f".{os.getpid()}.tmp")
+            _finish_archive(built, partial, VERSIONS[fmi][0], tag, library, resources)
+            os.replace(partial, final)   # atomic: a process building the same FMU never
+            # sees, or leaves, half an archive
         finally:
             # The builder imports the script; leave this process as it was.
             for name in set(sys.modules) - before:

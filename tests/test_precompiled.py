@@ -228,14 +228,33 @@ def _fresh_run(fmu, **environment):
     return json.loads(run.stdout.strip().splitlines()[-1])
 
 
-def test_the_plant_fmu_runs_without_numba_or_scipy(fmus, library):
+_CONTROLLER = """
+import json, sys
+import fmpy
+result = fmpy.simulate_fmu(sys.argv[1], stop_time=0.1, output_interval=0.01,
+                           start_values={"z": 10.4, "theta": 0.05, "psi": 0.3, "q": 0.01},
+                           output=["fin_pitch_moment", "fin_yaw_moment"])
+print(json.dumps({"commands": [float(result[name][-1]) for name in ("fin_pitch_moment",
+                                                                    "fin_yaw_moment")],
+                  "numba": "numba" in sys.modules}))
+"""
+
+
+def test_the_fmus_run_without_numba_or_scipy_and_fall_back_to_it(fmus, library):
     fresh = _fresh_run(fmus["UnderwaterVehicle"])
     assert not fresh["numba"] and not fresh["scipy"]
-    # the same FMU with its library switched off: numba's kernel, the same number bit for bit
-    with_numba = _fresh_run(fmus["UnderwaterVehicle"], UVWAVES_PRECOMPILED="0")
-    assert with_numba["numba"]
-    assert with_numba["z"] == fresh["z"]
     assert fresh["z"] != 12.0   # it moved
+    # a controller with its library switched off: numba's kernel (compiled in the
+    # FMU's process), the same commands bit for bit
+    runs = []
+    for environment in ({}, {"UVWAVES_PRECOMPILED": "0"}):
+        run = subprocess.run([sys.executable, "-c", _CONTROLLER, str(fmus["DepthHeadingPD"])],
+                             capture_output=True, text=True, timeout=300,
+                             env={**os.environ, **environment})
+        assert run.returncode == 0, run.stderr[-2000:]
+        runs.append(json.loads(run.stdout.strip().splitlines()[-1]))
+    assert [run["numba"] for run in runs] == [False, True]
+    assert runs[0]["commands"] == runs[1]["commands"] and runs[0]["commands"][0] != 0.0
 
 
 def test_the_fmu_logs_its_kernel_and_refuses_a_level_the_cpu_lacks(fmus, library):
