@@ -292,3 +292,26 @@ def test_a_kernel_that_does_not_link_leaves_numba_with_one_note(build_fmu, tmp_p
     notes = capsys.readouterr().err.strip().splitlines()
     assert len(notes) == 1 and notes[0].startswith("no precompiled kernel") and "linking" in notes[0]
     assert not list(tmp_path.glob("*.so"))
+
+
+def test_builds_at_once_emit_the_kernel_once(build_fmu, tmp_path, monkeypatch):
+    """Processes or threads building FMUs at the same time (test workers, a
+    sweep's) wait for the one emitting the kernel library and take its file."""
+    import threading
+    import time
+    emitted = []
+
+    def emit_and_link(library, digest, levels):
+        emitted.append(library)
+        time.sleep(0.5)            # the others arrive meanwhile
+        library.write_bytes(b"library")
+        return library
+    monkeypatch.setattr(build_fmu, "_emit_and_link", emit_and_link)
+    results = []
+    threads = [threading.Thread(target=lambda: results.append(build_fmu.compile_kernels(tmp_path)))
+               for _ in range(3)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(emitted) == 1 and len(set(results)) == 1 and results[0].read_bytes() == b"library"
