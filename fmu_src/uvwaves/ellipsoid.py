@@ -10,9 +10,10 @@ import math
 
 import numpy as np
 
+from .jit import jitable
 from .validation import require_nonnegative, require_positive
 
-__all__ = ["volume", "carlson_rd", "lamb_coefficients", "added_mass", "uniform_inertia",
+__all__ = ["volume", "carlson_rd", "carlson_rd_unchecked", "lamb_coefficients", "added_mass", "uniform_inertia",
            "rigid_body_mass", "hat"]
 
 
@@ -48,6 +49,12 @@ def carlson_rd(x, y, z):
     z = require_positive("z", z)
     if x + y == 0.0:
         raise ValueError("parameters 'x' = 0.0 and 'y' = 0.0 are not allowed: at most one may be 0")
+    return carlson_rd_unchecked(x, y, z)
+
+
+@jitable
+def carlson_rd_unchecked(x, y, z):
+    """:func:`carlson_rd` for checked arguments (the compiled kernel calls it)."""
     tolerance = 1e-17      # the truncated series is then below double rounding
     mean0 = (x + y + 3.0 * z) / 5.0
     reach = (tolerance / 4.0) ** (-1.0 / 6.0) * max(abs(mean0 - x), abs(mean0 - y),

@@ -99,7 +99,7 @@ def _replace_placeholders():
 
 def _target_level():
     """Make numba compile for the x86-64 level the precompiled kernel runs on
-    this CPU (``kernel.abi.CPU_LEVELS``: the best it has, by CPUID, or the one
+    this CPU (``kernel.levels.CPU_LEVELS``: the best it has, by CPUID, or the one
     ``UVWAVES_CPU`` names), so that the JIT kernel and an FMU's library
     compute the same bits. Only before numba's import and where the user has
     not chosen (``NUMBA_CPU_NAME``): numba reads its target then, for the
@@ -109,7 +109,7 @@ def _target_level():
         return
     import llvmlite.binding as llvm
 
-    from .kernel.abi import CPU_VARIABLE, choose_level, level_features
+    from .kernel.levels import CPU_VARIABLE, choose_level, level_features
     features = {name for name, present in llvm.get_host_cpu_features().items() if present}
     level = choose_level(os.environ.get(CPU_VARIABLE),
                          lambda candidate: set(level_features(candidate)) <= features)

@@ -18,6 +18,7 @@ integrator  RK4 over a communication step, a plant FMU's step, a monolithic run
 entries     the C entry points and their ahead-of-time emission
 random      numpy's default generator (PCG64, SeedSequence), draw for draw
 synthesis   a plant's wave arrays from its seaway parameters, as Python's to the bit
+vehicle     the paper's ellipsoid vehicle packed from its parameters, as Python's
 
 :mod:`uvwaves.fastpath` is the front that prepares the arrays
 (``FastPlant``, ``FastLaw``). The kernels take their arrays bundled as

@@ -26,10 +26,12 @@ No numba here: the FMU's Python half and the build read it too.
 import ctypes
 
 from ..hull import CLEARANCE_DISCS
+from .levels import (CPU_LEVELS, CPU_VARIABLE, MISSING_LEVEL, UNKNOWN_LEVEL, choose_level,
+                     level_features, level_suffix)
 
 __all__ = ["Layout", "Entry", "MAX_SECTIONS", "CPU_LEVELS", "CPU_VARIABLE", "level_suffix",
            "level_features", "choose_level", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
-           "STEP_BROACHED", "STEP_GROUNDED", "STEP_OUT_OF_RANGE", "MODEL", "SEAWAY", "FLOW", "STEP_SCRATCH",
+           "STEP_BROACHED", "STEP_GROUNDED", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "SEAWAY", "FLOW", "STEP_SCRATCH",
            "RK_SCRATCH", "ENTRIES", "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
            "c_kernels_source"]
 
@@ -50,6 +52,9 @@ class Layout:
         for field, size, _ in self.fields:
             if field in self._offsets or not isinstance(size, int) or size < 0:
                 raise ValueError(f"layout {name}: field {field!r} repeated or of size {size!r}")
+            if hasattr(Layout, field) or field in ("name", "description", "fields", "size"):
+                raise ValueError(f"layout {name}: field {field!r} is the name of an attribute "
+                                 "of the layout itself")
             self._offsets[field] = (offset, size)
             offset += size
         self.size = offset
@@ -64,9 +69,6 @@ class Layout:
     def __getitem__(self, field):
         offset, size = self._offsets[field]
         return slice(offset, offset + size)
-
-    def length(self, field):
-        return self._offsets[field][1]
 
     def c_defines(self):
         """``#define`` lines of the offsets and the size, for C."""
@@ -108,6 +110,17 @@ MODEL = Layout("model", "the vehicle constants, packed by fastpath.pack_model", 
     ("discs", 4 * CLEARANCE_DISCS, "the discs: centre x, y, z and radius each [m]"),
     ("n_sections", 1, "strip-model sections (0: the point model)"),
     ("sections", 4 * MAX_SECTIONS, "x, then the masses along b1, b2, b3 of each section"),
+))
+
+VEHICLE = Layout("vehicle", "the paper's ellipsoid vehicle's parameters, by their FMU variables' names", (
+    ("mass", 1, "vehicle mass [kg]"), ("length", 1, "hull length L [m]"),
+    ("beam", 1, "hull beam B [m]"), ("draft", 1, "hull draft D [m]"),
+    ("rho", 1, "water density [kg/m^3]"), ("g", 1, "gravitational acceleration [m/s^2]"),
+    ("r_cm", 1, "centre of mass below the CB [m]"), ("r_sp", 1, "stern-plane arm [m]"),
+    ("cd0", 1, "parasite drag coefficient"), ("cd1", 1, "induced drag coefficient [1/rad^2]"),
+    ("cl_alpha", 1, "lift-curve slope [1/rad]"), ("roll_damping", 1, "[N m s]"),
+    ("pitch_damping", 1, "[N m s]"), ("yaw_damping", 1, "[N m s]"),
+    ("fin_moment_limit", 1, "saturation of the stern-plane moments [N m]"),
 ))
 
 SEAWAY = Layout("seaway", "a plant's seaway parameters, by their FMU variables' names", (
@@ -264,7 +277,7 @@ def c_header():
     lines = ["/* Written by orchestrator/build.py from uvwaves/kernel/abi.py: do not edit. */",
              "#ifndef UVWAVES_KERNEL_ABI_H", "#define UVWAVES_KERNEL_ABI_H", "",
              "#include <stdint.h>", ""]
-    for layout in (MODEL, SEAWAY, FLOW, RK_SCRATCH, STEP_SCRATCH):
+    for layout in (MODEL, VEHICLE, SEAWAY, FLOW, RK_SCRATCH, STEP_SCRATCH):
         lines += layout.c_defines() + [""]
     for entry in ENTRIES.values():
         lines += [f"/* {entry.description} */",
@@ -281,50 +294,6 @@ def c_header():
             lines.append(f"    {declaration};  /* {text} */")
         lines += [f"}} {type_name};", ""]
     return "\n".join(lines + ["#endif", ""])
-
-
-#: The x86-64 micro-architecture levels (the psABI's) the precompiled kernel is
-#: built for, lowest first, each with the CPU features (LLVM's names) it adds to
-#: the one before. The library holds all three and runs the best the CPU has.
-CPU_LEVELS = {
-    "x86-64-v2": ("cx16", "sahf", "popcnt", "sse3", "sse4.1", "sse4.2", "ssse3"),
-    "x86-64-v3": ("avx", "avx2", "bmi", "bmi2", "f16c", "fma", "lzcnt", "movbe", "xsave"),
-    "x86-64-v4": ("avx512f", "avx512bw", "avx512cd", "avx512dq", "avx512vl"),
-}
-#: The environment variable that forces a level (unset or empty: the best).
-CPU_VARIABLE = "UVWAVES_CPU"
-_UNKNOWN_LEVEL = ("UVWAVES_CPU = '{value}' is not allowed: must be one of "
-                  f"{', '.join(CPU_LEVELS)} (or unset: the best level this CPU runs)")
-_MISSING_LEVEL = ("UVWAVES_CPU = '{value}' is not allowed on this machine: its CPU lacks "
-                  "instructions of that level; the best it runs is {best}")
-
-
-def level_suffix(level):
-    """The suffix of a level's symbols in the library: ``v3`` for ``x86-64-v3``."""
-    return level.rsplit("-", 1)[1]
-
-
-def level_features(level):
-    """Every CPU feature a level needs (its own and the lower levels')."""
-    names = list(CPU_LEVELS)
-    return tuple(feature for lower in names[:names.index(level) + 1]
-                 for feature in CPU_LEVELS[lower])
-
-
-def choose_level(requested, runs):
-    """The level to run: the one ``requested`` names (UVWAVES_CPU's value), or
-    for None or "" the best of CPU_LEVELS for which ``runs(level)`` is true
-    (None when none is). Raises ValueError, naming UVWAVES_CPU, for an unknown
-    level or one this CPU lacks (the C library says the same: c_kernels_source)."""
-    best = next((level for level in reversed(list(CPU_LEVELS)) if runs(level)), None)
-    requested = (requested or "").strip()
-    if not requested:
-        return best
-    if requested not in CPU_LEVELS:
-        raise ValueError(_UNKNOWN_LEVEL.format(value=requested))
-    if not runs(requested):
-        raise ValueError(_MISSING_LEVEL.format(value=requested, best=best or "none"))
-    return requested
 
 
 def c_kernels_source():
@@ -378,11 +347,11 @@ def c_kernels_source():
               f"    for (int i = 0; i < {len(levels)}; ++i) {{",
               "        if (strcmp(requested, LEVELS[i].name) != 0) continue;",
               "        if (!level_runs(i)) {",
-              f"            snprintf(message, (size_t)size, {_c_format(_MISSING_LEVEL)}, requested,",
+              f"            snprintf(message, (size_t)size, {_c_format(MISSING_LEVEL)}, requested,",
               '                     best < 0 ? "none" : LEVELS[best].name);',
               "            return -1;", "        }", "        selected = &LEVELS[i];",
               "        return 0;", "    }",
-              f"    snprintf(message, (size_t)size, {_c_format(_UNKNOWN_LEVEL)}, requested);",
+              f"    snprintf(message, (size_t)size, {_c_format(UNKNOWN_LEVEL)}, requested);",
               "    return -1;", "}", "",
               'const char *uvwaves_level(void) { return selected ? selected->name : ""; }', "",
               "/* The best level this CPU runs, chosen when the library loads. */",
