@@ -148,6 +148,8 @@ def pack_ellipsoid(parameters, packed, work):
     packed[_HULL_REACH] = max(a, b, c)
     packed[_DRAG] = 0.5 * rho * (math.pi * b * c)
     packed[_DRAG + 1] = parameters[_P_CD0]
+    # the reference's operations, kept for its bits: the coefficients per radian
+    # (a factor 1 in radians), weight minus buoyancy (neutrally buoyant)
     packed[_DRAG + 2] = parameters[_P_CD1] * 1.0 ** 2
     packed[_DRAG + 3] = parameters[_P_CL_ALPHA] * 1.0
     packed[_NET_WEIGHT] = (mass - mass) * g
