@@ -14,14 +14,13 @@ import numpy as np
 from uvwaves import Seaway, VehicleModel, VehicleParameters, initial_state
 from uvwaves.dynamics import OUTPUT_NAMES, WAVE_FORCINGS
 from uvwaves.fastpath import FastPlant, ensure_compiled
-from uvwaves.kernel.abi import (MAX_SECTIONS, STEP_BAD_INPUT, STEP_BROACHED, STEP_GROUNDED,
-                                STEP_OK, STEP_OUT_OF_RANGE, STEP_SCRATCH)
-from uvwaves.validation import (require_choice, require_integer, require_nonnegative,
-                                require_positive)
+from uvwaves.kernel.abi import (MAX_SECTIONS, SEAWAY, STEP_BAD_INPUT, STEP_BROACHED,
+                                STEP_GROUNDED, STEP_OK, STEP_OUT_OF_RANGE, STEP_SCRATCH)
+from uvwaves.validation import (require_choice, require_integer, require_positive)
 from uvwaves.vehicle_file import vehicle_from_mapping
-from uvwaves.waves import POSITION_RANGE
+from uvwaves.waves import POSITION_RANGE, seaway_from_parameters
 from uvwaves_fmi import AdapterSlave
-from uvwaves_fmi.interfaces import (CALM, JONSWAP, PIERSON_MOSKOWITZ, PLANT_VARIABLES, REGULAR,
+from uvwaves_fmi.interfaces import (PLANT_VARIABLES,
                                     plant_variables)  # noqa: F401 (a vehicle file's class uses it)
 
 #: Smallest max_step [s]: the vehicle's fastest modes take tenths of a second,
@@ -74,24 +73,8 @@ class UnderwaterVehicle(AdapterSlave):
         return VehicleModel.from_vehicle(self.vehicle, forcing, sections)
 
     def _make_seaway(self):
-        model = require_choice("wave_model", int(self.wave_model), (CALM, REGULAR,
-                                                                     PIERSON_MOSKOWITZ, JONSWAP))
-        require_positive("g", self.g)   # before the seaway, which needs it
-        depth = require_nonnegative("water_depth", self.water_depth)
-        depth = math.inf if depth == 0.0 else depth
-        common = dict(water_depth=depth, gravity=self.g)
-        if model == CALM:
-            return Seaway.calm(**common)
-        if model == REGULAR:
-            return Seaway.regular(self.wave_amplitude, self.wave_frequency, self.wave_phase,
-                                  self.wave_heading, **common)
-        spectral = dict(n_waves=self.n_waves, omega_min=self.omega_min, omega_max=self.omega_max,
-                        seed=self.seed, heading=self.wave_heading,
-                        spreading_exponent=self.spreading_exponent, **common)
-        if model == PIERSON_MOSKOWITZ:
-            return Seaway.pierson_moskowitz(self.wind_speed, **spectral)
-        return Seaway.jonswap(self.significant_wave_height, self.peak_period, self.jonswap_gamma,
-                              **spectral)
+        return seaway_from_parameters(**{name: getattr(self, name)
+                                         for name, _, _ in SEAWAY.fields})
 
     # The FMU's own clock lives in an array: the native library advances it when
     # it takes a step without Python (native_step).

@@ -24,22 +24,8 @@ SEAWAY_FIELDS = [abi.MODEL.slope, abi.MODEL.k_max, abi.MODEL.omega_max, abi.MODE
 
 
 def python_seaway(values):
-    """The Seaway the plant FMU makes of these parameters (its _make_seaway)."""
-    depth = math.inf if values["water_depth"] == 0.0 else values["water_depth"]
-    common = dict(water_depth=depth, gravity=values["g"])
-    if values["wave_model"] == synthesis.CALM:
-        return uvwaves.Seaway.calm(**common)
-    if values["wave_model"] == synthesis.REGULAR:
-        return uvwaves.Seaway.regular(values["wave_amplitude"], values["wave_frequency"],
-                                      values["wave_phase"], values["wave_heading"], **common)
-    spectral = dict(n_waves=values["n_waves"], omega_min=values["omega_min"],
-                    omega_max=values["omega_max"], seed=values["seed"],
-                    heading=values["wave_heading"],
-                    spreading_exponent=values["spreading_exponent"], **common)
-    if values["wave_model"] == synthesis.PIERSON_MOSKOWITZ:
-        return uvwaves.Seaway.pierson_moskowitz(values["wind_speed"], **spectral)
-    return uvwaves.Seaway.jonswap(values["significant_wave_height"], values["peak_period"],
-                                  values["jonswap_gamma"], **spectral)
+    """The Seaway the plant FMU makes of these parameters."""
+    return uvwaves.waves.seaway_from_parameters(**values)
 
 
 def synthesized(values):

@@ -6,6 +6,7 @@ angles in radians, moments in N m, forces in N.
 
 import dataclasses
 import enum
+import functools
 import math
 from typing import Callable, ClassVar, NamedTuple
 
@@ -388,7 +389,11 @@ LawNumber.__module__ = __name__
 def law_entry(law):
     """The :data:`LAWS` entry of a law (an instance or its class): that of its
     class, else of the nearest registered base class; None if neither is."""
-    settings = law if isinstance(law, type) else type(law)
+    return _entry_of_class(law if isinstance(law, type) else type(law))
+
+
+@functools.cache   # a law's Python call looks its entry up every time
+def _entry_of_class(settings):
     for base in settings.__mro__:
         for entry in LAWS:
             if entry.settings is base:

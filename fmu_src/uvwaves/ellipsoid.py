@@ -14,7 +14,7 @@ from .jit import jitable
 from .validation import require_nonnegative, require_positive
 
 __all__ = ["volume", "carlson_rd", "carlson_rd_unchecked", "lamb_coefficients", "added_mass", "uniform_inertia",
-           "rigid_body_mass", "hat"]
+           "rigid_body_mass", "hat", "rotational_added_inertia"]
 
 
 def hat(vector):
@@ -95,12 +95,14 @@ def lamb_coefficients(a, b, c):
             scale * carlson_rd(a2, b2, c2))
 
 
-def _rotational_added_inertia(displaced_mass, p2, q2, coef_p, coef_q):
+@jitable
+def rotational_added_inertia(displaced_mass, p2, q2, coef_p, coef_q):
     """Lamb's added inertia for rotation in the plane of semi-axes p, q.
 
     ``(rho V/5) (p^2-q^2)^2 (c_q - c_p) / (2(p^2-q^2) + (p^2+q^2)(c_p - c_q))``.
     For ``p = q`` the expression is 0/0 and its limit is zero (rotation
-    about an axis of symmetry moves no fluid).
+    about an axis of symmetry moves no fluid). The compiled kernel calls it
+    too (``kernel.vehicle``).
     """
     difference = p2 - q2
     if abs(difference) <= 1e-12 * (p2 + q2):
@@ -135,9 +137,9 @@ def added_mass(a, b, c, rho):
         alpha0 / (2.0 - alpha0) * displaced_mass,
         beta0 / (2.0 - beta0) * displaced_mass,
         gamma0 / (2.0 - gamma0) * displaced_mass,
-        _rotational_added_inertia(displaced_mass, b2, c2, beta0, gamma0),
-        _rotational_added_inertia(displaced_mass, c2, a2, gamma0, alpha0),
-        _rotational_added_inertia(displaced_mass, a2, b2, alpha0, beta0),
+        rotational_added_inertia(displaced_mass, b2, c2, beta0, gamma0),
+        rotational_added_inertia(displaced_mass, c2, a2, gamma0, alpha0),
+        rotational_added_inertia(displaced_mass, a2, b2, alpha0, beta0),
     )
     return np.diag(diagonal)
 

@@ -29,15 +29,19 @@ import math
 
 import numpy as np
 
-from .validation import (require_finite, require_integer,
+from .validation import (require_choice, require_finite, require_integer,
                          require_less, require_nonnegative, require_positive)
 
 __all__ = [
     "GRAVITY", "PM_ALPHA", "PM_BETA", "pierson_moskowitz",
     "pierson_moskowitz_significant_wave_height",
     "pierson_moskowitz_peak_frequency", "jonswap", "spreading_density",
-    "wavenumber", "Seaway", "MAX_WAVES", "POSITION_RANGE",
+    "wavenumber", "Seaway", "MAX_WAVES", "POSITION_RANGE", "CALM", "REGULAR",
+    "PIERSON_MOSKOWITZ", "JONSWAP", "seaway_from_parameters",
 ]
+
+#: The wave models by number (the plant FMU's ``wave_model``).
+CALM, REGULAR, PIERSON_MOSKOWITZ, JONSWAP = 0, 1, 2, 3
 
 #: Standard gravity used throughout [m/s^2] (docs/theory.rst uses 9.81).
 GRAVITY = 9.81
@@ -501,3 +505,26 @@ class Seaway:
         depth = "deep" if math.isinf(self.water_depth) else f"{self.water_depth} m"
         return (f"Seaway(n_waves={self.n_waves}, significant_wave_height="
                 f"{self.significant_wave_height:.4g} m, water_depth={depth})")
+
+
+def seaway_from_parameters(wave_model, wave_amplitude, wave_frequency, wave_phase, wave_heading,
+                           wind_speed, n_waves, omega_min, omega_max, seed,
+                           significant_wave_height, peak_period, jonswap_gamma,
+                           spreading_exponent, water_depth, g):
+    """The seaway of the plant FMU's parameters (the names of its variables;
+    ``water_depth`` 0 is deep water), checked as the constructors check them.
+    ``kernel.synthesis`` builds the same seaway's arrays without Python."""
+    model = require_choice("wave_model", int(wave_model),
+                           (CALM, REGULAR, PIERSON_MOSKOWITZ, JONSWAP))
+    require_positive("g", g)   # before the seaway, which needs it
+    depth = require_nonnegative("water_depth", water_depth)
+    common = dict(water_depth=math.inf if depth == 0.0 else depth, gravity=g)
+    if model == CALM:
+        return Seaway.calm(**common)
+    if model == REGULAR:
+        return Seaway.regular(wave_amplitude, wave_frequency, wave_phase, wave_heading, **common)
+    spectral = dict(n_waves=n_waves, omega_min=omega_min, omega_max=omega_max, seed=seed,
+                    heading=wave_heading, spreading_exponent=spreading_exponent, **common)
+    if model == PIERSON_MOSKOWITZ:
+        return Seaway.pierson_moskowitz(wind_speed, **spectral)
+    return Seaway.jonswap(significant_wave_height, peak_period, jonswap_gamma, **spectral)

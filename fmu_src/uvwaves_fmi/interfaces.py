@@ -11,19 +11,17 @@ import math
 
 from uvwaves import VehicleParameters
 from uvwaves.control import LAWS
-from uvwaves.waves import (pierson_moskowitz_peak_frequency,
+from uvwaves.waves import (PIERSON_MOSKOWITZ, pierson_moskowitz_peak_frequency,
                            pierson_moskowitz_significant_wave_height)
 
 from . import Variable
 
-__all__ = ["CALM", "REGULAR", "PIERSON_MOSKOWITZ", "JONSWAP", "PLANT_VARIABLES",
+__all__ = ["PLANT_VARIABLES",
            "CONTROLLER_VARIABLES", "controller_variables", "plant_variables",
            "TUNABLE_VEHICLE_FIELDS"]
 
 _VEHICLE = VehicleParameters()
 
-#: wave_model values.
-CALM, REGULAR, PIERSON_MOSKOWITZ, JONSWAP = 0, 1, 2, 3
 
 _STATE_OUTPUTS = (
     ("x", "m", "North position of the centre of buoyancy (NED)"),

@@ -13,8 +13,8 @@ Each operation is numpy's, in numpy's order (its pairwise sums, its
 arrays are the Python ones to the last bit where numpy's element functions
 are libm's; a test holds them to it.
 
-The parameters come checked (``Seaway``'s checks are the reference), as
-one array laid out by ``abi.SEAWAY``.
+The parameters come checked (``waves.seaway_from_parameters``' checks are
+the reference), as one array laid out by ``abi.SEAWAY``.
 """
 
 import math
@@ -22,16 +22,14 @@ import math
 import numpy as np
 
 from .. import jit
-from ..waves import MAX_WAVES, PM_ALPHA, PM_BETA
+from ..waves import CALM, MAX_WAVES, PIERSON_MOSKOWITZ, PM_ALPHA, PM_BETA, REGULAR
 from . import compiled, compiled_inline
 from .abi import MODEL, SEAWAY
 from .random import seed, uniform
 
-__all__ = ["CALM", "REGULAR", "PIERSON_MOSKOWITZ", "JONSWAP", "SPREADING_GRID", "n_components",
+__all__ = ["SPREADING_GRID", "n_components",
            "synthesize", "pairwise_sum", "log_gamma"]
 
-#: wave_model values (as the plant FMU's parameter).
-CALM, REGULAR, PIERSON_MOSKOWITZ, JONSWAP = 0, 1, 2, 3
 #: Points of the grid the spreading's inverse CDF is tabulated on (waves._sample_spreading).
 SPREADING_GRID = 8193
 if MAX_WAVES > 128 * 2**9:
@@ -223,24 +221,24 @@ def _interpolate(x, xp, fp):
 
 
 @compiled
-def _wavenumbers(omega, k, depth, g):
+def _wavenumbers(omega, k, depth, g, kh0):
     """waves.wavenumber: the dispersion relation solved for every component,
-    Newton's iterations in lockstep as numpy takes them."""
+    Newton's iterations in lockstep as numpy takes them; ``kh0`` is scratch
+    (one value per component)."""
     n = len(omega)
     for i in range(n):
         k[i] = omega[i] * omega[i] / g
     if math.isinf(depth):
         return
     for i in range(n):
-        kh0 = k[i] * depth
-        k[i] = kh0 / math.pow(math.tanh(math.pow(kh0, 0.75)), 2.0 / 3.0)
+        kh0[i] = k[i] * depth
+        k[i] = kh0[i] / math.pow(math.tanh(math.pow(kh0[i], 0.75)), 2.0 / 3.0)
     for _ in range(50):
         converged = True
         for i in range(n):
-            kh0 = omega[i] * omega[i] / g * depth   # as above: the same bits
             kh = k[i]
             tanh = math.tanh(kh)
-            residual = kh * tanh - kh0
+            residual = kh * tanh - kh0[i]
             step = residual / (tanh + kh * (1.0 - tanh * tanh))
             k[i] = kh - step
             if not abs(step) <= 1e-15 * k[i]:
@@ -306,7 +304,7 @@ def synthesize(parameters, waves, coefficients, packed, work, generator):
         else:
             for i in range(n):
                 heading[i] = mean_heading
-    _wavenumbers(omega, k, depth, g)
+    _wavenumbers(omega, k, depth, g, waves[5])   # row 5 (the reflections) is set below
     finite = not math.isinf(depth)
     for i in range(n):
         cb, sb = math.cos(heading[i]), math.sin(heading[i])

@@ -18,8 +18,8 @@ reference), laid out by ``abi.VEHICLE``.
 
 import math
 
-from ..ellipsoid import carlson_rd_unchecked
-from . import compiled, compiled_inline
+from ..ellipsoid import carlson_rd_unchecked, rotational_added_inertia
+from . import compiled
 from .abi import MODEL, VEHICLE
 
 __all__ = ["pack_ellipsoid", "invert"]
@@ -45,16 +45,6 @@ _P_R_SP = VEHICLE.r_sp
 _P_RHO = VEHICLE.rho
 _P_ROLL_DAMPING = VEHICLE.roll_damping
 _P_YAW_DAMPING = VEHICLE.yaw_damping
-
-
-@compiled_inline
-def _rotational_added_inertia(displaced_mass, p2, q2, coef_p, coef_q):
-    """ellipsoid._rotational_added_inertia."""
-    difference = p2 - q2
-    if abs(difference) <= 1e-12 * (p2 + q2):
-        return 0.0
-    return (displaced_mass / 5.0 * difference**2 * (coef_q - coef_p)
-            / (2.0 * difference + (p2 + q2) * (coef_p - coef_q)))
 
 
 @compiled
@@ -111,9 +101,9 @@ def pack_ellipsoid(parameters, packed, work):
     gamma0 = scale * carlson_rd_unchecked(a2, b2, c2)
     added = (alpha0 / (2.0 - alpha0) * displaced_mass, beta0 / (2.0 - beta0) * displaced_mass,
              gamma0 / (2.0 - gamma0) * displaced_mass,
-             _rotational_added_inertia(displaced_mass, b2, c2, beta0, gamma0),
-             _rotational_added_inertia(displaced_mass, c2, a2, gamma0, alpha0),
-             _rotational_added_inertia(displaced_mass, a2, b2, alpha0, beta0))
+             rotational_added_inertia(displaced_mass, b2, c2, beta0, gamma0),
+             rotational_added_inertia(displaced_mass, c2, a2, gamma0, alpha0),
+             rotational_added_inertia(displaced_mass, a2, b2, alpha0, beta0))
     # uniform inertia about the CM, moved to the CB (vehicle.inertia_about_cb), r = (0, 0, r_cm)
     r2 = 0.0 * 0.0 + 0.0 * 0.0 + r_cm * r_cm
     jxx = mass * (b * b + c * c) / 5.0 + mass * (r2 * 1.0 - 0.0 * 0.0)
