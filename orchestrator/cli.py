@@ -31,6 +31,8 @@ import math
 import sys
 from typing import NamedTuple
 
+from uvwaves.kernel.levels import CpuLevelError
+
 from .monolithic import PAPER_CASES
 from .results import package_versions
 from .scenario import ScenarioError
@@ -257,7 +259,7 @@ def main(argv=None):
     arguments = build_parser().parse_args(argv)
     try:
         return _dispatch(arguments)
-    except ScenarioError as error:
+    except (ScenarioError, CpuLevelError) as error:   # the user's file, or environment
         print(f"uvwaves: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

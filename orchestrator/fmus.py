@@ -11,6 +11,7 @@ modelDescription ``version`` is the hash of its sources).
 
 import os
 import pathlib
+import sys
 
 from fmpy import read_model_description
 
@@ -47,10 +48,19 @@ def stale_fmus(directory=None, names=None, fmi=2):
     return stale
 
 
+def _announce(names, directory):
+    """One line before a build: the first on a machine takes about a minute."""
+    print(f"uvwaves: building {', '.join(f'{name}.fmu' for name in names)} into {directory} "
+          "(missing or older than their sources; the first build on a machine also compiles "
+          "their kernel for three CPU levels, about a minute)", file=sys.stderr)
+
+
 def ensure_fmus(directory=None, names=None, fmi=2):
     """Build what :func:`stale_fmus` reports; returns the names built."""
     directory = pathlib.Path(directory or fmu_directory())
     stale = stale_fmus(directory, names, fmi)
+    if stale:
+        _announce(stale, directory)
     for name in stale:
         if name in builder().C_FMUS:
             if builder().build_c_fmu(name, directory) is None:
@@ -70,6 +80,7 @@ def ensure_vehicle_fmu(vehicle_file, directory=None, fmi=2):
     path = build.fmu_path(name, directory, fmi)
     if not path.exists() or read_model_description(path).version != build.vehicle_tag(
             vehicle_file, fmi):
+        _announce([name], directory)
         build.build_one(None, directory, fmi, vehicle=vehicle_file)
     return path.resolve()
 

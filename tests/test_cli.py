@@ -1,6 +1,7 @@
 """The uvwaves command line, end to end in a temporary folder."""
 
 import json
+import os
 import pathlib
 import subprocess
 import sys
@@ -171,3 +172,18 @@ def test_design_lqr_writes_the_shipped_scenario(tmp_path, base, capsys):
     assert written["parameters"].keys() == shipped["parameters"].keys()
     for name, value in shipped["parameters"].items():
         assert written["parameters"][name] == pytest.approx(value, rel=1e-9, abs=1e-9), name
+
+
+def test_a_bad_uvwaves_cpu_ends_in_one_line(tmp_path):
+    """UVWAVES_CPU is read when numba first loads (a fresh process): a value
+    that is no level is the user's error, one line and status 2, and the
+    kernel cache is left alone."""
+    run = subprocess.run([sys.executable, "-m", "orchestrator.cli", "simulate", "calm_water",
+                          "--duration", "0.1", "--quiet", "--out", str(tmp_path / "out")],
+                         capture_output=True, text=True, timeout=300,
+                         env={**os.environ, "UVWAVES_CPU": "x86-64-v9",
+                              "UVWAVES_CACHE_DIR": str(tmp_path / "cache")})
+    assert run.returncode == 2, run.stderr[-2000:]
+    assert run.stderr.strip().splitlines() == [
+        "uvwaves: UVWAVES_CPU = 'x86-64-v9' is not allowed: must be one of x86-64-v2, x86-64-v3, "
+        "x86-64-v4 (or unset: the best level this CPU runs)"]

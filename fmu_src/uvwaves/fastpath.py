@@ -352,6 +352,7 @@ def ensure_compiled(*parts):
     parts = [part for part in parts or _EXERCISES if part not in _compiled]
     if not COMPILED or not parts:
         return
+    jit.load()   # numba and its target (a bad UVWAVES_CPU is the user's error, not the cache's)
     from .dynamics import VehicleModel, initial_state
     from .vehicle import VehicleParameters
     from .waves import Seaway

@@ -101,17 +101,18 @@ def _target_level():
     """Make numba compile for the x86-64 level the precompiled kernel runs on
     this CPU (``kernel.levels.CPU_LEVELS``: the best it has, by CPUID, or the one
     ``UVWAVES_CPU`` names), so that the JIT kernel and an FMU's library
-    compute the same bits. Only before numba's import and where the user has
-    not chosen (``NUMBA_CPU_NAME``): numba reads its target then, for the
-    whole process. Raises ValueError for a ``UVWAVES_CPU`` that is refused."""
-    if "numba" in sys.modules or "NUMBA_CPU_NAME" in os.environ or \
+    compute the same bits. Only before numba's import (numba reads its target
+    then, for the whole process); a ``NUMBA_CPU_NAME`` already set (the user's,
+    or a uvwaves parent process's) is kept unless ``UVWAVES_CPU`` names a
+    level. Raises ``kernel.levels.CpuLevelError`` for a ``UVWAVES_CPU`` that
+    is refused."""
+    from .kernel.levels import CPU_VARIABLE, choose_level, level_features
+    requested = os.environ.get(CPU_VARIABLE, "").strip()
+    if "numba" in sys.modules or ("NUMBA_CPU_NAME" in os.environ and not requested) or \
             platform.machine().lower() not in ("x86_64", "amd64"):
         return
     import llvmlite.binding as llvm
-
-    from .kernel.levels import CPU_VARIABLE, choose_level, level_features
     features = {name for name, present in llvm.get_host_cpu_features().items() if present}
-    level = choose_level(os.environ.get(CPU_VARIABLE),
-                         lambda candidate: set(level_features(candidate)) <= features)
+    level = choose_level(requested, lambda candidate: set(level_features(candidate)) <= features)
     if level is not None:
         os.environ["NUMBA_CPU_NAME"], os.environ["NUMBA_CPU_FEATURES"] = level, ""

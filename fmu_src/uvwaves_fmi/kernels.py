@@ -48,7 +48,7 @@ class PrecompiledKernels:
         message = ctypes.create_string_buffer(512)
         chosen = select((requested or "").encode(), message, len(message))
         if chosen < 0:
-            raise ValueError(message.value.decode())
+            raise abi.CpuLevelError(message.value.decode())
         level = self._library.uvwaves_level
         level.restype = ctypes.c_char_p
         #: the CPU level the library runs ("" when none runs on this CPU)
@@ -89,7 +89,7 @@ _loaded = []
 def precompiled(resources=_RESOURCES):
     """The FMU's :class:`PrecompiledKernels` at the level chosen for this CPU,
     or None where it has none or none of its levels runs here (loaded once
-    per process). Raises ValueError for a ``UVWAVES_CPU`` it refuses."""
+    per process). Raises ``abi.CpuLevelError`` for a ``UVWAVES_CPU`` it refuses."""
     if not _loaded:
         library = pathlib.Path(resources) / LIBRARY
         kernels = None
@@ -98,13 +98,13 @@ def precompiled(resources=_RESOURCES):
                 kernels = PrecompiledKernels(library, os.environ.get(abi.CPU_VARIABLE))
                 if not kernels.level:
                     kernels = None
-        except ValueError as refused:   # UVWAVES_CPU: refused in every instance
+        except abi.CpuLevelError as refused:   # UVWAVES_CPU: refused in every instance
             kernels = refused
         except (OSError, AttributeError):   # unreadable, or not a library for this process
             kernels = None
         _loaded.append(kernels)
-    if isinstance(_loaded[0], ValueError):
-        raise ValueError(str(_loaded[0]))
+    if isinstance(_loaded[0], abi.CpuLevelError):
+        raise abi.CpuLevelError(str(_loaded[0]))
     return _loaded[0]
 
 

@@ -26,10 +26,10 @@ No numba here: the FMU's Python half and the build read it too.
 import ctypes
 
 from ..hull import CLEARANCE_DISCS
-from .levels import (CPU_LEVELS, CPU_VARIABLE, MISSING_LEVEL, UNKNOWN_LEVEL, choose_level,
-                     level_features, level_suffix)
+from .levels import (CPU_LEVELS, CPU_VARIABLE, MISSING_LEVEL, UNKNOWN_LEVEL, CpuLevelError,
+                     choose_level, level_features, level_suffix)
 
-__all__ = ["Layout", "Entry", "MAX_SECTIONS", "CPU_LEVELS", "CPU_VARIABLE", "level_suffix",
+__all__ = ["Layout", "Entry", "MAX_SECTIONS", "CPU_LEVELS", "CPU_VARIABLE", "CpuLevelError", "level_suffix",
            "level_features", "choose_level", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
            "STEP_BROACHED", "STEP_GROUNDED", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "SEAWAY", "FLOW", "STEP_SCRATCH",
            "RK_SCRATCH", "ENTRIES", "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",

@@ -6,8 +6,8 @@ numba's JIT targets the same level (``uvwaves.jit``). No imports: numba's
 loader reads it before numba is imported.
 """
 
-__all__ = ["CPU_LEVELS", "CPU_VARIABLE", "UNKNOWN_LEVEL", "MISSING_LEVEL", "level_suffix",
-           "level_features", "choose_level"]
+__all__ = ["CPU_LEVELS", "CPU_VARIABLE", "UNKNOWN_LEVEL", "MISSING_LEVEL", "CpuLevelError",
+           "level_suffix", "level_features", "choose_level"]
 
 #: The x86-64 micro-architecture levels (the psABI's) the precompiled kernel is
 #: built for, lowest first, each with the CPU features (LLVM's names) it adds to
@@ -26,6 +26,10 @@ MISSING_LEVEL = ("UVWAVES_CPU = '{value}' is not allowed on this machine: its CP
                  "instructions of that level; the best it runs is {best}")
 
 
+class CpuLevelError(ValueError):
+    """A UVWAVES_CPU that is refused: no level, or one this CPU lacks."""
+
+
 def level_suffix(level):
     """The suffix of a level's symbols in the library: ``v3`` for ``x86-64-v3``."""
     return level.rsplit("-", 1)[1]
@@ -41,14 +45,14 @@ def level_features(level):
 def choose_level(requested, runs):
     """The level to run: the one ``requested`` names (UVWAVES_CPU's value), or
     for None or "" the best of CPU_LEVELS for which ``runs(level)`` is true
-    (None when none is). Raises ValueError, naming UVWAVES_CPU, for an unknown
+    (None when none is). Raises CpuLevelError, naming UVWAVES_CPU, for an unknown
     level or one this CPU lacks (the C library says the same: abi.c_kernels_source)."""
     best = next((level for level in reversed(list(CPU_LEVELS)) if runs(level)), None)
     requested = (requested or "").strip()
     if not requested:
         return best
     if requested not in CPU_LEVELS:
-        raise ValueError(UNKNOWN_LEVEL.format(value=requested))
+        raise CpuLevelError(UNKNOWN_LEVEL.format(value=requested))
     if not runs(requested):
-        raise ValueError(MISSING_LEVEL.format(value=requested, best=best or "none"))
+        raise CpuLevelError(MISSING_LEVEL.format(value=requested, best=best or "none"))
     return requested
