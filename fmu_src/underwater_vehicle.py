@@ -14,21 +14,15 @@ import numpy as np
 from uvwaves import Seaway, VehicleModel, VehicleParameters, initial_state
 from uvwaves.dynamics import OUTPUT_NAMES, WAVE_FORCINGS
 from uvwaves.fastpath import FastPlant, ensure_compiled
-from uvwaves.kernel.abi import (MAX_SECTIONS, SEAWAY, STEP_BAD_INPUT, STEP_BROACHED,
-                                STEP_GROUNDED, STEP_OK, STEP_OUT_OF_RANGE, STEP_SCRATCH)
-from uvwaves.validation import (require_choice, require_integer, require_positive)
+from uvwaves.kernel.abi import (INIT_ABOVE_SURFACE, INIT_BELOW_BOTTOM, INIT_MESSAGES,
+                                MAX_SUBSTEPS, MODEL_PLANT, SEAWAY, STEP_MESSAGES, STEP_OK,
+                                STEP_SCRATCH, SUBSTEPS_MESSAGE)
 from uvwaves.vehicle_file import vehicle_from_mapping
 from uvwaves.waves import POSITION_RANGE, seaway_from_parameters
 from uvwaves_fmi import AdapterSlave
 from uvwaves_fmi.interfaces import (PLANT_VARIABLES,
                                     plant_variables)  # noqa: F401 (a vehicle file's class uses it)
 
-#: Smallest max_step [s]: the vehicle's fastest modes take tenths of a second,
-#: so finer steps change nothing but the run time.
-MIN_MAX_STEP = 1e-6
-#: Most RK4 substeps one communication step may take (a step of h > this many
-#: times max_step is refused): a few seconds of work, never an endless call.
-MAX_SUBSTEPS = 1_000_000
 
 _VEHICLE_FIELDS = ("mass", "length", "beam", "draft", "rho", "g", "r_cm", "r_sp", "cd0", "cd1",
                    "cl_alpha", "roll_damping", "pitch_damping", "yaw_damping", "fin_moment_limit")
@@ -42,6 +36,7 @@ class UnderwaterVehicle(AdapterSlave):
     author = "uvwaves"
     start_time = 0.0
     USES_KERNEL = True
+    MODEL_KIND = MODEL_PLANT
     #: A vehicle file's tables and its hull coefficients' (a plant built for a
     #: vehicle file: ``orchestrator.build.vehicle_class``); None: the paper's vehicle.
     VEHICLE_FILE = None
@@ -54,11 +49,8 @@ class UnderwaterVehicle(AdapterSlave):
                                     where=f"the vehicle of {cls.__name__}")
 
     def _vehicle_model(self):
-        forcing = WAVE_FORCINGS[require_choice("wave_forcing", int(self.wave_forcing), (0, 1))]
-        sections = require_integer("n_sections", self.n_sections, 1)
-        if sections > MAX_SECTIONS:
-            raise ValueError(f"parameter 'n_sections' = {sections!r} is not allowed: must be "
-                             f"at most {MAX_SECTIONS}")
+        # the parameters come checked (Variable.allowed)
+        forcing, sections = WAVE_FORCINGS[self.wave_forcing], self.n_sections
         if self.VEHICLE_FILE is None:
             self.vehicle = VehicleParameters(**{name: float(getattr(self, name))
                                                 for name in _VEHICLE_FIELDS})
@@ -100,11 +92,7 @@ class UnderwaterVehicle(AdapterSlave):
         self.model = self._vehicle_model()
         self.seaway = seaway
         self.plant = FastPlant(self.model, seaway, kernels=self.kernels)
-        self.max_step_value = require_positive("max_step", self.max_step)
-        if self.max_step_value < MIN_MAX_STEP:
-            raise ValueError(f"parameter 'max_step' = {self.max_step!r} is not allowed: must be "
-                             f">= {MIN_MAX_STEP!r} s (finer steps change nothing but the time a "
-                             "step takes)")
+        self.max_step_value = self.max_step
         self._step_references = self.references(
             ("thrust", "fin_pitch_moment", "fin_yaw_moment") + OUTPUT_NAMES).astype(np.int64)
         self._clock = np.zeros(1)
@@ -113,24 +101,17 @@ class UnderwaterVehicle(AdapterSlave):
         if self.kernels is None:   # numba's kernel, compiled or from the kernel cache
             ensure_compiled("plant")
         self._build(self._make_seaway())
-        require_positive("z0", self.z0)
-        for name in ("x0", "y0", "z0"):
-            if not abs(getattr(self, name)) <= POSITION_RANGE:
-                raise ValueError(f"parameter '{name}' = {getattr(self, name)!r} is not allowed: "
-                                 f"must be within {POSITION_RANGE:g} m of the origin, where the "
-                                 "wave phases keep their precision")
         self.state = initial_state((self.x0, self.y0, self.z0), (self.phi0, self.theta0, self.psi0),
                                    (self.u0, self.v0, self.w0, self.p0, self.q0, self.r0))
         self.time = self.start_time
         values = self.plant.outputs(self.time, self.state)
         if values[-1] < 0.0:
-            raise ValueError(f"parameter 'z0' = {self.z0!r} is not allowed: the hull starts "
-                             f"{-values[-1]:.3g} m above the free surface")
+            raise ValueError(INIT_MESSAGES[INIT_ABOVE_SURFACE].format(z0=self.z0,
+                                                                      height=-values[-1]))
         bottom = self.model.hull_bottom(self.state)
         if bottom >= self.seaway.water_depth:
-            raise ValueError(f"parameter 'water_depth' = {self.water_depth!r} is not allowed: "
-                             f"the hull starts with its lowest point {bottom:.4g} m deep, so the "
-                             f"water must be deeper than that (or 0 for deep water)")
+            raise ValueError(INIT_MESSAGES[INIT_BELOW_BOTTOM].format(
+                water_depth=self.water_depth, bottom=bottom))
         self._set_outputs(values)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
@@ -145,9 +126,9 @@ class UnderwaterVehicle(AdapterSlave):
         substeps = max(1, math.ceil(step / self.max_step_value - 1e-9))
         if substeps > MAX_SUBSTEPS:
             # for good: a master that retries the same step (fmpy does) must not loop
-            return (f"doStep at t = {time!r} s refused: a step of {step!r} s would take "
-                    f"{substeps} substeps of max_step = {self.max_step_value!r} s; at most "
-                    f"{MAX_SUBSTEPS} are allowed (take shorter steps or raise max_step)")
+            return SUBSTEPS_MESSAGE.format(t=time, step=step, substeps=substeps,
+                                           max_step=self.max_step_value,
+                                           max_substeps=MAX_SUBSTEPS)
         # The host's t_k and this FMU's own end of the last step agree up to
         # rounding; continuing from the FMU's own time lets the seaway's flow,
         # already evaluated there for the outputs, be reused.
@@ -158,24 +139,13 @@ class UnderwaterVehicle(AdapterSlave):
         if outcome == STEP_OK:
             self.time = end
             return None
-        if outcome == STEP_BAD_INPUT:
-            listing = ", ".join(f"'{name}' = {value!r}" for name, value in self.nonfinite_inputs())
-            return f"doStep at t = {time!r} s refused: input {listing} is not finite"
-        refused = f"doStep from t = {time!r} s to {time + step!r} s refused: "
-        new = self.plant.scratch[STEP_SCRATCH["state"]]   # the refused state
-        clearance = self.plant.scratch[STEP_SCRATCH.outputs + 19]
-        where = f"at x = {new[0]:.3f} m, y = {new[1]:.3f} m"
-        if outcome == STEP_BROACHED:
-            return (f"{refused}the vehicle broached (hull {-clearance:.3g} m above the free "
-                    f"surface {where})")
-        if outcome == STEP_GROUNDED:
-            return (f"{refused}the hull hit the sea bottom (its lowest point "
-                    f"{self.model.hull_bottom(new):.4g} m deep, water_depth = "
-                    f"{self.seaway.water_depth!r} m, {where})")
-        if outcome == STEP_OUT_OF_RANGE:
-            return (f"{refused}the vehicle left the {POSITION_RANGE:g} m around the origin in "
-                    f"which the wave phases keep their precision ({where})")
-        return f"{refused}the state became non-finite"
+        scratch = self.plant.scratch
+        new = scratch[STEP_SCRATCH["state"]]   # the refused state
+        listing = ", ".join(f"'{name}' = {value!r}" for name, value in self.nonfinite_inputs())
+        return STEP_MESSAGES[outcome].format(
+            t=time, t_end=time + step, x=new[0], y=new[1], listing=listing,
+            height=-scratch[STEP_SCRATCH.outputs + 19], bottom=scratch[STEP_SCRATCH.bottom],
+            water_depth=self.water_depth, range=POSITION_RANGE)
 
     def internal_state(self):
         seaway = self.seaway

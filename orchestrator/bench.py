@@ -22,6 +22,10 @@ ratios come from one run of a shared, noisy machine:
 * ``startup_process_s`` - instantiating and initializing the plant FMU in a
   fresh process (once a first process has filled the kernel cache);
   ``startup_next_s`` - the same again in a process that has done it;
+* ``startup_native_ms`` - the plant FMU in a native C host with no Python
+  in its process (``orchestrator/plant_host.c``): from fmi2Instantiate to
+  the end of the first doStep (the kernel library loaded, the vehicle and
+  the 15-component seaway made), the first instance of a fresh process;
 * ``run_command_s`` - wall time of the README's main command
   (``uvwaves run scenarios/natural_seaway.toml``, FMUs built);
 * ``long_run_rss_ratio`` - peak resident memory of a 3600 s ``uvwaves run``
@@ -44,6 +48,7 @@ import numpy as np
 import uvwaves
 from uvwaves.fastpath import FastPlant
 
+from . import native
 from .fmus import ROOT, builder, ensure_fmus, fmu_directory
 from .master import FMUInstance, cosimulate
 from .binding import prepare
@@ -63,6 +68,7 @@ FIGURES = {
     "waves_1000_over_15": ("x", "co-simulation step cost, 1000 waves over 15"),
     "startup_process_s": ("s", "plant FMU instantiation + initialization in a fresh process"),
     "startup_next_s": ("s", "later plant FMU instantiation + initialization"),
+    "startup_native_ms": ("ms", "plant FMU instantiate to first step done, C host, no Python"),
     "run_command_s": ("s", "wall time of 'uvwaves run scenarios/natural_seaway.toml'"),
     "long_run_rss_ratio": ("x", "peak memory of a 3600 s 'uvwaves run' over a 60 s one"),
     "peak_rss_mb": ("MB", "peak resident memory of the benchmark process"),
@@ -164,6 +170,30 @@ def _fresh_process_startup(path):
     return json.loads(output.stdout.strip().splitlines()[-1])
 
 
+def _native_startup_ms(plant_path, repeats):
+    """The median over fresh processes of the C host of the plant's start in
+    the first instance (``startup_native_ms``)."""
+    from fmpy import extract, read_model_description
+    with tempfile.TemporaryDirectory(prefix="uvwaves_bench_") as folder:
+        host = native.compile_host(folder)
+        if host is None:
+            return float("nan")
+        plant = extract(str(plant_path), str(pathlib.Path(folder) / "plant"))
+        description = read_model_description(plant)
+        references = {v.name: str(v.valueReference) for v in description.modelVariables}
+        arguments = [str(host), plant, "UnderwaterVehicle", description.guid, "1",
+                     references["thrust"], references["z"]]
+        times = []
+        for _ in range(repeats + 1):   # the first fills the system's file cache
+            run = subprocess.run(arguments, capture_output=True, text=True, env={}, timeout=120)
+            starts = [float(line.split()[1]) for line in run.stdout.splitlines()
+                      if line.startswith("startup_ms ")]
+            if run.returncode != 0 or not starts:
+                raise RuntimeError(f"the C host failed: {run.stdout[-500:]}")
+            times.append(starts[0])
+    return statistics.median(times[1:])
+
+
 def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
     """Measure every figure of :data:`FIGURES`; returns {name: value}."""
     fmu_dir = fmu_directory()
@@ -228,6 +258,7 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
         startups.append(time.perf_counter() - started)
         instance.close()
     figures["startup_next_s"] = statistics.median(startups)
+    figures["startup_native_ms"] = _native_startup_ms(plant_path, 2 * repeats + 1)
 
     progress("the run command, a long run ...")
     scenario_path = ROOT / "scenarios" / "natural_seaway.toml"

@@ -35,9 +35,7 @@ import hashlib
 import importlib.util
 import os
 import pathlib
-import platform
 import re
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -46,8 +44,8 @@ from importlib import metadata
 
 from uvwaves.control import LAWS
 
-HERE = pathlib.Path(__file__).resolve().parents[1]   # the checkout
-SOURCE = HERE / "fmu_src"
+from . import native as native_code
+from .native import HERE, NATIVE, SOURCE, TARGETS, compile_library, compiler
 PACKAGES = ("uvwaves", "uvwaves_fmi")
 
 #: The script of every controller FMU, one per law of uvwaves.control.LAWS: the
@@ -70,11 +68,6 @@ BENCHMARK_FMUS = {
 VERSIONS = {2: ("pythonfmu", "fmi2.py", ""), 3: ("pythonfmu3", "fmi3.py", "fmi3")}
 
 DEFAULT_DEST = HERE / "build" / "fmus"
-NATIVE = SOURCE / "native"
-#: FMI version -> the native library's C sources, and where an FMU keeps its Linux binary.
-NATIVE_SOURCES = {2: ("fmi2.c", "slave.c", "python_api.c", "resources.c"),
-                  3: ("fmi3.c", "slave.c", "python_api.c", "resources.c")}
-LINUX_BINARIES = {2: "binaries/linux64", 3: "binaries/x86_64-linux"}
 #: Files the native library reads from the FMU's resources folder.
 PYTHON_CONFIG, PYTHON_CONFIG_SCRIPT, BRIDGE = ("uvwaves_python.cfg", "uvwaves_python.py",
                                                "uvwaves_bridge.txt")
@@ -126,78 +119,6 @@ def fmu_path(model_identifier, dest=DEFAULT_DEST, fmi=2):
     return pathlib.Path(dest) / VERSIONS[fmi][2] / f"{model_identifier}.fmu"
 
 
-def _compiler():
-    return os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
-
-
-#: Flags of every compilation: position-independent C11, optimized, warnings on.
-_FLAGS = ("-shared", "-fPIC", "-O2", "-std=c11", "-Wall", "-Wextra", "-Wno-unused-parameter")
-
-
-def compile_library(sources, output, include=(), flags=(), libraries=(), what="a library"):
-    """Compile C ``sources`` (paths; object files may be among them) into the
-    shared library ``output``, written atomically (parallel builds never see
-    half a file); RuntimeError with the compiler's message when it fails."""
-    compiler = _compiler()
-    output = pathlib.Path(output)
-    output.parent.mkdir(parents=True, exist_ok=True)
-    partial = output.with_name(f"{output.name}.{os.getpid()}.tmp")
-    command = [compiler, *_FLAGS, *flags, *(f"-I{folder}" for folder in include),
-               *map(str, sources), "-o", str(partial), *libraries]
-    result = subprocess.run(command, capture_output=True, text=True)
-    if result.returncode != 0:
-        raise RuntimeError(f"compiling {what} failed:\n{' '.join(command)}\n{result.stderr}")
-    os.replace(partial, output)
-    return output
-
-
-def compile_native(fmi, directory):
-    """The native FMI library for ``fmi`` (2 or 3), compiled into ``directory``
-    (reused while its sources are unchanged), or None without a C compiler.
-
-    pythonfmu's own linux64 binary links no libpython (native hosts cannot
-    load it), corrupts the heap at process exit (a static shared_ptr
-    destroyed twice) and can return only OK or Fatal from initialization;
-    this library has none of these problems (``fmu_src/native/``).
-    """
-    compiler = _compiler()
-    if compiler is None or not sys.platform.startswith("linux"):
-        return None
-    import fmpy   # the official FMI headers ship with fmpy
-    headers = pathlib.Path(fmpy.__file__).parent / "c-code"
-    sources = [NATIVE / name for name in NATIVE_SOURCES[fmi]]
-    digest = hashlib.sha256(f"{compiler} -lm".encode())
-    for path in sources + sorted(NATIVE.glob("*.h")):
-        digest.update(path.read_bytes())
-    abi = write_abi(directory)
-    digest.update(abi.name.encode())
-    library = pathlib.Path(directory) / f"uvwaves-fmi{fmi}-{digest.hexdigest()[:12]}.so"
-    if not library.exists():
-        compile_library(sources, library, (headers, NATIVE, abi), ("-fvisibility=hidden",),
-                        ("-ldl", "-lpthread", "-lm"), "the native FMI library")
-    return library
-
-
-def write_abi(directory):
-    """A folder under ``directory`` holding ``kernel_abi.h`` and ``kernels.c``,
-    written from ``uvwaves.kernel.abi`` (the kernel's contract, stated once);
-    its name carries their digest."""
-    from uvwaves.kernel import abi
-    files = {"kernel_abi.h": abi.c_header(), "kernels.c": abi.c_kernels_source()}
-    digest = hashlib.sha256("".join(files.values()).encode()).hexdigest()[:12]
-    folder = pathlib.Path(directory) / f"abi-{digest}"
-    if not folder.exists():
-        partial = folder.with_name(f"{folder.name}.{os.getpid()}.tmp")
-        partial.mkdir(parents=True, exist_ok=True)
-        for name, text in files.items():
-            (partial / name).write_text(text)
-        try:
-            os.replace(partial, folder)   # atomic: parallel builds never see half of it
-        except OSError:                   # another build wrote it first
-            shutil.rmtree(partial, ignore_errors=True)
-    return folder
-
-
 def _load_source(name):
     """A module of the FMUs' sources by its file (``fmu_src/<name>.py``): the
     bundled packages are not installed in the build's environment."""
@@ -208,109 +129,18 @@ def _load_source(name):
     return module
 
 
-#: how an FMU finds its precompiled kernel (file names)
+#: how an FMU finds its precompiled kernel and model file (file names)
 _KERNELS = _load_source("uvwaves_fmi/kernels")
-#: Writes a level's object code (argv[1]: the level) to stdout.
-_EMIT_KERNELS = ("import sys; from uvwaves import fastpath; from uvwaves.kernel import entries; "
-                 "sys.stdout.buffer.write(entries.native_object(sys.argv[1]))")
-#: Digests of kernels that failed to emit or link in this process: the FMUs built
-#: after the first use numba at run time without trying (and waiting) again.
-_UNEMITTED = set()
-
-
-def kernels_folder():
-    """Where compiled kernel libraries are kept: the user's uvwaves cache
-    (``$UVWAVES_CACHE_DIR`` or ``~/.cache/uvwaves``), shared by every build."""
-    from uvwaves.kernel_cache import cache_root
-    return pathlib.Path(cache_root()) / "precompiled"
-
-
-def _emit(levels, folder):
-    """Each level's object code, emitted by numba in fresh processes at once
-    (numba's cache keeps no IR; each targets its level from its import on):
-    ({level: object file}, None) or ({}, the reason it failed)."""
-    runs = {}
-    for level in levels:
-        cache = folder / f"cache-{level}"
-        environment = {**os.environ, "UVWAVES_CACHE_DIR": str(cache), "NUMBA_CPU_NAME": level,
-                       "NUMBA_CPU_FEATURES": ""}
-        runs[level] = subprocess.Popen([sys.executable, "-c", _EMIT_KERNELS, level], cwd=SOURCE,
-                                       env=environment, stdout=subprocess.PIPE,
-                                       stderr=subprocess.PIPE)
-    objects, failure = {}, None
-    for level, run in runs.items():
-        code, errors = run.communicate()
-        if run.returncode != 0 or not code:
-            lines = errors.decode(errors="replace").strip().splitlines()
-            failure = failure or f"{level}: {lines[-1] if lines else 'nothing emitted'}"
-        objects[level] = folder / f"kernels-{level}.o"
-        objects[level].write_bytes(code)
-    return ({}, failure) if failure else (objects, None)
-
-
-def compile_kernels(directory=None):
-    """The plant's and the controllers' kernel compiled ahead of time into a
-    shared library in ``directory`` (default :func:`kernels_folder`; reused
-    while the package and numba are unchanged: emitting takes about 30 s),
-    or None where that cannot be done here (no compiler, no numba, not
-    x86-64 Linux; with a one-line note where numba fails).
-
-    The library holds the kernel for each x86-64 level of
-    ``uvwaves.kernel.abi.CPU_LEVELS`` and runs the best one the CPU has
-    (CPUID), or the one ``UVWAVES_CPU`` names. An FMU that carries it runs
-    without importing numba: in a fresh process the plant starts in about a
-    tenth of the time (numba's import and its first cached kernel cost about
-    0.4 s). Each level's code is numba's for that level
-    (``uvwaves.kernel.entries.native_object``), so the library computes what
-    the JIT kernel, which targets the same level (``uvwaves.jit``), does,
-    bit for bit.
-    """
-    from uvwaves.kernel.abi import CPU_LEVELS
-    compiler = _compiler()
-    if compiler is None or platform.machine() != "x86_64" or not sys.platform.startswith("linux"):
-        return None
-    try:
-        versions = f"numba {metadata.version('numba')} llvmlite {metadata.version('llvmlite')}"
-    except metadata.PackageNotFoundError:
-        return None
-    digest = hashlib.sha256(f"{compiler} {versions} {' '.join(CPU_LEVELS)}".encode())
-    for path in _package_files("uvwaves", 2):
-        digest.update(path.read_bytes())
-    library = pathlib.Path(directory or kernels_folder()) / \
-        f"uvwaves-kernels-{digest.hexdigest()[:12]}.so"
-    if library.exists():
-        return library
-    if digest.hexdigest() in _UNEMITTED:
-        return None
-    library.parent.mkdir(parents=True, exist_ok=True)
-    import fcntl   # POSIX, as is everything here (Linux only)
-    with open(library.with_suffix(".lock"), "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)   # builds at once (test workers, a sweep's) emit once
-        if library.exists():
-            return library
-        return _emit_and_link(library, digest.hexdigest(), CPU_LEVELS)
-
-
-def _emit_and_link(library, digest, levels):
-    """:func:`compile_kernels`' work: the levels emitted, linked into ``library``."""
-    with tempfile.TemporaryDirectory(prefix="uvwaves_kernels_") as temp:
-        objects, failure = _emit(levels, pathlib.Path(temp))
-        if failure is None:
-            abi = write_abi(temp)
-            partial = library.with_suffix(f".{os.getpid()}.tmp")
-            try:
-                compile_library((abi / "kernels.c", *objects.values()), partial, (abi,), (),
-                                ("-lm", "-Wl,--no-undefined"), "the precompiled kernel")
-                os.replace(partial, library)   # atomic: parallel builds never see half of it
-            except RuntimeError as error:
-                lines = str(error).strip().splitlines()
-                failure = f"linking failed: {lines[-1]}"
-    if failure is not None:
-        print(f"no precompiled kernel (FMUs will use numba at run time): {failure}",
-              file=sys.stderr)
-        _UNEMITTED.add(digest)
-        return None
-    return library
+def _model_file(script, model_identifier, tag, fmi):
+    """The FMU's model file (``uvwaves_fmi.native.model_file``) from its script
+    as built (its bundled packages on sys.path), or None."""
+    for name in [name for name in sys.modules if tag in name]:
+        del sys.modules[name]   # pythonfmu3's builder imported them from a copy it removed
+    spec = importlib.util.spec_from_file_location(f"_build_model_{tag}", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    native = importlib.import_module(f"uvwaves_fmi_{tag}.native")
+    return native.model_file(getattr(module, model_identifier), fmi)
 
 
 def python_description():
@@ -323,37 +153,50 @@ def _rename_imports(text, tag):
     return _IMPORT.sub(lambda m: f"{m.group(1)}{m.group(2)}_{tag}", text)
 
 
-def _finish_archive(built, final, package, tag, native, extra):
+def _finish_archive(built, final, package, tag, binaries, extra):
     """Copy the FMU, moving resources/<package>/ to resources/<package>_<tag>/,
-    putting the native library in place of pythonfmu's Linux binary (when
-    ``native`` is a path) and adding ``extra`` ({archive name: bytes}).
+    putting ``binaries`` ({folder: native library}) in place of pythonfmu's
+    (its Linux binary stays where no native Linux library is given; its
+    Windows binary, which needs a Windows Python, never does) and adding
+    ``extra`` ({archive name: bytes}).
 
     The build itself needs the installed package (its builder checks the
     slave's base class), so this happens on the finished archive.
     """
     prefix = f"resources/{package}/"
     imports = re.compile(rf"^(\s*(?:from|import)\s+){package}\b", re.MULTILINE)
+    ours = TARGETS["linux"].binaries.values()
     with zipfile.ZipFile(built) as source, \
             zipfile.ZipFile(final, "w", zipfile.ZIP_DEFLATED) as target:
         for entry in source.infolist():
             data = source.read(entry)
             name = entry.filename
-            if native is not None and name.startswith("sources/"):
-                continue   # pythonfmu3's C++ sources describe a binary that is not there
-            if native is not None and name.startswith("binaries/") and name.endswith(".so"):
-                data = pathlib.Path(native).read_bytes()
+            if name.startswith("sources/"):
+                continue   # pythonfmu's C++ sources describe binaries that are not there
+            if name.startswith("binaries/") and (
+                    binaries or not any(name.startswith(f"{folder}/") for folder in ours)):
+                continue
             if name.startswith(prefix):
                 name = f"resources/{package}_{tag}/" + name[len(prefix):]
             if name.startswith("resources/") and name.endswith(".py"):
                 data = imports.sub(lambda m: f"{m.group(1)}{package}_{tag}",
                                    data.decode("utf-8")).encode("utf-8")
             target.writestr(name, data)
+        for folder, library in binaries.items():
+            target.write(library, f"{folder}/{_model_identifier(source)}"
+                                  f"{pathlib.Path(library).suffix}")
         for name, data in extra.items():
             target.writestr(name, data)
-        binaries = [n for n in source.namelist() if n.startswith("binaries/")]
-    if not binaries:
+        kept = [n for n in target.namelist() if n.startswith("binaries/")]
+    if not kept:
         raise RuntimeError(f"{final}: {package} wrote no binaries; is the {package} in use an "
                            "FMU's bundled copy instead of the installed package?")
+
+
+def _model_identifier(archive):
+    """The model identifier an FMU archive's binaries are named after."""
+    text = archive.read("modelDescription.xml").decode()
+    return re.search(r'modelIdentifier="([^"]+)"', text).group(1)
 
 
 def _script_text(model_identifier, script, tag, fmi, extra=""):
@@ -391,6 +234,7 @@ def vehicle_class(vehicle_file):
         f"    VEHICLE_FILE = {data!r}\n"
         f"    HULL_COEFFICIENTS = {coefficients!r}\n"
         f"    VARIABLES = plant_variables(vehicle_from_mapping(VEHICLE_FILE, HULL_COEFFICIENTS))\n"
+        f"    MODEL_KIND = None   # no compiled initialization for a vehicle file's tables\n"
         f"    description = {description!r}\n")
 
 
@@ -422,20 +266,21 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
     tag = source_tag(script, fmi, extra)
     final = fmu_path(model_identifier, dest, fmi)
     final.parent.mkdir(parents=True, exist_ok=True)
-    library = compile_native(fmi, pathlib.Path(dest) / ".native") if native else None
-    if native and library is None:
-        print(f"{model_identifier}: no C compiler found (set CC); using pythonfmu's Linux binary, "
-              "which native hosts cannot load", file=sys.stderr)
-    resources = {}
-    kernels = None
+    work = pathlib.Path(dest) / ".native"
+    libraries, kernels = {}, {}
     if native:
+        libraries = {name: native_code.compile_native(fmi, work, name) for name in TARGETS}
+        libraries = {name: path for name, path in libraries.items() if path is not None}
+        if "linux" not in libraries:
+            print(f"{model_identifier}: no C compiler found (set CC); using pythonfmu's Linux "
+                  "binary, which native hosts cannot load", file=sys.stderr)
         try:
-            kernels = compile_kernels()
+            kernels = native_code.compile_kernels()
         except OSError:   # no usable cache folder: keep the library with the build
-            kernels = compile_kernels(pathlib.Path(dest) / ".native")
-    if kernels is not None:
-        resources = {f"resources/{_KERNELS.LIBRARY}": kernels.read_bytes()}
-    if library is not None:
+            kernels = native_code.compile_kernels(work)
+    resources = {f"resources/{_KERNELS.KERNELS_LIBRARY}{TARGETS[name].suffix}": path.read_bytes()
+                 for name, path in kernels.items() if name in libraries}
+    if "linux" in libraries:
         resources |= {f"resources/{PYTHON_CONFIG}": python_description(),
                  f"resources/{PYTHON_CONFIG_SCRIPT}": (NATIVE / PYTHON_CONFIG_SCRIPT).read_bytes(),
                  f"resources/{BRIDGE}": f"uvwaves_fmi_{tag}.native\n"}
@@ -465,8 +310,14 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
         try:
             built = FmuBuilder.build_FMU(script_copy, dest=temp / f"{model_identifier}.fmu",
                                          project_files=project, **options)
+            model = _model_file(script_copy, model_identifier, tag, fmi) if kernels else None
+            if model is not None:
+                resources[f"resources/{_KERNELS.MODEL_FILE}"] = model
+            # a target with no Python backend (Windows) runs only a compiled model
+            binaries = {TARGETS[name].binaries[fmi]: path for name, path in libraries.items()
+                        if name == "linux" or (model is not None and name in kernels)}
             partial = final.with_suffix(f".{os.getpid()}.tmp")
-            _finish_archive(built, partial, VERSIONS[fmi][0], tag, library, resources)
+            _finish_archive(built, partial, VERSIONS[fmi][0], tag, binaries, resources)
             os.replace(partial, final)   # atomic: a process building the same FMU never
             # sees, or leaves, half an archive
         finally:
@@ -499,8 +350,7 @@ def build_c_fmu(model_identifier, dest=DEFAULT_DEST):
     """
     import uuid
     import xml.etree.ElementTree as ElementTree
-    compiler = _compiler()
-    if compiler is None or not sys.platform.startswith("linux"):
+    if compiler() is None:
         print(f"{model_identifier}: no C compiler found (set CC); not built", file=sys.stderr)
         return None
     import fmpy

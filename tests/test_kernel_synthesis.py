@@ -32,7 +32,7 @@ def synthesized(values):
     parameters = np.zeros(abi.SEAWAY.size)
     for name, value in values.items():
         parameters[getattr(abi.SEAWAY, name)] = value
-    n = synthesis.n_components(parameters)
+    n = synthesis.n_components(parameters[abi.SEAWAY.wave_model], parameters[abi.SEAWAY.n_waves])
     waves, coefficients = np.zeros((7, n)), np.zeros((11, n))
     packed = np.zeros(abi.MODEL.size)
     outcome = synthesis.synthesize(parameters, waves, coefficients, packed,

@@ -22,7 +22,7 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
-import uvwaves
+from orchestrator import native as native_code
 from orchestrator.run import run_scenario
 from orchestrator.scenario import load_scenario
 from orchestrator.ssp import export_ssp
@@ -30,6 +30,8 @@ from orchestrator.ssp import export_ssp
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 #: What a native host started from a clean environment has.
 CLEAN_ENVIRONMENT = {"PATH": "/usr/bin:/bin"}
+#: The same, asking for the FMU's Python slave (where the compiled backend would run it).
+PYTHON_SLAVE = {"UVWAVES_PYTHON_SLAVE": "1"}
 
 
 def compiler():
@@ -102,7 +104,11 @@ def build_host(name, folder):
 
 @pytest.fixture(scope="module")
 def native_host(tmp_path_factory):
-    return build_host("native_host", tmp_path_factory.mktemp("host"))
+    """orchestrator/plant_host.c: a C host of the FMUs with no Python of its own."""
+    host = native_code.compile_host(tmp_path_factory.mktemp("host"))
+    if host is None:
+        pytest.skip("no C compiler (cc or gcc) to build the C host")
+    return host
 
 
 @pytest.fixture(scope="module")
@@ -112,13 +118,17 @@ def unzipped(fmus, tmp_path_factory):
 
 
 def host_arguments(unzipped, steps=300, controller=True):
+    """The C host's arguments: the plant at 50 N, or a PD controller in the
+    loop reading its depth and commanding its pitch moment."""
     plant = read_model_description(unzipped["UnderwaterVehicle"])
-    arguments = [str(unzipped["UnderwaterVehicle"]), plant.guid,
-                 *references(plant, "thrust", "z"), str(steps)]
+    arguments = [str(unzipped["UnderwaterVehicle"]), "UnderwaterVehicle", plant.guid, str(steps),
+                 *references(plant, "thrust", "z")]
     if controller:
         pd = read_model_description(unzipped["DepthHeadingPD"])
-        arguments += [str(unzipped["DepthHeadingPD"]), pd.guid,
-                      *references(pd, "z", "fin_pitch_moment")]
+        arguments += ["--controller", str(unzipped["DepthHeadingPD"]), "DepthHeadingPD", pd.guid,
+                      "1", *references(plant, "z"), *references(pd, "z"),
+                      "1", *references(pd, "fin_pitch_moment"),
+                      *references(plant, "fin_pitch_moment")]
     return arguments
 
 
@@ -129,9 +139,13 @@ def run_host(native_host, arguments, environment=CLEAN_ENVIRONMENT):
     return run.returncode, lines, [line for line in lines if line.startswith("log ")]
 
 
-def test_native_host_runs_the_plant_without_setup(native_host, unzipped, fmus):
-    """env -i: the library finds the interpreter recorded at build time."""
-    status, lines, _ = run_host(native_host, host_arguments(unzipped))
+@pytest.mark.parametrize("backend", ["compiled", "python"])
+def test_native_host_runs_the_plant_without_setup(native_host, unzipped, fmus, backend):
+    """env -i: the compiled backend needs nothing; the Python one finds the
+    interpreter recorded at build time. The same z either way, and fmpy's."""
+    environment = {**CLEAN_ENVIRONMENT, **(PYTHON_SLAVE if backend == "python" else {})}
+    status, lines, _ = run_host(native_host, host_arguments(unzipped, controller=False),
+                                environment)
     assert status == 0, lines
     depths = [float(line.split()[1]) for line in lines if line.startswith("z ")]
     reference = simulate_fmu(fmus["UnderwaterVehicle"], stop_time=3.0, output_interval=0.01,
@@ -139,9 +153,21 @@ def test_native_host_runs_the_plant_without_setup(native_host, unzipped, fmus):
     # two instances, the second after fmi2FreeInstance, dlclose and dlopen
     assert len(depths) == 2 and depths[0] == depths[1]
     assert depths[0] == pytest.approx(reference["z"][-1], abs=1e-9)
-    # a second FMU's library in the same process shares the interpreter
-    moment = [float(line.split()[1]) for line in lines if line.startswith("pitch_moment ")]
-    assert moment == [pytest.approx(uvwaves.DepthHeadingPD()(11.0, 0, 0, 0, 0, 0)[1])]
+
+
+def test_two_fmus_in_one_native_process(native_host, unzipped):
+    """A controller's library beside the plant's: on the Python backend they
+    share the interpreter; either backend gives the same loop, which differs
+    from the plant's alone."""
+    runs = {}
+    for backend, extra in (("compiled", {}), ("python", PYTHON_SLAVE)):
+        status, lines, _ = run_host(native_host, host_arguments(unzipped, 100),
+                                    {**CLEAN_ENVIRONMENT, **extra})
+        assert status == 0, lines
+        runs[backend] = [float(line.split()[1]) for line in lines if line.startswith("z ")]
+    alone = run_host(native_host, host_arguments(unzipped, 100, controller=False))[1]
+    assert len(runs["compiled"]) == 2 and runs["compiled"] == runs["python"]
+    assert runs["compiled"][0] != float(next(l for l in alone if l.startswith("z ")).split()[1])
 
 
 def test_native_host_with_a_missing_interpreter(native_host, unzipped):
@@ -149,7 +175,7 @@ def test_native_host_with_a_missing_interpreter(native_host, unzipped):
     Warning saying what was passed over."""
     arguments = host_arguments(unzipped, 10, controller=False)
     status, lines, logged = run_host(native_host, arguments, {
-        **CLEAN_ENVIRONMENT, "UVWAVES_PYTHON": "/nonexistent/bin/python3"})
+        **CLEAN_ENVIRONMENT, **PYTHON_SLAVE, "UVWAVES_PYTHON": "/nonexistent/bin/python3"})
     assert status == 0 and sum(line.startswith("z ") for line in lines) == 2, lines
     assert len(logged) == 1 and logged[0].startswith("log 1 "), logged
     assert "UVWAVES_PYTHON='/nonexistent/bin/python3': not an executable file" in logged[0]
@@ -177,7 +203,7 @@ def test_native_host_finds_an_interpreter_with_numpy(native_host, unzipped, tmp_
     plant = broken_copy(unzipped, tmp_path / "plant")
     arguments = [str(plant), *host_arguments(unzipped, 10, controller=False)[1:]]
     status, lines, logged = run_host(native_host, arguments, {
-        "PATH": f"{pathlib.Path(sys.executable).parent}:/usr/bin:/bin",
+        "PATH": f"{pathlib.Path(sys.executable).parent}:/usr/bin:/bin", **PYTHON_SLAVE,
         "UVWAVES_PYTHON": str(bare_python(tmp_path / "bare"))})
     assert status == 0 and sum(line.startswith("z ") for line in lines) == 2, lines
     assert len(logged) == 1 and logged[0].startswith("log 1 "), logged
@@ -192,7 +218,7 @@ def test_native_host_with_no_usable_interpreter(native_host, unzipped, tmp_path)
     empty.mkdir()
     arguments = [str(plant), *host_arguments(unzipped, controller=False)[1:]]
     status, lines, logged = run_host(native_host, arguments, {
-        "PATH": str(empty), "UVWAVES_PYTHON": str(bare_python(tmp_path / "bare"))})
+        "PATH": str(empty), **PYTHON_SLAVE, "UVWAVES_PYTHON": str(bare_python(tmp_path / "bare"))})
     assert status == 0 and "instantiate NULL" in lines
     assert len(logged) == 1 and logged[0].startswith("log 3 "), logged
     for try_ in ("bare/bin/python': no numpy", "the recorded interpreter", "its libpython is gone",
@@ -203,7 +229,7 @@ def test_native_host_with_no_usable_interpreter(native_host, unzipped, tmp_path)
 def test_native_host_with_another_interpreter(native_host, unzipped):
     """UVWAVES_PYTHON names the interpreter (here the one running the tests)."""
     status, lines, _ = run_host(native_host, host_arguments(unzipped, 10, controller=False), {
-        **CLEAN_ENVIRONMENT, "UVWAVES_PYTHON": sys.executable})
+        **CLEAN_ENVIRONMENT, **PYTHON_SLAVE, "UVWAVES_PYTHON": sys.executable})
     assert status == 0 and sum(line.startswith("z ") for line in lines) == 2, lines
 
 
@@ -247,21 +273,27 @@ def other_pythons():
 
 
 @pytest.mark.parametrize("python", other_pythons() or [None])
-def test_python_host_of_another_minor_version(python, unzipped):
-    """The library binds to any Python 3 host: there it uses the host's own
-    interpreter, which here has no numpy, so instantiation is refused in one
-    logged line instead of crashing the host."""
+@pytest.mark.parametrize("backend", ["compiled", "python"])
+def test_python_host_of_another_minor_version(python, backend, unzipped):
+    """The library loads in any Python 3 host. The compiled backend needs no
+    Python: the instance is made. The Python one (UVWAVES_PYTHON_SLAVE=1) uses
+    the host's own interpreter, which here has no numpy, so instantiation is
+    refused in one logged line instead of crashing the host."""
     if python is None:
         pytest.skip("no Python of another minor version on this machine")
     directory = unzipped["UnderwaterVehicle"]
     description = read_model_description(directory)
     library = directory / "binaries" / "linux64" / "UnderwaterVehicle.so"
+    environment = {**os.environ, **(PYTHON_SLAVE if backend == "python" else {})}
+    environment.pop("PYTHONPATH", None)
     run = subprocess.run([python, "-I", "-c", _CTYPES_HOST, str(library), description.guid,
                           (directory / "resources").as_uri()], capture_output=True, text=True,
-                         timeout=120)
+                         timeout=120, env=environment)
     assert run.returncode == 0, run.stderr
-    refused, count, message = run.stdout.strip().split(" ", 2)
-    if refused == "True":
+    refused, count, message = (run.stdout.strip() + " ").split(" ", 2)
+    if backend == "compiled":
+        assert (refused, count) == ("False", "0"), run.stdout
+    elif refused == "True":
         assert count == "1" and "No module named 'numpy'" in message
     else:   # that Python has numpy and scipy: the instance is there
         assert count == "0"

@@ -1,4 +1,4 @@
-"""The precompiled kernel library (orchestrator.build.compile_kernels,
+"""The precompiled kernel library (orchestrator.native.compile_kernels,
 uvwaves_fmi.kernels): the same numbers as numba's kernel bit for bit, FMUs
 that start without numba or scipy, and the x86-64 levels chosen by CPUID or
 UVWAVES_CPU."""
@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import uvwaves
+from orchestrator import native as native_code
 from uvwaves import fastpath
 from uvwaves.control import DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD
 
@@ -29,8 +30,8 @@ pytestmark = pytest.mark.skipif(not fastpath.COMPILED, reason="numba is not inst
 
 
 @pytest.fixture(scope="module")
-def library(build_fmu):
-    path = build_fmu.compile_kernels()
+def library():
+    path = native_code.compile_kernels().get("linux")
     if path is None:
         pytest.skip("no precompiled kernel on this machine (needs Linux x86_64, a C compiler)")
     return path
@@ -263,7 +264,7 @@ def test_the_fmu_logs_its_kernel_and_refuses_a_level_the_cpu_lacks(fmus, library
     its message, never a crash."""
     forced = _fresh_run(fmus["UnderwaterVehicle"], UVWAVES_CPU="x86-64-v2")
     assert [line for line in forced["log"] if "kernel:" in line] == [
-        "kernel: precompiled for x86-64-v2 (forced by UVWAVES_CPU)"]
+        "kernel: precompiled for x86-64-v2 (forced by UVWAVES_CPU), without Python"]
     assert abs(forced["z"] - _fresh_run(fmus["UnderwaterVehicle"])["z"]) < 1e-12
     run = subprocess.run([sys.executable, "-c", _FRESH, str(fmus["UnderwaterVehicle"])],
                          capture_output=True, text=True, timeout=300,
@@ -282,36 +283,39 @@ def test_importing_the_package_imports_neither_numba_nor_scipy():
     assert run.stdout.split() == ["False", "False"], run.stderr
 
 
-def test_a_kernel_that_does_not_link_leaves_numba_with_one_note(build_fmu, tmp_path, monkeypatch,
-                                                                capsys):
-    monkeypatch.setattr(build_fmu, "_compiler", lambda: "false")   # a "compiler" that fails
-    # what numba emits does not matter to the linker that fails (and emitting takes ~20 s)
-    monkeypatch.setattr(build_fmu, "_EMIT_KERNELS", "import sys; sys.stdout.write('object')")
-    assert build_fmu.compile_kernels(tmp_path) is None
-    assert build_fmu.compile_kernels(tmp_path) is None   # not tried again in this process
+def test_a_kernel_that_does_not_link_leaves_numba_with_one_note(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(native_code, "compiler", lambda target="linux": "false")   # it fails
+    # what numba emits does not matter to the linker that fails (and emitting takes a minute)
+    monkeypatch.setattr(native_code, "_EMIT_KERNELS",
+                        "import pathlib, sys; [pathlib.Path(sys.argv[2], f'kernels-{sys.argv[1]}-"
+                        "{name}.o').write_text('object') for name in sys.argv[3::2]]")
+    assert native_code.compile_kernels(tmp_path) == {}
+    assert native_code.compile_kernels(tmp_path) == {}   # not tried again in this process
     notes = capsys.readouterr().err.strip().splitlines()
     assert len(notes) == 1 and notes[0].startswith("no precompiled kernel") and "linking" in notes[0]
+    assert "linux" in notes[0] and "numba at run time" in notes[0]
     assert not list(tmp_path.glob("*.so"))
 
 
-def test_builds_at_once_emit_the_kernel_once(build_fmu, tmp_path, monkeypatch):
+def test_builds_at_once_emit_the_kernel_once(tmp_path, monkeypatch):
     """Processes or threads building FMUs at the same time (test workers, a
     sweep's) wait for the one emitting the kernel library and take its file."""
     import threading
     import time
     emitted = []
 
-    def emit_and_link(library, digest, levels):
-        emitted.append(library)
+    def emit_and_link(libraries, levels):
+        emitted.append(libraries)
         time.sleep(0.5)            # the others arrive meanwhile
-        library.write_bytes(b"library")
-        return library
-    monkeypatch.setattr(build_fmu, "_emit_and_link", emit_and_link)
+        for library in libraries.values():
+            library.write_bytes(b"library")
+    monkeypatch.setattr(native_code, "_emit_and_link", emit_and_link)
     results = []
-    threads = [threading.Thread(target=lambda: results.append(build_fmu.compile_kernels(tmp_path)))
+    threads = [threading.Thread(target=lambda: results.append(native_code.compile_kernels(tmp_path)))
                for _ in range(3)]
     for thread in threads:
         thread.start()
     for thread in threads:
         thread.join()
-    assert len(emitted) == 1 and len(set(results)) == 1 and results[0].read_bytes() == b"library"
+    assert len(emitted) == 1 and all(result == results[0] for result in results)
+    assert results[0]["linux"].read_bytes() == b"library"

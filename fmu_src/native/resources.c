@@ -28,6 +28,10 @@ int resource_path(const char *location, char *path, size_t size)
     } else if (strstr(location, "://") != NULL) {
         return -1;
     }
+#ifdef _WIN32
+    /* file:///C:/dir: the drive letter starts the path */
+    if (uri && source[0] == '/' && source[1] != '\0' && source[2] == ':') ++source;
+#endif
     size_t n = 0;
     for (; *source != '\0'; ++source) {
         char c = *source;

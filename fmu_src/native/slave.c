@@ -1,4 +1,4 @@
-/* One FMU instance over its Python slave: see slave.h. */
+/* One FMU instance over its backend: see slave.h. */
 #include "slave.h"
 
 #include <math.h>
@@ -6,9 +6,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-#define BRIDGE_FILE "uvwaves_bridge.txt"
-#define MESSAGE 2048
 
 static char *copy_text(const char *text)
 {
@@ -20,7 +17,7 @@ static char *copy_text(const char *text)
 
 void slave_log(Slave *slave, int status, const char *format, ...)
 {
-    char text[MESSAGE], escaped[2 * MESSAGE];
+    char text[SLAVE_MESSAGE], escaped[2 * SLAVE_MESSAGE];
     va_list arguments;
     va_start(arguments, format);
     vsnprintf(text, sizeof(text), format, arguments);
@@ -56,228 +53,138 @@ int slave_cannot_continue(const Slave *slave)
     return (slave->state & (STATE_STEP_FAILED | STATE_ERROR)) != 0;
 }
 
-static void enter_state(Slave *slave, int state, const char *cause)
+void slave_enter_state(Slave *slave, int state, const char *cause)
 {
     slave->state = state;
     snprintf(slave->cause, sizeof(slave->cause), "%s", cause != NULL ? cause : "");
 }
 
-/* Called by the bridge through ctypes (its messages are escaped already). */
-static void log_from_python(void *instance, int status, const char *category, const char *message)
+int slave_allocate(Slave *slave, int n)
 {
-    Slave *slave = instance;
-    if (slave->logger != NULL && (status != STATUS_OK || slave->logging_on))
-        slave->logger(slave, status, category, message);
+    slave->n = n;
+    slave->names = calloc((size_t)n + 1, sizeof(char *));
+    slave->reals = calloc((size_t)n + 1, sizeof(double));
+    slave->integers = calloc((size_t)n + 1, sizeof(int32_t));
+    slave->types = calloc((size_t)n + 1, 1);
+    slave->causalities = calloc((size_t)n + 1, 1);
+    return slave->names && slave->reals && slave->integers && slave->types && slave->causalities
+               ? 0
+               : -1;
 }
 
-/* ``target.method(*arguments)`` (a new reference), or NULL with the error logged. */
-static PyObject *vcall(Slave *slave, PyObject *target, const char *method, const char *format,
-                       va_list arguments)
+void slave_format_float(char *text, size_t size, double value)
 {
-    PyObject *tuple = format != NULL ? python.VaBuildValue(format, arguments) : NULL;
-    PyObject *function = python.GetAttrString(target, method);
-    PyObject *result = NULL;
-    if (function != NULL && (format == NULL || tuple != NULL))
-        result = python.CallObject(function, tuple);
-    if (function != NULL) python.DecRef(function);
-    if (tuple != NULL) python.DecRef(tuple);
-    if (result == NULL) {
-        char text[MESSAGE];
-        python_error_text(text, sizeof(text));
-        slave_log(slave, STATUS_ERROR, "uvwaves: %s failed: %s", method, text);
+    if (isnan(value) || isinf(value)) {
+        snprintf(text, size, "%s", isnan(value) ? "nan" : value > 0 ? "inf" : "-inf");
+        return;
     }
-    return result;
-}
-
-static PyObject *call_on(Slave *slave, PyObject *target, const char *method, const char *format,
-                         ...)
-{
-    va_list arguments;
-    va_start(arguments, format);
-    PyObject *result = vcall(slave, target, method, format, arguments);
-    va_end(arguments);
-    return result;
-}
-
-/* A bridge method's result (a new reference), or NULL with the error logged. */
-static PyObject *call_object(Slave *slave, const char *method, const char *format, ...)
-{
-    va_list arguments;
-    va_start(arguments, format);
-    PyObject *result = vcall(slave, slave->python, method, format, arguments);
-    va_end(arguments);
-    return result;
-}
-
-/* A bridge method that returns a status. */
-static int call_status(Slave *slave, const char *method, const char *format, ...)
-{
-    va_list arguments;
-    va_start(arguments, format);
-    PyObject *result = vcall(slave, slave->python, method, format, arguments);
-    va_end(arguments);
-    if (result == NULL) return STATUS_ERROR;
-    long status = python.LongAsLong(result);
-    python.DecRef(result);
-    if (status < 0 || status > STATUS_FATAL) {
-        python.ErrClear();
-        return STATUS_ERROR;
+    /* the fewest significant digits that read back, then repr's layout:
+       positional for exponents -4 to 15, else d.ddde+XX */
+    char scientific[40];
+    for (int precision = 0; precision <= 16; ++precision) {
+        snprintf(scientific, sizeof(scientific), "%.*e", precision, value);
+        if (strtod(scientific, NULL) == value) break;
     }
-    return (int)status;
-}
-
-/* A copy of a bytes attribute of the bridge object; *size gets its length. */
-static char *bytes_attribute(Slave *slave, const char *name, size_t *size)
-{
-    PyObject *value = python.GetAttrString(slave->python, name);
-    if (value == NULL) return NULL;
-    char *data = python.BytesAsString(value);
-    Py_ssize_t n = data != NULL ? python.BytesSize(value) : -1;
-    char *copy = NULL;
-    if (n >= 0 && (copy = malloc((size_t)n + 1)) != NULL) {
-        memcpy(copy, data, (size_t)n);
-        copy[n] = '\0';
-        *size = (size_t)n;
+    char digits[24];
+    size_t n = 0;
+    const char *c = scientific + (scientific[0] == '-');
+    for (; *c != 'e' && n + 1 < sizeof(digits); ++c)
+        if (*c != '.') digits[n++] = *c;
+    digits[n] = '\0';
+    int exponent = atoi(c + 1);
+    char layout[64];
+    size_t k = 0;
+    if (scientific[0] == '-') layout[k++] = '-';
+    if (exponent < -4 || exponent >= 16) { /* d.ddd e+XX */
+        layout[k++] = digits[0];
+        if (n > 1) layout[k++] = '.';
+        for (size_t i = 1; i < n; ++i) layout[k++] = digits[i];
+        snprintf(layout + k, sizeof(layout) - k, "e%c%02d", exponent < 0 ? '-' : '+',
+                 exponent < 0 ? -exponent : exponent);
+    } else if (exponent < 0) { /* 0.000ddd */
+        layout[k++] = '0', layout[k++] = '.';
+        for (int i = 0; i < -exponent - 1; ++i) layout[k++] = '0';
+        for (size_t i = 0; i < n; ++i) layout[k++] = digits[i];
+        layout[k] = '\0';
+    } else { /* ddd.ddd, at least one digit after the point */
+        for (int i = 0; i <= exponent; ++i) layout[k++] = (size_t)i < n ? digits[i] : '0';
+        layout[k++] = '.';
+        if (n <= (size_t)exponent + 1) layout[k++] = '0';
+        for (size_t i = (size_t)exponent + 1; i < n; ++i) layout[k++] = digits[i];
+        layout[k] = '\0';
     }
-    python.DecRef(value);
-    return copy;
+    snprintf(text, size, "%s", layout);
 }
 
-/* An int attribute of the bridge object, or -1. */
-static long int_attribute(Slave *slave, const char *name)
+static void render_slot(char *piece, size_t size, const Slot *slot, char conversion,
+                        const char *spec)
 {
-    PyObject *value = python.GetAttrString(slave->python, name);
-    if (value == NULL) return -1;
-    long result = python.LongAsLong(value);
-    python.DecRef(value);
-    if (python.ErrOccurred() != NULL) {
-        python.ErrClear();
-        return -1;
+    if (conversion == 'r') {
+        if (slot->whole)
+            snprintf(piece, size, "%.0f", slot->value);
+        else
+            slave_format_float(piece, size, slot->value);
+    } else if (spec != NULL) {
+        char format[16];
+        snprintf(format, sizeof(format), "%%%s", spec);
+        snprintf(piece, size, format, slot->value);
+    } else if (slot->text != NULL) {
+        snprintf(piece, size, "%s", slot->text);
+    } else {
+        snprintf(piece, size, "%.0f", slot->value);
     }
-    return result;
 }
 
-/* Copy the bridge's bytes attribute ``name`` into ``target`` when it has
- * exactly ``size`` bytes; 0 when it does (an empty or other one: -1). Called
- * with the GIL after anything that may rebuild what it describes
- * (initialization, FMU state, reset). */
-static int read_packed(Slave *slave, const char *name, void *target, size_t size)
+void slave_render(char *text, size_t size, const char *template, const Slot *slots, size_t n)
 {
-    size_t length = 0;
-    char *data = bytes_attribute(slave, name, &length);
-    int found = data != NULL && length == size;
-    if (found) memcpy(target, data, size);
-    if (python.ErrOccurred() != NULL) python.ErrClear();
-    free(data);
-    return found ? 0 : -1;
-}
-
-/* The bridge's fast_outputs (uvwaves.kernel.abi's LawDescriptor, see FastLaw.native), or none. */
-static void read_fast_outputs(Slave *slave)
-{
-    if (read_packed(slave, "fast_outputs", &slave->fast, sizeof(slave->fast)) != 0)
-        memset(&slave->fast, 0, sizeof(slave->fast));
-}
-
-/* The bridge's fast_step (uvwaves.kernel.abi's StepDescriptor, see native_step), or none. */
-static void read_fast_step(Slave *slave)
-{
-    if (read_packed(slave, "fast_step", &slave->fast_step, sizeof(slave->fast_step)) != 0)
-        memset(&slave->fast_step, 0, sizeof(slave->fast_step));
-}
-
-/* A step by the compiled function alone; STATUS_OK, or -1 when Python must
- * take it (a refusal, whose message the Python step writes). The same
- * arithmetic as the plant's advance(). */
-static int fast_step(Slave *slave, double time, double step)
-{
-    StepDescriptor *fast = &slave->fast_step;
-    if (!(step > 0.0) || !isfinite(step)) return -1;
-    double clock = *fast->clock;
-    double start = fabs(time - clock) <= 1e-9 * fmax(1.0, fabs(time)) ? clock : time;
-    double parts = ceil(step / fast->max_step - 1e-9);
-    if (!(parts <= fast->max_substeps)) return -1;
-    int64_t substeps = parts < 1.0 ? 1 : (int64_t)parts;
-    double end = start + step;
-    int64_t outcome = fast->function(start, end, step / (double)substeps, substeps, fast->state,
-                                     slave->reals, slave->n, fast->references, fast->scratch,
-                                     fast->model, fast->waves, fast->n_waves, fast->coefficients,
-                                     fast->flow, fast->phases, fast->next_phases, fast->work);
-    if (outcome != 0) return -1;
-    *fast->clock = end;
-    return STATUS_OK;
-}
-
-static int read_layout(Slave *slave)
-{
-    size_t n_types = 0, n_causalities = 0, n_names = 0;
-    slave->types = bytes_attribute(slave, "types", &n_types);
-    slave->causalities = bytes_attribute(slave, "causalities", &n_causalities);
-    slave->name_buffer = bytes_attribute(slave, "names", &n_names);
-    long feedthrough = int_attribute(slave, "feedthrough");
-    long stateless = int_attribute(slave, "stateless");
-    if (slave->types == NULL || slave->causalities == NULL || slave->name_buffer == NULL ||
-        feedthrough < 0 || stateless < 0 || n_types != n_causalities)
-        return -1;
-    slave->feedthrough = (int)feedthrough;
-    slave->stateless = (int)stateless;
-    slave->n = (int)n_types;
-    slave->names = calloc((size_t)slave->n + 1, sizeof(char *));
-    slave->reals = calloc((size_t)slave->n + 1, sizeof(double));
-    slave->integers = calloc((size_t)slave->n + 1, sizeof(int32_t));
-    if (slave->names == NULL || slave->reals == NULL || slave->integers == NULL) return -1;
-    char *name = slave->name_buffer; /* names separated by NUL bytes */
-    for (int i = 0; i < slave->n; ++i) {
-        slave->names[i] = name;
-        name += strlen(name) + (name < slave->name_buffer + n_names ? 1 : 0);
+    size_t k = 0;
+    const char *c = template;
+    while (*c != '\0' && k + 1 < size) {
+        const char *end = *c == '{' ? strchr(c, '}') : NULL;
+        if (end == NULL) {
+            text[k++] = *c++;
+            continue;
+        }
+        char field[64] = "";
+        size_t length = (size_t)(end - c - 1) < sizeof(field) ? (size_t)(end - c - 1) : 0;
+        memcpy(field, c + 1, length);
+        field[length] = '\0';
+        char conversion = 0;
+        char *spec = strchr(field, ':');
+        char *bang = strchr(field, '!');
+        if (spec != NULL) *spec++ = '\0';
+        if (bang != NULL) {
+            conversion = bang[1];
+            *bang = '\0';
+        }
+        char piece[256] = "?";
+        for (size_t i = 0; i < n; ++i)
+            if (strcmp(slots[i].name, field) == 0) {
+                render_slot(piece, sizeof(piece), &slots[i], conversion, spec);
+                break;
+            }
+        for (const char *p = piece; *p != '\0' && k + 1 < size; ++p) text[k++] = *p;
+        c = end + 1;
     }
-    return 0;
+    text[k] = '\0';
 }
 
-static void release(Slave *slave)
+int slave_bad_inputs(Slave *slave, char *text, size_t size)
 {
-    free(slave->reals);
-    free(slave->integers);
-    free(slave->types);
-    free(slave->causalities);
-    free(slave->names);
-    free(slave->name_buffer);
-    free(slave->name);
-    free(slave->resources);
-    free(slave);
-}
-
-static PyObject *import_bridge(Slave *slave)
-{
-    char path[4096], module[512] = "";
-    snprintf(path, sizeof(path), "%s/%s", slave->resources, BRIDGE_FILE);
-    FILE *stream = fopen(path, "r");
-    if (stream == NULL || fgets(module, sizeof(module), stream) == NULL) {
-        if (stream != NULL) fclose(stream);
-        slave_log(slave, STATUS_ERROR, "uvwaves: the FMU has no readable %s in '%s'; rebuild it",
-                  BRIDGE_FILE, slave->resources);
-        return NULL;
+    int found = 0;
+    size_t k = 0;
+    text[0] = '\0';
+    for (int vr = 0; vr < slave->n; ++vr) {
+        if (slave->causalities[vr] != 'i' || slave->types[vr] != 'R' || isfinite(slave->reals[vr]))
+            continue;
+        char value[32];
+        slave_format_float(value, sizeof(value), slave->reals[vr]);
+        int written =
+            snprintf(text + k, size - k, "%s'%s' = %s", found ? ", " : "", slave->names[vr], value);
+        if (written > 0 && k + (size_t)written < size) k += (size_t)written;
+        ++found;
     }
-    fclose(stream);
-    module[strcspn(module, "\r\n")] = '\0';
-    /* The FMU's modules carry a build tag in their names, so putting its
-       resources on sys.path (once) cannot shadow the host's modules. */
-    PyObject *sys_path = python.SysGetObject("path");
-    PyObject *entry = python.UnicodeFromString(slave->resources);
-    if (sys_path != NULL && entry != NULL && python.SequenceContains(sys_path, entry) == 0)
-        python.ListInsert(sys_path, 0, entry);
-    if (entry != NULL) python.DecRef(entry);
-    PyObject *bridge = python.ImportModule(module);
-    if (bridge == NULL) {
-        char text[MESSAGE];
-        python_error_text(text, sizeof(text));
-        slave_log(slave, STATUS_ERROR,
-                  "uvwaves: cannot import the FMU's Python code (%s); the "
-                  "interpreter needs numpy: install it there or set UVWAVES_PYTHON to a Python 3 "
-                  "interpreter that has it",
-                  text);
-    }
-    return bridge;
+    return found;
 }
 
 Slave *slave_new(int fmi, const char *name, const char *resources, const char *token, int visible,
@@ -291,39 +198,14 @@ Slave *slave_new(int fmi, const char *name, const char *resources, const char *t
     slave->logger = logger;
     slave->host = host;
     slave->logging_on = logging_on;
-    enter_state(slave, STATE_INSTANTIATED, NULL);
-    char error[MESSAGE];
-    if (slave->name == NULL || slave->resources == NULL) {
-        release(slave);
-        return NULL;
-    }
-    int started = python_start(resources, error, sizeof(error));
-    if (started < 0) {
-        slave_log(slave, STATUS_ERROR, "uvwaves: cannot start Python: %s", error);
-        release(slave);
-        return NULL;
-    }
-    if (started > 0) slave_log(slave, STATUS_WARNING, "uvwaves: Python: %s", error);
-    PyGILState_STATE gil = python.GILStateEnsure();
-    PyObject *bridge = import_bridge(slave);
-    if (bridge != NULL) {
-        slave->python = call_on(slave, bridge, "instantiate", "(sssiKK)", resources, slave->name,
-                                token != NULL ? token : "", visible,
-                                (unsigned long long)(uintptr_t)log_from_python,
-                                (unsigned long long)(uintptr_t)slave);
-        python.DecRef(bridge);
-    }
-    int ok = slave->python != NULL && read_layout(slave) == 0 &&
-             call_status(slave, "bind", "(KK)", (unsigned long long)(uintptr_t)slave->reals,
-                         (unsigned long long)(uintptr_t)slave->integers) <= STATUS_WARNING;
-    if (!ok && slave->python != NULL) {
-        if (python.ErrOccurred() != NULL) python.ErrClear();
-        slave_log(slave, STATUS_ERROR, "uvwaves: the FMU's Python slave could not be set up");
-        python.DecRef(slave->python);
-    }
-    python.GILStateRelease(gil);
-    if (!ok) {
-        release(slave);
+    slave_enter_state(slave, STATE_INSTANTIATED, NULL);
+    char why[SLAVE_MESSAGE] = "";
+    int opened = slave->name != NULL && slave->resources != NULL
+                     ? compiled_open(slave, token, why, sizeof(why))
+                     : -1;
+    if (opened == 0) opened = python_open(slave, token, visible, why);
+    if (opened != 1) {
+        slave_free(slave);
         return NULL;
     }
     slave->dirty = 1;
@@ -333,111 +215,74 @@ Slave *slave_new(int fmi, const char *name, const char *resources, const char *t
 void slave_free(Slave *slave)
 {
     if (slave == NULL) return;
-    PyGILState_STATE gil = python.GILStateEnsure();
-    PyObject *result = call_object(slave, "free", NULL);
-    if (result != NULL) python.DecRef(result);
-    python.DecRef(slave->python);
-    python.GILStateRelease(gil);
-    release(slave);
-}
-
-#define WITH_GIL(expression)                                                                       \
-    do {                                                                                           \
-        PyGILState_STATE gil_ = python.GILStateEnsure();                                           \
-        status = (expression);                                                                     \
-        python.GILStateRelease(gil_);                                                              \
-    } while (0)
-
-static double read_time(Slave *slave)
-{
-    PyObject *value = python.GetAttrString(slave->python, "time");
-    double time = value != NULL ? python.FloatAsDouble(value) : NAN;
-    if (value != NULL) python.DecRef(value);
-    if (python.ErrOccurred() != NULL) python.ErrClear();
-    return time;
+    if (slave->backend != NULL) slave->backend->free(slave);
+    free(slave->reals);
+    free(slave->integers);
+    free(slave->types);
+    free(slave->causalities);
+    free(slave->names);
+    free(slave->name_buffer);
+    free(slave->name);
+    free(slave->resources);
+    free(slave);
 }
 
 int slave_setup_experiment(Slave *slave, double start, int stop_defined, double stop)
 {
-    int status;
-    WITH_GIL(call_status(slave, "setup_experiment", "(did)", start, stop_defined, stop));
     slave->time = start;
-    return status;
+    return slave->backend->setup_experiment(slave, start, stop_defined, stop);
 }
 
 int slave_enter_initialization(Slave *slave)
 {
-    int status;
-    WITH_GIL(call_status(slave, "enter_initialization", NULL));
-    enter_state(slave, STATE_INITIALIZATION, NULL);
+    int status = slave->backend->enter_initialization(slave);
+    slave_enter_state(slave, STATE_INITIALIZATION, NULL);
     slave->dirty = 1;
     return status;
 }
 
 int slave_exit_initialization(Slave *slave)
 {
-    int status;
-    PyGILState_STATE gil = python.GILStateEnsure();
-    status = call_status(slave, "exit_initialization", NULL);
-    read_fast_outputs(slave);
-    read_fast_step(slave);
-    if (status >= STATUS_ERROR) {
-        size_t size = 0;
-        char *failure = bytes_attribute(slave, "failure", &size); /* the Python slave's reason */
-        if (python.ErrOccurred() != NULL) python.ErrClear();
-        enter_state(
-            slave, STATE_ERROR,
-            failure != NULL && size > 0
-                ? failure
-                : "its initialization failed: see the Error message of exitInitializationMode");
-        free(failure);
-    } else {
-        enter_state(slave, STATE_STEP_COMPLETE, NULL);
-    }
-    python.GILStateRelease(gil);
+    int status = slave->backend->exit_initialization(slave);
+    if (status < STATUS_ERROR) slave_enter_state(slave, STATE_STEP_COMPLETE, NULL);
     slave->dirty = 0;
     return status;
 }
 
-/* ``value`` as Python's repr() writes a float (the shortest text that reads back). */
-static void format_float(char *text, size_t size, double value)
+int slave_kernel_step(Slave *slave, double time, double step)
 {
-    if (isnan(value)) {
-        snprintf(text, size, "nan");
-        return;
-    }
-    if (isinf(value)) {
-        snprintf(text, size, value > 0 ? "inf" : "-inf");
-        return;
-    }
-    for (int precision = 1; precision <= 17; ++precision) {
-        snprintf(text, size, "%.*g", precision, value);
-        if (strtod(text, NULL) == value) break;
-    }
-    if (strpbrk(text, ".e") == NULL && strlen(text) + 2 < size) strcat(text, ".0");
+    StepDescriptor *fast = &slave->fast_step;
+    slave->outcome = -1;
+    if (!(step > 0.0) || !isfinite(step)) return -1;
+    double clock = *fast->clock;
+    double start = fabs(time - clock) <= 1e-9 * fmax(1.0, fabs(time)) ? clock : time;
+    double parts = ceil(step / fast->max_step - 1e-9);
+    if (!(parts <= fast->max_substeps)) return -1;
+    int64_t substeps = parts < 1.0 ? 1 : (int64_t)parts;
+    double end = start + step;
+    slave->outcome = fast->function(start, end, step / (double)substeps, substeps, fast->state,
+                                    slave->reals, slave->n, fast->references, fast->scratch,
+                                    fast->model, fast->waves, fast->n_waves, fast->coefficients,
+                                    fast->flow, fast->phases, fast->next_phases, fast->work);
+    if (slave->outcome != UVWAVES_STEP_OK) return -1;
+    *fast->clock = end;
+    return STATUS_OK;
 }
 
 /* The step of a slave whose step only checks its inputs (a controller law). */
 static int stateless_step(Slave *slave, double time, double step)
 {
-    char when[32], value[32];
-    format_float(when, sizeof(when), time);
-    for (int vr = 0; vr < slave->n; ++vr) {
-        if (slave->causalities[vr] == 'i' && slave->types[vr] == 'R' &&
-            !isfinite(slave->reals[vr])) {
-            format_float(value, sizeof(value), slave->reals[vr]);
-            slave_log(slave, STATUS_DISCARD,
-                      "doStep at t = %s s refused: input '%s' = %s is "
-                      "not finite",
-                      when, slave->names[vr], value);
-            enter_state(slave, STATE_STEP_FAILED, "a step was refused: its input was not finite");
-            return STATUS_DISCARD;
-        }
+    char listing[SLAVE_MESSAGE], text[SLAVE_MESSAGE];
+    Slot slots[] = {{"t", time, NULL, 0}, {"step", step, NULL, 0}, {"listing", 0, listing, 0}};
+    if (slave_bad_inputs(slave, listing, sizeof(listing))) {
+        slave_render(text, sizeof(text), UVWAVES_STEP_MESSAGES[UVWAVES_STEP_BAD_INPUT], slots, 3);
+        slave_log(slave, STATUS_DISCARD, "%s", text);
+        slave_enter_state(slave, STATE_STEP_FAILED, "a step was refused: its input was not finite");
+        return STATUS_DISCARD;
     }
     if (!(step > 0.0) || !isfinite(step)) {
-        format_float(value, sizeof(value), step);
-        slave_log(slave, STATUS_DISCARD, "doStep at t = %s s refused: step size %s must be > 0",
-                  when, value);
+        slave_render(text, sizeof(text), UVWAVES_STEP_SIZE_MESSAGE, slots, 3);
+        slave_log(slave, STATUS_DISCARD, "%s", text);
         return STATUS_DISCARD;
     }
     slave->time = time + step;
@@ -446,43 +291,32 @@ static int stateless_step(Slave *slave, double time, double step)
 
 int slave_do_step(Slave *slave, double time, double step)
 {
-    int status;
     if (slave->stateless) return stateless_step(slave, time, step);
-    if (slave->fast_step.function != NULL && fast_step(slave, time, step) == STATUS_OK) {
+    if (slave->fast_step.function != NULL && slave_kernel_step(slave, time, step) == STATUS_OK) {
         slave->time = time + step;
         return STATUS_OK;
     }
-    PyGILState_STATE gil = python.GILStateEnsure();
-    status = call_status(slave, "do_step", "(dd)", time, step);
-    if (status == STATUS_DISCARD && int_attribute(slave, "terminated") == 1)
-        enter_state(slave, STATE_STEP_FAILED,
-                    "a step was refused and the instance cannot go "
-                    "on: see that step's Discard message");
-    else if (status >= STATUS_ERROR)
-        enter_state(slave, STATE_ERROR, "a step failed: see its Error message");
-    python.GILStateRelease(gil);
+    int status = slave->backend->do_step(slave, time, step);
     if (status <= STATUS_WARNING) slave->time = time + step;
     return status;
 }
 
 int slave_terminate(Slave *slave)
 {
-    int status;
-    WITH_GIL(call_status(slave, "terminate", NULL));
-    enter_state(slave, STATE_TERMINATED, NULL);
+    int status = slave->backend->terminate(slave);
+    slave_enter_state(slave, STATE_TERMINATED, NULL);
     return status;
 }
 
 int slave_reset(Slave *slave)
 {
-    int status;
-    WITH_GIL(call_status(slave, "reset", NULL));
     memset(&slave->fast, 0, sizeof(slave->fast));
     memset(&slave->fast_step, 0, sizeof(slave->fast_step));
+    int status = slave->backend->reset(slave);
     if (status >= STATUS_ERROR)
-        enter_state(slave, STATE_ERROR, "a reset failed: see its Error message");
+        slave_enter_state(slave, STATE_ERROR, "a reset failed: see its Error message");
     else
-        enter_state(slave, STATE_INSTANTIATED, NULL);
+        slave_enter_state(slave, STATE_INSTANTIATED, NULL);
     slave->dirty = 1;
     slave->time = 0.0;
     return status;
@@ -531,12 +365,12 @@ int slave_get(Slave *slave, char kind, const unsigned int *references, size_t n,
         if (slave->causalities[references[i]] == 'o') {
             LawDescriptor *fast = &slave->fast;
             if (slave->state == STATE_STEP_COMPLETE && fast->function != NULL) {
-                /* a compiled law: no Python, no GIL (non-finite inputs leave
-                   the last outputs, as the Python path does) */
+                /* a compiled law (non-finite inputs leave the last outputs,
+                   as the Python path does) */
                 fast->function(fast->law, fast->gains, fast->n_gains, slave->reals, slave->n,
                                fast->references, fast->n_inputs);
             } else {
-                WITH_GIL(call_status(slave, "refresh_outputs", NULL));
+                status = slave->backend->refresh_outputs(slave);
                 if (status > STATUS_WARNING) return status;
             }
             slave->dirty = 0;
@@ -596,99 +430,47 @@ int slave_get_state(Slave *slave, void **state)
 {
     if (require(slave, state, "getFMUState: the pointer to the state") != STATUS_OK)
         return STATUS_ERROR;
-    PyGILState_STATE gil = python.GILStateEnsure();
-    PyObject *result = call_object(slave, "get_state", "(d)", slave->time);
-    python.GILStateRelease(gil);
-    if (result == NULL) return STATUS_ERROR;
+    void *taken = NULL;
+    int status = slave->backend->get_state(slave, &taken);
+    if (status > STATUS_WARNING) return status;
     if (*state != NULL) slave_free_state(slave, state);
-    *state = result;
-    return STATUS_OK;
+    *state = taken;
+    return status;
 }
 
 int slave_set_state(Slave *slave, void *state)
 {
-    int status;
-    if (state == NULL) {
-        slave_log(slave, STATUS_ERROR, "uvwaves: setFMUState: the state is NULL");
-        return STATUS_ERROR;
-    }
-    PyGILState_STATE gil = python.GILStateEnsure();
-    status = call_status(slave, "set_state", "(O)", (PyObject *)state);
-    if (status <= STATUS_WARNING) {
-        slave->time = read_time(slave);
-        read_fast_outputs(slave);
-        read_fast_step(slave);
-        /* a state of an initialized instance takes it back to stepping */
-        if (int_attribute(slave, "failed") == 1)
-            enter_state(slave, STATE_ERROR, "the FMU state set is that of a failed instance");
-        else if (int_attribute(slave, "initialized") == 1)
-            enter_state(slave, STATE_STEP_COMPLETE, NULL);
-    } else {
-        enter_state(slave, STATE_ERROR, "setting an FMU state failed: see its Error message");
-    }
-    python.GILStateRelease(gil);
-    if (slave->state == STATE_INITIALIZATION || slave->state == STATE_INSTANTIATED)
-        slave->dirty = 1;
+    if (require(slave, state, "setFMUState: the state") != STATUS_OK) return STATUS_ERROR;
+    int status = slave->backend->set_state(slave, state);
+    if (status > STATUS_WARNING)
+        slave_enter_state(slave, STATE_ERROR, "setting an FMU state failed: see its Error message");
+    slave->dirty = 1; /* the outputs follow the restored values where they must */
     return status;
 }
 
 int slave_free_state(Slave *slave, void **state)
 {
-    (void)slave;
     if (state != NULL && *state != NULL) {
-        PyGILState_STATE gil = python.GILStateEnsure();
-        python.DecRef((PyObject *)*state);
-        python.GILStateRelease(gil);
+        slave->backend->free_state(slave, *state);
         *state = NULL;
     }
     return STATUS_OK;
 }
 
-/* The serialized state (a new bytes object), or NULL. */
-static PyObject *serialized(Slave *slave, void *state)
-{
-    if (state == NULL) {
-        slave_log(slave, STATUS_ERROR, "uvwaves: serialize: the state is NULL");
-        return NULL;
-    }
-    return call_object(slave, "serialize", "(O)", (PyObject *)state);
-}
-
 int slave_serialized_size(Slave *slave, void *state, size_t *size)
 {
-    if (require(slave, size, "serializedFMUStateSize: the pointer to the size") != STATUS_OK)
+    if (require(slave, size, "serializedFMUStateSize: the pointer to the size") != STATUS_OK ||
+        require(slave, state, "serialize: the state") != STATUS_OK)
         return STATUS_ERROR;
-    PyGILState_STATE gil = python.GILStateEnsure();
-    PyObject *bytes = serialized(slave, state);
-    if (bytes != NULL) {
-        *size = (size_t)python.BytesSize(bytes);
-        python.DecRef(bytes);
-    }
-    python.GILStateRelease(gil);
-    return bytes != NULL ? STATUS_OK : STATUS_ERROR;
+    return slave->backend->serialized_size(slave, state, size);
 }
 
 int slave_serialize(Slave *slave, void *state, char *buffer, size_t size)
 {
-    int status = STATUS_ERROR;
-    if (require(slave, buffer, "serializeFMUState: the buffer") != STATUS_OK) return status;
-    PyGILState_STATE gil = python.GILStateEnsure();
-    PyObject *bytes = serialized(slave, state);
-    if (bytes != NULL) {
-        size_t n = (size_t)python.BytesSize(bytes);
-        if (n <= size) {
-            memcpy(buffer, python.BytesAsString(bytes), n);
-            status = STATUS_OK;
-        } else {
-            slave_log(slave, STATUS_ERROR,
-                      "uvwaves: serialize: buffer of %zu bytes for a state "
-                      "of %zu bytes",
-                      size, n);
-        }
-        python.DecRef(bytes);
-    }
-    python.GILStateRelease(gil);
-    return status;
+    if (require(slave, buffer, "serializeFMUState: the buffer") != STATUS_OK ||
+        require(slave, state, "serialize: the state") != STATUS_OK)
+        return STATUS_ERROR;
+    return slave->backend->serialize(slave, state, buffer, size);
 }
 
 int slave_deserialize(Slave *slave, const char *buffer, size_t size, void **state)
@@ -696,12 +478,5 @@ int slave_deserialize(Slave *slave, const char *buffer, size_t size, void **stat
     if (require(slave, buffer, "deserializeFMUState: the buffer") != STATUS_OK ||
         require(slave, state, "deserializeFMUState: the pointer to the state") != STATUS_OK)
         return STATUS_ERROR;
-    PyGILState_STATE gil = python.GILStateEnsure();
-    PyObject *bytes = python.BytesFromStringAndSize(buffer, (Py_ssize_t)size);
-    PyObject *result = bytes != NULL ? call_object(slave, "deserialize", "(O)", bytes) : NULL;
-    if (bytes != NULL) python.DecRef(bytes);
-    python.GILStateRelease(gil);
-    if (result == NULL) return STATUS_ERROR;
-    *state = result;
-    return STATUS_OK;
+    return slave->backend->deserialize(slave, buffer, size, state);
 }

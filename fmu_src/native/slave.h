@@ -1,12 +1,18 @@
-/* One FMU instance over its Python slave, whatever the FMI version.
+/* One FMU instance, whatever the FMI version, over one of two backends.
  *
  * The values of all variables live in two buffers this layer owns (Real and
- * Integer, indexed by value reference); the Python slave reads its inputs and
- * parameters from them and publishes its outputs into them. Getting and
- * setting values therefore never enters Python, except where the outputs
- * must follow what was just set: in initialization mode, and for a
- * direct-feedthrough slave (a controller) after an input changed. Only
- * initialization, doStep, reset and the FMU state call into Python.
+ * Integer, indexed by value reference); getting and setting values never
+ * leaves C, except where the outputs must follow what was just set: in
+ * initialization mode, and for a direct-feedthrough slave (a controller)
+ * after an input changed.
+ *
+ * The backend does what needs the model: initialization, a step, reset and
+ * the FMU state. The compiled backend (compiled.c) runs the FMU's kernel
+ * library alone, with no Python in the process; the Python backend
+ * (python_slave.c) runs the FMU's Python slave, for an FMU the kernel does
+ * not cover (a vehicle file's plant, a law with no compiled form) or where
+ * the kernel has no level for this CPU. slave_new takes the compiled one
+ * where it can.
  *
  * Statuses are FMI's: 0 OK, 1 Warning, 2 Discard, 3 Error, 4 Fatal.
  */
@@ -17,15 +23,36 @@
 #include <stdint.h>
 
 #include "kernel_abi.h" /* written by orchestrator/build.py from uvwaves/kernel/abi.py */
-#include "python_api.h"
 #include "states.h" /* the instance's place in FMI's state machine, checked by slave_allowed() */
 
 enum { STATUS_OK = 0, STATUS_WARNING = 1, STATUS_DISCARD = 2, STATUS_ERROR = 3, STATUS_FATAL = 4 };
+
+#define SLAVE_MESSAGE 2048
 
 typedef struct Slave Slave;
 
 /* The FMI adapter's logger: the message is already safe as a printf format. */
 typedef void (*SlaveLogger)(Slave *slave, int status, const char *category, const char *message);
+
+/* What a backend does; every function returns an FMI status (the state
+ * functions' ``state`` is the backend's own object). */
+typedef struct {
+    const char *name;
+    int (*setup_experiment)(Slave *slave, double start, int stop_defined, double stop);
+    int (*enter_initialization)(Slave *slave);
+    int (*exit_initialization)(Slave *slave);
+    int (*refresh_outputs)(Slave *slave); /* the outputs after values were set */
+    int (*do_step)(Slave *slave, double time, double step);
+    int (*terminate)(Slave *slave);
+    int (*reset)(Slave *slave);
+    void (*free)(Slave *slave);
+    int (*get_state)(Slave *slave, void **state);
+    int (*set_state)(Slave *slave, void *state);
+    void (*free_state)(Slave *slave, void *state);
+    int (*serialized_size)(Slave *slave, void *state, size_t *size);
+    int (*serialize)(Slave *slave, void *state, char *buffer, size_t size);
+    int (*deserialize)(Slave *slave, const char *buffer, size_t size, void **state);
+} Backend;
 
 struct Slave {
     char *name;
@@ -33,8 +60,9 @@ struct Slave {
     void *host; /* the adapter's data (callbacks, environment) */
     SlaveLogger logger;
     int logging_on;
-    PyObject *python; /* the bridge's NativeSlave */
-    int n;            /* number of value references */
+    const Backend *backend;
+    void *model; /* the backend's data */
+    int n;       /* number of value references */
     double *reals;
     int32_t *integers;
     char *types;       /* per value reference: 'R' Real, 'I' Integer, 'T' time */
@@ -42,10 +70,11 @@ struct Slave {
     char **names;
     char *name_buffer;
     int feedthrough;
-    int stateless;            /* a step only checks the inputs: done here, not in Python */
+    int stateless;            /* a step only checks the inputs: done here, not in the backend */
     int dirty;                /* values set since the outputs were last brought up to date */
-    LawDescriptor fast;       /* a controller's compiled law (function NULL: Python's) */
-    StepDescriptor fast_step; /* the plant's compiled step (function NULL: Python's) */
+    LawDescriptor fast;       /* a controller's compiled law (function NULL: the backend's) */
+    StepDescriptor fast_step; /* the plant's compiled step (function NULL: the backend's) */
+    int64_t outcome;          /* the last compiled step's STEP_ outcome */
     int fmi;                  /* the FMI version, 2 or 3 */
     int state;                /* one STATE_* */
     char cause[512];          /* why the instance is in STATE_STEP_FAILED or STATE_ERROR */
@@ -83,12 +112,48 @@ int slave_get(Slave *slave, char kind, const unsigned int *references, size_t n,
 int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
               const void *values);
 
-/* The FMU state is a Python object held by the layer. */
+/* The FMU state is the backend's object, held by the layer. */
 int slave_get_state(Slave *slave, void **state);
 int slave_set_state(Slave *slave, void *state);
 int slave_free_state(Slave *slave, void **state);
 int slave_serialized_size(Slave *slave, void *state, size_t *size);
 int slave_serialize(Slave *slave, void *state, char *buffer, size_t size);
 int slave_deserialize(Slave *slave, const char *buffer, size_t size, void **state);
+
+/* ---- for the backends ---- */
+
+/* The backends' constructors: 1 when it runs the slave (slave->backend and
+ * the value buffers set), 0 when it cannot here (``why``: one line), -1 when
+ * the instance must not be made (logged). */
+int compiled_open(Slave *slave, const char *token, char *why, size_t size);
+int python_open(Slave *slave, const char *token, int visible, const char *why_not_compiled);
+
+void slave_enter_state(Slave *slave, int state, const char *cause);
+
+/* The value buffers and layout for ``n`` value references (zeroed); -1 when
+ * out of memory. */
+int slave_allocate(Slave *slave, int n);
+
+/* A step by the compiled plant step alone; STATUS_OK, or -1 when it was
+ * refused (slave->outcome says why: a STEP_ outcome, or -1 for a step the
+ * descriptor's max_substeps or a non-positive size refuses). */
+int slave_kernel_step(Slave *slave, double time, double step);
+
+/* ``value`` as Python's repr() writes a float (the shortest text that reads back). */
+void slave_format_float(char *text, size_t size, double value);
+
+/* The non-finite inputs as Python lists them ("'thrust' = nan, ..."); 0 when none. */
+int slave_bad_inputs(Slave *slave, char *text, size_t size);
+
+/* A named number or text a message template (abi's) refers to. */
+typedef struct {
+    const char *name;
+    double value;
+    const char *text; /* a text instead of a number, or NULL */
+    int whole;        /* the number is an integer (written without a point) */
+} Slot;
+
+/* ``template`` (abi's: {name!r}, {name:spec}, {name}) filled from ``slots``. */
+void slave_render(char *text, size_t size, const char *template, const Slot *slots, size_t n);
 
 #endif

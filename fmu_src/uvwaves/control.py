@@ -12,7 +12,7 @@ from typing import Callable, ClassVar, NamedTuple
 
 from .attitude import euler_rates
 from .jit import jitable
-from .validation import require_finite, require_nonnegative, require_positive
+from .validation import FINITE, NONNEGATIVE, POSITIVE
 
 __all__ = ["wrap_angle", "depth_guidance", "saturate", "stern_plane_wrench",
            "vertical_flow", "pd_law", "feedforward_law", "lqr_law", "ControlLaw", "parameter",
@@ -97,10 +97,12 @@ def stern_plane_wrench(thrust, pitch_moment, yaw_moment, r_sp, moment_limit,
     return force, (0.0, tau_theta, tau_psi)
 
 
-def parameter(default, unit, description):
+def parameter(default, unit, description, allowed=FINITE):
     """A parameter of a control law: a dataclass field carrying its unit (FMI
-    unit name) and description, from which its FMU variable is made."""
-    return dataclasses.field(default=default, metadata={"unit": unit, "description": description})
+    unit name), description and the values it may take
+    (``uvwaves.validation.Allowed``), from which its FMU variable is made."""
+    return dataclasses.field(default=default, metadata={"unit": unit, "description": description,
+                                                        "allowed": allowed})
 
 
 class ControlLaw:
@@ -115,6 +117,10 @@ class ControlLaw:
     """
 
     inputs: ClassVar[tuple] = ()
+
+    def __post_init__(self):
+        for field in dataclasses.fields(self):
+            field.metadata["allowed"].check(field.name, getattr(self, field.name))
 
     @property
     def gains(self):
@@ -180,24 +186,17 @@ class DepthHeadingPD(ControlLaw):
 
     depth_setpoint: float = parameter(10.0, "m", "Desired depth z_d")
     heading_setpoint: float = parameter(math.radians(10.0), "rad", "Desired heading psi_d")
-    kp_pitch: float = parameter(800.0, "N.m/rad", "Pitch proportional gain")
-    kd_pitch: float = parameter(500.0, "N.m.s/rad", "Pitch derivative gain")
-    kp_yaw: float = parameter(800.0, "N.m/rad", "Yaw proportional gain")
-    kd_yaw: float = parameter(500.0, "N.m.s/rad", "Yaw derivative gain")
-    look_ahead: float = parameter(3.0, "1", "Look-ahead factor k_x (distance k_x L)")
-    vehicle_length: float = parameter(2.0, "m", "Vehicle length L")
+    kp_pitch: float = parameter(800.0, "N.m/rad", "Pitch proportional gain", NONNEGATIVE)
+    kd_pitch: float = parameter(500.0, "N.m.s/rad", "Pitch derivative gain", NONNEGATIVE)
+    kp_yaw: float = parameter(800.0, "N.m/rad", "Yaw proportional gain", NONNEGATIVE)
+    kd_yaw: float = parameter(500.0, "N.m.s/rad", "Yaw derivative gain", NONNEGATIVE)
+    look_ahead: float = parameter(3.0, "1", "Look-ahead factor k_x (distance k_x L)", POSITIVE)
+    vehicle_length: float = parameter(2.0, "m", "Vehicle length L", POSITIVE)
     thrust_command: float = parameter(50.0, "N", "Constant thrust f_u")
-    moment_limit: float = parameter(69.6, "N.m", "Saturation of the commanded moments")
+    moment_limit: float = parameter(69.6, "N.m", "Saturation of the commanded moments",
+                                    NONNEGATIVE)
 
     inputs: ClassVar[tuple] = ("z", "phi", "theta", "psi", "q", "r")
-
-    def __post_init__(self):
-        for name in ("depth_setpoint", "heading_setpoint", "thrust_command"):
-            require_finite(name, getattr(self, name))
-        for name in ("kp_pitch", "kd_pitch", "kp_yaw", "kd_yaw", "moment_limit"):
-            require_nonnegative(name, getattr(self, name))
-        require_positive("look_ahead", self.look_ahead)
-        require_positive("vehicle_length", self.vehicle_length)
 
 
 @jitable
@@ -252,24 +251,18 @@ class DepthHeadingFeedforward(DepthHeadingPD):
     """
 
     cruise_speed: float = parameter(2.34, "m/s", "Speed through the water U used by the "
-                                    "feedforward")
+                                    "feedforward", POSITIVE)
     feedforward_lead: float = parameter(0.35, "s", "Lead T of the feedforward pitch: "
-                                        "atan((W + T dW/dt) / U)")
+                                        "atan((W + T dW/dt) / U)", NONNEGATIVE)
 
     inputs: ClassVar[tuple] = DepthHeadingPD.inputs + (
         "flow_u", "flow_v", "flow_w", "flow_du", "flow_dv", "flow_dw")
-
-    def __post_init__(self):
-        super().__post_init__()
-        require_positive("cruise_speed", self.cruise_speed)
-        require_nonnegative("feedforward_lead", self.feedforward_lead)
 
 
 #: The states the LQR law feeds back, in its gain matrix's column order.
 LQR_STATES = ("z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
 #: The LQR law's gain parameters: row "pitch" (tau_theta) and row "yaw" (tau_psi).
 LQR_GAIN_NAMES = tuple(f"k_{axis}_{state}" for axis in ("pitch", "yaw") for state in LQR_STATES)
-_LQR_TRIM = ("trim_theta", "trim_u", "trim_w", "trim_pitch_moment")
 #: Units of an LQR gain by the state it multiplies (the output is a moment).
 _GAIN_UNITS = {"z": "N.m/m", "phi": "N.m/rad", "theta": "N.m/rad", "psi": "N.m/rad",
                "u": "N.m.s/m", "v": "N.m.s/m", "w": "N.m.s/m",
@@ -304,22 +297,16 @@ class _LQRSettings(ControlLaw):
     depth_setpoint: float = parameter(10.0, "m", "Desired depth z_d")
     heading_setpoint: float = parameter(math.radians(10.0), "rad", "Desired heading psi_d")
     thrust_command: float = parameter(50.0, "N", "Constant thrust f_u (the trim's)")
-    moment_limit: float = parameter(69.6, "N.m", "Saturation of the commanded moments")
+    moment_limit: float = parameter(69.6, "N.m", "Saturation of the commanded moments",
+                                    NONNEGATIVE)
     trim_theta: float = parameter(0.0, "rad", "Trim pitch angle")
     trim_u: float = parameter(2.340300, "m/s", "Trim surge velocity")
     trim_w: float = parameter(0.0, "m/s", "Trim heave velocity")
     trim_pitch_moment: float = parameter(0.0, "N.m", "Trim stern-plane pitch moment")
     depth_error_limit: float = parameter(0.2, "m", "Largest depth error the law acts on (a far "
-                                         "set-point is approached gently)")
+                                         "set-point is approached gently)", POSITIVE)
 
     inputs: ClassVar[tuple] = LQR_STATES
-
-    def __post_init__(self):
-        for name in ("depth_setpoint", "heading_setpoint", "thrust_command") + _LQR_TRIM + \
-                LQR_GAIN_NAMES:
-            require_finite(name, getattr(self, name))
-        require_nonnegative("moment_limit", self.moment_limit)
-        require_positive("depth_error_limit", self.depth_error_limit)
 
     @property
     def gain_matrix(self):

@@ -26,6 +26,7 @@ from .attitude import (euler_from_rotation, quaternion_derivative, quaternion_fr
                        rotation_matrix)
 from .control import stern_plane_wrench
 from .ellipsoid import rigid_body_mass
+from .matrices import inverse
 from .validation import require_choice, require_finite, require_positive
 
 __all__ = ["STATE_SIZE", "OUTPUT_NAMES", "STATE_OUTPUT_NAMES", "WAVE_FORCINGS", "VehicleModel",
@@ -145,7 +146,7 @@ class VehicleModel:
         self.mass_matrix = self.rigid_body_mass + self.added_mass
         self.fluid_mass = self.added_mass + mass_bar          # M_f + Mbar
         self.body_mass_excess = self.rigid_body_mass - mass_bar  # M_b - Mbar
-        self.inverse_mass = np.linalg.inv(self.mass_matrix)
+        self.inverse_mass = inverse(self.mass_matrix)
         self.weight_moment_arm = body_mass * self.gravity * self.center_of_mass
 
     @classmethod

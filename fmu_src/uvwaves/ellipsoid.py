@@ -107,7 +107,9 @@ def rotational_added_inertia(displaced_mass, p2, q2, coef_p, coef_q):
     difference = p2 - q2
     if abs(difference) <= 1e-12 * (p2 + q2):
         return 0.0
-    return (displaced_mass / 5.0 * difference**2 * (coef_q - coef_p)
+    # difference * difference, not ** 2: CPython takes libm's pow for that,
+    # numba a product, which differ in the last bit now and then
+    return (displaced_mass / 5.0 * (difference * difference) * (coef_q - coef_p)
             / (2.0 * difference + (p2 + q2) * (coef_p - coef_q)))
 
 

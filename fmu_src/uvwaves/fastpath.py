@@ -302,7 +302,9 @@ class FastPlant:
             return STEP_NOT_FINITE
         if out[19] < 0.0:
             return STEP_BROACHED
-        if self.reference_model.hull_bottom(new) >= self.seaway.water_depth:
+        bottom = self.reference_model.hull_bottom(new)
+        if bottom >= self.seaway.water_depth:
+            self.scratch[STEP_SCRATCH.bottom] = bottom
             return STEP_GROUNDED
         if not (abs(new[0]) <= POSITION_RANGE and abs(new[1]) <= POSITION_RANGE):
             return STEP_OUT_OF_RANGE

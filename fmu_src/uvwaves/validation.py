@@ -6,13 +6,25 @@ scenario file or FMU parameter is diagnosed in one read.
 """
 
 import math
+from typing import NamedTuple
 
 __all__ = ["require_finite", "require_positive", "require_nonnegative", "require_within",
-           "require_integer", "require_less", "require_choice"]
+           "require_integer", "require_less", "require_choice", "Allowed", "FINITE", "POSITIVE",
+           "NONNEGATIVE", "NOT_FINITE", "FAILURE", "within", "whole", "one_of", "failure"]
+
+#: What a real parameter that is NaN or infinite is told.
+NOT_FINITE = "must be a finite real number"
+#: The message of a refused parameter: its name, its value, what is allowed.
+FAILURE = "parameter '{name}' = {value!r} is not allowed: {allowed}"
+
+
+def failure(name, value, allowed):
+    """The message of a parameter ``name`` whose ``value`` is refused."""
+    return FAILURE.format(name=name, value=value, allowed=allowed)
 
 
 def _fail(name, value, allowed):
-    raise ValueError(f"parameter '{name}' = {value!r} is not allowed: {allowed}")
+    raise ValueError(failure(name, value, allowed))
 
 
 def require_finite(name, value):
@@ -22,7 +34,7 @@ def require_finite(name, value):
     except (TypeError, ValueError):
         _fail(name, value, "must be a real number")
     if not math.isfinite(number):
-        _fail(name, value, "must be a finite real number")
+        _fail(name, value, NOT_FINITE)
     return number
 
 
@@ -30,7 +42,7 @@ def require_positive(name, value):
     """Return ``float(value)``; require a finite number > 0."""
     number = require_finite(name, value)
     if number <= 0.0:
-        _fail(name, value, "must be > 0")
+        _fail(name, value, POSITIVE.text)
     return number
 
 
@@ -38,7 +50,7 @@ def require_nonnegative(name, value):
     """Return ``float(value)``; require a finite number >= 0."""
     number = require_finite(name, value)
     if number < 0.0:
-        _fail(name, value, "must be >= 0")
+        _fail(name, value, NONNEGATIVE.text)
     return number
 
 
@@ -46,20 +58,19 @@ def require_within(name, value, low, high, unit):
     """Return ``float(value)``; require ``low <= value <= high`` [``unit``]."""
     number = require_finite(name, value)
     if not low <= number <= high:
-        _fail(name, value, f"must be from {low:g} to {high:g} {unit}")
+        _fail(name, value, within(low, high, unit).text)
     return number
 
 
 def require_integer(name, value, minimum, maximum=None):
     """Return ``int(value)``; require a whole number >= ``minimum`` (and <=
     ``maximum`` when given)."""
-    allowed = (f"must be a whole number >= {minimum}" if maximum is None else
-               f"must be a whole number from {minimum} to {maximum}")
+    allowed = whole(minimum, maximum).text
     try:
-        whole = not isinstance(value, bool) and float(value).is_integer()
+        integral = not isinstance(value, bool) and float(value).is_integer()
     except (TypeError, ValueError, OverflowError):
-        whole = False
-    if not whole:
+        integral = False
+    if not integral:
         _fail(name, value, allowed)
     number = int(value)
     if number < minimum or (maximum is not None and number > maximum):
@@ -76,5 +87,81 @@ def require_less(name_low, low, name_high, high):
 def require_choice(name, value, choices):
     """Require ``value`` to be one of ``choices``."""
     if value not in choices:
-        _fail(name, value, f"must be one of {', '.join(repr(c) for c in choices)}")
+        _fail(name, value, one_of(*choices).text)
     return value
+
+
+class Allowed(NamedTuple):
+    """What a parameter may take, as data: the FMUs check their parameters
+    by these (:meth:`check` in Python, the native library from the same
+    values in C), so both give the same message.
+
+    ``kind`` is "real" (finite, ``low <= value <= high``, strictly above
+    ``low`` when ``above``), "integer" (a whole number from ``low`` to
+    ``high``) or "choice" (one of ``choices``); ``text`` is the message's
+    "what is allowed"; with ``when = (other, values)`` the check applies only
+    while the parameter ``other`` has one of ``values``.
+    """
+
+    kind: str
+    text: str
+    low: float = -math.inf
+    high: float = math.inf
+    above: bool = False
+    choices: tuple = ()
+    when: tuple = None
+
+    def admits(self, value):
+        """Whether ``value`` passes (a real one must also be finite)."""
+        if self.kind == "choice":
+            return value in self.choices
+        if self.kind == "real" and not math.isfinite(value):
+            return False
+        return (value > self.low if self.above else value >= self.low) and value <= self.high
+
+    def message(self, name, value):
+        """Why ``value`` is refused (a non-finite real: :data:`NOT_FINITE`)."""
+        real = self.kind == "real" and not math.isfinite(value)
+        return failure(name, value, NOT_FINITE if real else self.text)
+
+    def applies(self, values):
+        """Whether the check applies, given the parameters' ``values`` (a mapping)."""
+        return self.when is None or values[self.when[0]] in self.when[1]
+
+    def only_when(self, other, *values):
+        """This check, applied only while ``other`` has one of ``values``."""
+        return self._replace(when=(other, tuple(values)))
+
+    def check(self, name, value):
+        """Raise ValueError with :meth:`message` when ``value`` is refused."""
+        if self.kind == "real":
+            require_finite(name, value)   # and a number at all
+        if not self.admits(value):
+            raise ValueError(self.message(name, value))
+
+
+#: Any finite real number.
+FINITE = Allowed("real", NOT_FINITE)
+#: A finite number > 0.
+POSITIVE = Allowed("real", "must be > 0", low=0.0, above=True)
+#: A finite number >= 0.
+NONNEGATIVE = Allowed("real", "must be >= 0", low=0.0)
+
+
+def within(low, high, unit, text=None):
+    """A finite number from ``low`` to ``high`` [``unit``] (``text``: the
+    message's own words)."""
+    return Allowed("real", text or f"must be from {low:g} to {high:g} {unit}", low=low, high=high)
+
+
+def whole(minimum, maximum=None):
+    """A whole number >= ``minimum`` (and <= ``maximum``)."""
+    text = (f"must be a whole number >= {minimum}" if maximum is None else
+            f"must be a whole number from {minimum} to {maximum}")
+    return Allowed("integer", text, low=minimum, high=math.inf if maximum is None else maximum)
+
+
+def one_of(*choices):
+    """One of ``choices`` (whole numbers)."""
+    return Allowed("choice", f"must be one of {', '.join(repr(c) for c in choices)}",
+                   choices=tuple(choices))

@@ -37,6 +37,7 @@ from xml.etree.ElementTree import Element, SubElement
 import numpy as np
 
 from uvwaves.fastpath import FastLaw, ensure_compiled
+from uvwaves.kernel.abi import MODEL_LAW, STEP_BAD_INPUT, STEP_MESSAGES, STEP_SIZE_MESSAGE
 
 from .kernels import choice, precompiled
 
@@ -79,6 +80,9 @@ class Variable(NamedTuple):
     initialization and have none. ``depends_on`` names the inputs an output
     follows within a communication point (direct feedthrough; the
     modelDescription's ``dependencies``): none for a plant's outputs.
+    ``allowed`` are the checks of a parameter (``uvwaves.validation.Allowed``,
+    in order), which the FMU makes at the end of initialization in Python or
+    in the native library alike.
     """
 
     name: str
@@ -88,6 +92,7 @@ class Variable(NamedTuple):
     start: float = None
     kind: str = "Real"
     depends_on: tuple = ()
+    allowed: tuple = ()
 
 
 def output_dependencies(variables, key, initial=False):
@@ -190,6 +195,9 @@ class SlaveCore:
     #: Whether the FMU runs the compiled kernel (the plant, the controllers): it
     #: is chosen at instantiation, and which one runs is logged then.
     USES_KERNEL = False
+    #: What the native library runs with no Python (``abi.MODEL_PLANT``,
+    #: ``abi.MODEL_LAW``; see ``native.model_file``); None: the Python slave.
+    MODEL_KIND = None
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
@@ -206,7 +214,7 @@ class SlaveCore:
         _hold_namespace(cls)
         for attribute in ("description", "author"):   # pythonfmu3 reads the instance's
             setattr(self, attribute, getattr(cls, attribute, None))
-        self.guid = uuid.uuid5(uuid.NAMESPACE_URL, f"uvwaves/{cls.__name__}/{cls.BUILD_TAG}")
+        self.guid = cls.build_guid()
         self.version = cls.BUILD_TAG
         self.initialized = False
         self.in_initialization = False
@@ -229,6 +237,11 @@ class SlaveCore:
         if cls.USES_KERNEL:
             self.kernels = precompiled()   # a UVWAVES_CPU it refuses fails the instantiation
             self.log_event(choice(self.kernels))
+
+    @classmethod
+    def build_guid(cls):
+        """The GUID (instantiation token) of this class's FMU: its name and build tag."""
+        return uuid.uuid5(uuid.NAMESPACE_URL, f"uvwaves/{cls.__name__}/{cls.BUILD_TAG}")
 
     def references(self, names):
         """Value references (indices into ``reals``/``integers``) of ``names``."""
@@ -255,7 +268,7 @@ class SlaveCore:
         invalid parameter is reported at exitInitializationMode instead."""
         if self.in_initialization:
             try:
-                self.initialize_model()
+                self._initialize()
             except Exception:
                 pass
 
@@ -265,7 +278,7 @@ class SlaveCore:
     def exit_initialization_mode(self):
         self.in_initialization = False
         try:
-            self.initialize_model()
+            self._initialize()
         except ValueError as error:
             self.failure = f"initialization failed: {error}"
             self.log_event(self.failure, "error")
@@ -275,6 +288,16 @@ class SlaveCore:
         else:
             self.initialized = True
 
+    def _initialize(self):
+        """The parameters checked (``Variable.allowed``, in VARIABLES order: the
+        first refused raises ValueError), then the model initialized."""
+        values = {name: getattr(self, name) for name in self._parameters}
+        for variable in type(self).VARIABLES:
+            for allowed in variable.allowed:
+                if allowed.applies(values):
+                    allowed.check(variable.name, values[variable.name])
+        self.initialize_model()
+
     def _step(self, current_time, step_size):
         """One step; True on success, False (with a logged reason) for Discard,
         setting :attr:`terminated` when the instance cannot go on."""
@@ -283,8 +306,7 @@ class SlaveCore:
         elif not self.initialized:
             refusal = "doStep refused: the FMU was not initialized"
         elif not (step_size > 0.0 and math.isfinite(step_size)):
-            refusal = Retryable(f"doStep at t = {current_time!r} s refused: step size "
-                                f"{step_size!r} must be > 0")
+            refusal = Retryable(STEP_SIZE_MESSAGE.format(t=current_time, step=step_size))
         else:
             try:
                 refusal = self.advance(current_time, step_size)
@@ -355,6 +377,7 @@ class FeedthroughCore:
     LAW = None
     stateless = True
     USES_KERNEL = True
+    MODEL_KIND = MODEL_LAW
 
     def initialize_model(self):
         self.law = type(self).LAW(**{name: getattr(self, name) for name in self._parameters})
@@ -385,7 +408,7 @@ class FeedthroughCore:
         bad = self.nonfinite_inputs()
         if bad:
             listing = ", ".join(f"'{name}' = {value!r}" for name, value in bad)
-            return f"doStep at t = {time!r} s refused: input {listing} is not finite"
+            return STEP_MESSAGES[STEP_BAD_INPUT].format(t=time, listing=listing)
         return None
 
     def restore_internal_state(self, state):

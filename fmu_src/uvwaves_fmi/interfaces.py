@@ -11,7 +11,11 @@ import math
 
 from uvwaves import VehicleParameters
 from uvwaves.control import LAWS
-from uvwaves.waves import (PIERSON_MOSKOWITZ, pierson_moskowitz_peak_frequency,
+from uvwaves.kernel.abi import MAX_SECTIONS, MIN_MAX_STEP
+from uvwaves.validation import FINITE, NONNEGATIVE, POSITIVE, one_of, whole, within
+from uvwaves.vehicle import HULL_SIZES
+from uvwaves.waves import (CALM, JONSWAP, MAX_WAVES, PIERSON_MOSKOWITZ, POSITION_RANGE, REGULAR,
+                           pierson_moskowitz_peak_frequency,
                            pierson_moskowitz_significant_wave_height)
 
 from . import Variable
@@ -21,6 +25,18 @@ __all__ = ["PLANT_VARIABLES",
            "TUNABLE_VEHICLE_FIELDS"]
 
 _VEHICLE = VehicleParameters()
+# the seaway parameters each wave model reads (the others are not checked)
+_REGULAR = ("wave_model", REGULAR)
+_SPECTRAL = ("wave_model", PIERSON_MOSKOWITZ, JONSWAP)
+_JONSWAP = ("wave_model", JONSWAP)
+_WAVY = ("wave_model", REGULAR, PIERSON_MOSKOWITZ, JONSWAP)
+_HULL_SIZE = within(*HULL_SIZES, "m")
+_IN_RANGE = within(-POSITION_RANGE, POSITION_RANGE, "m",
+                   f"must be within {POSITION_RANGE:g} m of the origin, where the wave phases "
+                   "keep their precision")
+_FINE_ENOUGH = within(MIN_MAX_STEP, math.inf, "s",
+                      f"must be >= {MIN_MAX_STEP!r} s (finer steps change nothing but the time a "
+                      "step takes)")
 
 
 _STATE_OUTPUTS = (
@@ -36,6 +52,19 @@ _STATE_OUTPUTS = (
     ("p", "rad/s", "Roll rate, body axes"),
     ("q", "rad/s", "Pitch rate, body axes"),
     ("r", "rad/s", "Yaw rate, body axes"),
+)
+
+#: The initial attitude and body velocity, parameters of the plant.
+_INITIAL_MOTION = (
+    ("phi0", "rad", "Initial roll angle"),
+    ("theta0", "rad", "Initial pitch angle"),
+    ("psi0", "rad", "Initial yaw angle"),
+    ("u0", "m/s", "Initial surge velocity"),
+    ("v0", "m/s", "Initial sway velocity"),
+    ("w0", "m/s", "Initial heave velocity"),
+    ("p0", "rad/s", "Initial roll rate"),
+    ("q0", "rad/s", "Initial pitch rate"),
+    ("r0", "rad/s", "Initial yaw rate"),
 )
 
 PLANT_VARIABLES = (
@@ -58,70 +87,99 @@ PLANT_VARIABLES = (
     # seaway
     Variable("wave_model", "parameter", "1",
              "Seaway: 0 calm, 1 regular wave, 2 Pierson-Moskowitz, 3 JONSWAP", PIERSON_MOSKOWITZ,
-             "Integer"),
-    Variable("wave_amplitude", "parameter", "m", "Regular wave: amplitude A", 0.7396),
-    Variable("wave_frequency", "parameter", "rad/s", "Regular wave: angular frequency omega", 0.8603),
-    Variable("wave_phase", "parameter", "rad", "Regular wave: phase epsilon", 0.0),
+             "Integer",
+             allowed=(one_of(CALM, REGULAR, PIERSON_MOSKOWITZ, JONSWAP),)),
+    Variable("wave_amplitude", "parameter", "m", "Regular wave: amplitude A", 0.7396,
+             allowed=(NONNEGATIVE.only_when(*_REGULAR),)),
+    Variable("wave_frequency", "parameter", "rad/s", "Regular wave: angular frequency omega", 0.8603,
+             allowed=(POSITIVE.only_when(*_REGULAR),)),
+    Variable("wave_phase", "parameter", "rad", "Regular wave: phase epsilon", 0.0,
+             allowed=(FINITE.only_when(*_REGULAR),)),
     Variable("wave_heading", "parameter", "rad",
              "Propagation direction of the waves (mean direction for a spread sea), from North "
-             "towards East", 0.0),
-    Variable("wind_speed", "parameter", "m/s", "Pierson-Moskowitz: wind speed at 19.5 m", 10.0),
+             "towards East", 0.0,
+             allowed=(FINITE.only_when(*_WAVY),)),
+    Variable("wind_speed", "parameter", "m/s", "Pierson-Moskowitz: wind speed at 19.5 m", 10.0,
+             allowed=(NONNEGATIVE.only_when("wave_model", PIERSON_MOSKOWITZ),)),
     Variable("n_waves", "parameter", "1", "Spectral seaways: number of wave components", 15,
-             "Integer"),
-    Variable("omega_min", "parameter", "rad/s", "Spectral seaways: lowest component frequency", 0.6),
-    Variable("omega_max", "parameter", "rad/s", "Spectral seaways: highest component frequency", 2.0),
+             "Integer",
+             allowed=(whole(1, MAX_WAVES).only_when(*_SPECTRAL),)),
+    Variable("omega_min", "parameter", "rad/s", "Spectral seaways: lowest component frequency", 0.6,
+             allowed=(POSITIVE.only_when(*_SPECTRAL),)),
+    Variable("omega_max", "parameter", "rad/s", "Spectral seaways: highest component frequency", 2.0,
+             allowed=(POSITIVE.only_when(*_SPECTRAL),)),
     Variable("seed", "parameter", "1", "Spectral seaways: seed of the random phases (and headings)",
-             0, "Integer"),
+             0, "Integer",
+             allowed=(whole(0).only_when(*_SPECTRAL),)),
     Variable("significant_wave_height", "parameter", "m", "JONSWAP: significant wave height Hs",
-             pierson_moskowitz_significant_wave_height(10.0)),
+             pierson_moskowitz_significant_wave_height(10.0),
+             allowed=(NONNEGATIVE.only_when(*_JONSWAP),)),
     Variable("peak_period", "parameter", "s", "JONSWAP: peak period Tp",
-             2.0 * math.pi / pierson_moskowitz_peak_frequency(10.0)),
-    Variable("jonswap_gamma", "parameter", "1", "JONSWAP: peak enhancement factor gamma (1 = PM)", 3.3),
+             2.0 * math.pi / pierson_moskowitz_peak_frequency(10.0),
+             allowed=(POSITIVE.only_when(*_JONSWAP),)),
+    Variable("jonswap_gamma", "parameter", "1", "JONSWAP: peak enhancement factor gamma (1 = PM)", 3.3,
+             allowed=(within(1.0, 7.0, "", "must lie in [1, 7]").only_when(*_JONSWAP),)),
     Variable("spreading_exponent", "parameter", "1",
-             "Spectral seaways: cos-2s spreading exponent s (0 = unidirectional)", 0.0),
-    Variable("water_depth", "parameter", "m", "Water depth (0 = deep water)", 0.0),
+             "Spectral seaways: cos-2s spreading exponent s (0 = unidirectional)", 0.0,
+             allowed=(NONNEGATIVE.only_when(*_SPECTRAL),)),
+    Variable("water_depth", "parameter", "m", "Water depth (0 = deep water)", 0.0,
+             allowed=(NONNEGATIVE,)),
     # vehicle (Table I)
-    Variable("mass", "parameter", "kg", "Vehicle mass m", _VEHICLE.mass),
-    Variable("length", "parameter", "m", "Hull length L (ellipsoid semi-axis L/2)", _VEHICLE.length),
-    Variable("beam", "parameter", "m", "Hull beam B (semi-axis B/2)", _VEHICLE.beam),
-    Variable("draft", "parameter", "m", "Hull draft D (semi-axis D/2)", _VEHICLE.draft),
-    Variable("rho", "parameter", "kg/m3", "Water density", _VEHICLE.rho),
-    Variable("g", "parameter", "m/s2", "Gravitational acceleration", _VEHICLE.g),
-    Variable("r_cm", "parameter", "m", "Centre of mass below the centre of buoyancy", _VEHICLE.r_cm),
+    Variable("mass", "parameter", "kg", "Vehicle mass m", _VEHICLE.mass,
+             allowed=(POSITIVE,)),
+    Variable("length", "parameter", "m", "Hull length L (ellipsoid semi-axis L/2)", _VEHICLE.length,
+             allowed=(_HULL_SIZE,)),
+    Variable("beam", "parameter", "m", "Hull beam B (semi-axis B/2)", _VEHICLE.beam,
+             allowed=(_HULL_SIZE,)),
+    Variable("draft", "parameter", "m", "Hull draft D (semi-axis D/2)", _VEHICLE.draft,
+             allowed=(_HULL_SIZE,)),
+    Variable("rho", "parameter", "kg/m3", "Water density", _VEHICLE.rho,
+             allowed=(POSITIVE,)),
+    Variable("g", "parameter", "m/s2", "Gravitational acceleration", _VEHICLE.g,
+             allowed=(POSITIVE,)),
+    Variable("r_cm", "parameter", "m", "Centre of mass below the centre of buoyancy", _VEHICLE.r_cm,
+             allowed=(FINITE,)),
     Variable("r_sp", "parameter", "m", "Stern-plane moment arm behind the centre of buoyancy",
-             _VEHICLE.r_sp),
+             _VEHICLE.r_sp,
+             allowed=(POSITIVE,)),
     Variable("cd0", "parameter", "1", "Parasite drag coefficient C_D0 (on the reference area)",
-             _VEHICLE.cd0),
-    Variable("cd1", "parameter", "1", "Induced drag coefficient C_D1, per rad^2", _VEHICLE.cd1),
-    Variable("cl_alpha", "parameter", "1", "Lift-curve slope C_L_alpha, per rad", _VEHICLE.cl_alpha),
-    Variable("roll_damping", "parameter", "N.m.s", "Linear roll damping", _VEHICLE.roll_damping),
-    Variable("pitch_damping", "parameter", "N.m.s", "Linear pitch damping", _VEHICLE.pitch_damping),
-    Variable("yaw_damping", "parameter", "N.m.s", "Linear yaw damping", _VEHICLE.yaw_damping),
+             _VEHICLE.cd0,
+             allowed=(NONNEGATIVE,)),
+    Variable("cd1", "parameter", "1", "Induced drag coefficient C_D1, per rad^2", _VEHICLE.cd1,
+             allowed=(NONNEGATIVE,)),
+    Variable("cl_alpha", "parameter", "1", "Lift-curve slope C_L_alpha, per rad", _VEHICLE.cl_alpha,
+             allowed=(FINITE,)),
+    Variable("roll_damping", "parameter", "N.m.s", "Linear roll damping", _VEHICLE.roll_damping,
+             allowed=(NONNEGATIVE,)),
+    Variable("pitch_damping", "parameter", "N.m.s", "Linear pitch damping", _VEHICLE.pitch_damping,
+             allowed=(NONNEGATIVE,)),
+    Variable("yaw_damping", "parameter", "N.m.s", "Linear yaw damping", _VEHICLE.yaw_damping,
+             allowed=(NONNEGATIVE,)),
     Variable("fin_moment_limit", "parameter", "N.m", "Saturation of the stern-plane moments",
-             _VEHICLE.fin_moment_limit),
+             _VEHICLE.fin_moment_limit,
+             allowed=(NONNEGATIVE,)),
     # initial state
-    Variable("x0", "parameter", "m", "Initial North position", 0.0),
-    Variable("y0", "parameter", "m", "Initial East position", 0.0),
-    Variable("z0", "parameter", "m", "Initial depth (> 0)", 12.0),
-    Variable("phi0", "parameter", "rad", "Initial roll angle", 0.0),
-    Variable("theta0", "parameter", "rad", "Initial pitch angle", 0.0),
-    Variable("psi0", "parameter", "rad", "Initial yaw angle", 0.0),
-    Variable("u0", "parameter", "m/s", "Initial surge velocity", 0.0),
-    Variable("v0", "parameter", "m/s", "Initial sway velocity", 0.0),
-    Variable("w0", "parameter", "m/s", "Initial heave velocity", 0.0),
-    Variable("p0", "parameter", "rad/s", "Initial roll rate", 0.0),
-    Variable("q0", "parameter", "rad/s", "Initial pitch rate", 0.0),
-    Variable("r0", "parameter", "rad/s", "Initial yaw rate", 0.0),
+    Variable("x0", "parameter", "m", "Initial North position", 0.0,
+             allowed=(_IN_RANGE,)),
+    Variable("y0", "parameter", "m", "Initial East position", 0.0,
+             allowed=(_IN_RANGE,)),
+    Variable("z0", "parameter", "m", "Initial depth (> 0)", 12.0,
+             allowed=(POSITIVE, _IN_RANGE)),
+) + tuple(Variable(name, "parameter", unit, description, 0.0, allowed=(FINITE,))
+        for name, unit, description in _INITIAL_MOTION) + (
     # numerics
     Variable("max_step", "parameter", "s",
              "Largest internal RK4 step; a communication step h is split into ceil(h/max_step) "
-             "equal substeps", 0.01),
+             "equal substeps", 0.01,
+             allowed=(POSITIVE, _FINE_ENOUGH)),
     # wave forcing
     Variable("wave_forcing", "parameter", "1",
              "Wave forcing: 0 the paper's point model (the flow at the CB), 1 the strip model "
-             "(the flow along the hull, for runs near the surface)", 0, "Integer"),
+             "(the flow along the hull, for runs near the surface)", 0, "Integer",
+             allowed=(one_of(0, 1),)),
     Variable("n_sections", "parameter", "1", "Strip model: number of hull sections (1 to 64)",
-             16, "Integer"),
+             16, "Integer",
+             allowed=(whole(1, MAX_SECTIONS),)),
 )
 
 #: The parameters of a plant built for a vehicle file (the hull is the file's).
@@ -174,7 +232,8 @@ def controller_variables(settings):
     (the dataclass's fields, with their units, descriptions and defaults)."""
     return (tuple(_measured(name) for name in settings.inputs) + _commands(settings.inputs)
             + tuple(Variable(field.name, "parameter", field.metadata["unit"],
-                             field.metadata["description"], field.default)
+                             field.metadata["description"], field.default,
+                             allowed=(field.metadata["allowed"],))
                     for field in dataclasses.fields(settings)))
 
 

@@ -19,12 +19,16 @@ import pathlib
 
 from uvwaves.kernel import abi
 
-__all__ = ["LIBRARY", "PrecompiledKernels", "precompiled", "choice"]
+__all__ = ["KERNELS_LIBRARY", "LIBRARY", "MODEL_FILE", "PrecompiledKernels", "precompiled", "choice"]
 
 # resources/<this package>_<tag>/kernels.py -> resources/
 _RESOURCES = pathlib.Path(__file__).resolve().parent.parent
-#: The library's file name in an FMU's resources.
-LIBRARY = "uvwaves_kernels.so"
+#: The library's file name in an FMU's resources (without its suffix, and Linux's).
+KERNELS_LIBRARY = abi.KERNELS_LIBRARY
+LIBRARY = f"{KERNELS_LIBRARY}.so"
+#: The FMU's model file in its resources: what the native library needs to run
+#: it with no Python (``abi.DESCRIPTORS``' "model" records; ``native.model_file``).
+MODEL_FILE = abi.MODEL_FILE
 
 
 def _data(array):
@@ -94,7 +98,8 @@ def precompiled(resources=_RESOURCES):
         library = pathlib.Path(resources) / LIBRARY
         kernels = None
         try:
-            if os.environ.get("UVWAVES_PRECOMPILED", "1").strip() != "0" and library.exists():
+            if (os.environ.get(abi.PRECOMPILED_VARIABLE, "1").strip() != "0"
+                    and library.exists()):
                 kernels = PrecompiledKernels(library, os.environ.get(abi.CPU_VARIABLE))
                 if not kernels.level:
                     kernels = None
@@ -112,8 +117,8 @@ def choice(kernels):
     """One line saying which kernel an FMU runs: ``kernels`` as
     :func:`precompiled` gave it."""
     if kernels is not None:
-        how = (f"forced by {abi.CPU_VARIABLE}" if os.environ.get(abi.CPU_VARIABLE, "").strip()
-               else "the best level this CPU runs")
-        return f"kernel: precompiled for {kernels.level} ({how})"
+        how = (abi.KERNEL_FORCED if os.environ.get(abi.CPU_VARIABLE, "").strip()
+               else abi.KERNEL_BEST)
+        return abi.KERNEL_CHOICE.format(level=kernels.level, how=how, runner="")
     return ("kernel: numba's, compiled on this machine (the FMU's precompiled kernel is missing, "
             "switched off by UVWAVES_PRECOMPILED=0, or has no level this CPU runs)")

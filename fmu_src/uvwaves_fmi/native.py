@@ -12,16 +12,19 @@ Messages go to the host's logger through a C function of the library.
 
 import ctypes
 import importlib
+import math
 import pathlib
 import sys
 
 import numpy as np
 
+from uvwaves.control import LAWS
 from uvwaves.kernel import abi
 
 from .core import FeedthroughCore, SlaveCore, escape
+from .kernels import MODEL_FILE
 
-__all__ = ["instantiate", "NativeSlave"]
+__all__ = ["instantiate", "NativeSlave", "MODEL_FILE", "model_file"]
 
 OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
 _LOGGER = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
@@ -31,6 +34,57 @@ _CAUSALITIES = {"parameter": b"p", "input": b"i", "output": b"o"}
 
 if not hasattr(sys, "argv"):   # an interpreter the library started has none
     sys.argv = [""]
+
+
+def _record(record, **fields):
+    structure = abi.descriptor_type(record)
+    for field, kind, _ in abi.DESCRIPTORS[record][1]:   # arrays as ctypes wants them
+        if kind.startswith("real:") and field in fields:
+            values = list(fields[field])
+            fields[field] = (ctypes.c_double * int(kind[5:]))(*values)
+        elif kind.startswith("text:") and field in fields:
+            text = fields[field].encode()
+            if len(text) >= int(kind[5:]):
+                raise ValueError(f"{record} record: {field} {fields[field]!r} is too long")
+            fields[field] = text
+    return bytes(structure(**fields))
+
+
+def model_file(cls, fmi):
+    """The model file of the slave class ``cls`` built for FMI ``fmi`` (bytes),
+    or None where the FMU runs its Python slave (``cls.MODEL_KIND`` None).
+
+    The variables by value reference (FMI 3.0's independent time last), their
+    start values and the parameters' checks (``Variable.allowed``) as records,
+    so that the native library sets, checks, initializes and steps the FMU by
+    its compiled kernel alone."""
+    if cls.MODEL_KIND is None:
+        return None
+    law = -1
+    if cls.MODEL_KIND == abi.MODEL_LAW:
+        law = [entry.name for entry in LAWS].index(cls.__name__)
+    variables = list(cls.VARIABLES)
+    index = {variable.name: i for i, variable in enumerate(variables)}
+    records = [_record("variable", type=ord("I" if v.kind == "Integer" else "R"),
+                       causality=ord(v.causality[0]),
+                       start=math.nan if v.start is None else float(v.start), name=v.name)
+               for v in variables]
+    if fmi == 3:
+        records.append(_record("variable", type=ord("T"), causality=ord("x"), start=math.nan,
+                               name="time"))
+    checks = []
+    for i, variable in enumerate(variables):
+        for allowed in variable.allowed:
+            when, values = (-1, ()) if allowed.when is None else (index[allowed.when[0]],
+                                                                  allowed.when[1])
+            checks.append(_record(
+                "allowed", reference=i, kind=abi.ALLOWED_KINDS[allowed.kind],
+                above=int(allowed.above), low=allowed.low, high=allowed.high, when=when,
+                n_when=len(values), when_values=values, n_choices=len(allowed.choices),
+                choices=allowed.choices, text=allowed.text))
+    header = _record("model", magic=abi.MODEL_MAGIC, kind=cls.MODEL_KIND, law=law,
+                     n_variables=len(records), n_allowed=len(checks), guid=str(cls.build_guid()))
+    return b"".join([header, *records, *checks])
 
 
 def _slave_class(resources):

@@ -25,11 +25,15 @@ No numba here: the FMU's Python half and the build read it too.
 
 import ctypes
 
+from ..dynamics import OUTPUT_NAMES
 from ..hull import CLEARANCE_DISCS
+from ..matrices import SINGULAR
+from ..validation import FAILURE, NOT_FINITE
+from ..waves import MAX_WAVES, POSITION_RANGE
 from .levels import (CPU_LEVELS, CPU_VARIABLE, MISSING_LEVEL, UNKNOWN_LEVEL, CpuLevelError,
                      choose_level, level_features, level_suffix)
 
-__all__ = ["Layout", "Entry", "MAX_SECTIONS", "CPU_LEVELS", "CPU_VARIABLE", "CpuLevelError", "level_suffix",
+__all__ = ["Layout", "Entry", "MAX_SECTIONS", "MIN_MAX_STEP", "MAX_SUBSTEPS", "CPU_LEVELS", "CPU_VARIABLE", "CpuLevelError", "level_suffix",
            "level_features", "choose_level", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
            "STEP_BROACHED", "STEP_GROUNDED", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "SEAWAY", "FLOW", "STEP_SCRATCH",
            "RK_SCRATCH", "ENTRIES", "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
@@ -81,6 +85,12 @@ class Layout:
 
 #: Most sections the strip model takes.
 MAX_SECTIONS = 64
+#: Smallest max_step of the plant FMU [s]: the vehicle's fastest modes take
+#: tenths of a second, so finer steps change nothing but the run time.
+MIN_MAX_STEP = 1e-6
+#: Most RK4 substeps one communication step may take (a step of h > this many
+#: times max_step is refused): a few seconds of work, never an endless call.
+MAX_SUBSTEPS = 1_000_000
 
 #: Outcomes of the plant's step (the "step" entry; FastPlant.step): it succeeded;
 #: an input was not finite; the new state or its outputs were not; the hull
@@ -142,6 +152,103 @@ SEAWAY = Layout("seaway", "a plant's seaway parameters, by their FMU variables' 
     ("g", 1, "gravitational acceleration [m/s^2]"),
 ))
 
+#: Rows of a plant's ``waves``: kx, ky, omega, phase, k, bottom reflection (0
+#: in deep water), amplitude.
+WAVE_ROWS = 7
+#: Rows of its ``coefficients``: the weights of Seaway._precompute for vx, vy
+#: (hc), vz (vs), ax, ay, gxx, gxy, gyy (hs), az, gxz, gyz (vc), times the
+#: finite-depth norm.
+WEIGHT_ROWS = 11
+#: Points of the grid the spreading's inverse CDF is tabulated on (waves._sample_spreading).
+SPREADING_GRID = 8193
+#: Words of a random generator's array (kernel.random): state (high, low), increment (high, low).
+GENERATOR_WORDS = 4
+#: Scratch of the vehicle's packing (kernel.vehicle.pack_ellipsoid) [values].
+VEHICLE_WORK = 144 + 5 * MAX_SECTIONS + 64
+
+
+def initialize_work(n_waves):
+    """Scratch of the plant's initialization for ``n_waves`` components [values]."""
+    return SEAWAY.size + VEHICLE.size + VEHICLE_WORK + n_waves + 2 * SPREADING_GRID
+
+
+#: The plant FMU's parameters the compiled initialization reads, by their FMU
+#: variables' names (those of SEAWAY and VEHICLE, the initial state, the wave
+#: forcing); the native library fills it by name from the FMU's variables.
+PLANT = Layout("plant", "the plant FMU's parameters, by their FMU variables' names", (
+    *SEAWAY.fields, *(field for field in VEHICLE.fields if field[0] not in SEAWAY._offsets),
+    *((name, 1, "initial position [m]") for name in ("x0", "y0", "z0")),
+    *((name, 1, "initial ZYX Euler angle [rad]") for name in ("phi0", "theta0", "psi0")),
+    *((name, 1, "initial body velocity [m/s, rad/s]")
+      for name in ("u0", "v0", "w0", "p0", "q0", "r0")),
+    ("wave_forcing", 1, "0 the point model, 1 the strip model"),
+    ("n_sections", 1, "strip model: number of sections"),
+))
+
+#: What the compiled initialization reports back besides the arrays
+#: ("initialize" entry): the wave components made, and the numbers a refusal's
+#: message names (see MESSAGES).
+INITIALIZED = Layout("initialized", "what the plant's initialization reports", (
+    ("n_waves", 1, "the wave components made"),
+    ("half_draft", 1, "draft / 2 [m]"),
+    ("omega", 1, "the first frequency whose component is not finite [rad/s]"),
+    ("height", 1, "how far the hull starts above the free surface [m]"),
+    ("bottom", 1, "depth of the hull's lowest point at the start [m]"),
+))
+
+#: Outcomes of the plant's initialization ("initialize" entry): it succeeded;
+#: the centre of mass lies outside the hull; omega_min >= omega_max; the
+#: spectrum is not finite on the band; the hull starts above the surface or
+#: below the sea bottom; the mass matrix is singular.
+(INIT_OK, INIT_MASS_OUTSIDE, INIT_BAND, INIT_SPECTRUM, INIT_ABOVE_SURFACE, INIT_BELOW_BOTTOM,
+ INIT_SINGULAR) = range(7)
+
+_REFUSED = "doStep from t = {t!r} s to {t_end!r} s refused: "
+_WHERE = "at x = {x:.3f} m, y = {y:.3f} m"
+#: The plant's messages beyond a parameter's own checks, as templates both
+#: Python (``str.format``) and the native library (its own renderer) fill:
+#: ``{name!r}`` a number as Python's repr writes it, ``{name:.Ng}``,
+#: ``{name:.Nf}`` and ``{name:g}`` printf's, ``{name}`` a text or a whole
+#: number. The names are the FMU's parameters, INITIALIZED's fields and, in a
+#: step's, ``t``, ``t_end``, ``step``, ``x``, ``y`` and the others shown.
+#: Initialization: by INIT_ outcome.
+INIT_MESSAGES = {
+    INIT_MASS_OUTSIDE: "parameter 'r_cm' = {r_cm!r} is not allowed: the CM must lie inside the "
+                       "hull, |r_cm| < draft/2 = {half_draft!r}",
+    INIT_BAND: "parameter 'omega_min' = {omega_min!r} is not allowed: must be < omega_max = "
+               "{omega_max!r}",
+    INIT_SPECTRUM: "parameter 'omega_min' = {omega_min!r} is not allowed with omega_max = "
+                   "{omega_max!r} and g = {g!r}: the spectrum or its components are not finite "
+                   "at omega = {omega:.6g} rad/s",
+    INIT_ABOVE_SURFACE: "parameter 'z0' = {z0!r} is not allowed: the hull starts {height:.3g} m "
+                        "above the free surface",
+    INIT_BELOW_BOTTOM: "parameter 'water_depth' = {water_depth!r} is not allowed: the hull "
+                       "starts with its lowest point {bottom:.4g} m deep, so the water must be "
+                       "deeper than that (or 0 for deep water)",
+    INIT_SINGULAR: SINGULAR,
+}
+#: A refused step: by STEP_ outcome.
+STEP_MESSAGES = {
+    STEP_BAD_INPUT: "doStep at t = {t!r} s refused: input {listing} is not finite",
+    STEP_NOT_FINITE: _REFUSED + "the state became non-finite",
+    STEP_BROACHED: _REFUSED + "the vehicle broached (hull {height:.3g} m above the free surface "
+                   + _WHERE + ")",
+    STEP_GROUNDED: _REFUSED + "the hull hit the sea bottom (its lowest point {bottom:.4g} m deep, "
+                   "water_depth = {water_depth!r} m, " + _WHERE + ")",
+    STEP_OUT_OF_RANGE: _REFUSED + "the vehicle left the {range:g} m around the origin in which "
+                       "the wave phases keep their precision (" + _WHERE + ")",
+}
+#: A step refused for its size: not > 0 (every FMU), or too many substeps (the plant's).
+STEP_SIZE_MESSAGE = "doStep at t = {t!r} s refused: step size {step!r} must be > 0"
+SUBSTEPS_MESSAGE = ("doStep at t = {t!r} s refused: a step of {step!r} s would take {substeps} "
+                    "substeps of max_step = {max_step!r} s; at most {max_substeps} are allowed "
+                    "(take shorter steps or raise max_step)")
+#: The line an FMU logs at instantiation on its precompiled kernel: {level}, {how}
+#: (one of the two after it), {runner} ("without Python" from the native library).
+KERNEL_CHOICE = "kernel: precompiled for {level} ({how}){runner}"
+KERNEL_FORCED, KERNEL_BEST = f"forced by {CPU_VARIABLE}", "the best level this CPU runs"
+
+
 FLOW = Layout("flow", "what a plant carries from step to step: the flow at a point, the point, "
               "and the origin at which its phases are exact (NaN: none yet)", (
     ("values", 13, "velocity, acceleration, gradient (xx xy yy zz xz yz), elevation"),
@@ -160,6 +267,7 @@ RK_SCRATCH = Layout("rk", "the RK4 scratch of integrator.advance", (
 STEP_SCRATCH = Layout("scratch", "a plant step's scratch (FastPlant.scratch)", (
     ("state", 13, "the new state"),
     ("outputs", 20, "its outputs, the hull clearance last"),
+    ("bottom", 1, "depth of the hull's lowest point in the new state, when it grounded [m]"),
     ("flow", 13, "the flow at the new point"),
     ("inputs", 3, "thrust and the fin moments held over the step"),
     ("rk", RK_SCRATCH.size, "the RK4 scratch"),
@@ -170,12 +278,12 @@ class Entry:
     """A C entry point of the kernel: ``int64 uvwaves_<name>(arguments)``.
 
     ``arguments`` is a sequence of ``(name, kind)`` with the kinds ``real``
-    (double), ``integer`` (int64), ``reals`` (double *) and ``integers``
-    (int64 *).
+    (double), ``integer`` (int64), ``reals`` (double *), ``integers``
+    (int64 *) and ``words`` (uint64 *).
     """
 
     C_TYPES = {"real": "double", "integer": "int64_t", "reals": "double *",
-               "integers": "int64_t *"}
+               "integers": "int64_t *", "words": "uint64_t *"}
 
     def __init__(self, name, description, arguments):
         self.name, self.description = name, description
@@ -201,6 +309,15 @@ ENTRIES = {entry.name: entry for entry in (
     Entry("control", "a controller's outputs (FastLaw.update); 1 for a non-finite input",
           (("law", "integer"), ("gains", "reals"), ("n_gains", "integer"), ("values", "reals"),
            ("n_values", "integer"), ("references", "integers"), ("n_inputs", "integer"))),
+    Entry("initialize", "the plant's arrays, initial state and outputs from its parameters "
+          "(kernel.initialization); 0 or an INIT_ outcome",
+          (("t", "real"), ("parameters", "reals"), ("state", "reals"), ("values", "reals"),
+           ("n_values", "integer"), ("references", "integers"), ("model", "reals"),
+           ("waves", "reals"), ("capacity", "integer"), ("coefficients", "reals"),
+           ("flow", "reals"), ("phases", "reals"), ("work", "reals"), ("generator", "words"),
+           ("report", "reals"))),
+    Entry("components", "how many wave components the plant's parameters (PLANT) make",
+          (("parameters", "reals"),)),
     Entry("outputs", "the plant's outputs at a point (FastPlant.outputs); 0",
           (("t", "real"), ("state", "reals"), ("out", "reals"), ("model", "reals"),
            ("waves", "reals"), ("n_waves", "integer"), ("coefficients", "reals"),
@@ -208,7 +325,7 @@ ENTRIES = {entry.name: entry for entry in (
 )}
 
 _CTYPES = {"real": ctypes.c_double, "integer": ctypes.c_int64, "reals": ctypes.c_void_p,
-           "integers": ctypes.c_void_p}
+           "integers": ctypes.c_void_p, "words": ctypes.c_void_p}
 
 
 def ctypes_arguments(name):
@@ -219,7 +336,8 @@ def ctypes_arguments(name):
 def numba_signature(name, types):
     """The numba C signature of the entry ``name`` (``types``: ``numba.types``)."""
     kinds = {"real": types.float64, "integer": types.int64,
-             "reals": types.CPointer(types.float64), "integers": types.CPointer(types.int64)}
+             "reals": types.CPointer(types.float64), "integers": types.CPointer(types.int64),
+             "words": types.CPointer(types.uint64)}
     return types.int64(*[kinds[kind] for kind in ENTRIES[name].kinds])
 
 
@@ -252,11 +370,72 @@ DESCRIPTORS = {
         ("references", "integers", "value references of the inputs, then of the commands"),
         ("n_inputs", "integer", "the number of inputs"),
     )),
+    # The FMU's model file (resources/uvwaves_model.bin, written by the build):
+    # what the native library needs to run the FMU with no Python: a ModelRecord,
+    # then n_variables VariableRecords (by value reference) and n_allowed
+    # AllowedRecords (the parameters' checks, in order).
+    "model": ("ModelRecord", (
+        ("magic", "integer", "MODEL_MAGIC"),
+        ("kind", "integer", "MODEL_PLANT or MODEL_LAW"),
+        ("law", "integer", "a controller's law number (control.LawNumber)"),
+        ("n_variables", "integer", "variable records that follow"),
+        ("n_allowed", "integer", "check records after them"),
+        ("guid", "text:64", "the FMU's GUID (instantiation token)"),
+    )),
+    "variable": ("VariableRecord", (
+        ("type", "integer", "'R' Real, 'I' Integer, 'T' the independent time"),
+        ("causality", "integer", "'p' parameter, 'i' input, 'o' output, 'x' independent"),
+        ("start", "real", "the start value (NaN: none)"),
+        ("name", "text:64", "the variable's name"),
+    )),
+    "allowed": ("AllowedRecord", (
+        ("reference", "integer", "the parameter's value reference"),
+        ("kind", "integer", "ALLOWED_REAL, ALLOWED_INTEGER or ALLOWED_CHOICE"),
+        ("above", "integer", "1: strictly above low"),
+        ("low", "real", "the least value"),
+        ("high", "real", "the greatest value"),
+        ("when", "integer", "the value reference it depends on (-1: none)"),
+        ("n_when", "integer", "how many of when_values"),
+        ("when_values", "real:4", "the values of ``when`` for which it applies"),
+        ("n_choices", "integer", "how many of choices"),
+        ("choices", "real:8", "the values allowed (ALLOWED_CHOICE)"),
+        ("text", "text:256", "what is allowed, for the message"),
+    )),
 }
+#: The environment variables that choose how an FMU runs: "0" switches its
+#: precompiled kernel off (numba's, in the Python slave); "1" asks for its
+#: Python slave (still on the precompiled kernel) where the native library
+#: would run it alone.
+PRECOMPILED_VARIABLE, PYTHON_SLAVE_VARIABLE = "UVWAVES_PRECOMPILED", "UVWAVES_PYTHON_SLAVE"
+#: The FMU files the native library reads from the resources folder: the
+#: kernel library (the platform's suffix added) and the model file.
+KERNELS_LIBRARY, MODEL_FILE = "uvwaves_kernels", "uvwaves_model.bin"
+#: The plant's variables its step reads and writes (the "step" entry's
+#: references), in order: the inputs, then the outputs.
+STEP_VARIABLES = ("thrust", "fin_pitch_moment", "fin_yaw_moment", *OUTPUT_NAMES)
+#: The model file's first word, and its kinds of FMU.
+MODEL_MAGIC = 0x3130_4C44_4F4D_5655   # "UVMODL01"
+MODEL_PLANT, MODEL_LAW = 1, 2
+#: Kinds of AllowedRecord (validation.Allowed's "real", "integer", "choice").
+ALLOWED_KINDS = {"real": 0, "integer": 1, "choice": 2}
 
 
 def _field_ctype(kind):
-    return ctypes.c_void_p if kind in ENTRIES else _CTYPES[kind]
+    if kind in ENTRIES:
+        return ctypes.c_void_p
+    if ":" in kind:   # an array in the structure: text:N (chars) or real:N
+        element, count = kind.split(":")
+        return (ctypes.c_char if element == "text" else ctypes.c_double) * int(count)
+    return _CTYPES[kind]
+
+
+def _field_declaration(field, kind):
+    if kind in ENTRIES:
+        return f"{kind.capitalize()}Entry {field}"
+    if ":" in kind:
+        element, count = kind.split(":")
+        return f"{'char' if element == 'text' else 'double'} {field}[{count}]"
+    return f"{Entry.C_TYPES[kind]}{'' if kind.endswith('s') else ' '}{field}"
 
 
 _descriptor_types = {}
@@ -277,7 +456,7 @@ def c_header():
     lines = ["/* Written by orchestrator/build.py from uvwaves/kernel/abi.py: do not edit. */",
              "#ifndef UVWAVES_KERNEL_ABI_H", "#define UVWAVES_KERNEL_ABI_H", "",
              "#include <stdint.h>", ""]
-    for layout in (MODEL, VEHICLE, SEAWAY, FLOW, RK_SCRATCH, STEP_SCRATCH):
+    for layout in (MODEL, VEHICLE, SEAWAY, PLANT, INITIALIZED, FLOW, RK_SCRATCH, STEP_SCRATCH):
         lines += layout.c_defines() + [""]
     for entry in ENTRIES.values():
         lines += [f"/* {entry.description} */",
@@ -286,19 +465,72 @@ def c_header():
     lines += ["/* the CPU level the entries run (see c_kernels_source) */",
               "int uvwaves_select(const char *requested, char *message, int64_t size);",
               "const char *uvwaves_level(void);", ""]
+    lines += _c_constants()
     for type_name, fields in DESCRIPTORS.values():
         lines.append("typedef struct {")
         for field, kind, text in fields:
-            declaration = (f"{kind.capitalize()}Entry {field}" if kind in ENTRIES else
-                           f"{Entry.C_TYPES[kind]}{'' if kind.endswith('s') else ' '}{field}")
-            lines.append(f"    {declaration};  /* {text} */")
+            lines.append(f"    {_field_declaration(field, kind)};  /* {text} */")
         lines += [f"}} {type_name};", ""]
     return "\n".join(lines + ["#endif", ""])
 
 
+def _c_text(text):
+    """A C string literal of ``text`` (ASCII)."""
+    return '"' + text.encode("ascii").decode().replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _c_constants():
+    """The numbers and messages the native library shares with Python."""
+    numbers = {"WAVE_ROWS": WAVE_ROWS, "WEIGHT_ROWS": WEIGHT_ROWS, "MAX_WAVES": MAX_WAVES,
+               "GENERATOR_WORDS": GENERATOR_WORDS, "MAX_SUBSTEPS": MAX_SUBSTEPS,
+               "INITIALIZE_WORK_FIXED": initialize_work(0), "MODEL_PLANT": MODEL_PLANT,
+               "MODEL_LAW": MODEL_LAW, "INIT_OK": INIT_OK,
+               **{f"ALLOWED_{kind.upper()}": code for kind, code in ALLOWED_KINDS.items()},
+               **{name: value for name, value in globals().items()
+                  if name.startswith("STEP_") and isinstance(value, int)}}
+    lines = ["/* numbers and messages shared with Python (kernel/abi.py) */",
+             "#define UVWAVES_UNUSED __attribute__((unused))"]
+    lines += [f"#define UVWAVES_{name} {value}" for name, value in numbers.items()]
+    lines += [f"#define UVWAVES_MODEL_MAGIC {MODEL_MAGIC}ULL",
+              f"#define UVWAVES_KERNELS_LIBRARY {_c_text(KERNELS_LIBRARY)}",
+              f"#define UVWAVES_MODEL_FILE {_c_text(MODEL_FILE)}",
+              f"#define UVWAVES_CPU_VARIABLE {_c_text(CPU_VARIABLE)}",
+              f"#define UVWAVES_PRECOMPILED_VARIABLE {_c_text(PRECOMPILED_VARIABLE)}",
+              f"#define UVWAVES_PYTHON_SLAVE_VARIABLE {_c_text(PYTHON_SLAVE_VARIABLE)}",
+              f"#define UVWAVES_POSITION_RANGE {POSITION_RANGE!r}",
+              "#define UVWAVES_INITIALIZE_WORK(n) (UVWAVES_INITIALIZE_WORK_FIXED + (n))",
+              "/* message templates: {name!r}, {name:spec}, {name} (see abi.INIT_MESSAGES) */",
+              f"#define UVWAVES_NOT_FINITE {_c_text(NOT_FINITE)}",
+              f"#define UVWAVES_FAILURE {_c_text(FAILURE)}",
+              f"#define UVWAVES_STEP_SIZE_MESSAGE {_c_text(STEP_SIZE_MESSAGE)}",
+              f"#define UVWAVES_SUBSTEPS_MESSAGE {_c_text(SUBSTEPS_MESSAGE)}",
+              f"#define UVWAVES_KERNEL_CHOICE {_c_text(KERNEL_CHOICE)}",
+              f"#define UVWAVES_KERNEL_FORCED {_c_text(KERNEL_FORCED)}",
+              f"#define UVWAVES_KERNEL_BEST {_c_text(KERNEL_BEST)}"]
+    for name, messages in (("INIT_MESSAGES", INIT_MESSAGES), ("STEP_MESSAGES", STEP_MESSAGES)):
+        size = max(messages) + 1
+        lines.append(f"static const char *const UVWAVES_{name}[{size}] UVWAVES_UNUSED = {{")
+        lines += [f"    {_c_text(messages.get(code, ''))}," for code in range(size)]
+        lines.append("};")
+    lines.append(f"static const char *const UVWAVES_STEP_NAMES[{len(STEP_VARIABLES)}] "
+                 "UVWAVES_UNUSED = {")
+    lines += [f"    {_c_text(name)}," for name in STEP_VARIABLES]
+    lines.append("};")
+    lines.append(f"static const char *const UVWAVES_PLANT_NAMES[{len(PLANT.fields)}] "
+                 "UVWAVES_UNUSED = {")
+    lines += [f"    {_c_text(name)}," for name, _, _ in PLANT.fields]
+    lines += ["};", f"#define UVWAVES_INITIALIZED_SIZE {INITIALIZED.size}"]
+    lines += [f"#define UVWAVES_INITIALIZED_{name.upper()} {getattr(INITIALIZED, name)}"
+              for name, _, _ in INITIALIZED.fields]
+    lines.append(f"static const char *const UVWAVES_INITIALIZED_NAMES[{len(INITIALIZED.fields)}] "
+                 "UVWAVES_UNUSED = {")
+    lines += [f"    {_c_text(name)}," for name, _, _ in INITIALIZED.fields]
+    return lines + ["};", ""]
+
+
 def c_kernels_source():
     """The C entry points over the objects numba emits for each CPU level
-    (entries.native_object), whose functions ``uvwaves_<name>_kernel_<suffix>``
+    (entries.native_objects), whose functions ``uvwaves_<name>_kernel_<suffix>``
     use numba's calling convention: a status (0 when the function returned),
     a pointer for the result and one for exception details, then the
     arguments. The kernels cannot raise (they allocate nothing and run with
@@ -365,12 +597,12 @@ def c_kernels_source():
               " * drops to zero; the kernels' arrays all wrap the caller's memory (no",
               " * count), so it is never called, but the library must link without",
               " * numba's runtime. */",
-              '__attribute__((visibility("hidden"))) void NRT_MemInfo_call_dtor(void *meminfo)',
+              "#ifndef _WIN32", '__attribute__((visibility("hidden")))', "#endif",
+              "void NRT_MemInfo_call_dtor(void *meminfo)",
               "{", "    (void)meminfo;", "}", ""]
     return "\n".join(lines)
 
 
 def _c_format(template):
     """A message template of choose_level as a C string literal for snprintf."""
-    text = template.replace("%", "%%").replace("{value}", "%s").replace("{best}", "%s")
-    return '"' + text.replace('"', '\\"') + '"'
+    return _c_text(template.replace("%", "%%").replace("{value}", "%s").replace("{best}", "%s"))

@@ -4,23 +4,27 @@ Each entry of ``abi.ENTRIES`` (step, control, outputs) is a function of
 flat pointers and sizes that wraps them as arrays (``numba.carray``) and
 calls the kernel: :func:`cfunc` compiles it as a numba ``cfunc`` (the
 address the FMU's native library calls when numba is at hand), and
-:func:`native_object` emits all three as one relocatable object for the
+:func:`native_objects` emits them as one relocatable object for the
 precompiled library the build links (``orchestrator/build.py``).
 """
 
 from .. import jit
 from . import OPTIONS, PlantArrays, abi
 from .body import look
+from .initialization import initialize, n_components
 from .integrator import step
 from .laws import control
+from .random import GENERATOR_WORDS
 from .seaway import WAVE_ROWS, WEIGHT_ROWS
 
-__all__ = ["cfunc", "native_object"]
+__all__ = ["cfunc", "native_objects"]
 
 #: numba, once loaded (jit.load); the entries call numba.carray
 numba = None
 # the arrays' sizes, as numbers numba takes as constants
 _MODEL_SIZE, _FLOW_SIZE, _SCRATCH_SIZE = abi.MODEL.size, abi.FLOW.size, abi.STEP_SCRATCH.size
+_PLANT_SIZE, _REPORT_SIZE = abi.PLANT.size, abi.INITIALIZED.size
+_WORK_FIXED = abi.initialize_work(0)
 
 
 def _control_entry(law, gains, n_gains, values, n_values, references, n_inputs):
@@ -54,8 +58,25 @@ def _outputs_entry(t, state, out, model, waves, n_waves, coefficients, flow, pha
     return 0
 
 
+def _initialize_entry(t, parameters, state, values, n_values, references, model, waves, capacity,
+                      coefficients, flow, phases, work, generator, report):
+    parameters = numba.carray(parameters, _PLANT_SIZE)
+    n = min(n_components(parameters), capacity)
+    # the outputs need no phase scratch: ``phases`` stands in for it
+    return initialize(t, parameters, numba.carray(state, 13), numba.carray(values, n_values),
+                      numba.carray(references, 22),
+                      _plant_arrays(model, waves, n, coefficients, flow, phases, phases),
+                      numba.carray(work, _WORK_FIXED + capacity),
+                      numba.carray(generator, GENERATOR_WORDS), numba.carray(report, _REPORT_SIZE))
+
+
+def _components_entry(parameters):
+    return n_components(numba.carray(parameters, _PLANT_SIZE))
+
+
 #: abi.ENTRIES name -> the function numba compiles for it
-_ENTRY_FUNCTIONS = {"control": _control_entry, "step": _step_entry, "outputs": _outputs_entry}
+_ENTRY_FUNCTIONS = {"control": _control_entry, "step": _step_entry, "outputs": _outputs_entry,
+                    "initialize": _initialize_entry, "components": _components_entry}
 _C_OPTIONS = {"nopython": True, "error_model": "numpy"}
 _cfuncs = {}
 
@@ -89,11 +110,13 @@ def cfunc(name):
     return _cfuncs[name]
 
 
-def native_object(level):
-    """The kernel's entry points as one relocatable object file (bytes, ELF on
-    Linux) for an ahead-of-time library, for the CPU level ``level``
-    (``abi.CPU_LEVELS``): ``uvwaves_<name>_kernel_<suffix>`` for each C entry
-    (step, control, outputs; ``abi.level_suffix``), every other symbol local.
+def native_objects(level, triples=(None,)):
+    """The kernel's entry points as one relocatable object file (bytes) for an
+    ahead-of-time library, for the CPU level ``level`` (``abi.CPU_LEVELS``),
+    for each target of ``triples`` ({triple: bytes}; None: this machine's,
+    e.g. "x86_64-w64-windows-gnu" for Windows' COFF):
+    ``uvwaves_<name>_kernel_<suffix>`` for each C entry
+    (``abi.level_suffix``), every other symbol local.
 
     Each takes numba's calling convention, ``int32 f(int64 *result, void
     **exception, arguments...)`` with the arguments of the entry's C
@@ -101,13 +124,16 @@ def native_object(level):
     nothing and use IEEE arithmetic), and ``abi.c_kernels_source`` gives
     them C signatures. The code is numba's for that level (position-
     independent), so the library computes what the JIT kernel compiled for
-    the level computes, bit for bit, and needs only libm. numba must target
-    the level from its import on (``NUMBA_CPU_NAME`` = the level,
-    ``NUMBA_CPU_FEATURES`` empty: its optimizations then assume no more), and
-    the kernels must be compiled in this process (numba's cache keeps no IR):
-    call it in a fresh process with an empty kernel cache. This reads numba's code generator's
-    internals (its target machine and a library's final module), which is
-    why numba is pinned to the versions tested (pyproject.toml).
+    the level computes, bit for bit, and needs only libm. Another triple
+    takes numba's optimized IR (x86-64 both: the same data layout) and
+    emits it for that system's object format and calling convention. numba
+    must target the level from its import on (``NUMBA_CPU_NAME`` = the
+    level, ``NUMBA_CPU_FEATURES`` empty: its optimizations then assume no
+    more), and the kernels must be compiled in this process (numba's cache
+    keeps no IR): call it in a fresh process with an empty kernel cache.
+    This reads numba's code generator's internals (its target machine and a
+    library's final module), which is why numba is pinned to the versions
+    tested (pyproject.toml).
     """
     import llvmlite.binding as llvm
     _load()
@@ -140,7 +166,12 @@ def native_object(level):
             merged = module
         else:
             merged.link_in(module)
-    machine = llvm.Target.from_triple(codegen._tm.triple).create_target_machine(
-        cpu=level, features="", opt=3,
-        reloc="pic", codemodel="default")
-    return machine.emit_object(merged)
+    objects = {}
+    for triple in triples:
+        machine = llvm.Target.from_triple(triple or codegen._tm.triple).create_target_machine(
+            cpu=level, features="", opt=3, reloc="pic", codemodel="default")
+        module = llvm.parse_bitcode(merged.as_bitcode())
+        module.triple = triple or codegen._tm.triple
+        module.data_layout = str(machine.target_data)
+        objects[triple] = machine.emit_object(module)
+    return objects

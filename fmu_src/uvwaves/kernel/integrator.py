@@ -27,6 +27,7 @@ _RK_K1, _RK_K2, _RK_K3, _RK_K4 = RK_SCRATCH.k1, RK_SCRATCH.k2, RK_SCRATCH.k3, RK
 _RK_STAGE, _RK_OUTPUTS, _RK_COMMANDS = RK_SCRATCH.stage, RK_SCRATCH.outputs, RK_SCRATCH.commands
 _S_OUTPUTS, _S_FLOW, _S_INPUTS, _S_RK = (STEP_SCRATCH.outputs, STEP_SCRATCH.flow,
                                          STEP_SCRATCH.inputs, STEP_SCRATCH.rk)
+_S_BOTTOM = STEP_SCRATCH.bottom
 _RK_SIZE = RK_SCRATCH.size   # numba takes a module's numbers as constants, not its objects
 
 
@@ -134,6 +135,7 @@ def step(t, t_end, step_size, substeps, state, values, references, scratch, plan
     if new[2] + model[_HULL_REACH] >= model[_WATER_DEPTH]:
         bottom = hull_support(new, rotation(new[3], new[4], new[5], new[6]), model, -1.0)
         if bottom[2] >= model[_WATER_DEPTH]:
+            scratch[_S_BOTTOM] = bottom[2]
             return STEP_GROUNDED
     if not (abs(new[0]) <= POSITION_RANGE and abs(new[1]) <= POSITION_RANGE):
         return STEP_OUT_OF_RANGE

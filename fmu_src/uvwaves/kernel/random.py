@@ -19,11 +19,10 @@ so numba and plain Python compute the same words.
 import numpy as np
 
 from . import compiled, compiled_inline
+from .abi import GENERATOR_WORDS
 
 __all__ = ["GENERATOR_WORDS", "seed", "next_uint64", "next_double", "uniform"]
 
-#: Words of a generator's array: state (high, low), increment (high, low).
-GENERATOR_WORDS = 4
 
 _U = np.uint64
 _M32 = _U(0xFFFFFFFF)
@@ -113,31 +112,40 @@ def _mix(x, y):
 def seed(generator, entropy):
     """Seed ``generator`` as ``numpy.random.default_rng(entropy)`` does, for
     a whole number 0 <= entropy < 2^64 (one or two 32-bit entropy words; from
-    Python, a ``numpy.uint64`` above 2^63)."""
+    Python, a ``numpy.uint64`` above 2^63). Allocates nothing: the entropy
+    pool lives in ``generator`` until the state replaces it."""
     entropy = _U(entropy)
-    words = np.zeros(2, dtype=np.uint64)
-    words[0] = entropy & _M32
-    words[1] = entropy >> _S32
-    n_words = 2 if words[1] != _ZERO else 1
-    pool = np.zeros(_POOL, dtype=np.uint64)
+    low_word, high_word = entropy & _M32, entropy >> _S32
+    n_words = 2 if high_word != _ZERO else 1
+    pool = generator   # SeedSequence's pool of 4 words
     constant = _INIT_A
     for i in range(_POOL):
-        pool[i], constant = _hash(words[i] if i < n_words else _ZERO, constant)
+        word = _ZERO
+        if i < n_words:
+            word = low_word if i == 0 else high_word
+        pool[i], constant = _hash(word, constant)
     for source in range(_POOL):
         for target in range(_POOL):
             if source != target:
                 hashed, constant = _hash(pool[source], constant)
                 pool[target] = _mix(pool[target], hashed)
-    # generate_state(4, uint64): 8 words from the pool in turn, paired little-endian
-    state = np.zeros(8, dtype=np.uint64)
+    # generate_state(4, uint64): 8 words from the pool in turn, paired
+    # little-endian into the initial state (high, low) and the sequence
+    halves = (_ZERO, _ZERO, _ZERO, _ZERO)
     constant = _INIT_B
     for i in range(8):
         value = (pool[i % _POOL] ^ constant) & _M32
         constant = (constant * _MULT_B) & _M32
         value = (value * constant) & _M32
-        state[i] = value ^ (value >> _S16)
-    initial_high, initial_low = state[0] | (state[1] << _S32), state[2] | (state[3] << _S32)
-    sequence_high, sequence_low = state[4] | (state[5] << _S32), state[6] | (state[7] << _S32)
+        value = value ^ (value >> _S16)
+        if i % 2 == 1:
+            value = value << _S32
+        half = i // 2
+        halves = (halves[0] | value if half == 0 else halves[0],
+                  halves[1] | value if half == 1 else halves[1],
+                  halves[2] | value if half == 2 else halves[2],
+                  halves[3] | value if half == 3 else halves[3])
+    initial_high, initial_low, sequence_high, sequence_low = halves
     # pcg64_set_seed: increment = (sequence << 1) | 1, one step, state += initial, one step
     generator[2] = (sequence_high << _S1) | (sequence_low >> _S63)
     generator[3] = (sequence_low << _S1) | _ONE

@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from . import compiled, compiled_inline, compiled_sums
-from .abi import FLOW, MODEL
+from .abi import FLOW, MODEL, WAVE_ROWS, WEIGHT_ROWS
 
 __all__ = ["WAVE_ROWS", "WEIGHT_ROWS", "MAX_SHIFT", "MAX_DECAY", "exact_phases", "sums",
            "flow_at", "shifted_sums", "reach", "flow_near", "renew", "place", "elevation"]
@@ -33,13 +33,6 @@ _K_MAX, _OMEGA_MAX = MODEL.k_max, MODEL.omega_max
 # at a point, that point, and the origin at which its ``base`` phases are
 # exact (NaN: none yet).
 _POINT, _ORIGIN = FLOW.point, FLOW.origin
-#: Rows of a plant's ``waves``: kx, ky, omega, phase, k, bottom reflection (0
-#: in deep water), amplitude.
-WAVE_ROWS = 7
-#: Rows of its ``coefficients``: the weights of Seaway._precompute for vx, vy
-#: (hc), vz (vs), ax, ay, gxx, gxy, gyy (hs), az, gxz, gyz (vc), times the
-#: finite-depth norm.
-WEIGHT_ROWS = 11
 
 _TWO_PI_HI = 6.2831853069365025      # 2 pi in three parts; turns * part is exact
 _TWO_PI_MID = 2.4308402025215864e-10

@@ -24,14 +24,12 @@ import numpy as np
 from .. import jit
 from ..waves import CALM, MAX_WAVES, PIERSON_MOSKOWITZ, PM_ALPHA, PM_BETA, REGULAR
 from . import compiled, compiled_inline
-from .abi import MODEL, SEAWAY
+from .abi import MODEL, SEAWAY, SPREADING_GRID
 from .random import seed, uniform
 
 __all__ = ["SPREADING_GRID", "n_components",
            "synthesize", "pairwise_sum", "log_gamma"]
 
-#: Points of the grid the spreading's inverse CDF is tabulated on (waves._sample_spreading).
-SPREADING_GRID = 8193
 if MAX_WAVES > 128 * 2**9:
     raise ValueError("pairwise_sum's chain is too short for MAX_WAVES components")
 
@@ -45,12 +43,13 @@ _SLOPE, _K_MAX, _W_MAX, _WATER_DEPTH = MODEL.slope, MODEL.k_max, MODEL.omega_max
 
 
 @compiled
-def n_components(parameters):
-    """How many wave components the parameters make."""
-    kind = int(parameters[_MODEL_KIND])
+def n_components(wave_model, n_waves):
+    """How many wave components a seaway of ``wave_model`` (``waves.CALM`` ...)
+    with the parameter ``n_waves`` makes."""
+    kind = int(wave_model)
     if kind == CALM:
         return 0
-    return 1 if kind == REGULAR else int(parameters[_N_WAVES])
+    return 1 if kind == REGULAR else int(n_waves)
 
 
 @jit.jitable
@@ -257,8 +256,9 @@ def synthesize(parameters, waves, coefficients, packed, work, generator):
     seaway's fields of ``packed`` (``abi.MODEL``: slope, k_max, omega_max,
     water_depth); n is :func:`n_components`. ``work`` is scratch of at least
     n + 2 SPREADING_GRID values, ``generator`` of random.GENERATOR_WORDS
-    uint64 words. Returns 0, or 1 when an amplitude is not finite (the
-    spectrum overflows: Seaway refuses omega_min then)."""
+    uint64 words. Returns 0, or 1 + the index of the first component whose
+    amplitude is not finite (the spectrum overflows: Seaway refuses
+    omega_min then)."""
     n = waves.shape[1]
     kind = int(parameters[_MODEL_KIND])
     g = parameters[_G]
@@ -291,7 +291,7 @@ def synthesize(parameters, waves, coefficients, packed, work, generator):
                 density = _jonswap(omega[i], parameters[_HS], parameters[_TP], parameters[_GAMMA])
             amplitude[i] = math.sqrt(2.0 * density * width)
             if not math.isfinite(amplitude[i]):
-                return 1
+                return i + 1
         seed(generator, np.uint64(parameters[_SEED]))
         uniform(generator, 0.0, 2.0 * math.pi, phase)
         spreading = parameters[_SPREADING]

@@ -7,10 +7,9 @@ default vehicle (the ellipsoid of Table I with the point model of the wave
 forcing; docs/theory.rst §4-§5), in the same operations and order: the
 volume, Lamb's integrals (Carlson's R_D, ``ellipsoid.carlson_rd_unchecked``,
 the same function), the uniform inertia moved to the CB, the rigid-body and
-fluid mass matrices, the drag scale, the weight's moment arm. Every field is
-Python's to the last bit but the inverse mass matrix, which the reference
-takes from LAPACK (numpy.linalg.inv); here it is Gauss-Jordan elimination
-with partial pivoting, equal to 1e-15 of the matrix's scale.
+fluid mass matrices, their inverse (``matrices.invert``, which the reference
+calls too), the drag scale, the weight's moment arm. Every field is Python's
+to the last bit.
 
 The parameters come checked (``VehicleParameters``' checks are the
 reference), laid out by ``abi.VEHICLE``.
@@ -18,17 +17,24 @@ reference), laid out by ``abi.VEHICLE``.
 
 import math
 
+import numpy as np
+
 from ..ellipsoid import carlson_rd_unchecked, rotational_added_inertia
+from ..matrices import invert
+from .synthesis import pairwise_sum
 from . import compiled
 from .abi import MODEL, VEHICLE
 
-__all__ = ["pack_ellipsoid", "invert"]
+__all__ = ["pack_ellipsoid"]
 
 _FLUID, _BODY, _INVERSE = MODEL.fluid, MODEL.body, MODEL.inverse
 _SEMI_AXES, _HULL_REACH = MODEL.semi_axes, MODEL.hull_reach
 _DRAG, _NET_WEIGHT, _DAMPING, _LIMIT = MODEL.drag, MODEL.net_weight, MODEL.damping, MODEL.limit
 _ARM, _WEIGHT_ARM, _HEAVE_SIGN = MODEL.arm, MODEL.weight_arm, MODEL.heave_sign
-_N_DISCS, _N_SECTIONS = MODEL.n_discs, MODEL.n_sections
+_N_DISCS, _N_SECTIONS, _SECTIONS = MODEL.n_discs, MODEL.n_sections, MODEL.sections
+# hull._sections' 16-point Gauss-Legendre rule, numpy's numbers
+_NODES, _WEIGHTS = (tuple(float(value) for value in values)
+                    for values in np.polynomial.legendre.leggauss(16))
 # the parameters' offsets, as numbers numba takes as constants
 _P_BEAM = VEHICLE.beam
 _P_CD0 = VEHICLE.cd0
@@ -48,46 +54,61 @@ _P_YAW_DAMPING = VEHICLE.yaw_damping
 
 
 @compiled
-def invert(matrix, inverse, work):
-    """``inverse`` = the inverse of the 6 x 6 row-major ``matrix`` (flat, 36)
-    by Gauss-Jordan elimination with partial pivoting; ``work`` (72) is
-    scratch. Returns False for a singular matrix."""
-    for i in range(6):
-        for j in range(6):
-            work[12 * i + j] = matrix[6 * i + j]
-            work[12 * i + 6 + j] = 1.0 if i == j else 0.0
-    for column in range(6):
-        pivot = column
-        for row in range(column + 1, 6):
-            if abs(work[12 * row + column]) > abs(work[12 * pivot + column]):
-                pivot = row
-        if work[12 * pivot + column] == 0.0:
-            return False
-        if pivot != column:
-            for j in range(12):
-                work[12 * pivot + j], work[12 * column + j] = (work[12 * column + j],
-                                                               work[12 * pivot + j])
-        scale = 1.0 / work[12 * column + column]
-        for j in range(12):
-            work[12 * column + j] *= scale
-        for row in range(6):
-            if row != column:
-                factor = work[12 * row + column]
-                if factor != 0.0:
-                    for j in range(12):
-                        work[12 * row + j] -= factor * work[12 * column + j]
-    for i in range(6):
-        for j in range(6):
-            inverse[6 * i + j] = work[12 * i + 6 + j]
-    return True
+def _sum16(values):
+    """numpy's pairwise sum of 16 values (8 partial sums)."""
+    r = (values[0] + values[8], values[1] + values[9], values[2] + values[10],
+         values[3] + values[11], values[4] + values[12], values[5] + values[13],
+         values[6] + values[14], values[7] + values[15])
+    return ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
 
 
 @compiled
-def pack_ellipsoid(parameters, packed, work):
+def _strip(packed, a, b, c, n, added, body_mass, work):
+    """The strip model's sections of the ellipsoid (``VehicleModel.strip_sections``
+    over ``EllipsoidHull.sections``, in numpy's operations): their centroids
+    and masses into ``packed``. ``work`` is scratch of 5 MAX_SECTIONS + 64."""
+    volume, sway, heave = work[0:n], work[n:2 * n], work[2 * n:3 * n]
+    terms = work[5 * n:5 * n + 64]
+    step = (a - -a) / n                       # numpy.linspace(-a, a, n + 1)
+    for i in range(n):
+        low = i * step + -a
+        high = a if i == n - 1 else (i + 1) * step + -a
+        half = 0.5 * (high - low)
+        middle = 0.5 * (low + high)
+        for j in range(16):
+            x = middle + half * _NODES[j]
+            w = half * _WEIGHTS[j]
+            ratio = x / a
+            profile = math.sqrt(max(1.0 - ratio * ratio, 0.0))
+            area = math.pi * b * c * (profile * profile)
+            terms[j] = w * area
+            terms[16 + j] = w * area * x
+            across, upright = c * profile, b * profile
+            terms[32 + j] = w * (math.pi * (across * across))
+            terms[48 + j] = w * (math.pi * (upright * upright))
+        volume[i] = _sum16(terms[0:16])
+        packed[_SECTIONS + 4 * i] = _sum16(terms[16:32]) / volume[i]
+        sway[i], heave[i] = _sum16(terms[32:48]), _sum16(terms[48:64])
+    total_volume = pairwise_sum(volume, 0, n)
+    total_sway, total_heave = pairwise_sum(sway, 0, n), pairwise_sum(heave, 0, n)
+    fluid0, fluid1, fluid2 = added[0] + body_mass, added[1] + body_mass, added[2] + body_mass
+    for i in range(n):
+        share = volume[i] / total_volume
+        packed[_SECTIONS + 4 * i + 1] = fluid0 * share
+        packed[_SECTIONS + 4 * i + 2] = (fluid1 - added[1]) * share + added[1] * sway[i] / total_sway
+        packed[_SECTIONS + 4 * i + 3] = ((fluid2 - added[2]) * share
+                                         + added[2] * heave[i] / total_heave)
+    packed[_N_SECTIONS] = n
+
+
+@compiled
+def pack_ellipsoid(parameters, packed, work, n_sections):
     """The vehicle's fields of ``packed`` (``abi.MODEL``; the seaway's are
     left as they are) for the ellipsoid ``parameters`` (``abi.VEHICLE``),
-    neutrally buoyant, inertia uniform about the CM, the point model.
-    ``work`` is scratch of 144. Returns False for a singular mass matrix."""
+    neutrally buoyant, inertia uniform about the CM; the point model of the
+    wave forcing for ``n_sections`` 0, else the strip model in that many
+    sections. ``work`` is scratch of ``abi.VEHICLE_WORK``. Returns False for
+    a singular mass matrix."""
     mass, rho, g = parameters[_P_MASS], parameters[_P_RHO], parameters[_P_G]
     a, b, c = (0.5 * parameters[_P_LENGTH], 0.5 * parameters[_P_BEAM],
                0.5 * parameters[_P_DRAFT])
@@ -152,4 +173,6 @@ def pack_ellipsoid(parameters, packed, work):
     packed[_WEIGHT_ARM + 2] = body_mass * g * r_cm
     packed[_HEAVE_SIGN] = 1.0
     packed[_N_DISCS], packed[_N_SECTIONS] = 0.0, 0.0
+    if n_sections > 0:
+        _strip(packed, a, b, c, n_sections, added, body_mass, work[144:])
     return True

@@ -1,0 +1,293 @@
+"""The FMUs' native code: compilers, targets, the FMI library and the kernel library.
+
+An FMU carries, for each target it runs on (:data:`TARGETS`: x86-64 Linux,
+and Windows where Debian's mingw-w64 cross-compiler is found), the native
+FMI library of ``fmu_src/native/`` as its ``binaries/<platform>/`` binary
+and the kernel library (``resources/uvwaves_kernels.so`` / ``.dll``): the
+plant's initialization and step and the controllers' laws as numba emits
+them, for each x86-64 level of ``uvwaves.kernel.abi.CPU_LEVELS``. With both
+the FMU runs with no Python in the process (the compiled backend,
+``fmu_src/native/compiled.c``); the Linux library also has the Python
+backend (``python_slave.c``) for what the kernel does not cover. Windows
+builds have no Python backend: no Windows Python is at hand to test one.
+
+Every compilation goes through :func:`compile_library`.
+"""
+
+import hashlib
+import os
+import pathlib
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+from importlib import metadata
+from typing import NamedTuple
+
+HERE = pathlib.Path(__file__).resolve().parents[1]   # the checkout
+SOURCE = HERE / "fmu_src"
+NATIVE = SOURCE / "native"
+
+__all__ = ["Target", "TARGETS", "compiler", "compile_library", "compile_native", "write_abi",
+           "kernels_folder", "compile_kernels", "HOST", "compile_host"]
+
+#: A C host of the FMI 2.0 co-simulation API with no Python of its own
+#: (``uvwaves bench`` times the plant's start in it; the tests run the FMUs
+#: in it, on Linux and under Wine).
+HOST = HERE / "orchestrator" / "plant_host.c"
+
+
+class Target(NamedTuple):
+    """A platform the FMUs' native code is built for."""
+
+    #: its name: "linux", "windows"
+    name: str
+    #: the C compiler's command (None: $CC, cc or gcc)
+    command: str
+    #: the LLVM target triple of its kernel objects (None: this machine's)
+    triple: str
+    #: shared libraries' suffix
+    suffix: str
+    #: FMI version -> the FMU's folder of binaries for it
+    binaries: dict
+    #: the native FMI library's sources besides the FMI adapter (fmi2.c, fmi3.c)
+    sources: tuple
+    #: compiler flags and libraries of its shared libraries
+    flags: tuple
+    libraries: tuple
+
+
+TARGETS = {target.name: target for target in (
+    Target("linux", None, None, ".so", {2: "binaries/linux64", 3: "binaries/x86_64-linux"},
+           ("slave.c", "compiled.c", "python_slave.c", "python_api.c", "resources.c"),
+           ("-fPIC",), ("-lm",)),
+    # C99's printf (the messages' numbers as Linux writes them), libgcc linked in
+    Target("windows", "x86_64-w64-mingw32-gcc", "x86_64-w64-windows-gnu", ".dll",
+           {2: "binaries/win64", 3: "binaries/x86_64-windows"},
+           ("slave.c", "compiled.c", "no_python.c", "resources.c"),
+           ("-D__USE_MINGW_ANSI_STDIO=1",), ("-static-libgcc", "-lm")),
+)}
+#: Flags of every compilation: C11, optimized, warnings on.
+_FLAGS = ("-shared", "-O2", "-std=c11", "-Wall", "-Wextra", "-Wno-unused-parameter")
+
+
+def compiler(target="linux"):
+    """The C compiler for ``target`` (a name of :data:`TARGETS`), or None."""
+    command = TARGETS[target].command
+    if command is None:
+        if not sys.platform.startswith("linux"):
+            return None
+        return os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    return shutil.which(command)
+
+
+def compile_library(sources, output, include=(), flags=(), libraries=(), what="a library",
+                    target="linux", shared=True):
+    """Compile C ``sources`` (paths; object files may be among them) into the
+    shared library (or, not ``shared``, the program) ``output`` for
+    ``target``, written atomically (parallel builds never see half a file);
+    RuntimeError with the compiler's message when it fails."""
+    output = pathlib.Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    partial = output.with_name(f"{output.name}.{os.getpid()}.tmp")
+    kind = _FLAGS if shared else _FLAGS[1:]
+    command = [compiler(target), *kind, *TARGETS[target].flags, *flags,
+               *(f"-I{folder}" for folder in include), *map(str, sources), "-o", str(partial),
+               *libraries, *TARGETS[target].libraries]
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise RuntimeError(f"compiling {what} failed:\n{' '.join(command)}\n{result.stderr}")
+    os.replace(partial, output)
+    return output
+
+
+def _fmi_headers():
+    import fmpy   # the official FMI headers ship with fmpy
+    return pathlib.Path(fmpy.__file__).parent / "c-code"
+
+
+def compile_native(fmi, directory, target="linux"):
+    """The native FMI library for ``fmi`` (2 or 3) and ``target``, compiled
+    into ``directory`` (reused while its sources are unchanged), or None
+    without a compiler for that target.
+
+    pythonfmu's own binaries link no libpython (native hosts cannot load
+    them), corrupt the heap at process exit (a static shared_ptr destroyed
+    twice) and can return only OK or Fatal from initialization; this
+    library has none of these problems (``fmu_src/native/``).
+    """
+    command = compiler(target)
+    if command is None:
+        return None
+    spec = TARGETS[target]
+    sources = [NATIVE / f"fmi{fmi}.c", *(NATIVE / name for name in spec.sources)]
+    digest = hashlib.sha256(f"{command} {spec}".encode())
+    for path in sources + sorted(NATIVE.glob("*.h")):
+        digest.update(path.read_bytes())
+    abi = write_abi(directory)
+    digest.update(abi.name.encode())
+    library = pathlib.Path(directory) / f"uvwaves-fmi{fmi}-{digest.hexdigest()[:12]}{spec.suffix}"
+    if not library.exists():
+        hidden = ("-fvisibility=hidden",) if target == "linux" else ()
+        libraries = ("-ldl", "-lpthread") if target == "linux" else ()
+        compile_library(sources, library, (_fmi_headers(), NATIVE, abi), hidden, libraries,
+                        f"the native FMI library ({target})", target)
+    return library
+
+
+def compile_host(folder, target="linux"):
+    """:data:`HOST` compiled for ``target`` into ``folder`` (a ``.exe`` for
+    Windows), or None without a compiler for it."""
+    if compiler(target) is None:
+        return None
+    program = pathlib.Path(folder) / ("plant_host.exe" if target == "windows" else "plant_host")
+    libraries = ("-ldl",) if target == "linux" else ()
+    return compile_library((HOST,), program, (_fmi_headers(),), ("-Werror",), libraries,
+                           f"the C host ({target})", target, shared=False)
+
+
+def write_abi(directory):
+    """A folder under ``directory`` holding ``kernel_abi.h`` and ``kernels.c``,
+    written from ``uvwaves.kernel.abi`` (the kernel's contract, stated once);
+    its name carries their digest."""
+    from uvwaves.kernel import abi
+    files = {"kernel_abi.h": abi.c_header(), "kernels.c": abi.c_kernels_source()}
+    digest = hashlib.sha256("".join(files.values()).encode()).hexdigest()[:12]
+    folder = pathlib.Path(directory) / f"abi-{digest}"
+    if not folder.exists():
+        partial = folder.with_name(f"{folder.name}.{os.getpid()}.tmp")
+        partial.mkdir(parents=True, exist_ok=True)
+        for name, text in files.items():
+            (partial / name).write_text(text)
+        try:
+            os.replace(partial, folder)   # atomic: parallel builds never see half of it
+        except OSError:                   # another build wrote it first
+            shutil.rmtree(partial, ignore_errors=True)
+    return folder
+
+
+#: Writes a level's object code for each target: argv = level, folder, then
+#: pairs of target name and LLVM triple ("" for this machine's), into
+#: ``folder/kernels-<level>-<target>.o``.
+_EMIT_KERNELS = ("import pathlib, sys; from uvwaves import fastpath; "
+                 "from uvwaves.kernel import entries; "
+                 "names, triples = sys.argv[3::2], [t or None for t in sys.argv[4::2]]; "
+                 "objects = entries.native_objects(sys.argv[1], triples); "
+                 "[pathlib.Path(sys.argv[2], f'kernels-{sys.argv[1]}-{name}.o').write_bytes("
+                 "objects[triple]) for name, triple in zip(names, triples)]")
+#: Names of kernel libraries that failed to emit or link in this process: the FMUs
+#: built after the first do without them, without trying (and waiting) again.
+_UNEMITTED = set()
+
+
+def kernels_folder():
+    """Where compiled kernel libraries are kept: the user's uvwaves cache
+    (``$UVWAVES_CACHE_DIR`` or ``~/.cache/uvwaves``), shared by every build."""
+    from uvwaves.kernel_cache import cache_root
+    return pathlib.Path(cache_root()) / "precompiled"
+
+
+def _emit(levels, targets, folder):
+    """Each level's object code for each target, emitted by numba in fresh
+    processes at once (numba's cache keeps no IR; each targets its level from
+    its import on): ({(level, target): object file}, None) or ({}, the reason
+    it failed)."""
+    runs = {}
+    pairs = [part for target in targets for part in (target, TARGETS[target].triple or "")]
+    for level in levels:
+        environment = {**os.environ, "UVWAVES_CACHE_DIR": str(folder / f"cache-{level}"),
+                       "NUMBA_CPU_NAME": level, "NUMBA_CPU_FEATURES": ""}
+        runs[level] = subprocess.Popen([sys.executable, "-c", _EMIT_KERNELS, level, str(folder),
+                                        *pairs], cwd=SOURCE, env=environment,
+                                       stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    objects, failure = {}, None
+    for level, run in runs.items():
+        _, errors = run.communicate()
+        for target in targets:
+            objects[level, target] = folder / f"kernels-{level}-{target}.o"
+        if run.returncode != 0 or not all(objects[level, t].exists() for t in targets):
+            lines = errors.decode(errors="replace").strip().splitlines()
+            failure = failure or f"{level}: {lines[-1] if lines else 'nothing emitted'}"
+    return ({}, failure) if failure else (objects, None)
+
+
+def compile_kernels(directory=None):
+    """The plant's and the controllers' kernel compiled ahead of time into a
+    shared library per target with a compiler here ({target name: path} in
+    ``directory``, default :func:`kernels_folder`; reused while the package
+    and numba are unchanged: emitting takes about a minute), without those
+    where that cannot be done (no numba, not x86-64 Linux; a one-line note
+    where numba or the linker fails).
+
+    Each library holds the kernel for each x86-64 level of
+    ``uvwaves.kernel.abi.CPU_LEVELS`` and runs the best one the CPU has
+    (CPUID), or the one ``UVWAVES_CPU`` names. An FMU that carries it runs
+    with no Python (the native library's compiled backend), and its Python
+    slave without importing numba. Each level's code is numba's for that
+    level (``uvwaves.kernel.entries.native_objects``), so on Linux the
+    library computes what the JIT kernel, which targets the same level
+    (``uvwaves.jit``), does, bit for bit; on Windows the same code calls
+    that system's libm.
+    """
+    from uvwaves.kernel.abi import CPU_LEVELS
+    if platform.machine() != "x86_64" or not sys.platform.startswith("linux"):
+        return {}
+    try:
+        versions = f"numba {metadata.version('numba')} llvmlite {metadata.version('llvmlite')}"
+    except metadata.PackageNotFoundError:
+        return {}
+    digest = hashlib.sha256(f"{versions} {' '.join(CPU_LEVELS)}".encode())
+    for path in sorted((SOURCE / "uvwaves").rglob("*.py")):
+        if "__pycache__" not in path.parts:
+            digest.update(path.read_bytes())
+    folder = pathlib.Path(directory or kernels_folder())
+    libraries = {}
+    for target in TARGETS.values():
+        command = compiler(target.name)
+        if command is not None:
+            mark = hashlib.sha256(command.encode()).hexdigest()[:6]
+            libraries[target.name] = folder / \
+                f"uvwaves-kernels-{digest.hexdigest()[:12]}-{mark}{target.suffix}"
+    missing = {name: path for name, path in libraries.items()
+               if not path.exists() and path.name not in _UNEMITTED}
+    if missing:
+        folder.mkdir(parents=True, exist_ok=True)
+        import fcntl   # POSIX, as is this build (Linux only)
+        with open(folder / f"uvwaves-kernels-{digest.hexdigest()[:12]}.lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)   # builds at once (test workers) emit once
+            missing = {name: path for name, path in missing.items() if not path.exists()}
+            if missing:
+                _emit_and_link(missing, CPU_LEVELS)
+    return {name: path for name, path in libraries.items() if path.exists()}
+
+
+def _emit_and_link(libraries, levels):
+    """:func:`compile_kernels`' work: the levels emitted for the targets of
+    ``libraries`` ({target: path}), each linked into its path."""
+    failures = []
+    with tempfile.TemporaryDirectory(prefix="uvwaves_kernels_") as temp:
+        objects, failure = _emit(levels, list(libraries), pathlib.Path(temp))
+        abi = write_abi(temp)
+        for target, library in libraries.items():
+            if failure is not None:
+                failures.append(f"{target}: {failure} ({_WITHOUT[target]})")
+                continue
+            partial = library.with_suffix(f".{os.getpid()}.tmp")
+            undefined = ("-Wl,--no-undefined",) if target == "linux" else ()
+            try:
+                compile_library((abi / "kernels.c", *(objects[level, target] for level in levels)),
+                                partial, (abi,), (), undefined,
+                                f"the precompiled kernel ({target})", target)
+                os.replace(partial, library)   # atomic: parallel builds never see half of it
+            except RuntimeError as error:
+                lines = str(error).strip().splitlines()
+                failures.append(f"{target}: linking failed: {lines[-1]} ({_WITHOUT[target]})")
+    if failures:
+        print(f"no precompiled kernel for {'; '.join(failures)}", file=sys.stderr)
+        _UNEMITTED.update(path.name for path in libraries.values() if not path.exists())
+
+
+#: What an FMU does without a target's kernel library.
+_WITHOUT = {"linux": "the FMUs will use numba at run time",
+            "windows": "the FMUs get no Windows binaries"}

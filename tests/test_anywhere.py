@@ -1,0 +1,322 @@
+"""The plant FMU runs where it lands: a native host on a machine with no
+Python at all (a mount namespace hiding every interpreter), the compiled
+backend's messages and FMU state, and the same FMU on Windows under Wine.
+
+The host is ``orchestrator/plant_host.c``, a C program that drives the FMU
+as a C tool does (no Python in its process); the references are fmpy runs of
+the same FMU outside.
+"""
+
+import glob
+import math
+import os
+import pathlib
+import shutil
+import site
+import subprocess
+import sys
+
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+
+from fmu_instance import Instance
+from orchestrator import native as native_code
+
+STEPS = 300
+
+
+@pytest.fixture(scope="module")
+def plant_host(tmp_path_factory):
+    host = native_code.compile_host(tmp_path_factory.mktemp("plant_host"))
+    if host is None:
+        pytest.skip("no C compiler (cc or gcc) to build the C host")
+    return host
+
+
+@pytest.fixture(scope="module")
+def unzipped(fmus, tmp_path_factory):
+    root = tmp_path_factory.mktemp("anywhere")
+    return {name: pathlib.Path(extract(fmus[name], str(root / name)))
+            for name in ("UnderwaterVehicle", "DepthHeadingPD")}
+
+
+def references(directory, *names):
+    variables = {v.name: v.valueReference for v in read_model_description(directory).modelVariables}
+    return [str(variables[name]) for name in names]
+
+
+def plant_arguments(directory, steps=STEPS):
+    description = read_model_description(directory)
+    return [str(directory), "UnderwaterVehicle", description.guid, str(steps),
+            *references(directory, "thrust", "z")]
+
+
+#: The controller in the loop: the plant outputs it reads, its commands to the plant.
+LOOP_INPUTS = ("z", "phi", "theta", "psi", "q", "r")
+LOOP_OUTPUTS = ("thrust", "fin_pitch_moment", "fin_yaw_moment")
+
+
+def controller_arguments(plant, controller):
+    description = read_model_description(controller)
+    arguments = ["--controller", str(controller), "DepthHeadingPD", description.guid,
+                 str(len(LOOP_INPUTS))]
+    for name in LOOP_INPUTS:
+        arguments += [*references(plant, name), *references(controller, name)]
+    arguments.append(str(len(LOOP_OUTPUTS)))
+    for name in LOOP_OUTPUTS:
+        arguments += [*references(controller, name), *references(plant, name)]
+    return arguments
+
+
+def parse(output):
+    lines = output.splitlines()
+    return {"z": [float(line.split()[1]) for line in lines if line.startswith("z ")],
+            "log": [line[4:] for line in lines if line.startswith("log ")],
+            "startup_ms": [float(line.split()[1]) for line in lines
+                           if line.startswith("startup_ms ")],
+            "state": [tuple(map(float, line.split()[1:])) for line in lines
+                      if line.startswith("state ")],
+            "lines": lines}
+
+
+def fmpy_plant_z(path, parameters=None):
+    result = simulate_fmu(str(path), stop_time=STEPS * 0.01, output_interval=0.01,
+                          start_values={"thrust": 50.0, **(parameters or {})}, output=["z"])
+    return float(result["z"][-1])
+
+
+def fmpy_loop_z(plant_path, controller_path):
+    """The host's loop in fmpy: the plant's outputs to the controller, its
+    commands to the plant, both step."""
+    fmus = {}
+    for name, path in (("plant", plant_path), ("controller", controller_path)):
+        description = read_model_description(str(path))
+        fmu = FMU2Slave(guid=description.guid, unzipDirectory=extract(str(path)),
+                        modelIdentifier=description.coSimulation.modelIdentifier,
+                        instanceName=name)
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        vrs = {v.name: v.valueReference for v in description.modelVariables}
+        fmus[name] = (fmu, vrs)
+    (plant, p), (controller, c) = fmus["plant"], fmus["controller"]
+    plant.setReal([p["thrust"]], [50.0])
+    for k in range(STEPS):
+        controller.setReal([c[n] for n in LOOP_INPUTS], plant.getReal([p[n] for n in LOOP_INPUTS]))
+        plant.setReal([p[n] for n in LOOP_OUTPUTS],
+                      controller.getReal([c[n] for n in LOOP_OUTPUTS]))
+        controller.doStep(k * 0.01, 0.01)
+        plant.doStep(k * 0.01, 0.01)
+    z = plant.getReal([p["z"]])[0]
+    for fmu in (plant, controller):
+        fmu.terminate()
+        fmu.freeInstance()
+    return z
+
+
+# --------------------------------------------------------------------------
+# a machine with no Python
+
+def python_everywhere():
+    """(folders, files) holding every interpreter, venv, site-packages and
+    cache on this machine, to be hidden."""
+    home = pathlib.Path.home()
+    folders = {sys.prefix, sys.base_prefix, sys.exec_prefix, *site.getsitepackages(),
+               site.getusersitepackages(), str(home / ".pyenv"), str(home / ".cache"),
+               str(home / ".local"), os.environ.get("UVWAVES_CACHE_DIR", ""),
+               *glob.glob("/usr/lib/python3*"), *glob.glob("/usr/local/lib/python3*"),
+               *glob.glob("/usr/lib/x86_64-linux-gnu/python3*")}
+    files = set()
+    for folder in ("/usr/bin", "/bin", "/usr/local/bin", "/usr/sbin", "/sbin"):
+        for path in glob.glob(f"{folder}/python*"):
+            files |= {path, os.path.realpath(path)}
+    for pattern in ("/usr/lib/x86_64-linux-gnu/libpython*", "/usr/local/lib/libpython*",
+                    "/usr/lib/libpython*"):
+        files |= {os.path.realpath(path) for path in glob.glob(pattern)}
+    folders = sorted(os.path.realpath(f) for f in folders if f and os.path.isdir(f))
+    kept = [f for f in folders if not any(f != other and f.startswith(other + "/")
+                                          for other in folders)]
+    files = sorted(f for f in files if os.path.isfile(f)
+                   and not any(f.startswith(folder + "/") for folder in kept))
+    return kept, files
+
+
+_NO_PYTHON = r"""
+set -e
+folders=$1; files=$2; library=$3; shift 3
+for folder in $folders; do mount -t tmpfs none "$folder"; done
+for file in $files; do mount --bind /dev/null "$file"; done
+for name in python3 python python3.10 python3.11 python3.12 python3.13; do
+    if command -v "$name" >/dev/null 2>&1 && "$name" -c pass >/dev/null 2>&1; then
+        echo "PYTHON RUNS: $name"
+    fi
+done
+if [ -s "$library" ]; then echo "LIBPYTHON READABLE: $library"; fi
+exec env -i PATH=/usr/bin:/bin "$@"
+"""
+
+
+def run_without_python(arguments, unzipped):
+    """The command in a mount namespace where no interpreter, venv,
+    site-packages or cache of this machine can be found, under ``env -i``."""
+    if shutil.which("unshare") is None:
+        pytest.skip("no unshare (util-linux) to hide Python in a mount namespace")
+    probe = subprocess.run(["unshare", "-m", "true"], capture_output=True, text=True)
+    if probe.returncode != 0:
+        pytest.skip(f"unshare -m is refused here ({probe.stderr.strip()}): it needs root")
+    folders, files = python_everywhere()
+    for path in folders + files:   # the FMUs and the host must stay visible
+        assert not str(unzipped["UnderwaterVehicle"]).startswith(path + "/"), path
+    config = (unzipped["UnderwaterVehicle"] / "resources" / "uvwaves_python.cfg").read_text()
+    library = next(line.split("=", 1)[1] for line in config.splitlines()
+                   if line.startswith("library="))
+    run = subprocess.run(["unshare", "-m", "sh", "-c", _NO_PYTHON, "sh", " ".join(folders),
+                          " ".join(files), library, *arguments], capture_output=True, text=True,
+                         timeout=300)
+    assert "PYTHON RUNS" not in run.stdout and "LIBPYTHON READABLE" not in run.stdout, run.stdout
+    return run
+
+
+def test_the_plant_runs_with_no_python_on_the_machine(plant_host, unzipped, fmus):
+    """300 steps at 50 N in a C host with no interpreter anywhere: the z fmpy
+    gets outside, twice (FreeLibrary, load again), and a clean exit."""
+    run = run_without_python([str(plant_host), *plant_arguments(unzipped["UnderwaterVehicle"])],
+                             unzipped)
+    assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
+    result = parse(run.stdout)
+    reference = fmpy_plant_z(fmus["UnderwaterVehicle"])
+    assert len(result["z"]) == 2 and result["z"][0] == result["z"][1]
+    assert abs(result["z"][0] - reference) <= 1e-9, (result["z"], reference)
+    assert result["z"][0] != 12.0 and result["log"] == []   # it moved; nothing to report
+
+
+def test_a_controller_in_the_loop_runs_with_no_python(plant_host, unzipped, fmus):
+    plant, controller = unzipped["UnderwaterVehicle"], unzipped["DepthHeadingPD"]
+    run = run_without_python([str(plant_host), *plant_arguments(plant),
+                              *controller_arguments(plant, controller)], unzipped)
+    assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
+    z = parse(run.stdout)["z"]
+    reference = fmpy_loop_z(fmus["UnderwaterVehicle"], fmus["DepthHeadingPD"])
+    assert len(z) == 2 and z[0] == z[1] and abs(z[0] - reference) <= 1e-9, (z, reference)
+    assert abs(reference - fmpy_plant_z(fmus["UnderwaterVehicle"])) > 1e-3   # the law acted
+
+
+def test_a_bad_parameter_gives_its_message_with_no_python(plant_host, unzipped):
+    plant = unzipped["UnderwaterVehicle"]
+    run = run_without_python([str(plant_host), *plant_arguments(plant), "--set",
+                              *references(plant, "mass"), "-1"], unzipped)
+    assert run.returncode == 1 and run.stderr == "", (run.stdout, run.stderr)
+    result = parse(run.stdout)
+    assert result["log"] == ["3 initialization failed: parameter 'mass' = -1.0 is not allowed: "
+                             "must be > 0"], result["lines"]
+    assert "failed exit 3" in result["lines"]
+
+
+def test_the_fmu_state_continues_bit_for_bit_with_no_python(plant_host, unzipped):
+    """Saved half way, serialized, deserialized, run on; restored and run again:
+    the same z to the last bit, and that of the run never saved."""
+    plant = unzipped["UnderwaterVehicle"]
+    arguments = [str(plant_host), *plant_arguments(plant), "--set",
+                 *references(plant, "spreading_exponent"), "3", "--state"]
+    run = run_without_python(arguments, unzipped)
+    assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
+    result = parse(run.stdout)
+    (first, restored), _ = result["state"]
+    straight = parse(subprocess.run([str(plant_host), *plant_arguments(plant), "--set",
+                                     *references(plant, "spreading_exponent"), "3"],
+                                    capture_output=True, text=True, timeout=300).stdout)["z"]
+    assert first == restored == straight[0]
+
+
+# --------------------------------------------------------------------------
+# the compiled backend's messages are the Python slave's
+
+_BAD_PARAMETERS = [
+    {"mass": -1.0}, {"mass": math.nan}, {"length": 5000.0}, {"wave_model": 7},
+    {"n_waves": 0}, {"n_waves": 0, "wave_model": 1},   # not checked for a regular wave
+    {"omega_min": 2.5}, {"omega_min": 1e-80}, {"seed": -3}, {"jonswap_gamma": 9.0, "wave_model": 3},
+    {"r_cm": 0.2}, {"z0": 0.1, "wave_model": 0}, {"water_depth": 12.1}, {"max_step": 1e-9},
+    {"x0": 2e6}, {"n_sections": 65}, {"wave_forcing": 2}, {"theta0": math.inf},
+]
+
+
+def _initialize(path, parameters, python_slave, monkeypatch):
+    """(the initialization's status, its messages of Discard and above) with
+    the compiled backend or (python_slave) the Python one."""
+    monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1" if python_slave else "0")
+    plant = Instance(path, "plant", parameters=parameters)
+    try:
+        return plant.initialization, [message for status, message in plant.messages
+                                      if status in ("discard", "error", "fatal")]
+    finally:
+        plant.close()
+
+
+@pytest.mark.parametrize("parameters", _BAD_PARAMETERS,
+                         ids=lambda p: ",".join(f"{k}={v}" for k, v in p.items()))
+def test_a_refused_parameter_reads_as_in_python(fmus, parameters, monkeypatch):
+    compiled = _initialize(fmus["UnderwaterVehicle"], parameters, False, monkeypatch)
+    python = _initialize(fmus["UnderwaterVehicle"], parameters, True, monkeypatch)
+    assert compiled == python
+    accepted = parameters == {"n_waves": 0, "wave_model": 1}
+    assert compiled[0] == ("ok" if accepted else "error"), compiled
+    assert len(compiled[1]) == (0 if accepted else 1), compiled
+
+
+# --------------------------------------------------------------------------
+# Windows x86-64, under Wine
+
+def _wine():
+    return shutil.which("wine64") or next(
+        (path for path in ("/usr/lib/wine/wine64",) if os.access(path, os.X_OK)), None)
+
+
+@pytest.fixture(scope="module")
+def windows(tmp_path_factory, unzipped):
+    """(run, the plant's Windows folder): ``run(arguments)`` runs the
+    mingw-w64 build of plant_host.c under Wine in a fresh prefix."""
+    wine = _wine()
+    folder = tmp_path_factory.mktemp("windows")
+    host = native_code.compile_host(folder, "windows") if wine is not None else None
+    if host is None:
+        pytest.skip("Wine (wine64) or mingw-w64 (gcc-mingw-w64-x86-64) is missing; .ci/run "
+                    "installs both")
+    if not (unzipped["UnderwaterVehicle"] / "binaries" / "win64" / "UnderwaterVehicle.dll").exists():
+        pytest.fail("the plant FMU has no Windows binary although mingw-w64 is here")
+    environment = {**os.environ, "WINEPREFIX": str(folder / "prefix"), "WINEDEBUG": "-all"}
+
+    def run(arguments):
+        return subprocess.run([wine, str(host), *arguments], capture_output=True, text=True,
+                              env=environment, timeout=600)
+    return run, "Z:" + str(unzipped["UnderwaterVehicle"])
+
+
+def test_the_plant_runs_on_windows_under_wine(windows, unzipped, fmus):
+    """The FMU's own win64 binary and kernel DLL, loaded by a Windows C host:
+    the Linux run's z to 1e-9, twice (FreeLibrary, LoadLibrary again)."""
+    run, plant = windows
+    result = run([plant, *plant_arguments(unzipped["UnderwaterVehicle"])[1:]])
+    assert result.returncode == 0, (result.stdout, result.stderr[-2000:])
+    parsed = parse(result.stdout)
+    reference = fmpy_plant_z(fmus["UnderwaterVehicle"])
+    assert len(parsed["z"]) == 2 and parsed["z"][0] == parsed["z"][1], parsed["lines"]
+    assert abs(parsed["z"][0] - reference) <= 1e-9, (parsed["z"], reference)
+
+
+def test_a_bad_parameter_gives_its_message_on_windows(windows, unzipped):
+    run, plant = windows
+    arguments = [plant, *plant_arguments(unzipped["UnderwaterVehicle"])[1:], "--set",
+                 *references(unzipped["UnderwaterVehicle"], "omega_min"), "2.5"]
+    parsed = parse(run(arguments).stdout)
+    assert parsed["log"] == ["3 initialization failed: parameter 'omega_min' = 2.5 is not "
+                             "allowed: must be < omega_max = 2.0"], parsed["lines"]
+
+
+def test_the_fmu_state_continues_bit_for_bit_on_windows(windows, unzipped):
+    run, plant = windows
+    parsed = parse(run([plant, *plant_arguments(unzipped["UnderwaterVehicle"])[1:],
+                        "--state"]).stdout)
+    (first, restored), _ = parsed["state"]
+    assert first == restored == parsed["z"][0], parsed["lines"]
