@@ -5,6 +5,7 @@
  *
  *   plant_host PLANT_DIR PLANT_ID PLANT_GUID STEPS VR_THRUST VR_Z [options]
  *     --set VR VALUE   set the Real parameter VR before initialization (repeatable)
+ *     --controller-set VR VALUE  the same for the controller
  *     --state          also: after STEPS/2 steps save, serialize and deserialize
  *                      the FMU state, run on, restore it, run again
  *     --controller DIR ID GUID N (PLANT_OUTPUT CONTROLLER_INPUT)*N M
@@ -152,8 +153,9 @@ static int failed(fmi2Status status, const char *what)
 
 typedef struct {
     const char *directory, *identifier, *guid;
-    int n_in, n_out;
-    unsigned in_from[32], in_to[32], out_from[32], out_to[32];
+    int n_in, n_out, n_set;
+    unsigned in_from[32], in_to[32], out_from[32], out_to[32], set[32];
+    double set_value[32];
 } Controller;
 
 typedef struct {
@@ -250,7 +252,9 @@ static int run_round(Run *run, const char *name)
     if (!result && run->with_controller) {
         controller.instance =
             instantiate(&controller, run->controller.directory, run->controller.guid, "control");
-        result = controller.instance == NULL || initialize(&controller, 0, NULL, NULL);
+        result = controller.instance == NULL ||
+                 initialize(&controller, run->controller.n_set, run->controller.set,
+                            run->controller.set_value);
     }
     int half = run->state ? run->steps / 2 : run->steps;
     for (int k = 0; !result && k < half; ++k) {
@@ -291,6 +295,11 @@ int main(int argc, char **argv)
         if (strcmp(argv[i], "--set") == 0 && i + 2 < argc && run.n_set < 32) {
             run.set[run.n_set] = (unsigned)atoi(argv[i + 1]);
             run.set_value[run.n_set++] = strtod(argv[i + 2], NULL);
+            i += 2;
+        } else if (strcmp(argv[i], "--controller-set") == 0 && i + 2 < argc &&
+                   run.controller.n_set < 32) {
+            run.controller.set[run.controller.n_set] = (unsigned)atoi(argv[i + 1]);
+            run.controller.set_value[run.controller.n_set++] = strtod(argv[i + 2], NULL);
             i += 2;
         } else if (strcmp(argv[i], "--state") == 0) {
             run.state = 1;

@@ -214,6 +214,17 @@ def test_a_bad_parameter_gives_its_message_with_no_python(plant_host, unzipped):
     assert "failed exit 3" in result["lines"]
 
 
+def test_a_bad_controller_parameter_gives_its_message_with_no_python(plant_host, unzipped):
+    plant, controller = unzipped["UnderwaterVehicle"], unzipped["DepthHeadingPD"]
+    run = run_without_python([str(plant_host), *plant_arguments(plant),
+                              *controller_arguments(plant, controller), "--controller-set",
+                              *references(controller, "look_ahead"), "0"], unzipped)
+    assert run.returncode == 1 and run.stderr == "", (run.stdout, run.stderr)
+    result = parse(run.stdout)
+    assert result["log"] == ["3 initialization failed: parameter 'look_ahead' = 0.0 is not "
+                             "allowed: must be > 0"], result["lines"]
+
+
 def test_the_fmu_state_continues_bit_for_bit_with_no_python(plant_host, unzipped):
     """Saved half way, serialized, deserialized, run on; restored and run again:
     the same z to the last bit, and that of the run never saved."""

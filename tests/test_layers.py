@@ -126,7 +126,8 @@ def test_the_c_sources_keep_their_format():
         import pytest
         pytest.skip("clang-format is not installed (Debian package clang-format)")
     sources = sorted([*(ROOT / "fmu_src" / "native").glob("*.[ch]"),
-                      *(ROOT / "fmu_src" / "c_fmus").glob("*.c"), *(ROOT / "tests").glob("*.[ch]")])
+                      *(ROOT / "fmu_src" / "c_fmus").glob("*.c"), *(ROOT / "tests").glob("*.[ch]"),
+                      *(ROOT / "orchestrator").glob("*.c")])
     run = subprocess.run([formatter, "--dry-run", "--Werror", *map(str, sources)],
                          capture_output=True, text=True, cwd=ROOT)
     assert run.returncode == 0, run.stderr[-2000:]
