@@ -92,7 +92,7 @@ COMMANDS = {
             option("--vehicle", default=None,
                    help="build only a plant FMU, for this vehicle file (named after it)")),
         vehicle_file=True),
-    "vehicle": ("vehicle files: compute hull coefficients", "Vehicle files (vehicles/*.toml).", {
+    "vehicle": ("vehicle files: compute hull coefficients", "Vehicle files (the TOML files in vehicles/).", {
         "compute": Command(
             "bem:compute_command", "hull coefficients by BEM",
             "Mesh the hull, compute its displaced volume and unbounded-fluid added mass with "

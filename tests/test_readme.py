@@ -1,4 +1,5 @@
-"""The README's examples run as written: a broken example fails the suite.
+"""The README's and the user guide's examples (``docs/guide/*.md``) run as
+written: a broken example fails the suite.
 
 Python blocks run in a fresh interpreter from a folder whose ``build/fmus``
 holds the FMUs built for this session; TOML blocks load with the project's
@@ -20,7 +21,9 @@ from orchestrator.scenario import load_scenario
 from orchestrator.sweep import load_sweep
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-BLOCKS = re.findall(r"```(\w+)\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs" / "guide").glob("*.md"))]
+BLOCKS = [block for page in PAGES
+          for block in re.findall(r"```(\w+)\n(.*?)```", page.read_text(), re.S)]
 PYTHON = [code for language, code in BLOCKS if language == "python"]
 TOML = [code for language, code in BLOCKS if language == "toml"]
 

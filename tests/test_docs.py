@@ -1,0 +1,101 @@
+"""The documentation builds warning-free from the repository alone, and its
+generated reference pages cover what they claim: every public name of
+``uvwaves``, every variable of every built FMU. (The user guide's code blocks
+run in ``tests/test_readme.py``.)"""
+
+import html
+import pathlib
+import re
+import subprocess
+import sys
+import time
+
+import pytest
+from fmpy import read_model_description
+
+import uvwaves
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+#: The longest an example may run when the docs are built [s].
+EXAMPLE_BUDGET = 60.0
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory):
+    """The HTML site built into a temporary folder, warnings as errors (the
+    generated sources, docs/auto_examples and docs/reference/generated, are
+    left in the checkout, as a build there leaves them); (its folder, the
+    build's seconds)."""
+    pytest.importorskip("sphinx", reason="the docs extra is not installed: pip install -e '.[docs]'")
+    pytest.importorskip("sphinx_gallery", reason="the docs extra is not installed")
+    work = tmp_path_factory.mktemp("docs")
+    out = work / "html"
+    started = time.perf_counter()
+    run = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-b", "html",
+                          "-d", str(work / "doctrees"), str(ROOT / "docs"), str(out)],
+                         capture_output=True, text=True, timeout=900, cwd=ROOT,
+                         env={"MPLBACKEND": "Agg", **_environment()})
+    assert run.returncode == 0, (run.stdout[-3000:], run.stderr[-3000:])
+    assert "WARNING" not in run.stderr, run.stderr[-3000:]
+    return out, time.perf_counter() - started
+
+
+def _environment():
+    import os
+    return {key: value for key, value in os.environ.items() if key != "MPLBACKEND"}
+
+
+def test_every_public_name_has_an_api_page(site):
+    out, _ = site
+    for name in uvwaves.__all__:
+        page = out / "reference" / "generated" / f"uvwaves.{name}.html"
+        assert page.is_file(), f"uvwaves.{name} has no API page"
+        assert f"uvwaves.{name}" in page.read_text()
+
+
+def _sections(text):
+    """{section id: its table's HTML} of the FMU reference page."""
+    parts = re.split(r'<section id="([\w-]+)">', text)
+    return {parts[i]: parts[i + 1].split("</table>")[0] for i in range(1, len(parts) - 1, 2)}
+
+
+def test_the_fmu_pages_list_every_variable_of_the_built_fmus(site, fmus):
+    out, _ = site
+    sections = _sections((out / "reference" / "fmus.html").read_text())
+    for name in ("UnderwaterVehicle", "DepthHeadingPD", "DepthHeadingFeedforward",
+                 "DepthHeadingLQR"):
+        section = next(body for key, body in sections.items() if key.startswith(name.lower()))
+        listed = re.findall(r'<span class="pre">(\w+)</span>', section)
+        description = read_model_description(str(fmus[name]))
+        variables = [v.name for v in description.modelVariables]
+        assert listed == variables, name
+        for variable in description.modelVariables:   # each unit shows beside its name
+            unit = variable.unit or getattr(variable.declaredType, "unit", None)
+            if unit:
+                assert html.escape(unit) in section
+
+
+def test_every_example_runs_within_its_budget(site):
+    out, seconds = site
+    examples = sorted((ROOT / "examples").glob("plot_*.py"))
+    assert len(examples) >= 4
+    for example in examples:
+        page = out / "auto_examples" / f"{example.stem}.html"
+        text = page.read_text()
+        assert page.is_file() and "sphx-glr-single-img" in text, example.name
+        spent = float(re.search(r"Total running time of the script:.*?([\d.]+) seconds", text,
+                                re.S).group(1))
+        minutes = re.search(r"\((\d+) minutes", text)
+        spent += 60.0 * int(minutes.group(1)) if minutes else 0.0
+        assert spent <= EXAMPLE_BUDGET, (example.name, spent)
+    print(f"docs built in {seconds:.1f} s")
+
+
+def test_the_cli_and_file_pages_are_generated(site):
+    out, _ = site
+    cli = (out / "reference" / "cli.html").read_text()
+    for command in ("run", "sweep", "build", "bench", "design-lqr"):
+        assert f"<h3>{command}<" in cli, command
+    files = (out / "reference" / "files.html").read_text()
+    for key in ("checkpoint_every", "stern_planes", "metrics"):
+        assert key in files, key
