@@ -1,5 +1,7 @@
 """Shared fixtures: the FMUs built once per test session, and a small fmpy wrapper."""
 
+import pathlib
+
 import pytest
 
 from orchestrator import build
@@ -27,3 +29,21 @@ def fmus(built_fmus):
 def fmus3(built_fmus):
     """{model identifier: path} of the FMI 3.0 FMUs."""
     return {name: path for (name, version), path in built_fmus.items() if version == 3}
+
+
+@pytest.fixture(scope="module")
+def native_host(tmp_path_factory):
+    """orchestrator/plant_host.c compiled: a C host of the FMUs with no Python of its own."""
+    from orchestrator import native
+    host = native.compile_host(tmp_path_factory.mktemp("host"))
+    if host is None:
+        pytest.skip("no C compiler (cc or gcc) to build the C host")
+    return host
+
+
+@pytest.fixture(scope="module")
+def unzipped(fmus, tmp_path_factory):
+    """{model identifier: folder} of the FMI 2.0 FMUs, unzipped."""
+    from fmpy import extract
+    root = tmp_path_factory.mktemp("unzipped")
+    return {name: pathlib.Path(extract(str(path), str(root / name))) for name, path in fmus.items()}

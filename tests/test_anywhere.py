@@ -26,21 +26,6 @@ from orchestrator import native as native_code
 STEPS = 300
 
 
-@pytest.fixture(scope="module")
-def plant_host(tmp_path_factory):
-    host = native_code.compile_host(tmp_path_factory.mktemp("plant_host"))
-    if host is None:
-        pytest.skip("no C compiler (cc or gcc) to build the C host")
-    return host
-
-
-@pytest.fixture(scope="module")
-def unzipped(fmus, tmp_path_factory):
-    root = tmp_path_factory.mktemp("anywhere")
-    return {name: pathlib.Path(extract(fmus[name], str(root / name)))
-            for name in ("UnderwaterVehicle", "DepthHeadingPD")}
-
-
 def references(directory, *names):
     variables = {v.name: v.valueReference for v in read_model_description(directory).modelVariables}
     return [str(variables[name]) for name in names]
@@ -179,10 +164,10 @@ def run_without_python(arguments, unzipped):
     return run
 
 
-def test_the_plant_runs_with_no_python_on_the_machine(plant_host, unzipped, fmus):
+def test_the_plant_runs_with_no_python_on_the_machine(native_host, unzipped, fmus):
     """300 steps at 50 N in a C host with no interpreter anywhere: the z fmpy
     gets outside, twice (FreeLibrary, load again), and a clean exit."""
-    run = run_without_python([str(plant_host), *plant_arguments(unzipped["UnderwaterVehicle"])],
+    run = run_without_python([str(native_host), *plant_arguments(unzipped["UnderwaterVehicle"])],
                              unzipped)
     assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
     result = parse(run.stdout)
@@ -192,9 +177,9 @@ def test_the_plant_runs_with_no_python_on_the_machine(plant_host, unzipped, fmus
     assert result["z"][0] != 12.0 and result["log"] == []   # it moved; nothing to report
 
 
-def test_a_controller_in_the_loop_runs_with_no_python(plant_host, unzipped, fmus):
+def test_a_controller_in_the_loop_runs_with_no_python(native_host, unzipped, fmus):
     plant, controller = unzipped["UnderwaterVehicle"], unzipped["DepthHeadingPD"]
-    run = run_without_python([str(plant_host), *plant_arguments(plant),
+    run = run_without_python([str(native_host), *plant_arguments(plant),
                               *controller_arguments(plant, controller)], unzipped)
     assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
     z = parse(run.stdout)["z"]
@@ -203,9 +188,9 @@ def test_a_controller_in_the_loop_runs_with_no_python(plant_host, unzipped, fmus
     assert abs(reference - fmpy_plant_z(fmus["UnderwaterVehicle"])) > 1e-3   # the law acted
 
 
-def test_a_bad_parameter_gives_its_message_with_no_python(plant_host, unzipped):
+def test_a_bad_parameter_gives_its_message_with_no_python(native_host, unzipped):
     plant = unzipped["UnderwaterVehicle"]
-    run = run_without_python([str(plant_host), *plant_arguments(plant), "--set",
+    run = run_without_python([str(native_host), *plant_arguments(plant), "--set",
                               *references(plant, "mass"), "-1"], unzipped)
     assert run.returncode == 1 and run.stderr == "", (run.stdout, run.stderr)
     result = parse(run.stdout)
@@ -214,9 +199,9 @@ def test_a_bad_parameter_gives_its_message_with_no_python(plant_host, unzipped):
     assert "failed exit 3" in result["lines"]
 
 
-def test_a_bad_controller_parameter_gives_its_message_with_no_python(plant_host, unzipped):
+def test_a_bad_controller_parameter_gives_its_message_with_no_python(native_host, unzipped):
     plant, controller = unzipped["UnderwaterVehicle"], unzipped["DepthHeadingPD"]
-    run = run_without_python([str(plant_host), *plant_arguments(plant),
+    run = run_without_python([str(native_host), *plant_arguments(plant),
                               *controller_arguments(plant, controller), "--controller-set",
                               *references(controller, "look_ahead"), "0"], unzipped)
     assert run.returncode == 1 and run.stderr == "", (run.stdout, run.stderr)
@@ -225,17 +210,17 @@ def test_a_bad_controller_parameter_gives_its_message_with_no_python(plant_host,
                              "allowed: must be > 0"], result["lines"]
 
 
-def test_the_fmu_state_continues_bit_for_bit_with_no_python(plant_host, unzipped):
+def test_the_fmu_state_continues_bit_for_bit_with_no_python(native_host, unzipped):
     """Saved half way, serialized, deserialized, run on; restored and run again:
     the same z to the last bit, and that of the run never saved."""
     plant = unzipped["UnderwaterVehicle"]
-    arguments = [str(plant_host), *plant_arguments(plant), "--set",
+    arguments = [str(native_host), *plant_arguments(plant), "--set",
                  *references(plant, "spreading_exponent"), "3", "--state"]
     run = run_without_python(arguments, unzipped)
     assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
     result = parse(run.stdout)
     (first, restored), _ = result["state"]
-    straight = parse(subprocess.run([str(plant_host), *plant_arguments(plant), "--set",
+    straight = parse(subprocess.run([str(native_host), *plant_arguments(plant), "--set",
                                      *references(plant, "spreading_exponent"), "3"],
                                     capture_output=True, text=True, timeout=300).stdout)["z"]
     assert first == restored == straight[0]

@@ -22,7 +22,6 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
-from orchestrator import native as native_code
 from orchestrator.run import run_scenario
 from orchestrator.scenario import load_scenario
 from orchestrator.ssp import export_ssp
@@ -100,21 +99,6 @@ def build_host(name, folder):
                     str(ROOT / "tests" / f"{name}.c"), "-o", str(executable), "-ldl", "-lm"],
                    check=True)
     return executable
-
-
-@pytest.fixture(scope="module")
-def native_host(tmp_path_factory):
-    """orchestrator/plant_host.c: a C host of the FMUs with no Python of its own."""
-    host = native_code.compile_host(tmp_path_factory.mktemp("host"))
-    if host is None:
-        pytest.skip("no C compiler (cc or gcc) to build the C host")
-    return host
-
-
-@pytest.fixture(scope="module")
-def unzipped(fmus, tmp_path_factory):
-    root = tmp_path_factory.mktemp("unzipped")
-    return {name: unzip(path, root / name) for name, path in fmus.items()}
 
 
 def host_arguments(unzipped, steps=300, controller=True):
