@@ -60,6 +60,7 @@ html_title = "uvwaves"
 html_theme_options = {"navigation_with_keys": False, "show_toc_level": 2,
                       "secondary_sidebar_items": ["page-toc"]}
 # the reference tables take the page's width: no section navigation beside them
-html_sidebars = {"reference/fmus": [], "reference/files": [], "reference/cli": []}
+html_sidebars = {"reference/fmus": [], "reference/files": [], "reference/cli": [], "guide/*": [],
+                 "theory": []}
 html_static_path = ["_static"]
 html_css_files = ["uvwaves.css"]
