@@ -5,7 +5,8 @@ error over [20, 60] s: the paper's PD, the feedforward and the LQR (its
 scenarios written by ``uvwaves design-lqr``). The REMUS 100-class case's
 feedforward swaps the controller FMU of its PD scenario (with the vehicle's
 own cruise speed and lead); the near-surface case runs with the point and
-the strip model of the wave forcing.
+the strip model of the wave forcing; the natural seaway is run again in a
+0.5 m/s cross current (scenarios/natural_seaway_current.toml).
 """
 
 import json
@@ -55,6 +56,14 @@ CASES = {
 #: the near-surface case again with the strip model of the wave forcing
 CASES["near_surface_strip"] = {controller: (file, _strip(overrides)) for controller, (
     file, overrides) in CASES["near_surface"].items()}
+#: the natural seaway in a 0.5 m/s cross current (its PD scenario's current, for every law)
+_CURRENT = {name: value for name, value in load_scenario(
+    SCENARIOS / "natural_seaway_current.toml").instances["plant"].parameters.items()
+    if name.startswith("current_")}
+CASES["natural_seaway_current"] = {
+    controller: ("natural_seaway_current.toml", {}) if controller == "DepthHeadingPD" else
+    (file, {**overrides, "parameters": {f"plant.{name}": value for name, value in _CURRENT.items()}})
+    for controller, (file, overrides) in CASES["natural_seaway"].items()}
 
 
 def rms_depth_error(outcome, start=20.0, stop=60.0):

@@ -76,7 +76,7 @@ def test_compare_controllers_json(tmp_path, fmu_dir, capsys):
                  "--quiet"]) == 0
     table = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert set(table) == {"regular_wave", "natural_seaway", "remus100_natural_seaway",
-                          "near_surface", "near_surface_strip"}
+                          "near_surface", "near_surface_strip", "natural_seaway_current"}
     for seaway in table.values():
         assert set(seaway) == {"DepthHeadingPD", "DepthHeadingFeedforward", "DepthHeadingLQR"}
         assert seaway["DepthHeadingLQR"] < seaway["DepthHeadingPD"]

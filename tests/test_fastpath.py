@@ -1,5 +1,7 @@
 """The compiled hot path against the reference implementation of eq. (3)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -16,6 +18,12 @@ SEAWAYS = {
     "spread_finite_depth": uvwaves.Seaway.jonswap(3.0, 9.0, n_waves=40, seed=2,
                                                   spreading_exponent=3.0, water_depth=30.0),
     "calm": uvwaves.Seaway.calm(),
+    # a uniform current across the waves (docs/theory.rst §13)
+    "current": uvwaves.Seaway.pierson_moskowitz(10.0, seed=0).with_current(0.8, 1.2),
+    "calm_current": uvwaves.Seaway.calm().with_current(0.5, -0.4),
+    "current_against_spread": uvwaves.Seaway.jonswap(
+        3.0, 9.0, n_waves=40, seed=2, spreading_exponent=3.0, water_depth=30.0).with_current(
+        1.5, math.pi),
 }
 
 
@@ -108,9 +116,9 @@ def test_shifted_flow_at_the_edge_of_its_range_is_the_exact_flow(name):
         point = origin + shift
         assert kernel_seaway.reach(*point, flow, abi.FLOW.origin, plant.model) == pytest.approx(1.0)
         shifted = np.array(kernel_seaway.shifted_sums(*shift, plant.waves, plant.coefficients,
-                                                      base))
+                                                      base, plant.model))
         exact = np.array(kernel_seaway.flow_at(*point, plant.waves, plant.coefficients,
-                                               np.zeros_like(base)))
+                                               np.zeros_like(base), plant.model))
         assert np.all(np.abs(shifted - exact) <= 2e-15 * scale)
 
 

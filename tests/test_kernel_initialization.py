@@ -72,6 +72,8 @@ def assert_as_python(changes, t=0.0):
     {"spreading_exponent": 4.0, "seed": 7}, {"water_depth": 30.0, "z0": 20.0},
     {"wave_forcing": 1}, {"wave_forcing": 1, "n_sections": 5, "wave_model": 3},
     {"phi0": 0.1, "theta0": -0.2, "psi0": 2.0, "u0": 1.5, "q0": 0.01, "x0": 30.0},
+    {"current_speed": 0.7, "current_direction": 2.0},
+    {"wave_model": 0, "current_speed": 0.5, "wave_forcing": 1},
 ], ids=lambda changes: ",".join(f"{k}={v}" for k, v in changes.items()) or "defaults")
 def test_the_plant_is_pythons(changes):
     assert_as_python(changes, t=2.5)

@@ -165,7 +165,7 @@ class FastPlant:
         n = seaway.n_waves
         self.waves = np.zeros((WAVE_ROWS, n))
         self.waves[0], self.waves[1] = seaway._kx, seaway._ky
-        self.waves[2], self.waves[3], self.waves[4] = (seaway.frequency, seaway.phase,
+        self.waves[2], self.waves[3], self.waves[4] = (seaway.absolute_frequency, seaway.phase,
                                                        seaway.wavenumber)
         self.waves[6] = seaway.amplitude
         weights = np.vstack((seaway._coef_hc, seaway._coef_vs, seaway._coef_hs[:5],
@@ -176,9 +176,11 @@ class FastPlant:
         self.coefficients = np.ascontiguousarray(weights)
         self.model[MODEL.slope] = float(np.sum(seaway.amplitude * seaway.wavenumber))
         self.model[MODEL.water_depth] = seaway.water_depth
+        self.model[MODEL.current:MODEL.current + 2] = seaway.current[:2]
         if n:
             self.model[MODEL.k_max] = float(np.max(seaway.wavenumber))
-            self.model[MODEL.omega_max] = float(np.max(seaway.frequency))
+            # the fastest phase change: the absolute frequencies' (a current may turn one)
+            self.model[MODEL.omega_max] = float(np.max(np.abs(seaway.absolute_frequency)))
         # the flow where outputs() last looked, reused by advance(), and the phases
         # at its origin (see kernel.abi.FLOW)
         self._flow = np.full(FLOW.size, np.nan)

@@ -226,17 +226,24 @@ class Seaway:
         Depth of the flat bottom ``h`` [m]; ``inf`` (default) is deep water.
     gravity : float, optional
         ``g`` [m/s^2].
+    current_speed, current_direction : float, optional
+        A uniform ocean current ``U`` [m/s] (>= 0) flowing towards
+        ``current_direction`` [rad] (from ``i1`` towards ``i2``, as the wave
+        headings). The waves are those of the current's frame: each
+        component's ``frequency`` is its intrinsic one (the dispersion
+        relation's), and it is seen at the absolute frequency
+        ``omega_i + k_i . U`` (:attr:`absolute_frequency`; docs/theory.rst §13).
 
     Notes
     -----
     Use the constructors :meth:`calm`, :meth:`regular`,
-    :meth:`pierson_moskowitz`, :meth:`jonswap` or :meth:`from_spectrum`.
-    Positions ``X = (x, y, z)`` are inertial NED [m] with ``z`` down; all
-    returned vectors are in inertial components.
+    :meth:`pierson_moskowitz`, :meth:`jonswap` or :meth:`from_spectrum`, and
+    :meth:`with_current`. Positions ``X = (x, y, z)`` are inertial NED [m]
+    with ``z`` down; all returned vectors are in inertial components.
     """
 
     def __init__(self, amplitude, frequency, phase, heading,
-                 water_depth=math.inf, gravity=GRAVITY):
+                 water_depth=math.inf, gravity=GRAVITY, current_speed=0.0, current_direction=0.0):
         self.amplitude = np.array(amplitude, dtype=float).reshape(-1)
         self.frequency = np.array(frequency, dtype=float).reshape(-1)
         self.phase = np.array(phase, dtype=float).reshape(-1)
@@ -262,16 +269,31 @@ class Seaway:
             self.water_depth = require_positive("water_depth", water_depth)
         self.gravity = require_positive("g", gravity)
         self.wavenumber = wavenumber(self.frequency, self.water_depth, self.gravity)
-        for array in (self.amplitude, self.frequency, self.phase, self.heading,
-                      self.wavenumber):
-            array.flags.writeable = False
+        self.current_speed = require_nonnegative("current_speed", current_speed)
+        self.current_direction = require_finite("current_direction", current_direction)
+        #: the current's velocity [m/s], inertial (horizontal)
+        self.current = np.array((self.current_speed * math.cos(self.current_direction),
+                                 self.current_speed * math.sin(self.current_direction), 0.0))
         self._precompute()
+        for array in (self.amplitude, self.frequency, self.phase, self.heading,
+                      self.wavenumber, self.current, self.absolute_frequency):
+            array.flags.writeable = False
+
+    def with_current(self, speed, direction):
+        """The same waves in a uniform current of ``speed`` [m/s] flowing
+        towards ``direction`` [rad] (see the class's parameters)."""
+        return type(self)(self.amplitude, self.frequency, self.phase, self.heading,
+                          self.water_depth, self.gravity, speed, direction)
 
     def _precompute(self):
         a, w, k = self.amplitude, self.frequency, self.wavenumber
         cb, sb = np.cos(self.heading), np.sin(self.heading)
         self._kx, self._ky = k * cb, k * sb
-        a_omega, a_omega2, a_omega_k = a * w, a * w * w, a * w * k
+        #: each component's frequency seen from the ground, omega + k . U [rad/s]
+        self.absolute_frequency = w + self._kx * self.current[0] + self._ky * self.current[1]
+        # the velocity goes as the intrinsic frequency, its rate at a fixed
+        # point as the absolute one
+        a_omega, a_omega2, a_omega_k = a * w, a * w * self.absolute_frequency, a * w * k
         # Each output is a weighted sum over components of one of four
         # depth-phase products; one matrix per product keeps a call at four
         # matrix-vector products however many components there are.
@@ -425,7 +447,7 @@ class Seaway:
 
     def _phase_and_decay(self, X, t):
         x, y, z = X
-        theta = self._kx * x + self._ky * y - self.frequency * t + self.phase
+        theta = self._kx * x + self._ky * y - self.absolute_frequency * t + self.phase
         if math.isinf(self.water_depth):
             horizontal = vertical = np.exp(-self.wavenumber * z)
         else:
@@ -461,7 +483,7 @@ class Seaway:
         v_z = self._coef_vs @ (vertical * sin)
         hs = self._coef_hs @ (horizontal * sin)
         vc = self._coef_vc @ (vertical * cos)
-        velocity = np.array((v_xy[0], v_xy[1], v_z[0]))
+        velocity = np.array((v_xy[0] + self.current[0], v_xy[1] + self.current[1], v_z[0]))
         acceleration = np.array((hs[0], hs[1], vc[0]))
         gradient = np.array(((hs[2], hs[3], vc[1]),
                              (hs[3], hs[4], vc[2]),
@@ -472,7 +494,8 @@ class Seaway:
         """Background flow velocity ``V_f(X, t)`` [m/s], inertial axes."""
         cos, sin, horizontal, vertical = self._phase_and_decay(X, t)
         v_xy = self._coef_hc @ (horizontal * cos)
-        return np.array((v_xy[0], v_xy[1], (self._coef_vs @ (vertical * sin))[0]))
+        return np.array((v_xy[0] + self.current[0], v_xy[1] + self.current[1],
+                         (self._coef_vs @ (vertical * sin))[0]))
 
     def velocity_gradient(self, X, t):
         """Velocity gradient ``G = dV_f/dX`` [1/s], shape (3, 3)."""
@@ -488,7 +511,7 @@ class Seaway:
         # horizontal decay by the dispersion relation, in any depth.
         _, sin, horizontal, _ = self._phase_and_decay(X, t)
         return float(np.sum(self.amplitude * self.frequency / self.wavenumber
-                            * horizontal * sin))
+                            * horizontal * sin) + self.current[0] * X[0] + self.current[1] * X[1])
 
     def elevation(self, x, y, t):
         """Free-surface elevation ``eta`` [m], positive up.
@@ -498,7 +521,7 @@ class Seaway:
         """
         x = np.asarray(x, dtype=float)[..., None]
         y = np.asarray(y, dtype=float)[..., None]
-        theta = self._kx * x + self._ky * y - self.frequency * t + self.phase
+        theta = self._kx * x + self._ky * y - self.absolute_frequency * t + self.phase
         return np.sum(self.amplitude * np.cos(theta), axis=-1)
 
     def __repr__(self):
@@ -510,10 +533,20 @@ class Seaway:
 def seaway_from_parameters(wave_model, wave_amplitude, wave_frequency, wave_phase, wave_heading,
                            wind_speed, n_waves, omega_min, omega_max, seed,
                            significant_wave_height, peak_period, jonswap_gamma,
-                           spreading_exponent, water_depth, g):
+                           spreading_exponent, water_depth, g, current_speed, current_direction):
     """The seaway of the plant FMU's parameters (the names of its variables;
     ``water_depth`` 0 is deep water), checked as the constructors check them.
     ``kernel.synthesis`` builds the same seaway's arrays without Python."""
+    return _waves_from_parameters(
+        wave_model, wave_amplitude, wave_frequency, wave_phase, wave_heading, wind_speed, n_waves,
+        omega_min, omega_max, seed, significant_wave_height, peak_period, jonswap_gamma,
+        spreading_exponent, water_depth, g).with_current(current_speed, current_direction)
+
+
+def _waves_from_parameters(wave_model, wave_amplitude, wave_frequency, wave_phase, wave_heading,
+                           wind_speed, n_waves, omega_min, omega_max, seed,
+                           significant_wave_height, peak_period, jonswap_gamma,
+                           spreading_exponent, water_depth, g):
     model = require_choice("wave_model", int(wave_model),
                            (CALM, REGULAR, PIERSON_MOSKOWITZ, JONSWAP))
     require_positive("g", g)   # before the seaway, which needs it

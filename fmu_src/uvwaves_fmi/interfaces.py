@@ -124,6 +124,11 @@ PLANT_VARIABLES = (
              allowed=(NONNEGATIVE.only_when(*_SPECTRAL),)),
     Variable("water_depth", "parameter", "m", "Water depth (0 = deep water)", 0.0,
              allowed=(NONNEGATIVE,)),
+    Variable("current_speed", "parameter", "m/s", "Uniform ocean current: its speed", 0.0,
+             allowed=(NONNEGATIVE,)),
+    Variable("current_direction", "parameter", "rad",
+             "Uniform ocean current: the direction it flows towards, from North towards East", 0.0,
+             allowed=(FINITE,)),
     # vehicle (Table I)
     Variable("mass", "parameter", "kg", "Vehicle mass m", _VEHICLE.mass,
              allowed=(POSITIVE,)),

@@ -81,7 +81,7 @@ def strip_forcing(t, s, rot, plant, du, dv, dw):
         section = _SECTIONS + 4 * i
         x = model[section]
         flow = flow_at(s[0] + r00 * x, s[1] + r10 * x, s[2] + r20 * x, t, plant.waves,
-                       plant.coefficients, plant.work)
+                       plant.coefficients, plant.work, model)
         # the section moves with v + omega x (x, 0, 0) = (u, v + r x, w - q x)
         _, _, _, su, sv, sw, _ = body_flow(rot, flow, u, v + r * x, w - q * x, p, q, r)
         g0 = model[section + 1] * (su - du)
@@ -117,7 +117,7 @@ def product(model, offset, vector):
 def derivative(t, s, control, out, plant):
     """State derivative of eq. (3) (see ``VehicleModel.derivative``) into
     ``out``, for the plant's arrays (:class:`~uvwaves.kernel.PlantArrays`)."""
-    flow = flow_at(s[0], s[1], s[2], t, plant.waves, plant.coefficients, plant.work)
+    flow = flow_at(s[0], s[1], s[2], t, plant.waves, plant.coefficients, plant.work, plant.model)
     derivative_in_flow(s, control, out, plant, flow, t)
 
 
@@ -259,11 +259,11 @@ def outputs(t, s, out, plant, fresh, flow_out):
                  <= 1.0)
     if renew:
         exact_phases(x, y, z, t, waves, fresh, model[_K_MAX])
-        flow_at_cb = sums(fresh, waves, coefficients)
+        flow_at_cb = sums(fresh, waves, coefficients, model)
     else:
         flow_at_cb = shifted_sums(x - flow[_ORIGIN], y - flow[_ORIGIN + 1],
                                   z - flow[_ORIGIN + 2], t - flow[_ORIGIN + 3], waves,
-                                  coefficients, plant.base)
+                                  coefficients, plant.base, model)
     for i in range(13):
         flow_out[i] = flow_at_cb[i]
     rot = rotation(s[3], s[4], s[5], s[6])

@@ -15,7 +15,7 @@ from .abi import FLOW, MODEL, WAVE_ROWS, WEIGHT_ROWS
 __all__ = ["WAVE_ROWS", "WEIGHT_ROWS", "MAX_SHIFT", "MAX_DECAY", "exact_phases", "sums",
            "flow_at", "shifted_sums", "reach", "flow_near", "renew", "place", "elevation"]
 
-_K_MAX, _OMEGA_MAX = MODEL.k_max, MODEL.omega_max
+_K_MAX, _OMEGA_MAX, _CURRENT = MODEL.k_max, MODEL.omega_max, MODEL.current
 
 # Every wave component needs cos and sin of its phase and exp(-k z) at every
 # RK4 stage. numba cannot vectorize the calls to libm, so these are written
@@ -92,31 +92,32 @@ def exact_phases(x, y, z, t, waves, out, k_max):
 
 
 @compiled
-def sums(phases, waves, coefficients):
+def sums(phases, waves, coefficients, model):
     """Velocity, local acceleration and gradient of the seaway (Seaway.kinematics),
     and the free-surface elevation over the point (Seaway.elevation), from the
     components' phases there (exact_phases): :func:`shifted_sums` with no
     shift, whose series then give exactly 1 and 0."""
-    return shifted_sums(0.0, 0.0, 0.0, 0.0, waves, coefficients, phases)
+    return shifted_sums(0.0, 0.0, 0.0, 0.0, waves, coefficients, phases, model)
 
 
 @compiled
-def flow_at(x, y, z, t, waves, coefficients, work):
+def flow_at(x, y, z, t, waves, coefficients, work, model):
     """The seaway's flow and elevation at (x, y, z, t) (see sums); ``work``
     (4 x the components) is scratch."""
     k_max = 0.0
     for i in range(waves.shape[1]):
         k_max = max(k_max, waves[4, i])
     exact_phases(x, y, z, t, waves, work, k_max)
-    return sums(work, waves, coefficients)
+    return sums(work, waves, coefficients, model)
 
 
 @compiled_sums
-def shifted_sums(dx, dy, dz, dt, waves, coefficients, base):
+def shifted_sums(dx, dy, dz, dt, waves, coefficients, base, model):
     """The seaway's velocity, local acceleration, gradient and elevation (as
     Seaway.kinematics and Seaway.elevation) at a point moved by (dx, dy, dz)
     and dt from that of the phases ``base``, rotating them through each
-    component's phase increment, in one vectorizable loop."""
+    component's phase increment, in one vectorizable loop; the velocity
+    includes the uniform current of ``model`` (abi.MODEL)."""
     vx = vy = vz = ax = ay = az = 0.0
     gxx = gxy = gyy = gxz = gyz = 0.0
     elevation = 0.0
@@ -156,7 +157,8 @@ def shifted_sums(dx, dy, dz, dt, waves, coefficients, base):
         gxz += coefficients[9, i] * vc
         gyz += coefficients[10, i] * vc
     # every component is a potential flow: the gradient is traceless
-    return vx, vy, vz, ax, ay, az, gxx, gxy, gyy, -(gxx + gyy), gxz, gyz, elevation
+    return (vx + model[_CURRENT], vy + model[_CURRENT + 1], vz, ax, ay, az, gxx, gxy, gyy,
+            -(gxx + gyy), gxz, gyz, elevation)
 
 
 @compiled_inline
@@ -178,9 +180,10 @@ def flow_near(x, y, z, t, plant):
     flow = plant.flow
     if reach(x, y, z, t, flow, _ORIGIN, plant.model) <= 1.0:
         return shifted_sums(x - flow[_ORIGIN], y - flow[_ORIGIN + 1], z - flow[_ORIGIN + 2],
-                            t - flow[_ORIGIN + 3], plant.waves, plant.coefficients, plant.base)
+                            t - flow[_ORIGIN + 3], plant.waves, plant.coefficients, plant.base,
+                            plant.model)
     exact_phases(x, y, z, t, plant.waves, plant.work, plant.model[_K_MAX])
-    return sums(plant.work, plant.waves, plant.coefficients)
+    return sums(plant.work, plant.waves, plant.coefficients, plant.model)
 
 
 @compiled
@@ -188,7 +191,7 @@ def renew(x, y, z, t, plant):
     """Make (x, y, z, t) the origin and the point of the plant's ``flow``:
     its ``base`` phases evaluated there afresh, and the flow from them."""
     exact_phases(x, y, z, t, plant.waves, plant.base, plant.model[_K_MAX])
-    values = sums(plant.base, plant.waves, plant.coefficients)
+    values = sums(plant.base, plant.waves, plant.coefficients, plant.model)
     for i in range(13):
         plant.flow[i] = values[i]
     place(plant.flow, x, y, z, t, True)

@@ -39,6 +39,8 @@ _N_WAVES, _OMEGA_MIN, _OMEGA_MAX = SEAWAY.n_waves, SEAWAY.omega_min, SEAWAY.omeg
 _SEED, _HS, _TP, _GAMMA = (SEAWAY.seed, SEAWAY.significant_wave_height, SEAWAY.peak_period,
                            SEAWAY.jonswap_gamma)
 _SPREADING, _DEPTH, _G = SEAWAY.spreading_exponent, SEAWAY.water_depth, SEAWAY.g
+_CURRENT_SPEED, _CURRENT_DIRECTION = SEAWAY.current_speed, SEAWAY.current_direction
+_CURRENT = MODEL.current
 _SLOPE, _K_MAX, _W_MAX, _WATER_DEPTH = MODEL.slope, MODEL.k_max, MODEL.omega_max, MODEL.water_depth
 
 
@@ -254,7 +256,7 @@ def synthesize(parameters, waves, coefficients, packed, work, generator):
     ``waves`` (seaway.WAVE_ROWS x n) and ``coefficients`` (seaway.WEIGHT_ROWS
     x n) as FastPlant makes them of the Seaway those parameters give, and the
     seaway's fields of ``packed`` (``abi.MODEL``: slope, k_max, omega_max,
-    water_depth); n is :func:`n_components`. ``work`` is scratch of at least
+    water_depth, current); n is :func:`n_components`. ``work`` is scratch of at least
     n + 2 SPREADING_GRID values, ``generator`` of random.GENERATOR_WORDS
     uint64 words. Returns 0, or 1 + the index of the first component whose
     amplitude is not finite (the spectrum overflows: Seaway refuses
@@ -306,12 +308,19 @@ def synthesize(parameters, waves, coefficients, packed, work, generator):
                 heading[i] = mean_heading
     _wavenumbers(omega, k, depth, g, waves[5])   # row 5 (the reflections) is set below
     finite = not math.isinf(depth)
+    speed, direction = parameters[_CURRENT_SPEED], parameters[_CURRENT_DIRECTION]
+    ux, uy = speed * math.cos(direction), speed * math.sin(direction)
+    packed[_CURRENT], packed[_CURRENT + 1] = ux, uy
     for i in range(n):
         cb, sb = math.cos(heading[i]), math.sin(heading[i])
-        a_omega = amplitude[i] * omega[i]
-        a_omega2 = a_omega * omega[i]
-        a_omega_k = a_omega * k[i]
         waves[0, i], waves[1, i] = k[i] * cb, k[i] * sb
+        # Seaway._precompute: the velocity as the intrinsic frequency, its rate
+        # at a fixed point as the absolute one (omega + k . U), which row 2 keeps
+        absolute = omega[i] + waves[0, i] * ux + waves[1, i] * uy
+        a_omega = amplitude[i] * omega[i]
+        a_omega2 = a_omega * absolute
+        a_omega_k = a_omega * k[i]
+        omega[i] = absolute
         norm = 1.0
         if finite:
             waves[5, i] = math.exp(-2.0 * k[i] * depth)
@@ -327,8 +336,8 @@ def synthesize(parameters, waves, coefficients, packed, work, generator):
     packed[_WATER_DEPTH] = depth
     packed[_K_MAX], packed[_W_MAX] = 0.0, 0.0
     if n > 0:
-        k_max, omega_top = k[0], omega[0]
+        k_max, omega_top = k[0], abs(omega[0])
         for i in range(1, n):
-            k_max, omega_top = max(k_max, k[i]), max(omega_top, omega[i])
+            k_max, omega_top = max(k_max, k[i]), max(omega_top, abs(omega[i]))
         packed[_K_MAX], packed[_W_MAX] = k_max, omega_top
     return 0
