@@ -16,7 +16,7 @@ from .results import read_columns, read_header  # noqa: E402
 from .scenario import ScenarioError  # noqa: E402
 
 __all__ = ["plot_command", "plot_depth_pitch_heading", "plot_run", "plot_operability",
-           "operability_record", "format_operability"]
+           "operability_record", "format_operability", "operability_axis", "AGAINST"]
 
 
 def _narrow_heading_axis(axis, time, heading, heading_setpoint):
@@ -128,29 +128,49 @@ def plot_run(csv_path, png_path, record=None):
     return True
 
 
-def plot_operability(rows, path, wind_key="plant.wind_speed", controller_key="controller.fmu"):
-    """Operability of a sweep: RMS depth error against wind speed, one curve per
-    controller (median and 10-90 % band over the other varied values, runs that
-    finished), and the fraction of runs that broached.
+#: What an operability plot can be drawn against: a plant parameter a sweep
+#: varies -> (its axis label, its column in the printed table).
+AGAINST = {"plant.wind_speed": ("wind speed U at 19.5 m [m/s]", "U [m/s]"),
+           "plant.current_speed": ("current speed [m/s]", "Uc [m/s]"),
+           "plant.significant_wave_height": ("significant wave height Hs [m]", "Hs [m]")}
 
-    Returns {controller: {wind speed: (median, p10, p90, broached fraction, runs)}}.
+
+def operability_axis(rows):
+    """The varied quantity an operability plot is drawn against: the first of
+    :data:`AGAINST` that takes more than one value in the sweep's ``rows``, else
+    the first there at all."""
+    present = [key for key in AGAINST if rows and key in rows[0]]
+    varied = [key for key in present if len({row[key] for row in rows}) > 1]
+    if not present:
+        raise ValueError(f"the sweep varied none of {', '.join(AGAINST)}: nothing to plot against")
+    return (varied or present)[0]
+
+
+def plot_operability(rows, path, against=None, controller_key="controller.fmu"):
+    """Operability of a sweep: RMS depth error against the varied sea quantity
+    (``against``, default :func:`operability_axis`: the wind speed, the current
+    speed, ...), one curve per controller (median and 10-90 % band over the
+    other varied values, runs that finished), and the fraction of runs that broached.
+
+    Returns ``(against, {controller: {value: (median, p10, p90, broached fraction, runs)}})``.
     """
-    if not rows or wind_key not in rows[0]:
-        raise ValueError(f"the sweep did not vary '{wind_key}': nothing to plot against")
+    against = against or operability_axis(rows)
+    if not rows or against not in rows[0]:
+        raise ValueError(f"the sweep did not vary '{against}': nothing to plot against")
     table = {}
     for row in rows:
         label = str(row.get(controller_key, "controller")).removesuffix(".fmu")
-        table.setdefault(label, {}).setdefault(float(row[wind_key]), []).append(row)
+        table.setdefault(label, {}).setdefault(float(row[against]), []).append(row)
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(8.0, 7.0), sharex=True,
                                          constrained_layout=True,
                                          gridspec_kw={"height_ratios": (2, 1)})
     summary = {}
-    for label, by_wind in sorted(table.items()):
-        winds = sorted(by_wind)
+    for label, by_value in sorted(table.items()):
+        values = sorted(by_value)
         medians, lows, highs, broached = [], [], [], []
         summary[label] = {}
-        for wind in winds:
-            runs = by_wind[wind]
+        for value in values:
+            runs = by_value[value]
             errors = [r["rms_depth_error"] for r in runs
                       if r.get("status") == "ok" and r.get("rms_depth_error") is not None]
             fraction = float(np.mean([bool(r.get("broached")) for r in runs]))
@@ -160,36 +180,37 @@ def plot_operability(rows, path, wind_key="plant.wind_speed", controller_key="co
             lows.append(low)
             highs.append(high)
             broached.append(fraction)
-            summary[label][wind] = (float(median), float(low), float(high), fraction, len(runs))
-        line, = top.plot(winds, medians, marker="o", label=label)
-        top.fill_between(winds, lows, highs, color=line.get_color(), alpha=0.2)
-        bottom.plot(winds, broached, marker="s", color=line.get_color(), label=label)
+            summary[label][value] = (float(median), float(low), float(high), fraction, len(runs))
+        line, = top.plot(values, medians, marker="o", label=label)
+        top.fill_between(values, lows, highs, color=line.get_color(), alpha=0.2)
+        bottom.plot(values, broached, marker="s", color=line.get_color(), label=label)
     top.set_ylabel("RMS depth error [m]\n(median, 10–90 % over seeds)")
     top.grid(True, alpha=0.3)
     top.legend()
     top.set_title("Operability: depth keeping against sea state")
     bottom.set_ylabel("fraction broached")
-    bottom.set_xlabel("wind speed U at 19.5 m [m/s]")
+    bottom.set_xlabel(AGAINST.get(against, (against,))[0])
     bottom.set_ylim(-0.05, 1.05)
     bottom.grid(True, alpha=0.3)
     figure.savefig(path, dpi=120)
     plt.close(figure)
-    return summary
+    return against, summary
 
 
 def operability_record(summary):
     """:func:`plot_operability`'s summary as JSON-ready dicts."""
-    return {label: {str(wind): dict(zip(("median", "p10", "p90", "broached", "runs"), values))
-                    for wind, values in rows.items()} for label, rows in summary.items()}
+    return {label: {str(value): dict(zip(("median", "p10", "p90", "broached", "runs"), values))
+                    for value, values in rows.items()} for label, rows in summary.items()}
 
 
-def format_operability(summary):
-    """:func:`plot_operability`'s summary as text, a row per controller and wind speed."""
-    lines = [f"{'controller':<26}{'U [m/s]':>8}{'median':>9}{'p10':>8}{'p90':>8}{'broached':>10}"
+def format_operability(summary, against="plant.wind_speed"):
+    """:func:`plot_operability`'s summary as text, a row per controller and value."""
+    column = AGAINST.get(against, (None, against))[1]
+    lines = [f"{'controller':<26}{column:>9}{'median':>9}{'p10':>8}{'p90':>8}{'broached':>10}"
              f"{'runs':>6}"]
-    lines += [f"{label:<26}{wind:>8.1f}{median:>9.3f}{low:>8.3f}{high:>8.3f}{broached:>10.2f}"
+    lines += [f"{label:<26}{value:>9.2f}{median:>9.3f}{low:>8.3f}{high:>8.3f}{broached:>10.2f}"
               f"{count:>6d}" for label, rows in summary.items()
-              for wind, (median, low, high, broached, count) in rows.items()]
+              for value, (median, low, high, broached, count) in rows.items()]
     return "\n".join(lines)
 
 

@@ -380,7 +380,7 @@ def operability_command(runs, out=None, json_output=False):
     if not runs.is_file():
         raise ScenarioError(runs, "file", "not found")
     out = pathlib.Path(out or runs.with_name("operability.png"))
-    summary = plot_operability(read_runs(runs), out)
+    against, summary = plot_operability(read_runs(runs), out)
     print(json.dumps(operability_record(summary)) if json_output
-          else f"{format_operability(summary)}\n{out}")
+          else f"{format_operability(summary, against)}\n{out}")
     return 0

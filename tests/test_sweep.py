@@ -106,6 +106,22 @@ def test_operability_plot(tmp_path, fmu_dir, capsys):
     assert png.startswith(b"\x89PNG") and len(png) > 20_000
 
 
+def test_operability_against_the_current(tmp_path, fmu_dir, capsys):
+    """A sweep over the current's speed is plotted against it (the wind speed,
+    given once, is not what varies)."""
+    path = sweep_file(tmp_path, {"plant.current_speed": [0.0, 0.75], "plant.wind_speed": [10.0],
+                                 "plant.current_direction": [1.745]})
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "2",
+                 "--fmu-dir", str(fmu_dir), "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["operability", str(tmp_path / "out" / "runs.csv")]) == 0
+    text = capsys.readouterr().out
+    assert "Uc [m/s]" in text and "0.75" in text, text
+    rows = read_runs(tmp_path / "out" / "runs.csv")
+    assert sorted(row["plant.current_speed"] for row in rows) == [0.0, 0.75]
+    assert all(row["status"] == "ok" for row in rows)
+
+
 def test_parquet_holds_the_same_rows(tmp_path, fmu_dir, capsys):
     pytest.importorskip("pyarrow")
     path = sweep_file(tmp_path, {"plant.seed": [0, 1], "plant.wind_speed": [8.0]})
@@ -143,3 +159,10 @@ def test_shipped_sweep_loads():
     runs = list(sweep.runs())
     assert len(runs) == 7 * 8 * 3
     assert sweep.values["plant.wind_speed"] == [5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0]
+
+
+def test_the_current_sweep_loads(fmu_dir):
+    sweep = load_sweep(ROOT / "sweeps" / "current.toml")
+    assert len(list(sweep.runs())) == 5 * 4 * 2
+    assert sweep.values["plant.current_speed"] == [0.0, 0.25, 0.5, 0.75, 1.0]
+    sweep.check(fmu_dir)   # every run binds to the built FMUs
