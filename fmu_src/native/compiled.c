@@ -613,23 +613,7 @@ static int deserialize(Slave *slave, const char *buffer, size_t size, void **sta
     return STATUS_OK;
 }
 
-static const Backend COMPILED_BACKEND = {
-    "compiled",
-    setup_experiment,
-    enter_initialization,
-    exit_initialization,
-    refresh_outputs,
-    do_step,
-    terminate,
-    reset,
-    release,
-    get_state,
-    set_state,
-    free_state,
-    serialized_size,
-    serialize,
-    deserialize,
-};
+static const Backend COMPILED_BACKEND = SLAVE_BACKEND("compiled");
 
 /* The kernel library at the level for this CPU: 1, 0 (why), -1 (logged). */
 static int open_library(Slave *slave, Model *model, char *why, size_t size)

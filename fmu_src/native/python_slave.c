@@ -364,23 +364,7 @@ static int deserialize(Slave *slave, const char *buffer, size_t size, void **sta
     return result != NULL ? STATUS_OK : STATUS_ERROR;
 }
 
-static const Backend PYTHON_BACKEND = {
-    "python",
-    setup_experiment,
-    enter_initialization,
-    exit_initialization,
-    refresh_outputs,
-    do_step,
-    terminate,
-    reset,
-    release,
-    get_state,
-    set_state,
-    free_state,
-    serialized_size,
-    serialize,
-    deserialize,
-};
+static const Backend PYTHON_BACKEND = SLAVE_BACKEND("python");
 
 int python_open(Slave *slave, const char *token, int visible, const char *why_not_compiled)
 {

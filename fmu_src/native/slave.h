@@ -54,6 +54,15 @@ typedef struct {
     int (*deserialize)(Slave *slave, const char *buffer, size_t size, void **state);
 } Backend;
 
+/* A backend's table, from its static functions of the Backend's names (the
+ * free function is its ``release``). */
+#define SLAVE_BACKEND(label)                                                                       \
+    {                                                                                              \
+        label, setup_experiment, enter_initialization, exit_initialization, refresh_outputs,       \
+            do_step, terminate, reset, release, get_state, set_state, free_state, serialized_size, \
+            serialize, deserialize                                                                 \
+    }
+
 struct Slave {
     char *name;
     char *resources;
