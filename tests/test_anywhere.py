@@ -235,7 +235,7 @@ _BAD_PARAMETERS = [
     {"omega_min": 2.5}, {"omega_min": 1e-80}, {"seed": -3}, {"jonswap_gamma": 9.0, "wave_model": 3},
     {"r_cm": 0.2}, {"z0": 0.1, "wave_model": 0}, {"water_depth": 12.1}, {"max_step": 1e-9},
     {"x0": 2e6}, {"n_sections": 65}, {"wave_forcing": 2}, {"theta0": math.inf},
-    {"current_speed": -0.5}, {"current_direction": math.nan},
+    {"current_speed": -0.5}, {"current_direction": math.nan}, {"current_shear_depth": -1.0},
 ]
 
 

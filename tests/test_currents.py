@@ -77,11 +77,15 @@ def test_the_waves_are_seen_doppler_shifted():
                                    atol=1e-12)
 
 
-def test_the_fmu_equals_simulate_with_a_current(fmus):
-    seaway = uvwaves.Seaway.pierson_moskowitz(10.0, seed=0).with_current(0.6, 1.0)
+@pytest.mark.parametrize("bottom, shear_depth", [(0.6, 0.0), (0.1, 15.0)],
+                         ids=["uniform", "sheared"])
+def test_the_fmu_equals_simulate_with_a_current(fmus, bottom, shear_depth):
+    seaway = uvwaves.Seaway.pierson_moskowitz(10.0, seed=0).with_current(0.6, 1.0, bottom,
+                                                                         shear_depth)
     inputs = (50.0, 6.0, -3.0)
     plant = Instance(fmus["UnderwaterVehicle"], "current", parameters={
-        "current_speed": 0.6, "current_direction": 1.0, "max_step": 0.01})
+        "current_speed": 0.6, "current_direction": 1.0, "current_bottom_speed": bottom,
+        "current_shear_depth": shear_depth, "max_step": 0.01})
     try:
         plant.set(dict(zip(("thrust", "fin_pitch_moment", "fin_yaw_moment"), inputs)))
         history = []
@@ -102,3 +106,42 @@ def test_a_bad_current_is_refused():
         uvwaves.Seaway.calm().with_current(-1.0, 0.0)
     with pytest.raises(ValueError, match="'current_direction' = nan"):
         uvwaves.Seaway.calm().with_current(0.5, math.nan)
+
+
+def test_a_sheared_current_changes_linearly_with_depth():
+    """Linear from 1 m/s at the surface to 0 at 10 m, uniform below: the velocity
+    and its gradient (dV_x/dz = -0.1 /s, dV_z/dx = 0: rotational) as finite
+    differences of the velocity give them."""
+    seaway = uvwaves.Seaway.calm().with_current(1.0, 0.0, bottom_speed=0.0, shear_depth=10.0)
+    velocity, gradient, acceleration = seaway.kinematics((0.0, 0.0, 5.0), 0.0)
+    np.testing.assert_allclose(velocity, (0.5, 0.0, 0.0), atol=1e-15)
+    assert gradient[0, 2] == pytest.approx(-0.1, rel=1e-15) and gradient[2, 0] == 0.0
+    step = 1e-6
+    difference = (seaway.velocity((0.0, 0.0, 5.0 + step), 0.0)
+                  - seaway.velocity((0.0, 0.0, 5.0 - step), 0.0)) / (2 * step)
+    np.testing.assert_allclose(difference, gradient[:, 2], atol=1e-9)
+    np.testing.assert_allclose(seaway.velocity((0.0, 0.0, 20.0), 0.0), 0.0, atol=1e-15)
+    np.testing.assert_allclose(seaway.velocity((0.0, 0.0, -1.0), 0.0), (1.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="no potential"):
+        seaway.potential((0.0, 0.0, 5.0), 0.0)
+
+
+@pytest.mark.parametrize("forcing", ["point", "strip"])
+def test_the_kernel_is_the_reference_in_a_sheared_current(forcing):
+    """The compiled kernel against the reference on random states in a sheared
+    current under the waves (1e-12 relative), the strip model's sections each at
+    their own depth."""
+    from uvwaves import fastpath
+    model = uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters(), forcing)
+    seaway = uvwaves.Seaway.jonswap(2.5, 8.0, n_waves=30, seed=3, water_depth=40.0).with_current(
+        0.8, 2.0, bottom_speed=0.3, shear_depth=15.0)
+    plant = fastpath.FastPlant(model, seaway)
+    rng = np.random.default_rng(11)
+    for _ in range(100):
+        state = np.concatenate((rng.normal(size=3) * (20, 20, 4) + (0, 0, 9), rng.normal(size=4),
+                                rng.normal(size=6)))
+        state[3:7] /= np.linalg.norm(state[3:7])
+        control = rng.normal(size=3) * 10
+        reference = model.derivative(0.7, state, seaway, tuple(control))
+        assert np.max(np.abs(plant.derivative(0.7, state, control) - reference)) \
+            <= 1e-12 * np.max(np.abs(reference))

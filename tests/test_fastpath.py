@@ -24,6 +24,9 @@ SEAWAYS = {
     "current_against_spread": uvwaves.Seaway.jonswap(
         3.0, 9.0, n_waves=40, seed=2, spreading_exponent=3.0, water_depth=30.0).with_current(
         1.5, math.pi),
+    # a current sheared over the states' depths (rotational: a gradient not symmetric)
+    "sheared_current": uvwaves.Seaway.pierson_moskowitz(10.0, seed=0).with_current(
+        1.0, 0.7, bottom_speed=0.1, shear_depth=8.0),
 }
 
 
@@ -115,8 +118,8 @@ def test_shifted_flow_at_the_edge_of_its_range_is_the_exact_flow(name):
                                  / omega_max]))
         point = origin + shift
         assert kernel_seaway.reach(*point, flow, abi.FLOW.origin, plant.model) == pytest.approx(1.0)
-        shifted = np.array(kernel_seaway.shifted_sums(*shift, plant.waves, plant.coefficients,
-                                                      base, plant.model))
+        shifted = np.array(kernel_seaway.with_current(kernel_seaway.shifted_sums(
+            *shift, plant.waves, plant.coefficients, base), point[2], plant.model))
         exact = np.array(kernel_seaway.flow_at(*point, plant.waves, plant.coefficients,
                                                np.zeros_like(base), plant.model))
         assert np.all(np.abs(shifted - exact) <= 2e-15 * scale)

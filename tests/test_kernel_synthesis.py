@@ -19,10 +19,10 @@ DEFAULTS = dict(wave_model=2, wave_amplitude=0.7396, wave_frequency=0.8603, wave
                 wave_heading=0.0, wind_speed=10.0, n_waves=15, omega_min=0.6, omega_max=2.0,
                 seed=0, significant_wave_height=2.0, peak_period=9.0, jonswap_gamma=3.3,
                 spreading_exponent=0.0, water_depth=0.0, g=9.81, current_speed=0.0,
-                current_direction=0.0)
+                current_direction=0.0, current_bottom_speed=0.0, current_shear_depth=0.0)
 #: The seaway's fields of the packed model.
 SEAWAY_FIELDS = [abi.MODEL.slope, abi.MODEL.k_max, abi.MODEL.omega_max, abi.MODEL.water_depth,
-                 abi.MODEL.current, abi.MODEL.current + 1]
+                 *range(abi.MODEL.current, abi.MODEL.current + 5)]
 
 
 def python_seaway(values):
@@ -62,7 +62,9 @@ def assert_as_python(values):
     {"current_speed": 0.5, "current_direction": 1.2}, {"wave_model": 0, "current_speed": 0.7},
     {"wave_model": 1, "current_speed": 2.0, "current_direction": math.pi},
     {"current_speed": 1.5, "current_direction": -2.0, "spreading_exponent": 4.0,
-     "water_depth": 25.0}],
+     "water_depth": 25.0},
+    {"current_speed": 1.0, "current_direction": 0.4, "current_bottom_speed": 0.2,
+     "current_shear_depth": 30.0}],
     ids=repr)
 def test_the_arrays_are_pythons_bit_for_bit(changes):
     assert_as_python({**DEFAULTS, **changes})
@@ -74,15 +76,17 @@ def test_the_arrays_are_pythons_bit_for_bit(changes):
        spreading=st.sampled_from([0.0, 0.25, 1.0, 2.5, 8.0]),
        depth=st.sampled_from([0.0, 8.0, 40.0, 300.0]), wind=st.floats(2.0, 25.0),
        omega_min=st.floats(0.2, 1.0), span=st.floats(0.1, 3.0),
-       current=st.floats(0.0, 2.0), direction=st.floats(-4.0, 4.0))
+       current=st.floats(0.0, 2.0), direction=st.floats(-4.0, 4.0),
+       bottom=st.floats(0.0, 2.0), shear_depth=st.sampled_from([0.0, 5.0, 50.0]))
 def test_any_spectral_seaway_is_pythons_bit_for_bit(model, n_waves, seed, heading, spreading,
                                                     depth, wind, omega_min, span, current,
-                                                    direction):
+                                                    direction, bottom, shear_depth):
     assert_as_python({**DEFAULTS, "wave_model": model, "n_waves": n_waves, "seed": seed,
                       "wave_heading": heading, "spreading_exponent": spreading,
                       "water_depth": depth, "wind_speed": wind, "omega_min": omega_min,
                       "omega_max": omega_min + span, "current_speed": current,
-                      "current_direction": direction})
+                      "current_direction": direction, "current_bottom_speed": bottom,
+                      "current_shear_depth": shear_depth})
 
 
 def test_an_overflowing_spectrum_is_refused():

@@ -176,7 +176,9 @@ class FastPlant:
         self.coefficients = np.ascontiguousarray(weights)
         self.model[MODEL.slope] = float(np.sum(seaway.amplitude * seaway.wavenumber))
         self.model[MODEL.water_depth] = seaway.water_depth
-        self.model[MODEL.current:MODEL.current + 2] = seaway.current[:2]
+        self.model[MODEL.current:MODEL.current + 5] = (*seaway.current[:2],
+                                                       *seaway.current_change[:2],
+                                                       seaway.current_shear_depth)
         if n:
             self.model[MODEL.k_max] = float(np.max(seaway.wavenumber))
             # the fastest phase change: the absolute frequencies' (a current may turn one)

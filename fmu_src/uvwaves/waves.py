@@ -243,7 +243,8 @@ class Seaway:
     """
 
     def __init__(self, amplitude, frequency, phase, heading,
-                 water_depth=math.inf, gravity=GRAVITY, current_speed=0.0, current_direction=0.0):
+                 water_depth=math.inf, gravity=GRAVITY, current_speed=0.0, current_direction=0.0,
+                 current_bottom_speed=None, current_shear_depth=0.0):
         self.amplitude = np.array(amplitude, dtype=float).reshape(-1)
         self.frequency = np.array(frequency, dtype=float).reshape(-1)
         self.phase = np.array(phase, dtype=float).reshape(-1)
@@ -271,19 +272,40 @@ class Seaway:
         self.wavenumber = wavenumber(self.frequency, self.water_depth, self.gravity)
         self.current_speed = require_nonnegative("current_speed", current_speed)
         self.current_direction = require_finite("current_direction", current_direction)
-        #: the current's velocity [m/s], inertial (horizontal)
-        self.current = np.array((self.current_speed * math.cos(self.current_direction),
-                                 self.current_speed * math.sin(self.current_direction), 0.0))
+        bottom = (self.current_speed if current_bottom_speed is None else
+                  require_nonnegative("current_bottom_speed", current_bottom_speed))
+        self.current_shear_depth = require_nonnegative("current_shear_depth", current_shear_depth)
+        cosine, sine = math.cos(self.current_direction), math.sin(self.current_direction)
+        #: the current's velocity at the surface [m/s], inertial (horizontal)
+        self.current = np.array((self.current_speed * cosine, self.current_speed * sine, 0.0))
+        #: its change from the surface to current_shear_depth [m/s] (a linear shear)
+        self.current_change = np.array(((bottom - self.current_speed) * cosine,
+                                        (bottom - self.current_speed) * sine, 0.0))
         self._precompute()
         for array in (self.amplitude, self.frequency, self.phase, self.heading,
-                      self.wavenumber, self.current, self.absolute_frequency):
+                      self.wavenumber, self.current, self.current_change,
+                      self.absolute_frequency):
             array.flags.writeable = False
 
-    def with_current(self, speed, direction):
-        """The same waves in a uniform current of ``speed`` [m/s] flowing
-        towards ``direction`` [rad] (see the class's parameters)."""
+    def with_current(self, speed, direction, bottom_speed=None, shear_depth=0.0):
+        """The same waves in a current of ``speed`` [m/s] at the surface flowing
+        towards ``direction`` [rad], uniform, or (``shear_depth`` > 0 [m])
+        changing linearly to ``bottom_speed`` [m/s] at that depth and uniform
+        below (see the class's parameters)."""
         return type(self)(self.amplitude, self.frequency, self.phase, self.heading,
-                          self.water_depth, self.gravity, speed, direction)
+                          self.water_depth, self.gravity, speed, direction, bottom_speed,
+                          shear_depth)
+
+    def current_at(self, z):
+        """The current at depth ``z`` [m]: its velocity (3,) [m/s] and its rate
+        with depth ``(dV_x/dz, dV_y/dz)`` [1/s] (docs/theory.rst §13)."""
+        depth = self.current_shear_depth
+        if depth > 0.0 and z > 0.0:
+            if z < depth:
+                return (self.current + self.current_change * (z / depth),
+                        self.current_change[:2] / depth)
+            return self.current + self.current_change, np.zeros(2)
+        return self.current, np.zeros(2)
 
     def _precompute(self):
         a, w, k = self.amplitude, self.frequency, self.wavenumber
@@ -483,10 +505,12 @@ class Seaway:
         v_z = self._coef_vs @ (vertical * sin)
         hs = self._coef_hs @ (horizontal * sin)
         vc = self._coef_vc @ (vertical * cos)
-        velocity = np.array((v_xy[0] + self.current[0], v_xy[1] + self.current[1], v_z[0]))
+        current, shear = self.current_at(X[2])
+        velocity = np.array((v_xy[0] + current[0], v_xy[1] + current[1], v_z[0]))
         acceleration = np.array((hs[0], hs[1], vc[0]))
-        gradient = np.array(((hs[2], hs[3], vc[1]),
-                             (hs[3], hs[4], vc[2]),
+        # a sheared current is rotational: dV_x/dz gains its shear, dV_z/dx not
+        gradient = np.array(((hs[2], hs[3], vc[1] + shear[0]),
+                             (hs[3], hs[4], vc[2] + shear[1]),
                              (vc[1], vc[2], hs[5])))
         return velocity, gradient, acceleration
 
@@ -494,7 +518,8 @@ class Seaway:
         """Background flow velocity ``V_f(X, t)`` [m/s], inertial axes."""
         cos, sin, horizontal, vertical = self._phase_and_decay(X, t)
         v_xy = self._coef_hc @ (horizontal * cos)
-        return np.array((v_xy[0] + self.current[0], v_xy[1] + self.current[1],
+        current, _ = self.current_at(X[2])
+        return np.array((v_xy[0] + current[0], v_xy[1] + current[1],
                          (self._coef_vs @ (vertical * sin))[0]))
 
     def velocity_gradient(self, X, t):
@@ -509,6 +534,8 @@ class Seaway:
         """Velocity potential ``phi`` with ``V_f = grad phi`` [m^2/s]."""
         # (A g/omega) cosh(k(h-z))/cosh(kh) equals (A omega/k) times the
         # horizontal decay by the dispersion relation, in any depth.
+        if self.current_shear_depth > 0.0 and np.any(self.current_change != 0.0):
+            raise ValueError("a sheared current is rotational: its flow has no potential")
         _, sin, horizontal, _ = self._phase_and_decay(X, t)
         return float(np.sum(self.amplitude * self.frequency / self.wavenumber
                             * horizontal * sin) + self.current[0] * X[0] + self.current[1] * X[1])
@@ -533,14 +560,16 @@ class Seaway:
 def seaway_from_parameters(wave_model, wave_amplitude, wave_frequency, wave_phase, wave_heading,
                            wind_speed, n_waves, omega_min, omega_max, seed,
                            significant_wave_height, peak_period, jonswap_gamma,
-                           spreading_exponent, water_depth, g, current_speed, current_direction):
+                           spreading_exponent, water_depth, g, current_speed, current_direction,
+                           current_bottom_speed, current_shear_depth):
     """The seaway of the plant FMU's parameters (the names of its variables;
     ``water_depth`` 0 is deep water), checked as the constructors check them.
     ``kernel.synthesis`` builds the same seaway's arrays without Python."""
     return _waves_from_parameters(
         wave_model, wave_amplitude, wave_frequency, wave_phase, wave_heading, wind_speed, n_waves,
         omega_min, omega_max, seed, significant_wave_height, peak_period, jonswap_gamma,
-        spreading_exponent, water_depth, g).with_current(current_speed, current_direction)
+        spreading_exponent, water_depth, g).with_current(current_speed, current_direction,
+                                                         current_bottom_speed, current_shear_depth)
 
 
 def _waves_from_parameters(wave_model, wave_amplitude, wave_frequency, wave_phase, wave_heading,

@@ -108,7 +108,9 @@ MODEL = Layout("model", "the vehicle constants, packed by fastpath.pack_model", 
     ("k_max", 1, "largest wavenumber of the components [1/m]"),
     ("omega_max", 1, "largest frequency of the components [rad/s]"),
     ("water_depth", 1, "the sea bottom's depth [m] (inf: deep water)"),
-    ("current", 2, "the current's velocity, North and East [m/s]"),
+    ("current", 5, "the current: its velocity at the surface (North, East) [m/s], the change "
+                   "to its bottom value (North, East) [m/s], the depth of that change [m] (0: "
+                   "uniform)"),
     ("hull_reach", 1, "no hull point is farther from the CB [m]"),
     ("drag", 4, "1/2 rho S, cd0, cd1, cl_alpha"),
     ("net_weight", 1, "weight minus buoyancy [N]"),
@@ -153,6 +155,8 @@ SEAWAY = Layout("seaway", "a plant's seaway parameters, by their FMU variables' 
     ("g", 1, "gravitational acceleration [m/s^2]"),
     ("current_speed", 1, "a uniform current's speed [m/s]"),
     ("current_direction", 1, "the direction it flows towards [rad], from North towards East"),
+    ("current_bottom_speed", 1, "a sheared current's speed at current_shear_depth [m/s]"),
+    ("current_shear_depth", 1, "the depth over which it changes linearly [m] (0: uniform)"),
 ))
 
 #: Rows of a plant's ``waves``: kx, ky, omega, phase, k, bottom reflection (0

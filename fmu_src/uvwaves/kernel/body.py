@@ -10,7 +10,8 @@ import math
 
 from . import compiled, compiled_inline
 from .abi import FLOW, MODEL
-from .seaway import elevation, exact_phases, flow_at, place, reach, shifted_sums, sums
+from .seaway import (current_at, elevation, exact_phases, flow_at, place, reach, shifted_sums,
+                     sums, with_current)
 
 __all__ = ["rotation", "body_flow", "strip_forcing", "derivative", "derivative_in_flow",
            "euler_angles", "pose_outputs", "plant_outputs", "outputs", "look", "hull_support"]
@@ -36,23 +37,25 @@ def rotation(q0, q1, q2, q3):
 
 
 @compiled
-def body_flow(rot, flow, u, v, w, p, q, r):
-    """v_f = R^T V, vf_dot = v_f x omega + R^T dV/dt + Phi^T v and Phi = R^T G R
-    (VehicleModel.flow_in_body; G is symmetric)."""
+def body_flow(rot, flow, u, v, w, p, q, r, shear):
+    """v_f = R^T V, vf_dot = v_f x omega + R^T dV/dt + Phi^T v and Phi = R^T G^T R
+    (VehicleModel.flow_in_body): the waves' G is symmetric, a sheared current's
+    ``shear`` (dV_x/dz, dV_y/dz: current_at) adds to its xz and yz entries only."""
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
     vx, vy, vz, ax, ay, az, gxx, gxy, gyy, gzz, gxz, gyz, _ = flow
+    zx, zy = gxz + shear[0], gyz + shear[1]      # G^T's last row: G_xz, G_yz
     fu = r00 * vx + r10 * vy + r20 * vz
     fv = r01 * vx + r11 * vy + r21 * vz
     fw = r02 * vx + r12 * vy + r22 * vz
-    a00 = gxx * r00 + gxy * r10 + gxz * r20      # A = G R
+    a00 = gxx * r00 + gxy * r10 + gxz * r20      # A = G^T R
     a01 = gxx * r01 + gxy * r11 + gxz * r21
     a02 = gxx * r02 + gxy * r12 + gxz * r22
     a10 = gxy * r00 + gyy * r10 + gyz * r20
     a11 = gxy * r01 + gyy * r11 + gyz * r21
     a12 = gxy * r02 + gyy * r12 + gyz * r22
-    a20 = gxz * r00 + gyz * r10 + gzz * r20
-    a21 = gxz * r01 + gyz * r11 + gzz * r21
-    a22 = gxz * r02 + gyz * r12 + gzz * r22
+    a20 = zx * r00 + zy * r10 + gzz * r20
+    a21 = zx * r01 + zy * r11 + gzz * r21
+    a22 = zx * r02 + zy * r12 + gzz * r22
     p00 = r00 * a00 + r10 * a10 + r20 * a20      # Phi = R^T A
     p01 = r00 * a01 + r10 * a11 + r20 * a21
     p02 = r00 * a02 + r10 * a12 + r20 * a22
@@ -80,10 +83,13 @@ def strip_forcing(t, s, rot, plant, du, dv, dw):
     for i in range(int(model[_N_SECTIONS])):
         section = _SECTIONS + 4 * i
         x = model[section]
-        flow = flow_at(s[0] + r00 * x, s[1] + r10 * x, s[2] + r20 * x, t, plant.waves,
+        depth = s[2] + r20 * x
+        flow = flow_at(s[0] + r00 * x, s[1] + r10 * x, depth, t, plant.waves,
                        plant.coefficients, plant.work, model)
+        _, _, shear_x, shear_y = current_at(depth, model)
         # the section moves with v + omega x (x, 0, 0) = (u, v + r x, w - q x)
-        _, _, _, su, sv, sw, _ = body_flow(rot, flow, u, v + r * x, w - q * x, p, q, r)
+        _, _, _, su, sv, sw, _ = body_flow(rot, flow, u, v + r * x, w - q * x, p, q, r,
+                                           (shear_x, shear_y))
         g0 = model[section + 1] * (su - du)
         g1 = model[section + 2] * (sv - dv)
         g2 = model[section + 3] * (sw - dw)
@@ -131,7 +137,8 @@ def derivative_in_flow(s, control, out, plant, flow, t):
     q0, q1, q2, q3 = s[3], s[4], s[5], s[6]
     rot = rotation(q0, q1, q2, q3)
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
-    fu, fv, fw, du, dv, dw, phi = body_flow(rot, flow, u, v, w, p, q, r)
+    _, _, shear_x, shear_y = current_at(s[2], model)
+    fu, fv, fw, du, dv, dw, phi = body_flow(rot, flow, u, v, w, p, q, r, (shear_x, shear_y))
     p00, p01, p02, p10, p11, p12, p20, p21, p22 = phi
     ur = u - fu
     vr = v - fv
@@ -227,12 +234,14 @@ def pose_outputs(s, rot, out):
 
 
 @compiled
-def plant_outputs(s, rot, flow, out):
+def plant_outputs(s, rot, flow, out, model):
     """The 19 plant outputs (``dynamics.OUTPUT_NAMES``) at the state ``s`` (with
     its rotation) into ``out[0:19]``, given the seaway's ``flow`` at the CB:
     :func:`pose_outputs`, then the elevation and the flow in body axes."""
     pose_outputs(s, rot, out)
-    fu, fv, fw, du, dv, dw, _ = body_flow(rot, flow, s[7], s[8], s[9], s[10], s[11], s[12])
+    _, _, shear_x, shear_y = current_at(s[2], model)
+    fu, fv, fw, du, dv, dw, _ = body_flow(rot, flow, s[7], s[8], s[9], s[10], s[11], s[12],
+                                          (shear_x, shear_y))
     out[12] = flow[12]
     out[13], out[14], out[15] = fu, fv, fw
     out[16], out[17], out[18] = du, dv, dw
@@ -259,15 +268,15 @@ def outputs(t, s, out, plant, fresh, flow_out):
                  <= 1.0)
     if renew:
         exact_phases(x, y, z, t, waves, fresh, model[_K_MAX])
-        flow_at_cb = sums(fresh, waves, coefficients, model)
+        flow_at_cb = with_current(sums(fresh, waves, coefficients), z, model)
     else:
-        flow_at_cb = shifted_sums(x - flow[_ORIGIN], y - flow[_ORIGIN + 1],
-                                  z - flow[_ORIGIN + 2], t - flow[_ORIGIN + 3], waves,
-                                  coefficients, plant.base, model)
+        flow_at_cb = with_current(shifted_sums(x - flow[_ORIGIN], y - flow[_ORIGIN + 1],
+                                               z - flow[_ORIGIN + 2], t - flow[_ORIGIN + 3], waves,
+                                               coefficients, plant.base), z, model)
     for i in range(13):
         flow_out[i] = flow_at_cb[i]
     rot = rotation(s[3], s[4], s[5], s[6])
-    plant_outputs(s, rot, flow_at_cb, out)
+    plant_outputs(s, rot, flow_at_cb, out, model)
     elevation_at_cb = out[12]
     top_x, top_y, top_z = hull_support(s, rot, model, 1.0)
     # The surface over the top point differs from that over the CB by at most the

@@ -37,7 +37,7 @@ def _stage(t, s, held, law, out, plant, flow, seen, stage_commands):
     (a law with a number >= 0) the law's at this stage (continuous control),
     made in ``stage_commands`` from the plant outputs in ``seen``."""
     if law.number >= 0:
-        commands(law, s, flow, seen, stage_commands)
+        commands(law, s, flow, seen, stage_commands, plant.model)
         derivative_in_flow(s, stage_commands, out, plant, flow, t)
     else:
         derivative_in_flow(s, held, out, plant, flow, t)
@@ -175,7 +175,7 @@ def simulate(schedule, k_begin, k_end, state, control, law, plant, out, record, 
     for k in range(k_begin, k_end):
         t = t0 + k * step_size
         if law.number >= 0 and hold_steps > 0 and k % hold_steps == 0:
-            commands(law, state, flow[:13], seen, control)
+            commands(law, state, flow[:13], seen, control, plant.model)
         new = advance(t, state, step_size, 1, control, plant, rk, stage_law)
         t_next = t0 + (k + 1) * step_size
         for i in range(13):
@@ -187,7 +187,7 @@ def simulate(schedule, k_begin, k_end, state, control, law, plant, out, record, 
         broached = check_surface and out[19] < 0.0
         if broached or (k + 1) % record_every == 0 or k + 1 == n_steps:
             if continuous and not broached:
-                commands(law, state, flow[:13], seen, control)
+                commands(law, state, flow[:13], seen, control, plant.model)
             times[n_recorded] = t_next
             states[n_recorded, :] = state
             controls[n_recorded, :] = control

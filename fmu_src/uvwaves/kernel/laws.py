@@ -46,14 +46,15 @@ if any(len(entry.settings.inputs) > MAX_INPUTS for entry in LAWS):
 
 
 @compiled
-def commands(law_arrays, s, flow, outputs, control):
+def commands(law_arrays, s, flow, outputs, control, model):
     """The commands of the law ``law_arrays`` (:class:`~uvwaves.kernel.LawArrays`)
-    at the state ``s``, with the seaway's ``flow`` there, into ``control``;
-    ``outputs`` (19) is scratch for the plant's outputs it reads from."""
+    at the state ``s``, with the seaway's ``flow`` there (and the current of
+    ``model``), into ``control``; ``outputs`` (19) is scratch for the plant's
+    outputs it reads from."""
     indices = law_arrays.inputs
     rot = rotation(s[3], s[4], s[5], s[6])
     if _reads_flow(indices):
-        plant_outputs(s, rot, flow, outputs)
+        plant_outputs(s, rot, flow, outputs, model)
     else:   # the pose and the velocities only: the flow's terms cost as much again
         pose_outputs(s, rot, outputs)
     result = law(law_arrays.number, law_arrays.gains, _gather(outputs, indices, len(indices)))

@@ -91,13 +91,36 @@ def exact_phases(x, y, z, t, waves, out, k_max):
         out[3, i] = direct - image
 
 
+@compiled_inline
+def current_at(z, model):
+    """The current at depth ``z`` (Seaway.current_at): its velocity (North,
+    East) [m/s] and their rates with depth d/dz [1/s]; linear from its surface
+    value to its bottom value over the shear depth, uniform below and above."""
+    ux, uy = model[_CURRENT], model[_CURRENT + 1]
+    change_x, change_y, depth = model[_CURRENT + 2], model[_CURRENT + 3], model[_CURRENT + 4]
+    if depth > 0.0 and z > 0.0:
+        if z < depth:
+            share = z / depth
+            return ux + change_x * share, uy + change_y * share, change_x / depth, change_y / depth
+        return ux + change_x, uy + change_y, 0.0, 0.0
+    return ux, uy, 0.0, 0.0
+
+
+@compiled_inline
+def with_current(values, z, model):
+    """The waves' flow ``values`` (see sums) with the current at depth ``z`` added."""
+    ux, uy, _, _ = current_at(z, model)
+    vx, vy, vz, ax, ay, az, gxx, gxy, gyy, gzz, gxz, gyz, elevation = values
+    return vx + ux, vy + uy, vz, ax, ay, az, gxx, gxy, gyy, gzz, gxz, gyz, elevation
+
+
 @compiled
-def sums(phases, waves, coefficients, model):
+def sums(phases, waves, coefficients):
     """Velocity, local acceleration and gradient of the seaway (Seaway.kinematics),
     and the free-surface elevation over the point (Seaway.elevation), from the
     components' phases there (exact_phases): :func:`shifted_sums` with no
     shift, whose series then give exactly 1 and 0."""
-    return shifted_sums(0.0, 0.0, 0.0, 0.0, waves, coefficients, phases, model)
+    return shifted_sums(0.0, 0.0, 0.0, 0.0, waves, coefficients, phases)
 
 
 @compiled
@@ -108,16 +131,16 @@ def flow_at(x, y, z, t, waves, coefficients, work, model):
     for i in range(waves.shape[1]):
         k_max = max(k_max, waves[4, i])
     exact_phases(x, y, z, t, waves, work, k_max)
-    return sums(work, waves, coefficients, model)
+    return with_current(sums(work, waves, coefficients), z, model)
 
 
 @compiled_sums
-def shifted_sums(dx, dy, dz, dt, waves, coefficients, base, model):
+def shifted_sums(dx, dy, dz, dt, waves, coefficients, base):
     """The seaway's velocity, local acceleration, gradient and elevation (as
     Seaway.kinematics and Seaway.elevation) at a point moved by (dx, dy, dz)
     and dt from that of the phases ``base``, rotating them through each
-    component's phase increment, in one vectorizable loop; the velocity
-    includes the uniform current of ``model`` (abi.MODEL)."""
+    component's phase increment, in one vectorizable loop (the waves alone:
+    :func:`with_current` adds the current)."""
     vx = vy = vz = ax = ay = az = 0.0
     gxx = gxy = gyy = gxz = gyz = 0.0
     elevation = 0.0
@@ -157,8 +180,7 @@ def shifted_sums(dx, dy, dz, dt, waves, coefficients, base, model):
         gxz += coefficients[9, i] * vc
         gyz += coefficients[10, i] * vc
     # every component is a potential flow: the gradient is traceless
-    return (vx + model[_CURRENT], vy + model[_CURRENT + 1], vz, ax, ay, az, gxx, gxy, gyy,
-            -(gxx + gyy), gxz, gyz, elevation)
+    return vx, vy, vz, ax, ay, az, gxx, gxy, gyy, -(gxx + gyy), gxz, gyz, elevation
 
 
 @compiled_inline
@@ -179,11 +201,11 @@ def flow_near(x, y, z, t, plant):
     evaluated afresh (into its ``work``)."""
     flow = plant.flow
     if reach(x, y, z, t, flow, _ORIGIN, plant.model) <= 1.0:
-        return shifted_sums(x - flow[_ORIGIN], y - flow[_ORIGIN + 1], z - flow[_ORIGIN + 2],
-                            t - flow[_ORIGIN + 3], plant.waves, plant.coefficients, plant.base,
-                            plant.model)
+        return with_current(shifted_sums(
+            x - flow[_ORIGIN], y - flow[_ORIGIN + 1], z - flow[_ORIGIN + 2], t - flow[_ORIGIN + 3],
+            plant.waves, plant.coefficients, plant.base), z, plant.model)
     exact_phases(x, y, z, t, plant.waves, plant.work, plant.model[_K_MAX])
-    return sums(plant.work, plant.waves, plant.coefficients, plant.model)
+    return with_current(sums(plant.work, plant.waves, plant.coefficients), z, plant.model)
 
 
 @compiled
@@ -191,7 +213,7 @@ def renew(x, y, z, t, plant):
     """Make (x, y, z, t) the origin and the point of the plant's ``flow``:
     its ``base`` phases evaluated there afresh, and the flow from them."""
     exact_phases(x, y, z, t, plant.waves, plant.base, plant.model[_K_MAX])
-    values = sums(plant.base, plant.waves, plant.coefficients, plant.model)
+    values = with_current(sums(plant.base, plant.waves, plant.coefficients), z, plant.model)
     for i in range(13):
         plant.flow[i] = values[i]
     place(plant.flow, x, y, z, t, True)

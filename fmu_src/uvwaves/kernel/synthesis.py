@@ -40,6 +40,7 @@ _SEED, _HS, _TP, _GAMMA = (SEAWAY.seed, SEAWAY.significant_wave_height, SEAWAY.p
                            SEAWAY.jonswap_gamma)
 _SPREADING, _DEPTH, _G = SEAWAY.spreading_exponent, SEAWAY.water_depth, SEAWAY.g
 _CURRENT_SPEED, _CURRENT_DIRECTION = SEAWAY.current_speed, SEAWAY.current_direction
+_CURRENT_BOTTOM, _SHEAR_DEPTH = SEAWAY.current_bottom_speed, SEAWAY.current_shear_depth
 _CURRENT = MODEL.current
 _SLOPE, _K_MAX, _W_MAX, _WATER_DEPTH = MODEL.slope, MODEL.k_max, MODEL.omega_max, MODEL.water_depth
 
@@ -309,8 +310,12 @@ def synthesize(parameters, waves, coefficients, packed, work, generator):
     _wavenumbers(omega, k, depth, g, waves[5])   # row 5 (the reflections) is set below
     finite = not math.isinf(depth)
     speed, direction = parameters[_CURRENT_SPEED], parameters[_CURRENT_DIRECTION]
-    ux, uy = speed * math.cos(direction), speed * math.sin(direction)
+    cosine, sine = math.cos(direction), math.sin(direction)
+    ux, uy = speed * cosine, speed * sine
+    change = parameters[_CURRENT_BOTTOM] - speed
     packed[_CURRENT], packed[_CURRENT + 1] = ux, uy
+    packed[_CURRENT + 2], packed[_CURRENT + 3] = change * cosine, change * sine
+    packed[_CURRENT + 4] = parameters[_SHEAR_DEPTH]
     for i in range(n):
         cb, sb = math.cos(heading[i]), math.sin(heading[i])
         waves[0, i], waves[1, i] = k[i] * cb, k[i] * sb
