@@ -9,6 +9,7 @@ import pytest
 
 import uvwaves
 from fmu_instance import Instance
+from test_fastpath import random_states
 
 STATE_OUTPUTS = ["x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"]
 
@@ -134,14 +135,9 @@ def test_the_kernel_is_the_reference_in_a_sheared_current(forcing):
     from uvwaves import fastpath
     model = uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters(), forcing)
     seaway = uvwaves.Seaway.jonswap(2.5, 8.0, n_waves=30, seed=3, water_depth=40.0).with_current(
-        0.8, 2.0, bottom_speed=0.3, shear_depth=15.0)
+        0.8, 2.0, bottom_speed=0.3, shear_depth=16.0)
     plant = fastpath.FastPlant(model, seaway)
-    rng = np.random.default_rng(11)
-    for _ in range(100):
-        state = np.concatenate((rng.normal(size=3) * (20, 20, 4) + (0, 0, 9), rng.normal(size=4),
-                                rng.normal(size=6)))
-        state[3:7] /= np.linalg.norm(state[3:7])
-        control = rng.normal(size=3) * 10
+    for state, control in random_states(100, seed=11):   # depths 15 +- 5 m: across the shear's end
         reference = model.derivative(0.7, state, seaway, tuple(control))
         assert np.max(np.abs(plant.derivative(0.7, state, control) - reference)) \
             <= 1e-12 * np.max(np.abs(reference))
