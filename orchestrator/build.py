@@ -244,6 +244,10 @@ def vehicle_tag(vehicle_file, fmi=2):
     return source_tag(FMUS["UnderwaterVehicle"], fmi, extra)
 
 
+#: Notes this process has printed (said once, however many FMUs it builds).
+_NOTED = []
+
+
 def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=None):
     """Build one FMU (FMI version ``fmi``) under ``dest``; returns its path.
 
@@ -274,6 +278,10 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
         if "linux" not in libraries:
             print(f"{model_identifier}: no C compiler found (set CC); using pythonfmu's Linux "
                   "binary, which native hosts cannot load", file=sys.stderr)
+        if "windows" not in libraries and not _NOTED:
+            _NOTED.append("windows")   # once per process, not per FMU
+            print("uvwaves: no mingw-w64 cross-compiler (Debian: gcc-mingw-w64-x86-64): the FMUs "
+                  "get no Windows binaries", file=sys.stderr)
         try:
             kernels = native_code.compile_kernels()
         except OSError:   # no usable cache folder: keep the library with the build

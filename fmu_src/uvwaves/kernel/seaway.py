@@ -13,7 +13,8 @@ from . import compiled, compiled_inline, compiled_sums
 from .abi import FLOW, MODEL, WAVE_ROWS, WEIGHT_ROWS
 
 __all__ = ["WAVE_ROWS", "WEIGHT_ROWS", "MAX_SHIFT", "MAX_DECAY", "exact_phases", "sums",
-           "flow_at", "shifted_sums", "reach", "flow_near", "renew", "place", "elevation"]
+           "flow_at", "shifted_sums", "current_at", "with_current", "reach", "flow_near", "renew",
+           "place", "elevation"]
 
 _K_MAX, _OMEGA_MAX, _CURRENT = MODEL.k_max, MODEL.omega_max, MODEL.current
 
