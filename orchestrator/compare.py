@@ -6,7 +6,8 @@ scenarios written by ``uvwaves design-lqr``). The REMUS 100-class case's
 feedforward swaps the controller FMU of its PD scenario (with the vehicle's
 own cruise speed and lead); the near-surface case runs with the point and
 the strip model of the wave forcing; the natural seaway is run again in a
-0.5 m/s cross current (scenarios/natural_seaway_current.toml).
+0.5 m/s cross current (scenarios/natural_seaway_current.toml) and with each
+controller reading the Sensors FMU (scenarios/natural_seaway_sensors.toml).
 """
 
 import json
@@ -64,6 +65,22 @@ CASES["natural_seaway_current"] = {
     controller: ("natural_seaway_current.toml", {}) if controller == "DepthHeadingPD" else
     (file, {**overrides, "parameters": {f"plant.{name}": value for name, value in _CURRENT.items()}})
     for controller, (file, overrides) in CASES["natural_seaway"].items()}
+
+
+def _controller_of(file):
+    """Overrides putting the controller of the scenario ``file`` (its FMU and
+    parameters) in another scenario."""
+    instance = load_scenario(SCENARIOS / file).instances["controller"]
+    return {"fmus": {"controller": instance.fmu},
+            "parameters": {f"controller.{name}": value
+                           for name, value in instance.parameters.items()}}
+
+
+#: the paper's case through the Sensors FMU (its PD scenario's sensors and wiring, every law)
+CASES["natural_seaway_sensors"] = {
+    controller: ("natural_seaway_sensors.toml",
+                 {} if controller == "DepthHeadingPD" else _controller_of(file))
+    for controller, (file, _) in CASES["natural_seaway"].items()}
 
 
 def rms_depth_error(outcome, start=20.0, stop=60.0):

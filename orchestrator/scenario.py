@@ -15,9 +15,13 @@
     [instances.plant.parameters]
     wave_model = 2
 
-    [[connections]]             # optional: when omitted, every input is fed by the
+    [[connections]]             # optional: an input no entry feeds is fed by the
     from = "plant.z"            # output of the same name on another instance
     to = "controller.z"
+
+    [[connections]]             # a pattern: each input of the controller fed by the
+    from = "sensors.measured_*" # sensors' output of its name with "measured_" before it
+    to = "controller.*"         # (where the sensors have one)
 
     [record]
     variables = ["plant.z"]     # default: every output of every instance
@@ -81,7 +85,10 @@ class Instance:
 
 @dataclasses.dataclass(frozen=True)
 class Connection:
-    """An output of one instance feeding an input of another."""
+    """An output of one instance feeding an input of another; or, with one
+    ``*`` in each variable name, a pattern of such connections: the inputs
+    of the target instance that ``to`` matches, each fed by the output that
+    ``from`` names with the same text for the ``*``."""
 
     source: str      # "instance.variable"
     target: str
@@ -102,6 +109,27 @@ class Connection:
     def target_variable(self):
         return self.target.split(".", 1)[1]
 
+    @property
+    def is_pattern(self):
+        return "*" in self.target_variable
+
+    def expand(self, sources, targets):
+        """The connections of a pattern: ``sources`` the names of the source
+        instance's outputs, ``targets`` of the target instance's inputs."""
+        if not self.is_pattern:
+            return [self]
+        before, _, after = self.target_variable.partition("*")
+        head, _, tail = self.source_variable.partition("*")
+        matched = []
+        for name in targets:
+            if name.startswith(before) and name.endswith(after) and \
+                    len(name) >= len(before) + len(after):
+                source = head + name[len(before):len(name) - len(after)] + tail
+                if source in sources:
+                    matched.append(Connection(f"{self.source_instance}.{source}",
+                                              f"{self.target_instance}.{name}"))
+        return matched
+
 
 @dataclasses.dataclass
 class Scenario:
@@ -115,7 +143,7 @@ class Scenario:
     algorithm: str
     order: list
     instances: dict
-    connections: list          # None until bound when the file gives none
+    connections: list          # the file's [[connections]] (None: it has none)
     record: list               # None: every output
     record_every: int
     base_directory: pathlib.Path
@@ -208,8 +236,8 @@ class Scenario:
         Returns
         -------
         (connections, record) : list of Connection, list of str
-            The connections (derived by name when the file gives none) and
-            the recorded variables.
+            The connections (the file's, its patterns expanded, then by name
+            for every input they leave unfed) and the recorded variables.
         """
         variables = {name: {v.name: v for v in description.modelVariables}
                      for name, description in descriptions.items()}
@@ -217,11 +245,17 @@ class Scenario:
         for name, instance in self.instances.items():
             for key, value in instance.parameters.items():
                 self._check_start_value(name, key, value, variables[name])
-        connections = (self._connections_by_name(variables) if self.connections is None
-                       else self.connections)
-        fed = {}
-        for index, connection in enumerate(connections):
+        connections, keys = [], []
+        for index, connection in enumerate(self.connections or ()):
             key = f"connections[{index}]"
+            expanded = self._expand(variables, connection, key)
+            connections += expanded
+            keys += [key] * len(expanded)
+        by_name = self._connections_by_name(variables, {c.target for c in connections})
+        connections += by_name
+        keys += ["connections"] * len(by_name)
+        fed = {}
+        for connection, key in zip(connections, keys):
             source = self._variable(variables, connection.source, f"{key}.from")
             target = self._variable(variables, connection.target, f"{key}.to")
             if source.causality != "output":
@@ -287,7 +321,28 @@ class Scenario:
                                 f"{variable.type}" + (" (a finite number)"
                                                       if kind == "Real" else ""))
 
-    def _connections_by_name(self, variables):
+    def _expand(self, variables, connection, key):
+        """A connection of the file, a pattern's expanded (none matched: an error)."""
+        if not connection.is_pattern:
+            return [connection]
+        for end, instance in (("from", connection.source_instance),
+                              ("to", connection.target_instance)):
+            if instance not in variables:
+                raise ScenarioError(self.source, f"{key}.{end}", f"'{instance}' names no "
+                                    f"instance; instances are {', '.join(variables)}")
+        names = {end: [v.name for v in variables[instance].values() if v.causality == causality]
+                 for end, instance, causality in (
+                     ("from", connection.source_instance, "output"),
+                     ("to", connection.target_instance, "input"))}
+        expanded = connection.expand(names["from"], names["to"])
+        if not expanded:
+            raise ScenarioError(self.source, key, f"the pattern from '{connection.source}' to "
+                                f"'{connection.target}' matches no output and input pair")
+        return expanded
+
+    def _connections_by_name(self, variables, fed=()):
+        """An input not in ``fed`` ("instance.variable") fed by the output of
+        its name on another instance (two such: an error)."""
         outputs = {}
         for instance, names in variables.items():
             for name, variable in names.items():
@@ -296,7 +351,7 @@ class Scenario:
         connections = []
         for instance, names in variables.items():
             for name, variable in names.items():
-                if variable.causality != "input":
+                if variable.causality != "input" or f"{instance}.{name}" in fed:
                     continue
                 sources = [other for other in outputs.get(name, ()) if other != instance]
                 if len(sources) > 1:
@@ -394,6 +449,12 @@ def parse_scenario(data, source="<scenario>", base_directory="."):
                 if not isinstance(value, str) or value.count(".") < 1:
                     raise ScenarioError(source, f"{key}.{end}", f"{value!r} is not allowed: "
                                         "must be \"instance.variable\"")
+            stars = [spec[end].count("*") for end in _CONNECTION_KEYS]
+            for end in _CONNECTION_KEYS:
+                if "*" in spec[end].partition(".")[0] or stars != [stars[0]] * 2 or stars[0] > 1:
+                    raise ScenarioError(source, f"{key}.{end}", f"{spec[end]!r} is not allowed: "
+                                        "a pattern has one '*' in the variable name of both "
+                                        "from and to")
             connections.append(Connection(spec["from"], spec["to"]))
 
     record_data = _table(source, data.get("record", {}), "record", _RECORD_KEYS)

@@ -2,11 +2,12 @@
  * Python in the process (see slave.h).
  *
  * The FMU's resources hold the kernel library (uvwaves_kernels: the plant's
- * initialization and step and the controllers' laws, for each x86-64 level)
+ * initialization and step, the controllers' laws and the sensors, for each
+ * x86-64 level)
  * and the model file (uvwaves_model.bin, records of uvwaves/kernel/abi.py
  * written by the build from the FMU's variables): the variables and their
- * start values, the parameters' checks, what the FMU is (the plant, or a
- * law by number). The messages are abi's templates, so a refusal reads as
+ * start values, the parameters' checks, what the FMU is (the plant, a
+ * law by number, or the sensors). The messages are abi's templates, so a refusal reads as
  * the Python slave words it.
  */
 #include <math.h>
@@ -32,12 +33,15 @@ typedef struct {
     ComponentsEntry components;
     StepEntry step;
     ControlEntry control;
+    Sensors_startEntry sensors_start;
+    Sensors_updateEntry sensors_update;
+    Sensors_stepEntry sensors_step;
     ModelRecord header;
     AllowedRecord *allowed;
     double *start_reals;
     int32_t *start_integers;
-    int64_t references[STEP_REFERENCES]; /* the plant's step's, or a law's inputs and commands */
-    int64_t n_inputs;
+    int64_t references[STEP_REFERENCES]; /* the plant's step's, or the inputs then the outputs */
+    int64_t n_inputs, n_gains;
     int64_t plant_references[UVWAVES_PLANT_SIZE]; /* each PLANT field's value reference */
     int max_step, water_depth;                    /* value references */
     double start_time;
@@ -48,8 +52,9 @@ typedef struct {
     double parameters[UVWAVES_PLANT_SIZE], report[UVWAVES_INITIALIZED_SIZE];
     double state[13], model[UVWAVES_MODEL_SIZE], flow[UVWAVES_FLOW_SIZE];
     double scratch[UVWAVES_SCRATCH_SIZE], clock;
-    uint64_t generator[UVWAVES_GENERATOR_WORDS];
-    double *gains; /* a law's: its parameters, in order */
+    uint64_t generator[UVWAVES_GENERATOR_WORDS]; /* the sensors': part of their state */
+    double sensors[UVWAVES_SENSORS_SIZE];        /* the sensors' state */
+    double *gains; /* a law's or the sensors': the parameters, in order */
 } Model;
 
 /* ---- the kernel library ---- */
@@ -146,7 +151,8 @@ static int find_variable(Slave *slave, const char *name)
     return -1;
 }
 
-/* The plant's and the law's value references from the names. */
+/* The plant's value references from the names; a law's or the sensors'
+ * inputs then outputs. */
 static int find_references(Slave *slave, Model *model)
 {
     if (model->header.kind == UVWAVES_MODEL_PLANT) {
@@ -160,7 +166,7 @@ static int find_references(Slave *slave, Model *model)
         return model->max_step >= 0 && model->water_depth >= 0 ? 0 : -1;
     }
     int k = 0;
-    for (int pass = 0; pass < 2; ++pass) /* the inputs, then the commands */
+    for (int pass = 0; pass < 2; ++pass) /* the inputs, then the outputs */
         for (int vr = 0; vr < slave->n; ++vr)
             if (slave->causalities[vr] == (pass == 0 ? 'i' : 'o')) {
                 if (k == STEP_REFERENCES) return -1;
@@ -168,7 +174,10 @@ static int find_references(Slave *slave, Model *model)
                 if (pass == 0) model->n_inputs = k;
             }
     model->gains = calloc((size_t)slave->n, sizeof(double));
-    return model->gains != NULL && k == model->n_inputs + 3 ? 0 : -1;
+    int sensors = model->header.kind == UVWAVES_MODEL_SENSORS;
+    int64_t n_outputs = sensors ? UVWAVES_MEASURED : 3;
+    int inputs_known = !sensors || model->n_inputs == UVWAVES_SENSED;
+    return model->gains != NULL && inputs_known && k == model->n_inputs + n_outputs ? 0 : -1;
 }
 
 static void start_values(Slave *slave, Model *model)
@@ -260,16 +269,18 @@ static void describe_step(Slave *slave, Model *model)
     };
 }
 
-/* The law's gains from its parameters and its compiled law. */
+/* A law's or the sensors' gains: the parameters, in order; for a law, its
+ * compiled law too. */
 static void describe_law(Slave *slave, Model *model)
 {
-    int64_t n_gains = 0;
+    model->n_gains = 0;
     for (int vr = 0; vr < slave->n; ++vr)
-        if (slave->causalities[vr] == 'p') model->gains[n_gains++] = value_of(slave, vr);
+        if (slave->causalities[vr] == 'p') model->gains[model->n_gains++] = value_of(slave, vr);
+    if (model->header.kind != UVWAVES_MODEL_LAW) return;
     slave->fast = (LawDescriptor){.function = model->control,
                                   .law = model->header.law,
                                   .gains = model->gains,
-                                  .n_gains = n_gains,
+                                  .n_gains = model->n_gains,
                                   .references = model->references,
                                   .n_inputs = model->n_inputs};
 }
@@ -327,6 +338,10 @@ static int initialize(Slave *slave, char *message, size_t size)
     if (!check_parameters(slave, model, message, size)) return 0;
     if (model->header.kind == UVWAVES_MODEL_PLANT) {
         if (!initialize_plant(slave, model, message, size)) return 0;
+    } else if (model->header.kind == UVWAVES_MODEL_SENSORS) {
+        describe_law(slave, model);
+        model->sensors_start(model->start_time, model->gains, model->n_gains, model->sensors,
+                             model->generator, slave->reals, slave->n, model->references);
     } else {
         describe_law(slave, model);
         slave->fast.function(slave->fast.law, slave->fast.gains, slave->fast.n_gains, slave->reals,
@@ -361,19 +376,50 @@ static int exit_initialization(Slave *slave)
     return STATUS_ERROR;
 }
 
-/* Outputs read in initialization mode follow the values set so far; a
- * refused parameter is reported at exitInitializationMode instead. */
+/* Outputs read in initialization mode follow the values set so far (a
+ * refused parameter is reported at exitInitializationMode instead); the
+ * sensors' outputs, once stepping, the inputs just set. */
 static int refresh_outputs(Slave *slave)
 {
+    Model *model = slave->model;
+    if (model->header.kind == UVWAVES_MODEL_SENSORS && model->initialized &&
+        slave->state != STATE_INITIALIZATION) {
+        model->sensors_update(model->gains, model->n_gains, model->sensors, model->generator,
+                              slave->reals, slave->n, model->references);
+        return STATUS_OK;
+    }
     char message[SLAVE_MESSAGE];
     initialize(slave, message, sizeof(message));
     return STATUS_OK;
 }
 
-/* A step the compiled step refused (or could not take): its message. */
+/* The sensors' step: a step size or an input it refuses is a Discard. */
+static int sensors_step(Slave *slave, Model *model, double time, double step)
+{
+    char listing[SLAVE_MESSAGE] = "", text[SLAVE_MESSAGE];
+    Slot slots[] = {{"t", time, NULL, 0}, {"step", step, NULL, 0}, {"listing", 0, listing, 0}};
+    if (!(step > 0.0) || !isfinite(step)) { /* another step size may do: not for good */
+        slave_render(text, sizeof(text), UVWAVES_STEP_SIZE_MESSAGE, slots, 3);
+        slave_log(slave, STATUS_DISCARD, "%s", text);
+        return STATUS_DISCARD;
+    }
+    if (model->sensors_step(time, step, model->gains, model->n_gains, model->sensors,
+                            model->generator, slave->reals, slave->n,
+                            model->references) == UVWAVES_STEP_OK)
+        return STATUS_OK;
+    slave_bad_inputs(slave, listing, sizeof(listing));
+    slave_render(text, sizeof(text), UVWAVES_STEP_MESSAGES[UVWAVES_STEP_BAD_INPUT], slots, 3);
+    slave_log(slave, STATUS_DISCARD, "%s", text);
+    slave_enter_state(slave, STATE_STEP_FAILED, "a step was refused: its input was not finite");
+    return STATUS_DISCARD;
+}
+
+/* A step the compiled step refused (or could not take): its message; the
+ * sensors' step. */
 static int do_step(Slave *slave, double time, double step)
 {
     Model *model = slave->model;
+    if (model->header.kind == UVWAVES_MODEL_SENSORS) return sensors_step(slave, model, time, step);
     char listing[SLAVE_MESSAGE] = "", text[SLAVE_MESSAGE];
     double *refused = model->scratch + UVWAVES_SCRATCH_STATE;
     double substeps = ceil(step / slave->reals[model->max_step] - 1e-9);
@@ -454,9 +500,16 @@ typedef struct {
     char cause[512];
 } StateHeader;
 
-/* The plant's arrays a state holds, and their lengths for ``n_waves``. */
+/* The arrays a state holds (the plant's, for ``n_waves``; the sensors'; none
+ * for a law), and their lengths. */
 static size_t state_arrays(Model *model, int64_t n_waves, double **arrays, size_t *lengths)
 {
+    if (model->header.kind == UVWAVES_MODEL_SENSORS) {
+        /* the generator's words travel as bytes, like the doubles */
+        arrays[0] = model->sensors, lengths[0] = UVWAVES_SENSORS_SIZE;
+        arrays[1] = (double *)model->generator, lengths[1] = UVWAVES_GENERATOR_WORDS;
+        return 2;
+    }
     double *all[] = {model->state, model->model,        model->flow,
                      model->waves, model->coefficients, model->phases};
     size_t sizes[] = {13,
@@ -635,8 +688,12 @@ static int open_library(Slave *slave, Model *model, char *why, size_t size)
     *(void **)&model->components = library_symbol(model->library, "uvwaves_components");
     *(void **)&model->step = library_symbol(model->library, "uvwaves_step");
     *(void **)&model->control = library_symbol(model->library, "uvwaves_control");
+    *(void **)&model->sensors_start = library_symbol(model->library, "uvwaves_sensors_start");
+    *(void **)&model->sensors_update = library_symbol(model->library, "uvwaves_sensors_update");
+    *(void **)&model->sensors_step = library_symbol(model->library, "uvwaves_sensors_step");
     if (select == NULL || level == NULL || model->initialize == NULL || model->components == NULL ||
-        model->step == NULL || model->control == NULL) {
+        model->step == NULL || model->control == NULL || model->sensors_start == NULL ||
+        model->sensors_update == NULL || model->sensors_step == NULL) {
         snprintf(why, size, "its kernel library is of another build");
         return 0;
     }
@@ -701,7 +758,8 @@ int compiled_open(Slave *slave, const char *token, char *why, size_t size)
         return opened;
     }
     start_values(slave, model);
-    slave->feedthrough = slave->stateless = model->header.kind == UVWAVES_MODEL_LAW;
+    slave->stateless = model->header.kind == UVWAVES_MODEL_LAW;
+    slave->feedthrough = slave->stateless || model->header.kind == UVWAVES_MODEL_SENSORS;
     slave->backend = &COMPILED_BACKEND;
     return 1;
 }

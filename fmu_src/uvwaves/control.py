@@ -12,7 +12,7 @@ from typing import Callable, ClassVar, NamedTuple
 
 from .attitude import euler_rates
 from .jit import jitable
-from .validation import FINITE, NONNEGATIVE, POSITIVE
+from .validation import NONNEGATIVE, POSITIVE, parameter
 
 __all__ = ["wrap_angle", "depth_guidance", "saturate", "stern_plane_wrench",
            "vertical_flow", "pd_law", "feedforward_law", "lqr_law", "ControlLaw", "parameter",
@@ -95,14 +95,6 @@ def stern_plane_wrench(thrust, pitch_moment, yaw_moment, r_sp, moment_limit,
     tau_psi = saturate(yaw_moment, moment_limit)
     force = (thrust, -tau_psi / r_sp, heave_sign * tau_theta / r_sp)
     return force, (0.0, tau_theta, tau_psi)
-
-
-def parameter(default, unit, description, allowed=FINITE):
-    """A parameter of a control law: a dataclass field carrying its unit (FMI
-    unit name), description and the values it may take
-    (``uvwaves.validation.Allowed``), from which its FMU variable is made."""
-    return dataclasses.field(default=default, metadata={"unit": unit, "description": description,
-                                                        "allowed": allowed})
 
 
 class ControlLaw:

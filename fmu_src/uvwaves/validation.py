@@ -5,12 +5,13 @@ parameter, the value it was given and what is allowed, so that a wrong
 scenario file or FMU parameter is diagnosed in one read.
 """
 
+import dataclasses
 import math
 from typing import NamedTuple
 
 __all__ = ["require_finite", "require_positive", "require_nonnegative", "require_within",
            "require_integer", "require_less", "require_choice", "Allowed", "FINITE", "POSITIVE",
-           "NONNEGATIVE", "NOT_FINITE", "FAILURE", "within", "whole", "one_of", "failure"]
+           "NONNEGATIVE", "NOT_FINITE", "FAILURE", "within", "whole", "one_of", "failure", "parameter"]
 
 #: What a real parameter that is NaN or infinite is told.
 NOT_FINITE = "must be a finite real number"
@@ -165,3 +166,11 @@ def one_of(*choices):
     """One of ``choices`` (whole numbers)."""
     return Allowed("choice", f"must be one of {', '.join(repr(c) for c in choices)}",
                    choices=tuple(choices))
+
+
+def parameter(default, unit, description, allowed=FINITE):
+    """A model parameter (a control law's, the sensors'): a dataclass field
+    carrying its unit (FMI unit name), description and the values it may take
+    (an :class:`Allowed`), from which its FMU variable is made."""
+    return dataclasses.field(default=default, metadata={"unit": unit, "description": description,
+                                                        "allowed": allowed})

@@ -37,7 +37,9 @@ from xml.etree.ElementTree import Element, SubElement
 import numpy as np
 
 from uvwaves.fastpath import FastLaw, ensure_compiled
-from uvwaves.kernel.abi import MODEL_LAW, STEP_BAD_INPUT, STEP_MESSAGES, STEP_SIZE_MESSAGE
+from uvwaves.kernel.abi import (MODEL_LAW, MODEL_SENSORS, STEP_BAD_INPUT, STEP_MESSAGES,
+                                STEP_SIZE_MESSAGE)
+from uvwaves.sensors import SensorModel, SensorSettings
 
 from .kernels import choice, precompiled
 
@@ -50,6 +52,7 @@ UNITS = {
     "1": ({}, ()),
     "m": ({"m": 1}, ()),
     "s": ({"s": 1}, ()),
+    "Hz": ({"s": -1}, ()),
     "kg": ({"kg": 1}, ()),
     "rad": ({"rad": 1}, (("deg", 180.0 / math.pi),)),
     "m/s": ({"m": 1, "s": -1}, ()),
@@ -375,6 +378,7 @@ class FeedthroughCore:
     """
 
     LAW = None
+    feedthrough = True
     stateless = True
     USES_KERNEL = True
     MODEL_KIND = MODEL_LAW
@@ -413,6 +417,48 @@ class FeedthroughCore:
 
     def restore_internal_state(self, state):
         self.initialize_model()
+
+
+class SensorsCore:
+    """The sensors of :mod:`uvwaves.sensors` as an FMU (a mixin): stateful,
+    with outputs that follow the inputs at once (direct feedthrough), run by
+    the compiled kernel (:class:`uvwaves.sensors.SensorModel` over the FMU's
+    values). Its state, the generator's words included, is the FMU state."""
+
+    USES_KERNEL = True
+    MODEL_KIND = MODEL_SENSORS
+    feedthrough = True
+    start_time = 0.0
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self.start_time = float(start_time)
+        super().setup_experiment(start_time, stop_time, tolerance)
+
+    def initialize_model(self):
+        settings = SensorSettings(**{name: getattr(self, name) for name in self._parameters})
+        self.sensors = SensorModel(settings, self.start_time, self.reals,
+                                   self.references(self._inputs + self._outputs), self.kernels)
+
+    def _after_set(self):
+        if self.initialized:
+            self.sensors.update()
+
+    def advance(self, time, step):
+        if self.sensors.step(time, step) != 0:
+            listing = ", ".join(f"'{name}' = {value!r}" for name, value in self.nonfinite_inputs())
+            return STEP_MESSAGES[STEP_BAD_INPUT].format(t=time, listing=listing)
+        return None
+
+    def internal_state(self):
+        # the generator's words as text: JSON numbers are doubles
+        return {"state": self.sensors.state.tolist(),
+                "generator": [str(word) for word in self.sensors.generator]}
+
+    def restore_internal_state(self, state):
+        self.initialize_model()
+        self.sensors.state[:] = state["state"]
+        self.sensors.generator[:] = [int(word) for word in state["generator"]]
+        self.sensors.update()   # the outputs: those of the restored state and inputs
 
 
 class EmptyCore:

@@ -4,10 +4,10 @@ from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
-from .core import (EmptyCore, FeedthroughCore, SlaveCore, fmi_roles, insert_unit_definitions,
+from .core import (EmptyCore, FeedthroughCore, SensorsCore, SlaveCore, fmi_roles, insert_unit_definitions,
                    output_dependencies)
 
-__all__ = ["AdapterSlave", "FeedthroughSlave", "EmptySlave"]
+__all__ = ["AdapterSlave", "FeedthroughSlave", "SensorsSlave", "EmptySlave"]
 
 class AdapterSlave(SlaveCore, Fmi2Slave):
     """Base class of the uvwaves FMI 2.0 slaves."""
@@ -63,6 +63,10 @@ class AdapterSlave(SlaveCore, Fmi2Slave):
 
 class FeedthroughSlave(FeedthroughCore, AdapterSlave):
     """A stateless controller law as an FMI 2.0 slave."""
+
+
+class SensorsSlave(SensorsCore, AdapterSlave):
+    """The sensors as an FMI 2.0 slave."""
 
 
 class EmptySlave(EmptyCore, AdapterSlave):

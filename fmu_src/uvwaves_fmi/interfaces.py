@@ -12,6 +12,7 @@ import math
 from uvwaves import VehicleParameters
 from uvwaves.control import LAWS
 from uvwaves.kernel.abi import MAX_SECTIONS, MIN_MAX_STEP
+from uvwaves.sensors import MEASURED, SENSED, SensorSettings
 from uvwaves.validation import FINITE, NONNEGATIVE, POSITIVE, one_of, whole, within
 from uvwaves.vehicle import HULL_SIZES
 from uvwaves.waves import (CALM, JONSWAP, MAX_WAVES, PIERSON_MOSKOWITZ, POSITION_RANGE, REGULAR,
@@ -20,7 +21,7 @@ from uvwaves.waves import (CALM, JONSWAP, MAX_WAVES, PIERSON_MOSKOWITZ, POSITION
 
 from . import Variable
 
-__all__ = ["PLANT_VARIABLES",
+__all__ = ["PLANT_VARIABLES", "SENSORS_VARIABLES",
            "CONTROLLER_VARIABLES", "controller_variables", "plant_variables",
            "TUNABLE_VEHICLE_FIELDS"]
 
@@ -242,12 +243,39 @@ def controller_variables(settings):
     dataclass): the plant outputs it reads, its commands, then its parameters
     (the dataclass's fields, with their units, descriptions and defaults)."""
     return (tuple(_measured(name) for name in settings.inputs) + _commands(settings.inputs)
-            + tuple(Variable(field.name, "parameter", field.metadata["unit"],
-                             field.metadata["description"], field.default,
-                             allowed=(field.metadata["allowed"],))
-                    for field in dataclasses.fields(settings)))
+            + _parameters(settings))
+
+
+def _parameters(settings):
+    """The parameters of a model's settings dataclass (a law's, the sensors'):
+    its fields with their units, descriptions, defaults and checks, in order."""
+    return tuple(Variable(field.name, "parameter", field.metadata["unit"],
+                          field.metadata["description"], field.default,
+                          allowed=(field.metadata["allowed"],))
+                 for field in dataclasses.fields(settings))
 
 
 #: Every controller FMU's variables: model identifier -> variables, one per
 #: law of uvwaves.control.LAWS.
 CONTROLLER_VARIABLES = {law.name: controller_variables(law.settings) for law in LAWS}
+
+
+def _true(name):
+    """A Sensors input: the plant output ``name``, the true signal."""
+    plant, initial = _PLANT[name], _PLANT.get(name + "0")
+    return Variable(name, "input", plant.unit, f"True: {plant.description[0].lower()}"
+                    f"{plant.description[1:]}", initial.start if initial else 0.0)
+
+
+#: The Sensors FMU's variables: the true signals it reads (plant outputs, by
+#: name), its measurements (each following the inputs at once: a sensor due at
+#: a communication point samples the signal set there) and its parameters.
+SENSORS_VARIABLES = (tuple(_true(name) for name in SENSED) + tuple(
+    Variable(measured, "output", _PLANT[name].unit, f"Measured: {_PLANT[name].description[0].lower()}"
+             f"{_PLANT[name].description[1:]}",
+             # the DVL's dropout depends on the depth
+             depends_on=(name, "z") if name in ("u", "v", "w") else (name,))
+    for measured, name in zip(MEASURED, SENSED)) + (
+    Variable(MEASURED[-1], "output", "1", "DVL: 1 when its velocity is this point's sample, 0 "
+             "in a dropout (the last valid sample held)", depends_on=("z",)),)
+    + _parameters(SensorSettings))

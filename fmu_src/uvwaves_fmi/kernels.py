@@ -37,9 +37,9 @@ def _data(array):
 
 class PrecompiledKernels:
     """The kernel library's functions in place of the numba kernels
-    ``integrator.step``, ``body.look`` and ``laws.control`` of
-    ``uvwaves.kernel``, taking the same arguments, for ``FastPlant`` and
-    ``FastLaw`` (their ``kernels`` argument). Arrays must be C-contiguous
+    ``integrator.step``, ``body.look``, ``laws.control`` and those of
+    ``sensors`` in ``uvwaves.kernel``, taking the same arguments, for
+    ``FastPlant``, ``FastLaw`` and ``SensorModel`` (their ``kernels`` argument). Arrays must be C-contiguous
     float64 (int64 for references), as the FastPlant and FastLaw arrays are.
     """
 
@@ -86,6 +86,23 @@ class PrecompiledKernels:
         return self._functions["control"](law, _data(gains), gains.size, _data(values),
                                           values.size, _data(references), n_inputs)
 
+
+    def _sensors(self, name, *times, settings, state, generator, values, references):
+        return self._functions[name](*times, _data(settings), settings.size, _data(state),
+                                     _data(generator), _data(values), values.size,
+                                     _data(references))
+
+    def sensors_start(self, t, settings, state, generator, values, references):
+        return self._sensors("sensors_start", t, settings=settings, state=state,
+                             generator=generator, values=values, references=references)
+
+    def sensors_update(self, settings, state, generator, values, references):
+        return self._sensors("sensors_update", settings=settings, state=state,
+                             generator=generator, values=values, references=references)
+
+    def sensors_step(self, t, step, settings, state, generator, values, references):
+        return self._sensors("sensors_step", t, step, settings=settings, state=state,
+                             generator=generator, values=values, references=references)
 
 _loaded = []
 

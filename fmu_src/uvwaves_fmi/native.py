@@ -21,7 +21,7 @@ import numpy as np
 from uvwaves.control import LAWS
 from uvwaves.kernel import abi
 
-from .core import FeedthroughCore, SlaveCore, escape
+from .core import SlaveCore, escape
 from .kernels import MODEL_FILE
 
 __all__ = ["instantiate", "NativeSlave", "MODEL_FILE", "model_file"]
@@ -133,7 +133,7 @@ class NativeSlave:
         self.causalities = b"".join(_CAUSALITIES[causalities[v.name]] if v.name in kinds
                                     else b"x" for v in variables)
         self.names = b"\0".join(v.name.encode() for v in variables)
-        self.feedthrough = int(isinstance(self.slave, FeedthroughCore))
+        self.feedthrough = int(bool(getattr(self.slave, "feedthrough", False)))
         # a step that only checks the inputs: the library does it itself
         self.stateless = int(bool(getattr(self.slave, "stateless", False)))
         self.time = 0.0

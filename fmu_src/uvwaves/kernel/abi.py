@@ -28,6 +28,7 @@ import ctypes
 from ..dynamics import OUTPUT_NAMES
 from ..hull import CLEARANCE_DISCS
 from ..matrices import SINGULAR
+from ..sensors import MEASURED, SENSED
 from ..validation import FAILURE, NOT_FINITE
 from ..waves import MAX_WAVES, POSITION_RANGE
 from .levels import (CPU_LEVELS, CPU_VARIABLE, MISSING_LEVEL, UNKNOWN_LEVEL, CpuLevelError,
@@ -35,7 +36,7 @@ from .levels import (CPU_LEVELS, CPU_VARIABLE, MISSING_LEVEL, UNKNOWN_LEVEL, Cpu
 
 __all__ = ["Layout", "Entry", "MAX_SECTIONS", "MIN_MAX_STEP", "MAX_SUBSTEPS", "CPU_LEVELS", "CPU_VARIABLE", "CpuLevelError", "level_suffix",
            "level_features", "choose_level", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
-           "STEP_BROACHED", "STEP_GROUNDED", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "SEAWAY", "FLOW", "STEP_SCRATCH",
+           "STEP_BROACHED", "STEP_GROUNDED", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS",
            "RK_SCRATCH", "ENTRIES", "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
            "c_kernels_source"]
 
@@ -281,6 +282,20 @@ STEP_SCRATCH = Layout("scratch", "a plant step's scratch (FastPlant.scratch)", (
 ))
 
 
+SENSORS = Layout("sensors", "the Sensors FMU's state (kernel.sensors), besides its generator", (
+    ("time", 1, "the present communication point [s]"),
+    ("last", 1, "the point the depth lag's value is of [s]"),
+    ("ready", 1, "1 once the lag has a value (0: it takes the first depth as it is)"),
+    ("lag", 1, "the depth lag's value there [m]"),
+    ("bias", 3, "the body-rate biases at the present point [rad/s]"),
+    ("origin", 1, "the first communication point: the sensors sample at origin + k / rate [s]"),
+    ("count", 3, "each sensor's next sample k: depth, IMU, DVL"),
+    ("due", 3, "1 where the present point takes a new sample, per sensor"),
+    ("noise", len(SENSED), "the noise drawn for the present point's samples, SENSED order"),
+    ("held", len(MEASURED), "the last samples, MEASURED order"),
+))
+
+
 class Entry:
     """A C entry point of the kernel: ``int64 uvwaves_<name>(arguments)``.
 
@@ -305,6 +320,13 @@ class Entry:
                          for name, kind in self.arguments)
 
 
+#: What every Sensors entry takes after its times: the parameters
+#: (sensors.SensorSettings' fields in order), the state (SENSORS), the generator,
+#: the FMU's values and the value references of its inputs then outputs.
+_SENSOR_ARGUMENTS = (("settings", "reals"), ("n_settings", "integer"), ("state", "reals"),
+           ("generator", "words"), ("values", "reals"), ("n_values", "integer"),
+           ("references", "integers"))
+
 ENTRIES = {entry.name: entry for entry in (
     Entry("step", "one communication step of the plant (FastPlant.step); 0 or a STEP_ outcome",
           (("t", "real"), ("t_end", "real"), ("step", "real"), ("substeps", "integer"),
@@ -325,6 +347,12 @@ ENTRIES = {entry.name: entry for entry in (
            ("report", "reals"))),
     Entry("components", "how many wave components the plant's parameters (PLANT) make",
           (("parameters", "reals"),)),
+    Entry("sensors_start", "the Sensors FMU's state and first samples (kernel.sensors.start); 0",
+          (("t", "real"),) + _SENSOR_ARGUMENTS),
+    Entry("sensors_update", "the Sensors FMU's outputs for its inputs (kernel.sensors.update); "
+          "1 for a non-finite input", _SENSOR_ARGUMENTS),
+    Entry("sensors_step", "the Sensors FMU's step (kernel.sensors.step); 0 or STEP_BAD_INPUT",
+          (("t", "real"), ("step", "real")) + _SENSOR_ARGUMENTS),
     Entry("outputs", "the plant's outputs at a point (FastPlant.outputs); 0",
           (("t", "real"), ("state", "reals"), ("out", "reals"), ("model", "reals"),
            ("waves", "reals"), ("n_waves", "integer"), ("coefficients", "reals"),
@@ -383,7 +411,7 @@ DESCRIPTORS = {
     # AllowedRecords (the parameters' checks, in order).
     "model": ("ModelRecord", (
         ("magic", "integer", "MODEL_MAGIC"),
-        ("kind", "integer", "MODEL_PLANT or MODEL_LAW"),
+        ("kind", "integer", "MODEL_PLANT, MODEL_LAW or MODEL_SENSORS"),
         ("law", "integer", "a controller's law number (control.LawNumber)"),
         ("n_variables", "integer", "variable records that follow"),
         ("n_allowed", "integer", "check records after them"),
@@ -422,7 +450,7 @@ KERNELS_LIBRARY, MODEL_FILE = "uvwaves_kernels", "uvwaves_model.bin"
 STEP_VARIABLES = ("thrust", "fin_pitch_moment", "fin_yaw_moment", *OUTPUT_NAMES)
 #: The model file's first word, and its kinds of FMU.
 MODEL_MAGIC = 0x3130_4C44_4F4D_5655   # "UVMODL01"
-MODEL_PLANT, MODEL_LAW = 1, 2
+MODEL_PLANT, MODEL_LAW, MODEL_SENSORS = 1, 2, 3
 #: Kinds of AllowedRecord (validation.Allowed's "real", "integer", "choice").
 ALLOWED_KINDS = {"real": 0, "integer": 1, "choice": 2}
 
@@ -463,7 +491,8 @@ def c_header():
     lines = ["/* Written by orchestrator/build.py from uvwaves/kernel/abi.py: do not edit. */",
              "#ifndef UVWAVES_KERNEL_ABI_H", "#define UVWAVES_KERNEL_ABI_H", "",
              "#include <stdint.h>", ""]
-    for layout in (MODEL, VEHICLE, SEAWAY, PLANT, INITIALIZED, FLOW, RK_SCRATCH, STEP_SCRATCH):
+    for layout in (MODEL, VEHICLE, SEAWAY, PLANT, INITIALIZED, FLOW, RK_SCRATCH, STEP_SCRATCH,
+                   SENSORS):
         lines += layout.c_defines() + [""]
     for entry in ENTRIES.values():
         lines += [f"/* {entry.description} */",
@@ -491,7 +520,8 @@ def _c_constants():
     numbers = {"WAVE_ROWS": WAVE_ROWS, "WEIGHT_ROWS": WEIGHT_ROWS, "MAX_WAVES": MAX_WAVES,
                "GENERATOR_WORDS": GENERATOR_WORDS, "MAX_SUBSTEPS": MAX_SUBSTEPS,
                "INITIALIZE_WORK_FIXED": initialize_work(0), "MODEL_PLANT": MODEL_PLANT,
-               "MODEL_LAW": MODEL_LAW, "INIT_OK": INIT_OK,
+               "MODEL_LAW": MODEL_LAW, "MODEL_SENSORS": MODEL_SENSORS,
+               "SENSED": len(SENSED), "MEASURED": len(MEASURED), "INIT_OK": INIT_OK,
                **{f"ALLOWED_{kind.upper()}": code for kind, code in ALLOWED_KINDS.items()},
                **{name: value for name, value in globals().items()
                   if name.startswith("STEP_") and isinstance(value, int)}}

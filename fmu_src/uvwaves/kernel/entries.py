@@ -9,7 +9,7 @@ precompiled library the build links (``orchestrator/build.py``).
 """
 
 from .. import jit
-from . import OPTIONS, PlantArrays, abi
+from . import OPTIONS, PlantArrays, abi, sensors
 from .body import look
 from .initialization import initialize, n_components
 from .integrator import step
@@ -25,6 +25,7 @@ numba = None
 _MODEL_SIZE, _FLOW_SIZE, _SCRATCH_SIZE = abi.MODEL.size, abi.FLOW.size, abi.STEP_SCRATCH.size
 _PLANT_SIZE, _REPORT_SIZE = abi.PLANT.size, abi.INITIALIZED.size
 _WORK_FIXED = abi.initialize_work(0)
+_SENSORS_SIZE, _SENSOR_REFERENCES = abi.SENSORS.size, len(abi.SENSED) + len(abi.MEASURED)
 
 
 def _control_entry(law, gains, n_gains, values, n_values, references, n_inputs):
@@ -74,9 +75,34 @@ def _components_entry(parameters):
     return n_components(numba.carray(parameters, _PLANT_SIZE))
 
 
+@jit.jitable
+def _sensor_arrays(settings, n_settings, state, generator, values, n_values, references):
+    return (numba.carray(settings, n_settings), numba.carray(state, _SENSORS_SIZE),
+            numba.carray(generator, GENERATOR_WORDS), numba.carray(values, n_values),
+            numba.carray(references, _SENSOR_REFERENCES))
+
+
+def _sensors_start_entry(t, settings, n_settings, state, generator, values, n_values, references):
+    return sensors.start(t, *_sensor_arrays(settings, n_settings, state, generator, values,
+                                            n_values, references))
+
+
+def _sensors_update_entry(settings, n_settings, state, generator, values, n_values, references):
+    return sensors.update(*_sensor_arrays(settings, n_settings, state, generator, values,
+                                          n_values, references))
+
+
+def _sensors_step_entry(t, step_size, settings, n_settings, state, generator, values, n_values,
+                        references):
+    return sensors.step(t, step_size, *_sensor_arrays(settings, n_settings, state, generator,
+                                                       values, n_values, references))
+
+
 #: abi.ENTRIES name -> the function numba compiles for it
 _ENTRY_FUNCTIONS = {"control": _control_entry, "step": _step_entry, "outputs": _outputs_entry,
-                    "initialize": _initialize_entry, "components": _components_entry}
+                    "initialize": _initialize_entry, "components": _components_entry,
+                    "sensors_start": _sensors_start_entry, "sensors_update": _sensors_update_entry,
+                    "sensors_step": _sensors_step_entry}
 _C_OPTIONS = {"nopython": True, "error_model": "numpy"}
 _cfuncs = {}
 

@@ -1,0 +1,227 @@
+"""The vehicle's sensors: a pressure depth sensor, an attitude and rate sensor, a DVL.
+
+A controller on a real vehicle reads measurements, not the true state: this
+module states the sensors' model (docs/theory.rst §14) and its parameters.
+Each sensor samples the true signals at its own update rate and holds the
+sample in between:
+
+* **depth** (a pressure sensor): the depth through a first-order lag of time
+  constant ``depth_time_constant``, plus a constant ``depth_bias`` and white
+  noise of standard deviation ``depth_noise``, quantized to steps of
+  ``depth_resolution``;
+* **attitude and rates** (an IMU with its attitude filter): the Euler angles
+  plus white noise (``attitude_noise`` on roll and pitch, ``heading_noise``
+  on yaw); the body rates plus white noise (``rate_noise`` per sample) and a
+  bias that walks as a Wiener process from 0, ``rate_bias_walk`` its standard
+  deviation after one second (the walk's intensity K in rad/s per root
+  second: FMI units take whole exponents);
+* **DVL** (bottom track): the body velocity over ground plus white noise
+  ``dvl_noise``; it drops out (holds its last sample, ``dvl_valid`` = 0)
+  when the vehicle is shallower than ``dvl_min_depth`` or, over a bottom
+  (``water_depth`` > 0), closer to it than ``dvl_min_altitude`` or farther
+  than ``dvl_max_altitude``.
+
+All draws come from one generator seeded by ``seed`` (numpy's PCG64 and
+SeedSequence, as the wave phases: ``kernel.random``), standard normal
+deviates by the Box-Muller transform. The model itself is the compiled
+kernel's (``uvwaves.kernel.sensors``); :class:`SensorModel` runs it on
+arrays, and :func:`allan_deviation` characterizes what it puts out.
+
+The defaults are of the datasheet classes named by each parameter: a
+Keller Series 33X-class piezoresistive depth sensor of 10 bar (100 m) full
+scale, a tactical-grade (Honeywell HG1700-class) IMU, a 600 kHz DVL
+(Teledyne RDI Workhorse Navigator-class). They are representative of the
+class, not of one tested unit: put your own unit's figures in.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+
+from .validation import NONNEGATIVE, parameter, whole
+
+__all__ = ["SENSED", "MEASURED", "SensorSettings", "IDEAL", "SensorModel", "allan_deviation"]
+
+#: The true signals the sensors read (plant outputs, by name), in the order
+#: the kernel takes them: depth, attitude, body velocity, body rates.
+SENSED = ("z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+#: What they put out: ``measured_<name>`` for each of SENSED, then whether the
+#: DVL's sample is valid (1) or a dropout's held value (0).
+MEASURED = tuple(f"measured_{name}" for name in SENSED) + ("dvl_valid",)
+
+# 0.125 deg/sqrt(h), the HG1700 class's angle random walk, in rad/sqrt(s)
+_ANGLE_RANDOM_WALK = math.radians(0.125) / 60.0
+_IMU_RATE = 100.0   # Hz
+
+
+@dataclasses.dataclass(frozen=True)
+class SensorSettings:
+    """The sensors' parameters (SI units), each a field made by
+    :func:`uvwaves.validation.parameter`; their FMU variables follow from
+    them. An update rate of 0 samples at every communication point; a noise,
+    bias, lag or resolution of 0 leaves that effect out."""
+
+    seed: int = parameter(0, "1", "Seed of the sensors' random generator", whole(0))
+    # depth: a Keller Series 33X-class sensor, 10 bar full scale
+    depth_rate: float = parameter(10.0, "Hz", "Depth sensor: update rate (0 = every "
+                                  "communication point)", NONNEGATIVE)
+    depth_noise: float = parameter(0.005, "m", "Depth sensor: white-noise standard deviation "
+                                   "per sample", NONNEGATIVE)
+    depth_bias: float = parameter(0.01, "m", "Depth sensor: constant bias (0.01 % of a 100 m "
+                                  "full scale)")
+    depth_resolution: float = parameter(0.002, "m", "Depth sensor: quantization step (0 = "
+                                        "none)", NONNEGATIVE)
+    depth_time_constant: float = parameter(0.1, "s", "Depth sensor: time constant of its "
+                                           "first-order lag (0 = none)", NONNEGATIVE)
+    # attitude and rates: a tactical-grade IMU and its attitude filter
+    imu_rate: float = parameter(_IMU_RATE, "Hz", "IMU: update rate (0 = every communication "
+                                "point)", NONNEGATIVE)
+    attitude_noise: float = parameter(math.radians(0.05), "rad", "IMU: roll and pitch "
+                                      "white-noise standard deviation", NONNEGATIVE)
+    heading_noise: float = parameter(math.radians(0.2), "rad", "IMU: heading white-noise "
+                                     "standard deviation", NONNEGATIVE)
+    rate_noise: float = parameter(_ANGLE_RANDOM_WALK * math.sqrt(_IMU_RATE), "rad/s",
+                                  "IMU: body-rate white-noise standard deviation per sample "
+                                  "(angle random walk N: N * sqrt(imu_rate))", NONNEGATIVE)
+    rate_bias_walk: float = parameter(1e-6, "rad/s", "IMU: the body-rate biases' random walk, "
+                                      "its standard deviation after 1 s (K in rad/s per root "
+                                      "second, times 1 s^0.5)", NONNEGATIVE)
+    # DVL: a 600 kHz bottom-tracking DVL
+    dvl_rate: float = parameter(5.0, "Hz", "DVL: update rate (0 = every communication point)",
+                                NONNEGATIVE)
+    dvl_noise: float = parameter(0.003, "m/s", "DVL: velocity white-noise standard deviation "
+                                 "per sample and axis", NONNEGATIVE)
+    dvl_min_depth: float = parameter(1.0, "m", "DVL: it drops out above this depth (0 = "
+                                     "never)", NONNEGATIVE)
+    dvl_min_altitude: float = parameter(0.7, "m", "DVL: it drops out closer to the bottom "
+                                        "than this", NONNEGATIVE)
+    dvl_max_altitude: float = parameter(90.0, "m", "DVL: it drops out farther from the "
+                                        "bottom than this", NONNEGATIVE)
+    water_depth: float = parameter(0.0, "m", "Water depth for the DVL's altitude (0 = deep "
+                                   "water: the bottom is taken as in range)", NONNEGATIVE)
+
+    def __post_init__(self):
+        for field in dataclasses.fields(self):
+            field.metadata["allowed"].check(field.name, getattr(self, field.name))
+
+    @property
+    def values(self):
+        """The parameters as the array the kernel reads (field order)."""
+        return np.array([float(getattr(self, field.name)) for field in dataclasses.fields(self)])
+
+
+#: Sensors that pass the true signals through: no noise, bias, lag or
+#: quantization, a sample at every communication point, no dropout (deep
+#: water: the DVL's altitude limits do not apply).
+IDEAL = SensorSettings(depth_rate=0.0, depth_noise=0.0, depth_bias=0.0, depth_resolution=0.0,
+                       depth_time_constant=0.0, imu_rate=0.0, attitude_noise=0.0,
+                       heading_noise=0.0, rate_noise=0.0, rate_bias_walk=0.0, dvl_rate=0.0,
+                       dvl_noise=0.0, dvl_min_depth=0.0, water_depth=0.0)
+
+
+class SensorModel:
+    """The sensors of :class:`SensorSettings` run by the compiled kernel, on
+    arrays (what the Sensors FMU does through its variables).
+
+    Parameters
+    ----------
+    settings : SensorSettings
+    start_time : float
+        The first communication point [s]; the sensors sample there, and
+        then at ``start_time + k / rate``.
+    kernels : optional
+        A precompiled kernel library (``uvwaves_fmi.kernels.PrecompiledKernels``)
+        to run instead of numba's.
+
+    The true signals go in :attr:`values` at ``references[:10]`` (SENSED
+    order) and the measurements come out at ``references[10:]`` (MEASURED
+    order); by default :attr:`values` is just those 21 numbers.
+    """
+
+    def __init__(self, settings, start_time=0.0, values=None, references=None, kernels=None):
+        from .kernel import abi
+        self.settings = settings.values
+        self.state = np.zeros(abi.SENSORS.size)
+        self.generator = np.zeros(abi.GENERATOR_WORDS, dtype=np.uint64)
+        self.values = np.zeros(len(SENSED) + len(MEASURED)) if values is None else values
+        self.references = np.arange(len(self.values), dtype=np.int64) if references is None \
+            else np.asarray(references, dtype=np.int64)
+        self._kernels = kernels
+        self._call("sensors_start", start_time)
+
+    def _call(self, name, *arguments):
+        if self._kernels is not None:
+            return getattr(self._kernels, name)(*arguments, self.settings, self.state,
+                                                self.generator, self.values, self.references)
+        from .kernel import sensors
+        return getattr(sensors, name[len("sensors_"):])(*arguments, self.settings, self.state,
+                                                        self.generator, self.values,
+                                                        self.references)
+
+    def measure(self, true):
+        """Set the true signals (SENSED order) and return the measurements
+        at the present communication point (MEASURED order)."""
+        self.values[self.references[:len(SENSED)]] = true
+        self.update()
+        return self.values[self.references[len(SENSED):]].copy()
+
+    def update(self):
+        """The measurements for the true signals in :attr:`values`; 1 (nothing
+        changed) when one is not finite, else 0."""
+        return self._call("sensors_update")
+
+    def step(self, time, step):
+        """From the communication point ``time`` to ``time + step`` with the
+        true signals held; 0, or ``kernel.abi.STEP_BAD_INPUT`` (nothing
+        changed) when one is not finite."""
+        return self._call("sensors_step", time, step)
+
+    def run(self, true, step):
+        """The measurements of the true signals ``true`` (n x 10, one row per
+        communication point, ``step`` apart) as an n x 11 array."""
+        true = np.asarray(true, dtype=float)
+        out = np.empty((len(true), len(MEASURED)))
+        for k, row in enumerate(true):
+            if k:
+                self.step(self.state[0], step)
+            out[k] = self.measure(row)
+        return out
+
+
+def allan_deviation(samples, interval, cluster_sizes):
+    """The overlapping Allan deviation of evenly spaced samples.
+
+    Parameters
+    ----------
+    samples : array_like
+        The rate (or any quantity) sampled every ``interval`` seconds.
+    interval : float
+        The sampling interval [s].
+    cluster_sizes : sequence of int
+        The averaging times as numbers of samples, m >= 1, m <= n / 2.
+
+    Returns
+    -------
+    tau, deviation : ndarray
+        The averaging times m * interval [s] and the deviations (the
+        samples' unit).
+
+    Notes
+    -----
+    sigma^2(tau) = <(xbar_{k+m} - xbar_k)^2> / 2 over every overlapping
+    pair of consecutive averages of m samples. White noise of standard
+    deviation s gives s sqrt(interval / tau) (slope -1/2 on a log-log plot);
+    a random walk of intensity K gives K sqrt(tau / 3) (slope +1/2).
+    """
+    samples = np.asarray(samples, dtype=float)
+    cumulative = np.concatenate(([0.0], np.cumsum(samples)))
+    deviations = []
+    for m in cluster_sizes:
+        if not 1 <= m <= len(samples) // 2:
+            raise ValueError(f"cluster size {m!r} is not allowed: must lie in [1, "
+                             f"{len(samples) // 2}] for {len(samples)} samples")
+        averages = (cumulative[m:] - cumulative[:-m]) / m
+        differences = averages[m:] - averages[:-m]
+        deviations.append(math.sqrt(0.5 * np.mean(differences ** 2)))
+    return np.asarray(cluster_sizes, dtype=float) * interval, np.asarray(deviations)
