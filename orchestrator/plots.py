@@ -132,7 +132,8 @@ def plot_run(csv_path, png_path, record=None):
 #: varies -> (its axis label, its column in the printed table).
 AGAINST = {"plant.wind_speed": ("wind speed U at 19.5 m [m/s]", "U [m/s]"),
            "plant.current_speed": ("current speed [m/s]", "Uc [m/s]"),
-           "plant.significant_wave_height": ("significant wave height Hs [m]", "Hs [m]")}
+           "plant.significant_wave_height": ("significant wave height Hs [m]", "Hs [m]"),
+           "sensors.depth_noise": ("depth sensor noise, standard deviation [m]", "sigma_z [m]")}
 
 
 def operability_axis(rows):
@@ -147,9 +148,9 @@ def operability_axis(rows):
 
 
 def plot_operability(rows, path, against=None, controller_key="controller.fmu"):
-    """Operability of a sweep: RMS depth error against the varied sea quantity
+    """Operability of a sweep: RMS depth error against the varied quantity
     (``against``, default :func:`operability_axis`: the wind speed, the current
-    speed, ...), one curve per controller (median and 10-90 % band over the
+    speed, the depth sensor's noise, ...), one curve per controller (median and 10-90 % band over the
     other varied values, runs that finished), and the fraction of runs that broached.
 
     Returns ``(against, {controller: {value: (median, p10, p90, broached fraction, runs)}})``.
@@ -187,7 +188,8 @@ def plot_operability(rows, path, against=None, controller_key="controller.fmu"):
     top.set_ylabel("RMS depth error [m]\n(median, 10–90 % over seeds)")
     top.grid(True, alpha=0.3)
     top.legend()
-    top.set_title("Operability: depth keeping against sea state")
+    top.set_title("Operability: depth keeping against the "
+                  + AGAINST.get(against, (against,))[0].split(" [")[0])
     bottom.set_ylabel("fraction broached")
     bottom.set_xlabel(AGAINST.get(against, (against,))[0])
     bottom.set_ylim(-0.05, 1.05)

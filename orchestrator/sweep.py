@@ -240,6 +240,10 @@ def run_one(identifier, values, base, base_directory, fmu_blobs, settling_time):
 # ----------------------------------------------------------------------
 # the client side
 
+#: The columns of runs.csv that are always text.
+_TEXT_COLUMNS = ("run", "status", "message")
+
+
 def read_runs(path):
     """Rows of a runs.csv (or runs.parquet) as a list of dicts."""
     path = pathlib.Path(path)
@@ -250,6 +254,8 @@ def read_runs(path):
         rows = list(csv.DictReader(handle))
     for row in rows:
         for key, value in row.items():
+            if key in _TEXT_COLUMNS:   # a run id such as "27e4..." is no number
+                continue
             try:
                 row[key] = json.loads(value)
             except (TypeError, ValueError):

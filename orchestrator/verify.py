@@ -35,6 +35,14 @@ def verification_figures():
     rows.append(("cylinder: mean-force ratio model/exact vs ka/I1(2ka)",
                  f"{cylinder['mean_ratio']:.9f} vs {cylinder['mean_ratio_theory']:.9f}",
                  "equal to 1e-6"))
+    sensors = verification.sensor_statistics()
+    rows.append(("sensors, 1e5 samples: depth noise mean - bias [sampling errors]",
+                 sensors["depth_mean_sigmas"], "< 3"))
+    rows.append(("sensors, 1e5 samples: depth noise deviation - sigma [sampling errors]",
+                 sensors["depth_std_sigmas"], "< 3"))
+    rows.append(("sensors: gyro Allan deviation slopes (tau <= 0.1 s, >= 50 s)",
+                 f"{sensors['allan_slope_short']:.3f}, {sensors['allan_slope_long']:.3f}",
+                 "-0.5 +- 0.05, +0.5 +- 0.15"))
     controller = uvwaves.DepthHeadingPD()
     for case in PAPER_CASES:
         result = uvwaves.simulate(seaway=paper_seaway(case, 0), controller=controller,

@@ -85,7 +85,8 @@ def descriptions(fmus):
     return {"plant": read_model_description(fmus["UnderwaterVehicle"]),
             "controller": read_model_description(fmus["DepthHeadingPD"]),
             "feedforward": read_model_description(fmus["DepthHeadingFeedforward"]),
-            "lqr": read_model_description(fmus["DepthHeadingLQR"])}
+            "lqr": read_model_description(fmus["DepthHeadingLQR"]),
+            "sensors": read_model_description(fmus["Sensors"])}
 
 
 def bind(tmp_path, text, descriptions, names=("plant", "controller")):
@@ -158,11 +159,58 @@ def test_ambiguous_implicit_connection(tmp_path, descriptions):
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
 def test_shipped_scenarios_bind(path, descriptions):
     scenario = load_scenario(path)
-    assert set(scenario.instances) == {"plant", "controller"}
+    assert set(scenario.instances) - {"sensors"} == {"plant", "controller"}
     controller = next((kind for kind in ("feedforward", "lqr") if kind in path.stem), "controller")
     connections, record = scenario.bind({"plant": descriptions["plant"],
-                                         "controller": descriptions[controller]})
+                                         "controller": descriptions[controller],
+                                         **({"sensors": descriptions["sensors"]}
+                                            if "sensors" in scenario.instances else {})})
     assert scenario.n_steps == 6000 and "plant.z" in record
+
+
+SENSORS = BASE + """[instances.sensors]
+fmu = "Sensors.fmu"
+[[connections]]
+from = "sensors.measured_*"
+to = "controller.*"
+"""
+
+
+@pytest.mark.parametrize("controller", ["controller", "feedforward", "lqr"])
+def test_a_pattern_feeds_the_controller_from_the_sensors(tmp_path, descriptions, controller):
+    """Each controller input the sensors measure comes from them; every other
+    input (the flow, the plant's commands, the sensors' true signals) by name."""
+    names = ("plant", "controller", "sensors")
+    pairs = {(c.source, c.target) for c in bind(tmp_path, SENSORS, {
+        **descriptions, "controller": descriptions[controller]}, names)[0]}
+    inputs = [v.name for v in descriptions[controller].modelVariables if v.causality == "input"]
+    measured = {"z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"}
+    assert {target for _, target in pairs} == (
+        {f"controller.{name}" for name in inputs}
+        | {"plant.thrust", "plant.fin_pitch_moment", "plant.fin_yaw_moment"}
+        | {f"sensors.{name}" for name in measured})
+    for name in inputs:
+        source = f"sensors.measured_{name}" if name in measured else f"plant.{name}"
+        assert (source, f"controller.{name}") in pairs
+    assert {("plant." + name, "sensors." + name) for name in measured} <= pairs
+
+
+@pytest.mark.parametrize("connection,key,fragment", [
+    ('from = "sensors.measured_*"\nto = "controller.z"', "connections[0].from", "one '*'"),
+    ('from = "sensors.*_*"\nto = "controller.*"', "connections[0].from", "one '*'"),
+    ('from = "*.z"\nto = "controller.*"', "connections[0].from", "one '*'"),
+])
+def test_a_bad_pattern_is_refused(tmp_path, connection, key, fragment):
+    error = error_of(tmp_path, BASE + "[instances.sensors]\nfmu = \"Sensors.fmu\"\n"
+                     "[[connections]]\n" + connection + "\n")
+    assert error.key == key and fragment in str(error)
+
+
+def test_a_pattern_that_matches_nothing_is_refused(tmp_path, descriptions):
+    text = SENSORS.replace("sensors.measured_*", "sensors.measured*_typo")
+    with pytest.raises(ScenarioError, match="matches no output and input pair") as error:
+        bind(tmp_path, text, descriptions, ("plant", "controller", "sensors"))
+    assert error.value.key == "connections[0]"
 
 
 def test_overrides_are_checked_again(tmp_path):

@@ -19,8 +19,8 @@ def fmu_dir(fmus):
     return next(iter(fmus.values())).parent
 
 
-def sweep_file(tmp_path, vary, stop=8.0, name="small.toml"):
-    lines = [f'scenario = "{ROOT / "scenarios" / "natural_seaway.toml"}"',
+def sweep_file(tmp_path, vary, stop=8.0, name="small.toml", scenario="natural_seaway.toml"):
+    lines = [f'scenario = "{ROOT / "scenarios" / scenario}"',
              "[experiment]", f"stop = {stop}", "[vary]"]
     lines += [f'"{key}" = {json.dumps(values)}' for key, values in vary.items()]
     lines += ["[metrics]", "settling_time = 4.0"]
@@ -120,6 +120,36 @@ def test_operability_against_the_current(tmp_path, fmu_dir, capsys):
     rows = read_runs(tmp_path / "out" / "runs.csv")
     assert sorted(row["plant.current_speed"] for row in rows) == [0.0, 0.75]
     assert all(row["status"] == "ok" for row in rows)
+
+
+def test_operability_against_the_depth_sensor_noise(tmp_path, fmu_dir, capsys):
+    """A sweep of the sensors scenario over the depth noise is plotted against it."""
+    path = sweep_file(tmp_path, {"sensors.depth_noise": [0.0, 0.05], "sensors.seed": [0, 1]},
+                      scenario="natural_seaway_sensors.toml")
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "2",
+                 "--fmu-dir", str(fmu_dir), "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["operability", str(tmp_path / "out" / "runs.csv")]) == 0
+    text = capsys.readouterr().out
+    assert "sigma_z [m]" in text and "0.05" in text, text
+    rows = read_runs(tmp_path / "out" / "runs.csv")
+    assert all(row["status"] == "ok" for row in rows)
+    # each noise level and seed gives its own run
+    assert len({row["rms_depth_error"] for row in rows}) == 4
+
+
+def test_run_ids_stay_text(tmp_path):
+    """A run id of hex digits that reads as a number ("27e4...") stays text."""
+    path = tmp_path / "runs.csv"
+    path.write_text("run,plant.seed,status,message\n27e400000001,1,ok,\n")
+    assert read_runs(path) == [{"run": "27e400000001", "plant.seed": 1, "status": "ok",
+                                "message": ""}]
+
+
+def test_the_sensors_sweep_loads(fmu_dir):
+    sweep = load_sweep(ROOT / "sweeps" / "sensors.toml")
+    assert len(list(sweep.runs())) == 5 * 4 * 2
+    sweep.check(fmu_dir)
 
 
 def test_parquet_holds_the_same_rows(tmp_path, fmu_dir, capsys):

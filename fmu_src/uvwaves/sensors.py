@@ -148,6 +148,7 @@ class SensorModel:
         self.references = np.arange(len(self.values), dtype=np.int64) if references is None \
             else np.asarray(references, dtype=np.int64)
         self._kernels = kernels
+        self.start_time = start_time
         self._call("sensors_start", start_time)
 
     def _call(self, name, *arguments):
@@ -179,12 +180,12 @@ class SensorModel:
 
     def run(self, true, step):
         """The measurements of the true signals ``true`` (n x 10, one row per
-        communication point, ``step`` apart) as an n x 11 array."""
+        communication point, at ``start_time + k * step``) as an n x 11 array."""
         true = np.asarray(true, dtype=float)
         out = np.empty((len(true), len(MEASURED)))
         for k, row in enumerate(true):
             if k:
-                self.step(self.state[0], step)
+                self.step(self.start_time + (k - 1) * step, step)
             out[k] = self.measure(row)
         return out
 

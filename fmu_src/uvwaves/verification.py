@@ -9,9 +9,11 @@ tolerances and ``uvwaves verify`` can print the numbers a user may quote.
 * :func:`jacobi_drift` - one plane wave: the wave-frame Jacobi integral;
 * :func:`fluid_following_error` - a neutral body released with the flow;
 * :func:`rk4_orders` - observed convergence order of the fixed-step RK4;
-* :func:`cylinder_agreement` - the Figure 3 comparison.
+* :func:`cylinder_agreement` - the Figure 3 comparison;
+* :func:`sensor_statistics` - the sensors' noise, bias and random walk.
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -20,13 +22,14 @@ from scipy.integrate import solve_ivp
 from .attitude import quaternion_from_euler, rotation_matrix
 from .cylinder import CylinderInWave
 from .dynamics import VehicleModel, initial_state, rk4_step
+from .sensors import IDEAL, SensorModel, allan_deviation
 from .simulate import simulate
 from .vehicle import VehicleParameters
 from .waves import Seaway
 
 __all__ = ["IDEAL_VEHICLE", "kinetic_energy", "impulses", "restoring_potential",
            "jacobi_integral", "kirchhoff_drifts", "restoring_drifts", "jacobi_drift",
-           "fluid_following_error", "rk4_orders", "cylinder_agreement"]
+           "fluid_following_error", "rk4_orders", "cylinder_agreement", "sensor_statistics"]
 
 #: Table I vehicle without lift, drag or damping: only eq. (3) and gravity.
 IDEAL_VEHICLE = VehicleParameters(cd0=0.0, cd1=0.0, cl_alpha=0.0, roll_damping=0.0,
@@ -194,3 +197,51 @@ def cylinder_agreement(case=None):
         "mean_ratio": float(model_mean[1] / exact_mean[1]),
         "mean_ratio_theory": case.mean_force_ratio(),
     }
+
+
+def _sensor_samples(n, step, column, **changes):
+    """n samples of one measured signal of sensors ideal but for ``changes``,
+    the true signals constant (a depth of 10 m, the rest 0)."""
+    settings = dataclasses.replace(IDEAL, **changes)
+    true = np.zeros((n, 10))
+    true[:, 0] = 10.0
+    return SensorModel(settings).run(true, step)[:, column] - true[:, column]
+
+
+def sensor_statistics(n=100_000, step=0.01, depth_noise=0.005, depth_bias=0.02, rate_noise=1e-3,
+                      rate_bias_walk=1e-4):
+    """The sensors' noise measured on n samples ``step`` apart (docs/theory.rst §14).
+
+    Returns
+    -------
+    dict
+        ``depth_mean``, ``depth_std``: the depth error's sample mean and
+        deviation [m], and ``depth_mean_sigmas``, ``depth_std_sigmas``: their
+        distances from ``depth_bias`` and ``depth_noise`` in units of their
+        sampling errors (sigma / sqrt(n), sigma / sqrt(2 n)); ``lag_one``: the
+        noise's lag-one autocorrelation; for a gyro at rest with white noise
+        ``rate_noise`` per sample and a bias walk ``rate_bias_walk``:
+        ``allan_slope_short`` (tau <= 0.1 s) and ``allan_slope_long`` (tau >=
+        50 s), the log-log slopes of its Allan deviation (-1/2 and +1/2 in
+        theory), and ``allan_error``, the largest relative difference from
+        sqrt(s^2 dt / tau + K^2 tau / 3) in between; ``allan_tau``,
+        ``allan_deviation``: the curve.
+    """
+    error = _sensor_samples(n, step, 0, depth_noise=depth_noise, depth_bias=depth_bias)
+    mean, deviation = float(error.mean()), float(error.std(ddof=1))
+    centred = error - mean
+    rate = _sensor_samples(n, step, 7, rate_noise=rate_noise, rate_bias_walk=rate_bias_walk)
+    sizes = np.unique(np.logspace(0, math.log10(n // 8), 40).astype(int))
+    tau, allan = allan_deviation(rate, step, sizes)
+    short, long_, middle = tau <= 0.1, tau >= 50.0, (tau > 0.1) & (tau < 50.0)
+    expected = np.sqrt(rate_noise ** 2 * step / tau + rate_bias_walk ** 2 * tau / 3)
+
+    def slope(where):
+        return float(np.polyfit(np.log(tau[where]), np.log(allan[where]), 1)[0])
+    return {"depth_mean": mean, "depth_std": deviation,
+            "depth_mean_sigmas": abs(mean - depth_bias) / (depth_noise / math.sqrt(n)),
+            "depth_std_sigmas": abs(deviation - depth_noise) / (depth_noise / math.sqrt(2 * n)),
+            "lag_one": float(np.dot(centred[1:], centred[:-1]) / np.dot(centred, centred)),
+            "allan_slope_short": slope(short), "allan_slope_long": slope(long_),
+            "allan_error": float(np.max(np.abs(allan[middle] / expected[middle] - 1.0))),
+            "allan_tau": tau, "allan_deviation": allan}
