@@ -76,7 +76,8 @@ def test_compare_controllers_json(tmp_path, fmu_dir, capsys):
                  "--quiet"]) == 0
     table = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert set(table) == {"regular_wave", "natural_seaway", "remus100_natural_seaway",
-                          "near_surface", "near_surface_strip", "natural_seaway_current"}
+                          "near_surface", "near_surface_strip", "natural_seaway_current",
+                          "natural_seaway_sensors"}
     for seaway in table.values():
         assert set(seaway) == {"DepthHeadingPD", "DepthHeadingFeedforward", "DepthHeadingLQR"}
         assert seaway["DepthHeadingLQR"] < seaway["DepthHeadingPD"]
@@ -86,6 +87,9 @@ def test_compare_controllers_json(tmp_path, fmu_dir, capsys):
     remus = table["remus100_natural_seaway"]
     assert remus["DepthHeadingFeedforward"] < 0.2 * remus["DepthHeadingPD"]   # 0.011 vs 0.160 m
     assert 0.2 < table["regular_wave"]["DepthHeadingPD"] < 0.6   # metres; 0.364 measured
+    # through the sensors every law keeps its rank and loses a little (0.213, 0.020, 0.055 m)
+    for law, clean in table["natural_seaway"].items():
+        assert clean < table["natural_seaway_sensors"][law] < clean + 0.02, law
 
 
 def test_simulate_writes_results_record_and_plot(tmp_path):

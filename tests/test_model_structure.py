@@ -56,6 +56,11 @@ def test_every_output_of_every_fmu_declares_its_dependencies(built_fmus):
             assert set(initial[output]) == set(dependencies) | parameters, (name, output)
         if name in ("UnderwaterVehicle", "REMUS100"):
             assert all(d == [] for d in outputs.values()), name
+        elif name == "Sensors":   # each measurement its signal's; the DVL's dropout the depth's
+            for output, dependencies in outputs.items():
+                signal = output.removeprefix("measured_")
+                assert set(dependencies) == ({"z"} if signal == "dvl_valid" else
+                                             {signal, "z"} if signal in "uvw" else {signal})
         else:
             assert outputs["thrust"] == [], name
             assert outputs["fin_pitch_moment"] == outputs["fin_yaw_moment"] == inputs, name

@@ -13,8 +13,8 @@ from orchestrator.figures import SCENARIOS
 from orchestrator.run import run_scenario
 from orchestrator.scenario import load_scenario
 from uvwaves import verification
-from uvwaves.sensors import (IDEAL, MEASURED, SENSED, SensorModel, SensorSettings,
-                             allan_deviation)
+from uvwaves.fastpath import FastSensors
+from uvwaves.sensors import IDEAL, MEASURED, SENSED, SensorSettings, allan_deviation
 
 N_SAMPLES = 100_000
 STEP = 0.01
@@ -27,7 +27,7 @@ def statistics():
 
 
 def _run(settings, n, true=TRUE, step=STEP):
-    return SensorModel(settings).run(np.tile(true, (n, 1)), step)
+    return FastSensors(settings).run(np.tile(true, (n, 1)), step)
 
 
 def _only(**changes):
@@ -86,7 +86,7 @@ def test_quantization_steps_are_exact():
         assert len(np.unique(steps)) >= 2
     ramp = np.tile(TRUE, (5000, 1))
     ramp[:, 0] = 10.0 + np.linspace(0.0, 0.2, 5000)
-    depth = SensorModel(_only(depth_resolution=q)).run(ramp, STEP)[:, 0]
+    depth = FastSensors(_only(depth_resolution=q)).run(ramp, STEP)[:, 0]
     assert set(np.round(np.diff(depth) / q)) == {0.0, 1.0}
     assert np.max(np.abs(depth - ramp[:, 0])) <= q / 2 + 1e-12
 
@@ -98,7 +98,7 @@ def test_the_lag_is_the_first_order_step_response():
     over the interval that ends there)."""
     true = np.tile(TRUE, (300, 1))
     true[100:, 0] += 1.0
-    depth = SensorModel(_only(depth_time_constant=0.5)).run(true, STEP)[:, 0]
+    depth = FastSensors(_only(depth_time_constant=0.5)).run(true, STEP)[:, 0]
     t = STEP * np.arange(1, 201)
     np.testing.assert_allclose(depth[100:] - TRUE[0], 1.0 - np.exp(-t / 0.5), atol=1e-12)
     np.testing.assert_array_equal(depth[:100], TRUE[0])
@@ -111,7 +111,7 @@ def test_each_sensor_samples_at_its_rate_and_holds():
     true[:, 0] += np.arange(1001) * 1e-3
     true[:, 4] += np.arange(1001) * 1e-3
     true[:, 7] += np.arange(1001) * 1e-3
-    out = SensorModel(_only(depth_rate=10.0, dvl_rate=5.0, imu_rate=100.0)).run(true, STEP)
+    out = FastSensors(_only(depth_rate=10.0, dvl_rate=5.0, imu_rate=100.0)).run(true, STEP)
     for column, every in ((0, 10), (4, 20), (7, 1)):
         changes = np.flatnonzero(np.diff(out[:, column])) + 1
         np.testing.assert_array_equal(changes, np.arange(every, 1001, every))
@@ -127,7 +127,7 @@ def test_each_sensor_samples_at_its_rate_and_holds():
 ])
 def test_the_dvl_drops_out_near_the_surface_and_the_bottom(depth, water_depth, valid):
     """A dropout holds the last valid velocity and says so in dvl_valid."""
-    model = SensorModel(SensorSettings(water_depth=water_depth, dvl_noise=0.0, dvl_rate=0.0))
+    model = FastSensors(SensorSettings(water_depth=water_depth, dvl_noise=0.0, dvl_rate=0.0))
     first = model.measure(TRUE)   # valid at 10 m (altitudes 40 m, 90 m: in range)
     assert first[10] == 1.0
     np.testing.assert_array_equal(first[4:7], TRUE[4:7])
@@ -149,7 +149,7 @@ def test_the_same_seed_gives_the_same_samples():
 def test_ideal_sensors_pass_the_signals_through():
     true = np.random.default_rng(3).normal(size=(500, 10))
     true[:, 0] += 10.0   # below the surface: no dropout
-    out = SensorModel(IDEAL).run(true, STEP)
+    out = FastSensors(IDEAL).run(true, STEP)
     np.testing.assert_array_equal(out[:, :10], true)
     np.testing.assert_array_equal(out[:, 10], 1.0)
 
@@ -196,7 +196,7 @@ def _continue(sensors, first, n, save_at=None):
 @pytest.mark.parametrize("python_slave", [False, True], ids=["compiled", "python"])
 def test_the_fmu_state_restores_the_generator(fmus, monkeypatch, python_slave):
     """The FMU state saved half way (serialized), restored in a fresh
-    instance: the rest of the run bit for bit; and the FMU is SensorModel."""
+    instance: the rest of the run bit for bit; and the FMU is FastSensors."""
     rows, saved = _fmu_run(fmus["Sensors"], 400, monkeypatch, python_slave, save_at=200)
     sensors = Instance(fmus["Sensors"], "restored")
     try:
@@ -205,7 +205,7 @@ def test_the_fmu_state_restores_the_generator(fmus, monkeypatch, python_slave):
     finally:
         sensors.close()
     np.testing.assert_array_equal(again, rows[200:])
-    model = SensorModel(SensorSettings())
+    model = FastSensors(SensorSettings())
     expected = model.run(np.array([[_true_at(k)[name] for name in SENSED] for k in range(400)]),
                          STEP)
     np.testing.assert_array_equal(rows, expected)
@@ -272,3 +272,25 @@ def test_the_sensors_scenario_runs(fmus, tmp_path):
     measured = columns["sensors.measured_z"] - columns["plant.z"]
     assert 0.0 < np.std(measured[100:]) < 0.05
     assert abs(rms_depth_error(outcome) - 0.2016) < 0.05
+
+
+def test_the_declared_dependencies_hold(fmus):
+    """Each true signal moved in turn: the measurements that change are those
+    the modelDescription says depend on it (the DVL's on the depth too: moved
+    across dvl_min_depth it drops out)."""
+    from test_model_structure import structure
+    declared, _ = structure(fmus["Sensors"])
+    sensors = Instance(fmus["Sensors"], "dependencies")
+    try:
+        base = _true_at(0)
+        base["z"] = 1.005   # just below dvl_min_depth = 1 m
+        sensors.set(base)
+        before = sensors.get(list(MEASURED))
+        for name in SENSED:
+            sensors.set({**base, name: base[name] - 0.01})
+            now = sensors.get(list(MEASURED))
+            changed = {output for output, a, b in zip(MEASURED, before, now) if a != b}
+            assert changed == {output for output in MEASURED if name in declared[output]}, name
+            sensors.set(base)
+    finally:
+        sensors.close()

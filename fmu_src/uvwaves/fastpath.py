@@ -4,7 +4,8 @@
 kernels; this module packs a :class:`~uvwaves.dynamics.VehicleModel` and a
 :class:`~uvwaves.waves.Seaway` into the arrays they read
 (:class:`FastPlant`), prepares a control law of
-:data:`uvwaves.control.LAWS` (:class:`FastLaw`), runs a monolithic
+:data:`uvwaves.control.LAWS` (:class:`FastLaw`) and the sensors of
+:mod:`uvwaves.sensors` (:class:`FastSensors`), runs a monolithic
 simulation on them (:func:`simulate_compiled`) and compiles or loads the
 kernels once per process (:func:`ensure_compiled`). The compiled path agrees
 with the reference to rounding (a test holds it to 1e-12 relative on random
@@ -24,14 +25,15 @@ from . import jit, kernel_cache
 from .control import LAWS, law_entry, ControlLaw
 from .dynamics import OUTPUT_NAMES, rk4_step
 from .hull import CLEARANCE_DISCS
-from .kernel import LawArrays, PlantArrays, body, entries, integrator, laws
-from .kernel.abi import (FLOW, MAX_SECTIONS, MODEL, RK_SCRATCH, STEP_BAD_INPUT, STEP_BROACHED,
-                         STEP_GROUNDED, STEP_NOT_FINITE, STEP_OK, STEP_OUT_OF_RANGE,
-                         STEP_SCRATCH)
+from .kernel import LawArrays, PlantArrays, body, entries, integrator, laws, sensors
+from .kernel.abi import (FLOW, GENERATOR_WORDS, MAX_SECTIONS, MODEL, RK_SCRATCH, SENSORS,
+                         STEP_BAD_INPUT, STEP_BROACHED, STEP_GROUNDED, STEP_NOT_FINITE, STEP_OK,
+                         STEP_OUT_OF_RANGE, STEP_SCRATCH)
+from .sensors import MEASURED, SENSED
 from .kernel.seaway import WAVE_ROWS, WEIGHT_ROWS, renew
 from .waves import POSITION_RANGE
 
-__all__ = ["COMPILED", "FastPlant", "FastLaw", "ensure_compiled", "simulate_compiled",
+__all__ = ["COMPILED", "FastPlant", "FastLaw", "FastSensors", "ensure_compiled", "simulate_compiled",
            "pack_model", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE", "STEP_BROACHED",
            "STEP_GROUNDED", "STEP_OUT_OF_RANGE"]
 
@@ -105,6 +107,75 @@ class FastLaw:
         return {"function": address, "law": self.number, "gains": self.gains.ctypes.data,
                 "n_gains": len(self.gains), "references": self.references.ctypes.data,
                 "n_inputs": self.n_inputs}
+
+
+class FastSensors:
+    """The sensors of :class:`uvwaves.sensors.SensorSettings` run by the
+    compiled kernel, on arrays (what the Sensors FMU does through its
+    variables).
+
+    Parameters
+    ----------
+    settings : uvwaves.sensors.SensorSettings
+    start_time : float
+        The first communication point [s]; the sensors sample there, and
+        then at ``start_time + k / rate``.
+    kernels : optional
+        A precompiled kernel library (``uvwaves_fmi.kernels.PrecompiledKernels``)
+        to run instead of numba's.
+
+    The true signals go in :attr:`values` at ``references[:10]`` (SENSED
+    order) and the measurements come out at ``references[10:]`` (MEASURED
+    order); by default :attr:`values` is just those 21 numbers.
+    """
+
+    def __init__(self, settings, start_time=0.0, values=None, references=None, kernels=None):
+        self.settings = settings.values
+        self.state = np.zeros(SENSORS.size)
+        self.generator = np.zeros(GENERATOR_WORDS, dtype=np.uint64)
+        self.values = np.zeros(len(SENSED) + len(MEASURED)) if values is None else values
+        self.references = np.arange(len(self.values), dtype=np.int64) if references is None \
+            else np.asarray(references, dtype=np.int64)
+        self._kernels = kernels
+        self.start_time = start_time
+        self._call("sensors_start", start_time)
+
+    def _call(self, name, *arguments):
+        if self._kernels is not None:
+            return getattr(self._kernels, name)(*arguments, self.settings, self.state,
+                                                self.generator, self.values, self.references)
+        return getattr(sensors, name[len("sensors_"):])(*arguments, self.settings, self.state,
+                                                        self.generator, self.values,
+                                                        self.references)
+
+    def measure(self, true):
+        """Set the true signals (SENSED order) and return the measurements
+        at the present communication point (MEASURED order)."""
+        self.values[self.references[:len(SENSED)]] = true
+        self.update()
+        return self.values[self.references[len(SENSED):]].copy()
+
+    def update(self):
+        """The measurements for the true signals in :attr:`values`; 1 (nothing
+        changed) when one is not finite, else 0."""
+        return self._call("sensors_update")
+
+    def step(self, time, step):
+        """From the communication point ``time`` to ``time + step`` with the
+        true signals held; 0, or ``kernel.abi.STEP_BAD_INPUT`` (nothing
+        changed) when one is not finite."""
+        return self._call("sensors_step", time, step)
+
+    def run(self, true, step):
+        """The measurements of the true signals ``true`` (n x 10, one row per
+        communication point, at ``start_time + k * step``) as an n x 11 array."""
+        true = np.asarray(true, dtype=float)
+        out = np.empty((len(true), len(MEASURED)))
+        for k, row in enumerate(true):
+            if k:
+                self.step(self.start_time + (k - 1) * step, step)
+            out[k] = self.measure(row)
+        return out
 
 
 def pack_model(model):

@@ -24,8 +24,9 @@ sample in between:
 All draws come from one generator seeded by ``seed`` (numpy's PCG64 and
 SeedSequence, as the wave phases: ``kernel.random``), standard normal
 deviates by the Box-Muller transform. The model itself is the compiled
-kernel's (``uvwaves.kernel.sensors``); :class:`SensorModel` runs it on
-arrays, and :func:`allan_deviation` characterizes what it puts out.
+kernel's (``uvwaves.kernel.sensors``); ``uvwaves.fastpath.FastSensors``
+runs it on arrays, and :func:`allan_deviation` characterizes what it puts
+out.
 
 The defaults are of the datasheet classes named by each parameter: a
 Keller Series 33X-class piezoresistive depth sensor of 10 bar (100 m) full
@@ -41,7 +42,7 @@ import numpy as np
 
 from .validation import NONNEGATIVE, parameter, whole
 
-__all__ = ["SENSED", "MEASURED", "SensorSettings", "IDEAL", "SensorModel", "allan_deviation"]
+__all__ = ["SENSED", "MEASURED", "SensorSettings", "IDEAL", "allan_deviation"]
 
 #: The true signals the sensors read (plant outputs, by name), in the order
 #: the kernel takes them: depth, attitude, body velocity, body rates.
@@ -118,76 +119,6 @@ IDEAL = SensorSettings(depth_rate=0.0, depth_noise=0.0, depth_bias=0.0, depth_re
                        depth_time_constant=0.0, imu_rate=0.0, attitude_noise=0.0,
                        heading_noise=0.0, rate_noise=0.0, rate_bias_walk=0.0, dvl_rate=0.0,
                        dvl_noise=0.0, dvl_min_depth=0.0, water_depth=0.0)
-
-
-class SensorModel:
-    """The sensors of :class:`SensorSettings` run by the compiled kernel, on
-    arrays (what the Sensors FMU does through its variables).
-
-    Parameters
-    ----------
-    settings : SensorSettings
-    start_time : float
-        The first communication point [s]; the sensors sample there, and
-        then at ``start_time + k / rate``.
-    kernels : optional
-        A precompiled kernel library (``uvwaves_fmi.kernels.PrecompiledKernels``)
-        to run instead of numba's.
-
-    The true signals go in :attr:`values` at ``references[:10]`` (SENSED
-    order) and the measurements come out at ``references[10:]`` (MEASURED
-    order); by default :attr:`values` is just those 21 numbers.
-    """
-
-    def __init__(self, settings, start_time=0.0, values=None, references=None, kernels=None):
-        from .kernel import abi
-        self.settings = settings.values
-        self.state = np.zeros(abi.SENSORS.size)
-        self.generator = np.zeros(abi.GENERATOR_WORDS, dtype=np.uint64)
-        self.values = np.zeros(len(SENSED) + len(MEASURED)) if values is None else values
-        self.references = np.arange(len(self.values), dtype=np.int64) if references is None \
-            else np.asarray(references, dtype=np.int64)
-        self._kernels = kernels
-        self.start_time = start_time
-        self._call("sensors_start", start_time)
-
-    def _call(self, name, *arguments):
-        if self._kernels is not None:
-            return getattr(self._kernels, name)(*arguments, self.settings, self.state,
-                                                self.generator, self.values, self.references)
-        from .kernel import sensors
-        return getattr(sensors, name[len("sensors_"):])(*arguments, self.settings, self.state,
-                                                        self.generator, self.values,
-                                                        self.references)
-
-    def measure(self, true):
-        """Set the true signals (SENSED order) and return the measurements
-        at the present communication point (MEASURED order)."""
-        self.values[self.references[:len(SENSED)]] = true
-        self.update()
-        return self.values[self.references[len(SENSED):]].copy()
-
-    def update(self):
-        """The measurements for the true signals in :attr:`values`; 1 (nothing
-        changed) when one is not finite, else 0."""
-        return self._call("sensors_update")
-
-    def step(self, time, step):
-        """From the communication point ``time`` to ``time + step`` with the
-        true signals held; 0, or ``kernel.abi.STEP_BAD_INPUT`` (nothing
-        changed) when one is not finite."""
-        return self._call("sensors_step", time, step)
-
-    def run(self, true, step):
-        """The measurements of the true signals ``true`` (n x 10, one row per
-        communication point, at ``start_time + k * step``) as an n x 11 array."""
-        true = np.asarray(true, dtype=float)
-        out = np.empty((len(true), len(MEASURED)))
-        for k, row in enumerate(true):
-            if k:
-                self.step(self.start_time + (k - 1) * step, step)
-            out[k] = self.measure(row)
-        return out
 
 
 def allan_deviation(samples, interval, cluster_sizes):

@@ -22,7 +22,8 @@ from scipy.integrate import solve_ivp
 from .attitude import quaternion_from_euler, rotation_matrix
 from .cylinder import CylinderInWave
 from .dynamics import VehicleModel, initial_state, rk4_step
-from .sensors import IDEAL, SensorModel, allan_deviation
+from .fastpath import FastSensors
+from .sensors import IDEAL, allan_deviation
 from .simulate import simulate
 from .vehicle import VehicleParameters
 from .waves import Seaway
@@ -205,7 +206,7 @@ def _sensor_samples(n, step, column, **changes):
     settings = dataclasses.replace(IDEAL, **changes)
     true = np.zeros((n, 10))
     true[:, 0] = 10.0
-    return SensorModel(settings).run(true, step)[:, column] - true[:, column]
+    return FastSensors(settings).run(true, step)[:, column] - true[:, column]
 
 
 def sensor_statistics(n=100_000, step=0.01, depth_noise=0.005, depth_bias=0.02, rate_noise=1e-3,

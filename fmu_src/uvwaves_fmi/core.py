@@ -36,10 +36,10 @@ from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
 
-from uvwaves.fastpath import FastLaw, ensure_compiled
+from uvwaves.fastpath import FastLaw, FastSensors, ensure_compiled
 from uvwaves.kernel.abi import (MODEL_LAW, MODEL_SENSORS, STEP_BAD_INPUT, STEP_MESSAGES,
                                 STEP_SIZE_MESSAGE)
-from uvwaves.sensors import SensorModel, SensorSettings
+from uvwaves.sensors import SensorSettings
 
 from .kernels import choice, precompiled
 
@@ -422,7 +422,7 @@ class FeedthroughCore:
 class SensorsCore:
     """The sensors of :mod:`uvwaves.sensors` as an FMU (a mixin): stateful,
     with outputs that follow the inputs at once (direct feedthrough), run by
-    the compiled kernel (:class:`uvwaves.sensors.SensorModel` over the FMU's
+    the compiled kernel (:class:`uvwaves.fastpath.FastSensors` over the FMU's
     values). Its state, the generator's words included, is the FMU state."""
 
     USES_KERNEL = True
@@ -436,7 +436,7 @@ class SensorsCore:
 
     def initialize_model(self):
         settings = SensorSettings(**{name: getattr(self, name) for name in self._parameters})
-        self.sensors = SensorModel(settings, self.start_time, self.reals,
+        self.sensors = FastSensors(settings, self.start_time, self.reals,
                                    self.references(self._inputs + self._outputs), self.kernels)
 
     def _after_set(self):
