@@ -35,7 +35,8 @@ def _narrow_heading_axis(axis, time, heading, heading_setpoint):
 
 
 def plot_depth_pitch_heading(path, time, depth, pitch, heading, depth_setpoint=None,
-                             pitch_setpoint=None, heading_setpoint=None, title=None):
+                             pitch_setpoint=None, heading_setpoint=None, title=None,
+                             measured=(None, None, None)):
     """Three stacked panels: depth [m], pitch [deg] and heading [deg].
 
     Parameters
@@ -50,6 +51,9 @@ def plot_depth_pitch_heading(path, time, depth, pitch, heading, depth_setpoint=N
         Set-points ``z_d`` [m], ``theta_d`` and ``psi_d`` [rad], drawn dashed.
     title : str, optional
         Figure title.
+    measured : three array_like or None, optional
+        What sensors measured of ``z``, ``theta``, ``psi`` (None: not drawn),
+        drawn thin under the truth.
     """
     time = np.asarray(time, dtype=float)
     # Fixed margins and Unicode symbols instead of constrained layout and
@@ -65,7 +69,10 @@ def plot_depth_pitch_heading(path, time, depth, pitch, heading, depth_setpoint=N
         (axes[2], np.asarray(heading, dtype=float), heading_setpoint, 180.0 / np.pi,
          "heading \u03c8 [deg]", "\u03c8 set-point"),
     )
-    for axis, values, setpoint, scale, label, setpoint_label in panels:
+    for (axis, values, setpoint, scale, label, setpoint_label), sensed in zip(panels, measured):
+        if sensed is not None:
+            axis.plot(time, np.asarray(sensed, dtype=float) * scale, color="0.6", linewidth=0.6,
+                      label="measured")
         axis.plot(time, values * scale, color="tab:blue", linewidth=1.2, label="vehicle")
         if setpoint is not None:
             setpoint = np.broadcast_to(np.asarray(setpoint, dtype=float), time.shape)
@@ -98,7 +105,9 @@ def plot_run(csv_path, png_path, record=None):
 
     The vehicle is the instance with ``z``, ``theta`` and ``psi`` columns;
     set-points come from the run record (``run.json``) when given: the
-    pitch set-point drawn is the look-ahead guidance ``theta_d(z)``.
+    pitch set-point drawn is the look-ahead guidance ``theta_d(z)``. Recorded
+    measurements of depth and pitch (``INSTANCE.measured_z``, ``measured_theta``
+    of the Sensors FMU) are drawn under the truth.
     Returns False (and writes nothing) when there is nothing to plot. A long
     run is thinned to about 20 000 points as it is read (memory stays flat).
     """
@@ -107,8 +116,11 @@ def plot_run(csv_path, png_path, record=None):
     if prefix is None:
         raise ValueError(f"{csv_path}: no INSTANCE.z, INSTANCE.theta and INSTANCE.psi columns "
                          "to plot")
+    # the heading's measurement noise would hide the vehicle's small yaw on its narrowed axis
+    sensed = [next((name for name in names if name.endswith(f".measured_{signal}")), None)
+              for signal in ("z", "theta")] + [None]
     columns, _ = read_columns(csv_path, ["time", f"{prefix}.z", f"{prefix}.theta",
-                                         f"{prefix}.psi"])
+                                         f"{prefix}.psi", *filter(None, sensed)])
     if len(columns["time"]) < 2:
         return False
     setpoints = (record or {}).get("setpoints") or {}
@@ -124,7 +136,8 @@ def plot_run(csv_path, png_path, record=None):
         title = f"{title or ''}\nstopped early ({status}) at t = {columns['time'][-1]:.6g} s"
     plot_depth_pitch_heading(png_path, columns["time"], depth, columns[f"{prefix}.theta"],
                              columns[f"{prefix}.psi"], setpoints.get("depth_setpoint"),
-                             pitch_setpoint, setpoints.get("heading_setpoint"), title=title)
+                             pitch_setpoint, setpoints.get("heading_setpoint"), title=title,
+                             measured=[columns.get(name) for name in sensed])
     return True
 
 

@@ -14,6 +14,7 @@ import pytest
 from fmpy import read_model_description
 
 import uvwaves
+from orchestrator import build
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 #: The longest an example may run when the docs are built [s].
@@ -62,8 +63,7 @@ def _sections(text):
 def test_the_fmu_pages_list_every_variable_of_the_built_fmus(site, fmus):
     out, _ = site
     sections = _sections((out / "reference" / "fmus.html").read_text())
-    for name in ("UnderwaterVehicle", "DepthHeadingPD", "DepthHeadingFeedforward",
-                 "DepthHeadingLQR"):
+    for name in build.FMUS:
         section = next(body for key, body in sections.items() if key.startswith(name.lower()))
         listed = re.findall(r'<span class="pre">(\w+)</span>', section)
         description = read_model_description(str(fmus[name]))

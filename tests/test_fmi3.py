@@ -12,7 +12,7 @@ from orchestrator.scenario import load_scenario
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
-NAMES = ["UnderwaterVehicle", "DepthHeadingPD", "DepthHeadingFeedforward"]
+NAMES = ["UnderwaterVehicle", "DepthHeadingPD", "DepthHeadingFeedforward", "Sensors"]
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -62,7 +62,8 @@ def run_plant(plant, duration, step, start=0.0):
 # --------------------------------------------------------------------------
 # model description
 
-@pytest.mark.parametrize("name", ["UnderwaterVehicle", "DepthHeadingPD", "DepthHeadingFeedforward"])
+@pytest.mark.parametrize("name", ["UnderwaterVehicle", "DepthHeadingPD", "DepthHeadingFeedforward",
+                                  "Sensors"])
 def test_fmus_validate(fmus, name):
     assert validate_fmu(str(fmus[name])) == []
 

@@ -243,6 +243,27 @@ def test_fmusim_runs_the_plant_as_fmpy_does(fmus, tmp_path):
     assert "-> Error" not in calls and "-> Fatal" not in calls
 
 
+def test_fmusim_runs_the_sensors_as_fast_sensors_do(fmus, tmp_path):
+    """The Sensors FMU in the Reference FMUs' host, its inputs held: the
+    measurements FastSensors gives for the same points (1e-12; no
+    quantization, whose steps a last-bit difference in time could flip)."""
+    from uvwaves.fastpath import FastSensors
+    from uvwaves.sensors import MEASURED, SENSED, SensorSettings
+    true = {"z": 10.0, "theta": 0.05, "u": 1.5, "q": 0.01}
+    arguments = [item for name, value in {**true, "depth_resolution": 0.0}.items()
+                 for item in ("--start-value", name, repr(value))]
+    status, rows, calls = fmusim(fmus["Sensors"], tmp_path, "--stop-time", "5",
+                                 "--output-interval", "0.01", *arguments)
+    assert status == 0, calls[-2000:]
+    assert "-> Error" not in calls and "-> Fatal" not in calls
+    header = rows[0]
+    expected = FastSensors(SensorSettings(depth_resolution=0.0)).run(
+        np.tile([true.get(name, 0.0) for name in SENSED], (len(rows) - 1, 1)), 0.01)
+    for column, name in enumerate(MEASURED):
+        theirs = np.array([float(row[header.index(name)]) for row in rows[1:]])
+        np.testing.assert_allclose(theirs, expected[:, column], rtol=0, atol=1e-12, err_msg=name)
+
+
 def test_fmusim_stops_cleanly_at_a_refused_step(fmus, tmp_path):
     (tmp_path / "inputs.csv").write_text('"time","thrust"\n0,50\n1.995,50\n2,nan\n5,nan\n')
     status, rows, calls = fmusim(fmus["UnderwaterVehicle"], tmp_path, "--stop-time", "5",

@@ -211,6 +211,12 @@ def test_the_fmu_state_restores_the_generator(fmus, monkeypatch, python_slave):
     np.testing.assert_array_equal(rows, expected)
 
 
+def test_fmi3_gives_the_fmi2_numbers(fmus, fmus3, monkeypatch):
+    two, _ = _fmu_run(fmus["Sensors"], 300, monkeypatch, False)
+    three, _ = _fmu_run(fmus3["Sensors"], 300, monkeypatch, False)
+    np.testing.assert_array_equal(three, two)
+
+
 @pytest.mark.parametrize("python_slave", [False, True], ids=["compiled", "python"])
 def test_the_fmu_refuses_a_bad_parameter_and_a_nan_input(fmus, monkeypatch, python_slave):
     monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1" if python_slave else "0")

@@ -13,6 +13,7 @@ vehicle_file  vehicle files (TOML) and their hull coefficients
 attitude   quaternions, rotation matrices, ZYX Euler angles
 dynamics   eq. (3) with its forces, the state vector, RK4
 control    look-ahead depth guidance, the PD law (eq. 8), feedforward, LQR, fin mapping (eq. 9)
+sensors    the depth sensor, IMU and DVL: their parameters, the Allan deviation
 linearize  trim and linearization of the plant, its named modes
 design     LQR design (python-control)
 simulate   monolithic vehicle + seaway + controller simulation
@@ -21,11 +22,13 @@ cylinder   the Figure 3 check: a fixed cylinder in a wave, exact vs model
 
 from .control import DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD
 from .dynamics import VehicleModel, initial_state
+from .sensors import SensorSettings, allan_deviation
 from .simulate import SimulationError, SimulationResult, simulate
 from .vehicle import Vehicle, VehicleParameters
 from .waves import Seaway
 
 __version__ = "0.1.0"
 
-__all__ = ["DepthHeadingFeedforward", "DepthHeadingLQR", "DepthHeadingPD", "Seaway", "SimulationError", "SimulationResult",
-           "Vehicle", "VehicleModel", "VehicleParameters", "initial_state", "simulate"]
+__all__ = ["DepthHeadingFeedforward", "DepthHeadingLQR", "DepthHeadingPD", "Seaway",
+           "SensorSettings", "SimulationError", "SimulationResult", "Vehicle", "VehicleModel",
+           "VehicleParameters", "allan_deviation", "initial_state", "simulate"]
