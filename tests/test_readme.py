@@ -17,7 +17,7 @@ import sys
 
 import pytest
 
-from orchestrator.scenario import load_scenario
+from orchestrator.scenario import load_scenario, tomllib
 from orchestrator.sweep import load_sweep
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -52,8 +52,22 @@ def test_python_example_runs(code, folder):
     assert run.returncode == 0, run.stderr[-2000:]
 
 
+@pytest.mark.parametrize("code", TOML, ids=[f"toml{i}" for i in range(len(TOML))])
+def test_every_toml_block_is_toml(code):
+    """Fragments too (the sensors' wiring) read as TOML."""
+    assert tomllib.loads(code)
+
+
+def test_the_sensors_fragment_is_the_shipped_scenarios(folder):
+    fragment = tomllib.loads(next(code for code in TOML if "sensors.measured_*" in code))
+    shipped = load_scenario(folder / "scenarios" / "natural_seaway_sensors.toml")
+    assert fragment["experiment"]["order"] == shipped.order
+    assert [(c["from"], c["to"]) for c in fragment["connections"]] == [
+        (c.source, c.target) for c in shipped.connections]
+
+
 def test_scenario_example_loads(folder):
-    scenario_text = next(code for code in TOML if "[experiment]" in code and "[instances" in code)
+    scenario_text = next(code for code in TOML if "[experiment]" in code and "stop =" in code)
     path = folder / "scenarios" / "readme_example.toml"
     path.write_text(scenario_text)
     scenario = load_scenario(path)
