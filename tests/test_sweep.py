@@ -106,33 +106,33 @@ def test_operability_plot(tmp_path, fmu_dir, capsys):
     assert png.startswith(b"\x89PNG") and len(png) > 20_000
 
 
-def test_operability_against_the_current(tmp_path, fmu_dir, capsys):
-    """A sweep over the current's speed is plotted against it (the wind speed,
-    given once, is not what varies)."""
-    path = sweep_file(tmp_path, {"plant.current_speed": [0.0, 0.75], "plant.wind_speed": [10.0],
-                                 "plant.current_direction": [1.745]})
+def sweep_and_plot(tmp_path, fmu_dir, capsys, vary, scenario="natural_seaway.toml"):
+    """A small sweep on two workers, then ``uvwaves operability`` on it: its
+    printed table and the runs' rows."""
+    path = sweep_file(tmp_path, vary, scenario=scenario)
     assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "2",
                  "--fmu-dir", str(fmu_dir), "--quiet"]) == 0
     capsys.readouterr()
     assert main(["operability", str(tmp_path / "out" / "runs.csv")]) == 0
-    text = capsys.readouterr().out
+    return capsys.readouterr().out, read_runs(tmp_path / "out" / "runs.csv")
+
+
+def test_operability_against_the_current(tmp_path, fmu_dir, capsys):
+    """A sweep over the current's speed is plotted against it (the wind speed,
+    given once, is not what varies)."""
+    text, rows = sweep_and_plot(tmp_path, fmu_dir, capsys, {
+        "plant.current_speed": [0.0, 0.75], "plant.wind_speed": [10.0],
+        "plant.current_direction": [1.745]})
     assert "Uc [m/s]" in text and "0.75" in text, text
-    rows = read_runs(tmp_path / "out" / "runs.csv")
     assert sorted(row["plant.current_speed"] for row in rows) == [0.0, 0.75]
     assert all(row["status"] == "ok" for row in rows)
 
 
 def test_operability_against_the_depth_sensor_noise(tmp_path, fmu_dir, capsys):
     """A sweep of the sensors scenario over the depth noise is plotted against it."""
-    path = sweep_file(tmp_path, {"sensors.depth_noise": [0.0, 0.05], "sensors.seed": [0, 1]},
-                      scenario="natural_seaway_sensors.toml")
-    assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "2",
-                 "--fmu-dir", str(fmu_dir), "--quiet"]) == 0
-    capsys.readouterr()
-    assert main(["operability", str(tmp_path / "out" / "runs.csv")]) == 0
-    text = capsys.readouterr().out
+    text, rows = sweep_and_plot(tmp_path, fmu_dir, capsys, {
+        "sensors.depth_noise": [0.0, 0.05], "sensors.seed": [0, 1]}, "natural_seaway_sensors.toml")
     assert "sigma_z [m]" in text and "0.05" in text, text
-    rows = read_runs(tmp_path / "out" / "runs.csv")
     assert all(row["status"] == "ok" for row in rows)
     # each noise level and seed gives its own run
     assert len({row["rms_depth_error"] for row in rows}) == 4
