@@ -11,14 +11,18 @@
  *     --controller DIR ID GUID N (PLANT_OUTPUT CONTROLLER_INPUT)*N M
  *                  (CONTROLLER_OUTPUT PLANT_INPUT)*M
  *                      a controller FMU in the loop (Gauss-Seidel: the plant's
- *                      outputs to it, its commands to the plant, then both step)
+ *                      outputs to it, its commands to the plant, then both step);
+ *                      any FMU fed by the plant, such as the sensors (M = 0)
+ *     --controller-output VR  also print "output VALUE" of the controller's
+ *                      output VR where z is printed (and with --state)
  *
  * PLANT_DIR is an unzipped FMU. The plant runs STEPS steps of 0.01 s at 50 N
  * thrust (or the controller's commands) and prints "z VALUE"; then the
  * instances are freed, the libraries unloaded, loaded again, and a second
  * round does the same. Printed: "log STATUS MESSAGE" per logged message,
  * "startup_ms VALUE" (instantiate to the end of the first step) per round,
- * "state Z_AFTER Z_RESTORED" with --state, "instantiate NULL" (and exit
+ * "state Z_AFTER Z_RESTORED" with --state (both FMUs' states saved and
+ * restored; "state_output A B" likewise), "instantiate NULL" (and exit
  * status 0) when the plant is not made, "failed CALL STATUS" for a failed call.
  */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime */
@@ -160,8 +164,8 @@ typedef struct {
 
 typedef struct {
     const char *directory, *identifier, *guid;
-    int steps, n_set, state;
-    unsigned thrust, z, set[32];
+    int steps, n_set, state, print_output;
+    unsigned thrust, z, output, set[32];
     double set_value[32];
     Controller controller;
     int with_controller;
@@ -202,32 +206,53 @@ static int initialize(Fmu *fmu, int n_set, const unsigned *set, const double *va
     return failed(fmu->exit_initialization(fmu->instance), "exit") ? -1 : 0;
 }
 
-/* The FMU state test: from step k, save, serialize, deserialize; run on to
- * the end; restore the deserialized state; run again. */
-static int state_round(Run *run, Fmu *plant, Fmu *controller, int k)
+/* An FMU's state, saved, serialized and deserialized: the deserialized one
+ * in ``restored`` (NULL on a failed call). */
+static int save_state(Fmu *fmu, fmi2FMUstate *restored)
 {
-    fmi2FMUstate saved = NULL, restored = NULL;
+    fmi2FMUstate saved = NULL;
     size_t size = 0;
-    if (failed(plant->get_state(plant->instance, &saved), "getFMUstate") ||
-        failed(plant->serialized_size(plant->instance, saved, &size), "serializedSize"))
+    *restored = NULL;
+    if (failed(fmu->get_state(fmu->instance, &saved), "getFMUstate") ||
+        failed(fmu->serialized_size(fmu->instance, saved, &size), "serializedSize"))
         return -1;
     fmi2Byte *bytes = malloc(size);
-    if (bytes == NULL ||
-        failed(plant->serialize(plant->instance, saved, bytes, size), "serialize") ||
-        failed(plant->deserialize(plant->instance, bytes, size, &restored), "deserialize"))
-        return -1;
+    int result = bytes == NULL ||
+                 failed(fmu->serialize(fmu->instance, saved, bytes, size), "serialize") ||
+                 failed(fmu->deserialize(fmu->instance, bytes, size, restored), "deserialize");
     free(bytes);
-    double z[2];
+    fmu->free_state(fmu->instance, &saved);
+    return result ? -1 : 0;
+}
+
+/* The FMU state test: from step k, save, serialize, deserialize (the plant's
+ * and the controller's); run on to the end; restore the deserialized states;
+ * run again. */
+static int state_round(Run *run, Fmu *plant, Fmu *controller, int k)
+{
+    fmi2FMUstate restored = NULL, controller_restored = NULL;
+    if (save_state(plant, &restored) != 0 ||
+        (run->with_controller && save_state(controller, &controller_restored) != 0))
+        return -1;
+    double z[2], output[2];
     for (int pass = 0; pass < 2; ++pass) {
-        if (pass == 1 && failed(plant->set_state(plant->instance, restored), "setFMUstate"))
+        if (pass == 1 && (failed(plant->set_state(plant->instance, restored), "setFMUstate") ||
+                          (run->with_controller &&
+                           failed(controller->set_state(controller->instance, controller_restored),
+                                  "setFMUstate"))))
             return -1;
         for (int j = k; j < run->steps; ++j)
             if (loop_step(run, plant, controller, j * 0.01) != 0) return -1;
-        if (failed(plant->get_real(plant->instance, &run->z, 1, &z[pass]), "get")) return -1;
+        if (failed(plant->get_real(plant->instance, &run->z, 1, &z[pass]), "get") ||
+            (run->print_output &&
+             failed(controller->get_real(controller->instance, &run->output, 1, &output[pass]),
+                    "get")))
+            return -1;
     }
-    plant->free_state(plant->instance, &saved);
     plant->free_state(plant->instance, &restored);
+    if (run->with_controller) controller->free_state(controller->instance, &controller_restored);
     printf("state %.17g %.17g\n", z[0], z[1]);
+    if (run->print_output) printf("state_output %.17g %.17g\n", output[0], output[1]);
     return 0;
 }
 
@@ -262,9 +287,12 @@ static int run_round(Run *run, const char *name)
         if (k == 0) printf("startup_ms %.4f\n", now_ms() - start);
     }
     if (!result && run->state) result = state_round(run, &plant, &controller, half);
-    double z;
+    double z, output;
     if (!result && !failed(plant.get_real(plant.instance, &run->z, 1, &z), "get"))
         printf("z %.17g\n", z);
+    if (!result && run->print_output &&
+        !failed(controller.get_real(controller.instance, &run->output, 1, &output), "get"))
+        printf("output %.17g\n", output);
     if (!result) plant.terminate(plant.instance);
     plant.free_instance(plant.instance);
     close_fmu(&plant);
@@ -301,6 +329,9 @@ int main(int argc, char **argv)
             run.controller.set[run.controller.n_set] = (unsigned)atoi(argv[i + 1]);
             run.controller.set_value[run.controller.n_set++] = strtod(argv[i + 2], NULL);
             i += 2;
+        } else if (strcmp(argv[i], "--controller-output") == 0 && i + 1 < argc) {
+            run.output = (unsigned)atoi(argv[++i]);
+            run.print_output = 1;
         } else if (strcmp(argv[i], "--state") == 0) {
             run.state = 1;
         } else if (strcmp(argv[i], "--controller") == 0 && i + 4 < argc) {
@@ -320,6 +351,10 @@ int main(int argc, char **argv)
             fprintf(stderr, "plant_host: unknown argument '%s'\n", argv[i]);
             return 64;
         }
+    }
+    if (run.print_output && !run.with_controller) {
+        fprintf(stderr, "plant_host: --controller-output needs --controller\n");
+        return 64;
     }
     for (int round = 0; round < 2; ++round) { /* the second after unloading and loading again */
         int result = run_round(&run, round ? "second" : "first");

@@ -42,21 +42,36 @@ LOOP_INPUTS = ("z", "phi", "theta", "psi", "q", "r")
 LOOP_OUTPUTS = ("thrust", "fin_pitch_moment", "fin_yaw_moment")
 
 
-def controller_arguments(plant, controller):
+#: The sensors fed by the plant (they feed it nothing): the true signals they read.
+SENSED = ("z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+
+
+def controller_arguments(plant, controller, inputs=LOOP_INPUTS, outputs=LOOP_OUTPUTS):
+    """The host's --controller block: ``controller`` reads the plant's
+    ``inputs`` (names alike on both) and feeds it ``outputs``."""
     description = read_model_description(controller)
-    arguments = ["--controller", str(controller), "DepthHeadingPD", description.guid,
-                 str(len(LOOP_INPUTS))]
-    for name in LOOP_INPUTS:
+    arguments = ["--controller", str(controller), description.coSimulation.modelIdentifier,
+                 description.guid, str(len(inputs))]
+    for name in inputs:
         arguments += [*references(plant, name), *references(controller, name)]
-    arguments.append(str(len(LOOP_OUTPUTS)))
-    for name in LOOP_OUTPUTS:
+    arguments.append(str(len(outputs)))
+    for name in outputs:
         arguments += [*references(controller, name), *references(plant, name)]
     return arguments
+
+
+def sensors_arguments(plant, sensors):
+    """The Sensors FMU fed by the plant, its measured depth printed."""
+    return [*controller_arguments(plant, sensors, SENSED, ()), "--controller-output",
+            *references(sensors, "measured_z")]
 
 
 def parse(output):
     lines = output.splitlines()
     return {"z": [float(line.split()[1]) for line in lines if line.startswith("z ")],
+            "output": [float(line.split()[1]) for line in lines if line.startswith("output ")],
+            "state_output": [tuple(map(float, line.split()[1:])) for line in lines
+                             if line.startswith("state_output ")],
             "log": [line[4:] for line in lines if line.startswith("log ")],
             "startup_ms": [float(line.split()[1]) for line in lines
                            if line.startswith("startup_ms ")],
@@ -71,9 +86,11 @@ def fmpy_plant_z(path, parameters=None):
     return float(result["z"][-1])
 
 
-def fmpy_loop_z(plant_path, controller_path):
+def fmpy_loop(plant_path, controller_path, inputs=LOOP_INPUTS, outputs=LOOP_OUTPUTS,
+              read="thrust"):
     """The host's loop in fmpy: the plant's outputs to the controller, its
-    commands to the plant, both step."""
+    commands to the plant, both step; the plant's z and the controller's
+    output ``read`` at the end."""
     fmus = {}
     for name, path in (("plant", plant_path), ("controller", controller_path)):
         description = read_model_description(str(path))
@@ -89,16 +106,16 @@ def fmpy_loop_z(plant_path, controller_path):
     (plant, p), (controller, c) = fmus["plant"], fmus["controller"]
     plant.setReal([p["thrust"]], [50.0])
     for k in range(STEPS):
-        controller.setReal([c[n] for n in LOOP_INPUTS], plant.getReal([p[n] for n in LOOP_INPUTS]))
-        plant.setReal([p[n] for n in LOOP_OUTPUTS],
-                      controller.getReal([c[n] for n in LOOP_OUTPUTS]))
+        controller.setReal([c[n] for n in inputs], plant.getReal([p[n] for n in inputs]))
+        if outputs:
+            plant.setReal([p[n] for n in outputs], controller.getReal([c[n] for n in outputs]))
         controller.doStep(k * 0.01, 0.01)
         plant.doStep(k * 0.01, 0.01)
-    z = plant.getReal([p["z"]])[0]
+    z, output = plant.getReal([p["z"]])[0], controller.getReal([c[read]])[0]
     for fmu in (plant, controller):
         fmu.terminate()
         fmu.freeInstance()
-    return z
+    return z, output
 
 
 # --------------------------------------------------------------------------
@@ -183,9 +200,32 @@ def test_a_controller_in_the_loop_runs_with_no_python(native_host, unzipped, fmu
                               *controller_arguments(plant, controller)], unzipped)
     assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
     z = parse(run.stdout)["z"]
-    reference = fmpy_loop_z(fmus["UnderwaterVehicle"], fmus["DepthHeadingPD"])
+    reference, _ = fmpy_loop(fmus["UnderwaterVehicle"], fmus["DepthHeadingPD"])
     assert len(z) == 2 and z[0] == z[1] and abs(z[0] - reference) <= 1e-9, (z, reference)
     assert abs(reference - fmpy_plant_z(fmus["UnderwaterVehicle"])) > 1e-3   # the law acted
+
+
+def check_sensors_run(run, fmus):
+    """The plant and the Sensors FMU in the host, both FMU states saved half
+    way and restored: the measured depth fmpy's loop gets, bit for bit (the
+    same compiled code), in both rounds and after the restore."""
+    assert run.returncode == 0, (run.stdout, run.stderr[-2000:])
+    result = parse(run.stdout)
+    z, measured = fmpy_loop(fmus["UnderwaterVehicle"], fmus["Sensors"], SENSED, (), "measured_z")
+    (first, restored), _ = result["state_output"]
+    assert result["output"] == [measured, measured], result["lines"]
+    assert first == restored == measured and result["z"] == [z, z], result["lines"]
+    assert measured != z and abs(measured - z) < 0.1   # noisy, biased, lagged: near the depth
+    assert result["log"] == [], result["lines"]
+
+
+def test_the_sensors_run_with_no_python(native_host, unzipped, fmus):
+    plant = unzipped["UnderwaterVehicle"]
+    run = run_without_python([str(native_host), *plant_arguments(plant),
+                              *sensors_arguments(plant, unzipped["Sensors"]), "--state"],
+                             unzipped)
+    assert run.stderr == "", run.stderr
+    check_sensors_run(run, fmus)
 
 
 def test_a_bad_parameter_gives_its_message_with_no_python(native_host, unzipped):
@@ -309,6 +349,15 @@ def test_a_bad_parameter_gives_its_message_on_windows(windows, unzipped):
     parsed = parse(run(arguments).stdout)
     assert parsed["log"] == ["3 initialization failed: parameter 'omega_min' = 2.5 is not "
                              "allowed: must be < omega_max = 2.0"], parsed["lines"]
+
+
+def test_the_sensors_run_on_windows(windows, unzipped, fmus):
+    run, plant = windows
+    sensors = "Z:" + str(unzipped["Sensors"])
+    arguments = [plant, *plant_arguments(unzipped["UnderwaterVehicle"])[1:],
+                 *sensors_arguments(unzipped["UnderwaterVehicle"], unzipped["Sensors"]), "--state"]
+    arguments[arguments.index(str(unzipped["Sensors"]))] = sensors
+    check_sensors_run(run(arguments), fmus)
 
 
 def test_the_fmu_state_continues_bit_for_bit_on_windows(windows, unzipped):
