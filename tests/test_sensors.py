@@ -230,9 +230,12 @@ def test_the_fmu_refuses_a_bad_parameter_and_a_nan_input(fmus, monkeypatch, pyth
         sensors.close()
     sensors = Instance(fmus["Sensors"], "nan")
     try:
+        assert sensors.step(0.0, 0.0) == "discard"   # another step size may do
+        assert sensors.messages[-1][1] == "doStep at t = 0.0 s refused: step size 0.0 must be > 0"
+        assert sensors.step(0.0, STEP) == "ok"
         sensors.set({"q": math.nan})
-        assert sensors.step(0.0, STEP) == "discard"
-        assert sensors.messages[-1][1] == ("doStep at t = 0.0 s refused: input 'q' = nan is not "
+        assert sensors.step(STEP, STEP) == "discard"
+        assert sensors.messages[-1][1] == ("doStep at t = 0.01 s refused: input 'q' = nan is not "
                                            "finite")
     finally:
         sensors.close()

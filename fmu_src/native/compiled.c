@@ -7,8 +7,8 @@
  * and the model file (uvwaves_model.bin, records of uvwaves/kernel/abi.py
  * written by the build from the FMU's variables): the variables and their
  * start values, the parameters' checks, what the FMU is (the plant, a
- * law by number, or the sensors). The messages are abi's templates, so a refusal reads as
- * the Python slave words it.
+ * law by number, or the sensors). The messages are abi's templates, so a
+ * refusal reads as the Python slave words it.
  */
 #include <math.h>
 #include <stdio.h>
@@ -396,22 +396,16 @@ static int refresh_outputs(Slave *slave)
 /* The sensors' step: a step size or an input it refuses is a Discard. */
 static int sensors_step(Slave *slave, Model *model, double time, double step)
 {
-    char listing[SLAVE_MESSAGE] = "", text[SLAVE_MESSAGE];
-    Slot slots[] = {{"t", time, NULL, 0}, {"step", step, NULL, 0}, {"listing", 0, listing, 0}};
-    if (!(step > 0.0) || !isfinite(step)) { /* another step size may do: not for good */
-        slave_render(text, sizeof(text), UVWAVES_STEP_SIZE_MESSAGE, slots, 3);
-        slave_log(slave, STATUS_DISCARD, "%s", text);
-        return STATUS_DISCARD;
-    }
-    if (model->sensors_step(time, step, model->gains, model->n_gains, model->sensors,
-                            model->generator, slave->reals, slave->n,
-                            model->references) == UVWAVES_STEP_OK)
-        return STATUS_OK;
-    slave_bad_inputs(slave, listing, sizeof(listing));
-    slave_render(text, sizeof(text), UVWAVES_STEP_MESSAGES[UVWAVES_STEP_BAD_INPUT], slots, 3);
-    slave_log(slave, STATUS_DISCARD, "%s", text);
-    slave_enter_state(slave, STATE_STEP_FAILED, "a step was refused: its input was not finite");
-    return STATUS_DISCARD;
+    int status = slave_refuse_step(slave, time, step);
+    if (status != STATUS_OK || model->sensors_step(time, step, model->gains, model->n_gains,
+                                                   model->sensors, model->generator, slave->reals,
+                                                   slave->n, model->references) == UVWAVES_STEP_OK)
+        return status;
+    /* the inputs were checked: only a kernel that raised gets here */
+    slave_log(slave, STATUS_ERROR, "uvwaves: doStep at t = %g s failed in the sensors' kernel",
+              time);
+    slave_enter_state(slave, STATE_ERROR, "the sensors' kernel failed: see its Error message");
+    return STATUS_ERROR;
 }
 
 /* A step the compiled step refused (or could not take): its message; the

@@ -269,8 +269,7 @@ int slave_kernel_step(Slave *slave, double time, double step)
     return STATUS_OK;
 }
 
-/* The step of a slave whose step only checks its inputs (a controller law). */
-static int stateless_step(Slave *slave, double time, double step)
+int slave_refuse_step(Slave *slave, double time, double step)
 {
     char listing[SLAVE_MESSAGE], text[SLAVE_MESSAGE];
     Slot slots[] = {{"t", time, NULL, 0}, {"step", step, NULL, 0}, {"listing", 0, listing, 0}};
@@ -280,13 +279,20 @@ static int stateless_step(Slave *slave, double time, double step)
         slave_enter_state(slave, STATE_STEP_FAILED, "a step was refused: its input was not finite");
         return STATUS_DISCARD;
     }
-    if (!(step > 0.0) || !isfinite(step)) {
+    if (!(step > 0.0) || !isfinite(step)) { /* another step size may do: not for good */
         slave_render(text, sizeof(text), UVWAVES_STEP_SIZE_MESSAGE, slots, 3);
         slave_log(slave, STATUS_DISCARD, "%s", text);
         return STATUS_DISCARD;
     }
-    slave->time = time + step;
     return STATUS_OK;
+}
+
+/* The step of a slave whose step only checks its inputs (a controller law). */
+static int stateless_step(Slave *slave, double time, double step)
+{
+    int status = slave_refuse_step(slave, time, step);
+    if (status == STATUS_OK) slave->time = time + step;
+    return status;
 }
 
 int slave_do_step(Slave *slave, double time, double step)

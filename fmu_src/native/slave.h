@@ -151,6 +151,11 @@ int slave_kernel_step(Slave *slave, double time, double step);
 /* ``value`` as Python's repr() writes a float (the shortest text that reads back). */
 void slave_format_float(char *text, size_t size, double value);
 
+/* A step of a non-finite input (Discard, for good: STATE_STEP_FAILED) or of a
+ * size not > 0 (Discard, another size may do), its message logged; else
+ * STATUS_OK. */
+int slave_refuse_step(Slave *slave, double time, double step);
+
 /* The non-finite inputs as Python lists them ("'thrust' = nan, ..."); 0 when none. */
 int slave_bad_inputs(Slave *slave, char *text, size_t size);
 
