@@ -17,8 +17,14 @@ Two layers, as in fmpy itself:
 
 Gauss-Seidel: for each instance in order, set its inputs from the latest
 outputs, step it, read its outputs; a later instance sees the new outputs
-of an earlier one. With a direct-feedthrough controller first and the plant
-second this is the controller sampled at ``t_k`` and held over the step.
+of an earlier one. An instance with direct feedthrough (an output its
+modelDescription declares dependent on an input) is read after its inputs
+are set and before it steps: its outputs at ``t_k`` for the inputs of
+``t_k``, which is what the next instance must see (after the step they
+would be those of ``t_k + h`` with the inputs held: the same for a stateless
+law, not for the sensors). With a controller first and the plant second
+this is the controller sampled at ``t_k`` and held over the step; with
+sensors, controller, plant the controller reads the measurements of ``t_k``.
 Jacobi: every instance gets the outputs of ``t_k``, then all step.
 """
 
@@ -391,6 +397,10 @@ class _Stage:
 
     def __init__(self, name, instance, reads, targets):
         self.name, self.instance = name, instance
+        inputs = {v.name for v in instance.description.modelVariables if v.causality == "input"}
+        #: an output declared to depend on an input: read before the step
+        self.feedthrough = any(v.name in inputs for unknown in instance.description.outputs
+                               for v in unknown.dependencies or ())
         self.do_step = instance.raw_step()
         self.get, self.outputs = instance.buffered_getter(reads)
         self.set, self.inputs = instance.buffered_setter(targets) if targets else (None, None)
@@ -530,6 +540,8 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
             for stage in stages:
                 if not jacobi and stage.feeds:
                     feed(stage)
+                if not jacobi and stage.feedthrough and stage.get() > 1:
+                    loop.check(stage, 3)
                 status = stage.do_step(time_now, step)
                 if status > 1:
                     status = stage.instance.step_status(status)
@@ -537,7 +549,7 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
                                f"t = {time_now:.6g} s: "
                                f"{stage.instance.last_problem() or 'no message'}")
                     return _result(status, message, time_now, k, started, instances)
-                if not jacobi and stage.get() > 1:
+                if not jacobi and not stage.feedthrough and stage.get() > 1:
                     loop.check(stage, 3)
             if jacobi:
                 loop.read_all()

@@ -87,7 +87,7 @@ def test_compare_controllers_json(tmp_path, fmu_dir, capsys):
     remus = table["remus100_natural_seaway"]
     assert remus["DepthHeadingFeedforward"] < 0.2 * remus["DepthHeadingPD"]   # 0.011 vs 0.160 m
     assert 0.2 < table["regular_wave"]["DepthHeadingPD"] < 0.6   # metres; 0.364 measured
-    # through the sensors every law keeps its rank and loses a little (0.213, 0.020, 0.055 m)
+    # through the sensors every law keeps its rank and loses a little (0.214, 0.020, 0.055 m)
     for law, clean in table["natural_seaway"].items():
         assert clean < table["natural_seaway_sensors"][law] < clean + 0.02, law
 

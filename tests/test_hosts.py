@@ -278,11 +278,15 @@ def test_fmusim_stops_cleanly_at_a_refused_step(fmus, tmp_path):
 # --------------------------------------------------------------------------
 # OMSimulator, OpenModelica's SSP engine
 
-def test_omsimulator_runs_the_exported_ssp_unmodified(fmus, tmp_path):
+@pytest.mark.parametrize("name", ["natural_seaway", "natural_seaway_sensors"])
+def test_omsimulator_runs_the_exported_ssp_unmodified(fmus, tmp_path, name):
+    """OpenModelica's master gives our master's depth; through the sensors
+    too (three FMUs, the sensors' and the controller's direct feedthrough
+    resolved at each communication point as ours does)."""
     executable = host("omsimulator/bin/OMSimulator")
     fmu_dir = fmus["UnderwaterVehicle"].parent
-    scenario = load_scenario(ROOT / "scenarios" / "natural_seaway.toml")
-    system = export_ssp(scenario, tmp_path / "natural_seaway.ssp", fmu_dir)
+    scenario = load_scenario(ROOT / "scenarios" / f"{name}.toml")
+    system = export_ssp(scenario, tmp_path / f"{name}.ssp", fmu_dir)
     # the step comes from the file (OMSimulator's annotation), not the command line; the
     # stop time OMSimulator takes from its command line only (1 s otherwise)
     run = subprocess.run([str(executable), str(system), "--stopTime=60", "--resultFile=oms.csv"],
@@ -294,7 +298,7 @@ def test_omsimulator_runs_the_exported_ssp_unmodified(fmus, tmp_path):
     rows = list(csv.reader((tmp_path / "oms.csv").open(), skipinitialspace=True))
     header, last = rows[0], rows[-1]
     assert float(last[0]) == pytest.approx(60.0) and float(rows[2][0]) == pytest.approx(0.01)
-    depth = float(last[header.index("natural_seaway.system.plant.z")])
+    depth = float(last[header.index(f"{name}.system.plant.z")])
     ours = run_scenario(scenario, tmp_path / "ours", fmu_dir, plot=False)
     assert ours.ok
     assert depth == pytest.approx(float(ours.results()[0]["plant.z"][-1]), abs=1e-6)
