@@ -16,7 +16,7 @@ work is a function in the module of its topic, named in :data:`COMMANDS`
 ``compare-controllers``          RMS depth error of every controller in each case (``compare``)
 ``simulate CASE``                a paper case in process, no FMI (``monolithic``)
 ``sweep SWEEP``                  a sea-state sweep on dask.distributed (``sweep``)
-``operability RUNS``             a sweep's RMS depth error against wind speed (``sweep``)
+``operability RUNS``             a sweep's RMS depth error against what it varies (``sweep``)
 ``bench``                        what a step costs (``bench``)
 ``verify``                       the physics checks with their figures (``verify``)
 ===============================  ==========================================================
@@ -189,9 +189,11 @@ COMMANDS = {
             option("--resume", action="store_true", help="run only the runs not yet in runs.csv"),
             FMU_DIR, QUIET)),
     "operability": Command(
-        "sweep:operability_command", "plot RMS depth error and broaching against wind speed",
-        "Plot a sweep's RMS depth error (median and 10-90 %% band over seeds) against wind "
-        "speed, one curve per controller, and the fraction of runs that broached.", (
+        "sweep:operability_command",
+        "plot RMS depth error and broaching against what a sweep varies (wind or current speed, "
+        "Hs, depth sensor noise)",
+        "Plot a sweep's RMS depth error (median and 10-90 % band over seeds) against the "
+        "quantity it varies, one curve per controller, and the fraction of runs that broached.", (
             option("runs", help="runs.parquet or runs.csv of a sweep"),
             option("--out", default=None, help="PNG file (default operability.png)"),
             _json("print the figures as JSON"))),

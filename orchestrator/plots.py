@@ -146,7 +146,7 @@ def plot_run(csv_path, png_path, record=None):
 AGAINST = {"plant.wind_speed": ("wind speed U at 19.5 m [m/s]", "U [m/s]"),
            "plant.current_speed": ("current speed [m/s]", "Uc [m/s]"),
            "plant.significant_wave_height": ("significant wave height Hs [m]", "Hs [m]"),
-           "sensors.depth_noise": ("depth sensor noise, standard deviation [m]", "sigma_z [m]")}
+           "sensors.depth_noise": ("depth sensor's noise \u03c3z [m]", "sigma_z [m]")}
 
 
 def operability_axis(rows):
