@@ -22,6 +22,7 @@ from fmpy.fmi2 import FMU2Slave
 
 from fmu_instance import Instance
 from orchestrator import native as native_code
+from uvwaves.sensors import SENSED
 
 STEPS = 300
 
@@ -42,8 +43,6 @@ LOOP_INPUTS = ("z", "phi", "theta", "psi", "q", "r")
 LOOP_OUTPUTS = ("thrust", "fin_pitch_moment", "fin_yaw_moment")
 
 
-#: The sensors fed by the plant (they feed it nothing): the true signals they read.
-SENSED = ("z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
 
 
 def controller_arguments(plant, controller, inputs=LOOP_INPUTS, outputs=LOOP_OUTPUTS):

@@ -269,9 +269,9 @@ static void describe_step(Slave *slave, Model *model)
     };
 }
 
-/* A law's or the sensors' gains: the parameters, in order; for a law, its
+/* A law's or the sensors' gains (the parameters, in order); for a law, its
  * compiled law too. */
-static void describe_law(Slave *slave, Model *model)
+static void describe_parameters(Slave *slave, Model *model)
 {
     model->n_gains = 0;
     for (int vr = 0; vr < slave->n; ++vr)
@@ -339,11 +339,11 @@ static int initialize(Slave *slave, char *message, size_t size)
     if (model->header.kind == UVWAVES_MODEL_PLANT) {
         if (!initialize_plant(slave, model, message, size)) return 0;
     } else if (model->header.kind == UVWAVES_MODEL_SENSORS) {
-        describe_law(slave, model);
+        describe_parameters(slave, model);
         model->sensors_start(model->start_time, model->gains, model->n_gains, model->sensors,
                              model->generator, slave->reals, slave->n, model->references);
     } else {
-        describe_law(slave, model);
+        describe_parameters(slave, model);
         slave->fast.function(slave->fast.law, slave->fast.gains, slave->fast.n_gains, slave->reals,
                              slave->n, slave->fast.references, slave->fast.n_inputs);
     }
@@ -608,7 +608,7 @@ static int set_state(Slave *slave, void *state)
         if (model->header.kind == UVWAVES_MODEL_PLANT)
             describe_step(slave, model);
         else
-            describe_law(slave, model);
+            describe_parameters(slave, model);
         /* a state of an initialized instance takes it back to stepping */
         slave_enter_state(slave, STATE_STEP_COMPLETE, NULL);
     } else {

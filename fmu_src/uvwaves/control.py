@@ -12,7 +12,7 @@ from typing import Callable, ClassVar, NamedTuple
 
 from .attitude import euler_rates
 from .jit import jitable
-from .validation import NONNEGATIVE, POSITIVE, parameter
+from .validation import NONNEGATIVE, POSITIVE, ParameterSet, parameter
 
 __all__ = ["wrap_angle", "depth_guidance", "saturate", "stern_plane_wrench",
            "vertical_flow", "pd_law", "feedforward_law", "lqr_law", "ControlLaw", "parameter",
@@ -97,7 +97,7 @@ def stern_plane_wrench(thrust, pitch_moment, yaw_moment, r_sp, moment_limit,
     return force, (0.0, tau_theta, tau_psi)
 
 
-class ControlLaw:
+class ControlLaw(ParameterSet):
     """What every law of :data:`LAWS` shares.
 
     A law is a frozen dataclass of this base whose fields are its parameters
@@ -109,15 +109,6 @@ class ControlLaw:
     """
 
     inputs: ClassVar[tuple] = ()
-
-    def __post_init__(self):
-        for field in dataclasses.fields(self):
-            field.metadata["allowed"].check(field.name, getattr(self, field.name))
-
-    @property
-    def gains(self):
-        """The parameters as the tuple the law's function reads (field order)."""
-        return tuple(float(getattr(self, field.name)) for field in dataclasses.fields(self))
 
     def __call__(self, *inputs, **named):
         missing = self.inputs[len(inputs):]

@@ -130,23 +130,21 @@ class FastSensors:
     """
 
     def __init__(self, settings, start_time=0.0, values=None, references=None, kernels=None):
-        self.settings = settings.values
+        self.settings = np.array(settings.gains)
         self.state = np.zeros(SENSORS.size)
         self.generator = np.zeros(GENERATOR_WORDS, dtype=np.uint64)
         self.values = np.zeros(len(SENSED) + len(MEASURED)) if values is None else values
         self.references = np.arange(len(self.values), dtype=np.int64) if references is None \
             else np.asarray(references, dtype=np.int64)
-        self._kernels = kernels
         self.start_time = start_time
-        self._call("sensors_start", start_time)
+        # the kernel library's entries, or numba's kernels: the same arguments
+        self._start, self._update, self._step = (
+            (sensors.start, sensors.update, sensors.step) if kernels is None else
+            (kernels.sensors_start, kernels.sensors_update, kernels.sensors_step))
+        self._start(start_time, *self._arrays())
 
-    def _call(self, name, *arguments):
-        if self._kernels is not None:
-            return getattr(self._kernels, name)(*arguments, self.settings, self.state,
-                                                self.generator, self.values, self.references)
-        return getattr(sensors, name[len("sensors_"):])(*arguments, self.settings, self.state,
-                                                        self.generator, self.values,
-                                                        self.references)
+    def _arrays(self):
+        return self.settings, self.state, self.generator, self.values, self.references
 
     def measure(self, true):
         """Set the true signals (SENSED order) and return the measurements
@@ -158,13 +156,13 @@ class FastSensors:
     def update(self):
         """The measurements for the true signals in :attr:`values`; 1 (nothing
         changed) when one is not finite, else 0."""
-        return self._call("sensors_update")
+        return self._update(*self._arrays())
 
     def step(self, time, step):
         """From the communication point ``time`` to ``time + step`` with the
         true signals held; 0, or ``kernel.abi.STEP_BAD_INPUT`` (nothing
         changed) when one is not finite."""
-        return self._call("sensors_step", time, step)
+        return self._step(time, step, *self._arrays())
 
     def run(self, true, step):
         """The measurements of the true signals ``true`` (n x 10, one row per

@@ -40,7 +40,7 @@ import math
 
 import numpy as np
 
-from .validation import NONNEGATIVE, parameter, whole
+from .validation import NONNEGATIVE, ParameterSet, parameter, whole
 
 __all__ = ["SENSED", "MEASURED", "SensorSettings", "IDEAL", "allan_deviation"]
 
@@ -57,7 +57,7 @@ _IMU_RATE = 100.0   # Hz
 
 
 @dataclasses.dataclass(frozen=True)
-class SensorSettings:
+class SensorSettings(ParameterSet):
     """The sensors' parameters (SI units), each a field made by
     :func:`uvwaves.validation.parameter`; their FMU variables follow from
     them. An update rate of 0 samples at every communication point; a noise,
@@ -101,15 +101,6 @@ class SensorSettings:
                                         "bottom than this", NONNEGATIVE)
     water_depth: float = parameter(0.0, "m", "Water depth for the DVL's altitude (0 = deep "
                                    "water: the bottom is taken as in range)", NONNEGATIVE)
-
-    def __post_init__(self):
-        for field in dataclasses.fields(self):
-            field.metadata["allowed"].check(field.name, getattr(self, field.name))
-
-    @property
-    def values(self):
-        """The parameters as the array the kernel reads (field order)."""
-        return np.array([float(getattr(self, field.name)) for field in dataclasses.fields(self)])
 
 
 #: Sensors that pass the true signals through: no noise, bias, lag or

@@ -11,7 +11,8 @@ from typing import NamedTuple
 
 __all__ = ["require_finite", "require_positive", "require_nonnegative", "require_within",
            "require_integer", "require_less", "require_choice", "Allowed", "FINITE", "POSITIVE",
-           "NONNEGATIVE", "NOT_FINITE", "FAILURE", "within", "whole", "one_of", "failure", "parameter"]
+           "NONNEGATIVE", "NOT_FINITE", "FAILURE", "within", "whole", "one_of", "failure", "parameter",
+           "ParameterSet"]
 
 #: What a real parameter that is NaN or infinite is told.
 NOT_FINITE = "must be a finite real number"
@@ -174,3 +175,18 @@ def parameter(default, unit, description, allowed=FINITE):
     (an :class:`Allowed`), from which its FMU variable is made."""
     return dataclasses.field(default=default, metadata={"unit": unit, "description": description,
                                                         "allowed": allowed})
+
+
+class ParameterSet:
+    """A dataclass of :func:`parameter` fields (a control law, the sensors'
+    settings): each checked when made, and :attr:`gains`, the compiled
+    code's view of them."""
+
+    def __post_init__(self):
+        for field in dataclasses.fields(self):
+            field.metadata["allowed"].check(field.name, getattr(self, field.name))
+
+    @property
+    def gains(self):
+        """The parameters as floats, in field order: what the kernel reads."""
+        return tuple(float(getattr(self, field.name)) for field in dataclasses.fields(self))

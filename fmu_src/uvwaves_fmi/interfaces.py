@@ -217,13 +217,19 @@ def plant_variables(vehicle):
 _PLANT = {variable.name: variable for variable in PLANT_VARIABLES}
 
 
-def _measured(name):
-    """A controller input fed by the plant output ``name``; it starts at the
-    plant's initial value (``z`` at ``z0``) where the plant has one."""
-    plant = _PLANT[name]
+def _of_plant(name, what):
+    """The plant output ``name``'s description after ``what``: "Measured: depth ..."."""
+    description = _PLANT[name].description
+    return f"{what}: {description[0].lower()}{description[1:]}"
+
+
+def _plant_input(name, what="Measured"):
+    """An input fed by the plant output ``name`` (a controller's, the
+    sensors'); it starts at the plant's initial value (``z`` at ``z0``) where
+    the plant has one."""
     initial = _PLANT.get(name + "0")
-    return Variable(name, "input", plant.unit, f"Measured: {plant.description[0].lower()}"
-                    f"{plant.description[1:]}", initial.start if initial else 0.0)
+    return Variable(name, "input", _PLANT[name].unit, _of_plant(name, what),
+                    initial.start if initial else 0.0)
 
 
 def _commands(inputs):
@@ -242,7 +248,7 @@ def controller_variables(settings):
     """A controller FMU's variables for a law of ``uvwaves.control.LAWS`` (its
     dataclass): the plant outputs it reads, its commands, then its parameters
     (the dataclass's fields, with their units, descriptions and defaults)."""
-    return (tuple(_measured(name) for name in settings.inputs) + _commands(settings.inputs)
+    return (tuple(_plant_input(name) for name in settings.inputs) + _commands(settings.inputs)
             + _parameters(settings))
 
 
@@ -260,19 +266,11 @@ def _parameters(settings):
 CONTROLLER_VARIABLES = {law.name: controller_variables(law.settings) for law in LAWS}
 
 
-def _true(name):
-    """A Sensors input: the plant output ``name``, the true signal."""
-    plant, initial = _PLANT[name], _PLANT.get(name + "0")
-    return Variable(name, "input", plant.unit, f"True: {plant.description[0].lower()}"
-                    f"{plant.description[1:]}", initial.start if initial else 0.0)
-
-
 #: The Sensors FMU's variables: the true signals it reads (plant outputs, by
 #: name), its measurements (each following the inputs at once: a sensor due at
 #: a communication point samples the signal set there) and its parameters.
-SENSORS_VARIABLES = (tuple(_true(name) for name in SENSED) + tuple(
-    Variable(measured, "output", _PLANT[name].unit, f"Measured: {_PLANT[name].description[0].lower()}"
-             f"{_PLANT[name].description[1:]}",
+SENSORS_VARIABLES = (tuple(_plant_input(name, "True") for name in SENSED) + tuple(
+    Variable(measured, "output", _PLANT[name].unit, _of_plant(name, "Measured"),
              # the DVL's dropout depends on the depth
              depends_on=(name, "z") if name in ("u", "v", "w") else (name,))
     for measured, name in zip(MEASURED, SENSED)) + (

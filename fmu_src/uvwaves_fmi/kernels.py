@@ -87,22 +87,21 @@ class PrecompiledKernels:
                                           values.size, _data(references), n_inputs)
 
 
-    def _sensors(self, name, *times, settings, state, generator, values, references):
+    def _sensors(self, name, *arguments):
+        # (the times, then settings, state, generator, values, references)
+        *times, settings, state, generator, values, references = arguments
         return self._functions[name](*times, _data(settings), settings.size, _data(state),
                                      _data(generator), _data(values), values.size,
                                      _data(references))
 
-    def sensors_start(self, t, settings, state, generator, values, references):
-        return self._sensors("sensors_start", t, settings=settings, state=state,
-                             generator=generator, values=values, references=references)
+    def sensors_start(self, t, *arrays):
+        return self._sensors("sensors_start", t, *arrays)
 
-    def sensors_update(self, settings, state, generator, values, references):
-        return self._sensors("sensors_update", settings=settings, state=state,
-                             generator=generator, values=values, references=references)
+    def sensors_update(self, *arrays):
+        return self._sensors("sensors_update", *arrays)
 
-    def sensors_step(self, t, step, settings, state, generator, values, references):
-        return self._sensors("sensors_step", t, step, settings=settings, state=state,
-                             generator=generator, values=values, references=references)
+    def sensors_step(self, t, step, *arrays):
+        return self._sensors("sensors_step", t, step, *arrays)
 
 _loaded = []
 

@@ -38,7 +38,7 @@ _MIN_DEPTH, _MIN_ALTITUDE, _MAX_ALTITUDE = (_FIELD["dvl_min_depth"], _FIELD["dvl
                                             _FIELD["dvl_max_altitude"])
 _WATER_DEPTH = _FIELD["water_depth"]
 #: each sensor's update-rate parameter: depth, IMU, DVL (SENSORS.count, .due order)
-_RATES = (_DEPTH_RATE, _IMU_RATE, _DVL_RATE)
+_UPDATE_RATES = (_DEPTH_RATE, _IMU_RATE, _DVL_RATE)
 
 _TIME, _LAST, _READY, _LAG = SENSORS.time, SENSORS.last, SENSORS.ready, SENSORS.lag
 _BIAS, _ORIGIN, _COUNT, _DUE = SENSORS.bias, SENSORS.origin, SENSORS.count, SENSORS.due
@@ -46,7 +46,7 @@ _NOISE, _HELD = SENSORS.noise, SENSORS.held
 _N = len(SENSED)
 _TWO_PI = 2.0 * math.pi
 # SENSED positions: depth; the Euler angles; the body velocity; the body rates
-_Z, _ANGLES, _VELOCITY, _RATES_AT = 0, 1, 4, 7
+_Z, _ANGLES, _VELOCITY, _BODY_RATES = 0, 1, 4, 7
 _VALID = _N   # dvl_valid's position among the outputs (MEASURED)
 
 
@@ -69,7 +69,7 @@ def _mark_due(settings, state, t):
     """Which sensors sample at the point ``t``: each at every point (rate 0)
     or at origin + k / rate, k its next sample."""
     for sensor in range(3):
-        rate = settings[_RATES[sensor]]
+        rate = settings[_UPDATE_RATES[sensor]]
         due = rate <= 0.0 or t >= state[_ORIGIN] + state[_COUNT + sensor] / rate - _tolerance(t)
         state[_DUE + sensor] = 1.0 if due else 0.0
 
@@ -87,7 +87,7 @@ def _draw(settings, state, generator):
     for i in range(3):
         state[noise + _VELOCITY + i] = settings[_DVL_NOISE] * _gaussian(generator)
     for i in range(3):
-        state[noise + _RATES_AT + i] = settings[_RATE_NOISE] * _gaussian(generator)
+        state[noise + _BODY_RATES + i] = settings[_RATE_NOISE] * _gaussian(generator)
 
 
 @compiled_inline
@@ -132,7 +132,7 @@ def _measure(settings, state, values, references):
         values[references[out + _Z]] = state[held + _Z]
     imu = state[_DUE + 1] != 0.0
     for i in range(3):
-        angle, rate = _ANGLES + i, _RATES_AT + i
+        angle, rate = _ANGLES + i, _BODY_RATES + i
         if imu:
             values[references[out + angle]] = values[references[angle]] + state[noise + angle]
             values[references[out + rate]] = (values[references[rate]] + state[_BIAS + i]
@@ -196,7 +196,7 @@ def step(t, step_size, settings, state, generator, values, references):
     for i in range(len(SENSED) + 1):
         state[_HELD + i] = values[references[_N + i]]
     for sensor in range(3):
-        rate = settings[_RATES[sensor]]
+        rate = settings[_UPDATE_RATES[sensor]]
         if state[_DUE + sensor] != 0.0 and rate > 0.0:
             state[_COUNT + sensor] = math.floor((t + _tolerance(t) - state[_ORIGIN]) * rate) + 1.0
     walk = settings[_BIAS_WALK] * math.sqrt(step_size)
