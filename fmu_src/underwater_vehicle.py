@@ -14,7 +14,8 @@ import numpy as np
 from uvwaves import Seaway, VehicleModel, VehicleParameters, initial_state
 from uvwaves.dynamics import OUTPUT_NAMES, WAVE_FORCINGS
 from uvwaves.fastpath import FastPlant, ensure_compiled
-from uvwaves.kernel.abi import (INIT_ABOVE_SURFACE, INIT_BELOW_BOTTOM, INIT_MESSAGES,
+from uvwaves.fins import FIN_INPUTS
+from uvwaves.kernel.abi import (FIN_INPUT_VARIABLES, INIT_ABOVE_SURFACE, INIT_BELOW_BOTTOM, INIT_MESSAGES,
                                 MAX_SUBSTEPS, MODEL_PLANT, SEAWAY, STEP_MESSAGES, STEP_OK,
                                 STEP_SCRATCH, SUBSTEPS_MESSAGE)
 from uvwaves.vehicle_file import vehicle_from_mapping
@@ -25,7 +26,8 @@ from uvwaves_fmi.interfaces import (PLANT_VARIABLES,
 
 
 _VEHICLE_FIELDS = ("mass", "length", "beam", "draft", "rho", "g", "r_cm", "r_sp", "cd0", "cd1",
-                   "cl_alpha", "roll_damping", "pitch_damping", "yaw_damping", "fin_moment_limit")
+                   "cl_alpha", "roll_damping", "pitch_damping", "yaw_damping", "fin_moment_limit",
+                   "fin_area", "fin_lift_slope", "fin_position", "fin_stall_angle")
 
 
 class UnderwaterVehicle(AdapterSlave):
@@ -51,18 +53,21 @@ class UnderwaterVehicle(AdapterSlave):
     def _vehicle_model(self):
         # the parameters come checked (Variable.allowed)
         forcing, sections = WAVE_FORCINGS[self.wave_forcing], self.n_sections
+        fin_input = FIN_INPUTS[self.fin_input]
         if self.VEHICLE_FILE is None:
             self.vehicle = VehicleParameters(**{name: float(getattr(self, name))
                                                 for name in _VEHICLE_FIELDS})
-            return VehicleModel.from_parameters(self.vehicle, forcing, sections)
+            return VehicleModel.from_parameters(self.vehicle, forcing, sections, fin_input)
         base = self.file_vehicle()
         self.vehicle = base.tuned(
             mass=self.mass, rho=self.rho, g=self.g,
             center_of_mass=(base.center_of_mass[0], base.center_of_mass[1], self.r_cm),
             r_sp=self.r_sp, cd0=self.cd0, cd1=self.cd1, cl_alpha=self.cl_alpha,
             damping=(self.roll_damping, self.pitch_damping, self.yaw_damping),
-            fin_moment_limit=self.fin_moment_limit)
-        return VehicleModel.from_vehicle(self.vehicle, forcing, sections)
+            fin_moment_limit=self.fin_moment_limit, fin_area=self.fin_area,
+            fin_lift_slope=self.fin_lift_slope, fin_position=self.fin_position,
+            fin_stall_angle=self.fin_stall_angle)
+        return VehicleModel.from_vehicle(self.vehicle, forcing, sections, fin_input)
 
     def _make_seaway(self):
         return seaway_from_parameters(**{name: getattr(self, name)
@@ -94,7 +99,7 @@ class UnderwaterVehicle(AdapterSlave):
         self.plant = FastPlant(self.model, seaway, kernels=self.kernels)
         self.max_step_value = self.max_step
         self._step_references = self.references(
-            ("thrust", "fin_pitch_moment", "fin_yaw_moment") + OUTPUT_NAMES).astype(np.int64)
+            ("thrust", *FIN_INPUT_VARIABLES[self.fin_input]) + OUTPUT_NAMES).astype(np.int64)
         self._clock = np.zeros(1)
 
     def initialize_model(self):

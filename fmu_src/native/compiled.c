@@ -290,6 +290,13 @@ static int initialize_plant(Slave *slave, Model *model, char *message, size_t si
 {
     for (int i = 0; i < UVWAVES_PLANT_SIZE; ++i)
         model->parameters[i] = value_of(slave, model->plant_references[i]);
+    /* the step reads the fin inputs the fin_input parameter names (checked: 0 or 1) */
+    const char *const *fins = UVWAVES_FIN_INPUT_NAMES[(int)model->parameters[UVWAVES_PLANT_FIN_INPUT]];
+    for (int i = 0; i < 2; ++i)
+        if ((model->references[1 + i] = find_variable(slave, fins[i])) < 0) {
+            snprintf(message, size, "the plant has no input '%s'", fins[i]);
+            return 0;
+        }
     int64_t n = model->components(model->parameters);
     if (n < 0 || reserve(model, n < 1 ? 1 : n) != 0) {
         snprintf(message, size, "no memory for %lld wave components", (long long)n);

@@ -26,6 +26,7 @@ from .attitude import (euler_from_rotation, quaternion_derivative, quaternion_fr
                        rotation_matrix)
 from .control import stern_plane_wrench
 from .ellipsoid import rigid_body_mass
+from .fins import FIN_INPUTS, fin_wrench
 from .matrices import inverse
 from .validation import require_choice, require_finite, require_positive
 
@@ -105,6 +106,13 @@ class VehicleModel:
         Linear rotational damping ``tau_d = -damping * omega`` [N m s].
     r_sp, fin_moment_limit, heave_fin_sign : float
         Stern-plane arm [m], moment saturation [N m] and heave sign (eq. 9).
+    fin_input : {"moments", "angles"}
+        What the control's last two entries are: the paper's moments
+        (eq. 9), or the stern-plane and rudder angles [rad], whose force
+        the fin model gives (:mod:`uvwaves.fins`).
+    fin_lift_scale, fin_position, fin_stall_angle : float
+        The fin model's ``rho S C_L_alpha / 2`` [kg/m], position ``x_f``
+        [m] and stall angle [rad].
     semi_axes : array_like, shape (3,), optional
         Ellipsoid semi-axes [m], for the free-surface clearance.
     hull_discs : array_like, shape (n, 4), optional
@@ -118,7 +126,8 @@ class VehicleModel:
                  gravity=0.0, net_weight=0.0, rho=0.0, reference_area=0.0,
                  cd0=0.0, cd1=0.0, cl_alpha=0.0, damping=(0.0, 0.0, 0.0),
                  r_sp=1.0, fin_moment_limit=0.0, heave_fin_sign=1, semi_axes=None,
-                 hull_discs=None, body_mass=None):
+                 hull_discs=None, body_mass=None, fin_input="moments", fin_lift_scale=0.0,
+                 fin_position=-1.0, fin_stall_angle=0.0):
         self.mass = require_positive("mass", mass)
         body_mass = self.mass if body_mass is None else require_positive("body_mass", body_mass)
         self.rigid_body_mass = np.array(rigid_body_mass, dtype=float)
@@ -132,6 +141,10 @@ class VehicleModel:
         self.r_sp = float(r_sp)
         self.fin_moment_limit = float(fin_moment_limit)
         self.heave_fin_sign = heave_fin_sign
+        self.fin_input = require_choice("fin_input", fin_input, FIN_INPUTS)
+        self.fin_lift_scale = float(fin_lift_scale)
+        self.fin_position = float(fin_position)
+        self.fin_stall_angle = float(fin_stall_angle)
         self.semi_axes = None if semi_axes is None else np.array(semi_axes, dtype=float)
         self.hull_discs = None if hull_discs is None else np.array(hull_discs, dtype=float)
         self.strip = None   # the strip model's sections: (x [m], masses [kg] (n, 3))
@@ -150,9 +163,10 @@ class VehicleModel:
         self.weight_moment_arm = body_mass * self.gravity * self.center_of_mass
 
     @classmethod
-    def from_parameters(cls, parameters, wave_forcing="point", n_sections=16):
+    def from_parameters(cls, parameters, wave_forcing="point", n_sections=16,
+                        fin_input="moments"):
         """The model of a :class:`~uvwaves.vehicle.VehicleParameters`."""
-        return cls.from_vehicle(parameters.vehicle(), wave_forcing, n_sections)
+        return cls.from_vehicle(parameters.vehicle(), wave_forcing, n_sections, fin_input)
 
     def strip_sections(self, hull, n_sections):
         """The strip model of the wave forcing: the hull cut into ``n_sections``.
@@ -201,18 +215,22 @@ class VehicleModel:
         return x, masses
 
     @classmethod
-    def from_vehicle(cls, vehicle, wave_forcing="point", n_sections=16):
+    def from_vehicle(cls, vehicle, wave_forcing="point", n_sections=16, fin_input="moments"):
         """The model of a :class:`~uvwaves.vehicle.Vehicle`; ``wave_forcing``
-        "point" (the paper's) or "strip" in ``n_sections`` (see :meth:`strip_sections`)."""
-        model = cls._from_vehicle(vehicle)
+        "point" (the paper's) or "strip" in ``n_sections`` (see
+        :meth:`strip_sections`); ``fin_input`` "moments" (the paper's) or
+        "angles" (the fin model, with the vehicle's finless damping)."""
+        model = cls._from_vehicle(vehicle, require_choice("fin_input", fin_input, FIN_INPUTS))
         require_choice("wave_forcing", wave_forcing, WAVE_FORCINGS)
         if wave_forcing == "strip":
             model.strip = model.strip_sections(vehicle.hull, n_sections)
         return model
 
     @classmethod
-    def _from_vehicle(cls, vehicle):
+    def _from_vehicle(cls, vehicle, fin_input):
         v = vehicle
+        angles = fin_input == "angles"
+        damping = v.finless_damping if angles and v.finless_damping is not None else v.damping
         r_cm = np.array(v.center_of_mass, dtype=float)
         buoyancy = v.mass if v.neutral_buoyancy else v.rho * v.hull.volume
         discs = v.hull.clearance_discs()
@@ -222,9 +240,11 @@ class VehicleModel:
             added_mass=v.added_mass, center_of_mass=r_cm, gravity=v.g,
             net_weight=(v.mass - buoyancy) * v.g, body_mass=v.mass,
             rho=v.rho, reference_area=v.reference_area, cd0=v.cd0, cd1=v.cd1,
-            cl_alpha=v.cl_alpha, damping=v.damping, r_sp=v.r_sp,
+            cl_alpha=v.cl_alpha, damping=damping, r_sp=v.r_sp,
             fin_moment_limit=v.fin_moment_limit, heave_fin_sign=v.heave_fin_sign,
-            semi_axes=v.hull.semi_axes if discs is None else None, hull_discs=discs)
+            semi_axes=v.hull.semi_axes if discs is None else None, hull_discs=discs,
+            fin_input=fin_input, fin_lift_scale=0.5 * v.rho * v.fin_area * v.fin_lift_slope,
+            fin_position=v.fin_position, fin_stall_angle=v.fin_stall_angle)
 
     # ------------------------------------------------------------------
     def lift_drag(self, relative_velocity):
@@ -267,7 +287,9 @@ class VehicleModel:
             The background flow.
         control : tuple of 3 floats
             ``(thrust [N], fin_pitch_moment [N m], fin_yaw_moment [N m])``;
-            the moments are saturated and mapped to forces by eq. (9).
+            the moments are saturated and mapped to forces by eq. (9). With
+            ``fin_input`` "angles": ``(thrust [N], stern_plane_angle [rad],
+            rudder_angle [rad])`` (:meth:`fin_forcing`).
         """
         position, quaternion = state[0:3], state[3:7]
         velocity, omega = state[7:10], state[10:13]
@@ -283,9 +305,13 @@ class VehicleModel:
         body_linear, body_angular = body_momentum[:3], body_momentum[3:]
 
         down = rotation[2]  # R^T i3: gravity direction in body axes
-        thrust_force, fin_moment = stern_plane_wrench(
-            control[0], control[1], control[2], self.r_sp, self.fin_moment_limit,
-            self.heave_fin_sign)
+        if self.fin_input == "angles":
+            fin_force, fin_moment = self.fin_forcing(t, state, rotation, seaway, control)
+            thrust_force = (control[0] + fin_force[0], fin_force[1], fin_force[2])
+        else:
+            thrust_force, fin_moment = stern_plane_wrench(
+                control[0], control[1], control[2], self.r_sp, self.fin_moment_limit,
+                self.heave_fin_sign)
         force = (self.net_weight * down + self.lift_drag(relative) + thrust_force
                  - _cross(omega, fluid_linear) - phi @ fluid_linear
                  - _cross(omega, body_linear))
@@ -301,6 +327,19 @@ class VehicleModel:
         derivative[3:7] = quaternion_derivative(quaternion, omega)
         derivative[7:13] = self.inverse_mass @ generalized
         return derivative
+
+    def fin_velocity(self, t, state, rotation, seaway):
+        """The fins' velocity through the water [m/s], body axes: the body's
+        at ``(x_f, 0, 0)`` less the background flow at the fins' position."""
+        arm = np.array((self.fin_position, 0.0, 0.0))
+        flow_velocity, _, _ = seaway.kinematics(state[0:3] + rotation @ arm, t)
+        return state[7:10] + _cross(state[10:13], arm) - rotation.T @ flow_velocity
+
+    def fin_forcing(self, t, state, rotation, seaway, control):
+        """The fins' force and moment [N, N m] at the angles ``control[1:3]``
+        (:func:`uvwaves.fins.fin_wrench`; docs/theory.rst §15)."""
+        return fin_wrench(control[1], control[2], self.fin_velocity(t, state, rotation, seaway),
+                          self.fin_lift_scale, self.fin_position, self.fin_stall_angle)
 
     def flow_forcing(self, t, state, rotation, seaway, flow_rate):
         """The force and moment [6] of the flow's rate of change, ``flow_rate`` at

@@ -24,6 +24,7 @@ import numpy as np
 from . import jit, kernel_cache
 from .control import LAWS, law_entry, ControlLaw
 from .dynamics import OUTPUT_NAMES, rk4_step
+from .fins import FIN_INPUTS
 from .hull import CLEARANCE_DISCS
 from .kernel import LawArrays, PlantArrays, body, entries, integrator, laws, sensors
 from .kernel.abi import (FLOW, GENERATOR_WORDS, MAX_SECTIONS, MODEL, RK_SCRATCH, SENSORS,
@@ -189,6 +190,8 @@ def pack_model(model):
     packed[MODEL.arm] = model.r_sp
     packed[MODEL.weight_arm:MODEL.weight_arm + 3] = model.weight_moment_arm
     packed[MODEL.heave_sign] = model.heave_fin_sign
+    packed[MODEL.fins:MODEL.fins + 4] = (FIN_INPUTS.index(model.fin_input), model.fin_lift_scale,
+                                         model.fin_position, model.fin_stall_angle)
     packed[MODEL.inverse:MODEL.inverse + 36] = model.inverse_mass.ravel()
     packed[MODEL.hull_reach] = model.hull_reach
     if model.semi_axes is not None:

@@ -33,12 +33,38 @@ from .hull import EllipsoidHull
 from .validation import (require_choice, require_finite, require_nonnegative,
                          require_positive, require_within)
 
-__all__ = ["Vehicle", "VehicleParameters", "inertia_about_cb", "HULL_SIZES"]
+__all__ = ["Vehicle", "VehicleParameters", "inertia_about_cb", "require_fin_geometry",
+           "HULL_SIZES", "FIN_POSITIONS", "FIN_STALL_LIMIT", "PAPER_FIN_STALL_ANGLE", "PAPER_FIN_LIFT_SLOPE"]
 
 #: Smallest and largest hull dimension (length, beam, draft) [m]: from a model
 #: in a tank to a submarine, with margins; beyond, the hull's integrals under-
 #: or overflow.
 HULL_SIZES = (1e-3, 1e3)
+#: Largest stall angle a fin may have [rad]: 60 degrees, well past any real
+#: foil's (15-30 degrees), where the linear lift law means nothing any more.
+FIN_STALL_LIMIT = math.radians(60.0)
+#: Where the fins may sit on the body x axis [m]: aft of the CB, at a hull
+#: size's distance (HULL_SIZES).
+FIN_POSITIONS = (-HULL_SIZES[1], -HULL_SIZES[0])
+
+#: The paper's vehicle's fins (it gives none: docs/theory.rst §15). The stall
+#: angle is the scenario's servo limit, 25 degrees; the lift slope Prestero's
+#: (2001) for REMUS's low-aspect-ratio fins, 3.12 per rad; the area of a pair
+#: is what gives the paper's saturation, 69.6 N m, at the stall angle at the
+#: nominal speed, 2.34 m/s at 50 N (docs/theory.rst §6.2), with the planes at
+#: the stern-plane arm r_sp = 0.8 m aft.
+PAPER_FIN_STALL_ANGLE = math.radians(25.0)
+PAPER_FIN_LIFT_SLOPE = 3.12
+_PAPER_CRUISE_SPEED_SQ = 50.0 / (0.5 * 1025.0 * math.pi * 0.135 * 0.15 * 0.28)
+_PAPER_FIN_AREA = 69.6 / (0.8 * 0.5 * 1025.0 * PAPER_FIN_LIFT_SLOPE * PAPER_FIN_STALL_ANGLE
+                          * _PAPER_CRUISE_SPEED_SQ)
+
+
+def require_fin_geometry(position, stall_angle):
+    """Check a fin position (within FIN_POSITIONS: aft of the CB) and stall
+    angle (from 0 to FIN_STALL_LIMIT)."""
+    require_within("fin_position", position, *FIN_POSITIONS, "m")
+    require_within("fin_stall_angle", stall_angle, 0.0, FIN_STALL_LIMIT, "rad")
 
 
 def inertia_about_cb(inertia_cm, mass, center_of_mass):
@@ -86,6 +112,15 @@ class Vehicle:
         Stern-plane arm behind the CB [m] and moment saturation [N m].
     heave_fin_sign : {1, -1}
         Sign of the stern planes' heave force ``+-tau_theta / r_sp``.
+    fin_area, fin_lift_slope, fin_position, fin_stall_angle : float
+        The fins as lifting surfaces (:mod:`uvwaves.fins`, used when the
+        plant takes fin angles): one pair's planform area [m^2], its lift
+        slope [per rad], its position on the axis [m] (< 0: aft of the CB),
+        its stall angle [rad]. Stern planes and rudder are taken alike.
+    finless_damping : tuple of 3 floats or None
+        The damping [N m s] without the fins' share, used when the plant
+        takes fin angles (the fin model then gives that share itself);
+        ``None``: ``damping`` (it holds no fin share).
     """
 
     name: str
@@ -106,15 +141,23 @@ class Vehicle:
     r_sp: float = 1.0
     fin_moment_limit: float = 0.0
     heave_fin_sign: int = 1
+    fin_area: float = 0.0
+    fin_lift_slope: float = 0.0
+    fin_position: float = -1.0
+    fin_stall_angle: float = 0.0
+    finless_damping: tuple = None
 
     def __post_init__(self):
         for name in ("mass", "rho", "reference_area", "r_sp", "displaced_mass"):
             require_positive(name, getattr(self, name))
-        for name in ("g", "cd0", "cd1", "fin_moment_limit"):
+        for name in ("g", "cd0", "cd1", "fin_moment_limit", "fin_area", "fin_lift_slope"):
             require_nonnegative(name, getattr(self, name))
+        require_fin_geometry(self.fin_position, self.fin_stall_angle)
         require_finite("cl_alpha", self.cl_alpha)
         for i, value in enumerate(self.damping):
             require_nonnegative(f"damping[{i}]", value)
+        for i, value in enumerate(self.finless_damping or ()):
+            require_nonnegative(f"finless_damping[{i}]", value)
         for i, value in enumerate(self.center_of_mass):
             require_finite(f"center_of_mass[{i}]", value)
         require_choice("heave_fin_sign", self.heave_fin_sign, (1, -1))
@@ -176,6 +219,10 @@ class VehicleParameters:
         Linear rotational damping coefficients [N m s].
     fin_moment_limit : float
         Saturation of the commanded stern-plane moments [N m].
+    fin_area, fin_lift_slope, fin_position, fin_stall_angle : float
+        The fins as lifting surfaces (:class:`Vehicle`; ``PAPER_FIN_*``
+        and docs/theory.rst §15 for the defaults): one pair's area [m^2]
+        (0.0228 m^2), lift slope [per rad], position [m] and stall angle [rad].
     reference_area : float or None
         Lift/drag reference area ``S`` [m^2]; ``None`` is ``pi B D / 4``.
     coefficient_angle_unit : {"rad", "deg"}
@@ -203,6 +250,10 @@ class VehicleParameters:
     pitch_damping: float = 0.1
     yaw_damping: float = 0.1
     fin_moment_limit: float = 69.6
+    fin_area: float = _PAPER_FIN_AREA
+    fin_lift_slope: float = PAPER_FIN_LIFT_SLOPE
+    fin_position: float = -0.8
+    fin_stall_angle: float = PAPER_FIN_STALL_ANGLE
     reference_area: float | None = None
     coefficient_angle_unit: str = "rad"
     neutral_buoyancy: bool = True
@@ -215,8 +266,9 @@ class VehicleParameters:
         for name in ("length", "beam", "draft"):   # Lamb's integrals stay finite
             require_within(name, getattr(self, name), *HULL_SIZES, "m")
         for name in ("g", "cd0", "cd1", "roll_damping", "pitch_damping",
-                     "yaw_damping", "fin_moment_limit"):
+                     "yaw_damping", "fin_moment_limit", "fin_area", "fin_lift_slope"):
             require_nonnegative(name, getattr(self, name))
+        require_fin_geometry(self.fin_position, self.fin_stall_angle)
         require_finite("r_cm", self.r_cm)
         require_finite("cl_alpha", self.cl_alpha)
         if self.reference_area is not None:
@@ -272,4 +324,6 @@ class VehicleParameters:
             reference_area=self.lift_drag_area, cd0=self.cd0, cd1=self.cd1 * per_radian**2,
             cl_alpha=self.cl_alpha * per_radian,
             damping=(self.roll_damping, self.pitch_damping, self.yaw_damping), r_sp=self.r_sp,
-            fin_moment_limit=self.fin_moment_limit, heave_fin_sign=self.heave_fin_sign)
+            fin_moment_limit=self.fin_moment_limit, heave_fin_sign=self.heave_fin_sign,
+            fin_area=self.fin_area, fin_lift_slope=self.fin_lift_slope,
+            fin_position=self.fin_position, fin_stall_angle=self.fin_stall_angle)

@@ -57,7 +57,7 @@ import numpy as np
 
 from .ellipsoid import added_mass as lamb_added_mass
 from .hull import EllipsoidHull, MyringHull, TabulatedHull
-from .vehicle import Vehicle, inertia_about_cb
+from .vehicle import PAPER_FIN_STALL_ANGLE, Vehicle, inertia_about_cb
 
 __all__ = ["VehicleFileError", "load_vehicle", "read_vehicle_file", "vehicle_from_mapping",
            "hull_from_mapping",
@@ -66,13 +66,15 @@ __all__ = ["VehicleFileError", "load_vehicle", "read_vehicle_file", "vehicle_fro
 #: table -> its keys (None: the top level).
 SCHEMA = {
     None: ("name", "description", "source", "hull", "mass", "added_mass", "hydrodynamics",
-           "stern_planes"),
+           "stern_planes", "fins"),
     "hull": ("shape", "semi_axes", "nose_length", "mid_length", "tail_length", "diameter",
              "nose_exponent", "tail_angle", "nose_offset", "tail_offset", "file", "coefficients"),
     "mass": ("mass", "center_of_mass", "inertia", "buoyancy", "displaced_mass"),
     "added_mass": ("method", "matrix"),
     "hydrodynamics": ("rho", "g", "reference_area", "cd0", "cd1", "cl_alpha", "damping"),
     "stern_planes": ("arm", "moment_limit", "heave_sign"),
+    # the fins as lifting surfaces, for a plant that takes fin angles (uvwaves.fins)
+    "fins": ("area", "lift_slope", "position", "stall_angle", "finless_damping"),
 }
 _MYRING_KEYS = ("nose_length", "mid_length", "tail_length", "diameter", "nose_exponent",
                 "tail_angle", "nose_offset", "tail_offset")
@@ -170,7 +172,14 @@ def vehicle_from_mapping(data, coefficients=None, where="vehicle"):
             damping=reader.vector("hydrodynamics", "damping", 3),
             r_sp=reader.number("stern_planes", "arm", positive=True),
             fin_moment_limit=reader.number("stern_planes", "moment_limit", nonnegative=True),
-            heave_fin_sign=reader.choice("stern_planes", "heave_sign", (1, -1), 1))
+            heave_fin_sign=reader.choice("stern_planes", "heave_sign", (1, -1), 1),
+            fin_area=reader.number("fins", "area", 0.0, nonnegative=True),
+            fin_lift_slope=reader.number("fins", "lift_slope", 0.0, nonnegative=True),
+            fin_position=reader.number("fins", "position", -reader.number("stern_planes", "arm")),
+            fin_stall_angle=reader.number("fins", "stall_angle", PAPER_FIN_STALL_ANGLE,
+                                          nonnegative=True),
+            finless_damping=(reader.vector("fins", "finless_damping", 3)
+                             if reader.get("fins", "finless_damping") is not None else None))
     except ValueError as error:   # a check across keys (inertia, added mass)
         raise VehicleFileError(f"{where}: {error}") from None
 

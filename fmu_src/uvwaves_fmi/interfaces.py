@@ -14,7 +14,7 @@ from uvwaves.control import LAWS
 from uvwaves.kernel.abi import MAX_SECTIONS, MIN_MAX_STEP
 from uvwaves.sensors import MEASURED, SENSED, SensorSettings
 from uvwaves.validation import FINITE, NONNEGATIVE, POSITIVE, one_of, whole, within
-from uvwaves.vehicle import HULL_SIZES
+from uvwaves.vehicle import FIN_POSITIONS, FIN_STALL_LIMIT, HULL_SIZES
 from uvwaves.waves import (CALM, JONSWAP, MAX_WAVES, PIERSON_MOSKOWITZ, POSITION_RANGE, REGULAR,
                            pierson_moskowitz_peak_frequency,
                            pierson_moskowitz_significant_wave_height)
@@ -35,6 +35,7 @@ _HULL_SIZE = within(*HULL_SIZES, "m")
 _IN_RANGE = within(-POSITION_RANGE, POSITION_RANGE, "m",
                    f"must be within {POSITION_RANGE:g} m of the origin, where the wave phases "
                    "keep their precision")
+_AFT = within(*FIN_POSITIONS, "m")
 _FINE_ENOUGH = within(MIN_MAX_STEP, math.inf, "s",
                       f"must be >= {MIN_MAX_STEP!r} s (finer steps change nothing but the time a "
                       "step takes)")
@@ -74,6 +75,12 @@ PLANT_VARIABLES = (
              "Commanded stern-plane pitch moment (saturated at fin_moment_limit)", 0.0),
     Variable("fin_yaw_moment", "input", "N.m",
              "Commanded stern-plane yaw moment (saturated at fin_moment_limit)", 0.0),
+    Variable("stern_plane_angle", "input", "rad",
+             "Stern-plane angle delta_s, read when fin_input = 1 (positive: the stern "
+             "lifted, the nose pitched down)", 0.0),
+    Variable("rudder_angle", "input", "rad",
+             "Rudder angle delta_r, read when fin_input = 1 (positive: the stern pushed to "
+             "starboard, the nose turned to port)", 0.0),
 ) + tuple(Variable(name, "output", unit, description) for name, unit, description in _STATE_OUTPUTS) + (
     Variable("wave_elevation", "output", "m", "Free-surface elevation above the vehicle (positive up)"),
     Variable("flow_u", "output", "m/s", "Background flow at the CB, body x component"),
@@ -170,6 +177,19 @@ PLANT_VARIABLES = (
     Variable("fin_moment_limit", "parameter", "N.m", "Saturation of the stern-plane moments",
              _VEHICLE.fin_moment_limit,
              allowed=(NONNEGATIVE,)),
+    Variable("fin_input", "parameter", "1",
+             "What the fins take: 0 the moments fin_pitch_moment, fin_yaw_moment (the paper's "
+             "eq. 9), 1 the angles stern_plane_angle, rudder_angle (their lift in the flow at "
+             "the fins)", 0, "Integer", allowed=(one_of(0, 1),)),
+    Variable("fin_area", "parameter", "m2", "Fins: the planform area of a pair (stern planes; "
+             "the rudder alike)", _VEHICLE.fin_area, allowed=(NONNEGATIVE,)),
+    Variable("fin_lift_slope", "parameter", "1", "Fins: lift-curve slope, per rad",
+             _VEHICLE.fin_lift_slope, allowed=(NONNEGATIVE,)),
+    Variable("fin_position", "parameter", "m", "Fins: position on the body x axis (< 0: aft of "
+             "the CB)", _VEHICLE.fin_position, allowed=(_AFT,)),
+    Variable("fin_stall_angle", "parameter", "rad", "Fins: stall angle, the largest effective "
+             "angle of attack (the lift holds beyond it)", _VEHICLE.fin_stall_angle,
+             allowed=(within(0.0, FIN_STALL_LIMIT, "rad"),)),
     # initial state
     Variable("x0", "parameter", "m", "Initial North position", 0.0,
              allowed=(_IN_RANGE,)),
@@ -196,7 +216,8 @@ PLANT_VARIABLES = (
 
 #: The parameters of a plant built for a vehicle file (the hull is the file's).
 TUNABLE_VEHICLE_FIELDS = ("mass", "rho", "g", "r_cm", "r_sp", "cd0", "cd1", "cl_alpha",
-                          "roll_damping", "pitch_damping", "yaw_damping", "fin_moment_limit")
+                          "roll_damping", "pitch_damping", "yaw_damping", "fin_moment_limit",
+                          "fin_area", "fin_lift_slope", "fin_position", "fin_stall_angle")
 _HULL_PARAMETERS = ("length", "beam", "draft")
 
 
@@ -208,7 +229,9 @@ def plant_variables(vehicle):
               "r_cm": vehicle.center_of_mass[2], "r_sp": vehicle.r_sp, "cd0": vehicle.cd0,
               "cd1": vehicle.cd1, "cl_alpha": vehicle.cl_alpha,
               "roll_damping": vehicle.damping[0], "pitch_damping": vehicle.damping[1],
-              "yaw_damping": vehicle.damping[2], "fin_moment_limit": vehicle.fin_moment_limit}
+              "yaw_damping": vehicle.damping[2], "fin_moment_limit": vehicle.fin_moment_limit,
+              "fin_area": vehicle.fin_area, "fin_lift_slope": vehicle.fin_lift_slope,
+              "fin_position": vehicle.fin_position, "fin_stall_angle": vehicle.fin_stall_angle}
     return tuple(variable._replace(start=starts.get(variable.name, variable.start))
                  for variable in PLANT_VARIABLES if variable.name not in _HULL_PARAMETERS)
 

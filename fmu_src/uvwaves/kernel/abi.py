@@ -36,7 +36,7 @@ from .levels import (CPU_LEVELS, CPU_VARIABLE, MISSING_LEVEL, UNKNOWN_LEVEL, Cpu
 
 __all__ = ["Layout", "Entry", "MAX_SECTIONS", "MIN_MAX_STEP", "MAX_SUBSTEPS", "CPU_LEVELS", "CPU_VARIABLE", "CpuLevelError", "level_suffix",
            "level_features", "choose_level", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
-           "STEP_BROACHED", "STEP_GROUNDED", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS",
+           "STEP_BROACHED", "STEP_GROUNDED", "FIN_INPUT_VARIABLES", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS",
            "RK_SCRATCH", "ENTRIES", "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
            "c_kernels_source"]
 
@@ -120,6 +120,8 @@ MODEL = Layout("model", "the vehicle constants, packed by fastpath.pack_model", 
     ("arm", 1, "stern-plane arm r_sp [m]"),
     ("weight_arm", 3, "m g r_cm [N m]"),
     ("heave_sign", 1, "sign of the heave fin force (eq. 9)"),
+    ("fins", 4, "the fin input (0 moments, 1 angles), then the fins' rho S C_L_alpha / 2 "
+                "[kg/m], position x_f [m] and stall angle [rad] (uvwaves.fins)"),
     ("n_discs", 1, "number of clearance discs (0: the ellipsoid of semi_axes)"),
     ("discs", 4 * CLEARANCE_DISCS, "the discs: centre x, y, z and radius each [m]"),
     ("n_sections", 1, "strip-model sections (0: the point model)"),
@@ -135,6 +137,10 @@ VEHICLE = Layout("vehicle", "the paper's ellipsoid vehicle's parameters, by thei
     ("cl_alpha", 1, "lift-curve slope [1/rad]"), ("roll_damping", 1, "[N m s]"),
     ("pitch_damping", 1, "[N m s]"), ("yaw_damping", 1, "[N m s]"),
     ("fin_moment_limit", 1, "saturation of the stern-plane moments [N m]"),
+    ("fin_area", 1, "a fin pair's planform area [m^2]"),
+    ("fin_lift_slope", 1, "the fins' lift slope [1/rad]"),
+    ("fin_position", 1, "the fins' position on the axis [m] (< 0: aft)"),
+    ("fin_stall_angle", 1, "the fins' stall angle [rad]"),
 ))
 
 SEAWAY = Layout("seaway", "a plant's seaway parameters, by their FMU variables' names", (
@@ -191,6 +197,7 @@ PLANT = Layout("plant", "the plant FMU's parameters, by their FMU variables' nam
       for name in ("u0", "v0", "w0", "p0", "q0", "r0")),
     ("wave_forcing", 1, "0 the point model, 1 the strip model"),
     ("n_sections", 1, "strip model: number of sections"),
+    ("fin_input", 1, "0 the fins take moments (eq. 9), 1 angles (uvwaves.fins)"),
 ))
 
 #: What the compiled initialization reports back besides the arrays
@@ -448,6 +455,10 @@ KERNELS_LIBRARY, MODEL_FILE = "uvwaves_kernels", "uvwaves_model.bin"
 #: The plant's variables its step reads and writes (the "step" entry's
 #: references), in order: the inputs, then the outputs.
 STEP_VARIABLES = ("thrust", "fin_pitch_moment", "fin_yaw_moment", *OUTPUT_NAMES)
+#: The plant's fin inputs for each value of its ``fin_input`` parameter (the
+#: step reads them in place of STEP_VARIABLES' second and third): the moments
+#: (0), or the fin angles (1).
+FIN_INPUT_VARIABLES = (("fin_pitch_moment", "fin_yaw_moment"), ("stern_plane_angle", "rudder_angle"))
 #: The model file's first word, and its kinds of FMU.
 MODEL_MAGIC = 0x3130_4C44_4F4D_5655   # "UVMODL01"
 MODEL_PLANT, MODEL_LAW, MODEL_SENSORS = 1, 2, 3
@@ -552,6 +563,10 @@ def _c_constants():
     lines.append(f"static const char *const UVWAVES_STEP_NAMES[{len(STEP_VARIABLES)}] "
                  "UVWAVES_UNUSED = {")
     lines += [f"    {_c_text(name)}," for name in STEP_VARIABLES]
+    lines.append("};")
+    lines.append(f"static const char *const UVWAVES_FIN_INPUT_NAMES[{len(FIN_INPUT_VARIABLES)}][2] "
+                 "UVWAVES_UNUSED = {")
+    lines += [f"    {{{_c_text(pitch)}, {_c_text(yaw)}}}," for pitch, yaw in FIN_INPUT_VARIABLES]
     lines.append("};")
     lines.append(f"static const char *const UVWAVES_PLANT_NAMES[{len(PLANT.fields)}] "
                  "UVWAVES_UNUSED = {")

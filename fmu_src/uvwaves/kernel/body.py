@@ -14,12 +14,14 @@ from .seaway import (current_at, elevation, exact_phases, flow_at, place, reach,
                      sums, with_current)
 
 __all__ = ["rotation", "body_flow", "strip_forcing", "derivative", "derivative_in_flow",
-           "euler_angles", "pose_outputs", "plant_outputs", "outputs", "look", "hull_support"]
+           "euler_angles", "pose_outputs", "plant_outputs", "outputs", "look", "hull_support",
+           "fin_forcing"]
 
 _FLUID, _BODY, _INVERSE = MODEL.fluid, MODEL.body, MODEL.inverse
 _SEMI_AXES, _SLOPE, _K_MAX = MODEL.semi_axes, MODEL.slope, MODEL.k_max
 _DRAG, _NET_WEIGHT, _DAMPING, _LIMIT = MODEL.drag, MODEL.net_weight, MODEL.damping, MODEL.limit
 _ARM, _WEIGHT_ARM, _HEAVE_SIGN = MODEL.arm, MODEL.weight_arm, MODEL.heave_sign
+_FINS = MODEL.fins
 _N_DISCS, _DISCS = MODEL.n_discs, MODEL.discs
 _N_SECTIONS, _SECTIONS = MODEL.n_sections, MODEL.sections
 _POINT, _ORIGIN = FLOW.point, FLOW.origin
@@ -102,6 +104,29 @@ def strip_forcing(t, s, rot, plant, du, dv, dw):
 
 
 @compiled
+def fin_forcing(t, s, rot, plant, delta_s, delta_r):
+    """The fins' sway and heave force and their pitch and yaw moment at the
+    angles ``delta_s``, ``delta_r`` (uvwaves.fins.fin_wrench; the flow at the
+    fins' own position; docs/theory.rst §15)."""
+    model = plant.model
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    x_f = model[_FINS + 2]
+    flow = flow_at(s[0] + r00 * x_f, s[1] + r10 * x_f, s[2] + r20 * x_f, t, plant.waves,
+                   plant.coefficients, plant.work, model)
+    vx, vy, vz = flow[0], flow[1], flow[2]
+    # the body's velocity at (x_f, 0, 0), v + omega x r_f = (u, v + r x_f, w - q x_f), less R^T V
+    u_f = s[7] - (r00 * vx + r10 * vy + r20 * vz)
+    v_f = s[8] + s[12] * x_f - (r01 * vx + r11 * vy + r21 * vz)
+    w_f = s[9] - s[11] * x_f - (r02 * vx + r12 * vy + r22 * vz)
+    scale, stall = model[_FINS + 1], model[_FINS + 3]
+    heave = -scale * (u_f * u_f + w_f * w_f) * min(stall, max(-stall, math.atan2(w_f, u_f)
+                                                               + delta_s))
+    sway = -scale * (u_f * u_f + v_f * v_f) * min(stall, max(-stall, math.atan2(v_f, u_f)
+                                                              - delta_r))
+    return sway, heave, -x_f * heave, x_f * sway
+
+
+@compiled
 def row(model, offset, i, vector, n, start):
     """``start + sum_j M[i, j] vector[j]`` over ``j < n`` for the 6 x 6 row-major
     matrix at ``model[offset]``, summed in that order."""
@@ -169,20 +194,24 @@ def derivative_in_flow(s, control, out, plant, flow, t):
         ly = -drag * sb + side * cb
         lz = -drag * sa * cb - side * sa * sb - lift * ca
 
-    # --- thrust and stern planes (control.stern_plane_wrench)
-    limit = model[_LIMIT]
-    tau_theta = min(limit, max(-limit, control[1]))
-    tau_psi = min(limit, max(-limit, control[2]))
-    r_sp = model[_ARM]
+    # --- thrust and stern planes: the moments (control.stern_plane_wrench) or the fins
+    if model[_FINS] != 0.0:
+        fin_y, fin_z, tau_theta, tau_psi = fin_forcing(t, s, rot, plant, control[1], control[2])
+    else:
+        limit = model[_LIMIT]
+        tau_theta = min(limit, max(-limit, control[1]))
+        tau_psi = min(limit, max(-limit, control[2]))
+        r_sp = model[_ARM]
+        fin_y, fin_z = -tau_psi / r_sp, model[_HEAVE_SIGN] * tau_theta / r_sp
 
     # --- generalized force (f; tau)
     net_weight = model[_NET_WEIGHT]
     mx, my, mz = model[_WEIGHT_ARM], model[_WEIGHT_ARM + 1], model[_WEIGHT_ARM + 2]
     f0 = (net_weight * r20 + lx + control[0] - (q * fl2 - r * fl1)
           - (p00 * fl0 + p01 * fl1 + p02 * fl2) - (q * bl2 - r * bl1))
-    f1 = (net_weight * r21 + ly - tau_psi / r_sp - (r * fl0 - p * fl2)
+    f1 = (net_weight * r21 + ly + fin_y - (r * fl0 - p * fl2)
           - (p10 * fl0 + p11 * fl1 + p12 * fl2) - (r * bl0 - p * bl2))
-    f2 = (net_weight * r22 + lz + model[_HEAVE_SIGN] * tau_theta / r_sp - (p * fl1 - q * fl0)
+    f2 = (net_weight * r22 + lz + fin_z - (p * fl1 - q * fl0)
           - (p20 * fl0 + p21 * fl1 + p22 * fl2) - (p * bl1 - q * bl0))
     m0 = ((my * r22 - mz * r21) - model[_DAMPING] * p
           - (vr * fl2 - wr * fl1) - (q * fa2 - r * fa1) - (v * bl2 - w * bl1) - (q * ba2 - r * ba1))

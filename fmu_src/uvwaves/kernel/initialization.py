@@ -36,7 +36,8 @@ _START = tuple(getattr(PLANT, name) for name in ("x0", "y0", "z0", "phi0", "thet
 _KIND, _OMEGA_MIN, _OMEGA_MAX = PLANT.wave_model, PLANT.omega_min, PLANT.omega_max
 _N_WAVES_PARAMETER = PLANT.n_waves
 _R_CM, _DRAFT = PLANT.r_cm, PLANT.draft
-_FORCING, _N_SECTIONS = PLANT.wave_forcing, PLANT.n_sections
+_FORCING, _N_SECTIONS, _FIN_INPUT = PLANT.wave_forcing, PLANT.n_sections, PLANT.fin_input
+_FINS = MODEL.fins
 _N_WAVES, _HALF_DRAFT, _OMEGA = INITIALIZED.n_waves, INITIALIZED.half_draft, INITIALIZED.omega
 _HEIGHT, _BOTTOM = INITIALIZED.height, INITIALIZED.bottom
 _WATER_DEPTH, _POINT = MODEL.water_depth, FLOW.point
@@ -77,6 +78,7 @@ def initialize(t, parameters, state, values, references, plant, work, generator,
     sections = int(parameters[_N_SECTIONS]) if parameters[_FORCING] == 1.0 else 0
     if not pack_ellipsoid(vehicle, model, work[:VEHICLE_WORK], sections):
         return INIT_SINGULAR
+    model[_FINS] = parameters[_FIN_INPUT]
     kind = int(parameters[_KIND])
     if kind != CALM and kind != REGULAR and not (
             parameters[_OMEGA_MIN] < parameters[_OMEGA_MAX]):

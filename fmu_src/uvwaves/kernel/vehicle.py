@@ -31,6 +31,7 @@ _FLUID, _BODY, _INVERSE = MODEL.fluid, MODEL.body, MODEL.inverse
 _SEMI_AXES, _HULL_REACH = MODEL.semi_axes, MODEL.hull_reach
 _DRAG, _NET_WEIGHT, _DAMPING, _LIMIT = MODEL.drag, MODEL.net_weight, MODEL.damping, MODEL.limit
 _ARM, _WEIGHT_ARM, _HEAVE_SIGN = MODEL.arm, MODEL.weight_arm, MODEL.heave_sign
+_FINS = MODEL.fins
 _N_DISCS, _N_SECTIONS, _SECTIONS = MODEL.n_discs, MODEL.n_sections, MODEL.sections
 # hull._sections' 16-point Gauss-Legendre rule, numpy's numbers
 _NODES, _WEIGHTS = (tuple(float(value) for value in values)
@@ -42,6 +43,10 @@ _P_CD1 = VEHICLE.cd1
 _P_CL_ALPHA = VEHICLE.cl_alpha
 _P_DRAFT = VEHICLE.draft
 _P_FIN_MOMENT_LIMIT = VEHICLE.fin_moment_limit
+_P_FIN_AREA = VEHICLE.fin_area
+_P_FIN_LIFT_SLOPE = VEHICLE.fin_lift_slope
+_P_FIN_POSITION = VEHICLE.fin_position
+_P_FIN_STALL_ANGLE = VEHICLE.fin_stall_angle
 _P_G = VEHICLE.g
 _P_LENGTH = VEHICLE.length
 _P_MASS = VEHICLE.mass
@@ -172,6 +177,10 @@ def pack_ellipsoid(parameters, packed, work, n_sections):
     packed[_WEIGHT_ARM], packed[_WEIGHT_ARM + 1] = body_mass * g * 0.0, body_mass * g * 0.0
     packed[_WEIGHT_ARM + 2] = body_mass * g * r_cm
     packed[_HEAVE_SIGN] = 1.0
+    # the fin model's constants (the fin input, its first field, is the plant's choice)
+    packed[_FINS + 1] = 0.5 * rho * parameters[_P_FIN_AREA] * parameters[_P_FIN_LIFT_SLOPE]
+    packed[_FINS + 2] = parameters[_P_FIN_POSITION]
+    packed[_FINS + 3] = parameters[_P_FIN_STALL_ANGLE]
     packed[_N_DISCS], packed[_N_SECTIONS] = 0.0, 0.0
     if n_sections > 0:
         _strip(packed, a, b, c, n_sections, added, body_mass, work[144:])
