@@ -51,9 +51,11 @@ PACKAGES = ("uvwaves", "uvwaves_fmi")
 #: The script of every controller FMU, one per law of uvwaves.control.LAWS: the
 #: build appends the law's class (see _script).
 CONTROLLER_SCRIPT = "controller.py"
-#: FMU model identifier -> its script in fmu_src/: the plant, a controller per law, the sensors.
+#: FMU model identifier -> its script in fmu_src/: the plant, a controller per law, the
+#: sensors, the actuators.
 FMUS = {"UnderwaterVehicle": "underwater_vehicle.py",
-        **{law.name: CONTROLLER_SCRIPT for law in LAWS}, "Sensors": "sensors.py"}
+        **{law.name: CONTROLLER_SCRIPT for law in LAWS}, "Sensors": "sensors.py",
+        "Actuators": "actuators.py"}
 
 #: FMUs written in C with no Python inside -> (their C source, the FMU whose interface they have).
 C_FMUS = {"DepthHeadingPDC": ("c_fmus/depth_heading_pd.c", "DepthHeadingPD")}

@@ -2,12 +2,12 @@
  * Python in the process (see slave.h).
  *
  * The FMU's resources hold the kernel library (uvwaves_kernels: the plant's
- * initialization and step, the controllers' laws and the sensors, for each
- * x86-64 level)
+ * initialization and step, the controllers' laws, the devices (the sensors,
+ * the actuators), for each x86-64 level)
  * and the model file (uvwaves_model.bin, records of uvwaves/kernel/abi.py
  * written by the build from the FMU's variables): the variables and their
  * start values, the parameters' checks, what the FMU is (the plant, a
- * law by number, or the sensors). The messages are abi's templates, so a
+ * law by number, or a device). The messages are abi's templates, so a
  * refusal reads as the Python slave words it.
  */
 #include <math.h>
@@ -26,6 +26,9 @@
 #include "slave.h"
 
 #define STEP_REFERENCES 22
+/* the longest state of a device (an FMU of the Sensors entries' shape) */
+#define DEVICE_SIZE \
+    (UVWAVES_SENSORS_SIZE > UVWAVES_ACTUATORS_SIZE ? UVWAVES_SENSORS_SIZE : UVWAVES_ACTUATORS_SIZE)
 
 typedef struct {
     void *library;
@@ -33,9 +36,10 @@ typedef struct {
     ComponentsEntry components;
     StepEntry step;
     ControlEntry control;
-    Sensors_startEntry sensors_start;
-    Sensors_updateEntry sensors_update;
-    Sensors_stepEntry sensors_step;
+    /* a device's (the sensors' or the actuators': the same arguments) */
+    Sensors_startEntry device_start;
+    Sensors_updateEntry device_update;
+    Sensors_stepEntry device_step;
     ModelRecord header;
     AllowedRecord *allowed;
     double *start_reals;
@@ -52,10 +56,18 @@ typedef struct {
     double parameters[UVWAVES_PLANT_SIZE], report[UVWAVES_INITIALIZED_SIZE];
     double state[13], model[UVWAVES_MODEL_SIZE], flow[UVWAVES_FLOW_SIZE];
     double scratch[UVWAVES_SCRATCH_SIZE], clock;
-    uint64_t generator[UVWAVES_GENERATOR_WORDS]; /* the sensors': part of their state */
-    double sensors[UVWAVES_SENSORS_SIZE];        /* the sensors' state */
-    double *gains; /* a law's or the sensors': the parameters, in order */
+    uint64_t generator[UVWAVES_GENERATOR_WORDS]; /* a device's: part of its state */
+    double device[DEVICE_SIZE];                  /* a device's state */
+    int64_t device_size;                         /* its length for this kind */
+    double *gains; /* a law's or a device's: the parameters, in order */
 } Model;
+
+/* Whether the model is a device: the sensors or the actuators. */
+static int is_device(const Model *model)
+{
+    return model->header.kind == UVWAVES_MODEL_SENSORS ||
+           model->header.kind == UVWAVES_MODEL_ACTUATORS;
+}
 
 /* ---- the kernel library ---- */
 
@@ -151,7 +163,7 @@ static int find_variable(Slave *slave, const char *name)
     return -1;
 }
 
-/* The plant's value references from the names; a law's or the sensors'
+/* The plant's value references from the names; a law's or a device's
  * inputs then outputs. */
 static int find_references(Slave *slave, Model *model)
 {
@@ -174,9 +186,12 @@ static int find_references(Slave *slave, Model *model)
                 if (pass == 0) model->n_inputs = k;
             }
     model->gains = calloc((size_t)slave->n, sizeof(double));
-    int sensors = model->header.kind == UVWAVES_MODEL_SENSORS;
-    int64_t n_outputs = sensors ? UVWAVES_MEASURED : 3;
-    int inputs_known = !sensors || model->n_inputs == UVWAVES_SENSED;
+    int64_t n_inputs = model->n_inputs, n_outputs = 3; /* a law's outputs */
+    if (model->header.kind == UVWAVES_MODEL_SENSORS)
+        n_inputs = UVWAVES_SENSED, n_outputs = UVWAVES_MEASURED;
+    else if (model->header.kind == UVWAVES_MODEL_ACTUATORS)
+        n_inputs = UVWAVES_ACTUATED, n_outputs = UVWAVES_ACTUATOR_OUTPUTS;
+    int inputs_known = model->n_inputs == n_inputs;
     return model->gains != NULL && inputs_known && k == model->n_inputs + n_outputs ? 0 : -1;
 }
 
@@ -269,7 +284,7 @@ static void describe_step(Slave *slave, Model *model)
     };
 }
 
-/* A law's or the sensors' gains (the parameters, in order); for a law, its
+/* A law's or a device's gains (the parameters, in order); for a law, its
  * compiled law too. */
 static void describe_parameters(Slave *slave, Model *model)
 {
@@ -345,10 +360,10 @@ static int initialize(Slave *slave, char *message, size_t size)
     if (!check_parameters(slave, model, message, size)) return 0;
     if (model->header.kind == UVWAVES_MODEL_PLANT) {
         if (!initialize_plant(slave, model, message, size)) return 0;
-    } else if (model->header.kind == UVWAVES_MODEL_SENSORS) {
+    } else if (is_device(model)) {
         describe_parameters(slave, model);
-        model->sensors_start(model->start_time, model->gains, model->n_gains, model->sensors,
-                             model->generator, slave->reals, slave->n, model->references);
+        model->device_start(model->start_time, model->gains, model->n_gains, model->device,
+                            model->generator, slave->reals, slave->n, model->references);
     } else {
         describe_parameters(slave, model);
         slave->fast.function(slave->fast.law, slave->fast.gains, slave->fast.n_gains, slave->reals,
@@ -384,15 +399,14 @@ static int exit_initialization(Slave *slave)
 }
 
 /* Outputs read in initialization mode follow the values set so far (a
- * refused parameter is reported at exitInitializationMode instead); the
- * sensors' outputs, once stepping, the inputs just set. */
+ * refused parameter is reported at exitInitializationMode instead); a
+ * device's outputs, once stepping, its state and the inputs just set. */
 static int refresh_outputs(Slave *slave)
 {
     Model *model = slave->model;
-    if (model->header.kind == UVWAVES_MODEL_SENSORS && model->initialized &&
-        slave->state != STATE_INITIALIZATION) {
-        model->sensors_update(model->gains, model->n_gains, model->sensors, model->generator,
-                              slave->reals, slave->n, model->references);
+    if (is_device(model) && model->initialized && slave->state != STATE_INITIALIZATION) {
+        model->device_update(model->gains, model->n_gains, model->device, model->generator,
+                             slave->reals, slave->n, model->references);
         return STATUS_OK;
     }
     char message[SLAVE_MESSAGE];
@@ -400,27 +414,27 @@ static int refresh_outputs(Slave *slave)
     return STATUS_OK;
 }
 
-/* The sensors' step: a step size or an input it refuses is a Discard. */
-static int sensors_step(Slave *slave, Model *model, double time, double step)
+/* A device's step: a step size or an input it refuses is a Discard. */
+static int device_step(Slave *slave, Model *model, double time, double step)
 {
     int status = slave_refuse_step(slave, time, step);
-    if (status != STATUS_OK || model->sensors_step(time, step, model->gains, model->n_gains,
-                                                   model->sensors, model->generator, slave->reals,
-                                                   slave->n, model->references) == UVWAVES_STEP_OK)
+    if (status != STATUS_OK || model->device_step(time, step, model->gains, model->n_gains,
+                                                  model->device, model->generator, slave->reals,
+                                                  slave->n, model->references) == UVWAVES_STEP_OK)
         return status;
     /* the inputs were checked: only a kernel that raised gets here */
-    slave_log(slave, STATUS_ERROR, "uvwaves: doStep at t = %g s failed in the sensors' kernel",
+    slave_log(slave, STATUS_ERROR, "uvwaves: doStep at t = %g s failed in the device's kernel",
               time);
-    slave_enter_state(slave, STATE_ERROR, "the sensors' kernel failed: see its Error message");
+    slave_enter_state(slave, STATE_ERROR, "the device's kernel failed: see its Error message");
     return STATUS_ERROR;
 }
 
-/* A step the compiled step refused (or could not take): its message; the
- * sensors' step. */
+/* A step the compiled step refused (or could not take): its message; a
+ * device's step. */
 static int do_step(Slave *slave, double time, double step)
 {
     Model *model = slave->model;
-    if (model->header.kind == UVWAVES_MODEL_SENSORS) return sensors_step(slave, model, time, step);
+    if (is_device(model)) return device_step(slave, model, time, step);
     char listing[SLAVE_MESSAGE] = "", text[SLAVE_MESSAGE];
     double *refused = model->scratch + UVWAVES_SCRATCH_STATE;
     double substeps = ceil(step / slave->reals[model->max_step] - 1e-9);
@@ -501,13 +515,13 @@ typedef struct {
     char cause[512];
 } StateHeader;
 
-/* The arrays a state holds (the plant's, for ``n_waves``; the sensors'; none
+/* The arrays a state holds (the plant's, for ``n_waves``; a device's; none
  * for a law), and their lengths. */
 static size_t state_arrays(Model *model, int64_t n_waves, double **arrays, size_t *lengths)
 {
-    if (model->header.kind == UVWAVES_MODEL_SENSORS) {
+    if (is_device(model)) {
         /* the generator's words travel as bytes, like the doubles */
-        arrays[0] = model->sensors, lengths[0] = UVWAVES_SENSORS_SIZE;
+        arrays[0] = model->device, lengths[0] = (size_t)model->device_size;
         arrays[1] = (double *)model->generator, lengths[1] = UVWAVES_GENERATOR_WORDS;
         return 2;
     }
@@ -689,12 +703,19 @@ static int open_library(Slave *slave, Model *model, char *why, size_t size)
     *(void **)&model->components = library_symbol(model->library, "uvwaves_components");
     *(void **)&model->step = library_symbol(model->library, "uvwaves_step");
     *(void **)&model->control = library_symbol(model->library, "uvwaves_control");
-    *(void **)&model->sensors_start = library_symbol(model->library, "uvwaves_sensors_start");
-    *(void **)&model->sensors_update = library_symbol(model->library, "uvwaves_sensors_update");
-    *(void **)&model->sensors_step = library_symbol(model->library, "uvwaves_sensors_step");
+    const char *device = model->header.kind == UVWAVES_MODEL_ACTUATORS ? "actuators" : "sensors";
+    char name[64];
+    snprintf(name, sizeof(name), "uvwaves_%s_start", device);
+    *(void **)&model->device_start = library_symbol(model->library, name);
+    snprintf(name, sizeof(name), "uvwaves_%s_update", device);
+    *(void **)&model->device_update = library_symbol(model->library, name);
+    snprintf(name, sizeof(name), "uvwaves_%s_step", device);
+    *(void **)&model->device_step = library_symbol(model->library, name);
+    model->device_size = model->header.kind == UVWAVES_MODEL_ACTUATORS ? UVWAVES_ACTUATORS_SIZE
+                                                                         : UVWAVES_SENSORS_SIZE;
     if (select == NULL || level == NULL || model->initialize == NULL || model->components == NULL ||
-        model->step == NULL || model->control == NULL || model->sensors_start == NULL ||
-        model->sensors_update == NULL || model->sensors_step == NULL) {
+        model->step == NULL || model->control == NULL || model->device_start == NULL ||
+        model->device_update == NULL || model->device_step == NULL) {
         snprintf(why, size, "its kernel library is of another build");
         return 0;
     }

@@ -5,7 +5,8 @@ kernels; this module packs a :class:`~uvwaves.dynamics.VehicleModel` and a
 :class:`~uvwaves.waves.Seaway` into the arrays they read
 (:class:`FastPlant`), prepares a control law of
 :data:`uvwaves.control.LAWS` (:class:`FastLaw`) and the sensors of
-:mod:`uvwaves.sensors` (:class:`FastSensors`), runs a monolithic
+:mod:`uvwaves.sensors` (:class:`FastSensors`) and the actuators of
+:mod:`uvwaves.actuators` (:class:`FastActuators`), runs a monolithic
 simulation on them (:func:`simulate_compiled`) and compiles or loads the
 kernels once per process (:func:`ensure_compiled`). The compiled path agrees
 with the reference to rounding (a test holds it to 1e-12 relative on random
@@ -26,15 +27,16 @@ from .control import LAWS, law_entry, ControlLaw
 from .dynamics import OUTPUT_NAMES, rk4_step
 from .fins import FIN_INPUTS
 from .hull import CLEARANCE_DISCS
-from .kernel import LawArrays, PlantArrays, body, entries, integrator, laws, sensors
-from .kernel.abi import (FLOW, GENERATOR_WORDS, MAX_SECTIONS, MODEL, RK_SCRATCH, SENSORS,
+from .actuators import ACTUATED, ACTUATOR_OUTPUTS
+from .kernel import LawArrays, PlantArrays, actuators, body, entries, integrator, laws, sensors
+from .kernel.abi import (ACTUATORS, FLOW, GENERATOR_WORDS, MAX_SECTIONS, MODEL, RK_SCRATCH, SENSORS,
                          STEP_BAD_INPUT, STEP_BROACHED, STEP_GROUNDED, STEP_NOT_FINITE, STEP_OK,
                          STEP_OUT_OF_RANGE, STEP_SCRATCH)
 from .sensors import MEASURED, SENSED
 from .kernel.seaway import WAVE_ROWS, WEIGHT_ROWS, renew
 from .waves import POSITION_RANGE
 
-__all__ = ["COMPILED", "FastPlant", "FastLaw", "FastSensors", "ensure_compiled", "simulate_compiled",
+__all__ = ["COMPILED", "FastPlant", "FastLaw", "FastSensors", "FastActuators", "ensure_compiled", "simulate_compiled",
            "pack_model", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE", "STEP_BROACHED",
            "STEP_GROUNDED", "STEP_OUT_OF_RANGE"]
 
@@ -110,71 +112,103 @@ class FastLaw:
                 "n_inputs": self.n_inputs}
 
 
-class FastSensors:
-    """The sensors of :class:`uvwaves.sensors.SensorSettings` run by the
-    compiled kernel, on arrays (what the Sensors FMU does through its
-    variables).
+class _FastDevice:
+    """A stateful model with the Sensors entries' shape (start, update, step
+    over settings, state, generator, values, references) run by the compiled
+    kernel on arrays: the base of :class:`FastSensors` and :class:`FastActuators`.
 
     Parameters
     ----------
-    settings : uvwaves.sensors.SensorSettings
+    settings : a ParameterSet (its gains, in field order)
     start_time : float
-        The first communication point [s]; the sensors sample there, and
-        then at ``start_time + k / rate``.
+        The first communication point [s].
+    values, references : ndarray, optional
+        The FMU's values and the references of the inputs then the outputs;
+        by default :attr:`values` is just those numbers.
     kernels : optional
         A precompiled kernel library (``uvwaves_fmi.kernels.PrecompiledKernels``)
         to run instead of numba's.
-
-    The true signals go in :attr:`values` at ``references[:10]`` (SENSED
-    order) and the measurements come out at ``references[10:]`` (MEASURED
-    order); by default :attr:`values` is just those 21 numbers.
     """
+
+    #: the kernel module, the entries' prefix in the library, the state's
+    #: size, the inputs' and outputs' names (set by each kind)
+    KERNEL = ENTRY = None
+    STATE_SIZE = 0
+    INPUTS = OUTPUTS = ()
 
     def __init__(self, settings, start_time=0.0, values=None, references=None, kernels=None):
         self.settings = np.array(settings.gains)
-        self.state = np.zeros(SENSORS.size)
+        self.state = np.zeros(self.STATE_SIZE)
         self.generator = np.zeros(GENERATOR_WORDS, dtype=np.uint64)
-        self.values = np.zeros(len(SENSED) + len(MEASURED)) if values is None else values
+        self.values = np.zeros(len(self.INPUTS) + len(self.OUTPUTS)) if values is None \
+            else values
         self.references = np.arange(len(self.values), dtype=np.int64) if references is None \
             else np.asarray(references, dtype=np.int64)
         self.start_time = start_time
         # the kernel library's entries, or numba's kernels: the same arguments
         self._start, self._update, self._step = (
-            (sensors.start, sensors.update, sensors.step) if kernels is None else
-            (kernels.sensors_start, kernels.sensors_update, kernels.sensors_step))
+            (self.KERNEL.start, self.KERNEL.update, self.KERNEL.step) if kernels is None else
+            tuple(getattr(kernels, f"{self.ENTRY}_{name}") for name in ("start", "update", "step")))
         self._start(start_time, *self._arrays())
 
     def _arrays(self):
         return self.settings, self.state, self.generator, self.values, self.references
 
-    def measure(self, true):
-        """Set the true signals (SENSED order) and return the measurements
-        at the present communication point (MEASURED order)."""
-        self.values[self.references[:len(SENSED)]] = true
+    def outputs_for(self, inputs):
+        """Set the inputs (INPUTS order) and return the outputs at the present
+        communication point (OUTPUTS order)."""
+        self.values[self.references[:len(self.INPUTS)]] = inputs
         self.update()
-        return self.values[self.references[len(SENSED):]].copy()
+        return self.values[self.references[len(self.INPUTS):]].copy()
 
     def update(self):
-        """The measurements for the true signals in :attr:`values`; 1 (nothing
-        changed) when one is not finite, else 0."""
+        """The outputs for the inputs in :attr:`values`; 1 (nothing changed)
+        when one is not finite, else 0."""
         return self._update(*self._arrays())
 
     def step(self, time, step):
         """From the communication point ``time`` to ``time + step`` with the
-        true signals held; 0, or ``kernel.abi.STEP_BAD_INPUT`` (nothing
-        changed) when one is not finite."""
+        inputs held; 0, or ``kernel.abi.STEP_BAD_INPUT`` (nothing changed)
+        when one is not finite."""
         return self._step(time, step, *self._arrays())
 
-    def run(self, true, step):
-        """The measurements of the true signals ``true`` (n x 10, one row per
-        communication point, at ``start_time + k * step``) as an n x 11 array."""
-        true = np.asarray(true, dtype=float)
-        out = np.empty((len(true), len(MEASURED)))
-        for k, row in enumerate(true):
+    def run(self, inputs, step):
+        """The outputs for the inputs ``inputs`` (one row per communication
+        point, at ``start_time + k * step``, INPUTS order) as an array of one
+        row per point (OUTPUTS order)."""
+        inputs = np.asarray(inputs, dtype=float)
+        out = np.empty((len(inputs), len(self.OUTPUTS)))
+        for k, row in enumerate(inputs):
             if k:
                 self.step(self.start_time + (k - 1) * step, step)
-            out[k] = self.measure(row)
+            out[k] = self.outputs_for(row)
         return out
+
+
+class FastSensors(_FastDevice):
+    """The sensors of :class:`uvwaves.sensors.SensorSettings` run by the
+    compiled kernel, on arrays (what the Sensors FMU does through its
+    variables): the true signals in (SENSED order), the measurements out
+    (MEASURED order). They sample at ``start_time`` and then at
+    ``start_time + k / rate``."""
+
+    KERNEL, ENTRY, STATE_SIZE = sensors, "sensors", SENSORS.size
+    INPUTS, OUTPUTS = SENSED, MEASURED
+
+    def measure(self, true):
+        """Set the true signals (SENSED order) and return the measurements
+        at the present communication point (MEASURED order)."""
+        return self.outputs_for(true)
+
+
+class FastActuators(_FastDevice):
+    """The actuators of :class:`uvwaves.actuators.ActuatorSettings` run by the
+    compiled kernel, on arrays (what the Actuators FMU does through its
+    variables): the commands and the measured speed in (ACTUATED order), the
+    fin angles and the thrust out (ACTUATOR_OUTPUTS order)."""
+
+    KERNEL, ENTRY, STATE_SIZE = actuators, "actuators", ACTUATORS.size
+    INPUTS, OUTPUTS = ACTUATED, ACTUATOR_OUTPUTS
 
 
 def pack_model(model):

@@ -3,7 +3,8 @@
 ``core.py`` holds what every uvwaves FMU does; ``fmi2.py`` (pythonfmu) and
 ``fmi3.py`` (pythonfmu3) adapt it to one FMI version; ``interfaces.py``
 defines every FMU's variables once. The FMU scripts import
-:class:`AdapterSlave`, :class:`FeedthroughSlave` and :class:`SensorsSlave` from here and are the
+:class:`AdapterSlave`, :class:`FeedthroughSlave`, :class:`SensorsSlave` and
+:class:`ActuatorsSlave` from here and are the
 same for both versions: ``target.FMI_VERSION`` picks the adapter.
 """
 
@@ -11,8 +12,8 @@ from .core import UNITS, Variable
 from .target import FMI_VERSION
 
 if FMI_VERSION == 3:
-    from .fmi3 import AdapterSlave, EmptySlave, FeedthroughSlave, SensorsSlave
+    from .fmi3 import ActuatorsSlave, AdapterSlave, EmptySlave, FeedthroughSlave, SensorsSlave
 else:
-    from .fmi2 import AdapterSlave, EmptySlave, FeedthroughSlave, SensorsSlave
+    from .fmi2 import ActuatorsSlave, AdapterSlave, EmptySlave, FeedthroughSlave, SensorsSlave
 
-__all__ = ["AdapterSlave", "EmptySlave", "FeedthroughSlave", "SensorsSlave", "FMI_VERSION", "UNITS", "Variable"]
+__all__ = ["ActuatorsSlave", "AdapterSlave", "EmptySlave", "FeedthroughSlave", "SensorsSlave", "FMI_VERSION", "UNITS", "Variable"]

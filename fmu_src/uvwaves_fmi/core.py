@@ -36,9 +36,10 @@ from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
 
-from uvwaves.fastpath import FastLaw, FastSensors, ensure_compiled
-from uvwaves.kernel.abi import (MODEL_LAW, MODEL_SENSORS, STEP_BAD_INPUT, STEP_MESSAGES,
-                                STEP_SIZE_MESSAGE)
+from uvwaves.actuators import ActuatorSettings
+from uvwaves.fastpath import FastActuators, FastLaw, FastSensors, ensure_compiled
+from uvwaves.kernel.abi import (MODEL_ACTUATORS, MODEL_LAW, MODEL_SENSORS, STEP_BAD_INPUT,
+                                STEP_MESSAGES, STEP_SIZE_MESSAGE)
 from uvwaves.sensors import SensorSettings
 
 from .kernels import choice, precompiled
@@ -51,6 +52,7 @@ __all__ = ["Variable", "UNITS", "SlaveCore", "FeedthroughCore", "EmptyCore", "Re
 UNITS = {
     "1": ({}, ()),
     "m": ({"m": 1}, ()),
+    "m2": ({"m": 2}, ()),
     "s": ({"s": 1}, ()),
     "Hz": ({"s": -1}, ()),
     "kg": ({"kg": 1}, ()),
@@ -419,15 +421,14 @@ class FeedthroughCore:
         self.initialize_model()
 
 
-class SensorsCore:
-    """The sensors of :mod:`uvwaves.sensors` as an FMU (a mixin): stateful,
-    with outputs that follow the inputs at once (direct feedthrough), run by
-    the compiled kernel (:class:`uvwaves.fastpath.FastSensors` over the FMU's
-    values). Its state, the generator's words included, is the FMU state."""
+class DeviceCore:
+    """A stateful device run by the compiled kernel as an FMU (a mixin): the
+    sensors or the actuators, ``DEVICE`` (a ``fastpath`` device class) over the
+    FMU's values with ``SETTINGS`` (its parameters' dataclass). Its state, a
+    generator's words included, is the FMU state."""
 
     USES_KERNEL = True
-    MODEL_KIND = MODEL_SENSORS
-    feedthrough = True
+    DEVICE = SETTINGS = None
     start_time = 0.0
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
@@ -435,30 +436,47 @@ class SensorsCore:
         super().setup_experiment(start_time, stop_time, tolerance)
 
     def initialize_model(self):
-        settings = SensorSettings(**{name: getattr(self, name) for name in self._parameters})
-        self.sensors = FastSensors(settings, self.start_time, self.reals,
-                                   self.references(self._inputs + self._outputs), self.kernels)
+        settings = self.SETTINGS(**{name: getattr(self, name) for name in self._parameters})
+        self.device = self.DEVICE(settings, self.start_time, self.reals,
+                                  self.references(self._inputs + self._outputs), self.kernels)
 
     def _after_set(self):
         if self.initialized:
-            self.sensors.update()
+            self.device.update()
 
     def advance(self, time, step):
-        if self.sensors.step(time, step) != 0:
+        if self.device.step(time, step) != 0:
             listing = ", ".join(f"'{name}' = {value!r}" for name, value in self.nonfinite_inputs())
             return STEP_MESSAGES[STEP_BAD_INPUT].format(t=time, listing=listing)
         return None
 
     def internal_state(self):
         # the generator's words as text: JSON numbers are doubles
-        return {"state": self.sensors.state.tolist(),
-                "generator": [str(word) for word in self.sensors.generator]}
+        return {"state": self.device.state.tolist(),
+                "generator": [str(word) for word in self.device.generator]}
 
     def restore_internal_state(self, state):
         self.initialize_model()
-        self.sensors.state[:] = state["state"]
-        self.sensors.generator[:] = [int(word) for word in state["generator"]]
-        self.sensors.update()   # the outputs: those of the restored state and inputs
+        self.device.state[:] = state["state"]
+        self.device.generator[:] = [int(word) for word in state["generator"]]
+        self.device.update()   # the outputs: those of the restored state and inputs
+
+
+class SensorsCore(DeviceCore):
+    """The sensors of :mod:`uvwaves.sensors` as an FMU (a mixin): outputs that
+    follow the inputs at once (direct feedthrough)."""
+
+    MODEL_KIND = MODEL_SENSORS
+    DEVICE, SETTINGS = FastSensors, SensorSettings
+    feedthrough = True
+
+
+class ActuatorsCore(DeviceCore):
+    """The actuators of :mod:`uvwaves.actuators` as an FMU (a mixin): outputs
+    of the state alone (no direct feedthrough)."""
+
+    MODEL_KIND = MODEL_ACTUATORS
+    DEVICE, SETTINGS = FastActuators, ActuatorSettings
 
 
 class EmptyCore:

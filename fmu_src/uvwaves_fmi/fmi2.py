@@ -4,10 +4,10 @@ from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
-from .core import (EmptyCore, FeedthroughCore, SensorsCore, SlaveCore, fmi_roles, insert_unit_definitions,
+from .core import (ActuatorsCore, EmptyCore, FeedthroughCore, SensorsCore, SlaveCore, fmi_roles, insert_unit_definitions,
                    output_dependencies)
 
-__all__ = ["AdapterSlave", "FeedthroughSlave", "SensorsSlave", "EmptySlave"]
+__all__ = ["AdapterSlave", "FeedthroughSlave", "SensorsSlave", "ActuatorsSlave", "EmptySlave"]
 
 class AdapterSlave(SlaveCore, Fmi2Slave):
     """Base class of the uvwaves FMI 2.0 slaves."""
@@ -67,6 +67,10 @@ class FeedthroughSlave(FeedthroughCore, AdapterSlave):
 
 class SensorsSlave(SensorsCore, AdapterSlave):
     """The sensors as an FMI 2.0 slave."""
+
+
+class ActuatorsSlave(ActuatorsCore, AdapterSlave):
+    """The actuators as an FMI 2.0 slave."""
 
 
 class EmptySlave(EmptyCore, AdapterSlave):

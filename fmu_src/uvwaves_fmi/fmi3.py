@@ -5,10 +5,10 @@ from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variabi
 from pythonfmu3.fmi3slave import Fmi3StepResult
 from pythonfmu3.variables import Float64, Int32
 
-from .core import (EmptyCore, FeedthroughCore, SensorsCore, SlaveCore, fmi_roles, insert_unit_definitions,
+from .core import (ActuatorsCore, EmptyCore, FeedthroughCore, SensorsCore, SlaveCore, fmi_roles, insert_unit_definitions,
                    output_dependencies)
 
-__all__ = ["AdapterSlave", "FeedthroughSlave", "SensorsSlave", "EmptySlave"]
+__all__ = ["AdapterSlave", "FeedthroughSlave", "SensorsSlave", "ActuatorsSlave", "EmptySlave"]
 
 class AdapterSlave(SlaveCore, Fmi3Slave):
     """Base class of the uvwaves FMI 3.0 slaves; adds the independent ``time``
@@ -76,6 +76,10 @@ class FeedthroughSlave(FeedthroughCore, AdapterSlave):
 
 class SensorsSlave(SensorsCore, AdapterSlave):
     """The sensors as an FMI 3.0 slave."""
+
+
+class ActuatorsSlave(ActuatorsCore, AdapterSlave):
+    """The actuators as an FMI 3.0 slave."""
 
 
 class EmptySlave(EmptyCore, AdapterSlave):

@@ -12,6 +12,7 @@ import math
 from uvwaves import VehicleParameters
 from uvwaves.control import LAWS
 from uvwaves.kernel.abi import MAX_SECTIONS, MIN_MAX_STEP
+from uvwaves.actuators import ACTUATED, ACTUATOR_OUTPUTS, ActuatorSettings
 from uvwaves.sensors import MEASURED, SENSED, SensorSettings
 from uvwaves.validation import FINITE, NONNEGATIVE, POSITIVE, one_of, whole, within
 from uvwaves.vehicle import FIN_POSITIONS, FIN_STALL_LIMIT, HULL_SIZES
@@ -21,7 +22,7 @@ from uvwaves.waves import (CALM, JONSWAP, MAX_WAVES, PIERSON_MOSKOWITZ, POSITION
 
 from . import Variable
 
-__all__ = ["PLANT_VARIABLES", "SENSORS_VARIABLES",
+__all__ = ["PLANT_VARIABLES", "SENSORS_VARIABLES", "ACTUATORS_VARIABLES",
            "CONTROLLER_VARIABLES", "controller_variables", "plant_variables",
            "TUNABLE_VEHICLE_FIELDS"]
 
@@ -300,3 +301,30 @@ SENSORS_VARIABLES = (tuple(_plant_input(name, "True") for name in SENSED) + tupl
     Variable(MEASURED[-1], "output", "1", "DVL: 1 when its velocity is this point's sample, 0 "
              "in a dropout (the last valid sample held)", depends_on=("z",)),)
     + _parameters(SensorSettings))
+
+
+#: The Actuators FMU's variables: the commands it takes (a law's moments and
+#: thrust by their names, angle commands, the measured speed for the
+#: allocation), the angles and thrust it puts out (the state's: no direct
+#: feedthrough) and its parameters. Its angles feed a plant of fin_input = 1
+#: by name; its thrust feeds the plant's by a connection (the law's thrust
+#: has the plant input's name).
+_COMMANDS = {
+    "stern_plane_command": ("rad", "Commanded stern-plane angle (added to the allocated one)"),
+    "rudder_command": ("rad", "Commanded rudder angle (added to the allocated one)"),
+    "fin_pitch_moment": ("N.m", "Commanded pitch moment tau_theta, allocated to the stern "
+                                "planes at the measured speed"),
+    "fin_yaw_moment": ("N.m", "Commanded yaw moment tau_psi, allocated to the rudder at the "
+                              "measured speed"),
+    "thrust": ("N", "Commanded propeller thrust"),
+    "u": ("m/s", "Measured surge speed, for the allocation"),
+}
+_REACHED = {
+    "stern_plane_angle": ("rad", "Stern-plane angle reached by its servo"),
+    "rudder_angle": ("rad", "Rudder angle reached by its servo"),
+    "propeller_thrust": ("N", "Thrust reached by the propeller"),
+}
+ACTUATORS_VARIABLES = (tuple(Variable(name, "input", *_COMMANDS[name], 0.0) for name in ACTUATED)
+                       + tuple(Variable(name, "output", *_REACHED[name])
+                               for name in ACTUATOR_OUTPUTS)
+                       + _parameters(ActuatorSettings))

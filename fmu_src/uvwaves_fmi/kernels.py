@@ -39,7 +39,7 @@ class PrecompiledKernels:
     """The kernel library's functions in place of the numba kernels
     ``integrator.step``, ``body.look``, ``laws.control`` and those of
     ``sensors`` in ``uvwaves.kernel``, taking the same arguments, for
-    ``FastPlant``, ``FastLaw`` and ``SensorModel`` (their ``kernels`` argument). Arrays must be C-contiguous
+    ``FastPlant``, ``FastLaw``, ``FastSensors`` and ``FastActuators`` (their ``kernels`` argument). Arrays must be C-contiguous
     float64 (int64 for references), as the FastPlant and FastLaw arrays are.
     """
 
@@ -102,6 +102,15 @@ class PrecompiledKernels:
 
     def sensors_step(self, t, step, *arrays):
         return self._sensors("sensors_step", t, step, *arrays)
+
+    def actuators_start(self, t, *arrays):
+        return self._sensors("actuators_start", t, *arrays)
+
+    def actuators_update(self, *arrays):
+        return self._sensors("actuators_update", *arrays)
+
+    def actuators_step(self, t, step, *arrays):
+        return self._sensors("actuators_step", t, step, *arrays)
 
 _loaded = []
 

@@ -28,6 +28,7 @@ import ctypes
 from ..dynamics import OUTPUT_NAMES
 from ..hull import CLEARANCE_DISCS
 from ..matrices import SINGULAR
+from ..actuators import ACTUATED, ACTUATOR_OUTPUTS
 from ..sensors import MEASURED, SENSED
 from ..validation import FAILURE, NOT_FINITE
 from ..waves import MAX_WAVES, POSITION_RANGE
@@ -36,7 +37,7 @@ from .levels import (CPU_LEVELS, CPU_VARIABLE, MISSING_LEVEL, UNKNOWN_LEVEL, Cpu
 
 __all__ = ["Layout", "Entry", "MAX_SECTIONS", "MIN_MAX_STEP", "MAX_SUBSTEPS", "CPU_LEVELS", "CPU_VARIABLE", "CpuLevelError", "level_suffix",
            "level_features", "choose_level", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
-           "STEP_BROACHED", "STEP_GROUNDED", "FIN_INPUT_VARIABLES", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS",
+           "STEP_BROACHED", "STEP_GROUNDED", "FIN_INPUT_VARIABLES", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS", "ACTUATORS",
            "RK_SCRATCH", "ENTRIES", "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
            "c_kernels_source"]
 
@@ -303,6 +304,12 @@ SENSORS = Layout("sensors", "the Sensors FMU's state (kernel.sensors), besides i
 ))
 
 
+ACTUATORS = Layout("actuators", "the Actuators FMU's state (kernel.actuators)", (
+    ("angles", 2, "the stern planes' and the rudder's angles [rad]"),
+    ("thrust", 1, "the propeller's thrust [N]"),
+))
+
+
 class Entry:
     """A C entry point of the kernel: ``int64 uvwaves_<name>(arguments)``.
 
@@ -327,9 +334,10 @@ class Entry:
                          for name, kind in self.arguments)
 
 
-#: What every Sensors entry takes after its times: the parameters
-#: (sensors.SensorSettings' fields in order), the state (SENSORS), the generator,
-#: the FMU's values and the value references of its inputs then outputs.
+#: What every Sensors (and Actuators) entry takes after its times: the
+#: parameters (sensors.SensorSettings' or actuators.ActuatorSettings' fields in
+#: order), the state (SENSORS, ACTUATORS), the generator, the FMU's values and
+#: the value references of its inputs then outputs.
 _SENSOR_ARGUMENTS = (("settings", "reals"), ("n_settings", "integer"), ("state", "reals"),
            ("generator", "words"), ("values", "reals"), ("n_values", "integer"),
            ("references", "integers"))
@@ -354,6 +362,12 @@ ENTRIES = {entry.name: entry for entry in (
            ("report", "reals"))),
     Entry("components", "how many wave components the plant's parameters (PLANT) make",
           (("parameters", "reals"),)),
+    Entry("actuators_start", "the Actuators FMU's state at rest (kernel.actuators.start); 0",
+          (("t", "real"),) + _SENSOR_ARGUMENTS),
+    Entry("actuators_update", "the Actuators FMU's outputs (kernel.actuators.update); 0",
+          _SENSOR_ARGUMENTS),
+    Entry("actuators_step", "the Actuators FMU's step (kernel.actuators.step); 0 or "
+          "STEP_BAD_INPUT", (("t", "real"), ("step", "real")) + _SENSOR_ARGUMENTS),
     Entry("sensors_start", "the Sensors FMU's state and first samples (kernel.sensors.start); 0",
           (("t", "real"),) + _SENSOR_ARGUMENTS),
     Entry("sensors_update", "the Sensors FMU's outputs for its inputs (kernel.sensors.update); "
@@ -418,7 +432,7 @@ DESCRIPTORS = {
     # AllowedRecords (the parameters' checks, in order).
     "model": ("ModelRecord", (
         ("magic", "integer", "MODEL_MAGIC"),
-        ("kind", "integer", "MODEL_PLANT, MODEL_LAW or MODEL_SENSORS"),
+        ("kind", "integer", "MODEL_PLANT, MODEL_LAW, MODEL_SENSORS or MODEL_ACTUATORS"),
         ("law", "integer", "a controller's law number (control.LawNumber)"),
         ("n_variables", "integer", "variable records that follow"),
         ("n_allowed", "integer", "check records after them"),
@@ -461,7 +475,7 @@ STEP_VARIABLES = ("thrust", "fin_pitch_moment", "fin_yaw_moment", *OUTPUT_NAMES)
 FIN_INPUT_VARIABLES = (("fin_pitch_moment", "fin_yaw_moment"), ("stern_plane_angle", "rudder_angle"))
 #: The model file's first word, and its kinds of FMU.
 MODEL_MAGIC = 0x3130_4C44_4F4D_5655   # "UVMODL01"
-MODEL_PLANT, MODEL_LAW, MODEL_SENSORS = 1, 2, 3
+MODEL_PLANT, MODEL_LAW, MODEL_SENSORS, MODEL_ACTUATORS = 1, 2, 3, 4
 #: Kinds of AllowedRecord (validation.Allowed's "real", "integer", "choice").
 ALLOWED_KINDS = {"real": 0, "integer": 1, "choice": 2}
 
@@ -503,7 +517,7 @@ def c_header():
              "#ifndef UVWAVES_KERNEL_ABI_H", "#define UVWAVES_KERNEL_ABI_H", "",
              "#include <stdint.h>", ""]
     for layout in (MODEL, VEHICLE, SEAWAY, PLANT, INITIALIZED, FLOW, RK_SCRATCH, STEP_SCRATCH,
-                   SENSORS):
+                   SENSORS, ACTUATORS):
         lines += layout.c_defines() + [""]
     for entry in ENTRIES.values():
         lines += [f"/* {entry.description} */",
@@ -532,7 +546,9 @@ def _c_constants():
                "GENERATOR_WORDS": GENERATOR_WORDS, "MAX_SUBSTEPS": MAX_SUBSTEPS,
                "INITIALIZE_WORK_FIXED": initialize_work(0), "MODEL_PLANT": MODEL_PLANT,
                "MODEL_LAW": MODEL_LAW, "MODEL_SENSORS": MODEL_SENSORS,
-               "SENSED": len(SENSED), "MEASURED": len(MEASURED), "INIT_OK": INIT_OK,
+               "MODEL_ACTUATORS": MODEL_ACTUATORS,
+               "SENSED": len(SENSED), "MEASURED": len(MEASURED),
+               "ACTUATED": len(ACTUATED), "ACTUATOR_OUTPUTS": len(ACTUATOR_OUTPUTS), "INIT_OK": INIT_OK,
                **{f"ALLOWED_{kind.upper()}": code for kind, code in ALLOWED_KINDS.items()},
                **{name: value for name, value in globals().items()
                   if name.startswith("STEP_") and isinstance(value, int)}}

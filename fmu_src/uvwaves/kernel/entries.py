@@ -9,7 +9,7 @@ precompiled library the build links (``orchestrator/build.py``).
 """
 
 from .. import jit
-from . import OPTIONS, PlantArrays, abi, sensors
+from . import OPTIONS, PlantArrays, abi, actuators, sensors
 from .body import look
 from .initialization import initialize, n_components
 from .integrator import step
@@ -26,6 +26,8 @@ _MODEL_SIZE, _FLOW_SIZE, _SCRATCH_SIZE = abi.MODEL.size, abi.FLOW.size, abi.STEP
 _PLANT_SIZE, _REPORT_SIZE = abi.PLANT.size, abi.INITIALIZED.size
 _WORK_FIXED = abi.initialize_work(0)
 _SENSORS_SIZE, _SENSOR_REFERENCES = abi.SENSORS.size, len(abi.SENSED) + len(abi.MEASURED)
+_ACTUATORS_SIZE = abi.ACTUATORS.size
+_ACTUATOR_REFERENCES = len(abi.ACTUATED) + len(abi.ACTUATOR_OUTPUTS)
 
 
 def _control_entry(law, gains, n_gains, values, n_values, references, n_inputs):
@@ -98,11 +100,40 @@ def _sensors_step_entry(t, step_size, settings, n_settings, state, generator, va
                                                        values, n_values, references))
 
 
+@jit.jitable
+def _actuator_arrays(settings, n_settings, state, generator, values, n_values, references):
+    return (numba.carray(settings, n_settings), numba.carray(state, _ACTUATORS_SIZE),
+            numba.carray(generator, GENERATOR_WORDS), numba.carray(values, n_values),
+            numba.carray(references, _ACTUATOR_REFERENCES))
+
+
+def _actuators_start_entry(t, settings, n_settings, state, generator, values, n_values,
+                           references):
+    return actuators.start(t, *_actuator_arrays(settings, n_settings, state, generator, values,
+                                                n_values, references))
+
+
+def _actuators_update_entry(settings, n_settings, state, generator, values, n_values,
+                            references):
+    return actuators.update(*_actuator_arrays(settings, n_settings, state, generator, values,
+                                              n_values, references))
+
+
+def _actuators_step_entry(t, step_size, settings, n_settings, state, generator, values,
+                          n_values, references):
+    return actuators.step(t, step_size, *_actuator_arrays(settings, n_settings, state,
+                                                           generator, values, n_values,
+                                                           references))
+
+
 #: abi.ENTRIES name -> the function numba compiles for it
 _ENTRY_FUNCTIONS = {"control": _control_entry, "step": _step_entry, "outputs": _outputs_entry,
                     "initialize": _initialize_entry, "components": _components_entry,
                     "sensors_start": _sensors_start_entry, "sensors_update": _sensors_update_entry,
-                    "sensors_step": _sensors_step_entry}
+                    "sensors_step": _sensors_step_entry,
+                    "actuators_start": _actuators_start_entry,
+                    "actuators_update": _actuators_update_entry,
+                    "actuators_step": _actuators_step_entry}
 _C_OPTIONS = {"nopython": True, "error_model": "numpy"}
 _cfuncs = {}
 
