@@ -16,6 +16,8 @@ import sys
 
 import numpy as np
 
+from uvwaves.actuators import IDEAL_SERVOS
+
 from .figures import SCENARIOS
 from .scenario import load_scenario
 
@@ -81,6 +83,22 @@ CASES["natural_seaway_sensors"] = {
     controller: ("natural_seaway_sensors.toml",
                  {} if controller == "DepthHeadingPD" else _controller_of(file))
     for controller, (file, _) in CASES["natural_seaway"].items()}
+
+
+#: the paper's case through real actuators: fins as angles, servos, a propeller lag
+#: (its PD scenario's actuators and wiring, every law), and through ideal servos
+#: (the allocation alone: how much of the change is the fin model's, not the servos')
+CASES["natural_seaway_actuators"] = {
+    controller: ("natural_seaway_actuators.toml",
+                 {} if controller == "DepthHeadingPD" else _controller_of(file))
+    for controller, (file, _) in CASES["natural_seaway"].items()}
+_IDEAL_SERVOS = {f"actuators.{name}": getattr(IDEAL_SERVOS, name)
+                 for name in ("fin_time_constant", "fin_rate_limit", "fin_angle_limit",
+                              "propeller_time_constant")}
+CASES["natural_seaway_ideal_servos"] = {
+    controller: (file, {"fmus": overrides.get("fmus", {}),
+                        "parameters": {**overrides.get("parameters", {}), **_IDEAL_SERVOS}})
+    for controller, (file, overrides) in CASES["natural_seaway_actuators"].items()}
 
 
 def rms_depth_error(outcome, start=20.0, stop=60.0):
