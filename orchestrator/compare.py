@@ -7,10 +7,14 @@ feedforward swaps the controller FMU of its PD scenario (with the vehicle's
 own cruise speed and lead); the near-surface case runs with the point and
 the strip model of the wave forcing; the natural seaway is run again in a
 0.5 m/s cross current (scenarios/natural_seaway_current.toml) and with each
-controller reading the Sensors FMU (scenarios/natural_seaway_sensors.toml).
+controller reading the Sensors FMU (scenarios/natural_seaway_sensors.toml)
+and through real actuators (fins as angles, servos, a propeller lag:
+scenarios/natural_seaway_actuators.toml, with the PD retuned for them as a
+fourth column) and through ideal servos.
 """
 
 import json
+import math
 import pathlib
 import sys
 
@@ -21,9 +25,20 @@ from uvwaves.actuators import IDEAL_SERVOS
 from .figures import SCENARIOS
 from .scenario import load_scenario
 
-__all__ = ["compare_command", "CASES", "CONTROLLERS", "rms_depth_error", "compare_controllers", "format_table"]
+__all__ = ["compare_command", "CASES", "CONTROLLERS", "COLUMNS", "RETUNED", "DEPTH_BAND",
+           "rms_depth_error", "depth_band_exit", "peak_fin_rate", "compare_controllers",
+           "format_table"]
 
 CONTROLLERS = ("DepthHeadingPD", "DepthHeadingFeedforward", "DepthHeadingLQR")
+#: the table's columns: the controllers, and the PD retuned for real actuators
+#: (scenarios/natural_seaway_actuators_retuned.toml; its cases alone have one)
+RETUNED = "DepthHeadingPDRetuned"
+COLUMNS = CONTROLLERS + (RETUNED,)
+_LABELS = {"DepthHeadingPD": "", "DepthHeadingFeedforward": "_feedforward",
+           "DepthHeadingLQR": "_lqr", RETUNED: "_retuned"}
+#: a run has lost the vehicle once its depth leaves the set-point by more than
+#: this after the settling time of rms_depth_error [m]
+DEPTH_BAND = 2.0
 
 _REMUS_FEEDFORWARD = {
     "fmus": {"controller": "DepthHeadingFeedforward.fmu"},
@@ -92,6 +107,7 @@ CASES["natural_seaway_actuators"] = {
     controller: ("natural_seaway_actuators.toml",
                  {} if controller == "DepthHeadingPD" else _controller_of(file))
     for controller, (file, _) in CASES["natural_seaway"].items()}
+CASES["natural_seaway_actuators"][RETUNED] = ("natural_seaway_actuators_retuned.toml", {})
 _IDEAL_SERVOS = {f"actuators.{name}": getattr(IDEAL_SERVOS, name)
                  for name in ("fin_time_constant", "fin_rate_limit", "fin_angle_limit",
                               "propeller_time_constant")}
@@ -102,38 +118,81 @@ CASES["natural_seaway_ideal_servos"] = {
 
 
 def rms_depth_error(outcome, start=20.0, stop=60.0):
-    """RMS of z - z_d over [start, stop] s of a run [m]."""
+    """RMS of z - z_d over [start, stop] s of a run [m] (over what ran of it,
+    for a run that stopped early; NaN when none of it ran)."""
     columns, _ = outcome.results()
     depth_setpoint = outcome.record["setpoints"]["depth_setpoint"]
     window = (columns["time"] >= start - 1e-9) & (columns["time"] <= stop + 1e-9)
+    if not np.any(window):
+        return math.nan
     return float(np.sqrt(np.mean((columns["plant.z"][window] - depth_setpoint) ** 2)))
 
 
-def compare_controllers(run, out):
-    """{case: {controller: RMS depth error [m]}}, each run by ``run(scenario,
-    out_folder, label)`` (returning a RunOutcome) into ``out/<label>``; raises
-    RuntimeError naming the run that stopped."""
+def depth_band_exit(outcome, band=DEPTH_BAND, start=20.0):
+    """The first time [s] after ``start`` at which the depth is more than
+    ``band`` from its set-point (the vehicle lost), or None."""
+    columns, _ = outcome.results()
+    depth_setpoint = outcome.record["setpoints"]["depth_setpoint"]
+    outside = (columns["time"] >= start - 1e-9) & (
+        np.abs(columns["plant.z"] - depth_setpoint) > band)
+    return float(columns["time"][np.argmax(outside)]) if np.any(outside) else None
+
+
+def peak_fin_rate(outcome):
+    """The stern planes' largest rate [rad/s] in a run through the Actuators
+    FMU (None without one)."""
+    columns, _ = outcome.results()
+    if "actuators.stern_plane_angle" not in columns:
+        return None
+    return float(np.max(np.abs(np.diff(columns["actuators.stern_plane_angle"])
+                               / np.diff(columns["time"]))))
+
+
+def compare_controllers(run, out, cases=None):
+    """{case: {controller: result}}, each run by ``run(scenario, out_folder,
+    label)`` (returning a RunOutcome) into ``out/<label>``, for ``cases``
+    (default: all of CASES). A result holds ``rms`` (RMS depth error [m], over
+    what ran for a run that stopped), ``status`` ("ok", or why the run
+    stopped), ``lost_at`` (the time it left the depth band, or None) and
+    ``peak_fin_rate`` [rad/s] (runs through the Actuators FMU; else None): a
+    lost vehicle is a result, not a failure."""
     table = {}
-    for case, controllers in CASES.items():
+    for case in cases or CASES:
         table[case] = {}
-        for controller, (file, overrides) in controllers.items():
-            label = case + {"DepthHeadingPD": "", "DepthHeadingFeedforward": "_feedforward",
-                            "DepthHeadingLQR": "_lqr"}[controller]
+        for controller, (file, overrides) in CASES[case].items():
+            label = case + _LABELS[controller]
             scenario = load_scenario(SCENARIOS / file)
             if overrides:
                 scenario = scenario.with_overrides(**overrides)
             outcome = run(scenario, out / label, label)
-            if not outcome.ok:
-                raise RuntimeError(f"{label} stopped ({outcome.status}): {outcome.message}")
-            table[case][controller] = rms_depth_error(outcome)
+            table[case][controller] = {
+                "rms": rms_depth_error(outcome),
+                "status": "ok" if outcome.ok else f"{outcome.status}: {outcome.message}",
+                "lost_at": depth_band_exit(outcome), "peak_fin_rate": peak_fin_rate(outcome)}
     return table
 
 
+def _cell(result):
+    if result is None:
+        return ""
+    text = f"{result['rms']:.4f}"
+    if result["peak_fin_rate"] is not None:
+        text += f" ({math.degrees(result['peak_fin_rate']):.0f} deg/s)"
+    if result["status"] != "ok":
+        text += " stopped"
+    elif result["lost_at"] is not None:
+        text += f" lost {result['lost_at']:.0f} s"
+    return text
+
+
 def format_table(table):
-    """:func:`compare_controllers`'s table as text, a row per case."""
-    lines = ["RMS depth error over t in [20, 60] s [m]",
-             f"{'case':<26}" + "".join(f"{name:>26}" for name in CONTROLLERS)]
-    lines += [f"{case:<26}" + "".join(f"{values[name]:>26.4f}" for name in CONTROLLERS)
+    """:func:`compare_controllers`'s table as text, a row per case: the RMS
+    depth error, the peak fin rate through real actuators, and whether the
+    vehicle was lost (left the depth band) or the run stopped."""
+    lines = [f"RMS depth error over t in [20, 60] s [m] (peak stern-plane rate; 'lost': the "
+             f"depth more than {DEPTH_BAND:g} m off after 20 s; 'stopped': the run ended early)",
+             f"{'case':<28}" + "".join(f"{name:>28}" for name in COLUMNS)]
+    lines += [f"{case:<28}" + "".join(f"{_cell(values.get(name)):>28}" for name in COLUMNS)
               for case, values in table.items()]
     return "\n".join(lines)
 
@@ -148,10 +207,10 @@ def compare_command(out="results/compare-controllers", fmu_dir=None, quiet=False
     def run(scenario, case_out, label):
         with StepProgress(label, quiet) as progress:
             return run_scenario(scenario, case_out, fmu_dir, progress)
-    try:
-        table = compare_controllers(run, pathlib.Path(out))
-    except RuntimeError as error:
-        print(f"uvwaves: {error}", file=sys.stderr)
-        return 1
+    table = compare_controllers(run, pathlib.Path(out))
     print(json.dumps(table) if json_output else format_table(table))
-    return 0
+    stopped = [f"{case} {controller}: {result['status']}" for case, values in table.items()
+               for controller, result in values.items() if result["status"] != "ok"]
+    for line in stopped:
+        print(f"uvwaves: {line}", file=sys.stderr)
+    return 1 if stopped else 0

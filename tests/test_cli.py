@@ -1,6 +1,7 @@
 """The uvwaves command line, end to end in a temporary folder."""
 
 import json
+import math
 import os
 import pathlib
 import subprocess
@@ -74,13 +75,22 @@ def test_figures(tmp_path, fmu_dir):
 def test_compare_controllers_json(tmp_path, fmu_dir, capsys):
     assert main(["compare-controllers", "--json", "--out", str(tmp_path), "--fmu-dir", fmu_dir,
                  "--quiet"]) == 0
-    table = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert set(table) == {"regular_wave", "natural_seaway", "remus100_natural_seaway",
-                          "near_surface", "near_surface_strip", "natural_seaway_current",
-                          "natural_seaway_sensors"}
-    for seaway in table.values():
-        assert set(seaway) == {"DepthHeadingPD", "DepthHeadingFeedforward", "DepthHeadingLQR"}
-        assert seaway["DepthHeadingLQR"] < seaway["DepthHeadingPD"]
+    results = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert set(results) == {"regular_wave", "natural_seaway", "remus100_natural_seaway",
+                            "near_surface", "near_surface_strip", "natural_seaway_current",
+                            "natural_seaway_sensors", "natural_seaway_actuators",
+                            "natural_seaway_ideal_servos"}
+    assert all(result["status"] == "ok" for values in results.values()
+               for result in values.values())
+    table = {case: {law: result["rms"] for law, result in values.items()}
+             for case, values in results.items()}
+    for case, seaway in table.items():
+        laws = {"DepthHeadingPD", "DepthHeadingFeedforward", "DepthHeadingLQR"}
+        actuated = case in ("natural_seaway_actuators", "natural_seaway_ideal_servos")
+        assert set(seaway) == laws | ({"DepthHeadingPDRetuned"} if actuated else set())
+        if not actuated:
+            assert seaway["DepthHeadingLQR"] < seaway["DepthHeadingPD"]
+            assert results[case]["DepthHeadingPD"]["peak_fin_rate"] is None
     # the targets: at most half the PD error in the regular wave, lower in the natural sea
     assert table["regular_wave"]["DepthHeadingFeedforward"] <= 0.5 * table["regular_wave"]["DepthHeadingPD"]
     assert table["natural_seaway"]["DepthHeadingFeedforward"] < table["natural_seaway"]["DepthHeadingPD"]
@@ -90,6 +100,12 @@ def test_compare_controllers_json(tmp_path, fmu_dir, capsys):
     # through the sensors every law keeps its rank and loses a little (0.214, 0.020, 0.055 m)
     for law, clean in table["natural_seaway"].items():
         assert clean < table["natural_seaway_sensors"][law] < clean + 0.02, law
+    # through real actuators the paper's gains lose the depth (2.40 m), the retuned PD holds it
+    actuated = table["natural_seaway_actuators"]
+    assert actuated["DepthHeadingPDRetuned"] <= min(0.30, 0.5 * actuated["DepthHeadingPD"])
+    assert results["natural_seaway_actuators"]["DepthHeadingPDRetuned"]["lost_at"] is None
+    assert results["natural_seaway_actuators"]["DepthHeadingPD"]["peak_fin_rate"] == (
+        pytest.approx(math.radians(30.0), rel=1e-6))
 
 
 def test_simulate_writes_results_record_and_plot(tmp_path):

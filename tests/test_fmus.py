@@ -63,7 +63,7 @@ def run_plant(plant, duration, step, start=0.0):
 # model description
 
 @pytest.mark.parametrize("name", ["UnderwaterVehicle", "DepthHeadingPD", "DepthHeadingFeedforward",
-                                  "Sensors"])
+                                  "Sensors", "Actuators"])
 def test_fmus_validate(fmus, name):
     assert validate_fmu(str(fmus[name])) == []
 

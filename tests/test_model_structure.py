@@ -54,7 +54,7 @@ def test_every_output_of_every_fmu_declares_its_dependencies(built_fmus):
             assert all(causality[d] == "input" for d in dependencies), (name, output)
             # at initialization: the same inputs and every parameter
             assert set(initial[output]) == set(dependencies) | parameters, (name, output)
-        if name in ("UnderwaterVehicle", "REMUS100"):
+        if name in ("UnderwaterVehicle", "REMUS100", "Actuators"):   # the state's alone
             assert all(d == [] for d in outputs.values()), name
         elif name == "Sensors":   # each measurement its signal's; the DVL's dropout the depth's
             for output, dependencies in outputs.items():

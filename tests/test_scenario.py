@@ -86,7 +86,8 @@ def descriptions(fmus):
             "controller": read_model_description(fmus["DepthHeadingPD"]),
             "feedforward": read_model_description(fmus["DepthHeadingFeedforward"]),
             "lqr": read_model_description(fmus["DepthHeadingLQR"]),
-            "sensors": read_model_description(fmus["Sensors"])}
+            "sensors": read_model_description(fmus["Sensors"]),
+            "actuators": read_model_description(fmus["Actuators"])}
 
 
 def bind(tmp_path, text, descriptions, names=("plant", "controller")):
@@ -159,12 +160,13 @@ def test_ambiguous_implicit_connection(tmp_path, descriptions):
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
 def test_shipped_scenarios_bind(path, descriptions):
     scenario = load_scenario(path)
-    assert set(scenario.instances) - {"sensors"} == {"plant", "controller"}
+    devices = {"sensors", "actuators"}
+    assert set(scenario.instances) - devices == {"plant", "controller"}
     controller = next((kind for kind in ("feedforward", "lqr") if kind in path.stem), "controller")
     connections, record = scenario.bind({"plant": descriptions["plant"],
                                          "controller": descriptions[controller],
-                                         **({"sensors": descriptions["sensors"]}
-                                            if "sensors" in scenario.instances else {})})
+                                         **{device: descriptions[device]
+                                            for device in devices & set(scenario.instances)}})
     assert scenario.n_steps == 6000 and "plant.z" in record
 
 

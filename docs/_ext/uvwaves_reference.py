@@ -41,11 +41,14 @@ def _allowed(variable):
 
 def fmu_variables(model_identifier):
     """The variables of a project FMU by its model identifier."""
-    from uvwaves_fmi.interfaces import CONTROLLER_VARIABLES, PLANT_VARIABLES, SENSORS_VARIABLES
+    from uvwaves_fmi.interfaces import (ACTUATORS_VARIABLES, CONTROLLER_VARIABLES,
+                                        PLANT_VARIABLES, SENSORS_VARIABLES)
     if model_identifier == "UnderwaterVehicle":
         return PLANT_VARIABLES
     if model_identifier == "Sensors":
         return SENSORS_VARIABLES
+    if model_identifier == "Actuators":
+        return ACTUATORS_VARIABLES
     return CONTROLLER_VARIABLES[model_identifier]
 
 

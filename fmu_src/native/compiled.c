@@ -27,7 +27,7 @@
 
 #define STEP_REFERENCES 22
 /* the longest state of a device (an FMU of the Sensors entries' shape) */
-#define DEVICE_SIZE \
+#define DEVICE_SIZE                                                                                \
     (UVWAVES_SENSORS_SIZE > UVWAVES_ACTUATORS_SIZE ? UVWAVES_SENSORS_SIZE : UVWAVES_ACTUATORS_SIZE)
 
 typedef struct {
@@ -306,7 +306,8 @@ static int initialize_plant(Slave *slave, Model *model, char *message, size_t si
     for (int i = 0; i < UVWAVES_PLANT_SIZE; ++i)
         model->parameters[i] = value_of(slave, model->plant_references[i]);
     /* the step reads the fin inputs the fin_input parameter names (checked: 0 or 1) */
-    const char *const *fins = UVWAVES_FIN_INPUT_NAMES[(int)model->parameters[UVWAVES_PLANT_FIN_INPUT]];
+    const char *const *fins =
+        UVWAVES_FIN_INPUT_NAMES[(int)model->parameters[UVWAVES_PLANT_FIN_INPUT]];
     for (int i = 0; i < 2; ++i)
         if ((model->references[1 + i] = find_variable(slave, fins[i])) < 0) {
             snprintf(message, size, "the plant has no input '%s'", fins[i]);
@@ -712,7 +713,7 @@ static int open_library(Slave *slave, Model *model, char *why, size_t size)
     snprintf(name, sizeof(name), "uvwaves_%s_step", device);
     *(void **)&model->device_step = library_symbol(model->library, name);
     model->device_size = model->header.kind == UVWAVES_MODEL_ACTUATORS ? UVWAVES_ACTUATORS_SIZE
-                                                                         : UVWAVES_SENSORS_SIZE;
+                                                                       : UVWAVES_SENSORS_SIZE;
     if (select == NULL || level == NULL || model->initialize == NULL || model->components == NULL ||
         model->step == NULL || model->control == NULL || model->device_start == NULL ||
         model->device_update == NULL || model->device_step == NULL) {
