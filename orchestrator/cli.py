@@ -114,12 +114,16 @@ COMMANDS = {
         "each with its mode and cause.", (
             option("--vehicle", default=None, help="vehicle file (default: the paper's)"),
             option("--thrust", type=_positive, default=50.0, help="thrust in N (default 50)"),
+            option("--fins", choices=("moments", "angles", "actuators"), default="moments",
+                   help="what the fins take: the paper's moments (default), angles (their lift "
+                        "in the model), or angles behind the Actuators FMU's default servos "
+                        "(their states in the model)"),
             _json("print JSON")), vehicle_file=True),
     "design-lqr": Command(
         "design:design_lqr_command", "an LQR controller for a scenario, written into a scenario",
         "Design an LQR depth and heading controller with python-control for the scenario's "
-        "vehicle (its plant's vehicle file, else the paper's), thrust, fin limit and "
-        "set-points, and write the scenario with DepthHeadingLQR and the gains as its "
+        "vehicle (its plant's vehicle file, else the paper's), thrust, fin limit, set-points "
+        "and actuators (an actuators instance: the servos' states in the model), and write the scenario with DepthHeadingLQR and the gains as its "
         "controller.", (
             option("scenario", help="base scenario, e.g. scenarios/natural_seaway.toml"),
             option("--out", default=None, help="scenario to write (default SCENARIO_lqr.toml)")),

@@ -9,8 +9,9 @@ the strip model of the wave forcing; the natural seaway is run again in a
 0.5 m/s cross current (scenarios/natural_seaway_current.toml) and with each
 controller reading the Sensors FMU (scenarios/natural_seaway_sensors.toml)
 and through real actuators (fins as angles, servos, a propeller lag:
-scenarios/natural_seaway_actuators.toml, with the PD retuned for them as a
-fourth column) and through ideal servos.
+scenarios/natural_seaway_actuators.toml, with the PD retuned for them and
+the LQR designed with the servos' states as two more columns) and through
+ideal servos.
 """
 
 import json
@@ -25,17 +26,19 @@ from uvwaves.actuators import IDEAL_SERVOS
 from .figures import SCENARIOS
 from .scenario import load_scenario
 
-__all__ = ["compare_command", "CASES", "CONTROLLERS", "COLUMNS", "RETUNED", "DEPTH_BAND",
+__all__ = ["compare_command", "CASES", "CONTROLLERS", "COLUMNS", "RETUNED", "ACTUATED_LQR",
+           "DEPTH_BAND",
            "rms_depth_error", "depth_band_exit", "peak_fin_rate", "compare_controllers",
            "format_table"]
 
 CONTROLLERS = ("DepthHeadingPD", "DepthHeadingFeedforward", "DepthHeadingLQR")
-#: the table's columns: the controllers, and the PD retuned for real actuators
-#: (scenarios/natural_seaway_actuators_retuned.toml; its cases alone have one)
-RETUNED = "DepthHeadingPDRetuned"
-COLUMNS = CONTROLLERS + (RETUNED,)
+#: the controllers designed for real actuators (the actuator cases alone have
+#: them): the PD retuned (scenarios/natural_seaway_actuators_retuned.toml) and
+#: the LQR designed with the servos' states (natural_seaway_actuators_lqr.toml)
+RETUNED, ACTUATED_LQR = "DepthHeadingPDRetuned", "DepthHeadingLQRActuated"
+COLUMNS = CONTROLLERS + (RETUNED, ACTUATED_LQR)
 _LABELS = {"DepthHeadingPD": "", "DepthHeadingFeedforward": "_feedforward",
-           "DepthHeadingLQR": "_lqr", RETUNED: "_retuned"}
+           "DepthHeadingLQR": "_lqr", RETUNED: "_retuned", ACTUATED_LQR: "_actuated_lqr"}
 #: a run has lost the vehicle once its depth leaves the set-point by more than
 #: this after the settling time of rms_depth_error [m]
 DEPTH_BAND = 2.0
@@ -108,6 +111,7 @@ CASES["natural_seaway_actuators"] = {
                  {} if controller == "DepthHeadingPD" else _controller_of(file))
     for controller, (file, _) in CASES["natural_seaway"].items()}
 CASES["natural_seaway_actuators"][RETUNED] = ("natural_seaway_actuators_retuned.toml", {})
+CASES["natural_seaway_actuators"][ACTUATED_LQR] = ("natural_seaway_actuators_lqr.toml", {})
 _IDEAL_SERVOS = {f"actuators.{name}": getattr(IDEAL_SERVOS, name)
                  for name in ("fin_time_constant", "fin_rate_limit", "fin_angle_limit",
                               "propeller_time_constant")}
@@ -191,8 +195,8 @@ def format_table(table):
     vehicle was lost (left the depth band) or the run stopped."""
     lines = [f"RMS depth error over t in [20, 60] s [m] (peak stern-plane rate; 'lost': the "
              f"depth more than {DEPTH_BAND:g} m off after 20 s; 'stopped': the run ended early)",
-             f"{'case':<28}" + "".join(f"{name:>28}" for name in COLUMNS)]
-    lines += [f"{case:<28}" + "".join(f"{_cell(values.get(name)):>28}" for name in COLUMNS)
+             f"{'case':<28}" + "".join(f"{name:>25}" for name in COLUMNS)]
+    lines += [f"{case:<28}" + "".join(f"{_cell(values.get(name)):>25}" for name in COLUMNS)
               for case, values in table.items()]
     return "\n".join(lines)
 

@@ -203,19 +203,22 @@ def test_ideal_servos_give_the_paper_result_within_the_fin_model(fmus, tmp_path)
     assert rms_depth_error(ideal) == pytest.approx(rms_depth_error(moments), rel=0.1)
 
 
-def test_the_retuned_controller_holds_the_depth_through_real_actuators(fmus, tmp_path):
+@pytest.mark.parametrize("designed", ["DepthHeadingPDRetuned", "DepthHeadingLQRActuated"])
+def test_controllers_designed_for_the_actuators_hold_the_depth(fmus, tmp_path, designed):
     """Servos of 0.1 s, 30 deg/s, +-25 deg and a 0.5 s propeller lag: the
     paper's PD gains no longer hold the depth (RMS > 1 m; the yaw loop turns
-    the vehicle in circles), the gains retuned for the servos hold it to <=
-    0.30 m, less than half of the paper's, and the fins never turn faster
+    the vehicle in circles); the PD retuned for the servos and the LQR
+    designed with their states hold it to <= 0.30 m over their whole 60 s
+    run, less than half of the paper's PD, and the fins never turn faster
     than the servos' rate."""
     paper = _run_case("natural_seaway_actuators", "DepthHeadingPD", fmus, tmp_path)
-    retuned = _run_case("natural_seaway_actuators", "DepthHeadingPDRetuned", fmus, tmp_path)
-    assert paper.ok and retuned.ok
+    controller = _run_case("natural_seaway_actuators", designed, fmus, tmp_path)
+    assert paper.ok and controller.ok
     assert rms_depth_error(paper) > 1.0
-    assert rms_depth_error(retuned) <= 0.30
-    assert rms_depth_error(retuned) <= 0.5 * rms_depth_error(paper)
-    columns, _ = retuned.results()
+    assert rms_depth_error(controller) <= 0.30
+    assert rms_depth_error(controller) <= 0.5 * rms_depth_error(paper)
+    columns, _ = controller.results()
+    assert columns["time"][-1] == pytest.approx(60.0)
     rates = np.diff(columns["actuators.stern_plane_angle"]) / np.diff(columns["time"])
     assert np.max(np.abs(rates)) <= math.radians(30.0) * (1 + 1e-9)
 

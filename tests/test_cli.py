@@ -87,7 +87,8 @@ def test_compare_controllers_json(tmp_path, fmu_dir, capsys):
     for case, seaway in table.items():
         laws = {"DepthHeadingPD", "DepthHeadingFeedforward", "DepthHeadingLQR"}
         actuated = case in ("natural_seaway_actuators", "natural_seaway_ideal_servos")
-        assert set(seaway) == laws | ({"DepthHeadingPDRetuned"} if actuated else set())
+        designed = {"DepthHeadingPDRetuned", "DepthHeadingLQRActuated"}
+        assert set(seaway) == laws | (designed if actuated else set())
         if not actuated:
             assert seaway["DepthHeadingLQR"] < seaway["DepthHeadingPD"]
             assert results[case]["DepthHeadingPD"]["peak_fin_rate"] is None
@@ -100,10 +101,12 @@ def test_compare_controllers_json(tmp_path, fmu_dir, capsys):
     # through the sensors every law keeps its rank and loses a little (0.214, 0.020, 0.055 m)
     for law, clean in table["natural_seaway"].items():
         assert clean < table["natural_seaway_sensors"][law] < clean + 0.02, law
-    # through real actuators the paper's gains lose the depth (2.40 m), the retuned PD holds it
+    # through real actuators the paper's gains lose the depth (2.40 m); the controllers
+    # designed for the actuators hold it (0.203 m, 0.287 m)
     actuated = table["natural_seaway_actuators"]
-    assert actuated["DepthHeadingPDRetuned"] <= min(0.30, 0.5 * actuated["DepthHeadingPD"])
-    assert results["natural_seaway_actuators"]["DepthHeadingPDRetuned"]["lost_at"] is None
+    for law in ("DepthHeadingPDRetuned", "DepthHeadingLQRActuated"):
+        assert actuated[law] <= min(0.30, 0.5 * actuated["DepthHeadingPD"]), law
+        assert results["natural_seaway_actuators"][law]["lost_at"] is None, law
     assert results["natural_seaway_actuators"]["DepthHeadingPD"]["peak_fin_rate"] == (
         pytest.approx(math.radians(30.0), rel=1e-6))
 

@@ -1,5 +1,6 @@
 """Trim, linearization and LQR design against the nonlinear plant."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -145,3 +146,38 @@ def test_the_linear_model_as_a_python_control_state_space():
         PAPER.eigenvalues()), atol=1e-9)
     assert system.input_labels[3:] == ["flow_north", "flow_down", "flow_north_rate",
                                        "flow_down_rate"]
+
+
+def test_the_fins_as_angles_damp_the_munk_divergences():
+    """With the fins' lift in the model (fin_input "angles") the open-loop
+    pitch-heave divergence of +2.31 1/s becomes an oscillation growing at
+    0.13 1/s and the yaw-sway divergence falls from +2.57 to +0.73 1/s: the
+    fins' lift and damping against the Munk moments."""
+    moments = linearize().eigenvalues()
+    angles = linearize(fin_input="angles").eigenvalues()
+    assert moments.real.max() == pytest.approx(2.574, abs=1e-3)
+    assert angles.real.max() == pytest.approx(0.733, abs=1e-3)
+    growing = angles[(angles.real > 0.01) & (np.abs(angles.imag) > 0.1)]
+    assert len(growing) == 2 and growing.real[0] == pytest.approx(0.125, abs=1e-3)
+
+
+def test_the_servos_add_their_lag_and_pass_the_moments_through_the_allocation():
+    """The actuated model: the servos' eigenvalues -1/T exactly (the servo
+    block is triangular), the plant's unchanged, and at steady state a moment
+    command gives the plant the allocated angle (B_moment = B_angle / (x_f k u0^2))."""
+    from uvwaves.actuators import ActuatorSettings
+    from uvwaves.linearize import SERVO_STATE_NAMES, with_actuators
+    settings = ActuatorSettings()
+    angles = linearize(fin_input="angles")
+    actuated = with_actuators(angles, settings)
+    assert actuated.state_names[-2:] == SERVO_STATE_NAMES
+    values = actuated.eigenvalues()
+    assert np.sum(np.isclose(values, -1.0 / settings.fin_time_constant, atol=1e-12)) == 2
+    np.testing.assert_allclose(np.sort_complex(values[~np.isclose(values, -10.0)]),
+                               np.sort_complex(angles.eigenvalues()), atol=1e-9)
+    k = 0.5 * settings.rho * settings.fin_area * settings.fin_lift_slope
+    per_moment = 1.0 / (settings.fin_position * k * angles.trim.state[6] ** 2)
+    steady = -np.linalg.solve(actuated.A[12:, 12:], actuated.B[12:, 1:3])   # servo gain at DC
+    np.testing.assert_allclose(steady, np.eye(2) * per_moment, rtol=1e-12)
+    instant = with_actuators(angles, dataclasses.replace(settings, fin_time_constant=0.0))
+    np.testing.assert_allclose(instant.B[:, 1:3], angles.B[:, 1:3] * per_moment, rtol=1e-12)
