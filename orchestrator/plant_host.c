@@ -5,6 +5,7 @@
  *
  *   plant_host PLANT_DIR PLANT_ID PLANT_GUID STEPS VR_THRUST VR_Z [options]
  *     --set VR VALUE   set the Real parameter VR before initialization (repeatable)
+ *     --set-integer VR VALUE  the same for an Integer parameter of the plant
  *     --controller-set VR VALUE  the same for the controller
  *     --state          also: after STEPS/2 steps save, serialize and deserialize
  *                      the FMU state, run on, restore it, run again
@@ -53,6 +54,7 @@ typedef struct {
     fmi2ExitInitializationModeTYPE *exit_initialization;
     fmi2TerminateTYPE *terminate;
     fmi2SetRealTYPE *set_real;
+    fmi2SetIntegerTYPE *set_integer;
     fmi2GetRealTYPE *get_real;
     fmi2DoStepTYPE *do_step;
     fmi2GetFMUstateTYPE *get_state;
@@ -117,6 +119,7 @@ static int open_fmu(Fmu *fmu, const char *directory, const char *identifier)
     LOAD(exit_initialization, "fmi2ExitInitializationMode");
     LOAD(terminate, "fmi2Terminate");
     LOAD(set_real, "fmi2SetReal");
+    LOAD(set_integer, "fmi2SetInteger");
     LOAD(get_real, "fmi2GetReal");
     LOAD(do_step, "fmi2DoStep");
     LOAD(get_state, "fmi2GetFMUstate");
@@ -164,9 +167,10 @@ typedef struct {
 
 typedef struct {
     const char *directory, *identifier, *guid;
-    int steps, n_set, state, print_output;
-    unsigned thrust, z, output, set[32];
+    int steps, n_set, n_set_integer, state, print_output;
+    unsigned thrust, z, output, set[32], set_integer[32];
     double set_value[32];
+    int set_integer_value[32];
     Controller controller;
     int with_controller;
 } Run;
@@ -195,7 +199,9 @@ static int loop_step(Run *run, Fmu *plant, Fmu *controller, double t)
     return failed(plant->do_step(plant->instance, t, 0.01, fmi2True), "doStep") ? -1 : 0;
 }
 
-static int initialize(Fmu *fmu, int n_set, const unsigned *set, const double *values)
+/* Set up and initialize with ``n_set`` Real and ``n_integers`` Integer values set. */
+static int initialize(Fmu *fmu, int n_set, const unsigned *set, const double *values,
+                      int n_integers, const unsigned *integers, const int *integer_values)
 {
     if (failed(fmu->setup_experiment(fmu->instance, fmi2False, 0.0, 0.0, fmi2False, 0.0),
                "setup") ||
@@ -203,6 +209,9 @@ static int initialize(Fmu *fmu, int n_set, const unsigned *set, const double *va
         return -1;
     for (int i = 0; i < n_set; ++i)
         if (failed(fmu->set_real(fmu->instance, &set[i], 1, &values[i]), "set")) return -1;
+    for (int i = 0; i < n_integers; ++i)
+        if (failed(fmu->set_integer(fmu->instance, &integers[i], 1, &integer_values[i]), "set"))
+            return -1;
     return failed(fmu->exit_initialization(fmu->instance), "exit") ? -1 : 0;
 }
 
@@ -272,14 +281,15 @@ static int run_round(Run *run, const char *name)
         return 1;
     }
     double thrust = 50.0;
-    int result = initialize(&plant, run->n_set, run->set, run->set_value) ||
+    int result = initialize(&plant, run->n_set, run->set, run->set_value, run->n_set_integer,
+                            run->set_integer, run->set_integer_value) ||
                  failed(plant.set_real(plant.instance, &run->thrust, 1, &thrust), "set");
     if (!result && run->with_controller) {
         controller.instance =
             instantiate(&controller, run->controller.directory, run->controller.guid, "control");
         result = controller.instance == NULL ||
                  initialize(&controller, run->controller.n_set, run->controller.set,
-                            run->controller.set_value);
+                            run->controller.set_value, 0, NULL, NULL);
     }
     int half = run->state ? run->steps / 2 : run->steps;
     for (int k = 0; !result && k < half; ++k) {
@@ -323,6 +333,11 @@ int main(int argc, char **argv)
         if (strcmp(argv[i], "--set") == 0 && i + 2 < argc && run.n_set < 32) {
             run.set[run.n_set] = (unsigned)atoi(argv[i + 1]);
             run.set_value[run.n_set++] = strtod(argv[i + 2], NULL);
+            i += 2;
+        } else if (strcmp(argv[i], "--set-integer") == 0 && i + 2 < argc &&
+                   run.n_set_integer < 32) {
+            run.set_integer[run.n_set_integer] = (unsigned)atoi(argv[i + 1]);
+            run.set_integer_value[run.n_set_integer++] = atoi(argv[i + 2]);
             i += 2;
         } else if (strcmp(argv[i], "--controller-set") == 0 && i + 2 < argc &&
                    run.controller.n_set < 32) {

@@ -86,12 +86,15 @@ def fmpy_plant_z(path, parameters=None):
 
 
 def fmpy_loop(plant_path, controller_path, inputs=LOOP_INPUTS, outputs=LOOP_OUTPUTS,
-              read="thrust"):
+              read="thrust", plant_values=None, controller_values=None, feeds=None):
     """The host's loop in fmpy: the plant's outputs to the controller, its
     commands to the plant, both step; the plant's z and the controller's
-    output ``read`` at the end."""
+    output ``read`` at the end. ``plant_values`` and ``controller_values``
+    ({name: value}, Integer or Real) are set in initialization mode;
+    ``feeds`` are more (controller output, plant input) pairs."""
     fmus = {}
-    for name, path in (("plant", plant_path), ("controller", controller_path)):
+    for name, path, values in (("plant", plant_path, plant_values),
+                               ("controller", controller_path, controller_values)):
         description = read_model_description(str(path))
         fmu = FMU2Slave(guid=description.guid, unzipDirectory=extract(str(path)),
                         modelIdentifier=description.coSimulation.modelIdentifier,
@@ -99,15 +102,21 @@ def fmpy_loop(plant_path, controller_path, inputs=LOOP_INPUTS, outputs=LOOP_OUTP
         fmu.instantiate()
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
+        variables = {v.name: v for v in description.modelVariables}
+        for key, value in (values or {}).items():
+            setter = fmu.setInteger if variables[key].type == "Integer" else fmu.setReal
+            setter([variables[key].valueReference], [value])
         fmu.exitInitializationMode()
         vrs = {v.name: v.valueReference for v in description.modelVariables}
         fmus[name] = (fmu, vrs)
     (plant, p), (controller, c) = fmus["plant"], fmus["controller"]
     plant.setReal([p["thrust"]], [50.0])
+    pairs = [(n, n) if isinstance(n, str) else n for n in outputs + (feeds or ())]
     for k in range(STEPS):
         controller.setReal([c[n] for n in inputs], plant.getReal([p[n] for n in inputs]))
-        if outputs:
-            plant.setReal([p[n] for n in outputs], controller.getReal([c[n] for n in outputs]))
+        if pairs:
+            plant.setReal([p[target] for _, target in pairs],
+                          controller.getReal([c[source] for source, _ in pairs]))
         controller.doStep(k * 0.01, 0.01)
         plant.doStep(k * 0.01, 0.01)
     z, output = plant.getReal([p["z"]])[0], controller.getReal([c[read]])[0]
@@ -225,6 +234,58 @@ def test_the_sensors_run_with_no_python(native_host, unzipped, fmus):
                              unzipped)
     assert run.stderr == "", run.stderr
     check_sensors_run(run, fmus)
+
+
+#: The Actuators FMU in the loop: it reads the plant's speed, moves the fins
+#: of a plant taking angles and drives its thrust (a constant angle command
+#: and the thrust command set on it).
+ACTUATOR_INPUTS = ("u",)
+ACTUATOR_OUTPUTS = (("stern_plane_angle", "stern_plane_angle"), ("rudder_angle", "rudder_angle"),
+                    ("propeller_thrust", "thrust"))
+ACTUATOR_COMMANDS = {"thrust": 50.0, "stern_plane_command": -0.05, "rudder_command": 0.02}
+
+
+def actuators_arguments(plant, actuators):
+    """The host's blocks for the Actuators FMU in the loop with a plant of fin
+    angles (fin_input = 1), its stern-plane angle printed."""
+    description = read_model_description(actuators)
+    arguments = ["--controller", str(actuators), description.coSimulation.modelIdentifier,
+                 description.guid, str(len(ACTUATOR_INPUTS))]
+    for name in ACTUATOR_INPUTS:
+        arguments += [*references(plant, name), *references(actuators, name)]
+    arguments.append(str(len(ACTUATOR_OUTPUTS)))
+    for source, target in ACTUATOR_OUTPUTS:
+        arguments += [*references(actuators, source), *references(plant, target)]
+    for name, value in ACTUATOR_COMMANDS.items():
+        arguments += ["--controller-set", *references(actuators, name), repr(value)]
+    return arguments + ["--set-integer", *references(plant, "fin_input"), "1",
+                        "--controller-output", *references(actuators, "stern_plane_angle")]
+
+
+def check_actuators_run(run, fmus):
+    """The plant of fin angles and the Actuators FMU in the host, both FMU
+    states saved half way and restored: fmpy's depth and fin angle bit for
+    bit, in both rounds and after the restore."""
+    assert run.returncode == 0, (run.stdout, run.stderr[-2000:])
+    result = parse(run.stdout)
+    z, angle = fmpy_loop(fmus["UnderwaterVehicle"], fmus["Actuators"], ACTUATOR_INPUTS,
+                         (), "stern_plane_angle", {"fin_input": 1}, ACTUATOR_COMMANDS,
+                         ACTUATOR_OUTPUTS)
+    (first, restored), _ = result["state_output"]
+    assert result["output"] == [angle, angle] and first == restored == angle, result["lines"]
+    assert result["z"] == [z, z], result["lines"]
+    assert angle == pytest.approx(-0.05, abs=1e-9)   # the servo reached its command
+    assert abs(z - fmpy_plant_z(fmus["UnderwaterVehicle"])) > 1e-3   # the fins acted
+    assert result["log"] == [], result["lines"]
+
+
+def test_the_actuators_run_with_no_python(native_host, unzipped, fmus):
+    plant = unzipped["UnderwaterVehicle"]
+    run = run_without_python([str(native_host), *plant_arguments(plant),
+                              *actuators_arguments(plant, unzipped["Actuators"]), "--state"],
+                             unzipped)
+    assert run.stderr == "", run.stderr
+    check_actuators_run(run, fmus)
 
 
 def test_a_bad_parameter_gives_its_message_with_no_python(native_host, unzipped):
@@ -357,6 +418,15 @@ def test_the_sensors_run_on_windows(windows, unzipped, fmus):
                  *sensors_arguments(unzipped["UnderwaterVehicle"], unzipped["Sensors"]), "--state"]
     arguments[arguments.index(str(unzipped["Sensors"]))] = sensors
     check_sensors_run(run(arguments), fmus)
+
+
+def test_the_actuators_run_on_windows(windows, unzipped, fmus):
+    run, plant = windows
+    arguments = [plant, *plant_arguments(unzipped["UnderwaterVehicle"])[1:],
+                 *actuators_arguments(unzipped["UnderwaterVehicle"], unzipped["Actuators"]),
+                 "--state"]
+    arguments[arguments.index(str(unzipped["Actuators"]))] = "Z:" + str(unzipped["Actuators"])
+    check_actuators_run(run(arguments), fmus)
 
 
 def test_the_fmu_state_continues_bit_for_bit_on_windows(windows, unzipped):
