@@ -264,6 +264,28 @@ def test_fmusim_runs_the_sensors_as_fast_sensors_do(fmus, tmp_path):
         np.testing.assert_allclose(theirs, expected[:, column], rtol=0, atol=1e-12, err_msg=name)
 
 
+def test_fmusim_runs_the_actuators_as_fast_actuators_do(fmus, tmp_path):
+    """The Actuators FMU in the Reference FMUs' host, a step command and a
+    moment held: the servo's ramp and lag and the propeller's lag of
+    FastActuators at the same points (1e-12)."""
+    from uvwaves.actuators import ACTUATED, ACTUATOR_OUTPUTS, ActuatorSettings
+    from uvwaves.fastpath import FastActuators
+    commands = {"stern_plane_command": 0.2, "fin_yaw_moment": 10.0, "thrust": 50.0, "u": 2.0}
+    arguments = [item for name, value in commands.items()
+                 for item in ("--start-value", name, repr(value))]
+    status, rows, calls = fmusim(fmus["Actuators"], tmp_path, "--stop-time", "3",
+                                 "--output-interval", "0.01", *arguments)
+    assert status == 0, calls[-2000:]
+    assert "-> Error" not in calls and "-> Fatal" not in calls
+    header = rows[0]
+    expected = FastActuators(ActuatorSettings()).run(
+        np.tile([commands.get(name, 0.0) for name in ACTUATED], (len(rows) - 1, 1)), 0.01)
+    for column, name in enumerate(ACTUATOR_OUTPUTS):
+        theirs = np.array([float(row[header.index(name)]) for row in rows[1:]])
+        np.testing.assert_allclose(theirs, expected[:, column], rtol=0, atol=1e-12, err_msg=name)
+    assert expected[-1, 0] == pytest.approx(0.2, abs=1e-9)   # the ramp and the lag reached it
+
+
 def test_fmusim_stops_cleanly_at_a_refused_step(fmus, tmp_path):
     (tmp_path / "inputs.csv").write_text('"time","thrust"\n0,50\n1.995,50\n2,nan\n5,nan\n')
     status, rows, calls = fmusim(fmus["UnderwaterVehicle"], tmp_path, "--stop-time", "5",
@@ -278,11 +300,17 @@ def test_fmusim_stops_cleanly_at_a_refused_step(fmus, tmp_path):
 # --------------------------------------------------------------------------
 # OMSimulator, OpenModelica's SSP engine
 
-@pytest.mark.parametrize("name", ["natural_seaway", "natural_seaway_sensors"])
+@pytest.mark.parametrize("name", ["natural_seaway", "natural_seaway_sensors",
+                                  "natural_seaway_actuators_retuned"])
 def test_omsimulator_runs_the_exported_ssp_unmodified(fmus, tmp_path, name):
     """OpenModelica's master gives our master's depth; through the sensors
     too (three FMUs, the sensors' and the controller's direct feedthrough
-    resolved at each communication point as ours does)."""
+    resolved at each communication point as ours does); through the actuators
+    (the plant's fin angles, its thrust by an explicit connection) to 5e-5 m:
+    the actuators have no direct feedthrough, and which communication point's
+    angles and speed each FMU reads is the master's choice (our orderings of
+    Gauss-Seidel and Jacobi spread over 1.5e-4 m at 60 s, first order in the
+    step; OMSimulator's lies 1.6e-5 m from ours)."""
     executable = host("omsimulator/bin/OMSimulator")
     fmu_dir = fmus["UnderwaterVehicle"].parent
     scenario = load_scenario(ROOT / "scenarios" / f"{name}.toml")
@@ -301,7 +329,8 @@ def test_omsimulator_runs_the_exported_ssp_unmodified(fmus, tmp_path, name):
     depth = float(last[header.index(f"{name}.system.plant.z")])
     ours = run_scenario(scenario, tmp_path / "ours", fmu_dir, plot=False)
     assert ours.ok
-    assert depth == pytest.approx(float(ours.results()[0]["plant.z"][-1]), abs=1e-6)
+    tolerance = 5e-5 if "actuators" in scenario.instances else 1e-6
+    assert depth == pytest.approx(float(ours.results()[0]["plant.z"][-1]), abs=tolerance)
 
 
 _OMSIMULATOR_PYTHON = """
