@@ -43,6 +43,18 @@ def verification_figures():
     rows.append(("sensors: gyro Allan deviation slopes (tau <= 0.1 s, >= 50 s)",
                  f"{sensors['allan_slope_short']:.3f}, {sensors['allan_slope_long']:.3f}",
                  "-0.5 +- 0.05, +0.5 +- 0.15"))
+    servo = verification.servo_response()
+    rows.append(("fin servo, 20 deg step through its 0.1 s lag: error from the exponential "
+                 "[rad]", servo["lag_error"], "< 1e-12"))
+    rows.append(("fin servo, rate-limited: the ramp's slope [deg/s]",
+                 f"{np.degrees(servo['ramp_slope']):.9f}", "30"))
+    rows.append(("fin servo, rate-limited: error from the ramp, then the lag [rad]",
+                 servo["ramp_error"], "< 1e-12"))
+    lift = verification.fin_lift_errors()
+    rows.append(("fin lift in steady flow: relative error from 1/2 rho S C_La delta u^2",
+                 lift["lift_error"], "< 1e-12"))
+    rows.append(("fin angle of attack in a regular wave: error from eq. (5) by hand [rad]",
+                 lift["wave_angle_error"], "< 1e-12"))
     controller = uvwaves.DepthHeadingPD()
     for case in PAPER_CASES:
         result = uvwaves.simulate(seaway=paper_seaway(case, 0), controller=controller,

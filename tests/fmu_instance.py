@@ -1,5 +1,7 @@
 """The FMU tests drive FMUs through the orchestrator's low-level layer."""
 
+import numpy as np
+
 from orchestrator.master import FMUInstance
 
 
@@ -20,3 +22,42 @@ class Instance(FMUInstance):
 
     def get(self, names):
         return self.get_values(names)
+
+
+def run_inputs(instance, inputs_at, outputs, first, n, step, save_at=None):
+    """Points ``first`` to ``n`` of an instance fed ``inputs_at(k)`` ({name:
+    value}) at each point k, stepping ``step`` after each: its ``outputs`` there
+    (rows), and its serialized FMU state at the point ``save_at`` (None: not
+    saved)."""
+    rows, saved = [], None
+    for k in range(first, n):
+        instance.set(inputs_at(k))
+        rows.append(instance.get(list(outputs)))
+        if k == save_at:
+            saved = instance.save_state()
+        assert instance.step(k * step, step) == "ok"
+    return np.array(rows), saved
+
+
+def check_refusals(path, bad_parameter, parameter_message, nan_input, step=0.01):
+    """An FMU refuses ``bad_parameter`` ({name: value}) at initialization with
+    ``parameter_message`` alone, and, made anew, a step of size 0 and a step
+    with ``nan_input`` NaN, each with its message, stepping on after the first."""
+    instance = Instance(path, "bad", parameters=bad_parameter)
+    try:
+        assert instance.initialization == "error"
+        problems = [m for s, m in instance.messages if s in ("error", "fatal", "discard")]
+        assert problems == [f"initialization failed: {parameter_message}"]
+    finally:
+        instance.close()
+    instance = Instance(path, "nan")
+    try:
+        assert instance.step(0.0, 0.0) == "discard"   # another step size may do
+        assert instance.messages[-1][1] == "doStep at t = 0.0 s refused: step size 0.0 must be > 0"
+        assert instance.step(0.0, step) == "ok"
+        instance.set({nan_input: float("nan")})
+        assert instance.step(step, step) == "discard"
+        assert instance.messages[-1][1] == (f"doStep at t = {step!r} s refused: input "
+                                            f"'{nan_input}' = nan is not finite")
+    finally:
+        instance.close()

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from fmu_instance import Instance
+from fmu_instance import Instance, check_refusals, run_inputs
 from orchestrator.compare import CASES, rms_depth_error
 from orchestrator.figures import SCENARIOS
 from orchestrator.run import run_scenario
@@ -115,14 +115,7 @@ def _inputs_at(k):
 
 
 def _continue(actuators, first, n, save_at=None):
-    rows, saved = [], None
-    for k in range(first, n):
-        actuators.set(_inputs_at(k))
-        rows.append(actuators.get(list(ACTUATOR_OUTPUTS)))
-        if k == save_at:
-            saved = actuators.save_state()
-        assert actuators.step(k * STEP, STEP) == "ok"
-    return np.array(rows), saved
+    return run_inputs(actuators, _inputs_at, ACTUATOR_OUTPUTS, first, n, STEP, save_at)
 
 
 @pytest.mark.parametrize("python_slave", [False, True], ids=["compiled", "python"])
@@ -163,23 +156,8 @@ def test_fmi3_gives_the_fmi2_numbers(fmus, fmus3, monkeypatch):
 @pytest.mark.parametrize("python_slave", [False, True], ids=["compiled", "python"])
 def test_the_fmu_refuses_a_bad_parameter_and_a_nan_input(fmus, monkeypatch, python_slave):
     monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1" if python_slave else "0")
-    actuators = Instance(fmus["Actuators"], "bad", parameters={"fin_rate_limit": -1.0})
-    try:
-        assert actuators.initialization == "error"
-        problems = [m for s, m in actuators.messages if s in ("error", "fatal", "discard")]
-        assert problems == ["initialization failed: parameter 'fin_rate_limit' = -1.0 is not "
-                            "allowed: must be > 0"]
-    finally:
-        actuators.close()
-    actuators = Instance(fmus["Actuators"], "nan")
-    try:
-        assert actuators.step(0.0, STEP) == "ok"
-        actuators.set({"fin_pitch_moment": math.nan})
-        assert actuators.step(STEP, STEP) == "discard"
-        assert actuators.messages[-1][1] == ("doStep at t = 0.01 s refused: input "
-                                             "'fin_pitch_moment' = nan is not finite")
-    finally:
-        actuators.close()
+    check_refusals(fmus["Actuators"], {"fin_rate_limit": -1.0},
+                   "parameter 'fin_rate_limit' = -1.0 is not allowed: must be > 0", "fin_pitch_moment", STEP)
 
 
 # --------------------------------------------------------------------------

@@ -43,19 +43,23 @@ LOOP_INPUTS = ("z", "phi", "theta", "psi", "q", "r")
 LOOP_OUTPUTS = ("thrust", "fin_pitch_moment", "fin_yaw_moment")
 
 
+def _pairs(names):
+    """(source, target) pairs of names: a name alone is both."""
+    return [(name, name) if isinstance(name, str) else name for name in names]
 
 
 def controller_arguments(plant, controller, inputs=LOOP_INPUTS, outputs=LOOP_OUTPUTS):
     """The host's --controller block: ``controller`` reads the plant's
-    ``inputs`` (names alike on both) and feeds it ``outputs``."""
+    ``inputs`` (names alike on both) and feeds it ``outputs`` (names alike,
+    or (controller output, plant input) pairs)."""
     description = read_model_description(controller)
     arguments = ["--controller", str(controller), description.coSimulation.modelIdentifier,
                  description.guid, str(len(inputs))]
     for name in inputs:
         arguments += [*references(plant, name), *references(controller, name)]
     arguments.append(str(len(outputs)))
-    for name in outputs:
-        arguments += [*references(controller, name), *references(plant, name)]
+    for source, target in _pairs(outputs):
+        arguments += [*references(controller, source), *references(plant, target)]
     return arguments
 
 
@@ -86,12 +90,13 @@ def fmpy_plant_z(path, parameters=None):
 
 
 def fmpy_loop(plant_path, controller_path, inputs=LOOP_INPUTS, outputs=LOOP_OUTPUTS,
-              read="thrust", plant_values=None, controller_values=None, feeds=None):
+              read="thrust", plant_values=None, controller_values=None):
     """The host's loop in fmpy: the plant's outputs to the controller, its
     commands to the plant, both step; the plant's z and the controller's
     output ``read`` at the end. ``plant_values`` and ``controller_values``
     ({name: value}, Integer or Real) are set in initialization mode;
-    ``feeds`` are more (controller output, plant input) pairs."""
+    ``outputs`` are names alike on both or (controller output, plant input)
+    pairs."""
     fmus = {}
     for name, path, values in (("plant", plant_path, plant_values),
                                ("controller", controller_path, controller_values)):
@@ -111,7 +116,7 @@ def fmpy_loop(plant_path, controller_path, inputs=LOOP_INPUTS, outputs=LOOP_OUTP
         fmus[name] = (fmu, vrs)
     (plant, p), (controller, c) = fmus["plant"], fmus["controller"]
     plant.setReal([p["thrust"]], [50.0])
-    pairs = [(n, n) if isinstance(n, str) else n for n in outputs + (feeds or ())]
+    pairs = _pairs(outputs)
     for k in range(STEPS):
         controller.setReal([c[n] for n in inputs], plant.getReal([p[n] for n in inputs]))
         if pairs:
@@ -227,35 +232,18 @@ def check_sensors_run(run, fmus):
     assert result["log"] == [], result["lines"]
 
 
-def test_the_sensors_run_with_no_python(native_host, unzipped, fmus):
-    plant = unzipped["UnderwaterVehicle"]
-    run = run_without_python([str(native_host), *plant_arguments(plant),
-                              *sensors_arguments(plant, unzipped["Sensors"]), "--state"],
-                             unzipped)
-    assert run.stderr == "", run.stderr
-    check_sensors_run(run, fmus)
-
-
 #: The Actuators FMU in the loop: it reads the plant's speed, moves the fins
 #: of a plant taking angles and drives its thrust (a constant angle command
 #: and the thrust command set on it).
 ACTUATOR_INPUTS = ("u",)
-ACTUATOR_OUTPUTS = (("stern_plane_angle", "stern_plane_angle"), ("rudder_angle", "rudder_angle"),
-                    ("propeller_thrust", "thrust"))
+ACTUATOR_OUTPUTS = ("stern_plane_angle", "rudder_angle", ("propeller_thrust", "thrust"))
 ACTUATOR_COMMANDS = {"thrust": 50.0, "stern_plane_command": -0.05, "rudder_command": 0.02}
 
 
 def actuators_arguments(plant, actuators):
     """The host's blocks for the Actuators FMU in the loop with a plant of fin
     angles (fin_input = 1), its stern-plane angle printed."""
-    description = read_model_description(actuators)
-    arguments = ["--controller", str(actuators), description.coSimulation.modelIdentifier,
-                 description.guid, str(len(ACTUATOR_INPUTS))]
-    for name in ACTUATOR_INPUTS:
-        arguments += [*references(plant, name), *references(actuators, name)]
-    arguments.append(str(len(ACTUATOR_OUTPUTS)))
-    for source, target in ACTUATOR_OUTPUTS:
-        arguments += [*references(actuators, source), *references(plant, target)]
+    arguments = controller_arguments(plant, actuators, ACTUATOR_INPUTS, ACTUATOR_OUTPUTS)
     for name, value in ACTUATOR_COMMANDS.items():
         arguments += ["--controller-set", *references(actuators, name), repr(value)]
     return arguments + ["--set-integer", *references(plant, "fin_input"), "1",
@@ -269,8 +257,8 @@ def check_actuators_run(run, fmus):
     assert run.returncode == 0, (run.stdout, run.stderr[-2000:])
     result = parse(run.stdout)
     z, angle = fmpy_loop(fmus["UnderwaterVehicle"], fmus["Actuators"], ACTUATOR_INPUTS,
-                         (), "stern_plane_angle", {"fin_input": 1}, ACTUATOR_COMMANDS,
-                         ACTUATOR_OUTPUTS)
+                         ACTUATOR_OUTPUTS, "stern_plane_angle", {"fin_input": 1},
+                         ACTUATOR_COMMANDS)
     (first, restored), _ = result["state_output"]
     assert result["output"] == [angle, angle] and first == restored == angle, result["lines"]
     assert result["z"] == [z, z], result["lines"]
@@ -279,13 +267,19 @@ def check_actuators_run(run, fmus):
     assert result["log"] == [], result["lines"]
 
 
-def test_the_actuators_run_with_no_python(native_host, unzipped, fmus):
+#: A device in the loop with the plant: its FMU -> (its host arguments, the check of its run).
+DEVICES = {"Sensors": (sensors_arguments, check_sensors_run),
+           "Actuators": (actuators_arguments, check_actuators_run)}
+
+
+@pytest.mark.parametrize("device", list(DEVICES))
+def test_a_device_runs_with_no_python(native_host, unzipped, fmus, device):
     plant = unzipped["UnderwaterVehicle"]
+    arguments, check = DEVICES[device]
     run = run_without_python([str(native_host), *plant_arguments(plant),
-                              *actuators_arguments(plant, unzipped["Actuators"]), "--state"],
-                             unzipped)
+                              *arguments(plant, unzipped[device]), "--state"], unzipped)
     assert run.stderr == "", run.stderr
-    check_actuators_run(run, fmus)
+    check(run, fmus)
 
 
 def test_a_bad_parameter_gives_its_message_with_no_python(native_host, unzipped):
@@ -411,22 +405,14 @@ def test_a_bad_parameter_gives_its_message_on_windows(windows, unzipped):
                              "allowed: must be < omega_max = 2.0"], parsed["lines"]
 
 
-def test_the_sensors_run_on_windows(windows, unzipped, fmus):
+@pytest.mark.parametrize("device", list(DEVICES))
+def test_a_device_runs_on_windows(windows, unzipped, fmus, device):
     run, plant = windows
-    sensors = "Z:" + str(unzipped["Sensors"])
-    arguments = [plant, *plant_arguments(unzipped["UnderwaterVehicle"])[1:],
-                 *sensors_arguments(unzipped["UnderwaterVehicle"], unzipped["Sensors"]), "--state"]
-    arguments[arguments.index(str(unzipped["Sensors"]))] = sensors
-    check_sensors_run(run(arguments), fmus)
-
-
-def test_the_actuators_run_on_windows(windows, unzipped, fmus):
-    run, plant = windows
-    arguments = [plant, *plant_arguments(unzipped["UnderwaterVehicle"])[1:],
-                 *actuators_arguments(unzipped["UnderwaterVehicle"], unzipped["Actuators"]),
-                 "--state"]
-    arguments[arguments.index(str(unzipped["Actuators"]))] = "Z:" + str(unzipped["Actuators"])
-    check_actuators_run(run(arguments), fmus)
+    arguments, check = DEVICES[device]
+    host_arguments = [plant, *plant_arguments(unzipped["UnderwaterVehicle"])[1:],
+                      *arguments(unzipped["UnderwaterVehicle"], unzipped[device]), "--state"]
+    host_arguments[host_arguments.index(str(unzipped[device]))] = "Z:" + str(unzipped[device])
+    check(run(host_arguments), fmus)
 
 
 def test_the_fmu_state_continues_bit_for_bit_on_windows(windows, unzipped):

@@ -3,21 +3,26 @@ lift against the formula, their angle of attack in a wave against a hand
 computation, the allocation's inverse, the kernel against the reference."""
 
 import math
+import pathlib
 
 import numpy as np
 import pytest
 
 import uvwaves
-from uvwaves import fastpath
-from uvwaves.attitude import rotation_matrix
+from uvwaves import fastpath, verification
 from uvwaves.fins import allocate, fin_flow_angles, fin_wrench
 from uvwaves.vehicle import PAPER_FIN_STALL_ANGLE
+from uvwaves.vehicle_file import load_vehicle
 
 from test_fastpath import SEAWAYS, random_states, requires_numba
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 PARAMETERS = uvwaves.VehicleParameters()
 ANGLES = uvwaves.VehicleModel.from_parameters(PARAMETERS, fin_input="angles")
 STRIP_ANGLES = uvwaves.VehicleModel.from_parameters(PARAMETERS, "strip", 12, fin_input="angles")
+REMUS = load_vehicle(ROOT / "vehicles" / "remus100.toml")
+REMUS_ANGLES = uvwaves.VehicleModel.from_vehicle(REMUS, "strip", 12, fin_input="angles")
 RHO, AREA, SLOPE = PARAMETERS.rho, PARAMETERS.fin_area, PARAMETERS.fin_lift_slope
 X_F = PARAMETERS.fin_position
 
@@ -49,29 +54,20 @@ def test_the_paper_vehicle_fins_give_its_saturation_at_stall():
 
 def test_the_angle_of_attack_in_a_regular_wave_is_the_orbital_velocity_at_the_fins():
     """A regular wave of A = 0.74 m, omega = 0.86 rad/s from the bow, the vehicle
-    level at 5 m, pitched 0.1 rad, at t = 3.7 s: the fins' velocity through the
-    water from eq. (5) written out by hand at the fins' own position (1e-12)."""
-    amplitude, omega, phase = 0.7396, 0.8603, 0.4
-    seaway = uvwaves.Seaway.regular(amplitude, omega, phase)
-    k = omega ** 2 / seaway.gravity
-    t, theta, u, w, q = 3.7, 0.1, 2.0, 0.05, 0.02
-    state = uvwaves.initial_state((1.5, 0.0, 5.0), (0.0, theta, 0.0), (u, 0.0, w, 0.0, q, 0.0))
-    rotation = rotation_matrix(state[3:7])
-    # the fins at (x_f, 0, 0) in body axes: x_f cos(theta) North, -x_f sin(theta) deeper
-    x_fin = 1.5 + X_F * math.cos(theta)
-    z_fin = 5.0 - X_F * math.sin(theta)
-    wave_phase = k * x_fin - omega * t + phase
-    orbital_north = amplitude * omega * math.exp(-k * z_fin) * math.cos(wave_phase)
-    orbital_down = -amplitude * omega * math.exp(-k * z_fin) * math.sin(wave_phase)
-    # into body axes (pitch theta about b2): R^T V
-    flow_u = math.cos(theta) * orbital_north - math.sin(theta) * orbital_down
-    flow_w = math.sin(theta) * orbital_north + math.cos(theta) * orbital_down
-    expected = (u - flow_u, 0.0, w - q * X_F - flow_w)
-    velocity = ANGLES.fin_velocity(t, state, rotation, seaway)
-    np.testing.assert_allclose(velocity, expected, rtol=0, atol=1e-12)
-    alpha, _, _, _ = fin_flow_angles(velocity)
-    assert alpha == pytest.approx(math.atan2(expected[2], expected[0]), abs=1e-12)
-    assert abs(alpha - math.atan2(w - q * X_F, u)) > 0.01   # the wave changes it
+    at 5 m pitched 0.1 rad, at t = 3.7 s: the fins' flow angle is eq. (5) written
+    out by hand at the fins' own position (1e-12; verification.fin_lift_errors),
+    and the wave changes it by more than 0.01 rad from the body's own motion."""
+    figures = verification.fin_lift_errors()
+    assert figures["wave_angle_error"] <= 1e-12
+    assert figures["lift_error"] <= 1e-12
+    w, q, u = 0.05, 0.02, 2.0
+    assert abs(figures["wave_angle"] - math.atan2(w - q * X_F, u)) > 0.01
+
+
+def test_the_servo_figures_of_uvwaves_verify():
+    figures = verification.servo_response()
+    assert figures["lag_error"] <= 1e-12 and figures["ramp_error"] <= 1e-12
+    assert figures["ramp_slope"] == pytest.approx(math.radians(30.0), rel=1e-9)
 
 
 def test_the_allocation_fed_the_flow_at_the_fins_is_transparent():
@@ -114,7 +110,8 @@ def test_moment_input_is_unchanged_by_the_fins():
 
 @requires_numba
 @pytest.mark.parametrize("name", ["paper", "sheared_current", "spread_finite_depth"])
-@pytest.mark.parametrize("model", [ANGLES, STRIP_ANGLES], ids=["point", "strip"])
+@pytest.mark.parametrize("model", [ANGLES, STRIP_ANGLES, REMUS_ANGLES],
+                         ids=["point", "strip", "remus100"])
 def test_compiled_fin_derivative_matches_the_reference(name, model):
     """1e-12 relative to the largest entry on random states, angles of +-0.5 rad."""
     seaway = SEAWAYS[name]
@@ -124,6 +121,20 @@ def test_compiled_fin_derivative_matches_the_reference(name, model):
         reference = model.derivative(1.3, state, seaway, control)
         fast = plant.derivative(1.3, state, np.array(control))
         assert np.max(np.abs(fast - reference)) <= 1e-12 * np.max(np.abs(reference))
+
+
+def test_remus_keeps_its_finless_damping_with_fin_angles():
+    """REMUS's damping holds the fins' share for the moment input; with fin
+    angles the hull's own (Prestero's hull terms) is used and the fins give
+    theirs: k U x_f^2 = 1/2 rho S C_La U x_f^2 at the 1.5 m/s cruise, 14.9 N m s
+    for a pair of Prestero's fins."""
+    moments = uvwaves.VehicleModel.from_vehicle(REMUS)
+    angles = uvwaves.VehicleModel.from_vehicle(REMUS, fin_input="angles")
+    assert tuple(moments.damping) == REMUS.damping
+    assert tuple(angles.damping) == REMUS.finless_damping == (0.13, 2.16, 2.16)
+    fin_damping = angles.fin_lift_scale * 1.5 * REMUS.fin_position ** 2
+    assert fin_damping == pytest.approx(0.5 * 1030 * 0.0133 * 3.12 * 1.5 * 0.6827 ** 2, rel=1e-12)
+    assert fin_damping == pytest.approx(14.9, abs=0.05)
 
 
 def test_bad_fin_parameters_are_refused_by_name():

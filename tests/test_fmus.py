@@ -200,6 +200,32 @@ def test_plant_alone_matches_simulate_with_fixed_inputs(fmus, instances):
     np.testing.assert_allclose(history[:, 6:], reference.state[1:, 7:], rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("python_slave", [False, True], ids=["compiled", "python"])
+def test_the_plant_of_fin_angles_matches_simulate(fmus, instances, monkeypatch, python_slave):
+    """fin_input = 1 with the fins held at angles: the FMU (compiled backend
+    and Python slave) and uvwaves.simulate's reference path of the fin model
+    agree to 1e-9 over 20 s in the natural seaway; the moment inputs are read
+    no more."""
+    monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1" if python_slave else "0")
+    angles = (50.0, -0.04, 0.02)
+    plant = instances(fmus["UnderwaterVehicle"], parameters={"max_step": 0.01, "fin_input": 1})
+    plant.set({"thrust": 50.0, "stern_plane_angle": angles[1], "rudder_angle": angles[2],
+               "fin_pitch_moment": 60.0, "fin_yaw_moment": -60.0})
+    history = run_plant(plant, 20.0, 0.04)
+    reference = uvwaves.simulate(seaway=NATURAL, inputs=angles, duration=20.0, step=0.01,
+                                 record_every=4, fin_input="angles", reference=True)
+    np.testing.assert_allclose(history[:, :3], reference.state[1:, :3], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(history[:, 6:], reference.state[1:, 7:], rtol=0, atol=1e-9)
+    assert abs(reference.z[-1] - uvwaves.simulate(seaway=NATURAL, inputs=(50.0, 0, 0),
+                                                  duration=20.0, step=0.01).z[-1]) > 0.1
+
+
+def test_simulate_refuses_a_moment_law_for_fin_angles():
+    with pytest.raises(ValueError, match="parameter 'fin_input' = 'angles' is not allowed with "
+                                         "the controller DepthHeadingPD"):
+        uvwaves.simulate(controller=uvwaves.DepthHeadingPD(), fin_input="angles")
+
+
 def test_substeps_split_the_communication_step(fmus, instances):
     """h = 0.05 with max_step = 0.02 gives three RK4 substeps of h/3."""
     plant = instances(fmus["UnderwaterVehicle"], parameters={"max_step": 0.02})

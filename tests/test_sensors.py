@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from fmu_instance import Instance
+from fmu_instance import Instance, check_refusals, run_inputs
 from orchestrator.compare import CASES, rms_depth_error
 from orchestrator.figures import SCENARIOS
 from orchestrator.run import run_scenario
@@ -183,14 +183,7 @@ def _true_at(k):
 
 
 def _continue(sensors, first, n, save_at=None):
-    rows, saved = [], None
-    for k in range(first, n):
-        sensors.set(_true_at(k))
-        rows.append(sensors.get(list(MEASURED)))
-        if k == save_at:
-            saved = sensors.save_state()
-        assert sensors.step(k * STEP, STEP) == "ok"
-    return np.array(rows), saved
+    return run_inputs(sensors, _true_at, MEASURED, first, n, STEP, save_at)
 
 
 @pytest.mark.parametrize("python_slave", [False, True], ids=["compiled", "python"])
@@ -220,25 +213,8 @@ def test_fmi3_gives_the_fmi2_numbers(fmus, fmus3, monkeypatch):
 @pytest.mark.parametrize("python_slave", [False, True], ids=["compiled", "python"])
 def test_the_fmu_refuses_a_bad_parameter_and_a_nan_input(fmus, monkeypatch, python_slave):
     monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1" if python_slave else "0")
-    sensors = Instance(fmus["Sensors"], "bad", parameters={"dvl_noise": -0.1})
-    try:
-        assert sensors.initialization == "error"
-        problems = [m for s, m in sensors.messages if s in ("error", "fatal", "discard")]
-        assert problems == ["initialization failed: parameter 'dvl_noise' = -0.1 is not allowed: "
-                            "must be >= 0"]
-    finally:
-        sensors.close()
-    sensors = Instance(fmus["Sensors"], "nan")
-    try:
-        assert sensors.step(0.0, 0.0) == "discard"   # another step size may do
-        assert sensors.messages[-1][1] == "doStep at t = 0.0 s refused: step size 0.0 must be > 0"
-        assert sensors.step(0.0, STEP) == "ok"
-        sensors.set({"q": math.nan})
-        assert sensors.step(STEP, STEP) == "discard"
-        assert sensors.messages[-1][1] == ("doStep at t = 0.01 s refused: input 'q' = nan is not "
-                                           "finite")
-    finally:
-        sensors.close()
+    check_refusals(fmus["Sensors"], {"dvl_noise": -0.1},
+                   "parameter 'dvl_noise' = -0.1 is not allowed: must be >= 0", "q", STEP)
 
 
 # --------------------------------------------------------------------------

@@ -12,7 +12,7 @@ import functools
 import numpy as np
 
 from .attitude import euler_from_quaternion
-from .control import DepthHeadingPD
+from .control import ControlLaw, DepthHeadingPD
 from .dynamics import STATE_OUTPUT_NAMES, VehicleModel, initial_state as make_initial_state, rk4_step
 from .fastpath import COMPILED, FastLaw, FastPlant, ensure_compiled, simulate_compiled
 from .vehicle import Vehicle, VehicleParameters
@@ -80,7 +80,7 @@ class SimulationError(RuntimeError):
 def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=0.01,
              state0=None, inputs=None, control_period=None, record_every=1,
              start_time=0.0, check_surface=True, progress=None, reference=False, vehicle=None,
-             wave_forcing="point", n_sections=16):
+             wave_forcing="point", n_sections=16, fin_input="moments"):
     """Simulate the vehicle in a seaway under a controller, monolithically.
 
     Parameters
@@ -137,6 +137,11 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
         ``n_sections`` (:meth:`~uvwaves.dynamics.VehicleModel.strip_sections`).
     n_sections : int
         Strip model sections.
+    fin_input : {"moments", "angles"}
+        What the fins take (:class:`~uvwaves.dynamics.VehicleModel`): the
+        paper's moments, or the stern-plane and rudder angles [rad] as the
+        last two of ``inputs`` or of what ``controller`` returns (the laws of
+        :mod:`uvwaves.control` command moments: they are refused here).
 
     Returns
     -------
@@ -173,7 +178,11 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
             raise ValueError(f"parameter 'control_period' = {control_period!r} is not "
                              f"allowed: must be a whole multiple of step = {step!r}")
 
-    model = VehicleModel.from_vehicle(vehicle, wave_forcing, n_sections)
+    model = VehicleModel.from_vehicle(vehicle, wave_forcing, n_sections, fin_input)
+    if model.fin_input == "angles" and isinstance(controller, ControlLaw):
+        raise ValueError(f"parameter 'fin_input' = {fin_input!r} is not allowed with the "
+                         f"controller {type(controller).__name__}: its commands are moments; "
+                         "give open-loop inputs (angles) or a controller that returns angles")
     state = make_initial_state() if state0 is None else np.array(state0, dtype=float)
     if state.shape != (13,) or not np.all(np.isfinite(state)):
         raise ValueError(f"parameter 'state0' = {state0!r} is not allowed: "

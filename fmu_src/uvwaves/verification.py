@@ -10,7 +10,9 @@ tolerances and ``uvwaves verify`` can print the numbers a user may quote.
 * :func:`fluid_following_error` - a neutral body released with the flow;
 * :func:`rk4_orders` - observed convergence order of the fixed-step RK4;
 * :func:`cylinder_agreement` - the Figure 3 comparison;
-* :func:`sensor_statistics` - the sensors' noise, bias and random walk.
+* :func:`sensor_statistics` - the sensors' noise, bias and random walk;
+* :func:`servo_response` - the fin servo's step through its lag and its rate limit;
+* :func:`fin_lift_errors` - the fins' lift against its formula and a wave by hand.
 """
 
 import dataclasses
@@ -22,7 +24,9 @@ from scipy.integrate import solve_ivp
 from .attitude import quaternion_from_euler, rotation_matrix
 from .cylinder import CylinderInWave
 from .dynamics import VehicleModel, initial_state, rk4_step
-from .fastpath import FastSensors
+from .actuators import ActuatorSettings
+from .fastpath import FastActuators, FastSensors
+from .fins import fin_flow_angles
 from .sensors import IDEAL, allan_deviation
 from .simulate import simulate
 from .vehicle import VehicleParameters
@@ -30,7 +34,8 @@ from .waves import Seaway
 
 __all__ = ["IDEAL_VEHICLE", "kinetic_energy", "impulses", "restoring_potential",
            "jacobi_integral", "kirchhoff_drifts", "restoring_drifts", "jacobi_drift",
-           "fluid_following_error", "rk4_orders", "cylinder_agreement", "sensor_statistics"]
+           "fluid_following_error", "rk4_orders", "cylinder_agreement", "sensor_statistics",
+           "servo_response", "fin_lift_errors"]
 
 #: Table I vehicle without lift, drag or damping: only eq. (3) and gravity.
 IDEAL_VEHICLE = VehicleParameters(cd0=0.0, cd1=0.0, cl_alpha=0.0, roll_damping=0.0,
@@ -246,3 +251,74 @@ def sensor_statistics(n=100_000, step=0.01, depth_noise=0.005, depth_bias=0.02, 
             "allan_slope_short": slope(short), "allan_slope_long": slope(long_),
             "allan_error": float(np.max(np.abs(allan[middle] / expected[middle] - 1.0))),
             "allan_tau": tau, "allan_deviation": allan}
+
+
+def servo_response(angle=math.radians(20.0), step=0.01, n=200):
+    """A step of ``angle`` [rad] through the Actuators FMU's servo (docs/theory.rst §15).
+
+    Returns
+    -------
+    dict
+        ``lag_error``: the largest difference [rad] from angle (1 - exp(-t / T))
+        with the rate limit out of reach (T = 0.1 s); ``ramp_slope``: the
+        slope [rad/s] of the rate-limited ramp (30 deg/s) and ``ramp_error``,
+        the largest difference of the whole response from the ramp-then-lag
+        solution [rad]; ``time``, ``lagged``, ``limited``: the curves.
+    """
+    t = np.arange(n) * step
+    commands = np.tile((angle, 0.0, 0.0, 0.0, 0.0, 2.0), (n, 1))
+    settings = ActuatorSettings()
+    lagged = FastActuators(dataclasses.replace(settings, fin_rate_limit=1e6)).run(commands,
+                                                                                step)[:, 0]
+    limited = FastActuators(settings).run(commands, step)[:, 0]
+    rate, tau = settings.fin_rate_limit, settings.fin_time_constant
+    ramp_end = (angle - rate * tau) / rate
+    expected = np.where(t <= ramp_end, rate * t,
+                        angle - rate * tau * np.exp(-(t - ramp_end) / tau))
+    ramping = t < ramp_end
+    return {"lag_error": float(np.max(np.abs(lagged - angle * (1 - np.exp(-t / tau))))),
+            "ramp_slope": float(np.polyfit(t[ramping], limited[ramping], 1)[0]),
+            "ramp_error": float(np.max(np.abs(limited - expected))),
+            "time": t, "lagged": lagged, "limited": limited}
+
+
+def fin_lift_errors():
+    """The fins' lift against its formula and the angle of attack in a
+    regular wave against eq. (5) by hand (docs/theory.rst §15).
+
+    Returns
+    -------
+    dict
+        ``lift_error``: the largest relative difference of the planes' force
+        from 1/2 rho S C_La delta u^2 at three speeds and angles below stall,
+        in calm water; ``wave_angle_error``: the difference [rad] of the fins'
+        flow angle in a regular wave (A = 0.74 m, omega = 0.86 rad/s, at 5 m,
+        pitched 0.1 rad, t = 3.7 s) from the orbital velocity at the fins'
+        position written out by hand; ``wave_angle``: that angle [rad].
+    """
+    parameters = VehicleParameters()
+    model = VehicleModel.from_parameters(parameters, fin_input="angles")
+    k = 0.5 * parameters.rho * parameters.fin_area * parameters.fin_lift_slope
+    calm = Seaway.calm()
+    errors = []
+    for u, delta in ((2.34, 0.1), (1.0, -0.3), (3.0, 0.05)):
+        state = initial_state(velocity=(u, 0, 0, 0, 0, 0))
+        force, _ = model.fin_forcing(0.0, state, np.eye(3), calm, (0.0, delta, 0.0))
+        errors.append(abs(force[2] / -(k * delta * u * u) - 1.0))
+    amplitude, omega, phase, t, theta = 0.7396, 0.8603, 0.4, 3.7, 0.1
+    u, w, q = 2.0, 0.05, 0.02
+    seaway = Seaway.regular(amplitude, omega, phase)
+    wavenumber = omega ** 2 / seaway.gravity
+    state = initial_state((1.5, 0.0, 5.0), (0.0, theta, 0.0), (u, 0.0, w, 0.0, q, 0.0))
+    x_f = parameters.fin_position
+    north, down = 1.5 + x_f * math.cos(theta), 5.0 - x_f * math.sin(theta)
+    wave_phase = wavenumber * north - omega * t + phase
+    decay = amplitude * omega * math.exp(-wavenumber * down)
+    flow_north, flow_down = decay * math.cos(wave_phase), -decay * math.sin(wave_phase)
+    expected = math.atan2(w - q * x_f - (math.sin(theta) * flow_north
+                                          + math.cos(theta) * flow_down),
+                          u - (math.cos(theta) * flow_north - math.sin(theta) * flow_down))
+    alpha, _, _, _ = fin_flow_angles(model.fin_velocity(
+        t, state, rotation_matrix(state[3:7]), seaway))
+    return {"lift_error": float(max(errors)), "wave_angle_error": float(abs(alpha - expected)),
+            "wave_angle": float(alpha)}

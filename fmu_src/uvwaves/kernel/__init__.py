@@ -29,11 +29,13 @@ Nothing here compiles at import: :mod:`uvwaves.jit` marks the kernels and
 numba is imported on the first call.
 """
 
+import math
 from collections import namedtuple
 
 from .. import jit
 
-__all__ = ["compiled", "compiled_sums", "compiled_inline", "PlantArrays", "LawArrays"]
+__all__ = ["compiled", "compiled_sums", "compiled_inline", "PlantArrays", "LawArrays",
+           "all_finite"]
 
 #: numba options of every kernel: no GIL, and IEEE results (inf, nan) instead of
 #: Python's ZeroDivisionError, so that no code path raises and the kernel links
@@ -58,3 +60,12 @@ PlantArrays = namedtuple("PlantArrays", "model waves coefficients flow base work
 #: -1: the commands are held), its gains, and the indices into the plant
 #: outputs (``dynamics.OUTPUT_NAMES``) of the inputs it reads.
 LawArrays = namedtuple("LawArrays", "number gains inputs")
+
+
+@compiled_inline
+def all_finite(values, references, n):
+    """Whether ``values`` at ``references[:n]`` (an FMU's inputs) are all finite."""
+    for i in range(n):
+        if not math.isfinite(values[references[i]]):
+            return False
+    return True

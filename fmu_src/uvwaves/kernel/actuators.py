@@ -16,7 +16,7 @@ import dataclasses
 import math
 
 from ..actuators import ACTUATED, ActuatorSettings
-from . import compiled, compiled_inline
+from . import all_finite, compiled, compiled_inline
 from .abi import ACTUATORS, STEP_BAD_INPUT
 
 __all__ = ["start", "update", "step", "servo"]
@@ -65,14 +65,6 @@ def _write(state, values, references):
     values[references[out + 2]] = state[_THRUST]
 
 
-@compiled_inline
-def _finite_inputs(values, references):
-    for i in range(_N):
-        if not math.isfinite(values[references[i]]):
-            return False
-    return True
-
-
 @compiled
 def start(t, settings, state, generator, values, references):
     """The servos and the propeller at rest at the first point: the angles
@@ -97,7 +89,7 @@ def step(t, step_size, settings, state, generator, values, references):
     the measured speed, clipped at the angle limit) through the servos, the
     commanded thrust through the propeller's lag. Returns 0, or
     STEP_BAD_INPUT (nothing changed) when an input is not finite."""
-    if not _finite_inputs(values, references):
+    if not all_finite(values, references, _N):
         return STEP_BAD_INPUT
     speed = max(abs(values[references[_SPEED]]), settings[_MIN_SPEED])
     # uvwaves.fins.allocate with no flow angles: tau / (x_f k u^2)

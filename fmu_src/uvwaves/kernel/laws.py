@@ -9,11 +9,9 @@ read from the FMU's value array) and a monolithic run with the law in the
 loop (:func:`commands`, its inputs taken from the plant's outputs).
 """
 
-import math
-
 from .. import jit
 from ..control import LAWS
-from . import compiled, compiled_inline
+from . import all_finite, compiled, compiled_inline
 from .body import plant_outputs, pose_outputs, rotation
 
 __all__ = ["MAX_INPUTS", "law", "commands", "control"]
@@ -67,9 +65,8 @@ def control(number, gains, values, references, n_inputs):
     """A controller FMU's outputs: the law's commands from ``values`` at
     ``references[:n_inputs]`` into ``values`` at the next three references.
     Returns 1 (changing nothing) when an input is not finite, else 0."""
-    for i in range(n_inputs):
-        if not math.isfinite(values[references[i]]):
-            return 1
+    if not all_finite(values, references, n_inputs):
+        return 1
     result = law(number, gains, _gather(values, references, n_inputs))
     for i in range(3):
         values[references[n_inputs + i]] = result[i]

@@ -19,7 +19,7 @@ import dataclasses
 import math
 
 from ..sensors import SENSED, SensorSettings
-from . import compiled, compiled_inline
+from . import all_finite, compiled, compiled_inline
 from .abi import SENSORS, STEP_BAD_INPUT
 from .random import next_double, seed
 
@@ -91,14 +91,6 @@ def _draw(settings, state, generator):
 
 
 @compiled_inline
-def _finite_inputs(values, references):
-    for i in range(_N):
-        if not math.isfinite(values[references[i]]):
-            return False
-    return True
-
-
-@compiled_inline
 def _dvl_tracks(settings, depth):
     """Whether the DVL holds its bottom lock at ``depth``."""
     if depth < settings[_MIN_DEPTH]:
@@ -165,7 +157,7 @@ def start(t, settings, state, generator, values, references):
     state[_ORIGIN] = t
     _mark_due(settings, state, t)
     _draw(settings, state, generator)
-    if _finite_inputs(values, references):
+    if all_finite(values, references, _N):
         _measure(settings, state, values, references)
     return 0
 
@@ -174,7 +166,7 @@ def start(t, settings, state, generator, values, references):
 def update(settings, state, generator, values, references):
     """The measurements for the inputs just set: 0, or 1 (the outputs left
     as they were) when an input is not finite."""
-    if not _finite_inputs(values, references):
+    if not all_finite(values, references, _N):
         return 1
     _measure(settings, state, values, references)
     return 0
@@ -188,7 +180,7 @@ def step(t, step_size, settings, state, generator, values, references):
     over the step, the next point's noise drawn and its measurements
     written. Returns 0, or STEP_BAD_INPUT (nothing changed) when an input is
     not finite."""
-    if not _finite_inputs(values, references):
+    if not all_finite(values, references, _N):
         return STEP_BAD_INPUT
     state[_TIME] = t
     lagged = _measure(settings, state, values, references)
