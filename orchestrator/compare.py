@@ -181,11 +181,11 @@ def _cell(result):
         return ""
     text = f"{result['rms']:.4f}"
     if result["peak_fin_rate"] is not None:
-        text += f" ({math.degrees(result['peak_fin_rate']):.0f} deg/s)"
+        text += f" {math.degrees(result['peak_fin_rate']):.0f}deg/s"
     if result["status"] != "ok":
         text += " stopped"
     elif result["lost_at"] is not None:
-        text += f" lost {result['lost_at']:.0f} s"
+        text += f" lost@{result['lost_at']:.0f}s"
     return text
 
 
@@ -195,8 +195,8 @@ def format_table(table):
     vehicle was lost (left the depth band) or the run stopped."""
     lines = [f"RMS depth error over t in [20, 60] s [m] (peak stern-plane rate; 'lost': the "
              f"depth more than {DEPTH_BAND:g} m off after 20 s; 'stopped': the run ended early)",
-             f"{'case':<28}" + "".join(f"{name:>25}" for name in COLUMNS)]
-    lines += [f"{case:<28}" + "".join(f"{_cell(values.get(name)):>25}" for name in COLUMNS)
+             f"{'case':<28}" + "".join(f"{name:>26}" for name in COLUMNS)]
+    lines += [f"{case:<28}" + "".join(f"{_cell(values.get(name)):>26}" for name in COLUMNS)
               for case, values in table.items()]
     return "\n".join(lines)
 

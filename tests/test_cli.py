@@ -181,7 +181,20 @@ def test_linearize_json(capsys):
     assert "pitch-heave divergence" in unstable and "yaw-sway divergence" in unstable
 
 
-@pytest.mark.parametrize("base", ["natural_seaway", "remus100_natural_seaway"])
+def test_linearize_shows_the_fins_and_the_servos(capsys):
+    """With the fins as angles the pitch divergence turns to a growing
+    oscillation; behind the actuators the servos add two modes at -1/T."""
+    assert main(["linearize", "--fins", "actuators", "--json"]) == 0
+    modes = json.loads(capsys.readouterr().out)["modes"]
+    names = [mode["mode"] for mode in modes]
+    assert names.count("fin servo") == 2 and "pitch-heave oscillation" in names
+    assert "pitch-heave divergence" not in names
+    servo = [mode["eigenvalue"] for mode in modes if mode["mode"] == "fin servo"]
+    assert np.allclose(servo, [[-10.0, 0.0]] * 2)
+
+
+@pytest.mark.parametrize("base", ["natural_seaway", "remus100_natural_seaway",
+                                  "natural_seaway_actuators"])
 def test_design_lqr_writes_the_shipped_scenario(tmp_path, base, capsys):
     """The shipped *_lqr.toml scenarios are what `uvwaves design-lqr` writes (gains
     to 1e-9: the same design on this machine)."""

@@ -119,6 +119,19 @@ def test_the_lqr_design_is_the_default_law_and_stabilizes():
     assert np.max(closed_loop.real) < -0.1
 
 
+def test_the_lqr_designed_through_actuators_stabilizes_with_its_servos():
+    """The design on the plant of fin angles with the servos' states: the loop
+    with the gains the law keeps (no fin-angle feedback) is stable, servos
+    included (12 closed-loop eigenvalues)."""
+    pytest.importorskip("control", reason="the LQR design needs python-control")
+    from uvwaves.actuators import ActuatorSettings
+    from uvwaves.design import design_lqr
+    law, closed_loop, linear = design_lqr(actuators=ActuatorSettings())
+    assert linear.state_names[-2:] == ("stern_plane_angle", "rudder_angle")
+    assert len(closed_loop) == len(LQR_STATES) + 2 and np.max(closed_loop.real) < -0.1
+    assert law.moment_limit == 69.6
+
+
 def rms_depth_error(result, start=20.0):
     late = result.time >= start
     return float(np.sqrt(np.mean((result.z[late] - 10.0) ** 2)))
