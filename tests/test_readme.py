@@ -66,6 +66,16 @@ def test_the_sensors_fragment_is_the_shipped_scenarios(folder):
         (c.source, c.target) for c in shipped.connections]
 
 
+def test_the_actuators_fragment_is_the_shipped_scenarios(folder):
+    fragment = tomllib.loads(next(code for code in TOML if "actuators.propeller_thrust" in code))
+    shipped = load_scenario(folder / "scenarios" / "natural_seaway_actuators.toml")
+    assert fragment["experiment"]["order"] == shipped.order
+    assert [(c["from"], c["to"]) for c in fragment["connections"]] == [
+        (c.source, c.target) for c in shipped.connections]
+    assert (fragment["instances"]["plant"]["parameters"]["fin_input"]
+            == shipped.instances["plant"].parameters["fin_input"] == 1)
+
+
 def test_scenario_example_loads(folder):
     scenario_text = next(code for code in TOML if "[experiment]" in code and "stop =" in code)
     path = folder / "scenarios" / "readme_example.toml"
