@@ -36,8 +36,9 @@ def _narrow_heading_axis(axis, time, heading, heading_setpoint):
 
 def plot_depth_pitch_heading(path, time, depth, pitch, heading, depth_setpoint=None,
                              pitch_setpoint=None, heading_setpoint=None, title=None,
-                             measured=(None, None, None)):
-    """Three stacked panels: depth [m], pitch [deg] and heading [deg].
+                             measured=(None, None, None), fins=None):
+    """Three stacked panels: depth [m], pitch [deg] and heading [deg] (and a
+    fourth of the fin angles [deg], when given).
 
     Parameters
     ----------
@@ -54,11 +55,14 @@ def plot_depth_pitch_heading(path, time, depth, pitch, heading, depth_setpoint=N
     measured : three array_like or None, optional
         What sensors measured of ``z``, ``theta``, ``psi`` (None: not drawn),
         drawn thin under the truth.
+    fins : two array_like, optional
+        The stern-plane and rudder angles reached [rad] (the Actuators FMU's).
     """
     time = np.asarray(time, dtype=float)
     # Fixed margins and Unicode symbols instead of constrained layout and
     # mathtext: the same figure in a third of the time.
-    figure, axes = plt.subplots(3, 1, figsize=(8.0, 7.5), sharex=True)
+    figure, axes = plt.subplots(3 if fins is None else 4, 1,
+                                figsize=(8.0, 7.5 if fins is None else 9.5), sharex=True)
     lines = title.count("\n") + 1 if title else 0
     figure.subplots_adjust(left=0.1, right=0.97, bottom=0.07, top=0.975 - 0.025 * lines,
                            hspace=0.08)
@@ -84,7 +88,15 @@ def plot_depth_pitch_heading(path, time, depth, pitch, heading, depth_setpoint=N
     axes[0].invert_yaxis()  # depth grows downwards, as the vehicle sees it
     if heading_setpoint is not None:
         _narrow_heading_axis(axes[2], time, np.asarray(heading, dtype=float), heading_setpoint)
-    axes[2].set_xlabel("time t [s]")
+    if fins is not None:
+        for values, label, color in zip(fins, ("stern planes δs", "rudder δr"),
+                                        ("tab:green", "tab:orange")):
+            axes[3].plot(time, np.degrees(np.asarray(values, dtype=float)), color=color,
+                         linewidth=1.0, label=label)
+        axes[3].set_ylabel("fin angle [deg]")
+        axes[3].grid(True, alpha=0.3)
+        axes[3].legend(loc="upper right", fontsize="small")
+    axes[-1].set_xlabel("time t [s]")
     if title:
         axes[0].set_title(title, fontsize="medium")
     figure.savefig(path, dpi=120)
@@ -108,6 +120,8 @@ def plot_run(csv_path, png_path, record=None):
     pitch set-point drawn is the look-ahead guidance ``theta_d(z)``. Recorded
     measurements of depth and pitch (``INSTANCE.measured_z``, ``measured_theta``
     of the Sensors FMU) are drawn under the truth.
+    Recorded fin angles (``INSTANCE.stern_plane_angle``, ``rudder_angle`` of
+    the Actuators FMU) get a fourth panel.
     Returns False (and writes nothing) when there is nothing to plot. A long
     run is thinned to about 20 000 points as it is read (memory stays flat).
     """
@@ -119,8 +133,11 @@ def plot_run(csv_path, png_path, record=None):
     # the heading's measurement noise would hide the vehicle's small yaw on its narrowed axis
     sensed = [next((name for name in names if name.endswith(f".measured_{signal}")), None)
               for signal in ("z", "theta")] + [None]
+    fins = [next((name for name in names if name.endswith(f".{angle}")), None)
+            for angle in ("stern_plane_angle", "rudder_angle")]
+    fins = fins if all(fins) else []
     columns, _ = read_columns(csv_path, ["time", f"{prefix}.z", f"{prefix}.theta",
-                                         f"{prefix}.psi", *filter(None, sensed)])
+                                         f"{prefix}.psi", *filter(None, sensed), *fins])
     if len(columns["time"]) < 2:
         return False
     setpoints = (record or {}).get("setpoints") or {}
@@ -137,7 +154,8 @@ def plot_run(csv_path, png_path, record=None):
     plot_depth_pitch_heading(png_path, columns["time"], depth, columns[f"{prefix}.theta"],
                              columns[f"{prefix}.psi"], setpoints.get("depth_setpoint"),
                              pitch_setpoint, setpoints.get("heading_setpoint"), title=title,
-                             measured=[columns.get(name) for name in sensed])
+                             measured=[columns.get(name) for name in sensed],
+                             fins=[columns[name] for name in fins] or None)
     return True
 
 
