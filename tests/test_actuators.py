@@ -142,6 +142,27 @@ def test_the_fmu_is_the_model_and_its_state_restores(fmus, monkeypatch, python_s
     np.testing.assert_array_equal(rows, expected)
 
 
+def test_a_step_in_plain_fmpy_follows_the_lag_and_the_ramp(fmus):
+    """fmpy.simulate_fmu on the Actuators FMU alone, in a plain process: a
+    0.1 rad step command follows 0.1 (1 - exp(-t / T)) at every output point
+    (1e-9) with the rate limit out of reach, and ramps at exactly 30 deg/s
+    with it; a 1 rad command stops at the 25 deg angle limit."""
+    from fmpy import simulate_fmu
+    path = str(fmus["Actuators"])
+    lag = simulate_fmu(path, stop_time=1.0, output_interval=STEP,
+                       start_values={"stern_plane_command": 0.1, "fin_rate_limit": 1e6},
+                       output=["stern_plane_angle"])
+    np.testing.assert_allclose(lag["stern_plane_angle"], 0.1 * (1 - np.exp(-lag["time"] / 0.1)),
+                               rtol=0, atol=1e-9)
+    ramp = simulate_fmu(path, stop_time=2.0, output_interval=STEP,
+                        start_values={"stern_plane_command": 1.0}, output=["stern_plane_angle"])
+    angle, t = ramp["stern_plane_angle"], ramp["time"]
+    ramping = t <= (math.radians(25.0) - math.radians(30.0) * 0.1) / math.radians(30.0)
+    np.testing.assert_allclose(angle[ramping], math.radians(30.0) * t[ramping], rtol=0, atol=1e-9)
+    assert np.max(angle) == pytest.approx(math.radians(25.0), abs=1e-6)
+    assert np.all(angle <= math.radians(25.0) + 1e-12)
+
+
 def test_fmi3_gives_the_fmi2_numbers(fmus, fmus3, monkeypatch):
     runs = []
     for path in (fmus["Actuators"], fmus3["Actuators"]):
