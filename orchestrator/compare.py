@@ -193,10 +193,12 @@ def format_table(table):
     """:func:`compare_controllers`'s table as text, a row per case: the RMS
     depth error, the peak fin rate through real actuators, and whether the
     vehicle was lost (left the depth band) or the run stopped."""
+    width = 2 + max(len(text) for text in (*COLUMNS, *(_cell(result) for values in table.values()
+                                                      for result in values.values())))
     lines = [f"RMS depth error over t in [20, 60] s [m] (peak stern-plane rate; 'lost': the "
              f"depth more than {DEPTH_BAND:g} m off after 20 s; 'stopped': the run ended early)",
-             f"{'case':<28}" + "".join(f"{name:>26}" for name in COLUMNS)]
-    lines += [f"{case:<28}" + "".join(f"{_cell(values.get(name)):>26}" for name in COLUMNS)
+             f"{'case':<28}" + "".join(f"{name:>{width}}" for name in COLUMNS)]
+    lines += [f"{case:<28}" + "".join(f"{_cell(values.get(name)):>{width}}" for name in COLUMNS)
               for case, values in table.items()]
     return "\n".join(lines)
 
