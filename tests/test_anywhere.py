@@ -415,6 +415,56 @@ def test_a_device_runs_on_windows(windows, unzipped, fmus, device):
     check(run(host_arguments), fmus)
 
 
+@pytest.fixture(scope="module")
+def fmi3_hosts(tmp_path_factory, fmus3):
+    """(run, the unzipped FMI 3.0 plant): ``run(target)`` runs tests/plant_host3.c,
+    compiled for ``target`` ("linux", or "windows" under Wine), on it."""
+    folder = tmp_path_factory.mktemp("fmi3_host")
+    plant = pathlib.Path(extract(str(fmus3["UnderwaterVehicle"]), str(folder / "plant")))
+    description = read_model_description(plant)
+    variables = {v.name: v.valueReference for v in description.modelVariables}
+    arguments = ["UnderwaterVehicle", description.instantiationToken, str(STEPS),
+                 str(variables["thrust"]), str(variables["z"])]
+    wine = _wine()
+
+    def run(target):
+        host = native_code.compile_library(
+            (pathlib.Path(__file__).parent / "plant_host3.c",),
+            folder / ("plant_host3.exe" if target == "windows" else "plant_host3"),
+            (native_code._fmi_headers(),), ("-Werror",), ("-ldl",) if target == "linux" else (),
+            "the FMI 3.0 C host", target, shared=False) if native_code.compiler(target) else None
+        if host is None:
+            pytest.skip(f"no {target} C compiler for the FMI 3.0 host")
+        command = [str(host), str(plant), *arguments]
+        environment = dict(os.environ)
+        if target == "windows":
+            command = [wine, str(host), "Z:" + str(plant), *arguments]
+            environment.update({"WINEPREFIX": str(folder / "prefix"), "WINEDEBUG": "-all"})
+        return subprocess.run(command, capture_output=True, text=True, env=environment,
+                              timeout=600)
+    return run, plant
+
+
+def test_the_fmi3_plant_runs_in_a_c_host_on_linux_and_windows(fmi3_hosts, fmus):
+    """The FMI 3.0 plant's own x86_64-linux and x86_64-windows binaries (under
+    Wine), driven by a C host: z(3 s) the same to the last bit on both (the
+    same compiled kernel) and fmpy's run of the FMI 2.0 plant to 1e-12 (its
+    step sizes come from its own time grid, a few ulps apart)."""
+    run, plant = fmi3_hosts
+    linux = run("linux")
+    assert linux.returncode == 0, (linux.stdout, linux.stderr[-2000:])
+    z = parse(linux.stdout)["z"]
+    assert len(z) == 1 and abs(z[0] - fmpy_plant_z(fmus["UnderwaterVehicle"])) <= 1e-12, z
+    if native_code.compiler("windows") is None or _wine() is None:
+        pytest.skip("Wine (wine64) or mingw-w64 (gcc-mingw-w64-x86-64) is missing; .ci/run "
+                    "installs both")
+    if not (plant / "binaries" / "x86_64-windows").exists():
+        pytest.fail("the FMI 3.0 plant has no Windows binary although mingw-w64 is here")
+    windows = run("windows")
+    assert windows.returncode == 0, (windows.stdout, windows.stderr[-2000:])
+    assert parse(windows.stdout)["z"] == z, windows.stdout
+
+
 def test_the_fmu_state_continues_bit_for_bit_on_windows(windows, unzipped):
     run, plant = windows
     parsed = parse(run([plant, *plant_arguments(unzipped["UnderwaterVehicle"])[1:],
