@@ -22,6 +22,7 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "sphinx.ext.mathjax",
+    "sphinx-mathjax-offline",   # MathJax in _static: the math renders with no network
     "numpydoc",
     "myst_parser",
     "sphinx_gallery.gen_gallery",

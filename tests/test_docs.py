@@ -99,3 +99,34 @@ def test_the_cli_and_file_pages_are_generated(site):
     files = (out / "reference" / "files.html").read_text()
     for key in ("checkpoint_every", "stern_planes", "metrics"):
         assert key in files, key
+
+
+def _chromium():
+    import shutil
+    return shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def test_the_math_renders_with_no_network(site, tmp_path):
+    """The theory page's equations render from the site's own MathJax: in
+    headless Chromium in a network namespace of its own (no request can leave
+    the machine), every math element of the page becomes a rendered one."""
+    import re
+    out, _ = site
+    page = (out / "theory.html").read_text()
+    scripts = re.findall(r'<script[^>]*src="([^"]*mathjax[^"]*)"', page, flags=re.I)
+    assert scripts and all(not s.startswith(("http:", "https:", "//")) for s in scripts), scripts
+    assert all((out / s).is_file() for s in scripts), scripts
+    chromium = _chromium()
+    if chromium is None:
+        pytest.skip("no Chromium (Debian's chromium) to render the page; .ci/run installs it")
+    command = ["unshare", "-n", chromium, "--headless", "--no-sandbox", "--disable-gpu",
+               "--no-first-run", "--disable-background-networking", "--disable-component-update",
+               "--disable-sync", f"--user-data-dir={tmp_path / 'profile'}",
+               "--virtual-time-budget=30000", "--dump-dom", (out / "theory.html").as_uri()]
+    run = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    if run.returncode != 0 and "unshare" in run.stderr:
+        pytest.skip(f"no network namespace here (unshare -n): {run.stderr.strip()[:200]}")
+    assert run.returncode == 0, run.stderr[-2000:]
+    expected = len(re.findall(r'class="math[ "]', page))
+    rendered = run.stdout.count("<mjx-container")
+    assert expected > 100 and rendered >= expected, (rendered, expected)
