@@ -3,6 +3,6 @@
 
 import sys
 
-from orchestrator.build import main
+from uvwaves_orchestrator.build import main
 
 sys.exit(main())

@@ -49,7 +49,8 @@ import uvwaves
 from uvwaves.fastpath import FastPlant
 
 from . import native
-from .fmus import ROOT, builder, ensure_fmus, fmu_directory
+from .fmus import builder, ensure_fmus, fmu_directory
+from .project import SCENARIOS
 from .master import FMUInstance, cosimulate
 from .binding import prepare
 from .scenario import load_scenario
@@ -123,7 +124,7 @@ def _step_ratio(scenario, baseline, fmu_dir, repeats):
 
 _RUN = """
 import resource, sys, time
-from orchestrator.cli import main
+from uvwaves_orchestrator.cli import main
 status = main(sys.argv[1:])
 print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, flush=True)
 sys.exit(status)
@@ -142,7 +143,7 @@ def _run_command(scenario_path, out, stop=None):
         path.write_text(changed)
     started = time.perf_counter()
     run = subprocess.run([sys.executable, "-c", _RUN, "run", str(path), "--out", str(out),
-                          "--quiet"], capture_output=True, text=True, cwd=ROOT)
+                          "--quiet"], capture_output=True, text=True)
     elapsed = time.perf_counter() - started
     if run.returncode != 0:
         raise RuntimeError(f"'uvwaves run {path}' failed: {run.stderr.strip()[-500:]}")
@@ -151,7 +152,7 @@ def _run_command(scenario_path, out, stop=None):
 
 _STARTUP = """
 import json, sys, time
-from orchestrator.master import FMUInstance
+from uvwaves_orchestrator.master import FMUInstance
 started = time.perf_counter()
 instance = FMUInstance(sys.argv[1], "startup")
 instance.initialize(0.0, None, {})
@@ -164,7 +165,7 @@ def _fresh_process_startup(path):
     """Seconds to instantiate and initialize an FMU in a new interpreter (the
     first instance pays for unzipping it and importing its bundled packages)."""
     output = subprocess.run([sys.executable, "-c", _STARTUP, str(path)], capture_output=True,
-                            text=True, cwd=ROOT)
+                            text=True)
     if output.returncode != 0:
         raise RuntimeError(f"start-up measurement failed: {output.stderr.strip()[-500:]}")
     return json.loads(output.stdout.strip().splitlines()[-1])
@@ -225,7 +226,7 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
                                  record_every=10**9), repeats)
 
     progress("co-simulation ...")
-    natural = load_scenario(ROOT / "scenarios" / "natural_seaway.toml").with_overrides(
+    natural = load_scenario(SCENARIOS / "natural_seaway.toml").with_overrides(
         experiment={"stop": duration, "step": 0.01}, parameters={"plant.max_step": 0.01})
     step_seconds = _step_seconds(natural, fmu_dir, repeats)
     figures["cosim_rtf"] = 0.01 / step_seconds
@@ -261,7 +262,7 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
     figures["startup_native_ms"] = _native_startup_ms(plant_path, 2 * repeats + 1)
 
     progress("the run command, a long run ...")
-    scenario_path = ROOT / "scenarios" / "natural_seaway.toml"
+    scenario_path = SCENARIOS / "natural_seaway.toml"
     with tempfile.TemporaryDirectory(prefix="uvwaves_bench_") as folder:
         _run_command(scenario_path, pathlib.Path(folder) / "warm")
         figures["run_command_s"] = statistics.median(

@@ -18,7 +18,7 @@ def prepare(scenario, fmu_directory=None):
     """Resolve the FMUs of a scenario and bind it to their model descriptions.
 
     Returns ``(paths, descriptions, connections, record)``; raises
-    :class:`~orchestrator.scenario.ScenarioError` for a scenario that cannot run.
+    :class:`~uvwaves_orchestrator.scenario.ScenarioError` for a scenario that cannot run.
     """
     paths, descriptions = {}, {}
     for name, instance in scenario.instances.items():

@@ -45,7 +45,8 @@ from importlib import metadata
 from uvwaves.control import LAWS
 
 from . import native as native_code
-from .native import HERE, NATIVE, SOURCE, TARGETS, compile_library, compiler
+from .native import TARGETS, compile_library, compiler
+from .project import FMU_SOURCES, NATIVE, package_folder
 PACKAGES = ("uvwaves", "uvwaves_fmi")
 
 #: The script of every controller FMU, one per law of uvwaves.control.LAWS: the
@@ -69,7 +70,8 @@ BENCHMARK_FMUS = {
 #: FMI version -> (pythonfmu distribution, adapter module it needs, output subfolder).
 VERSIONS = {2: ("pythonfmu", "fmi2.py", ""), 3: ("pythonfmu3", "fmi3.py", "fmi3")}
 
-DEFAULT_DEST = HERE / "build" / "fmus"
+#: The default output folder, in the current folder.
+DEFAULT_DEST = pathlib.Path("build") / "fmus"
 #: Files the native library reads from the FMU's resources folder.
 PYTHON_CONFIG, PYTHON_CONFIG_SCRIPT, BRIDGE = ("uvwaves_python.cfg", "uvwaves_python.py",
                                                "uvwaves_bridge.txt")
@@ -79,9 +81,14 @@ _IMPORT = re.compile(r"^(\s*(?:from|import)\s+)(uvwaves_fmi|uvwaves)\b", re.MULT
 def _package_files(package, fmi):
     """The package's modules an FMU of this FMI version bundles."""
     unused = {name for version, (_, name, _) in VERSIONS.items() if version != fmi}
-    return sorted(path for path in (SOURCE / package).rglob("*.py")
+    return sorted(path for path in package_folder(package).rglob("*.py")
                   if "__pycache__" not in path.parts
                   and (package != "uvwaves_fmi" or path.name not in unused))
+
+
+def _bundled_name(package, path):
+    """A bundled module's name in the FMU's sources (``uvwaves/kernel/abi.py``)."""
+    return f"{package}/{path.relative_to(package_folder(package)).as_posix()}"
 
 
 def source_tag(script, fmi=2, extra=""):
@@ -91,8 +98,11 @@ def source_tag(script, fmi=2, extra=""):
     digest = hashlib.sha256(f"FMI {fmi} {metadata.version(VERSIONS[fmi][0])}".encode())
     digest.update(extra.encode())
     native = sorted(NATIVE.glob("*.[ch]")) + [NATIVE / PYTHON_CONFIG_SCRIPT]
-    for path in [SOURCE / script] + [f for p in PACKAGES for f in _package_files(p, fmi)] + native:
-        digest.update(path.relative_to(SOURCE).as_posix().encode())
+    named = ([(script, FMU_SOURCES / script)]
+             + [(_bundled_name(p, f), f) for p in PACKAGES for f in _package_files(p, fmi)]
+             + [(path.relative_to(FMU_SOURCES).as_posix(), path) for path in native])
+    for name, path in named:
+        digest.update(name.encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:12]
 
@@ -121,18 +131,18 @@ def fmu_path(model_identifier, dest=DEFAULT_DEST, fmi=2):
     return pathlib.Path(dest) / VERSIONS[fmi][2] / f"{model_identifier}.fmu"
 
 
-def _load_source(name):
-    """A module of the FMUs' sources by its file (``fmu_src/<name>.py``): the
-    bundled packages are not installed in the build's environment."""
-    spec = importlib.util.spec_from_file_location(f"_build_{name.replace('/', '_')}",
-                                                  SOURCE / f"{name}.py")
+def _load_source(package, name):
+    """A module of a bundled package by its file (``<package>/<name>.py``), not
+    imported as a package: the adapter's ``__init__`` picks an FMI version."""
+    spec = importlib.util.spec_from_file_location(f"_build_{package}_{name}",
+                                                  package_folder(package) / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
 
 
 #: how an FMU finds its precompiled kernel and model file (file names)
-_KERNELS = _load_source("uvwaves_fmi/kernels")
+_KERNELS = _load_source("uvwaves_fmi", "kernels")
 def _model_file(script, model_identifier, tag, fmi):
     """The FMU's model file (``uvwaves_fmi.native.model_file``) from its script
     as built (its bundled packages on sys.path), or None."""
@@ -202,7 +212,7 @@ def _model_identifier(archive):
 
 
 def _script_text(model_identifier, script, tag, fmi, extra=""):
-    text = _rename_imports((SOURCE / script).read_text() + extra, tag)
+    text = _rename_imports((FMU_SOURCES / script).read_text() + extra, tag)
     # The tag becomes a class attribute of the slave: its GUID and version. For
     # FMI 3.0 the class line also names Fmi3Slave, which pythonfmu3's loader and
     # builder look for in the source text.
@@ -301,7 +311,7 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
             target = temp / "src" / f"{package}_{tag}"
             target.mkdir(parents=True)
             for path in _package_files(package, fmi):
-                copy = target / path.relative_to(SOURCE / package)
+                copy = target / path.relative_to(package_folder(package))
                 copy.parent.mkdir(parents=True, exist_ok=True)
                 copy.write_text(_rename_imports(path.read_text(), tag))
             project.append(target)
@@ -344,7 +354,7 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
 def c_fmu_tag(model_identifier):
     """Hash of a C FMU's source and of its twin's interface (see source_tag)."""
     source, twin = C_FMUS[model_identifier]
-    digest = hashlib.sha256((SOURCE / source).read_bytes())
+    digest = hashlib.sha256((FMU_SOURCES / source).read_bytes())
     digest.update(fmu_tag(twin, 2).encode())
     return digest.hexdigest()[:12]
 
@@ -399,7 +409,7 @@ def build_c_fmu(model_identifier, dest=DEFAULT_DEST):
         (temp / "variables.h").write_text("\n".join(header) + "\n")
         library = temp / f"{model_identifier}.so"
         headers = pathlib.Path(fmpy.__file__).parent / "c-code"
-        compile_library((SOURCE / source,), library, (headers, temp, NATIVE), ("-D_GNU_SOURCE",),
+        compile_library((FMU_SOURCES / source,), library, (headers, temp, NATIVE), ("-D_GNU_SOURCE",),
                         ("-lm",), model_identifier)
         partial = final.with_suffix(f".{os.getpid()}.tmp")
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
@@ -441,7 +451,7 @@ def main(argv=None):
     """``python build_fmu.py``: the same as ``uvwaves build``."""
     parser = argparse.ArgumentParser(description="Build the uvwaves FMUs (FMI co-simulation).")
     parser.add_argument("--dest", default=str(DEFAULT_DEST),
-                        help=f"output folder (default {DEFAULT_DEST.relative_to(HERE)})")
+                        help=f"output folder (default {DEFAULT_DEST}, in the current folder)")
     parser.add_argument("--fmi", type=int, choices=(2, 3), default=2,
                         help="2: FMI 2.0 only (default); 3: FMI 3.0 as well, into DEST/fmi3/")
     parser.add_argument("--vehicle", default=None,

@@ -5,6 +5,7 @@ work is a function in the module of its topic, named in :data:`COMMANDS`
 ===============================  ==========================================================
 ``build``                        the FMUs into the build folder (``--vehicle FILE``: a plant
                                  for it; ``fmus``)
+``scenarios``                    the shipped scenarios, sweeps and vehicles (``project``)
 ``vehicle compute FILE``         hull coefficients of a vehicle file by BEM (``bem``)
 ``vehicle excitation FILE``      BEM wave excitation on the fixed hull (``bem``)
 ``linearize``                    the trim and named open-loop modes (``design``)
@@ -28,12 +29,14 @@ stderr and exit status 2; a run that stops early exits with status 1.
 import argparse
 import importlib
 import math
+import pathlib
 import sys
 from typing import NamedTuple
 
 from uvwaves.kernel.levels import CpuLevelError
 
 from .monolithic import PAPER_CASES
+from .project import shipped
 from .results import package_versions
 from .scenario import ScenarioError
 
@@ -45,6 +48,18 @@ def _positive(text):
     if not (value > 0 and math.isfinite(value)):
         raise argparse.ArgumentTypeError(f"{text!r} is not allowed: must be a finite number > 0")
     return value
+
+
+def _shipped(kind):
+    """An argument type: a file, or the name of a shipped ``kind`` file
+    (``natural_seaway`` for scenarios/natural_seaway.toml) where no file has
+    that name."""
+    def file_or_name(text):
+        path = pathlib.Path(text)
+        found = None if path.exists() else shipped(kind, text)
+        return str(found or path)
+    file_or_name.__name__ = f"{kind} file or shipped name"
+    return file_or_name
 
 
 def _seed(text):
@@ -89,9 +104,14 @@ COMMANDS = {
                                                 "build/fmus or $UVWAVES_FMU_DIR)"),
             option("--fmi", type=int, choices=(2, 3), default=2,
                    help="2: FMI 2.0 (default); 3: FMI 3.0 as well, into DEST/fmi3/"),
-            option("--vehicle", default=None,
-                   help="build only a plant FMU, for this vehicle file (named after it)")),
+            option("--vehicle", default=None, type=_shipped("vehicle"),
+                   help="build only a plant FMU, for this vehicle file (named after it) or "
+                        "shipped vehicle (remus100)")),
         vehicle_file=True),
+    "scenarios": Command(
+        "project:shipped_command", "list the shipped scenarios, sweeps and vehicles",
+        "List the scenario, sweep and vehicle files that come with uvwaves, by the names "
+        "run, sweep and build --vehicle take, with their titles.", ()),
     "vehicle": ("vehicle files: compute hull coefficients", "Vehicle files (the TOML files in vehicles/).", {
         "compute": Command(
             "bem:compute_command", "hull coefficients by BEM",
@@ -125,14 +145,17 @@ COMMANDS = {
         "vehicle (its plant's vehicle file, else the paper's), thrust, fin limit, set-points "
         "and actuators (an actuators instance: the servos' states in the model), and write the scenario with DepthHeadingLQR and the gains as its "
         "controller.", (
-            option("scenario", help="base scenario, e.g. scenarios/natural_seaway.toml"),
+            option("scenario", type=_shipped("scenario"),
+                   help="base scenario, e.g. scenarios/natural_seaway.toml, or a shipped name"),
             option("--out", default=None, help="scenario to write (default SCENARIO_lqr.toml)")),
         vehicle_file=True),
     "run": Command(
         "run:run_command", "co-simulate a scenario file",
         "Co-simulate a TOML scenario or an SSP file (building the FMUs when missing or older "
         "than their sources) and write results.csv, run.json and plot.png.", (
-            option("scenario", help="scenario file, e.g. scenarios/natural_seaway.toml"),
+            option("scenario", type=_shipped("scenario"),
+                   help="scenario file, e.g. scenarios/natural_seaway.toml, or a shipped "
+                        "scenario's name (natural_seaway; uvwaves scenarios lists them)"),
             option("--out", default=None, help="output folder (default results/SCENARIO)"),
             FMU_DIR,
             option("--engine", choices=("fmpy", "libcosim"), default="fmpy",
@@ -184,7 +207,8 @@ COMMANDS = {
         "Run every combination of the values a sweep file varies (co-simulations of its base "
         "scenario) on an embedded LocalCluster or a Dask scheduler; write runs.csv (and "
         "runs.parquet) with one row of metrics per run.", (
-            option("sweep", help="sweep file, e.g. sweeps/operability.toml"),
+            option("sweep", type=_shipped("sweep"),
+                   help="sweep file, e.g. sweeps/operability.toml, or a shipped name"),
             option("--scheduler", default=None,
                    help="address of a running Dask scheduler (default: embedded cluster)"),
             option("--workers", type=int, default=None,

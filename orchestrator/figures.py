@@ -16,12 +16,10 @@ import numpy as np  # noqa: E402
 from uvwaves.cylinder import CylinderInWave  # noqa: E402
 from uvwaves.waves import Seaway, pierson_moskowitz  # noqa: E402
 
-from .fmus import ROOT  # noqa: E402
+from .project import SCENARIOS  # noqa: E402
 from .run import run_scenario  # noqa: E402
 
 __all__ = ["figures_command", "figure3", "figure4", "figure5", "near_surface_figure", "write_figures", "SCENARIOS"]
-
-SCENARIOS = ROOT / "scenarios"
 
 
 def figure3(path, case=None):

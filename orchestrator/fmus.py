@@ -4,8 +4,8 @@ A scenario names an FMU by path, by the name of one of the project's
 FMUs (``UnderwaterVehicle.fmu``, or ``fmi3/UnderwaterVehicle.fmu`` for the
 FMI 3.0 build), or by a vehicle file (``../vehicles/remus100.toml``: the
 plant FMU built for that vehicle). Names resolve in the FMU build folder (``build/fmus/`` in
-the checkout, or ``$UVWAVES_FMU_DIR``); an FMU there is rebuilt when it is
-missing or was built from other sources than the checkout's (its
+the current folder, or ``$UVWAVES_FMU_DIR``); an FMU there is rebuilt when it is
+missing or was built from other sources than the installed ones (its
 modelDescription ``version`` is the hash of its sources).
 """
 
@@ -15,25 +15,18 @@ import sys
 
 from fmpy import read_model_description
 
-__all__ = ["build_command", "ROOT", "builder", "fmu_directory", "stale_fmus", "ensure_fmus", "resolve_fmu",
+__all__ = ["build_command", "builder", "fmu_directory", "stale_fmus", "ensure_fmus", "resolve_fmu",
            "ensure_vehicle_fmu", "build_fmus"]
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-
-
 def builder():
-    """:mod:`orchestrator.build`, imported when a command needs it (it needs the
-    checkout's ``fmu_src``: an editable install, ``pip install -e .``)."""
-    if not (ROOT / "fmu_src").is_dir():
-        raise FileNotFoundError(f"{ROOT / 'fmu_src'} not found: building FMUs needs the uvwaves "
-                                "source checkout (install it with pip install -e .)")
+    """:mod:`uvwaves_orchestrator.build`, imported when a command needs it."""
     from . import build
     return build
 
 
 def fmu_directory():
-    """The FMU build folder."""
-    return pathlib.Path(os.environ.get("UVWAVES_FMU_DIR", ROOT / "build" / "fmus"))
+    """The FMU build folder: ``build/fmus`` in the current folder, or ``$UVWAVES_FMU_DIR``."""
+    return pathlib.Path(os.environ.get("UVWAVES_FMU_DIR", pathlib.Path("build") / "fmus"))
 
 
 def stale_fmus(directory=None, names=None, fmi=2):
@@ -102,7 +95,7 @@ def resolve_fmu(spec, base_directory, directory=None):
     relative = pathlib.PurePosixPath(spec)
     name = relative.name[:-4] if relative.name.endswith(".fmu") else relative.name
     fmi = 3 if relative.parent.name == "fmi3" else 2
-    known = {**builder().FMUS, **builder().C_FMUS} if (ROOT / "fmu_src").is_dir() else {}
+    known = {**builder().FMUS, **builder().C_FMUS}
     if name in known and (str(relative.parent) == "." or (
             str(relative.parent) == "fmi3" and name not in builder().C_FMUS)):
         directory = pathlib.Path(directory or fmu_directory())
@@ -114,7 +107,7 @@ def resolve_fmu(spec, base_directory, directory=None):
 
 
 def build_fmus(dest=None, fmi=2, vehicle=None):
-    """``uvwaves build``: :func:`orchestrator.build.build` into ``dest``
+    """``uvwaves build``: :func:`uvwaves_orchestrator.build.build` into ``dest``
     (default the FMU build folder)."""
     return builder().build(dest or fmu_directory(), fmi, vehicle)
 

@@ -25,9 +25,7 @@ import tempfile
 from importlib import metadata
 from typing import NamedTuple
 
-HERE = pathlib.Path(__file__).resolve().parents[1]   # the checkout
-SOURCE = HERE / "fmu_src"
-NATIVE = SOURCE / "native"
+from .project import NATIVE, package_folder
 
 __all__ = ["Target", "TARGETS", "compiler", "compile_library", "compile_native", "write_abi",
            "kernels_folder", "compile_kernels", "HOST", "compile_host"]
@@ -35,7 +33,7 @@ __all__ = ["Target", "TARGETS", "compiler", "compile_library", "compile_native",
 #: A C host of the FMI 2.0 co-simulation API with no Python of its own
 #: (``uvwaves bench`` times the plant's start in it; the tests run the FMUs
 #: in it, on Linux and under Wine).
-HOST = HERE / "orchestrator" / "plant_host.c"
+HOST = pathlib.Path(__file__).resolve().parent / "plant_host.c"
 
 
 class Target(NamedTuple):
@@ -199,7 +197,7 @@ def _emit(levels, targets, folder):
         environment = {**os.environ, "UVWAVES_CACHE_DIR": str(folder / f"cache-{level}"),
                        "NUMBA_CPU_NAME": level, "NUMBA_CPU_FEATURES": ""}
         runs[level] = subprocess.Popen([sys.executable, "-c", _EMIT_KERNELS, level, str(folder),
-                                        *pairs], cwd=SOURCE, env=environment,
+                                        *pairs], env=environment,
                                        stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     objects, failure = {}, None
     for level, run in runs.items():
@@ -238,7 +236,7 @@ def compile_kernels(directory=None):
     except metadata.PackageNotFoundError:
         return {}
     digest = hashlib.sha256(f"{versions} {' '.join(CPU_LEVELS)}".encode())
-    for path in sorted((SOURCE / "uvwaves").rglob("*.py")):
+    for path in sorted(package_folder("uvwaves").rglob("*.py")):
         if "__pycache__" not in path.parts:
             digest.update(path.read_bytes())
     folder = pathlib.Path(directory or kernels_folder())

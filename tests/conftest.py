@@ -4,12 +4,12 @@ import pathlib
 
 import pytest
 
-from orchestrator import build
+from uvwaves_orchestrator import build
 
 
 @pytest.fixture(scope="session")
 def build_fmu():
-    """The FMU build (orchestrator.build)."""
+    """The FMU build (uvwaves_orchestrator.build)."""
     return build
 
 
@@ -34,7 +34,7 @@ def fmus3(built_fmus):
 @pytest.fixture(scope="module")
 def native_host(tmp_path_factory):
     """orchestrator/plant_host.c compiled: a C host of the FMUs with no Python of its own."""
-    from orchestrator import native
+    from uvwaves_orchestrator import native
     host = native.compile_host(tmp_path_factory.mktemp("host"))
     if host is None:
         pytest.skip("no C compiler (cc or gcc) to build the C host")

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from orchestrator.master import FMUInstance
+from uvwaves_orchestrator.master import FMUInstance
 
 
 class Instance(FMUInstance):

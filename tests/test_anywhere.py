@@ -21,7 +21,7 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 
 from fmu_instance import Instance
-from orchestrator import native as native_code
+from uvwaves_orchestrator import native as native_code
 from uvwaves.sensors import SENSED
 
 STEPS = 300

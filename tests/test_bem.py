@@ -16,7 +16,7 @@ from uvwaves.vehicle_file import load_vehicle
 
 capytaine = pytest.importorskip("capytaine", reason="the BEM tests need capytaine "
                                                     "(pip install -e '.[bem]')")
-from orchestrator import bem  # noqa: E402  (needs capytaine's presence checked first)
+from uvwaves_orchestrator import bem  # noqa: E402  (needs capytaine's presence checked first)
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
@@ -54,7 +54,7 @@ def test_vehicle_compute_reproduces_the_shipped_coefficients(tmp_path, capsys):
     for name in ("remus100.toml", "remus100.hull.toml"):
         shutil.copy(ROOT / "vehicles" / name, tmp_path / name)
     (tmp_path / "remus100.hull.toml").unlink()
-    from orchestrator.cli import main
+    from uvwaves_orchestrator.cli import main
     assert main(["vehicle", "compute", str(tmp_path / "remus100.toml")]) == 0
     printed = capsys.readouterr().out
     assert "1008 faces" in printed and "3936 faces" in printed and "extrapolated" in printed
@@ -138,7 +138,7 @@ def test_a_missing_mesh_file_is_one_line(tmp_path, capsys):
     (tmp_path / "v.toml").write_text(
         (ROOT / "vehicles" / "remus100.toml").read_text()
         .replace('shape = "myring"', 'shape = "mesh"\nfile = "nowhere.stl"'))
-    from orchestrator.cli import main
+    from uvwaves_orchestrator.cli import main
     assert main(["vehicle", "compute", str(tmp_path / "v.toml")]) == 2
     error = capsys.readouterr().err.strip()
     assert "\n" not in error and "'hull.file' = 'nowhere.stl'" in error

@@ -10,8 +10,8 @@ import sys
 import numpy as np
 import pytest
 
-from orchestrator.cli import main
-from orchestrator.results import read_csv
+from uvwaves_orchestrator.cli import main
+from uvwaves_orchestrator.results import read_csv
 
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -52,7 +52,7 @@ def test_failed_run_exits_nonzero_with_one_line(tmp_path, fmu_dir):
         "depth_setpoint = 10.0", "depth_setpoint = -1.0")
     path = tmp_path / "surface.toml"
     path.write_text(scenario)
-    process = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(path), "--out",
+    process = subprocess.run([sys.executable, "-m", "uvwaves_orchestrator.cli", "run", str(path), "--out",
                               str(tmp_path / "out"), "--fmu-dir", fmu_dir, "--quiet"],
                              capture_output=True, text=True)
     assert process.returncode == 1
@@ -127,7 +127,7 @@ def test_simulate_writes_results_record_and_plot(tmp_path):
 
 
 def test_results_csv_round_trips_exactly(tmp_path):
-    from orchestrator.results import write_csv
+    from uvwaves_orchestrator.results import write_csv
     values = np.random.default_rng(0).normal(size=50)
     write_csv(tmp_path / "a.csv", {"time": (np.arange(50.0), "s"), "z": (values, "m")})
     columns, units = read_csv(tmp_path / "a.csv")
@@ -140,7 +140,7 @@ def test_results_csv_round_trips_exactly(tmp_path):
     (["simulate", "calm_water", "--seed", "-3"], "must be a whole number >= 0"),
 ])
 def test_bad_arguments_give_one_clear_error(args, message):
-    process = subprocess.run([sys.executable, "-m", "orchestrator.cli", *args],
+    process = subprocess.run([sys.executable, "-m", "uvwaves_orchestrator.cli", *args],
                              capture_output=True, text=True)
     assert process.returncode == 2
     assert message in process.stderr
@@ -160,7 +160,7 @@ def test_verify_prints_every_figure_within_its_requirement(capsys):
 
 def test_bench_json_prints_every_figure(monkeypatch, capsys, fmus):
     """The benchmark runs end to end (one short repeat); the figures are not judged here."""
-    from orchestrator import bench
+    from uvwaves_orchestrator import bench
 
     full = bench.run_benchmark
     monkeypatch.setenv("UVWAVES_FMU_DIR", str(next(iter(fmus.values())).parent))
@@ -214,7 +214,7 @@ def test_a_bad_uvwaves_cpu_ends_in_one_line(tmp_path):
     """UVWAVES_CPU is read when numba first loads (a fresh process): a value
     that is no level is the user's error, one line and status 2, and the
     kernel cache is left alone."""
-    run = subprocess.run([sys.executable, "-m", "orchestrator.cli", "simulate", "calm_water",
+    run = subprocess.run([sys.executable, "-m", "uvwaves_orchestrator.cli", "simulate", "calm_water",
                           "--duration", "0.1", "--quiet", "--out", str(tmp_path / "out")],
                          capture_output=True, text=True, timeout=300,
                          env={**os.environ, "UVWAVES_CPU": "x86-64-v9",

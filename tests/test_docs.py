@@ -14,7 +14,7 @@ import pytest
 from fmpy import read_model_description
 
 import uvwaves
-from orchestrator import build
+from uvwaves_orchestrator import build
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 #: The longest an example may run when the docs are built [s].

@@ -7,8 +7,8 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from orchestrator.run import run_scenario
-from orchestrator.scenario import load_scenario
+from uvwaves_orchestrator.run import run_scenario
+from uvwaves_orchestrator.scenario import load_scenario
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
@@ -70,7 +70,7 @@ def test_fmi3_by_name_in_a_scenario(fmus3, tmp_path, monkeypatch):
 
 
 def test_build_command_builds_both_versions(tmp_path, capsys):
-    from orchestrator.cli import main
+    from uvwaves_orchestrator.cli import main
 
     assert main(["build", "--fmi", "3", "--dest", str(tmp_path)]) == 0
     printed = capsys.readouterr().out

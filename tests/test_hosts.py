@@ -21,9 +21,9 @@ import pytest
 from fmpy import fmi2, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 
-from orchestrator.run import run_scenario
-from orchestrator.scenario import load_scenario
-from orchestrator.ssp import export_ssp
+from uvwaves_orchestrator.run import run_scenario
+from uvwaves_orchestrator.scenario import load_scenario
+from uvwaves_orchestrator.ssp import export_ssp
 from test_native import CLEAN_ENVIRONMENT, unzip
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

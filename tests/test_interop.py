@@ -9,12 +9,12 @@ import pytest
 from fmpy import read_model_description
 from fmpy.ssp.ssd import read_ssd
 
-from orchestrator.cli import main
-from orchestrator.results import read_csv
-from orchestrator.run import run_scenario
-from orchestrator.scenario import ScenarioError, load_scenario
-from orchestrator.ssp import export_ssp
-from orchestrator.systems import load_system
+from uvwaves_orchestrator.cli import main
+from uvwaves_orchestrator.results import read_csv
+from uvwaves_orchestrator.run import run_scenario
+from uvwaves_orchestrator.scenario import ScenarioError, load_scenario
+from uvwaves_orchestrator.ssp import export_ssp
+from uvwaves_orchestrator.systems import load_system
 
 libcosim = pytest.importorskip("libcosimpy")
 

@@ -47,12 +47,14 @@ ENTRY = '''    Law("DepthHeadingP", DepthHeadingP, p_law, "Proportional depth an
 '''
 
 CHECK = r'''
+import pathlib
+
 import numpy as np
 import uvwaves
 from uvwaves.control import LAWS, LawNumber, DepthHeadingP
 from uvwaves.fastpath import FastLaw
 from uvwaves_fmi.interfaces import CONTROLLER_VARIABLES
-from orchestrator import build
+from uvwaves_orchestrator import build
 
 law = DepthHeadingP()
 assert LawNumber.DepthHeadingP == len(LAWS) - 1 == 3
@@ -70,9 +72,10 @@ names = [variable.name for variable in CONTROLLER_VARIABLES["DepthHeadingP"]]
 assert names == ["z", "psi", "thrust", "fin_pitch_moment", "fin_yaw_moment", "depth_setpoint",
                  "heading_setpoint", "thrust_command", "gain", "moment_limit"], names
 assert build.FMUS["DepthHeadingP"] == "controller.py"
+assert str(build.FMU_SOURCES).startswith(str(pathlib.Path.cwd())), build.FMU_SOURCES   # the copy
 script, extra = build._script("DepthHeadingP")
 namespace = {}
-exec((build.SOURCE / script).read_text() + extra, namespace)
+exec((build.FMU_SOURCES / script).read_text() + extra, namespace)
 slave = namespace["DepthHeadingP"](instance_name="probe", resources=".")
 xml = slave.to_xml()
 declared = [v.get("name") for v in xml.iter("ScalarVariable")] or \
@@ -84,8 +87,9 @@ print("ok", run.state[-1][2])
 
 @pytest.mark.skipif(not COMPILED, reason="numba is not installed")
 def test_a_law_added_in_three_places_runs_in_the_kernel_the_fmu_and_simulate(tmp_path):
-    for part in ("fmu_src", "orchestrator"):
-        shutil.copytree(ROOT / part, tmp_path / part,
+    # the checkout's folders, orchestrator/ under its installed name
+    for part, name in (("fmu_src", "fmu_src"), ("orchestrator", "uvwaves_orchestrator")):
+        shutil.copytree(ROOT / part, tmp_path / name,
                         ignore=shutil.ignore_patterns("__pycache__"))
     control = tmp_path / "fmu_src" / "uvwaves" / "control.py"
     text = control.read_text()

@@ -7,7 +7,7 @@ import sys
 
 PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "fmu_src" / "uvwaves"
 FORBIDDEN_MODULES = {"fmpy", "pythonfmu", "pythonfmu3", "uvwaves_fmi", "matplotlib", "tqdm",
-                     "orchestrator", "csv", "json", "pickle", "pathlib", "os", "io", "shutil"}
+                     "uvwaves_orchestrator", "csv", "json", "pickle", "pathlib", "os", "io", "shutil"}
 
 
 #: The modules that touch the file system: numba's compile cache, and the reader
@@ -66,7 +66,7 @@ def test_the_vehicle_file_reader_only_reads():
 ROOT = PACKAGE.parents[1]
 #: The project's packages, by folder: every import among their modules counts.
 PACKAGES = {"uvwaves": ROOT / "fmu_src" / "uvwaves", "uvwaves_fmi": ROOT / "fmu_src" / "uvwaves_fmi",
-            "orchestrator": ROOT / "orchestrator"}
+            "uvwaves_orchestrator": ROOT / "orchestrator"}
 
 
 def module_imports():

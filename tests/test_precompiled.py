@@ -1,4 +1,4 @@
-"""The precompiled kernel library (orchestrator.native.compile_kernels,
+"""The precompiled kernel library (uvwaves_orchestrator.native.compile_kernels,
 uvwaves_fmi.kernels): the same numbers as numba's kernel bit for bit, FMUs
 that start without numba or scipy, and the x86-64 levels chosen by CPUID or
 UVWAVES_CPU."""
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import uvwaves
-from orchestrator import native as native_code
+from uvwaves_orchestrator import native as native_code
 from uvwaves import fastpath
 from uvwaves.control import DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD
 

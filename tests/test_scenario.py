@@ -8,7 +8,7 @@ import types
 import pytest
 from fmpy import read_model_description
 
-from orchestrator.scenario import ScenarioError, load_scenario, parse_scenario
+from uvwaves_orchestrator.scenario import ScenarioError, load_scenario, parse_scenario
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SHIPPED = sorted((ROOT / "scenarios").glob("*.toml"))
@@ -228,7 +228,7 @@ def test_overrides_are_checked_again(tmp_path):
 
 def test_cli_reports_a_bad_scenario_in_one_line(tmp_path):
     path = write(tmp_path, BASE.replace("step = 0.01", "step = 0.0"))
-    process = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(path)],
+    process = subprocess.run([sys.executable, "-m", "uvwaves_orchestrator.cli", "run", str(path)],
                              capture_output=True, text=True, cwd=tmp_path)
     assert process.returncode == 2
     lines = process.stderr.strip().splitlines()
