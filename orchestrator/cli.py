@@ -14,6 +14,7 @@ work is a function in the module of its topic, named in :data:`COMMANDS`
 ``export-ssp SCENARIO``          the scenario as an SSP 1.0 archive (``systems``)
 ``plot RESULTS.csv``             redraw the plot of a run (``plots``)
 ``figures``                      the paper's figures and the near-surface one (``figures``)
+``cross-check``                  the FMI cross-check files of every FMU (``crosscheck``)
 ``compare-controllers``          RMS depth error of every controller in each case (``compare``)
 ``simulate CASE``                a paper case in process, no FMI (``monolithic``)
 ``sweep SWEEP``                  a sea-state sweep on dask.distributed (``sweep``)
@@ -181,6 +182,13 @@ COMMANDS = {
         "Write figure3.png ... figure8.png and near_surface.png.", (
             option("--out", default="figures", help="output folder (default figures/)"),
             FMU_DIR, QUIET)),
+    "cross-check": Command(
+        "crosscheck:cross_check_command", "the FMI cross-check files of every FMU",
+        "Write, for every FMU the project builds, the FMI Cross-Check files: the FMU, its "
+        "inputs (_in.csv), fmpy's reference result (_ref.csv, at most 10 outputs) and the run's "
+        "options (_ref.opt), in the cross-check's layout fmus/2.0/cs/linux64/uvwaves/VERSION/.", (
+            option("--out", default="cross-check", help="output folder (default cross-check/)"),
+            FMU_DIR)),
     "compare-controllers": Command(
         "compare:compare_command", "RMS depth error of every controller in each case",
         "Run the regular-wave, natural-seaway, REMUS-class and near-surface scenarios with each "

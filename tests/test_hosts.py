@@ -286,6 +286,33 @@ def test_fmusim_runs_the_actuators_as_fast_actuators_do(fmus, tmp_path):
     assert expected[-1, 0] == pytest.approx(0.2, abs=1e-9)   # the ramp and the lag reached it
 
 
+@pytest.mark.parametrize("name", ["UnderwaterVehicle", "DepthHeadingPD", "DepthHeadingPDC",
+                                  "DepthHeadingLQR", "Sensors", "Actuators"])
+def test_the_cross_check_files_are_what_fmusim_gets(fmus, tmp_path, name):
+    """The FMI cross-check files (uvwaves cross-check: fmpy's reference result
+    of the FMU with its _in.csv) against another importer: fmusim run on the
+    same FMU with the same input file and options gives the _ref.csv to
+    1e-12 (the same points, the inputs sampled on them)."""
+    from uvwaves_orchestrator.crosscheck import MAX_OUTPUTS, OPTIONS, write_cross_check
+    folder = write_cross_check(fmus[name], tmp_path / name)
+    reference = list(csv.reader((folder / f"{name}_ref.csv").open()))
+    assert 2 <= len(reference[0]) <= MAX_OUTPUTS + 1
+    options = (folder / f"{name}_ref.opt").read_text().splitlines()
+    assert [line.split(",")[0] for line in options] == list(OPTIONS)
+    status, rows, calls = fmusim(folder / f"{name}.fmu", tmp_path, "--stop-time",
+                                 repr(OPTIONS["StopTime"]), "--output-interval",
+                                 repr(OPTIONS["StepSize"]), "--input-file",
+                                 str(folder / f"{name}_in.csv"))
+    assert status == 0, calls[-2000:]
+    assert "-> Error" not in calls and "-> Fatal" not in calls
+    header = rows[0]
+    assert len(rows) == len(reference)
+    for column, variable in enumerate(reference[0][1:], start=1):
+        ours = np.array([float(row[column]) for row in reference[1:]])
+        theirs = np.array([float(row[header.index(variable)]) for row in rows[1:]])
+        np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-12, err_msg=variable)
+
+
 def test_fmusim_stops_cleanly_at_a_refused_step(fmus, tmp_path):
     (tmp_path / "inputs.csv").write_text('"time","thrust"\n0,50\n1.995,50\n2,nan\n5,nan\n')
     status, rows, calls = fmusim(fmus["UnderwaterVehicle"], tmp_path, "--stop-time", "5",
