@@ -43,6 +43,7 @@ import zipfile
 from importlib import metadata
 
 from uvwaves.control import LAWS
+from uvwaves.kernel.abi import KERNELS_SUFFIXES
 
 from . import native as native_code
 from .native import TARGETS, compile_library, compiler
@@ -298,7 +299,7 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
             kernels = native_code.compile_kernels()
         except OSError:   # no usable cache folder: keep the library with the build
             kernels = native_code.compile_kernels(work)
-    resources = {f"resources/{_KERNELS.KERNELS_LIBRARY}{TARGETS[name].suffix}": path.read_bytes()
+    resources = {f"resources/{_KERNELS.KERNELS_LIBRARY}{KERNELS_SUFFIXES[name]}": path.read_bytes()
                  for name, path in kernels.items() if name in libraries}
     if "linux" in libraries:
         resources |= {f"resources/{PYTHON_CONFIG}": python_description(),

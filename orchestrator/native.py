@@ -1,11 +1,13 @@
 """The FMUs' native code: compilers, targets, the FMI library and the kernel library.
 
 An FMU carries, for each target it runs on (:data:`TARGETS`: x86-64 Linux,
-and Windows where Debian's mingw-w64 cross-compiler is found), the native
-FMI library of ``fmu_src/native/`` as its ``binaries/<platform>/`` binary
-and the kernel library (``resources/uvwaves_kernels.so`` / ``.dll``): the
-plant's initialization and step and the controllers' laws as numba emits
-them, for each x86-64 level of ``uvwaves.kernel.abi.CPU_LEVELS``. With both
+Windows where Debian's mingw-w64 cross-compiler is found, and, for FMI 3.0,
+aarch64 Linux where Debian's gcc-aarch64-linux-gnu is), the native FMI
+library of ``fmu_src/native/`` as its ``binaries/<platform>/`` binary and
+the kernel library (``resources/uvwaves_kernels`` with the platform's
+suffix, ``abi.KERNELS_SUFFIXES``): the plant's initialization and step and
+the controllers' laws as numba emits them, for each x86-64 level of
+``uvwaves.kernel.abi.CPU_LEVELS`` (aarch64: its baseline alone). With both
 the FMU runs with no Python in the process (the compiled backend,
 ``fmu_src/native/compiled.c``); the Linux library also has the Python
 backend (``python_slave.c``) for what the kernel does not cover. Windows
@@ -47,13 +49,16 @@ class Target(NamedTuple):
     triple: str
     #: shared libraries' suffix
     suffix: str
-    #: FMI version -> the FMU's folder of binaries for it
+    #: FMI version -> the FMU's folder of binaries for it (an FMI version with no
+    #: standard platform name for it is absent)
     binaries: dict
     #: the native FMI library's sources besides the FMI adapter (fmi2.c, fmi3.c)
     sources: tuple
     #: compiler flags and libraries of its shared libraries
     flags: tuple
     libraries: tuple
+    #: its kernel is the portable level's (not numba's per x86-64 level)
+    portable: bool = False
 
 
 TARGETS = {target.name: target for target in (
@@ -65,6 +70,10 @@ TARGETS = {target.name: target for target in (
            {2: "binaries/win64", 3: "binaries/x86_64-windows"},
            ("slave.c", "compiled.c", "no_python.c", "resources.c"),
            ("-D__USE_MINGW_ANSI_STDIO=1",), ("-static-libgcc", "-lm")),
+    # FMI 2.0 names no aarch64 platform (fmpy reads none): FMI 3.0 only
+    Target("linux-aarch64", "aarch64-linux-gnu-gcc", "aarch64-unknown-linux-gnu", ".so",
+           {3: "binaries/aarch64-linux"},
+           ("slave.c", "compiled.c", "no_python.c", "resources.c"), ("-fPIC",), ("-lm",), True),
 )}
 #: Flags of every compilation: C11, optimized, warnings on.
 _FLAGS = ("-shared", "-O2", "-std=c11", "-Wall", "-Wextra", "-Wno-unused-parameter")
@@ -116,7 +125,7 @@ def compile_native(fmi, directory, target="linux"):
     library has none of these problems (``fmu_src/native/``).
     """
     command = compiler(target)
-    if command is None:
+    if command is None or fmi not in TARGETS[target].binaries:
         return None
     spec = TARGETS[target]
     sources = [NATIVE / f"fmi{fmi}.c", *(NATIVE / name for name in spec.sources)]
@@ -150,7 +159,8 @@ def write_abi(directory):
     written from ``uvwaves.kernel.abi`` (the kernel's contract, stated once);
     its name carries their digest."""
     from uvwaves.kernel import abi
-    files = {"kernel_abi.h": abi.c_header(), "kernels.c": abi.c_kernels_source()}
+    files = {"kernel_abi.h": abi.c_header(), "kernels.c": abi.c_kernels_source(),
+             "kernels_portable.c": abi.c_kernels_source((abi.PORTABLE_LEVEL,))}
     digest = hashlib.sha256("".join(files.values()).encode()).hexdigest()[:12]
     folder = pathlib.Path(directory) / f"abi-{digest}"
     if not folder.exists():
@@ -174,6 +184,15 @@ _EMIT_KERNELS = ("import pathlib, sys; from uvwaves import fastpath; "
                  "objects = entries.native_objects(sys.argv[1], triples); "
                  "[pathlib.Path(sys.argv[2], f'kernels-{sys.argv[1]}-{name}.o').write_bytes("
                  "objects[triple]) for name, triple in zip(names, triples)]")
+#: Writes the portable level's object code for each target (argv = folder, then
+#: pairs of target name and LLVM triple) from numba's unoptimized IR
+#: (NUMBA_OPT=0: IR with no x86-64 intrinsic in it), into
+#: ``folder/kernels-generic-<target>.o``.
+_EMIT_PORTABLE = ("import pathlib, sys; from uvwaves.kernel import entries; "
+                  "names, triples = sys.argv[2::2], sys.argv[3::2]; "
+                  "objects = entries.portable_objects(triples); "
+                  "[pathlib.Path(sys.argv[1], f'kernels-generic-{name}.o').write_bytes("
+                  "objects[triple]) for name, triple in zip(names, triples)]")
 #: Names of kernel libraries that failed to emit or link in this process: the FMUs
 #: built after the first do without them, without trying (and waiting) again.
 _UNEMITTED = set()
@@ -260,22 +279,53 @@ def compile_kernels(directory=None):
     return {name: path for name, path in libraries.items() if path.exists()}
 
 
+def _start_portable(targets, folder):
+    """Start emitting the portable level's object code for each target in a
+    fresh process (beside the levels' own); :func:`_finish_portable` waits for it."""
+    pairs = [part for target in targets for part in (target, TARGETS[target].triple)]
+    environment = {**os.environ, "UVWAVES_CACHE_DIR": str(folder / "cache-portable"),
+                   "NUMBA_OPT": "0"}
+    return subprocess.Popen([sys.executable, "-c", _EMIT_PORTABLE, str(folder), *pairs],
+                            env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+
+
+def _finish_portable(run, targets, folder):
+    """({("generic", target): object file}, None) or ({}, the reason it failed)."""
+    _, errors = run.communicate()
+    objects = {("generic", target): folder / f"kernels-generic-{target}.o" for target in targets}
+    if run.returncode != 0 or not all(path.exists() for path in objects.values()):
+        lines = errors.decode(errors="replace").strip().splitlines()
+        return {}, f"generic: {lines[-1] if lines else 'nothing emitted'}"
+    return objects, None
+
+
 def _emit_and_link(libraries, levels):
     """:func:`compile_kernels`' work: the levels emitted for the targets of
-    ``libraries`` ({target: path}), each linked into its path."""
+    ``libraries`` ({target: path}; a portable target's, its one level), each
+    linked into its path. A group's failure leaves the other's libraries."""
     failures = []
     with tempfile.TemporaryDirectory(prefix="uvwaves_kernels_") as temp:
-        objects, failure = _emit(levels, list(libraries), pathlib.Path(temp))
+        temp = pathlib.Path(temp)
+        portable = [target for target in libraries if TARGETS[target].portable]
+        levelled = [target for target in libraries if target not in portable]
+        started = _start_portable(portable, temp) if portable else None
+        objects, failure = _emit(levels, levelled, temp) if levelled else ({}, None)
+        objects_portable, failure_portable = (_finish_portable(started, portable, temp)
+                                              if portable else ({}, None))
+        objects.update(objects_portable)
         abi = write_abi(temp)
         for target, library in libraries.items():
-            if failure is not None:
-                failures.append(f"{target}: {failure} ({_WITHOUT[target]})")
+            failed = failure_portable if target in portable else failure
+            if failed is not None:
+                failures.append(f"{target}: {failed} ({_WITHOUT[target]})")
                 continue
             partial = library.with_suffix(f".{os.getpid()}.tmp")
             undefined = ("-Wl,--no-undefined",) if target == "linux" else ()
+            sources = ((abi / "kernels_portable.c", objects["generic", target])
+                       if target in portable else
+                       (abi / "kernels.c", *(objects[level, target] for level in levels)))
             try:
-                compile_library((abi / "kernels.c", *(objects[level, target] for level in levels)),
-                                partial, (abi,), (), undefined,
+                compile_library(sources, partial, (abi,), (), undefined,
                                 f"the precompiled kernel ({target})", target)
                 os.replace(partial, library)   # atomic: parallel builds never see half of it
             except RuntimeError as error:
@@ -288,4 +338,5 @@ def _emit_and_link(libraries, levels):
 
 #: What an FMU does without a target's kernel library.
 _WITHOUT = {"linux": "the FMUs will use numba at run time",
-            "windows": "the FMUs get no Windows binaries"}
+            "windows": "the FMUs get no Windows binaries",
+            "linux-aarch64": "the FMI 3.0 FMUs get no aarch64 binaries"}

@@ -1,10 +1,11 @@
-/* A native FMI 3.0 co-simulation host, for Linux and Windows (cross-compiled
- * with mingw-w64 and run under Wine): the plant FMU at a constant thrust.
+/* A native FMI 3.0 co-simulation host, for Linux (x86-64, and aarch64
+ * cross-compiled and run under qemu-aarch64) and Windows (cross-compiled with
+ * mingw-w64 and run under Wine): the plant FMU at a constant thrust.
  *
  *   plant_host3 FMU_DIR MODEL_IDENTIFIER TOKEN STEPS VR_THRUST VR_Z
  *
- * FMU_DIR is an unzipped FMU; its binary for this platform (x86_64-linux or
- * x86_64-windows) is loaded, instantiated for co-simulation, initialized,
+ * FMU_DIR is an unzipped FMU; its binary for this platform (x86_64-linux,
+ * aarch64-linux or x86_64-windows) is loaded, instantiated for co-simulation, initialized,
  * given 50 N of thrust and stepped STEPS times by 0.01 s; printed: "log
  * STATUS MESSAGE" per logged message, then "z VALUE", or "failed CALL STATUS"
  * for a failed call (exit status 2).
@@ -19,7 +20,11 @@
 #define SUFFIX ".dll"
 #else
 #include <dlfcn.h>
+#if defined(__aarch64__)
+#define PLATFORM "aarch64-linux"
+#else
 #define PLATFORM "x86_64-linux"
+#endif
 #define SUFFIX ".so"
 #endif
 

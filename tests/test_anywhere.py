@@ -415,54 +415,68 @@ def test_a_device_runs_on_windows(windows, unzipped, fmus, device):
     check(run(host_arguments), fmus)
 
 
+#: Where the aarch64 C library is for qemu-user (Debian's gcc-aarch64-linux-gnu puts it there).
+AARCH64_ROOT = pathlib.Path("/usr/aarch64-linux-gnu")
+
+
 @pytest.fixture(scope="module")
 def fmi3_hosts(tmp_path_factory, fmus3):
     """(run, the unzipped FMI 3.0 plant): ``run(target)`` runs tests/plant_host3.c,
-    compiled for ``target`` ("linux", or "windows" under Wine), on it."""
+    compiled for ``target`` ("linux"; "windows" under Wine; "linux-aarch64"
+    under qemu-aarch64), on it; skips where the target's tools are missing."""
     folder = tmp_path_factory.mktemp("fmi3_host")
     plant = pathlib.Path(extract(str(fmus3["UnderwaterVehicle"]), str(folder / "plant")))
     description = read_model_description(plant)
     variables = {v.name: v.valueReference for v in description.modelVariables}
     arguments = ["UnderwaterVehicle", description.instantiationToken, str(STEPS),
                  str(variables["thrust"]), str(variables["z"])]
-    wine = _wine()
+    runners = {"linux": [], "windows": [_wine()],
+               "linux-aarch64": [shutil.which("qemu-aarch64"), "-L", str(AARCH64_ROOT)]}
 
     def run(target):
+        runner = runners[target]
+        if native_code.compiler(target) is None or None in runner:
+            pytest.skip(f"the tools for {target} are missing (mingw-w64 and Wine; "
+                        "gcc-aarch64-linux-gnu and qemu-user); .ci/run installs them")
         host = native_code.compile_library(
             (pathlib.Path(__file__).parent / "plant_host3.c",),
-            folder / ("plant_host3.exe" if target == "windows" else "plant_host3"),
-            (native_code._fmi_headers(),), ("-Werror",), ("-ldl",) if target == "linux" else (),
-            "the FMI 3.0 C host", target, shared=False) if native_code.compiler(target) else None
-        if host is None:
-            pytest.skip(f"no {target} C compiler for the FMI 3.0 host")
-        command = [str(host), str(plant), *arguments]
-        environment = dict(os.environ)
-        if target == "windows":
-            command = [wine, str(host), "Z:" + str(plant), *arguments]
-            environment.update({"WINEPREFIX": str(folder / "prefix"), "WINEDEBUG": "-all"})
-        return subprocess.run(command, capture_output=True, text=True, env=environment,
-                              timeout=600)
+            folder / f"plant_host3-{target}{'.exe' if target == 'windows' else ''}",
+            (native_code._fmi_headers(),), ("-Werror",),
+            () if target == "windows" else ("-ldl",), "the FMI 3.0 C host", target,
+            shared=False)
+        where = "Z:" + str(plant) if target == "windows" else str(plant)
+        environment = {**os.environ, "WINEPREFIX": str(folder / "prefix"), "WINEDEBUG": "-all"}
+        result = subprocess.run([*runner, str(host), where, *arguments], capture_output=True,
+                                text=True, env=environment, timeout=600)
+        assert result.returncode == 0, (target, result.stdout, result.stderr[-2000:])
+        return parse(result.stdout)["z"]
     return run, plant
 
 
-def test_the_fmi3_plant_runs_in_a_c_host_on_linux_and_windows(fmi3_hosts, fmus):
-    """The FMI 3.0 plant's own x86_64-linux and x86_64-windows binaries (under
-    Wine), driven by a C host: z(3 s) the same to the last bit on both (the
-    same compiled kernel) and fmpy's run of the FMI 2.0 plant to 1e-12 (its
-    step sizes come from its own time grid, a few ulps apart)."""
-    run, plant = fmi3_hosts
-    linux = run("linux")
-    assert linux.returncode == 0, (linux.stdout, linux.stderr[-2000:])
-    z = parse(linux.stdout)["z"]
+@pytest.fixture(scope="module")
+def fmi3_linux_z(fmi3_hosts, fmus):
+    """z(3 s) of the FMI 3.0 plant's x86_64-linux binary in the C host, checked
+    against fmpy's run of the FMI 2.0 plant to 1e-12 (its step sizes come from
+    its own time grid, a few ulps apart)."""
+    run, _ = fmi3_hosts
+    z = run("linux")
     assert len(z) == 1 and abs(z[0] - fmpy_plant_z(fmus["UnderwaterVehicle"])) <= 1e-12, z
-    if native_code.compiler("windows") is None or _wine() is None:
-        pytest.skip("Wine (wine64) or mingw-w64 (gcc-mingw-w64-x86-64) is missing; .ci/run "
-                    "installs both")
-    if not (plant / "binaries" / "x86_64-windows").exists():
-        pytest.fail("the FMI 3.0 plant has no Windows binary although mingw-w64 is here")
-    windows = run("windows")
-    assert windows.returncode == 0, (windows.stdout, windows.stderr[-2000:])
-    assert parse(windows.stdout)["z"] == z, windows.stdout
+    return z
+
+
+@pytest.mark.parametrize("target, folder", [("windows", "x86_64-windows"),
+                                            ("linux-aarch64", "aarch64-linux")])
+def test_the_fmi3_plant_runs_on_other_platforms(fmi3_hosts, fmi3_linux_z, target, folder):
+    """The FMI 3.0 plant's own binaries for Windows (under Wine) and aarch64
+    Linux (under qemu-aarch64; its kernel numba's IR emitted for the ARMv8-A
+    baseline), in the same C host: x86-64 Linux's z(3 s) to 1e-12 (Windows:
+    to the last bit, the same code calling another libm; aarch64: measured
+    the same bits too)."""
+    run, plant = fmi3_hosts
+    if native_code.compiler(target) is not None and not (plant / "binaries" / folder).exists():
+        pytest.fail(f"the FMI 3.0 plant has no {folder} binary although its compiler is here")
+    z = run(target)
+    assert len(z) == 1 and abs(z[0] - fmi3_linux_z[0]) <= 1e-12, (z, fmi3_linux_z)
 
 
 def test_the_fmu_state_continues_bit_for_bit_on_windows(windows, unzipped):

@@ -17,13 +17,20 @@
 
 #ifdef _WIN32
 #include <windows.h>
-#define KERNELS_SUFFIX ".dll"
 #else
 #include <dlfcn.h>
-#define KERNELS_SUFFIX ".so"
 #endif
 
 #include "slave.h"
+
+/* the kernel library's file name on this platform (abi.KERNELS_SUFFIXES) */
+#if defined(_WIN32)
+#define KERNELS_SUFFIX UVWAVES_KERNELS_SUFFIX_WINDOWS
+#elif defined(__aarch64__)
+#define KERNELS_SUFFIX UVWAVES_KERNELS_SUFFIX_LINUX_AARCH64
+#else
+#define KERNELS_SUFFIX UVWAVES_KERNELS_SUFFIX_LINUX
+#endif
 
 #define STEP_REFERENCES 22
 /* the longest state of a device (an FMU of the Sensors entries' shape) */

@@ -37,7 +37,7 @@ from .levels import (CPU_LEVELS, CPU_VARIABLE, MISSING_LEVEL, UNKNOWN_LEVEL, Cpu
 
 __all__ = ["Layout", "Entry", "MAX_SECTIONS", "MIN_MAX_STEP", "MAX_SUBSTEPS", "CPU_LEVELS", "CPU_VARIABLE", "CpuLevelError", "level_suffix",
            "level_features", "choose_level", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
-           "STEP_BROACHED", "STEP_GROUNDED", "FIN_INPUT_VARIABLES", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS", "ACTUATORS",
+           "STEP_BROACHED", "STEP_GROUNDED", "FIN_INPUT_VARIABLES", "KERNELS_SUFFIXES", "PORTABLE_LEVEL", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS", "ACTUATORS",
            "RK_SCRATCH", "ENTRIES", "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
            "c_kernels_source"]
 
@@ -466,6 +466,12 @@ PRECOMPILED_VARIABLE, PYTHON_SLAVE_VARIABLE = "UVWAVES_PRECOMPILED", "UVWAVES_PY
 #: The FMU files the native library reads from the resources folder: the
 #: kernel library (the platform's suffix added) and the model file.
 KERNELS_LIBRARY, MODEL_FILE = "uvwaves_kernels", "uvwaves_model.bin"
+#: The kernel library's file name after KERNELS_LIBRARY, per platform the native
+#: library is built for: no two architectures share a resource file.
+KERNELS_SUFFIXES = {"linux": ".so", "windows": ".dll", "linux-aarch64": "-aarch64.so"}
+#: The kernel's one level on a platform without x86-64 levels (aarch64: its
+#: baseline, ARMv8-A): numba's IR made for no CPU in particular, emitted for it.
+PORTABLE_LEVEL = "generic"
 #: The plant's variables its step reads and writes (the "step" entry's
 #: references), in order: the inputs, then the outputs.
 STEP_VARIABLES = ("thrust", "fin_pitch_moment", "fin_yaw_moment", *OUTPUT_NAMES)
@@ -558,6 +564,8 @@ def _c_constants():
     lines += [f"#define UVWAVES_MODEL_MAGIC {MODEL_MAGIC}ULL",
               f"#define UVWAVES_KERNELS_LIBRARY {_c_text(KERNELS_LIBRARY)}",
               f"#define UVWAVES_MODEL_FILE {_c_text(MODEL_FILE)}",
+              *(f"#define UVWAVES_KERNELS_SUFFIX_{name.upper().replace('-', '_')} {_c_text(suffix)}"
+                for name, suffix in KERNELS_SUFFIXES.items()),
               f"#define UVWAVES_CPU_VARIABLE {_c_text(CPU_VARIABLE)}",
               f"#define UVWAVES_PRECOMPILED_VARIABLE {_c_text(PRECOMPILED_VARIABLE)}",
               f"#define UVWAVES_PYTHON_SLAVE_VARIABLE {_c_text(PYTHON_SLAVE_VARIABLE)}",
@@ -596,7 +604,7 @@ def _c_constants():
     return lines + ["};", ""]
 
 
-def c_kernels_source():
+def c_kernels_source(levels=None):
     """The C entry points over the objects numba emits for each CPU level
     (entries.native_objects), whose functions ``uvwaves_<name>_kernel_<suffix>``
     use numba's calling convention: a status (0 when the function returned),
@@ -610,8 +618,12 @@ def c_kernels_source():
     none is chosen. ``uvwaves_select(requested, message, size)`` chooses as
     :func:`choose_level` does: 0 with a level (``uvwaves_level`` names it), 1
     when none runs here, -1 with the message for a refused ``requested``.
+
+    ``levels`` (default the x86-64 ones) chosen by CPUID; given, for another
+    architecture, they are taken to run on every CPU of it (its baseline).
     """
-    levels = list(CPU_LEVELS)
+    portable = levels is not None
+    levels = list(CPU_LEVELS) if levels is None else list(levels)
     lines = ["/* Written by orchestrator/build.py from uvwaves/kernel/abi.py: do not edit. */",
              '#include "kernel_abi.h"', "#include <stdio.h>", "#include <string.h>", ""]
     for level in levels:
@@ -632,11 +644,15 @@ def c_kernels_source():
               for level in levels]
     lines += ["};", "static const Level *selected = 0;", "",
               "/* Whether this CPU (and its operating system) runs a level: CPUID. */",
-              "static int level_runs(int level)", "{", "    __builtin_cpu_init();",
-              "    switch (level) {"]
-    lines += [f'    case {i}: return __builtin_cpu_supports("{level}");'
-              for i, level in enumerate(levels)]
-    lines += ["    default: return 0;", "    }", "}", "",
+              "static int level_runs(int level)", "{"]
+    if portable:
+        lines += ["    (void)level;", "    return 1;   /* the architecture's baseline */", "}", ""]
+    else:
+        lines += ["    __builtin_cpu_init();", "    switch (level) {"]
+        lines += [f'    case {i}: return __builtin_cpu_supports("{level}");'
+                  for i, level in enumerate(levels)]
+        lines += ["    default: return 0;", "    }", "}", ""]
+    lines += [
               "int uvwaves_select(const char *requested, char *message, int64_t size)", "{",
               "    int best = -1;",
               f"    for (int i = 0; i < {len(levels)}; ++i)",

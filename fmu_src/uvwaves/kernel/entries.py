@@ -8,6 +8,8 @@ address the FMU's native library calls when numba is at hand), and
 precompiled library the build links (``orchestrator/build.py``).
 """
 
+import re
+
 from .. import jit
 from . import OPTIONS, PlantArrays, abi, actuators, sensors
 from .body import look
@@ -17,7 +19,7 @@ from .laws import control
 from .random import GENERATOR_WORDS
 from .seaway import WAVE_ROWS, WEIGHT_ROWS
 
-__all__ = ["cfunc", "native_objects"]
+__all__ = ["cfunc", "native_objects", "portable_objects"]
 
 #: numba, once loaded (jit.load); the entries call numba.carray
 numba = None
@@ -199,6 +201,60 @@ def native_objects(level, triples=(None,)):
         raise RuntimeError(f"numba targets {config.CPU_NAME!r} (features "
                            f"{config.CPU_FEATURES!r}), not {level!r}: set NUMBA_CPU_NAME and "
                            "an empty NUMBA_CPU_FEATURES before importing it")
+    merged, codegen = _entry_module(abi.level_suffix(level))
+    objects = {}
+    for triple in triples:
+        machine = llvm.Target.from_triple(triple or codegen._tm.triple).create_target_machine(
+            cpu=level, features="", opt=3, reloc="pic", codemodel="default")
+        module = llvm.parse_bitcode(merged.as_bitcode())
+        module.triple = triple or codegen._tm.triple
+        module.data_layout = str(machine.target_data)
+        objects[triple] = machine.emit_object(module)
+    return objects
+
+
+#: The function attributes that tie numba's IR to the CPU it was made for.
+_CPU_ATTRIBUTES = re.compile(r'"target-(?:cpu|features)"="[^"]*"')
+
+
+def portable_objects(triples):
+    """The kernel's entry points as one relocatable object (bytes) for each
+    target of ``triples`` of another architecture ({triple: bytes}; aarch64:
+    "aarch64-unknown-linux-gnu"), at its baseline (``abi.PORTABLE_LEVEL``,
+    the symbols' suffix): numba's IR before its optimizations (numba loaded
+    with ``NUMBA_OPT=0``: the optimized IR holds x86-64 intrinsics), without
+    the attributes naming this machine's CPU, optimized (LLVM's O3 pipeline)
+    and emitted for the target. Not the x86-64 code's bits: the same model,
+    compiled for another instruction set."""
+    import llvmlite.binding as llvm
+    _load()
+    from numba.core import config
+    if config.OPT != 0:
+        raise RuntimeError("numba optimizes its IR for this machine's CPU: set NUMBA_OPT=0 "
+                           "before importing it")
+    llvm.initialize_all_targets()      # the other architectures' backends
+    llvm.initialize_all_asmprinters()
+    merged, _ = _entry_module(abi.PORTABLE_LEVEL)
+    text = _CPU_ATTRIBUTES.sub("", str(merged))
+    objects = {}
+    for triple in triples:
+        machine = llvm.Target.from_triple(triple).create_target_machine(
+            cpu=abi.PORTABLE_LEVEL, features="", opt=3, reloc="pic", codemodel="default")
+        module = llvm.parse_assembly(text)
+        module.triple = triple
+        module.data_layout = str(machine.target_data)
+        builder = llvm.create_pass_builder(machine, llvm.create_pipeline_tuning_options(
+            speed_level=3))
+        builder.getModulePassManager().run(module, builder)
+        objects[triple] = machine.emit_object(module)
+    return objects
+
+
+def _entry_module(suffix):
+    """Every C entry compiled by numba, linked into one LLVM module: the
+    entry ``uvwaves_<name>_kernel_<suffix>``, every other symbol local; and
+    numba's code generator."""
+    import llvmlite.binding as llvm
     merged, codegen = None, None
     for name in _ENTRY_FUNCTIONS:
         entry, signature = _entry(name)
@@ -213,7 +269,7 @@ def native_objects(level, triples=(None,)):
             if symbol.is_declaration:
                 continue
             if symbol.name == compiled.fndesc.mangled_name:
-                symbol.name = f"uvwaves_{name}_kernel_{abi.level_suffix(level)}"
+                symbol.name = f"uvwaves_{name}_kernel_{suffix}"
             else:
                 symbol.linkage = "internal"
         for variable in module.global_variables:
@@ -223,12 +279,4 @@ def native_objects(level, triples=(None,)):
             merged = module
         else:
             merged.link_in(module)
-    objects = {}
-    for triple in triples:
-        machine = llvm.Target.from_triple(triple or codegen._tm.triple).create_target_machine(
-            cpu=level, features="", opt=3, reloc="pic", codemodel="default")
-        module = llvm.parse_bitcode(merged.as_bitcode())
-        module.triple = triple or codegen._tm.triple
-        module.data_layout = str(machine.target_data)
-        objects[triple] = machine.emit_object(module)
-    return objects
+    return merged, codegen

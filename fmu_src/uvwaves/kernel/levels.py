@@ -31,8 +31,10 @@ class CpuLevelError(ValueError):
 
 
 def level_suffix(level):
-    """The suffix of a level's symbols in the library: ``v3`` for ``x86-64-v3``."""
-    return level.rsplit("-", 1)[1]
+    """The suffix of a level's symbols in the library: ``v3`` for ``x86-64-v3``
+    (a level named with no dash, such as another architecture's ``generic``,
+    is its own suffix)."""
+    return level.rsplit("-", 1)[-1]
 
 
 def level_features(level):
