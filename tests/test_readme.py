@@ -3,9 +3,9 @@ written: a broken example fails the suite.
 
 Python blocks run in a fresh interpreter from a folder whose ``build/fmus``
 holds the FMUs built for this session; TOML blocks load with the project's
-scenario and sweep readers; the "Your own vehicle" walk-through runs as a shell
-script. (The other shell commands are the CLI tests' and the native-host
-tests' subject.)
+scenario and sweep readers; every shell block runs as a script in a user's
+folder, but those marked as not to be run (the suite's own command, a server
+that never exits), each saying why.
 """
 
 import os
@@ -93,28 +93,90 @@ def test_sweep_example_loads(folder):
     assert len(list(sweep.runs())) == 7 * 8 * 2
 
 
-WALKTHROUGHS = {"own_vehicle": "uvwaves vehicle compute", "controller_design": "uvwaves design-lqr"}
+#: A shell block the suite does not run says why in an HTML comment just before
+#: it (invisible on the site): the suite's own command, a server that never exits.
+NOT_RUN = re.compile(r"<!-- not run by the suite: (.+?) -->$")
+HOSTS = pathlib.Path(os.environ.get("UVWAVES_TEST_HOSTS", ROOT.parent / "shared" / "hosts"))
 
 
-@pytest.mark.parametrize("name", WALKTHROUGHS)
-def test_a_walkthrough_runs(tmp_path, fmus, name):
-    """The README's walk-throughs ("Your own vehicle", "Designing a controller"),
-    command by command, in a user's folder."""
-    pytest.importorskip("capytaine", reason="uvwaves vehicle compute needs capytaine")
-    pytest.importorskip("control", reason="uvwaves design-lqr needs python-control")
-    script = next(code for language, code in BLOCKS
-                  if language == "bash" and WALKTHROUGHS[name] in code)
-    shutil.copytree(ROOT / "scenarios", tmp_path / "scenarios")
-    shutil.copytree(ROOT / "vehicles", tmp_path / "vehicles")
+def _shell_blocks():
+    """[(name, code, why it is not run or None)] of every bash block of the pages."""
+    blocks = []
+    for page in PAGES:
+        text = page.read_text()
+        for k, match in enumerate(re.finditer(r"```bash\n(.*?)```", text, re.S)):
+            before = text[:match.start()].rstrip("\n").rsplit("\n", 1)[-1]
+            reason = NOT_RUN.match(before)
+            blocks.append((f"{page.stem}-{k}", match.group(1), reason and reason.group(1)))
+    return blocks
+
+
+SHELL = _shell_blocks()
+#: What a block needs beyond the project, by a word of it: the extra or host, how to get it.
+NEEDS = {"uvwaves vehicle compute": ("capytaine", "the bem extra's capytaine"),
+         "design-lqr": ("control", "the control extra's python-control")}
+#: What a walk-through leaves in its folder, by a word of it.
+LEAVES = {"uvwaves vehicle compute": ("results/my_auv/plot.png", "vehicles/my_auv.hull.toml"),
+          "design-lqr scenarios/remus100": ("results/my_lqr/plot.png",),
+          "OMSimulator": ("oms.csv",), "uvwaves sweep": ("results/operability/runs.csv",),
+          "compare-controllers": ("results/natural_seaway_actuators/plot.png",)}
+
+
+def test_every_shell_block_is_run_or_says_why_not():
+    assert len(SHELL) >= 10
+    skipped = [(name, reason) for name, _, reason in SHELL if reason]
+    assert all(len(reason) > 20 for _, reason in skipped), skipped
+    assert len(skipped) <= 5, skipped   # the set-up commands, the docs build, the wheel, dask
+
+
+def _hosts_path(tmp_path):
+    """A folder of the FMI hosts the blocks name (OMSimulator, ecos) where the
+    suite finds them; skips the block where one is missing."""
+    folder = tmp_path / "hosts"
+    folder.mkdir()
+    omsimulator = HOSTS / "omsimulator" / "bin" / "OMSimulator"
+    if omsimulator.exists():
+        (folder / "OMSimulator").symlink_to(omsimulator)
+    try:
+        import ecospy
+        binaries = pathlib.Path(ecospy.__file__).parent / "binaries"
+        shutil.copytree(binaries, folder / "ecos-binaries")
+        (folder / "ecos-binaries" / "ecos").chmod(0o755)   # the wheel keeps no executable bit
+        (folder / "ecos").symlink_to(folder / "ecos-binaries" / "ecos")
+    except Exception:   # without Debian's libtbb12 ecospy's import raises OSError
+        pass
+    return folder
+
+
+@pytest.mark.parametrize("name, code", [(name, code) for name, code, reason in SHELL
+                                        if not reason],
+                         ids=[name for name, _, reason in SHELL if not reason])
+def test_a_shell_block_runs_as_written(tmp_path, fmus, name, code):
+    """Every shell block of the README and the guide that is meant to be run,
+    as written, in a user's folder (the shipped scenarios, sweeps and vehicles
+    copied there; the FMUs built for this session; the hosts where the suite
+    finds them, on the PATH an ``env -i`` sets): it exits 0 and leaves what it
+    says it writes."""
+    for word, (module, what) in NEEDS.items():
+        if word in code:
+            pytest.importorskip(module, reason=f"the block needs {what}")
+    for part in ("scenarios", "vehicles", "sweeps"):
+        shutil.copytree(ROOT / part, tmp_path / part)
+    hosts = _hosts_path(tmp_path)
+    for tool in ("OMSimulator", "ecos"):
+        if f" {tool} " in code and not (hosts / tool).exists():
+            pytest.skip(f"{tool} is not on this machine (the suite's hosts: {HOSTS}; ecospy)")
+    script = code.replace("env -i PATH=/usr/bin:/bin", f"env -i PATH={hosts}:/usr/bin:/bin")
     fmu_dir = next(iter(fmus.values())).parent
     path = os.pathsep.join((str(pathlib.Path(sys.executable).parent), os.environ["PATH"]))
     run = subprocess.run(["bash", "-e", "-c", script], cwd=tmp_path, capture_output=True,
-                         text=True, timeout=600,
+                         text=True, timeout=900,
                          env={**os.environ, "PATH": path, "MPLBACKEND": "Agg",
                               "UVWAVES_FMU_DIR": str(fmu_dir)})
-    assert run.returncode == 0, run.stderr[-2000:]
-    result = {"own_vehicle": "my_auv", "controller_design": "my_lqr"}[name]
-    assert (tmp_path / "results" / result / "plot.png").is_file()
-    if name == "own_vehicle":
-        assert (tmp_path / "vehicles" / "my_auv.hull.toml").is_file()
+    assert run.returncode == 0, (run.stdout[-2000:], run.stderr[-2000:])
+    for word, files in LEAVES.items():
+        if word in code:
+            for file in files:
+                assert (tmp_path / file).is_file(), file
+    if "uvwaves vehicle compute" in code:
         assert (fmu_dir / "MyAUV.fmu").is_file()
