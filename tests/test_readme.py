@@ -58,22 +58,20 @@ def test_every_toml_block_is_toml(code):
     assert tomllib.loads(code)
 
 
-def test_the_sensors_fragment_is_the_shipped_scenarios(folder):
-    fragment = tomllib.loads(next(code for code in TOML if "sensors.measured_*" in code))
-    shipped = load_scenario(folder / "scenarios" / "natural_seaway_sensors.toml")
+@pytest.mark.parametrize("marker, scenario", [
+    ("sensors.measured_*", "natural_seaway_sensors"),
+    ("actuators.propeller_thrust", "natural_seaway_actuators")])
+def test_a_wiring_fragment_is_the_shipped_scenarios(folder, marker, scenario):
+    """The guide's fragment of a device's wiring (its Gauss-Seidel order, its
+    connections, the plant parameters it sets) is the shipped scenario's."""
+    fragment = tomllib.loads(next(code for code in TOML if marker in code))
+    shipped = load_scenario(folder / "scenarios" / f"{scenario}.toml")
     assert fragment["experiment"]["order"] == shipped.order
     assert [(c["from"], c["to"]) for c in fragment["connections"]] == [
         (c.source, c.target) for c in shipped.connections]
-
-
-def test_the_actuators_fragment_is_the_shipped_scenarios(folder):
-    fragment = tomllib.loads(next(code for code in TOML if "actuators.propeller_thrust" in code))
-    shipped = load_scenario(folder / "scenarios" / "natural_seaway_actuators.toml")
-    assert fragment["experiment"]["order"] == shipped.order
-    assert [(c["from"], c["to"]) for c in fragment["connections"]] == [
-        (c.source, c.target) for c in shipped.connections]
-    assert (fragment["instances"]["plant"]["parameters"]["fin_input"]
-            == shipped.instances["plant"].parameters["fin_input"] == 1)
+    for name, value in fragment.get("instances", {}).get("plant", {}).get(
+            "parameters", {}).items():
+        assert shipped.instances["plant"].parameters[name] == value, name
 
 
 def test_scenario_example_loads(folder):
