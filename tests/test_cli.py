@@ -223,3 +223,21 @@ def test_a_bad_uvwaves_cpu_ends_in_one_line(tmp_path):
     assert run.stderr.strip().splitlines() == [
         "uvwaves: UVWAVES_CPU = 'x86-64-v9' is not allowed: must be one of x86-64-v2, x86-64-v3, "
         "x86-64-v4 (or unset: the best level this CPU runs)"]
+
+
+def test_shipped_files_by_name(tmp_path, monkeypatch, capsys):
+    """A shipped scenario, sweep or vehicle by its name where no file has it;
+    a path, or a name no shipped file has, as it is; `uvwaves scenarios` lists them."""
+    from uvwaves_orchestrator.cli import build_parser
+    from uvwaves_orchestrator.project import SCENARIOS, SWEEPS, VEHICLES
+    monkeypatch.chdir(tmp_path)
+    parse = build_parser().parse_args
+    assert parse(["run", "natural_seaway"]).scenario == str(SCENARIOS / "natural_seaway.toml")
+    assert parse(["sweep", "operability"]).sweep == str(SWEEPS / "operability.toml")
+    assert parse(["build", "--vehicle", "remus100"]).vehicle == str(VEHICLES / "remus100.toml")
+    assert parse(["run", "no_such_scenario"]).scenario == "no_such_scenario"
+    (tmp_path / "natural_seaway").write_text("")   # a file of that name is the user's
+    assert parse(["run", "natural_seaway"]).scenario == "natural_seaway"
+    assert main(["scenarios"]) == 0
+    listing = capsys.readouterr().out
+    assert "natural_seaway_actuators_lqr" in listing and "remus100.hull" not in listing
