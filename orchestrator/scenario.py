@@ -36,6 +36,8 @@ import dataclasses
 import math
 import pathlib
 
+from uvwaves.kernel.abi import FIN_INPUT_VARIABLES
+
 try:
     import tomllib
 except ModuleNotFoundError:  # Python 3.10
@@ -275,6 +277,7 @@ class Scenario:
                                     f"already fed by '{fed[connection.target]}'; an input takes "
                                     "one connection")
             fed[connection.target] = connection.source
+        self._check_fin_inputs(variables, fed)
         if self.record is None:
             record = [f"{name}.{v.name}" for name, description in descriptions.items()
                       for v in description.modelVariables if v.causality == "output"]
@@ -283,6 +286,26 @@ class Scenario:
             for index, name in enumerate(record):
                 self._variable(variables, name, f"record.variables[{index}]")
         return connections, record
+
+    def _check_fin_inputs(self, variables, fed):
+        """A plant whose ``fin_input`` parameter makes it read the fin angles
+        (abi.FIN_INPUT_VARIABLES) must have them fed or given values: left at
+        their start value, the controller's moments would go unread."""
+        for name, instance in self.instances.items():
+            choice = instance.parameters.get("fin_input")
+            if not choice or "fin_input" not in variables[name]:
+                continue
+            reads = FIN_INPUT_VARIABLES[int(choice)]
+            unfed = [variable for variable in reads if f"{name}.{variable}" not in fed
+                     and variable in variables[name] and variable not in instance.parameters]
+            if unfed:
+                raise ScenarioError(
+                    self.source, f"instances.{name}.parameters.fin_input",
+                    f"= {choice!r}: the plant reads its fins' angles ({', '.join(reads)}), but "
+                    f"no output feeds {', '.join(repr(f'{name}.{v}') for v in unfed)} and no "
+                    "value is given, so the controller's moments would go unread; put the "
+                    "Actuators FMU between controller and plant (see "
+                    "scenarios/natural_seaway_actuators.toml) or set fin_input = 0")
 
     def _variable(self, variables, qualified, key):
         instance, _, name = qualified.partition(".")
@@ -490,6 +513,7 @@ def read_toml(path):
         with open(path, "rb") as handle:
             return tomllib.load(handle)
     except FileNotFoundError:
-        raise ScenarioError(path, "file", "not found") from None
+        raise ScenarioError(path, "file", "not found (a shipped scenario runs by its name: "
+                            "uvwaves scenarios lists them)") from None
     except tomllib.TOMLDecodeError as error:
         raise ScenarioError(path, "file", f"not valid TOML: {error}") from None

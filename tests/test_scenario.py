@@ -239,3 +239,18 @@ def test_a_stop_off_the_step_grid_makes_a_shorter_last_step(tmp_path):
     scenario = load_scenario(write(tmp_path, BASE.replace("step = 0.01", "step = 0.3")))
     assert scenario.n_steps == 4 and scenario.uneven
     assert scenario.last_step == pytest.approx(0.1, abs=1e-12)
+
+
+def test_fin_angles_that_nothing_feeds_are_refused(tmp_path, descriptions):
+    """fin_input = 1 with no Actuators FMU: the plant would read its fins at
+    their start angle and ignore the controller's moments; the reader says so
+    and what to do. Angles given as values (an open-loop run) are allowed."""
+    text = BASE + "[instances.plant.parameters]\nfin_input = 1\n"
+    with pytest.raises(ScenarioError, match=r"instances.plant.parameters.fin_input: = 1: the "
+                                            r"plant reads its fins' angles .* put the Actuators "
+                                            r"FMU between controller and plant"):
+        bind(tmp_path, text, descriptions)
+    held = text + "stern_plane_angle = -0.05\nrudder_angle = 0.0\n"
+    connections, _ = bind(tmp_path, held, descriptions)
+    assert ("controller.fin_pitch_moment", "plant.fin_pitch_moment") in [
+        (c.source, c.target) for c in connections]
