@@ -39,6 +39,25 @@ def run_inputs(instance, inputs_at, outputs, first, n, step, save_at=None):
     return np.array(rows), saved
 
 
+def save_and_restore(path, inputs_at, outputs, n, step):
+    """An FMU run over n points fed ``inputs_at(k)``, its serialized state saved
+    half way, and the second half run again in a fresh instance restored from
+    it: (the whole run's rows, the restored run's rows)."""
+    first = Instance(path, "saved")
+    try:
+        assert first.initialization == "ok"
+        rows, saved = run_inputs(first, inputs_at, outputs, 0, n, step, save_at=n // 2)
+    finally:
+        first.close()
+    restored = Instance(path, "restored")
+    try:
+        restored.restore_state(saved)
+        again, _ = run_inputs(restored, inputs_at, outputs, n // 2, n, step)
+    finally:
+        restored.close()
+    return rows, again
+
+
 def check_refusals(path, bad_parameter, parameter_message, nan_input, step=0.01):
     """An FMU refuses ``bad_parameter`` ({name: value}) at initialization with
     ``parameter_message`` alone, and, made anew, a step of size 0 and a step

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from fmu_instance import Instance, check_refusals, run_inputs
+from fmu_instance import Instance, check_refusals, run_inputs, save_and_restore
 from uvwaves_orchestrator.compare import CASES, rms_depth_error
 from uvwaves_orchestrator.figures import SCENARIOS
 from uvwaves_orchestrator.run import run_scenario
@@ -124,18 +124,7 @@ def test_the_fmu_is_the_model_and_its_state_restores(fmus, monkeypatch, python_s
     bit; its state saved half way (serialized) and restored in a fresh instance
     continues the run bit for bit."""
     monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1" if python_slave else "0")
-    actuators = Instance(fmus["Actuators"], "actuators")
-    try:
-        assert actuators.initialization == "ok"
-        rows, saved = _continue(actuators, 0, 400, save_at=200)
-    finally:
-        actuators.close()
-    restored = Instance(fmus["Actuators"], "restored")
-    try:
-        restored.restore_state(saved)
-        again, _ = _continue(restored, 200, 400)
-    finally:
-        restored.close()
+    rows, again = save_and_restore(fmus["Actuators"], _inputs_at, ACTUATOR_OUTPUTS, 400, STEP)
     np.testing.assert_array_equal(again, rows[200:])
     expected = FastActuators(ActuatorSettings()).run(
         np.array([[_inputs_at(k)[name] for name in ACTUATED] for k in range(400)]), STEP)

@@ -243,46 +243,45 @@ def test_fmusim_runs_the_plant_as_fmpy_does(fmus, tmp_path):
     assert "-> Error" not in calls and "-> Fatal" not in calls
 
 
-def test_fmusim_runs_the_sensors_as_fast_sensors_do(fmus, tmp_path):
-    """The Sensors FMU in the Reference FMUs' host, its inputs held: the
-    measurements FastSensors gives for the same points (1e-12; no
-    quantization, whose steps a last-bit difference in time could flip)."""
-    from uvwaves.fastpath import FastSensors
-    from uvwaves.sensors import MEASURED, SENSED, SensorSettings
-    true = {"z": 10.0, "theta": 0.05, "u": 1.5, "q": 0.01}
-    arguments = [item for name, value in {**true, "depth_resolution": 0.0}.items()
-                 for item in ("--start-value", name, repr(value))]
-    status, rows, calls = fmusim(fmus["Sensors"], tmp_path, "--stop-time", "5",
+def _fmusim_device(fmus, tmp_path, name, device, inputs, stop, start_values):
+    """A device FMU in the Reference FMUs' host, its inputs held at
+    ``inputs`` (and ``start_values`` set): fmusim's outputs against the
+    ``device`` (a fastpath class, set up as the FMU) at the same points (1e-12);
+    returns the device's outputs."""
+    arguments = [item for key, value in {**inputs, **start_values}.items()
+                 for item in ("--start-value", key, repr(value))]
+    status, rows, calls = fmusim(fmus[name], tmp_path, "--stop-time", repr(stop),
                                  "--output-interval", "0.01", *arguments)
     assert status == 0, calls[-2000:]
     assert "-> Error" not in calls and "-> Fatal" not in calls
     header = rows[0]
-    expected = FastSensors(SensorSettings(depth_resolution=0.0)).run(
-        np.tile([true.get(name, 0.0) for name in SENSED], (len(rows) - 1, 1)), 0.01)
-    for column, name in enumerate(MEASURED):
-        theirs = np.array([float(row[header.index(name)]) for row in rows[1:]])
-        np.testing.assert_allclose(theirs, expected[:, column], rtol=0, atol=1e-12, err_msg=name)
+    expected = device.run(np.tile([inputs.get(key, 0.0) for key in device.INPUTS],
+                                  (len(rows) - 1, 1)), 0.01)
+    for column, output in enumerate(device.OUTPUTS):
+        theirs = np.array([float(row[header.index(output)]) for row in rows[1:]])
+        np.testing.assert_allclose(theirs, expected[:, column], rtol=0, atol=1e-12,
+                                   err_msg=output)
+    return expected
+
+
+def test_fmusim_runs_the_sensors_as_fast_sensors_do(fmus, tmp_path):
+    """The Sensors FMU in fmusim, its inputs held: FastSensors' measurements
+    (no quantization, whose steps a last-bit difference in time could flip)."""
+    from uvwaves.fastpath import FastSensors
+    from uvwaves.sensors import SensorSettings
+    _fmusim_device(fmus, tmp_path, "Sensors", FastSensors(SensorSettings(depth_resolution=0.0)),
+                   {"z": 10.0, "theta": 0.05, "u": 1.5, "q": 0.01}, 5.0,
+                   {"depth_resolution": 0.0})
 
 
 def test_fmusim_runs_the_actuators_as_fast_actuators_do(fmus, tmp_path):
-    """The Actuators FMU in the Reference FMUs' host, a step command and a
-    moment held: the servo's ramp and lag and the propeller's lag of
-    FastActuators at the same points (1e-12)."""
-    from uvwaves.actuators import ACTUATED, ACTUATOR_OUTPUTS, ActuatorSettings
+    """The Actuators FMU in fmusim, a step command and a moment held: the
+    servo's ramp and lag and the propeller's lag of FastActuators."""
+    from uvwaves.actuators import ActuatorSettings
     from uvwaves.fastpath import FastActuators
-    commands = {"stern_plane_command": 0.2, "fin_yaw_moment": 10.0, "thrust": 50.0, "u": 2.0}
-    arguments = [item for name, value in commands.items()
-                 for item in ("--start-value", name, repr(value))]
-    status, rows, calls = fmusim(fmus["Actuators"], tmp_path, "--stop-time", "3",
-                                 "--output-interval", "0.01", *arguments)
-    assert status == 0, calls[-2000:]
-    assert "-> Error" not in calls and "-> Fatal" not in calls
-    header = rows[0]
-    expected = FastActuators(ActuatorSettings()).run(
-        np.tile([commands.get(name, 0.0) for name in ACTUATED], (len(rows) - 1, 1)), 0.01)
-    for column, name in enumerate(ACTUATOR_OUTPUTS):
-        theirs = np.array([float(row[header.index(name)]) for row in rows[1:]])
-        np.testing.assert_allclose(theirs, expected[:, column], rtol=0, atol=1e-12, err_msg=name)
+    expected = _fmusim_device(fmus, tmp_path, "Actuators", FastActuators(ActuatorSettings()),
+                              {"stern_plane_command": 0.2, "fin_yaw_moment": 10.0,
+                               "thrust": 50.0, "u": 2.0}, 3.0, {})
     assert expected[-1, 0] == pytest.approx(0.2, abs=1e-9)   # the ramp and the lag reached it
 
 

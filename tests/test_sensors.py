@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from fmu_instance import Instance, check_refusals, run_inputs
+from fmu_instance import Instance, check_refusals, run_inputs, save_and_restore
 from uvwaves_orchestrator.compare import CASES, rms_depth_error
 from uvwaves_orchestrator.figures import SCENARIOS
 from uvwaves_orchestrator.run import run_scenario
@@ -166,37 +166,27 @@ def test_bad_settings_are_refused():
 # the FMU, both backends
 
 
-def _fmu_run(path, n, monkeypatch, python_slave, save_at=None, parameters=None):
-    """The Sensors FMU's outputs over n points of a moving input, and the
-    serialized FMU state at the point save_at (None: not saved)."""
-    monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1" if python_slave else "0")
-    sensors = Instance(path, "sensors", parameters=parameters or {})
-    try:
-        assert sensors.initialization == "ok"
-        return _continue(sensors, 0, n, save_at)
-    finally:
-        sensors.close()
-
-
 def _true_at(k):
     return dict(zip(SENSED, TRUE + 0.01 * math.sin(0.05 * k)))
 
 
-def _continue(sensors, first, n, save_at=None):
-    return run_inputs(sensors, _true_at, MEASURED, first, n, STEP, save_at)
+def _fmu_run(path, n, monkeypatch, python_slave):
+    """The Sensors FMU's outputs over n points of a moving input."""
+    monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1" if python_slave else "0")
+    sensors = Instance(path, "sensors")
+    try:
+        assert sensors.initialization == "ok"
+        return run_inputs(sensors, _true_at, MEASURED, 0, n, STEP)[0]
+    finally:
+        sensors.close()
 
 
 @pytest.mark.parametrize("python_slave", [False, True], ids=["compiled", "python"])
 def test_the_fmu_state_restores_the_generator(fmus, monkeypatch, python_slave):
     """The FMU state saved half way (serialized), restored in a fresh
     instance: the rest of the run bit for bit; and the FMU is FastSensors."""
-    rows, saved = _fmu_run(fmus["Sensors"], 400, monkeypatch, python_slave, save_at=200)
-    sensors = Instance(fmus["Sensors"], "restored")
-    try:
-        sensors.restore_state(saved)
-        again, _ = _continue(sensors, 200, 400)
-    finally:
-        sensors.close()
+    monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1" if python_slave else "0")
+    rows, again = save_and_restore(fmus["Sensors"], _true_at, MEASURED, 400, STEP)
     np.testing.assert_array_equal(again, rows[200:])
     model = FastSensors(SensorSettings())
     expected = model.run(np.array([[_true_at(k)[name] for name in SENSED] for k in range(400)]),
@@ -205,8 +195,8 @@ def test_the_fmu_state_restores_the_generator(fmus, monkeypatch, python_slave):
 
 
 def test_fmi3_gives_the_fmi2_numbers(fmus, fmus3, monkeypatch):
-    two, _ = _fmu_run(fmus["Sensors"], 300, monkeypatch, False)
-    three, _ = _fmu_run(fmus3["Sensors"], 300, monkeypatch, False)
+    two = _fmu_run(fmus["Sensors"], 300, monkeypatch, False)
+    three = _fmu_run(fmus3["Sensors"], 300, monkeypatch, False)
     np.testing.assert_array_equal(three, two)
 
 

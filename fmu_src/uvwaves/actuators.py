@@ -78,6 +78,12 @@ class ActuatorSettings(ParameterSet):
                                             POSITIVE)
 
 
+    @property
+    def lift_scale(self):
+        """The allocation's ``k = rho S C_L_alpha / 2`` of a fin pair [kg/m]."""
+        return 0.5 * self.rho * self.fin_area * self.fin_lift_slope
+
+
 #: Servos and propeller that follow their commands at once (no lag, rate or
 #: angle limit worth the name): the allocation alone.
 IDEAL_SERVOS = ActuatorSettings(fin_time_constant=0.0, fin_rate_limit=1e6,

@@ -34,6 +34,7 @@ from scipy.optimize import root
 from .attitude import euler_rates, quaternion_from_euler
 from .dynamics import VehicleModel
 from .fastpath import COMPILED, FastPlant
+from .fins import allocate
 from .kernel.abi import FIN_INPUT_VARIABLES
 from .validation import require_finite, require_positive
 from .vehicle import Vehicle, VehicleParameters
@@ -253,9 +254,9 @@ def with_actuators(linear, settings):
     if linear.input_names != ANGLE_INPUT_NAMES:
         raise ValueError("parameter 'linear' is not allowed: must be a model of fin angles "
                          "(linearize(..., fin_input=\"angles\"))")
-    speed = max(abs(float(linear.trim.state[6])), settings.allocation_min_speed)
-    per_moment = 1.0 / (settings.fin_position * (0.5 * settings.rho * settings.fin_area
-                                                 * settings.fin_lift_slope) * speed ** 2)
+    speed_sq = max(abs(float(linear.trim.state[6])), settings.allocation_min_speed) ** 2
+    per_moment, _ = allocate(1.0, 0.0, speed_sq, speed_sq, settings.lift_scale,
+                             settings.fin_position)
     allocation = np.diag((1.0, per_moment, per_moment))    # thrust, then the two fins
     trim = Trim(linear.trim.state, linear.trim.inputs / np.diag(allocation), INPUT_NAMES)
     tau = settings.fin_time_constant
