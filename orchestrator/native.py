@@ -184,14 +184,13 @@ _EMIT_KERNELS = ("import pathlib, sys; from uvwaves import fastpath; "
                  "objects = entries.native_objects(sys.argv[1], triples); "
                  "[pathlib.Path(sys.argv[2], f'kernels-{sys.argv[1]}-{name}.o').write_bytes("
                  "objects[triple]) for name, triple in zip(names, triples)]")
-#: Writes the portable level's object code for each target (argv = folder, then
-#: pairs of target name and LLVM triple) from numba's unoptimized IR
-#: (NUMBA_OPT=0: IR with no x86-64 intrinsic in it), into
-#: ``folder/kernels-generic-<target>.o``.
+#: Writes the portable level's object code for each target (argv as
+#: _EMIT_KERNELS') from numba's unoptimized IR (NUMBA_OPT=0: IR with no x86-64
+#: intrinsic in it), into ``folder/kernels-<level>-<target>.o``.
 _EMIT_PORTABLE = ("import pathlib, sys; from uvwaves.kernel import entries; "
-                  "names, triples = sys.argv[2::2], sys.argv[3::2]; "
+                  "names, triples = sys.argv[3::2], sys.argv[4::2]; "
                   "objects = entries.portable_objects(triples); "
-                  "[pathlib.Path(sys.argv[1], f'kernels-generic-{name}.o').write_bytes("
+                  "[pathlib.Path(sys.argv[2], f'kernels-{sys.argv[1]}-{name}.o').write_bytes("
                   "objects[triple]) for name, triple in zip(names, triples)]")
 #: Names of kernel libraries that failed to emit or link in this process: the FMUs
 #: built after the first do without them, without trying (and waiting) again.
@@ -205,28 +204,28 @@ def kernels_folder():
     return pathlib.Path(cache_root()) / "precompiled"
 
 
-def _emit(levels, targets, folder):
-    """Each level's object code for each target, emitted by numba in fresh
-    processes at once (numba's cache keeps no IR; each targets its level from
-    its import on): ({(level, target): object file}, None) or ({}, the reason
-    it failed)."""
+def _emit(jobs, folder):
+    """Object code emitted by numba in fresh processes at once (numba's cache
+    keeps no IR; each process targets its level from its import on): ``jobs``
+    is {level: (targets, the emitting script, the environment it needs)}.
+    Returns ({(level, target): object file}, {level: the reason it failed})."""
     runs = {}
-    pairs = [part for target in targets for part in (target, TARGETS[target].triple or "")]
-    for level in levels:
+    for level, (targets, script, settings) in jobs.items():
+        pairs = [part for target in targets for part in (target, TARGETS[target].triple or "")]
         environment = {**os.environ, "UVWAVES_CACHE_DIR": str(folder / f"cache-{level}"),
-                       "NUMBA_CPU_NAME": level, "NUMBA_CPU_FEATURES": ""}
-        runs[level] = subprocess.Popen([sys.executable, "-c", _EMIT_KERNELS, level, str(folder),
+                       **settings}
+        runs[level] = subprocess.Popen([sys.executable, "-c", script, level, str(folder),
                                         *pairs], env=environment,
                                        stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    objects, failure = {}, None
+    objects, failures = {}, {}
     for level, run in runs.items():
         _, errors = run.communicate()
-        for target in targets:
+        for target in jobs[level][0]:
             objects[level, target] = folder / f"kernels-{level}-{target}.o"
-        if run.returncode != 0 or not all(objects[level, t].exists() for t in targets):
+        if run.returncode != 0 or not all(objects[level, t].exists() for t in jobs[level][0]):
             lines = errors.decode(errors="replace").strip().splitlines()
-            failure = failure or f"{level}: {lines[-1] if lines else 'nothing emitted'}"
-    return ({}, failure) if failure else (objects, None)
+            failures[level] = f"{level}: {lines[-1] if lines else 'nothing emitted'}"
+    return objects, failures
 
 
 def compile_kernels(directory=None):
@@ -279,40 +278,24 @@ def compile_kernels(directory=None):
     return {name: path for name, path in libraries.items() if path.exists()}
 
 
-def _start_portable(targets, folder):
-    """Start emitting the portable level's object code for each target in a
-    fresh process (beside the levels' own); :func:`_finish_portable` waits for it."""
-    pairs = [part for target in targets for part in (target, TARGETS[target].triple)]
-    environment = {**os.environ, "UVWAVES_CACHE_DIR": str(folder / "cache-portable"),
-                   "NUMBA_OPT": "0"}
-    return subprocess.Popen([sys.executable, "-c", _EMIT_PORTABLE, str(folder), *pairs],
-                            env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-
-
-def _finish_portable(run, targets, folder):
-    """({("generic", target): object file}, None) or ({}, the reason it failed)."""
-    _, errors = run.communicate()
-    objects = {("generic", target): folder / f"kernels-generic-{target}.o" for target in targets}
-    if run.returncode != 0 or not all(path.exists() for path in objects.values()):
-        lines = errors.decode(errors="replace").strip().splitlines()
-        return {}, f"generic: {lines[-1] if lines else 'nothing emitted'}"
-    return objects, None
-
-
 def _emit_and_link(libraries, levels):
     """:func:`compile_kernels`' work: the levels emitted for the targets of
     ``libraries`` ({target: path}; a portable target's, its one level), each
     linked into its path. A group's failure leaves the other's libraries."""
+    from uvwaves.kernel.abi import PORTABLE_LEVEL
     failures = []
     with tempfile.TemporaryDirectory(prefix="uvwaves_kernels_") as temp:
         temp = pathlib.Path(temp)
         portable = [target for target in libraries if TARGETS[target].portable]
         levelled = [target for target in libraries if target not in portable]
-        started = _start_portable(portable, temp) if portable else None
-        objects, failure = _emit(levels, levelled, temp) if levelled else ({}, None)
-        objects_portable, failure_portable = (_finish_portable(started, portable, temp)
-                                              if portable else ({}, None))
-        objects.update(objects_portable)
+        jobs = {level: (levelled, _EMIT_KERNELS, {"NUMBA_CPU_NAME": level,
+                                                  "NUMBA_CPU_FEATURES": ""})
+                for level in (levels if levelled else ())}
+        if portable:
+            jobs[PORTABLE_LEVEL] = (portable, _EMIT_PORTABLE, {"NUMBA_OPT": "0"})
+        objects, refused = _emit(jobs, temp)
+        failure = next((refused[level] for level in levels if level in refused), None)
+        failure_portable = refused.get(PORTABLE_LEVEL)
         abi = write_abi(temp)
         for target, library in libraries.items():
             failed = failure_portable if target in portable else failure
@@ -321,7 +304,7 @@ def _emit_and_link(libraries, levels):
                 continue
             partial = library.with_suffix(f".{os.getpid()}.tmp")
             undefined = ("-Wl,--no-undefined",) if target == "linux" else ()
-            sources = ((abi / "kernels_portable.c", objects["generic", target])
+            sources = ((abi / "kernels_portable.c", objects[PORTABLE_LEVEL, target])
                        if target in portable else
                        (abi / "kernels.c", *(objects[level, target] for level in levels)))
             try:
