@@ -13,21 +13,20 @@ import numpy as np
 
 from uvwaves import Seaway, VehicleModel, VehicleParameters, initial_state
 from uvwaves.dynamics import OUTPUT_NAMES, WAVE_FORCINGS
-from uvwaves.fastpath import FastPlant, ensure_compiled
+from uvwaves.fastpath import FastPlant, ensure_compiled, pack_table
 from uvwaves.fins import FIN_INPUTS
-from uvwaves.kernel.abi import (FIN_INPUT_VARIABLES, INIT_ABOVE_SURFACE, INIT_BELOW_BOTTOM, INIT_MESSAGES,
-                                MAX_SUBSTEPS, MODEL_PLANT, SEAWAY, STEP_MESSAGES, STEP_OK,
-                                STEP_SCRATCH, SUBSTEPS_MESSAGE)
+from uvwaves.kernel.abi import (FIN_INPUT_VARIABLES, INIT_ABOVE_SURFACE,
+                                INIT_BELOW_BOTTOM, INIT_MESSAGES, MAX_SUBSTEPS, MODEL_PLANT,
+                                SEAWAY, STEP_MESSAGES, STEP_OK, STEP_SCRATCH, SUBSTEPS_MESSAGE,
+                                VEHICLE)
 from uvwaves.vehicle_file import vehicle_from_mapping
 from uvwaves.waves import POSITION_RANGE, seaway_from_parameters
 from uvwaves_fmi import AdapterSlave
-from uvwaves_fmi.interfaces import (PLANT_VARIABLES,
+from uvwaves_fmi.interfaces import (PLANT_VARIABLES, TUNABLE_VEHICLE_FIELDS,
                                     plant_variables)  # noqa: F401 (a vehicle file's class uses it)
 
 
-_VEHICLE_FIELDS = ("mass", "length", "beam", "draft", "rho", "g", "r_cm", "r_sp", "cd0", "cd1",
-                   "cl_alpha", "roll_damping", "pitch_damping", "yaw_damping", "fin_moment_limit",
-                   "fin_area", "fin_lift_slope", "fin_position", "fin_stall_angle")
+_VEHICLE_FIELDS = tuple(name for name, _, _ in VEHICLE.fields)
 
 
 class UnderwaterVehicle(AdapterSlave):
@@ -45,6 +44,13 @@ class UnderwaterVehicle(AdapterSlave):
     HULL_COEFFICIENTS = None
 
     @classmethod
+    def model_table(cls):
+        """The vehicle file's vehicle as the native library's compiled
+        initialization reads it (``abi.TABLE``); None for the paper's, which
+        it makes from the parameters."""
+        return None if cls.VEHICLE_FILE is None else pack_table(cls.file_vehicle())
+
+    @classmethod
     def file_vehicle(cls):
         """The vehicle of VEHICLE_FILE, before the host's parameters."""
         return vehicle_from_mapping(cls.VEHICLE_FILE, cls.HULL_COEFFICIENTS,
@@ -58,15 +64,8 @@ class UnderwaterVehicle(AdapterSlave):
             self.vehicle = VehicleParameters(**{name: float(getattr(self, name))
                                                 for name in _VEHICLE_FIELDS})
             return VehicleModel.from_parameters(self.vehicle, forcing, sections, fin_input)
-        base = self.file_vehicle()
-        self.vehicle = base.tuned(
-            mass=self.mass, rho=self.rho, g=self.g,
-            center_of_mass=(base.center_of_mass[0], base.center_of_mass[1], self.r_cm),
-            r_sp=self.r_sp, cd0=self.cd0, cd1=self.cd1, cl_alpha=self.cl_alpha,
-            damping=(self.roll_damping, self.pitch_damping, self.yaw_damping),
-            fin_moment_limit=self.fin_moment_limit, fin_area=self.fin_area,
-            fin_lift_slope=self.fin_lift_slope, fin_position=self.fin_position,
-            fin_stall_angle=self.fin_stall_angle)
+        self.vehicle = self.file_vehicle().plant_tuned(
+            {name: float(getattr(self, name)) for name in TUNABLE_VEHICLE_FIELDS})
         return VehicleModel.from_vehicle(self.vehicle, forcing, sections, fin_input)
 
     def _make_seaway(self):

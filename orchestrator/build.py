@@ -247,7 +247,6 @@ def vehicle_class(vehicle_file):
         f"    VEHICLE_FILE = {data!r}\n"
         f"    HULL_COEFFICIENTS = {coefficients!r}\n"
         f"    VARIABLES = plant_variables(vehicle_from_mapping(VEHICLE_FILE, HULL_COEFFICIENTS))\n"
-        f"    MODEL_KIND = None   # no compiled initialization for a vehicle file's tables\n"
         f"    description = {description!r}\n")
 
 

@@ -485,3 +485,98 @@ def test_the_fmu_state_continues_bit_for_bit_on_windows(windows, unzipped):
                         "--state"]).stdout)
     (first, restored), _ = parsed["state"]
     assert first == restored == parsed["z"][0], parsed["lines"]
+
+
+# --------------------------------------------------------------------------
+# a plant built for a vehicle file: its vehicle packed by the build, no Python
+
+#: The REMUS 100 plant's runs: the point model, and the strip model in 12
+#: sections with the fins taking angles (the stern planes held at 0.05 rad).
+VEHICLE_RUNS = {"point": {},
+                "strip": {"wave_forcing": 1, "n_sections": 12, "fin_input": 1,
+                          "stern_plane_angle": 0.05}}
+
+
+@pytest.fixture(scope="module")
+def remus(build_fmu, tmp_path_factory):
+    """(the REMUS 100 plant FMU (FMI 2.0), its unzipped folder)."""
+    folder = tmp_path_factory.mktemp("remus")
+    path = build_fmu.build_one(None, folder, 2,
+                               vehicle=pathlib.Path(__file__).parents[1] / "vehicles" / "remus100.toml")
+    return path, pathlib.Path(extract(str(path), str(folder / "unzipped")))
+
+
+def vehicle_plant_arguments(directory, values):
+    """The host's arguments for the REMUS 100 plant with ``values`` set."""
+    description = read_model_description(directory)
+    variables = {v.name: v for v in description.modelVariables}
+    arguments = [str(directory), description.coSimulation.modelIdentifier, description.guid,
+                 str(STEPS), *references(directory, "thrust", "z")]
+    for name, value in values.items():
+        flag = "--set-integer" if variables[name].type == "Integer" else "--set"
+        arguments += [flag, str(variables[name].valueReference), repr(value)]
+    return arguments
+
+
+def python_slave_z(path, values, monkeypatch):
+    """z after the host's run, from fmpy with the FMU's Python slave: its
+    vehicle made by uvwaves in Python (``Vehicle.plant_tuned``), the reference."""
+    monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1")
+    try:
+        return fmpy_plant_z(path, values)
+    finally:
+        monkeypatch.delenv("UVWAVES_PYTHON_SLAVE")
+
+
+@pytest.mark.parametrize("run_name", list(VEHICLE_RUNS))
+def test_a_vehicle_files_plant_runs_with_no_python(native_host, unzipped, remus, run_name,
+                                                   monkeypatch):
+    """The REMUS 100 plant (Myring hull, BEM added mass), point and strip
+    models, in the C host with no interpreter anywhere: initialized from the
+    table its build packed, the Python slave's z to 1e-12, twice, nothing
+    logged."""
+    path, folder = remus
+    values = VEHICLE_RUNS[run_name]
+    run = run_without_python([str(native_host), *vehicle_plant_arguments(folder, values)],
+                             unzipped)
+    assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
+    result = parse(run.stdout)
+    reference = python_slave_z(path, values, monkeypatch)
+    assert len(result["z"]) == 2 and result["z"][0] == result["z"][1], result["lines"]
+    assert abs(result["z"][0] - reference) <= 1e-12, (result["z"], reference)
+    assert result["log"] == [], result["lines"]
+
+
+def test_the_vehicle_files_models_differ(remus, monkeypatch):
+    """The strip run is another model (not a parameter lost on the way)."""
+    path, _ = remus
+    point, strip = (python_slave_z(path, values, monkeypatch) for values in VEHICLE_RUNS.values())
+    assert abs(point - strip) > 1e-3, (point, strip)
+
+
+@pytest.mark.parametrize("run_name", list(VEHICLE_RUNS))
+def test_a_vehicle_files_plant_runs_on_windows(windows, remus, run_name, monkeypatch):
+    """The same REMUS 100 plant's own win64 binary and kernel DLL under Wine:
+    the Python slave's z (Linux) to 1e-12."""
+    run, _ = windows
+    path, folder = remus
+    arguments = vehicle_plant_arguments(folder, VEHICLE_RUNS[run_name])
+    result = run(["Z:" + arguments[0], *arguments[1:]])
+    assert result.returncode == 0, (result.stdout, result.stderr[-2000:])
+    z = parse(result.stdout)["z"]
+    reference = python_slave_z(path, VEHICLE_RUNS[run_name], monkeypatch)
+    assert len(z) == 2 and abs(z[0] - reference) <= 1e-12, (z, reference)
+
+
+@pytest.mark.parametrize("parameters", [
+    {"mass": -1.0}, {"z0": 0.05, "wave_model": 0}, {"water_depth": 12.05}, {"n_sections": 65},
+    {"fin_position": 0.5}, {"omega_min": 2.5},
+], ids=lambda p: ",".join(f"{k}={v}" for k, v in p.items()))
+def test_a_vehicle_files_plant_refuses_as_python_does(remus, parameters, monkeypatch):
+    """A refused parameter of the REMUS 100 plant reads the same from the
+    compiled initialization as from the Python slave."""
+    path, _ = remus
+    compiled = _initialize(path, parameters, False, monkeypatch)
+    python = _initialize(path, parameters, True, monkeypatch)
+    assert compiled == python and compiled[0] == "error" and len(compiled[1]) == 1, \
+        (compiled, python)

@@ -1,8 +1,11 @@
 """The plant's initialization in the kernel (uvwaves.kernel.initialization):
 from the plant FMU's parameters, the arrays, initial state and outputs the
 Python plant makes of them, to the last bit; and its refusals, with the
-numbers their messages name."""
+numbers their messages name. The same for a vehicle file's plant: the
+table its build packs (``fastpath.pack_table``), tuned by its parameters in
+the kernel, against the Python plant's ``Vehicle.plant_tuned``."""
 
+import dataclasses
 import math
 import pathlib
 import sys
@@ -16,12 +19,14 @@ import uvwaves
 from uvwaves import fastpath
 from uvwaves.dynamics import OUTPUT_NAMES, WAVE_FORCINGS
 from uvwaves.kernel import PlantArrays, abi, initialization, random
+from uvwaves.fins import FIN_INPUTS
 from uvwaves.kernel.seaway import WAVE_ROWS, WEIGHT_ROWS
+from uvwaves.vehicle_file import load_vehicle
 from uvwaves.waves import seaway_from_parameters
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "fmu_src"))
 try:   # the FMUs' adapter package is bundled into them, not installed
-    from uvwaves_fmi.interfaces import PLANT_VARIABLES
+    from uvwaves_fmi.interfaces import PLANT_VARIABLES, TUNABLE_VEHICLE_FIELDS, plant_variables
 finally:
     sys.path.pop(0)
 
@@ -29,8 +34,13 @@ DEFAULTS = {v.name: v.start for v in PLANT_VARIABLES if v.causality == "paramete
 VEHICLE_NAMES = [name for name, _, _ in abi.VEHICLE.fields]
 
 
-def by_kernel(values, t=0.0):
-    parameters = np.array([float(values[name]) for name, _, _ in abi.PLANT.fields])
+VEHICLES = pathlib.Path(__file__).resolve().parents[1] / "vehicles"
+
+
+def by_kernel(values, t=0.0, table=np.zeros(0)):
+    """The kernel's initialization; a vehicle file's plant (a ``table``) has
+    no ellipsoid dimensions, so they are NaN."""
+    parameters = np.array([float(values.get(name, math.nan)) for name, _, _ in abi.PLANT.fields])
     n = int(initialization.n_components(parameters))
     plant = PlantArrays(np.zeros(abi.MODEL.size), np.zeros((WAVE_ROWS, n)),
                         np.zeros((WEIGHT_ROWS, n)), np.zeros(abi.FLOW.size), np.zeros((4, n)),
@@ -38,15 +48,23 @@ def by_kernel(values, t=0.0):
     state, outputs = np.zeros(13), np.full(22, np.nan)
     report = np.zeros(abi.INITIALIZED.size)
     outcome = initialization.initialize(
-        t, parameters, state, outputs, np.arange(22), plant, np.zeros(abi.initialize_work(n)),
+        t, parameters, table, state, outputs, np.arange(22), plant, np.zeros(abi.initialize_work(n)),
         np.zeros(random.GENERATOR_WORDS, dtype=np.uint64), report)
     return outcome, plant, state, outputs[3:], report
 
 
-def by_python(values, t=0.0):
-    vehicle = uvwaves.VehicleParameters(**{name: values[name] for name in VEHICLE_NAMES})
-    model = uvwaves.VehicleModel.from_parameters(vehicle, WAVE_FORCINGS[values["wave_forcing"]],
-                                                 values["n_sections"])
+def by_python(values, t=0.0, vehicle=None):
+    """The Python plant's arrays: the paper's vehicle, or ``vehicle`` (a
+    vehicle file's) as the parameters tune it."""
+    forcing, fins = WAVE_FORCINGS[values["wave_forcing"]], FIN_INPUTS[values["fin_input"]]
+    if vehicle is None:
+        parameters = uvwaves.VehicleParameters(**{name: values[name] for name in VEHICLE_NAMES})
+        model = uvwaves.VehicleModel.from_parameters(parameters, forcing, values["n_sections"],
+                                                     fins)
+    else:
+        model = uvwaves.VehicleModel.from_vehicle(
+            vehicle.plant_tuned({name: values[name] for name in TUNABLE_VEHICLE_FIELDS}),
+            forcing, values["n_sections"], fins)
     seaway = seaway_from_parameters(**{name: values[name] for name, _, _ in abi.SEAWAY.fields})
     plant = fastpath.FastPlant(model, seaway)
     state = uvwaves.initial_state(
@@ -56,10 +74,15 @@ def by_python(values, t=0.0):
     return plant, state, plant.outputs(t, state)
 
 
-def assert_as_python(changes, t=0.0):
-    values = {**DEFAULTS, **changes}
-    outcome, arrays, state, outputs, _ = by_kernel(values, t)
-    plant, reference_state, reference_outputs = by_python(values, t)
+def assert_as_python(changes, t=0.0, vehicle=None):
+    if vehicle is None:
+        values, table = {**DEFAULTS, **changes}, np.zeros(0)
+    else:
+        values = {**{v.name: v.start for v in plant_variables(vehicle)
+                     if v.causality == "parameter"}, **changes}
+        table = fastpath.pack_table(vehicle)
+    outcome, arrays, state, outputs, _ = by_kernel(values, t, table)
+    plant, reference_state, reference_outputs = by_python(values, t, vehicle)
     assert outcome == abi.INIT_OK
     for name in ("model", "waves", "coefficients", "flow", "base"):
         np.testing.assert_array_equal(getattr(arrays, name), getattr(plant.arrays, name), name)
@@ -105,3 +128,68 @@ def test_refusals_name_their_numbers(changes, outcome, field, expected):
     if field is not None:
         assert math.isclose(report[getattr(abi.INITIALIZED, field)], expected, rel_tol=1e-12,
                             abs_tol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def remus():
+    return load_vehicle(VEHICLES / "remus100.toml")
+
+
+@pytest.mark.parametrize("changes", [
+    {}, {"wave_forcing": 1}, {"wave_forcing": 1, "n_sections": 1},
+    {"wave_forcing": 1, "n_sections": abi.MAX_SECTIONS, "fin_input": 1},
+    {"fin_input": 1, "r_cm": 0.005, "roll_damping": 0.5},
+    {"mass": 33.0, "rho": 1000.0, "g": 9.7, "wave_forcing": 1, "n_sections": 9},
+    {"cd0": 0.3, "cl_alpha": 1.0, "fin_area": 0.02, "fin_position": -0.5, "r_sp": 0.5},
+    {"wave_model": 3, "spreading_exponent": 2.0, "water_depth": 40.0, "z0": 8.0},
+], ids=lambda changes: ",".join(f"{k}={v}" for k, v in changes.items()) or "defaults")
+def test_a_vehicle_files_plant_is_pythons(remus, changes):
+    """REMUS 100 (Myring hull, BEM added mass, Mbar = rho V, finless damping):
+    every array to the last bit, whichever parameters the host changes."""
+    assert_as_python(changes, t=2.5, vehicle=remus)
+
+
+@settings(max_examples=20, deadline=None)
+@given(mass=st.floats(20.0, 40.0), rho=st.floats(990.0, 1040.0), r_cm=st.floats(-0.05, 0.05),
+       forcing=st.integers(0, 1), sections=st.integers(1, abi.MAX_SECTIONS),
+       fins=st.integers(0, 1), rule=st.sampled_from(["neutral", "displaced", "mass"]))
+def test_any_tuning_of_a_vehicle_file_is_pythons(remus, mass, rho, r_cm, forcing, sections, fins,
+                                                 rule):
+    """Any mass, density and CM, either buoyancy, an Mbar that holds m, rho V
+    or neither (each follows the tuning differently: Vehicle.tuned)."""
+    vehicle = remus
+    if rule == "displaced":
+        vehicle = dataclasses.replace(remus, neutral_buoyancy=False)
+    elif rule == "mass":
+        vehicle = dataclasses.replace(remus, displaced_mass=remus.mass)
+    assert_as_python({"mass": mass, "rho": rho, "r_cm": r_cm, "wave_forcing": forcing,
+                      "n_sections": sections, "fin_input": fins, "z0": 30.0}, vehicle=vehicle)
+
+
+def test_the_paper_vehicle_file_packs_as_the_paper_vehicle():
+    """The paper's vehicle, from its vehicle file's table, gives the arrays the
+    paper's plant makes from its parameters: two ways to the same bits (at
+    the file's mass: another scales the file's inertia, where the paper's
+    plant computes it anew, a rounding apart)."""
+    vehicle = load_vehicle(VEHICLES / "paper_ellipsoid.toml")
+    for changes in ({}, {"wave_forcing": 1, "n_sections": 12}, {"fin_input": 1, "r_sp": 0.7}):
+        from_parameters = by_kernel({**DEFAULTS, **changes})
+        from_table = by_kernel({**DEFAULTS, **changes}, table=fastpath.pack_table(vehicle))
+        assert from_parameters[0] == from_table[0] == abi.INIT_OK
+        np.testing.assert_array_equal(from_table[1].model, from_parameters[1].model)
+
+
+def test_a_mesh_hull_refuses_the_strip_model_as_python_does(remus):
+    """A hull known by its tabulated properties has no cross-sections: the
+    strip model is refused with the Python plant's message."""
+    hull = uvwaves.hull.TabulatedHull(remus.hull.volume, remus.hull.length,
+                                      remus.hull.frontal_area, remus.hull.planform_area,
+                                      np.eye(3), remus.hull.clearance_discs())
+    vehicle = dataclasses.replace(remus, hull=hull)
+    values = {**{v.name: v.start for v in plant_variables(vehicle) if v.causality == "parameter"},
+              "wave_forcing": 1}
+    outcome, *_ = by_kernel(values, table=fastpath.pack_table(vehicle))
+    assert outcome == abi.INIT_NO_SECTIONS
+    with pytest.raises(ValueError) as refused:
+        by_python(values, vehicle=vehicle)
+    assert str(refused.value) == abi.INIT_MESSAGES[abi.INIT_NO_SECTIONS]

@@ -7,7 +7,8 @@
  * and the model file (uvwaves_model.bin, records of uvwaves/kernel/abi.py
  * written by the build from the FMU's variables): the variables and their
  * start values, the parameters' checks, what the FMU is (the plant, a
- * law by number, or a device). The messages are abi's templates, so a
+ * law by number, or a device) and, for a plant built for a vehicle file,
+ * that vehicle (abi.TABLE), which its parameters tune at initialization. The messages are abi's templates, so a
  * refusal reads as the Python slave words it.
  */
 #include <math.h>
@@ -67,6 +68,7 @@ typedef struct {
     double device[DEVICE_SIZE];                  /* a device's state */
     int64_t device_size;                         /* its length for this kind */
     double *gains; /* a law's or a device's: the parameters, in order */
+    double *table; /* a vehicle file's plant's: its vehicle (header.n_table values) */
 } Model;
 
 /* Whether the model is a device: the sensors or the actuators. */
@@ -126,6 +128,7 @@ static int read_model(Slave *slave, Model *model, char *why, size_t size)
     int ok = fread(header, sizeof(*header), 1, stream) == 1 &&
              header->magic == (int64_t)UVWAVES_MODEL_MAGIC && header->n_variables > 0 &&
              header->n_variables < 100000 && header->n_allowed >= 0 && header->n_allowed < 100000 &&
+             (header->n_table == 0 || header->n_table == UVWAVES_TABLE_SIZE) &&
              slave_allocate(slave, (int)header->n_variables) == 0;
     int n = ok ? slave->n : 0;
     VariableRecord *variables = ok ? calloc((size_t)n, sizeof(VariableRecord)) : NULL;
@@ -133,11 +136,16 @@ static int read_model(Slave *slave, Model *model, char *why, size_t size)
     model->start_reals = ok ? calloc((size_t)n, sizeof(double)) : NULL;
     model->start_integers = ok ? calloc((size_t)n, sizeof(int32_t)) : NULL;
     slave->name_buffer = ok ? calloc((size_t)n, sizeof(variables->name)) : NULL;
+    model->table = ok && header->n_table > 0 ? calloc((size_t)header->n_table, sizeof(double))
+                                             : NULL;
     ok = ok && variables != NULL && model->allowed != NULL && model->start_reals != NULL &&
          model->start_integers != NULL && slave->name_buffer != NULL &&
+         (header->n_table == 0 || model->table != NULL) &&
          fread(variables, sizeof(VariableRecord), (size_t)n, stream) == (size_t)n &&
          fread(model->allowed, sizeof(AllowedRecord), (size_t)header->n_allowed, stream) ==
-             (size_t)header->n_allowed;
+             (size_t)header->n_allowed &&
+         fread(model->table, sizeof(double), (size_t)header->n_table, stream) ==
+             (size_t)header->n_table;
     fclose(stream);
     for (int vr = 0; ok && vr < n; ++vr) {
         VariableRecord *variable = &variables[vr];
@@ -170,16 +178,18 @@ static int find_variable(Slave *slave, const char *name)
     return -1;
 }
 
-/* The plant's value references from the names; a law's or a device's
- * inputs then outputs. */
+/* The plant's value references from the names (a vehicle file's plant has
+ * no ellipsoid dimensions: -1); a law's or a device's inputs then outputs. */
 static int find_references(Slave *slave, Model *model)
 {
     if (model->header.kind == UVWAVES_MODEL_PLANT) {
         for (int i = 0; i < STEP_REFERENCES; ++i)
             if ((model->references[i] = find_variable(slave, UVWAVES_STEP_NAMES[i])) < 0) return -1;
-        for (int i = 0; i < UVWAVES_PLANT_SIZE; ++i)
-            if ((model->plant_references[i] = find_variable(slave, UVWAVES_PLANT_NAMES[i])) < 0)
-                return -1;
+        for (int i = 0; i < UVWAVES_PLANT_SIZE; ++i) {
+            model->plant_references[i] = find_variable(slave, UVWAVES_PLANT_NAMES[i]);
+            int absent = model->header.n_table > 0 && UVWAVES_PLANT_HULL[i];
+            if (model->plant_references[i] < 0 && !absent) return -1;
+        }
         model->max_step = find_variable(slave, "max_step");
         model->water_depth = find_variable(slave, "water_depth");
         return model->max_step >= 0 && model->water_depth >= 0 ? 0 : -1;
@@ -311,7 +321,8 @@ static void describe_parameters(Slave *slave, Model *model)
 static int initialize_plant(Slave *slave, Model *model, char *message, size_t size)
 {
     for (int i = 0; i < UVWAVES_PLANT_SIZE; ++i)
-        model->parameters[i] = value_of(slave, model->plant_references[i]);
+        model->parameters[i] =
+            model->plant_references[i] < 0 ? NAN : value_of(slave, model->plant_references[i]);
     /* the step reads the fin inputs the fin_input parameter names (checked: 0 or 1) */
     const char *const *fins =
         UVWAVES_FIN_INPUT_NAMES[(int)model->parameters[UVWAVES_PLANT_FIN_INPUT]];
@@ -326,7 +337,8 @@ static int initialize_plant(Slave *slave, Model *model, char *message, size_t si
         return 0;
     }
     int64_t outcome = model->initialize(
-        model->start_time, model->parameters, model->state, slave->reals, slave->n,
+        model->start_time, model->parameters, model->table, model->header.n_table, model->state,
+        slave->reals, slave->n,
         model->references, model->model, model->waves, model->capacity, model->coefficients,
         model->flow, model->phases, model->initialize_work, model->generator, model->report);
     if (outcome == UVWAVES_INIT_OK) {
@@ -505,7 +517,7 @@ static void release(Slave *slave)
     if (model->library != NULL) library_close(model->library);
     double *arrays[] = {model->waves,       model->coefficients, model->phases,
                         model->next_phases, model->work,         model->initialize_work,
-                        model->start_reals, model->gains};
+                        model->start_reals, model->gains,        model->table};
     for (size_t i = 0; i < sizeof(arrays) / sizeof(*arrays); ++i) free(arrays[i]);
     free(model->start_integers);
     free(model->allowed);

@@ -24,20 +24,20 @@ import numpy as np
 
 from . import jit, kernel_cache
 from .control import LAWS, law_entry, ControlLaw
-from .dynamics import OUTPUT_NAMES, rk4_step
+from .dynamics import OUTPUT_NAMES, VehicleModel, rk4_step
 from .fins import FIN_INPUTS
 from .hull import CLEARANCE_DISCS
 from .actuators import ACTUATED, ACTUATOR_OUTPUTS
 from .kernel import LawArrays, PlantArrays, actuators, body, entries, integrator, laws, sensors
 from .kernel.abi import (ACTUATORS, FLOW, GENERATOR_WORDS, MAX_SECTIONS, MODEL, RK_SCRATCH, SENSORS,
                          STEP_BAD_INPUT, STEP_BROACHED, STEP_GROUNDED, STEP_NOT_FINITE, STEP_OK,
-                         STEP_OUT_OF_RANGE, STEP_SCRATCH)
+                         STEP_OUT_OF_RANGE, STEP_SCRATCH, TABLE, table_sections)
 from .sensors import MEASURED, SENSED
 from .kernel.seaway import WAVE_ROWS, WEIGHT_ROWS, renew
 from .waves import POSITION_RANGE
 
 __all__ = ["COMPILED", "FastPlant", "FastLaw", "FastSensors", "FastActuators", "ensure_compiled", "simulate_compiled",
-           "pack_model", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE", "STEP_BROACHED",
+           "pack_model", "pack_table", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE", "STEP_BROACHED",
            "STEP_GROUNDED", "STEP_OUT_OF_RANGE"]
 
 #: True when the kernel is compiled by numba (not with NUMBA_DISABLE_JIT set).
@@ -245,6 +245,42 @@ def pack_model(model):
         packed[MODEL.n_sections] = len(x)
         packed[MODEL.sections:MODEL.sections + 4 * len(x)] = np.column_stack((x, masses)).ravel()
     return packed
+
+
+def pack_table(vehicle):
+    """A :class:`~uvwaves.vehicle.Vehicle` as the table its plant FMU carries
+    (``kernel.abi.TABLE``): what the plant's parameters tune at
+    initialization (``Vehicle.tuned``, in the kernel:
+    ``kernel.vehicle.pack_tuned``), with the hull's strip model for every
+    number of sections (none for a hull without cross-sections)."""
+    hull = VehicleModel.from_vehicle(vehicle)
+    table = np.zeros(TABLE.size)
+    table[TABLE.mass], table[TABLE.rho] = vehicle.mass, vehicle.rho
+    table[TABLE["center_of_mass"]] = vehicle.center_of_mass
+    table[TABLE["inertia"]] = np.asarray(vehicle.inertia, dtype=float).ravel()
+    table[TABLE["added_mass"]] = np.asarray(vehicle.added_mass, dtype=float).ravel()
+    table[TABLE.displaced_mass] = vehicle.displaced_mass
+    table[TABLE.follows_mass] = vehicle.displaced_mass == vehicle.mass
+    table[TABLE.follows_density] = vehicle.displaced_mass == vehicle.rho * vehicle.hull.volume
+    table[TABLE.volume] = vehicle.hull.volume
+    table[TABLE.neutral] = vehicle.neutral_buoyancy
+    table[TABLE.reference_area] = vehicle.reference_area
+    table[TABLE.heave_sign] = vehicle.heave_fin_sign
+    if vehicle.finless_damping is not None:
+        table[TABLE.has_finless] = 1.0
+        table[TABLE["finless_damping"]] = vehicle.finless_damping
+    packed = pack_model(hull)
+    for field in ("semi_axes", "hull_reach", "n_discs", "discs"):
+        table[TABLE[field]] = packed[MODEL[field]]
+    try:
+        strips = [vehicle.hull.sections(n) for n in range(1, MAX_SECTIONS + 1)]
+    except ValueError:   # a hull known by its tabulated properties: no cross-sections
+        return table
+    table[TABLE.has_sections] = 1.0
+    for n, strip in enumerate(strips, 1):
+        start = TABLE.sections + table_sections(n)
+        table[start:start + 4 * n] = np.concatenate(strip)
+    return table
 
 
 class FastPlant:

@@ -36,10 +36,14 @@ import numpy as np
 from .ellipsoid import uniform_inertia as ellipsoid_inertia
 from .validation import require_integer, require_nonnegative, require_positive
 
-__all__ = ["EllipsoidHull", "MyringHull", "MeshHull", "TabulatedHull", "CLEARANCE_DISCS"]
+__all__ = ["EllipsoidHull", "MyringHull", "MeshHull", "TabulatedHull", "CLEARANCE_DISCS",
+           "NO_SECTIONS"]
 
 #: Number of clearance discs an axisymmetric or mesh hull is cut into.
 CLEARANCE_DISCS = 48
+#: Why a mesh hull takes no strip model (also the plant FMU's message: kernel.abi).
+NO_SECTIONS = ("parameter 'wave_forcing' = 'strip' is not allowed for a mesh hull: the strip "
+               "model needs the hull's cross-sections (an ellipsoid or a Myring profile)")
 
 # Gauss-Legendre nodes for the integrals over the profile (exact for the
 # polynomial parts, converged to rounding for the nose)
@@ -350,9 +354,7 @@ class TabulatedHull:
         return self._discs.copy()
 
     def sections(self, n):
-        raise ValueError("parameter 'wave_forcing' = 'strip' is not allowed for a mesh hull: "
-                         "the strip model needs the hull's cross-sections (an ellipsoid or a "
-                         "Myring profile)")
+        raise ValueError(NO_SECTIONS)
 
 
 def _sections(start, end, n, areas):

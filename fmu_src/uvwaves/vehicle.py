@@ -192,6 +192,21 @@ class Vehicle:
                 changes.setdefault("displaced_mass", rho * self.hull.volume)
         return dataclasses.replace(self, **changes)
 
+    def plant_tuned(self, values):
+        """This vehicle as the plant FMU's parameters tune it (:meth:`tuned`):
+        ``values`` maps the names of :class:`VehicleParameters`' fields but
+        the ellipsoid's ``length``, ``beam`` and ``draft`` to numbers; ``r_cm``
+        is the centre of mass's z, the damping is by axis."""
+        return self.tuned(
+            mass=values["mass"], rho=values["rho"], g=values["g"],
+            center_of_mass=(self.center_of_mass[0], self.center_of_mass[1], values["r_cm"]),
+            r_sp=values["r_sp"], cd0=values["cd0"], cd1=values["cd1"],
+            cl_alpha=values["cl_alpha"],
+            damping=(values["roll_damping"], values["pitch_damping"], values["yaw_damping"]),
+            fin_moment_limit=values["fin_moment_limit"], fin_area=values["fin_area"],
+            fin_lift_slope=values["fin_lift_slope"], fin_position=values["fin_position"],
+            fin_stall_angle=values["fin_stall_angle"])
+
 
 @dataclasses.dataclass(frozen=True)
 class VehicleParameters:

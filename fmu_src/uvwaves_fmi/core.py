@@ -204,6 +204,12 @@ class SlaveCore:
     #: ``abi.MODEL_LAW``; see ``native.model_file``); None: the Python slave.
     MODEL_KIND = None
 
+    @classmethod
+    def model_table(cls):
+        """What the model file carries besides the variables and their checks
+        (the plant's vehicle table, ``abi.TABLE``), or None."""
+        return None
+
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
         _hold_namespace(cls)

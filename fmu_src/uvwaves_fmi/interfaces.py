@@ -11,7 +11,7 @@ import math
 
 from uvwaves import VehicleParameters
 from uvwaves.control import LAWS
-from uvwaves.kernel.abi import MAX_SECTIONS, MIN_MAX_STEP
+from uvwaves.kernel.abi import HULL_PARAMETERS, MAX_SECTIONS, MIN_MAX_STEP, VEHICLE
 from uvwaves.actuators import ACTUATED, ACTUATOR_OUTPUTS, ActuatorSettings
 from uvwaves.sensors import MEASURED, SENSED, SensorSettings
 from uvwaves.validation import FINITE, NONNEGATIVE, POSITIVE, one_of, whole, within
@@ -216,10 +216,8 @@ PLANT_VARIABLES = (
 )
 
 #: The parameters of a plant built for a vehicle file (the hull is the file's).
-TUNABLE_VEHICLE_FIELDS = ("mass", "rho", "g", "r_cm", "r_sp", "cd0", "cd1", "cl_alpha",
-                          "roll_damping", "pitch_damping", "yaw_damping", "fin_moment_limit",
-                          "fin_area", "fin_lift_slope", "fin_position", "fin_stall_angle")
-_HULL_PARAMETERS = ("length", "beam", "draft")
+TUNABLE_VEHICLE_FIELDS = tuple(name for name, _, _ in VEHICLE.fields
+                               if name not in HULL_PARAMETERS)
 
 
 def plant_variables(vehicle):
@@ -234,7 +232,7 @@ def plant_variables(vehicle):
               "fin_area": vehicle.fin_area, "fin_lift_slope": vehicle.fin_lift_slope,
               "fin_position": vehicle.fin_position, "fin_stall_angle": vehicle.fin_stall_angle}
     return tuple(variable._replace(start=starts.get(variable.name, variable.start))
-                 for variable in PLANT_VARIABLES if variable.name not in _HULL_PARAMETERS)
+                 for variable in PLANT_VARIABLES if variable.name not in HULL_PARAMETERS)
 
 
 #: Plant outputs a controller reads, with their plant descriptions.

@@ -56,7 +56,8 @@ def model_file(cls, fmi):
 
     The variables by value reference (FMI 3.0's independent time last), their
     start values and the parameters' checks (``Variable.allowed``) as records,
-    so that the native library sets, checks, initializes and steps the FMU by
+    then the class's ``model_table()`` (a vehicle file's plant's vehicle), so
+    that the native library sets, checks, initializes and steps the FMU by
     its compiled kernel alone."""
     if cls.MODEL_KIND is None:
         return None
@@ -82,9 +83,12 @@ def model_file(cls, fmi):
                 above=int(allowed.above), low=allowed.low, high=allowed.high, when=when,
                 n_when=len(values), when_values=values, n_choices=len(allowed.choices),
                 choices=allowed.choices, text=allowed.text))
+    table = cls.model_table()
+    table = b"" if table is None else np.ascontiguousarray(table, dtype="<f8").tobytes()
     header = _record("model", magic=abi.MODEL_MAGIC, kind=cls.MODEL_KIND, law=law,
-                     n_variables=len(records), n_allowed=len(checks), guid=str(cls.build_guid()))
-    return b"".join([header, *records, *checks])
+                     n_variables=len(records), n_allowed=len(checks),
+                     n_table=len(table) // 8, guid=str(cls.build_guid()))
+    return b"".join([header, *records, *checks, table])
 
 
 def _slave_class(resources):

@@ -26,7 +26,7 @@ No numba here: the FMU's Python half and the build read it too.
 import ctypes
 
 from ..dynamics import OUTPUT_NAMES
-from ..hull import CLEARANCE_DISCS
+from ..hull import CLEARANCE_DISCS, NO_SECTIONS
 from ..matrices import SINGULAR
 from ..actuators import ACTUATED, ACTUATOR_OUTPUTS
 from ..sensors import MEASURED, SENSED
@@ -37,7 +37,7 @@ from .levels import (CPU_LEVELS, CPU_VARIABLE, MISSING_LEVEL, UNKNOWN_LEVEL, Cpu
 
 __all__ = ["Layout", "Entry", "MAX_SECTIONS", "MIN_MAX_STEP", "MAX_SUBSTEPS", "CPU_LEVELS", "CPU_VARIABLE", "CpuLevelError", "level_suffix",
            "level_features", "choose_level", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
-           "STEP_BROACHED", "STEP_GROUNDED", "FIN_INPUT_VARIABLES", "KERNELS_SUFFIXES", "PORTABLE_LEVEL", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS", "ACTUATORS",
+           "STEP_BROACHED", "STEP_GROUNDED", "FIN_INPUT_VARIABLES", "KERNELS_SUFFIXES", "PORTABLE_LEVEL", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "TABLE", "HULL_PARAMETERS", "table_sections", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS", "ACTUATORS",
            "RK_SCRATCH", "ENTRIES", "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
            "c_kernels_source"]
 
@@ -144,6 +144,43 @@ VEHICLE = Layout("vehicle", "the paper's ellipsoid vehicle's parameters, by thei
     ("fin_stall_angle", 1, "the fins' stall angle [rad]"),
 ))
 
+#: The ellipsoid's dimensions among VEHICLE's fields: a plant built for a
+#: vehicle file has no such parameters (its hull is the file's, in TABLE).
+HULL_PARAMETERS = ("length", "beam", "draft")
+
+
+def table_sections(n):
+    """Where TABLE's strip model in ``n`` sections starts, from TABLE.sections:
+    its sections' centroids x [m], volumes [m^3], sway and heave integrals
+    [m^3] (``hull.sections(n)``), n values each."""
+    return 2 * n * (n - 1)
+
+
+TABLE = Layout("table", "a vehicle file's vehicle, packed by the build (fastpath.pack_table) for "
+               "the plant's parameters to tune at initialization (kernel.vehicle.pack_tuned)", (
+    ("mass", 1, "the file's mass [kg]"),
+    ("rho", 1, "the file's water density [kg/m^3]"),
+    ("center_of_mass", 3, "r_cm from the CB [m]; the plant's r_cm replaces its z"),
+    ("inertia", 9, "about the CB at the file's mass [kg m^2], 3 x 3"),
+    ("added_mass", 36, "M_f at the file's density, 6 x 6"),
+    ("displaced_mass", 1, "the mass in Mbar [kg]"),
+    ("follows_mass", 1, "1: Mbar holds m, and follows a new mass (Vehicle.tuned)"),
+    ("follows_density", 1, "1: Mbar holds rho V, and follows a new density"),
+    ("volume", 1, "the hull's volume V [m^3]"),
+    ("neutral", 1, "1: buoyancy equal to weight; 0: rho V g"),
+    ("reference_area", 1, "the lift and drag reference area S [m^2]"),
+    ("heave_sign", 1, "sign of the heave fin force (eq. 9)"),
+    ("has_finless", 1, "1: finless_damping replaces the damping when the fins take angles"),
+    ("finless_damping", 3, "roll, pitch, yaw without the fins' share [N m s]"),
+    ("semi_axes", 3, "an ellipsoid hull's semi-axes [m] (n_discs 0)"),
+    ("hull_reach", 1, "no hull point is farther from the CB [m]"),
+    ("n_discs", 1, "number of clearance discs (0: the ellipsoid of semi_axes)"),
+    ("discs", 4 * CLEARANCE_DISCS, "the discs: centre x, y, z and radius each [m]"),
+    ("has_sections", 1, "1: the hull has cross-sections, so the strip model is allowed"),
+    ("sections", table_sections(MAX_SECTIONS + 1), "the hull in n = 1 ... MAX_SECTIONS "
+                                                     "sections (table_sections)"),
+))
+
 SEAWAY = Layout("seaway", "a plant's seaway parameters, by their FMU variables' names", (
     ("wave_model", 1, "0 calm, 1 regular wave, 2 Pierson-Moskowitz, 3 JONSWAP"),
     ("wave_amplitude", 1, "regular wave: amplitude [m]"),
@@ -178,8 +215,8 @@ WEIGHT_ROWS = 11
 SPREADING_GRID = 8193
 #: Words of a random generator's array (kernel.random): state (high, low), increment (high, low).
 GENERATOR_WORDS = 4
-#: Scratch of the vehicle's packing (kernel.vehicle.pack_ellipsoid) [values].
-VEHICLE_WORK = 144 + 5 * MAX_SECTIONS + 64
+#: Scratch of the vehicle's packing (kernel.vehicle: pack_ellipsoid, pack_tuned) [values].
+VEHICLE_WORK = 144 + 4 * MAX_SECTIONS + 64
 
 
 def initialize_work(n_waves):
@@ -215,9 +252,10 @@ INITIALIZED = Layout("initialized", "what the plant's initialization reports", (
 #: Outcomes of the plant's initialization ("initialize" entry): it succeeded;
 #: the centre of mass lies outside the hull; omega_min >= omega_max; the
 #: spectrum is not finite on the band; the hull starts above the surface or
-#: below the sea bottom; the mass matrix is singular.
+#: below the sea bottom; the mass matrix is singular; the strip model is asked
+#: of a hull with no cross-sections (a vehicle file's mesh hull).
 (INIT_OK, INIT_MASS_OUTSIDE, INIT_BAND, INIT_SPECTRUM, INIT_ABOVE_SURFACE, INIT_BELOW_BOTTOM,
- INIT_SINGULAR) = range(7)
+ INIT_SINGULAR, INIT_NO_SECTIONS) = range(8)
 
 _REFUSED = "doStep from t = {t!r} s to {t_end!r} s refused: "
 _WHERE = "at x = {x:.3f} m, y = {y:.3f} m"
@@ -242,6 +280,7 @@ INIT_MESSAGES = {
                        "starts with its lowest point {bottom:.4g} m deep, so the water must be "
                        "deeper than that (or 0 for deep water)",
     INIT_SINGULAR: SINGULAR,
+    INIT_NO_SECTIONS: NO_SECTIONS,
 }
 #: A refused step: by STEP_ outcome.
 STEP_MESSAGES = {
@@ -354,8 +393,10 @@ ENTRIES = {entry.name: entry for entry in (
           (("law", "integer"), ("gains", "reals"), ("n_gains", "integer"), ("values", "reals"),
            ("n_values", "integer"), ("references", "integers"), ("n_inputs", "integer"))),
     Entry("initialize", "the plant's arrays, initial state and outputs from its parameters "
+          "and its vehicle table (TABLE; none, n_table 0: the paper's ellipsoid) "
           "(kernel.initialization); 0 or an INIT_ outcome",
-          (("t", "real"), ("parameters", "reals"), ("state", "reals"), ("values", "reals"),
+          (("t", "real"), ("parameters", "reals"), ("table", "reals"), ("n_table", "integer"),
+           ("state", "reals"), ("values", "reals"),
            ("n_values", "integer"), ("references", "integers"), ("model", "reals"),
            ("waves", "reals"), ("capacity", "integer"), ("coefficients", "reals"),
            ("flow", "reals"), ("phases", "reals"), ("work", "reals"), ("generator", "words"),
@@ -428,14 +469,17 @@ DESCRIPTORS = {
     )),
     # The FMU's model file (resources/uvwaves_model.bin, written by the build):
     # what the native library needs to run the FMU with no Python: a ModelRecord,
-    # then n_variables VariableRecords (by value reference) and n_allowed
-    # AllowedRecords (the parameters' checks, in order).
+    # then n_variables VariableRecords (by value reference), n_allowed
+    # AllowedRecords (the parameters' checks, in order) and, for the plant of a
+    # vehicle file, its TABLE (n_table doubles).
     "model": ("ModelRecord", (
         ("magic", "integer", "MODEL_MAGIC"),
         ("kind", "integer", "MODEL_PLANT, MODEL_LAW, MODEL_SENSORS or MODEL_ACTUATORS"),
         ("law", "integer", "a controller's law number (control.LawNumber)"),
         ("n_variables", "integer", "variable records that follow"),
         ("n_allowed", "integer", "check records after them"),
+        ("n_table", "integer", "values of the plant's vehicle table after them (TABLE.size; 0: "
+                               "the paper's ellipsoid, made from its parameters)"),
         ("guid", "text:64", "the FMU's GUID (instantiation token)"),
     )),
     "variable": ("VariableRecord", (
@@ -522,7 +566,7 @@ def c_header():
     lines = ["/* Written by orchestrator/build.py from uvwaves/kernel/abi.py: do not edit. */",
              "#ifndef UVWAVES_KERNEL_ABI_H", "#define UVWAVES_KERNEL_ABI_H", "",
              "#include <stdint.h>", ""]
-    for layout in (MODEL, VEHICLE, SEAWAY, PLANT, INITIALIZED, FLOW, RK_SCRATCH, STEP_SCRATCH,
+    for layout in (MODEL, VEHICLE, TABLE, SEAWAY, PLANT, INITIALIZED, FLOW, RK_SCRATCH, STEP_SCRATCH,
                    SENSORS, ACTUATORS):
         lines += layout.c_defines() + [""]
     for entry in ENTRIES.values():
@@ -595,7 +639,10 @@ def _c_constants():
     lines.append(f"static const char *const UVWAVES_PLANT_NAMES[{len(PLANT.fields)}] "
                  "UVWAVES_UNUSED = {")
     lines += [f"    {_c_text(name)}," for name, _, _ in PLANT.fields]
-    lines += ["};", f"#define UVWAVES_INITIALIZED_SIZE {INITIALIZED.size}"]
+    lines += ["};", "/* 1: a PLANT field a vehicle file's plant has no variable for (HULL_PARAMETERS) */",
+              f"static const char UVWAVES_PLANT_HULL[{len(PLANT.fields)}] UVWAVES_UNUSED = {{"
+              + ", ".join("1" if name in HULL_PARAMETERS else "0" for name, _, _ in PLANT.fields)
+              + "};", f"#define UVWAVES_INITIALIZED_SIZE {INITIALIZED.size}"]
     lines += [f"#define UVWAVES_INITIALIZED_{name.upper()} {getattr(INITIALIZED, name)}"
               for name, _, _ in INITIALIZED.fields]
     lines.append(f"static const char *const UVWAVES_INITIALIZED_NAMES[{len(INITIALIZED.fields)}] "

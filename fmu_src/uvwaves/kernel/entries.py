@@ -63,12 +63,13 @@ def _outputs_entry(t, state, out, model, waves, n_waves, coefficients, flow, pha
     return 0
 
 
-def _initialize_entry(t, parameters, state, values, n_values, references, model, waves, capacity,
-                      coefficients, flow, phases, work, generator, report):
+def _initialize_entry(t, parameters, table, n_table, state, values, n_values, references, model,
+                      waves, capacity, coefficients, flow, phases, work, generator, report):
     parameters = numba.carray(parameters, _PLANT_SIZE)
     n = min(n_components(parameters), capacity)
     # the outputs need no phase scratch: ``phases`` stands in for it
-    return initialize(t, parameters, numba.carray(state, 13), numba.carray(values, n_values),
+    return initialize(t, parameters, numba.carray(table, n_table), numba.carray(state, 13),
+                      numba.carray(values, n_values),
                       numba.carray(references, 22),
                       _plant_arrays(model, waves, n, coefficients, flow, phases, phases),
                       numba.carray(work, _WORK_FIXED + capacity),

@@ -2,13 +2,15 @@
 
 What the plant FMU's Python slave does at the end of initialization
 (``fmu_src/underwater_vehicle.py``: the vehicle model, the seaway, the
-initial state and outputs, and the checks that need them) for the paper's
-ellipsoid, in compiled code, so that the native library initializes a plant
-with no interpreter in the process. The parameters arrive checked one by
+initial state and outputs, and the checks that need them), in compiled
+code, so that the native library initializes a plant with no interpreter in
+the process: for the paper's ellipsoid from its parameters
+(:func:`.vehicle.pack_ellipsoid`), for a vehicle file's plant from the table
+its build packed (``abi.TABLE``), tuned by them (:func:`.vehicle.pack_tuned`). The parameters arrive checked one by
 one (``Variable.allowed``: the native library makes those checks); what
 is checked here needs several of them or the model: the CM inside the hull,
 the frequency band, a finite spectrum, the hull between the surface and the
-sea bottom at the start (the codes ``abi.INIT_*``, their messages
+sea bottom at the start, a hull with cross-sections for the strip model (the codes ``abi.INIT_*``, their messages
 ``abi.INIT_MESSAGES``).
 
 Every array is Python's to the last bit (:mod:`.vehicle`, :mod:`.synthesis`;
@@ -19,11 +21,11 @@ import math
 
 from . import compiled
 from .abi import (FLOW, INIT_ABOVE_SURFACE, INIT_BAND, INIT_BELOW_BOTTOM, INIT_MASS_OUTSIDE,
-                  INIT_OK, INIT_SINGULAR, INIT_SPECTRUM, INITIALIZED, MODEL, PLANT, SEAWAY,
-                  SPREADING_GRID, VEHICLE, VEHICLE_WORK)
+                  INIT_NO_SECTIONS, INIT_OK, INIT_SINGULAR, INIT_SPECTRUM, INITIALIZED, MODEL,
+                  PLANT, SEAWAY, SPREADING_GRID, TABLE, VEHICLE, VEHICLE_WORK)
 from .body import hull_support, look, rotation
 from .synthesis import n_components as synthesis_components, synthesize
-from .vehicle import pack_ellipsoid
+from .vehicle import pack_ellipsoid, pack_tuned
 from ..waves import CALM, REGULAR
 
 __all__ = ["initialize", "n_components"]
@@ -37,7 +39,7 @@ _KIND, _OMEGA_MIN, _OMEGA_MAX = PLANT.wave_model, PLANT.omega_min, PLANT.omega_m
 _N_WAVES_PARAMETER = PLANT.n_waves
 _R_CM, _DRAFT = PLANT.r_cm, PLANT.draft
 _FORCING, _N_SECTIONS, _FIN_INPUT = PLANT.wave_forcing, PLANT.n_sections, PLANT.fin_input
-_FINS = MODEL.fins
+_FINS, _HAS_SECTIONS = MODEL.fins, TABLE.has_sections
 _N_WAVES, _HALF_DRAFT, _OMEGA = INITIALIZED.n_waves, INITIALIZED.half_draft, INITIALIZED.omega
 _HEIGHT, _BOTTOM = INITIALIZED.height, INITIALIZED.bottom
 _WATER_DEPTH, _POINT = MODEL.water_depth, FLOW.point
@@ -52,15 +54,16 @@ def n_components(parameters):
 
 
 @compiled
-def initialize(t, parameters, state, values, references, plant, work, generator, report):
+def initialize(t, parameters, table, state, values, references, plant, work, generator, report):
     """The plant's arrays (``plant``, a PlantArrays sized for its components:
     ``synthesis.n_components``), its initial ``state`` [13] and, at
     ``values[references[3:22]]``, its outputs at time ``t`` from its
-    ``parameters`` (``abi.PLANT``, each already checked). ``work`` is
-    scratch of ``abi.initialize_work(n)``, ``generator`` of
-    ``random.GENERATOR_WORDS``. Returns ``abi.INIT_OK`` or the ``INIT_``
-    outcome refusing them, with what its message names in ``report``
-    (``abi.INITIALIZED``)."""
+    ``parameters`` (``abi.PLANT``, each already checked; a vehicle file's
+    plant has no ellipsoid dimensions) and its vehicle ``table``
+    (``abi.TABLE``; empty: the paper's ellipsoid). ``work`` is scratch of
+    ``abi.initialize_work(n)``, ``generator`` of ``random.GENERATOR_WORDS``.
+    Returns ``abi.INIT_OK`` or the ``INIT_`` outcome refusing them, with
+    what its message names in ``report`` (``abi.INITIALIZED``)."""
     seaway, vehicle = work[:_SEAWAY_SIZE], work[_SEAWAY_SIZE:_PARAMETERS_SIZE]
     work = work[_PARAMETERS_SIZE:]
     for i in range(len(_SEAWAY_FIELDS)):
@@ -68,16 +71,24 @@ def initialize(t, parameters, state, values, references, plant, work, generator,
     for i in range(len(_VEHICLE_FIELDS)):
         vehicle[i] = parameters[_VEHICLE_FIELDS[i]]
     report[_N_WAVES] = plant.waves.shape[1]
+    ellipsoid = table.size == 0
     half_draft = 0.5 * parameters[_DRAFT]
-    if abs(parameters[_R_CM]) >= half_draft:
+    if ellipsoid and abs(parameters[_R_CM]) >= half_draft:
         report[_HALF_DRAFT] = half_draft
         return INIT_MASS_OUTSIDE
     model = plant.model
     for i in range(model.size):
         model[i] = 0.0
     sections = int(parameters[_N_SECTIONS]) if parameters[_FORCING] == 1.0 else 0
-    if not pack_ellipsoid(vehicle, model, work[:VEHICLE_WORK], sections):
+    if ellipsoid:
+        packed = pack_ellipsoid(vehicle, model, work[:VEHICLE_WORK], sections)
+    else:
+        packed = pack_tuned(table, vehicle, model, work[:VEHICLE_WORK], sections,
+                            parameters[_FIN_INPUT] == 1.0)
+    if not packed:
         return INIT_SINGULAR
+    if not ellipsoid and sections > 0 and table[_HAS_SECTIONS] != 1.0:
+        return INIT_NO_SECTIONS
     model[_FINS] = parameters[_FIN_INPUT]
     kind = int(parameters[_KIND])
     if kind != CALM and kind != REGULAR and not (

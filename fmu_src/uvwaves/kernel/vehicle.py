@@ -23,14 +23,15 @@ from ..ellipsoid import carlson_rd_unchecked, rotational_added_inertia
 from ..matrices import invert
 from .synthesis import pairwise_sum
 from . import compiled
-from .abi import MODEL, VEHICLE
+from .abi import MAX_SECTIONS, MODEL, TABLE, VEHICLE, table_sections
 
-__all__ = ["pack_ellipsoid"]
+__all__ = ["pack_ellipsoid", "pack_tuned"]
 
 _FLUID, _BODY, _INVERSE = MODEL.fluid, MODEL.body, MODEL.inverse
 _SEMI_AXES, _HULL_REACH = MODEL.semi_axes, MODEL.hull_reach
 _DRAG, _NET_WEIGHT, _DAMPING, _LIMIT = MODEL.drag, MODEL.net_weight, MODEL.damping, MODEL.limit
 _ARM, _WEIGHT_ARM, _HEAVE_SIGN = MODEL.arm, MODEL.weight_arm, MODEL.heave_sign
+_DISCS = MODEL.discs
 _FINS = MODEL.fins
 _N_DISCS, _N_SECTIONS, _SECTIONS = MODEL.n_discs, MODEL.n_sections, MODEL.sections
 # hull._sections' 16-point Gauss-Legendre rule, numpy's numbers
@@ -56,6 +57,18 @@ _P_R_SP = VEHICLE.r_sp
 _P_RHO = VEHICLE.rho
 _P_ROLL_DAMPING = VEHICLE.roll_damping
 _P_YAW_DAMPING = VEHICLE.yaw_damping
+# the table's
+_T_MASS, _T_RHO, _T_CENTER, _T_INERTIA = TABLE.mass, TABLE.rho, TABLE.center_of_mass, TABLE.inertia
+_T_ADDED, _T_DISPLACED = TABLE.added_mass, TABLE.displaced_mass
+_T_FOLLOWS_MASS, _T_FOLLOWS_DENSITY = TABLE.follows_mass, TABLE.follows_density
+_T_VOLUME, _T_NEUTRAL, _T_AREA = TABLE.volume, TABLE.neutral, TABLE.reference_area
+_T_HEAVE_SIGN, _T_HAS_FINLESS, _T_FINLESS = TABLE.heave_sign, TABLE.has_finless, TABLE.finless_damping
+_T_SEMI_AXES, _T_HULL_REACH, _T_N_DISCS, _T_DISCS = (TABLE.semi_axes, TABLE.hull_reach,
+                                                     TABLE.n_discs, TABLE.discs)
+_T_SECTIONS, _T_HAS_SECTIONS = TABLE.sections, TABLE.has_sections
+_DISC_VALUES = TABLE["discs"].stop - TABLE["discs"].start
+# abi's offset of a strip model in the table, compiled
+_table_sections = compiled(table_sections)
 
 
 @compiled
@@ -68,12 +81,12 @@ def _sum16(values):
 
 
 @compiled
-def _strip(packed, a, b, c, n, added, body_mass, work):
-    """The strip model's sections of the ellipsoid (``VehicleModel.strip_sections``
-    over ``EllipsoidHull.sections``, in numpy's operations): their centroids
-    and masses into ``packed``. ``work`` is scratch of 5 MAX_SECTIONS + 64."""
-    volume, sway, heave = work[0:n], work[n:2 * n], work[2 * n:3 * n]
-    terms = work[5 * n:5 * n + 64]
+def _ellipsoid_sections(a, b, c, n, geometry, terms):
+    """``EllipsoidHull.sections(n)`` in numpy's operations: the centroids,
+    volumes, sway and heave integrals of the ellipsoid's ``n`` sections into
+    ``geometry`` (n values each, in that order); ``terms`` is scratch of 64."""
+    x, volume, sway, heave = geometry[0:n], geometry[n:2 * n], geometry[2 * n:3 * n], \
+        geometry[3 * n:4 * n]
     step = (a - -a) / n                       # numpy.linspace(-a, a, n + 1)
     for i in range(n):
         low = i * step + -a
@@ -81,28 +94,42 @@ def _strip(packed, a, b, c, n, added, body_mass, work):
         half = 0.5 * (high - low)
         middle = 0.5 * (low + high)
         for j in range(16):
-            x = middle + half * _NODES[j]
+            position = middle + half * _NODES[j]
             w = half * _WEIGHTS[j]
-            ratio = x / a
+            ratio = position / a
             profile = math.sqrt(max(1.0 - ratio * ratio, 0.0))
             area = math.pi * b * c * (profile * profile)
             terms[j] = w * area
-            terms[16 + j] = w * area * x
+            terms[16 + j] = w * area * position
             across, upright = c * profile, b * profile
             terms[32 + j] = w * (math.pi * (across * across))
             terms[48 + j] = w * (math.pi * (upright * upright))
         volume[i] = _sum16(terms[0:16])
-        packed[_SECTIONS + 4 * i] = _sum16(terms[16:32]) / volume[i]
+        x[i] = _sum16(terms[16:32]) / volume[i]
         sway[i], heave[i] = _sum16(terms[32:48]), _sum16(terms[48:64])
+
+
+@compiled
+def _strip(packed, geometry, n, added, displaced_mass):
+    """The strip model's sections (``VehicleModel.strip_sections``, in numpy's
+    operations) from the hull's ``n`` sections (``geometry``: their
+    centroids, volumes, sway and heave integrals, n values each): their
+    centroids and masses into ``packed``. ``added`` holds the added masses
+    along b1, b2, b3 at ``[0]``, ``[7]``, ``[14]`` (a 6 x 6 row-major)."""
+    x, volume, sway, heave = geometry[0:n], geometry[n:2 * n], geometry[2 * n:3 * n], \
+        geometry[3 * n:4 * n]
     total_volume = pairwise_sum(volume, 0, n)
     total_sway, total_heave = pairwise_sum(sway, 0, n), pairwise_sum(heave, 0, n)
-    fluid0, fluid1, fluid2 = added[0] + body_mass, added[1] + body_mass, added[2] + body_mass
+    surge, across, upright = added[0], added[7], added[14]
+    fluid0, fluid1, fluid2 = (surge + displaced_mass, across + displaced_mass,
+                              upright + displaced_mass)
     for i in range(n):
         share = volume[i] / total_volume
+        packed[_SECTIONS + 4 * i] = x[i]
         packed[_SECTIONS + 4 * i + 1] = fluid0 * share
-        packed[_SECTIONS + 4 * i + 2] = (fluid1 - added[1]) * share + added[1] * sway[i] / total_sway
-        packed[_SECTIONS + 4 * i + 3] = ((fluid2 - added[2]) * share
-                                         + added[2] * heave[i] / total_heave)
+        packed[_SECTIONS + 4 * i + 2] = (fluid1 - across) * share + across * sway[i] / total_sway
+        packed[_SECTIONS + 4 * i + 3] = ((fluid2 - upright) * share
+                                         + upright * heave[i] / total_heave)
     packed[_N_SECTIONS] = n
 
 
@@ -160,6 +187,11 @@ def pack_ellipsoid(parameters, packed, work, n_sections):
         total[7 * i] = rigid[7 * i] + added[i]
     if not invert(total, packed[_INVERSE:_INVERSE + 36], work[36:108]):
         return False
+    total_added = work[36:72]     # the added mass, 6 x 6 (the inversion's scratch is done)
+    for i in range(36):
+        total_added[i] = 0.0
+    for i in range(6):
+        total_added[7 * i] = added[i]
     packed[_SEMI_AXES], packed[_SEMI_AXES + 1], packed[_SEMI_AXES + 2] = a, b, c
     packed[_HULL_REACH] = max(a, b, c)
     packed[_DRAG] = 0.5 * rho * (math.pi * b * c)
@@ -183,5 +215,82 @@ def pack_ellipsoid(parameters, packed, work, n_sections):
     packed[_FINS + 3] = parameters[_P_FIN_STALL_ANGLE]
     packed[_N_DISCS], packed[_N_SECTIONS] = 0.0, 0.0
     if n_sections > 0:
-        _strip(packed, a, b, c, n_sections, added, body_mass, work[144:])
+        geometry = work[144:144 + 4 * n_sections]
+        _ellipsoid_sections(a, b, c, n_sections, geometry, work[144 + 4 * MAX_SECTIONS:])
+        _strip(packed, geometry, n_sections, total_added, body_mass)
+    return True
+
+
+@compiled
+def pack_tuned(table, parameters, packed, work, n_sections, angles):
+    """The vehicle's fields of ``packed`` (``abi.MODEL``; the seaway's are
+    left as they are) for a vehicle file's ``table`` (``abi.TABLE``) tuned
+    by the plant's ``parameters`` (``abi.VEHICLE``; the ellipsoid's
+    dimensions unread): ``Vehicle.tuned`` (a new mass scales the inertia and
+    a Mbar that holds m, a new density the added mass and a Mbar that holds
+    rho V), then ``VehicleModel.from_vehicle`` and ``fastpath.pack_model``,
+    in their operations. ``angles``: the fins take angles (the file's
+    finless damping, where it gives one, for the parameters' damping). The
+    point model for ``n_sections`` 0, else the strip model in that many
+    sections (none for a table without sections). ``work`` is scratch of
+    ``abi.VEHICLE_WORK``. Returns False for a singular mass matrix."""
+    mass, rho, g = parameters[_P_MASS], parameters[_P_RHO], parameters[_P_G]
+    new_mass, new_density = mass != table[_T_MASS], rho != table[_T_RHO]
+    inertia_scale, added_scale = mass / table[_T_MASS], rho / table[_T_RHO]
+    displaced = table[_T_DISPLACED]
+    if new_mass and table[_T_FOLLOWS_MASS] == 1.0:
+        displaced = mass
+    elif new_density and table[_T_FOLLOWS_DENSITY] == 1.0:
+        displaced = rho * table[_T_VOLUME]
+    center = (table[_T_CENTER], table[_T_CENTER + 1], parameters[_P_R_CM])
+    # M_b = [[m I, -m hat(r)], [m hat(r), J]] (ellipsoid.rigid_body_mass)
+    hat = (0.0, -center[2], center[1], center[2], 0.0, -center[0], -center[1], center[0], 0.0)
+    rigid, added = work[108:144], work[144:180]
+    for i in range(3):
+        for j in range(3):
+            inertia = table[_T_INERTIA + 3 * i + j]
+            rigid[6 * i + j] = mass * (1.0 if i == j else 0.0)
+            rigid[6 * i + 3 + j] = -mass * hat[3 * i + j]
+            rigid[6 * (3 + i) + j] = mass * hat[3 * i + j]
+            rigid[6 * (3 + i) + 3 + j] = inertia * inertia_scale if new_mass else inertia
+    for i in range(36):
+        added[i] = table[_T_ADDED + i] * added_scale if new_density else table[_T_ADDED + i]
+    total = work[0:36]
+    for i in range(36):
+        bar = displaced if i % 7 == 0 and i < 21 else 0.0    # Mbar = diag(m_d I, 0)
+        packed[_FLUID + i] = added[i] + bar
+        packed[_BODY + i] = rigid[i] - bar
+        total[i] = rigid[i] + added[i]
+    if not invert(total, packed[_INVERSE:_INVERSE + 36], work[36:108]):
+        return False
+    for i in range(3):
+        packed[_SEMI_AXES + i] = table[_T_SEMI_AXES + i]
+    packed[_HULL_REACH] = table[_T_HULL_REACH]
+    packed[_DRAG] = 0.5 * rho * table[_T_AREA]
+    packed[_DRAG + 1] = parameters[_P_CD0]
+    packed[_DRAG + 2] = parameters[_P_CD1]
+    packed[_DRAG + 3] = parameters[_P_CL_ALPHA]
+    buoyancy = mass if table[_T_NEUTRAL] == 1.0 else rho * table[_T_VOLUME]
+    packed[_NET_WEIGHT] = (mass - buoyancy) * g
+    finless = angles and table[_T_HAS_FINLESS] == 1.0
+    for i in range(3):
+        packed[_DAMPING + i] = (table[_T_FINLESS + i] if finless
+                                else parameters[(_P_ROLL_DAMPING, _P_PITCH_DAMPING,
+                                                 _P_YAW_DAMPING)[i]])
+    packed[_LIMIT] = parameters[_P_FIN_MOMENT_LIMIT]
+    packed[_ARM] = parameters[_P_R_SP]
+    weight = mass * g
+    for i in range(3):
+        packed[_WEIGHT_ARM + i] = weight * center[i]
+    packed[_HEAVE_SIGN] = table[_T_HEAVE_SIGN]
+    packed[_FINS + 1] = 0.5 * rho * parameters[_P_FIN_AREA] * parameters[_P_FIN_LIFT_SLOPE]
+    packed[_FINS + 2] = parameters[_P_FIN_POSITION]
+    packed[_FINS + 3] = parameters[_P_FIN_STALL_ANGLE]
+    packed[_N_DISCS] = table[_T_N_DISCS]
+    for i in range(_DISC_VALUES):
+        packed[_DISCS + i] = table[_T_DISCS + i]
+    packed[_N_SECTIONS] = 0.0
+    if n_sections > 0 and table[_T_HAS_SECTIONS] == 1.0:
+        start = _T_SECTIONS + _table_sections(n_sections)
+        _strip(packed, table[start:start + 4 * n_sections], n_sections, added, displaced)
     return True
