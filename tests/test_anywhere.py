@@ -1,26 +1,25 @@
 """The plant FMU runs where it lands: a native host on a machine with no
 Python at all (a mount namespace hiding every interpreter), the compiled
-backend's messages and FMU state, and the same FMU on Windows under Wine.
+backend's messages and FMU state, and the same FMU on Windows under Wine;
+so does a plant built for a vehicle file (REMUS 100), point and strip models.
 
 The host is ``orchestrator/plant_host.c``, a C program that drives the FMU
 as a C tool does (no Python in its process); the references are fmpy runs of
 the same FMU outside.
 """
 
-import glob
 import math
 import os
 import pathlib
 import shutil
-import site
 import subprocess
-import sys
 
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 
 from fmu_instance import Instance
+from machines import run_without_python, windows_host, wine
 from uvwaves_orchestrator import native as native_code
 from uvwaves.sensors import SENSED
 
@@ -134,71 +133,11 @@ def fmpy_loop(plant_path, controller_path, inputs=LOOP_INPUTS, outputs=LOOP_OUTP
 # --------------------------------------------------------------------------
 # a machine with no Python
 
-def python_everywhere():
-    """(folders, files) holding every interpreter, venv, site-packages and
-    cache on this machine, to be hidden."""
-    home = pathlib.Path.home()
-    folders = {sys.prefix, sys.base_prefix, sys.exec_prefix, *site.getsitepackages(),
-               site.getusersitepackages(), str(home / ".pyenv"), str(home / ".cache"),
-               str(home / ".local"), os.environ.get("UVWAVES_CACHE_DIR", ""),
-               *glob.glob("/usr/lib/python3*"), *glob.glob("/usr/local/lib/python3*"),
-               *glob.glob("/usr/lib/x86_64-linux-gnu/python3*")}
-    files = set()
-    for folder in ("/usr/bin", "/bin", "/usr/local/bin", "/usr/sbin", "/sbin"):
-        for path in glob.glob(f"{folder}/python*"):
-            files |= {path, os.path.realpath(path)}
-    for pattern in ("/usr/lib/x86_64-linux-gnu/libpython*", "/usr/local/lib/libpython*",
-                    "/usr/lib/libpython*"):
-        files |= {os.path.realpath(path) for path in glob.glob(pattern)}
-    folders = sorted(os.path.realpath(f) for f in folders if f and os.path.isdir(f))
-    kept = [f for f in folders if not any(f != other and f.startswith(other + "/")
-                                          for other in folders)]
-    files = sorted(f for f in files if os.path.isfile(f)
-                   and not any(f.startswith(folder + "/") for folder in kept))
-    return kept, files
-
-
-_NO_PYTHON = r"""
-set -e
-folders=$1; files=$2; library=$3; shift 3
-for folder in $folders; do mount -t tmpfs none "$folder"; done
-for file in $files; do mount --bind /dev/null "$file"; done
-for name in python3 python python3.10 python3.11 python3.12 python3.13; do
-    if command -v "$name" >/dev/null 2>&1 && "$name" -c pass >/dev/null 2>&1; then
-        echo "PYTHON RUNS: $name"
-    fi
-done
-if [ -s "$library" ]; then echo "LIBPYTHON READABLE: $library"; fi
-exec env -i PATH=/usr/bin:/bin "$@"
-"""
-
-
-def run_without_python(arguments, unzipped):
-    """The command in a mount namespace where no interpreter, venv,
-    site-packages or cache of this machine can be found, under ``env -i``."""
-    if shutil.which("unshare") is None:
-        pytest.skip("no unshare (util-linux) to hide Python in a mount namespace")
-    probe = subprocess.run(["unshare", "-m", "true"], capture_output=True, text=True)
-    if probe.returncode != 0:
-        pytest.skip(f"unshare -m is refused here ({probe.stderr.strip()}): it needs root")
-    folders, files = python_everywhere()
-    for path in folders + files:   # the FMUs and the host must stay visible
-        assert not str(unzipped["UnderwaterVehicle"]).startswith(path + "/"), path
-    config = (unzipped["UnderwaterVehicle"] / "resources" / "uvwaves_python.cfg").read_text()
-    library = next(line.split("=", 1)[1] for line in config.splitlines()
-                   if line.startswith("library="))
-    run = subprocess.run(["unshare", "-m", "sh", "-c", _NO_PYTHON, "sh", " ".join(folders),
-                          " ".join(files), library, *arguments], capture_output=True, text=True,
-                         timeout=300)
-    assert "PYTHON RUNS" not in run.stdout and "LIBPYTHON READABLE" not in run.stdout, run.stdout
-    return run
-
-
 def test_the_plant_runs_with_no_python_on_the_machine(native_host, unzipped, fmus):
     """300 steps at 50 N in a C host with no interpreter anywhere: the z fmpy
     gets outside, twice (FreeLibrary, load again), and a clean exit."""
     run = run_without_python([str(native_host), *plant_arguments(unzipped["UnderwaterVehicle"])],
-                             unzipped)
+                             unzipped["UnderwaterVehicle"])
     assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
     result = parse(run.stdout)
     reference = fmpy_plant_z(fmus["UnderwaterVehicle"])
@@ -210,7 +149,7 @@ def test_the_plant_runs_with_no_python_on_the_machine(native_host, unzipped, fmu
 def test_a_controller_in_the_loop_runs_with_no_python(native_host, unzipped, fmus):
     plant, controller = unzipped["UnderwaterVehicle"], unzipped["DepthHeadingPD"]
     run = run_without_python([str(native_host), *plant_arguments(plant),
-                              *controller_arguments(plant, controller)], unzipped)
+                              *controller_arguments(plant, controller)], unzipped["UnderwaterVehicle"])
     assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
     z = parse(run.stdout)["z"]
     reference, _ = fmpy_loop(fmus["UnderwaterVehicle"], fmus["DepthHeadingPD"])
@@ -277,7 +216,7 @@ def test_a_device_runs_with_no_python(native_host, unzipped, fmus, device):
     plant = unzipped["UnderwaterVehicle"]
     arguments, check = DEVICES[device]
     run = run_without_python([str(native_host), *plant_arguments(plant),
-                              *arguments(plant, unzipped[device]), "--state"], unzipped)
+                              *arguments(plant, unzipped[device]), "--state"], unzipped["UnderwaterVehicle"])
     assert run.stderr == "", run.stderr
     check(run, fmus)
 
@@ -285,7 +224,7 @@ def test_a_device_runs_with_no_python(native_host, unzipped, fmus, device):
 def test_a_bad_parameter_gives_its_message_with_no_python(native_host, unzipped):
     plant = unzipped["UnderwaterVehicle"]
     run = run_without_python([str(native_host), *plant_arguments(plant), "--set",
-                              *references(plant, "mass"), "-1"], unzipped)
+                              *references(plant, "mass"), "-1"], unzipped["UnderwaterVehicle"])
     assert run.returncode == 1 and run.stderr == "", (run.stdout, run.stderr)
     result = parse(run.stdout)
     assert result["log"] == ["3 initialization failed: parameter 'mass' = -1.0 is not allowed: "
@@ -297,7 +236,7 @@ def test_a_bad_controller_parameter_gives_its_message_with_no_python(native_host
     plant, controller = unzipped["UnderwaterVehicle"], unzipped["DepthHeadingPD"]
     run = run_without_python([str(native_host), *plant_arguments(plant),
                               *controller_arguments(plant, controller), "--controller-set",
-                              *references(controller, "look_ahead"), "0"], unzipped)
+                              *references(controller, "look_ahead"), "0"], unzipped["UnderwaterVehicle"])
     assert run.returncode == 1 and run.stderr == "", (run.stdout, run.stderr)
     result = parse(run.stdout)
     assert result["log"] == ["3 initialization failed: parameter 'look_ahead' = 0.0 is not "
@@ -310,7 +249,7 @@ def test_the_fmu_state_continues_bit_for_bit_with_no_python(native_host, unzippe
     plant = unzipped["UnderwaterVehicle"]
     arguments = [str(native_host), *plant_arguments(plant), "--set",
                  *references(plant, "spreading_exponent"), "3", "--state"]
-    run = run_without_python(arguments, unzipped)
+    run = run_without_python(arguments, unzipped["UnderwaterVehicle"])
     assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
     result = parse(run.stdout)
     (first, restored), _ = result["state"]
@@ -359,28 +298,13 @@ def test_a_refused_parameter_reads_as_in_python(fmus, parameters, monkeypatch):
 # --------------------------------------------------------------------------
 # Windows x86-64, under Wine
 
-def _wine():
-    return shutil.which("wine64") or next(
-        (path for path in ("/usr/lib/wine/wine64",) if os.access(path, os.X_OK)), None)
-
-
 @pytest.fixture(scope="module")
 def windows(tmp_path_factory, unzipped):
     """(run, the plant's Windows folder): ``run(arguments)`` runs the
     mingw-w64 build of plant_host.c under Wine in a fresh prefix."""
-    wine = _wine()
-    folder = tmp_path_factory.mktemp("windows")
-    host = native_code.compile_host(folder, "windows") if wine is not None else None
-    if host is None:
-        pytest.skip("Wine (wine64) or mingw-w64 (gcc-mingw-w64-x86-64) is missing; .ci/run "
-                    "installs both")
+    run = windows_host(tmp_path_factory.mktemp("windows"))
     if not (unzipped["UnderwaterVehicle"] / "binaries" / "win64" / "UnderwaterVehicle.dll").exists():
         pytest.fail("the plant FMU has no Windows binary although mingw-w64 is here")
-    environment = {**os.environ, "WINEPREFIX": str(folder / "prefix"), "WINEDEBUG": "-all"}
-
-    def run(arguments):
-        return subprocess.run([wine, str(host), *arguments], capture_output=True, text=True,
-                              env=environment, timeout=600)
     return run, "Z:" + str(unzipped["UnderwaterVehicle"])
 
 
@@ -420,63 +344,84 @@ AARCH64_ROOT = pathlib.Path("/usr/aarch64-linux-gnu")
 
 
 @pytest.fixture(scope="module")
-def fmi3_hosts(tmp_path_factory, fmus3):
-    """(run, the unzipped FMI 3.0 plant): ``run(target)`` runs tests/plant_host3.c,
-    compiled for ``target`` ("linux"; "windows" under Wine; "linux-aarch64"
-    under qemu-aarch64), on it; skips where the target's tools are missing."""
+def fmi3_host(tmp_path_factory):
+    """``run(target, plant)``: tests/plant_host3.c, compiled for ``target``
+    ("linux"; "windows" under Wine; "linux-aarch64" under qemu-aarch64), on
+    it, running the unzipped FMI 3.0 plant ``plant`` for STEPS steps at 50 N;
+    its z. Skips where the target's tools are missing."""
     folder = tmp_path_factory.mktemp("fmi3_host")
-    plant = pathlib.Path(extract(str(fmus3["UnderwaterVehicle"]), str(folder / "plant")))
-    description = read_model_description(plant)
-    variables = {v.name: v.valueReference for v in description.modelVariables}
-    arguments = ["UnderwaterVehicle", description.instantiationToken, str(STEPS),
-                 str(variables["thrust"]), str(variables["z"])]
-    runners = {"linux": [], "windows": [_wine()],
+    runners = {"linux": [], "windows": [wine()],
                "linux-aarch64": [shutil.which("qemu-aarch64"), "-L", str(AARCH64_ROOT)]}
 
-    def run(target):
+    def run(target, plant):
         runner = runners[target]
         if native_code.compiler(target) is None or None in runner:
             pytest.skip(f"the tools for {target} are missing (mingw-w64 and Wine; "
                         "gcc-aarch64-linux-gnu and qemu-user); .ci/run installs them")
-        host = native_code.compile_library(
-            (pathlib.Path(__file__).parent / "plant_host3.c",),
-            folder / f"plant_host3-{target}{'.exe' if target == 'windows' else ''}",
-            (native_code._fmi_headers(),), ("-Werror",),
-            () if target == "windows" else ("-ldl",), "the FMI 3.0 C host", target,
-            shared=False)
+        host = folder / f"plant_host3-{target}{'.exe' if target == 'windows' else ''}"
+        if not host.exists():
+            native_code.compile_library(
+                (pathlib.Path(__file__).parent / "plant_host3.c",), host,
+                (native_code._fmi_headers(),), ("-Werror",),
+                () if target == "windows" else ("-ldl",), "the FMI 3.0 C host", target,
+                shared=False)
+        description = read_model_description(plant)
+        variables = {v.name: v.valueReference for v in description.modelVariables}
+        arguments = [description.coSimulation.modelIdentifier, description.instantiationToken,
+                     str(STEPS), str(variables["thrust"]), str(variables["z"])]
         where = "Z:" + str(plant) if target == "windows" else str(plant)
         environment = {**os.environ, "WINEPREFIX": str(folder / "prefix"), "WINEDEBUG": "-all"}
         result = subprocess.run([*runner, str(host), where, *arguments], capture_output=True,
                                 text=True, env=environment, timeout=600)
         assert result.returncode == 0, (target, result.stdout, result.stderr[-2000:])
         return parse(result.stdout)["z"]
-    return run, plant
+    return run
 
 
 @pytest.fixture(scope="module")
-def fmi3_linux_z(fmi3_hosts, fmus):
-    """z(3 s) of the FMI 3.0 plant's x86_64-linux binary in the C host, checked
-    against fmpy's run of the FMI 2.0 plant to 1e-12 (its step sizes come from
-    its own time grid, a few ulps apart)."""
-    run, _ = fmi3_hosts
-    z = run("linux")
-    assert len(z) == 1 and abs(z[0] - fmpy_plant_z(fmus["UnderwaterVehicle"])) <= 1e-12, z
-    return z
+def fmi3_plants(fmus3, build_fmu, tmp_path_factory):
+    """{name: unzipped FMI 3.0 plant}: the paper's, and REMUS 100's (a vehicle file's)."""
+    folder = tmp_path_factory.mktemp("fmi3_plants")
+    remus = build_fmu.build_one(None, folder, 3,
+                                vehicle=pathlib.Path(__file__).parents[1] / "vehicles" / "remus100.toml")
+    return {name: pathlib.Path(extract(str(path), str(folder / name)))
+            for name, path in (("UnderwaterVehicle", fmus3["UnderwaterVehicle"]),
+                               ("REMUS100", remus))}
 
 
+@pytest.fixture(scope="module")
+def fmi3_linux_z(fmi3_host, fmi3_plants, fmus, remus):
+    """z(3 s) of each FMI 3.0 plant's x86_64-linux binary in the C host,
+    checked against fmpy's run of the FMI 2.0 plant (the REMUS one by its
+    Python slave) to 1e-12 (its step sizes come from its own time grid, a
+    few ulps apart)."""
+    references = {"UnderwaterVehicle": fmpy_plant_z(fmus["UnderwaterVehicle"]),
+                  "REMUS100": python_slave_z(remus[0], {})}
+    found = {}
+    for name, plant in fmi3_plants.items():
+        z = fmi3_host("linux", plant)
+        assert len(z) == 1 and abs(z[0] - references[name]) <= 1e-12, (name, z, references)
+        found[name] = z[0]
+    return found
+
+
+@pytest.mark.parametrize("plant", ["UnderwaterVehicle", "REMUS100"])
 @pytest.mark.parametrize("target, folder", [("windows", "x86_64-windows"),
                                             ("linux-aarch64", "aarch64-linux")])
-def test_the_fmi3_plant_runs_on_other_platforms(fmi3_hosts, fmi3_linux_z, target, folder):
-    """The FMI 3.0 plant's own binaries for Windows (under Wine) and aarch64
+def test_the_fmi3_plant_runs_on_other_platforms(fmi3_host, fmi3_plants, fmi3_linux_z, target,
+                                                folder, plant):
+    """The FMI 3.0 plants' own binaries for Windows (under Wine) and aarch64
     Linux (under qemu-aarch64; its kernel numba's IR emitted for the ARMv8-A
     baseline), in the same C host: x86-64 Linux's z(3 s) to 1e-12 (Windows:
     to the last bit, the same code calling another libm; aarch64: measured
-    the same bits too)."""
-    run, plant = fmi3_hosts
-    if native_code.compiler(target) is not None and not (plant / "binaries" / folder).exists():
-        pytest.fail(f"the FMI 3.0 plant has no {folder} binary although its compiler is here")
-    z = run(target)
-    assert len(z) == 1 and abs(z[0] - fmi3_linux_z[0]) <= 1e-12, (z, fmi3_linux_z)
+    the same bits too). The paper's plant and REMUS 100's, whose vehicle the
+    build packed."""
+    path = fmi3_plants[plant]
+    if native_code.compiler(target) is not None and not (path / "binaries" / folder).exists():
+        pytest.fail(f"the FMI 3.0 plant {plant} has no {folder} binary although its compiler "
+                    "is here")
+    z = fmi3_host(target, path)
+    assert len(z) == 1 and abs(z[0] - fmi3_linux_z[plant]) <= 1e-12, (z, fmi3_linux_z)
 
 
 def test_the_fmu_state_continues_bit_for_bit_on_windows(windows, unzipped):
@@ -518,19 +463,16 @@ def vehicle_plant_arguments(directory, values):
     return arguments
 
 
-def python_slave_z(path, values, monkeypatch):
+def python_slave_z(path, values):
     """z after the host's run, from fmpy with the FMU's Python slave: its
     vehicle made by uvwaves in Python (``Vehicle.plant_tuned``), the reference."""
-    monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1")
-    try:
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("UVWAVES_PYTHON_SLAVE", "1")
         return fmpy_plant_z(path, values)
-    finally:
-        monkeypatch.delenv("UVWAVES_PYTHON_SLAVE")
 
 
 @pytest.mark.parametrize("run_name", list(VEHICLE_RUNS))
-def test_a_vehicle_files_plant_runs_with_no_python(native_host, unzipped, remus, run_name,
-                                                   monkeypatch):
+def test_a_vehicle_files_plant_runs_with_no_python(native_host, unzipped, remus, run_name):
     """The REMUS 100 plant (Myring hull, BEM added mass), point and strip
     models, in the C host with no interpreter anywhere: initialized from the
     table its build packed, the Python slave's z to 1e-12, twice, nothing
@@ -538,24 +480,24 @@ def test_a_vehicle_files_plant_runs_with_no_python(native_host, unzipped, remus,
     path, folder = remus
     values = VEHICLE_RUNS[run_name]
     run = run_without_python([str(native_host), *vehicle_plant_arguments(folder, values)],
-                             unzipped)
+                             unzipped["UnderwaterVehicle"])
     assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
     result = parse(run.stdout)
-    reference = python_slave_z(path, values, monkeypatch)
+    reference = python_slave_z(path, values)
     assert len(result["z"]) == 2 and result["z"][0] == result["z"][1], result["lines"]
     assert abs(result["z"][0] - reference) <= 1e-12, (result["z"], reference)
     assert result["log"] == [], result["lines"]
 
 
-def test_the_vehicle_files_models_differ(remus, monkeypatch):
+def test_the_vehicle_files_models_differ(remus):
     """The strip run is another model (not a parameter lost on the way)."""
     path, _ = remus
-    point, strip = (python_slave_z(path, values, monkeypatch) for values in VEHICLE_RUNS.values())
+    point, strip = (python_slave_z(path, values) for values in VEHICLE_RUNS.values())
     assert abs(point - strip) > 1e-3, (point, strip)
 
 
 @pytest.mark.parametrize("run_name", list(VEHICLE_RUNS))
-def test_a_vehicle_files_plant_runs_on_windows(windows, remus, run_name, monkeypatch):
+def test_a_vehicle_files_plant_runs_on_windows(windows, remus, run_name):
     """The same REMUS 100 plant's own win64 binary and kernel DLL under Wine:
     the Python slave's z (Linux) to 1e-12."""
     run, _ = windows
@@ -564,7 +506,7 @@ def test_a_vehicle_files_plant_runs_on_windows(windows, remus, run_name, monkeyp
     result = run(["Z:" + arguments[0], *arguments[1:]])
     assert result.returncode == 0, (result.stdout, result.stderr[-2000:])
     z = parse(result.stdout)["z"]
-    reference = python_slave_z(path, VEHICLE_RUNS[run_name], monkeypatch)
+    reference = python_slave_z(path, VEHICLE_RUNS[run_name])
     assert len(z) == 2 and abs(z[0] - reference) <= 1e-12, (z, reference)
 
 

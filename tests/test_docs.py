@@ -6,14 +6,17 @@ run in ``tests/test_readme.py``.)"""
 import html
 import pathlib
 import re
+import shutil
 import subprocess
 import sys
 import time
+from importlib import metadata
 
 import pytest
 from fmpy import read_model_description
 
 import uvwaves
+from machines import wine
 from uvwaves_orchestrator import build
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -130,3 +133,43 @@ def test_the_math_renders_with_no_network(site, tmp_path):
     expected = len(re.findall(r'class="math[ "]', page))
     rendered = run.stdout.count("<mjx-container")
     assert expected > 100 and rendered >= expected, (rendered, expected)
+
+
+def _importer_versions():
+    """{importer: version} of the guide's table of importers tested."""
+    text = (ROOT / "docs" / "guide" / "other_tools.md").read_text()
+    table = text[text.index("| importer | version |"):]
+    rows = [line.split("|")[1:3] for line in table.splitlines()[2:] if line.startswith("| ")]
+    return {name.strip(): version.strip() for name, version in rows}
+
+
+def _version_line(*command):
+    """The first line a host's ``--version`` prints, or None where it is not here."""
+    if command[0] is None or not pathlib.Path(command[0]).exists():
+        return None
+    run = subprocess.run([*command, "--version"], capture_output=True, text=True, timeout=60)
+    return (run.stdout or run.stderr).splitlines()[0]
+
+
+def test_the_importers_page_names_the_versions_tested():
+    """The versions the guide's table gives are those this machine tests with:
+    the Python packages' installed versions, each host's ``--version`` (a row
+    whose importer is not here is not checked; fmpy always is)."""
+    hosts = ROOT.parent / "shared" / "hosts"
+    versions = _importer_versions()
+    assert versions["fmpy"] == metadata.version("fmpy")
+    for row, package in (("libcosim (libcosimpy)", "libcosimpy"), ("OSP's ecos (ecospy)", "ecospy")):
+        try:
+            assert versions[row] == metadata.version(package), row
+        except metadata.PackageNotFoundError:
+            pass
+    lines = {"fmusim (Reference-FMUs)": (_version_line(str(hosts / "fmusim")), "fmusim {}"),
+             "OMSimulator": (_version_line(str(hosts / "omsimulator" / "bin" / "OMSimulator")),
+                             "OMSimulator {}"),
+             "Wine": (_version_line(wine()), "wine-{}"),
+             "qemu-aarch64 (qemu-user)": (_version_line(shutil.which("qemu-aarch64")),
+                                          "qemu-aarch64 version {}")}
+    for row, (line, pattern) in lines.items():
+        number = versions[row].split(" (")[0]
+        if line is not None:
+            assert line.startswith(pattern.format(number)), (row, line, versions[row])

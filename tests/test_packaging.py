@@ -1,6 +1,7 @@
 """uvwaves installed as users install a package: the sdist and the wheel of
 ``python -m build``, the wheel in a fresh virtual environment outside the
-checkout, run from an empty folder."""
+checkout, run from an empty folder; the plant it builds for a vehicle file
+run where it lands (no Python, Windows)."""
 
 import os
 import pathlib
@@ -11,7 +12,9 @@ import tarfile
 import zipfile
 
 import pytest
+from fmpy import extract, read_model_description, simulate_fmu
 
+from machines import run_without_python, windows_host
 from uvwaves_orchestrator.project import SCENARIOS
 from uvwaves_orchestrator.results import read_csv
 from uvwaves_orchestrator.run import run_scenario
@@ -99,14 +102,62 @@ def test_the_wheel_runs_a_shipped_scenario_from_an_empty_folder(installed, fmus,
     assert abs(columns["plant.z"][-1] - reference["plant.z"][-1]) <= 1e-12
 
 
-def test_the_wheel_lists_and_builds_shipped_files_by_name(installed, tmp_path):
-    """``uvwaves scenarios`` lists the shipped files; ``uvwaves build --vehicle
-    remus100`` builds the REMUS 100 plant into the current folder."""
-    listing = subprocess.run([str(installed / "uvwaves"), "scenarios"], cwd=tmp_path,
+@pytest.fixture(scope="module")
+def wheel_remus(installed, tmp_path_factory):
+    """``uvwaves scenarios`` and ``uvwaves build --vehicle remus100`` run by the
+    wheel from an empty folder: (the listing, the REMUS 100 plant it built
+    there, that FMU unzipped)."""
+    folder = tmp_path_factory.mktemp("wheel_build")
+    listing = subprocess.run([str(installed / "uvwaves"), "scenarios"], cwd=folder,
                              capture_output=True, text=True, env=_environment(), check=True)
-    assert "natural_seaway_actuators" in listing.stdout and "remus100" in listing.stdout
     build = subprocess.run([str(installed / "uvwaves"), "build", "--vehicle", "remus100"],
-                           cwd=tmp_path, capture_output=True, text=True, env=_environment(),
+                           cwd=folder, capture_output=True, text=True, env=_environment(),
                            timeout=900)
     assert build.returncode == 0, build.stderr[-3000:]
-    assert (tmp_path / "build" / "fmus" / "REMUS100.fmu").is_file()
+    path = folder / "build" / "fmus" / "REMUS100.fmu"
+    return listing.stdout, path, pathlib.Path(extract(str(path), str(folder / "unzipped")))
+
+
+def test_the_wheel_lists_and_builds_shipped_files_by_name(wheel_remus):
+    """``uvwaves scenarios`` lists the shipped files; ``uvwaves build --vehicle
+    remus100`` builds the REMUS 100 plant into the current folder."""
+    listing, path, _ = wheel_remus
+    assert "natural_seaway_actuators" in listing and "remus100" in listing
+    assert path.is_file()
+
+
+def _host_arguments(folder):
+    """plant_host.c's arguments for the REMUS 100 plant: 300 steps of 0.01 s at 50 N."""
+    description = read_model_description(folder)
+    variables = {v.name: v.valueReference for v in description.modelVariables}
+    return [str(folder), "REMUS100", description.guid, "300", str(variables["thrust"]),
+            str(variables["z"])]
+
+
+def _z_here(path):
+    """z after the host's run, from fmpy in this process (x86-64 Linux)."""
+    result = simulate_fmu(str(path), stop_time=3.0, output_interval=0.01,
+                          start_values={"thrust": 50.0}, output=["z"])
+    return float(result["z"][-1])
+
+
+def test_the_wheels_vehicle_plant_runs_with_no_python(wheel_remus, installed, native_host):
+    """The plant the wheel built, in the C host in a mount namespace where no
+    interpreter, not the venv either, can be found: fmpy's z here to 1e-12."""
+    _, path, folder = wheel_remus
+    run = run_without_python([str(native_host), *_host_arguments(folder)], folder,
+                             hidden=(installed.parent,))
+    assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
+    z = [float(line.split()[1]) for line in run.stdout.splitlines() if line.startswith("z ")]
+    assert len(z) == 2 and abs(z[0] - _z_here(path)) <= 1e-12, (z, run.stdout)
+
+
+def test_the_wheels_vehicle_plant_runs_on_windows(wheel_remus, tmp_path):
+    """The same plant's win64 binary and kernel DLL under Wine: fmpy's z here to 1e-12."""
+    _, path, folder = wheel_remus
+    run = windows_host(tmp_path)
+    arguments = _host_arguments(folder)
+    result = run(["Z:" + arguments[0], *arguments[1:]])
+    assert result.returncode == 0, (result.stdout, result.stderr[-2000:])
+    z = [float(line.split()[1]) for line in result.stdout.splitlines() if line.startswith("z ")]
+    assert len(z) == 2 and abs(z[0] - _z_here(path)) <= 1e-12, (z, result.stdout)

@@ -8,8 +8,8 @@
  * written by the build from the FMU's variables): the variables and their
  * start values, the parameters' checks, what the FMU is (the plant, a
  * law by number, or a device) and, for a plant built for a vehicle file,
- * that vehicle (abi.TABLE), which its parameters tune at initialization. The messages are abi's templates, so a
- * refusal reads as the Python slave words it.
+ * that vehicle (abi.TABLE), which its parameters tune at initialization. The messages are abi's
+ * templates, so a refusal reads as the Python slave words it.
  */
 #include <math.h>
 #include <stdio.h>
@@ -136,8 +136,8 @@ static int read_model(Slave *slave, Model *model, char *why, size_t size)
     model->start_reals = ok ? calloc((size_t)n, sizeof(double)) : NULL;
     model->start_integers = ok ? calloc((size_t)n, sizeof(int32_t)) : NULL;
     slave->name_buffer = ok ? calloc((size_t)n, sizeof(variables->name)) : NULL;
-    model->table = ok && header->n_table > 0 ? calloc((size_t)header->n_table, sizeof(double))
-                                             : NULL;
+    model->table =
+        ok && header->n_table > 0 ? calloc((size_t)header->n_table, sizeof(double)) : NULL;
     ok = ok && variables != NULL && model->allowed != NULL && model->start_reals != NULL &&
          model->start_integers != NULL && slave->name_buffer != NULL &&
          (header->n_table == 0 || model->table != NULL) &&
@@ -336,11 +336,11 @@ static int initialize_plant(Slave *slave, Model *model, char *message, size_t si
         snprintf(message, size, "no memory for %lld wave components", (long long)n);
         return 0;
     }
-    int64_t outcome = model->initialize(
-        model->start_time, model->parameters, model->table, model->header.n_table, model->state,
-        slave->reals, slave->n,
-        model->references, model->model, model->waves, model->capacity, model->coefficients,
-        model->flow, model->phases, model->initialize_work, model->generator, model->report);
+    int64_t outcome =
+        model->initialize(model->start_time, model->parameters, model->table, model->header.n_table,
+                          model->state, slave->reals, slave->n, model->references, model->model,
+                          model->waves, model->capacity, model->coefficients, model->flow,
+                          model->phases, model->initialize_work, model->generator, model->report);
     if (outcome == UVWAVES_INIT_OK) {
         model->n_waves = (int64_t)model->report[UVWAVES_INITIALIZED_N_WAVES];
         model->clock = model->start_time;
