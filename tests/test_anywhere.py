@@ -412,10 +412,10 @@ def test_the_fmi3_plant_runs_on_other_platforms(fmi3_host, fmi3_plants, fmi3_lin
                                                 folder, plant):
     """The FMI 3.0 plants' own binaries for Windows (under Wine) and aarch64
     Linux (under qemu-aarch64; its kernel numba's IR emitted for the ARMv8-A
-    baseline), in the same C host: x86-64 Linux's z(3 s) to 1e-12 (Windows:
-    to the last bit, the same code calling another libm; aarch64: measured
-    the same bits too). The paper's plant and REMUS 100's, whose vehicle the
-    build packed."""
+    baseline), in the same C host: x86-64 Linux's z(3 s) to 1e-12 (the
+    paper's plant: measured to the last bit on both; REMUS 100's, whose
+    vehicle the build packed, one ulp apart: the same model through another
+    libm, another instruction set).
     path = fmi3_plants[plant]
     if native_code.compiler(target) is not None and not (path / "binaries" / folder).exists():
         pytest.fail(f"the FMI 3.0 plant {plant} has no {folder} binary although its compiler "
