@@ -31,8 +31,11 @@ goes through :func:`compile_library`.
 """
 
 import argparse
+import dataclasses
 import hashlib
 import importlib.util
+import json
+import math
 import os
 import pathlib
 import re
@@ -406,6 +409,7 @@ def build_c_fmu(model_identifier, dest=DEFAULT_DEST):
             start = variable.find("Real").get("start")
             starts.append(repr(float(start)) if start is not None else "NAN")
         header.append(f"static const double START_VALUES[N_VARIABLES] = {{{', '.join(starts)}}};")
+        header += _c_checks(twin)
         (temp / "variables.h").write_text("\n".join(header) + "\n")
         library = temp / f"{model_identifier}.so"
         headers = pathlib.Path(fmpy.__file__).parent / "c-code"
@@ -418,6 +422,30 @@ def build_c_fmu(model_identifier, dest=DEFAULT_DEST):
             archive.write(library, f"binaries/linux64/{model_identifier}.so")
         os.replace(partial, final)
     return final
+
+
+def _c_checks(law_name):
+    """``variables.h``'s checks of a C FMU's parameters, from its twin law's
+    fields (their ``validation.Allowed``): CHECKS, N_CHECKS and the message
+    for a value that is not finite."""
+    from uvwaves.validation import NOT_FINITE
+    law = next(law for law in LAWS if law.name == law_name)
+    rows = []
+    for field in dataclasses.fields(law.settings):
+        allowed = field.metadata["allowed"]
+        if allowed.kind != "real" or allowed.when is not None:
+            raise RuntimeError(f"{law_name}.{field.name}: a C FMU checks real ranges only")
+        rows.append(f'    {{VR_{field.name}, "{field.name}", {_c_double(allowed.low)}, '
+                    f'{_c_double(allowed.high)}, {int(allowed.above)}, {json.dumps(allowed.text)}}},')
+    return ["typedef struct {", "    int vr;", "    const char *name;", "    double low, high;",
+            "    int above; /* 1: strictly above low */", "    const char *allowed;", "} Check;",
+            f"#define N_CHECKS {len(rows)}", f"#define NOT_FINITE {json.dumps(NOT_FINITE)}",
+            "static const Check CHECKS[N_CHECKS] = {", *rows, "};"]
+
+
+def _c_double(value):
+    """A double as C reads it back exactly (infinities by name)."""
+    return "INFINITY" if value == math.inf else "-INFINITY" if value == -math.inf else repr(value)
 
 
 def build_all(dest=DEFAULT_DEST, fmi=2):

@@ -96,11 +96,14 @@ def test_the_allocation_gives_the_moment_at_the_measured_speed():
 
 def test_bad_settings_are_refused_by_name():
     with pytest.raises(ValueError, match="parameter 'fin_time_constant' = -0.1 is not allowed: "
-                                         "must be >= 0"):
+                                         "must be from 0 to 100 s"):
         ActuatorSettings(fin_time_constant=-0.1)
     with pytest.raises(ValueError, match="parameter 'fin_rate_limit' = 0.0 is not allowed: "
-                                         "must be > 0"):
+                                         "must be > 0 and at most 1e[+]06 rad/s"):
         ActuatorSettings(fin_rate_limit=0.0)
+    with pytest.raises(ValueError, match="parameter 'thrust_limit' = 1000000.0 is not allowed: "
+                                         "must be > 0 and at most 100000 N"):
+        ActuatorSettings(thrust_limit=1e6)
     with pytest.raises(ValueError, match="parameter 'fin_angle_limit' = 2.0 is not allowed"):
         ActuatorSettings(fin_angle_limit=2.0)
 
@@ -167,7 +170,8 @@ def test_fmi3_gives_the_fmi2_numbers(fmus, fmus3, monkeypatch):
 def test_the_fmu_refuses_a_bad_parameter_and_a_nan_input(fmus, monkeypatch, python_slave):
     monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1" if python_slave else "0")
     check_refusals(fmus["Actuators"], {"fin_rate_limit": -1.0},
-                   "parameter 'fin_rate_limit' = -1.0 is not allowed: must be > 0", "fin_pitch_moment", STEP)
+                   "parameter 'fin_rate_limit' = -1.0 is not allowed: must be > 0 and at most "
+                   "1e+06 rad/s", "fin_pitch_moment", STEP)
 
 
 # --------------------------------------------------------------------------

@@ -240,7 +240,7 @@ def test_a_bad_controller_parameter_gives_its_message_with_no_python(native_host
     assert run.returncode == 1 and run.stderr == "", (run.stdout, run.stderr)
     result = parse(run.stdout)
     assert result["log"] == ["3 initialization failed: parameter 'look_ahead' = 0.0 is not "
-                             "allowed: must be > 0"], result["lines"]
+                             "allowed: must be > 0 and at most 100"], result["lines"]
 
 
 def test_the_fmu_state_continues_bit_for_bit_with_no_python(native_host, unzipped):
@@ -415,7 +415,7 @@ def test_the_fmi3_plant_runs_on_other_platforms(fmi3_host, fmi3_plants, fmi3_lin
     baseline), in the same C host: x86-64 Linux's z(3 s) to 1e-12 (the
     paper's plant: measured to the last bit on both; REMUS 100's, whose
     vehicle the build packed, one ulp apart: the same model through another
-    libm, another instruction set).
+    libm, another instruction set)."""
     path = fmi3_plants[plant]
     if native_code.compiler(target) is not None and not (path / "binaries" / folder).exists():
         pytest.fail(f"the FMI 3.0 plant {plant} has no {folder} binary although its compiler "

@@ -21,6 +21,7 @@ import pytest
 from fmpy import fmi2, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 
+from uvwaves_orchestrator import build
 from uvwaves_orchestrator.run import run_scenario
 from uvwaves_orchestrator.scenario import load_scenario
 from uvwaves_orchestrator.ssp import export_ssp
@@ -400,14 +401,14 @@ _EXTREMES = """
     from fmpy.fmi1 import FMICallException
     from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                            fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-    directory = sys.argv[1]
+    directory, steps = sys.argv[1], int(sys.argv[2])
     description = read_model_description(directory)
     outputs = [v.valueReference for v in description.modelVariables if v.causality == "output"]
     messages = []
     callbacks = fmi2CallbackFunctions(
         logger=fmi2CallbackLoggerTYPE(lambda e, n, s, c, m: messages.append((s, m.decode()))),
         allocateMemory=fmi2CallbackAllocateMemoryTYPE(), freeMemory=fmi2CallbackFreeMemoryTYPE())
-    reals = [0.0, -1.0, 1e-300, 1e300, -1e300, math.nan, math.inf, -math.inf, 1e-9, 1e9]
+    reals = [0.0, -1.0, 1e-300, -1e-300, 1e300, -1e300, math.nan, math.inf, -math.inf, 1e-9, 1e9]
     integers = [0, -1, 1, 3, 64, 65, 2**31 - 1, -2**31]
     found = []
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
@@ -422,7 +423,7 @@ _EXTREMES = """
             slave.instantiate(callbacks=callbacks)
             start = time.perf_counter()
             case = {"name": variable.name, "value": repr(value), "init": 0, "steps": 0,
-                    "refused": 0, "nonfinite_outputs": 0}
+                    "refused": 0, "largest_output": 0.0}
             try:
                 slave.setupExperiment(startTime=0.0)
                 slave.enterInitializationMode()
@@ -431,15 +432,16 @@ _EXTREMES = """
                 slave.exitInitializationMode()
             except FMICallException as error:
                 case["init"] = error.status
-            for k in range(20 if case["init"] == 0 else 0):
+            for k in range(steps if case["init"] == 0 else 0):
                 try:
                     slave.doStep(k * 0.05, 0.05)
                 except FMICallException as error:
                     case["refused"] = error.status
                     break
                 case["steps"] += 1
-                values = slave.getReal(outputs)
-                case["nonfinite_outputs"] += sum(not math.isfinite(v) for v in values)
+                for output in slave.getReal(outputs):   # NaN counts as infinitely large
+                    case["largest_output"] = max(case["largest_output"], abs(output)
+                                                 if output == output else math.inf)
             if case["init"] == 0:
                 slave.terminate()
             slave.freeInstance()
@@ -449,29 +451,45 @@ _EXTREMES = """
     print(json.dumps({"cases": found,
                       "grown_kB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before}))
 """
+#: Steps each fuzzed run takes (0.05 s each), and the largest output it may
+#: give [SI units]: beyond it a value is absurd for any vehicle, sensor or servo.
+FUZZ_STEPS, ABSURD = 200, 1e6
 
 
-def test_extreme_values_of_every_parameter_and_input_end_in_a_message(fmus, tmp_path):
-    """Every parameter and input of the plant set in turn to zero, -1, the
-    extremes of a double (tiny, huge, NaN, infinite) or of an Int32: each run
-    initializes and steps, or is refused (Error at initialization, Discard in a
-    step) with one message saying why; none takes over a second, none gives a
-    non-finite output from a step it accepted, and memory stays flat."""
-    directory = unzip(fmus["UnderwaterVehicle"], tmp_path / "plant")
-    outcome = fresh_python(_EXTREMES, directory, timeout=600)
+@pytest.fixture(scope="module")
+def every_fmu(fmus, build_fmu, tmp_path_factory):
+    """{name: FMI 2.0 FMU} of everything the build makes: the plant, the
+    controllers, the devices, the C controller and the benchmark fixtures."""
+    folder = tmp_path_factory.mktemp("fixtures")
+    return {**fmus, **{name: build_fmu.build_one(name, folder, 2)
+                       for name in build_fmu.BENCHMARK_FMUS}}
+
+
+@pytest.mark.parametrize("name", [*build.FMUS, *build.C_FMUS, *build.BENCHMARK_FMUS])
+def test_extreme_values_of_every_parameter_and_input_end_in_a_message(every_fmu, name,
+                                                                      tmp_path):
+    """Every parameter and input of every FMU set in turn to zero, -1, the
+    extremes of a double (tiny, huge, NaN, infinite), 1e+-9 or an Int32's
+    extremes: each run is refused (Error at initialization, Discard in a
+    step) with one message naming the variable (a rule across parameters
+    names it with the other), or takes its 200 steps with
+    every output finite and below ABSURD in SI units; none takes over a
+    second, and memory stays flat."""
+    directory = unzip(every_fmu[name], tmp_path / name)
+    outcome = fresh_python(_EXTREMES, directory, FUZZ_STEPS, timeout=900)
     cases = outcome["cases"]
-    assert len(cases) > 400 and outcome["grown_kB"] < 100_000
+    assert cases and outcome["grown_kB"] < 100_000
+    failed = []
     for case in cases:
-        assert case["seconds"] < 1.0 and case["nonfinite_outputs"] == 0, case
-        assert case["init"] in (0, 3) and case["refused"] in (0, 2), case
         statuses = [status for status, _ in case["messages"]]
         if case["init"] == 3:
-            assert statuses == [3] and "not allowed" in case["messages"][0][1], case
+            text = case["messages"][0][1] if statuses == [3] else ""
+            ok = f"'{case['name']}'" in text or f" {case['name']} = " in text
         elif case["refused"]:
-            assert statuses == [2] and "refused" in case["messages"][0][1], case
+            ok = case["refused"] == 2 and statuses == [2] and "refused" in case["messages"][0][1]
         else:
-            assert statuses == [] and case["steps"] == 20, case
-    refused = sum(case["init"] == 3 for case in cases)
-    print(f"{len(cases)} cases: {refused} refused at initialization, "
-          f"{sum(case['refused'] == 2 for case in cases)} in a step, the rest ran; "
-          f"slowest {max(case['seconds'] for case in cases):.3f} s")
+            ok = (case["init"] == 0 and statuses == [] and case["steps"] == FUZZ_STEPS
+                  and case["largest_output"] < ABSURD)
+        if not ok or case["seconds"] >= 1.0:
+            failed.append(case)
+    assert failed == [], f"{len(failed)} of {len(cases)} cases: {failed[:6]}"

@@ -149,14 +149,34 @@ def test_the_same_seed_gives_the_same_samples():
 def test_ideal_sensors_pass_the_signals_through():
     true = np.random.default_rng(3).normal(size=(500, 10))
     true[:, 0] += 10.0   # below the surface: no dropout
+    true[:, 1:4] = np.clip(true[:, 1:4], -3.0, 3.0)   # angles as the plant gives them
     out = FastSensors(IDEAL).run(true, STEP)
     np.testing.assert_array_equal(out[:, :10], true)
     np.testing.assert_array_equal(out[:, 10], 1.0)
 
 
+def test_readings_saturate_at_the_ranges_and_angles_wrap():
+    """Beyond its range a sensor reads its range (depth, body rates, DVL
+    velocities, either way); an angle beyond pi reads as the same angle in
+    (-pi, pi], exactly for an angle in range, to rounding for one of 1e9 rad."""
+    settings = dataclasses.replace(IDEAL, depth_range=50.0, rate_range=2.0,
+                                   dvl_velocity_range=3.0)
+    true = np.array([[80.0, 3.5, -7.0, 1e9, 4.0, -5.0, 1.0, 2.5, -9.0, 1.5],
+                     [20.0, math.pi, -math.pi, 0.25, -2.0, 2.0, 3.0, -2.0, 2.0, 0.0],
+                     [-60.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
+    out = FastSensors(settings).run(true, STEP)
+    assert out[2, 0] == -50.0
+    np.testing.assert_array_equal(out[0, [0, 4, 5, 6, 7, 8, 9]], [50.0, 3.0, -3.0, 1.0, 2.0, -2.0,
+                                                                 1.5])
+    np.testing.assert_allclose(out[0, 1:4], [3.5 - 2 * math.pi, -7.0 + 2 * math.pi,
+                                             math.remainder(1e9, 2 * math.pi)], atol=1e-6)
+    np.testing.assert_array_equal(out[1, :10], [20.0, math.pi, math.pi, 0.25, -2.0, 2.0, 3.0,
+                                                -2.0, 2.0, 0.0])
+
+
 def test_bad_settings_are_refused():
     with pytest.raises(ValueError, match="parameter 'depth_noise' = -1.0 is not allowed: must "
-                                         "be >= 0"):
+                                         "be from 0 to 10 m"):
         SensorSettings(depth_noise=-1.0)
     with pytest.raises(ValueError, match="parameter 'imu_rate' = nan is not allowed"):
         SensorSettings(imu_rate=math.nan)
@@ -204,7 +224,7 @@ def test_fmi3_gives_the_fmi2_numbers(fmus, fmus3, monkeypatch):
 def test_the_fmu_refuses_a_bad_parameter_and_a_nan_input(fmus, monkeypatch, python_slave):
     monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1" if python_slave else "0")
     check_refusals(fmus["Sensors"], {"dvl_noise": -0.1},
-                   "parameter 'dvl_noise' = -0.1 is not allowed: must be >= 0", "q", STEP)
+                   "parameter 'dvl_noise' = -0.1 is not allowed: must be from 0 to 1 m/s", "q", STEP)
 
 
 # --------------------------------------------------------------------------

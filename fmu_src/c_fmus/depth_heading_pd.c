@@ -23,7 +23,7 @@
 
 /* states.h: FMI 2.0's states and where each call is allowed, as the project's native library
  * checks them; variables.h, written by orchestrator/build.py: VR_<name>, N_VARIABLES,
- * START_VALUES, GUID. */
+ * START_VALUES, GUID, and the parameters' checks CHECKS (N_CHECKS, NOT_FINITE). */
 #include "fmi2Functions.h"
 #include "states.h"
 #include "variables.h"
@@ -114,32 +114,19 @@ static void update_outputs(Instance *instance)
     v[VR_fin_yaw_moment] = saturate(tau_psi, v[VR_moment_limit]);
 }
 
-/* The parameter checks of uvwaves.DepthHeadingPD: 1 and a logged reason when one fails. */
+/* The parameter checks of uvwaves.DepthHeadingPD (CHECKS, from its fields'
+ * ranges): 1 and a logged reason when one fails. */
 static int invalid_parameters(Instance *instance)
 {
-    static const struct {
-        int vr;
-        const char *name;
-        int rule;
-    } checks[] = {{VR_depth_setpoint, "depth_setpoint", 0},
-                  {VR_heading_setpoint, "heading_setpoint", 0},
-                  {VR_thrust_command, "thrust_command", 0},
-                  {VR_kp_pitch, "kp_pitch", 1},
-                  {VR_kd_pitch, "kd_pitch", 1},
-                  {VR_kp_yaw, "kp_yaw", 1},
-                  {VR_kd_yaw, "kd_yaw", 1},
-                  {VR_moment_limit, "moment_limit", 1},
-                  {VR_look_ahead, "look_ahead", 2},
-                  {VR_vehicle_length, "vehicle_length", 2}};
-    static const char *allowed[] = {"must be a finite real number", "must be >= 0", "must be > 0"};
-    for (size_t i = 0; i < sizeof checks / sizeof checks[0]; ++i) {
-        double value = instance->values[checks[i].vr];
-        int bad = !isfinite(value) || (checks[i].rule == 1 && value < 0.0) ||
-                  (checks[i].rule == 2 && value <= 0.0);
+    for (size_t i = 0; i < N_CHECKS; ++i) {
+        const Check *check = &CHECKS[i];
+        double value = instance->values[check->vr];
+        int bad = !isfinite(value) || (check->above ? value <= check->low : value < check->low) ||
+                  value > check->high;
         if (bad) {
             log_message(instance, fmi2Error, "logStatusError",
-                        "parameter '%s' = %.17g is not allowed: %s", checks[i].name, value,
-                        allowed[checks[i].rule]);
+                        "parameter '%s' = %.17g is not allowed: %s", check->name, value,
+                        isfinite(value) ? check->allowed : NOT_FINITE);
             return 1;
         }
     }

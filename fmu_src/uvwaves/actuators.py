@@ -20,8 +20,9 @@ between any controller and a plant that takes fin angles (``fin_input`` =
   communication step; solved exactly over the step (the ramp at R while
   the lag would be faster, then the exponential). T = 0 is a pure rate
   limit; "no rate limit" is a rate the servo never reaches (1e6 rad/s);
-* **the propeller**: its thrust follows the commanded ``thrust`` through a
-  first-order lag of ``propeller_time_constant`` (0: at once), exactly.
+* **the propeller**: its thrust follows the commanded ``thrust``, saturated
+  at ``thrust_limit`` either way, through a first-order lag of
+  ``propeller_time_constant`` (0: at once), exactly.
 
 The outputs at a communication point are the state's (no direct
 feedthrough): the angles and thrust reached. All start at 0. The kernel
@@ -36,7 +37,7 @@ the paper's vehicle's fins for the allocation.
 import dataclasses
 import math
 
-from .validation import NONNEGATIVE, POSITIVE, ParameterSet, parameter, within
+from .validation import DENSITIES, SPEEDS, THRUSTS, ParameterSet, parameter, up_to, within
 from .vehicle import FIN_POSITIONS, VehicleParameters
 
 __all__ = ["ACTUATED", "ACTUATOR_OUTPUTS", "ActuatorSettings", "IDEAL_SERVOS"]
@@ -56,26 +57,28 @@ class ActuatorSettings(ParameterSet):
     :func:`uvwaves.validation.parameter`; their FMU variables follow from them."""
 
     fin_time_constant: float = parameter(0.1, "s", "Fin servos: time constant T of the "
-                                         "first-order lag (0 = none)", NONNEGATIVE)
+                                         "first-order lag (0 = none)", within(0.0, 100.0, "s"))
     fin_rate_limit: float = parameter(math.radians(30.0), "rad/s", "Fin servos: largest rate "
-                                      "(no limit: a rate never reached, e.g. 1e6)", POSITIVE)
+                                      "(no limit: a rate never reached, e.g. 1e6)", up_to(1e6, "rad/s"))
     fin_angle_limit: float = parameter(math.radians(25.0), "rad", "Fin servos: largest angle "
-                                       "either way", within(0.0, math.pi / 2, "rad")
-                                       ._replace(above=True))
+                                       "either way", up_to(math.pi / 2, "rad"))
     propeller_time_constant: float = parameter(0.5, "s", "Propeller: time constant of its "
                                                "thrust's first-order lag (0 = none)",
-                                               NONNEGATIVE)
-    rho: float = parameter(_PAPER.rho, "kg/m3", "Allocation: water density", POSITIVE)
+                                               within(0.0, 100.0, "s"))
+    thrust_limit: float = parameter(200.0, "N", "Propeller: largest thrust either way (four "
+                                    "times the paper's 50 N cruise)", up_to(THRUSTS.high, "N"))
+    rho: float = parameter(_PAPER.rho, "kg/m3", "Allocation: water density", DENSITIES)
     fin_area: float = parameter(_PAPER.fin_area, "m2", "Allocation: a fin pair's planform "
-                                "area (the plant's fin_area)", POSITIVE)
+                                "area (the plant's fin_area)", up_to(100.0, "m2"))
     fin_lift_slope: float = parameter(_PAPER.fin_lift_slope, "1", "Allocation: the fins' lift "
-                                      "slope, per rad (the plant's fin_lift_slope)", POSITIVE)
+                                      "slope, per rad (the plant's fin_lift_slope)",
+                                      up_to(2.0 * math.pi, "per rad"))
     fin_position: float = parameter(_PAPER.fin_position, "m", "Allocation: the fins' position "
                                     "on the body x axis (the plant's fin_position)",
                                     within(*FIN_POSITIONS, "m"))
     allocation_min_speed: float = parameter(0.5, "m/s", "Allocation: the surge speed below "
                                             "which the moments are allocated as at this speed",
-                                            POSITIVE)
+                                            up_to(SPEEDS.high, "m/s"))
 
 
     @property
@@ -87,4 +90,5 @@ class ActuatorSettings(ParameterSet):
 #: Servos and propeller that follow their commands at once (no lag, rate or
 #: angle limit worth the name): the allocation alone.
 IDEAL_SERVOS = ActuatorSettings(fin_time_constant=0.0, fin_rate_limit=1e6,
-                                fin_angle_limit=math.pi / 2, propeller_time_constant=0.0)
+                                fin_angle_limit=math.pi / 2, propeller_time_constant=0.0,
+                                thrust_limit=THRUSTS.high)

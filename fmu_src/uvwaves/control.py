@@ -12,7 +12,11 @@ from typing import Callable, ClassVar, NamedTuple
 
 from .attitude import euler_rates
 from .jit import jitable
-from .validation import NONNEGATIVE, POSITIVE, ParameterSet, parameter
+from .validation import (DEPTHS, HEADINGS, MOMENTS, SPEEDS, THRUSTS, ParameterSet, parameter,
+                         up_to, within)
+
+#: The largest feedback gain [N m per m, rad, m/s or rad/s].
+_MOST_GAIN = 1e7
 
 __all__ = ["wrap_angle", "depth_guidance", "saturate", "stern_plane_wrench",
            "vertical_flow", "pd_law", "feedforward_law", "lqr_law", "ControlLaw", "parameter",
@@ -167,17 +171,23 @@ class DepthHeadingPD(ControlLaw):
         Saturation of ``tau_theta`` and ``tau_psi`` [N m].
     """
 
-    depth_setpoint: float = parameter(10.0, "m", "Desired depth z_d")
-    heading_setpoint: float = parameter(math.radians(10.0), "rad", "Desired heading psi_d")
-    kp_pitch: float = parameter(800.0, "N.m/rad", "Pitch proportional gain", NONNEGATIVE)
-    kd_pitch: float = parameter(500.0, "N.m.s/rad", "Pitch derivative gain", NONNEGATIVE)
-    kp_yaw: float = parameter(800.0, "N.m/rad", "Yaw proportional gain", NONNEGATIVE)
-    kd_yaw: float = parameter(500.0, "N.m.s/rad", "Yaw derivative gain", NONNEGATIVE)
-    look_ahead: float = parameter(3.0, "1", "Look-ahead factor k_x (distance k_x L)", POSITIVE)
-    vehicle_length: float = parameter(2.0, "m", "Vehicle length L", POSITIVE)
-    thrust_command: float = parameter(50.0, "N", "Constant thrust f_u")
+    depth_setpoint: float = parameter(10.0, "m", "Desired depth z_d", DEPTHS)
+    heading_setpoint: float = parameter(math.radians(10.0), "rad", "Desired heading psi_d",
+                                        HEADINGS)
+    kp_pitch: float = parameter(800.0, "N.m/rad", "Pitch proportional gain",
+                                within(0.0, _MOST_GAIN, "N.m/rad"))
+    kd_pitch: float = parameter(500.0, "N.m.s/rad", "Pitch derivative gain",
+                                within(0.0, _MOST_GAIN, "N.m.s/rad"))
+    kp_yaw: float = parameter(800.0, "N.m/rad", "Yaw proportional gain",
+                              within(0.0, _MOST_GAIN, "N.m/rad"))
+    kd_yaw: float = parameter(500.0, "N.m.s/rad", "Yaw derivative gain",
+                              within(0.0, _MOST_GAIN, "N.m.s/rad"))
+    look_ahead: float = parameter(3.0, "1", "Look-ahead factor k_x (distance k_x L)",
+                                  up_to(100.0, ""))
+    vehicle_length: float = parameter(2.0, "m", "Vehicle length L", up_to(200.0, "m"))
+    thrust_command: float = parameter(50.0, "N", "Constant thrust f_u", THRUSTS)
     moment_limit: float = parameter(69.6, "N.m", "Saturation of the commanded moments",
-                                    NONNEGATIVE)
+                                    within(0.0, MOMENTS.high, "N.m"))
 
     inputs: ClassVar[tuple] = ("z", "phi", "theta", "psi", "q", "r")
 
@@ -234,9 +244,9 @@ class DepthHeadingFeedforward(DepthHeadingPD):
     """
 
     cruise_speed: float = parameter(2.34, "m/s", "Speed through the water U used by the "
-                                    "feedforward", POSITIVE)
+                                    "feedforward", up_to(SPEEDS.high, "m/s"))
     feedforward_lead: float = parameter(0.35, "s", "Lead T of the feedforward pitch: "
-                                        "atan((W + T dW/dt) / U)", NONNEGATIVE)
+                                        "atan((W + T dW/dt) / U)", within(0.0, 10.0, "s"))
 
     inputs: ClassVar[tuple] = DepthHeadingPD.inputs + (
         "flow_u", "flow_v", "flow_w", "flow_du", "flow_dv", "flow_dw")
@@ -277,17 +287,20 @@ def lqr_law(gains, inputs):
 
 @dataclasses.dataclass(frozen=True)
 class _LQRSettings(ControlLaw):
-    depth_setpoint: float = parameter(10.0, "m", "Desired depth z_d")
-    heading_setpoint: float = parameter(math.radians(10.0), "rad", "Desired heading psi_d")
-    thrust_command: float = parameter(50.0, "N", "Constant thrust f_u (the trim's)")
+    depth_setpoint: float = parameter(10.0, "m", "Desired depth z_d", DEPTHS)
+    heading_setpoint: float = parameter(math.radians(10.0), "rad", "Desired heading psi_d",
+                                        HEADINGS)
+    thrust_command: float = parameter(50.0, "N", "Constant thrust f_u (the trim's)", THRUSTS)
     moment_limit: float = parameter(69.6, "N.m", "Saturation of the commanded moments",
-                                    NONNEGATIVE)
-    trim_theta: float = parameter(0.0, "rad", "Trim pitch angle")
-    trim_u: float = parameter(2.340300, "m/s", "Trim surge velocity")
-    trim_w: float = parameter(0.0, "m/s", "Trim heave velocity")
-    trim_pitch_moment: float = parameter(0.0, "N.m", "Trim stern-plane pitch moment")
+                                    within(0.0, MOMENTS.high, "N.m"))
+    trim_theta: float = parameter(0.0, "rad", "Trim pitch angle",
+                                  within(-math.pi / 2, math.pi / 2, "rad"))
+    trim_u: float = parameter(2.340300, "m/s", "Trim surge velocity", SPEEDS)
+    trim_w: float = parameter(0.0, "m/s", "Trim heave velocity", SPEEDS)
+    trim_pitch_moment: float = parameter(0.0, "N.m", "Trim stern-plane pitch moment", MOMENTS)
     depth_error_limit: float = parameter(0.2, "m", "Largest depth error the law acts on (a far "
-                                         "set-point is approached gently)", POSITIVE)
+                                         "set-point is approached gently)",
+                                         up_to(1000.0, "m"))
 
     inputs: ClassVar[tuple] = LQR_STATES
 
@@ -308,7 +321,8 @@ def _gain(name, value):
     axis, state = name[2:].split("_", 1)
     moment = "tau_theta" if axis == "pitch" else "tau_psi"
     return name, float, parameter(value, _GAIN_UNITS[state],
-                                  f"LQR gain from {state} to the {axis} moment {moment}")
+                                  f"LQR gain from {state} to the {axis} moment {moment}",
+                                  within(-_MOST_GAIN, _MOST_GAIN, _GAIN_UNITS[state]))
 
 
 DepthHeadingLQR = dataclasses.make_dataclass(

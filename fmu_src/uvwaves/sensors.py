@@ -7,16 +7,17 @@ sample in between:
 
 * **depth** (a pressure sensor): the depth through a first-order lag of time
   constant ``depth_time_constant``, plus a constant ``depth_bias`` and white
-  noise of standard deviation ``depth_noise``, quantized to steps of
-  ``depth_resolution``;
+  noise of standard deviation ``depth_noise``, saturated at its full scale
+  ``depth_range`` either way and quantized to steps of ``depth_resolution``;
 * **attitude and rates** (an IMU with its attitude filter): the Euler angles
   plus white noise (``attitude_noise`` on roll and pitch, ``heading_noise``
   on yaw); the body rates plus white noise (``rate_noise`` per sample) and a
   bias that walks as a Wiener process from 0, ``rate_bias_walk`` its standard
   deviation after one second (the walk's intensity K in rad/s per root
-  second: FMI units take whole exponents);
+  second: FMI units take whole exponents); the angles put out wrapped to
+  (-pi, pi], the rates saturated at the gyros' ``rate_range``;
 * **DVL** (bottom track): the body velocity over ground plus white noise
-  ``dvl_noise``; it drops out (holds its last sample, ``dvl_valid`` = 0)
+  ``dvl_noise``, saturated at its ``dvl_velocity_range``; it drops out (holds its last sample, ``dvl_valid`` = 0)
   when the vehicle is shallower than ``dvl_min_depth`` or, over a bottom
   (``water_depth`` > 0), closer to it than ``dvl_min_altitude`` or farther
   than ``dvl_max_altitude``.
@@ -40,7 +41,7 @@ import math
 
 import numpy as np
 
-from .validation import NONNEGATIVE, ParameterSet, parameter, whole
+from .validation import SPEEDS, ParameterSet, parameter, up_to, whole, within
 
 __all__ = ["SENSED", "MEASURED", "SensorSettings", "IDEAL", "allan_deviation"]
 
@@ -63,53 +64,62 @@ class SensorSettings(ParameterSet):
     them. An update rate of 0 samples at every communication point; a noise,
     bias, lag or resolution of 0 leaves that effect out."""
 
-    seed: int = parameter(0, "1", "Seed of the sensors' random generator", whole(0))
+    seed: int = parameter(0, "1", "Seed of the sensors' random generator", whole(0, 2**31 - 1))
     # depth: a Keller Series 33X-class sensor, 10 bar full scale
     depth_rate: float = parameter(10.0, "Hz", "Depth sensor: update rate (0 = every "
-                                  "communication point)", NONNEGATIVE)
+                                  "communication point)", within(0.0, 1000.0, "Hz"))
     depth_noise: float = parameter(0.005, "m", "Depth sensor: white-noise standard deviation "
-                                   "per sample", NONNEGATIVE)
+                                   "per sample", within(0.0, 10.0, "m"))
     depth_bias: float = parameter(0.01, "m", "Depth sensor: constant bias (0.01 % of a 100 m "
-                                  "full scale)")
+                                  "full scale)", within(-100.0, 100.0, "m"))
     depth_resolution: float = parameter(0.002, "m", "Depth sensor: quantization step (0 = "
-                                        "none)", NONNEGATIVE)
+                                        "none)", within(0.0, 10.0, "m"))
     depth_time_constant: float = parameter(0.1, "s", "Depth sensor: time constant of its "
-                                           "first-order lag (0 = none)", NONNEGATIVE)
+                                           "first-order lag (0 = none)", within(0.0, 100.0, "s"))
+    depth_range: float = parameter(100.0, "m", "Depth sensor: full scale, at which its "
+                                   "reading saturates either way (10 bar)", up_to(11000.0, "m"))
     # attitude and rates: a tactical-grade IMU and its attitude filter
     imu_rate: float = parameter(_IMU_RATE, "Hz", "IMU: update rate (0 = every communication "
-                                "point)", NONNEGATIVE)
+                                "point)", within(0.0, 10000.0, "Hz"))
     attitude_noise: float = parameter(math.radians(0.05), "rad", "IMU: roll and pitch "
-                                      "white-noise standard deviation", NONNEGATIVE)
+                                      "white-noise standard deviation", within(0.0, 0.5, "rad"))
     heading_noise: float = parameter(math.radians(0.2), "rad", "IMU: heading white-noise "
-                                     "standard deviation", NONNEGATIVE)
+                                     "standard deviation", within(0.0, 1.0, "rad"))
     rate_noise: float = parameter(_ANGLE_RANDOM_WALK * math.sqrt(_IMU_RATE), "rad/s",
                                   "IMU: body-rate white-noise standard deviation per sample "
-                                  "(angle random walk N: N * sqrt(imu_rate))", NONNEGATIVE)
+                                  "(angle random walk N: N * sqrt(imu_rate))", within(0.0, 1.0, "rad/s"))
+    rate_range: float = parameter(math.radians(1000.0), "rad/s", "IMU: the gyros' range, at "
+                                  "which a body rate's reading saturates either way",
+                                  up_to(100.0, "rad/s"))
     rate_bias_walk: float = parameter(1e-6, "rad/s", "IMU: the body-rate biases' random walk, "
                                       "its standard deviation after 1 s (K in rad/s per root "
-                                      "second, times 1 s^0.5)", NONNEGATIVE)
+                                      "second, times 1 s^0.5)", within(0.0, 0.01, "rad/s"))
     # DVL: a 600 kHz bottom-tracking DVL
     dvl_rate: float = parameter(5.0, "Hz", "DVL: update rate (0 = every communication point)",
-                                NONNEGATIVE)
+                                within(0.0, 100.0, "Hz"))
     dvl_noise: float = parameter(0.003, "m/s", "DVL: velocity white-noise standard deviation "
-                                 "per sample and axis", NONNEGATIVE)
+                                 "per sample and axis", within(0.0, 1.0, "m/s"))
+    dvl_velocity_range: float = parameter(10.0, "m/s", "DVL: the velocity range, at which a "
+                                          "reading saturates either way",
+                                          up_to(SPEEDS.high, "m/s"))
     dvl_min_depth: float = parameter(1.0, "m", "DVL: it drops out above this depth (0 = "
-                                     "never)", NONNEGATIVE)
+                                     "never)", within(0.0, 11000.0, "m"))
     dvl_min_altitude: float = parameter(0.7, "m", "DVL: it drops out closer to the bottom "
-                                        "than this", NONNEGATIVE)
+                                        "than this", within(0.0, 1000.0, "m"))
     dvl_max_altitude: float = parameter(90.0, "m", "DVL: it drops out farther from the "
-                                        "bottom than this", NONNEGATIVE)
+                                        "bottom than this", within(0.0, 1000.0, "m"))
     water_depth: float = parameter(0.0, "m", "Water depth for the DVL's altitude (0 = deep "
-                                   "water: the bottom is taken as in range)", NONNEGATIVE)
+                                   "water: the bottom is taken as in range)", within(0.0, 11000.0, "m"))
 
 
 #: Sensors that pass the true signals through: no noise, bias, lag or
 #: quantization, a sample at every communication point, no dropout (deep
-#: water: the DVL's altitude limits do not apply).
+#: water: the DVL's altitude limits do not apply), the widest ranges.
 IDEAL = SensorSettings(depth_rate=0.0, depth_noise=0.0, depth_bias=0.0, depth_resolution=0.0,
-                       depth_time_constant=0.0, imu_rate=0.0, attitude_noise=0.0,
-                       heading_noise=0.0, rate_noise=0.0, rate_bias_walk=0.0, dvl_rate=0.0,
-                       dvl_noise=0.0, dvl_min_depth=0.0, water_depth=0.0)
+                       depth_time_constant=0.0, depth_range=11000.0, imu_rate=0.0,
+                       attitude_noise=0.0, heading_noise=0.0, rate_noise=0.0, rate_bias_walk=0.0,
+                       rate_range=100.0, dvl_rate=0.0, dvl_noise=0.0,
+                       dvl_velocity_range=SPEEDS.high, dvl_min_depth=0.0, water_depth=0.0)
 
 
 def allan_deviation(samples, interval, cluster_sizes):

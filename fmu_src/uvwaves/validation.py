@@ -11,7 +11,8 @@ from typing import NamedTuple
 
 __all__ = ["require_finite", "require_positive", "require_nonnegative", "require_within",
            "require_integer", "require_less", "require_choice", "Allowed", "FINITE", "POSITIVE",
-           "NONNEGATIVE", "NOT_FINITE", "FAILURE", "within", "whole", "one_of", "failure", "parameter",
+           "NONNEGATIVE", "NOT_FINITE", "FAILURE", "within", "up_to", "whole", "DEPTHS", "HEADINGS",
+           "THRUSTS", "MOMENTS", "SPEEDS", "DENSITIES", "one_of", "failure", "parameter",
            "ParameterSet"]
 
 #: What a real parameter that is NaN or infinite is told.
@@ -153,7 +154,31 @@ NONNEGATIVE = Allowed("real", "must be >= 0", low=0.0)
 def within(low, high, unit, text=None):
     """A finite number from ``low`` to ``high`` [``unit``] (``text``: the
     message's own words)."""
-    return Allowed("real", text or f"must be from {low:g} to {high:g} {unit}", low=low, high=high)
+    return Allowed("real", text or f"must be from {low:g} to {high:g} {unit}".rstrip(),
+                   low=low, high=high)
+
+
+def up_to(high, unit):
+    """A finite number > 0 and at most ``high`` [``unit``]."""
+    return Allowed("real", f"must be > 0 and at most {high:g} {unit}".rstrip(), low=0.0,
+                   high=high, above=True)
+
+
+# The ranges of the physical quantities the models' parameters are: those of
+# the vehicles this tool is for (AUVs of a few kg to a few tonnes), their
+# sensors and servos, with room to spare.
+#: A depth set-point [m]: to the deepest ocean, or above the surface (a
+#: vehicle told to surface).
+DEPTHS = within(-100.0, 11000.0, "m")
+#: A heading [rad], either way round once.
+HEADINGS = within(-2.0 * math.pi, 2.0 * math.pi, "rad")
+#: A thrust [N] and a fin moment [N m], either way.
+THRUSTS = within(-1e5, 1e5, "N")
+MOMENTS = within(-1e5, 1e5, "N.m")
+#: A speed through the water [m/s], either way.
+SPEEDS = within(-20.0, 20.0, "m/s")
+#: Water's density [kg/m^3]: fresh water to dense brine.
+DENSITIES = within(900.0, 1300.0, "kg/m3")
 
 
 def whole(minimum, maximum=None):
@@ -169,10 +194,11 @@ def one_of(*choices):
                    choices=tuple(choices))
 
 
-def parameter(default, unit, description, allowed=FINITE):
+def parameter(default, unit, description, allowed):
     """A model parameter (a control law's, the sensors'): a dataclass field
     carrying its unit (FMI unit name), description and the values it may take
-    (an :class:`Allowed`), from which its FMU variable is made."""
+    (an :class:`Allowed`: the range a real vehicle, sensor or servo has), from
+    which its FMU variable is made."""
     return dataclasses.field(default=default, metadata={"unit": unit, "description": description,
                                                         "allowed": allowed})
 

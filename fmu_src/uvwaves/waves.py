@@ -54,6 +54,10 @@ PM_BETA = 0.74
 #: statistics of a seaway no longer change, and a mistyped count must not take
 #: a host's memory or time.
 MAX_WAVES = 20_000
+#: The highest wave frequency a seaway takes [rad/s]: a wavelength of 15 cm in
+#: deep water, far above any wave that moves a vehicle (and a bound that keeps
+#: a spectral band's components finite).
+MAX_WAVE_FREQUENCY = 20.0
 #: Largest horizontal distance from the origin [m] at which the wave phases
 #: ``k x - omega t`` keep their precision: at 1e6 m they are about 4e5 rad for
 #: the shortest waves of the paper's band, known to 1e-10 rad; far beyond they

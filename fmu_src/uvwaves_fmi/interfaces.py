@@ -14,9 +14,10 @@ from uvwaves.control import LAWS
 from uvwaves.kernel.abi import HULL_PARAMETERS, MAX_SECTIONS, MIN_MAX_STEP, VEHICLE
 from uvwaves.actuators import ACTUATED, ACTUATOR_OUTPUTS, ActuatorSettings
 from uvwaves.sensors import MEASURED, SENSED, SensorSettings
-from uvwaves.validation import FINITE, NONNEGATIVE, POSITIVE, one_of, whole, within
+from uvwaves.validation import FINITE, NONNEGATIVE, POSITIVE, one_of, up_to, whole, within
 from uvwaves.vehicle import FIN_POSITIONS, FIN_STALL_LIMIT, HULL_SIZES
-from uvwaves.waves import (CALM, JONSWAP, MAX_WAVES, PIERSON_MOSKOWITZ, POSITION_RANGE, REGULAR,
+from uvwaves.waves import (CALM, JONSWAP, MAX_WAVE_FREQUENCY, MAX_WAVES, PIERSON_MOSKOWITZ,
+                           POSITION_RANGE, REGULAR,
                            pierson_moskowitz_peak_frequency,
                            pierson_moskowitz_significant_wave_height)
 
@@ -32,6 +33,8 @@ _REGULAR = ("wave_model", REGULAR)
 _SPECTRAL = ("wave_model", PIERSON_MOSKOWITZ, JONSWAP)
 _JONSWAP = ("wave_model", JONSWAP)
 _WAVY = ("wave_model", REGULAR, PIERSON_MOSKOWITZ, JONSWAP)
+#: A wave frequency: > 0, up to the highest a seaway takes.
+_WAVE_FREQUENCY = up_to(MAX_WAVE_FREQUENCY, "rad/s")
 _HULL_SIZE = within(*HULL_SIZES, "m")
 _IN_RANGE = within(-POSITION_RANGE, POSITION_RANGE, "m",
                    f"must be within {POSITION_RANGE:g} m of the origin, where the wave phases "
@@ -101,7 +104,7 @@ PLANT_VARIABLES = (
     Variable("wave_amplitude", "parameter", "m", "Regular wave: amplitude A", 0.7396,
              allowed=(NONNEGATIVE.only_when(*_REGULAR),)),
     Variable("wave_frequency", "parameter", "rad/s", "Regular wave: angular frequency omega", 0.8603,
-             allowed=(POSITIVE.only_when(*_REGULAR),)),
+             allowed=(_WAVE_FREQUENCY.only_when(*_REGULAR),)),
     Variable("wave_phase", "parameter", "rad", "Regular wave: phase epsilon", 0.0,
              allowed=(FINITE.only_when(*_REGULAR),)),
     Variable("wave_heading", "parameter", "rad",
@@ -114,9 +117,9 @@ PLANT_VARIABLES = (
              "Integer",
              allowed=(whole(1, MAX_WAVES).only_when(*_SPECTRAL),)),
     Variable("omega_min", "parameter", "rad/s", "Spectral seaways: lowest component frequency", 0.6,
-             allowed=(POSITIVE.only_when(*_SPECTRAL),)),
+             allowed=(_WAVE_FREQUENCY.only_when(*_SPECTRAL),)),
     Variable("omega_max", "parameter", "rad/s", "Spectral seaways: highest component frequency", 2.0,
-             allowed=(POSITIVE.only_when(*_SPECTRAL),)),
+             allowed=(_WAVE_FREQUENCY.only_when(*_SPECTRAL),)),
     Variable("seed", "parameter", "1", "Spectral seaways: seed of the random phases (and headings)",
              0, "Integer",
              allowed=(whole(0).only_when(*_SPECTRAL),)),

@@ -24,7 +24,7 @@ __all__ = ["start", "update", "step", "servo"]
 _FIELD = {field.name: i for i, field in enumerate(dataclasses.fields(ActuatorSettings))}
 _TIME_CONSTANT, _RATE, _LIMIT = (_FIELD["fin_time_constant"], _FIELD["fin_rate_limit"],
                                  _FIELD["fin_angle_limit"])
-_PROPELLER = _FIELD["propeller_time_constant"]
+_PROPELLER, _THRUST_LIMIT = _FIELD["propeller_time_constant"], _FIELD["thrust_limit"]
 _RHO, _AREA, _SLOPE, _POSITION = (_FIELD["rho"], _FIELD["fin_area"], _FIELD["fin_lift_slope"],
                                   _FIELD["fin_position"])
 _MIN_SPEED = _FIELD["allocation_min_speed"]
@@ -87,7 +87,7 @@ def step(t, step_size, settings, state, generator, values, references):
     """From ``t`` to ``t + step_size`` (> 0) with the commands of ``t`` held:
     the commanded angles (the angle commands plus the moments' allocation at
     the measured speed, clipped at the angle limit) through the servos, the
-    commanded thrust through the propeller's lag. Returns 0, or
+    commanded thrust, clipped at the thrust limit, through the propeller's lag. Returns 0, or
     STEP_BAD_INPUT (nothing changed) when an input is not finite."""
     if not all_finite(values, references, _N):
         return STEP_BAD_INPUT
@@ -102,7 +102,8 @@ def step(t, step_size, settings, state, generator, values, references):
         command = min(limit, max(-limit, command))
         state[_ANGLES + fin] = servo(state[_ANGLES + fin], command, settings[_TIME_CONSTANT],
                                      settings[_RATE], step_size)
-    commanded = values[references[_COMMANDED_THRUST]]
+    thrust_limit = settings[_THRUST_LIMIT]
+    commanded = min(thrust_limit, max(-thrust_limit, values[references[_COMMANDED_THRUST]]))
     lag = settings[_PROPELLER]
     if lag > 0.0:
         state[_THRUST] = commanded - (commanded - state[_THRUST]) * math.exp(-step_size / lag)

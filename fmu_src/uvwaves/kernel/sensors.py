@@ -30,6 +30,8 @@ _SEED = _FIELD["seed"]
 _DEPTH_RATE, _DEPTH_NOISE, _DEPTH_BIAS = (_FIELD["depth_rate"], _FIELD["depth_noise"],
                                           _FIELD["depth_bias"])
 _RESOLUTION, _TIME_CONSTANT = _FIELD["depth_resolution"], _FIELD["depth_time_constant"]
+_DEPTH_RANGE, _RATE_RANGE, _DVL_RANGE = (_FIELD["depth_range"], _FIELD["rate_range"],
+                                         _FIELD["dvl_velocity_range"])
 _IMU_RATE, _ATTITUDE_NOISE, _HEADING_NOISE = (_FIELD["imu_rate"], _FIELD["attitude_noise"],
                                               _FIELD["heading_noise"])
 _RATE_NOISE, _BIAS_WALK = _FIELD["rate_noise"], _FIELD["rate_bias_walk"]
@@ -103,6 +105,21 @@ def _dvl_tracks(settings, depth):
 
 
 @compiled_inline
+def _clip(value, limit):
+    """``value`` saturated at ``limit`` either way."""
+    return min(limit, max(-limit, value))
+
+
+@compiled_inline
+def _wrap(angle):
+    """``angle`` in (-pi, pi] (as it is there: no rounding of an angle in range)."""
+    if -math.pi < angle <= math.pi:
+        return angle
+    wrapped = (angle + math.pi) % _TWO_PI   # in [0, 2 pi), however large the angle
+    return math.pi if wrapped == 0.0 else wrapped - math.pi
+
+
+@compiled_inline
 def _measure(settings, state, values, references):
     """The measurements at the present point into the outputs; returns the
     depth lag's value there."""
@@ -115,7 +132,8 @@ def _measure(settings, state, values, references):
         lagged = decay * state[_LAG] + (1.0 - decay) * depth
     noise, held = _NOISE, _HELD
     if state[_DUE] != 0.0:
-        measured = lagged + settings[_DEPTH_BIAS] + state[noise + _Z]
+        measured = _clip(lagged + settings[_DEPTH_BIAS] + state[noise + _Z],
+                         settings[_DEPTH_RANGE])
         resolution = settings[_RESOLUTION]
         if resolution > 0.0:
             measured = resolution * math.floor(measured / resolution + 0.5)
@@ -126,17 +144,19 @@ def _measure(settings, state, values, references):
     for i in range(3):
         angle, rate = _ANGLES + i, _BODY_RATES + i
         if imu:
-            values[references[out + angle]] = values[references[angle]] + state[noise + angle]
-            values[references[out + rate]] = (values[references[rate]] + state[_BIAS + i]
-                                              + state[noise + rate])
+            values[references[out + angle]] = _wrap(values[references[angle]]
+                                                    + state[noise + angle])
+            values[references[out + rate]] = _clip(values[references[rate]] + state[_BIAS + i]
+                                                   + state[noise + rate], settings[_RATE_RANGE])
         else:
             values[references[out + angle]] = state[held + angle]
             values[references[out + rate]] = state[held + rate]
     tracks = state[_DUE + 2] != 0.0 and _dvl_tracks(settings, depth)
     for i in range(3):
         axis = _VELOCITY + i
-        values[references[out + axis]] = (values[references[axis]] + state[noise + axis]
-                                          if tracks else state[held + axis])
+        values[references[out + axis]] = (
+            _clip(values[references[axis]] + state[noise + axis], settings[_DVL_RANGE])
+            if tracks else state[held + axis])
     if state[_DUE + 2] != 0.0:
         values[references[out + _VALID]] = 1.0 if tracks else 0.0
     else:
