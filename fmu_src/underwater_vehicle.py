@@ -15,10 +15,10 @@ from uvwaves import Seaway, VehicleModel, VehicleParameters, initial_state
 from uvwaves.dynamics import OUTPUT_NAMES, WAVE_FORCINGS
 from uvwaves.fastpath import FastPlant, ensure_compiled, pack_table
 from uvwaves.fins import FIN_INPUTS
-from uvwaves.kernel.abi import (FIN_INPUT_VARIABLES, INIT_ABOVE_SURFACE,
+from uvwaves.kernel.abi import (CLEARANCE, FIN_INPUT_VARIABLES, INIT_ABOVE_SURFACE,
                                 INIT_BELOW_BOTTOM, INIT_MESSAGES, MAX_SUBSTEPS, MODEL_PLANT,
-                                SEAWAY, STEP_MESSAGES, STEP_OK, STEP_SCRATCH, SUBSTEPS_MESSAGE,
-                                VEHICLE)
+                                N_OUTPUTS, SEAWAY, STEP_INPUTS, STEP_MESSAGES, STEP_OK,
+                                STEP_SCRATCH, SUBSTEPS_MESSAGE, VEHICLE)
 from uvwaves.vehicle_file import vehicle_from_mapping
 from uvwaves.waves import POSITION_RANGE, seaway_from_parameters
 from uvwaves_fmi import AdapterSlave
@@ -124,7 +124,7 @@ class UnderwaterVehicle(AdapterSlave):
 
     def _set_outputs(self, values):
         # the last value is the hull's clearance below the surface, no output
-        self.reals[self._step_references[3:]] = values[:len(OUTPUT_NAMES)]
+        self.reals[self._step_references[STEP_INPUTS:]] = values[:N_OUTPUTS]
 
     def advance(self, time, step):
         substeps = max(1, math.ceil(step / self.max_step_value - 1e-9))
@@ -148,7 +148,7 @@ class UnderwaterVehicle(AdapterSlave):
         listing = ", ".join(f"'{name}' = {value!r}" for name, value in self.nonfinite_inputs())
         return STEP_MESSAGES[outcome].format(
             t=time, t_end=time + step, x=new[0], y=new[1], listing=listing,
-            height=-scratch[STEP_SCRATCH.outputs + 19], bottom=scratch[STEP_SCRATCH.bottom],
+            height=-scratch[STEP_SCRATCH.outputs + CLEARANCE], bottom=scratch[STEP_SCRATCH.bottom],
             water_depth=self.water_depth, range=POSITION_RANGE)
 
     def internal_state(self):

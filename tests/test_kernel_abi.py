@@ -28,13 +28,14 @@ def c_view(tmp_path):
         for field, _, _ in fields:
             lines.append(f'printf("offsetof {type_name}.{field} %zu\\n", '
                          f'offsetof({type_name}, {field}));')
-    for layout in (kernel_abi.MODEL, kernel_abi.FLOW, kernel_abi.RK_SCRATCH,
-                   kernel_abi.STEP_SCRATCH):
+    for layout in kernel_abi.LAYOUTS:
         for field, _, _ in layout.fields:
             macro = f"UVWAVES_{layout.name.upper()}_{field.upper()}"
             lines.append(f'printf("{macro} %d\\n", (int){macro});')
         lines.append(f'printf("UVWAVES_{layout.name.upper()}_SIZE %d\\n", '
                      f'(int)UVWAVES_{layout.name.upper()}_SIZE);')
+    for name in kernel_abi.c_numbers():
+        lines.append(f'printf("UVWAVES_{name} %lld\\n", (long long)UVWAVES_{name});')
     for entry in kernel_abi.ENTRIES.values():   # the prototypes compile against the types
         lines.append(f"{entry.name.capitalize()}Entry {entry.name}_pointer = "
                      f"uvwaves_{entry.name}; (void){entry.name}_pointer;")
@@ -60,18 +61,26 @@ def test_c_and_python_see_the_same_layouts(tmp_path):
         assert seen[f"sizeof {type_name}"] == ctypes.sizeof(structure)
         for field, _, _ in fields:
             assert seen[f"offsetof {type_name}.{field}"] == getattr(structure, field).offset
-    for layout in (kernel_abi.MODEL, kernel_abi.FLOW, kernel_abi.RK_SCRATCH,
-                   kernel_abi.STEP_SCRATCH):
+    for layout in kernel_abi.LAYOUTS:
         prefix = f"UVWAVES_{layout.name.upper()}"
         assert seen[f"{prefix}_SIZE"] == layout.size
         for field, _, _ in layout.fields:
             assert seen[f"{prefix}_{field.upper()}"] == getattr(layout, field)
+    for name, value in kernel_abi.c_numbers().items():
+        assert seen[f"UVWAVES_{name}"] == value, name
+
+
+def test_every_layout_of_the_contract_is_in_the_header():
+    """LAYOUTS holds every Layout abi defines (the header and the test above
+    go through it)."""
+    defined = {id(value) for value in vars(kernel_abi).values()
+               if isinstance(value, kernel_abi.Layout)}
+    assert defined == {id(layout) for layout in kernel_abi.LAYOUTS}
 
 
 def test_layouts_tile_their_arrays():
     """Each field starts where the one before ends: no overlap, no hole."""
-    for layout in (kernel_abi.MODEL, kernel_abi.FLOW, kernel_abi.RK_SCRATCH,
-                   kernel_abi.STEP_SCRATCH):
+    for layout in kernel_abi.LAYOUTS:
         end = 0
         for field, size, _ in layout.fields:
             assert layout[field] == slice(end, end + size)
@@ -96,7 +105,8 @@ def test_the_kernel_and_the_plant_use_the_described_arrays():
                                   model.inverse_mass.ravel())
     assert plant.model[kernel_abi.MODEL.hull_reach] == model.hull_reach
     # a descriptor built from what the plant gives has every field set
-    native = plant.native_step(uvwaves.initial_state(), np.arange(22, dtype=np.int64))
+    native = plant.native_step(uvwaves.initial_state(),
+                               np.arange(kernel_abi.STEP_REFERENCES, dtype=np.int64))
     if native is not None:
         fields = {**native, "clock": 1, "max_step": 0.01, "max_substeps": 1e6}
         descriptor = kernel_abi.descriptor_type("step")(**fields)

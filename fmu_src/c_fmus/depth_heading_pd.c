@@ -3,10 +3,10 @@
  * FMI 2.0 co-simulation FMU written in C, with no Python inside: the kind of
  * controller FMU other toolchains (Simulink, Modelica tools) export.
  *
- * Its interface is DepthHeadingPD's (uvwaves_fmi.interfaces.PD_VARIABLES):
- * orchestrator/build.py writes the value references and start values into
- * variables.h and the modelDescription from the same list, so the two FMUs
- * cannot drift apart. The law is uvwaves.control.pd_law, operation for
+ * Its interface is DepthHeadingPD's (uvwaves_fmi.interfaces.CONTROLLER_VARIABLES):
+ * orchestrator/build.py writes the value references, start values and the
+ * parameters' checks into variables.h and the modelDescription from the same
+ * description, so the two FMUs cannot drift apart. The law is uvwaves.control.pd_law, operation for
  * operation (the tests hold the two to 1e-12 over the natural seaway).
  *
  * What it lacks, on purpose, as such FMUs often do: no FMU state (get, set,

@@ -33,7 +33,6 @@
 #define KERNELS_SUFFIX UVWAVES_KERNELS_SUFFIX_LINUX
 #endif
 
-#define STEP_REFERENCES 22
 /* the longest state of a device (an FMU of the Sensors entries' shape) */
 #define DEVICE_SIZE                                                                                \
     (UVWAVES_SENSORS_SIZE > UVWAVES_ACTUATORS_SIZE ? UVWAVES_SENSORS_SIZE : UVWAVES_ACTUATORS_SIZE)
@@ -52,7 +51,8 @@ typedef struct {
     AllowedRecord *allowed;
     double *start_reals;
     int32_t *start_integers;
-    int64_t references[STEP_REFERENCES]; /* the plant's step's, or the inputs then the outputs */
+    int64_t references[UVWAVES_STEP_REFERENCES]; /* the plant's step's, or the inputs then the
+                                                    outputs */
     int64_t n_inputs, n_gains;
     int64_t plant_references[UVWAVES_PLANT_SIZE]; /* each PLANT field's value reference */
     int max_step, water_depth;                    /* value references */
@@ -183,7 +183,7 @@ static int find_variable(Slave *slave, const char *name)
 static int find_references(Slave *slave, Model *model)
 {
     if (model->header.kind == UVWAVES_MODEL_PLANT) {
-        for (int i = 0; i < STEP_REFERENCES; ++i)
+        for (int i = 0; i < UVWAVES_STEP_REFERENCES; ++i)
             if ((model->references[i] = find_variable(slave, UVWAVES_STEP_NAMES[i])) < 0) return -1;
         for (int i = 0; i < UVWAVES_PLANT_SIZE; ++i) {
             model->plant_references[i] = find_variable(slave, UVWAVES_PLANT_NAMES[i]);
@@ -198,7 +198,7 @@ static int find_references(Slave *slave, Model *model)
     for (int pass = 0; pass < 2; ++pass) /* the inputs, then the outputs */
         for (int vr = 0; vr < slave->n; ++vr)
             if (slave->causalities[vr] == (pass == 0 ? 'i' : 'o')) {
-                if (k == STEP_REFERENCES) return -1;
+                if (k == UVWAVES_STEP_REFERENCES) return -1;
                 model->references[k++] = vr;
                 if (pass == 0) model->n_inputs = k;
             }
@@ -469,7 +469,7 @@ static int do_step(Slave *slave, double time, double step)
         {"x", refused[0], NULL, 0},
         {"y", refused[1], NULL, 0},
         {"listing", 0.0, listing, 0},
-        {"height", -model->scratch[UVWAVES_SCRATCH_OUTPUTS + 19], NULL, 0},
+        {"height", -model->scratch[UVWAVES_SCRATCH_OUTPUTS + UVWAVES_CLEARANCE], NULL, 0},
         {"bottom", model->scratch[UVWAVES_SCRATCH_BOTTOM], NULL, 0},
         {"water_depth", slave->reals[model->water_depth], NULL, 0},
         {"range", UVWAVES_POSITION_RANGE, NULL, 0},

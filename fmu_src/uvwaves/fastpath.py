@@ -29,9 +29,10 @@ from .fins import FIN_INPUTS
 from .hull import CLEARANCE_DISCS
 from .actuators import ACTUATED, ACTUATOR_OUTPUTS
 from .kernel import LawArrays, PlantArrays, actuators, body, entries, integrator, laws, sensors
-from .kernel.abi import (ACTUATORS, FLOW, GENERATOR_WORDS, MAX_SECTIONS, MODEL, RK_SCRATCH, SENSORS,
-                         STEP_BAD_INPUT, STEP_BROACHED, STEP_GROUNDED, STEP_NOT_FINITE, STEP_OK,
-                         STEP_OUT_OF_RANGE, STEP_SCRATCH, TABLE, table_sections)
+from .kernel.abi import (ACTUATORS, CLEARANCE, FLOW, GENERATOR_WORDS, MAX_SECTIONS, MODEL,
+                         N_OUTPUTS, RK_SCRATCH, SENSORS, STEP_BAD_INPUT, STEP_BROACHED,
+                         STEP_GROUNDED, STEP_INPUTS, STEP_NOT_FINITE, STEP_OK, STEP_OUT_OF_RANGE,
+                         STEP_REFERENCES, STEP_SCRATCH, TABLE, table_sections)
 from .sensors import MEASURED, SENSED
 from .kernel.seaway import WAVE_ROWS, WEIGHT_ROWS, renew
 from .waves import POSITION_RANGE
@@ -366,7 +367,7 @@ class FastPlant:
             values = self.reference_model.outputs(state, self.seaway, t)
             return np.array([values[name] for name in OUTPUT_NAMES] + [
                 self.reference_model.hull_clearance(state, self.seaway, t)])
-        out = np.empty(20)
+        out = np.empty(CLEARANCE + 1)
         look = body.look if self.kernels is None else self.kernels.outputs
         look(float(t), state, out, self.arrays)
         return out
@@ -405,7 +406,7 @@ class FastPlant:
         from ``t`` to ``t_end`` with the inputs read from ``values[references[0:3]]``.
 
         On success the state (a float array) moves on in place and the 19
-        outputs go to ``values[references[3:22]]``. Returns a ``STEP_*``
+        outputs go to ``values[references[STEP_INPUTS:]]``. Returns a ``STEP_*``
         outcome; on failure ``state`` and ``values`` are unchanged and
         :attr:`scratch` ``[13:33]`` holds the refused outputs (the clearance last).
         """
@@ -446,7 +447,7 @@ class FastPlant:
         self.scratch[STEP_SCRATCH["outputs"]] = out
         if not np.all(np.isfinite(out)):
             return STEP_NOT_FINITE
-        if out[19] < 0.0:
+        if out[CLEARANCE] < 0.0:
             return STEP_BROACHED
         bottom = self.reference_model.hull_bottom(new)
         if bottom >= self.seaway.water_depth:
@@ -455,7 +456,7 @@ class FastPlant:
         if not (abs(new[0]) <= POSITION_RANGE and abs(new[1]) <= POSITION_RANGE):
             return STEP_OUT_OF_RANGE
         state[:] = new
-        values[references[3:]] = out[:19]
+        values[references[STEP_INPUTS:]] = out[:N_OUTPUTS]
         return STEP_OK
 
 
@@ -520,7 +521,7 @@ def _exercise_plant(model, seaway_type, initial_state):
     plant = FastPlant(model, seaway_type.pierson_moskowitz(10.0, n_waves=2, seed=0))
     state = initial_state()
     plant.outputs(0.0, state)
-    plant.step(0.0, 0.01, state, 0.01, 1, np.zeros(22), np.arange(22))
+    plant.step(0.0, 0.01, state, 0.01, 1, np.zeros(STEP_REFERENCES), np.arange(STEP_REFERENCES))
     entries.cfunc("step")
 
 

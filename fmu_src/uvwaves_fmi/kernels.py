@@ -65,7 +65,7 @@ class PrecompiledKernels:
             self._functions[name] = function
 
     def address(self, name):
-        """The C function ``uvwaves_<name>`` (step, control, outputs) as an address."""
+        """The C function ``uvwaves_<name>`` (an entry of ``abi.ENTRIES``) as an address."""
         return ctypes.cast(self._functions[name], ctypes.c_void_p).value
 
     def step(self, t, t_end, step, substeps, state, values, references, scratch, plant,

@@ -38,7 +38,7 @@ from .levels import (CPU_LEVELS, CPU_VARIABLE, MISSING_LEVEL, UNKNOWN_LEVEL, Cpu
 __all__ = ["Layout", "Entry", "MAX_SECTIONS", "MIN_MAX_STEP", "MAX_SUBSTEPS", "CPU_LEVELS", "CPU_VARIABLE", "CpuLevelError", "level_suffix",
            "level_features", "choose_level", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
            "STEP_BROACHED", "STEP_GROUNDED", "FIN_INPUT_VARIABLES", "KERNELS_SUFFIXES", "PORTABLE_LEVEL", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "TABLE", "HULL_PARAMETERS", "table_sections", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS", "ACTUATORS",
-           "RK_SCRATCH", "ENTRIES", "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
+           "RK_SCRATCH", "LAYOUTS", "ENTRIES", "DESCRIPTORS", "c_numbers", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
            "c_kernels_source"]
 
 
@@ -93,6 +93,17 @@ MIN_MAX_STEP = 1e-6
 #: Most RK4 substeps one communication step may take (a step of h > this many
 #: times max_step is refused): a few seconds of work, never an endless call.
 MAX_SUBSTEPS = 1_000_000
+
+#: The plant's outputs (dynamics.OUTPUT_NAMES): how many, and where the hull's
+#: clearance below the free surface follows them in an array of the outputs
+#: (body.look's; its sign is the clearance's), as numbers the kernels take as
+#: constants.
+N_OUTPUTS = len(OUTPUT_NAMES)
+CLEARANCE = N_OUTPUTS
+#: The plant step's inputs (thrust and the fins') and its value references:
+#: the inputs, then the outputs (STEP_VARIABLES).
+STEP_INPUTS = 3
+STEP_REFERENCES = STEP_INPUTS + N_OUTPUTS
 
 #: Outcomes of the plant's step (the "step" entry; FastPlant.step): it succeeded;
 #: an input was not finite; the new state or its outputs were not; the hull
@@ -315,13 +326,13 @@ RK_SCRATCH = Layout("rk", "the RK4 scratch of integrator.advance", (
     ("state", 13, "the state, on return the new one"),
     ("k1", 13, "stage derivatives"), ("k2", 13, ""), ("k3", 13, ""), ("k4", 13, ""),
     ("stage", 13, "a stage's point"),
-    ("outputs", 19, "the plant's outputs a law reads from"),
+    ("outputs", N_OUTPUTS, "the plant's outputs a law reads from"),
     ("commands", 3, "the law's commands"),
 ))
 
 STEP_SCRATCH = Layout("scratch", "a plant step's scratch (FastPlant.scratch)", (
     ("state", 13, "the new state"),
-    ("outputs", 20, "its outputs, the hull clearance last"),
+    ("outputs", CLEARANCE + 1, "its outputs, the hull clearance last"),
     ("bottom", 1, "depth of the hull's lowest point in the new state, when it grounded [m]"),
     ("flow", 13, "the flow at the new point"),
     ("inputs", 3, "thrust and the fin moments held over the step"),
@@ -347,6 +358,11 @@ ACTUATORS = Layout("actuators", "the Actuators FMU's state (kernel.actuators)", 
     ("angles", 2, "the stern planes' and the rudder's angles [rad]"),
     ("thrust", 1, "the propeller's thrust [N]"),
 ))
+
+
+#: Every layout of the contract, in the header's order.
+LAYOUTS = (MODEL, VEHICLE, TABLE, SEAWAY, PLANT, INITIALIZED, FLOW, RK_SCRATCH, STEP_SCRATCH,
+           SENSORS, ACTUATORS)
 
 
 class Entry:
@@ -519,6 +535,7 @@ PORTABLE_LEVEL = "generic"
 #: The plant's variables its step reads and writes (the "step" entry's
 #: references), in order: the inputs, then the outputs.
 STEP_VARIABLES = ("thrust", "fin_pitch_moment", "fin_yaw_moment", *OUTPUT_NAMES)
+assert len(STEP_VARIABLES) == STEP_REFERENCES
 #: The plant's fin inputs for each value of its ``fin_input`` parameter (the
 #: step reads them in place of STEP_VARIABLES' second and third): the moments
 #: (0), or the fin angles (1).
@@ -566,8 +583,7 @@ def c_header():
     lines = ["/* Written by orchestrator/build.py from uvwaves/kernel/abi.py: do not edit. */",
              "#ifndef UVWAVES_KERNEL_ABI_H", "#define UVWAVES_KERNEL_ABI_H", "",
              "#include <stdint.h>", ""]
-    for layout in (MODEL, VEHICLE, TABLE, SEAWAY, PLANT, INITIALIZED, FLOW, RK_SCRATCH, STEP_SCRATCH,
-                   SENSORS, ACTUATORS):
+    for layout in LAYOUTS:
         lines += layout.c_defines() + [""]
     for entry in ENTRIES.values():
         lines += [f"/* {entry.description} */",
@@ -590,11 +606,14 @@ def _c_text(text):
     return '"' + text.encode("ascii").decode().replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
-def _c_constants():
-    """The numbers and messages the native library shares with Python."""
-    numbers = {"WAVE_ROWS": WAVE_ROWS, "WEIGHT_ROWS": WEIGHT_ROWS, "MAX_WAVES": MAX_WAVES,
+def c_numbers():
+    """The numbers the native library shares with Python ({name: value};
+    ``UVWAVES_<name>`` in the header)."""
+    return {"WAVE_ROWS": WAVE_ROWS, "WEIGHT_ROWS": WEIGHT_ROWS, "MAX_WAVES": MAX_WAVES,
                "GENERATOR_WORDS": GENERATOR_WORDS, "MAX_SUBSTEPS": MAX_SUBSTEPS,
                "INITIALIZE_WORK_FIXED": initialize_work(0), "MODEL_PLANT": MODEL_PLANT,
+               "N_OUTPUTS": N_OUTPUTS, "CLEARANCE": CLEARANCE, "STEP_INPUTS": STEP_INPUTS,
+               "STEP_REFERENCES": STEP_REFERENCES,
                "MODEL_LAW": MODEL_LAW, "MODEL_SENSORS": MODEL_SENSORS,
                "MODEL_ACTUATORS": MODEL_ACTUATORS,
                "SENSED": len(SENSED), "MEASURED": len(MEASURED),
@@ -602,6 +621,11 @@ def _c_constants():
                **{f"ALLOWED_{kind.upper()}": code for kind, code in ALLOWED_KINDS.items()},
                **{name: value for name, value in globals().items()
                   if name.startswith("STEP_") and isinstance(value, int)}}
+
+
+def _c_constants():
+    """The numbers and messages the native library shares with Python."""
+    numbers = c_numbers()
     lines = ["/* numbers and messages shared with Python (kernel/abi.py) */",
              "#define UVWAVES_UNUSED __attribute__((unused))"]
     lines += [f"#define UVWAVES_{name} {value}" for name, value in numbers.items()]

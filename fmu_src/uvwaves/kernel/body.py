@@ -9,7 +9,7 @@ scalar form over the packed constants (``abi.MODEL``) of a plant's arrays
 import math
 
 from . import compiled, compiled_inline
-from .abi import FLOW, MODEL
+from .abi import CLEARANCE, FLOW, MODEL
 from .seaway import (current_at, elevation, exact_phases, flow_at, place, reach, shifted_sums,
                      sums, with_current)
 
@@ -24,6 +24,7 @@ _ARM, _WEIGHT_ARM, _HEAVE_SIGN = MODEL.arm, MODEL.weight_arm, MODEL.heave_sign
 _FINS = MODEL.fins
 _N_DISCS, _DISCS = MODEL.n_discs, MODEL.discs
 _N_SECTIONS, _SECTIONS = MODEL.n_sections, MODEL.sections
+_CLEARANCE = CLEARANCE
 _POINT, _ORIGIN = FLOW.point, FLOW.origin
 
 
@@ -313,7 +314,7 @@ def outputs(t, s, out, plant, fresh, flow_out):
     # near the surface needs the second sum.
     offset = math.sqrt((top_x - x) ** 2 + (top_y - y) ** 2)
     bound = top_z + elevation_at_cb - model[_SLOPE] * offset
-    out[19] = bound if bound > 0.0 else top_z + elevation(top_x, top_y, t, waves)
+    out[_CLEARANCE] = bound if bound > 0.0 else top_z + elevation(top_x, top_y, t, waves)
     return renew
 
 

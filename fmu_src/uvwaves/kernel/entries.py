@@ -1,6 +1,6 @@
 """The kernel's C entry points, and their code emitted ahead of time.
 
-Each entry of ``abi.ENTRIES`` (step, control, outputs) is a function of
+Each entry of ``abi.ENTRIES`` (the plant's, the laws', the devices') is a function of
 flat pointers and sizes that wraps them as arrays (``numba.carray``) and
 calls the kernel: :func:`cfunc` compiles it as a numba ``cfunc`` (the
 address the FMU's native library calls when numba is at hand), and
@@ -26,6 +26,7 @@ numba = None
 # the arrays' sizes, as numbers numba takes as constants
 _MODEL_SIZE, _FLOW_SIZE, _SCRATCH_SIZE = abi.MODEL.size, abi.FLOW.size, abi.STEP_SCRATCH.size
 _PLANT_SIZE, _REPORT_SIZE = abi.PLANT.size, abi.INITIALIZED.size
+_STEP_REFERENCES, _CLEARANCE = abi.STEP_REFERENCES, abi.CLEARANCE
 _WORK_FIXED = abi.initialize_work(0)
 _SENSORS_SIZE, _SENSOR_REFERENCES = abi.SENSORS.size, len(abi.SENSED) + len(abi.MEASURED)
 _ACTUATORS_SIZE = abi.ACTUATORS.size
@@ -50,7 +51,7 @@ def _plant_arrays(model, waves, n_waves, coefficients, flow, phases, work):
 def _step_entry(t, t_end, step_size, substeps, state, values, n_values, references, scratch,
                 model, waves, n_waves, coefficients, flow, phases, next_phases, work):
     return step(t, t_end, step_size, substeps, numba.carray(state, 13),
-                numba.carray(values, n_values), numba.carray(references, 22),
+                numba.carray(values, n_values), numba.carray(references, _STEP_REFERENCES),
                 numba.carray(scratch, _SCRATCH_SIZE),
                 _plant_arrays(model, waves, n_waves, coefficients, flow, phases, work),
                 numba.carray(next_phases, (4, n_waves)))
@@ -58,7 +59,7 @@ def _step_entry(t, t_end, step_size, substeps, state, values, n_values, referenc
 
 def _outputs_entry(t, state, out, model, waves, n_waves, coefficients, flow, phases):
     # the outputs need no phase scratch: ``phases`` stands in for it
-    look(t, numba.carray(state, 13), numba.carray(out, 20),
+    look(t, numba.carray(state, 13), numba.carray(out, _CLEARANCE + 1),
          _plant_arrays(model, waves, n_waves, coefficients, flow, phases, phases))
     return 0
 
@@ -70,7 +71,7 @@ def _initialize_entry(t, parameters, table, n_table, state, values, n_values, re
     # the outputs need no phase scratch: ``phases`` stands in for it
     return initialize(t, parameters, numba.carray(table, n_table), numba.carray(state, 13),
                       numba.carray(values, n_values),
-                      numba.carray(references, 22),
+                      numba.carray(references, _STEP_REFERENCES),
                       _plant_arrays(model, waves, n, coefficients, flow, phases, phases),
                       numba.carray(work, _WORK_FIXED + capacity),
                       numba.carray(generator, GENERATOR_WORDS), numba.carray(report, _REPORT_SIZE))
@@ -154,7 +155,7 @@ def _entry(name):
 
 
 def cfunc(name):
-    """The C entry ``name`` (step, control, outputs) as a numba cfunc, made on
+    """The C entry ``name`` (of ``abi.ENTRIES``) as a numba cfunc, made on
     first use so that importing the package stays cheap; None without numba
     or where it cannot be compiled (the callers keep the Python path)."""
     if not jit.AVAILABLE:

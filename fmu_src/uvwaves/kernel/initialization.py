@@ -20,9 +20,10 @@ a test holds them to it), so the plant steps as the Python one does.
 import math
 
 from . import compiled
-from .abi import (FLOW, INIT_ABOVE_SURFACE, INIT_BAND, INIT_BELOW_BOTTOM, INIT_MASS_OUTSIDE,
-                  INIT_NO_SECTIONS, INIT_OK, INIT_SINGULAR, INIT_SPECTRUM, INITIALIZED, MODEL,
-                  PLANT, SEAWAY, SPREADING_GRID, TABLE, VEHICLE, VEHICLE_WORK)
+from .abi import (CLEARANCE, FLOW, INIT_ABOVE_SURFACE, INIT_BAND, INIT_BELOW_BOTTOM,
+                  INIT_MASS_OUTSIDE, INIT_NO_SECTIONS, INIT_OK, INIT_SINGULAR, INIT_SPECTRUM, INITIALIZED, MODEL,
+                  N_OUTPUTS, PLANT, SEAWAY, SPREADING_GRID, STEP_INPUTS, TABLE, VEHICLE,
+                  VEHICLE_WORK)
 from .body import hull_support, look, rotation
 from .synthesis import n_components as synthesis_components, synthesize
 from .vehicle import pack_ellipsoid, pack_tuned
@@ -44,6 +45,7 @@ _N_WAVES, _HALF_DRAFT, _OMEGA = INITIALIZED.n_waves, INITIALIZED.half_draft, INI
 _HEIGHT, _BOTTOM = INITIALIZED.height, INITIALIZED.bottom
 _WATER_DEPTH, _POINT = MODEL.water_depth, FLOW.point
 _FLOW_SIZE = FLOW.size
+_CLEARANCE, _N_OUTPUTS, _STEP_INPUTS = CLEARANCE, N_OUTPUTS, STEP_INPUTS
 _SEAWAY_SIZE, _PARAMETERS_SIZE = SEAWAY.size, SEAWAY.size + VEHICLE.size
 
 
@@ -57,7 +59,7 @@ def n_components(parameters):
 def initialize(t, parameters, table, state, values, references, plant, work, generator, report):
     """The plant's arrays (``plant``, a PlantArrays sized for its components:
     ``synthesis.n_components``), its initial ``state`` [13] and, at
-    ``values[references[3:22]]``, its outputs at time ``t`` from its
+    ``values[references[STEP_INPUTS:]]`` (``abi``), its outputs at time ``t`` from its
     ``parameters`` (``abi.PLANT``, each already checked; a vehicle file's
     plant has no ellipsoid dimensions) and its vehicle ``table``
     (``abi.TABLE``; empty: the paper's ellipsoid). ``work`` is scratch of
@@ -119,15 +121,15 @@ def initialize(t, parameters, table, state, values, references, plant, work, gen
     for row in range(4):
         for i in range(n):
             base[row, i] = 0.0
-    out = work[:20]
+    out = work[:_CLEARANCE + 1]
     look(t, state, out, plant)
-    if out[19] < 0.0:
-        report[_HEIGHT] = -out[19]
+    if out[_CLEARANCE] < 0.0:
+        report[_HEIGHT] = -out[_CLEARANCE]
         return INIT_ABOVE_SURFACE
     bottom = hull_support(state, rotation(state[3], state[4], state[5], state[6]), model, -1.0)
     if bottom[2] >= model[_WATER_DEPTH]:
         report[_BOTTOM] = bottom[2]
         return INIT_BELOW_BOTTOM
-    for i in range(19):
-        values[references[3 + i]] = out[i]
+    for i in range(_N_OUTPUTS):
+        values[references[_STEP_INPUTS + i]] = out[i]
     return INIT_OK

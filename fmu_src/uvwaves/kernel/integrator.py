@@ -13,8 +13,9 @@ import numpy as np
 
 from ..waves import POSITION_RANGE
 from . import LawArrays, compiled, compiled_inline
-from .abi import (FLOW, MODEL, RK_SCRATCH, STEP_BAD_INPUT, STEP_BROACHED, STEP_GROUNDED,
-                  STEP_NOT_FINITE, STEP_OK, STEP_OUT_OF_RANGE, STEP_SCRATCH)
+from .abi import (CLEARANCE, FLOW, MODEL, N_OUTPUTS, RK_SCRATCH, STEP_BAD_INPUT, STEP_BROACHED,
+                  STEP_GROUNDED, STEP_INPUTS, STEP_NOT_FINITE, STEP_OK, STEP_OUT_OF_RANGE,
+                  STEP_SCRATCH)
 from .body import derivative_in_flow, hull_support, look, outputs, rotation
 from .laws import commands
 from .seaway import flow_near, place, renew
@@ -28,6 +29,7 @@ _RK_STAGE, _RK_OUTPUTS, _RK_COMMANDS = RK_SCRATCH.stage, RK_SCRATCH.outputs, RK_
 _S_OUTPUTS, _S_FLOW, _S_INPUTS, _S_RK = (STEP_SCRATCH.outputs, STEP_SCRATCH.flow,
                                          STEP_SCRATCH.inputs, STEP_SCRATCH.rk)
 _S_BOTTOM = STEP_SCRATCH.bottom
+_N_OUTPUTS, _CLEARANCE, _STEP_INPUTS = N_OUTPUTS, CLEARANCE, STEP_INPUTS
 _RK_SIZE = RK_SCRATCH.size   # numba takes a module's numbers as constants, not its objects
 
 
@@ -60,7 +62,7 @@ def advance(t, state, step, substeps, control, plant, rk, law):
     k3 = rk[_RK_K3:_RK_K3 + 13]
     k4 = rk[_RK_K4:_RK_K4 + 13]
     stage = rk[_RK_STAGE:_RK_STAGE + 13]
-    seen = rk[_RK_OUTPUTS:_RK_OUTPUTS + 19]
+    seen = rk[_RK_OUTPUTS:_RK_OUTPUTS + _N_OUTPUTS]
     stage_commands = rk[_RK_COMMANDS:_RK_COMMANDS + 3]
     flow = plant.flow
     for i in range(13):
@@ -100,7 +102,7 @@ def step(t, t_end, step_size, substeps, state, values, references, scratch, plan
 
     The inputs (thrust, fin moments) are read from ``values`` at
     ``references[0:3]``; on success the state moves on in place, the 19
-    outputs go to ``values`` at ``references[3:22]`` and the plant's
+    outputs go to ``values`` at ``references[STEP_INPUTS:]`` and the plant's
     ``flow`` (with ``base``, see abi.FLOW) to the new point. Returns an
     ``abi.STEP_*`` outcome; on failure nothing changes but ``scratch``
     (abi.STEP_SCRATCH: the refused state, outputs and clearance, flow) and
@@ -124,12 +126,12 @@ def step(t, t_end, step_size, substeps, state, values, references, scratch, plan
         scratch[i] = new[i]
         if not math.isfinite(new[i]):
             return STEP_NOT_FINITE
-    out = scratch[_S_OUTPUTS:_S_OUTPUTS + 20]
+    out = scratch[_S_OUTPUTS:_S_OUTPUTS + _CLEARANCE + 1]
     renewed = outputs(t_end, new, out, plant, next_base, new_flow)
-    for i in range(20):
+    for i in range(_CLEARANCE + 1):
         if not math.isfinite(out[i]):
             return STEP_NOT_FINITE
-    if out[19] < 0.0:
+    if out[_CLEARANCE] < 0.0:
         return STEP_BROACHED
     model = plant.model
     if new[2] + model[_HULL_REACH] >= model[_WATER_DEPTH]:
@@ -148,8 +150,8 @@ def step(t, t_end, step_size, substeps, state, values, references, scratch, plan
         for row in range(4):
             for i in range(base.shape[1]):
                 base[row, i] = next_base[row, i]
-    for i in range(19):
-        values[references[3 + i]] = out[i]
+    for i in range(_N_OUTPUTS):
+        values[references[_STEP_INPUTS + i]] = out[i]
     return STEP_OK
 
 
@@ -167,7 +169,7 @@ def simulate(schedule, k_begin, k_end, state, control, law, plant, out, record, 
     """
     t0, step_size, n_steps, hold_steps, record_every, check_surface = schedule
     times, states, controls = record
-    seen = np.empty(19)
+    seen = np.empty(_N_OUTPUTS)
     rk = np.empty(_RK_SIZE)
     flow = plant.flow
     continuous = law.number >= 0 and hold_steps == 0
@@ -184,7 +186,7 @@ def simulate(schedule, k_begin, k_end, state, control, law, plant, out, record, 
         look(t_next, new, out, plant)
         for i in range(13):
             state[i] = new[i]
-        broached = check_surface and out[19] < 0.0
+        broached = check_surface and out[_CLEARANCE] < 0.0
         if broached or (k + 1) % record_every == 0 or k + 1 == n_steps:
             if continuous and not broached:
                 commands(law, state, flow[:13], seen, control, plant.model)
