@@ -10,12 +10,13 @@ import shutil
 import site
 import subprocess
 import sys
+import tempfile
 
 import pytest
 
 from uvwaves_orchestrator import native as native_code
 
-__all__ = ["python_everywhere", "run_without_python", "wine", "windows_host"]
+__all__ = ["python_everywhere", "run_without_python", "wine", "wine_environment", "windows_host"]
 
 
 def python_everywhere(hidden=()):
@@ -86,17 +87,27 @@ def wine():
         (path for path in ("/usr/lib/wine/wine64",) if os.access(path, os.X_OK)), None)
 
 
+_WINE_PREFIX = []
+
+
+def wine_environment():
+    """The environment for Wine: this process's own prefix (made by the first
+    run, a few seconds; one process's runs follow each other), no debug output."""
+    if not _WINE_PREFIX:
+        _WINE_PREFIX.append(tempfile.mkdtemp(prefix="uvwaves-wine-"))
+    return {**os.environ, "WINEPREFIX": _WINE_PREFIX[0], "WINEDEBUG": "-all"}
+
+
 def windows_host(folder):
     """``run(arguments)``: the mingw-w64 build of plant_host.c (made in
-    ``folder``) run under Wine in a fresh prefix there; skips where Wine or
-    mingw-w64 is missing. FMU folders are given to it as ``Z:`` paths."""
+    ``folder``) run under Wine; skips where Wine or mingw-w64 is missing.
+    FMU folders are given to it as ``Z:`` paths."""
     loader = wine()
     host = native_code.compile_host(folder, "windows") if loader is not None else None
     if host is None:
         pytest.skip("Wine (wine64) or mingw-w64 (gcc-mingw-w64-x86-64) is missing; .ci/run "
                     "installs both")
-    environment = {**os.environ, "WINEPREFIX": str(pathlib.Path(folder) / "prefix"),
-                   "WINEDEBUG": "-all"}
+    environment = wine_environment()
 
     def run(arguments):
         return subprocess.run([loader, str(host), *arguments], capture_output=True, text=True,

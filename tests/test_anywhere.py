@@ -9,7 +9,6 @@ the same FMU outside.
 """
 
 import math
-import os
 import pathlib
 import shutil
 import subprocess
@@ -19,7 +18,7 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 
 from fmu_instance import Instance
-from machines import run_without_python, windows_host, wine
+from machines import run_without_python, windows_host, wine, wine_environment
 from uvwaves_orchestrator import native as native_code
 from uvwaves.sensors import SENSED
 
@@ -370,9 +369,8 @@ def fmi3_host(tmp_path_factory):
         arguments = [description.coSimulation.modelIdentifier, description.instantiationToken,
                      str(STEPS), str(variables["thrust"]), str(variables["z"])]
         where = "Z:" + str(plant) if target == "windows" else str(plant)
-        environment = {**os.environ, "WINEPREFIX": str(folder / "prefix"), "WINEDEBUG": "-all"}
         result = subprocess.run([*runner, str(host), where, *arguments], capture_output=True,
-                                text=True, env=environment, timeout=600)
+                                text=True, env=wine_environment(), timeout=600)
         assert result.returncode == 0, (target, result.stdout, result.stderr[-2000:])
         return parse(result.stdout)["z"]
     return run

@@ -1,18 +1,24 @@
-"""The paper's ellipsoid vehicle packed in the kernel from its parameters.
+"""A plant's vehicle packed in the kernel: the paper's ellipsoid from its
+parameters, or a vehicle file's from the table its build packed.
 
-What :meth:`uvwaves.vehicle.VehicleParameters.vehicle`,
+:func:`pack_ellipsoid` computes what :meth:`uvwaves.vehicle.VehicleParameters.vehicle`,
 :meth:`uvwaves.dynamics.VehicleModel.from_vehicle` and
 :func:`uvwaves.fastpath.pack_model` compute in Python for the plant FMU's
-default vehicle (the ellipsoid of Table I with the point model of the wave
-forcing; docs/theory.rst §4-§5), in the same operations and order: the
-volume, Lamb's integrals (Carlson's R_D, ``ellipsoid.carlson_rd_unchecked``,
-the same function), the uniform inertia moved to the CB, the rigid-body and
-fluid mass matrices, their inverse (``matrices.invert``, which the reference
-calls too), the drag scale, the weight's moment arm. Every field is Python's
-to the last bit.
+default vehicle (the ellipsoid of Table I; docs/theory.rst §4-§5), in the
+same operations and order: the volume, Lamb's integrals (Carlson's R_D,
+``ellipsoid.carlson_rd_unchecked``, the same function), the uniform inertia
+moved to the CB, the rigid-body and fluid mass matrices, their inverse
+(``matrices.invert``, which the reference calls too), the drag scale, the
+weight's moment arm, the strip model's sections (§10).
 
-The parameters come checked (``VehicleParameters``' checks are the
-reference), laid out by ``abi.VEHICLE``.
+:func:`pack_tuned` starts from a vehicle file's vehicle as
+``fastpath.pack_table`` packed it at build time (``abi.TABLE``: its matrices,
+buoyancy rule, clearance discs and strip sections) and applies the plant's
+parameters as :meth:`uvwaves.vehicle.Vehicle.plant_tuned` does, then
+``from_vehicle`` and ``pack_model``'s operations.
+
+Every field is Python's to the last bit. The parameters come checked
+(``Variable.allowed``), laid out by ``abi.VEHICLE``.
 """
 
 import math
