@@ -33,15 +33,23 @@ __all__ = ["wrap_angle", "depth_guidance", "saturate", "stern_plane_wrench",
 # and the build's list of FMUs all follow from that entry.
 
 _TWO_PI = 2.0 * math.pi
+#: Beyond this many radians ``2 pi n`` carries too few digits for ``angle -
+#: 2 pi n``: such an angle is first reduced by the exact floating modulo.
+_FEW_TURNS = 1e6
 
 
 @jitable
 def wrap_angle(angle):
-    """Wrap an angle [rad] into ``(-pi, pi]``.
+    """Wrap a finite angle [rad] into ``(-pi, pi]``.
 
     ``angle - 2 pi n`` with ``n`` the nearest whole number of turns: exact
-    (Sterbenz) for ``|angle| < 3 pi``, the differences of two wrapped angles.
+    (Sterbenz) for ``|angle| < 3 pi``, the differences of two wrapped angles;
+    an angle in ``(-pi, pi]`` comes back as it is, bit for bit. One of more
+    than ``_FEW_TURNS`` rad (a sensor's input gone wild) is reduced exactly
+    first.
     """
+    if abs(angle) > _FEW_TURNS:
+        angle = angle % _TWO_PI
     wrapped = angle - _TWO_PI * round(angle / _TWO_PI)
     if wrapped <= -math.pi:
         return wrapped + _TWO_PI

@@ -16,6 +16,7 @@ import dataclasses
 import math
 
 from ..actuators import ACTUATED, ActuatorSettings
+from ..control import saturate
 from . import all_finite, compiled, compiled_inline
 from .abi import ACTUATORS, STEP_BAD_INPUT
 
@@ -99,11 +100,10 @@ def step(t, step_size, settings, state, generator, values, references):
     for fin in range(2):
         command = (values[references[_STERN + fin]]
                    + values[references[_PITCH + fin]] * per_moment)
-        command = min(limit, max(-limit, command))
+        command = saturate(command, limit)
         state[_ANGLES + fin] = servo(state[_ANGLES + fin], command, settings[_TIME_CONSTANT],
                                      settings[_RATE], step_size)
-    thrust_limit = settings[_THRUST_LIMIT]
-    commanded = min(thrust_limit, max(-thrust_limit, values[references[_COMMANDED_THRUST]]))
+    commanded = saturate(values[references[_COMMANDED_THRUST]], settings[_THRUST_LIMIT])
     lag = settings[_PROPELLER]
     if lag > 0.0:
         state[_THRUST] = commanded - (commanded - state[_THRUST]) * math.exp(-step_size / lag)

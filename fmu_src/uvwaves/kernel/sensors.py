@@ -18,6 +18,7 @@ depend on the seed and the communication points alone, and an FMU state
 import dataclasses
 import math
 
+from ..control import saturate, wrap_angle
 from ..sensors import SENSED, SensorSettings
 from . import all_finite, compiled, compiled_inline
 from .abi import SENSORS, STEP_BAD_INPUT
@@ -105,21 +106,6 @@ def _dvl_tracks(settings, depth):
 
 
 @compiled_inline
-def _clip(value, limit):
-    """``value`` saturated at ``limit`` either way."""
-    return min(limit, max(-limit, value))
-
-
-@compiled_inline
-def _wrap(angle):
-    """``angle`` in (-pi, pi] (as it is there: no rounding of an angle in range)."""
-    if -math.pi < angle <= math.pi:
-        return angle
-    wrapped = (angle + math.pi) % _TWO_PI   # in [0, 2 pi), however large the angle
-    return math.pi if wrapped == 0.0 else wrapped - math.pi
-
-
-@compiled_inline
 def _measure(settings, state, values, references):
     """The measurements at the present point into the outputs; returns the
     depth lag's value there."""
@@ -132,7 +118,7 @@ def _measure(settings, state, values, references):
         lagged = decay * state[_LAG] + (1.0 - decay) * depth
     noise, held = _NOISE, _HELD
     if state[_DUE] != 0.0:
-        measured = _clip(lagged + settings[_DEPTH_BIAS] + state[noise + _Z],
+        measured = saturate(lagged + settings[_DEPTH_BIAS] + state[noise + _Z],
                          settings[_DEPTH_RANGE])
         resolution = settings[_RESOLUTION]
         if resolution > 0.0:
@@ -144,9 +130,9 @@ def _measure(settings, state, values, references):
     for i in range(3):
         angle, rate = _ANGLES + i, _BODY_RATES + i
         if imu:
-            values[references[out + angle]] = _wrap(values[references[angle]]
+            values[references[out + angle]] = wrap_angle(values[references[angle]]
                                                     + state[noise + angle])
-            values[references[out + rate]] = _clip(values[references[rate]] + state[_BIAS + i]
+            values[references[out + rate]] = saturate(values[references[rate]] + state[_BIAS + i]
                                                    + state[noise + rate], settings[_RATE_RANGE])
         else:
             values[references[out + angle]] = state[held + angle]
@@ -155,7 +141,7 @@ def _measure(settings, state, values, references):
     for i in range(3):
         axis = _VELOCITY + i
         values[references[out + axis]] = (
-            _clip(values[references[axis]] + state[noise + axis], settings[_DVL_RANGE])
+            saturate(values[references[axis]] + state[noise + axis], settings[_DVL_RANGE])
             if tracks else state[held + axis])
     if state[_DUE + 2] != 0.0:
         values[references[out + _VALID]] = 1.0 if tracks else 0.0
