@@ -12,21 +12,21 @@ import math
 import numpy as np
 
 from uvwaves import Seaway, VehicleModel, VehicleParameters, initial_state
+from uvwaves.plant import InitialConditions
 from uvwaves.dynamics import OUTPUT_NAMES, WAVE_FORCINGS
 from uvwaves.fastpath import FastPlant, ensure_compiled, pack_table
 from uvwaves.fins import FIN_INPUTS
 from uvwaves.kernel.abi import (CLEARANCE, FIN_INPUT_VARIABLES, INIT_ABOVE_SURFACE,
                                 INIT_BELOW_BOTTOM, INIT_MESSAGES, MAX_SUBSTEPS, MODEL_PLANT,
-                                N_OUTPUTS, SEAWAY, STEP_INPUTS, STEP_MESSAGES, STEP_OK,
-                                STEP_SCRATCH, SUBSTEPS_MESSAGE, VEHICLE)
+                                N_OUTPUTS, STEP_INPUTS, STEP_MESSAGES, STEP_OK,
+                                STEP_SCRATCH, SUBSTEPS_MESSAGE)
 from uvwaves.vehicle_file import vehicle_from_mapping
-from uvwaves.waves import POSITION_RANGE, seaway_from_parameters
+from uvwaves.validation import parameter_fields
+from uvwaves.vehicle import PLANT_VEHICLE_FIELDS
+from uvwaves.waves import POSITION_RANGE, SeawayParameters
 from uvwaves_fmi import AdapterSlave
-from uvwaves_fmi.interfaces import (PLANT_VARIABLES, TUNABLE_VEHICLE_FIELDS,
+from uvwaves_fmi.interfaces import (PLANT_VARIABLES,
                                     plant_variables)  # noqa: F401 (a vehicle file's class uses it)
-
-
-_VEHICLE_FIELDS = tuple(name for name, _, _ in VEHICLE.fields)
 
 
 class UnderwaterVehicle(AdapterSlave):
@@ -61,16 +61,20 @@ class UnderwaterVehicle(AdapterSlave):
         forcing, sections = WAVE_FORCINGS[self.wave_forcing], self.n_sections
         fin_input = FIN_INPUTS[self.fin_input]
         if self.VEHICLE_FILE is None:
-            self.vehicle = VehicleParameters(**{name: float(getattr(self, name))
-                                                for name in _VEHICLE_FIELDS})
+            self.vehicle = self._settings(VehicleParameters)
             return VehicleModel.from_parameters(self.vehicle, forcing, sections, fin_input)
         self.vehicle = self.file_vehicle().plant_tuned(
-            {name: float(getattr(self, name)) for name in TUNABLE_VEHICLE_FIELDS})
+            {name: float(getattr(self, name)) for name in PLANT_VEHICLE_FIELDS})
         return VehicleModel.from_vehicle(self.vehicle, forcing, sections, fin_input)
 
+    def _settings(self, settings):
+        """The parameter set ``settings`` (a dataclass of uvwaves.plant) of
+        this FMU's parameters."""
+        return settings(**{field.name: getattr(self, field.name)
+                           for field in parameter_fields(settings)})
+
     def _make_seaway(self):
-        return seaway_from_parameters(**{name: getattr(self, name)
-                                         for name, _, _ in SEAWAY.fields})
+        return self._settings(SeawayParameters).seaway(self.g)
 
     # The FMU's own clock lives in an array: the native library advances it when
     # it takes a step without Python (native_step).
@@ -105,8 +109,8 @@ class UnderwaterVehicle(AdapterSlave):
         if self.kernels is None:   # numba's kernel, compiled or from the kernel cache
             ensure_compiled("plant")
         self._build(self._make_seaway())
-        self.state = initial_state((self.x0, self.y0, self.z0), (self.phi0, self.theta0, self.psi0),
-                                   (self.u0, self.v0, self.w0, self.p0, self.q0, self.r0))
+        start = self._settings(InitialConditions)
+        self.state = initial_state(start.position, start.attitude, start.velocity)
         self.time = self.start_time
         values = self.plant.outputs(self.time, self.state)
         if values[-1] < 0.0:

@@ -21,6 +21,7 @@ from fmu_instance import Instance
 from machines import run_without_python, windows_host, wine, wine_environment
 from uvwaves_orchestrator import native as native_code
 from uvwaves.sensors import SENSED
+from uvwaves.vehicle import MASSES
 
 STEPS = 300
 
@@ -227,7 +228,7 @@ def test_a_bad_parameter_gives_its_message_with_no_python(native_host, unzipped)
     assert run.returncode == 1 and run.stderr == "", (run.stdout, run.stderr)
     result = parse(run.stdout)
     assert result["log"] == ["3 initialization failed: parameter 'mass' = -1.0 is not allowed: "
-                             "must be > 0"], result["lines"]
+                             + MASSES.text], result["lines"]
     assert "failed exit 3" in result["lines"]
 
 

@@ -26,7 +26,7 @@ from uvwaves.waves import seaway_from_parameters
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "fmu_src"))
 try:   # the FMUs' adapter package is bundled into them, not installed
-    from uvwaves_fmi.interfaces import PLANT_VARIABLES, TUNABLE_VEHICLE_FIELDS, plant_variables
+    from uvwaves_fmi.interfaces import PLANT_VARIABLES, plant_variables
 finally:
     sys.path.pop(0)
 
@@ -63,7 +63,7 @@ def by_python(values, t=0.0, vehicle=None):
                                                      fins)
     else:
         model = uvwaves.VehicleModel.from_vehicle(
-            vehicle.plant_tuned({name: values[name] for name in TUNABLE_VEHICLE_FIELDS}),
+            vehicle.plant_tuned({name: values[name] for name in uvwaves.vehicle.PLANT_VEHICLE_FIELDS}),
             forcing, values["n_sections"], fins)
     seaway = seaway_from_parameters(**{name: values[name] for name, _, _ in abi.SEAWAY.fields})
     plant = fastpath.FastPlant(model, seaway)

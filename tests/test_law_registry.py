@@ -33,7 +33,7 @@ class DepthHeadingP(ControlLaw):
     """Proportional control (a test law)."""
 
     depth_setpoint: float = parameter(10.0, "m", "Desired depth z_d", DEPTHS)
-    heading_setpoint: float = parameter(0.2, "rad", "Desired heading psi_d", HEADINGS)
+    heading_setpoint: float = parameter(0.2, "rad", "Desired heading psi_d", ANGLES)
     thrust_command: float = parameter(50.0, "N", "Constant thrust f_u", THRUSTS)
     gain: float = parameter(-40.0, "N.m/m", "Proportional gain", within(-1e6, 0.0, "N.m/m"))
     moment_limit: float = parameter(69.6, "N.m", "Saturation of the commanded moments",

@@ -71,13 +71,17 @@ class _Generated(Directive):
         return node.children
 
 
+def variables_table(variables):
+    """The reStructuredText lines of a table of FMU ``variables``."""
+    rows = [(f"``{v.name}``", v.causality, v.unit, _start(v), _allowed(v), v.description)
+            for v in variables]
+    return _table(("name", "causality", "unit", "start", "allowed", "description"), rows,
+                  (15, 7, 7, 7, 26, 38))
+
+
 class FmuVariables(_Generated):
     def run(self):
-        variables = fmu_variables(self.arguments[0])
-        rows = [(f"``{v.name}``", v.causality, v.unit, _start(v), _allowed(v), v.description)
-                for v in variables]
-        return self._parse(_table(("name", "causality", "unit", "start", "allowed", "description"),
-                                  rows, (15, 7, 7, 7, 26, 38)))
+        return self._parse(variables_table(fmu_variables(self.arguments[0])))
 
 
 def _file_keys(kind):

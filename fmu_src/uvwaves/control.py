@@ -12,7 +12,7 @@ from typing import Callable, ClassVar, NamedTuple
 
 from .attitude import euler_rates
 from .jit import jitable
-from .validation import (DEPTHS, HEADINGS, MOMENTS, SPEEDS, THRUSTS, ParameterSet, parameter,
+from .validation import (DEPTHS, ANGLES, MOMENTS, SPEEDS, THRUSTS, ParameterSet, parameter,
                          up_to, within)
 
 #: The largest feedback gain [N m per m, rad, m/s or rad/s].
@@ -181,7 +181,7 @@ class DepthHeadingPD(ControlLaw):
 
     depth_setpoint: float = parameter(10.0, "m", "Desired depth z_d", DEPTHS)
     heading_setpoint: float = parameter(math.radians(10.0), "rad", "Desired heading psi_d",
-                                        HEADINGS)
+                                        ANGLES)
     kp_pitch: float = parameter(800.0, "N.m/rad", "Pitch proportional gain",
                                 within(0.0, _MOST_GAIN, "N.m/rad"))
     kd_pitch: float = parameter(500.0, "N.m.s/rad", "Pitch derivative gain",
@@ -297,7 +297,7 @@ def lqr_law(gains, inputs):
 class _LQRSettings(ControlLaw):
     depth_setpoint: float = parameter(10.0, "m", "Desired depth z_d", DEPTHS)
     heading_setpoint: float = parameter(math.radians(10.0), "rad", "Desired heading psi_d",
-                                        HEADINGS)
+                                        ANGLES)
     thrust_command: float = parameter(50.0, "N", "Constant thrust f_u (the trim's)", THRUSTS)
     moment_limit: float = parameter(69.6, "N.m", "Saturation of the commanded moments",
                                     within(0.0, MOMENTS.high, "N.m"))

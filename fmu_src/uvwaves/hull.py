@@ -37,10 +37,12 @@ from .ellipsoid import uniform_inertia as ellipsoid_inertia
 from .validation import require_integer, require_nonnegative, require_positive
 
 __all__ = ["EllipsoidHull", "MyringHull", "MeshHull", "TabulatedHull", "CLEARANCE_DISCS",
-           "NO_SECTIONS"]
+           "NO_SECTIONS", "MAX_SECTIONS"]
 
 #: Number of clearance discs an axisymmetric or mesh hull is cut into.
 CLEARANCE_DISCS = 48
+#: Most sections the strip model takes.
+MAX_SECTIONS = 64
 #: Why a mesh hull takes no strip model (also the plant FMU's message: kernel.abi).
 NO_SECTIONS = ("parameter 'wave_forcing' = 'strip' is not allowed for a mesh hull: the strip "
                "model needs the hull's cross-sections (an ellipsoid or a Myring profile)")

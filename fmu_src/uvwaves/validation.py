@@ -11,9 +11,9 @@ from typing import NamedTuple
 
 __all__ = ["require_finite", "require_positive", "require_nonnegative", "require_within",
            "require_integer", "require_less", "require_choice", "Allowed", "FINITE", "POSITIVE",
-           "NONNEGATIVE", "NOT_FINITE", "FAILURE", "within", "up_to", "whole", "DEPTHS", "HEADINGS",
+           "NONNEGATIVE", "NOT_FINITE", "FAILURE", "within", "up_to", "whole", "DEPTHS", "ANGLES",
            "THRUSTS", "MOMENTS", "SPEEDS", "DENSITIES", "one_of", "failure", "parameter",
-           "ParameterSet"]
+           "ParameterSet", "parameter_fields"]
 
 #: What a real parameter that is NaN or infinite is told.
 NOT_FINITE = "must be a finite real number"
@@ -170,8 +170,8 @@ def up_to(high, unit):
 #: A depth set-point [m]: to the deepest ocean, or above the surface (a
 #: vehicle told to surface).
 DEPTHS = within(-100.0, 11000.0, "m")
-#: A heading [rad], either way round once.
-HEADINGS = within(-2.0 * math.pi, 2.0 * math.pi, "rad")
+#: An angle [rad] (a heading, a phase, an attitude), either way round once.
+ANGLES = within(-2.0 * math.pi, 2.0 * math.pi, "rad")
 #: A thrust [N] and a fin moment [N m], either way.
 THRUSTS = within(-1e5, 1e5, "N")
 MOMENTS = within(-1e5, 1e5, "N.m")
@@ -194,25 +194,38 @@ def one_of(*choices):
                    choices=tuple(choices))
 
 
-def parameter(default, unit, description, allowed):
-    """A model parameter (a control law's, the sensors'): a dataclass field
-    carrying its unit (FMI unit name), description and the values it may take
-    (an :class:`Allowed`: the range a real vehicle, sensor or servo has), from
-    which its FMU variable is made."""
-    return dataclasses.field(default=default, metadata={"unit": unit, "description": description,
-                                                        "allowed": allowed})
+def parameter(default, unit, description, allowed, integer=False):
+    """A model parameter (a control law's, the sensors', the plant's): a
+    dataclass field carrying its unit (FMI unit name), description and the
+    values it may take (an :class:`Allowed`: the range a real vehicle, sensor
+    or servo has), from which its FMU variable, its place in the kernel's
+    arrays, its checks in Python and C and its line in the reference are all
+    made; ``integer``: an FMI Integer variable (else Real)."""
+    return dataclasses.field(default=default, metadata={
+        "unit": unit, "description": description, "allowed": allowed,
+        "kind": "Integer" if integer else "Real"})
+
+
+def parameter_fields(settings):
+    """The :func:`parameter` fields of a dataclass (or its instance), in
+    order: its other fields (a Python-only choice) are not FMU parameters."""
+    return tuple(field for field in dataclasses.fields(settings) if "allowed" in field.metadata)
 
 
 class ParameterSet:
     """A dataclass of :func:`parameter` fields (a control law, the sensors'
-    settings): each checked when made, and :attr:`gains`, the compiled
-    code's view of them."""
+    settings, the plant's seaway, vehicle and start): each checked when made
+    (a check that applies only while another parameter has some value, only
+    then), and :attr:`gains`, the compiled code's view of them."""
 
     def __post_init__(self):
-        for field in dataclasses.fields(self):
-            field.metadata["allowed"].check(field.name, getattr(self, field.name))
+        values = {field.name: getattr(self, field.name) for field in dataclasses.fields(self)}
+        for field in parameter_fields(self):
+            allowed = field.metadata["allowed"]
+            if allowed.applies(values):
+                allowed.check(field.name, values[field.name])
 
     @property
     def gains(self):
         """The parameters as floats, in field order: what the kernel reads."""
-        return tuple(float(getattr(self, field.name)) for field in dataclasses.fields(self))
+        return tuple(float(getattr(self, field.name)) for field in parameter_fields(self))

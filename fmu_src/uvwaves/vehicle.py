@@ -30,10 +30,10 @@ import numpy as np
 
 from .ellipsoid import added_mass
 from .hull import EllipsoidHull
-from .validation import (require_choice, require_finite, require_nonnegative,
-                         require_positive, require_within)
+from .validation import (DENSITIES, ParameterSet, parameter, parameter_fields, require_choice,
+                         require_positive, up_to, within)
 
-__all__ = ["Vehicle", "VehicleParameters", "inertia_about_cb", "require_fin_geometry",
+__all__ = ["Vehicle", "VehicleParameters", "inertia_about_cb", "HULL_PARAMETERS", "PLANT_VEHICLE_FIELDS",
            "HULL_SIZES", "FIN_POSITIONS", "FIN_STALL_LIMIT", "PAPER_FIN_STALL_ANGLE", "PAPER_FIN_LIFT_SLOPE"]
 
 #: Smallest and largest hull dimension (length, beam, draft) [m]: from a model
@@ -60,11 +60,25 @@ _PAPER_FIN_AREA = 69.6 / (0.8 * 0.5 * 1025.0 * PAPER_FIN_LIFT_SLOPE * PAPER_FIN_
                           * _PAPER_CRUISE_SPEED_SQ)
 
 
-def require_fin_geometry(position, stall_angle):
-    """Check a fin position (within FIN_POSITIONS: aft of the CB) and stall
-    angle (from 0 to FIN_STALL_LIMIT)."""
-    require_within("fin_position", position, *FIN_POSITIONS, "m")
-    require_within("fin_stall_angle", stall_angle, 0.0, FIN_STALL_LIMIT, "rad")
+#: The ranges of a vehicle's quantities (the plant's parameters), for the
+#: vehicles this tool is for, a model in a tank to a submarine, with margins.
+MASSES = within(1e-3, 1e7, "kg")
+HULL_SIZE = within(*HULL_SIZES, "m")
+#: Gravity: Earth's (9.78 to 9.83 m/s^2) or another world's with seas (Titan's
+#: 1.35 m/s^2), up to Jupiter's 25 m/s^2.
+GRAVITIES = up_to(25.0, "m/s2")
+#: The centre of mass from the CB [m] (a hull's size either way).
+CENTRE_OFFSETS = within(-HULL_SIZES[1], HULL_SIZES[1], "m")
+DRAG_COEFFICIENTS = within(0.0, 10.0, "")
+INDUCED_DRAG_COEFFICIENTS = within(0.0, 100.0, "per rad^2")
+LIFT_SLOPES = within(-100.0, 100.0, "per rad")
+DAMPINGS = within(0.0, 1e9, "N.m.s")
+FIN_MOMENTS = within(0.0, 1e9, "N.m")
+FIN_AREAS = within(0.0, 1e4, "m2")
+#: A fin's lift slope: up to thin-airfoil theory's 2 pi per rad, with room.
+FIN_LIFT_SLOPES = within(0.0, 10.0, "per rad")
+FIN_POSITION_RANGE = within(*FIN_POSITIONS, "m")
+FIN_STALL_ANGLES = within(0.0, FIN_STALL_LIMIT, "rad")
 
 
 def inertia_about_cb(inertia_cm, mass, center_of_mass):
@@ -148,18 +162,18 @@ class Vehicle:
     finless_damping: tuple = None
 
     def __post_init__(self):
-        for name in ("mass", "rho", "reference_area", "r_sp", "displaced_mass"):
+        # the plant parameters' ranges (VehicleParameters) where a field is one
+        for name, allowed in _RANGES.items():
+            if name in _FIELDS:
+                allowed.check(name, getattr(self, name))
+        for name in ("reference_area", "displaced_mass"):
             require_positive(name, getattr(self, name))
-        for name in ("g", "cd0", "cd1", "fin_moment_limit", "fin_area", "fin_lift_slope"):
-            require_nonnegative(name, getattr(self, name))
-        require_fin_geometry(self.fin_position, self.fin_stall_angle)
-        require_finite("cl_alpha", self.cl_alpha)
         for i, value in enumerate(self.damping):
-            require_nonnegative(f"damping[{i}]", value)
+            DAMPINGS.check(f"damping[{i}]", value)
         for i, value in enumerate(self.finless_damping or ()):
-            require_nonnegative(f"finless_damping[{i}]", value)
+            DAMPINGS.check(f"finless_damping[{i}]", value)
         for i, value in enumerate(self.center_of_mass):
-            require_finite(f"center_of_mass[{i}]", value)
+            CENTRE_OFFSETS.check(f"center_of_mass[{i}]", value)
         require_choice("heave_fin_sign", self.heave_fin_sign, (1, -1))
         require_choice("neutral_buoyancy", self.neutral_buoyancy, (True, False))
         for name, shape in (("inertia", (3, 3)), ("added_mass", (6, 6))):
@@ -192,24 +206,27 @@ class Vehicle:
                 changes.setdefault("displaced_mass", rho * self.hull.volume)
         return dataclasses.replace(self, **changes)
 
+    def plant_values(self):
+        """This vehicle's values of the plant FMU's vehicle parameters
+        (:class:`VehicleParameters`' but the ellipsoid's ``length``, ``beam``
+        and ``draft``): a field of the same name, but ``r_cm``, the centre of
+        mass's z, and the damping by axis. :meth:`plant_tuned` reads them back."""
+        values = {name: getattr(self, name) for name in PLANT_VEHICLE_FIELDS if name in _FIELDS}
+        values["r_cm"] = self.center_of_mass[2]
+        values.update(zip(_DAMPINGS, self.damping))
+        return values
+
     def plant_tuned(self, values):
         """This vehicle as the plant FMU's parameters tune it (:meth:`tuned`):
-        ``values`` maps the names of :class:`VehicleParameters`' fields but
-        the ellipsoid's ``length``, ``beam`` and ``draft`` to numbers; ``r_cm``
-        is the centre of mass's z, the damping is by axis."""
-        return self.tuned(
-            mass=values["mass"], rho=values["rho"], g=values["g"],
-            center_of_mass=(self.center_of_mass[0], self.center_of_mass[1], values["r_cm"]),
-            r_sp=values["r_sp"], cd0=values["cd0"], cd1=values["cd1"],
-            cl_alpha=values["cl_alpha"],
-            damping=(values["roll_damping"], values["pitch_damping"], values["yaw_damping"]),
-            fin_moment_limit=values["fin_moment_limit"], fin_area=values["fin_area"],
-            fin_lift_slope=values["fin_lift_slope"], fin_position=values["fin_position"],
-            fin_stall_angle=values["fin_stall_angle"])
+        ``values`` maps the names of :meth:`plant_values` to numbers."""
+        x, y, _ = self.center_of_mass
+        return self.tuned(**{name: values[name] for name in PLANT_VEHICLE_FIELDS if name in _FIELDS},
+                          center_of_mass=(x, y, values["r_cm"]),
+                          damping=tuple(values[name] for name in _DAMPINGS))
 
 
 @dataclasses.dataclass(frozen=True)
-class VehicleParameters:
+class VehicleParameters(ParameterSet):
     """The ellipsoidal, bottom-heavy vehicle of Battista & Woolsey, Table I.
 
     Parameters
@@ -250,25 +267,35 @@ class VehicleParameters:
         Sign of the heave fin force ``heave_fin_sign * tau_theta / r_sp``.
     """
 
-    mass: float = 88.7
-    length: float = 2.0
-    beam: float = 0.27
-    draft: float = 0.30
-    rho: float = 1025.0
-    g: float = 9.81
-    r_cm: float = 0.04
-    r_sp: float = 0.8
-    cd0: float = 0.28
-    cd1: float = 0.0056
-    cl_alpha: float = 0.15
-    roll_damping: float = 0.1
-    pitch_damping: float = 0.1
-    yaw_damping: float = 0.1
-    fin_moment_limit: float = 69.6
-    fin_area: float = _PAPER_FIN_AREA
-    fin_lift_slope: float = PAPER_FIN_LIFT_SLOPE
-    fin_position: float = -0.8
-    fin_stall_angle: float = PAPER_FIN_STALL_ANGLE
+    mass: float = parameter(88.7, "kg", "Vehicle mass m", MASSES)
+    length: float = parameter(2.0, "m", "Hull length L (ellipsoid semi-axis L/2)", HULL_SIZE)
+    beam: float = parameter(0.27, "m", "Hull beam B (semi-axis B/2)", HULL_SIZE)
+    draft: float = parameter(0.30, "m", "Hull draft D (semi-axis D/2)", HULL_SIZE)
+    rho: float = parameter(1025.0, "kg/m3", "Water density", DENSITIES)
+    g: float = parameter(9.81, "m/s2", "Gravitational acceleration", GRAVITIES)
+    r_cm: float = parameter(0.04, "m", "Centre of mass below the centre of buoyancy",
+                            CENTRE_OFFSETS)
+    r_sp: float = parameter(0.8, "m", "Stern-plane moment arm behind the centre of buoyancy",
+                            HULL_SIZE)
+    cd0: float = parameter(0.28, "1", "Parasite drag coefficient C_D0 (on the reference area)",
+                           DRAG_COEFFICIENTS)
+    cd1: float = parameter(0.0056, "1", "Induced drag coefficient C_D1, per rad^2",
+                           INDUCED_DRAG_COEFFICIENTS)
+    cl_alpha: float = parameter(0.15, "1", "Lift-curve slope C_L_alpha, per rad", LIFT_SLOPES)
+    roll_damping: float = parameter(0.1, "N.m.s", "Linear roll damping", DAMPINGS)
+    pitch_damping: float = parameter(0.1, "N.m.s", "Linear pitch damping", DAMPINGS)
+    yaw_damping: float = parameter(0.1, "N.m.s", "Linear yaw damping", DAMPINGS)
+    fin_moment_limit: float = parameter(69.6, "N.m", "Saturation of the stern-plane moments",
+                                        FIN_MOMENTS)
+    fin_area: float = parameter(_PAPER_FIN_AREA, "m2", "Fins: the planform area of a pair "
+                                "(stern planes; the rudder alike)", FIN_AREAS)
+    fin_lift_slope: float = parameter(PAPER_FIN_LIFT_SLOPE, "1", "Fins: lift-curve slope, per rad",
+                                      FIN_LIFT_SLOPES)
+    fin_position: float = parameter(-0.8, "m", "Fins: position on the body x axis (< 0: aft of "
+                                    "the CB)", FIN_POSITION_RANGE)
+    fin_stall_angle: float = parameter(PAPER_FIN_STALL_ANGLE, "rad", "Fins: stall angle, the "
+                                       "largest effective angle of attack (the lift holds beyond "
+                                       "it)", FIN_STALL_ANGLES)
     reference_area: float | None = None
     coefficient_angle_unit: str = "rad"
     neutral_buoyancy: bool = True
@@ -276,16 +303,7 @@ class VehicleParameters:
     heave_fin_sign: int = 1
 
     def __post_init__(self):
-        for name in ("mass", "rho", "r_sp"):
-            require_positive(name, getattr(self, name))
-        for name in ("length", "beam", "draft"):   # Lamb's integrals stay finite
-            require_within(name, getattr(self, name), *HULL_SIZES, "m")
-        for name in ("g", "cd0", "cd1", "roll_damping", "pitch_damping",
-                     "yaw_damping", "fin_moment_limit", "fin_area", "fin_lift_slope"):
-            require_nonnegative(name, getattr(self, name))
-        require_fin_geometry(self.fin_position, self.fin_stall_angle)
-        require_finite("r_cm", self.r_cm)
-        require_finite("cl_alpha", self.cl_alpha)
+        super().__post_init__()   # the plant parameters' ranges
         if self.reference_area is not None:
             require_positive("reference_area", self.reference_area)
         require_choice("coefficient_angle_unit", self.coefficient_angle_unit,
@@ -342,3 +360,15 @@ class VehicleParameters:
             fin_moment_limit=self.fin_moment_limit, heave_fin_sign=self.heave_fin_sign,
             fin_area=self.fin_area, fin_lift_slope=self.fin_lift_slope,
             fin_position=self.fin_position, fin_stall_angle=self.fin_stall_angle)
+
+
+#: The plant parameters' ranges by name, which a :class:`Vehicle`'s fields of
+#: the same name are held to too.
+_RANGES = {field.name: field.metadata["allowed"] for field in parameter_fields(VehicleParameters)}
+_FIELDS = {field.name for field in dataclasses.fields(Vehicle)}
+#: The ellipsoid's dimensions among the vehicle parameters: a plant built for a
+#: vehicle file has no such parameters (its hull is the file's).
+HULL_PARAMETERS = ("length", "beam", "draft")
+#: The vehicle parameters of a plant built for a vehicle file, which tune it.
+PLANT_VEHICLE_FIELDS = tuple(name for name in _RANGES if name not in HULL_PARAMETERS)
+_DAMPINGS = ("roll_damping", "pitch_damping", "yaw_damping")

@@ -98,11 +98,12 @@ def _drift(series):
 def kirchhoff_drifts(duration=100.0, samples=201):
     """Relative drifts of the Kirchhoff invariants (DOP853, rtol 1e-12).
 
-    No flow, no gravity, no viscous or control forces: the energy, the
-    inertial linear and angular impulse and the Casimirs ``|P|^2`` and
-    ``P . Pi`` are constants of the motion.
+    No flow, no viscous or control forces, and none of gravity and buoyancy
+    (neutral, the CM at the CB): the energy, the inertial linear and angular
+    impulse and the Casimirs ``|P|^2`` and ``P . Pi`` are constants of the
+    motion.
     """
-    model = VehicleModel.from_parameters(IDEAL_VEHICLE.replace(g=0.0))
+    model = VehicleModel.from_parameters(IDEAL_VEHICLE.replace(r_cm=0.0))
     _, states = _tight_trajectory(model, Seaway.calm(), TUMBLING_START, duration, samples)
     values = [impulses(model, s) for s in states]
     return {

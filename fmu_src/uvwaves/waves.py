@@ -25,19 +25,23 @@ and local acceleration together because the equations of motion need all
 three at every evaluation.
 """
 
+import dataclasses
 import math
 
 import numpy as np
 
-from .validation import (require_choice, require_finite, require_integer,
-                         require_less, require_nonnegative, require_positive)
+from .validation import (ANGLES, ParameterSet, one_of, parameter, require_finite,
+                         require_integer, require_less, require_nonnegative, require_positive,
+                         up_to, whole, within)
 
 __all__ = [
     "GRAVITY", "PM_ALPHA", "PM_BETA", "pierson_moskowitz",
     "pierson_moskowitz_significant_wave_height",
     "pierson_moskowitz_peak_frequency", "jonswap", "spreading_density",
     "wavenumber", "Seaway", "MAX_WAVES", "POSITION_RANGE", "CALM", "REGULAR",
-    "PIERSON_MOSKOWITZ", "JONSWAP", "seaway_from_parameters",
+    "PIERSON_MOSKOWITZ", "JONSWAP", "SeawayParameters", "seaway_from_parameters",
+    "MAX_WAVE_FREQUENCY", "WAVE_HEIGHTS", "WAVE_FREQUENCIES", "WIND_SPEEDS", "WAVE_PERIODS",
+    "WATER_DEPTHS", "CURRENT_SPEEDS",
 ]
 
 #: The wave models by number (the plant FMU's ``wave_model``).
@@ -561,36 +565,101 @@ class Seaway:
                 f"{self.significant_wave_height:.4g} m, water_depth={depth})")
 
 
-def seaway_from_parameters(wave_model, wave_amplitude, wave_frequency, wave_phase, wave_heading,
-                           wind_speed, n_waves, omega_min, omega_max, seed,
-                           significant_wave_height, peak_period, jonswap_gamma,
-                           spreading_exponent, water_depth, g, current_speed, current_direction,
-                           current_bottom_speed, current_shear_depth):
-    """The seaway of the plant FMU's parameters (the names of its variables;
-    ``water_depth`` 0 is deep water), checked as the constructors check them.
-    ``kernel.synthesis`` builds the same seaway's arrays without Python."""
-    return _waves_from_parameters(
-        wave_model, wave_amplitude, wave_frequency, wave_phase, wave_heading, wind_speed, n_waves,
-        omega_min, omega_max, seed, significant_wave_height, peak_period, jonswap_gamma,
-        spreading_exponent, water_depth, g).with_current(current_speed, current_direction,
-                                                         current_bottom_speed, current_shear_depth)
+#: The ranges of a seaway's quantities (the plant's parameters): the heights
+#: and winds of the oceans' storms, the periods of their swells, their depths
+#: and the fastest tidal streams.
+WAVE_HEIGHTS = within(0.0, 30.0, "m")
+WAVE_FREQUENCIES = up_to(MAX_WAVE_FREQUENCY, "rad/s")
+WIND_SPEEDS = within(0.0, 40.0, "m/s")
+WAVE_PERIODS = up_to(40.0, "s")
+WATER_DEPTHS = within(0.0, 11000.0, "m")
+CURRENT_SPEEDS = within(0.0, 10.0, "m/s")
+# what each wave model reads (the others are not checked)
+_REGULAR = ("wave_model", REGULAR)
+_SPECTRAL = ("wave_model", PIERSON_MOSKOWITZ, JONSWAP)
+_WAVY = ("wave_model", REGULAR, PIERSON_MOSKOWITZ, JONSWAP)
 
 
-def _waves_from_parameters(wave_model, wave_amplitude, wave_frequency, wave_phase, wave_heading,
-                           wind_speed, n_waves, omega_min, omega_max, seed,
-                           significant_wave_height, peak_period, jonswap_gamma,
-                           spreading_exponent, water_depth, g):
-    model = require_choice("wave_model", int(wave_model),
-                           (CALM, REGULAR, PIERSON_MOSKOWITZ, JONSWAP))
-    require_positive("g", g)   # before the seaway, which needs it
-    depth = require_nonnegative("water_depth", water_depth)
-    common = dict(water_depth=math.inf if depth == 0.0 else depth, gravity=g)
-    if model == CALM:
-        return Seaway.calm(**common)
-    if model == REGULAR:
-        return Seaway.regular(wave_amplitude, wave_frequency, wave_phase, wave_heading, **common)
-    spectral = dict(n_waves=n_waves, omega_min=omega_min, omega_max=omega_max, seed=seed,
-                    heading=wave_heading, spreading_exponent=spreading_exponent, **common)
-    if model == PIERSON_MOSKOWITZ:
-        return Seaway.pierson_moskowitz(wind_speed, **spectral)
-    return Seaway.jonswap(significant_wave_height, peak_period, jonswap_gamma, **spectral)
+@dataclasses.dataclass(frozen=True)
+class SeawayParameters(ParameterSet):
+    """A seaway by the plant FMU's parameters (their names and ranges): the
+    wave model and its numbers, the water depth and the current. The defaults
+    are the paper's natural seaway (Pierson-Moskowitz at 10 m/s, 15 waves on
+    [0.6, 2] rad/s); :meth:`seaway` makes it."""
+
+    wave_model: int = parameter(
+        PIERSON_MOSKOWITZ, "1", "Seaway: 0 calm, 1 regular wave, 2 Pierson-Moskowitz, 3 JONSWAP",
+        one_of(CALM, REGULAR, PIERSON_MOSKOWITZ, JONSWAP), integer=True)
+    wave_amplitude: float = parameter(0.7396, "m", "Regular wave: amplitude A",
+                                      WAVE_HEIGHTS.only_when(*_REGULAR))
+    wave_frequency: float = parameter(0.8603, "rad/s", "Regular wave: angular frequency omega",
+                                      WAVE_FREQUENCIES.only_when(*_REGULAR))
+    wave_phase: float = parameter(0.0, "rad", "Regular wave: phase epsilon",
+                                  ANGLES.only_when(*_REGULAR))
+    wave_heading: float = parameter(
+        0.0, "rad", "Propagation direction of the waves (mean direction for a spread sea), from "
+        "North towards East", ANGLES.only_when(*_WAVY))
+    wind_speed: float = parameter(10.0, "m/s", "Pierson-Moskowitz: wind speed at 19.5 m",
+                                  WIND_SPEEDS.only_when("wave_model", PIERSON_MOSKOWITZ))
+    n_waves: int = parameter(15, "1", "Spectral seaways: number of wave components",
+                             whole(1, MAX_WAVES).only_when(*_SPECTRAL), integer=True)
+    omega_min: float = parameter(0.6, "rad/s", "Spectral seaways: lowest component frequency",
+                                 WAVE_FREQUENCIES.only_when(*_SPECTRAL))
+    omega_max: float = parameter(2.0, "rad/s", "Spectral seaways: highest component frequency",
+                                 WAVE_FREQUENCIES.only_when(*_SPECTRAL))
+    seed: int = parameter(0, "1", "Spectral seaways: seed of the random phases (and headings)",
+                          whole(0, 2**31 - 1).only_when(*_SPECTRAL), integer=True)
+    significant_wave_height: float = parameter(
+        pierson_moskowitz_significant_wave_height(10.0), "m",
+        "JONSWAP: significant wave height Hs", WAVE_HEIGHTS.only_when("wave_model", JONSWAP))
+    peak_period: float = parameter(
+        2.0 * math.pi / pierson_moskowitz_peak_frequency(10.0), "s", "JONSWAP: peak period Tp",
+        WAVE_PERIODS.only_when("wave_model", JONSWAP))
+    jonswap_gamma: float = parameter(
+        3.3, "1", "JONSWAP: peak enhancement factor gamma (1 = PM)",
+        within(1.0, 7.0, "", "must lie in [1, 7]").only_when("wave_model", JONSWAP))
+    spreading_exponent: float = parameter(
+        0.0, "1", "Spectral seaways: cos-2s spreading exponent s (0 = unidirectional)",
+        within(0.0, 100.0, "").only_when(*_SPECTRAL))
+    water_depth: float = parameter(0.0, "m", "Water depth (0 = deep water)", WATER_DEPTHS)
+    current_speed: float = parameter(0.0, "m/s", "Ocean current: its speed (at the surface)",
+                                     CURRENT_SPEEDS)
+    current_direction: float = parameter(
+        0.0, "rad", "Ocean current: the direction it flows towards, from North towards East",
+        ANGLES)
+    current_bottom_speed: float = parameter(
+        0.0, "m/s", "Sheared current: its speed at current_shear_depth (uniform below)",
+        CURRENT_SPEEDS)
+    current_shear_depth: float = parameter(
+        0.0, "m", "Sheared current: the depth over which its speed goes linearly from "
+        "current_speed to current_bottom_speed (0 = a uniform current)", WATER_DEPTHS)
+
+    def seaway(self, gravity=GRAVITY):
+        """The :class:`Seaway` these parameters make under ``gravity`` [m/s^2]
+        (``water_depth`` 0: deep water), checked as its constructors check it.
+        ``kernel.synthesis`` makes the same seaway's arrays without Python."""
+        require_positive("g", gravity)   # before the seaway, which needs it
+        common = dict(water_depth=math.inf if self.water_depth == 0.0 else self.water_depth,
+                      gravity=gravity)
+        model = int(self.wave_model)
+        if model == CALM:
+            waves = Seaway.calm(**common)
+        elif model == REGULAR:
+            waves = Seaway.regular(self.wave_amplitude, self.wave_frequency, self.wave_phase,
+                                   self.wave_heading, **common)
+        else:
+            spectral = dict(n_waves=self.n_waves, omega_min=self.omega_min,
+                            omega_max=self.omega_max, seed=self.seed, heading=self.wave_heading,
+                            spreading_exponent=self.spreading_exponent, **common)
+            waves = (Seaway.pierson_moskowitz(self.wind_speed, **spectral)
+                     if model == PIERSON_MOSKOWITZ else
+                     Seaway.jonswap(self.significant_wave_height, self.peak_period,
+                                    self.jonswap_gamma, **spectral))
+        return waves.with_current(self.current_speed, self.current_direction,
+                                  self.current_bottom_speed, self.current_shear_depth)
+
+
+def seaway_from_parameters(g=GRAVITY, **parameters):
+    """The seaway of the plant FMU's parameters (:class:`SeawayParameters`'
+    fields by name) under the gravity ``g``."""
+    return SeawayParameters(**parameters).seaway(g)

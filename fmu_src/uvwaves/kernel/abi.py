@@ -26,18 +26,20 @@ No numba here: the FMU's Python half and the build read it too.
 import ctypes
 
 from ..dynamics import OUTPUT_NAMES
-from ..hull import CLEARANCE_DISCS, NO_SECTIONS
+from ..hull import CLEARANCE_DISCS, MAX_SECTIONS, NO_SECTIONS
+from ..plant import MIN_MAX_STEP, plant_fields
+from ..vehicle import HULL_PARAMETERS, VehicleParameters
 from ..matrices import SINGULAR
 from ..actuators import ACTUATED, ACTUATOR_OUTPUTS
 from ..sensors import MEASURED, SENSED
 from ..validation import FAILURE, NOT_FINITE
-from ..waves import MAX_WAVES, POSITION_RANGE
+from ..waves import MAX_WAVES, POSITION_RANGE, SeawayParameters
 from .levels import (CPU_LEVELS, CPU_VARIABLE, MISSING_LEVEL, UNKNOWN_LEVEL, CpuLevelError,
                      choose_level, level_features, level_suffix)
 
 __all__ = ["Layout", "Entry", "MAX_SECTIONS", "MIN_MAX_STEP", "MAX_SUBSTEPS", "CPU_LEVELS", "CPU_VARIABLE", "CpuLevelError", "level_suffix",
            "level_features", "choose_level", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
-           "STEP_BROACHED", "STEP_GROUNDED", "FIN_INPUT_VARIABLES", "KERNELS_SUFFIXES", "PORTABLE_LEVEL", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "TABLE", "HULL_PARAMETERS", "table_sections", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS", "ACTUATORS",
+           "STEP_BROACHED", "STEP_GROUNDED", "FIN_INPUT_VARIABLES", "KERNELS_SUFFIXES", "PORTABLE_LEVEL", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "TABLE", "HULL_PARAMETERS", "table_sections", "parameter_layout", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS", "ACTUATORS",
            "RK_SCRATCH", "LAYOUTS", "ENTRIES", "DESCRIPTORS", "c_numbers", "ctypes_arguments", "numba_signature", "descriptor_type", "c_header",
            "c_kernels_source"]
 
@@ -85,11 +87,6 @@ class Layout:
         return lines + [f"#define {prefix}_SIZE {self.size}"]
 
 
-#: Most sections the strip model takes.
-MAX_SECTIONS = 64
-#: Smallest max_step of the plant FMU [s]: the vehicle's fastest modes take
-#: tenths of a second, so finer steps change nothing but the run time.
-MIN_MAX_STEP = 1e-6
 #: Most RK4 substeps one communication step may take (a step of h > this many
 #: times max_step is refused): a few seconds of work, never an endless call.
 MAX_SUBSTEPS = 1_000_000
@@ -140,24 +137,18 @@ MODEL = Layout("model", "the vehicle constants, packed by fastpath.pack_model", 
     ("sections", 4 * MAX_SECTIONS, "x, then the masses along b1, b2, b3 of each section"),
 ))
 
-VEHICLE = Layout("vehicle", "the paper's ellipsoid vehicle's parameters, by their FMU variables' names", (
-    ("mass", 1, "vehicle mass [kg]"), ("length", 1, "hull length L [m]"),
-    ("beam", 1, "hull beam B [m]"), ("draft", 1, "hull draft D [m]"),
-    ("rho", 1, "water density [kg/m^3]"), ("g", 1, "gravitational acceleration [m/s^2]"),
-    ("r_cm", 1, "centre of mass below the CB [m]"), ("r_sp", 1, "stern-plane arm [m]"),
-    ("cd0", 1, "parasite drag coefficient"), ("cd1", 1, "induced drag coefficient [1/rad^2]"),
-    ("cl_alpha", 1, "lift-curve slope [1/rad]"), ("roll_damping", 1, "[N m s]"),
-    ("pitch_damping", 1, "[N m s]"), ("yaw_damping", 1, "[N m s]"),
-    ("fin_moment_limit", 1, "saturation of the stern-plane moments [N m]"),
-    ("fin_area", 1, "a fin pair's planform area [m^2]"),
-    ("fin_lift_slope", 1, "the fins' lift slope [1/rad]"),
-    ("fin_position", 1, "the fins' position on the axis [m] (< 0: aft)"),
-    ("fin_stall_angle", 1, "the fins' stall angle [rad]"),
-))
+def parameter_layout(name, description, fields, extra=()):
+    """A layout of parameters, one value each, from their descriptions
+    (``dataclasses.Field`` of :func:`uvwaves.validation.parameter`: the
+    parameter sets of :mod:`uvwaves.plant`), then ``extra`` fields."""
+    return Layout(name, description, (
+        *((field.name, 1, f"{field.metadata['description']} [{field.metadata['unit']}]")
+          for field in fields), *extra))
 
-#: The ellipsoid's dimensions among VEHICLE's fields: a plant built for a
-#: vehicle file has no such parameters (its hull is the file's, in TABLE).
-HULL_PARAMETERS = ("length", "beam", "draft")
+
+VEHICLE = parameter_layout("vehicle", "the paper's ellipsoid vehicle's parameters "
+                           "(plant.VehicleParameters)", plant_fields((VehicleParameters,)))
+
 
 
 def table_sections(n):
@@ -192,28 +183,10 @@ TABLE = Layout("table", "a vehicle file's vehicle, packed by the build (fastpath
                                                      "sections (table_sections)"),
 ))
 
-SEAWAY = Layout("seaway", "a plant's seaway parameters, by their FMU variables' names", (
-    ("wave_model", 1, "0 calm, 1 regular wave, 2 Pierson-Moskowitz, 3 JONSWAP"),
-    ("wave_amplitude", 1, "regular wave: amplitude [m]"),
-    ("wave_frequency", 1, "regular wave: frequency [rad/s]"),
-    ("wave_phase", 1, "regular wave: phase [rad]"),
-    ("wave_heading", 1, "(mean) propagation direction [rad]"),
-    ("wind_speed", 1, "Pierson-Moskowitz: wind speed at 19.5 m [m/s]"),
-    ("n_waves", 1, "spectral seaways: number of components"),
-    ("omega_min", 1, "spectral seaways: lowest frequency [rad/s]"),
-    ("omega_max", 1, "spectral seaways: highest frequency [rad/s]"),
-    ("seed", 1, "spectral seaways: seed of the phases (and headings)"),
-    ("significant_wave_height", 1, "JONSWAP: H_s [m]"),
-    ("peak_period", 1, "JONSWAP: T_p [s]"),
-    ("jonswap_gamma", 1, "JONSWAP: peak enhancement factor"),
-    ("spreading_exponent", 1, "cos-2s spreading exponent (0: unidirectional)"),
-    ("water_depth", 1, "water depth [m] (0: deep water)"),
-    ("g", 1, "gravitational acceleration [m/s^2]"),
-    ("current_speed", 1, "a uniform current's speed [m/s]"),
-    ("current_direction", 1, "the direction it flows towards [rad], from North towards East"),
-    ("current_bottom_speed", 1, "a sheared current's speed at current_shear_depth [m/s]"),
-    ("current_shear_depth", 1, "the depth over which it changes linearly [m] (0: uniform)"),
-))
+#: A seaway's parameters (its gravity is the vehicle's ``g``).
+SEAWAY = parameter_layout("seaway", "a plant's seaway parameters (waves.SeawayParameters), then "
+                          "the gravity", plant_fields((SeawayParameters,)),
+                          (VEHICLE.fields[VEHICLE.g],))
 
 #: Rows of a plant's ``waves``: kx, ky, omega, phase, k, bottom reflection (0
 #: in deep water), amplitude.
@@ -236,18 +209,10 @@ def initialize_work(n_waves):
 
 
 #: The plant FMU's parameters the compiled initialization reads, by their FMU
-#: variables' names (those of SEAWAY and VEHICLE, the initial state, the wave
-#: forcing); the native library fills it by name from the FMU's variables.
-PLANT = Layout("plant", "the plant FMU's parameters, by their FMU variables' names", (
-    *SEAWAY.fields, *(field for field in VEHICLE.fields if field[0] not in SEAWAY._offsets),
-    *((name, 1, "initial position [m]") for name in ("x0", "y0", "z0")),
-    *((name, 1, "initial ZYX Euler angle [rad]") for name in ("phi0", "theta0", "psi0")),
-    *((name, 1, "initial body velocity [m/s, rad/s]")
-      for name in ("u0", "v0", "w0", "p0", "q0", "r0")),
-    ("wave_forcing", 1, "0 the point model, 1 the strip model"),
-    ("n_sections", 1, "strip model: number of sections"),
-    ("fin_input", 1, "0 the fins take moments (eq. 9), 1 angles (uvwaves.fins)"),
-))
+#: variables' names (plant.PLANT_PARAMETERS'); the native library fills it by
+#: name from the FMU's variables.
+PLANT = parameter_layout("plant", "the plant FMU's parameters (plant.PLANT_PARAMETERS)",
+                         plant_fields())
 
 #: What the compiled initialization reports back besides the arrays
 #: ("initialize" entry): the wave components made, and the numbers a refusal's
