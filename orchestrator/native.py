@@ -61,19 +61,22 @@ class Target(NamedTuple):
     portable: bool = False
 
 
+#: The native library's sources every platform's has: the generic layer, its
+#: table of backends, the fast path, the compiled backend and the resources.
+_COMMON = ("slave.c", "slave_shared.c", "backends.c", "fast_path.c", "compiled.c",
+           "compiled_model.c", "compiled_plant.c", "compiled_devices.c", "resources.c")
 TARGETS = {target.name: target for target in (
     Target("linux", None, None, ".so", {2: "binaries/linux64", 3: "binaries/x86_64-linux"},
-           ("slave.c", "compiled.c", "python_slave.c", "python_api.c", "resources.c"),
-           ("-fPIC",), ("-lm",)),
+           (*_COMMON, "python_slave.c", "python_api.c"), ("-fPIC",), ("-lm",)),
     # C99's printf (the messages' numbers as Linux writes them), libgcc linked in
     Target("windows", "x86_64-w64-mingw32-gcc", "x86_64-w64-windows-gnu", ".dll",
            {2: "binaries/win64", 3: "binaries/x86_64-windows"},
-           ("slave.c", "compiled.c", "no_python.c", "resources.c"),
-           ("-D__USE_MINGW_ANSI_STDIO=1",), ("-static-libgcc", "-lm")),
+           (*_COMMON, "no_python.c"), ("-D__USE_MINGW_ANSI_STDIO=1",),
+           ("-static-libgcc", "-lm")),
     # FMI 2.0 names no aarch64 platform (fmpy reads none): FMI 3.0 only
     Target("linux-aarch64", "aarch64-linux-gnu-gcc", "aarch64-unknown-linux-gnu", ".so",
            {3: "binaries/aarch64-linux"},
-           ("slave.c", "compiled.c", "no_python.c", "resources.c"), ("-fPIC",), ("-lm",), True),
+           (*_COMMON, "no_python.c"), ("-fPIC",), ("-lm",), True),
 )}
 #: Flags of every compilation: C11, optimized, warnings on.
 _FLAGS = ("-shared", "-O2", "-std=c11", "-Wall", "-Wextra", "-Wno-unused-parameter")

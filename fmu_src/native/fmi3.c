@@ -22,35 +22,6 @@ static void log_fmi3(Slave *slave, int status, const char *category, const char 
         host->log_message(host->environment, (fmi3Status)status, category, message);
 }
 
-/* Where each entry may be called: FMI 3.0's co-simulation state machine
- * (section 4.3) for an FMU without event mode or clocks (StepComplete is Step
- * Mode, StepFailed Step Discarded), with Terminate also taken after an Error
- * (it only ends the instance, and hosts call it whatever happened). */
-#define READABLE                                                                                   \
-    (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED |         \
-     STATE_TERMINATED | STATE_ERROR)
-#define WRITABLE (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE)
-#define MASK_fmi3SetDebugLogging STATES_ALL
-#define MASK_fmi3EnterInitializationMode STATE_INSTANTIATED
-#define MASK_fmi3ExitInitializationMode STATE_INITIALIZATION
-#define MASK_fmi3EnterStepMode STATE_STEP_COMPLETE
-#define MASK_fmi3Terminate (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_ERROR)
-#define MASK_fmi3Reset STATES_ALL
-#define MASK_fmi3GetFloat64 READABLE
-#define MASK_fmi3GetInt32 READABLE
-#define MASK_fmi3SetFloat64 WRITABLE
-#define MASK_fmi3SetInt32 WRITABLE
-#define MASK_fmi3GetFMUState STATES_ALL
-#define MASK_fmi3SetFMUState STATES_ALL
-#define MASK_fmi3FreeFMUState STATES_ALL
-#define MASK_fmi3SerializedFMUStateSize STATES_ALL
-#define MASK_fmi3SerializeFMUState STATES_ALL
-#define MASK_fmi3DeserializeFMUState STATES_ALL
-#define MASK_fmi3DoStep STATE_STEP_COMPLETE
-/* the getters and setters of types these FMUs have no variables of */
-#define MASK_NO_GETTER READABLE
-#define MASK_NO_SETTER WRITABLE
-
 /* The instance of ``c`` as ``slave``, in a state where ``function`` may be called. */
 #define BEGIN(c, mask, function)                                                                   \
     Slave *slave = (Slave *)(c);                                                                   \

@@ -9,10 +9,29 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "backends.h"
+#include "fast_path.h"
 #include "python_api.h"
-#include "slave.h"
+#include "slave_shared.h"
 
 #define BRIDGE_FILE "uvwaves_bridge.txt"
+
+/* The backend's data: the bridge object, and the compiled step or law it
+ * handed over. */
+typedef struct {
+    PyObject *object;
+    FastPath fast;
+} Bridge;
+
+static PyObject *bridge_of(Slave *slave)
+{
+    return ((Bridge *)slave->model)->object;
+}
+
+static FastPath *fast_of(Slave *slave)
+{
+    return &((Bridge *)slave->model)->fast;
+}
 
 /* Called by the bridge through ctypes (its messages are escaped already). */
 static void log_from_python(void *instance, int status, const char *category, const char *message)
@@ -56,7 +75,7 @@ static PyObject *call_object(Slave *slave, const char *method, const char *forma
 {
     va_list arguments;
     va_start(arguments, format);
-    PyObject *result = vcall(slave, slave->model, method, format, arguments);
+    PyObject *result = vcall(slave, bridge_of(slave), method, format, arguments);
     va_end(arguments);
     return result;
 }
@@ -66,7 +85,7 @@ static int call_status(Slave *slave, const char *method, const char *format, ...
 {
     va_list arguments;
     va_start(arguments, format);
-    PyObject *result = vcall(slave, slave->model, method, format, arguments);
+    PyObject *result = vcall(slave, bridge_of(slave), method, format, arguments);
     va_end(arguments);
     if (result == NULL) return STATUS_ERROR;
     long status = python.LongAsLong(result);
@@ -81,7 +100,7 @@ static int call_status(Slave *slave, const char *method, const char *format, ...
 /* A copy of a bytes attribute of the bridge object; *size gets its length. */
 static char *bytes_attribute(Slave *slave, const char *name, size_t *size)
 {
-    PyObject *value = python.GetAttrString(slave->model, name);
+    PyObject *value = python.GetAttrString(bridge_of(slave), name);
     if (value == NULL) return NULL;
     char *data = python.BytesAsString(value);
     Py_ssize_t n = data != NULL ? python.BytesSize(value) : -1;
@@ -98,7 +117,7 @@ static char *bytes_attribute(Slave *slave, const char *name, size_t *size)
 /* An int attribute of the bridge object, or -1. */
 static long int_attribute(Slave *slave, const char *name)
 {
-    PyObject *value = python.GetAttrString(slave->model, name);
+    PyObject *value = python.GetAttrString(bridge_of(slave), name);
     if (value == NULL) return -1;
     long result = python.LongAsLong(value);
     python.DecRef(value);
@@ -110,27 +129,27 @@ static long int_attribute(Slave *slave, const char *name)
 }
 
 /* Copy the bridge's bytes attribute ``name`` into ``target`` when it has
- * exactly ``size`` bytes; 0 when it does (an empty or other one: -1). Called
- * with the GIL after anything that may rebuild what it describes
- * (initialization, FMU state, reset). */
-static int read_packed(Slave *slave, const char *name, void *target, size_t size)
+ * exactly ``size`` bytes; else zero ``target`` (an empty or other one: no
+ * descriptor). Called with the GIL after anything that may rebuild what it
+ * describes (initialization, FMU state, reset). */
+static void read_packed(Slave *slave, const char *name, void *target, size_t size)
 {
     size_t length = 0;
     char *data = bytes_attribute(slave, name, &length);
-    int found = data != NULL && length == size;
-    if (found) memcpy(target, data, size);
+    if (data != NULL && length == size)
+        memcpy(target, data, size);
+    else
+        memset(target, 0, size);
     if (python.ErrOccurred() != NULL) python.ErrClear();
     free(data);
-    return found ? 0 : -1;
 }
 
 /* The bridge's fast_outputs and fast_step (uvwaves.kernel.abi's descriptors), or none. */
 static void read_descriptors(Slave *slave)
 {
-    if (read_packed(slave, "fast_outputs", &slave->fast, sizeof(slave->fast)) != 0)
-        memset(&slave->fast, 0, sizeof(slave->fast));
-    if (read_packed(slave, "fast_step", &slave->fast_step, sizeof(slave->fast_step)) != 0)
-        memset(&slave->fast_step, 0, sizeof(slave->fast_step));
+    FastPath *fast = fast_of(slave);
+    read_packed(slave, "fast_outputs", &fast->law, sizeof(fast->law));
+    read_packed(slave, "fast_step", &fast->step, sizeof(fast->step));
 }
 
 static int read_layout(Slave *slave)
@@ -143,7 +162,7 @@ static int read_layout(Slave *slave)
     long stateless = int_attribute(slave, "stateless");
     int ok = types != NULL && causalities != NULL && slave->name_buffer != NULL &&
              feedthrough >= 0 && stateless >= 0 && n_types == n_causalities &&
-             slave_allocate(slave, (int)n_types) == 0;
+             slave_allocate(slave, (int)n_types) == STATUS_OK;
     if (ok) {
         slave->feedthrough = (int)feedthrough;
         slave->stateless = (int)stateless;
@@ -157,7 +176,11 @@ static int read_layout(Slave *slave)
     }
     free(types);
     free(causalities);
-    return ok ? 0 : -1;
+    if (!ok) {
+        if (python.ErrOccurred() != NULL) python.ErrClear();
+        slave_log(slave, STATUS_ERROR, "uvwaves: the FMU's Python slave gave no variable layout");
+    }
+    return ok ? STATUS_OK : STATUS_ERROR;
 }
 
 static PyObject *import_bridge(Slave *slave)
@@ -234,15 +257,22 @@ static int exit_initialization(Slave *slave)
     return status;
 }
 
+/* A compiled law refreshes its outputs itself once stepping. */
 static int refresh_outputs(Slave *slave)
 {
+    if (slave->state == STATE_STEP_COMPLETE &&
+        fast_path_outputs(fast_of(slave), slave) == STATUS_OK)
+        return STATUS_OK;
     int status;
     WITH_GIL(call_status(slave, "refresh_outputs", NULL));
     return status;
 }
 
+/* The compiled step where there is one; a step it refused is taken again by
+ * the Python slave, which words the refusal. */
 static int do_step(Slave *slave, double time, double step)
 {
+    if (fast_path_step(fast_of(slave), slave, time, step) == STATUS_OK) return STATUS_OK;
     PyGILState_STATE gil = python.GILStateEnsure();
     int status = call_status(slave, "do_step", "(dd)", time, step);
     if (status == STATUS_DISCARD && int_attribute(slave, "terminated") == 1)
@@ -264,6 +294,7 @@ static int terminate(Slave *slave)
 
 static int reset(Slave *slave)
 {
+    fast_path_clear(fast_of(slave));
     int status;
     WITH_GIL(call_status(slave, "reset", NULL));
     return status;
@@ -274,13 +305,15 @@ static void release(Slave *slave)
     PyGILState_STATE gil = python.GILStateEnsure();
     PyObject *result = call_object(slave, "free", NULL);
     if (result != NULL) python.DecRef(result);
-    python.DecRef(slave->model);
+    python.DecRef(bridge_of(slave));
     python.GILStateRelease(gil);
+    free(slave->model);
+    slave->model = NULL;
 }
 
 static double read_time(Slave *slave)
 {
-    PyObject *value = python.GetAttrString(slave->model, "time");
+    PyObject *value = python.GetAttrString(bridge_of(slave), "time");
     double time = value != NULL ? python.FloatAsDouble(value) : 0.0;
     if (value != NULL) python.DecRef(value);
     if (python.ErrOccurred() != NULL) python.ErrClear();
@@ -366,42 +399,47 @@ static int deserialize(Slave *slave, const char *buffer, size_t size, void **sta
 
 static const Backend PYTHON_BACKEND = SLAVE_BACKEND("python");
 
-int python_open(Slave *slave, const char *token, int visible, const char *why_not_compiled)
+int python_open(Slave *slave, const OpenRequest *request, char *why, size_t size)
 {
+    (void)why, (void)size;
+    const char *before = request->why_not_before;
     char error[SLAVE_MESSAGE];
     int started = python_start(slave->resources, error, sizeof(error));
     if (started < 0) {
         slave_log(slave, STATUS_ERROR, "uvwaves: cannot start Python: %s%s%s", error,
-                  why_not_compiled[0] != '\0' ? "; it is needed here because " : "",
-                  why_not_compiled);
-        return -1;
+                  before[0] != '\0' ? "; it is needed here because " : "", before);
+        return STATUS_ERROR;
     }
     if (started > 0) slave_log(slave, STATUS_WARNING, "uvwaves: Python: %s", error);
+    Bridge *data = calloc(1, sizeof(Bridge));
+    if (data == NULL) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: no memory for the Python slave");
+        return STATUS_ERROR;
+    }
     PyGILState_STATE gil = python.GILStateEnsure();
     PyObject *bridge = import_bridge(slave);
-    PyObject *model = NULL;
     if (bridge != NULL) {
-        model = call_on(slave, bridge, "instantiate", "(sssiKK)", slave->resources, slave->name,
-                        token != NULL ? token : "", visible,
-                        (unsigned long long)(uintptr_t)log_from_python,
-                        (unsigned long long)(uintptr_t)slave);
+        /* each failure below logs its own line */
+        data->object = call_on(slave, bridge, "instantiate", "(sssiKK)", slave->resources,
+                               slave->name, request->token != NULL ? request->token : "",
+                               request->visible, (unsigned long long)(uintptr_t)log_from_python,
+                               (unsigned long long)(uintptr_t)slave);
         python.DecRef(bridge);
     }
-    slave->model = model;
-    int ok = model != NULL && read_layout(slave) == 0 &&
+    slave->model = data;
+    int ok = data->object != NULL && read_layout(slave) == STATUS_OK &&
              call_status(slave, "bind", "(KK)", (unsigned long long)(uintptr_t)slave->reals,
                          (unsigned long long)(uintptr_t)slave->integers) <= STATUS_WARNING;
     if (ok) {
         slave->backend = &PYTHON_BACKEND;
-        if (why_not_compiled[0] != '\0')
-            slave_log(slave, STATUS_OK, "uvwaves: the Python slave runs this FMU: %s",
-                      why_not_compiled);
-    } else if (model != NULL) {
+        if (before[0] != '\0')
+            slave_log(slave, STATUS_OK, "uvwaves: the Python slave runs this FMU: %s", before);
+    } else {
         if (python.ErrOccurred() != NULL) python.ErrClear();
-        slave_log(slave, STATUS_ERROR, "uvwaves: the FMU's Python slave could not be set up");
-        python.DecRef(model);
+        if (data->object != NULL) python.DecRef(data->object);
+        free(data);
         slave->model = NULL;
     }
     python.GILStateRelease(gil);
-    return ok ? 1 : -1;
+    return ok ? STATUS_OK : STATUS_ERROR;
 }

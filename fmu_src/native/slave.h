@@ -6,15 +6,17 @@
  * initialization mode, and for a direct-feedthrough slave (a controller)
  * after an input changed.
  *
- * The backend does what needs the model: initialization, a step, reset and
- * the FMU state. The compiled backend (compiled.c) runs the FMU's kernel
- * library alone, with no Python in the process; the Python backend
- * (python_slave.c) runs the FMU's Python slave, for an FMU the kernel does
- * not cover (a vehicle file's plant, a law with no compiled form) or where
- * the kernel has no level for this CPU. slave_new takes the compiled one
- * where it can.
+ * The backend does what needs the model: initialization, the outputs, a
+ * step, reset and the FMU state, each a function of its Backend table. The
+ * backends are tried in the order of backends.c's table: the compiled one
+ * (compiled.c) runs the FMU's kernel library alone, with no Python in the
+ * process; the Python one (python_slave.c) runs the FMU's Python slave, for
+ * an FMU the kernel does not cover or where the kernel has no level for this
+ * CPU. This layer calls none of them by name (slave_shared.h is what they
+ * share with it).
  *
- * Statuses are FMI's: 0 OK, 1 Warning, 2 Discard, 3 Error, 4 Fatal.
+ * Every function returns an FMI status: 0 OK, 1 Warning, 2 Discard, 3
+ * Error, 4 Fatal; a failure logs one line, its own message.
  */
 #ifndef UVWAVES_SLAVE_H
 #define UVWAVES_SLAVE_H
@@ -79,15 +81,12 @@ struct Slave {
     char **names;
     char *name_buffer;
     int feedthrough;
-    int stateless;            /* a step only checks the inputs: done here, not in the backend */
-    int dirty;                /* values set since the outputs were last brought up to date */
-    LawDescriptor fast;       /* a controller's compiled law (function NULL: the backend's) */
-    StepDescriptor fast_step; /* the plant's compiled step (function NULL: the backend's) */
-    int64_t outcome;          /* the last compiled step's STEP_ outcome */
-    int fmi;                  /* the FMI version, 2 or 3 */
-    int state;                /* one STATE_* */
-    char cause[512];          /* why the instance is in STATE_STEP_FAILED or STATE_ERROR */
-    double time;              /* the last communication point reached */
+    int stateless;   /* a step only checks the inputs: done here, not in the backend */
+    int dirty;       /* values set since the outputs were last brought up to date */
+    int fmi;         /* the FMI version, 2 or 3 */
+    int state;       /* one STATE_* */
+    char cause[512]; /* why the instance is in STATE_STEP_FAILED or STATE_ERROR */
+    double time;     /* the last communication point reached */
 };
 
 /* NULL (after logging one line saying why) when the slave cannot be made;
@@ -128,46 +127,5 @@ int slave_free_state(Slave *slave, void **state);
 int slave_serialized_size(Slave *slave, void *state, size_t *size);
 int slave_serialize(Slave *slave, void *state, char *buffer, size_t size);
 int slave_deserialize(Slave *slave, const char *buffer, size_t size, void **state);
-
-/* ---- for the backends ---- */
-
-/* The backends' constructors: 1 when it runs the slave (slave->backend and
- * the value buffers set), 0 when it cannot here (``why``: one line), -1 when
- * the instance must not be made (logged). */
-int compiled_open(Slave *slave, const char *token, char *why, size_t size);
-int python_open(Slave *slave, const char *token, int visible, const char *why_not_compiled);
-
-void slave_enter_state(Slave *slave, int state, const char *cause);
-
-/* The value buffers and layout for ``n`` value references (zeroed); -1 when
- * out of memory. */
-int slave_allocate(Slave *slave, int n);
-
-/* A step by the compiled plant step alone; STATUS_OK, or -1 when it was
- * refused (slave->outcome says why: a STEP_ outcome, or -1 for a step the
- * descriptor's max_substeps or a non-positive size refuses). */
-int slave_kernel_step(Slave *slave, double time, double step);
-
-/* ``value`` as Python's repr() writes a float (the shortest text that reads back). */
-void slave_format_float(char *text, size_t size, double value);
-
-/* A step of a non-finite input (Discard, for good: STATE_STEP_FAILED) or of a
- * size not > 0 (Discard, another size may do), its message logged; else
- * STATUS_OK. */
-int slave_refuse_step(Slave *slave, double time, double step);
-
-/* The non-finite inputs as Python lists them ("'thrust' = nan, ..."); 0 when none. */
-int slave_bad_inputs(Slave *slave, char *text, size_t size);
-
-/* A named number or text a message template (abi's) refers to. */
-typedef struct {
-    const char *name;
-    double value;
-    const char *text; /* a text instead of a number, or NULL */
-    int whole;        /* the number is an integer (written without a point) */
-} Slot;
-
-/* ``template`` (abi's: {name!r}, {name:spec}, {name}) filled from ``slots``. */
-void slave_render(char *text, size_t size, const char *template, const Slot *slots, size_t n);
 
 #endif

@@ -1,9 +1,9 @@
 /* FMI's co-simulation states, a bit each, so that every entry point states
- * where it may be called as one mask, and the table of those masks for FMI 2.0
- * (section 4.2.4) that the native library (fmi2.c) and the C FMUs share; FMI
- * 3.0's is in fmi3.c. These FMUs never run a step asynchronously, so they
- * have no StepInProgress or StepCanceled state; fmi2Terminate is also taken
- * in the Error state (it only ends the instance, and hosts call it whatever
+ * where it may be called as one mask, and the tables of those masks for FMI
+ * 2.0 (section 4.2.4: fmi2.c and the C FMUs) and FMI 3.0 (section 4.3:
+ * fmi3.c), side by side. These FMUs never run a step asynchronously, so they
+ * have no StepInProgress or StepCanceled state; Terminate is also taken in
+ * the Error state (it only ends the instance, and hosts call it whatever
  * happened). Header only: a C FMU includes it without the library.
  */
 #ifndef UVWAVES_STATES_H
@@ -60,6 +60,35 @@ enum {
 #define MASK_fmi2GetIntegerStatus FMI2_STEPPED
 #define MASK_fmi2GetBooleanStatus FMI2_STEPPED
 #define MASK_fmi2GetStringStatus FMI2_STEPPED
+
+/* Where each entry may be called: FMI 3.0's co-simulation state machine
+ * (section 4.3) for an FMU without event mode or clocks (StepComplete is Step
+ * Mode, StepFailed Step Discarded), with Terminate also taken after an Error
+ * (it only ends the instance, and hosts call it whatever happened). */
+#define FMI3_READABLE                                                                              \
+    (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED |         \
+     STATE_TERMINATED | STATE_ERROR)
+#define FMI3_WRITABLE (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE)
+#define MASK_fmi3SetDebugLogging STATES_ALL
+#define MASK_fmi3EnterInitializationMode STATE_INSTANTIATED
+#define MASK_fmi3ExitInitializationMode STATE_INITIALIZATION
+#define MASK_fmi3EnterStepMode STATE_STEP_COMPLETE
+#define MASK_fmi3Terminate (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_ERROR)
+#define MASK_fmi3Reset STATES_ALL
+#define MASK_fmi3GetFloat64 FMI3_READABLE
+#define MASK_fmi3GetInt32 FMI3_READABLE
+#define MASK_fmi3SetFloat64 FMI3_WRITABLE
+#define MASK_fmi3SetInt32 FMI3_WRITABLE
+#define MASK_fmi3GetFMUState STATES_ALL
+#define MASK_fmi3SetFMUState STATES_ALL
+#define MASK_fmi3FreeFMUState STATES_ALL
+#define MASK_fmi3SerializedFMUStateSize STATES_ALL
+#define MASK_fmi3SerializeFMUState STATES_ALL
+#define MASK_fmi3DeserializeFMUState STATES_ALL
+#define MASK_fmi3DoStep STATE_STEP_COMPLETE
+/* the getters and setters of types these FMUs have no variables of */
+#define MASK_NO_GETTER FMI3_READABLE
+#define MASK_NO_SETTER FMI3_WRITABLE
 
 /* A state's name in FMI ``fmi`` (2 or 3: Step Mode and Step Discarded). */
 static inline const char *state_name(int state, int fmi)
