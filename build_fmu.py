@@ -1,8 +1,8 @@
 """Build the uvwaves FMUs from the checkout: ``python build_fmu.py [--dest DIR] [--fmi {2,3}]
-[--vehicle FILE]``, the same as ``uvwaves build`` (the work is in ``orchestrator/build.py``)."""
+[--vehicle FILE]``, the same as ``uvwaves build`` (the work is in ``orchestrator/toolchain/build.py``)."""
 
 import sys
 
-from uvwaves_orchestrator.build import main
+from uvwaves_orchestrator.toolchain.build import main
 
 sys.exit(main())

@@ -1,6 +1,6 @@
 """The controller FMUs: each law of ``uvwaves.control.LAWS`` behind the FMI interface.
 
-The build (``orchestrator/build.py``) makes one FMU per law from this
+The build (``orchestrator/toolchain/build.py``) makes one FMU per law from this
 script, appending ``class <law name>(Controller)``: the class takes the
 law, its variables (``uvwaves_fmi.interfaces.CONTROLLER_VARIABLES``: the
 plant outputs the law reads, its three commands, its parameters) and its

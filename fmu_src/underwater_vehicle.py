@@ -39,7 +39,7 @@ class UnderwaterVehicle(AdapterSlave):
     USES_KERNEL = True
     MODEL_KIND = MODEL_PLANT
     #: A vehicle file's tables and its hull coefficients' (a plant built for a
-    #: vehicle file: ``uvwaves_orchestrator.build.vehicle_class``); None: the paper's vehicle.
+    #: vehicle file: ``uvwaves_orchestrator.toolchain.build.vehicle_class``); None: the paper's vehicle.
     VEHICLE_FILE = None
     HULL_COEFFICIENTS = None
 

@@ -36,10 +36,10 @@ from typing import NamedTuple
 
 from uvwaves.kernel.levels import CpuLevelError
 
-from .monolithic import PAPER_CASES
+from .studies.monolithic import PAPER_CASES
 from .project import shipped
-from .results import package_versions
-from .scenario import ScenarioError
+from .cosim.results import package_versions
+from .cosim.scenario import ScenarioError
 
 __all__ = ["COMMANDS", "build_parser", "main"]
 
@@ -98,7 +98,7 @@ def _json(text):
 #: Every command: name -> Command (or, for ``vehicle``, its subcommands).
 COMMANDS = {
     "build": Command(
-        "fmus:build_command", "build the FMUs",
+        "toolchain.fmus:build_command", "build the FMUs",
         "Build the plant, the controller FMUs and the C controller (FMI 2.0 co-simulation; 3.0 "
         "too with --fmi 3).", (
             option("--dest", default=None, help="output folder (default: the FMU build folder, "
@@ -115,21 +115,21 @@ COMMANDS = {
         "run, sweep and build --vehicle take, with their titles.", ()),
     "vehicle": ("vehicle files: compute hull coefficients", "Vehicle files (the TOML files in vehicles/).", {
         "compute": Command(
-            "bem:compute_command", "hull coefficients by BEM",
+            "studies.bem:compute_command", "hull coefficients by BEM",
             "Mesh the hull, compute its displaced volume and unbounded-fluid added mass with "
             "capytaine at two mesh sizes (printed side by side, extrapolated), and write them "
             "to the coefficients file the vehicle file names.",
             (option("file", help="vehicle file, e.g. vehicles/remus100.toml"),),
             vehicle_file=True),
         "excitation": Command(
-            "bem:excitation_command", "BEM wave excitation on the fixed hull (minutes), as JSON",
+            "studies.bem:excitation_command", "BEM wave excitation on the fixed hull (minutes), as JSON",
             "capytaine's Froude-Krylov + diffraction force on the fixed hull at 10 m and 2 m "
             "depth, headings 0, 45, 90 deg, omega 0.6-2 rad/s, per metre of wave amplitude: "
             "the data the strip model's tests compare with.",
             (option("file", help="vehicle file"),
              option("--out", required=True, help="JSON file to write")), vehicle_file=True)}),
     "linearize": Command(
-        "design:linearize_command", "trim and open-loop modes of the linearized plant",
+        "studies.controller_design:linearize_command", "trim and open-loop modes of the linearized plant",
         "Find the steady level trim at a thrust, linearize the plant about it (central "
         "differences of the compiled kernel) and print the trim and the open-loop eigenvalues, "
         "each with its mode and cause.", (
@@ -141,7 +141,7 @@ COMMANDS = {
                         "(their states in the model)"),
             _json("print JSON")), vehicle_file=True),
     "design-lqr": Command(
-        "design:design_lqr_command", "an LQR controller for a scenario, written into a scenario",
+        "studies.controller_design:design_lqr_command", "an LQR controller for a scenario, written into a scenario",
         "Design an LQR depth and heading controller with python-control for the scenario's "
         "vehicle (its plant's vehicle file, else the paper's), thrust, fin limit, set-points "
         "and actuators (an actuators instance: the servos' states in the model), and write the scenario with DepthHeadingLQR and the gains as its "
@@ -151,7 +151,7 @@ COMMANDS = {
             option("--out", default=None, help="scenario to write (default SCENARIO_lqr.toml)")),
         vehicle_file=True),
     "run": Command(
-        "run:run_command", "co-simulate a scenario file",
+        "cosim.run:run_command", "co-simulate a scenario file",
         "Co-simulate a TOML scenario or an SSP file (building the FMUs when missing or older "
         "than their sources) and write results.csv, run.json and plot.png.", (
             option("scenario", type=_shipped("scenario"),
@@ -167,30 +167,30 @@ COMMANDS = {
                    help="continue from the last checkpoint in the output folder (a scenario "
                         "with experiment.checkpoint_every writes them)"))),
     "export-ssp": Command(
-        "systems:export_command", "write a scenario as an SSP 1.0 archive",
+        "cosim.systems:export_command", "write a scenario as an SSP 1.0 archive",
         "Write SystemStructure.ssd (components, connectors, connections, parameter values) and "
         "the FMUs into one .ssp file that uvwaves, libcosim, ecos and OMSimulator run.", (
             option("scenario", help="scenario file"),
             option("-o", "--output", required=True, help="the .ssp file to write"), FMU_DIR)),
     "plot": Command(
-        "plots:plot_command", "redraw the plot of a run",
+        "cosim.plots:plot_command", "redraw the plot of a run",
         "Plot depth, pitch and heading of a results.csv (set-points from the run.json beside "
         "it).", (option("results", help="results.csv of a run"),
                  option("--out", default=None, help="PNG file (default plot.png beside the CSV)"))),
     "figures": Command(
-        "figures:figures_command", "the paper's Figures 3, 4, 5, 7 and 8 and the near-surface one",
+        "studies.figures:figures_command", "the paper's Figures 3, 4, 5, 7 and 8 and the near-surface one",
         "Write figure3.png ... figure8.png and near_surface.png.", (
             option("--out", default="figures", help="output folder (default figures/)"),
             FMU_DIR, QUIET)),
     "cross-check": Command(
-        "crosscheck:cross_check_command", "the FMI cross-check files of every FMU",
+        "studies.crosscheck:cross_check_command", "the FMI cross-check files of every FMU",
         "Write, for every FMU the project builds, the FMI Cross-Check files: the FMU, its "
         "inputs (_in.csv), fmpy's reference result (_ref.csv, at most 10 outputs) and the run's "
         "options (_ref.opt), in the cross-check's layout fmus/2.0/cs/linux64/uvwaves/VERSION/.", (
             option("--out", default="cross-check", help="output folder (default cross-check/)"),
             FMU_DIR)),
     "compare-controllers": Command(
-        "compare:compare_command", "RMS depth error of every controller in each case",
+        "studies.compare:compare_command", "RMS depth error of every controller in each case",
         "Run the regular-wave, natural-seaway, REMUS-class and near-surface scenarios with each "
         "of the project's controllers (near the surface with the point and the strip model); "
         "print the RMS depth error over t in [20, 60] s.", (
@@ -198,7 +198,7 @@ COMMANDS = {
             option("--out", default="results/compare-controllers", help="folder for the runs"),
             FMU_DIR, option("--quiet", action="store_true", help="no progress bars"))),
     "simulate": Command(
-        "monolithic:simulate_command", "run a paper case in process (no FMI)",
+        "studies.monolithic:simulate_command", "run a paper case in process (no FMI)",
         "Run one of the paper's cases with uvwaves.simulate and write results.csv, run.json "
         "and plot.png.", (
             option("case", choices=sorted(PAPER_CASES),
@@ -211,7 +211,7 @@ COMMANDS = {
             option("--step", type=_positive, default=0.01, help="RK4 step in s (default 0.01)"),
             QUIET)),
     "sweep": Command(
-        "sweep:sweep_command", "run a sea-state sweep on dask.distributed",
+        "studies.sweep:sweep_command", "run a sea-state sweep on dask.distributed",
         "Run every combination of the values a sweep file varies (co-simulations of its base "
         "scenario) on an embedded LocalCluster or a Dask scheduler; write runs.csv (and "
         "runs.parquet) with one row of metrics per run.", (
@@ -225,7 +225,7 @@ COMMANDS = {
             option("--resume", action="store_true", help="run only the runs not yet in runs.csv"),
             FMU_DIR, QUIET)),
     "operability": Command(
-        "sweep:operability_command",
+        "studies.sweep:operability_command",
         "plot RMS depth error and broaching against what a sweep varies (wind or current speed, "
         "Hs, depth sensor noise)",
         "Plot a sweep's RMS depth error (median and 10-90 % band over seeds) against the "
@@ -234,14 +234,14 @@ COMMANDS = {
             option("--out", default=None, help="PNG file (default operability.png)"),
             _json("print the figures as JSON"))),
     "bench": Command(
-        "bench:bench_command", "measure what a step costs (right-hand side, co-simulation, memory)",
+        "studies.bench:bench_command", "measure what a step costs (right-hand side, co-simulation, memory)",
         "Measure, in one run, the right-hand-side cost, real-time factors of the monolithic and "
         "co-simulated natural seaway, the master's floor, the cost of 1000 waves, start-up and "
         "peak memory (medians after a warm-up).", (
             _json("print one JSON object"),
             option("--repeats", type=int, default=3, help="runs per figure (default 3)"))),
     "verify": Command(
-        "verify:verify_command", "print the physics checks with their measured figures",
+        "studies.verify:verify_command", "print the physics checks with their measured figures",
         "Run the model against theory (invariants, limits, convergence, the cylinder check, the "
         "paper scenario) and print what was measured.",
         (_json("one JSON object instead of a table"),)),

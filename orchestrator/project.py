@@ -60,7 +60,7 @@ def shipped_files():
     """{kind: [(name, title)]} of the shipped files: a scenario's title, what a
     sweep varies over which scenario, a vehicle's description (the hull
     tables a vehicle file names are not listed)."""
-    from .scenario import read_toml
+    from .cosim.scenario import read_toml
     listing = {}
     for kind, folder in SHIPPED_KINDS.items():
         rows = []

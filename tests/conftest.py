@@ -4,12 +4,12 @@ import pathlib
 
 import pytest
 
-from uvwaves_orchestrator import build
+from uvwaves_orchestrator.toolchain import build
 
 
 @pytest.fixture(scope="session")
 def build_fmu():
-    """The FMU build (uvwaves_orchestrator.build)."""
+    """The FMU build (uvwaves_orchestrator.toolchain.build)."""
     return build
 
 
@@ -33,8 +33,8 @@ def fmus3(built_fmus):
 
 @pytest.fixture(scope="module")
 def native_host(tmp_path_factory):
-    """orchestrator/plant_host.c compiled: a C host of the FMUs with no Python of its own."""
-    from uvwaves_orchestrator import native
+    """orchestrator/toolchain/plant_host.c compiled: a C host of the FMUs with no Python of its own."""
+    from uvwaves_orchestrator.toolchain import native
     host = native.compile_host(tmp_path_factory.mktemp("host"))
     if host is None:
         pytest.skip("no C compiler (cc or gcc) to build the C host")

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from uvwaves_orchestrator.master import FMUInstance
+from uvwaves_orchestrator.cosim.master import FMUInstance
 
 
 class Instance(FMUInstance):

@@ -1,7 +1,7 @@
 """Where an FMU lands, made here: a machine with no Python at all (a mount
 namespace hiding every interpreter, venv, site-packages and cache), and
 Windows x86-64 under Wine. The hosts run there are C programs
-(``orchestrator/plant_host.c``), so nothing of this process comes along."""
+(``orchestrator/toolchain/plant_host.c``), so nothing of this process comes along."""
 
 import glob
 import os
@@ -14,7 +14,7 @@ import tempfile
 
 import pytest
 
-from uvwaves_orchestrator import native as native_code
+from uvwaves_orchestrator.toolchain import native as native_code
 
 __all__ = ["python_everywhere", "run_without_python", "wine", "wine_environment", "windows_host"]
 

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from fmu_instance import Instance, check_refusals, run_inputs, save_and_restore
-from uvwaves_orchestrator.compare import CASES, rms_depth_error
-from uvwaves_orchestrator.figures import SCENARIOS
-from uvwaves_orchestrator.run import run_scenario
-from uvwaves_orchestrator.scenario import load_scenario
+from uvwaves_orchestrator.studies.compare import CASES, rms_depth_error
+from uvwaves_orchestrator.studies.figures import SCENARIOS
+from uvwaves_orchestrator.cosim.run import run_scenario
+from uvwaves_orchestrator.cosim.scenario import load_scenario
 from uvwaves.actuators import ACTUATED, ACTUATOR_OUTPUTS, IDEAL_SERVOS, ActuatorSettings
 from uvwaves.fastpath import FastActuators
 from uvwaves.kernel.actuators import servo
@@ -222,7 +222,7 @@ def test_a_run_the_plant_ends_is_a_result(fmus, tmp_path, monkeypatch):
     reports the run (its status, the RMS over what ran: none of [20, 60] s,
     so NaN; 'stopped' in the table) instead of failing, and the run's rows
     are kept up to the refused step."""
-    from uvwaves_orchestrator import compare
+    from uvwaves_orchestrator.studies import compare
     file, _ = CASES["natural_seaway_actuators"]["DepthHeadingPDRetuned"]
     overrides = {"parameters": {"controller.depth_setpoint": 0.3}}
     monkeypatch.setitem(compare.CASES, "surfacing", {"DepthHeadingPD": (file, overrides)})

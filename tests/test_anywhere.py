@@ -3,7 +3,7 @@ Python at all (a mount namespace hiding every interpreter), the compiled
 backend's messages and FMU state, and the same FMU on Windows under Wine;
 so does a plant built for a vehicle file (REMUS 100), point and strip models.
 
-The host is ``orchestrator/plant_host.c``, a C program that drives the FMU
+The host is ``orchestrator/toolchain/plant_host.c``, a C program that drives the FMU
 as a C tool does (no Python in its process); the references are fmpy runs of
 the same FMU outside.
 """
@@ -19,7 +19,7 @@ from fmpy.fmi2 import FMU2Slave
 
 from fmu_instance import Instance
 from machines import run_without_python, windows_host, wine, wine_environment
-from uvwaves_orchestrator import native as native_code
+from uvwaves_orchestrator.toolchain import native as native_code
 from uvwaves.sensors import SENSED
 from uvwaves.vehicle import MASSES
 

@@ -16,7 +16,7 @@ from uvwaves.vehicle_file import load_vehicle
 
 capytaine = pytest.importorskip("capytaine", reason="the BEM tests need capytaine "
                                                     "(pip install -e '.[bem]')")
-from uvwaves_orchestrator import bem  # noqa: E402  (needs capytaine's presence checked first)
+from uvwaves_orchestrator.studies import bem  # noqa: E402  (needs capytaine's presence checked first)
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from uvwaves_orchestrator.run import run_scenario
-from uvwaves_orchestrator.scenario import ScenarioError, load_scenario
+from uvwaves_orchestrator.cosim.run import run_scenario
+from uvwaves_orchestrator.cosim.scenario import ScenarioError, load_scenario
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 NATURAL = ROOT / "scenarios" / "natural_seaway.toml"

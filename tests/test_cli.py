@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from uvwaves_orchestrator.cli import main
-from uvwaves_orchestrator.results import read_csv
+from uvwaves_orchestrator.cosim.results import read_csv
 
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -127,7 +127,7 @@ def test_simulate_writes_results_record_and_plot(tmp_path):
 
 
 def test_results_csv_round_trips_exactly(tmp_path):
-    from uvwaves_orchestrator.results import write_csv
+    from uvwaves_orchestrator.cosim.results import write_csv
     values = np.random.default_rng(0).normal(size=50)
     write_csv(tmp_path / "a.csv", {"time": (np.arange(50.0), "s"), "z": (values, "m")})
     columns, units = read_csv(tmp_path / "a.csv")
@@ -160,7 +160,7 @@ def test_verify_prints_every_figure_within_its_requirement(capsys):
 
 def test_bench_json_prints_every_figure(monkeypatch, capsys, fmus):
     """The benchmark runs end to end (one short repeat); the figures are not judged here."""
-    from uvwaves_orchestrator import bench
+    from uvwaves_orchestrator.studies import bench
 
     full = bench.run_benchmark
     monkeypatch.setenv("UVWAVES_FMU_DIR", str(next(iter(fmus.values())).parent))

@@ -17,7 +17,7 @@ from fmpy import read_model_description
 
 import uvwaves
 from machines import wine
-from uvwaves_orchestrator import build
+from uvwaves_orchestrator.toolchain import build
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 #: The longest an example may run when the docs are built [s].

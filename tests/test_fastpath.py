@@ -39,7 +39,7 @@ def random_states(count, seed=1):
         yield state, rng.normal(size=3) * 40
 
 
-requires_numba = pytest.mark.skipif(not fastpath.COMPILED, reason="numba is not installed")
+requires_numba = pytest.mark.skipif(not fastpath.NUMBA, reason="numba is not installed")
 
 
 @requires_numba
@@ -149,7 +149,7 @@ def test_steps_keep_their_origin_while_the_shifts_allow():
 
 def test_the_fallback_is_the_reference():
     seaway = SEAWAYS["spread_finite_depth"]
-    plant = fastpath.FastPlant(MODEL, seaway, compiled=False)
+    plant = fastpath.FastPlant(MODEL, seaway, reference=True)
     for state, control in random_states(20):
         assert np.array_equal(plant.derivative(0.7, state, control),
                               MODEL.derivative(0.7, state, seaway, tuple(control)))

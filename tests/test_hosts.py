@@ -21,10 +21,10 @@ import pytest
 from fmpy import fmi2, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 
-from uvwaves_orchestrator import build
-from uvwaves_orchestrator.run import run_scenario
-from uvwaves_orchestrator.scenario import load_scenario
-from uvwaves_orchestrator.ssp import export_ssp
+from uvwaves_orchestrator.toolchain import build
+from uvwaves_orchestrator.cosim.run import run_scenario
+from uvwaves_orchestrator.cosim.scenario import load_scenario
+from uvwaves_orchestrator.cosim.ssp import export_ssp
 from test_native import CLEAN_ENVIRONMENT, unzip
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -293,7 +293,7 @@ def test_the_cross_check_files_are_what_fmusim_gets(fmus, tmp_path, name):
     of the FMU with its _in.csv) against another importer: fmusim run on the
     same FMU with the same input file and options gives the _ref.csv to
     1e-12 (the same points, the inputs sampled on them)."""
-    from uvwaves_orchestrator.crosscheck import MAX_OUTPUTS, OPTIONS, write_cross_check
+    from uvwaves_orchestrator.studies.crosscheck import MAX_OUTPUTS, OPTIONS, write_cross_check
     folder = write_cross_check(fmus[name], tmp_path / name)
     reference = list(csv.reader((folder / f"{name}_ref.csv").open()))
     assert 2 <= len(reference[0]) <= MAX_OUTPUTS + 1

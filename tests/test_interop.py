@@ -10,11 +10,11 @@ from fmpy import read_model_description
 from fmpy.ssp.ssd import read_ssd
 
 from uvwaves_orchestrator.cli import main
-from uvwaves_orchestrator.results import read_csv
-from uvwaves_orchestrator.run import run_scenario
-from uvwaves_orchestrator.scenario import ScenarioError, load_scenario
-from uvwaves_orchestrator.ssp import export_ssp
-from uvwaves_orchestrator.systems import load_system
+from uvwaves_orchestrator.cosim.results import read_csv
+from uvwaves_orchestrator.cosim.run import run_scenario
+from uvwaves_orchestrator.cosim.scenario import ScenarioError, load_scenario
+from uvwaves_orchestrator.cosim.ssp import export_ssp
+from uvwaves_orchestrator.cosim.systems import load_system
 
 libcosim = pytest.importorskip("libcosimpy")
 

@@ -9,9 +9,9 @@ import sys
 
 import pytest
 
-from uvwaves.fastpath import COMPILED
+from uvwaves.fastpath import NUMBA
 
-pytestmark = pytest.mark.skipif(not COMPILED, reason="numba is not installed")
+pytestmark = pytest.mark.skipif(not NUMBA, reason="numba is not installed")
 
 # Compile (or load) the controller FMUs' kernel in a fresh process (the
 # smallest kernel: the cache's workings are the same for all) and report

@@ -15,7 +15,7 @@ import sys
 
 import pytest
 
-from uvwaves.fastpath import COMPILED
+from uvwaves.fastpath import NUMBA
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
@@ -55,7 +55,7 @@ import uvwaves
 from uvwaves.control import LAWS, LawNumber, DepthHeadingP
 from uvwaves.fastpath import FastLaw
 from uvwaves_fmi.interfaces import CONTROLLER_VARIABLES
-from uvwaves_orchestrator import build
+from uvwaves_orchestrator.toolchain import build
 
 law = DepthHeadingP()
 assert LawNumber.DepthHeadingP == len(LAWS) - 1 == 3
@@ -86,7 +86,7 @@ print("ok", run.state[-1][2])
 '''
 
 
-@pytest.mark.skipif(not COMPILED, reason="numba is not installed")
+@pytest.mark.skipif(not NUMBA, reason="numba is not installed")
 def test_a_law_added_in_three_places_runs_in_the_kernel_the_fmu_and_simulate(tmp_path):
     # the checkout's folders, orchestrator/ under its installed name
     for part, name in (("fmu_src", "fmu_src"), ("orchestrator", "uvwaves_orchestrator")):

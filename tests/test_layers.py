@@ -2,6 +2,7 @@
 
 import ast
 import pathlib
+import re
 import subprocess
 import sys
 
@@ -127,7 +128,66 @@ def test_the_c_sources_keep_their_format():
         pytest.skip("clang-format is not installed (Debian package clang-format)")
     sources = sorted([*(ROOT / "fmu_src" / "native").glob("*.[ch]"),
                       *(ROOT / "fmu_src" / "c_fmus").glob("*.c"), *(ROOT / "tests").glob("*.[ch]"),
-                      *(ROOT / "orchestrator").glob("*.c")])
+                      *(ROOT / "orchestrator").rglob("*.c")])
     run = subprocess.run([formatter, "--dry-run", "--Werror", *map(str, sources)],
                          capture_output=True, text=True, cwd=ROOT)
     assert run.returncode == 0, run.stderr[-2000:]
+
+
+def _c_definitions(text):
+    """The functions and data a C file defines for others (not static)."""
+    names = set()
+    for line in text.splitlines():
+        if line.startswith(("static", " ", "\t", "#", "/", "}", "{", "typedef")):
+            continue
+        function = re.match(r"[A-Za-z_][\w \*]*?\b(\w+)\(", line)
+        data = re.match(r"(?:const )?[\w \*]+?\b(\w+)(?:\[\])?\s*=", line)
+        if data is not None:
+            names.add(data.group(1))
+        elif function is not None and not line.rstrip().endswith(";"):
+            names.add(function.group(1))
+    return names
+
+
+def test_the_native_library_calls_in_one_direction():
+    """The native library's C files, linked by the functions and tables one
+    defines and another uses, have no circle: the FMI adapters call the
+    generic layer, which reaches the backends only through backends.c's
+    table; the backends call what they share with it (slave_shared.c) and the
+    fast path, never the generic layer's FMI-facing functions."""
+    files = sorted((ROOT / "fmu_src" / "native").glob("*.c"))
+    texts = {path.name: re.sub(r"/\*.*?\*/|//[^\n]*|\"(\\.|[^\"\\])*\"", " ",
+                               path.read_text(), flags=re.S) for path in files}
+    defined = {name: _c_definitions(text) for name, text in texts.items()}
+    assert "slave_new" in defined["slave.c"] and "SLAVE_BACKENDS" in defined["backends.c"]
+    # (no_python.c and python_slave.c define the same opener: never linked together)
+    graph = {name: {other for other, names in defined.items() if other != name
+                    and (names - defined[name]) & set(re.findall(r"\b\w+\b", text))}
+             for name, text in texts.items()}
+    assert "compiled.c" not in graph["slave.c"] and "python_slave.c" not in graph["slave.c"]
+    assert "slave.c" not in graph["compiled.c"] and "slave.c" not in graph["python_slave.c"]
+    cycles = []
+    for start in graph:
+        stack, seen = [(start, (start,))], set()
+        while stack:
+            node, path = stack.pop()
+            for target in graph[node]:
+                if target == start:
+                    cycles.append(path + (start,))
+                elif target not in seen:
+                    seen.add(target)
+                    stack.append((target, path + (target,)))
+    assert cycles == [], " ; ".join(" -> ".join(cycle) for cycle in cycles[:5])
+
+
+def test_the_orchestrator_rooms_depend_one_way():
+    """studies use the co-simulation and the toolchain, the co-simulation the
+    toolchain (to find or build its FMUs); never the other way."""
+    graph = module_imports()
+    order = {"toolchain": 0, "cosim": 1, "studies": 2}
+    for name, targets in graph.items():
+        room = name.split(".")[1] if name.startswith("uvwaves_orchestrator.") else None
+        for target in targets:
+            other = target.split(".")[1] if target.startswith("uvwaves_orchestrator.") else None
+            if room in order and other in order:
+                assert order[other] <= order[room], f"{name} imports {target}"

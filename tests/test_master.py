@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import uvwaves
-from uvwaves_orchestrator import master
-from uvwaves_orchestrator.run import run_scenario
-from uvwaves_orchestrator.scenario import load_scenario
+from uvwaves_orchestrator.cosim import master
+from uvwaves_orchestrator.cosim.run import run_scenario
+from uvwaves_orchestrator.cosim.scenario import load_scenario
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"

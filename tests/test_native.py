@@ -22,9 +22,9 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
-from uvwaves_orchestrator.run import run_scenario
-from uvwaves_orchestrator.scenario import load_scenario
-from uvwaves_orchestrator.ssp import export_ssp
+from uvwaves_orchestrator.cosim.run import run_scenario
+from uvwaves_orchestrator.cosim.scenario import load_scenario
+from uvwaves_orchestrator.cosim.ssp import export_ssp
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 #: What a native host started from a clean environment has.

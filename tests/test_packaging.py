@@ -16,8 +16,8 @@ from fmpy import extract, read_model_description, simulate_fmu
 
 from machines import run_without_python, windows_host
 from uvwaves_orchestrator.project import SCENARIOS
-from uvwaves_orchestrator.results import read_csv
-from uvwaves_orchestrator.run import run_scenario
+from uvwaves_orchestrator.cosim.results import read_csv
+from uvwaves_orchestrator.cosim.run import run_scenario
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 #: The top-level names the wheel may install: ours, each saying uvwaves.
@@ -67,7 +67,7 @@ def test_the_distributions_hold_what_uvwaves_needs_and_no_generic_name(distribut
                    "uvwaves_orchestrator/fmu_src/underwater_vehicle.py",
                    "uvwaves_orchestrator/fmu_src/native/compiled.c",
                    "uvwaves_orchestrator/fmu_src/c_fmus/depth_heading_pd.c",
-                   "uvwaves_orchestrator/plant_host.c",
+                   "uvwaves_orchestrator/toolchain/plant_host.c",
                    "uvwaves_orchestrator/scenarios/natural_seaway.toml",
                    "uvwaves_orchestrator/sweeps/operability.toml",
                    "uvwaves_orchestrator/vehicles/remus100.hull.toml"):

@@ -23,7 +23,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "fmu_src"))
 sys.path.insert(0, str(ROOT / "docs" / "_ext"))
 try:   # the FMUs' adapter package is bundled into them, not installed; the docs' extension
-    from uvwaves_fmi import native
+    from uvwaves_fmi import bridge
     from uvwaves_fmi.interfaces import PLANT_VARIABLES, parameter_variables, plant_variables
     import uvwaves_reference
 finally:
@@ -46,7 +46,7 @@ def added():
 
 def _allowed_records(cls):
     """The (value reference, AllowedRecord) pairs of a slave class's model file."""
-    data = native.model_file(cls, 2)
+    data = bridge.model_file(cls, 2)
     header = abi.descriptor_type("model").from_buffer_copy(data)
     variable = ctypes.sizeof(abi.descriptor_type("variable"))
     allowed = abi.descriptor_type("allowed")

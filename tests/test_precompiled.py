@@ -1,4 +1,4 @@
-"""The precompiled kernel library (uvwaves_orchestrator.native.compile_kernels,
+"""The precompiled kernel library (uvwaves_orchestrator.toolchain.native.compile_kernels,
 uvwaves_fmi.kernels): the same numbers as numba's kernel bit for bit, FMUs
 that start without numba or scipy, and the x86-64 levels chosen by CPUID or
 UVWAVES_CPU."""
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import uvwaves
-from uvwaves_orchestrator import native as native_code
+from uvwaves_orchestrator.toolchain import native as native_code
 from uvwaves import fastpath
 from uvwaves.control import DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD
 
@@ -26,7 +26,7 @@ loader = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(loader)
 PrecompiledKernels, precompiled = loader.PrecompiledKernels, loader.precompiled
 
-pytestmark = pytest.mark.skipif(not fastpath.COMPILED, reason="numba is not installed")
+pytestmark = pytest.mark.skipif(not fastpath.NUMBA, reason="numba is not installed")
 
 
 @pytest.fixture(scope="module")
@@ -98,19 +98,19 @@ def test_the_sea_bottom_and_the_range_are_checked_alike(kernels, pitch):
     from uvwaves.waves import POSITION_RANGE
     model = _model(None, "point")
     start = uvwaves.initial_state((0.0, 0.0, 10.0), (0.0, pitch, 0.0))
-    plants = [fastpath.FastPlant(model, uvwaves.Seaway.calm(), compiled=False)]
+    plants = [fastpath.FastPlant(model, uvwaves.Seaway.calm(), reference=True)]
     plants[0].step(0.0, 1e-3, start.copy(), 1e-3, 1, np.zeros(22), np.arange(22))
     bottom = model.hull_bottom(plants[0].scratch[:13])   # where the hull is after the step
     for depth, expected in ((bottom + 1e-3, fastpath.STEP_OK),
                             (bottom - 1e-3, fastpath.STEP_GROUNDED)):
         seaway = uvwaves.Seaway.calm(water_depth=depth)
-        for plant in (fastpath.FastPlant(model, seaway, compiled=False),
+        for plant in (fastpath.FastPlant(model, seaway, reference=True),
                       fastpath.FastPlant(model, seaway),
                       fastpath.FastPlant(model, seaway, kernels=kernels)):
             assert plant.step(0.0, 1e-3, start.copy(), 1e-3, 1, np.zeros(22),
                               np.arange(22)) == expected, (depth, plant.compiled, plant.kernels)
     edge = uvwaves.initial_state((POSITION_RANGE - 1e-3, 0.0, 10.0), velocity=(2.0, 0, 0, 0, 0, 0))
-    for plant in (fastpath.FastPlant(model, uvwaves.Seaway.calm(), compiled=False),
+    for plant in (fastpath.FastPlant(model, uvwaves.Seaway.calm(), reference=True),
                   fastpath.FastPlant(model, uvwaves.Seaway.calm()),
                   fastpath.FastPlant(model, uvwaves.Seaway.calm(), kernels=kernels)):
         assert plant.step(0.0, 0.01, edge.copy(), 0.01, 1, np.zeros(22), np.arange(22)) == \

@@ -17,8 +17,8 @@ import sys
 
 import pytest
 
-from uvwaves_orchestrator.scenario import load_scenario, tomllib
-from uvwaves_orchestrator.sweep import load_sweep
+from uvwaves_orchestrator.cosim.scenario import load_scenario, tomllib
+from uvwaves_orchestrator.studies.sweep import load_sweep
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs" / "guide").glob("*.md"))]

@@ -5,9 +5,9 @@ import pathlib
 import numpy as np
 import pytest
 
-from uvwaves_orchestrator.results import CsvRecorder, read_columns, read_csv, read_header
-from uvwaves_orchestrator.run import run_scenario
-from uvwaves_orchestrator.scenario import load_scenario
+from uvwaves_orchestrator.cosim.results import CsvRecorder, read_columns, read_csv, read_header
+from uvwaves_orchestrator.cosim.run import run_scenario
+from uvwaves_orchestrator.cosim.scenario import load_scenario
 
 SCENARIOS = pathlib.Path(__file__).resolve().parents[1] / "scenarios"
 

@@ -8,7 +8,7 @@ import types
 import pytest
 from fmpy import read_model_description
 
-from uvwaves_orchestrator.scenario import ScenarioError, load_scenario, parse_scenario
+from uvwaves_orchestrator.cosim.scenario import ScenarioError, load_scenario, parse_scenario
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SHIPPED = sorted((ROOT / "scenarios").glob("*.toml"))

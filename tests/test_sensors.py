@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from fmu_instance import Instance, check_refusals, run_inputs, save_and_restore
-from uvwaves_orchestrator.compare import CASES, rms_depth_error
-from uvwaves_orchestrator.figures import SCENARIOS
-from uvwaves_orchestrator.run import run_scenario
-from uvwaves_orchestrator.scenario import load_scenario
+from uvwaves_orchestrator.studies.compare import CASES, rms_depth_error
+from uvwaves_orchestrator.studies.figures import SCENARIOS
+from uvwaves_orchestrator.cosim.run import run_scenario
+from uvwaves_orchestrator.cosim.scenario import load_scenario
 from uvwaves import verification
 from uvwaves.fastpath import FastSensors
 from uvwaves.sensors import IDEAL, MEASURED, SENSED, SensorSettings, allan_deviation

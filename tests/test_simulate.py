@@ -131,7 +131,7 @@ def test_bad_arguments(kwargs, name):
         simulate(**kwargs)
 
 
-@pytest.mark.skipif(not uvwaves.fastpath.COMPILED, reason="numba is not installed")
+@pytest.mark.skipif(not uvwaves.fastpath.NUMBA, reason="numba is not installed")
 @pytest.mark.parametrize("law", [uvwaves.DepthHeadingPD(), uvwaves.DepthHeadingFeedforward()])
 @pytest.mark.parametrize("control_period", [None, 0.05])
 def test_compiled_run_follows_the_reference(law, control_period):

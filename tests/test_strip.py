@@ -57,7 +57,7 @@ def test_in_a_uniform_flow_the_strip_model_is_the_point_model(name):
         assert np.max(np.abs(a - b)) <= 1e-12 * np.max(np.abs(a))
 
 
-@pytest.mark.skipif(not fastpath.COMPILED, reason="numba is not installed")
+@pytest.mark.skipif(not fastpath.NUMBA, reason="numba is not installed")
 @pytest.mark.parametrize("name", VEHICLES)
 def test_the_compiled_strip_model_matches_the_reference(name):
     _, strip = models(name)
@@ -158,8 +158,8 @@ def test_the_section_count_is_converged():
 def test_the_plant_fmu_takes_the_strip_model(fmus, tmp_path):
     """The near-surface scenario through the FMUs with wave_forcing = 1: the same
     numbers as uvwaves.simulate with the strip model, sampling the controller at h."""
-    from uvwaves_orchestrator.run import run_scenario
-    from uvwaves_orchestrator.scenario import load_scenario
+    from uvwaves_orchestrator.cosim.run import run_scenario
+    from uvwaves_orchestrator.cosim.scenario import load_scenario
     scenario = load_scenario(ROOT / "scenarios" / "near_surface.toml").with_overrides(
         experiment={"stop": 20.0}, parameters={"plant.wave_forcing": 1})
     outcome = run_scenario(scenario, tmp_path, next(iter(fmus.values())).parent, plot=False)

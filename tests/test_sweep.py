@@ -8,8 +8,8 @@ import pytest
 distributed = pytest.importorskip("dask.distributed")
 
 from uvwaves_orchestrator.cli import main  # noqa: E402
-from uvwaves_orchestrator.scenario import ScenarioError  # noqa: E402
-from uvwaves_orchestrator.sweep import load_sweep, read_runs, run_one, run_sweep  # noqa: E402
+from uvwaves_orchestrator.cosim.scenario import ScenarioError  # noqa: E402
+from uvwaves_orchestrator.studies.sweep import load_sweep, read_runs, run_one, run_sweep  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
@@ -38,7 +38,7 @@ def by_run(rows):
 
 
 def serial_rows(sweep, fmu_dir):
-    from uvwaves_orchestrator.sweep import _fmu_blobs
+    from uvwaves_orchestrator.studies.sweep import _fmu_blobs
 
     blobs, _ = _fmu_blobs(sweep, fmu_dir)
     return [run_one(identifier, values, sweep.scenario.to_dict(), sweep.scenario.base_directory,

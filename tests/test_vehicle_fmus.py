@@ -8,8 +8,8 @@ import pytest
 from fmpy.validation import validate_fmu
 
 import uvwaves
-from uvwaves_orchestrator.run import run_scenario
-from uvwaves_orchestrator.scenario import load_scenario
+from uvwaves_orchestrator.cosim.run import run_scenario
+from uvwaves_orchestrator.cosim.scenario import load_scenario
 from uvwaves.vehicle_file import load_vehicle, read_vehicle_file
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

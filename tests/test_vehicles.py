@@ -19,7 +19,7 @@ REMUS_FILE = ROOT / "vehicles" / "remus100.toml"
 REMUS = load_vehicle(REMUS_FILE)
 PRESTERO = MyringHull(0.191, 0.654, 0.541, 0.191, 2.0, 0.436, 0.0165, 0.0368)
 
-requires_numba = pytest.mark.skipif(not fastpath.COMPILED, reason="numba is not installed")
+requires_numba = pytest.mark.skipif(not fastpath.NUMBA, reason="numba is not installed")
 
 
 def mirrored(vertices, faces):
@@ -81,7 +81,7 @@ def test_clearance_of_an_axisymmetric_hull():
     nose_up = uvwaves.initial_state((0.0, 0.0, 2.0), euler=(0.0, math.pi / 2, 0.0))
     ahead = PRESTERO._xi_cb - PRESTERO.nose_offset
     assert model.hull_clearance(nose_up, calm, 0.0) == pytest.approx(2.0 - ahead, abs=1e-9)
-    if fastpath.COMPILED:
+    if fastpath.NUMBA:
         plant = fastpath.FastPlant(model, calm)
         for state in (level, nose_up):
             assert plant.outputs(0.0, state)[19] == pytest.approx(

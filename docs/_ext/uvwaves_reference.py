@@ -86,12 +86,12 @@ class FmuVariables(_Generated):
 
 def _file_keys(kind):
     if kind == "scenario":
-        from uvwaves_orchestrator import scenario
+        from uvwaves_orchestrator.cosim import scenario
         return [("top level", scenario._TOP_KEYS), ("[experiment]", scenario._EXPERIMENT_KEYS),
                 ("[instances.NAME]", scenario._INSTANCE_KEYS),
                 ("[[connections]]", scenario._CONNECTION_KEYS), ("[record]", scenario._RECORD_KEYS)]
     if kind == "sweep":
-        from uvwaves_orchestrator import sweep
+        from uvwaves_orchestrator.studies import sweep
         return [("top level", sweep._TOP_KEYS)]
     if kind == "vehicle":
         from uvwaves import vehicle_file

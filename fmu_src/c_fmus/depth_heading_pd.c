@@ -4,7 +4,7 @@
  * controller FMU other toolchains (Simulink, Modelica tools) export.
  *
  * Its interface is DepthHeadingPD's (uvwaves_fmi.interfaces.CONTROLLER_VARIABLES):
- * orchestrator/build.py writes the value references, start values and the
+ * orchestrator/toolchain/build.py writes the value references, start values and the
  * parameters' checks into variables.h and the modelDescription from the same
  * description, so the two FMUs cannot drift apart. The law is uvwaves.control.pd_law, operation for
  * operation (the tests hold the two to 1e-12 over the natural seaway).
@@ -22,7 +22,7 @@
 #include <string.h>
 
 /* states.h: FMI 2.0's states and where each call is allowed, as the project's native library
- * checks them; variables.h, written by orchestrator/build.py: VR_<name>, N_VARIABLES,
+ * checks them; variables.h, written by orchestrator/toolchain/build.py: VR_<name>, N_VARIABLES,
  * START_VALUES, GUID, and the parameters' checks CHECKS (N_CHECKS, NOT_FINITE). */
 #include "fmi2Functions.h"
 #include "states.h"

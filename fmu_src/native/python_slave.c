@@ -1,4 +1,4 @@
-/* The Python backend: the FMU's Python slave (its bridge, uvwaves_fmi.native)
+/* The Python backend: the FMU's Python slave (its bridge, uvwaves_fmi.bridge)
  * in the host's interpreter or one this library starts; see slave.h.
  *
  * The slave reads its inputs and parameters from the layer's buffers and

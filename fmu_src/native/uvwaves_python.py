@@ -1,6 +1,6 @@
 """Describe this Python interpreter for the FMUs' native library.
 
-Run by ``orchestrator/build.py`` with the interpreter that builds the FMUs; its output
+Run by ``orchestrator/toolchain/build.py`` with the interpreter that builds the FMUs; its output
 becomes ``resources/uvwaves_python.cfg``, which a native host (one without a
 Python of its own) uses to start that interpreter. The FMUs carry this file
 too: with ``UVWAVES_PYTHON=/path/to/python`` set, the library runs it with

@@ -37,12 +37,12 @@ from .sensors import MEASURED, SENSED
 from .kernel.seaway import WAVE_ROWS, WEIGHT_ROWS, renew
 from .waves import POSITION_RANGE
 
-__all__ = ["COMPILED", "FastPlant", "FastLaw", "FastSensors", "FastActuators", "ensure_compiled", "simulate_compiled",
+__all__ = ["NUMBA", "FastPlant", "FastLaw", "FastSensors", "FastActuators", "ensure_compiled", "simulate_compiled",
            "pack_model", "pack_table", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE", "STEP_BROACHED",
            "STEP_GROUNDED", "STEP_OUT_OF_RANGE"]
 
-#: True when the kernel is compiled by numba (not with NUMBA_DISABLE_JIT set).
-COMPILED = jit.AVAILABLE
+#: True when numba is there to compile the kernel (not with NUMBA_DISABLE_JIT set).
+NUMBA = jit.AVAILABLE
 
 _POINT = FLOW.point
 #: The plant outputs as the kernel numbers them.
@@ -90,7 +90,7 @@ class FastLaw:
         reproduces: one of :data:`uvwaves.control.LAWS` (or a subclass that
         does not override ``__call__`` or ``gains``)."""
         kind = type(law)
-        return ((COMPILED or kernels is not None) and law_entry(law) is not None
+        return ((NUMBA or kernels is not None) and law_entry(law) is not None
                 and kind.__call__ is ControlLaw.__call__ and kind.gains is ControlLaw.gains)
 
     def update(self, values):
@@ -291,19 +291,19 @@ class FastPlant:
     ----------
     model : uvwaves.dynamics.VehicleModel
     seaway : uvwaves.waves.Seaway
-    compiled : bool, optional
-        Use the numba kernel (default: when numba is installed); False uses
-        the reference implementation.
+    reference : bool, optional
+        Use the reference implementation instead of numba's kernel (which
+        runs by default where numba is installed).
     kernels : optional
         A precompiled kernel library (``uvwaves_fmi.kernels.PrecompiledKernels``)
         for :meth:`outputs`, :meth:`step` and :meth:`native_step` instead of
         numba's (an FMU's, which then never imports numba).
     """
 
-    def __init__(self, model, seaway, compiled=COMPILED, kernels=None):
+    def __init__(self, model, seaway, reference=False, kernels=None):
         self.reference_model, self.seaway = model, seaway
         self.kernels = kernels
-        self.compiled = kernels is not None or (bool(compiled) and COMPILED)
+        self.compiled = kernels is not None or (not reference and NUMBA)
         self.model = pack_model(model)
         n = seaway.n_waves
         self.waves = np.zeros((WAVE_ROWS, n))
@@ -499,7 +499,7 @@ def ensure_compiled(*parts):
     FMU call pays for it later. A cache entry that fails to load is deleted
     and compiled again."""
     parts = [part for part in parts or _EXERCISES if part not in _compiled]
-    if not COMPILED or not parts:
+    if not NUMBA or not parts:
         return
     jit.load()   # numba and its target (a bad UVWAVES_CPU is the user's error, not the cache's)
     from .dynamics import VehicleModel, initial_state

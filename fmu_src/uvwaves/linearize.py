@@ -33,7 +33,7 @@ from scipy.optimize import root
 
 from .attitude import euler_rates, quaternion_from_euler
 from .dynamics import VehicleModel
-from .fastpath import COMPILED, FastPlant
+from .fastpath import NUMBA, FastPlant
 from .fins import allocate
 from .kernel.abi import FIN_INPUT_VARIABLES
 from .validation import require_finite, require_positive
@@ -74,7 +74,7 @@ class _Plant:
 
     def __init__(self, model):
         self.model = model
-        self.fast = FastPlant(model, Seaway.calm()) if COMPILED else None
+        self.fast = FastPlant(model, Seaway.calm()) if NUMBA else None
 
     def __call__(self, x, u, d=(0.0, 0.0, 0.0, 0.0)):
         phi, theta, psi = x[3:6]

@@ -14,7 +14,7 @@ import numpy as np
 from .attitude import euler_from_quaternion
 from .control import ControlLaw, DepthHeadingPD
 from .dynamics import STATE_OUTPUT_NAMES, VehicleModel, initial_state as make_initial_state, rk4_step
-from .fastpath import COMPILED, FastLaw, FastPlant, ensure_compiled, simulate_compiled
+from .fastpath import NUMBA, FastLaw, FastPlant, ensure_compiled, simulate_compiled
 from .vehicle import Vehicle, VehicleParameters
 from .validation import require_finite, require_integer, require_positive
 from .waves import Seaway
@@ -198,7 +198,7 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
             outputs = model.outputs(s, seaway, t, with_flow)
             return controller(**{name: outputs[name] for name in names})
 
-    if not reference and COMPILED and (controller is None or FastLaw.supports(controller)):
+    if not reference and NUMBA and (controller is None or FastLaw.supports(controller)):
         return _simulate_compiled(model, seaway, controller, state, inputs, start_time, step,
                                   n_steps, hold_steps, record_every, check_surface, progress)
 

@@ -17,7 +17,7 @@ adapter base class:
 :class:`SlaveCore` holds that logic; ``fmi2.py`` and ``fmi3.py`` adapt it to
 pythonfmu and pythonfmu3: how variables are registered, how statuses are
 spelled, how a step reports Discard, and what the modelDescription adds
-(units with display units, InitialUnknowns). ``native.py`` drives the same
+(units with display units, InitialUnknowns). ``bridge.py`` drives the same
 slaves from the project's own FMI library (``fmu_src/native/``).
 
 The values of the variables live in two arrays indexed by value reference,
@@ -201,7 +201,7 @@ class SlaveCore:
     #: is chosen at instantiation, and which one runs is logged then.
     USES_KERNEL = False
     #: What the native library runs with no Python (``abi.MODEL_PLANT``,
-    #: ``abi.MODEL_LAW``; see ``native.model_file``); None: the Python slave.
+    #: ``abi.MODEL_LAW``; see ``bridge.model_file``); None: the Python slave.
     MODEL_KIND = None
 
     @classmethod

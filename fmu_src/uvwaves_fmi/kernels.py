@@ -1,4 +1,4 @@
-"""The precompiled kernel an FMU carries in its resources (``orchestrator/build.py``).
+"""The precompiled kernel an FMU carries in its resources (``orchestrator/toolchain/build.py``).
 
 ``resources/uvwaves_kernels.so`` holds the plant's step and outputs and the
 controllers' laws as C functions (``kernels.c``, written from
@@ -27,7 +27,7 @@ _RESOURCES = pathlib.Path(__file__).resolve().parent.parent
 KERNELS_LIBRARY = abi.KERNELS_LIBRARY
 LIBRARY = f"{KERNELS_LIBRARY}.so"
 #: The FMU's model file in its resources: what the native library needs to run
-#: it with no Python (``abi.DESCRIPTORS``' "model" records; ``native.model_file``).
+#: it with no Python (``abi.DESCRIPTORS``' "model" records; ``bridge.model_file``).
 MODEL_FILE = abi.MODEL_FILE
 
 

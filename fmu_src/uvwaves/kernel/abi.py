@@ -16,7 +16,7 @@ agree on is described here, and every other statement of it is generated:
   (:data:`DESCRIPTORS`: the plant's step and a controller's law), as ctypes
   structures (:func:`descriptor_type`) that C reads by field name;
 * :func:`c_header` writes all of it as ``kernel_abi.h``, which the build
-  (``orchestrator/build.py``) places beside the library's sources, like
+  (``orchestrator/toolchain/build.py``) places beside the library's sources, like
   ``variables.h``; ``tests/test_kernel_abi.py`` compiles it and checks that C
   sees every size and offset Python does.
 
@@ -545,7 +545,7 @@ def descriptor_type(name):
 def c_header():
     """``kernel_abi.h``: the layouts' offsets, the entries' prototypes and
     function-pointer types, and the descriptors' structs."""
-    lines = ["/* Written by orchestrator/build.py from uvwaves/kernel/abi.py: do not edit. */",
+    lines = ["/* Written by orchestrator/toolchain/build.py from uvwaves/kernel/abi.py: do not edit. */",
              "#ifndef UVWAVES_KERNEL_ABI_H", "#define UVWAVES_KERNEL_ABI_H", "",
              "#include <stdint.h>", ""]
     for layout in LAYOUTS:
@@ -660,7 +660,7 @@ def c_kernels_source(levels=None):
     """
     portable = levels is not None
     levels = list(CPU_LEVELS) if levels is None else list(levels)
-    lines = ["/* Written by orchestrator/build.py from uvwaves/kernel/abi.py: do not edit. */",
+    lines = ["/* Written by orchestrator/toolchain/build.py from uvwaves/kernel/abi.py: do not edit. */",
              '#include "kernel_abi.h"', "#include <stdio.h>", "#include <string.h>", ""]
     for level in levels:
         suffix = level_suffix(level)

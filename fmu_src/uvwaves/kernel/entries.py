@@ -5,7 +5,7 @@ flat pointers and sizes that wraps them as arrays (``numba.carray``) and
 calls the kernel: :func:`cfunc` compiles it as a numba ``cfunc`` (the
 address the FMU's native library calls when numba is at hand), and
 :func:`native_objects` emits them as one relocatable object for the
-precompiled library the build links (``orchestrator/build.py``).
+precompiled library the build links (``orchestrator/toolchain/build.py``).
 """
 
 import re

@@ -1,6 +1,6 @@
 """A co-simulated system from a file, whatever its format: a scenario file
-(TOML, :func:`uvwaves_orchestrator.scenario.load_scenario`) or an SSP archive
-(:func:`uvwaves_orchestrator.ssp.load_ssp`). The readers of each format know nothing
+(TOML, :func:`uvwaves_orchestrator.cosim.scenario.load_scenario`) or an SSP archive
+(:func:`uvwaves_orchestrator.cosim.ssp.load_ssp`). The readers of each format know nothing
 of the other."""
 
 import pathlib
@@ -12,7 +12,7 @@ __all__ = ["export_command", "load_system"]
 
 
 def load_system(path):
-    """The :class:`~uvwaves_orchestrator.scenario.Scenario` of a ``.toml`` or ``.ssp`` file."""
+    """The :class:`~uvwaves_orchestrator.cosim.scenario.Scenario` of a ``.toml`` or ``.ssp`` file."""
     path = pathlib.Path(path)
     return load_ssp(path) if path.suffix.lower() == ".ssp" else load_scenario(path)
 

@@ -55,7 +55,7 @@ def _execution(lib, start, step):
 def cosimulate_libcosim(scenario, fmu_paths, descriptions, connections, record, recorder=None,
                         progress=None):
     """Run a bound scenario on libcosim; same arguments and result as
-    :func:`uvwaves_orchestrator.master.cosimulate` (plus the model descriptions)."""
+    :func:`uvwaves_orchestrator.cosim.master.cosimulate` (plus the model descriptions)."""
     if scenario.uneven or scenario.checkpoint_every is not None:
         key = "experiment.stop" if scenario.uneven else "experiment.checkpoint_every"
         raise ScenarioError(scenario.source, key, "the libcosim engine takes whole fixed steps "

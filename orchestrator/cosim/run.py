@@ -117,7 +117,7 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
                  resume=False):
     """Co-simulate a scenario (a path or a loaded Scenario) into ``out``.
 
-    ``engine`` is ``"fmpy"`` (the master of :mod:`uvwaves_orchestrator.master`) or
+    ``engine`` is ``"fmpy"`` (the master of :mod:`uvwaves_orchestrator.cosim.master`) or
     ``"libcosim"`` (Open Simulation Platform's libcosim; Jacobi only).
     Returns a :class:`RunOutcome`. Results are written as the run goes; a
     failed or interrupted run still writes ``results.csv`` up to its last

@@ -18,8 +18,8 @@ import pathlib
 from uvwaves.actuators import ActuatorSettings
 from uvwaves.linearize import linearize, name_modes, with_actuators
 
-from .results import write_toml
-from .scenario import ScenarioError, load_scenario, read_toml
+from ..cosim.results import write_toml
+from ..cosim.scenario import ScenarioError, load_scenario, read_toml
 
 __all__ = ["linearize_command", "design_lqr_command", "linearization_summary", "format_summary", "lqr_scenario"]
 

@@ -23,7 +23,7 @@ ratios come from one run of a shared, noisy machine:
   fresh process (once a first process has filled the kernel cache);
   ``startup_next_s`` - the same again in a process that has done it;
 * ``startup_native_ms`` - the plant FMU in a native C host with no Python
-  in its process (``orchestrator/plant_host.c``): from fmi2Instantiate to
+  in its process (``orchestrator/toolchain/plant_host.c``): from fmi2Instantiate to
   the end of the first doStep (the kernel library loaded, the vehicle and
   the 15-component seaway made), the first instance of a fresh process;
 * ``run_command_s`` - wall time of the README's main command
@@ -48,12 +48,12 @@ import numpy as np
 import uvwaves
 from uvwaves.fastpath import FastPlant
 
-from . import native
-from .fmus import builder, ensure_fmus, fmu_directory
-from .project import SCENARIOS
-from .master import FMUInstance, cosimulate
-from .binding import prepare
-from .scenario import load_scenario
+from ..toolchain import native
+from ..toolchain.fmus import builder, ensure_fmus, fmu_directory
+from ..project import SCENARIOS
+from ..cosim.master import FMUInstance, cosimulate
+from ..cosim.binding import prepare
+from ..cosim.scenario import load_scenario
 
 __all__ = ["bench_command", "run_benchmark", "FIGURES"]
 
@@ -152,7 +152,7 @@ def _run_command(scenario_path, out, stop=None):
 
 _STARTUP = """
 import json, sys, time
-from uvwaves_orchestrator.master import FMUInstance
+from uvwaves_orchestrator.cosim.master import FMUInstance
 started = time.perf_counter()
 instance = FMUInstance(sys.argv[1], "startup")
 instance.initialize(0.0, None, {})

@@ -27,7 +27,7 @@ import tempfile
 from importlib import metadata
 from typing import NamedTuple
 
-from .project import NATIVE, package_folder
+from ..project import NATIVE, package_folder
 
 __all__ = ["Target", "TARGETS", "compiler", "compile_library", "compile_native", "write_abi",
            "kernels_folder", "compile_kernels", "HOST", "compile_host"]

@@ -16,8 +16,8 @@ import numpy as np  # noqa: E402
 from uvwaves.cylinder import CylinderInWave  # noqa: E402
 from uvwaves.waves import Seaway, pierson_moskowitz  # noqa: E402
 
-from .project import SCENARIOS  # noqa: E402
-from .run import run_scenario  # noqa: E402
+from ..project import SCENARIOS  # noqa: E402
+from ..cosim.run import run_scenario  # noqa: E402
 
 __all__ = ["figures_command", "figure3", "figure4", "figure5", "near_surface_figure", "write_figures", "SCENARIOS"]
 
@@ -94,7 +94,7 @@ def near_surface_figure(path, out, fmu_directory=None, progress=None):
     """Depth and pitch of the near-surface scenario with the point and the strip
     model of the wave forcing, and their differences; returns the two runs'
     RMS depth and pitch differences over t >= 20 s [m, rad]."""
-    from .scenario import load_scenario
+    from ..cosim.scenario import load_scenario
     runs = {}
     for forcing, label in ((0, "point"), (1, "strip")):
         scenario = load_scenario(SCENARIOS / "near_surface.toml").with_overrides(
@@ -155,7 +155,7 @@ def write_figures(out, progress=None, fmu_directory=None):
 
 def figures_command(out="figures", fmu_dir=None, quiet=False):
     """``uvwaves figures``: :func:`write_figures` with a progress bar; lists them."""
-    from .progress import StepProgress
+    from ..cosim.progress import StepProgress
     with StepProgress("figures", quiet) as progress:
         paths = write_figures(out, progress, fmu_dir)
     for number, path in paths.items():

@@ -13,7 +13,7 @@ importers (OMSimulator) refuse a name that is not an identifier and any
 annotation at the SSD's root.
 
 :func:`load_ssp` reads such an archive back into a
-:class:`~uvwaves_orchestrator.scenario.Scenario` (validating the SSD against the SSP
+:class:`~uvwaves_orchestrator.cosim.scenario.Scenario` (validating the SSD against the SSP
 1.0 schema with fmpy), so ``uvwaves run SYSTEM.ssp`` runs it; libcosim, ecos
 and OMSimulator run the same archive directly.
 """

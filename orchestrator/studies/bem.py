@@ -25,7 +25,7 @@ from uvwaves.hull import MeshHull
 from uvwaves.vehicle_file import (VehicleFileError, coefficients_path, hull_from_mapping,
                                   load_vehicle, read_vehicle_file)
 
-from .results import write_toml
+from ..cosim.results import write_toml
 
 __all__ = ["compute_command", "excitation_command", "DEFAULT_MESHES", "compute_coefficients", "added_mass", "excitation", "hull_body",
            "write_coefficients", "DOF_NAMES", "excitation_table", "EXCITATION_FREQUENCIES"]

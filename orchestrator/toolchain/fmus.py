@@ -19,7 +19,7 @@ __all__ = ["build_command", "builder", "fmu_directory", "stale_fmus", "ensure_fm
            "ensure_vehicle_fmu", "build_fmus"]
 
 def builder():
-    """:mod:`uvwaves_orchestrator.build`, imported when a command needs it."""
+    """:mod:`uvwaves_orchestrator.toolchain.build`, imported when a command needs it."""
     from . import build
     return build
 
@@ -107,7 +107,7 @@ def resolve_fmu(spec, base_directory, directory=None):
 
 
 def build_fmus(dest=None, fmi=2, vehicle=None):
-    """``uvwaves build``: :func:`uvwaves_orchestrator.build.build` into ``dest``
+    """``uvwaves build``: :func:`uvwaves_orchestrator.toolchain.build.build` into ``dest``
     (default the FMU build folder)."""
     return builder().build(dest or fmu_directory(), fmi, vehicle)
 

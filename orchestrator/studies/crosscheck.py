@@ -18,8 +18,8 @@ import shutil
 import numpy as np
 from fmpy import read_model_description, simulate_fmu
 
-from .fmus import ensure_fmus, fmu_directory
-from .results import package_versions
+from ..toolchain.fmus import ensure_fmus, fmu_directory
+from ..cosim.results import package_versions
 
 __all__ = ["OPTIONS", "INPUT_SCALES", "MAX_OUTPUTS", "input_signals", "write_cross_check",
            "cross_check_command"]
@@ -87,7 +87,7 @@ def write_cross_check(fmu, out, options=OPTIONS):
 def cross_check_command(out="cross-check", fmu_dir=None):
     """``uvwaves cross-check``: the files of every FMU the project builds, in
     the cross-check's layout under ``out``; returns 0."""
-    from .build import C_FMUS, FMUS
+    from ..toolchain.build import C_FMUS, FMUS
     directory = pathlib.Path(fmu_dir or fmu_directory())
     names = [*FMUS, *C_FMUS]
     ensure_fmus(directory, names)

@@ -36,7 +36,7 @@ import time
 
 import numpy as np
 
-from .scenario import ScenarioError, load_scenario, parse_scenario, read_toml
+from ..cosim.scenario import ScenarioError, load_scenario, parse_scenario, read_toml
 
 __all__ = ["operability_command", "sweep_command", "Sweep", "load_sweep", "run_sweep", "run_one", "METRICS", "read_runs"]
 
@@ -201,8 +201,8 @@ def run_one(identifier, values, base, base_directory, fmu_blobs, settling_time):
     """
     from fmpy import read_model_description
 
-    from .master import cosimulate
-    from .run import controller_setpoints
+    from ..cosim.master import cosimulate
+    from ..cosim.run import controller_setpoints
 
     started = time.perf_counter()
     row = {"run": identifier, **values, "status": "error", "message": "", "wall_time": 0.0}
@@ -266,7 +266,7 @@ def read_runs(path):
 def _fmu_blobs(sweep, fmu_directory):
     """The FMU bytes per instance (per FMU name for a varied ``INSTANCE.fmu``),
     and the resolved files by (instance, FMU name)."""
-    from .fmus import resolve_fmu
+    from ..toolchain.fmus import resolve_fmu
 
     blobs, paths = {}, {}
     for name, instance in sweep.scenario.instances.items():
@@ -361,7 +361,7 @@ def sweep_command(sweep, out=None, scheduler=None, workers=None, resume=False, f
                   quiet=False):
     """``uvwaves sweep``: :func:`run_sweep` with a progress bar; an
     interruption keeps the finished runs (exit status 130)."""
-    from .progress import SweepProgress
+    from ..cosim.progress import SweepProgress
     name = pathlib.Path(sweep).stem
     sweep = load_sweep(sweep)
     out = pathlib.Path(out or pathlib.Path("results") / name)
@@ -381,7 +381,7 @@ def sweep_command(sweep, out=None, scheduler=None, workers=None, resume=False, f
 
 def operability_command(runs, out=None, json_output=False):
     """``uvwaves operability``: plot a sweep's runs and print the figures."""
-    from .plots import format_operability, operability_record, plot_operability
+    from ..cosim.plots import format_operability, operability_record, plot_operability
     runs = pathlib.Path(runs)
     if not runs.is_file():
         raise ScenarioError(runs, "file", "not found")

@@ -8,7 +8,7 @@ instance's FMU and checks the scenario against their modelDescriptions.
 
 from fmpy import read_model_description
 
-from .fmus import resolve_fmu
+from ..toolchain.fmus import resolve_fmu
 from .scenario import ScenarioError
 
 __all__ = ["prepare"]
@@ -18,7 +18,7 @@ def prepare(scenario, fmu_directory=None):
     """Resolve the FMUs of a scenario and bind it to their model descriptions.
 
     Returns ``(paths, descriptions, connections, record)``; raises
-    :class:`~uvwaves_orchestrator.scenario.ScenarioError` for a scenario that cannot run.
+    :class:`~uvwaves_orchestrator.cosim.scenario.ScenarioError` for a scenario that cannot run.
     """
     paths, descriptions = {}, {}
     for name, instance in scenario.instances.items():

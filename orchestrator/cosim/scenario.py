@@ -500,8 +500,8 @@ def parse_scenario(data, source="<scenario>", base_directory="."):
 def load_scenario(path):
     """Read and check a scenario file (structure only; see :meth:`Scenario.bind`).
 
-    An SSP archive is read by :func:`uvwaves_orchestrator.ssp.load_ssp`; either by
-    :func:`uvwaves_orchestrator.systems.load_system`.
+    An SSP archive is read by :func:`uvwaves_orchestrator.cosim.ssp.load_ssp`; either by
+    :func:`uvwaves_orchestrator.cosim.systems.load_system`.
     """
     path = pathlib.Path(path)
     return parse_scenario(read_toml(path), str(path), path.resolve().parent)

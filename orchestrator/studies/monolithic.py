@@ -8,8 +8,8 @@ import time
 
 import numpy as np
 
-from .progress import StepProgress
-from .results import package_versions, write_csv, write_run_record
+from ..cosim.progress import StepProgress
+from ..cosim.results import package_versions, write_csv, write_run_record
 
 __all__ = ["simulate_command", "PAPER_CASES", "paper_seaway", "simulate_case"]
 
@@ -57,7 +57,7 @@ def simulate_case(case, out, seed=0, duration=60.0, step=0.01, progress=None):
     import uvwaves
     from uvwaves.control import depth_guidance
 
-    from .plots import plot_depth_pitch_heading
+    from ..cosim.plots import plot_depth_pitch_heading
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     controller = uvwaves.DepthHeadingPD()

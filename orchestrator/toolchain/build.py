@@ -50,7 +50,7 @@ from uvwaves.kernel.abi import KERNELS_SUFFIXES
 
 from . import native as native_code
 from .native import TARGETS, compile_library, compiler
-from .project import FMU_SOURCES, NATIVE, package_folder
+from ..project import FMU_SOURCES, NATIVE, package_folder
 PACKAGES = ("uvwaves", "uvwaves_fmi")
 
 #: The script of every controller FMU, one per law of uvwaves.control.LAWS: the
@@ -148,15 +148,15 @@ def _load_source(package, name):
 #: how an FMU finds its precompiled kernel and model file (file names)
 _KERNELS = _load_source("uvwaves_fmi", "kernels")
 def _model_file(script, model_identifier, tag, fmi):
-    """The FMU's model file (``uvwaves_fmi.native.model_file``) from its script
+    """The FMU's model file (``uvwaves_fmi.bridge.model_file``) from its script
     as built (its bundled packages on sys.path), or None."""
     for name in [name for name in sys.modules if tag in name]:
         del sys.modules[name]   # pythonfmu3's builder imported them from a copy it removed
     spec = importlib.util.spec_from_file_location(f"_build_model_{tag}", script)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    native = importlib.import_module(f"uvwaves_fmi_{tag}.native")
-    return native.model_file(getattr(module, model_identifier), fmi)
+    bridge = importlib.import_module(f"uvwaves_fmi_{tag}.bridge")
+    return bridge.model_file(getattr(module, model_identifier), fmi)
 
 
 def python_description():
@@ -306,7 +306,7 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
     if "linux" in libraries:
         resources |= {f"resources/{PYTHON_CONFIG}": python_description(),
                  f"resources/{PYTHON_CONFIG_SCRIPT}": (NATIVE / PYTHON_CONFIG_SCRIPT).read_bytes(),
-                 f"resources/{BRIDGE}": f"uvwaves_fmi_{tag}.native\n"}
+                 f"resources/{BRIDGE}": f"uvwaves_fmi_{tag}.bridge\n"}
     with tempfile.TemporaryDirectory(prefix="uvwaves_fmu_") as temp:
         temp = pathlib.Path(temp)
         project = []
@@ -319,7 +319,7 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
                 copy.write_text(_rename_imports(path.read_text(), tag))
             project.append(target)
         (temp / "src" / f"uvwaves_fmi_{tag}" / "target.py").write_text(
-            f'"""Written by orchestrator/build.py."""\n\nFMI_VERSION = {fmi}\n')
+            f'"""Written by orchestrator/toolchain/build.py."""\n\nFMI_VERSION = {fmi}\n')
         script_copy = temp / f"{pathlib.Path(script).stem}_{tag}.py"
         script_copy.write_text(_script_text(model_identifier, script, tag, fmi, extra))
         added_path = str(temp / "src")
@@ -389,7 +389,7 @@ def build_c_fmu(model_identifier, dest=DEFAULT_DEST):
         root.set("modelName", model_identifier)
         root.set("guid", guid)
         root.set("version", tag)
-        root.set("generationTool", "uvwaves orchestrator/build.py (C, no Python)")
+        root.set("generationTool", "uvwaves orchestrator/toolchain/build.py (C, no Python)")
         root.set("description", root.get("description", "").replace("uvwaves", "uvwaves, in C"))
         cosimulation = root.find("CoSimulation")
         cosimulation.attrib.clear()

@@ -24,7 +24,7 @@ import numpy as np
 from uvwaves.actuators import IDEAL_SERVOS
 
 from .figures import SCENARIOS
-from .scenario import load_scenario
+from ..cosim.scenario import load_scenario
 
 __all__ = ["compare_command", "CASES", "CONTROLLERS", "COLUMNS", "RETUNED", "ACTUATED_LQR",
            "DEPTH_BAND",
@@ -207,8 +207,8 @@ def compare_command(out="results/compare-controllers", fmu_dir=None, quiet=False
                     json_output=False):
     """``uvwaves compare-controllers``: every case with every controller,
     printed as a table or JSON; returns 1 when a run stopped early."""
-    from .progress import StepProgress
-    from .run import run_scenario
+    from ..cosim.progress import StepProgress
+    from ..cosim.run import run_scenario
 
     def run(scenario, case_out, label):
         with StepProgress(label, quiet) as progress:

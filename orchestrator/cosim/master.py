@@ -462,7 +462,7 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
 
     Parameters
     ----------
-    scenario : uvwaves_orchestrator.scenario.Scenario
+    scenario : uvwaves_orchestrator.cosim.scenario.Scenario
         Experiment, instances, algorithm and order.
     fmu_paths : dict
         Instance name -> FMU file.
