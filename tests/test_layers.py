@@ -98,13 +98,8 @@ def module_imports():
             for name, targets in graph.items()}
 
 
-def test_no_import_cycles():
-    """No module of the project imports, directly or through others, a module
-    that imports it (lazy imports inside functions count too). A package's
-    ``__init__`` importing its own modules is the one allowed direction."""
-    graph = module_imports()
-    for name, targets in graph.items():   # a module may import its package's __init__
-        graph[name] = {t for t in targets if not name.startswith(t + ".")}
+def assert_no_cycles(graph):
+    """Fail naming the first cycles of ``graph`` ({node: {nodes it reaches}})."""
     cycles = []
     for start in graph:
         stack, seen = [(start, (start,))], set()
@@ -117,6 +112,16 @@ def test_no_import_cycles():
                     seen.add(target)
                     stack.append((target, path + (target,)))
     assert cycles == [], " ; ".join(" -> ".join(cycle) for cycle in cycles[:5])
+
+
+def test_no_import_cycles():
+    """No module of the project imports, directly or through others, a module
+    that imports it (lazy imports inside functions count too). A package's
+    ``__init__`` importing its own modules is the one allowed direction."""
+    graph = module_imports()
+    for name, targets in graph.items():   # a module may import its package's __init__
+        graph[name] = {t for t in targets if not name.startswith(t + ".")}
+    assert_no_cycles(graph)
 
 
 def test_the_c_sources_keep_their_format():
@@ -166,18 +171,7 @@ def test_the_native_library_calls_in_one_direction():
              for name, text in texts.items()}
     assert "compiled.c" not in graph["slave.c"] and "python_slave.c" not in graph["slave.c"]
     assert "slave.c" not in graph["compiled.c"] and "slave.c" not in graph["python_slave.c"]
-    cycles = []
-    for start in graph:
-        stack, seen = [(start, (start,))], set()
-        while stack:
-            node, path = stack.pop()
-            for target in graph[node]:
-                if target == start:
-                    cycles.append(path + (start,))
-                elif target not in seen:
-                    seen.add(target)
-                    stack.append((target, path + (target,)))
-    assert cycles == [], " ; ".join(" -> ".join(cycle) for cycle in cycles[:5])
+    assert_no_cycles(graph)
 
 
 def test_the_orchestrator_rooms_depend_one_way():
