@@ -36,6 +36,11 @@ def c_view(tmp_path):
                      f'(int)UVWAVES_{layout.name.upper()}_SIZE);')
     for name in kernel_abi.c_numbers():
         lines.append(f'printf("UVWAVES_{name} %lld\\n", (long long)UVWAVES_{name});')
+    for prefix, codes in (("TYPE", kernel_abi.VARIABLE_TYPES),
+                          ("CAUSALITY", kernel_abi.CAUSALITIES)):
+        for name in codes:
+            macro = f"UVWAVES_{prefix}_{name.upper()}"
+            lines.append(f'printf("{macro} %d\\n", (int){macro});')
     for entry in kernel_abi.ENTRIES.values():   # the prototypes compile against the types
         lines.append(f"{entry.name.capitalize()}Entry {entry.name}_pointer = "
                      f"uvwaves_{entry.name}; (void){entry.name}_pointer;")
@@ -68,6 +73,10 @@ def test_c_and_python_see_the_same_layouts(tmp_path):
             assert seen[f"{prefix}_{field.upper()}"] == getattr(layout, field)
     for name, value in kernel_abi.c_numbers().items():
         assert seen[f"UVWAVES_{name}"] == value, name
+    for prefix, codes in (("TYPE", kernel_abi.VARIABLE_TYPES),
+                          ("CAUSALITY", kernel_abi.CAUSALITIES)):
+        for name, code in codes.items():
+            assert seen[f"UVWAVES_{prefix}_{name.upper()}"] == ord(code), name
 
 
 def test_every_layout_of_the_contract_is_in_the_header():
@@ -112,3 +121,15 @@ def test_the_kernel_and_the_plant_use_the_described_arrays():
         descriptor = kernel_abi.descriptor_type("step")(**fields)
         assert all(getattr(descriptor, name) for name in fields)
         assert set(fields) == {field for field, _, _ in kernel_abi.DESCRIPTORS["step"][1]}
+
+
+def test_every_entry_takes_the_arguments_abi_states():
+    """Each C entry's implementation (kernel.entries) takes abi.ENTRIES' arguments,
+    by name and in order (numba compiles it to that signature; a reordered
+    argument of the same kind would compile and be wrong)."""
+    import inspect
+    from uvwaves.kernel import entries
+    assert set(entries._ENTRY_FUNCTIONS) == set(kernel_abi.ENTRIES)
+    for name, function in entries._ENTRY_FUNCTIONS.items():
+        stated = [argument for argument, _ in kernel_abi.ENTRIES[name].arguments]
+        assert list(inspect.signature(function).parameters) == stated, name

@@ -71,7 +71,7 @@ struct Model {
     int64_t capacity, n_waves;
     double *waves, *coefficients, *phases, *next_phases, *work, *initialize_work;
     double parameters[UVWAVES_PLANT_SIZE], report[UVWAVES_INITIALIZED_SIZE];
-    double state[13], model[UVWAVES_MODEL_SIZE], flow[UVWAVES_FLOW_SIZE];
+    double state[UVWAVES_STATE_SIZE], model[UVWAVES_MODEL_SIZE], flow[UVWAVES_FLOW_SIZE];
     double scratch[UVWAVES_SCRATCH_SIZE], clock;
     uint64_t generator[UVWAVES_GENERATOR_WORDS]; /* a device's: part of its state */
     double device[DEVICE_SIZE];                  /* a device's state */

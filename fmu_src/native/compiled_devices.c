@@ -13,7 +13,8 @@ static int find_references(Slave *slave, Model *model)
     int k = 0;
     for (int pass = 0; pass < 2; ++pass) /* the inputs, then the outputs */
         for (int vr = 0; vr < slave->n; ++vr)
-            if (slave->causalities[vr] == (pass == 0 ? 'i' : 'o')) {
+            if (slave->causalities[vr] ==
+                (pass == 0 ? UVWAVES_CAUSALITY_INPUT : UVWAVES_CAUSALITY_OUTPUT)) {
                 if (k == UVWAVES_STEP_REFERENCES) return STATUS_ERROR;
                 model->references[k++] = vr;
                 if (pass == 0) model->n_inputs = k;
@@ -31,7 +32,8 @@ static void read_gains(Slave *slave, Model *model)
 {
     model->n_gains = 0;
     for (int vr = 0; vr < slave->n; ++vr)
-        if (slave->causalities[vr] == 'p') model->gains[model->n_gains++] = model_value(slave, vr);
+        if (slave->causalities[vr] == UVWAVES_CAUSALITY_PARAMETER)
+            model->gains[model->n_gains++] = model_value(slave, vr);
 }
 
 /* A law's compiled law over its gains. */

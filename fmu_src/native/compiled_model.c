@@ -50,7 +50,7 @@ int model_read(Slave *slave, Model *model, char *why, size_t size)
         slave->names[vr] = name;
         slave->types[vr] = (char)variable->type;
         slave->causalities[vr] = (char)variable->causality;
-        if (variable->type == 'I')
+        if (variable->type == UVWAVES_TYPE_INTEGER)
             model->start_integers[vr] = isnan(variable->start) ? 0 : (int32_t)variable->start;
         else
             model->start_reals[vr] = variable->start;
@@ -82,7 +82,8 @@ void model_start_values(Slave *slave, const Model *model)
 
 double model_value(const Slave *slave, int64_t vr)
 {
-    return slave->types[vr] == 'I' ? (double)slave->integers[vr] : slave->reals[vr];
+    return slave->types[vr] == UVWAVES_TYPE_INTEGER ? (double)slave->integers[vr]
+                                                    : slave->reals[vr];
 }
 
 int model_check_parameters(Slave *slave, const Model *model, char *message, size_t size)
@@ -109,7 +110,7 @@ int model_check_parameters(Slave *slave, const Model *model, char *message, size
         int real = allowed->kind == UVWAVES_ALLOWED_REAL;
         Slot slots[] = {
             {"name", 0.0, slave->names[allowed->reference], 0},
-            {"value", value, NULL, slave->types[allowed->reference] == 'I'},
+            {"value", value, NULL, slave->types[allowed->reference] == UVWAVES_TYPE_INTEGER},
             {"allowed", 0.0, real && !isfinite(value) ? UVWAVES_NOT_FINITE : allowed->text, 0}};
         slave_render(message, size, UVWAVES_FAILURE, slots, 3);
         return STATUS_ERROR;

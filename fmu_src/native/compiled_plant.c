@@ -112,9 +112,9 @@ static int initialize(Slave *slave, Model *model, char *message, size_t size)
     }
     size_t k = 0;
     for (int vr = 0; vr < slave->n; ++vr)
-        if (slave->causalities[vr] == 'p')
-            slots[k++] =
-                (Slot){slave->names[vr], model_value(slave, vr), NULL, slave->types[vr] == 'I'};
+        if (slave->causalities[vr] == UVWAVES_CAUSALITY_PARAMETER)
+            slots[k++] = (Slot){slave->names[vr], model_value(slave, vr), NULL,
+                                slave->types[vr] == UVWAVES_TYPE_INTEGER};
     for (int i = 0; i < UVWAVES_INITIALIZED_SIZE; ++i)
         slots[k++] = (Slot){UVWAVES_INITIALIZED_NAMES[i], model->report[i], NULL, 0};
     slave_render(message, size, UVWAVES_INIT_MESSAGES[outcome], slots, k);
@@ -173,7 +173,7 @@ static size_t state_arrays(Model *model, int64_t n_waves, double **arrays, size_
 {
     double *all[] = {model->state, model->model,        model->flow,
                      model->waves, model->coefficients, model->phases};
-    size_t sizes[] = {13,
+    size_t sizes[] = {UVWAVES_STATE_SIZE,
                       UVWAVES_MODEL_SIZE,
                       UVWAVES_FLOW_SIZE,
                       (size_t)(UVWAVES_WAVE_ROWS * n_waves),

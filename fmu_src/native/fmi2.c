@@ -115,28 +115,28 @@ fmi2Status fmi2Reset(fmi2Component c)
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
 {
     BEGIN(c, fmi2GetReal);
-    return (fmi2Status)slave_get(slave, 'R', vr, nvr, value);
+    return (fmi2Status)slave_get(slave, UVWAVES_TYPE_REAL, vr, nvr, value);
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           fmi2Integer value[])
 {
     BEGIN(c, fmi2GetInteger);
-    return (fmi2Status)slave_get(slave, 'I', vr, nvr, value);
+    return (fmi2Status)slave_get(slave, UVWAVES_TYPE_INTEGER, vr, nvr, value);
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        const fmi2Real value[])
 {
     BEGIN(c, fmi2SetReal);
-    return (fmi2Status)slave_set(slave, 'R', vr, nvr, value);
+    return (fmi2Status)slave_set(slave, UVWAVES_TYPE_REAL, vr, nvr, value);
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Integer value[])
 {
     BEGIN(c, fmi2SetInteger);
-    return (fmi2Status)slave_set(slave, 'I', vr, nvr, value);
+    return (fmi2Status)slave_set(slave, UVWAVES_TYPE_INTEGER, vr, nvr, value);
 }
 
 /* The interfaces have no Boolean or String variables. */

@@ -147,7 +147,8 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
 {
     BEGIN(instance, MASK_fmi3GetFloat64, "fmi3GetFloat64");
     (void)nValues;
-    return (fmi3Status)slave_get(slave, 'R', valueReferences, nValueReferences, values);
+    return (fmi3Status)slave_get(slave, UVWAVES_TYPE_REAL, valueReferences, nValueReferences,
+                                 values);
 }
 
 fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
@@ -155,7 +156,8 @@ fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
 {
     BEGIN(instance, MASK_fmi3GetInt32, "fmi3GetInt32");
     (void)nValues;
-    return (fmi3Status)slave_get(slave, 'I', valueReferences, nValueReferences, values);
+    return (fmi3Status)slave_get(slave, UVWAVES_TYPE_INTEGER, valueReferences, nValueReferences,
+                                 values);
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
@@ -163,7 +165,8 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
 {
     BEGIN(instance, MASK_fmi3SetFloat64, "fmi3SetFloat64");
     (void)nValues;
-    return (fmi3Status)slave_set(slave, 'R', valueReferences, nValueReferences, values);
+    return (fmi3Status)slave_set(slave, UVWAVES_TYPE_REAL, valueReferences, nValueReferences,
+                                 values);
 }
 
 fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
@@ -171,7 +174,8 @@ fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
 {
     BEGIN(instance, MASK_fmi3SetInt32, "fmi3SetInt32");
     (void)nValues;
-    return (fmi3Status)slave_set(slave, 'I', valueReferences, nValueReferences, values);
+    return (fmi3Status)slave_set(slave, UVWAVES_TYPE_INTEGER, valueReferences, nValueReferences,
+                                 values);
 }
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState)

@@ -140,7 +140,9 @@ int slave_reset(Slave *slave)
 
 static const char *kind_name(char kind)
 {
-    return kind == 'R' ? "Real (Float64)" : kind == 'I' ? "Integer (Int32)" : "?";
+    return kind == UVWAVES_TYPE_REAL      ? "Real (Float64)"
+           : kind == UVWAVES_TYPE_INTEGER ? "Integer (Int32)"
+                                          : "?";
 }
 
 /* STATUS_OK when every reference names a variable of that kind. */
@@ -155,7 +157,7 @@ static int check_references(Slave *slave, char kind, const unsigned int *referen
     for (size_t i = 0; i < n; ++i) {
         unsigned int vr = references[i];
         char type = vr < (unsigned int)slave->n ? slave->types[vr] : '\0';
-        if (type == kind || (kind == 'R' && type == 'T')) continue;
+        if (type == kind || (kind == UVWAVES_TYPE_REAL && type == UVWAVES_TYPE_TIME)) continue;
         if (type == '\0')
             slave_log(slave, STATUS_ERROR,
                       "uvwaves: %s: value reference %u is not a variable of "
@@ -178,7 +180,7 @@ int slave_get(Slave *slave, char kind, const unsigned int *references, size_t n,
     int refresh = slave->dirty && (slave->state == STATE_INITIALIZATION ||
                                    (slave->state == STATE_STEP_COMPLETE && slave->feedthrough));
     for (size_t i = 0; refresh && i < n; ++i) {
-        if (slave->causalities[references[i]] == 'o') {
+        if (slave->causalities[references[i]] == UVWAVES_CAUSALITY_OUTPUT) {
             status = slave->backend->refresh_outputs(slave);
             if (status > STATUS_WARNING) return status;
             slave->dirty = 0;
@@ -187,8 +189,9 @@ int slave_get(Slave *slave, char kind, const unsigned int *references, size_t n,
     }
     for (size_t i = 0; i < n; ++i) {
         unsigned int vr = references[i];
-        if (kind == 'R')
-            ((double *)values)[i] = slave->types[vr] == 'T' ? slave->time : slave->reals[vr];
+        if (kind == UVWAVES_TYPE_REAL)
+            ((double *)values)[i] =
+                slave->types[vr] == UVWAVES_TYPE_TIME ? slave->time : slave->reals[vr];
         else
             ((int32_t *)values)[i] = slave->integers[vr];
     }
@@ -202,12 +205,13 @@ int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
     for (size_t i = 0; i < n; ++i) {
         unsigned int vr = references[i];
         char causality = slave->causalities[vr];
-        if (causality == 'o' || causality == 'x') {
+        if (causality == UVWAVES_CAUSALITY_OUTPUT || causality == UVWAVES_CAUSALITY_INDEPENDENT) {
             slave_log(slave, STATUS_ERROR, "uvwaves: set: variable '%s' is %s and cannot be set",
-                      slave->names[vr], causality == 'o' ? "an output" : "the independent time");
+                      slave->names[vr],
+                      causality == UVWAVES_CAUSALITY_OUTPUT ? "an output" : "the independent time");
             return STATUS_ERROR;
         }
-        if (causality == 'p' && slave->state != STATE_INSTANTIATED &&
+        if (causality == UVWAVES_CAUSALITY_PARAMETER && slave->state != STATE_INSTANTIATED &&
             slave->state != STATE_INITIALIZATION) {
             slave_log(slave, STATUS_ERROR,
                       "uvwaves: set: parameter '%s' is fixed after "
@@ -217,7 +221,7 @@ int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
         }
     }
     for (size_t i = 0; i < n; ++i) {
-        if (kind == 'R')
+        if (kind == UVWAVES_TYPE_REAL)
             slave->reals[references[i]] = ((const double *)values)[i];
         else
             slave->integers[references[i]] = ((const int32_t *)values)[i];

@@ -76,8 +76,8 @@ struct Slave {
     int n;       /* number of value references */
     double *reals;
     int32_t *integers;
-    char *types;       /* per value reference: 'R' Real, 'I' Integer, 'T' time */
-    char *causalities; /* 'p' parameter, 'i' input, 'o' output, 'x' independent */
+    char *types;       /* per value reference: a UVWAVES_TYPE_ code (abi.VARIABLE_TYPES) */
+    char *causalities; /* a UVWAVES_CAUSALITY_ code (abi.CAUSALITIES) */
     char **names;
     char *name_buffer;
     int feedthrough;
@@ -115,7 +115,7 @@ int slave_do_step(Slave *slave, double time, double step);
 int slave_terminate(Slave *slave);
 int slave_reset(Slave *slave);
 
-/* kind: 'R' or 'I'; values are double or int32_t. */
+/* kind: UVWAVES_TYPE_REAL or UVWAVES_TYPE_INTEGER; values are double or int32_t. */
 int slave_get(Slave *slave, char kind, const unsigned int *references, size_t n, void *values);
 int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
               const void *values);

@@ -151,7 +151,8 @@ int slave_bad_inputs(Slave *slave, char *text, size_t size)
     size_t k = 0;
     text[0] = '\0';
     for (int vr = 0; vr < slave->n; ++vr) {
-        if (slave->causalities[vr] != 'i' || slave->types[vr] != 'R' || isfinite(slave->reals[vr]))
+        if (slave->causalities[vr] != UVWAVES_CAUSALITY_INPUT ||
+            slave->types[vr] != UVWAVES_TYPE_REAL || isfinite(slave->reals[vr]))
             continue;
         char value[32];
         slave_format_float(value, sizeof(value), slave->reals[vr]);

@@ -28,9 +28,9 @@ __all__ = ["instantiate", "NativeSlave", "MODEL_FILE", "model_file"]
 
 OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
 _LOGGER = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
-# Codes of the layout the library reads: kind and causality per value reference.
-_KINDS = {"Real": b"R", "Integer": b"I"}
-_CAUSALITIES = {"parameter": b"p", "input": b"i", "output": b"o"}
+#: The codes of the layout the library reads (per value reference), as bytes.
+_TYPES = {kind: code.encode() for kind, code in abi.VARIABLE_TYPES.items()}
+_CAUSALITIES = {causality: code.encode() for causality, code in abi.CAUSALITIES.items()}
 
 if not hasattr(sys, "argv"):   # an interpreter the library started has none
     sys.argv = [""]
@@ -66,12 +66,12 @@ def model_file(cls, fmi):
         law = [entry.name for entry in LAWS].index(cls.__name__)
     variables = list(cls.VARIABLES)
     index = {variable.name: i for i, variable in enumerate(variables)}
-    records = [_record("variable", type=ord("I" if v.kind == "Integer" else "R"),
-                       causality=ord(v.causality[0]),
+    records = [_record("variable", type=ord(_TYPES[v.kind]), causality=ord(_CAUSALITIES[v.causality]),
                        start=math.nan if v.start is None else float(v.start), name=v.name)
                for v in variables]
     if fmi == 3:
-        records.append(_record("variable", type=ord("T"), causality=ord("x"), start=math.nan,
+        records.append(_record("variable", type=ord(_TYPES["time"]),
+                               causality=ord(_CAUSALITIES["independent"]), start=math.nan,
                                name="time"))
     checks = []
     for i, variable in enumerate(variables):
@@ -132,10 +132,10 @@ class NativeSlave:
         causalities = {v.name: v.causality for v in self._class.VARIABLES}
         variables = [self.slave.vars[vr] for vr in sorted(self.slave.vars)]
         # FMI 3.0's independent "time" is the one variable beyond VARIABLES.
-        self.types = b"".join(_KINDS[kinds[v.name]] if v.name in kinds else b"T"
+        self.types = b"".join(_TYPES[kinds[v.name]] if v.name in kinds else _TYPES["time"]
                               for v in variables)
         self.causalities = b"".join(_CAUSALITIES[causalities[v.name]] if v.name in kinds
-                                    else b"x" for v in variables)
+                                    else _CAUSALITIES["independent"] for v in variables)
         self.names = b"\0".join(v.name.encode() for v in variables)
         self.feedthrough = int(bool(getattr(self.slave, "feedthrough", False)))
         # a step that only checks the inputs: the library does it itself

@@ -25,7 +25,7 @@ No numba here: the FMU's Python half and the build read it too.
 
 import ctypes
 
-from ..dynamics import OUTPUT_NAMES
+from ..dynamics import OUTPUT_NAMES, STATE_SIZE
 from ..hull import CLEARANCE_DISCS, MAX_SECTIONS, NO_SECTIONS
 from ..plant import MIN_MAX_STEP, plant_fields
 from ..vehicle import HULL_PARAMETERS, VehicleParameters
@@ -364,7 +364,7 @@ _SENSOR_ARGUMENTS = (("settings", "reals"), ("n_settings", "integer"), ("state",
 
 ENTRIES = {entry.name: entry for entry in (
     Entry("step", "one communication step of the plant (FastPlant.step); 0 or a STEP_ outcome",
-          (("t", "real"), ("t_end", "real"), ("step", "real"), ("substeps", "integer"),
+          (("t", "real"), ("t_end", "real"), ("step_size", "real"), ("substeps", "integer"),
            ("state", "reals"), ("values", "reals"), ("n_values", "integer"),
            ("references", "integers"), ("scratch", "reals"), ("model", "reals"),
            ("waves", "reals"), ("n_waves", "integer"), ("coefficients", "reals"),
@@ -389,13 +389,13 @@ ENTRIES = {entry.name: entry for entry in (
     Entry("actuators_update", "the Actuators FMU's outputs (kernel.actuators.update); 0",
           _SENSOR_ARGUMENTS),
     Entry("actuators_step", "the Actuators FMU's step (kernel.actuators.step); 0 or "
-          "STEP_BAD_INPUT", (("t", "real"), ("step", "real")) + _SENSOR_ARGUMENTS),
+          "STEP_BAD_INPUT", (("t", "real"), ("step_size", "real")) + _SENSOR_ARGUMENTS),
     Entry("sensors_start", "the Sensors FMU's state and first samples (kernel.sensors.start); 0",
           (("t", "real"),) + _SENSOR_ARGUMENTS),
     Entry("sensors_update", "the Sensors FMU's outputs for its inputs (kernel.sensors.update); "
           "1 for a non-finite input", _SENSOR_ARGUMENTS),
     Entry("sensors_step", "the Sensors FMU's step (kernel.sensors.step); 0 or STEP_BAD_INPUT",
-          (("t", "real"), ("step", "real")) + _SENSOR_ARGUMENTS),
+          (("t", "real"), ("step_size", "real")) + _SENSOR_ARGUMENTS),
     Entry("outputs", "the plant's outputs at a point (FastPlant.outputs); 0",
           (("t", "real"), ("state", "reals"), ("out", "reals"), ("model", "reals"),
            ("waves", "reals"), ("n_waves", "integer"), ("coefficients", "reals"),
@@ -464,8 +464,8 @@ DESCRIPTORS = {
         ("guid", "text:64", "the FMU's GUID (instantiation token)"),
     )),
     "variable": ("VariableRecord", (
-        ("type", "integer", "'R' Real, 'I' Integer, 'T' the independent time"),
-        ("causality", "integer", "'p' parameter, 'i' input, 'o' output, 'x' independent"),
+        ("type", "integer", "a VARIABLE_TYPES code"),
+        ("causality", "integer", "a CAUSALITIES code"),
         ("start", "real", "the start value (NaN: none)"),
         ("name", "text:64", "the variable's name"),
     )),
@@ -508,6 +508,11 @@ FIN_INPUT_VARIABLES = (("fin_pitch_moment", "fin_yaw_moment"), ("stern_plane_ang
 #: The model file's first word, and its kinds of FMU.
 MODEL_MAGIC = 0x3130_4C44_4F4D_5655   # "UVMODL01"
 MODEL_PLANT, MODEL_LAW, MODEL_SENSORS, MODEL_ACTUATORS = 1, 2, 3, 4
+#: The codes of a variable's type and causality in the native library's
+#: layout (per value reference; the model file's VariableRecord): FMI 3.0's
+#: independent time is a variable of its own type and causality.
+VARIABLE_TYPES = {"Real": "R", "Integer": "I", "time": "T"}
+CAUSALITIES = {"parameter": "p", "input": "i", "output": "o", "independent": "x"}
 #: Kinds of AllowedRecord (validation.Allowed's "real", "integer", "choice").
 ALLOWED_KINDS = {"real": 0, "integer": 1, "choice": 2}
 
@@ -578,6 +583,7 @@ def c_numbers():
                "GENERATOR_WORDS": GENERATOR_WORDS, "MAX_SUBSTEPS": MAX_SUBSTEPS,
                "INITIALIZE_WORK_FIXED": initialize_work(0), "MODEL_PLANT": MODEL_PLANT,
                "N_OUTPUTS": N_OUTPUTS, "CLEARANCE": CLEARANCE, "STEP_INPUTS": STEP_INPUTS,
+               "STATE_SIZE": STATE_SIZE,
                "STEP_REFERENCES": STEP_REFERENCES,
                "MODEL_LAW": MODEL_LAW, "MODEL_SENSORS": MODEL_SENSORS,
                "MODEL_ACTUATORS": MODEL_ACTUATORS,
@@ -594,6 +600,9 @@ def _c_constants():
     lines = ["/* numbers and messages shared with Python (kernel/abi.py) */",
              "#define UVWAVES_UNUSED __attribute__((unused))"]
     lines += [f"#define UVWAVES_{name} {value}" for name, value in numbers.items()]
+    lines += [f"#define UVWAVES_TYPE_{kind.upper()} '{code}'" for kind, code in VARIABLE_TYPES.items()]
+    lines += [f"#define UVWAVES_CAUSALITY_{causality.upper()} '{code}'"
+              for causality, code in CAUSALITIES.items()]
     lines += [f"#define UVWAVES_MODEL_MAGIC {MODEL_MAGIC}ULL",
               f"#define UVWAVES_KERNELS_LIBRARY {_c_text(KERNELS_LIBRARY)}",
               f"#define UVWAVES_MODEL_FILE {_c_text(MODEL_FILE)}",
