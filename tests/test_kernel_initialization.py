@@ -193,3 +193,53 @@ def test_a_mesh_hull_refuses_the_strip_model_as_python_does(remus):
     with pytest.raises(ValueError) as refused:
         by_python(values, vehicle=vehicle)
     assert str(refused.value) == abi.INIT_MESSAGES[abi.INIT_NO_SECTIONS]
+
+
+#: What a parameter needs of the others to matter at initialization.
+_CONTEXT = {"n_sections": {"wave_forcing": 1}, "current_direction": {"current_speed": 0.5}}
+#: Parameters the initialization does not read (the step does).
+_STEP_ONLY = {"max_step"}
+
+
+def _moved(allowed, default):
+    """A value other than ``default`` that ``allowed`` admits: the next choice
+    or whole number, else 5 % more (1 % of the range where ``default`` is 0)."""
+    if allowed.kind == "choice":
+        return next(choice for choice in allowed.choices if choice != default)
+    if allowed.kind == "integer":
+        return default + 1 if default + 1 <= allowed.high else default - 1
+    return default * 1.05 if default != 0.0 else 0.01 * (allowed.high - allowed.low)
+
+
+def _arrays(values, vehicle):
+    table = np.zeros(0) if vehicle is None else fastpath.pack_table(vehicle)
+    outcome, arrays, state, outputs, _ = by_kernel(values, 2.5, table)
+    assert outcome == abi.INIT_OK
+    return [*arrays[:5], state, outputs]
+
+
+@pytest.mark.parametrize("vehicle_file", [None, "remus100.toml"])
+def test_every_plant_parameter_moves_the_kernel_as_it_moves_python(vehicle_file):
+    """Each plant parameter of the descriptions (uvwaves.plant), moved from its
+    default in turn: the kernel's initialization gives Python's arrays, state
+    and outputs to the bit, and they differ from the defaults' - so a
+    parameter the kernel forgets, or that nothing reads, fails here."""
+    from uvwaves.plant import plant_fields
+    vehicle = None if vehicle_file is None else load_vehicle(VEHICLES / vehicle_file)
+    starts = DEFAULTS if vehicle is None else {
+        v.name: v.start for v in plant_variables(vehicle) if v.causality == "parameter"}
+    for field in plant_fields():
+        if field.name not in starts or field.name in _STEP_ONLY:
+            continue
+        allowed = field.metadata["allowed"]
+        context = dict(_CONTEXT.get(field.name, {}))
+        if allowed.when is not None:
+            context[allowed.when[0]] = allowed.when[1][-1]
+        before = {**starts, **context}
+        changes = {**context, field.name: _moved(allowed, starts[field.name])}
+        assert_as_python(changes, t=2.5, vehicle=vehicle)
+        moved = _arrays({**starts, **changes}, vehicle)
+        unmoved = _arrays(before, vehicle)
+        assert any(a.shape != b.shape or not np.array_equal(a, b)
+                   for a, b in zip(moved, unmoved)), f"{field.name} changes nothing"
+
