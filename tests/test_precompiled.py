@@ -286,11 +286,9 @@ def test_importing_the_package_imports_neither_numba_nor_scipy():
 def test_a_kernel_that_does_not_link_leaves_numba_with_one_note(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(native_code, "compiler", lambda target="linux": "false")   # it fails
     # what numba emits does not matter to the linker that fails (and emitting takes a
-    # minute), for the x86-64 levels and the portable one alike
-    stub = ("import pathlib, sys; [pathlib.Path(sys.argv[2], f'kernels-{sys.argv[1]}-"
-            "{name}.o').write_text('object') for name in sys.argv[3::2]]")
-    monkeypatch.setattr(native_code, "_EMIT_KERNELS", stub)
-    monkeypatch.setattr(native_code, "_EMIT_PORTABLE", stub)
+    # minute), for the x86-64 levels and the portable one alike: tests/stub_emitter.py
+    monkeypatch.setattr(native_code, "_EMITTER", "stub_emitter")
+    monkeypatch.setenv("PYTHONPATH", str(pathlib.Path(__file__).resolve().parent))
     assert native_code.compile_kernels(tmp_path) == {}
     assert native_code.compile_kernels(tmp_path) == {}   # not tried again in this process
     notes = capsys.readouterr().err.strip().splitlines()

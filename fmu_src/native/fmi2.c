@@ -48,7 +48,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     char resources[RESOURCE_PATH];
     if (fmuType != fmi2CoSimulation) {
         slave_log(&failed, STATUS_ERROR, "uvwaves: this FMU supports co-simulation only");
-    } else if (resource_path(fmuResourceLocation, resources, sizeof(resources)) != 0) {
+    } else if (resource_path(fmuResourceLocation, resources, sizeof(resources)) != STATUS_OK) {
         slave_log(&failed, STATUS_ERROR, "uvwaves: fmuResourceLocation '%s' is not a file URI",
                   fmuResourceLocation != NULL ? fmuResourceLocation : "(null)");
     } else {

@@ -52,7 +52,7 @@ fmi3Instance fmi3InstantiateCoSimulation(
     char resources[RESOURCE_PATH];
     if (eventModeUsed) {
         slave_log(&failed, STATUS_ERROR, "uvwaves: this FMU has no event mode");
-    } else if (resource_path(resourcePath, resources, sizeof(resources)) != 0) {
+    } else if (resource_path(resourcePath, resources, sizeof(resources)) != STATUS_OK) {
         slave_log(&failed, STATUS_ERROR, "uvwaves: resourcePath '%s' is not a folder",
                   resourcePath != NULL ? resourcePath : "(null)");
     } else {

@@ -305,7 +305,7 @@ static int start_interpreter(const char *resources, char *error, size_t size)
 
 int python_start(const char *resources, char *error, size_t size)
 {
-    int result = 0;
+    int result = 0; /* start_interpreter's: 0, 1 with a note, -1 */
     pthread_mutex_lock(&start_lock);
     if (!started) {
         int (*initialized)(void) = (int (*)(void))dlsym(RTLD_DEFAULT, "Py_IsInitialized");
@@ -317,7 +317,7 @@ int python_start(const char *resources, char *error, size_t size)
         started = result >= 0;
     }
     pthread_mutex_unlock(&start_lock);
-    return result;
+    return result < 0 ? STATUS_ERROR : result > 0 ? STATUS_WARNING : STATUS_OK;
 }
 
 void python_error_text(char *text, size_t size)

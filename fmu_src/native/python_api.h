@@ -15,6 +15,8 @@
 #include <sys/types.h>
 #include <wchar.h>
 
+#include "states.h"
+
 typedef struct _object PyObject;
 typedef ssize_t Py_ssize_t;
 typedef int PyGILState_STATE;
@@ -56,9 +58,10 @@ extern PythonApi python;
 
 /* Bind the API and make sure an interpreter runs, once per process and
  * library; ``resources`` is the FMU's resources folder (it holds the
- * interpreter recorded at build time). Returns 0, or 1 when it started an
- * interpreter after passing over others (a one-line note in ``error``); on
- * failure -1 with a one-line reason in ``error``, listing what was tried.
+ * interpreter recorded at build time). Returns STATUS_OK, or STATUS_WARNING
+ * when it started an interpreter after passing over others (a one-line note
+ * in ``error``); on failure STATUS_ERROR with a one-line reason in
+ * ``error``, listing what was tried.
  * Safe to call from several threads. */
 int python_start(const char *resources, char *error, size_t size);
 

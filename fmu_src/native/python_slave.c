@@ -405,12 +405,12 @@ int python_open(Slave *slave, const OpenRequest *request, char *why, size_t size
     const char *before = request->why_not_before;
     char error[SLAVE_MESSAGE];
     int started = python_start(slave->resources, error, sizeof(error));
-    if (started < 0) {
+    if (started == STATUS_ERROR) {
         slave_log(slave, STATUS_ERROR, "uvwaves: cannot start Python: %s%s%s", error,
                   before[0] != '\0' ? "; it is needed here because " : "", before);
         return STATUS_ERROR;
     }
-    if (started > 0) slave_log(slave, STATUS_WARNING, "uvwaves: Python: %s", error);
+    if (started == STATUS_WARNING) slave_log(slave, STATUS_WARNING, "uvwaves: Python: %s", error);
     Bridge *data = calloc(1, sizeof(Bridge));
     if (data == NULL) {
         slave_log(slave, STATUS_ERROR, "uvwaves: no memory for the Python slave");

@@ -14,7 +14,7 @@ static int hex(char c)
 
 int resource_path(const char *location, char *path, size_t size)
 {
-    if (location == NULL || size == 0) return -1;
+    if (location == NULL || size == 0) return STATUS_ERROR;
     const char *source = location;
     int uri = strncmp(location, "file:", 5) == 0;
     if (uri) {
@@ -24,9 +24,9 @@ int resource_path(const char *location, char *path, size_t size)
         else if (strncmp(source, "//localhost/", 12) == 0)
             source += 11;
         else if (strncmp(source, "//", 2) == 0)
-            return -1; /* another host */
+            return STATUS_ERROR; /* another host */
     } else if (strstr(location, "://") != NULL) {
-        return -1;
+        return STATUS_ERROR;
     }
 #ifdef _WIN32
     /* file:///C:/dir: the drive letter starts the path */
@@ -39,10 +39,10 @@ int resource_path(const char *location, char *path, size_t size)
             c = (char)(hex(source[1]) * 16 + hex(source[2]));
             source += 2;
         }
-        if (n + 1 >= size) return -1;
+        if (n + 1 >= size) return STATUS_ERROR;
         path[n++] = c;
     }
     while (n > 1 && path[n - 1] == '/') --n;
     path[n] = '\0';
-    return n > 0 ? 0 : -1;
+    return n > 0 ? STATUS_OK : STATUS_ERROR;
 }

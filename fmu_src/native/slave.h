@@ -27,8 +27,6 @@
 #include "kernel_abi.h" /* written by orchestrator/toolchain/build.py from uvwaves/kernel/abi.py */
 #include "states.h" /* the instance's place in FMI's state machine, checked by slave_allowed() */
 
-enum { STATUS_OK = 0, STATUS_WARNING = 1, STATUS_DISCARD = 2, STATUS_ERROR = 3, STATUS_FATAL = 4 };
-
 #define SLAVE_MESSAGE 2048
 
 typedef struct Slave Slave;

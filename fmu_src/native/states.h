@@ -1,4 +1,4 @@
-/* FMI's co-simulation states, a bit each, so that every entry point states
+/* FMI's statuses, and its co-simulation states, a bit each, so that every entry point states
  * where it may be called as one mask, and the tables of those masks for FMI
  * 2.0 (section 4.2.4: fmi2.c and the C FMUs) and FMI 3.0 (section 4.3:
  * fmi3.c), side by side. These FMUs never run a step asynchronously, so they
@@ -11,6 +11,9 @@
 
 #include <stddef.h>
 #include <string.h>
+
+/* FMI's statuses, which every function of the native library returns. */
+enum { STATUS_OK = 0, STATUS_WARNING = 1, STATUS_DISCARD = 2, STATUS_ERROR = 3, STATUS_FATAL = 4 };
 
 enum {
     STATE_INSTANTIATED = 1 << 0,

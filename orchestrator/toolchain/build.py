@@ -46,7 +46,7 @@ import zipfile
 from importlib import metadata
 
 from uvwaves.control import LAWS
-from uvwaves.kernel.abi import KERNELS_SUFFIXES
+from uvwaves.kernel.abi import KERNELS_LIBRARY, KERNELS_SUFFIXES, MODEL_FILE
 
 from . import native as native_code
 from .native import TARGETS, compile_library, compiler
@@ -135,18 +135,6 @@ def fmu_path(model_identifier, dest=DEFAULT_DEST, fmi=2):
     return pathlib.Path(dest) / VERSIONS[fmi][2] / f"{model_identifier}.fmu"
 
 
-def _load_source(package, name):
-    """A module of a bundled package by its file (``<package>/<name>.py``), not
-    imported as a package: the adapter's ``__init__`` picks an FMI version."""
-    spec = importlib.util.spec_from_file_location(f"_build_{package}_{name}",
-                                                  package_folder(package) / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-#: how an FMU finds its precompiled kernel and model file (file names)
-_KERNELS = _load_source("uvwaves_fmi", "kernels")
 def _model_file(script, model_identifier, tag, fmi):
     """The FMU's model file (``uvwaves_fmi.bridge.model_file``) from its script
     as built (its bundled packages on sys.path), or None."""
@@ -301,7 +289,7 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
             kernels = native_code.compile_kernels()
         except OSError:   # no usable cache folder: keep the library with the build
             kernels = native_code.compile_kernels(work)
-    resources = {f"resources/{_KERNELS.KERNELS_LIBRARY}{KERNELS_SUFFIXES[name]}": path.read_bytes()
+    resources = {f"resources/{KERNELS_LIBRARY}{KERNELS_SUFFIXES[name]}": path.read_bytes()
                  for name, path in kernels.items() if name in libraries}
     if "linux" in libraries:
         resources |= {f"resources/{PYTHON_CONFIG}": python_description(),
@@ -335,7 +323,7 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
                                          project_files=project, **options)
             model = _model_file(script_copy, model_identifier, tag, fmi) if kernels else None
             if model is not None:
-                resources[f"resources/{_KERNELS.MODEL_FILE}"] = model
+                resources[f"resources/{MODEL_FILE}"] = model
             # a target with no Python backend (Windows) runs only a compiled model
             binaries = {TARGETS[name].binaries[fmi]: path for name, path in libraries.items()
                         if name == "linux" or (model is not None and name in kernels)}

@@ -178,23 +178,8 @@ def write_abi(directory):
     return folder
 
 
-#: Writes a level's object code for each target: argv = level, folder, then
-#: pairs of target name and LLVM triple ("" for this machine's), into
-#: ``folder/kernels-<level>-<target>.o``.
-_EMIT_KERNELS = ("import pathlib, sys; from uvwaves import fastpath; "
-                 "from uvwaves.kernel import entries; "
-                 "names, triples = sys.argv[3::2], [t or None for t in sys.argv[4::2]]; "
-                 "objects = entries.native_objects(sys.argv[1], triples); "
-                 "[pathlib.Path(sys.argv[2], f'kernels-{sys.argv[1]}-{name}.o').write_bytes("
-                 "objects[triple]) for name, triple in zip(names, triples)]")
-#: Writes the portable level's object code for each target (argv as
-#: _EMIT_KERNELS') from numba's unoptimized IR (NUMBA_OPT=0: IR with no x86-64
-#: intrinsic in it), into ``folder/kernels-<level>-<target>.o``.
-_EMIT_PORTABLE = ("import pathlib, sys; from uvwaves.kernel import entries; "
-                  "names, triples = sys.argv[3::2], sys.argv[4::2]; "
-                  "objects = entries.portable_objects(triples); "
-                  "[pathlib.Path(sys.argv[2], f'kernels-{sys.argv[1]}-{name}.o').write_bytes("
-                  "objects[triple]) for name, triple in zip(names, triples)]")
+#: The module that emits a level's object code in a process of its own.
+_EMITTER = "uvwaves_orchestrator.toolchain.emit_kernels"
 #: Names of kernel libraries that failed to emit or link in this process: the FMUs
 #: built after the first do without them, without trying (and waiting) again.
 _UNEMITTED = set()
@@ -210,15 +195,15 @@ def kernels_folder():
 def _emit(jobs, folder):
     """Object code emitted by numba in fresh processes at once (numba's cache
     keeps no IR; each process targets its level from its import on): ``jobs``
-    is {level: (targets, the emitting script, the environment it needs)}.
+    is {level: (targets, the emitter's kind, the environment it needs)}.
     Returns ({(level, target): object file}, {level: the reason it failed})."""
     runs = {}
-    for level, (targets, script, settings) in jobs.items():
+    for level, (targets, kind, settings) in jobs.items():
         pairs = [part for target in targets for part in (target, TARGETS[target].triple or "")]
         environment = {**os.environ, "UVWAVES_CACHE_DIR": str(folder / f"cache-{level}"),
                        **settings}
-        runs[level] = subprocess.Popen([sys.executable, "-c", script, level, str(folder),
-                                        *pairs], env=environment,
+        runs[level] = subprocess.Popen([sys.executable, "-m", _EMITTER, kind, level,
+                                        str(folder), *pairs], env=environment,
                                        stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     objects, failures = {}, {}
     for level, run in runs.items():
@@ -291,11 +276,11 @@ def _emit_and_link(libraries, levels):
         temp = pathlib.Path(temp)
         portable = [target for target in libraries if TARGETS[target].portable]
         levelled = [target for target in libraries if target not in portable]
-        jobs = {level: (levelled, _EMIT_KERNELS, {"NUMBA_CPU_NAME": level,
-                                                  "NUMBA_CPU_FEATURES": ""})
+        jobs = {level: (levelled, "levelled", {"NUMBA_CPU_NAME": level,
+                                               "NUMBA_CPU_FEATURES": ""})
                 for level in (levels if levelled else ())}
         if portable:
-            jobs[PORTABLE_LEVEL] = (portable, _EMIT_PORTABLE, {"NUMBA_OPT": "0"})
+            jobs[PORTABLE_LEVEL] = (portable, "portable", {"NUMBA_OPT": "0"})
         objects, refused = _emit(jobs, temp)
         failure = next((refused[level] for level in levels if level in refused), None)
         failure_portable = refused.get(PORTABLE_LEVEL)
