@@ -1,29 +1,25 @@
 """UnderwaterVehicle: the wave-plus-vehicle plant as an FMI 2.0 co-simulation FMU.
 
-A thin adapter from FMI variables to :mod:`uvwaves`: the parameters build a
-:class:`uvwaves.VehicleParameters` (or tune the vehicle of a vehicle file, for
-a plant built with ``uvwaves build --vehicle``) and a :class:`uvwaves.Seaway`, and each
-communication step integrates :class:`uvwaves.VehicleModel` with RK4 in
-``ceil(h / max_step)`` equal substeps, the inputs held over the step.
+A thin adapter from FMI variables to :mod:`uvwaves`: its parameters (those
+of ``uvwaves.plant``, by name) and, for a plant built with ``uvwaves build
+--vehicle``, that vehicle's table go to the kernel's initialization
+(:meth:`uvwaves.fastpath.FastPlant.from_parameters`, the entry the native
+library's compiled backend runs too), and each communication step
+integrates the plant with RK4 in ``ceil(h / max_step)`` equal substeps, the
+inputs held over the step.
 """
 
 import math
 
 import numpy as np
 
-from uvwaves import Seaway, VehicleModel, VehicleParameters, initial_state
-from uvwaves.plant import InitialConditions
-from uvwaves.dynamics import OUTPUT_NAMES, WAVE_FORCINGS
+from uvwaves.dynamics import OUTPUT_NAMES
 from uvwaves.fastpath import FastPlant, ensure_compiled, pack_table
-from uvwaves.fins import FIN_INPUTS
-from uvwaves.kernel.abi import (CLEARANCE, FIN_INPUT_VARIABLES, INIT_ABOVE_SURFACE,
-                                INIT_BELOW_BOTTOM, INIT_MESSAGES, MAX_SUBSTEPS, MODEL_PLANT,
-                                N_OUTPUTS, STEP_INPUTS, STEP_MESSAGES, STEP_OK,
-                                STEP_SCRATCH, SUBSTEPS_MESSAGE)
+from uvwaves.kernel.abi import (CLEARANCE, FIN_INPUT_VARIABLES, INIT_MESSAGES, INIT_OK,
+                                INITIALIZED, MAX_SUBSTEPS, MODEL_PLANT, PLANT, STEP_MESSAGES,
+                                STEP_OK, STEP_SCRATCH, SUBSTEPS_MESSAGE)
 from uvwaves.vehicle_file import vehicle_from_mapping
-from uvwaves.validation import parameter_fields
-from uvwaves.vehicle import PLANT_VEHICLE_FIELDS
-from uvwaves.waves import POSITION_RANGE, SeawayParameters
+from uvwaves.waves import POSITION_RANGE
 from uvwaves_fmi import AdapterSlave
 from uvwaves_fmi.interfaces import (PLANT_VARIABLES,
                                     plant_variables)  # noqa: F401 (a vehicle file's class uses it)
@@ -45,36 +41,20 @@ class UnderwaterVehicle(AdapterSlave):
 
     @classmethod
     def model_table(cls):
-        """The vehicle file's vehicle as the native library's compiled
-        initialization reads it (``abi.TABLE``); None for the paper's, which
-        it makes from the parameters."""
-        return None if cls.VEHICLE_FILE is None else pack_table(cls.file_vehicle())
+        """The vehicle file's vehicle as the kernel's initialization reads it
+        (``abi.TABLE``, made once per class); None for the paper's, which it
+        makes from the parameters."""
+        if cls.VEHICLE_FILE is None:
+            return None
+        if "_table" not in cls.__dict__:
+            cls._table = pack_table(cls.file_vehicle())
+        return cls._table
 
     @classmethod
     def file_vehicle(cls):
         """The vehicle of VEHICLE_FILE, before the host's parameters."""
         return vehicle_from_mapping(cls.VEHICLE_FILE, cls.HULL_COEFFICIENTS,
                                     where=f"the vehicle of {cls.__name__}")
-
-    def _vehicle_model(self):
-        # the parameters come checked (Variable.allowed)
-        forcing, sections = WAVE_FORCINGS[self.wave_forcing], self.n_sections
-        fin_input = FIN_INPUTS[self.fin_input]
-        if self.VEHICLE_FILE is None:
-            self.vehicle = self._settings(VehicleParameters)
-            return VehicleModel.from_parameters(self.vehicle, forcing, sections, fin_input)
-        self.vehicle = self.file_vehicle().plant_tuned(
-            {name: float(getattr(self, name)) for name in PLANT_VEHICLE_FIELDS})
-        return VehicleModel.from_vehicle(self.vehicle, forcing, sections, fin_input)
-
-    def _settings(self, settings):
-        """The parameter set ``settings`` (a dataclass of uvwaves.plant) of
-        this FMU's parameters."""
-        return settings(**{field.name: getattr(self, field.name)
-                           for field in parameter_fields(settings)})
-
-    def _make_seaway(self):
-        return self._settings(SeawayParameters).seaway(self.g)
 
     # The FMU's own clock lives in an array: the native library advances it when
     # it takes a step without Python (native_step).
@@ -96,10 +76,8 @@ class UnderwaterVehicle(AdapterSlave):
             **native, "clock": self._clock.ctypes.data, "max_step": self.max_step_value,
             "max_substeps": float(MAX_SUBSTEPS)}
 
-    def _build(self, seaway):
-        self.model = self._vehicle_model()
-        self.seaway = seaway
-        self.plant = FastPlant(self.model, seaway, kernels=self.kernels)
+    def _take(self, plant):
+        self.plant = plant
         self.max_step_value = self.max_step
         self._step_references = self.references(
             ("thrust", *FIN_INPUT_VARIABLES[self.fin_input]) + OUTPUT_NAMES).astype(np.int64)
@@ -108,27 +86,23 @@ class UnderwaterVehicle(AdapterSlave):
     def initialize_model(self):
         if self.kernels is None:   # numba's kernel, compiled or from the kernel cache
             ensure_compiled("plant")
-        self._build(self._make_seaway())
-        start = self._settings(InitialConditions)
-        self.state = initial_state(start.position, start.attitude, start.velocity)
+        # the parameters come checked (Variable.allowed); a vehicle file's plant
+        # has no ellipsoid dimensions
+        values = {name: getattr(self, name) for name, _, _ in PLANT.fields if hasattr(self, name)}
+        self._take(None)
+        plant, self.state, outcome, report = FastPlant.from_parameters(
+            values, self.model_table(), self.start_time, self.reals, self._step_references,
+            kernels=self.kernels)
+        if outcome != INIT_OK:
+            # a parameter's name before the report's, as the native library fills them
+            reported = {name: float(report[i]) for i, (name, _, _) in enumerate(INITIALIZED.fields)}
+            raise ValueError(INIT_MESSAGES[outcome].format(**{**reported, **values}))
+        self.plant = plant
         self.time = self.start_time
-        values = self.plant.outputs(self.time, self.state)
-        if values[-1] < 0.0:
-            raise ValueError(INIT_MESSAGES[INIT_ABOVE_SURFACE].format(z0=self.z0,
-                                                                      height=-values[-1]))
-        bottom = self.model.hull_bottom(self.state)
-        if bottom >= self.seaway.water_depth:
-            raise ValueError(INIT_MESSAGES[INIT_BELOW_BOTTOM].format(
-                water_depth=self.water_depth, bottom=bottom))
-        self._set_outputs(values)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.start_time = float(start_time)
         super().setup_experiment(start_time, stop_time, tolerance)
-
-    def _set_outputs(self, values):
-        # the last value is the hull's clearance below the surface, no output
-        self.reals[self._step_references[STEP_INPUTS:]] = values[:N_OUTPUTS]
 
     def advance(self, time, step):
         substeps = max(1, math.ceil(step / self.max_step_value - 1e-9))
@@ -156,20 +130,15 @@ class UnderwaterVehicle(AdapterSlave):
             water_depth=self.water_depth, range=POSITION_RANGE)
 
     def internal_state(self):
-        seaway = self.seaway
-        return {
-            "state": self.state.tolist(), "time": self.time, "memory": self.plant.memory(),
-            "seaway": {"amplitude": seaway.amplitude.tolist(),
-                       "frequency": seaway.frequency.tolist(),
-                       "phase": seaway.phase.tolist(), "heading": seaway.heading.tolist(),
-                       "water_depth": seaway.water_depth, "gravity": seaway.gravity},
-        }
+        plant = self.plant
+        return {"state": self.state.tolist(), "time": self.time, "memory": plant.memory(),
+                "arrays": {"model": plant.model.tolist(), "waves": plant.waves.tolist(),
+                           "coefficients": plant.coefficients.tolist()}}
 
     def restore_internal_state(self, state):
-        wave = state["seaway"]
-        self._build(Seaway(wave["amplitude"], wave["frequency"], wave["phase"], wave["heading"],
-                           wave["water_depth"], wave["gravity"]))
+        arrays = state["arrays"]
+        self._take(FastPlant.from_arrays(arrays["model"], arrays["waves"], arrays["coefficients"],
+                                         kernels=self.kernels))
         self.state = np.array(state["state"], dtype=float)
         self.time = state["time"]
         self.plant.restore_memory(state["memory"])
-

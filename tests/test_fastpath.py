@@ -185,3 +185,53 @@ if given is not None:
         reference = MODEL.derivative(t, state, seaway, control)
         fast = fastpath.FastPlant(MODEL, seaway).derivative(t, state, control)
         assert np.max(np.abs(fast - reference)) <= 1e-12 * max(1.0, np.max(np.abs(reference)))
+
+
+_PLAIN_PLANT = """
+import json, sys
+import numpy as np
+from uvwaves import fastpath
+from uvwaves.plant import plant_fields
+values = {field.name: field.default for field in plant_fields()}
+values.update(json.loads(sys.argv[1]))
+plant, state, outcome, _ = fastpath.FastPlant.from_parameters(values)
+from uvwaves.kernel import abi
+step_values = np.zeros(abi.STEP_REFERENCES)
+step_values[0] = 50.0
+references = np.arange(abi.STEP_REFERENCES, dtype=np.int64)
+for k in range(20):
+    assert plant.step(0.05 * k, 0.05 * (k + 1), state, 0.01, 5, step_values, references) == 0
+print(json.dumps({"numba": fastpath.NUMBA, "outcome": outcome, "model": plant.model.tolist(),
+                  "waves": plant.waves.tolist(), "state": state.tolist()}))
+"""
+
+
+@requires_numba
+@pytest.mark.parametrize("changes", [{}, {"wave_model": 3, "spreading_exponent": 2.0,
+                                          "wave_forcing": 1, "water_depth": 40.0}])
+def test_a_plant_of_parameters_without_numba_runs_the_same_kernel(changes):
+    """Without numba (NUMBA_DISABLE_JIT) the kernel runs as plain Python: a
+    plant made from its parameters gets the arrays numba's initialization
+    makes, to the bit, and a second of steps within 1e-12 of numba's."""
+    import json
+    import os
+    import subprocess
+    import sys
+    run = subprocess.run([sys.executable, "-c", _PLAIN_PLANT, json.dumps(changes)],
+                         capture_output=True, text=True, timeout=300,
+                         env={**os.environ, "NUMBA_DISABLE_JIT": "1"})
+    assert run.returncode == 0, run.stderr[-2000:]
+    plain = json.loads(run.stdout)
+    assert plain["numba"] is False and plain["outcome"] == abi.INIT_OK
+    from uvwaves.plant import plant_fields
+    values = {**{field.name: field.default for field in plant_fields()}, **changes}
+    plant, state, outcome, _ = fastpath.FastPlant.from_parameters(values)
+    np.testing.assert_array_equal(plain["model"], plant.model)
+    np.testing.assert_array_equal(plain["waves"], plant.waves)
+    step_values = np.zeros(abi.STEP_REFERENCES)
+    step_values[0] = 50.0
+    references = np.arange(abi.STEP_REFERENCES, dtype=np.int64)
+    for k in range(20):
+        assert plant.step(0.05 * k, 0.05 * (k + 1), state, 0.01, 5, step_values,
+                          references) == abi.STEP_OK
+    np.testing.assert_allclose(plain["state"], state, rtol=1e-12, atol=1e-12)

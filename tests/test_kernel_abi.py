@@ -12,6 +12,7 @@ import pytest
 
 from uvwaves import fastpath
 from uvwaves.kernel import abi as kernel_abi
+from uvwaves.kernel import abi_c
 from test_native import compiler
 
 
@@ -20,7 +21,7 @@ def c_view(tmp_path):
     cc = compiler()
     if cc is None:
         pytest.skip("no C compiler (cc or gcc)")
-    (tmp_path / "kernel_abi.h").write_text(kernel_abi.c_header())
+    (tmp_path / "kernel_abi.h").write_text(abi_c.c_header())
     lines = ['#include <stddef.h>', '#include <stdio.h>', '#include "kernel_abi.h"',
              "int main(void) {"]
     for type_name, fields in kernel_abi.DESCRIPTORS.values():
@@ -34,7 +35,7 @@ def c_view(tmp_path):
             lines.append(f'printf("{macro} %d\\n", (int){macro});')
         lines.append(f'printf("UVWAVES_{layout.name.upper()}_SIZE %d\\n", '
                      f'(int)UVWAVES_{layout.name.upper()}_SIZE);')
-    for name in kernel_abi.c_numbers():
+    for name in abi_c.c_numbers():
         lines.append(f'printf("UVWAVES_{name} %lld\\n", (long long)UVWAVES_{name});')
     for prefix, codes in (("TYPE", kernel_abi.VARIABLE_TYPES),
                           ("CAUSALITY", kernel_abi.CAUSALITIES)):
@@ -71,7 +72,7 @@ def test_c_and_python_see_the_same_layouts(tmp_path):
         assert seen[f"{prefix}_SIZE"] == layout.size
         for field, _, _ in layout.fields:
             assert seen[f"{prefix}_{field.upper()}"] == getattr(layout, field)
-    for name, value in kernel_abi.c_numbers().items():
+    for name, value in abi_c.c_numbers().items():
         assert seen[f"UVWAVES_{name}"] == value, name
     for prefix, codes in (("TYPE", kernel_abi.VARIABLE_TYPES),
                           ("CAUSALITY", kernel_abi.CAUSALITIES)):

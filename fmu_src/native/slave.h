@@ -24,7 +24,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "kernel_abi.h" /* written by orchestrator/toolchain/build.py from uvwaves/kernel/abi.py */
+#include "kernel_abi.h" /* written by uvwaves/kernel/abi_c.py from uvwaves/kernel/abi.py */
 #include "states.h" /* the instance's place in FMI's state machine, checked by slave_allowed() */
 
 #define SLAVE_MESSAGE 2048

@@ -1,21 +1,27 @@
-"""The compiled model's front: a vehicle and seaway, or a law, made ready for the kernel.
+"""The compiled model's front: a plant, or a law, made ready for the kernel.
 
 :mod:`uvwaves.kernel` evaluates eq. (3), the seaway and RK4 as compiled
-kernels; this module packs a :class:`~uvwaves.dynamics.VehicleModel` and a
-:class:`~uvwaves.waves.Seaway` into the arrays they read
-(:class:`FastPlant`), prepares a control law of
-:data:`uvwaves.control.LAWS` (:class:`FastLaw`) and the sensors of
-:mod:`uvwaves.sensors` (:class:`FastSensors`) and the actuators of
-:mod:`uvwaves.actuators` (:class:`FastActuators`), runs a monolithic
-simulation on them (:func:`simulate_compiled`) and compiles or loads the
-kernels once per process (:func:`ensure_compiled`). The compiled path agrees
-with the reference to rounding (a test holds it to 1e-12 relative on random
-states).
+kernels; this module prepares their arrays. A plant made from its
+parameters (every plant FMU, in the native library and in its Python slave)
+gets them from the kernel's own initialization
+(:meth:`FastPlant.from_parameters`); a plant of a user's own
+:class:`~uvwaves.dynamics.VehicleModel` and :class:`~uvwaves.waves.Seaway`
+objects gets them packed from those objects (:class:`FastPlant`, the
+reference's builder, which the tests hold the kernel's to, bit for bit).
+It also prepares a control law of :data:`uvwaves.control.LAWS`
+(:class:`FastLaw`), the sensors of :mod:`uvwaves.sensors`
+(:class:`FastSensors`) and the actuators of :mod:`uvwaves.actuators`
+(:class:`FastActuators`), runs a monolithic simulation on them
+(:func:`simulate_compiled`) and compiles or loads the kernels once per
+process (:func:`ensure_compiled`). The compiled path agrees with the
+reference to rounding (a test holds it to 1e-12 relative on random states).
 
-numba is optional: without it :class:`FastPlant` falls back to the
-reference implementation (``VehicleModel.derivative``, ``rk4_step``,
-``VehicleModel.outputs``), which gives the same numbers to rounding, at
-numpy speed. The plant FMU steps through :class:`FastPlant`.
+numba is optional: without it the kernels run as plain Python (a plant made
+from its parameters: its initialization takes a hundredth of a second, a
+step about twice the reference's time), and a plant of objects falls back
+to the reference implementation (``VehicleModel.derivative``,
+``rk4_step``, ``VehicleModel.outputs``), which gives the same numbers to
+rounding, at numpy speed.
 """
 
 import math
@@ -28,11 +34,13 @@ from .dynamics import OUTPUT_NAMES, VehicleModel, rk4_step
 from .fins import FIN_INPUTS
 from .hull import CLEARANCE_DISCS
 from .actuators import ACTUATED, ACTUATOR_OUTPUTS
-from .kernel import LawArrays, PlantArrays, actuators, body, entries, integrator, laws, sensors
-from .kernel.abi import (ACTUATORS, CLEARANCE, FLOW, GENERATOR_WORDS, MAX_SECTIONS, MODEL,
-                         N_OUTPUTS, RK_SCRATCH, SENSORS, STEP_BAD_INPUT, STEP_BROACHED,
-                         STEP_GROUNDED, STEP_INPUTS, STEP_NOT_FINITE, STEP_OK, STEP_OUT_OF_RANGE,
-                         STEP_REFERENCES, STEP_SCRATCH, TABLE, table_sections)
+from .kernel import (LawArrays, PlantArrays, actuators, body, entries, initialization,
+                     integrator, laws, sensors)
+from .kernel.abi import (ACTUATORS, CLEARANCE, FLOW, GENERATOR_WORDS, INITIALIZED, MAX_SECTIONS,
+                         MODEL, N_OUTPUTS, PLANT, RK_SCRATCH, SENSORS, STATE_SIZE, STEP_BAD_INPUT,
+                         STEP_BROACHED, STEP_GROUNDED, STEP_INPUTS, STEP_NOT_FINITE, STEP_OK,
+                         STEP_OUT_OF_RANGE, STEP_REFERENCES, STEP_SCRATCH, TABLE, initialize_work,
+                         table_sections)
 from .sensors import MEASURED, SENSED
 from .kernel.seaway import WAVE_ROWS, WEIGHT_ROWS, renew
 from .waves import POSITION_RANGE
@@ -302,11 +310,9 @@ class FastPlant:
 
     def __init__(self, model, seaway, reference=False, kernels=None):
         self.reference_model, self.seaway = model, seaway
-        self.kernels = kernels
-        self.compiled = kernels is not None or (not reference and NUMBA)
-        self.model = pack_model(model)
         n = seaway.n_waves
-        self.waves = np.zeros((WAVE_ROWS, n))
+        self._take(pack_model(model), np.zeros((WAVE_ROWS, n)), None, kernels,
+                   kernels is not None or (not reference and NUMBA))
         self.waves[0], self.waves[1] = seaway._kx, seaway._ky
         self.waves[2], self.waves[3], self.waves[4] = (seaway.absolute_frequency, seaway.phase,
                                                        seaway.wavenumber)
@@ -326,6 +332,58 @@ class FastPlant:
             self.model[MODEL.k_max] = float(np.max(seaway.wavenumber))
             # the fastest phase change: the absolute frequencies' (a current may turn one)
             self.model[MODEL.omega_max] = float(np.max(np.abs(seaway.absolute_frequency)))
+        self.arrays = self.arrays._replace(coefficients=self.coefficients)
+
+    @classmethod
+    def from_parameters(cls, parameters, table=None, t=0.0, values=None, references=None,
+                        kernels=None):
+        """A plant made from its parameters by the kernel's initialization, the
+        one that makes a plant FMU's arrays in every case (the native library's
+        compiled backend runs the same entry): ``parameters`` by name (of
+        ``abi.PLANT``, already checked; a vehicle file's plant has no ellipsoid
+        dimensions) and, for a vehicle file's plant, its ``table``
+        (``pack_table``). The kernel runs as numba compiled it, as ``kernels``
+        has it precompiled, or as plain Python where neither is there (a
+        hundredth of a second); so does the plant's step.
+
+        Returns ``(plant, state, outcome, report)``: the initial state [13],
+        ``abi.INIT_OK`` or the ``INIT_`` outcome refusing the parameters, with
+        what its message names (``abi.INITIALIZED``) in ``report``. The
+        outputs at ``t`` go to ``values[references[STEP_INPUTS:]]`` (given)."""
+        parameters = np.array([float(parameters.get(name, math.nan))
+                               for name, _, _ in PLANT.fields])
+        table = np.zeros(0) if table is None else np.ascontiguousarray(table, dtype=float)
+        run = initialization if kernels is None else kernels
+        n = int(run.n_components(parameters))
+        plant = cls.__new__(cls)
+        plant.reference_model = plant.seaway = None
+        plant._take(np.zeros(MODEL.size), np.zeros((WAVE_ROWS, n)),
+                    np.zeros((WEIGHT_ROWS, n)), kernels, True)
+        if values is None:
+            values = np.zeros(STEP_REFERENCES)
+            references = np.arange(STEP_REFERENCES, dtype=np.int64)
+        state, report = np.zeros(STATE_SIZE), np.zeros(INITIALIZED.size)
+        outcome = run.initialize(float(t), parameters, table, state, values, references,
+                                 plant.arrays, np.zeros(initialize_work(n)),
+                                 np.zeros(GENERATOR_WORDS, dtype=np.uint64), report)
+        return plant, state, int(outcome), report
+
+    @classmethod
+    def from_arrays(cls, model, waves, coefficients, kernels=None):
+        """A plant of the arrays another one made (an FMU state's), stepped by the kernel."""
+        plant = cls.__new__(cls)
+        plant.reference_model = plant.seaway = None
+        plant._take(np.array(model, dtype=float), np.array(waves, dtype=float).reshape(WAVE_ROWS, -1),
+                    np.array(coefficients, dtype=float).reshape(WEIGHT_ROWS, -1), kernels, True)
+        return plant
+
+    def _take(self, model, waves, coefficients, kernels, by_kernel):
+        """Hold the vehicle constants, the wave components and their weights
+        (None: made later), with the flow, phases and scratch a step needs;
+        ``by_kernel``: stepped by the kernel rather than the reference."""
+        self.kernels, self.compiled = kernels, by_kernel
+        self.model, self.waves, self.coefficients = model, waves, coefficients
+        n = waves.shape[1]
         # the flow where outputs() last looked, reused by advance(), and the phases
         # at its origin (see kernel.abi.FLOW)
         self._flow = np.full(FLOW.size, np.nan)
@@ -351,7 +409,7 @@ class FastPlant:
         instead of the seaway's: ``flow`` holds the inertial velocity [m/s] and
         local acceleration [m/s^2] (3 each), the gradient (xx, xy, yy, zz, xz,
         yz) [1/s] and the elevation [m], as ``kernel.seaway.sums`` gives them."""
-        if self.reference_model.strip is not None:
+        if self.model[MODEL.n_sections] > 0:
             raise ValueError("derivative_in_flow is the point model's: the strip model needs "
                              "the flow along the hull")
         out = np.empty(13)
@@ -517,7 +575,9 @@ def ensure_compiled(*parts):
 
 
 def _exercise_plant(model, seaway_type, initial_state):
-    # the FMU's step path: outputs, then fused steps (the rest loads when used)
+    # the FMU's path: its initialization, outputs, then fused steps (the rest loads when used)
+    from .plant import plant_fields
+    FastPlant.from_parameters({field.name: field.default for field in plant_fields()})
     plant = FastPlant(model, seaway_type.pierson_moskowitz(10.0, n_waves=2, seed=0))
     state = initial_state()
     plant.outputs(0.0, state)

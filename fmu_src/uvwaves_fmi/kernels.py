@@ -37,7 +37,8 @@ def _data(array):
 
 class PrecompiledKernels:
     """The kernel library's functions in place of the numba kernels
-    ``integrator.step``, ``body.look``, ``laws.control`` and those of
+    ``integrator.step``, ``body.look``, ``laws.control``,
+    ``initialization.initialize`` and ``n_components`` and those of
     ``sensors`` in ``uvwaves.kernel``, taking the same arguments, for
     ``FastPlant``, ``FastLaw``, ``FastSensors`` and ``FastActuators`` (their ``kernels`` argument). Arrays must be C-contiguous
     float64 (int64 for references), as the FastPlant and FastLaw arrays are.
@@ -81,6 +82,17 @@ class PrecompiledKernels:
                                    _data(plant.waves), plant.waves.shape[1],
                                    _data(plant.coefficients), _data(plant.flow),
                                    _data(plant.base))
+
+    def n_components(self, parameters):
+        return self._functions["components"](_data(parameters))
+
+    def initialize(self, t, parameters, table, state, values, references, plant, work,
+                   generator, report):
+        return self._functions["initialize"](
+            t, _data(parameters), _data(table), table.size, _data(state), _data(values),
+            values.size, _data(references), _data(plant.model), _data(plant.waves),
+            plant.waves.shape[1], _data(plant.coefficients), _data(plant.flow),
+            _data(plant.base), _data(work), _data(generator), _data(report))
 
     def control(self, law, gains, values, references, n_inputs):
         return self._functions["control"](law, _data(gains), gains.size, _data(values),

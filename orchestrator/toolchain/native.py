@@ -161,9 +161,9 @@ def write_abi(directory):
     """A folder under ``directory`` holding ``kernel_abi.h`` and ``kernels.c``,
     written from ``uvwaves.kernel.abi`` (the kernel's contract, stated once);
     its name carries their digest."""
-    from uvwaves.kernel import abi
-    files = {"kernel_abi.h": abi.c_header(), "kernels.c": abi.c_kernels_source(),
-             "kernels_portable.c": abi.c_kernels_source((abi.PORTABLE_LEVEL,))}
+    from uvwaves.kernel import abi, abi_c
+    files = {"kernel_abi.h": abi_c.c_header(), "kernels.c": abi_c.c_kernels_source(),
+             "kernels_portable.c": abi_c.c_kernels_source((abi.PORTABLE_LEVEL,))}
     digest = hashlib.sha256("".join(files.values()).encode()).hexdigest()[:12]
     folder = pathlib.Path(directory) / f"abi-{digest}"
     if not folder.exists():

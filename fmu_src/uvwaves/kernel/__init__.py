@@ -10,6 +10,7 @@ Modules, in the order they build on each other
 ----------------------------------------------
 abi         the contract with the C library, as data: packed layouts, entry
             points, descriptors (no numba; the FMU's Python half reads it)
+abi_c       the contract written in C: kernel_abi.h, the kernels' level picker
 seaway      the seaway's flow: phases by arithmetic that vectorizes, the
             weighted sums, the phase origin carried from step to step
 body        eq. (3) in scalar form, the hull's support points, the outputs
@@ -17,8 +18,11 @@ laws        the control laws of ``uvwaves.control.LAWS`` by number
 integrator  RK4 over a communication step, a plant FMU's step, a monolithic run
 entries     the C entry points and their ahead-of-time emission
 random      numpy's default generator (PCG64, SeedSequence), draw for draw
-synthesis   a plant's wave arrays from its seaway parameters, as Python's to the bit
-vehicle     the paper's ellipsoid vehicle packed from its parameters, as Python's
+synthesis   a plant's wave arrays from its seaway parameters (every plant FMU's),
+            the reference's to the bit
+vehicle     a plant's vehicle packed from its parameters and table (every plant
+            FMU's), the reference's to the bit
+initialization  a plant's arrays, initial state and outputs from its parameters
 
 :mod:`uvwaves.fastpath` is the front that prepares the arrays
 (``FastPlant``, ``FastLaw``). The kernels take their arrays bundled as

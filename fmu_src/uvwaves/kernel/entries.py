@@ -11,6 +11,8 @@ precompiled library the build links (``orchestrator/toolchain/build.py``).
 import re
 
 from .. import jit
+from ..actuators import ACTUATED, ACTUATOR_OUTPUTS
+from ..sensors import MEASURED, SENSED
 from . import OPTIONS, PlantArrays, abi, actuators, sensors
 from .body import look
 from .initialization import initialize, n_components
@@ -28,9 +30,9 @@ _MODEL_SIZE, _FLOW_SIZE, _SCRATCH_SIZE = abi.MODEL.size, abi.FLOW.size, abi.STEP
 _PLANT_SIZE, _REPORT_SIZE = abi.PLANT.size, abi.INITIALIZED.size
 _STEP_REFERENCES, _CLEARANCE = abi.STEP_REFERENCES, abi.CLEARANCE
 _WORK_FIXED = abi.initialize_work(0)
-_SENSORS_SIZE, _SENSOR_REFERENCES = abi.SENSORS.size, len(abi.SENSED) + len(abi.MEASURED)
+_SENSORS_SIZE, _SENSOR_REFERENCES = abi.SENSORS.size, len(SENSED) + len(MEASURED)
 _ACTUATORS_SIZE = abi.ACTUATORS.size
-_ACTUATOR_REFERENCES = len(abi.ACTUATED) + len(abi.ACTUATOR_OUTPUTS)
+_ACTUATOR_REFERENCES = len(ACTUATED) + len(ACTUATOR_OUTPUTS)
 
 
 def _control_entry(law, gains, n_gains, values, n_values, references, n_inputs):
@@ -182,7 +184,7 @@ def native_objects(level, triples=(None,)):
     Each takes numba's calling convention, ``int32 f(int64 *result, void
     **exception, arguments...)`` with the arguments of the entry's C
     signature (abi.ENTRIES); it returns 0 (no kernel raises: they allocate
-    nothing and use IEEE arithmetic), and ``abi.c_kernels_source`` gives
+    nothing and use IEEE arithmetic), and ``abi_c.c_kernels_source`` gives
     them C signatures. The code is numba's for that level (position-
     independent), so the library computes what the JIT kernel compiled for
     the level computes, bit for bit, and needs only libm. Another triple

@@ -1,7 +1,7 @@
 """The x86-64 levels the precompiled kernel is built for, and the choice among them.
 
 Stated once, here: the build emits one kernel per level, the library's C
-(``abi.c_kernels_source``) picks one by CPUID with these messages, and
+(``abi_c.c_kernels_source``) picks one by CPUID with these messages, and
 numba's JIT targets the same level (``uvwaves.jit``). No imports: numba's
 loader reads it before numba is imported.
 """
@@ -48,7 +48,7 @@ def choose_level(requested, runs):
     """The level to run: the one ``requested`` names (UVWAVES_CPU's value), or
     for None or "" the best of CPU_LEVELS for which ``runs(level)`` is true
     (None when none is). Raises CpuLevelError, naming UVWAVES_CPU, for an unknown
-    level or one this CPU lacks (the C library says the same: abi.c_kernels_source)."""
+    level or one this CPU lacks (the C library says the same: abi_c.c_kernels_source)."""
     best = next((level for level in reversed(list(CPU_LEVELS)) if runs(level)), None)
     requested = (requested or "").strip()
     if not requested:

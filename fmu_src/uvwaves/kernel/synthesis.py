@@ -1,6 +1,9 @@
 """The seaway synthesized in the kernel: a plant's wave arrays from its parameters.
 
-What :class:`uvwaves.waves.Seaway` (its constructors ``calm``, ``regular``,
+This is what makes every plant FMU's wave arrays, in the native library's
+compiled backend and in the Python slave alike
+(``fastpath.FastPlant.from_parameters``). It computes what
+:class:`uvwaves.waves.Seaway` (its constructors ``calm``, ``regular``,
 ``pierson_moskowitz``, ``jonswap``, ``from_spectrum``) and
 :class:`uvwaves.fastpath.FastPlant` compute in Python, written out in
 scalar form for compiled code, so that an FMU can build its seaway without
@@ -11,10 +14,10 @@ wavenumbers from the dispersion relation, and the per-component weights.
 Each operation is numpy's, in numpy's order (its pairwise sums, its
 ``linspace``, its ``interp``, libm's ``pow`` where numpy calls it), so the
 arrays are the Python ones to the last bit where numpy's element functions
-are libm's; a test holds them to it.
+are libm's; the tests hold them to that reference.
 
-The parameters come checked (``waves.seaway_from_parameters``' checks are
-the reference), as one array laid out by ``abi.SEAWAY``.
+The parameters come checked (``waves.SeawayParameters``' ranges), as one
+array laid out by ``abi.SEAWAY``.
 """
 
 import math

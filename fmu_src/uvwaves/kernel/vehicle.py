@@ -1,5 +1,9 @@
 """A plant's vehicle packed in the kernel: the paper's ellipsoid from its
-parameters, or a vehicle file's from the table its build packed.
+parameters, or a vehicle file's from the table its build packed. This is
+what makes every plant FMU's vehicle constants, in the native library's
+compiled backend and in the Python slave alike
+(``fastpath.FastPlant.from_parameters``); the Python objects below are the
+reference the tests hold it to.
 
 :func:`pack_ellipsoid` computes what :meth:`uvwaves.vehicle.VehicleParameters.vehicle`,
 :meth:`uvwaves.dynamics.VehicleModel.from_vehicle` and
@@ -17,7 +21,7 @@ buoyancy rule, clearance discs and strip sections) and applies the plant's
 parameters as :meth:`uvwaves.vehicle.Vehicle.plant_tuned` does, then
 ``from_vehicle`` and ``pack_model``'s operations.
 
-Every field is Python's to the last bit. The parameters come checked
+Every field is the reference's to the last bit. The parameters come checked
 (``Variable.allowed``), laid out by ``abi.VEHICLE``.
 """
 
