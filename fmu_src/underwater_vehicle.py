@@ -70,13 +70,17 @@ class UnderwaterVehicle(AdapterSlave):
         """For the native library: the fields of ``uvwaves.kernel.abi``'s "step"
         descriptor, the plant's compiled step with its arrays
         (``FastPlant.native_step``), the clock's address, max_step and the
-        most substeps a step may take; None without numba."""
+        most substeps a step may take; None where the step has no C address
+        (neither numba nor a precompiled kernel: the library then steps through
+        Python)."""
         native = self.plant.native_step(self.state, self._step_references)
         return None if native is None else {
             **native, "clock": self._clock.ctypes.data, "max_step": self.max_step_value,
             "max_substeps": float(MAX_SUBSTEPS)}
 
-    def _take(self, plant):
+    def _prepare(self, plant):
+        """Hold ``plant`` (a FastPlant) and what its steps read: max_step, the
+        step's value references (the fin inputs fin_input names), the clock."""
         self.plant = plant
         self.max_step_value = self.max_step
         self._step_references = self.references(
@@ -89,7 +93,7 @@ class UnderwaterVehicle(AdapterSlave):
         # the parameters come checked (Variable.allowed); a vehicle file's plant
         # has no ellipsoid dimensions
         values = {name: getattr(self, name) for name, _, _ in PLANT.fields if hasattr(self, name)}
-        self._take(None)
+        self._prepare(None)   # the references the initialization writes the outputs at
         plant, self.state, outcome, report = FastPlant.from_parameters(
             values, self.model_table(), self.start_time, self.reals, self._step_references,
             kernels=self.kernels)
@@ -137,8 +141,8 @@ class UnderwaterVehicle(AdapterSlave):
 
     def restore_internal_state(self, state):
         arrays = state["arrays"]
-        self._take(FastPlant.from_arrays(arrays["model"], arrays["waves"], arrays["coefficients"],
-                                         kernels=self.kernels))
+        self._prepare(FastPlant.from_arrays(arrays["model"], arrays["waves"],
+                                            arrays["coefficients"], kernels=self.kernels))
         self.state = np.array(state["state"], dtype=float)
         self.time = state["time"]
         self.plant.restore_memory(state["memory"])

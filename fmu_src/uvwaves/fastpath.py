@@ -311,28 +311,28 @@ class FastPlant:
     def __init__(self, model, seaway, reference=False, kernels=None):
         self.reference_model, self.seaway = model, seaway
         n = seaway.n_waves
-        self._take(pack_model(model), np.zeros((WAVE_ROWS, n)), None, kernels,
-                   kernels is not None or (not reference and NUMBA))
-        self.waves[0], self.waves[1] = seaway._kx, seaway._ky
-        self.waves[2], self.waves[3], self.waves[4] = (seaway.absolute_frequency, seaway.phase,
-                                                       seaway.wavenumber)
-        self.waves[6] = seaway.amplitude
+        waves = np.zeros((WAVE_ROWS, n))
+        waves[0], waves[1] = seaway._kx, seaway._ky
+        waves[2], waves[3], waves[4] = (seaway.absolute_frequency, seaway.phase,
+                                        seaway.wavenumber)
+        waves[6] = seaway.amplitude
         weights = np.vstack((seaway._coef_hc, seaway._coef_vs, seaway._coef_hs[:5],
                              seaway._coef_vc)) if n else np.zeros((WEIGHT_ROWS, 0))
         if not math.isinf(seaway.water_depth):   # else no bottom image (reflection 0)
-            self.waves[5] = seaway._bottom_reflection
+            waves[5] = seaway._bottom_reflection
             weights = weights * seaway._finite_norm
-        self.coefficients = np.ascontiguousarray(weights)
-        self.model[MODEL.slope] = float(np.sum(seaway.amplitude * seaway.wavenumber))
-        self.model[MODEL.water_depth] = seaway.water_depth
-        self.model[MODEL.current:MODEL.current + 5] = (*seaway.current[:2],
-                                                       *seaway.current_change[:2],
-                                                       seaway.current_shear_depth)
+        packed = pack_model(model)
+        packed[MODEL.slope] = float(np.sum(seaway.amplitude * seaway.wavenumber))
+        packed[MODEL.water_depth] = seaway.water_depth
+        packed[MODEL.current:MODEL.current + 5] = (*seaway.current[:2],
+                                                   *seaway.current_change[:2],
+                                                   seaway.current_shear_depth)
         if n:
-            self.model[MODEL.k_max] = float(np.max(seaway.wavenumber))
+            packed[MODEL.k_max] = float(np.max(seaway.wavenumber))
             # the fastest phase change: the absolute frequencies' (a current may turn one)
-            self.model[MODEL.omega_max] = float(np.max(np.abs(seaway.absolute_frequency)))
-        self.arrays = self.arrays._replace(coefficients=self.coefficients)
+            packed[MODEL.omega_max] = float(np.max(np.abs(seaway.absolute_frequency)))
+        self._take(packed, waves, np.ascontiguousarray(weights), kernels,
+                   kernels is not None or (not reference and NUMBA))
 
     @classmethod
     def from_parameters(cls, parameters, table=None, t=0.0, values=None, references=None,
@@ -373,14 +373,15 @@ class FastPlant:
         """A plant of the arrays another one made (an FMU state's), stepped by the kernel."""
         plant = cls.__new__(cls)
         plant.reference_model = plant.seaway = None
-        plant._take(np.array(model, dtype=float), np.array(waves, dtype=float).reshape(WAVE_ROWS, -1),
+        plant._take(np.array(model, dtype=float),
+                    np.array(waves, dtype=float).reshape(WAVE_ROWS, -1),
                     np.array(coefficients, dtype=float).reshape(WEIGHT_ROWS, -1), kernels, True)
         return plant
 
     def _take(self, model, waves, coefficients, kernels, by_kernel):
-        """Hold the vehicle constants, the wave components and their weights
-        (None: made later), with the flow, phases and scratch a step needs;
-        ``by_kernel``: stepped by the kernel rather than the reference."""
+        """Hold the vehicle constants, the wave components and their weights,
+        with the flow, phases and scratch a step needs; ``by_kernel``: stepped
+        by the kernel rather than the reference."""
         self.kernels, self.compiled = kernels, by_kernel
         self.model, self.waves, self.coefficients = model, waves, coefficients
         n = waves.shape[1]

@@ -109,5 +109,6 @@ def plant_fields(sets=PLANT_PARAMETERS):
     fields = tuple(field for settings in sets for field in parameter_fields(settings))
     names = [field.name for field in fields]
     if len(set(names)) != len(names):
-        raise ValueError(f"plant parameters named twice: {sorted(n for n in names if names.count(n) > 1)}")
+        twice = sorted({name for name in names if names.count(name) > 1})
+        raise ValueError(f"plant parameters named twice: {twice}")
     return fields
