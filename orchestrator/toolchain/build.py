@@ -26,6 +26,11 @@ names must be in the files themselves; the alternative, an import hook in the
 FMU mapping ``uvwaves`` to the FMU's copy, would change the host's import
 system for every module it loads.
 
+pythonfmu's builder imports the script it packs and edits ``sys.path`` for
+it, so it runs in a process of its own (:mod:`.build_worker`), which also
+writes the model file from the bundled copies: the process asking for an FMU
+(a test, a sweep, ``uvwaves run``) keeps its modules and path as they were.
+
 Every compilation (the native FMI library, the precompiled kernel, a C FMU)
 goes through :func:`compile_library`.
 """
@@ -33,7 +38,6 @@ goes through :func:`compile_library`.
 import argparse
 import dataclasses
 import hashlib
-import importlib.util
 import json
 import math
 import os
@@ -135,16 +139,21 @@ def fmu_path(model_identifier, dest=DEFAULT_DEST, fmi=2):
     return pathlib.Path(dest) / VERSIONS[fmi][2] / f"{model_identifier}.fmu"
 
 
-def _model_file(script, model_identifier, tag, fmi):
-    """The FMU's model file (``uvwaves_fmi.bridge.model_file``) from its script
-    as built (its bundled packages on sys.path), or None."""
-    for name in [name for name in sys.modules if tag in name]:
-        del sys.modules[name]   # pythonfmu3's builder imported them from a copy it removed
-    spec = importlib.util.spec_from_file_location(f"_build_model_{tag}", script)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    bridge = importlib.import_module(f"uvwaves_fmi_{tag}.bridge")
-    return bridge.model_file(getattr(module, model_identifier), fmi)
+def _run_builder(job, packages):
+    """pythonfmu's build of ``job`` (see build_worker) in a process of its own,
+    the bundled ``packages`` folder on its path; the archive's path."""
+    path = os.pathsep.join(filter(None, (str(packages), os.environ.get("PYTHONPATH"))))
+    run = subprocess.run([sys.executable, "-m", _BUILD_WORKER, json.dumps(job)],
+                         capture_output=True, text=True, env={**os.environ, "PYTHONPATH": path})
+    if run.returncode != 0:
+        lines = run.stderr.strip().splitlines()
+        raise RuntimeError(f"building {job['model_identifier']} failed: "
+                           f"{lines[-1] if lines else 'no message'}\n{run.stderr[-4000:]}")
+    return pathlib.Path(json.loads(run.stdout.strip().splitlines()[-1]))
+
+
+#: The module that runs pythonfmu's builder for one FMU.
+_BUILD_WORKER = "uvwaves_orchestrator.toolchain.build_worker"
 
 
 def python_description():
@@ -259,12 +268,6 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
     file) the plant is built for that vehicle, named after it; then
     ``model_identifier`` is ignored.
     """
-    if fmi == 3:
-        from pythonfmu3.builder import FmuBuilder
-        options = dict(canGetAndSetFMUState=True, canSerializeFMUState=True)
-    else:
-        from pythonfmu.builder import FmuBuilder
-        options = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True)
     if vehicle is not None:
         model_identifier, extra = vehicle_class(vehicle)
         script = FMUS["UnderwaterVehicle"]
@@ -310,35 +313,24 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
             f'"""Written by orchestrator/toolchain/build.py."""\n\nFMI_VERSION = {fmi}\n')
         script_copy = temp / f"{pathlib.Path(script).stem}_{tag}.py"
         script_copy.write_text(_script_text(model_identifier, script, tag, fmi, extra))
-        added_path = str(temp / "src")
-        sys.path.insert(0, added_path)
-        # An FMU of the same sources loaded in this process has put modules of
-        # this tag (importing its bundled pythonfmu copy) into sys.modules; the
-        # build must import the fresh copies, which use the installed pythonfmu.
-        for name in [name for name in sys.modules if tag in name]:
-            del sys.modules[name]
-        before = set(sys.modules)
-        try:
-            built = FmuBuilder.build_FMU(script_copy, dest=temp / f"{model_identifier}.fmu",
-                                         project_files=project, **options)
-            model = _model_file(script_copy, model_identifier, tag, fmi) if kernels else None
-            if model is not None:
-                resources[f"resources/{MODEL_FILE}"] = model
-            # a target with no Python backend (Windows) runs only a compiled model
-            binaries = {TARGETS[name].binaries[fmi]: path for name, path in libraries.items()
-                        if name == "linux" or (model is not None and name in kernels)}
-            partial = final.with_suffix(f".{os.getpid()}.tmp")
-            _finish_archive(built, partial, VERSIONS[fmi][0], tag, binaries, resources)
-            os.replace(partial, final)   # atomic: a process building the same FMU never
-            # sees, or leaves, half an archive
-        finally:
-            # The builder imports the script; leave this process as it was.
-            for name in set(sys.modules) - before:
-                if tag in name:
-                    del sys.modules[name]
-            for entry in (added_path, str(temp)):
-                while entry in sys.path:
-                    sys.path.remove(entry)
+        model_path = temp / MODEL_FILE if kernels else None
+        built = _run_builder({"fmi": fmi, "script": str(script_copy),
+                              "model_identifier": model_identifier, "tag": tag,
+                              "dest": str(temp / f"{model_identifier}.fmu"),
+                              "project": [str(path) for path in project],
+                              "model_file": None if model_path is None else str(model_path)},
+                             temp / "src")
+        model = model_path.read_bytes() if model_path is not None and model_path.exists() \
+            else None
+        if model is not None:
+            resources[f"resources/{MODEL_FILE}"] = model
+        # a target with no Python backend (Windows) runs only a compiled model
+        binaries = {TARGETS[name].binaries[fmi]: path for name, path in libraries.items()
+                    if name == "linux" or (model is not None and name in kernels)}
+        partial = final.with_suffix(f".{os.getpid()}.tmp")
+        _finish_archive(built, partial, VERSIONS[fmi][0], tag, binaries, resources)
+        os.replace(partial, final)   # atomic: a process building the same FMU never
+        # sees, or leaves, half an archive
     return final
 
 
