@@ -22,7 +22,7 @@ from uvwaves.kernel import PlantArrays, abi, initialization, random
 from uvwaves.fins import FIN_INPUTS
 from uvwaves.kernel.seaway import WAVE_ROWS, WEIGHT_ROWS
 from uvwaves.vehicle_file import load_vehicle
-from uvwaves.waves import seaway_from_parameters
+from uvwaves.waves import SeawayParameters
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "fmu_src"))
 try:   # the FMUs' adapter package is bundled into them, not installed
@@ -65,7 +65,8 @@ def by_python(values, t=0.0, vehicle=None):
         model = uvwaves.VehicleModel.from_vehicle(
             vehicle.plant_tuned({name: values[name] for name in uvwaves.vehicle.PLANT_VEHICLE_FIELDS}),
             forcing, values["n_sections"], fins)
-    seaway = seaway_from_parameters(**{name: values[name] for name, _, _ in abi.SEAWAY.fields})
+    seaway = SeawayParameters(**{name: values[name] for name, _, _ in abi.SEAWAY.fields
+                                 if name != "g"}).seaway(values["g"])
     plant = fastpath.FastPlant(model, seaway)
     state = uvwaves.initial_state(
         [values[name] for name in ("x0", "y0", "z0")],

@@ -26,8 +26,9 @@ SEAWAY_FIELDS = [abi.MODEL.slope, abi.MODEL.k_max, abi.MODEL.omega_max, abi.MODE
 
 
 def python_seaway(values):
-    """The Seaway the plant FMU makes of these parameters."""
-    return uvwaves.waves.seaway_from_parameters(**values)
+    """The reference Seaway of these parameters (the seaway's, then the gravity)."""
+    seaway = {name: value for name, value in values.items() if name != "g"}
+    return uvwaves.waves.SeawayParameters(**seaway).seaway(values["g"])
 
 
 def synthesized(values):

@@ -163,9 +163,8 @@ class Vehicle:
 
     def __post_init__(self):
         # the plant parameters' ranges (VehicleParameters) where a field is one
-        for name, allowed in _RANGES.items():
-            if name in _FIELDS:
-                allowed.check(name, getattr(self, name))
+        for name, allowed in _SHARED_RANGES.items():
+            allowed.check(name, getattr(self, name))
         for name in ("reference_area", "displaced_mass"):
             require_positive(name, getattr(self, name))
         for i, value in enumerate(self.damping):
@@ -211,7 +210,7 @@ class Vehicle:
         (:class:`VehicleParameters`' but the ellipsoid's ``length``, ``beam``
         and ``draft``): a field of the same name, but ``r_cm``, the centre of
         mass's z, and the damping by axis. :meth:`plant_tuned` reads them back."""
-        values = {name: getattr(self, name) for name in PLANT_VEHICLE_FIELDS if name in _FIELDS}
+        values = {name: getattr(self, name) for name in _SAME_NAMED}
         values["r_cm"] = self.center_of_mass[2]
         values.update(zip(_DAMPINGS, self.damping))
         return values
@@ -220,7 +219,7 @@ class Vehicle:
         """This vehicle as the plant FMU's parameters tune it (:meth:`tuned`):
         ``values`` maps the names of :meth:`plant_values` to numbers."""
         x, y, _ = self.center_of_mass
-        return self.tuned(**{name: values[name] for name in PLANT_VEHICLE_FIELDS if name in _FIELDS},
+        return self.tuned(**{name: values[name] for name in _SAME_NAMED},
                           center_of_mass=(x, y, values["r_cm"]),
                           damping=tuple(values[name] for name in _DAMPINGS))
 
@@ -365,10 +364,14 @@ class VehicleParameters(ParameterSet):
 #: The plant parameters' ranges by name, which a :class:`Vehicle`'s fields of
 #: the same name are held to too.
 _RANGES = {field.name: field.metadata["allowed"] for field in parameter_fields(VehicleParameters)}
-_FIELDS = {field.name for field in dataclasses.fields(Vehicle)}
+_VEHICLE_FIELDS = {field.name for field in dataclasses.fields(Vehicle)}
+_SHARED_RANGES = {name: allowed for name, allowed in _RANGES.items() if name in _VEHICLE_FIELDS}
 #: The ellipsoid's dimensions among the vehicle parameters: a plant built for a
 #: vehicle file has no such parameters (its hull is the file's).
 HULL_PARAMETERS = ("length", "beam", "draft")
-#: The vehicle parameters of a plant built for a vehicle file, which tune it.
+#: The vehicle parameters of a plant built for a vehicle file, which tune it:
+#: those a Vehicle field of the same name holds, r_cm (the CM's z) and the
+#: damping by axis.
 PLANT_VEHICLE_FIELDS = tuple(name for name in _RANGES if name not in HULL_PARAMETERS)
+_SAME_NAMED = tuple(name for name in PLANT_VEHICLE_FIELDS if name in _SHARED_RANGES)
 _DAMPINGS = ("roll_damping", "pitch_damping", "yaw_damping")

@@ -39,7 +39,7 @@ __all__ = [
     "pierson_moskowitz_significant_wave_height",
     "pierson_moskowitz_peak_frequency", "jonswap", "spreading_density",
     "wavenumber", "Seaway", "MAX_WAVES", "POSITION_RANGE", "CALM", "REGULAR",
-    "PIERSON_MOSKOWITZ", "JONSWAP", "SeawayParameters", "seaway_from_parameters",
+    "PIERSON_MOSKOWITZ", "JONSWAP", "SeawayParameters",
     "MAX_WAVE_FREQUENCY", "WAVE_HEIGHTS", "WAVE_FREQUENCIES", "WIND_SPEEDS", "WAVE_PERIODS",
     "WATER_DEPTHS", "CURRENT_SPEEDS",
 ]
@@ -657,9 +657,3 @@ class SeawayParameters(ParameterSet):
                                     self.jonswap_gamma, **spectral))
         return waves.with_current(self.current_speed, self.current_direction,
                                   self.current_bottom_speed, self.current_shear_depth)
-
-
-def seaway_from_parameters(g=GRAVITY, **parameters):
-    """The seaway of the plant FMU's parameters (:class:`SeawayParameters`'
-    fields by name) under the gravity ``g``."""
-    return SeawayParameters(**parameters).seaway(g)
