@@ -1,7 +1,8 @@
 """The controller FMUs: each law of ``uvwaves.control.LAWS`` behind the FMI interface.
 
 The build (``orchestrator/toolchain/build.py``) makes one FMU per law from this
-script, appending ``class <law name>(Controller)``: the class takes the
+script, each FMU's class ``class <law name>(Controller)`` (the build's
+entry module, ``build.ENTRY``): the class takes the
 law, its variables (``uvwaves_fmi.interfaces.CONTROLLER_VARIABLES``: the
 plant outputs the law reads, its three commands, its parameters) and its
 description from the law's entry. Every controller reads plant outputs by

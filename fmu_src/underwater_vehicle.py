@@ -9,7 +9,9 @@ integrates the plant with RK4 in ``ceil(h / max_step)`` equal substeps, the
 inputs held over the step.
 """
 
+import json
 import math
+import pathlib
 
 import numpy as np
 
@@ -21,8 +23,7 @@ from uvwaves.kernel.abi import (CLEARANCE, FIN_INPUT_VARIABLES, INIT_MESSAGES, I
 from uvwaves.vehicle_file import vehicle_from_mapping
 from uvwaves.waves import POSITION_RANGE
 from uvwaves_fmi import AdapterSlave
-from uvwaves_fmi.interfaces import (PLANT_VARIABLES,
-                                    plant_variables)  # noqa: F401 (a vehicle file's class uses it)
+from uvwaves_fmi.interfaces import PLANT_VARIABLES, plant_variables
 
 
 class UnderwaterVehicle(AdapterSlave):
@@ -34,10 +35,21 @@ class UnderwaterVehicle(AdapterSlave):
     start_time = 0.0
     USES_KERNEL = True
     MODEL_KIND = MODEL_PLANT
-    #: A vehicle file's tables and its hull coefficients' (a plant built for a
-    #: vehicle file: ``uvwaves_orchestrator.toolchain.build.vehicle_class``); None: the paper's vehicle.
+    #: A plant built for a vehicle file (``uvwaves build --vehicle``) names the
+    #: file beside this script (in the FMU's bundle) that holds the vehicle
+    #: file's tables and its hull coefficients' (JSON: ``vehicle``,
+    #: ``coefficients``); None: the paper's vehicle.
+    VEHICLE_RESOURCE = None
     VEHICLE_FILE = None
     HULL_COEFFICIENTS = None
+
+    def __init_subclass__(cls, **options):
+        if cls.__dict__.get("VEHICLE_RESOURCE") is not None:
+            stored = json.loads((pathlib.Path(__file__).parent / cls.VEHICLE_RESOURCE).read_text())
+            cls.VEHICLE_FILE, cls.HULL_COEFFICIENTS = stored["vehicle"], stored["coefficients"]
+            cls.VARIABLES = plant_variables(cls.file_vehicle())
+            cls.description = "uvwaves plant: " + cls.VEHICLE_FILE.get("description", cls.__name__)
+        super().__init_subclass__(**options)   # registers the variables
 
     @classmethod
     def model_table(cls):

@@ -1,6 +1,7 @@
 """The UnderwaterVehicle and DepthHeadingPD FMUs, driven through fmpy."""
 
 import importlib.util
+import json
 import math
 import pathlib
 import subprocess
@@ -358,6 +359,43 @@ def test_fmus_run_with_only_fmpy_numpy_and_scipy(fmus, tmp_path):
     reference = uvwaves.simulate(seaway=NATURAL, inputs=(50.0, 0, 0), duration=2.0, step=0.01)
     assert final_depth == pytest.approx(reference.z[-1], abs=1e-9)
     assert pitch_command == pytest.approx(uvwaves.DepthHeadingPD()(11.0, 0, 0, 0, 0, 0)[1])
+
+
+@pytest.mark.parametrize("name", ["UnderwaterVehicle", "DepthHeadingPD"])
+def test_an_fmus_python_code_stays_in_its_bundle(fmus, tmp_path, name):
+    """A plain fmpy process that has uvwaves and pythonfmu imported runs an FMU's
+    Python slave: the FMU's code is its own copy (its bundle), the host's
+    modules are the same objects afterwards, every module loaded from the
+    FMU's files is named inside its bundle (or is its script module), and a
+    package the bundle does not hold (numpy) is the host's."""
+    code = textwrap.dedent(f"""
+        import json, os, sys
+        import numpy, pythonfmu, uvwaves, uvwaves.waves
+        from fmpy import extract, simulate_fmu
+        os.environ["UVWAVES_PYTHON_SLAVE"] = "1"
+        host = dict(sys.modules)
+        folder = str(extract({str(fmus[name])!r}, {str(tmp_path / "unzipped")!r}))
+        simulate_fmu(folder, stop_time=0.5, output_interval=0.1)
+        entry = open(os.path.join(folder, "resources", "slavemodule.txt")).read().strip()
+        bundle = sys.modules[entry].Model.__module__.split(".")[0]
+        loaded = {{n: getattr(m, "__file__", None) for n, m in sys.modules.items() if n not in host}}
+        print(json.dumps({{
+            "bundle": bundle, "entry": entry,
+            "outside": sorted(n for n, f in loaded.items() if f and f.startswith(folder)
+                              and n.split(".")[0] not in (entry, bundle)),
+            "copies": sorted(n for n in loaded if n.startswith(bundle + ".uvwaves.")),
+            "host_kept": all(sys.modules[n] is m for n, m in host.items() if n in sys.modules),
+            "numpy": sys.modules[bundle + ".uvwaves.waves"].np is numpy,
+            "waves": sys.modules[bundle + ".uvwaves.waves"].__file__.startswith(folder)}}))
+    """)
+    process = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             timeout=120)
+    assert process.returncode == 0, process.stderr
+    found = json.loads(process.stdout.strip().splitlines()[-1])
+    assert found["bundle"].startswith("uvwaves_bundle_")
+    assert found["outside"] == []
+    assert f"{found['bundle']}.uvwaves.validation" in found["copies"]
+    assert found["host_kept"] and found["numpy"] and found["waves"]
 
 
 # --------------------------------------------------------------------------

@@ -48,7 +48,9 @@ ENTRY = '''    Law("DepthHeadingP", DepthHeadingP, p_law, "Proportional depth an
 '''
 
 CHECK = r'''
+import importlib
 import pathlib
+import sys
 
 import numpy as np
 import uvwaves
@@ -74,10 +76,13 @@ assert names == ["z", "psi", "thrust", "fin_pitch_moment", "fin_yaw_moment", "de
                  "heading_setpoint", "thrust_command", "gain", "moment_limit"], names
 assert build.FMUS["DepthHeadingP"] == "controller.py"
 assert str(build.FMU_SOURCES).startswith(str(pathlib.Path.cwd())), build.FMU_SOURCES   # the copy
-script, extra = build._script("DepthHeadingP")
-namespace = {}
-exec((build.FMU_SOURCES / script).read_text() + extra, namespace)
-slave = namespace["DepthHeadingP"](instance_name="probe", resources=".")
+# the FMU's Python code as the build bundles it, its script module the build's
+entry = build._entry("DepthHeadingP")
+build._write_bundle(pathlib.Path("bundled") / build.bundle_name("probe"), entry, 2)
+pathlib.Path("bundled", "controller_probe.py").write_text(entry.text("probe", 2))
+sys.path.insert(0, "bundled")
+slave = importlib.import_module("controller_probe").DepthHeadingP(instance_name="probe",
+                                                                  resources=".")
 xml = slave.to_xml()
 declared = [v.get("name") for v in xml.iter("ScalarVariable")] or \
     [v.get("name") for v in xml.find("ModelVariables")]

@@ -190,7 +190,7 @@ def install():
         @classmethod
         def from_function(cls, py_func, py_file):
             package = py_func.__module__.split(".")[0]
-            # this package, or an FMU's copy of it (uvwaves_<build tag>)
+            # this package, or an FMU's copy of it (in uvwaves_bundle_<build tag>)
             if not (package == "uvwaves" or package.startswith("uvwaves_")) or \
                     not os.path.isfile(py_file):
                 return None

@@ -246,7 +246,8 @@ class SlaveCore:
             if self.vars[len(self.vars) - 1].name != variable.name:
                 raise RuntimeError(f"{variable.name}: value references must follow VARIABLES")
         if cls.USES_KERNEL:
-            self.kernels = precompiled()   # a UVWAVES_CPU it refuses fails the instantiation
+            # a UVWAVES_CPU it refuses fails the instantiation
+            self.kernels = precompiled(self.resources)
             self.log_event(choice(self.kernels))
 
     @classmethod

@@ -21,8 +21,6 @@ from uvwaves.kernel import abi
 
 __all__ = ["KERNELS_LIBRARY", "LIBRARY", "MODEL_FILE", "PrecompiledKernels", "precompiled", "choice"]
 
-# resources/<this package>_<tag>/kernels.py -> resources/
-_RESOURCES = pathlib.Path(__file__).resolve().parent.parent
 #: The library's file name in an FMU's resources (without its suffix, and Linux's).
 KERNELS_LIBRARY = abi.KERNELS_LIBRARY
 LIBRARY = f"{KERNELS_LIBRARY}.so"
@@ -127,16 +125,17 @@ class PrecompiledKernels:
 _loaded = []
 
 
-def precompiled(resources=_RESOURCES):
-    """The FMU's :class:`PrecompiledKernels` at the level chosen for this CPU,
-    or None where it has none or none of its levels runs here (loaded once
-    per process). Raises ``abi.CpuLevelError`` for a ``UVWAVES_CPU`` it refuses."""
+def precompiled(resources):
+    """The :class:`PrecompiledKernels` in the FMU's ``resources`` folder at the
+    level chosen for this CPU, or None where it has none or none of its
+    levels runs here (loaded once per process: every instance of the FMU's
+    bundle shares them). Raises ``abi.CpuLevelError`` for a ``UVWAVES_CPU`` it refuses."""
     if not _loaded:
-        library = pathlib.Path(resources) / LIBRARY
+        library = None if resources is None else pathlib.Path(resources) / LIBRARY
         kernels = None
         try:
             if (os.environ.get(abi.PRECOMPILED_VARIABLE, "1").strip() != "0"
-                    and library.exists()):
+                    and library is not None and library.exists()):
                 kernels = PrecompiledKernels(library, os.environ.get(abi.CPU_VARIABLE))
                 if not kernels.level:
                     kernels = None

@@ -8,23 +8,17 @@ the C controller FMU (no Python inside).
 come from the same scripts in ``fmu_src/``: only the adapter module the
 bundled ``uvwaves_fmi`` selects (``target.FMI_VERSION``) differs.
 
-Each FMU bundles its script, the physics package ``uvwaves``, the adapter
-package ``uvwaves_fmi`` and pythonfmu's Python files. All four are stored
-under names that carry a hash of their sources and FMI version
-(``uvwaves_<tag>``, ``pythonfmu_<tag>``, ...), because a pythonfmu FMU
-imports its modules into the host's interpreter: with plain names, a host
-that has ``uvwaves`` or ``pythonfmu`` imported, or two FMUs built from
-different sources or for different FMI versions, would share (or silently
-swap) code, and a host that imports pythonfmu after loading an FMU would get
-the FMU's copy. The same tag is the FMU's ``version`` and makes its GUID.
-
-The renaming rewrites the bundled modules' absolute imports of the two
-packages (``from uvwaves...``) with one regular expression. pythonfmu offers
-no other way: its builder copies project folders verbatim and its loader
-imports the script module by name into the host's interpreter, so unique
-names must be in the files themselves; the alternative, an import hook in the
-FMU mapping ``uvwaves`` to the FMU's copy, would change the host's import
-system for every module it loads.
+Each Python FMU carries its Python code as one package named after its
+build tag, ``uvwaves_bundle_<tag>`` (the tag is a hash of the sources, the
+FMI version and the pythonfmu version; it is also the FMU's ``version`` and
+makes its GUID): copies of ``uvwaves``, ``uvwaves_fmi``, pythonfmu's files and
+the FMU's script, their text unchanged, under ``fmu_src/uvwaves_bundle.py``
+as its ``__init__.py``. A pythonfmu FMU runs in the host's interpreter,
+which may hold another ``uvwaves`` or ``pythonfmu`` (or another FMU's of
+other sources): that loader maps the copies' imports of each other to the
+bundle, and touches no other import. pythonfmu's loader imports the
+FMU's script module, a few lines made from :data:`ENTRY` naming the FMU's
+class (pythonfmu3's builder reads that class's line from the text).
 
 pythonfmu's builder imports the script it packs and edits ``sys.path`` for
 it, so it runs in a process of its own (:mod:`.build_worker`), which also
@@ -43,6 +37,7 @@ import math
 import os
 import pathlib
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -55,7 +50,10 @@ from uvwaves.kernel.abi import KERNELS_LIBRARY, KERNELS_SUFFIXES, MODEL_FILE
 from . import native as native_code
 from .native import TARGETS, compile_library, compiler
 from ..project import FMU_SOURCES, NATIVE, package_folder
+#: The packages a Python FMU's bundle holds besides pythonfmu's own.
 PACKAGES = ("uvwaves", "uvwaves_fmi")
+#: The bundle's __init__.py: the loader that keeps its imports inside it.
+BUNDLE_LOADER = "uvwaves_bundle.py"
 
 #: The script of every controller FMU, one per law of uvwaves.control.LAWS: the
 #: build appends the law's class (see _script).
@@ -83,7 +81,56 @@ DEFAULT_DEST = pathlib.Path("build") / "fmus"
 #: Files the native library reads from the FMU's resources folder.
 PYTHON_CONFIG, PYTHON_CONFIG_SCRIPT, BRIDGE = ("uvwaves_python.cfg", "uvwaves_python.py",
                                                "uvwaves_bridge.txt")
-_IMPORT = re.compile(r"^(\s*(?:from|import)\s+)(uvwaves_fmi|uvwaves)\b", re.MULTILINE)
+#: A vehicle plant's vehicle file and hull coefficients in its bundle (JSON).
+VEHICLE_RESOURCE = "vehicle.json"
+
+#: The FMU's script module as pythonfmu loads it (``<script>_<tag>.py``).
+ENTRY = '''"""{model_identifier}: this FMU's script module, written by uvwaves' build.
+
+Its model is {script} in the package {bundle}, which
+holds the FMU's own copies of the packages it imports.
+"""
+
+from {bundle}.{module} import {base} as Model
+{slave_import}
+
+class {model_identifier}(Model{slave_base}):
+    BUILD_TAG = {tag!r}
+{attributes}'''
+
+
+def bundle_name(tag):
+    """The package holding the Python code of the FMU of build tag ``tag``."""
+    return f"uvwaves_bundle_{tag}"
+
+
+@dataclasses.dataclass(frozen=True)
+class Entry:
+    """What makes a Python FMU of the project: its model identifier, its
+    script in ``fmu_src/`` and the script's class its class derives from,
+    class attributes (name -> a string) and files for its bundle (name -> text)."""
+
+    model_identifier: str
+    script: str
+    base: str
+    attributes: tuple = ()
+    files: tuple = ()
+
+    def key(self):
+        """What of the entry goes into the FMU's tag besides its sources."""
+        return json.dumps(dataclasses.asdict(self))
+
+    def text(self, tag, fmi):
+        """The script module (``ENTRY``) of the FMU of this tag and FMI version.
+        For FMI 3.0 the class line also names Fmi3Slave, as pythonfmu3's builder
+        wants to read (the adapter's base already has it)."""
+        bundle = bundle_name(tag)
+        return ENTRY.format(
+            model_identifier=self.model_identifier, script=self.script, bundle=bundle,
+            module=pathlib.Path(self.script).stem, base=self.base, tag=tag,
+            slave_import=f"from {bundle}.uvwaves_fmi.fmi3 import Fmi3Slave" if fmi == 3 else "",
+            slave_base=", Fmi3Slave" if fmi == 3 else "",
+            attributes="".join(f"    {name} = {value!r}\n" for name, value in self.attributes))
 
 
 def _package_files(package, fmi):
@@ -106,7 +153,7 @@ def source_tag(script, fmi=2, extra=""):
     digest = hashlib.sha256(f"FMI {fmi} {metadata.version(VERSIONS[fmi][0])}".encode())
     digest.update(extra.encode())
     native = sorted(NATIVE.glob("*.[ch]")) + [NATIVE / PYTHON_CONFIG_SCRIPT]
-    named = ([(script, FMU_SOURCES / script)]
+    named = ([(script, FMU_SOURCES / script), (BUNDLE_LOADER, FMU_SOURCES / BUNDLE_LOADER)]
              + [(_bundled_name(p, f), f) for p in PACKAGES for f in _package_files(p, fmi)]
              + [(path.relative_to(FMU_SOURCES).as_posix(), path) for path in native])
     for name, path in named:
@@ -115,14 +162,12 @@ def source_tag(script, fmi=2, extra=""):
     return digest.hexdigest()[:12]
 
 
-def _script(model_identifier):
-    """``(script, text appended to it)`` of a Python FMU of the project: a
-    controller's script gets the class of its law (see controller.py)."""
+def _entry(model_identifier):
+    """The :class:`Entry` of a Python FMU of the project: a controller's class
+    derives from the script's ``Controller`` and takes the law its name names."""
     script = {**FMUS, **BENCHMARK_FMUS}[model_identifier]
-    if script != CONTROLLER_SCRIPT:
-        return script, ""
-    law = next(law for law in LAWS if law.name == model_identifier)
-    return script, f'\n\nclass {law.name}(Controller):\n    """{law.description}."""\n'
+    return Entry(model_identifier, script,
+                 "Controller" if script == CONTROLLER_SCRIPT else model_identifier)
 
 
 def fmu_tag(model_identifier, fmi=2):
@@ -130,8 +175,8 @@ def fmu_tag(model_identifier, fmi=2):
     modelDescription's ``version`` holds."""
     if model_identifier in C_FMUS:
         return c_fmu_tag(model_identifier)
-    script, extra = _script(model_identifier)
-    return source_tag(script, fmi, extra)
+    entry = _entry(model_identifier)
+    return source_tag(entry.script, fmi, entry.key())
 
 
 def fmu_path(model_identifier, dest=DEFAULT_DEST, fmi=2):
@@ -162,27 +207,21 @@ def python_description():
                           capture_output=True, text=True).stdout
 
 
-def _rename_imports(text, tag):
-    return _IMPORT.sub(lambda m: f"{m.group(1)}{m.group(2)}_{tag}", text)
-
-
-def _finish_archive(built, final, package, tag, binaries, extra):
-    """Copy the FMU, moving resources/<package>/ to resources/<package>_<tag>/,
-    putting ``binaries`` ({folder: native library}) in place of pythonfmu's
-    (its Linux binary stays where no native Linux library is given; its
-    Windows binary, which needs a Windows Python, never does) and adding
-    ``extra`` ({archive name: bytes}).
+def _finish_archive(built, final, package, bundle, binaries, extra):
+    """Copy the FMU, moving pythonfmu's copy of itself (``resources/<package>/``)
+    into the FMU's bundle, putting ``binaries`` ({folder: native library}) in
+    place of pythonfmu's (its Linux binary stays where no native Linux library
+    is given; its Windows binary, which needs a Windows Python, never does)
+    and adding ``extra`` ({archive name: bytes}).
 
     The build itself needs the installed package (its builder checks the
     slave's base class), so this happens on the finished archive.
     """
     prefix = f"resources/{package}/"
-    imports = re.compile(rf"^(\s*(?:from|import)\s+){package}\b", re.MULTILINE)
     ours = TARGETS["linux"].binaries.values()
     with zipfile.ZipFile(built) as source, \
             zipfile.ZipFile(final, "w", zipfile.ZIP_DEFLATED) as target:
         for entry in source.infolist():
-            data = source.read(entry)
             name = entry.filename
             if name.startswith("sources/"):
                 continue   # pythonfmu's C++ sources describe binaries that are not there
@@ -190,11 +229,8 @@ def _finish_archive(built, final, package, tag, binaries, extra):
                     binaries or not any(name.startswith(f"{folder}/") for folder in ours)):
                 continue
             if name.startswith(prefix):
-                name = f"resources/{package}_{tag}/" + name[len(prefix):]
-            if name.startswith("resources/") and name.endswith(".py"):
-                data = imports.sub(lambda m: f"{m.group(1)}{package}_{tag}",
-                                   data.decode("utf-8")).encode("utf-8")
-            target.writestr(name, data)
+                name = f"resources/{bundle}/{package}/" + name[len(prefix):]
+            target.writestr(name, source.read(entry))
         for folder, library in binaries.items():
             target.write(library, f"{folder}/{_model_identifier(source)}"
                                   f"{pathlib.Path(library).suffix}")
@@ -212,26 +248,10 @@ def _model_identifier(archive):
     return re.search(r'modelIdentifier="([^"]+)"', text).group(1)
 
 
-def _script_text(model_identifier, script, tag, fmi, extra=""):
-    text = _rename_imports((FMU_SOURCES / script).read_text() + extra, tag)
-    # The tag becomes a class attribute of the slave: its GUID and version. For
-    # FMI 3.0 the class line also names Fmi3Slave, which pythonfmu3's loader and
-    # builder look for in the source text.
-    extra_base = ", Fmi3Slave" if fmi == 3 else ""
-    text, count = re.subn(rf"^class {model_identifier}\((\w+)\):\n",
-                          rf"class {model_identifier}(\1{extra_base}):\n"
-                          rf"    BUILD_TAG = {tag!r}\n", text, count=1, flags=re.MULTILINE)
-    if count != 1:
-        raise RuntimeError(f"{script}: no 'class {model_identifier}(...):' line to tag")
-    if fmi == 3:
-        text = "from pythonfmu3 import Fmi3Slave\n" + text
-    return text
-
-
-def vehicle_class(vehicle_file):
-    """``(model identifier, source text)`` of the plant class for a vehicle
-    file: a subclass of UnderwaterVehicle holding the file's tables and its
-    hull coefficients', appended to the plant's script."""
+def vehicle_entry(vehicle_file):
+    """The :class:`Entry` of the plant for a vehicle file: a subclass of
+    UnderwaterVehicle named after the vehicle, reading the file's tables and
+    its hull coefficients' from its bundle (``VEHICLE_RESOURCE``)."""
     from uvwaves.vehicle_file import (VehicleFileError, coefficients_path, load_vehicle,
                                       read_vehicle_file)
     vehicle = load_vehicle(vehicle_file)   # checks the file (and its coefficients)
@@ -241,19 +261,33 @@ def vehicle_class(vehicle_file):
     data = read_vehicle_file(vehicle_file)
     sidecar = coefficients_path(vehicle_file, data)
     coefficients = read_vehicle_file(sidecar) if sidecar is not None and sidecar.exists() else None
-    description = "uvwaves plant: " + data.get("description", vehicle.name)
-    return vehicle.name, (
-        f"\n\nclass {vehicle.name}(UnderwaterVehicle):\n"
-        f"    VEHICLE_FILE = {data!r}\n"
-        f"    HULL_COEFFICIENTS = {coefficients!r}\n"
-        f"    VARIABLES = plant_variables(vehicle_from_mapping(VEHICLE_FILE, HULL_COEFFICIENTS))\n"
-        f"    description = {description!r}\n")
+    stored = json.dumps({"vehicle": data, "coefficients": coefficients}, indent=1)
+    return Entry(vehicle.name, FMUS["UnderwaterVehicle"], "UnderwaterVehicle",
+                 (("VEHICLE_RESOURCE", VEHICLE_RESOURCE),), ((VEHICLE_RESOURCE, stored),))
 
 
 def vehicle_tag(vehicle_file, fmi=2):
     """The source tag of the plant FMU for a vehicle file (see source_tag)."""
-    _, extra = vehicle_class(vehicle_file)
-    return source_tag(FMUS["UnderwaterVehicle"], fmi, extra)
+    entry = vehicle_entry(vehicle_file)
+    return source_tag(entry.script, fmi, entry.key())
+
+
+def _write_bundle(folder, entry, fmi):
+    """An FMU's bundle (see uvwaves_bundle.py): the loader as its __init__.py,
+    the packages and the script as they are, the FMI version the adapter
+    takes (``uvwaves_fmi/target.py``) and the entry's files."""
+    folder.mkdir(parents=True)
+    shutil.copyfile(FMU_SOURCES / BUNDLE_LOADER, folder / "__init__.py")
+    for package in PACKAGES:
+        for path in _package_files(package, fmi):
+            copy = folder / package / path.relative_to(package_folder(package))
+            copy.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(path, copy)
+    (folder / "uvwaves_fmi" / "target.py").write_text(
+        f'"""Written by orchestrator/toolchain/build.py."""\n\nFMI_VERSION = {fmi}\n')
+    shutil.copyfile(FMU_SOURCES / entry.script, folder / entry.script)
+    for name, text in entry.files:
+        (folder / name).write_text(text)
 
 
 #: Notes this process has printed (said once, however many FMUs it builds).
@@ -268,12 +302,10 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
     file) the plant is built for that vehicle, named after it; then
     ``model_identifier`` is ignored.
     """
-    if vehicle is not None:
-        model_identifier, extra = vehicle_class(vehicle)
-        script = FMUS["UnderwaterVehicle"]
-    else:
-        script, extra = _script(model_identifier)
-    tag = source_tag(script, fmi, extra)
+    entry = vehicle_entry(vehicle) if vehicle is not None else _entry(model_identifier)
+    model_identifier = entry.model_identifier
+    tag = source_tag(entry.script, fmi, entry.key())
+    bundle = bundle_name(tag)
     final = fmu_path(model_identifier, dest, fmi)
     final.parent.mkdir(parents=True, exist_ok=True)
     work = pathlib.Path(dest) / ".native"
@@ -297,27 +329,17 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
     if "linux" in libraries:
         resources |= {f"resources/{PYTHON_CONFIG}": python_description(),
                  f"resources/{PYTHON_CONFIG_SCRIPT}": (NATIVE / PYTHON_CONFIG_SCRIPT).read_bytes(),
-                 f"resources/{BRIDGE}": f"uvwaves_fmi_{tag}.bridge\n"}
+                 f"resources/{BRIDGE}": f"{bundle}.uvwaves_fmi.bridge\n"}
     with tempfile.TemporaryDirectory(prefix="uvwaves_fmu_") as temp:
         temp = pathlib.Path(temp)
-        project = []
-        for package in PACKAGES:
-            target = temp / "src" / f"{package}_{tag}"
-            target.mkdir(parents=True)
-            for path in _package_files(package, fmi):
-                copy = target / path.relative_to(package_folder(package))
-                copy.parent.mkdir(parents=True, exist_ok=True)
-                copy.write_text(_rename_imports(path.read_text(), tag))
-            project.append(target)
-        (temp / "src" / f"uvwaves_fmi_{tag}" / "target.py").write_text(
-            f'"""Written by orchestrator/toolchain/build.py."""\n\nFMI_VERSION = {fmi}\n')
-        script_copy = temp / f"{pathlib.Path(script).stem}_{tag}.py"
-        script_copy.write_text(_script_text(model_identifier, script, tag, fmi, extra))
+        _write_bundle(temp / "src" / bundle, entry, fmi)
+        script_copy = temp / f"{pathlib.Path(entry.script).stem}_{tag}.py"
+        script_copy.write_text(entry.text(tag, fmi))
         model_path = temp / MODEL_FILE if kernels else None
         built = _run_builder({"fmi": fmi, "script": str(script_copy),
-                              "model_identifier": model_identifier, "tag": tag,
+                              "model_identifier": model_identifier, "bundle": bundle,
                               "dest": str(temp / f"{model_identifier}.fmu"),
-                              "project": [str(path) for path in project],
+                              "project": [str(temp / "src" / bundle)],
                               "model_file": None if model_path is None else str(model_path)},
                              temp / "src")
         model = model_path.read_bytes() if model_path is not None and model_path.exists() \
@@ -328,7 +350,7 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
         binaries = {TARGETS[name].binaries[fmi]: path for name, path in libraries.items()
                     if name == "linux" or (model is not None and name in kernels)}
         partial = final.with_suffix(f".{os.getpid()}.tmp")
-        _finish_archive(built, partial, VERSIONS[fmi][0], tag, binaries, resources)
+        _finish_archive(built, partial, VERSIONS[fmi][0], bundle, binaries, resources)
         os.replace(partial, final)   # atomic: a process building the same FMU never
         # sees, or leaves, half an archive
     return final

@@ -2,13 +2,13 @@
 
 ``python -m uvwaves_orchestrator.toolchain.build_worker JOB`` with ``JOB``
 a JSON object: ``fmi`` (2 or 3), ``script`` (the FMU's script as the build
-wrote it), ``model_identifier``, ``tag``, ``dest`` (the archive to write),
-``project`` (the bundled packages' folders) and ``model_file`` (where to
+wrote it), ``model_identifier``, ``bundle`` (the package of its Python code, see
+``uvwaves_bundle.py``), ``dest`` (the archive to write), ``project`` (the
+bundle's folder) and ``model_file`` (where to
 write the model file the native library runs, or null; none is written for
 a model with no compiled form); its last line of
-output is the archive's path, as JSON. The bundled
-packages are importable by their tagged names from the worker's
-``PYTHONPATH``, which ``build.build_one`` sets; pythonfmu's builder imports
+output is the archive's path, as JSON. The bundle is importable from
+the worker's ``PYTHONPATH``, which ``build.build_one`` sets; pythonfmu's builder imports
 the script and puts its folder on ``sys.path``, which is why this runs in
 a process of its own: the process that asked for the FMU is left as it was.
 """
@@ -32,11 +32,11 @@ def build(job):
         options = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True)
     if job["model_file"] is not None:
         # before the builder: it imports the packages from a copy it then removes
-        tag = job["tag"]
-        spec = importlib.util.spec_from_file_location(f"_build_model_{tag}", job["script"])
+        spec = importlib.util.spec_from_file_location(f"_build_model_{job['bundle']}",
+                                                      job["script"])
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
-        bridge = importlib.import_module(f"uvwaves_fmi_{tag}.bridge")
+        bridge = importlib.import_module(f"{job['bundle']}.uvwaves_fmi.bridge")
         data = bridge.model_file(getattr(module, job["model_identifier"]), job["fmi"])
         if data is not None:   # None: a model the native library runs through Python only
             pathlib.Path(job["model_file"]).write_bytes(data)

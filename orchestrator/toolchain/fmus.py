@@ -69,7 +69,7 @@ def ensure_vehicle_fmu(vehicle_file, directory=None, fmi=2):
     or built from other sources or another version of the file."""
     directory = pathlib.Path(directory or fmu_directory())
     build = builder()
-    name, _ = build.vehicle_class(vehicle_file)
+    name = build.vehicle_entry(vehicle_file).model_identifier
     path = build.fmu_path(name, directory, fmi)
     if not path.exists() or read_model_description(path).version != build.vehicle_tag(
             vehicle_file, fmi):
