@@ -17,9 +17,9 @@ import numpy as np
 
 from uvwaves.dynamics import OUTPUT_NAMES
 from uvwaves.fastpath import FastPlant, ensure_compiled, pack_table
-from uvwaves.kernel.abi import (CLEARANCE, FIN_INPUT_VARIABLES, INIT_MESSAGES, INIT_OK,
-                                INITIALIZED, MAX_SUBSTEPS, MODEL_PLANT, PLANT, STEP_MESSAGES,
-                                STEP_OK, STEP_SCRATCH, SUBSTEPS_MESSAGE)
+from uvwaves.kernel.abi import (CLEARANCE, FIN_INPUT_VARIABLES, INIT_OK, MAX_SUBSTEPS,
+                                MODEL_PLANT, PLANT, STEP_MESSAGES, STEP_OK, STEP_SCRATCH,
+                                SUBSTEPS_MESSAGE)
 from uvwaves.vehicle_file import vehicle_from_mapping
 from uvwaves.waves import POSITION_RANGE
 from uvwaves_fmi import AdapterSlave
@@ -110,9 +110,7 @@ class UnderwaterVehicle(AdapterSlave):
             values, self.model_table(), self.start_time, self.reals, self._step_references,
             kernels=self.kernels)
         if outcome != INIT_OK:
-            # a parameter's name before the report's, as the native library fills them
-            reported = {name: float(report[i]) for i, (name, _, _) in enumerate(INITIALIZED.fields)}
-            raise ValueError(INIT_MESSAGES[outcome].format(**{**reported, **values}))
+            raise ValueError(FastPlant.refusal(outcome, report, values))
         self.plant = plant
         self.time = self.start_time
 

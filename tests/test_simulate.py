@@ -161,3 +161,39 @@ def test_other_controllers_take_the_reference_path():
         [uvwaves.DepthHeadingPD()(s[2], *uvwaves.attitude.euler_from_quaternion(s[3:7]),
                                   s[11], s[12])[1] for s in other.state[1:]]))) < 1e-12
     assert np.max(np.abs(other.z - base.z)) > 1e-4
+
+
+@pytest.mark.skipif(not uvwaves.fastpath.NUMBA, reason="numba is not installed")
+@pytest.mark.parametrize("forcing", [dict(), dict(wave_forcing="strip", n_sections=12)])
+def test_a_plant_of_parameters_runs_the_arrays_its_fmu_makes(monkeypatch, forcing):
+    """The vehicle and the seaway given by parameters (SeawayParameters, or the
+    seaway they make under the vehicle's g), simulate's compiled plant is
+    made by the kernel's initialization, the plant FMU's producer; a Seaway of
+    the constructors, or one made under another g, by the reference's
+    builder. Both producers give the same run to the bit (a sea state away
+    from the paper's: 14 m/s, seed 7, a 0.3 m/s current, a heavier vehicle)."""
+    from uvwaves.waves import SeawayParameters
+    uvwaves.fastpath.ensure_compiled("simulate")   # its warm-up makes plants of its own
+    made = []
+    by_parameters = uvwaves.fastpath.FastPlant.from_parameters
+    monkeypatch.setattr(uvwaves.fastpath.FastPlant, "from_parameters", classmethod(
+        lambda cls, *args, **kwargs: made.append("parameters") or by_parameters(*args, **kwargs)))
+    by_objects = uvwaves.fastpath.FastPlant.__init__
+    monkeypatch.setattr(uvwaves.fastpath.FastPlant, "__init__", lambda self, *args, **kwargs:
+                        made.append("objects") or by_objects(self, *args, **kwargs))
+    sea = SeawayParameters(wind_speed=14.0, seed=7, current_speed=0.3)
+    vehicle = VehicleParameters(mass=5.2)
+    kwargs = dict(parameters=vehicle, duration=20.0, **forcing)
+    runs = {"parameters": simulate(seaway=sea, **kwargs),
+            "their seaway": simulate(seaway=sea.seaway(vehicle.g), **kwargs)}
+    assert made == ["parameters", "parameters"]
+    objects = Seaway.pierson_moskowitz(14.0, seed=7).with_current(0.3, sea.current_direction)
+    runs["objects"] = simulate(seaway=objects, **kwargs)
+    runs["another g"] = simulate(seaway=sea.seaway(9.8), **kwargs)
+    # a Python-only choice the FMU's parameters do not hold: the objects
+    simulate(seaway=sea, parameters=VehicleParameters(neutral_buoyancy=False), duration=0.1)
+    assert made[2:] == ["objects", "objects", "objects"]
+    assert np.array_equal(runs["parameters"].state, runs["their seaway"].state)
+    assert np.array_equal(runs["parameters"].state, runs["objects"].state)
+    assert not np.array_equal(runs["parameters"].state, runs["another g"].state)
+    assert abs(runs["parameters"].z[-1] - 12.0) > 1e-3   # the sea did move it

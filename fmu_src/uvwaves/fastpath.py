@@ -36,7 +36,8 @@ from .hull import CLEARANCE_DISCS
 from .actuators import ACTUATED, ACTUATOR_OUTPUTS
 from .kernel import (LawArrays, PlantArrays, actuators, body, entries, initialization,
                      integrator, laws, sensors)
-from .kernel.abi import (ACTUATORS, CLEARANCE, FLOW, GENERATOR_WORDS, INITIALIZED, MAX_SECTIONS,
+from .kernel.abi import (ACTUATORS, CLEARANCE, FLOW, GENERATOR_WORDS, INIT_MESSAGES, INITIALIZED,
+                          MAX_SECTIONS,
                          MODEL, N_OUTPUTS, PLANT, RK_SCRATCH, SENSORS, STATE_SIZE, STEP_BAD_INPUT,
                          STEP_BROACHED, STEP_GROUNDED, STEP_INPUTS, STEP_NOT_FINITE, STEP_OK,
                          STEP_OUT_OF_RANGE, STEP_REFERENCES, STEP_SCRATCH, TABLE, initialize_work,
@@ -367,6 +368,14 @@ class FastPlant:
                                  plant.arrays, np.zeros(initialize_work(n)),
                                  np.zeros(GENERATOR_WORDS, dtype=np.uint64), report)
         return plant, state, int(outcome), report
+
+    @staticmethod
+    def refusal(outcome, report, parameters):
+        """The message of :meth:`from_parameters`' ``outcome`` refusing
+        ``parameters`` (by name), its ``report`` filled in, as the native
+        library writes it (a parameter's value before the report's)."""
+        reported = {name: float(report[i]) for i, (name, _, _) in enumerate(INITIALIZED.fields)}
+        return INIT_MESSAGES[outcome].format(**{**reported, **parameters})
 
     @classmethod
     def from_arrays(cls, model, waves, coefficients, kernels=None):

@@ -14,10 +14,14 @@ import numpy as np
 from .attitude import euler_from_quaternion
 from .control import ControlLaw, DepthHeadingPD
 from .dynamics import STATE_OUTPUT_NAMES, VehicleModel, initial_state as make_initial_state, rk4_step
+from .dynamics import WAVE_FORCINGS
 from .fastpath import NUMBA, FastLaw, FastPlant, ensure_compiled, simulate_compiled
+from .fins import FIN_INPUTS
+from .kernel.abi import INIT_OK, INIT_START_REFUSALS
+from .plant import InitialConditions, PlantOptions
 from .vehicle import Vehicle, VehicleParameters
 from .validation import require_finite, require_integer, require_positive
-from .waves import Seaway
+from .waves import CALM, Seaway, SeawayParameters
 
 __all__ = ["SimulationResult", "SimulationError", "simulate"]
 
@@ -87,8 +91,16 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
     ----------
     parameters : VehicleParameters, optional
         The paper's vehicle with these parameters (default: Table I).
-    seaway : Seaway, optional
-        The background flow (default: calm water).
+    seaway : Seaway or SeawayParameters, optional
+        The background flow (default: calm water), or the plant FMU's
+        parameters of it (made under the vehicle's ``g``). Where the plant
+        FMU's parameters say all of the vehicle (``parameters`` with its
+        Python-only choices at their defaults) and of the seaway (these, or
+        a seaway their :meth:`~uvwaves.waves.SeawayParameters.seaway` made
+        under the vehicle's ``g``), the compiled kernel runs on the arrays
+        the plant FMU's initialization makes
+        (:meth:`~uvwaves.fastpath.FastPlant.from_parameters`); otherwise on
+        arrays made from the objects. The two agree to the bit.
     controller : callable or None, optional
         Called with the plant outputs it names in its ``inputs`` attribute
         (``uvwaves.dynamics.OUTPUT_NAMES``; default ``z, phi, theta, psi,
@@ -156,10 +168,14 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
     if vehicle is not None and parameters is not None:
         raise ValueError("parameters 'parameters' and 'vehicle' exclude each other: "
                          "give one of them")
-    vehicle = _vehicle(VehicleParameters() if parameters is None else parameters) \
-        if vehicle is None else _vehicle(vehicle)
-    seaway = Seaway.calm(gravity=vehicle.g if vehicle.g > 0 else 9.81) \
-        if seaway is None else seaway
+    given = vehicle if vehicle is not None else \
+        VehicleParameters() if parameters is None else parameters
+    vehicle_parameters = given if isinstance(given, VehicleParameters) else None
+    vehicle = _vehicle(given)
+    if seaway is None:
+        seaway = SeawayParameters(wave_model=CALM) if vehicle.g > 0 else Seaway.calm()
+    if isinstance(seaway, SeawayParameters):
+        seaway = seaway.seaway(vehicle.g)
     if inputs is not None and controller is not None:
         raise ValueError("parameters 'inputs' and 'controller' exclude each other: "
                          "give one of them")
@@ -199,7 +215,10 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
             return controller(**{name: outputs[name] for name in names})
 
     if not reference and NUMBA and (controller is None or FastLaw.supports(controller)):
-        return _simulate_compiled(model, seaway, controller, state, inputs, start_time, step,
+        ensure_compiled("simulate")
+        plant = _compiled_plant(model, seaway, vehicle_parameters, wave_forcing, n_sections,
+                                fin_input)
+        return _simulate_compiled(plant, controller, state, inputs, start_time, step,
                                   n_steps, hold_steps, record_every, check_surface, progress)
 
     held = inputs if inputs is not None else command(start_time, state)
@@ -252,10 +271,29 @@ def _vehicle(vehicle):
     return load_vehicle(vehicle)
 
 
-def _simulate_compiled(model, seaway, controller, state, inputs, start_time, step, n_steps,
+def _compiled_plant(model, seaway, vehicle_parameters, wave_forcing, n_sections, fin_input):
+    """The compiled kernel's plant of ``model`` in ``seaway``: made as the plant
+    FMU makes it, by the kernel's initialization, where the plant FMU's
+    parameters say all of the vehicle (``vehicle_parameters``, its Python-only
+    choices at their defaults) and the seaway (its ``parameters``, under the
+    vehicle's ``g``); from the objects otherwise."""
+    vehicle = None if vehicle_parameters is None else vehicle_parameters.parameters()
+    if vehicle is None or seaway.parameters is None or seaway.gravity != vehicle["g"]:
+        return FastPlant(model, seaway)
+    strip = dict(n_sections=n_sections) if wave_forcing == "strip" else {}
+    options = PlantOptions(wave_forcing=WAVE_FORCINGS.index(wave_forcing),
+                           fin_input=FIN_INPUTS.index(fin_input), **strip)
+    values = {**vehicle, **seaway.parameters.parameters(), **InitialConditions().parameters(),
+              **options.parameters()}
+    plant, _, outcome, report = FastPlant.from_parameters(values)
+    # the start the initialization checks is the FMU's default, not this run's
+    if outcome != INIT_OK and outcome not in INIT_START_REFUSALS:
+        raise ValueError(FastPlant.refusal(outcome, report, values))
+    return plant
+
+
+def _simulate_compiled(plant, controller, state, inputs, start_time, step, n_steps,
                        hold_steps, record_every, check_surface, progress):
-    ensure_compiled("simulate")
-    plant = FastPlant(model, seaway)
     times, states, controls, outcome, k = simulate_compiled(
         plant, controller, state, start_time, step, n_steps,
         inputs if inputs is not None else (0.0, 0.0, 0.0), hold_steps or 0, record_every,

@@ -225,6 +225,15 @@ class ParameterSet:
             if allowed.applies(values):
                 allowed.check(field.name, values[field.name])
 
+    def parameters(self):
+        """The FMU parameters' values by name, or None where a Python-only
+        choice (a field of no :func:`parameter`) is not at its default: then
+        the parameters do not say all of these settings."""
+        kept = {field.name for field in parameter_fields(self)}
+        if self != dataclasses.replace(type(self)(), **{name: getattr(self, name) for name in kept}):
+            return None
+        return {name: getattr(self, name) for name in kept}
+
     @property
     def gains(self):
         """The parameters as floats, in field order: what the kernel reads."""

@@ -294,6 +294,10 @@ class Seaway:
                       self.wavenumber, self.current, self.current_change,
                       self.absolute_frequency):
             array.flags.writeable = False
+        #: The :class:`SeawayParameters` this seaway was made from (by their
+        #: :meth:`~SeawayParameters.seaway`), or None: a plant of parameters
+        #: then makes its arrays from them, as the plant FMU does.
+        self.parameters = None
 
     def with_current(self, speed, direction, bottom_speed=None, shear_depth=0.0):
         """The same waves in a current of ``speed`` [m/s] at the surface flowing
@@ -655,5 +659,7 @@ class SeawayParameters(ParameterSet):
                      if model == PIERSON_MOSKOWITZ else
                      Seaway.jonswap(self.significant_wave_height, self.peak_period,
                                     self.jonswap_gamma, **spectral))
-        return waves.with_current(self.current_speed, self.current_direction,
-                                  self.current_bottom_speed, self.current_shear_depth)
+        waves = waves.with_current(self.current_speed, self.current_direction,
+                                   self.current_bottom_speed, self.current_shear_depth)
+        waves.parameters = self
+        return waves

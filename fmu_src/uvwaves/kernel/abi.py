@@ -228,6 +228,8 @@ INITIALIZED = Layout("initialized", "what the plant's initialization reports", (
 #: of a hull with no cross-sections (a vehicle file's mesh hull).
 (INIT_OK, INIT_MASS_OUTSIDE, INIT_BAND, INIT_SPECTRUM, INIT_ABOVE_SURFACE, INIT_BELOW_BOTTOM,
  INIT_SINGULAR, INIT_NO_SECTIONS) = range(8)
+#: The outcomes that refuse the start alone: the plant's arrays are made by then.
+INIT_START_REFUSALS = (INIT_ABOVE_SURFACE, INIT_BELOW_BOTTOM)
 
 _REFUSED = "doStep from t = {t!r} s to {t_end!r} s refused: "
 _WHERE = "at x = {x:.3f} m, y = {y:.3f} m"
