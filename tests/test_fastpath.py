@@ -55,6 +55,32 @@ def test_compiled_derivative_matches_the_reference(name):
 
 
 @requires_numba
+@pytest.mark.parametrize("name", ["paper", "spread_finite_depth", "calm", "current"])
+@pytest.mark.parametrize("forcing", ["point", "strip"])
+def test_compiled_derivative_matches_the_reference_through_the_surface(name, forcing):
+    """States whose hull crosses the surface (the CB within 0.3 m of the mean
+    level, any attitude) of a vehicle with 1 % reserve buoyancy: the kernel's
+    hydrostatics (the wetted ellipsoid under the tangent plane) agree with the
+    reference's to 1e-12 relative, on states partly wet, dry and under."""
+    seaway = SEAWAYS[name]
+    model = uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters(reserve_buoyancy=0.01),
+                                                 wave_forcing=forcing)
+    plant = fastpath.FastPlant(model, seaway)
+    fractions = []
+    for state, control in random_states(300, seed=4):
+        state[2] = 0.3 * math.tanh(state[2] - 15.0)
+        rotation = uvwaves.attitude.rotation_matrix(state[3:7])
+        wetted = model.wetted(state, rotation, seaway, 1.3)
+        fractions.append(1.0 if wetted is None else wetted[0])
+        reference = model.derivative(1.3, state, seaway, tuple(control))
+        fast = plant.derivative(1.3, state, control)
+        assert np.max(np.abs(fast - reference)) <= 1e-12 * np.max(np.abs(reference))
+    fractions = np.array(fractions)
+    assert np.sum((fractions > 0.0) & (fractions < 1.0)) > 100
+    assert np.any(fractions == 0.0) and np.any(fractions == 1.0)
+
+
+@requires_numba
 @pytest.mark.parametrize("name", ["paper", "spread_finite_depth"])
 def test_compiled_outputs_match_the_reference(name):
     seaway = SEAWAYS[name]

@@ -34,6 +34,12 @@ class UniformFlow:
     def elevation(self, x, y, t):
         return 0.0
 
+    # a flat surface at z = 0 (uvwaves.hydrostatics)
+    highest_crest = steepest_slope = 0.0
+
+    def surface(self, x, y, t):
+        return 0.0, 0.0, 0.0
+
 
 def models(name, n_sections=16):
     vehicle = load_vehicle(VEHICLES[name])

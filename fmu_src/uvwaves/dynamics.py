@@ -27,6 +27,7 @@ from .attitude import (euler_from_rotation, quaternion_derivative, quaternion_fr
 from .control import stern_plane_wrench
 from .ellipsoid import rigid_body_mass
 from .fins import FIN_INPUTS, fin_wrench
+from .hydrostatics import wetted_ellipsoid
 from .matrices import inverse
 from .validation import require_choice, require_finite, require_positive
 
@@ -98,7 +99,12 @@ class VehicleModel:
     gravity : float
         ``g`` [m/s^2]; its moment about the CB is ``m g r_cm x R^T i3``.
     net_weight : float
-        Weight minus buoyancy [N], acting along ``i3`` (0 when neutral).
+        Weight minus the whole hull's buoyancy [N], acting along ``i3`` (0
+        when neutral).
+    buoyancy : float
+        The whole hull's buoyancy [N]: where the hull reaches the surface
+        (an ellipsoid's, :mod:`uvwaves.hydrostatics`) only its wetted part's
+        buoys it, at that part's centroid.
     rho, reference_area, cd0, cd1, cl_alpha : float
         Density [kg/m^3], area [m^2] and per-radian coefficients of the
         quasi-steady lift and drag on the relative velocity (docs/theory.rst §6).
@@ -123,7 +129,7 @@ class VehicleModel:
     """
 
     def __init__(self, mass, rigid_body_mass, added_mass, center_of_mass=(0.0, 0.0, 0.0),
-                 gravity=0.0, net_weight=0.0, rho=0.0, reference_area=0.0,
+                 gravity=0.0, net_weight=0.0, buoyancy=0.0, rho=0.0, reference_area=0.0,
                  cd0=0.0, cd1=0.0, cl_alpha=0.0, damping=(0.0, 0.0, 0.0),
                  r_sp=1.0, fin_moment_limit=0.0, heave_fin_sign=1, semi_axes=None,
                  hull_discs=None, body_mass=None, fin_input="moments", fin_lift_scale=0.0,
@@ -135,6 +141,7 @@ class VehicleModel:
         self.center_of_mass = np.array(center_of_mass, dtype=float)
         self.gravity = float(gravity)
         self.net_weight = float(net_weight)
+        self.buoyancy = float(buoyancy)
         self.drag_scale = 0.5 * rho * reference_area
         self.cd0, self.cd1, self.cl_alpha = float(cd0), float(cd1), float(cl_alpha)
         self.damping = np.array(damping, dtype=float)
@@ -232,13 +239,14 @@ class VehicleModel:
         angles = fin_input == "angles"
         damping = v.finless_damping if angles and v.finless_damping is not None else v.damping
         r_cm = np.array(v.center_of_mass, dtype=float)
-        buoyancy = v.mass if v.neutral_buoyancy else v.rho * v.hull.volume
+        buoyancy = (1.0 + v.reserve_buoyancy) * (v.mass if v.neutral_buoyancy
+                                                 else v.rho * v.hull.volume)
         discs = v.hull.clearance_discs()
         return cls(
             mass=v.displaced_mass,
             rigid_body_mass=rigid_body_mass(v.mass, v.inertia, r_cm),
             added_mass=v.added_mass, center_of_mass=r_cm, gravity=v.g,
-            net_weight=(v.mass - buoyancy) * v.g, body_mass=v.mass,
+            net_weight=(v.mass - buoyancy) * v.g, buoyancy=buoyancy * v.g, body_mass=v.mass,
             rho=v.rho, reference_area=v.reference_area, cd0=v.cd0, cd1=v.cd1,
             cl_alpha=v.cl_alpha, damping=damping, r_sp=v.r_sp,
             fin_moment_limit=v.fin_moment_limit, heave_fin_sign=v.heave_fin_sign,
@@ -319,6 +327,12 @@ class VehicleModel:
                   + fin_moment
                   - _cross(relative, fluid_linear) - _cross(omega, fluid_angular)
                   - _cross(velocity, body_linear) - _cross(omega, body_angular))
+        wetted = self.wetted(state, rotation, seaway, t)
+        if wetted is not None:
+            # the buoyancy the dry part has lost, at the wetted part's centroid
+            fraction, centroid = wetted
+            force = force + self.buoyancy * (1.0 - fraction) * down
+            moment = moment - self.buoyancy * fraction * _cross(centroid, down)
         generalized = np.concatenate((force, moment)) + self.flow_forcing(
             t, state, rotation, seaway, flow_rate)
 
@@ -327,6 +341,19 @@ class VehicleModel:
         derivative[3:7] = quaternion_derivative(quaternion, omega)
         derivative[7:13] = self.inverse_mass @ generalized
         return derivative
+
+    def wetted(self, state, rotation, seaway, t):
+        """The ellipsoid's wetted volume fraction and centroid (body axes,
+        from the CB [m]) under the plane tangent to the surface over the CB
+        (:func:`uvwaves.hydrostatics.wetted_ellipsoid`; docs/theory.rst §16),
+        or None where the hull is under water for sure (deeper than the
+        highest crest and the hull's reach along the steepest slope) or is
+        no ellipsoid."""
+        if self.semi_axes is None or state[2] - seaway.highest_crest > self.hull_reach * math.sqrt(
+                1.0 + seaway.steepest_slope ** 2):
+            return None
+        elevation, slope_x, slope_y = seaway.surface(state[0], state[1], t)
+        return wetted_ellipsoid(self.semi_axes, rotation, state[2] + elevation, (slope_x, slope_y))
 
     def fin_velocity(self, t, state, rotation, seaway):
         """The fins' velocity through the water [m/s], body axes: the body's

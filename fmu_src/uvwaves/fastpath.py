@@ -229,6 +229,7 @@ def pack_model(model):
     packed[MODEL.body:MODEL.body + 36] = model.body_mass_excess.ravel()
     packed[MODEL.drag:MODEL.drag + 4] = (model.drag_scale, model.cd0, model.cd1, model.cl_alpha)
     packed[MODEL.net_weight] = model.net_weight
+    packed[MODEL.buoyancy] = model.buoyancy
     packed[MODEL.damping:MODEL.damping + 3] = model.damping
     packed[MODEL.limit] = model.fin_moment_limit
     packed[MODEL.arm] = model.r_sp
@@ -323,7 +324,7 @@ class FastPlant:
             waves[5] = seaway._bottom_reflection
             weights = weights * seaway._finite_norm
         packed = pack_model(model)
-        packed[MODEL.slope] = float(np.sum(seaway.amplitude * seaway.wavenumber))
+        packed[MODEL.slope], packed[MODEL.crest] = seaway.steepest_slope, seaway.highest_crest
         packed[MODEL.water_depth] = seaway.water_depth
         packed[MODEL.current:MODEL.current + 5] = (*seaway.current[:2],
                                                    *seaway.current_change[:2],

@@ -99,6 +99,12 @@ class _UniformFlow:
     def elevation(self, x, y, t):
         return 0.0
 
+    # a flat surface at z = 0 (uvwaves.hydrostatics)
+    highest_crest = steepest_slope = 0.0
+
+    def surface(self, x, y, t):
+        return 0.0, 0.0, 0.0
+
 
 @dataclasses.dataclass(frozen=True)
 class Trim:

@@ -73,6 +73,8 @@ DRAG_COEFFICIENTS = within(0.0, 10.0, "")
 INDUCED_DRAG_COEFFICIENTS = within(0.0, 100.0, "per rad^2")
 LIFT_SLOPES = within(-100.0, 100.0, "per rad")
 DAMPINGS = within(0.0, 1e9, "N.m.s")
+#: Reserve buoyancy: none up to a fifth of the weight (AUVs carry 0.5 to 2 %).
+RESERVES = within(0.0, 0.2, "")
 FIN_MOMENTS = within(0.0, 1e9, "N.m")
 FIN_AREAS = within(0.0, 1e4, "m2")
 #: A fin's lift slope: up to thin-airfoil theory's 2 pi per rad, with room.
@@ -113,11 +115,16 @@ class Vehicle:
         fluid's, ``rho V`` of the hull, or ``m`` where a vehicle is taken to
         displace its own mass (the paper's rule for its neutral vehicle).
     neutral_buoyancy : bool
-        Buoyancy equal to weight (``True``) or ``rho V g`` (``False``).
+        The whole hull's buoyancy equal to weight (``True``) or ``rho V g``
+        (``False``), times ``1 + reserve_buoyancy``.
     rho, g : float
         Water density [kg/m^3] and gravity [m/s^2].
     reference_area : float
         Lift/drag reference area ``S`` [m^2].
+    reserve_buoyancy : float
+        The fraction by which the whole hull's buoyancy exceeds the above
+        [-]: a vehicle that floats when nothing drives it down. Only the
+        wetted part of the hull buoys it (:mod:`uvwaves.hydrostatics`).
     cd0, cd1, cl_alpha : float
         Parasite drag [-], induced drag [per rad^2], lift slope [per rad].
     damping : array_like, shape (3,)
@@ -148,6 +155,7 @@ class Vehicle:
     rho: float = 1025.0
     g: float = 9.81
     reference_area: float = 1.0
+    reserve_buoyancy: float = 0.0
     cd0: float = 0.0
     cd1: float = 0.0
     cl_alpha: float = 0.0
@@ -254,6 +262,9 @@ class VehicleParameters(ParameterSet):
         The fins as lifting surfaces (:class:`Vehicle`; ``PAPER_FIN_*``
         and docs/theory.rst §15 for the defaults): one pair's area [m^2]
         (0.0228 m^2), lift slope [per rad], position [m] and stall angle [rad].
+    reserve_buoyancy : float
+        The fraction by which the whole hull's buoyancy exceeds the weight
+        [-] (0, the paper's: neutral).
     reference_area : float or None
         Lift/drag reference area ``S`` [m^2]; ``None`` is ``pi B D / 4``.
     coefficient_angle_unit : {"rad", "deg"}
@@ -295,6 +306,9 @@ class VehicleParameters(ParameterSet):
     fin_stall_angle: float = parameter(PAPER_FIN_STALL_ANGLE, "rad", "Fins: stall angle, the "
                                        "largest effective angle of attack (the lift holds beyond "
                                        "it)", FIN_STALL_ANGLES)
+    reserve_buoyancy: float = parameter(
+        0.0, "1", "Reserve buoyancy: the fraction by which the whole hull's buoyancy exceeds "
+        "the weight (0: neutral, the paper's; real AUVs carry 0.005 to 0.02)", RESERVES)
     reference_area: float | None = None
     coefficient_angle_unit: str = "rad"
     neutral_buoyancy: bool = True
@@ -358,7 +372,8 @@ class VehicleParameters(ParameterSet):
             damping=(self.roll_damping, self.pitch_damping, self.yaw_damping), r_sp=self.r_sp,
             fin_moment_limit=self.fin_moment_limit, heave_fin_sign=self.heave_fin_sign,
             fin_area=self.fin_area, fin_lift_slope=self.fin_lift_slope,
-            fin_position=self.fin_position, fin_stall_angle=self.fin_stall_angle)
+            fin_position=self.fin_position, fin_stall_angle=self.fin_stall_angle,
+            reserve_buoyancy=self.reserve_buoyancy)
 
 
 #: The plant parameters' ranges by name, which a :class:`Vehicle`'s fields of

@@ -26,6 +26,7 @@ three at every evaluation.
 """
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -562,6 +563,25 @@ class Seaway:
         y = np.asarray(y, dtype=float)[..., None]
         theta = self._kx * x + self._ky * y - self.absolute_frequency * t + self.phase
         return np.sum(self.amplitude * np.cos(theta), axis=-1)
+
+    def surface(self, x, y, t):
+        """The free surface over one point: its elevation ``eta`` [m] and its
+        slopes ``(d eta/dx, d eta/dy)`` [-] (for the hydrostatics of a hull
+        at the surface, :mod:`uvwaves.hydrostatics`)."""
+        theta = self._kx * x + self._ky * y - self.absolute_frequency * t + self.phase
+        rise, fall = self.amplitude * np.cos(theta), self.amplitude * np.sin(theta)
+        return (float(np.sum(rise)), -float(np.sum(self._kx * fall)),
+                -float(np.sum(self._ky * fall)))
+
+    @functools.cached_property
+    def highest_crest(self):
+        """``sum(A)`` [m]: no crest rises higher."""
+        return float(np.sum(self.amplitude))
+
+    @functools.cached_property
+    def steepest_slope(self):
+        """``sum(A k)`` [-]: no slope of the surface is steeper."""
+        return float(np.sum(self.amplitude * self.wavenumber))
 
     def __repr__(self):
         depth = "deep" if math.isinf(self.water_depth) else f"{self.water_depth} m"

@@ -10,8 +10,9 @@ import math
 
 from . import compiled, compiled_inline
 from .abi import CLEARANCE, FLOW, MODEL
+from .hydrostatics import surely_submerged, wetted_ellipsoid
 from .seaway import (current_at, elevation, exact_phases, flow_at, place, reach, shifted_sums,
-                     sums, with_current)
+                     sums, surface, with_current)
 
 __all__ = ["rotation", "body_flow", "strip_forcing", "derivative", "derivative_in_flow",
            "euler_angles", "pose_outputs", "plant_outputs", "outputs", "look", "hull_support",
@@ -20,6 +21,7 @@ __all__ = ["rotation", "body_flow", "strip_forcing", "derivative", "derivative_i
 _FLUID, _BODY, _INVERSE = MODEL.fluid, MODEL.body, MODEL.inverse
 _SEMI_AXES, _SLOPE, _K_MAX = MODEL.semi_axes, MODEL.slope, MODEL.k_max
 _DRAG, _NET_WEIGHT, _DAMPING, _LIMIT = MODEL.drag, MODEL.net_weight, MODEL.damping, MODEL.limit
+_BUOYANCY = MODEL.buoyancy
 _ARM, _WEIGHT_ARM, _HEAVE_SIGN = MODEL.arm, MODEL.weight_arm, MODEL.heave_sign
 _FINS = MODEL.fins
 _N_DISCS, _DISCS = MODEL.n_discs, MODEL.discs
@@ -220,6 +222,18 @@ def derivative_in_flow(s, control, out, plant, flow, t):
           - (wr * fl0 - ur * fl2) - (r * fa0 - p * fa2) - (w * bl0 - u * bl2) - (r * ba0 - p * ba2))
     m2 = ((mx * r21 - my * r20) - model[_DAMPING + 2] * r + tau_psi
           - (ur * fl1 - vr * fl0) - (p * fa1 - q * fa0) - (u * bl1 - v * bl0) - (p * ba1 - q * ba0))
+    if model[_N_DISCS] == 0.0 and not surely_submerged(s[2], model):
+        # the buoyancy the dry part has lost, at the wetted part's centroid
+        eta, slope_x, slope_y = surface(s[0], s[1], t, plant.waves)
+        fraction, cx, cy, cz = wetted_ellipsoid(model, rot, s[2] + eta, slope_x, slope_y)
+        lost = model[_BUOYANCY] * (1.0 - fraction)
+        f0 += lost * r20
+        f1 += lost * r21
+        f2 += lost * r22
+        held = model[_BUOYANCY] * fraction
+        m0 -= held * (cy * r22 - cz * r21)
+        m1 -= held * (cz * r20 - cx * r22)
+        m2 -= held * (cx * r21 - cy * r20)
     if model[_N_SECTIONS] > 0.0:
         s0, s1, s2, s3, s4, s5 = strip_forcing(t, s, rot, plant, du, dv, dw)
         f0 += s0

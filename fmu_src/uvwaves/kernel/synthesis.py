@@ -46,6 +46,7 @@ _CURRENT_SPEED, _CURRENT_DIRECTION = SEAWAY.current_speed, SEAWAY.current_direct
 _CURRENT_BOTTOM, _SHEAR_DEPTH = SEAWAY.current_bottom_speed, SEAWAY.current_shear_depth
 _CURRENT = MODEL.current
 _SLOPE, _K_MAX, _W_MAX, _WATER_DEPTH = MODEL.slope, MODEL.k_max, MODEL.omega_max, MODEL.water_depth
+_CREST = MODEL.crest
 
 
 @compiled
@@ -341,6 +342,9 @@ def synthesize(parameters, waves, coefficients, packed, work, generator):
     for i in range(n):
         work[i] = amplitude[i] * k[i]
     packed[_SLOPE] = pairwise_sum(work, 0, n)
+    for i in range(n):
+        work[i] = amplitude[i]
+    packed[_CREST] = pairwise_sum(work, 0, n)
     packed[_WATER_DEPTH] = depth
     packed[_K_MAX], packed[_W_MAX] = 0.0, 0.0
     if n > 0:

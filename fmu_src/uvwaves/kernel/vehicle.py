@@ -40,6 +40,8 @@ __all__ = ["pack_ellipsoid", "pack_tuned"]
 _FLUID, _BODY, _INVERSE = MODEL.fluid, MODEL.body, MODEL.inverse
 _SEMI_AXES, _HULL_REACH = MODEL.semi_axes, MODEL.hull_reach
 _DRAG, _NET_WEIGHT, _DAMPING, _LIMIT = MODEL.drag, MODEL.net_weight, MODEL.damping, MODEL.limit
+_BUOYANCY = MODEL.buoyancy
+_P_RESERVE = VEHICLE.reserve_buoyancy
 _ARM, _WEIGHT_ARM, _HEAVE_SIGN = MODEL.arm, MODEL.weight_arm, MODEL.heave_sign
 _DISCS = MODEL.discs
 _FINS = MODEL.fins
@@ -207,10 +209,13 @@ def pack_ellipsoid(parameters, packed, work, n_sections):
     packed[_DRAG] = 0.5 * rho * (math.pi * b * c)
     packed[_DRAG + 1] = parameters[_P_CD0]
     # the reference's operations, kept for its bits: the coefficients per radian
-    # (a factor 1 in radians), weight minus buoyancy (neutrally buoyant)
+    # (a factor 1 in radians), weight minus buoyancy (neutrally buoyant, but
+    # for the reserve)
     packed[_DRAG + 2] = parameters[_P_CD1] * 1.0 ** 2
     packed[_DRAG + 3] = parameters[_P_CL_ALPHA] * 1.0
-    packed[_NET_WEIGHT] = (mass - mass) * g
+    buoyancy = (1.0 + parameters[_P_RESERVE]) * mass
+    packed[_NET_WEIGHT] = (mass - buoyancy) * g
+    packed[_BUOYANCY] = buoyancy * g
     packed[_DAMPING] = parameters[_P_ROLL_DAMPING]
     packed[_DAMPING + 1] = parameters[_P_PITCH_DAMPING]
     packed[_DAMPING + 2] = parameters[_P_YAW_DAMPING]
@@ -280,8 +285,10 @@ def pack_tuned(table, parameters, packed, work, n_sections, angles):
     packed[_DRAG + 1] = parameters[_P_CD0]
     packed[_DRAG + 2] = parameters[_P_CD1]
     packed[_DRAG + 3] = parameters[_P_CL_ALPHA]
-    buoyancy = mass if table[_T_NEUTRAL] == 1.0 else rho * table[_T_VOLUME]
+    buoyancy = (1.0 + parameters[_P_RESERVE]) * (mass if table[_T_NEUTRAL] == 1.0
+                                                 else rho * table[_T_VOLUME])
     packed[_NET_WEIGHT] = (mass - buoyancy) * g
+    packed[_BUOYANCY] = buoyancy * g
     finless = angles and table[_T_HAS_FINLESS] == 1.0
     for i in range(3):
         packed[_DAMPING + i] = (table[_T_FINLESS + i] if finless

@@ -1,0 +1,135 @@
+"""The wetted part of the ellipsoidal hull under a plane surface (uvwaves.hydrostatics)."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import integrate
+
+from uvwaves.attitude import quaternion_from_euler, rotation_matrix
+from uvwaves.hydrostatics import cap_fraction, wetted_ellipsoid
+from uvwaves.vehicle import VehicleParameters
+
+PAPER = VehicleParameters()
+SEMI_AXES = np.array((PAPER.length / 2, PAPER.beam / 2, PAPER.draft / 2))
+
+
+def wetted_by_slices(semi_axes, rotation, depth, slope):
+    """Wetted volume fraction and centroid (body axes) by integrating over
+    the hull's body-x slices, each an ellipse (b s, c s), s = sqrt(1 - x^2/a^2),
+    cut by the plane's line: the circular segment's area and first moment
+    after the ellipse's map to the unit disc, quadrature over x with the
+    points where the line touches a slice (the roots of a quadratic) as
+    breakpoints."""
+    a, b, c = semi_axes
+    n0, n1, n2 = rotation.T @ np.array((slope[0], slope[1], 1.0))
+    across = math.hypot(n1 * b, n2 * c)   # the line's normal in the disc, over s
+
+    def slice_(x):
+        """(area, y moment, z moment) of the wet part of the slice at x."""
+        scale = math.sqrt(max(0.0, 1.0 - (x / a) ** 2))
+        if scale == 0.0:
+            return 0.0, 0.0, 0.0
+        t = (depth + n0 * x) / (across * scale)   # wet: w . v > -t in the unit disc
+        if t >= 1.0:
+            return math.pi * b * c * scale ** 2, 0.0, 0.0
+        if t <= -1.0:
+            return 0.0, 0.0, 0.0
+        area = math.acos(-t) + t * math.sqrt(1.0 - t * t)
+        first = 2.0 / 3.0 * (1.0 - t * t) ** 1.5
+        disc_to_slice = b * c * scale ** 2
+        return (disc_to_slice * area, disc_to_slice * first * b * scale * (n1 * b / across),
+                disc_to_slice * first * c * scale * (n2 * c / across))
+
+    # (depth + n0 x)^2 = across^2 (1 - x^2 / a^2): the slices the line touches
+    roots = np.roots((n0 ** 2 + (across / a) ** 2, 2 * depth * n0, depth ** 2 - across ** 2))
+    points = [float(root.real) for root in roots if abs(root.imag) < 1e-12 and abs(root) < a]
+
+    def integral(function):
+        return integrate.quad(function, -a, a, points=points or None, epsabs=1e-16,
+                              epsrel=1e-13, limit=200)[0]
+
+    volume = 4.0 / 3.0 * math.pi * a * b * c
+    wet = integral(lambda x: slice_(x)[0])
+    centroid = np.array([integral(lambda x: x * slice_(x)[0]), integral(lambda x: slice_(x)[1]),
+                         integral(lambda x: slice_(x)[2])]) / wet
+    return wet / volume, centroid
+
+
+def random_cases(n, seed):
+    """Attitudes, slopes and depths at which the plane cuts the paper's hull."""
+    generator = np.random.default_rng(seed)
+    for _ in range(n):
+        euler = generator.uniform((-0.6, -0.8, -math.pi), (0.6, 0.8, math.pi))
+        rotation = rotation_matrix(quaternion_from_euler(*euler))
+        slope = generator.uniform(-0.3, 0.3, 2)
+        towards_water = SEMI_AXES * (rotation.T @ np.array((*slope, 1.0)))
+        reach = math.sqrt(towards_water @ towards_water)
+        yield rotation, generator.uniform(-0.95, 0.95) * reach, slope
+
+
+@pytest.mark.parametrize("case", list(random_cases(6, seed=3)), ids=lambda _: "")
+def test_the_wetted_ellipsoid_matches_a_quadrature_over_the_hull(case):
+    """The closed-form cap (the unit ball's) against a quadrature of the
+    hull's slices (the unit disc's segments): volume fraction and centroid
+    within 1e-9 (of the volume, of the semi-axes)."""
+    rotation, depth, slope = case
+    fraction, centroid = wetted_ellipsoid(SEMI_AXES, rotation, depth, slope)
+    expected_fraction, expected_centroid = wetted_by_slices(SEMI_AXES, rotation, depth, slope)
+    assert 0.0 < fraction < 1.0
+    assert fraction == pytest.approx(expected_fraction, abs=1e-9)
+    assert np.max(np.abs(centroid - expected_centroid) / SEMI_AXES) < 1e-9
+
+
+def test_the_level_ellipsoid_follows_the_closed_form_over_the_whole_crossing():
+    """Level hull, flat surface, the CB at depth d in [-c, c]: the wetted
+    volume is pi a b [(c + d) - (c^3 + d^3) / (3 c^2)] and its centroid's z
+    pi a b [(c^2 - d^2) / 2 - (c^4 - d^4) / (4 c^2)] / V_wet (slices of the
+    hull), within 1e-12; nothing is wet above d = -c, all of it below d = c."""
+    a, b, c = SEMI_AXES
+    level = np.eye(3)
+    for d in np.linspace(-c, c, 41)[1:-1]:
+        fraction, centroid = wetted_ellipsoid(SEMI_AXES, level, d)
+        wet = math.pi * a * b * ((c + d) - (c ** 3 + d ** 3) / (3 * c ** 2))
+        moment = math.pi * a * b * ((c ** 2 - d ** 2) / 2 - (c ** 4 - d ** 4) / (4 * c ** 2))
+        assert fraction == pytest.approx(wet / (4 / 3 * math.pi * a * b * c), abs=1e-12)
+        assert centroid[:2] == pytest.approx((0.0, 0.0), abs=1e-15)
+        assert centroid[2] == pytest.approx(moment / wet, abs=1e-12)
+    assert wetted_ellipsoid(SEMI_AXES, level, -c)[0] == 0.0
+    assert wetted_ellipsoid(SEMI_AXES, level, c)[0] == 1.0
+    assert cap_fraction(1.0) == 0.5 and cap_fraction(2.0) == 1.0
+
+
+@pytest.mark.parametrize("case", list(random_cases(20, seed=5)), ids=lambda _: "")
+def test_the_wet_and_dry_parts_balance(case):
+    """The hull is symmetric about its centre: the part wet at depth -d is the
+    part dry at d turned about the CB, so f(d) + f(-d) = 1 and the first
+    moments f(d) c(d) and f(-d) c(-d) are equal (within 1e-15)."""
+    rotation, depth, slope = case
+    wet, centroid = wetted_ellipsoid(SEMI_AXES, rotation, depth, slope)
+    other, other_centroid = wetted_ellipsoid(SEMI_AXES, rotation, -depth, slope)
+    assert wet + other == pytest.approx(1.0, abs=1e-15)
+    assert np.max(np.abs(wet * centroid - other * other_centroid)) < 1e-15
+
+
+@pytest.mark.parametrize("case", list(random_cases(20, seed=7)), ids=lambda _: "")
+def test_the_wetted_volume_is_continuous_through_the_crossing(case):
+    """A plane moved down by epsilon = 1e-9 m wets at most epsilon times the
+    hull's largest horizontal section (the central one, pi a b c / |diag(abc)
+    R^T i3|): the buoyancy moves by at most rho g times that area and epsilon.
+    At the touching depths the fraction leaves 0 and reaches 1 with zero slope."""
+    rotation, _, _ = case
+    towards_water = SEMI_AXES * rotation[2]
+    reach = math.sqrt(towards_water @ towards_water)
+    largest = math.pi * np.prod(SEMI_AXES) / reach
+    volume = 4 / 3 * math.pi * np.prod(SEMI_AXES)
+    epsilon = 1e-9
+    for depth in np.linspace(-reach, reach, 15):
+        low = wetted_ellipsoid(SEMI_AXES, rotation, depth)[0]
+        high = wetted_ellipsoid(SEMI_AXES, rotation, depth + epsilon)[0]
+        assert 0.0 <= (high - low) * volume <= largest * epsilon * (1 + 1e-6) + 1e-22
+    # at the touching depths: a millionth of the bound, the slope is zero there
+    assert wetted_ellipsoid(SEMI_AXES, rotation, -reach + epsilon)[0] * volume < \
+        1e-6 * largest * epsilon
+    assert (1.0 - wetted_ellipsoid(SEMI_AXES, rotation, reach - epsilon)[0]) * volume < \
+        1e-6 * largest * epsilon
