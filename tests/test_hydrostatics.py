@@ -4,9 +4,11 @@ import math
 
 import numpy as np
 import pytest
-from scipy import integrate
+from scipy import integrate, optimize
 
+from uvwaves import Seaway, VehicleModel, simulate
 from uvwaves.attitude import quaternion_from_euler, rotation_matrix
+from uvwaves.dynamics import initial_state
 from uvwaves.hydrostatics import cap_fraction, wetted_ellipsoid
 from uvwaves.vehicle import VehicleParameters
 
@@ -133,3 +135,94 @@ def test_the_wetted_volume_is_continuous_through_the_crossing(case):
         1e-6 * largest * epsilon
     assert (1.0 - wetted_ellipsoid(SEMI_AXES, rotation, reach - epsilon)[0]) * volume < \
         1e-6 * largest * epsilon
+
+
+# --------------------------------------------------------------------------
+# the vehicle at the surface (uvwaves.dynamics, the compiled kernel)
+
+RESERVE = 0.01
+#: the paper's vehicle with 1 % reserve buoyancy, its drag, lift and damping off
+FLOATER = VehicleParameters(reserve_buoyancy=RESERVE, cd0=0.0, cd1=0.0, cl_alpha=0.0,
+                            roll_damping=0.0, pitch_damping=0.0, yaw_damping=0.0)
+
+
+def floating_depth(reserve=RESERVE):
+    """The CB's depth at which the level hull's wetted volume is V / (1 +
+    reserve), from the slices' closed form (test_the_level_ellipsoid...)."""
+    a, b, c = SEMI_AXES
+
+    def excess(d):
+        wet = math.pi * a * b * ((c + d) - (c ** 3 + d ** 3) / (3 * c ** 2))
+        return wet * (1 + reserve) / (4 / 3 * math.pi * a * b * c) - 1.0
+    return optimize.brentq(excess, -c, c, xtol=1e-15)
+
+
+def level_state(depth, theta=0.0, velocity=(0.0,) * 6):
+    return initial_state(position=(0.0, 0.0, depth), euler=(0.0, theta, 0.0), velocity=velocity)
+
+
+def test_the_floating_vehicle_rests_where_it_displaces_its_weight():
+    """Level and at rest in calm water, the vehicle of 1 % reserve buoyancy has
+    no heave force where its wetted volume is V / 1.01 (the root of the
+    model's heave acceleration within 1e-12 m of the closed form's) and no
+    pitch moment there; released there it stays (1e-9 m over 20 s)."""
+    model = VehicleModel.from_parameters(FLOATER)
+    calm = Seaway.calm()
+    rest = optimize.brentq(lambda d: model.derivative(0.0, level_state(d), calm)[9],
+                           -0.14, 0.14, xtol=1e-15)
+    assert rest == pytest.approx(floating_depth(), abs=1e-12)
+    assert model.derivative(0.0, level_state(rest), calm)[11] == pytest.approx(0.0, abs=1e-12)
+    run = simulate(parameters=FLOATER, seaway=calm, inputs=(0.0, 0.0, 0.0), duration=20.0,
+                   state0=level_state(rest), check_surface=False)
+    assert np.max(np.abs(run.z - rest)) < 1e-9
+    assert np.max(np.abs(run.theta)) < 1e-9
+
+
+def test_the_floating_vehicle_heaves_at_its_hydrostatic_period():
+    """Displaced 0.1 mm down from its floating depth d, the vehicle heaves at
+    2 pi sqrt((m + A33) / k), k = (B / V) A_wp the hydrostatic stiffness of the
+    buoyancy B = 1.01 m g spread over the volume V, A_wp = pi a b (1 - d^2 / c^2)
+    the waterplane (the added mass held at its deep value): within 1 %."""
+    a, b, c = SEMI_AXES
+    rest = floating_depth()
+    model = VehicleModel.from_parameters(FLOATER)
+    run = simulate(parameters=FLOATER, seaway=Seaway.calm(), inputs=(0.0, 0.0, 0.0),
+                   duration=30.0, step=0.002, state0=level_state(rest + 1e-4),
+                   check_surface=False)
+    offset = run.z - rest
+    upward = np.flatnonzero((offset[:-1] > 0.0) & (offset[1:] <= 0.0))
+    crossings = run.time[upward] + offset[upward] / (offset[upward] - offset[upward + 1]) * 0.002
+    period = np.mean(np.diff(crossings))
+    stiffness = model.buoyancy / FLOATER.volume * math.pi * a * b * (1 - rest ** 2 / c ** 2)
+    expected = 2 * math.pi * math.sqrt(model.mass_matrix[2, 2] / stiffness)
+    assert len(crossings) > 5
+    assert period == pytest.approx(expected, rel=0.01)
+
+
+def test_the_floating_vehicle_keeps_its_energy():
+    """Drag, lift and damping off, the added mass at one value, calm water:
+    kinetic energy 1/2 nu^T (M_b + M_f) nu, the weight's potential - m g z_cm
+    and the buoyancy's (B / V) int_wet z dV = B f (z_B + (R c_w)_z) sum to a
+    constant over 100 heave periods, crossing the surface all the while,
+    within 1e-6 of the energy that moves."""
+    from uvwaves.attitude import rotation_matrix as rotation_of
+    from uvwaves.hydrostatics import wetted_ellipsoid as wetted
+    model = VehicleModel.from_parameters(FLOATER)
+    start = level_state(floating_depth() + 0.03, theta=0.05, velocity=(0.0, 0.0, 0.05, 0, 0.02, 0))
+    run = simulate(parameters=FLOATER, seaway=Seaway.calm(), inputs=(0.0, 0.0, 0.0),
+                   duration=270.0, step=0.002, state0=start, check_surface=False,
+                   record_every=50)
+
+    def energy(state):
+        rotation = rotation_of(state[3:7])
+        fraction, centroid = wetted(SEMI_AXES, rotation, state[2])
+        kinetic = 0.5 * state[7:13] @ model.mass_matrix @ state[7:13]
+        weight = -FLOATER.mass * FLOATER.g * (state[2] + (rotation @ model.center_of_mass)[2])
+        buoyancy = model.buoyancy * fraction * (state[2] + (rotation @ centroid)[2])
+        return kinetic + weight + buoyancy
+
+    energies = np.array([energy(state) for state in run.state])
+    moving = max(0.5 * s[7:13] @ model.mass_matrix @ s[7:13] for s in run.state)
+    fractions = [wetted(SEMI_AXES, rotation_of(s[3:7]), s[2])[0] for s in run.state]
+    assert min(fractions) < 0.97 and max(fractions) == 1.0   # under and partly out
+    assert np.max(np.abs(energies - energies[0])) < 1e-6 * moving
