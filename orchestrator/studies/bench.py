@@ -61,6 +61,8 @@ __all__ = ["bench_command", "run_benchmark", "FIGURES"]
 FIGURES = {
     "rhs_us": ("us", "one right-hand-side evaluation, 15 waves, as the plant FMU does it"),
     "rhs_reference_us": ("us", "the same, reference implementation (numpy)"),
+    "rhs_surface_ratio": ("x", "the right-hand side with the hull through the surface (its "
+                               "wetted part's buoyancy) over one under water"),
     "monolithic_rtf": ("x", "uvwaves.simulate real-time factor, natural seaway, 0.01 s"),
     "cosim_rtf": ("x", "co-simulation real-time factor, plant + DepthHeadingPD FMUs, h = 0.01 s"),
     "cosim_step_us": ("us", "co-simulation wall time per communication step"),
@@ -217,8 +219,17 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
     def rhs_reference():
         for _ in range(calls):
             model.derivative(1.0, state, seaway, (50.0, 10.0, -5.0))
+    crossing = state.copy()
+    # the CB 5 cm under the surface over it: the hull's top 10 cm out of the water
+    crossing[2] = 0.05 - float(seaway.elevation(crossing[0], crossing[1], 1.0))
+
+    def rhs_crossing():
+        for _ in range(calls):
+            plant.derivative(1.0, crossing, control)
     figures["rhs_us"] = _median_time(rhs, 5 * repeats) / calls * 1e6
     figures["rhs_reference_us"] = _median_time(rhs_reference, 5 * repeats) / calls * 1e6
+    figures["rhs_surface_ratio"] = (_median_time(rhs_crossing, 5 * repeats)
+                                    / _median_time(rhs, 5 * repeats))
 
     progress("monolithic simulation ...")
     figures["monolithic_rtf"] = duration / _median_time(
