@@ -171,7 +171,7 @@ def test_a_plant_of_parameters_runs_the_arrays_its_fmu_makes(monkeypatch, forcin
     made by the kernel's initialization, the plant FMU's producer; a Seaway of
     the constructors, or one made under another g, by the reference's
     builder. Both producers give the same run to the bit (a sea state away
-    from the paper's: 14 m/s, seed 7, a 0.3 m/s current, a heavier vehicle)."""
+    from the paper's: 14 m/s, seed 7, a 0.3 m/s current, a 5.2 kg vehicle)."""
     from uvwaves.waves import SeawayParameters
     uvwaves.fastpath.ensure_compiled("simulate")   # its warm-up makes plants of its own
     made = []
