@@ -146,12 +146,14 @@ def _bundled_name(package, path):
     return f"{package}/{path.relative_to(package_folder(package)).as_posix()}"
 
 
-def source_tag(script, fmi=2, extra=""):
-    """Hash of everything an FMU bundles: its script (and ``extra`` text added
-    to it), both packages, the FMI version and the version of the pythonfmu
-    package that builds it."""
+def source_tag(entry, fmi=2):
+    """Hash of everything a Python FMU is made of: its :class:`Entry`, its
+    script, the bundle's loader, both packages, the native library's
+    sources, the FMI version and the version of the pythonfmu package that
+    builds it."""
+    script = entry.script
     digest = hashlib.sha256(f"FMI {fmi} {metadata.version(VERSIONS[fmi][0])}".encode())
-    digest.update(extra.encode())
+    digest.update(entry.key().encode())
     native = sorted(NATIVE.glob("*.[ch]")) + [NATIVE / PYTHON_CONFIG_SCRIPT]
     named = ([(script, FMU_SOURCES / script), (BUNDLE_LOADER, FMU_SOURCES / BUNDLE_LOADER)]
              + [(_bundled_name(p, f), f) for p in PACKAGES for f in _package_files(p, fmi)]
@@ -176,7 +178,7 @@ def fmu_tag(model_identifier, fmi=2):
     if model_identifier in C_FMUS:
         return c_fmu_tag(model_identifier)
     entry = _entry(model_identifier)
-    return source_tag(entry.script, fmi, entry.key())
+    return source_tag(entry, fmi)
 
 
 def fmu_path(model_identifier, dest=DEFAULT_DEST, fmi=2):
@@ -269,7 +271,7 @@ def vehicle_entry(vehicle_file):
 def vehicle_tag(vehicle_file, fmi=2):
     """The source tag of the plant FMU for a vehicle file (see source_tag)."""
     entry = vehicle_entry(vehicle_file)
-    return source_tag(entry.script, fmi, entry.key())
+    return source_tag(entry, fmi)
 
 
 def _write_bundle(folder, entry, fmi):
@@ -304,7 +306,7 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
     """
     entry = vehicle_entry(vehicle) if vehicle is not None else _entry(model_identifier)
     model_identifier = entry.model_identifier
-    tag = source_tag(entry.script, fmi, entry.key())
+    tag = source_tag(entry, fmi)
     bundle = bundle_name(tag)
     final = fmu_path(model_identifier, dest, fmi)
     final.parent.mkdir(parents=True, exist_ok=True)
