@@ -64,9 +64,12 @@ class UnderwaterVehicle(AdapterSlave):
 
     @classmethod
     def file_vehicle(cls):
-        """The vehicle of VEHICLE_FILE, before the host's parameters."""
-        return vehicle_from_mapping(cls.VEHICLE_FILE, cls.HULL_COEFFICIENTS,
-                                    where=f"the vehicle of {cls.__name__}")
+        """The vehicle of VEHICLE_FILE, before the host's parameters (made once
+        per class: its variables and its table both come from it)."""
+        if "_vehicle" not in cls.__dict__:
+            cls._vehicle = vehicle_from_mapping(cls.VEHICLE_FILE, cls.HULL_COEFFICIENTS,
+                                                where=f"the vehicle of {cls.__name__}")
+        return cls._vehicle
 
     # The FMU's own clock lives in an array: the native library advances it when
     # it takes a step without Python (native_step).

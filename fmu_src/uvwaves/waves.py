@@ -480,9 +480,13 @@ class Seaway:
         """``H_s = 4 sqrt(sum A_i^2 / 2)`` of the discrete sea [m]."""
         return 4.0 * math.sqrt(0.5 * float(np.sum(self.amplitude**2)))
 
+    def _phase(self, x, y, t):
+        """Every component's phase at (x, y) [m] and t [s] (as arrays broadcast)."""
+        return self._kx * x + self._ky * y - self.absolute_frequency * t + self.phase
+
     def _phase_and_decay(self, X, t):
         x, y, z = X
-        theta = self._kx * x + self._ky * y - self.absolute_frequency * t + self.phase
+        theta = self._phase(x, y, t)
         if math.isinf(self.water_depth):
             horizontal = vertical = np.exp(-self.wavenumber * z)
         else:
@@ -561,14 +565,14 @@ class Seaway:
         """
         x = np.asarray(x, dtype=float)[..., None]
         y = np.asarray(y, dtype=float)[..., None]
-        theta = self._kx * x + self._ky * y - self.absolute_frequency * t + self.phase
+        theta = self._phase(x, y, t)
         return np.sum(self.amplitude * np.cos(theta), axis=-1)
 
     def surface(self, x, y, t):
         """The free surface over one point: its elevation ``eta`` [m] and its
         slopes ``(d eta/dx, d eta/dy)`` [-] (for the hydrostatics of a hull
         at the surface, :mod:`uvwaves.hydrostatics`)."""
-        theta = self._kx * x + self._ky * y - self.absolute_frequency * t + self.phase
+        theta = self._phase(x, y, t)
         rise, fall = self.amplitude * np.cos(theta), self.amplitude * np.sin(theta)
         return (float(np.sum(rise)), -float(np.sum(self._kx * fall)),
                 -float(np.sum(self._ky * fall)))

@@ -11,7 +11,7 @@ import math
 from . import compiled, compiled_inline
 from .abi import CLEARANCE, FLOW, MODEL
 from .hydrostatics import surely_submerged, wetted_ellipsoid
-from .seaway import (current_at, elevation, exact_phases, flow_at, place, reach, shifted_sums,
+from .seaway import (current_at, exact_phases, flow_at, place, reach, shifted_sums,
                      sums, surface, with_current)
 
 __all__ = ["rotation", "body_flow", "strip_forcing", "derivative", "derivative_in_flow",
@@ -328,7 +328,7 @@ def outputs(t, s, out, plant, fresh, flow_out):
     # near the surface needs the second sum.
     offset = math.sqrt((top_x - x) ** 2 + (top_y - y) ** 2)
     bound = top_z + elevation_at_cb - model[_SLOPE] * offset
-    out[_CLEARANCE] = bound if bound > 0.0 else top_z + elevation(top_x, top_y, t, waves)
+    out[_CLEARANCE] = bound if bound > 0.0 else top_z + surface(top_x, top_y, t, waves)[0]
     return renew
 
 

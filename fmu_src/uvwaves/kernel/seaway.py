@@ -14,7 +14,7 @@ from .abi import FLOW, MODEL, WAVE_ROWS, WEIGHT_ROWS
 
 __all__ = ["WAVE_ROWS", "WEIGHT_ROWS", "MAX_SHIFT", "MAX_DECAY", "exact_phases", "sums",
            "flow_at", "shifted_sums", "current_at", "with_current", "reach", "flow_near", "renew",
-           "place", "elevation", "surface"]
+           "place", "surface"]
 
 _K_MAX, _OMEGA_MAX, _CURRENT = MODEL.k_max, MODEL.omega_max, MODEL.current
 
@@ -227,16 +227,6 @@ def place(flow, x, y, z, t, origin):
     flow[_POINT], flow[_POINT + 1], flow[_POINT + 2], flow[_POINT + 3] = x, y, z, t
     if origin:
         flow[_ORIGIN], flow[_ORIGIN + 1], flow[_ORIGIN + 2], flow[_ORIGIN + 3] = x, y, z, t
-
-
-@compiled
-def elevation(x, y, t, waves):
-    """The free-surface elevation at (x, y) [m], summed directly."""
-    total = 0.0
-    for i in range(waves.shape[1]):
-        total += waves[6, i] * math.cos(waves[0, i] * x + waves[1, i] * y - waves[2, i] * t
-                                        + waves[3, i])
-    return total
 
 
 @compiled
