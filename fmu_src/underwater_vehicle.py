@@ -17,7 +17,7 @@ import numpy as np
 
 from uvwaves.dynamics import OUTPUT_NAMES
 from uvwaves.fastpath import FastPlant, ensure_compiled, pack_table
-from uvwaves.kernel.abi import (CLEARANCE, FIN_INPUT_VARIABLES, INIT_OK, MAX_SUBSTEPS,
+from uvwaves.kernel.abi import (IMMERSION, FIN_INPUT_VARIABLES, INIT_OK, MAX_SUBSTEPS,
                                 MODEL_PLANT, PLANT, STEP_MESSAGES, STEP_OK, STEP_SCRATCH,
                                 SUBSTEPS_MESSAGE)
 from uvwaves.vehicle_file import vehicle_from_mapping
@@ -143,7 +143,7 @@ class UnderwaterVehicle(AdapterSlave):
         listing = ", ".join(f"'{name}' = {value!r}" for name, value in self.nonfinite_inputs())
         return STEP_MESSAGES[outcome].format(
             t=time, t_end=time + step, x=new[0], y=new[1], listing=listing,
-            height=-scratch[STEP_SCRATCH.outputs + CLEARANCE], bottom=scratch[STEP_SCRATCH.bottom],
+            height=-scratch[STEP_SCRATCH.outputs + IMMERSION], bottom=scratch[STEP_SCRATCH.bottom],
             water_depth=self.water_depth, range=POSITION_RANGE)
 
     def internal_state(self):

@@ -226,10 +226,11 @@ COMMANDS = {
             FMU_DIR, QUIET)),
     "operability": Command(
         "studies.sweep:operability_command",
-        "plot RMS depth error and broaching against what a sweep varies (wind or current speed, "
+        "plot RMS depth error and the time broached against what a sweep varies (wind or current speed, "
         "Hs, depth sensor noise)",
         "Plot a sweep's RMS depth error (median and 10-90 % band over seeds) against the "
-        "quantity it varies, one curve per controller, and the fraction of runs that broached.", (
+        "quantity it varies, one curve per controller, and the fraction of the time the hull "
+        "broke the surface.", (
             option("runs", help="runs.parquet or runs.csv of a sweep"),
             option("--out", default=None, help="PNG file (default operability.png)"),
             _json("print the figures as JSON"))),

@@ -4,6 +4,10 @@ import numpy as np
 
 from uvwaves_orchestrator.cosim.master import FMUInstance
 
+#: Scenario overrides of a run that the plant ends mid-way with Discard: a
+#: set-point below the sea bottom, which the hull hits about 4.6 s in.
+GROUNDING = {"controller.depth_setpoint": 30.0, "plant.water_depth": 14.0}
+
 
 class Instance(FMUInstance):
     """An FMUInstance initialized on creation, with dict-style set and list get."""

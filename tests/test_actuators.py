@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from fmu_instance import Instance, check_refusals, run_inputs, save_and_restore
+from fmu_instance import GROUNDING, Instance, check_refusals, run_inputs, save_and_restore
 from uvwaves_orchestrator.studies.compare import CASES, rms_depth_error
 from uvwaves_orchestrator.studies.figures import SCENARIOS
 from uvwaves_orchestrator.cosim.run import run_scenario
@@ -217,26 +217,26 @@ def test_controllers_designed_for_the_actuators_hold_the_depth(fmus, tmp_path, d
 
 
 def test_a_run_the_plant_ends_is_a_result(fmus, tmp_path, monkeypatch):
-    """The retuned PD through the actuators asked for 0.3 m depth: the hull
-    breaks the surface at 19.6 s and the plant Discards. compare-controllers
-    reports the run (its status, the RMS over what ran: none of [20, 60] s,
-    so NaN; 'stopped' in the table) instead of failing, and the run's rows
-    are kept up to the refused step."""
+    """The retuned PD through the actuators asked for 30 m in 14 m of water:
+    the hull hits the sea bottom some seconds in and the plant Discards.
+    compare-controllers reports the run (its status, the RMS over what ran:
+    none of [20, 60] s, so NaN; 'stopped' in the table) instead of failing,
+    and the run's rows are kept up to the refused step."""
     from uvwaves_orchestrator.studies import compare
     file, _ = CASES["natural_seaway_actuators"]["DepthHeadingPDRetuned"]
-    overrides = {"parameters": {"controller.depth_setpoint": 0.3}}
-    monkeypatch.setitem(compare.CASES, "surfacing", {"DepthHeadingPD": (file, overrides)})
+    overrides = {"parameters": GROUNDING}
+    monkeypatch.setitem(compare.CASES, "grounding", {"DepthHeadingPD": (file, overrides)})
     outcomes = []
 
     def run(scenario, out, label):
         outcomes.append(run_scenario(scenario, out, fmus["Actuators"].parent, plot=False))
         return outcomes[-1]
-    table = compare.compare_controllers(run, tmp_path, cases=["surfacing"])
-    result = table["surfacing"]["DepthHeadingPD"]
+    table = compare.compare_controllers(run, tmp_path, cases=["grounding"])
+    result = table["grounding"]["DepthHeadingPD"]
     assert result["status"].startswith("discard: plant returned discard")
-    assert "the vehicle broached" in result["status"]
+    assert "the hull hit the sea bottom" in result["status"]
     assert math.isnan(result["rms"]) and "nan" in compare.format_table(table)
     assert "stopped" in compare.format_table(table)
     rows, _ = outcomes[0].results()
-    assert 19.0 < rows["time"][-1] < 20.0 and len(rows["time"]) == round(rows["time"][-1] / STEP) + 1
-    assert compare.rms_depth_error(outcomes[0], start=10.0) > 0.0
+    assert 2.0 < rows["time"][-1] < 20.0 and len(rows["time"]) == round(rows["time"][-1] / STEP) + 1
+    assert compare.rms_depth_error(outcomes[0], start=2.0) > 0.0

@@ -266,7 +266,7 @@ _BAD_PARAMETERS = [
     {"mass": -1.0}, {"mass": math.nan}, {"length": 5000.0}, {"wave_model": 7},
     {"n_waves": 0}, {"n_waves": 0, "wave_model": 1},   # not checked for a regular wave
     {"omega_min": 2.5}, {"omega_min": 1e-80}, {"seed": -3}, {"jonswap_gamma": 9.0, "wave_model": 3},
-    {"r_cm": 0.2}, {"z0": 0.1, "wave_model": 0}, {"water_depth": 12.1}, {"max_step": 1e-9},
+    {"r_cm": 0.2}, {"z0": -0.2, "wave_model": 0}, {"water_depth": 12.1}, {"max_step": 1e-9},
     {"x0": 2e6}, {"n_sections": 65}, {"wave_forcing": 2}, {"theta0": math.inf},
     {"current_speed": -0.5}, {"current_direction": math.nan}, {"current_shear_depth": -1.0},
 ]
@@ -510,7 +510,7 @@ def test_a_vehicle_files_plant_runs_on_windows(windows, remus, run_name):
 
 
 @pytest.mark.parametrize("parameters", [
-    {"mass": -1.0}, {"z0": 0.05, "wave_model": 0}, {"water_depth": 12.05}, {"n_sections": 65},
+    {"mass": -1.0}, {"z0": -0.1, "wave_model": 0}, {"water_depth": 12.05}, {"n_sections": 65},
     {"fin_position": 0.5}, {"omega_min": 2.5},
 ], ids=lambda p: ",".join(f"{k}={v}" for k, v in p.items()))
 def test_a_vehicle_files_plant_refuses_as_python_does(remus, parameters, monkeypatch):

@@ -49,15 +49,16 @@ def test_run_plot_end_to_end(tmp_path, fmu_dir, capsys):
 
 def test_failed_run_exits_nonzero_with_one_line(tmp_path, fmu_dir):
     scenario = (ROOT / "scenarios" / "regular_wave.toml").read_text().replace(
-        "depth_setpoint = 10.0", "depth_setpoint = -1.0")
-    path = tmp_path / "surface.toml"
+        "depth_setpoint = 10.0", "depth_setpoint = 30.0").replace(
+        "z0 = 12.0", "water_depth = 14.0\nz0 = 12.0")
+    path = tmp_path / "grounding.toml"
     path.write_text(scenario)
     process = subprocess.run([sys.executable, "-m", "uvwaves_orchestrator.cli", "run", str(path), "--out",
                               str(tmp_path / "out"), "--fmu-dir", fmu_dir, "--quiet"],
                              capture_output=True, text=True)
     assert process.returncode == 1
     lines = process.stderr.strip().splitlines()
-    assert len(lines) == 1 and "discard" in lines[0] and "broached" in lines[0]
+    assert len(lines) == 1 and "discard" in lines[0] and "sea bottom" in lines[0]
     record = json.loads((tmp_path / "out" / "run.json").read_text())
     assert record["status"] == "discard"
     columns, _ = read_csv(tmp_path / "out" / "results.csv")

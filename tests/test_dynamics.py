@@ -150,16 +150,26 @@ def test_lift_and_drag_on_relative_velocity():
     assert math.sqrt(2 * 50 / (1025 * params.lift_drag_area * 0.28)) == pytest.approx(2.340, abs=5e-4)
 
 
-def test_hull_clearance():
-    model = VehicleModel.from_parameters(VehicleParameters())
+def test_immersion():
+    """The depth of the ellipsoid's lowest point below the plane tangent to the
+    surface over the CB: c below the CB level, hypot(a sin(theta), c
+    cos(theta)) pitched, the crest's height added under a crest, and across
+    a sloping surface sqrt((a s)^2 + c^2) below the CB's depth (the support
+    of the hull along (s, 0, 1)); negative when all of the hull is above."""
+    model = VehicleModel.from_parameters(VehicleParameters())   # a, b, c = 1, 0.15, 0.15 m
     calm = Seaway.calm()
-    assert model.hull_clearance(initial_state((0, 0, 2.0)), calm, 0.0) == pytest.approx(2.0 - 0.15)
+    assert model.immersion(initial_state((0, 0, 2.0)), calm, 0.0) == pytest.approx(2.15)
     pitched = initial_state((0, 0, 2.0), (0.0, 0.5, 0.0))
-    top = math.hypot(1.0 * math.sin(0.5), 0.15 * math.cos(0.5))
-    assert model.hull_clearance(pitched, calm, 0.0) == pytest.approx(2.0 - top, rel=1e-12)
+    low = math.hypot(1.0 * math.sin(0.5), 0.15 * math.cos(0.5))
+    assert model.immersion(pitched, calm, 0.0) == pytest.approx(2.0 + low, rel=1e-12)
     crest = Seaway.regular(1.0, 0.8)   # crest over x = 0 at t = 0: the surface is 1 m higher
-    assert model.hull_clearance(initial_state((0, 0, 2.0)), crest, 0.0) == pytest.approx(2.85)
-    assert model.hull_clearance(initial_state((0, 0, 0.1)), calm, 0.0) < 0
+    assert model.immersion(initial_state((0, 0, 2.0)), crest, 0.0) == pytest.approx(3.15)
+    # a quarter period on, x = 0 is a node with the surface sloping at A k
+    slope = 1.0 * 0.8 ** 2 / 9.81
+    node = model.immersion(initial_state((0, 0, 0.5)), crest, 0.25 * 2 * math.pi / 0.8)
+    assert node == pytest.approx(0.5 + math.hypot(1.0 * slope, 0.15), rel=1e-9)
+    assert model.immersion(initial_state((0, 0, -0.1)), calm, 0.0) == pytest.approx(0.05)
+    assert model.immersion(initial_state((0, 0, -0.2)), calm, 0.0) == pytest.approx(-0.05)
 
 
 def test_hull_bottom():

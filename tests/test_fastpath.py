@@ -1,6 +1,8 @@
 """The compiled hot path against the reference implementation of eq. (3)."""
 
+import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,6 +13,9 @@ from uvwaves.kernel import PlantArrays
 from uvwaves.kernel import seaway as kernel_seaway
 from uvwaves.kernel import abi
 from uvwaves.dynamics import OUTPUT_NAMES, rk4_step
+from uvwaves.vehicle_file import load_vehicle
+
+ROOT = Path(__file__).resolve().parent.parent
 
 MODEL = uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters())
 SEAWAYS = {
@@ -54,21 +59,38 @@ def test_compiled_derivative_matches_the_reference(name):
         assert np.max(np.abs(fast - reference)) <= 1e-12 * np.max(np.abs(reference))
 
 
+def surface_model(hull, forcing="point"):
+    """The paper's vehicle (an ellipsoid) or REMUS 100 (a hull of discs) with
+    1 % reserve buoyancy."""
+    if hull == "ellipsoid":
+        return uvwaves.VehicleModel.from_parameters(
+            uvwaves.VehicleParameters(reserve_buoyancy=0.01), wave_forcing=forcing)
+    remus = dataclasses.replace(load_vehicle(ROOT / "vehicles" / "remus100.toml"),
+                                reserve_buoyancy=0.01)
+    return uvwaves.VehicleModel.from_vehicle(remus, wave_forcing=forcing)
+
+
+def crossing_states(count, seed):
+    """Random states with the CB within 0.3 m of the mean level, any attitude."""
+    for state, control in random_states(count, seed=seed):
+        state[2] = 0.3 * math.tanh(state[2] - 15.0)
+        yield state, control
+
+
 @requires_numba
 @pytest.mark.parametrize("name", ["paper", "spread_finite_depth", "calm", "current"])
-@pytest.mark.parametrize("forcing", ["point", "strip"])
-def test_compiled_derivative_matches_the_reference_through_the_surface(name, forcing):
-    """States whose hull crosses the surface (the CB within 0.3 m of the mean
-    level, any attitude) of a vehicle with 1 % reserve buoyancy: the kernel's
-    hydrostatics (the wetted ellipsoid under the tangent plane) agree with the
-    reference's to 1e-12 relative, on states partly wet, dry and under."""
+@pytest.mark.parametrize("hull, forcing", [("ellipsoid", "point"), ("ellipsoid", "strip"),
+                                           ("discs", "point")])
+def test_compiled_derivative_matches_the_reference_through_the_surface(name, hull, forcing):
+    """States whose hull crosses the surface of a vehicle with 1 % reserve
+    buoyancy: the kernel's hydrostatics (the wetted ellipsoid, or the discs'
+    segments, under the tangent plane) agree with the reference's to 1e-12
+    relative, on states partly wet, dry and under."""
     seaway = SEAWAYS[name]
-    model = uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters(reserve_buoyancy=0.01),
-                                                 wave_forcing=forcing)
+    model = surface_model(hull, forcing)
     plant = fastpath.FastPlant(model, seaway)
     fractions = []
-    for state, control in random_states(300, seed=4):
-        state[2] = 0.3 * math.tanh(state[2] - 15.0)
+    for state, control in crossing_states(300, seed=4):
         rotation = uvwaves.attitude.rotation_matrix(state[3:7])
         wetted = model.wetted(state, rotation, seaway, 1.3)
         fractions.append(1.0 if wetted is None else wetted[0])
@@ -82,18 +104,29 @@ def test_compiled_derivative_matches_the_reference_through_the_surface(name, for
 
 @requires_numba
 @pytest.mark.parametrize("name", ["paper", "spread_finite_depth"])
-def test_compiled_outputs_match_the_reference(name):
+@pytest.mark.parametrize("hull", ["ellipsoid", "discs"])
+def test_compiled_outputs_match_the_reference(name, hull):
+    """The outputs to 1e-12 (the wetted fraction and the antenna's clearance
+    among them), and the immersion's sign, with its value where the hull may
+    be out of the water (the kernel gives the CB's depth, a lower bound,
+    where the hull is surely submerged), on deep and crossing states."""
     seaway = SEAWAYS[name]
-    plant = fastpath.FastPlant(MODEL, seaway)
-    for state, _ in random_states(100, seed=3):
-        reference = MODEL.outputs(state, seaway, 2.0)
+    model = surface_model(hull)
+    plant = fastpath.FastPlant(model, seaway)
+    signs, fractions = [], []
+    for state, _ in [*random_states(50, seed=3), *crossing_states(100, seed=5)]:
+        reference = model.outputs(state, seaway, 2.0)
         fast = plant.outputs(2.0, state)
         expected = np.array([reference[key] for key in OUTPUT_NAMES])
-        np.testing.assert_allclose(fast[:19], expected, rtol=1e-12, atol=1e-12)
-        clearance = MODEL.hull_clearance(state, seaway, 2.0)
-        assert (fast[19] > 0) == (clearance > 0) and fast[19] <= clearance + 1e-12
-        if fast[19] <= 0:
-            assert fast[19] == pytest.approx(clearance, abs=1e-12)
+        np.testing.assert_allclose(fast[:abi.N_OUTPUTS], expected, rtol=1e-12, atol=1e-12)
+        immersion, fast_immersion = model.immersion(state, seaway, 2.0), fast[abi.IMMERSION]
+        assert (fast_immersion > 0) == (immersion > 0) and fast_immersion <= immersion + 1e-12
+        if reference["wetted_fraction"] < 1.0:
+            assert fast_immersion == pytest.approx(immersion, abs=1e-12)
+        signs.append(immersion > 0)
+        fractions.append(reference["wetted_fraction"])
+    assert 0 < sum(signs) < len(signs)
+    assert 0.0 < np.mean(np.array(fractions) < 1.0) < 1.0
 
 
 @requires_numba
@@ -159,7 +192,7 @@ def test_steps_keep_their_origin_while_the_shifts_allow():
     seaway = SEAWAYS["paper"]
     plant = fastpath.FastPlant(MODEL, seaway)
     state = uvwaves.initial_state(velocity=(2.3, 0.0, 0.1, 0.0, 0.0, 0.0))
-    values, references = np.zeros(22), np.arange(22)
+    values, references = np.zeros(abi.STEP_REFERENCES), np.arange(abi.STEP_REFERENCES)
     values[0] = 50.0
     plant.outputs(0.0, state)
     origins = set()

@@ -405,8 +405,8 @@ def test_an_fmus_python_code_stays_in_its_bundle(fmus, tmp_path, name):
     ({"n_waves": 0}, "n_waves"), ({"omega_min": 2.5}, "omega_min"),
     ({"omega_min": 2.0}, "omega_min"), ({"mass": -1.0}, "mass"), ({"length": 0.0}, "length"),
     ({"beam": -0.3}, "beam"), ({"draft": 0.0}, "draft"), ({"rho": 0.0}, "rho"),
-    ({"max_step": 0.0}, "max_step"), ({"z0": 0.0}, "z0"), ({"z0": -3.0}, "z0"),
-    ({"z0": 0.1, "wave_model": 0}, "z0"), ({"wave_model": 7}, "wave_model"), ({"wind_speed": -2.0}, "wind_speed"),
+    ({"max_step": 0.0}, "max_step"), ({"z0": -3.0}, "z0"),
+    ({"z0": -0.2, "wave_model": 0}, "z0"), ({"wave_model": 7}, "wave_model"), ({"wind_speed": -2.0}, "wind_speed"),
     ({"water_depth": -10.0}, "water_depth"), ({"seed": -1}, "seed"),
     ({"wave_model": 3, "peak_period": 0.0}, "peak_period"),
 ])
@@ -450,17 +450,21 @@ def test_nonfinite_input_discards_and_keeps_last_outputs(fmus, instances, value)
     assert "'z'" in controller.messages[-1][1]
 
 
-def test_broaching_discards_with_time_and_keeps_last_outputs(fmus, instances):
-    plant = instances(fmus["UnderwaterVehicle"], parameters={"z0": 1.5, "wave_model": 1})
-    plant.set({"thrust": 50.0, "fin_pitch_moment": 60.0})
-    last, status, time = None, "ok", 0.0
-    while status == "ok" and time < 60.0:
+def test_leaving_the_water_discards_with_time_and_keeps_last_outputs(fmus, instances):
+    """Launched up at 6 m/s from 0.5 m, the hull crosses the surface and then
+    leaves the water within some steps of 0.02 s: that step Discards, naming
+    its time, and the outputs stay those of the last step taken."""
+    plant = instances(fmus["UnderwaterVehicle"], parameters={"z0": 0.5, "w0": -6.0,
+                                                              "wave_model": 1})
+    last, status, time, steps = None, "ok", 0.0, 0
+    while status == "ok" and time < 1.0:
         last = plant.get(STATE_OUTPUTS)
-        status = plant.step(time, 0.05)
-        time += 0.05
-    assert status == "discard"
+        status = plant.step(time, 0.02)
+        time += 0.02
+        steps += 1
+    assert status == "discard" and steps > 3
     message = plant.messages[-1][1]
-    assert "broached" in message and "t = " in message
+    assert "left the water" in message and "t = " in message and "lowest point" in message
     assert plant.get(STATE_OUTPUTS) == last
     assert all(math.isfinite(value) for value in last)
 

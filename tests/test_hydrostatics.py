@@ -1,6 +1,8 @@
 """The wetted part of the ellipsoidal hull under a plane surface (uvwaves.hydrostatics)."""
 
+import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,8 +11,12 @@ from scipy import integrate, optimize
 from uvwaves import Seaway, VehicleModel, simulate
 from uvwaves.attitude import quaternion_from_euler, rotation_matrix
 from uvwaves.dynamics import initial_state
-from uvwaves.hydrostatics import cap_fraction, wetted_ellipsoid
+from uvwaves.hull import CLEARANCE_DISCS, _cosine_stations
+from uvwaves.hydrostatics import cap_fraction, disc_shares, wetted_discs, wetted_ellipsoid
 from uvwaves.vehicle import VehicleParameters
+from uvwaves.vehicle_file import load_vehicle
+
+ROOT = Path(__file__).resolve().parent.parent
 
 PAPER = VehicleParameters()
 SEMI_AXES = np.array((PAPER.length / 2, PAPER.beam / 2, PAPER.draft / 2))
@@ -138,6 +144,110 @@ def test_the_wetted_volume_is_continuous_through_the_crossing(case):
 
 
 # --------------------------------------------------------------------------
+# a hull of discs (uvwaves.hydrostatics.wetted_discs): REMUS 100's Myring profile
+
+REMUS = load_vehicle(ROOT / "vehicles" / "remus100.toml")
+PROFILE = REMUS.hull
+AFT, FORE = PROFILE._xi_cb - PROFILE._xi_end, PROFILE._xi_cb - PROFILE.nose_offset
+
+
+def profile_discs(n):
+    """The profile's exact radii at n cosine-spaced stations, ends included
+    (MyringHull.clearance_discs at n)."""
+    xi = _cosine_stations(PROFILE.nose_offset, PROFILE._xi_end, n - 1)
+    discs = np.zeros((n, 4))
+    discs[:, 0], discs[:, 3] = PROFILE._xi_cb - xi, PROFILE._profile(xi)
+    return discs
+
+
+def wetted_profile(rotation, depth, slope=(0.0, 0.0)):
+    """The wetted fraction and centroid (from the volume's centroid) of the
+    profile's exact circular slices cut by the plane, by 8-point
+    Gauss-Legendre quadrature on 4000 panels along the axis (converged to
+    about 1e-10: the segment's area is smooth but where it fills or empties)."""
+    n0, n1, n2 = rotation.T @ np.array((slope[0], slope[1], 1.0))
+    across = math.hypot(n1, n2)
+    nodes, weights = np.polynomial.legendre.leggauss(8)
+    edges = np.linspace(AFT, FORE, 4001)
+    half = 0.5 * np.diff(edges)[:, None]
+    x = (0.5 * (edges[:-1] + edges[1:]))[:, None] + half * nodes
+    w = (half * weights).ravel()
+    x = x.ravel()
+    r = PROFILE.radius(x)
+    u = np.clip((depth + n0 * x) / (across * r), -1.0, 1.0)
+    area = r * r * (np.arccos(-u) + u * np.sqrt(1.0 - u * u))
+    moment = 2.0 / 3.0 * (1.0 - u * u) ** 1.5 * r ** 3
+    volume = w @ (math.pi * r * r)
+    middle = w @ (x * math.pi * r * r) / volume
+    wet = w @ area
+    centroid = np.array((w @ (x * area), (w @ moment) * n1 / across,
+                         (w @ moment) * n2 / across)) / wet
+    return wet / volume, centroid - (middle, 0.0, 0.0)
+
+
+def test_the_discs_converge_to_the_profile_as_they_grow():
+    """Six random attitudes, slopes and depths across the crossing: the discs'
+    wetted fraction and centroid against the exact slices, at 24 to 192
+    discs. The error falls as about the square of the spacing (measured: the
+    fraction's largest error 5.3e-4, 1.5e-4, 4e-5, 3.3e-6; the centroid's
+    3.1e-4, 1.1e-4, 1.8e-5, 3.9e-6 m); the plant's 48 within 2e-4 and 2e-4 m."""
+    generator = np.random.default_rng(1)
+    errors = {n: [0.0, 0.0] for n in (24, 48, 96, 192)}
+    for _ in range(6):
+        euler = generator.uniform((-0.5, -0.6, -3.0), (0.5, 0.6, 3.0))
+        rotation = rotation_matrix(quaternion_from_euler(*euler))
+        slope, depth = generator.uniform(-0.2, 0.2, 2), generator.uniform(-0.1, 0.1)
+        fraction, centroid = wetted_profile(rotation, depth, slope)
+        assert 0.0 < fraction < 1.0
+        for n in errors:
+            discs = profile_discs(n)
+            disc_fraction, disc_centroid = wetted_discs(discs, disc_shares(discs), rotation,
+                                                        depth, slope)
+            errors[n][0] = max(errors[n][0], abs(disc_fraction - fraction))
+            errors[n][1] = max(errors[n][1], np.max(np.abs(disc_centroid - centroid)))
+    assert errors[48][0] < 2e-4 and errors[48][1] < 2e-4
+    assert errors[192][0] < 1e-5 and errors[192][1] < 1e-5
+    assert errors[192][0] < errors[24][0] / 20 and errors[192][1] < errors[24][1] / 20
+    assert CLEARANCE_DISCS == 48
+    np.testing.assert_array_equal(profile_discs(48), PROFILE.clearance_discs())
+
+
+def test_the_discs_wet_continuously_through_the_crossing():
+    """Level and rolled, a plane moved down by 1e-9 m wets at most that times
+    the discs' waterplane (the trapezoidal rule's 2 r dx, within 1e-3 of the
+    profile's planform area); the fraction is exactly 0 above the hull and 1
+    below it, and its centroid 0 there."""
+    discs = PROFILE.clearance_discs()
+    shares = disc_shares(discs)
+    epsilon, radius = 1e-9, PROFILE.diameter / 2
+    for roll in (0.0, 0.7):
+        rotation = rotation_matrix(quaternion_from_euler(roll, 0.0, 0.0))
+        for depth in np.linspace(-radius, radius, 21):
+            low = wetted_discs(discs, shares, rotation, depth)[0]
+            high = wetted_discs(discs, shares, rotation, depth + epsilon)[0]
+            assert 0.0 <= (high - low) * PROFILE.volume <= \
+                PROFILE.planform_area * epsilon * (1 + 1e-3) + 1e-22
+        assert wetted_discs(discs, shares, rotation, -radius) == (0.0, pytest.approx(np.zeros(3)))
+        whole = wetted_discs(discs, shares, rotation, radius)
+        assert whole[0] == 1.0 and np.all(whole[1] == 0.0)
+
+
+def test_a_buoyant_remus_floats_where_the_profile_displaces_its_weight():
+    """REMUS 100 with 1 % reserve buoyancy, level and at rest in calm water: no
+    heave force where the exact profile's wetted volume is V / 1.01 (within
+    0.05 mm: the discs' rule)."""
+    model = VehicleModel.from_vehicle(dataclasses.replace(REMUS, reserve_buoyancy=RESERVE))
+    calm = Seaway.calm()
+    radius = PROFILE.diameter / 2
+    rest = optimize.brentq(lambda d: model.derivative(0.0, level_state(d), calm)[9],
+                           -0.9 * radius, radius, xtol=1e-12)
+    exact = optimize.brentq(lambda d: wetted_profile(np.eye(3), d)[0] * (1 + RESERVE) - 1.0,
+                            -0.9 * radius, radius, xtol=1e-12)
+    assert rest == pytest.approx(exact, abs=5e-5)
+    assert 0.0 < rest < radius
+
+
+# --------------------------------------------------------------------------
 # the vehicle at the surface (uvwaves.dynamics, the compiled kernel)
 
 RESERVE = 0.01
@@ -173,7 +283,7 @@ def test_the_floating_vehicle_rests_where_it_displaces_its_weight():
     assert rest == pytest.approx(floating_depth(), abs=1e-12)
     assert model.derivative(0.0, level_state(rest), calm)[11] == pytest.approx(0.0, abs=1e-12)
     run = simulate(parameters=FLOATER, seaway=calm, inputs=(0.0, 0.0, 0.0), duration=20.0,
-                   state0=level_state(rest), check_surface=False)
+                   state0=level_state(rest))
     assert np.max(np.abs(run.z - rest)) < 1e-9
     assert np.max(np.abs(run.theta)) < 1e-9
 
@@ -187,8 +297,7 @@ def test_the_floating_vehicle_heaves_at_its_hydrostatic_period():
     rest = floating_depth()
     model = VehicleModel.from_parameters(FLOATER)
     run = simulate(parameters=FLOATER, seaway=Seaway.calm(), inputs=(0.0, 0.0, 0.0),
-                   duration=30.0, step=0.002, state0=level_state(rest + 1e-4),
-                   check_surface=False)
+                   duration=30.0, step=0.002, state0=level_state(rest + 1e-4))
     offset = run.z - rest
     upward = np.flatnonzero((offset[:-1] > 0.0) & (offset[1:] <= 0.0))
     crossings = run.time[upward] + offset[upward] / (offset[upward] - offset[upward + 1]) * 0.002
@@ -210,7 +319,7 @@ def test_the_floating_vehicle_keeps_its_energy():
     model = VehicleModel.from_parameters(FLOATER)
     start = level_state(floating_depth() + 0.03, theta=0.05, velocity=(0.0, 0.0, 0.05, 0, 0.02, 0))
     run = simulate(parameters=FLOATER, seaway=Seaway.calm(), inputs=(0.0, 0.0, 0.0),
-                   duration=270.0, step=0.002, state0=start, check_surface=False,
+                   duration=270.0, step=0.002, state0=start,
                    record_every=50)
 
     def energy(state):

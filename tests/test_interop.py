@@ -15,6 +15,7 @@ from uvwaves_orchestrator.cosim.run import run_scenario
 from uvwaves_orchestrator.cosim.scenario import ScenarioError, load_scenario
 from uvwaves_orchestrator.cosim.ssp import export_ssp
 from uvwaves_orchestrator.cosim.systems import load_system
+from fmu_instance import GROUNDING
 
 libcosim = pytest.importorskip("libcosimpy")
 
@@ -62,7 +63,7 @@ def test_libcosim_engine_from_the_cli(fmu_dir, tmp_path, capsys):
 
 def test_libcosim_reports_a_failing_step(fmu_dir, tmp_path):
     scenario = load_scenario(SCENARIOS / "regular_wave.toml").with_overrides(
-        parameters={"controller.depth_setpoint": -1.0})
+        parameters=GROUNDING)
     outcome = run_scenario(scenario, tmp_path, fmu_dir, plot=False, engine="libcosim")
     assert outcome.status == "error" and "plant" in outcome.message
     assert 1.0 < results(outcome)["time"][-1] < 60.0

@@ -45,10 +45,11 @@ def by_kernel(values, t=0.0, table=np.zeros(0)):
     plant = PlantArrays(np.zeros(abi.MODEL.size), np.zeros((WAVE_ROWS, n)),
                         np.zeros((WEIGHT_ROWS, n)), np.zeros(abi.FLOW.size), np.zeros((4, n)),
                         np.zeros((4, n)))
-    state, outputs = np.zeros(13), np.full(22, np.nan)
+    state, outputs = np.zeros(13), np.full(abi.STEP_REFERENCES, np.nan)
     report = np.zeros(abi.INITIALIZED.size)
     outcome = initialization.initialize(
-        t, parameters, table, state, outputs, np.arange(22), plant, np.zeros(abi.initialize_work(n)),
+        t, parameters, table, state, outputs, np.arange(abi.STEP_REFERENCES), plant,
+        np.zeros(abi.initialize_work(n)),
         np.zeros(random.GENERATOR_WORDS, dtype=np.uint64), report)
     return outcome, plant, state, outputs[3:], report
 
@@ -120,7 +121,7 @@ def test_any_plant_is_pythons(kind, n_waves, seed, spreading, depth, heading, z0
     ({"r_cm": 0.2}, abi.INIT_MASS_OUTSIDE, "half_draft", 0.15),
     ({"omega_min": 2.0, "omega_max": 1.0}, abi.INIT_BAND, None, None),
     ({"omega_min": 1e-80}, abi.INIT_SPECTRUM, "omega", 1e-80),
-    ({"z0": 0.1, "wave_model": 0}, abi.INIT_ABOVE_SURFACE, "height", 0.15 - 0.1),
+    ({"z0": -0.2, "wave_model": 0}, abi.INIT_ABOVE_SURFACE, "height", 0.2 - 0.15),
     ({"water_depth": 12.1}, abi.INIT_BELOW_BOTTOM, "bottom", 12.15),
 ])
 def test_refusals_name_their_numbers(changes, outcome, field, expected):

@@ -10,6 +10,7 @@ import uvwaves
 from uvwaves_orchestrator.cosim import master
 from uvwaves_orchestrator.cosim.run import run_scenario
 from uvwaves_orchestrator.cosim.scenario import load_scenario
+from fmu_instance import GROUNDING
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
@@ -88,13 +89,13 @@ def test_integer_step_counting(fmu_dir, tmp_path):
 
 
 def test_failure_mid_run_keeps_partial_results(fmu_dir, tmp_path):
-    """A set-point above the surface: the plant broaches, returns Discard, the run stops."""
-    outcome, columns = run(fmu_dir, tmp_path, "regular_wave",
-                           parameters={"controller.depth_setpoint": -1.0})
+    """A set-point below the sea bottom: the hull hits it, the plant returns
+    Discard, the run stops."""
+    outcome, columns = run(fmu_dir, tmp_path, "regular_wave", parameters=GROUNDING)
     assert outcome.status == "discard"
-    assert "plant returned discard" in outcome.message and "broached" in outcome.message
+    assert "plant returned discard" in outcome.message and "sea bottom" in outcome.message
     record = json.loads((outcome.out / "run.json").read_text())
-    assert record["status"] == "discard" and "broached" in record["message"]
+    assert record["status"] == "discard" and "sea bottom" in record["message"]
     assert 1.0 < record["end_time_s"] < 60.0
     assert columns["time"][-1] == pytest.approx(record["end_time_s"], abs=1e-9)
     assert len(columns["time"]) == record["steps"] + 1
@@ -118,7 +119,7 @@ def test_every_instance_is_freed(fmu_dir, tmp_path, monkeypatch, ending):
         original(self)
 
     monkeypatch.setattr(master.FMUInstance, "close", close)
-    parameters = {"controller.depth_setpoint": -1.0} if ending == "discard" else None
+    parameters = GROUNDING if ending == "discard" else None
 
     def progress(done, total):
         if ending == "interrupt" and done == 50:

@@ -17,6 +17,7 @@ import uvwaves
 from uvwaves_orchestrator.toolchain import native as native_code
 from uvwaves import fastpath
 from uvwaves.control import DepthHeadingFeedforward, DepthHeadingLQR, DepthHeadingPD
+from uvwaves.kernel import abi
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 # the FMU's loader module on its own, as the FMU has it (not a package module)
@@ -59,11 +60,11 @@ def test_step_and_outputs_equal_numba_bit_for_bit(kernels, vehicle, forcing, sub
     for chosen in (None, kernels):
         plant = fastpath.FastPlant(model, seaway, kernels=chosen)
         state = uvwaves.initial_state()
-        values = np.zeros(22)
+        values = np.zeros(abi.STEP_REFERENCES)
         values[:3] = (50.0, 3.0, -2.0)
         first = plant.outputs(0.0, state)
         outcomes = [plant.step(0.04 * k, 0.04 * (k + 1), state, 0.04 / substeps, substeps,
-                               values, np.arange(22)) for k in range(150)]
+                               values, np.arange(abi.STEP_REFERENCES)) for k in range(150)]
         runs.append((first, outcomes, state.copy(), values.copy(), plant.scratch.copy()))
     (first_a, outcomes_a, state_a, values_a, scratch_a), (first_b, outcomes_b, state_b,
                                                           values_b, scratch_b) = runs
@@ -80,14 +81,18 @@ def test_refused_steps_give_the_same_outcomes(kernels):
     for chosen in (None, kernels):
         plant = fastpath.FastPlant(model, seaway, kernels=chosen)
         state = uvwaves.initial_state(position=(0.0, 0.0, 10.0))
-        values = np.zeros(22)
+        values = np.zeros(abi.STEP_REFERENCES)
         values[0] = np.nan
-        assert plant.step(0.0, 0.01, state, 0.01, 1, values, np.arange(22)) == \
+        assert plant.step(0.0, 0.01, state, 0.01, 1, values, np.arange(abi.STEP_REFERENCES)) == \
             fastpath.STEP_BAD_INPUT
-        shallow = uvwaves.initial_state(position=(0.0, 0.0, 0.1))   # c = 0.15 m
+        # c = 0.15 m: rising at 20 m/s from 0.1 m, all of it is dry 0.02 s on
+        launched = uvwaves.initial_state(position=(0.0, 0.0, 0.1),
+                                         velocity=(0.0, 0.0, -20.0, 0.0, 0.0, 0.0))
         values[0] = 50.0
-        assert plant.step(0.0, 0.01, shallow, 0.01, 1, values, np.arange(22)) == \
-            fastpath.STEP_BROACHED
+        assert plant.step(0.0, 0.01, launched.copy(), 0.01, 1, values, np.arange(abi.STEP_REFERENCES)) == \
+            fastpath.STEP_OK
+        assert plant.step(0.0, 0.02, launched, 0.01, 2, values, np.arange(abi.STEP_REFERENCES)) == \
+            fastpath.STEP_OUT_OF_WATER
 
 
 @pytest.mark.parametrize("pitch", [0.0, 0.4])
@@ -99,7 +104,7 @@ def test_the_sea_bottom_and_the_range_are_checked_alike(kernels, pitch):
     model = _model(None, "point")
     start = uvwaves.initial_state((0.0, 0.0, 10.0), (0.0, pitch, 0.0))
     plants = [fastpath.FastPlant(model, uvwaves.Seaway.calm(), reference=True)]
-    plants[0].step(0.0, 1e-3, start.copy(), 1e-3, 1, np.zeros(22), np.arange(22))
+    plants[0].step(0.0, 1e-3, start.copy(), 1e-3, 1, np.zeros(abi.STEP_REFERENCES), np.arange(abi.STEP_REFERENCES))
     bottom = model.hull_bottom(plants[0].scratch[:13])   # where the hull is after the step
     for depth, expected in ((bottom + 1e-3, fastpath.STEP_OK),
                             (bottom - 1e-3, fastpath.STEP_GROUNDED)):
@@ -107,13 +112,13 @@ def test_the_sea_bottom_and_the_range_are_checked_alike(kernels, pitch):
         for plant in (fastpath.FastPlant(model, seaway, reference=True),
                       fastpath.FastPlant(model, seaway),
                       fastpath.FastPlant(model, seaway, kernels=kernels)):
-            assert plant.step(0.0, 1e-3, start.copy(), 1e-3, 1, np.zeros(22),
-                              np.arange(22)) == expected, (depth, plant.compiled, plant.kernels)
+            assert plant.step(0.0, 1e-3, start.copy(), 1e-3, 1, np.zeros(abi.STEP_REFERENCES),
+                              np.arange(abi.STEP_REFERENCES)) == expected, (depth, plant.compiled, plant.kernels)
     edge = uvwaves.initial_state((POSITION_RANGE - 1e-3, 0.0, 10.0), velocity=(2.0, 0, 0, 0, 0, 0))
     for plant in (fastpath.FastPlant(model, uvwaves.Seaway.calm(), reference=True),
                   fastpath.FastPlant(model, uvwaves.Seaway.calm()),
                   fastpath.FastPlant(model, uvwaves.Seaway.calm(), kernels=kernels)):
-        assert plant.step(0.0, 0.01, edge.copy(), 0.01, 1, np.zeros(22), np.arange(22)) == \
+        assert plant.step(0.0, 0.01, edge.copy(), 0.01, 1, np.zeros(abi.STEP_REFERENCES), np.arange(abi.STEP_REFERENCES)) == \
             fastpath.STEP_OUT_OF_RANGE
 
 
@@ -137,7 +142,7 @@ def test_control_laws_equal_numba_bit_for_bit(kernels, law):
 def _trajectory(model, seaway, kernels, steps=300):
     plant = fastpath.FastPlant(model, seaway, kernels=kernels)
     state = uvwaves.initial_state()
-    values, references = np.zeros(22), np.arange(22)
+    values, references = np.zeros(abi.STEP_REFERENCES), np.arange(abi.STEP_REFERENCES)
     values[0] = 50.0
     plant.outputs(0.0, state)
     for k in range(steps):

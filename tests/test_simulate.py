@@ -9,6 +9,7 @@ import uvwaves
 import uvwaves.attitude
 import uvwaves.fastpath
 from uvwaves import DepthHeadingPD, Seaway, SimulationError, VehicleParameters, simulate
+from uvwaves.dynamics import initial_state
 
 REGULAR = Seaway.regular(0.7396, 0.8603)        # docs/theory.rst §3.1 single wave
 NATURAL = Seaway.pierson_moskowitz(10.0, seed=0)
@@ -110,15 +111,29 @@ def test_recording_and_duration():
     assert result.time[-1] == 1.0
 
 
-def test_broaching_keeps_computed_results():
-    """A vehicle driven to the surface stops with the samples computed so far."""
-    shallow = DepthHeadingPD(depth_setpoint=-1.0)
-    with pytest.raises(SimulationError, match="broached") as error:
-        simulate(controller=shallow, seaway=REGULAR, duration=60.0, step=0.01)
+def test_a_vehicle_thrown_clear_of_the_water_keeps_computed_results():
+    """Launched up at 20 m/s from the surface, all of the hull is out of the
+    water within 0.05 s (0.2 m up, the hull 0.15 m deep below its CB): the run
+    stops there with the samples computed so far, the last one dry."""
+    launched = initial_state((0.0, 0.0, 0.0), velocity=(0.0, 0.0, -20.0, 0.0, 0.0, 0.0))
+    with pytest.raises(SimulationError, match="left the water") as error:
+        simulate(seaway=Seaway.calm(), inputs=(0.0, 0.0, 0.0), duration=1.0, step=0.001,
+                 state0=launched)
     partial = error.value.result
-    assert partial.status.startswith("vehicle broached")
-    assert 1.0 < partial.time[-1] < 60.0
-    assert partial.z[-1] < 2.0 and np.all(np.isfinite(partial.state))
+    assert partial.status.startswith("vehicle left the water")
+    assert 0.005 < partial.time[-1] < 0.05 and len(partial.time) > 5
+    assert -0.16 < partial.z[-1] < -0.15 and np.all(np.isfinite(partial.state))
+
+
+def test_a_vehicle_driven_to_the_surface_runs_on():
+    """The paper's PD asked for 0.2 m from 3 m in the paper's sea: the hull
+    breaks the surface (the CB above the mean level, so part of the hull in
+    the air) and the run goes on to its end instead of stopping there."""
+    shallow = DepthHeadingPD(depth_setpoint=0.2)
+    result = simulate(controller=shallow, seaway=Seaway.pierson_moskowitz(10.0, seed=0),
+                      duration=60.0, state0=initial_state((0.0, 0.0, 3.0)))
+    assert result.status == "ok" and result.time[-1] == 60.0
+    assert np.min(result.z) < -0.1 and np.all(np.isfinite(result.state))
 
 
 @pytest.mark.parametrize("kwargs,name", [

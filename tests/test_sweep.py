@@ -60,14 +60,19 @@ def test_two_workers_give_the_serial_metrics(tmp_path, fmu_dir):
 
 
 def test_a_failing_run_is_a_row_and_the_rest_complete(tmp_path, fmu_dir):
-    vary = {"controller.depth_setpoint": [10.0, -1.0], "plant.seed": [0]}
+    """Three set-points: 10 m (the hull never reaches the surface), 0.1 m (it
+    rides through the surface for part of the time and the run goes on), 30 m
+    in 14 m of water (the hull hits the sea bottom: Discard, a row with the
+    plant's message)."""
+    vary = {"controller.depth_setpoint": [10.0, 0.1, 30.0], "plant.water_depth": [14.0]}
     sweep = load_sweep(sweep_file(tmp_path, vary, stop=30.0))
     summary = run_sweep(sweep, tmp_path / "out", workers=2, fmu_directory=fmu_dir)
-    assert summary["ran"] == 2 and summary["failed"] == 1
+    assert summary["ran"] == 3 and summary["failed"] == 1
     rows = {row["controller.depth_setpoint"]: row for row in read_runs(tmp_path / "out" / "runs.csv")}
-    assert rows[10.0]["status"] == "ok" and rows[10.0]["broached"] == 0
-    assert rows[-1.0]["status"] == "discard" and rows[-1.0]["broached"] == 1
-    assert "broached" in rows[-1.0]["message"] and rows[-1.0]["min_depth"] < 2.0
+    assert rows[10.0]["status"] == "ok" and rows[10.0]["time_broached"] == 0.0
+    assert rows[0.1]["status"] == "ok" and 0.05 < rows[0.1]["time_broached"] < 1.0
+    assert rows[30.0]["status"] == "discard" and "sea bottom" in rows[30.0]["message"]
+    assert rows[30.0]["min_depth"] > 10.0
 
 
 def test_resume_runs_only_the_missing_runs(tmp_path, fmu_dir):

@@ -71,23 +71,26 @@ def test_panel_meshes_converge_to_the_hull_at_second_order(hull):
     assert 3.7 < errors[1] / errors[2] < 4.3
 
 
-def test_clearance_of_an_axisymmetric_hull():
-    """Level: the top is d/2 above the CB; nose up: the nose tip (xi_cb - nose_offset
-    ahead of the CB), in the reference and the kernel."""
+def test_immersion_of_an_axisymmetric_hull():
+    """Level: the lowest point is d/2 below the CB; nose down: the nose's flat
+    end (xi_cb - nose_offset ahead of the CB), in the reference and the kernel;
+    the sea bottom is found by the same discs."""
     model = VehicleModel.from_vehicle(REMUS)
     calm = uvwaves.Seaway.calm()
     level = uvwaves.initial_state((0.0, 0.0, 2.0))
-    assert model.hull_clearance(level, calm, 0.0) == pytest.approx(2.0 - 0.0955, abs=1e-12)
-    nose_up = uvwaves.initial_state((0.0, 0.0, 2.0), euler=(0.0, math.pi / 2, 0.0))
+    assert model.immersion(level, calm, 0.0) == pytest.approx(2.0 + 0.0955, abs=1e-12)
+    nose_down = uvwaves.initial_state((0.0, 0.0, -0.1), euler=(0.0, -math.pi / 2, 0.0))
     ahead = PRESTERO._xi_cb - PRESTERO.nose_offset
-    assert model.hull_clearance(nose_up, calm, 0.0) == pytest.approx(2.0 - ahead, abs=1e-9)
+    assert model.immersion(nose_down, calm, 0.0) == pytest.approx(-0.1 + ahead, abs=1e-9)
+    above = uvwaves.initial_state((0.0, 0.0, -0.2))
+    assert model.immersion(above, calm, 0.0) == pytest.approx(-0.2 + 0.0955, abs=1e-12)
     if fastpath.NUMBA:
         plant = fastpath.FastPlant(model, calm)
-        for state in (level, nose_up):
-            assert plant.outputs(0.0, state)[19] == pytest.approx(
-                model.hull_clearance(state, calm, 0.0), abs=1e-12)
-    # the lowest point, by the same discs: d/2 below level, the tail tip nose up
+        for state in (nose_down, above):
+            assert plant.outputs(0.0, state)[len(OUTPUT_NAMES)] == pytest.approx(
+                model.immersion(state, calm, 0.0), abs=1e-12)
     assert model.hull_bottom(level) == pytest.approx(2.0 + 0.0955, abs=1e-12)
+    nose_up = uvwaves.initial_state((0.0, 0.0, 2.0), euler=(0.0, math.pi / 2, 0.0))
     assert model.hull_bottom(nose_up) > 2.0 + 0.5 * REMUS.hull.length - ahead - 0.05
     assert model.hull_reach >= max(ahead, 0.0955)
 
@@ -209,7 +212,7 @@ def test_compiled_kernel_matches_the_reference_for_the_remus_vehicle():
         assert np.max(np.abs(plant.derivative(0.9, state, control) - reference)) \
             <= 1e-12 * np.max(np.abs(reference))
         outputs = model.outputs(state, seaway, 0.9)
-        np.testing.assert_allclose(plant.outputs(0.9, state)[:19],
+        np.testing.assert_allclose(plant.outputs(0.9, state)[:len(OUTPUT_NAMES)],
                                    [outputs[name] for name in OUTPUT_NAMES], rtol=1e-12,
                                    atol=1e-12)
 

@@ -141,7 +141,7 @@ static int do_step(Slave *slave, Model *model, double time, double step)
         {"x", refused[0], NULL, 0},
         {"y", refused[1], NULL, 0},
         {"listing", 0.0, listing, 0},
-        {"height", -model->scratch[UVWAVES_SCRATCH_OUTPUTS + UVWAVES_CLEARANCE], NULL, 0},
+        {"height", -model->scratch[UVWAVES_SCRATCH_OUTPUTS + UVWAVES_IMMERSION], NULL, 0},
         {"bottom", model->scratch[UVWAVES_SCRATCH_BOTTOM], NULL, 0},
         {"water_depth", slave->reals[model->water_depth], NULL, 0},
         {"range", UVWAVES_POSITION_RANGE, NULL, 0},

@@ -27,11 +27,11 @@ from .attitude import (euler_from_rotation, quaternion_derivative, quaternion_fr
 from .control import stern_plane_wrench
 from .ellipsoid import rigid_body_mass
 from .fins import FIN_INPUTS, fin_wrench
-from .hydrostatics import wetted_ellipsoid
+from .hydrostatics import disc_shares, reach_along, wetted_discs, wetted_ellipsoid
 from .matrices import inverse
 from .validation import require_choice, require_finite, require_positive
 
-__all__ = ["STATE_SIZE", "OUTPUT_NAMES", "STATE_OUTPUT_NAMES", "WAVE_FORCINGS", "VehicleModel",
+__all__ = ["STATE_SIZE", "OUTPUTS", "OUTPUT_NAMES", "KINEMATIC_OUTPUT_NAMES", "STATE_OUTPUT_NAMES", "WAVE_FORCINGS", "VehicleModel",
            "initial_state", "rk4_step"]
 
 #: The wave forcing models: the paper's point model, the strip model.
@@ -40,9 +40,40 @@ WAVE_FORCINGS = ("point", "strip")
 #: Length of the state vector ``(X, q, nu)``.
 STATE_SIZE = 13
 
-#: What the plant reports (:meth:`VehicleModel.outputs`), as named in the plant FMU.
-OUTPUT_NAMES = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
-                "wave_elevation", "flow_u", "flow_v", "flow_w", "flow_du", "flow_dv", "flow_dw")
+#: What the plant reports (:meth:`VehicleModel.outputs`), as named in the plant
+#: FMU: name, unit and description of each.
+OUTPUTS = (
+    ("x", "m", "North position of the centre of buoyancy (NED)"),
+    ("y", "m", "East position of the centre of buoyancy (NED)"),
+    ("z", "m", "Depth of the centre of buoyancy (NED, positive down)"),
+    ("phi", "rad", "Roll angle (ZYX Euler)"),
+    ("theta", "rad", "Pitch angle (ZYX Euler, positive nose up)"),
+    ("psi", "rad", "Yaw angle (ZYX Euler, from North towards East)"),
+    ("u", "m/s", "Surge velocity, body axes"),
+    ("v", "m/s", "Sway velocity, body axes"),
+    ("w", "m/s", "Heave velocity, body axes"),
+    ("p", "rad/s", "Roll rate, body axes"),
+    ("q", "rad/s", "Pitch rate, body axes"),
+    ("r", "rad/s", "Yaw rate, body axes"),
+    ("wave_elevation", "m", "Free-surface elevation above the vehicle (positive up)"),
+    ("flow_u", "m/s", "Background flow at the CB, body x component"),
+    ("flow_v", "m/s", "Background flow at the CB, body y component"),
+    ("flow_w", "m/s", "Background flow at the CB, body z component"),
+    ("flow_du", "m/s2", "Total time derivative of the body-axes flow along the motion, "
+                        "x component"),
+    ("flow_dv", "m/s2", "Total time derivative of the body-axes flow along the motion, "
+                        "y component"),
+    ("flow_dw", "m/s2", "Total time derivative of the body-axes flow along the motion, "
+                        "z component"),
+    ("wetted_fraction", "1", "Fraction of the hull's volume under the free surface (1: "
+                             "submerged; below 1: the hull has broken the surface)"),
+    ("antenna_clearance", "m", "Height of the GPS antenna (antenna_x, antenna_z) above the "
+                               "free surface over it (> 0: out of the water)"),
+)
+OUTPUT_NAMES = tuple(name for name, _, _ in OUTPUTS)
+#: The outputs of the motion and of the flow at the CB: what a law may read
+#: (the others, of the hull at the surface, are reported only).
+KINEMATIC_OUTPUT_NAMES = OUTPUT_NAMES[:OUTPUT_NAMES.index("flow_dw") + 1]
 #: The outputs that come from the state alone (position, attitude, velocity).
 STATE_OUTPUT_NAMES = OUTPUT_NAMES[:12]
 
@@ -103,8 +134,8 @@ class VehicleModel:
         when neutral).
     buoyancy : float
         The whole hull's buoyancy [N]: where the hull reaches the surface
-        (an ellipsoid's, :mod:`uvwaves.hydrostatics`) only its wetted part's
-        buoys it, at that part's centroid.
+        only its wetted part buoys it, at that part's centroid
+        (:mod:`uvwaves.hydrostatics`).
     rho, reference_area, cd0, cd1, cl_alpha : float
         Density [kg/m^3], area [m^2] and per-radian coefficients of the
         quasi-steady lift and drag on the relative velocity (docs/theory.rst §6).
@@ -120,12 +151,14 @@ class VehicleModel:
         The fin model's ``rho S C_L_alpha / 2`` [kg/m], position ``x_f``
         [m] and stall angle [rad].
     semi_axes : array_like, shape (3,), optional
-        Ellipsoid semi-axes [m], for the free-surface clearance.
+        Ellipsoid semi-axes [m], for the hydrostatics and the hull's extent.
     hull_discs : array_like, shape (n, 4), optional
         For any other hull: discs normal to ``b1`` (centre x, y, z, radius
         [m]) whose union holds the hull (``Hull.clearance_discs``).
     body_mass : float, optional
         The vehicle's own mass [kg] (its weight's moment arm); default ``mass``.
+    antenna : array_like, shape (3,)
+        The GPS antenna's point, body axes from the CB [m].
     """
 
     def __init__(self, mass, rigid_body_mass, added_mass, center_of_mass=(0.0, 0.0, 0.0),
@@ -133,7 +166,7 @@ class VehicleModel:
                  cd0=0.0, cd1=0.0, cl_alpha=0.0, damping=(0.0, 0.0, 0.0),
                  r_sp=1.0, fin_moment_limit=0.0, heave_fin_sign=1, semi_axes=None,
                  hull_discs=None, body_mass=None, fin_input="moments", fin_lift_scale=0.0,
-                 fin_position=-1.0, fin_stall_angle=0.0):
+                 fin_position=-1.0, fin_stall_angle=0.0, antenna=(0.0, 0.0, 0.0)):
         self.mass = require_positive("mass", mass)
         body_mass = self.mass if body_mass is None else require_positive("body_mass", body_mass)
         self.rigid_body_mass = np.array(rigid_body_mass, dtype=float)
@@ -152,8 +185,11 @@ class VehicleModel:
         self.fin_lift_scale = float(fin_lift_scale)
         self.fin_position = float(fin_position)
         self.fin_stall_angle = float(fin_stall_angle)
+        self.antenna = np.array(antenna, dtype=float)
         self.semi_axes = None if semi_axes is None else np.array(semi_axes, dtype=float)
         self.hull_discs = None if hull_discs is None else np.array(hull_discs, dtype=float)
+        #: each disc's share of the hull's volume, for the hydrostatics
+        self.disc_shares = None if hull_discs is None else disc_shares(self.hull_discs)
         self.strip = None   # the strip model's sections: (x [m], masses [kg] (n, 3))
         #: no hull point is farther from the CB than this [m]
         if self.hull_discs is not None:
@@ -252,7 +288,8 @@ class VehicleModel:
             fin_moment_limit=v.fin_moment_limit, heave_fin_sign=v.heave_fin_sign,
             semi_axes=v.hull.semi_axes if discs is None else None, hull_discs=discs,
             fin_input=fin_input, fin_lift_scale=0.5 * v.rho * v.fin_area * v.fin_lift_slope,
-            fin_position=v.fin_position, fin_stall_angle=v.fin_stall_angle)
+            fin_position=v.fin_position, fin_stall_angle=v.fin_stall_angle,
+            antenna=(v.antenna_x, 0.0, v.antenna_z))
 
     # ------------------------------------------------------------------
     def lift_drag(self, relative_velocity):
@@ -343,17 +380,22 @@ class VehicleModel:
         return derivative
 
     def wetted(self, state, rotation, seaway, t):
-        """The ellipsoid's wetted volume fraction and centroid (body axes,
-        from the CB [m]) under the plane tangent to the surface over the CB
-        (:func:`uvwaves.hydrostatics.wetted_ellipsoid`; docs/theory.rst §16),
-        or None where the hull is under water for sure (deeper than the
-        highest crest and the hull's reach along the steepest slope) or is
-        no ellipsoid."""
-        if self.semi_axes is None or state[2] - seaway.highest_crest > self.hull_reach * math.sqrt(
+        """The hull's wetted volume fraction and centroid (body axes, from the
+        CB [m]) under the plane tangent to the surface over the CB
+        (:func:`~uvwaves.hydrostatics.wetted_ellipsoid`, or
+        :func:`~uvwaves.hydrostatics.wetted_discs` for a hull of discs;
+        docs/theory.rst §16), or None where the hull is under water for sure
+        (deeper than the highest crest and the hull's reach along the
+        steepest slope)."""
+        if state[2] - seaway.highest_crest > self.hull_reach * math.sqrt(
                 1.0 + seaway.steepest_slope ** 2):
             return None
         elevation, slope_x, slope_y = seaway.surface(state[0], state[1], t)
-        return wetted_ellipsoid(self.semi_axes, rotation, state[2] + elevation, (slope_x, slope_y))
+        if self.hull_discs is None:
+            return wetted_ellipsoid(self.semi_axes, rotation, state[2] + elevation,
+                                    (slope_x, slope_y))
+        return wetted_discs(self.hull_discs, self.disc_shares, rotation, state[2] + elevation,
+                            (slope_x, slope_y))
 
     def fin_velocity(self, t, state, rotation, seaway):
         """The fins' velocity through the water [m/s], body axes: the body's
@@ -394,8 +436,10 @@ class VehicleModel:
         Position [m], ZYX Euler angles [rad], body velocity [m/s, rad/s], the
         free-surface elevation above the vehicle [m], the background flow at
         the CB in body axes [m/s] and its total time derivative along the
-        motion [m/s^2]. With ``with_flow=False`` only the first twelve
-        (:data:`STATE_OUTPUT_NAMES`), which need no seaway evaluation.
+        motion [m/s^2], the hull's wetted fraction [-] (:meth:`wetted`) and
+        the antenna's height above the surface over it [m]. With
+        ``with_flow=False`` only the first twelve (:data:`STATE_OUTPUT_NAMES`),
+        which need no seaway evaluation.
         """
         rotation = rotation_matrix(state[3:7])
         if not with_flow:
@@ -404,42 +448,29 @@ class VehicleModel:
         flow_velocity, flow_gradient, flow_acceleration = seaway.kinematics(state[0:3], t)
         flow, _, flow_rate = self.flow_in_body(rotation, state[7:10], state[10:13], flow_velocity,
                                                flow_gradient, flow_acceleration)
+        wetted = self.wetted(state, rotation, seaway, t)
+        antenna = state[0:3] + rotation @ self.antenna
         values = (tuple(state[0:3]) + euler_from_rotation(rotation) + tuple(state[7:13])
-                  + (seaway.elevation(state[0], state[1], t),) + tuple(flow) + tuple(flow_rate))
+                  + (seaway.elevation(state[0], state[1], t),) + tuple(flow) + tuple(flow_rate)
+                  + (1.0 if wetted is None else wetted[0],
+                     -antenna[2] - seaway.elevation(antenna[0], antenna[1], t)))
         return {name: float(value) for name, value in zip(OUTPUT_NAMES, values)}
 
-    def hull_clearance(self, state, seaway, t):
-        """Depth of the hull's highest point below the local free surface [m].
+    def immersion(self, state, seaway, t):
+        """Depth of the hull's lowest point below the plane tangent to the free
+        surface over the CB [m] (the plane of :meth:`wetted`).
 
-        Negative when part of the hull is out of the water. The highest point
-        of an ellipsoid is found exactly, that of another hull over its
-        clearance discs; the surface is taken at its horizontal position.
+        Negative when all of the hull is out of the water, so that no part
+        of it is wet: the plant refuses the step (nothing is modelled then
+        but a body thrown clear of the sea).
         """
-        top = self._hull_support(state, 1.0)
-        surface_depth = -float(seaway.elevation(top[0], top[1], t))
-        return float(top[2]) - surface_depth
+        rotation = rotation_matrix(state[3:7])
+        elevation, slope_x, slope_y = seaway.surface(state[0], state[1], t)
+        down = rotation.T @ np.array((slope_x, slope_y, 1.0))
+        return float(state[2] + elevation) + reach_along(self.semi_axes, self.hull_discs, down)
 
     def hull_bottom(self, state):
-        """Depth of the hull's lowest point [m] (NED z, positive down), found as
-        :meth:`hull_clearance` finds the highest: the sea bottom must lie below it."""
-        return float(self._hull_support(state, -1.0)[2])
-
-    def _hull_support(self, state, sign):
-        """The hull point farthest towards ``-sign i3`` (up for 1, down for -1)."""
+        """Depth of the hull's lowest point [m] (NED z, positive down): the
+        sea bottom must lie below it."""
         rotation = rotation_matrix(state[3:7])
-        up = -sign * rotation[2]                     # R^T (-sign i3) in body axes
-        if self.hull_discs is None:
-            # support point of the ellipsoid in the direction up
-            shape = rotation * self.semi_axes        # R diag(a, b, c)
-            up_in_body = self.semi_axes * up         # diag(abc) R^T (-i3)
-            extent = math.sqrt(float(up_in_body @ up_in_body))
-            top = state[0:3] + shape @ (up_in_body / extent)
-        else:
-            # support point of each disc: its centre moved by its radius along
-            # the part of "up" in the disc's plane
-            across = math.hypot(up[1], up[2])
-            offset = np.zeros(3) if across == 0.0 else np.array((0.0, up[1], up[2])) / across
-            heights = self.hull_discs[:, :3] @ up + self.hull_discs[:, 3] * across
-            best = self.hull_discs[int(np.argmax(heights))]
-            top = state[0:3] + rotation @ (best[:3] + best[3] * offset)
-        return top
+        return float(state[2]) + reach_along(self.semi_axes, self.hull_discs, rotation[2])

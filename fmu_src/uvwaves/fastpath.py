@@ -36,10 +36,10 @@ from .hull import CLEARANCE_DISCS
 from .actuators import ACTUATED, ACTUATOR_OUTPUTS
 from .kernel import (LawArrays, PlantArrays, actuators, body, entries, initialization,
                      integrator, laws, sensors)
-from .kernel.abi import (ACTUATORS, CLEARANCE, FLOW, GENERATOR_WORDS, INIT_MESSAGES, INITIALIZED,
+from .kernel.abi import (ACTUATORS, IMMERSION, FLOW, GENERATOR_WORDS, INIT_MESSAGES, INITIALIZED,
                           MAX_SECTIONS,
                          MODEL, N_OUTPUTS, PLANT, RK_SCRATCH, SENSORS, STATE_SIZE, STEP_BAD_INPUT,
-                         STEP_BROACHED, STEP_GROUNDED, STEP_INPUTS, STEP_NOT_FINITE, STEP_OK,
+                         STEP_OUT_OF_WATER, STEP_GROUNDED, STEP_INPUTS, STEP_NOT_FINITE, STEP_OK,
                          STEP_OUT_OF_RANGE, STEP_REFERENCES, STEP_SCRATCH, TABLE, initialize_work,
                          table_sections)
 from .sensors import MEASURED, SENSED
@@ -47,7 +47,7 @@ from .kernel.seaway import WAVE_ROWS, WEIGHT_ROWS, renew
 from .waves import POSITION_RANGE
 
 __all__ = ["NUMBA", "FastPlant", "FastLaw", "FastSensors", "FastActuators", "ensure_compiled", "simulate_compiled",
-           "pack_model", "pack_table", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE", "STEP_BROACHED",
+           "pack_model", "pack_table", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE", "STEP_OUT_OF_WATER",
            "STEP_GROUNDED", "STEP_OUT_OF_RANGE"]
 
 #: True when numba is there to compile the kernel (not with NUMBA_DISABLE_JIT set).
@@ -239,6 +239,7 @@ def pack_model(model):
                                          model.fin_position, model.fin_stall_angle)
     packed[MODEL.inverse:MODEL.inverse + 36] = model.inverse_mass.ravel()
     packed[MODEL.hull_reach] = model.hull_reach
+    packed[MODEL.antenna:MODEL.antenna + 2] = model.antenna[[0, 2]]
     if model.semi_axes is not None:
         packed[MODEL.semi_axes:MODEL.semi_axes + 3] = model.semi_axes
     if model.hull_discs is not None:
@@ -248,6 +249,7 @@ def pack_model(model):
                              f"at most {CLEARANCE_DISCS}")
         packed[MODEL.n_discs] = len(discs)
         packed[MODEL.discs:MODEL.discs + discs.size] = discs.ravel()
+        packed[MODEL.disc_shares:MODEL.disc_shares + len(discs)] = model.disc_shares
     if model.strip is not None:
         x, masses = model.strip
         if len(x) > MAX_SECTIONS:
@@ -281,7 +283,7 @@ def pack_table(vehicle):
         table[TABLE.has_finless] = 1.0
         table[TABLE["finless_damping"]] = vehicle.finless_damping
     packed = pack_model(hull)
-    for field in ("semi_axes", "hull_reach", "n_discs", "discs"):
+    for field in ("semi_axes", "hull_reach", "n_discs", "discs", "disc_shares"):
         table[TABLE[field]] = packed[MODEL[field]]
     try:
         strips = [vehicle.hull.sections(n) for n in range(1, MAX_SECTIONS + 1)]
@@ -430,13 +432,13 @@ class FastPlant:
 
     def outputs(self, t, state):
         """The 19 plant outputs (``dynamics.OUTPUT_NAMES``) and, last, a number with the
-        sign of the hull clearance [m] (exact when it is not clearly positive)."""
+        sign of the hull's immersion [m] (exact when it is not clearly positive)."""
         state = np.asarray(state, dtype=float)
         if not self.compiled:
             values = self.reference_model.outputs(state, self.seaway, t)
             return np.array([values[name] for name in OUTPUT_NAMES] + [
-                self.reference_model.hull_clearance(state, self.seaway, t)])
-        out = np.empty(CLEARANCE + 1)
+                self.reference_model.immersion(state, self.seaway, t)])
+        out = np.empty(IMMERSION + 1)
         look = body.look if self.kernels is None else self.kernels.outputs
         look(float(t), state, out, self.arrays)
         return out
@@ -477,7 +479,7 @@ class FastPlant:
         On success the state (a float array) moves on in place and the 19
         outputs go to ``values[references[STEP_INPUTS:]]``. Returns a ``STEP_*``
         outcome; on failure ``state`` and ``values`` are unchanged and
-        :attr:`scratch` ``[13:33]`` holds the refused outputs (the clearance last).
+        :attr:`scratch` ``[13:33]`` holds the refused outputs (the immersion last).
         """
         if not self.compiled:
             return self._step_reference(t, t_end, state, step, substeps, values, references)
@@ -516,8 +518,8 @@ class FastPlant:
         self.scratch[STEP_SCRATCH["outputs"]] = out
         if not np.all(np.isfinite(out)):
             return STEP_NOT_FINITE
-        if out[CLEARANCE] < 0.0:
-            return STEP_BROACHED
+        if out[IMMERSION] < 0.0:
+            return STEP_OUT_OF_WATER
         bottom = self.reference_model.hull_bottom(new)
         if bottom >= self.seaway.water_depth:
             self.scratch[STEP_SCRATCH.bottom] = bottom

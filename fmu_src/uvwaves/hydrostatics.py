@@ -8,6 +8,13 @@ from the unit ball onto the hull takes the plane to a plane and the wetted
 part to a spherical cap, whose volume and centroid are closed forms, and it
 takes centroids to centroids (volumes scale by ``abc``).
 
+Any other hull is known to the plant by discs normal to ``b1``
+(``Hull.clearance_discs``), each standing for its share of the volume
+(:func:`disc_shares`): a plane cuts a disc in a chord, and the wet part of
+the disc is a circular segment, whose area and first moment are closed
+forms. Summed over the discs this is the trapezoidal rule of the hull's
+wetted volume along its axis.
+
 The plane is the one tangent to the free surface at the CB's horizontal
 position (the point model of the wave forcing takes the flow there too):
 ``z = -eta - (d eta/dx) (x - x_B) - (d eta/dy) (y - y_B)``, NED with ``z``
@@ -18,7 +25,8 @@ import math
 
 import numpy as np
 
-__all__ = ["cap_fraction", "cap_centroid", "wetted_ellipsoid"]
+__all__ = ["cap_fraction", "cap_centroid", "wetted_ellipsoid", "segment_fraction",
+           "segment_moment", "disc_shares", "wetted_discs", "reach_along"]
 
 
 def cap_fraction(height):
@@ -69,3 +77,103 @@ def wetted_ellipsoid(semi_axes, rotation, depth, slope=(0.0, 0.0)):
     if height <= 0.0:
         return 0.0, np.zeros(3)
     return cap_fraction(height), semi_axes * towards_water * (cap_centroid(height) / reach)
+
+
+def segment_fraction(u):
+    """The fraction of the unit disc's area on the far side of a chord at
+    signed distance ``-u`` from its centre (``u`` in [-1, 1]: -1 none, 0 half,
+    1 all): ``(acos(-u) + u sqrt(1 - u^2)) / pi``."""
+    u = np.clip(u, -1.0, 1.0)
+    return (np.arccos(-u) + u * np.sqrt(1.0 - u * u)) / math.pi
+
+
+def segment_moment(u):
+    """The first moment, over the unit disc's area ``pi``, of that segment
+    about the disc's centre, towards the segment: ``2/3 (1 - u^2)^(3/2) / pi``
+    (its centroid lies that over :func:`segment_fraction` from the centre)."""
+    u = np.clip(u, -1.0, 1.0)
+    return 2.0 / 3.0 * (1.0 - u * u) ** 1.5 / math.pi
+
+
+def disc_shares(discs):
+    """Each disc's share of the hull's volume: ``r^2`` times its half-spacing
+    to its neighbours along the axis (the trapezoidal rule; the discs in
+    order along ``b1``), normalized to sum to 1.
+
+    Parameters
+    ----------
+    discs : array_like, shape (n, 4)
+        Centre x, y, z and radius of each disc [m].
+    """
+    discs = np.asarray(discs, dtype=float)
+    x = discs[:, 0]
+    if len(x) == 1:
+        return np.ones(1)
+    gaps = np.abs(np.diff(x))
+    spacing = 0.5 * (np.concatenate((gaps, [0.0])) + np.concatenate(([0.0], gaps)))
+    weights = discs[:, 3] ** 2 * spacing
+    return weights / weights.sum()
+
+
+def reach_along(semi_axes, discs, direction):
+    """How far the hull reaches from its CB along a body-axes ``direction``
+    (not necessarily unit): ``max(direction . b)`` over the hull, which is
+    ``|diag(a, b, c) direction|`` for the ellipsoid (``discs`` None) and
+    ``max(direction . c_i + r_i |direction_yz|)`` over the discs otherwise.
+
+    Along ``R^T (eta_x, eta_y, 1)`` it is how far the hull's lowest point lies
+    below the surface plane, measured down from the CB's depth below it; along
+    ``R^T i3`` how far below the CB the hull's lowest point lies.
+    """
+    direction = np.asarray(direction, dtype=float)
+    if discs is None:
+        scaled = np.asarray(semi_axes, dtype=float) * direction
+        return math.sqrt(float(scaled @ scaled))
+    discs = np.asarray(discs, dtype=float)
+    across = math.hypot(direction[1], direction[2])
+    return float(np.max(discs[:, :3] @ direction + discs[:, 3] * across))
+
+
+def wetted_discs(discs, shares, rotation, depth, slope=(0.0, 0.0)):
+    """The wetted part of a hull of discs under a plane surface.
+
+    Parameters
+    ----------
+    discs : array_like, shape (n, 4)
+        Centre x, y, z [m] (body axes, from the CB) and radius [m] of each
+        disc, normal to ``b1``.
+    shares : array_like, shape (n,)
+        Each disc's share of the volume (:func:`disc_shares`).
+    rotation, depth, slope
+        As for :func:`wetted_ellipsoid`.
+
+    Returns
+    -------
+    fraction, centroid
+        As for :func:`wetted_ellipsoid`: the shares' sum of each disc's wet
+        segment fraction, and the centre of their first moments, the discs
+        taken about their own centroid (which the rule puts within a
+        fraction of a millimetre of the CB for the shipped hulls).
+    """
+    discs = np.asarray(discs, dtype=float)
+    normal = rotation.T @ np.array((slope[0], slope[1], 1.0))   # depth gained per body metre
+    centres, radii = discs[:, :3], discs[:, 3]
+    centre_depth = depth + centres @ normal
+    across = math.hypot(normal[1], normal[2])
+    # a disc's points lie centre_depth + rho across cos(angle) below the plane
+    reach = across * radii
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.where(reach > 0.0, centre_depth / reach, np.sign(centre_depth))
+    wet = segment_fraction(u)
+    if np.all(wet == 1.0):
+        return 1.0, np.zeros(3)
+    fraction = float(shares @ wet)
+    if fraction == 0.0:
+        return 0.0, np.zeros(3)
+    towards_water = np.zeros(3) if across == 0.0 else np.array((0.0, normal[1], normal[2])) / across
+    # about the discs' own centroid (the CB up to the rule's error), so that
+    # the whole hull's centroid is the CB and the moment is continuous there
+    centres = centres - shares @ centres
+    moment = (shares @ (wet[:, None] * centres)
+              + float(shares @ (radii * segment_moment(u))) * towards_water)
+    return fraction, moment / fraction

@@ -22,7 +22,7 @@ physics that reads it.
 import dataclasses
 
 from .hull import MAX_SECTIONS
-from .validation import (ANGLES, SPEEDS, Allowed, ParameterSet, one_of, parameter,
+from .validation import (ANGLES, DEPTHS, SPEEDS, ParameterSet, one_of, parameter,
                          parameter_fields, whole, within)
 from .vehicle import VehicleParameters
 from .waves import POSITION_RANGE, SeawayParameters
@@ -39,9 +39,6 @@ MAX_MAX_STEP = 10.0
 _IN_RANGE = within(-POSITION_RANGE, POSITION_RANGE, "m",
                    f"must be within {POSITION_RANGE:g} m of the origin, where the wave phases "
                    "keep their precision")
-#: A start depth [m]: below the surface, above the deepest ocean floor.
-_START_DEPTHS = Allowed("real", "must be > 0 and at most 11000 m", low=0.0, high=11000.0,
-                        above=True)
 #: A body rate [rad/s]: a turn in a fraction of a second, either way.
 _RATES = within(-10.0, 10.0, "rad/s")
 
@@ -53,7 +50,8 @@ class InitialConditions(ParameterSet):
 
     x0: float = parameter(0.0, "m", "Initial North position", _IN_RANGE)
     y0: float = parameter(0.0, "m", "Initial East position", _IN_RANGE)
-    z0: float = parameter(12.0, "m", "Initial depth (> 0)", _START_DEPTHS)
+    z0: float = parameter(12.0, "m", "Initial depth of the CB (at the surface: part of the hull "
+                          "out of the water, never all of it)", DEPTHS)
     phi0: float = parameter(0.0, "rad", "Initial roll angle", ANGLES)
     theta0: float = parameter(0.0, "rad", "Initial pitch angle", ANGLES)
     psi0: float = parameter(0.0, "rad", "Initial yaw angle", ANGLES)

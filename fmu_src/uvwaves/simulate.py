@@ -25,6 +25,8 @@ from .waves import CALM, Seaway, SeawayParameters
 
 __all__ = ["SimulationResult", "SimulationError", "simulate"]
 
+#: Why a run stops when the vehicle is thrown clear of the sea.
+OUT_OF_WATER = "vehicle left the water (all of the hull above the free surface) at t = {t:.6g} s"
 STATE_NAMES = ("x", "y", "z", "q0", "q1", "q2", "q3", "u", "v", "w", "p", "q", "r")
 
 
@@ -128,7 +130,10 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
     start_time : float
         ``t0`` [s].
     check_surface : bool
-        Stop with :class:`SimulationError` when the hull leaves the water.
+        Stop with :class:`SimulationError` when the hull leaves the water,
+        all of it above the free surface
+        (:meth:`~uvwaves.dynamics.VehicleModel.immersion`); a hull crossing
+        the surface floats on its wetted part.
     progress : callable, optional
         Called as ``progress(steps_done, n_steps)`` as the run goes (after
         every step, or every 2000 steps on the compiled kernel), for progress
@@ -162,7 +167,7 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
     Raises
     ------
     SimulationError
-        When the state stops being finite or the vehicle broaches; its
+        When the state stops being finite or the vehicle leaves the water; its
         ``result`` holds every sample computed before.
     """
     if vehicle is not None and parameters is not None:
@@ -245,11 +250,11 @@ def simulate(parameters=None, seaway=None, controller=None, duration=60.0, step=
         if not np.all(np.isfinite(state)):
             raise SimulationError(f"state is no longer finite at t = {t_next:.6g} s",
                                   result(f"non-finite state at t = {t_next:.6g} s"))
-        if check_surface and model.hull_clearance(state, seaway, t_next) < 0.0:
+        if check_surface and model.immersion(state, seaway, t_next) < 0.0:
             times.append(t_next)
             states.append(state.copy())
             controls.append(tuple(held))
-            message = f"vehicle broached (hull above the free surface) at t = {t_next:.6g} s"
+            message = OUT_OF_WATER.format(t=t_next)
             raise SimulationError(message, result(message))
         if (k + 1) % record_every == 0 or k + 1 == n_steps:
             if continuous:
@@ -304,6 +309,6 @@ def _simulate_compiled(plant, controller, state, inputs, start_time, step, n_ste
         raise SimulationError(message, SimulationResult(times, states, controls,
                                                         f"non-finite state at t = {t_next:.6g} s"))
     if outcome == 2:
-        message = f"vehicle broached (hull above the free surface) at t = {t_next:.6g} s"
+        message = OUT_OF_WATER.format(t=t_next)
         raise SimulationError(message, SimulationResult(times, states, controls, message))
     return SimulationResult(times, states, controls, "ok")

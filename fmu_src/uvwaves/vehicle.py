@@ -67,8 +67,9 @@ HULL_SIZE = within(*HULL_SIZES, "m")
 #: Gravity: Earth's (9.78 to 9.83 m/s^2) or another world's with seas (Titan's
 #: 1.35 m/s^2), up to Jupiter's 25 m/s^2.
 GRAVITIES = up_to(25.0, "m/s2")
-#: The centre of mass from the CB [m] (a hull's size either way).
-CENTRE_OFFSETS = within(-HULL_SIZES[1], HULL_SIZES[1], "m")
+#: A point of the vehicle from the CB [m] (its centre of mass, its antenna):
+#: a hull's size either way.
+BODY_OFFSETS = within(-HULL_SIZES[1], HULL_SIZES[1], "m")
 DRAG_COEFFICIENTS = within(0.0, 10.0, "")
 INDUCED_DRAG_COEFFICIENTS = within(0.0, 100.0, "per rad^2")
 LIFT_SLOPES = within(-100.0, 100.0, "per rad")
@@ -142,6 +143,9 @@ class Vehicle:
         The damping [N m s] without the fins' share, used when the plant
         takes fin angles (the fin model then gives that share itself);
         ``None``: ``damping`` (it holds no fin share).
+    antenna_x, antenna_z : float
+        The GPS antenna's point on the centre plane, body axes from the CB
+        [m]: the plant reports its height above the free surface.
     """
 
     name: str
@@ -168,6 +172,8 @@ class Vehicle:
     fin_position: float = -1.0
     fin_stall_angle: float = 0.0
     finless_damping: tuple = None
+    antenna_x: float = 0.0
+    antenna_z: float = -0.2
 
     def __post_init__(self):
         # the plant parameters' ranges (VehicleParameters) where a field is one
@@ -180,7 +186,7 @@ class Vehicle:
         for i, value in enumerate(self.finless_damping or ()):
             DAMPINGS.check(f"finless_damping[{i}]", value)
         for i, value in enumerate(self.center_of_mass):
-            CENTRE_OFFSETS.check(f"center_of_mass[{i}]", value)
+            BODY_OFFSETS.check(f"center_of_mass[{i}]", value)
         require_choice("heave_fin_sign", self.heave_fin_sign, (1, -1))
         require_choice("neutral_buoyancy", self.neutral_buoyancy, (True, False))
         for name, shape in (("inertia", (3, 3)), ("added_mass", (6, 6))):
@@ -265,6 +271,8 @@ class VehicleParameters(ParameterSet):
     reserve_buoyancy : float
         The fraction by which the whole hull's buoyancy exceeds the weight
         [-] (0, the paper's: neutral).
+    antenna_x, antenna_z : float
+        The GPS antenna's point, body axes from the CB [m] (:class:`Vehicle`).
     reference_area : float or None
         Lift/drag reference area ``S`` [m^2]; ``None`` is ``pi B D / 4``.
     coefficient_angle_unit : {"rad", "deg"}
@@ -284,7 +292,7 @@ class VehicleParameters(ParameterSet):
     rho: float = parameter(1025.0, "kg/m3", "Water density", DENSITIES)
     g: float = parameter(9.81, "m/s2", "Gravitational acceleration", GRAVITIES)
     r_cm: float = parameter(0.04, "m", "Centre of mass below the centre of buoyancy",
-                            CENTRE_OFFSETS)
+                            BODY_OFFSETS)
     r_sp: float = parameter(0.8, "m", "Stern-plane moment arm behind the centre of buoyancy",
                             HULL_SIZE)
     cd0: float = parameter(0.28, "1", "Parasite drag coefficient C_D0 (on the reference area)",
@@ -309,6 +317,11 @@ class VehicleParameters(ParameterSet):
     reserve_buoyancy: float = parameter(
         0.0, "1", "Reserve buoyancy: the fraction by which the whole hull's buoyancy exceeds "
         "the weight (0: neutral, the paper's; real AUVs carry 0.005 to 0.02)", RESERVES)
+    antenna_x: float = parameter(0.0, "m", "GPS antenna: its position on the body x axis (> 0: "
+                                 "forward of the CB)", BODY_OFFSETS)
+    antenna_z: float = parameter(-0.2, "m", "GPS antenna: its position on the body z axis (< 0: "
+                                 "above the CB; the default a 5 cm mast on the paper's hull)",
+                                 BODY_OFFSETS)
     reference_area: float | None = None
     coefficient_angle_unit: str = "rad"
     neutral_buoyancy: bool = True
@@ -373,7 +386,8 @@ class VehicleParameters(ParameterSet):
             fin_moment_limit=self.fin_moment_limit, heave_fin_sign=self.heave_fin_sign,
             fin_area=self.fin_area, fin_lift_slope=self.fin_lift_slope,
             fin_position=self.fin_position, fin_stall_angle=self.fin_stall_angle,
-            reserve_buoyancy=self.reserve_buoyancy)
+            reserve_buoyancy=self.reserve_buoyancy, antenna_x=self.antenna_x,
+            antenna_z=self.antenna_z)
 
 
 #: The plant parameters' ranges by name, which a :class:`Vehicle`'s fields of

@@ -43,6 +43,10 @@
     moment_limit = 7.8                 # N m
     heave_sign = 1                     # +1: heave force +tau_theta/arm
 
+    [antenna]                          # optional: the GPS antenna's point
+    x = 0.0                            # m, body axes from the CB
+    z = -0.2                           # m (< 0: above the CB)
+
 :func:`load_vehicle` reads a file into a :class:`~uvwaves.vehicle.Vehicle`;
 every problem raises one :class:`VehicleFileError` naming the file, the key
 and what is allowed. This module and the kernel cache are the physics
@@ -66,7 +70,7 @@ __all__ = ["VehicleFileError", "load_vehicle", "read_vehicle_file", "vehicle_fro
 #: table -> its keys (None: the top level).
 SCHEMA = {
     None: ("name", "description", "source", "hull", "mass", "added_mass", "hydrodynamics",
-           "stern_planes", "fins"),
+           "stern_planes", "fins", "antenna"),
     "hull": ("shape", "semi_axes", "nose_length", "mid_length", "tail_length", "diameter",
              "nose_exponent", "tail_angle", "nose_offset", "tail_offset", "file", "coefficients"),
     "mass": ("mass", "center_of_mass", "inertia", "buoyancy", "displaced_mass"),
@@ -75,6 +79,9 @@ SCHEMA = {
     "stern_planes": ("arm", "moment_limit", "heave_sign"),
     # the fins as lifting surfaces, for a plant that takes fin angles (uvwaves.fins)
     "fins": ("area", "lift_slope", "position", "stall_angle", "finless_damping"),
+    # the GPS antenna's point (body x and z from the CB), whose height above the
+    # surface the plant reports
+    "antenna": ("x", "z"),
 }
 _MYRING_KEYS = ("nose_length", "mid_length", "tail_length", "diameter", "nose_exponent",
                 "tail_angle", "nose_offset", "tail_offset")
@@ -179,7 +186,9 @@ def vehicle_from_mapping(data, coefficients=None, where="vehicle"):
             fin_stall_angle=reader.number("fins", "stall_angle", PAPER_FIN_STALL_ANGLE,
                                           nonnegative=True),
             finless_damping=(reader.vector("fins", "finless_damping", 3)
-                             if reader.get("fins", "finless_damping") is not None else None))
+                             if reader.get("fins", "finless_damping") is not None else None),
+            antenna_x=reader.number("antenna", "x", Vehicle.antenna_x),
+            antenna_z=reader.number("antenna", "z", Vehicle.antenna_z))
     except ValueError as error:   # a check across keys (inertia, added mass)
         raise VehicleFileError(f"{where}: {error}") from None
 

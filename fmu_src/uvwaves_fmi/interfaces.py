@@ -9,6 +9,7 @@ tools and other controller FMUs rely on these names.
 """
 
 from uvwaves.control import LAWS
+from uvwaves.dynamics import OUTPUTS
 from uvwaves.actuators import ACTUATED, ACTUATOR_OUTPUTS, ActuatorSettings
 from uvwaves.plant import plant_fields
 from uvwaves.sensors import MEASURED, SENSED, SensorSettings
@@ -40,21 +41,6 @@ def _parameters(settings):
     return parameter_variables(parameter_fields(settings))
 
 
-_STATE_OUTPUTS = (
-    ("x", "m", "North position of the centre of buoyancy (NED)"),
-    ("y", "m", "East position of the centre of buoyancy (NED)"),
-    ("z", "m", "Depth of the centre of buoyancy (NED, positive down)"),
-    ("phi", "rad", "Roll angle (ZYX Euler)"),
-    ("theta", "rad", "Pitch angle (ZYX Euler, positive nose up)"),
-    ("psi", "rad", "Yaw angle (ZYX Euler, from North towards East)"),
-    ("u", "m/s", "Surge velocity, body axes"),
-    ("v", "m/s", "Sway velocity, body axes"),
-    ("w", "m/s", "Heave velocity, body axes"),
-    ("p", "rad/s", "Roll rate, body axes"),
-    ("q", "rad/s", "Pitch rate, body axes"),
-    ("r", "rad/s", "Yaw rate, body axes"),
-)
-
 PLANT_VARIABLES = (
     Variable("thrust", "input", "N", "Propeller thrust along the body x axis", 0.0),
     Variable("fin_pitch_moment", "input", "N.m",
@@ -67,19 +53,8 @@ PLANT_VARIABLES = (
     Variable("rudder_angle", "input", "rad",
              "Rudder angle delta_r, read when fin_input = 1 (positive: the stern pushed to "
              "starboard, the nose turned to port)", 0.0),
-) + tuple(Variable(name, "output", unit, description) for name, unit, description in _STATE_OUTPUTS) + (
-    Variable("wave_elevation", "output", "m", "Free-surface elevation above the vehicle (positive up)"),
-    Variable("flow_u", "output", "m/s", "Background flow at the CB, body x component"),
-    Variable("flow_v", "output", "m/s", "Background flow at the CB, body y component"),
-    Variable("flow_w", "output", "m/s", "Background flow at the CB, body z component"),
-    Variable("flow_du", "output", "m/s2",
-             "Total time derivative of the body-axes flow along the motion, x component"),
-    Variable("flow_dv", "output", "m/s2",
-             "Total time derivative of the body-axes flow along the motion, y component"),
-    Variable("flow_dw", "output", "m/s2",
-             "Total time derivative of the body-axes flow along the motion, z component"),
-) + parameter_variables(plant_fields())
-
+) + tuple(Variable(name, "output", unit, description) for name, unit, description in OUTPUTS
+          ) + parameter_variables(plant_fields())
 
 
 def plant_variables(vehicle):

@@ -182,9 +182,11 @@ def plot_operability(rows, path, against=None, controller_key="controller.fmu"):
     """Operability of a sweep: RMS depth error against the varied quantity
     (``against``, default :func:`operability_axis`: the wind speed, the current
     speed, the depth sensor's noise, ...), one curve per controller (median and 10-90 % band over the
-    other varied values, runs that finished), and the fraction of runs that broached.
+    other varied values, runs that finished), and the fraction of the time the
+    hull had broken the surface (the mean over the runs that finished of their
+    ``time_broached``).
 
-    Returns ``(against, {controller: {value: (median, p10, p90, broached fraction, runs)}})``.
+    Returns ``(against, {controller: {value: (median, p10, p90, time broached, runs)}})``.
     """
     against = against or operability_axis(rows)
     if not rows or against not in rows[0]:
@@ -203,9 +205,10 @@ def plot_operability(rows, path, against=None, controller_key="controller.fmu"):
         summary[label] = {}
         for value in values:
             runs = by_value[value]
-            errors = [r["rms_depth_error"] for r in runs
-                      if r.get("status") == "ok" and r.get("rms_depth_error") is not None]
-            fraction = float(np.mean([bool(r.get("broached")) for r in runs]))
+            finished = [r for r in runs if r.get("status") == "ok"]
+            errors = [r["rms_depth_error"] for r in finished if r.get("rms_depth_error") is not None]
+            fraction = (float(np.mean([r["time_broached"] for r in finished])) if finished
+                        else np.nan)
             median, low, high = (np.percentile(errors, (50, 10, 90)) if errors
                                  else (np.nan, np.nan, np.nan))
             medians.append(median)
@@ -221,7 +224,7 @@ def plot_operability(rows, path, against=None, controller_key="controller.fmu"):
     top.legend()
     top.set_title("Operability: depth keeping against the "
                   + AGAINST.get(against, (against,))[0].split(" [")[0])
-    bottom.set_ylabel("fraction broached")
+    bottom.set_ylabel("fraction of the time\nbroached")
     bottom.set_xlabel(AGAINST.get(against, (against,))[0])
     bottom.set_ylim(-0.05, 1.05)
     bottom.grid(True, alpha=0.3)

@@ -15,8 +15,10 @@ product of those values::
 
 Each run is one task: the FMUs travel to the workers as bytes (no shared file
 system is needed), a worker co-simulates with the fmpy master and returns
-one row of metrics. A run that fails (an FMU's Discard, a vehicle that
-broaches) is a row with its status and message; the others go on. Rows are
+one row of metrics, among them the fraction of the time the hull had broken
+the surface (``time_broached``: the plant's ``wetted_fraction`` below 1). A
+run that fails (an FMU's Discard: a hull on the sea bottom or thrown clear of
+the water) is a row with its status and message; the others go on. Rows are
 appended to ``runs.csv`` as they arrive, so an interrupted sweep keeps every
 finished run and ``--resume`` runs only the missing ones; ``runs.parquet``
 is written at the end where pyarrow is installed.
@@ -43,7 +45,7 @@ __all__ = ["operability_command", "sweep_command", "Sweep", "load_sweep", "run_s
 #: Metric columns of a run row, with units.
 METRICS = {
     "rms_depth_error": "m", "max_depth_error": "m", "max_pitch": "rad",
-    "rms_heading_error": "rad", "min_depth": "m", "broached": "1",
+    "rms_heading_error": "rad", "min_depth": "m", "time_broached": "1",
 }
 _TOP_KEYS = ("scenario", "experiment", "vary", "metrics")
 
@@ -180,7 +182,8 @@ def _materialize(blob):
     return path
 
 
-def _metrics(time, depth, pitch, heading, start, settling, depth_setpoint, heading_setpoint):
+def _metrics(time, depth, pitch, heading, wetted, start, settling, depth_setpoint,
+             heading_setpoint):
     window = time >= start + settling - 1e-9
     if not np.any(window):
         window = np.ones_like(time, dtype=bool)
@@ -190,7 +193,8 @@ def _metrics(time, depth, pitch, heading, start, settling, depth_setpoint, headi
             "max_depth_error": float(np.max(np.abs(depth_error))),
             "max_pitch": float(np.max(np.abs(pitch))),
             "rms_heading_error": float(np.sqrt(np.mean(heading_error ** 2))),
-            "min_depth": float(np.min(depth))}
+            "min_depth": float(np.min(depth)),
+            "time_broached": float(np.mean(wetted[window] < 1.0))}
 
 
 def run_one(identifier, values, base, base_directory, fmu_blobs, settling_time):
@@ -219,18 +223,16 @@ def run_one(identifier, values, base, base_directory, fmu_blobs, settling_time):
                 _WORKER_DESCRIPTIONS[path] = read_model_description(path)
             descriptions[name] = _WORKER_DESCRIPTIONS[path]
         connections, _ = scenario.bind(descriptions)
-        record = ["plant.z", "plant.theta", "plant.psi"]
+        record = ["plant.z", "plant.theta", "plant.psi", "plant.wetted_fraction"]
         samples = []
         result = cosimulate(scenario, files, connections, record,
                             lambda t, v: samples.append((t, *v)), descriptions=descriptions)
         setpoints = controller_setpoints(scenario, descriptions)
-        series = np.array(samples, dtype=float).reshape(-1, 4)
+        series = np.array(samples, dtype=float).reshape(-1, 1 + len(record))
         if len(series):
-            row.update(_metrics(series[:, 0], series[:, 1], series[:, 2], series[:, 3],
-                                scenario.start, settling_time, setpoints["depth_setpoint"],
-                                setpoints["heading_setpoint"]))
+            row.update(_metrics(*series.T, scenario.start, settling_time,
+                                setpoints["depth_setpoint"], setpoints["heading_setpoint"]))
         row["status"], row["message"] = result.status, result.message
-        row["broached"] = int("broached" in result.message)
     except Exception as error:  # a run that cannot even start is a row too
         row["message"] = f"{type(error).__name__}: {error}"
     row["wall_time"] = time.perf_counter() - started

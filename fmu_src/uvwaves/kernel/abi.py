@@ -36,7 +36,7 @@ from .levels import (CPU_LEVELS, CPU_VARIABLE, CpuLevelError, choose_level, leve
 
 __all__ = ["Layout", "Entry", "STATE_SIZE", "MAX_SECTIONS", "MIN_MAX_STEP", "MAX_SUBSTEPS", "CPU_LEVELS", "CPU_VARIABLE", "CpuLevelError", "level_suffix",
            "level_features", "choose_level", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
-           "STEP_BROACHED", "STEP_GROUNDED", "FIN_INPUT_VARIABLES", "KERNELS_SUFFIXES", "PORTABLE_LEVEL", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "TABLE", "HULL_PARAMETERS", "table_sections", "parameter_layout", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS", "ACTUATORS",
+           "STEP_OUT_OF_WATER", "STEP_GROUNDED", "FIN_INPUT_VARIABLES", "KERNELS_SUFFIXES", "PORTABLE_LEVEL", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "TABLE", "HULL_PARAMETERS", "table_sections", "parameter_layout", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS", "ACTUATORS",
            "RK_SCRATCH", "LAYOUTS", "ENTRIES", "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type"]
 
 
@@ -88,22 +88,23 @@ class Layout:
 MAX_SUBSTEPS = 1_000_000
 
 #: The plant's outputs (dynamics.OUTPUT_NAMES): how many, and where the hull's
-#: clearance below the free surface follows them in an array of the outputs
-#: (body.look's; its sign is the clearance's), as numbers the kernels take as
-#: constants.
+#: immersion (VehicleModel.immersion: its lowest point's depth below the
+#: surface plane) follows them in an array of the outputs (body.look's; its
+#: sign is the immersion's), as numbers the kernels take as constants.
 N_OUTPUTS = len(OUTPUT_NAMES)
-CLEARANCE = N_OUTPUTS
+IMMERSION = N_OUTPUTS
 #: The plant step's inputs (thrust and the fins') and its value references:
 #: the inputs, then the outputs (STEP_VARIABLES).
 STEP_INPUTS = 3
 STEP_REFERENCES = STEP_INPUTS + N_OUTPUTS
 
 #: Outcomes of the plant's step (the "step" entry; FastPlant.step): it succeeded;
-#: an input was not finite; the new state or its outputs were not; the hull
-#: broke the surface; it reached the sea bottom; it left the horizontal range
+#: an input was not finite; the new state or its outputs were not; all of the
+#: hull left the water; it reached the sea bottom; it left the horizontal range
 #: the wave phases keep their precision in (waves.POSITION_RANGE). Only
 #: STEP_OK commits the step.
-STEP_OK, STEP_BAD_INPUT, STEP_NOT_FINITE, STEP_BROACHED, STEP_GROUNDED, STEP_OUT_OF_RANGE = range(6)
+(STEP_OK, STEP_BAD_INPUT, STEP_NOT_FINITE, STEP_OUT_OF_WATER, STEP_GROUNDED,
+ STEP_OUT_OF_RANGE) = range(6)
 
 MODEL = Layout("model", "the vehicle constants, packed by fastpath.pack_model", (
     ("fluid", 36, "M_f + Mbar, 6 x 6 row-major"),
@@ -119,10 +120,10 @@ MODEL = Layout("model", "the vehicle constants, packed by fastpath.pack_model", 
                    "to its bottom value (North, East) [m/s], the depth of that change [m] (0: "
                    "uniform)"),
     ("hull_reach", 1, "no hull point is farther from the CB [m]"),
+    ("antenna", 2, "the GPS antenna's point: body x and z from the CB [m]"),
     ("drag", 4, "1/2 rho S, cd0, cd1, cl_alpha"),
     ("net_weight", 1, "weight minus the whole hull's buoyancy [N]"),
-    ("buoyancy", 1, "the whole hull's buoyancy [N] (an ellipsoid at the surface: its wetted "
-                    "part's)"),
+    ("buoyancy", 1, "the whole hull's buoyancy [N] (at the surface: its wetted part's)"),
     ("damping", 3, "roll, pitch, yaw [N m s]"),
     ("limit", 1, "fin moment limit [N m]"),
     ("arm", 1, "stern-plane arm r_sp [m]"),
@@ -132,6 +133,8 @@ MODEL = Layout("model", "the vehicle constants, packed by fastpath.pack_model", 
                 "[kg/m], position x_f [m] and stall angle [rad] (uvwaves.fins)"),
     ("n_discs", 1, "number of clearance discs (0: the ellipsoid of semi_axes)"),
     ("discs", 4 * CLEARANCE_DISCS, "the discs: centre x, y, z and radius each [m]"),
+    ("disc_shares", CLEARANCE_DISCS, "each disc's share of the hull's volume "
+                                     "(hydrostatics.disc_shares)"),
     ("n_sections", 1, "strip-model sections (0: the point model)"),
     ("sections", 4 * MAX_SECTIONS, "x, then the masses along b1, b2, b3 of each section"),
 ))
@@ -177,6 +180,8 @@ TABLE = Layout("table", "a vehicle file's vehicle, packed by the build (fastpath
     ("hull_reach", 1, "no hull point is farther from the CB [m]"),
     ("n_discs", 1, "number of clearance discs (0: the ellipsoid of semi_axes)"),
     ("discs", 4 * CLEARANCE_DISCS, "the discs: centre x, y, z and radius each [m]"),
+    ("disc_shares", CLEARANCE_DISCS, "each disc's share of the hull's volume "
+                                     "(hydrostatics.disc_shares)"),
     ("has_sections", 1, "1: the hull has cross-sections, so the strip model is allowed"),
     ("sections", table_sections(MAX_SECTIONS + 1), "the hull in n = 1 ... MAX_SECTIONS "
                                                      "sections (table_sections)"),
@@ -226,8 +231,8 @@ INITIALIZED = Layout("initialized", "what the plant's initialization reports", (
 
 #: Outcomes of the plant's initialization ("initialize" entry): it succeeded;
 #: the centre of mass lies outside the hull; omega_min >= omega_max; the
-#: spectrum is not finite on the band; the hull starts above the surface or
-#: below the sea bottom; the mass matrix is singular; the strip model is asked
+#: spectrum is not finite on the band; the hull starts all above the surface
+#: or below the sea bottom; the mass matrix is singular; the strip model is asked
 #: of a hull with no cross-sections (a vehicle file's mesh hull).
 (INIT_OK, INIT_MASS_OUTSIDE, INIT_BAND, INIT_SPECTRUM, INIT_ABOVE_SURFACE, INIT_BELOW_BOTTOM,
  INIT_SINGULAR, INIT_NO_SECTIONS) = range(8)
@@ -251,8 +256,8 @@ INIT_MESSAGES = {
     INIT_SPECTRUM: "parameter 'omega_min' = {omega_min!r} is not allowed with omega_max = "
                    "{omega_max!r} and g = {g!r}: the spectrum or its components are not finite "
                    "at omega = {omega:.6g} rad/s",
-    INIT_ABOVE_SURFACE: "parameter 'z0' = {z0!r} is not allowed: the hull starts {height:.3g} m "
-                        "above the free surface",
+    INIT_ABOVE_SURFACE: "parameter 'z0' = {z0!r} is not allowed: all of the hull starts above "
+                        "the free surface (its lowest point {height:.3g} m above it)",
     INIT_BELOW_BOTTOM: "parameter 'water_depth' = {water_depth!r} is not allowed: the hull "
                        "starts with its lowest point {bottom:.4g} m deep, so the water must be "
                        "deeper than that (or 0 for deep water)",
@@ -263,8 +268,8 @@ INIT_MESSAGES = {
 STEP_MESSAGES = {
     STEP_BAD_INPUT: "doStep at t = {t!r} s refused: input {listing} is not finite",
     STEP_NOT_FINITE: _REFUSED + "the state became non-finite",
-    STEP_BROACHED: _REFUSED + "the vehicle broached (hull {height:.3g} m above the free surface "
-                   + _WHERE + ")",
+    STEP_OUT_OF_WATER: _REFUSED + "the vehicle left the water (all of the hull above the free "
+                       "surface, its lowest point {height:.3g} m above it " + _WHERE + ")",
     STEP_GROUNDED: _REFUSED + "the hull hit the sea bottom (its lowest point {bottom:.4g} m deep, "
                    "water_depth = {water_depth!r} m, " + _WHERE + ")",
     STEP_OUT_OF_RANGE: _REFUSED + "the vehicle left the {range:g} m around the origin in which "
@@ -298,7 +303,7 @@ RK_SCRATCH = Layout("rk", "the RK4 scratch of integrator.advance", (
 
 STEP_SCRATCH = Layout("scratch", "a plant step's scratch (FastPlant.scratch)", (
     ("state", 13, "the new state"),
-    ("outputs", CLEARANCE + 1, "its outputs, the hull clearance last"),
+    ("outputs", IMMERSION + 1, "its outputs, the hull's immersion last"),
     ("bottom", 1, "depth of the hull's lowest point in the new state, when it grounded [m]"),
     ("flow", 13, "the flow at the new point"),
     ("inputs", 3, "thrust and the fin moments held over the step"),

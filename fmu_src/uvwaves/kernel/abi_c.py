@@ -63,7 +63,7 @@ def c_numbers():
     return {"WAVE_ROWS": abi.WAVE_ROWS, "WEIGHT_ROWS": abi.WEIGHT_ROWS, "MAX_WAVES": MAX_WAVES,
                "GENERATOR_WORDS": abi.GENERATOR_WORDS, "MAX_SUBSTEPS": abi.MAX_SUBSTEPS,
                "INITIALIZE_WORK_FIXED": abi.initialize_work(0), "MODEL_PLANT": abi.MODEL_PLANT,
-               "N_OUTPUTS": abi.N_OUTPUTS, "CLEARANCE": abi.CLEARANCE, "STEP_INPUTS": abi.STEP_INPUTS,
+               "N_OUTPUTS": abi.N_OUTPUTS, "IMMERSION": abi.IMMERSION, "STEP_INPUTS": abi.STEP_INPUTS,
                "STATE_SIZE": abi.STATE_SIZE,
                "STEP_REFERENCES": abi.STEP_REFERENCES,
                "MODEL_LAW": abi.MODEL_LAW, "MODEL_SENSORS": abi.MODEL_SENSORS,

@@ -9,24 +9,27 @@ scalar form over the packed constants (``abi.MODEL``) of a plant's arrays
 import math
 
 from . import compiled, compiled_inline
-from .abi import CLEARANCE, FLOW, MODEL
-from .hydrostatics import surely_submerged, wetted_ellipsoid
+from ..dynamics import OUTPUT_NAMES
+from .abi import IMMERSION, FLOW, MODEL
+from .hydrostatics import reach_along, surely_submerged, wetted
 from .seaway import (current_at, exact_phases, flow_at, place, reach, shifted_sums,
                      sums, surface, with_current)
 
 __all__ = ["rotation", "body_flow", "strip_forcing", "derivative", "derivative_in_flow",
-           "euler_angles", "pose_outputs", "plant_outputs", "outputs", "look", "hull_support",
+           "euler_angles", "pose_outputs", "plant_outputs", "outputs", "look", "hull_bottom",
            "fin_forcing"]
 
 _FLUID, _BODY, _INVERSE = MODEL.fluid, MODEL.body, MODEL.inverse
-_SEMI_AXES, _SLOPE, _K_MAX = MODEL.semi_axes, MODEL.slope, MODEL.k_max
+_K_MAX = MODEL.k_max
 _DRAG, _NET_WEIGHT, _DAMPING, _LIMIT = MODEL.drag, MODEL.net_weight, MODEL.damping, MODEL.limit
 _BUOYANCY = MODEL.buoyancy
 _ARM, _WEIGHT_ARM, _HEAVE_SIGN = MODEL.arm, MODEL.weight_arm, MODEL.heave_sign
 _FINS = MODEL.fins
-_N_DISCS, _DISCS = MODEL.n_discs, MODEL.discs
 _N_SECTIONS, _SECTIONS = MODEL.n_sections, MODEL.sections
-_CLEARANCE = CLEARANCE
+_IMMERSION = IMMERSION
+_WETTED, _ANTENNA_CLEARANCE = (OUTPUT_NAMES.index("wetted_fraction"),
+                               OUTPUT_NAMES.index("antenna_clearance"))
+_ANTENNA = MODEL.antenna
 _POINT, _ORIGIN = FLOW.point, FLOW.origin
 
 
@@ -222,10 +225,10 @@ def derivative_in_flow(s, control, out, plant, flow, t):
           - (wr * fl0 - ur * fl2) - (r * fa0 - p * fa2) - (w * bl0 - u * bl2) - (r * ba0 - p * ba2))
     m2 = ((mx * r21 - my * r20) - model[_DAMPING + 2] * r + tau_psi
           - (ur * fl1 - vr * fl0) - (p * fa1 - q * fa0) - (u * bl1 - v * bl0) - (p * ba1 - q * ba0))
-    if model[_N_DISCS] == 0.0 and not surely_submerged(s[2], model):
+    if not surely_submerged(s[2], model):
         # the buoyancy the dry part has lost, at the wetted part's centroid
         eta, slope_x, slope_y = surface(s[0], s[1], t, plant.waves)
-        fraction, cx, cy, cz = wetted_ellipsoid(model, rot, s[2] + eta, slope_x, slope_y)
+        fraction, cx, cy, cz = wetted(model, rot, s[2] + eta, slope_x, slope_y)
         lost = model[_BUOYANCY] * (1.0 - fraction)
         f0 += lost * r20
         f1 += lost * r21
@@ -279,9 +282,10 @@ def pose_outputs(s, rot, out):
 
 @compiled
 def plant_outputs(s, rot, flow, out, model):
-    """The 19 plant outputs (``dynamics.OUTPUT_NAMES``) at the state ``s`` (with
-    its rotation) into ``out[0:19]``, given the seaway's ``flow`` at the CB:
-    :func:`pose_outputs`, then the elevation and the flow in body axes."""
+    """The kinematic plant outputs (``dynamics.KINEMATIC_OUTPUT_NAMES``, 19) at
+    the state ``s`` (with its rotation) into ``out[0:19]``, given the seaway's
+    ``flow`` at the CB: :func:`pose_outputs`, then the elevation and the flow
+    in body axes."""
     pose_outputs(s, rot, out)
     _, _, shear_x, shear_y = current_at(s[2], model)
     fu, fv, fw, du, dv, dw, _ = body_flow(rot, flow, s[7], s[8], s[9], s[10], s[11], s[12],
@@ -293,7 +297,7 @@ def plant_outputs(s, rot, flow, out, model):
 
 @compiled
 def outputs(t, s, out, plant, fresh, flow_out):
-    """The plant outputs (``dynamics.OUTPUT_NAMES``) into ``out[0:19]``, and the
+    """The plant outputs (``dynamics.OUTPUT_NAMES``) into ``out[:abi.N_OUTPUTS]``, and the
     seaway's flow at the CB into ``flow_out``, for the next step.
 
     The flow comes from the plant's ``base`` phases (see abi.FLOW) unless a
@@ -302,9 +306,10 @@ def outputs(t, s, out, plant, fresh, flow_out):
     evaluated afresh into ``fresh`` (which may be ``base``) and True
     returned: the point is to become the origin.
 
-    ``out[19]`` has the sign of the hull clearance below the free surface
-    (``VehicleModel.hull_clearance``): a lower bound of it when the hull is
-    clearly submerged, the clearance itself otherwise.
+    ``out[abi.IMMERSION]`` has the sign of the hull's immersion
+    (``VehicleModel.immersion``): the CB's depth below the surface, a lower
+    bound of it, where the hull is surely submerged, the immersion itself
+    otherwise.
     """
     model, waves, coefficients, flow = plant.model, plant.waves, plant.coefficients, plant.flow
     x, y, z = s[0], s[1], s[2]
@@ -321,14 +326,22 @@ def outputs(t, s, out, plant, fresh, flow_out):
         flow_out[i] = flow_at_cb[i]
     rot = rotation(s[3], s[4], s[5], s[6])
     plant_outputs(s, rot, flow_at_cb, out, model)
-    elevation_at_cb = out[12]
-    top_x, top_y, top_z = hull_support(s, rot, model, 1.0)
-    # The surface over the top point differs from that over the CB by at most the
-    # steepest slope sum(A k) times the horizontal offset: only a hull that may be
-    # near the surface needs the second sum.
-    offset = math.sqrt((top_x - x) ** 2 + (top_y - y) ** 2)
-    bound = top_z + elevation_at_cb - model[_SLOPE] * offset
-    out[_CLEARANCE] = bound if bound > 0.0 else top_z + surface(top_x, top_y, t, waves)[0]
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    depth = z + out[12]
+    if surely_submerged(z, model):
+        out[_WETTED] = 1.0
+        # the lowest point lies deeper than the CB (which is inside the hull)
+        out[_IMMERSION] = depth
+    else:
+        _, slope_x, slope_y = surface(x, y, t, waves)
+        out[_WETTED] = wetted(model, rot, depth, slope_x, slope_y)[0]
+        out[_IMMERSION] = depth + reach_along(model, r00 * slope_x + r10 * slope_y + r20,
+                                              r01 * slope_x + r11 * slope_y + r21,
+                                              r02 * slope_x + r12 * slope_y + r22)
+    antenna_x, antenna_z = model[_ANTENNA], model[_ANTENNA + 1]
+    ax, ay = x + r00 * antenna_x + r02 * antenna_z, y + r10 * antenna_x + r12 * antenna_z
+    out[_ANTENNA_CLEARANCE] = -(z + r20 * antenna_x + r22 * antenna_z) - surface(
+        ax, ay, t, waves)[0]
     return renew
 
 
@@ -340,35 +353,6 @@ def look(t, s, out, plant):
 
 
 @compiled
-def hull_support(s, rot, model, up):
-    """The hull's highest point (``up`` = 1; VehicleModel.hull_clearance) or
-    lowest (``up`` = -1; VehicleModel.hull_bottom): the support point of the
-    ellipsoid, or of the clearance discs, towards -up i3."""
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
-    n_discs = int(model[_N_DISCS])
-    if n_discs == 0:
-        a, b, c = model[_SEMI_AXES], model[_SEMI_AXES + 1], model[_SEMI_AXES + 2]
-        ua, ub, uc = -up * r20 * a, -up * r21 * b, -up * r22 * c
-        extent = math.sqrt(ua * ua + ub * ub + uc * uc)
-        return (s[0] + (r00 * a * ua + r01 * b * ub + r02 * c * uc) / extent,
-                s[1] + (r10 * a * ua + r11 * b * ub + r12 * c * uc) / extent,
-                s[2] + (r20 * a * ua + r21 * b * ub + r22 * c * uc) / extent)
-    up0, up1, up2 = -up * r20, -up * r21, -up * r22
-    across = math.hypot(up1, up2)
-    o1 = o2 = 0.0
-    if across != 0.0:
-        o1, o2 = up1 / across, up2 / across
-    best = 0
-    highest = -math.inf
-    for i in range(n_discs):
-        disc = _DISCS + 4 * i
-        height = (model[disc] * up0 + model[disc + 1] * up1 + model[disc + 2] * up2
-                  + model[disc + 3] * across)
-        if height > highest:
-            highest, best = height, i
-    disc = _DISCS + 4 * best
-    px = model[disc]
-    py = model[disc + 1] + model[disc + 3] * o1
-    pz = model[disc + 2] + model[disc + 3] * o2
-    return (s[0] + r00 * px + r01 * py + r02 * pz, s[1] + r10 * px + r11 * py + r12 * pz,
-            s[2] + r20 * px + r21 * py + r22 * pz)
+def hull_bottom(s, rot, model):
+    """Depth of the hull's lowest point [m] (VehicleModel.hull_bottom)."""
+    return s[2] + reach_along(model, rot[6], rot[7], rot[8])

@@ -28,7 +28,7 @@ numba = None
 # the arrays' sizes, as numbers numba takes as constants
 _MODEL_SIZE, _FLOW_SIZE, _SCRATCH_SIZE = abi.MODEL.size, abi.FLOW.size, abi.STEP_SCRATCH.size
 _PLANT_SIZE, _REPORT_SIZE = abi.PLANT.size, abi.INITIALIZED.size
-_STEP_REFERENCES, _CLEARANCE = abi.STEP_REFERENCES, abi.CLEARANCE
+_STEP_REFERENCES, _IMMERSION = abi.STEP_REFERENCES, abi.IMMERSION
 _WORK_FIXED = abi.initialize_work(0)
 _SENSORS_SIZE, _SENSOR_REFERENCES = abi.SENSORS.size, len(SENSED) + len(MEASURED)
 _ACTUATORS_SIZE = abi.ACTUATORS.size
@@ -61,7 +61,7 @@ def _step_entry(t, t_end, step_size, substeps, state, values, n_values, referenc
 
 def _outputs_entry(t, state, out, model, waves, n_waves, coefficients, flow, phases):
     # the outputs need no phase scratch: ``phases`` stands in for it
-    look(t, numba.carray(state, 13), numba.carray(out, _CLEARANCE + 1),
+    look(t, numba.carray(state, 13), numba.carray(out, _IMMERSION + 1),
          _plant_arrays(model, waves, n_waves, coefficients, flow, phases, phases))
     return 0
 

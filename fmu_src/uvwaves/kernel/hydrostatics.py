@@ -1,4 +1,4 @@
-"""The wetted ellipsoid in the kernel: :func:`uvwaves.hydrostatics.wetted_ellipsoid`
+"""The wetted hull in the kernel: :mod:`uvwaves.hydrostatics`
 (docs/theory.rst §16) in scalar form over the packed constants (``abi.MODEL``)."""
 
 import math
@@ -6,10 +6,11 @@ import math
 from . import compiled
 from .abi import MODEL
 
-__all__ = ["surely_submerged", "wetted_ellipsoid"]
+__all__ = ["surely_submerged", "wetted", "wetted_ellipsoid", "wetted_discs", "reach_along"]
 
 _SEMI_AXES, _SLOPE, _CREST, _HULL_REACH = (MODEL.semi_axes, MODEL.slope, MODEL.crest,
                                            MODEL.hull_reach)
+_N_DISCS, _DISCS, _DISC_SHARES = MODEL.n_discs, MODEL.discs, MODEL.disc_shares
 
 
 @compiled
@@ -40,3 +41,73 @@ def wetted_ellipsoid(model, rot, depth, slope_x, slope_y):
     fraction = height * height * (3.0 - height) / 4.0
     offset = 3.0 * (2.0 - height) ** 2 / (4.0 * (3.0 - height)) / reach
     return fraction, a * m0 * offset, b * m1 * offset, c * m2 * offset
+
+
+@compiled
+def wetted(model, rot, depth, slope_x, slope_y):
+    """The hull's wetted fraction and centroid (VehicleModel.wetted): the
+    ellipsoid's, or the discs' of a hull of discs."""
+    if model[_N_DISCS] == 0.0:
+        return wetted_ellipsoid(model, rot, depth, slope_x, slope_y)
+    return wetted_discs(model, rot, depth, slope_x, slope_y)
+
+
+@compiled
+def wetted_discs(model, rot, depth, slope_x, slope_y):
+    """:func:`uvwaves.hydrostatics.wetted_discs` of the packed discs and their shares."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    n0 = r00 * slope_x + r10 * slope_y + r20      # R^T (slope_x, slope_y, 1)
+    n1 = r01 * slope_x + r11 * slope_y + r21
+    n2 = r02 * slope_x + r12 * slope_y + r22
+    across = math.sqrt(n1 * n1 + n2 * n2)
+    n_discs = int(model[_N_DISCS])
+    mean_x = mean_y = mean_z = 0.0
+    for i in range(n_discs):
+        share, disc = model[_DISC_SHARES + i], _DISCS + 4 * i
+        mean_x += share * model[disc]
+        mean_y += share * model[disc + 1]
+        mean_z += share * model[disc + 2]
+    fraction = cx = cy = cz = segment = 0.0
+    whole = True
+    for i in range(n_discs):
+        share, disc = model[_DISC_SHARES + i], _DISCS + 4 * i
+        x, y, z, radius = model[disc], model[disc + 1], model[disc + 2], model[disc + 3]
+        centre_depth = depth + n0 * x + n1 * y + n2 * z
+        reach = across * radius
+        if reach > 0.0:
+            u = min(1.0, max(-1.0, centre_depth / reach))
+        else:
+            u = 1.0 if centre_depth > 0.0 else (-1.0 if centre_depth < 0.0 else 0.0)
+        root = math.sqrt(1.0 - u * u)
+        wet = (math.acos(-u) + u * root) / math.pi
+        whole = whole and wet == 1.0
+        fraction += share * wet
+        cx += share * wet * (x - mean_x)
+        cy += share * wet * (y - mean_y)
+        cz += share * wet * (z - mean_z)
+        segment += share * radius * (2.0 / 3.0 * root * root * root / math.pi)
+    if whole:
+        return 1.0, 0.0, 0.0, 0.0
+    if fraction == 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    if across > 0.0:
+        cy += segment * n1 / across
+        cz += segment * n2 / across
+    return fraction, cx / fraction, cy / fraction, cz / fraction
+
+
+@compiled
+def reach_along(model, d0, d1, d2):
+    """:func:`uvwaves.hydrostatics.reach_along`: how far the hull reaches from
+    its CB along the body-axes direction (d0, d1, d2)."""
+    n_discs = int(model[_N_DISCS])
+    if n_discs == 0:
+        a, b, c = model[_SEMI_AXES] * d0, model[_SEMI_AXES + 1] * d1, model[_SEMI_AXES + 2] * d2
+        return math.sqrt(a * a + b * b + c * c)
+    across = math.sqrt(d1 * d1 + d2 * d2)
+    farthest = -math.inf
+    for i in range(n_discs):
+        disc = _DISCS + 4 * i
+        farthest = max(farthest, model[disc] * d0 + model[disc + 1] * d1 + model[disc + 2] * d2
+                       + model[disc + 3] * across)
+    return farthest

@@ -20,11 +20,11 @@ a test holds them to it), so the plant steps as the Python one does.
 import math
 
 from . import compiled
-from .abi import (CLEARANCE, FLOW, INIT_ABOVE_SURFACE, INIT_BAND, INIT_BELOW_BOTTOM,
+from .abi import (IMMERSION, FLOW, INIT_ABOVE_SURFACE, INIT_BAND, INIT_BELOW_BOTTOM,
                   INIT_MASS_OUTSIDE, INIT_NO_SECTIONS, INIT_OK, INIT_SINGULAR, INIT_SPECTRUM, INITIALIZED, MODEL,
                   N_OUTPUTS, PLANT, SEAWAY, SPREADING_GRID, STEP_INPUTS, TABLE, VEHICLE,
                   VEHICLE_WORK)
-from .body import hull_support, look, rotation
+from .body import hull_bottom, look, rotation
 from .synthesis import n_components as synthesis_components, synthesize
 from .vehicle import pack_ellipsoid, pack_tuned
 from ..waves import CALM, REGULAR
@@ -45,7 +45,7 @@ _N_WAVES, _HALF_DRAFT, _OMEGA = INITIALIZED.n_waves, INITIALIZED.half_draft, INI
 _HEIGHT, _BOTTOM = INITIALIZED.height, INITIALIZED.bottom
 _WATER_DEPTH, _POINT = MODEL.water_depth, FLOW.point
 _FLOW_SIZE = FLOW.size
-_CLEARANCE, _N_OUTPUTS, _STEP_INPUTS = CLEARANCE, N_OUTPUTS, STEP_INPUTS
+_IMMERSION, _N_OUTPUTS, _STEP_INPUTS = IMMERSION, N_OUTPUTS, STEP_INPUTS
 _SEAWAY_SIZE, _PARAMETERS_SIZE = SEAWAY.size, SEAWAY.size + VEHICLE.size
 
 
@@ -121,14 +121,14 @@ def initialize(t, parameters, table, state, values, references, plant, work, gen
     for row in range(4):
         for i in range(n):
             base[row, i] = 0.0
-    out = work[:_CLEARANCE + 1]
+    out = work[:_IMMERSION + 1]
     look(t, state, out, plant)
-    if out[_CLEARANCE] < 0.0:
-        report[_HEIGHT] = -out[_CLEARANCE]
+    if out[_IMMERSION] < 0.0:
+        report[_HEIGHT] = -out[_IMMERSION]
         return INIT_ABOVE_SURFACE
-    bottom = hull_support(state, rotation(state[3], state[4], state[5], state[6]), model, -1.0)
-    if bottom[2] >= model[_WATER_DEPTH]:
-        report[_BOTTOM] = bottom[2]
+    bottom = hull_bottom(state, rotation(state[3], state[4], state[5], state[6]), model)
+    if bottom >= model[_WATER_DEPTH]:
+        report[_BOTTOM] = bottom
         return INIT_BELOW_BOTTOM
     for i in range(_N_OUTPUTS):
         values[references[_STEP_INPUTS + i]] = out[i]

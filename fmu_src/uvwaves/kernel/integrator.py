@@ -13,10 +13,10 @@ import numpy as np
 
 from ..waves import POSITION_RANGE
 from . import LawArrays, compiled, compiled_inline
-from .abi import (CLEARANCE, FLOW, MODEL, N_OUTPUTS, RK_SCRATCH, STEP_BAD_INPUT, STEP_BROACHED,
+from .abi import (IMMERSION, FLOW, MODEL, N_OUTPUTS, RK_SCRATCH, STEP_BAD_INPUT, STEP_OUT_OF_WATER,
                   STEP_GROUNDED, STEP_INPUTS, STEP_NOT_FINITE, STEP_OK, STEP_OUT_OF_RANGE,
                   STEP_SCRATCH)
-from .body import derivative_in_flow, hull_support, look, outputs, rotation
+from .body import derivative_in_flow, hull_bottom, look, outputs, rotation
 from .laws import commands
 from .seaway import flow_near, place, renew
 
@@ -29,7 +29,7 @@ _RK_STAGE, _RK_OUTPUTS, _RK_COMMANDS = RK_SCRATCH.stage, RK_SCRATCH.outputs, RK_
 _S_OUTPUTS, _S_FLOW, _S_INPUTS, _S_RK = (STEP_SCRATCH.outputs, STEP_SCRATCH.flow,
                                          STEP_SCRATCH.inputs, STEP_SCRATCH.rk)
 _S_BOTTOM = STEP_SCRATCH.bottom
-_N_OUTPUTS, _CLEARANCE, _STEP_INPUTS = N_OUTPUTS, CLEARANCE, STEP_INPUTS
+_N_OUTPUTS, _IMMERSION, _STEP_INPUTS = N_OUTPUTS, IMMERSION, STEP_INPUTS
 _RK_SIZE = RK_SCRATCH.size   # numba takes a module's numbers as constants, not its objects
 
 
@@ -105,7 +105,7 @@ def step(t, t_end, step_size, substeps, state, values, references, scratch, plan
     outputs go to ``values`` at ``references[STEP_INPUTS:]`` and the plant's
     ``flow`` (with ``base``, see abi.FLOW) to the new point. Returns an
     ``abi.STEP_*`` outcome; on failure nothing changes but ``scratch``
-    (abi.STEP_SCRATCH: the refused state, outputs and clearance, flow) and
+    (abi.STEP_SCRATCH: the refused state, outputs and immersion, flow) and
     ``next_base``, and ``flow`` and ``base``, if they did not belong to the
     start, are moved there.
     """
@@ -126,18 +126,18 @@ def step(t, t_end, step_size, substeps, state, values, references, scratch, plan
         scratch[i] = new[i]
         if not math.isfinite(new[i]):
             return STEP_NOT_FINITE
-    out = scratch[_S_OUTPUTS:_S_OUTPUTS + _CLEARANCE + 1]
+    out = scratch[_S_OUTPUTS:_S_OUTPUTS + _IMMERSION + 1]
     renewed = outputs(t_end, new, out, plant, next_base, new_flow)
-    for i in range(_CLEARANCE + 1):
+    for i in range(_IMMERSION + 1):
         if not math.isfinite(out[i]):
             return STEP_NOT_FINITE
-    if out[_CLEARANCE] < 0.0:
-        return STEP_BROACHED
+    if out[_IMMERSION] < 0.0:
+        return STEP_OUT_OF_WATER
     model = plant.model
     if new[2] + model[_HULL_REACH] >= model[_WATER_DEPTH]:
-        bottom = hull_support(new, rotation(new[3], new[4], new[5], new[6]), model, -1.0)
-        if bottom[2] >= model[_WATER_DEPTH]:
-            scratch[_S_BOTTOM] = bottom[2]
+        bottom = hull_bottom(new, rotation(new[3], new[4], new[5], new[6]), model)
+        if bottom >= model[_WATER_DEPTH]:
+            scratch[_S_BOTTOM] = bottom
             return STEP_GROUNDED
     if not (abs(new[0]) <= POSITION_RANGE and abs(new[1]) <= POSITION_RANGE):
         return STEP_OUT_OF_RANGE
@@ -165,7 +165,7 @@ def simulate(schedule, k_begin, k_end, state, control, law, plant, out, record, 
     ``out`` (the outputs at the current point) carry the run between calls.
     A law numbered < 0 holds ``control``; with hold steps 0 the law acts at
     every RK4 stage, else it is sampled every hold steps. Returns ``(rows
-    recorded, outcome, step)``: outcome 0 ok, 1 non-finite state, 2 broached.
+    recorded, outcome, step)``: outcome 0 ok, 1 non-finite state, 2 out of the water.
     """
     t0, step_size, n_steps, hold_steps, record_every, check_surface = schedule
     times, states, controls = record
@@ -186,14 +186,14 @@ def simulate(schedule, k_begin, k_end, state, control, law, plant, out, record, 
         look(t_next, new, out, plant)
         for i in range(13):
             state[i] = new[i]
-        broached = check_surface and out[_CLEARANCE] < 0.0
-        if broached or (k + 1) % record_every == 0 or k + 1 == n_steps:
-            if continuous and not broached:
+        out_of_water = check_surface and out[_IMMERSION] < 0.0
+        if out_of_water or (k + 1) % record_every == 0 or k + 1 == n_steps:
+            if continuous and not out_of_water:
                 commands(law, state, flow[:13], seen, control, plant.model)
             times[n_recorded] = t_next
             states[n_recorded, :] = state
             controls[n_recorded, :] = control
             n_recorded += 1
-        if broached:
+        if out_of_water:
             return n_recorded, 2, k
     return n_recorded, 0, k_end

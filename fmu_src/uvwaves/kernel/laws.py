@@ -11,6 +11,7 @@ loop (:func:`commands`, its inputs taken from the plant's outputs).
 
 from .. import jit
 from ..control import LAWS
+from ..dynamics import KINEMATIC_OUTPUT_NAMES
 from . import all_finite, compiled, compiled_inline
 from .body import plant_outputs, pose_outputs, rotation
 
@@ -41,14 +42,17 @@ def _dispatch(entries):
 law = _dispatch(LAWS)
 if any(len(entry.settings.inputs) > MAX_INPUTS for entry in LAWS):
     raise ValueError(f"a law of uvwaves.control.LAWS reads more than {MAX_INPUTS} inputs")
+if any(name not in KINEMATIC_OUTPUT_NAMES for entry in LAWS for name in entry.settings.inputs):
+    raise ValueError("a law of uvwaves.control.LAWS reads an input that is not one of "
+                     + ", ".join(KINEMATIC_OUTPUT_NAMES))
 
 
 @compiled
 def commands(law_arrays, s, flow, outputs, control, model):
     """The commands of the law ``law_arrays`` (:class:`~uvwaves.kernel.LawArrays`)
     at the state ``s``, with the seaway's ``flow`` there (and the current of
-    ``model``), into ``control``; ``outputs`` (19) is scratch for the plant's
-    outputs it reads from."""
+    ``model``), into ``control``; ``outputs`` is scratch for the plant's
+    outputs it reads from (dynamics.KINEMATIC_OUTPUT_NAMES)."""
     indices = law_arrays.inputs
     rot = rotation(s[3], s[4], s[5], s[6])
     if _reads_flow(indices):

@@ -42,6 +42,7 @@ _SEMI_AXES, _HULL_REACH = MODEL.semi_axes, MODEL.hull_reach
 _DRAG, _NET_WEIGHT, _DAMPING, _LIMIT = MODEL.drag, MODEL.net_weight, MODEL.damping, MODEL.limit
 _BUOYANCY = MODEL.buoyancy
 _P_RESERVE = VEHICLE.reserve_buoyancy
+_ANTENNA, _P_ANTENNA_X, _P_ANTENNA_Z = MODEL.antenna, VEHICLE.antenna_x, VEHICLE.antenna_z
 _ARM, _WEIGHT_ARM, _HEAVE_SIGN = MODEL.arm, MODEL.weight_arm, MODEL.heave_sign
 _DISCS = MODEL.discs
 _FINS = MODEL.fins
@@ -79,6 +80,8 @@ _T_SEMI_AXES, _T_HULL_REACH, _T_N_DISCS, _T_DISCS = (TABLE.semi_axes, TABLE.hull
                                                      TABLE.n_discs, TABLE.discs)
 _T_SECTIONS, _T_HAS_SECTIONS = TABLE.sections, TABLE.has_sections
 _DISC_VALUES = TABLE["discs"].stop - TABLE["discs"].start
+_T_DISC_SHARES, _DISC_SHARES = TABLE.disc_shares, MODEL.disc_shares
+_DISC_SHARE_VALUES = TABLE["disc_shares"].stop - TABLE["disc_shares"].start
 # abi's offset of a strip model in the table, compiled
 _table_sections = compiled(table_sections)
 
@@ -228,6 +231,7 @@ def pack_ellipsoid(parameters, packed, work, n_sections):
     packed[_FINS + 1] = 0.5 * rho * parameters[_P_FIN_AREA] * parameters[_P_FIN_LIFT_SLOPE]
     packed[_FINS + 2] = parameters[_P_FIN_POSITION]
     packed[_FINS + 3] = parameters[_P_FIN_STALL_ANGLE]
+    packed[_ANTENNA], packed[_ANTENNA + 1] = parameters[_P_ANTENNA_X], parameters[_P_ANTENNA_Z]
     packed[_N_DISCS], packed[_N_SECTIONS] = 0.0, 0.0
     if n_sections > 0:
         geometry = work[144:144 + 4 * n_sections]
@@ -303,9 +307,12 @@ def pack_tuned(table, parameters, packed, work, n_sections, angles):
     packed[_FINS + 1] = 0.5 * rho * parameters[_P_FIN_AREA] * parameters[_P_FIN_LIFT_SLOPE]
     packed[_FINS + 2] = parameters[_P_FIN_POSITION]
     packed[_FINS + 3] = parameters[_P_FIN_STALL_ANGLE]
+    packed[_ANTENNA], packed[_ANTENNA + 1] = parameters[_P_ANTENNA_X], parameters[_P_ANTENNA_Z]
     packed[_N_DISCS] = table[_T_N_DISCS]
     for i in range(_DISC_VALUES):
         packed[_DISCS + i] = table[_T_DISCS + i]
+    for i in range(_DISC_SHARE_VALUES):
+        packed[_DISC_SHARES + i] = table[_T_DISC_SHARES + i]
     packed[_N_SECTIONS] = 0.0
     if n_sections > 0 and table[_T_HAS_SECTIONS] == 1.0:
         start = _T_SECTIONS + _table_sections(n_sections)
