@@ -163,7 +163,7 @@ def wetted_discs(discs, shares, rotation, depth, slope=(0.0, 0.0)):
     # a disc's points lie centre_depth + rho across cos(angle) below the plane
     reach = across * radii
     with np.errstate(divide="ignore", invalid="ignore"):
-        u = np.where(reach > 0.0, centre_depth / reach, np.sign(centre_depth))
+        u = np.where(reach > 0.0, centre_depth / reach, np.where(centre_depth >= 0.0, 1.0, -1.0))
     wet = segment_fraction(u)
     if np.all(wet == 1.0):
         return 1.0, np.zeros(3)

@@ -47,10 +47,12 @@ import numpy as np
 
 import uvwaves
 from uvwaves.fastpath import FastPlant
+from uvwaves.kernel.abi import STEP_REFERENCES
+from uvwaves.vehicle_file import load_vehicle
 
 from ..toolchain import native
 from ..toolchain.fmus import builder, ensure_fmus, fmu_directory
-from ..project import SCENARIOS
+from ..project import SCENARIOS, VEHICLES
 from ..cosim.master import FMUInstance, cosimulate
 from ..cosim.binding import prepare
 from ..cosim.scenario import load_scenario
@@ -63,6 +65,10 @@ FIGURES = {
     "rhs_reference_us": ("us", "the same, reference implementation (numpy)"),
     "rhs_surface_ratio": ("x", "the right-hand side with the hull through the surface (its "
                                "wetted part's buoyancy) over one under water"),
+    "step_surface_ratio": ("x", "a plant step (0.01 s, one RK4 step, the outputs) with the "
+                                "paper's hull through the surface over one under water"),
+    "step_surface_ratio_strip": ("x", "the same with the strip model (16 sections)"),
+    "step_surface_ratio_discs": ("x", "the same for REMUS 100's hull of 48 discs"),
     "monolithic_rtf": ("x", "uvwaves.simulate real-time factor, natural seaway, 0.01 s"),
     "cosim_rtf": ("x", "co-simulation real-time factor, plant + DepthHeadingPD FMUs, h = 0.01 s"),
     "cosim_step_us": ("us", "co-simulation wall time per communication step"),
@@ -197,6 +203,20 @@ def _native_startup_ms(plant_path, repeats):
     return statistics.median(times[1:])
 
 
+def _steps(model, seaway, state, calls):
+    """``calls`` plant steps of 0.01 s (one RK4 step) from ``state``, as the
+    plant FMU takes them (each from the same start)."""
+    plant = FastPlant(model, seaway)
+    values = np.zeros(STEP_REFERENCES)
+    values[:3] = (50.0, 10.0, -5.0)
+    references = np.arange(STEP_REFERENCES)
+
+    def run():
+        for _ in range(calls):
+            plant.step(1.0, 1.01, state.copy(), 0.01, 1, values, references)
+    return run
+
+
 def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
     """Measure every figure of :data:`FIGURES`; returns {name: value}."""
     fmu_dir = fmu_directory()
@@ -230,6 +250,15 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
     figures["rhs_reference_us"] = _median_time(rhs_reference, 5 * repeats) / calls * 1e6
     figures["rhs_surface_ratio"] = (_median_time(rhs_crossing, 5 * repeats)
                                     / _median_time(rhs, 5 * repeats))
+
+    progress("a plant step through the surface ...")
+    remus = uvwaves.VehicleModel.from_vehicle(load_vehicle(VEHICLES / "remus100.toml"))
+    for name, hull in (("step_surface_ratio", model),
+                       ("step_surface_ratio_strip", uvwaves.VehicleModel.from_parameters(
+                           uvwaves.VehicleParameters(), wave_forcing="strip")),
+                       ("step_surface_ratio_discs", remus)):
+        figures[name] = (_median_time(_steps(hull, seaway, crossing, calls), 5 * repeats)
+                         / _median_time(_steps(hull, seaway, state, calls), 5 * repeats))
 
     progress("monolithic simulation ...")
     figures["monolithic_rtf"] = duration / _median_time(

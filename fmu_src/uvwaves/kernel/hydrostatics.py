@@ -61,35 +61,39 @@ def wetted_discs(model, rot, depth, slope_x, slope_y):
     n2 = r02 * slope_x + r12 * slope_y + r22
     across = math.sqrt(n1 * n1 + n2 * n2)
     n_discs = int(model[_N_DISCS])
-    mean_x = mean_y = mean_z = 0.0
-    for i in range(n_discs):
-        share, disc = model[_DISC_SHARES + i], _DISCS + 4 * i
-        mean_x += share * model[disc]
-        mean_y += share * model[disc + 1]
-        mean_z += share * model[disc + 2]
-    fraction = cx = cy = cz = segment = 0.0
+    # the first moments about the CB, and the discs' own centroid (their shares')
+    fraction = cx = cy = cz = segment = mean_x = mean_y = mean_z = 0.0
     whole = True
     for i in range(n_discs):
         share, disc = model[_DISC_SHARES + i], _DISCS + 4 * i
         x, y, z, radius = model[disc], model[disc + 1], model[disc + 2], model[disc + 3]
+        mean_x += share * x
+        mean_y += share * y
+        mean_z += share * z
         centre_depth = depth + n0 * x + n1 * y + n2 * z
         reach = across * radius
-        if reach > 0.0:
-            u = min(1.0, max(-1.0, centre_depth / reach))
+        if centre_depth >= reach:       # all of the disc under the plane
+            wet = 1.0
+        elif centre_depth <= -reach:    # all of it above
+            whole = False
+            continue
         else:
-            u = 1.0 if centre_depth > 0.0 else (-1.0 if centre_depth < 0.0 else 0.0)
-        root = math.sqrt(1.0 - u * u)
-        wet = (math.acos(-u) + u * root) / math.pi
-        whole = whole and wet == 1.0
+            u = centre_depth / reach
+            root = math.sqrt(1.0 - u * u)
+            wet = (math.acos(-u) + u * root) / math.pi
+            segment += share * radius * (2.0 / 3.0 * root * root * root / math.pi)
+            whole = False
         fraction += share * wet
-        cx += share * wet * (x - mean_x)
-        cy += share * wet * (y - mean_y)
-        cz += share * wet * (z - mean_z)
-        segment += share * radius * (2.0 / 3.0 * root * root * root / math.pi)
+        cx += share * wet * x
+        cy += share * wet * y
+        cz += share * wet * z
     if whole:
         return 1.0, 0.0, 0.0, 0.0
     if fraction == 0.0:
         return 0.0, 0.0, 0.0, 0.0
+    cx -= fraction * mean_x
+    cy -= fraction * mean_y
+    cz -= fraction * mean_z
     if across > 0.0:
         cy += segment * n1 / across
         cz += segment * n2 / across
