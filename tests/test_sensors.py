@@ -14,11 +14,16 @@ from uvwaves_orchestrator.cosim.run import run_scenario
 from uvwaves_orchestrator.cosim.scenario import load_scenario
 from uvwaves import verification
 from uvwaves.fastpath import FastSensors
-from uvwaves.sensors import IDEAL, MEASURED, SENSED, SensorSettings, allan_deviation
+from uvwaves.sensors import IDEAL, MEASURED, ONE_FOR_ONE, SENSED, SensorSettings, allan_deviation
 
 N_SAMPLES = 100_000
 STEP = 0.01
-TRUE = np.array([10.0, 0.02, -0.01, 0.5, 1.5, 0.1, -0.05, 0.0, 0.0, 0.0])
+#: SENSED: 10 m deep, turning slightly, 1.5 m/s; 120 m North, 40 m East, a
+#: crest 0.3 m high over it, the antenna 9.9 m under the water
+TRUE = np.array([10.0, 0.02, -0.01, 0.5, 1.5, 0.1, -0.05, 0.0, 0.0, 0.0,
+                 120.0, 40.0, 0.3, -9.9])
+#: the one-for-one measurements' columns
+ONE = len(ONE_FOR_ONE)
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +52,7 @@ def test_depth_noise_has_its_mean_and_deviation(statistics):
 
 def test_the_other_noises_have_their_deviations():
     settings = _only(attitude_noise=1e-3, heading_noise=4e-3, rate_noise=2e-3, dvl_noise=0.01)
-    error = _run(settings, N_SAMPLES)[:, :len(SENSED)] - TRUE
+    error = _run(settings, N_SAMPLES)[:, :ONE] - TRUE[:ONE]
     expected = [0, 1e-3, 1e-3, 4e-3, 0.01, 0.01, 0.01, 2e-3, 2e-3, 2e-3]
     for column, sigma in enumerate(expected):
         deviation = error[:, column].std(ddof=1)
@@ -65,7 +70,7 @@ def test_the_rate_bias_walk_turns_the_allan_slope_from_minus_to_plus_one_half(st
 
 
 def test_the_attitude_noise_is_white_at_every_averaging_time():
-    angle = _run(_only(attitude_noise=1e-3), N_SAMPLES, np.zeros(10))[:, 1]
+    angle = _run(_only(attitude_noise=1e-3), N_SAMPLES, np.zeros(len(SENSED)))[:, 1]
     sizes = np.unique(np.logspace(0, math.log10(N_SAMPLES // 8), 30).astype(int))
     tau, deviation = allan_deviation(angle, STEP, sizes)
     assert abs(np.polyfit(np.log(tau), np.log(deviation), 1)[0] + 0.5) <= 0.05
@@ -139,6 +144,50 @@ def test_the_dvl_drops_out_near_the_surface_and_the_bottom(depth, water_depth, v
     np.testing.assert_array_equal(out[4:7], moved[4:7] if valid else TRUE[4:7])
 
 
+def test_the_depth_port_out_of_the_water_reads_zero():
+    """The port (at the CB) above the surface over it reads 0 m, plus the
+    sensor's bias; below, the depth as before, wherever the surface is (1 cm
+    under a trough 0.5 m deep, 0.2 m over the mean level under a crest)."""
+    model = FastSensors(_only(depth_bias=0.01))
+    reading = MEASURED.index("measured_z")
+    for depth, elevation in ((-0.49, -0.5), (-0.51, -0.5), (-0.2, 0.3), (0.3, -0.29),
+                             (0.3, -0.31)):
+        true = TRUE.copy()
+        true[0], true[SENSED.index("wave_elevation")] = depth, elevation
+        out = model.measure(true)
+        wet = depth + elevation >= 0.0
+        assert out[reading] == pytest.approx((depth if wet else 0.0) + 0.01, abs=1e-15), \
+            (depth, elevation)
+        model.step(0.0, STEP)
+
+
+def test_the_gps_fixes_with_its_noise_only_with_the_antenna_clear():
+    """10^4 points with the antenna 0.2 m up: a fix at every 1 Hz sample, the
+    position's error of deviation gps_noise = 1.5 m per axis (within 3 sigma /
+    sqrt(2 n)) and mean 0; the antenna 4 cm up (under gps_min_clearance = 5
+    cm) or under water: no fix, the last fix held."""
+    settings = SensorSettings(gps_rate=0.0)
+    true = np.tile(TRUE, (10_000, 1))
+    true[:, SENSED.index("antenna_clearance")] = 0.2
+    out = FastSensors(settings).run(true, STEP)
+    columns = [MEASURED.index("measured_x"), MEASURED.index("measured_y")]
+    np.testing.assert_array_equal(out[:, MEASURED.index("gps_fix")], 1.0)
+    error = out[:, columns] - true[:, 10:12]
+    for axis in range(2):
+        assert abs(error[:, axis].std(ddof=1) - 1.5) <= 3 * 1.5 / math.sqrt(2 * 10_000)
+        assert abs(error[:, axis].mean()) <= 3 * 1.5 / math.sqrt(10_000)
+    for clearance in (0.04, -0.3):
+        model = FastSensors(settings)
+        fixed = model.measure(true[0])
+        model.step(0.0, STEP)
+        moved = true[0].copy()
+        moved[10:12] += 50.0
+        moved[SENSED.index("antenna_clearance")] = clearance
+        held = model.measure(moved)
+        assert fixed[MEASURED.index("gps_fix")] == 1.0 and held[MEASURED.index("gps_fix")] == 0.0
+        np.testing.assert_array_equal(held[columns], fixed[columns])
+
+
 def test_the_same_seed_gives_the_same_samples():
     first = _run(SensorSettings(seed=7), 2000)
     np.testing.assert_array_equal(first, _run(SensorSettings(seed=7), 2000))
@@ -147,12 +196,19 @@ def test_the_same_seed_gives_the_same_samples():
 
 
 def test_ideal_sensors_pass_the_signals_through():
-    true = np.random.default_rng(3).normal(size=(500, 10))
+    true = np.random.default_rng(3).normal(size=(500, len(SENSED)))
     true[:, 0] += 10.0   # below the surface: no dropout
     true[:, 1:4] = np.clip(true[:, 1:4], -3.0, 3.0)   # angles as the plant gives them
+    true[:, SENSED.index("antenna_clearance")] = np.where(np.arange(500) % 2, 0.5, -0.5)
     out = FastSensors(IDEAL).run(true, STEP)
-    np.testing.assert_array_equal(out[:, :10], true)
-    np.testing.assert_array_equal(out[:, 10], 1.0)
+    np.testing.assert_array_equal(out[:, :ONE], true[:, :ONE])
+    np.testing.assert_array_equal(out[:, MEASURED.index("dvl_valid")], 1.0)
+    # the GPS: a fix at the odd points (the antenna 0.5 m up), held at the even ones
+    fix = out[:, MEASURED.index("gps_fix")]
+    np.testing.assert_array_equal(fix, np.arange(500) % 2)
+    position = out[:, [MEASURED.index("measured_x"), MEASURED.index("measured_y")]]
+    np.testing.assert_array_equal(position[1::2], true[1::2, 10:12])
+    np.testing.assert_array_equal(position[2::2], true[1:-1:2, 10:12])
 
 
 def test_readings_saturate_at_the_ranges_and_angles_wrap():
@@ -164,6 +220,8 @@ def test_readings_saturate_at_the_ranges_and_angles_wrap():
     true = np.array([[80.0, 3.5, -7.0, 1e9, 4.0, -5.0, 1.0, 2.5, -9.0, 1.5],
                      [20.0, math.pi, -math.pi, 0.25, -2.0, 2.0, 3.0, -2.0, 2.0, 0.0],
                      [-60.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
+    # deep under a flat sea: the depth port wet even at -60 m (the elevation 70 m)
+    true = np.column_stack((true, np.zeros((3, 2)), (0.0, 0.0, 70.0), np.full(3, -5.0)))
     out = FastSensors(settings).run(true, STEP)
     assert out[2, 0] == -50.0
     np.testing.assert_array_equal(out[0, [0, 4, 5, 6, 7, 8, 9]], [50.0, 3.0, -3.0, 1.0, 2.0, -2.0,
@@ -271,14 +329,18 @@ def test_the_sensors_scenario_runs(fmus, tmp_path):
 
 def test_the_declared_dependencies_hold(fmus):
     """Each true signal moved in turn: the measurements that change are those
-    the modelDescription says depend on it (the DVL's on the depth too: moved
-    across dvl_min_depth it drops out)."""
+    the modelDescription says depend on it: the DVL's on the depth too (moved
+    across dvl_min_depth it drops out), the depth's on the elevation (its port
+    just under a trough), the GPS's on the antenna's clearance (just above
+    gps_min_clearance)."""
     from test_model_structure import structure
     declared, _ = structure(fmus["Sensors"])
     sensors = Instance(fmus["Sensors"], "dependencies")
     try:
         base = _true_at(0)
         base["z"] = 1.005   # just below dvl_min_depth = 1 m
+        base["wave_elevation"] = -1.0   # the port 5 mm under the trough
+        base["antenna_clearance"] = 0.055   # 5 mm above gps_min_clearance
         sensors.set(base)
         before = sensors.get(list(MEASURED))
         for name in SENSED:

@@ -1,13 +1,15 @@
-"""The vehicle's sensors: a pressure depth sensor, an attitude and rate sensor, a DVL.
+"""The vehicle's sensors: a pressure depth sensor, an attitude and rate sensor, a DVL, a GPS.
 
 A controller on a real vehicle reads measurements, not the true state: this
 module states the sensors' model (docs/theory.rst §14) and its parameters.
 Each sensor samples the true signals at its own update rate and holds the
 sample in between:
 
-* **depth** (a pressure sensor): the depth through a first-order lag of time
-  constant ``depth_time_constant``, plus a constant ``depth_bias`` and white
-  noise of standard deviation ``depth_noise``, saturated at its full scale
+* **depth** (a pressure sensor, its port at the CB): the depth, or 0 where
+  the port is out of the water (the CB above the free surface over it:
+  ``z + wave_elevation < 0``), through a first-order lag of time constant
+  ``depth_time_constant``, plus a constant ``depth_bias`` and white noise of
+  standard deviation ``depth_noise``, saturated at its full scale
   ``depth_range`` either way and quantized to steps of ``depth_resolution``;
 * **attitude and rates** (an IMU with its attitude filter): the Euler angles
   plus white noise (``attitude_noise`` on roll and pitch, ``heading_noise``
@@ -20,7 +22,13 @@ sample in between:
   ``dvl_noise``, saturated at its ``dvl_velocity_range``; it drops out (holds its last sample, ``dvl_valid`` = 0)
   when the vehicle is shallower than ``dvl_min_depth`` or, over a bottom
   (``water_depth`` > 0), closer to it than ``dvl_min_altitude`` or farther
-  than ``dvl_max_altitude``.
+  than ``dvl_max_altitude``;
+* **GPS**: a fix (``gps_fix`` = 1) at a sample where the antenna stands at
+  least ``gps_min_clearance`` above the water (the plant's
+  ``antenna_clearance``), the position North and East plus white noise
+  ``gps_noise`` per axis; without a fix it holds its last position
+  (``gps_fix`` = 0). A fix takes no acquisition time here: a receiver kept
+  warm regains its fix within a second or two of clearing the water.
 
 All draws come from one generator seeded by ``seed`` (numpy's PCG64 and
 SeedSequence, as the wave phases: ``kernel.random``), standard normal
@@ -43,14 +51,32 @@ import numpy as np
 
 from .validation import SPEEDS, ParameterSet, parameter, up_to, whole, within
 
-__all__ = ["SENSED", "MEASURED", "SensorSettings", "IDEAL", "allan_deviation"]
+__all__ = ["SENSED", "ONE_FOR_ONE", "REPORTED", "MEASURED", "SensorSettings", "IDEAL", "allan_deviation"]
 
 #: The true signals the sensors read (plant outputs, by name), in the order
-#: the kernel takes them: depth, attitude, body velocity, body rates.
-SENSED = ("z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
-#: What they put out: ``measured_<name>`` for each of SENSED, then whether the
-#: DVL's sample is valid (1) or a dropout's held value (0).
-MEASURED = tuple(f"measured_{name}" for name in SENSED) + ("dvl_valid",)
+#: the kernel takes them: depth, attitude, body velocity, body rates (the
+#: signals measured one for one), then the position North and East, the
+#: surface's elevation over the CB (the depth sensor's port is there) and the
+#: antenna's clearance above the water.
+SENSED = ("z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "x", "y",
+          "wave_elevation", "antenna_clearance")
+#: The signals measured one for one, ``measured_<name>`` each.
+ONE_FOR_ONE = SENSED[:10]
+#: What the sensors put out beyond those: name, unit, description and the
+#: true signals each follows.
+REPORTED = (
+    ("dvl_valid", "1", "DVL: 1 when its velocity is this point's sample, 0 in a dropout (the "
+                       "last valid sample held)", ("z",)),
+    ("measured_x", "m", "GPS: North position of the fix (the last fix held without one)",
+     ("x", "antenna_clearance")),
+    ("measured_y", "m", "GPS: East position of the fix (the last fix held without one)",
+     ("y", "antenna_clearance")),
+    ("gps_fix", "1", "GPS: 1 when its position is this point's fix, 0 without one (the "
+                     "antenna under or too near the water)", ("antenna_clearance",)),
+)
+#: What the sensors put out: ``measured_<name>`` for each of ONE_FOR_ONE, then REPORTED.
+MEASURED = tuple(f"measured_{name}" for name in ONE_FOR_ONE) + tuple(
+    name for name, _, _, _ in REPORTED)
 
 # 0.125 deg/sqrt(h), the HG1700 class's angle random walk, in rad/sqrt(s)
 _ANGLE_RANDOM_WALK = math.radians(0.125) / 60.0
@@ -110,6 +136,14 @@ class SensorSettings(ParameterSet):
                                         "bottom than this", within(0.0, 1000.0, "m"))
     water_depth: float = parameter(0.0, "m", "Water depth for the DVL's altitude (0 = deep "
                                    "water: the bottom is taken as in range)", within(0.0, 11000.0, "m"))
+    # GPS: a single-frequency receiver (u-blox class) on the antenna mast
+    gps_rate: float = parameter(1.0, "Hz", "GPS: update rate (0 = every communication point)",
+                                within(0.0, 100.0, "Hz"))
+    gps_noise: float = parameter(1.5, "m", "GPS: position white-noise standard deviation per "
+                                 "axis (North, East)", within(0.0, 100.0, "m"))
+    gps_min_clearance: float = parameter(0.05, "m", "GPS: the antenna's least height above "
+                                         "the water for a fix (wave wash)",
+                                         within(-1.0, 10.0, "m"))
 
 
 #: Sensors that pass the true signals through: no noise, bias, lag or
@@ -119,7 +153,8 @@ IDEAL = SensorSettings(depth_rate=0.0, depth_noise=0.0, depth_bias=0.0, depth_re
                        depth_time_constant=0.0, depth_range=11000.0, imu_rate=0.0,
                        attitude_noise=0.0, heading_noise=0.0, rate_noise=0.0, rate_bias_walk=0.0,
                        rate_range=100.0, dvl_rate=0.0, dvl_noise=0.0,
-                       dvl_velocity_range=SPEEDS.high, dvl_min_depth=0.0, water_depth=0.0)
+                       dvl_velocity_range=SPEEDS.high, dvl_min_depth=0.0, water_depth=0.0,
+                       gps_rate=0.0, gps_noise=0.0)
 
 
 def allan_deviation(samples, interval, cluster_sizes):

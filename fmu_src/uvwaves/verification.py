@@ -27,7 +27,7 @@ from .dynamics import VehicleModel, initial_state, rk4_step
 from .actuators import ActuatorSettings
 from .fastpath import FastActuators, FastSensors
 from .fins import fin_flow_angles
-from .sensors import IDEAL, allan_deviation
+from .sensors import IDEAL, SENSED, allan_deviation
 from .simulate import simulate
 from .vehicle import VehicleParameters
 from .waves import Seaway
@@ -208,10 +208,12 @@ def cylinder_agreement(case=None):
 
 def _sensor_samples(n, step, column, **changes):
     """n samples of one measured signal of sensors ideal but for ``changes``,
-    the true signals constant (a depth of 10 m, the rest 0)."""
+    the true signals constant (a depth of 10 m, the antenna 10 m under, the
+    rest 0)."""
     settings = dataclasses.replace(IDEAL, **changes)
-    true = np.zeros((n, 10))
-    true[:, 0] = 10.0
+    true = np.zeros((n, len(SENSED)))
+    true[:, SENSED.index("z")] = 10.0
+    true[:, SENSED.index("antenna_clearance")] = -10.0
     return FastSensors(settings).run(true, step)[:, column] - true[:, column]
 
 

@@ -12,7 +12,7 @@ from uvwaves.control import LAWS
 from uvwaves.dynamics import OUTPUTS
 from uvwaves.actuators import ACTUATED, ACTUATOR_OUTPUTS, ActuatorSettings
 from uvwaves.plant import plant_fields
-from uvwaves.sensors import MEASURED, SENSED, SensorSettings
+from uvwaves.sensors import MEASURED, ONE_FOR_ONE, REPORTED, SENSED, SensorSettings
 from uvwaves.validation import parameter_fields
 from uvwaves.vehicle import HULL_PARAMETERS
 
@@ -113,14 +113,16 @@ CONTROLLER_VARIABLES = {law.name: controller_variables(law.settings) for law in 
 #: The Sensors FMU's variables: the true signals it reads (plant outputs, by
 #: name), its measurements (each following the inputs at once: a sensor due at
 #: a communication point samples the signal set there) and its parameters.
+_SENSOR_DEPENDENCIES = {
+    "z": ("z", "wave_elevation"),   # the port out of the water reads 0
+    # the DVL's dropout depends on the depth
+    "u": ("u", "z"), "v": ("v", "z"), "w": ("w", "z")}
 SENSORS_VARIABLES = (tuple(_plant_input(name, "True") for name in SENSED) + tuple(
     Variable(measured, "output", _PLANT[name].unit, _of_plant(name, "Measured"),
-             # the DVL's dropout depends on the depth
-             depends_on=(name, "z") if name in ("u", "v", "w") else (name,))
-    for measured, name in zip(MEASURED, SENSED)) + (
-    Variable(MEASURED[-1], "output", "1", "DVL: 1 when its velocity is this point's sample, 0 "
-             "in a dropout (the last valid sample held)", depends_on=("z",)),)
-    + _parameters(SensorSettings))
+             depends_on=_SENSOR_DEPENDENCIES.get(name, (name,)))
+    for measured, name in zip(MEASURED, ONE_FOR_ONE)) + tuple(
+    Variable(name, "output", unit, description, depends_on=follows)
+    for name, unit, description, follows in REPORTED) + _parameters(SensorSettings))
 
 
 #: The Actuators FMU's variables: the commands it takes (a law's moments and

@@ -318,8 +318,8 @@ SENSORS = Layout("sensors", "the Sensors FMU's state (kernel.sensors), besides i
     ("lag", 1, "the depth lag's value there [m]"),
     ("bias", 3, "the body-rate biases at the present point [rad/s]"),
     ("origin", 1, "the first communication point: the sensors sample at origin + k / rate [s]"),
-    ("count", 3, "each sensor's next sample k: depth, IMU, DVL"),
-    ("due", 3, "1 where the present point takes a new sample, per sensor"),
+    ("count", 4, "each sensor's next sample k: depth, IMU, DVL, GPS"),
+    ("due", 4, "1 where the present point takes a new sample, per sensor"),
     ("noise", len(SENSED), "the noise drawn for the present point's samples, SENSED order"),
     ("held", len(MEASURED), "the last samples, MEASURED order"),
 ))

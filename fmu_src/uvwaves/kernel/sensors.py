@@ -19,7 +19,7 @@ import dataclasses
 import math
 
 from ..control import saturate, wrap_angle
-from ..sensors import SENSED, SensorSettings
+from ..sensors import MEASURED, SENSED, SensorSettings
 from . import all_finite, compiled, compiled_inline
 from .abi import SENSORS, STEP_BAD_INPUT
 from .random import next_double, seed
@@ -40,17 +40,26 @@ _DVL_RATE, _DVL_NOISE = _FIELD["dvl_rate"], _FIELD["dvl_noise"]
 _MIN_DEPTH, _MIN_ALTITUDE, _MAX_ALTITUDE = (_FIELD["dvl_min_depth"], _FIELD["dvl_min_altitude"],
                                             _FIELD["dvl_max_altitude"])
 _WATER_DEPTH = _FIELD["water_depth"]
-#: each sensor's update-rate parameter: depth, IMU, DVL (SENSORS.count, .due order)
-_UPDATE_RATES = (_DEPTH_RATE, _IMU_RATE, _DVL_RATE)
+_GPS_RATE, _GPS_NOISE, _MIN_CLEARANCE = (_FIELD["gps_rate"], _FIELD["gps_noise"],
+                                         _FIELD["gps_min_clearance"])
+#: each sensor's update-rate parameter: depth, IMU, DVL, GPS (SENSORS.count, .due order)
+_UPDATE_RATES = (_DEPTH_RATE, _IMU_RATE, _DVL_RATE, _GPS_RATE)
+_N_SENSORS = len(_UPDATE_RATES)
 
 _TIME, _LAST, _READY, _LAG = SENSORS.time, SENSORS.last, SENSORS.ready, SENSORS.lag
 _BIAS, _ORIGIN, _COUNT, _DUE = SENSORS.bias, SENSORS.origin, SENSORS.count, SENSORS.due
 _NOISE, _HELD = SENSORS.noise, SENSORS.held
 _N = len(SENSED)
 _TWO_PI = 2.0 * math.pi
-# SENSED positions: depth; the Euler angles; the body velocity; the body rates
-_Z, _ANGLES, _VELOCITY, _BODY_RATES = 0, 1, 4, 7
-_VALID = _N   # dvl_valid's position among the outputs (MEASURED)
+# SENSED positions: depth; the Euler angles; the body velocity; the body rates;
+# the position North and East; the elevation over the CB; the antenna's clearance
+_Z, _ANGLES, _VELOCITY, _BODY_RATES = (SENSED.index("z"), SENSED.index("phi"),
+                                       SENSED.index("u"), SENSED.index("p"))
+_POSITION, _ELEVATION, _CLEARANCE = (SENSED.index("x"), SENSED.index("wave_elevation"),
+                                     SENSED.index("antenna_clearance"))
+# MEASURED positions beyond the one-for-one measurements (whose are SENSED's)
+_VALID, _GPS_POSITION, _FIX = (MEASURED.index("dvl_valid"), MEASURED.index("measured_x"),
+                               MEASURED.index("gps_fix"))
 
 
 @compiled_inline
@@ -71,7 +80,7 @@ def _tolerance(t):
 def _mark_due(settings, state, t):
     """Which sensors sample at the point ``t``: each at every point (rate 0)
     or at origin + k / rate, k its next sample."""
-    for sensor in range(3):
+    for sensor in range(_N_SENSORS):
         rate = settings[_UPDATE_RATES[sensor]]
         due = rate <= 0.0 or t >= state[_ORIGIN] + state[_COUNT + sensor] / rate - _tolerance(t)
         state[_DUE + sensor] = 1.0 if due else 0.0
@@ -91,6 +100,8 @@ def _draw(settings, state, generator):
         state[noise + _VELOCITY + i] = settings[_DVL_NOISE] * _gaussian(generator)
     for i in range(3):
         state[noise + _BODY_RATES + i] = settings[_RATE_NOISE] * _gaussian(generator)
+    for i in range(2):
+        state[noise + _POSITION + i] = settings[_GPS_NOISE] * _gaussian(generator)
 
 
 @compiled_inline
@@ -111,11 +122,14 @@ def _measure(settings, state, values, references):
     depth lag's value there."""
     out = _N   # the outputs' references follow the inputs'
     depth = values[references[_Z]]
+    # the port (at the CB) out of the water reads the air's pressure: 0 m
+    wet = depth + values[references[_ELEVATION]] >= 0.0
+    reading = depth if wet else 0.0
     time_constant = settings[_TIME_CONSTANT]
-    lagged = depth
+    lagged = reading
     if state[_READY] != 0.0 and time_constant > 0.0:
         decay = math.exp(-(state[_TIME] - state[_LAST]) / time_constant)
-        lagged = decay * state[_LAG] + (1.0 - decay) * depth
+        lagged = decay * state[_LAG] + (1.0 - decay) * reading
     noise, held = _NOISE, _HELD
     if state[_DUE] != 0.0:
         measured = saturate(lagged + settings[_DEPTH_BIAS] + state[noise + _Z],
@@ -147,6 +161,13 @@ def _measure(settings, state, values, references):
         values[references[out + _VALID]] = 1.0 if tracks else 0.0
     else:
         values[references[out + _VALID]] = state[held + _VALID]
+    due = state[_DUE + 3] != 0.0
+    fix = due and values[references[_CLEARANCE]] >= settings[_MIN_CLEARANCE]
+    for i in range(2):
+        values[references[out + _GPS_POSITION + i]] = (
+            values[references[_POSITION + i]] + state[noise + _POSITION + i] if fix
+            else state[held + _GPS_POSITION + i])
+    values[references[out + _FIX]] = (1.0 if fix else 0.0) if due else state[held + _FIX]
     return lagged
 
 
@@ -191,9 +212,9 @@ def step(t, step_size, settings, state, generator, values, references):
     state[_TIME] = t
     lagged = _measure(settings, state, values, references)
     state[_LAG], state[_LAST], state[_READY] = lagged, t, 1.0
-    for i in range(len(SENSED) + 1):
+    for i in range(len(MEASURED)):
         state[_HELD + i] = values[references[_N + i]]
-    for sensor in range(3):
+    for sensor in range(_N_SENSORS):
         rate = settings[_UPDATE_RATES[sensor]]
         if state[_DUE + sensor] != 0.0 and rate > 0.0:
             state[_COUNT + sensor] = math.floor((t + _tolerance(t) - state[_ORIGIN]) * rate) + 1.0
