@@ -335,3 +335,67 @@ def test_the_floating_vehicle_keeps_its_energy():
     fractions = [wetted(SEMI_AXES, rotation_of(s[3:7]), s[2])[0] for s in run.state]
     assert min(fractions) < 0.97 and max(fractions) == 1.0   # under and partly out
     assert np.max(np.abs(energies - energies[0])) < 1e-6 * moving
+
+
+# --------------------------------------------------------------------------
+# the flow on the wetted part (docs/theory.rst §16)
+
+
+@pytest.mark.parametrize("hull", ["ellipsoid", "discs"])
+def test_a_hull_at_the_surface_feels_the_current_by_its_wetted_fraction(hull):
+    """At rest in a uniform current of 1 m/s with part of the hull out of the
+    water, the hull accelerates as the same hull moving at -f R^T v_c through
+    still water (eq. 3 in a uniform flow depends on the relative velocity
+    alone), f its wetted fraction: the flow acts on the wetted part only.
+    Under water (f = 1) the whole current, as before; within 1e-12. (Met
+    head-on: from astern the lift's angle of attack is +-pi by the sign of a
+    zero, which the two would not share.)"""
+    if hull == "ellipsoid":
+        model = VehicleModel.from_parameters(VehicleParameters(reserve_buoyancy=0.01))
+    else:
+        model = VehicleModel.from_vehicle(dataclasses.replace(REMUS, reserve_buoyancy=0.01))
+    calm = Seaway.calm()
+    current = calm.with_current(1.0, 0.6)   # met head-on: heading 0.6 + pi
+    for depth, pitch in ((0.02, 0.0), (-0.05, 0.1), (0.08, -0.2), (3.0, 0.1)):
+        still = initial_state((0.0, 0.0, depth), (0.0, pitch, 0.6 + math.pi))
+        rotation = rotation_matrix(still[3:7])
+        wetted = model.wetted(still, rotation, current, 0.0)
+        fraction = 1.0 if wetted is None else wetted[0]
+        assert (fraction < 1.0) == (depth < 1.0)
+        felt = fraction * rotation.T @ current.current_at(depth)[0]
+        moving = initial_state((0.0, 0.0, depth), (0.0, pitch, 0.6 + math.pi),
+                               (*-felt, 0.0, 0.0, 0.0))
+        expected = model.derivative(0.0, moving, calm)[7:13]
+        got = model.derivative(0.0, still, current)[7:13]
+        assert np.max(np.abs(got - expected)) <= 1e-12 * np.max(np.abs(expected)), depth
+
+
+def test_the_generalized_force_is_continuous_through_the_crossing():
+    """The paper's vehicle with 1 % reserve in the paper's sea, moving, at
+    random attitudes with the hull crossing the surface: moved down by
+    epsilon = 1e-9 m, its generalized force (M nu_dot: buoyancy, its moment,
+    the flow's forces on the wetted part) changes by at most C epsilon, C =
+    rho g (1 + r) A + (A / V + 2 k_max) |F| with A the hull's largest
+    section (pi a b c / min(a, b, c)) and |F| the largest entry."""
+    parameters = VehicleParameters(reserve_buoyancy=0.01)
+    model = VehicleModel.from_parameters(parameters)
+    seaway = Seaway.pierson_moskowitz(10.0, seed=0)
+    a, b, c = SEMI_AXES
+    section = math.pi * a * b * c / min(a, b, c)
+    k_max = float(np.max(seaway.wavenumber))
+    generator = np.random.default_rng(11)
+    epsilon, crossing = 1e-9, 0
+    for _ in range(40):
+        euler = generator.uniform((-0.3, -0.4, -math.pi), (0.3, 0.4, math.pi))
+        state = initial_state((0.0, 0.0, 0.0), euler, generator.normal(size=6) * 0.3)
+        state[0:2] = generator.uniform(-50.0, 50.0, 2)
+        state[2] = generator.uniform(-0.15, 0.15) - seaway.elevation(state[0], state[1], 2.0)
+        lower = state.copy()
+        lower[2] += epsilon
+        force = model.mass_matrix @ model.derivative(2.0, state, seaway)[7:13]
+        moved = model.mass_matrix @ model.derivative(2.0, lower, seaway)[7:13]
+        bound = (parameters.rho * parameters.g * 1.01 * section
+                 + (section / parameters.volume + 2 * k_max) * np.max(np.abs(force))) * epsilon
+        assert np.max(np.abs(moved - force)) <= bound + 1e-12 * np.max(np.abs(force))
+        crossing += 0.0 < model.wetted(state, rotation_matrix(state[3:7]), seaway, 2.0)[0] < 1.0
+    assert crossing > 20

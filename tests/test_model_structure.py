@@ -56,11 +56,17 @@ def test_every_output_of_every_fmu_declares_its_dependencies(built_fmus):
             assert set(initial[output]) == set(dependencies) | parameters, (name, output)
         if name in ("UnderwaterVehicle", "REMUS100", "Actuators"):   # the state's alone
             assert all(d == [] for d in outputs.values()), name
-        elif name == "Sensors":   # each measurement its signal's; the DVL's dropout the depth's
+        elif name == "Sensors":
+            # each measurement its signal's; the DVL's dropout the depth's; the
+            # depth port's wetting the elevation's; the GPS's fix the antenna's
+            special = {"dvl_valid": {"z"}, "measured_z": {"z", "wave_elevation"},
+                       "measured_x": {"x", "antenna_clearance"},
+                       "measured_y": {"y", "antenna_clearance"},
+                       "gps_fix": {"antenna_clearance"}}
             for output, dependencies in outputs.items():
                 signal = output.removeprefix("measured_")
-                assert set(dependencies) == ({"z"} if signal == "dvl_valid" else
-                                             {signal, "z"} if signal in "uvw" else {signal})
+                assert set(dependencies) == special.get(
+                    output, {signal, "z"} if signal in "uvw" else {signal}), output
         else:
             assert outputs["thrust"] == [], name
             assert outputs["fin_pitch_moment"] == outputs["fin_yaw_moment"] == inputs, name

@@ -187,14 +187,15 @@ def test_a_pattern_feeds_the_controller_from_the_sensors(tmp_path, descriptions,
         **descriptions, "controller": descriptions[controller]}, names)[0]}
     inputs = [v.name for v in descriptions[controller].modelVariables if v.causality == "input"]
     measured = {"z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"}
+    sensed = measured | {"x", "y", "wave_elevation", "antenna_clearance"}
     assert {target for _, target in pairs} == (
         {f"controller.{name}" for name in inputs}
         | {"plant.thrust", "plant.fin_pitch_moment", "plant.fin_yaw_moment"}
-        | {f"sensors.{name}" for name in measured})
+        | {f"sensors.{name}" for name in sensed})
     for name in inputs:
         source = f"sensors.measured_{name}" if name in measured else f"plant.{name}"
         assert (source, f"controller.{name}") in pairs
-    assert {("plant." + name, "sensors." + name) for name in measured} <= pairs
+    assert {("plant." + name, "sensors." + name) for name in sensed} <= pairs
 
 
 @pytest.mark.parametrize("connection,key,fragment", [

@@ -59,8 +59,8 @@ struct Model {
     AllowedRecord *allowed;
     double *start_reals;
     int32_t *start_integers;
-    int64_t references[UVWAVES_STEP_REFERENCES]; /* the plant's step's, or the inputs then the
-                                                    outputs */
+    int64_t references[UVWAVES_MAX_REFERENCES]; /* the plant's step's, or the inputs then the
+                                                   outputs */
     int64_t n_inputs, n_gains;
     int64_t plant_references[UVWAVES_PLANT_SIZE]; /* each PLANT field's value reference */
     int max_step, water_depth;                    /* value references */

@@ -15,7 +15,7 @@ static int find_references(Slave *slave, Model *model)
         for (int vr = 0; vr < slave->n; ++vr)
             if (slave->causalities[vr] ==
                 (pass == 0 ? UVWAVES_CAUSALITY_INPUT : UVWAVES_CAUSALITY_OUTPUT)) {
-                if (k == UVWAVES_STEP_REFERENCES) return STATUS_ERROR;
+                if (k == UVWAVES_MAX_REFERENCES) return STATUS_ERROR;
                 model->references[k++] = vr;
                 if (pass == 0) model->n_inputs = k;
             }

@@ -342,6 +342,12 @@ class VehicleModel:
         flow_velocity, flow_gradient, flow_acceleration = seaway.kinematics(position, t)
         flow, phi, flow_rate = self.flow_in_body(rotation, velocity, omega, flow_velocity,
                                                  flow_gradient, flow_acceleration)
+        flow_force = self.flow_forcing(t, state, rotation, seaway, flow_rate)
+        wetted = self.wetted(state, rotation, seaway, t)
+        if wetted is not None and wetted[0] < 1.0:
+            # the flow acts on the wetted part only (docs/theory.rst §16)
+            fraction = wetted[0]
+            flow, phi, flow_force = fraction * flow, fraction * phi, fraction * flow_force
         relative = velocity - flow
 
         fluid_momentum = self.fluid_mass @ np.concatenate((relative, omega))
@@ -364,14 +370,12 @@ class VehicleModel:
                   + fin_moment
                   - _cross(relative, fluid_linear) - _cross(omega, fluid_angular)
                   - _cross(velocity, body_linear) - _cross(omega, body_angular))
-        wetted = self.wetted(state, rotation, seaway, t)
         if wetted is not None:
             # the buoyancy the dry part has lost, at the wetted part's centroid
             fraction, centroid = wetted
             force = force + self.buoyancy * (1.0 - fraction) * down
             moment = moment - self.buoyancy * fraction * _cross(centroid, down)
-        generalized = np.concatenate((force, moment)) + self.flow_forcing(
-            t, state, rotation, seaway, flow_rate)
+        generalized = np.concatenate((force, moment)) + flow_force
 
         derivative = np.empty(STATE_SIZE)
         derivative[0:3] = rotation @ velocity

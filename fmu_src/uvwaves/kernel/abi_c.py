@@ -66,6 +66,10 @@ def c_numbers():
                "N_OUTPUTS": abi.N_OUTPUTS, "IMMERSION": abi.IMMERSION, "STEP_INPUTS": abi.STEP_INPUTS,
                "STATE_SIZE": abi.STATE_SIZE,
                "STEP_REFERENCES": abi.STEP_REFERENCES,
+               # the most value references a compiled model reads and writes (a law's
+               # are fewer than the plant's)
+               "MAX_REFERENCES": max(abi.STEP_REFERENCES, len(SENSED) + len(MEASURED),
+                                     len(ACTUATED) + len(ACTUATOR_OUTPUTS)),
                "MODEL_LAW": abi.MODEL_LAW, "MODEL_SENSORS": abi.MODEL_SENSORS,
                "MODEL_ACTUATORS": abi.MODEL_ACTUATORS,
                "SENSED": len(SENSED), "MEASURED": len(MEASURED),

@@ -170,6 +170,24 @@ def derivative_in_flow(s, control, out, plant, flow, t):
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
     _, _, shear_x, shear_y = current_at(s[2], model)
     fu, fv, fw, du, dv, dw, phi = body_flow(rot, flow, u, v, w, p, q, r, (shear_x, shear_y))
+    if model[_N_SECTIONS] > 0.0:
+        s0, s1, s2, s3, s4, s5 = strip_forcing(t, s, rot, plant, du, dv, dw)
+    else:
+        s0 = s1 = s2 = s3 = s4 = s5 = 0.0
+    # the hull at the surface: its wetted fraction and centroid (VehicleModel.wetted)
+    fraction, cx, cy, cz = 1.0, 0.0, 0.0, 0.0
+    if not surely_submerged(s[2], model):
+        eta, slope_x, slope_y = surface(s[0], s[1], t, plant.waves)
+        fraction, cx, cy, cz = wetted(model, rot, s[2] + eta, slope_x, slope_y)
+    if fraction < 1.0:
+        # the flow acts on the wetted part only
+        fu, fv, fw, du, dv, dw = (fraction * fu, fraction * fv, fraction * fw, fraction * du,
+                                  fraction * dv, fraction * dw)
+        phi = (fraction * phi[0], fraction * phi[1], fraction * phi[2], fraction * phi[3],
+               fraction * phi[4], fraction * phi[5], fraction * phi[6], fraction * phi[7],
+               fraction * phi[8])
+        s0, s1, s2, s3, s4, s5 = (fraction * s0, fraction * s1, fraction * s2, fraction * s3,
+                                  fraction * s4, fraction * s5)
     p00, p01, p02, p10, p11, p12, p20, p21, p22 = phi
     ur = u - fu
     vr = v - fv
@@ -225,10 +243,8 @@ def derivative_in_flow(s, control, out, plant, flow, t):
           - (wr * fl0 - ur * fl2) - (r * fa0 - p * fa2) - (w * bl0 - u * bl2) - (r * ba0 - p * ba2))
     m2 = ((mx * r21 - my * r20) - model[_DAMPING + 2] * r + tau_psi
           - (ur * fl1 - vr * fl0) - (p * fa1 - q * fa0) - (u * bl1 - v * bl0) - (p * ba1 - q * ba0))
-    if not surely_submerged(s[2], model):
+    if fraction < 1.0 or cx != 0.0 or cy != 0.0 or cz != 0.0:
         # the buoyancy the dry part has lost, at the wetted part's centroid
-        eta, slope_x, slope_y = surface(s[0], s[1], t, plant.waves)
-        fraction, cx, cy, cz = wetted(model, rot, s[2] + eta, slope_x, slope_y)
         lost = model[_BUOYANCY] * (1.0 - fraction)
         f0 += lost * r20
         f1 += lost * r21
@@ -237,14 +253,12 @@ def derivative_in_flow(s, control, out, plant, flow, t):
         m0 -= held * (cy * r22 - cz * r21)
         m1 -= held * (cz * r20 - cx * r22)
         m2 -= held * (cx * r21 - cy * r20)
-    if model[_N_SECTIONS] > 0.0:
-        s0, s1, s2, s3, s4, s5 = strip_forcing(t, s, rot, plant, du, dv, dw)
-        f0 += s0
-        f1 += s1
-        f2 += s2
-        m0 += s3
-        m1 += s4
-        m2 += s5
+    f0 += s0
+    f1 += s1
+    f2 += s2
+    m0 += s3
+    m1 += s4
+    m2 += s5
     rate = (du, dv, dw)     # (M_f + Mbar)[:, :3] vf_dot joins the generalized force
     total = (row(model, _FLUID, 0, rate, 3, f0), row(model, _FLUID, 1, rate, 3, f1),
              row(model, _FLUID, 2, rate, 3, f2), row(model, _FLUID, 3, rate, 3, m0),
