@@ -19,18 +19,19 @@ import numpy as np
 
 import uvwaves
 from uvwaves.fastpath import FastSensors
-from uvwaves.sensors import IDEAL
+from uvwaves.sensors import IDEAL, SENSED
 
 step, n = 0.01, 100_000
 gyro = dataclasses.replace(IDEAL, rate_noise=1e-3, rate_bias_walk=1e-4)
-rate = FastSensors(gyro).run(np.zeros((n, 10)), step)[:, 7]
+rate = FastSensors(gyro).run(np.zeros((n, len(SENSED))), step)[:, SENSED.index("p")]
 sizes = np.unique(np.logspace(0, math.log10(n // 8), 40).astype(int))
 tau, deviation = uvwaves.allan_deviation(rate, step, sizes)
 theory = np.sqrt(1e-3 ** 2 * step / tau + 1e-4 ** 2 * tau / 3)
 
 time = np.arange(0.0, 6.0, step)
-true = np.zeros((len(time), 10))
+true = np.zeros((len(time), len(SENSED)))
 true[:, 0] = 10.0 + 0.3 * np.sin(2 * math.pi * time / 4.0)
+true[:, SENSED.index("antenna_clearance")] = -10.0   # the GPS under water
 depth = FastSensors(uvwaves.SensorSettings()).run(true, step)[:, 0]
 
 figure, (left, right) = plt.subplots(1, 2, figsize=(9.5, 4))
