@@ -104,14 +104,15 @@ def test_compiled_derivative_matches_the_reference_through_the_surface(name, hul
 
 @requires_numba
 @pytest.mark.parametrize("name", ["paper", "spread_finite_depth"])
-@pytest.mark.parametrize("hull", ["ellipsoid", "discs"])
-def test_compiled_outputs_match_the_reference(name, hull):
+@pytest.mark.parametrize("hull, forcing", [("ellipsoid", "point"), ("ellipsoid", "strip"),
+                                           ("discs", "point")])
+def test_compiled_outputs_match_the_reference(name, hull, forcing):
     """The outputs to 1e-12 (the wetted fraction and the antenna's clearance
     among them), and the immersion's sign, with its value where the hull may
     be out of the water (the kernel gives the CB's depth, a lower bound,
     where the hull is surely submerged), on deep and crossing states."""
     seaway = SEAWAYS[name]
-    model = surface_model(hull)
+    model = surface_model(hull, forcing)
     plant = fastpath.FastPlant(model, seaway)
     signs, fractions = [], []
     for state, _ in [*random_states(50, seed=3), *crossing_states(100, seed=5)]:

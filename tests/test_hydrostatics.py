@@ -248,6 +248,63 @@ def test_a_buoyant_remus_floats_where_the_profile_displaces_its_weight():
 
 
 # --------------------------------------------------------------------------
+# the strip model's sections (uvwaves.hydrostatics.wetted_sections)
+
+
+def test_the_strip_sections_converge_to_the_ellipsoid_as_they_grow():
+    """A flat sea, so that every section's plane is the one plane: the
+    sections' wetted fraction and centroid against the exact cap at six
+    random attitudes and depths across the crossing, 4 to 64 sections. The
+    error falls about as the square of the section length (measured: the
+    fraction's largest error 1.1e-2, 3.4e-3, 7.7e-4, 1.6e-4, 3.1e-5; the
+    centroid's 33, 7.4, 1.0, 0.32, 0.094 mm); the default 16 within 1e-3 and
+    1.5 mm."""
+    generator = np.random.default_rng(2)
+    cases = [(generator.uniform((-0.5, -0.3, -3.0), (0.5, 0.3, 3.0)),
+              generator.uniform(-0.1, 0.1)) for _ in range(6)]
+    calm = Seaway.calm()
+    errors = {}
+    for n in (4, 8, 16, 32, 64):
+        model = VehicleModel.from_parameters(PAPER, wave_forcing="strip", n_sections=n)
+        worst = [0.0, 0.0]
+        for euler, depth in cases:
+            state = initial_state((0.0, 0.0, depth), euler)
+            rotation = rotation_matrix(state[3:7])
+            fraction, centroid = model.wetted(state, rotation, calm, 0.0)
+            exact, exact_centroid = wetted_ellipsoid(SEMI_AXES, rotation, depth)
+            assert 0.0 < exact < 1.0
+            worst = [max(worst[0], abs(fraction - exact)),
+                     max(worst[1], np.max(np.abs(centroid - exact_centroid)))]
+        errors[n] = worst
+    assert errors[16][0] < 1e-3 and errors[16][1] < 1.5e-3
+    for coarse, fine in ((4, 16), (16, 64)):
+        assert errors[fine][0] < errors[coarse][0] / 10 and errors[fine][1] < errors[coarse][1] / 8
+
+
+def test_each_strip_section_floats_under_its_own_surface():
+    """In a regular wave 10 m long the hull's ends stand under different
+    surfaces: the sections' wetted fraction is that of each section under
+    its own plane (its share of the volume times its segment), not the
+    hull's under the plane over the CB."""
+    model = VehicleModel.from_parameters(PAPER, wave_forcing="strip", n_sections=16)
+    wave = Seaway.regular(0.1, math.sqrt(9.81 * 2 * math.pi / 10.0))
+    state = initial_state((1.0, 0.0, 0.0))   # the hull from the crest (x = 0) to beyond a node
+    rotation = rotation_matrix(state[3:7])
+    fraction, _ = model.wetted(state, rotation, wave, 0.0)
+    x = model.strip[0]
+    share, half_width, half_height = model.strip_shapes.T
+    expected = 0.0
+    for xi, s, p, q in zip(x, share, half_width, half_height):
+        elevation, slope_x, _ = wave.surface(1.0 + xi, 0.0, 0.0)
+        u = np.clip(elevation / math.hypot(0.0, q), -1.0, 1.0)   # level: n = (slope, 0, 1)
+        expected += s * (math.acos(-u) + u * math.sqrt(1.0 - u * u)) / math.pi
+    assert fraction == pytest.approx(expected, abs=1e-12)
+    under_one_plane = wetted_ellipsoid(SEMI_AXES, rotation, wave.elevation(1.0, 0.0, 0.0),
+                                       wave.surface(1.0, 0.0, 0.0)[1:])[0]
+    assert abs(fraction - under_one_plane) > 1e-3
+
+
+# --------------------------------------------------------------------------
 # the vehicle at the surface (uvwaves.dynamics, the compiled kernel)
 
 RESERVE = 0.01

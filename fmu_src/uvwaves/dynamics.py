@@ -27,7 +27,8 @@ from .attitude import (euler_from_rotation, quaternion_derivative, quaternion_fr
 from .control import stern_plane_wrench
 from .ellipsoid import rigid_body_mass
 from .fins import FIN_INPUTS, fin_wrench
-from .hydrostatics import disc_shares, reach_along, wetted_discs, wetted_ellipsoid
+from .hydrostatics import (disc_shares, reach_along, section_shapes, wetted_discs,
+                           wetted_ellipsoid, wetted_sections)
 from .matrices import inverse
 from .validation import require_choice, require_finite, require_positive
 
@@ -191,6 +192,8 @@ class VehicleModel:
         #: each disc's share of the hull's volume, for the hydrostatics
         self.disc_shares = None if hull_discs is None else disc_shares(self.hull_discs)
         self.strip = None   # the strip model's sections: (x [m], masses [kg] (n, 3))
+        #: the strip sections as slabs for the hydrostatics (hydrostatics.section_shapes)
+        self.strip_shapes = None
         #: no hull point is farther from the CB than this [m]
         if self.hull_discs is not None:
             self.hull_reach = float(np.max(np.linalg.norm(self.hull_discs[:, :3], axis=1)
@@ -267,6 +270,7 @@ class VehicleModel:
         require_choice("wave_forcing", wave_forcing, WAVE_FORCINGS)
         if wave_forcing == "strip":
             model.strip = model.strip_sections(vehicle.hull, n_sections)
+            model.strip_shapes = section_shapes(vehicle.hull, n_sections)
         return model
 
     @classmethod
@@ -387,13 +391,21 @@ class VehicleModel:
         """The hull's wetted volume fraction and centroid (body axes, from the
         CB [m]) under the plane tangent to the surface over the CB
         (:func:`~uvwaves.hydrostatics.wetted_ellipsoid`, or
-        :func:`~uvwaves.hydrostatics.wetted_discs` for a hull of discs;
+        :func:`~uvwaves.hydrostatics.wetted_discs` for a hull of discs; with
+        the strip model, :func:`~uvwaves.hydrostatics.wetted_sections`, each
+        section under the plane tangent to the surface over its own centroid;
         docs/theory.rst §16), or None where the hull is under water for sure
         (deeper than the highest crest and the hull's reach along the
         steepest slope)."""
         if state[2] - seaway.highest_crest > self.hull_reach * math.sqrt(
                 1.0 + seaway.steepest_slope ** 2):
             return None
+        if self.strip is not None:
+            x = self.strip[0]
+            centroids = state[0:3] + np.outer(x, rotation[:, 0])
+            surface = np.array([seaway.surface(px, py, t) for px, py in centroids[:, :2]])
+            return wetted_sections(x, self.strip_shapes, rotation,
+                                   centroids[:, 2] + surface[:, 0], surface[:, 1:])
         elevation, slope_x, slope_y = seaway.surface(state[0], state[1], t)
         if self.hull_discs is None:
             return wetted_ellipsoid(self.semi_axes, rotation, state[2] + elevation,

@@ -257,6 +257,8 @@ def pack_model(model):
                              f"{MAX_SECTIONS}")
         packed[MODEL.n_sections] = len(x)
         packed[MODEL.sections:MODEL.sections + 4 * len(x)] = np.column_stack((x, masses)).ravel()
+        packed[MODEL.section_shapes:MODEL.section_shapes + 3 * len(x)] = \
+            model.strip_shapes.ravel()
     return packed
 
 
@@ -290,6 +292,7 @@ def pack_table(vehicle):
     except ValueError:   # a hull known by its tabulated properties: no cross-sections
         return table
     table[TABLE.has_sections] = 1.0
+    table[TABLE.length] = vehicle.hull.length
     for n, strip in enumerate(strips, 1):
         start = TABLE.sections + table_sections(n)
         table[start:start + 4 * n] = np.concatenate(strip)

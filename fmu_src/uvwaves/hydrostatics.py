@@ -15,6 +15,11 @@ the disc is a circular segment, whose area and first moment are closed
 forms. Summed over the discs this is the trapezoidal rule of the hull's
 wetted volume along its axis.
 
+The strip model's sections (``VehicleModel.strip_sections``) are slabs of
+elliptic cross-section, each under the plane tangent to the surface over
+its own centroid (:func:`wetted_sections`): the ellipse's segment, by the
+same closed forms after its map to the unit disc.
+
 The plane is the one tangent to the free surface at the CB's horizontal
 position (the point model of the wave forcing takes the flow there too):
 ``z = -eta - (d eta/dx) (x - x_B) - (d eta/dy) (y - y_B)``, NED with ``z``
@@ -26,7 +31,8 @@ import math
 import numpy as np
 
 __all__ = ["cap_fraction", "cap_centroid", "wetted_ellipsoid", "segment_fraction",
-           "segment_moment", "disc_shares", "wetted_discs", "reach_along"]
+           "segment_moment", "disc_shares", "wetted_discs", "section_shapes", "wetted_sections",
+           "reach_along"]
 
 
 def cap_fraction(height):
@@ -176,4 +182,66 @@ def wetted_discs(discs, shares, rotation, depth, slope=(0.0, 0.0)):
     centres = centres - shares @ centres
     moment = (shares @ (wet[:, None] * centres)
               + float(shares @ (radii * segment_moment(u))) * towards_water)
+    return fraction, moment / fraction
+
+
+def section_shapes(hull, n_sections):
+    """The strip model's sections as slabs: each one's share of the volume and
+    the mean half-width and half-height of its cross-section [m], from the
+    sway and heave integrals of ``hull.sections`` (``pi q^2`` and ``pi p^2``
+    over the section's length ``L / n``).
+
+    Returns
+    -------
+    ndarray, shape (n, 3)
+        ``(share, p, q)`` per section.
+    """
+    _, volume, sway, heave = hull.sections(n_sections)
+    length = hull.length / n_sections
+    return np.column_stack((volume / volume.sum(), np.sqrt(heave / (math.pi * length)),
+                            np.sqrt(sway / (math.pi * length))))
+
+
+def wetted_sections(x, shapes, rotation, depths, slopes):
+    """The wetted part of a hull of strip sections, each under its own plane.
+
+    Parameters
+    ----------
+    x : array_like, shape (n,)
+        The sections' centroids on the body x axis, from the CB [m].
+    shapes : array_like, shape (n, 3)
+        :func:`section_shapes`.
+    rotation : ndarray, shape (3, 3)
+        Body-to-inertial rotation.
+    depths : array_like, shape (n,)
+        Each centroid's depth below its plane [m].
+    slopes : array_like, shape (n, 2)
+        Each plane's slopes.
+
+    Returns
+    -------
+    fraction, centroid
+        As for :func:`wetted_ellipsoid`, the sections taken about their own
+        centroid.
+    """
+    x = np.asarray(x, dtype=float)
+    share, half_width, half_height = np.asarray(shapes, dtype=float).T
+    slopes = np.asarray(slopes, dtype=float)
+    normals = np.column_stack((slopes, np.ones(len(x)))) @ rotation   # rows: R^T n_i
+    reach = np.hypot(normals[:, 1] * half_width, normals[:, 2] * half_height)
+    depths = np.asarray(depths, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.where(reach > 0.0, depths / reach, np.where(depths >= 0.0, 1.0, -1.0))
+    wet = segment_fraction(u)
+    if np.all(wet == 1.0):
+        return 1.0, np.zeros(3)
+    fraction = float(share @ wet)
+    if fraction == 0.0:
+        return 0.0, np.zeros(3)
+    moment = np.zeros(3)
+    moment[0] = share @ (wet * (x - share @ x))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lever = np.where(reach > 0.0, share * segment_moment(u) / reach, 0.0)
+    moment[1] = lever @ (half_width ** 2 * normals[:, 1])
+    moment[2] = lever @ (half_height ** 2 * normals[:, 2])
     return fraction, moment / fraction

@@ -137,6 +137,9 @@ MODEL = Layout("model", "the vehicle constants, packed by fastpath.pack_model", 
                                      "(hydrostatics.disc_shares)"),
     ("n_sections", 1, "strip-model sections (0: the point model)"),
     ("sections", 4 * MAX_SECTIONS, "x, then the masses along b1, b2, b3 of each section"),
+    ("section_shapes", 3 * MAX_SECTIONS, "each section's share of the volume and its mean "
+                                         "half-width and half-height [m] "
+                                         "(hydrostatics.section_shapes)"),
 ))
 
 def parameter_layout(name, description, fields, extra=()):
@@ -183,6 +186,7 @@ TABLE = Layout("table", "a vehicle file's vehicle, packed by the build (fastpath
     ("disc_shares", CLEARANCE_DISCS, "each disc's share of the hull's volume "
                                      "(hydrostatics.disc_shares)"),
     ("has_sections", 1, "1: the hull has cross-sections, so the strip model is allowed"),
+    ("length", 1, "the hull's length along b1, which its sections divide [m]"),
     ("sections", table_sections(MAX_SECTIONS + 1), "the hull in n = 1 ... MAX_SECTIONS "
                                                      "sections (table_sections)"),
 ))

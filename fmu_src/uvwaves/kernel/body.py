@@ -11,7 +11,7 @@ import math
 from . import compiled, compiled_inline
 from ..dynamics import OUTPUT_NAMES
 from .abi import IMMERSION, FLOW, MODEL
-from .hydrostatics import reach_along, surely_submerged, wetted
+from .hydrostatics import hull_wetted, reach_along, surely_submerged
 from .seaway import (current_at, exact_phases, flow_at, place, reach, shifted_sums,
                      sums, surface, with_current)
 
@@ -175,10 +175,7 @@ def derivative_in_flow(s, control, out, plant, flow, t):
     else:
         s0 = s1 = s2 = s3 = s4 = s5 = 0.0
     # the hull at the surface: its wetted fraction and centroid (VehicleModel.wetted)
-    fraction, cx, cy, cz = 1.0, 0.0, 0.0, 0.0
-    if not surely_submerged(s[2], model):
-        eta, slope_x, slope_y = surface(s[0], s[1], t, plant.waves)
-        fraction, cx, cy, cz = wetted(model, rot, s[2] + eta, slope_x, slope_y)
+    fraction, cx, cy, cz = hull_wetted(s, rot, t, model, plant.waves)
     if fraction < 1.0:
         # the flow acts on the wetted part only
         fu, fv, fw, du, dv, dw = (fraction * fu, fraction * fv, fraction * fw, fraction * du,
@@ -348,7 +345,7 @@ def outputs(t, s, out, plant, fresh, flow_out):
         out[_IMMERSION] = depth
     else:
         _, slope_x, slope_y = surface(x, y, t, waves)
-        out[_WETTED] = wetted(model, rot, depth, slope_x, slope_y)[0]
+        out[_WETTED] = hull_wetted(s, rot, t, model, waves)[0]
         out[_IMMERSION] = depth + reach_along(model, r00 * slope_x + r10 * slope_y + r20,
                                               r01 * slope_x + r11 * slope_y + r21,
                                               r02 * slope_x + r12 * slope_y + r22)

@@ -5,12 +5,15 @@ import math
 
 from . import compiled
 from .abi import MODEL
+from .seaway import surface
 
-__all__ = ["surely_submerged", "wetted", "wetted_ellipsoid", "wetted_discs", "reach_along"]
+__all__ = ["surely_submerged", "hull_wetted", "wetted", "wetted_ellipsoid", "wetted_discs",
+           "wetted_sections", "reach_along"]
 
 _SEMI_AXES, _SLOPE, _CREST, _HULL_REACH = (MODEL.semi_axes, MODEL.slope, MODEL.crest,
                                            MODEL.hull_reach)
 _N_DISCS, _DISCS, _DISC_SHARES = MODEL.n_discs, MODEL.discs, MODEL.disc_shares
+_N_SECTIONS, _SECTIONS, _SHAPES = MODEL.n_sections, MODEL.sections, MODEL.section_shapes
 
 
 @compiled
@@ -41,6 +44,60 @@ def wetted_ellipsoid(model, rot, depth, slope_x, slope_y):
     fraction = height * height * (3.0 - height) / 4.0
     offset = 3.0 * (2.0 - height) ** 2 / (4.0 * (3.0 - height)) / reach
     return fraction, a * m0 * offset, b * m1 * offset, c * m2 * offset
+
+
+@compiled
+def hull_wetted(s, rot, t, model, waves):
+    """VehicleModel.wetted at the state ``s`` (its rotation ``rot``): 1 and no
+    centroid where the hull is surely submerged; the strip sections' under
+    their own planes with the strip model; the hull's under the plane over
+    the CB otherwise."""
+    if surely_submerged(s[2], model):
+        return 1.0, 0.0, 0.0, 0.0
+    if model[_N_SECTIONS] > 0.0:
+        return wetted_sections(s, rot, t, model, waves)
+    eta, slope_x, slope_y = surface(s[0], s[1], t, waves)
+    return wetted(model, rot, s[2] + eta, slope_x, slope_y)
+
+
+@compiled
+def wetted_sections(s, rot, t, model, waves):
+    """:func:`uvwaves.hydrostatics.wetted_sections` of the packed strip
+    sections, each under the plane tangent to the surface over its centroid."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    fraction = cx = cy = cz = mean_x = 0.0
+    whole = True
+    for i in range(int(model[_N_SECTIONS])):
+        x = model[_SECTIONS + 4 * i]
+        share, half_width, half_height = (model[_SHAPES + 3 * i], model[_SHAPES + 3 * i + 1],
+                                          model[_SHAPES + 3 * i + 2])
+        mean_x += share * x
+        eta, slope_x, slope_y = surface(s[0] + r00 * x, s[1] + r10 * x, t, waves)
+        depth = s[2] + r20 * x + eta
+        n1 = r01 * slope_x + r11 * slope_y + r21      # R^T (slope_x, slope_y, 1), y and z
+        n2 = r02 * slope_x + r12 * slope_y + r22
+        reach = math.sqrt((n1 * half_width) ** 2 + (n2 * half_height) ** 2)
+        if depth >= reach:
+            wet = 1.0
+        elif depth <= -reach:
+            whole = False
+            continue
+        else:
+            u = depth / reach
+            root = math.sqrt(1.0 - u * u)
+            wet = (math.acos(-u) + u * root) / math.pi
+            lever = share * (2.0 / 3.0 * root * root * root / math.pi) / reach
+            cy += lever * half_width * half_width * n1
+            cz += lever * half_height * half_height * n2
+            whole = False
+        fraction += share * wet
+        cx += share * wet * x
+    if whole:
+        return 1.0, 0.0, 0.0, 0.0
+    if fraction == 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    cx -= fraction * mean_x
+    return fraction, cx / fraction, cy / fraction, cz / fraction
 
 
 @compiled

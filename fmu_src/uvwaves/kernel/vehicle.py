@@ -78,7 +78,8 @@ _T_VOLUME, _T_NEUTRAL, _T_AREA = TABLE.volume, TABLE.neutral, TABLE.reference_ar
 _T_HEAVE_SIGN, _T_HAS_FINLESS, _T_FINLESS = TABLE.heave_sign, TABLE.has_finless, TABLE.finless_damping
 _T_SEMI_AXES, _T_HULL_REACH, _T_N_DISCS, _T_DISCS = (TABLE.semi_axes, TABLE.hull_reach,
                                                      TABLE.n_discs, TABLE.discs)
-_T_SECTIONS, _T_HAS_SECTIONS = TABLE.sections, TABLE.has_sections
+_T_SECTIONS, _T_HAS_SECTIONS, _T_LENGTH = TABLE.sections, TABLE.has_sections, TABLE.length
+_SHAPES = MODEL.section_shapes
 _DISC_VALUES = TABLE["discs"].stop - TABLE["discs"].start
 _T_DISC_SHARES, _DISC_SHARES = TABLE.disc_shares, MODEL.disc_shares
 _DISC_SHARE_VALUES = TABLE["disc_shares"].stop - TABLE["disc_shares"].start
@@ -125,12 +126,14 @@ def _ellipsoid_sections(a, b, c, n, geometry, terms):
 
 
 @compiled
-def _strip(packed, geometry, n, added, displaced_mass):
+def _strip(packed, geometry, n, added, displaced_mass, length):
     """The strip model's sections (``VehicleModel.strip_sections``, in numpy's
     operations) from the hull's ``n`` sections (``geometry``: their
-    centroids, volumes, sway and heave integrals, n values each): their
-    centroids and masses into ``packed``. ``added`` holds the added masses
-    along b1, b2, b3 at ``[0]``, ``[7]``, ``[14]`` (a 6 x 6 row-major)."""
+    centroids, volumes, sway and heave integrals, n values each) of a hull
+    ``length`` long: their centroids and masses, and their shapes
+    (``hydrostatics.section_shapes``), into ``packed``. ``added`` holds the
+    added masses along b1, b2, b3 at ``[0]``, ``[7]``, ``[14]`` (a 6 x 6
+    row-major)."""
     x, volume, sway, heave = geometry[0:n], geometry[n:2 * n], geometry[2 * n:3 * n], \
         geometry[3 * n:4 * n]
     total_volume = pairwise_sum(volume, 0, n)
@@ -145,6 +148,9 @@ def _strip(packed, geometry, n, added, displaced_mass):
         packed[_SECTIONS + 4 * i + 2] = (fluid1 - across) * share + across * sway[i] / total_sway
         packed[_SECTIONS + 4 * i + 3] = ((fluid2 - upright) * share
                                          + upright * heave[i] / total_heave)
+        packed[_SHAPES + 3 * i] = share
+        packed[_SHAPES + 3 * i + 1] = math.sqrt(heave[i] / (math.pi * (length / n)))
+        packed[_SHAPES + 3 * i + 2] = math.sqrt(sway[i] / (math.pi * (length / n)))
     packed[_N_SECTIONS] = n
 
 
@@ -236,7 +242,7 @@ def pack_ellipsoid(parameters, packed, work, n_sections):
     if n_sections > 0:
         geometry = work[144:144 + 4 * n_sections]
         _ellipsoid_sections(a, b, c, n_sections, geometry, work[144 + 4 * MAX_SECTIONS:])
-        _strip(packed, geometry, n_sections, total_added, body_mass)
+        _strip(packed, geometry, n_sections, total_added, body_mass, 2.0 * a)
     return True
 
 
@@ -316,5 +322,6 @@ def pack_tuned(table, parameters, packed, work, n_sections, angles):
     packed[_N_SECTIONS] = 0.0
     if n_sections > 0 and table[_T_HAS_SECTIONS] == 1.0:
         start = _T_SECTIONS + _table_sections(n_sections)
-        _strip(packed, table[start:start + 4 * n_sections], n_sections, added, displaced)
+        _strip(packed, table[start:start + 4 * n_sections], n_sections, added, displaced,
+               table[_T_LENGTH])
     return True
