@@ -507,3 +507,49 @@ def test_outputs_can_be_read_in_initialization_mode(fmus, instances):
     assert controller.get(["fin_pitch_moment"]) == [
         pytest.approx(uvwaves.DepthHeadingPD()(10.0, 0, 0, 0, 0, 0)[1])]
     controller.fmu.exitInitializationMode()
+
+
+# --------------------------------------------------------------------------
+# tunable parameters: a law's set-points between steps
+
+_PD_INPUTS = {"z": 10.2, "theta": 0.02, "psi": 0.17, "q": 0.01, "r": -0.02, "w": 0.1, "u": 2.0}
+
+
+@pytest.mark.parametrize("python_slave", [False, True], ids=["compiled", "python"])
+def test_a_law_takes_a_new_set_point_between_steps(fmus, monkeypatch, python_slave):
+    """A controller's parameters are tunable: its depth set-point set between
+    steps gives at once the commands of a controller started with it; one
+    out of range is refused (Error, its message naming it) and the one before
+    kept; the plant's parameters stay fixed after initialization."""
+    monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1" if python_slave else "0")
+    path = fmus["DepthHeadingPD"]
+    description = read_model_description(str(path))
+    variability = {v.name: v.variability for v in description.modelVariables}
+    assert variability["depth_setpoint"] == "tunable" and variability["kp_pitch"] == "tunable"
+    inputs = {name: value for name, value in _PD_INPUTS.items() if name in variability}
+    commands = ["thrust", "fin_pitch_moment", "fin_yaw_moment"]
+    moving = Instance(path, "moving")
+    fresh = Instance(path, "fresh", parameters={"depth_setpoint": 10.3})
+    try:
+        for instance in (moving, fresh):
+            instance.set(inputs)
+            assert instance.step(0.0, 0.1) == "ok"
+        before = moving.get(commands)
+        moving.set({"depth_setpoint": 10.3})
+        after = moving.get(commands)
+        assert after == fresh.get(commands) and after != before
+        with pytest.raises(Exception):
+            moving.set({"depth_setpoint": 1e6})
+        assert "depth_setpoint" in moving.messages[-1][1] and "1000000.0" in moving.messages[-1][1]
+        assert moving.get(["depth_setpoint"]) == [10.3] and moving.get(commands) == after
+        assert moving.step(0.1, 0.1) == "ok"
+    finally:
+        moving.close()
+        fresh.close()
+    plant = Instance(fmus["UnderwaterVehicle"], "plant")
+    try:
+        with pytest.raises(Exception):
+            plant.set({"wind_speed": 5.0})
+        assert "fixed after initialization" in plant.messages[-1][1]
+    finally:
+        plant.close()

@@ -9,7 +9,7 @@ import pytest
 import uvwaves
 from uvwaves_orchestrator.cosim import master
 from uvwaves_orchestrator.cosim.run import run_scenario
-from uvwaves_orchestrator.cosim.scenario import load_scenario
+from uvwaves_orchestrator.cosim.scenario import load_scenario, parse_scenario
 from fmu_instance import GROUNDING
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -153,3 +153,31 @@ def test_one_get_and_one_set_per_fmu_and_step(fmu_dir, tmp_path, monkeypatch):
     # per step: one get per FMU; one set per FMU with inputs; plus initialization
     assert 2 * steps <= counts["fmi2GetReal"] <= 2 * steps + 10
     assert 2 * steps <= counts["fmi2SetReal"] <= 2 * steps + 10
+
+
+@pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi"])
+def test_an_event_changes_the_law_between_steps(fmu_dir, tmp_path, algorithm):
+    """[[events]]: the controller's depth set-point from 10 m to 8 m at t = 10
+    s. The co-simulation is the monolithic run in two parts, the law changed
+    at 10 s (within 1e-12 m); the recorded set-point changes at that point."""
+    scenario = load_scenario(SCENARIOS / "natural_seaway.toml").to_dict()
+    scenario["experiment"].update(stop=20.0, step=0.02, algorithm=algorithm)
+    scenario["events"] = [{"time": 10.0, "instance": "controller",
+                           "parameter": "depth_setpoint", "value": 8.0}]
+    scenario["record"]["variables"] += ["controller.depth_setpoint"]
+    outcome = run_scenario(parse_scenario(scenario, "events.toml", SCENARIOS), tmp_path / "run",
+                           fmu_dir, plot=False)
+    assert outcome.ok, outcome.message
+    columns, _ = outcome.results()
+    first = uvwaves.simulate(seaway=NATURAL, duration=10.0, step=0.01, control_period=0.02,
+                             record_every=2)
+    second = uvwaves.simulate(seaway=NATURAL, controller=uvwaves.DepthHeadingPD(depth_setpoint=8.0),
+                              duration=10.0, step=0.01, control_period=0.02, record_every=2,
+                              state0=first.state[-1], start_time=10.0)
+    expected = np.concatenate((first.z, second.z[1:]))
+    if algorithm == "gauss-seidel":
+        assert np.max(np.abs(columns["plant.z"] - expected)) < 1e-12
+    setpoint = columns["controller.depth_setpoint"]
+    # recorded at a point before the event there is applied (after it: from 10.02 s on)
+    np.testing.assert_array_equal(setpoint, np.where(columns["time"] <= 10.0 + 1e-9, 10.0, 8.0))
+    assert abs(columns["plant.z"][-1] - 8.0) < abs(columns["plant.z"][-1] - 10.0)

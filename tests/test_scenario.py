@@ -13,6 +13,9 @@ from uvwaves_orchestrator.cosim.scenario import ScenarioError, load_scenario, pa
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SHIPPED = sorted((ROOT / "scenarios").glob("*.toml"))
 
+#: an event: the controller's depth set-point to 5 m half way
+EVENT = ('[[events]]\ntime = 0.5\ninstance = "controller"\nparameter = "depth_setpoint"\n'
+         'value = 5.0\n')
 BASE = """
 [experiment]
 start = 0.0
@@ -65,6 +68,14 @@ def error_of(tmp_path, text):
     (BASE + "[record]\nevery = 0\n", "record.every", "whole number >= 1"),
     (BASE + "[record]\nvariables = [\"z\"]\n", "record.variables", "instance.variable"),
     ("[experiment\nstop = 1", "file", "not valid TOML"),
+    (BASE + EVENT.replace("time = 0.5", "time = 1.0"), "events[0].time",
+     "before experiment.stop"),
+    (BASE + EVENT.replace("time = 0.5", "time = -1.0"), "events[0].time", "from experiment.start"),
+    (BASE + EVENT.replace('"controller"', '"boat"'), "events[0].instance", "names no instance"),
+    (BASE + EVENT.replace("value = 5.0", "value = \"deep\""), "events[0].value",
+     "must be a number"),
+    (BASE + EVENT.replace("value = 5.0\n", ""), "events[0].value", "missing"),
+    (BASE + EVENT + "at = 2\n", "events[0].at", "allowed keys are time, instance"),
 ])
 def test_structure_errors_name_file_key_and_what_is_allowed(tmp_path, text, key, fragment):
     if key is None:  # the base scenario itself is fine
@@ -116,6 +127,11 @@ def bind(tmp_path, text, descriptions, names=("plant", "controller")):
      "[[connections]]\nfrom = \"plant.x\"\nto = \"controller.z\"\n", "connections[1].to",
      "already fed"),
     ("[record]\nvariables = [\"plant.depth\"]\n", "record.variables[0]", "no variable 'depth'"),
+    (EVENT.replace('"controller"', '"plant"').replace("depth_setpoint", "wind_speed"),
+     "events[0].parameter", "not a tunable parameter"),
+    (EVENT.replace("depth_setpoint", "depth_goal"), "events[0].parameter",
+     "has no variable 'depth_goal'"),
+    (EVENT.replace("depth_setpoint", "z"), "events[0].parameter", "not a tunable parameter"),
 ])
 def test_binding_errors(tmp_path, descriptions, extra, key, fragment):
     with pytest.raises(ScenarioError) as error:
@@ -167,7 +183,9 @@ def test_shipped_scenarios_bind(path, descriptions):
                                          "controller": descriptions[controller],
                                          **{device: descriptions[device]
                                             for device in devices & set(scenario.instances)}})
-    assert scenario.n_steps == 6000 and "plant.z" in record
+    # the paper's 60 s at 0.01 s, but the surfacing mission's 150 s
+    assert scenario.n_steps == (15000 if path.stem == "surfacing" else 6000)
+    assert "plant.z" in record
 
 
 SENSORS = BASE + """[instances.sensors]

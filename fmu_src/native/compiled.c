@@ -114,6 +114,23 @@ static int refresh_outputs(Slave *slave)
     return STATUS_OK;
 }
 
+/* Tunable parameters (a law's) set while stepping: checked as at
+ * initialization, then taken in. */
+static int retune(Slave *slave)
+{
+    Model *model = slave->model;
+    char message[SLAVE_MESSAGE];
+    if (model->ops->retune == NULL) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: set: this FMU has no tunable parameters");
+        return STATUS_ERROR;
+    }
+    if (model_check_parameters(slave, model, message, sizeof(message)) != STATUS_OK) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: set: %s", message);
+        return STATUS_ERROR;
+    }
+    return model->ops->retune(slave, model);
+}
+
 static int do_step(Slave *slave, double time, double step)
 {
     Model *model = slave->model;

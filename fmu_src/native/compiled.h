@@ -33,6 +33,8 @@ typedef struct {
     int (*initialize)(Slave *slave, Model *model, char *message, size_t size);
     /* the outputs once stepping, after inputs were set */
     int (*refresh_outputs)(Slave *slave, Model *model);
+    /* after tunable parameters were set while stepping, checked (NULL: it has none) */
+    int (*retune)(Slave *slave, Model *model);
     int (*do_step)(Slave *slave, Model *model, double time, double step);
     /* the arrays its FMU state holds beyond the values (``n_waves`` the plant's), their number */
     size_t (*state_arrays)(Model *model, int64_t n_waves, double **arrays, size_t *lengths);

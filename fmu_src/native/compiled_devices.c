@@ -32,7 +32,8 @@ static void read_gains(Slave *slave, Model *model)
 {
     model->n_gains = 0;
     for (int vr = 0; vr < slave->n; ++vr)
-        if (slave->causalities[vr] == UVWAVES_CAUSALITY_PARAMETER)
+        if (slave->causalities[vr] == UVWAVES_CAUSALITY_PARAMETER ||
+            slave->causalities[vr] == UVWAVES_CAUSALITY_TUNABLE)
             model->gains[model->n_gains++] = model_value(slave, vr);
 }
 
@@ -52,6 +53,12 @@ static int initialize_law(Slave *slave, Model *model, char *message, size_t size
 {
     (void)message, (void)size;
     describe_law(slave, model);
+    return fast_path_outputs(&model->fast, slave);
+}
+
+static int retune_law(Slave *slave, Model *model)
+{
+    read_gains(slave, model);
     return fast_path_outputs(&model->fast, slave);
 }
 
@@ -89,6 +96,7 @@ const KindOps LAW_OPS = {
     .find_references = find_references,
     .initialize = initialize_law,
     .refresh_outputs = refresh_law,
+    .retune = retune_law,
     .do_step = step_law,
     .state_arrays = no_arrays,
     .reserve = no_reserve,

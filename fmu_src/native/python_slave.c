@@ -268,6 +268,17 @@ static int refresh_outputs(Slave *slave)
     return status;
 }
 
+/* Tunable parameters set while stepping: the Python slave checks them and
+ * makes its law anew, whose compiled outputs the library then reads. */
+static int retune(Slave *slave)
+{
+    PyGILState_STATE gil = python.GILStateEnsure();
+    int status = call_status(slave, "retune", NULL);
+    read_descriptors(slave);
+    python.GILStateRelease(gil);
+    return status;
+}
+
 /* The compiled step where there is one; a step it refused is taken again by
  * the Python slave, which words the refusal. */
 static int do_step(Slave *slave, double time, double step)

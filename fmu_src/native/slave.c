@@ -202,6 +202,8 @@ int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
 {
     int status = check_references(slave, kind, references, n, values, "set");
     if (status != STATUS_OK) return status;
+    int initializing = slave->state == STATE_INSTANTIATED || slave->state == STATE_INITIALIZATION;
+    int retuning = 0;
     for (size_t i = 0; i < n; ++i) {
         unsigned int vr = references[i];
         char causality = slave->causalities[vr];
@@ -211,23 +213,44 @@ int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
                       causality == UVWAVES_CAUSALITY_OUTPUT ? "an output" : "the independent time");
             return STATUS_ERROR;
         }
-        if (causality == UVWAVES_CAUSALITY_PARAMETER && slave->state != STATE_INSTANTIATED &&
-            slave->state != STATE_INITIALIZATION) {
+        if (causality == UVWAVES_CAUSALITY_PARAMETER && !initializing) {
             slave_log(slave, STATUS_ERROR,
                       "uvwaves: set: parameter '%s' is fixed after "
                       "initialization (reset the FMU to change it)",
                       slave->names[vr]);
             return STATUS_ERROR;
         }
+        retuning |= causality == UVWAVES_CAUSALITY_TUNABLE && !initializing;
+    }
+    /* the values before, to restore should a tunable parameter be refused */
+    double *before = retuning ? malloc(n * sizeof(double)) : NULL;
+    if (retuning && before == NULL) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: set: no memory for %zu values", n);
+        return STATUS_ERROR;
     }
     for (size_t i = 0; i < n; ++i) {
-        if (kind == UVWAVES_TYPE_REAL)
-            slave->reals[references[i]] = ((const double *)values)[i];
-        else
-            slave->integers[references[i]] = ((const int32_t *)values)[i];
+        unsigned int vr = references[i];
+        if (kind == UVWAVES_TYPE_REAL) {
+            if (before != NULL) before[i] = slave->reals[vr];
+            slave->reals[vr] = ((const double *)values)[i];
+        } else {
+            if (before != NULL) before[i] = (double)slave->integers[vr];
+            slave->integers[vr] = ((const int32_t *)values)[i];
+        }
     }
     if (n > 0) slave->dirty = 1;
-    return STATUS_OK;
+    if (retuning) {
+        status = slave->backend->retune(slave);
+        if (status >= STATUS_ERROR)
+            for (size_t i = n; i-- > 0;) { /* in reverse: a reference set twice gets its first */
+                if (kind == UVWAVES_TYPE_REAL)
+                    slave->reals[references[i]] = before[i];
+                else
+                    slave->integers[references[i]] = (int32_t)before[i];
+            }
+        free(before);
+    }
+    return status;
 }
 
 /* STATUS_OK when ``pointer`` is not NULL; else an Error naming ``what``. */

@@ -42,6 +42,9 @@ typedef struct {
     int (*enter_initialization)(Slave *slave);
     int (*exit_initialization)(Slave *slave);
     int (*refresh_outputs)(Slave *slave); /* the outputs after values were set */
+    /* tunable parameters set while stepping: checked (an Error, logged, refuses
+     * them: the caller restores their values) and taken in */
+    int (*retune)(Slave *slave);
     int (*do_step)(Slave *slave, double time, double step);
     int (*terminate)(Slave *slave);
     int (*reset)(Slave *slave);
@@ -59,8 +62,8 @@ typedef struct {
 #define SLAVE_BACKEND(label)                                                                       \
     {                                                                                              \
         label, setup_experiment, enter_initialization, exit_initialization, refresh_outputs,       \
-            do_step, terminate, reset, release, get_state, set_state, free_state, serialized_size, \
-            serialize, deserialize                                                                 \
+            retune, do_step, terminate, reset, release, get_state, set_state, free_state,          \
+            serialized_size, serialize, deserialize                                                \
     }
 
 struct Slave {

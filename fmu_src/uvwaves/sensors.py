@@ -71,8 +71,8 @@ REPORTED = (
      ("x", "antenna_clearance")),
     ("measured_y", "m", "GPS: East position of the fix (the last fix held without one)",
      ("y", "antenna_clearance")),
-    ("gps_fix", "1", "GPS: 1 when its position is this point's fix, 0 without one (the "
-                     "antenna under or too near the water)", ("antenna_clearance",)),
+    ("gps_fix", "1", "GPS: 1 when its last sample had a fix (the antenna gps_min_clearance or "
+                     "more above the water), 0 without one", ("antenna_clearance",)),
 )
 #: What the sensors put out: ``measured_<name>`` for each of ONE_FOR_ONE, then REPORTED.
 MEASURED = tuple(f"measured_{name}" for name in ONE_FOR_ONE) + tuple(

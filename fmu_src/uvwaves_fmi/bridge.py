@@ -32,6 +32,11 @@ _LOGGER = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_char_p,
 _TYPES = {kind: code.encode() for kind, code in abi.VARIABLE_TYPES.items()}
 _CAUSALITIES = {causality: code.encode() for causality, code in abi.CAUSALITIES.items()}
 
+
+def _causality(variable):
+    """A variable's causality code (abi.CAUSALITIES): a tunable parameter its own."""
+    return _CAUSALITIES["tunable" if variable.tunable else variable.causality]
+
 if not hasattr(sys, "argv"):   # an interpreter the library started has none
     sys.argv = [""]
 
@@ -66,7 +71,7 @@ def model_file(cls, fmi):
         law = [entry.name for entry in LAWS].index(cls.__name__)
     variables = list(cls.VARIABLES)
     index = {variable.name: i for i, variable in enumerate(variables)}
-    records = [_record("variable", type=ord(_TYPES[v.kind]), causality=ord(_CAUSALITIES[v.causality]),
+    records = [_record("variable", type=ord(_TYPES[v.kind]), causality=ord(_causality(v)),
                        start=math.nan if v.start is None else float(v.start), name=v.name)
                for v in variables]
     if fmi == 3:
@@ -129,12 +134,12 @@ class NativeSlave:
             raise ValueError(f"the host's GUID '{token}' is not this FMU's ('{self.slave.guid}'):"
                              " its modelDescription and its code come from different builds")
         kinds = {v.name: v.kind for v in self._class.VARIABLES}
-        causalities = {v.name: v.causality for v in self._class.VARIABLES}
+        causalities = {v.name: _causality(v) for v in self._class.VARIABLES}
         variables = [self.slave.vars[vr] for vr in sorted(self.slave.vars)]
         # FMI 3.0's independent "time" is the one variable beyond VARIABLES.
         self.types = b"".join(_TYPES[kinds[v.name]] if v.name in kinds else _TYPES["time"]
                               for v in variables)
-        self.causalities = b"".join(_CAUSALITIES[causalities[v.name]] if v.name in kinds
+        self.causalities = b"".join(causalities[v.name] if v.name in kinds
                                     else _CAUSALITIES["independent"] for v in variables)
         self.names = b"\0".join(v.name.encode() for v in variables)
         self.feedthrough = int(bool(getattr(self.slave, "feedthrough", False)))
@@ -185,6 +190,11 @@ class NativeSlave:
             self.slave.exit_initialization_mode()
             return ERROR if self.slave.failure is not None else OK
         return self._run("exitInitializationMode", exit_initialization)
+
+    def retune(self):
+        """Take the tunable parameters set while stepping (checked: an Error,
+        the values then restored by the library, where one is refused)."""
+        return self._run("set", self.slave.retune)
 
     def refresh_outputs(self):
         """Bring the outputs up to date with the values set since."""

@@ -87,7 +87,9 @@ class Variable(NamedTuple):
     modelDescription's ``dependencies``): none for a plant's outputs.
     ``allowed`` are the checks of a parameter (``uvwaves.validation.Allowed``,
     in order), which the FMU makes at the end of initialization in Python or
-    in the native library alike.
+    in the native library alike. A ``tunable`` parameter may also be set
+    between steps (FMI's variability "tunable"): the FMU checks it then and
+    takes it from the next output on (a law's set-points and gains).
     """
 
     name: str
@@ -98,6 +100,7 @@ class Variable(NamedTuple):
     kind: str = "Real"
     depends_on: tuple = ()
     allowed: tuple = ()
+    tunable: bool = False
 
 
 def output_dependencies(variables, key, initial=False):
@@ -115,10 +118,11 @@ def fmi_roles(variable):
     """``(causality, variability, initial)`` names of a variable in FMI 2.0 and 3.0
     alike (``initial`` None where the standard's default applies)."""
     causality = variable.causality
+    fixed = "tunable" if variable.tunable else "fixed"
     if variable.kind == "Integer":
-        variability = "fixed" if causality == "parameter" else "discrete"
+        variability = fixed if causality == "parameter" else "discrete"
     else:
-        variability = "fixed" if causality == "parameter" else "continuous"
+        variability = fixed if causality == "parameter" else "continuous"
     initial = {"parameter": "exact", "input": None, "output": "calculated"}[causality]
     return causality, variability, initial
 
@@ -416,6 +420,11 @@ class FeedthroughCore:
     def _after_set(self):
         if self.initialized:
             self._update_outputs()
+
+    def retune(self):
+        """The law of the parameters as they are now, a tunable one set between
+        steps (a ValueError naming it, the law unchanged, where it is refused)."""
+        self.initialize_model()
 
     def advance(self, time, step):
         bad = self.nonfinite_inputs()

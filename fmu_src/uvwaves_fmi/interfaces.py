@@ -100,9 +100,10 @@ def _commands(inputs):
 def controller_variables(settings):
     """A controller FMU's variables for a law of ``uvwaves.control.LAWS`` (its
     dataclass): the plant outputs it reads, its commands, then its parameters
-    (the dataclass's fields, with their units, descriptions and defaults)."""
+    (the dataclass's fields, with their units, descriptions and defaults),
+    tunable: a mission changes a law's set-points between steps."""
     return (tuple(_plant_input(name) for name in settings.inputs) + _commands(settings.inputs)
-            + _parameters(settings))
+            + tuple(variable._replace(tunable=True) for variable in _parameters(settings)))
 
 
 #: Every controller FMU's variables: model identifier -> variables, one per

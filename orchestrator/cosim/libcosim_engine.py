@@ -56,10 +56,12 @@ def cosimulate_libcosim(scenario, fmu_paths, descriptions, connections, record, 
                         progress=None):
     """Run a bound scenario on libcosim; same arguments and result as
     :func:`uvwaves_orchestrator.cosim.master.cosimulate` (plus the model descriptions)."""
-    if scenario.uneven or scenario.checkpoint_every is not None:
-        key = "experiment.stop" if scenario.uneven else "experiment.checkpoint_every"
-        raise ScenarioError(scenario.source, key, "the libcosim engine takes whole fixed steps "
-                            "and keeps no checkpoints: run this scenario with the fmpy engine")
+    if scenario.uneven or scenario.checkpoint_every is not None or scenario.events:
+        key = ("experiment.stop" if scenario.uneven else "events" if scenario.events
+               else "experiment.checkpoint_every")
+        raise ScenarioError(scenario.source, key, "the libcosim engine takes whole fixed steps, "
+                            "keeps no checkpoints and changes no parameters while it runs: run "
+                            "this scenario with the fmpy engine")
     lib = _libcosim()
     last_error = lib.last_error
     started = clock.perf_counter()

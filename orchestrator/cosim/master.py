@@ -530,10 +530,18 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
         last, every = n_steps - 1, scenario.checkpoint_steps
         jacobi = scenario.algorithm == "jacobi"
         stages, feed = loop.stages, loop.feed
+        events = {}
+        for event in scenario.events:
+            events.setdefault(event.step(scenario.start, step), []).append(event)
         for k in range(first, n_steps):
             time_now = scenario.start + k * step
             if k == last:
                 step = scenario.last_step
+            if k in events:
+                problem = _apply_events(instances, events[k], time_now)
+                if problem:
+                    return _result("error", problem, time_now, k, started, instances)
+                loop.read_all()   # the commands of the new parameters, for either algorithm
             if jacobi:
                 for stage in stages:
                     feed(stage)
@@ -569,6 +577,19 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
     finally:
         for instance in instances.values():
             instance.close()
+
+
+def _apply_events(instances, events, time_now):
+    """Set the events' parameters; the first refusal's message, or None."""
+    for event in events:
+        instance = instances[event.instance]
+        try:
+            instance.set_values({event.parameter: event.value})
+        except FMICallException:
+            return (f"{event.instance} refused the event at t = {time_now:.6g} s setting "
+                    f"'{event.parameter}' = {event.value!r}: "
+                    f"{instance.last_problem() or 'no message'}")
+    return None
 
 
 def _result(status, message, time_now, steps, started, instances):

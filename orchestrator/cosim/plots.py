@@ -36,9 +36,9 @@ def _narrow_heading_axis(axis, time, heading, heading_setpoint):
 
 def plot_depth_pitch_heading(path, time, depth, pitch, heading, depth_setpoint=None,
                              pitch_setpoint=None, heading_setpoint=None, title=None,
-                             measured=(None, None, None), fins=None):
-    """Three stacked panels: depth [m], pitch [deg] and heading [deg] (and a
-    fourth of the fin angles [deg], when given).
+                             measured=(None, None, None), fins=None, surface=None):
+    """Three stacked panels: depth [m], pitch [deg] and heading [deg] (and one
+    of the fin angles [deg], one of the hull at the surface, when given).
 
     Parameters
     ----------
@@ -57,12 +57,17 @@ def plot_depth_pitch_heading(path, time, depth, pitch, heading, depth_setpoint=N
         drawn thin under the truth.
     fins : two array_like, optional
         The stern-plane and rudder angles reached [rad] (the Actuators FMU's).
+    surface : two array_like, optional
+        The antenna's clearance above the water [m] (the plant's) and the
+        GPS's fix (1: a fix; the Sensors FMU's, or None).
     """
     time = np.asarray(time, dtype=float)
+    extra = [panel for panel, given in (("fins", fins), ("surface", surface))
+             if given is not None]
     # Fixed margins and Unicode symbols instead of constrained layout and
     # mathtext: the same figure in a third of the time.
-    figure, axes = plt.subplots(3 if fins is None else 4, 1,
-                                figsize=(8.0, 7.5 if fins is None else 9.5), sharex=True)
+    figure, axes = plt.subplots(3 + len(extra), 1, figsize=(8.0, 7.5 + 2.0 * len(extra)),
+                                sharex=True)
     lines = title.count("\n") + 1 if title else 0
     figure.subplots_adjust(left=0.1, right=0.97, bottom=0.07, top=0.975 - 0.025 * lines,
                            hspace=0.08)
@@ -89,13 +94,28 @@ def plot_depth_pitch_heading(path, time, depth, pitch, heading, depth_setpoint=N
     if heading_setpoint is not None:
         _narrow_heading_axis(axes[2], time, np.asarray(heading, dtype=float), heading_setpoint)
     if fins is not None:
+        axis = axes[3 + extra.index("fins")]
         for values, label, color in zip(fins, ("stern planes δs", "rudder δr"),
                                         ("tab:green", "tab:orange")):
-            axes[3].plot(time, np.degrees(np.asarray(values, dtype=float)), color=color,
-                         linewidth=1.0, label=label)
-        axes[3].set_ylabel("fin angle [deg]")
-        axes[3].grid(True, alpha=0.3)
-        axes[3].legend(loc="upper right", fontsize="small")
+            axis.plot(time, np.degrees(np.asarray(values, dtype=float)), color=color,
+                      linewidth=1.0, label=label)
+        axis.set_ylabel("fin angle [deg]")
+        axis.grid(True, alpha=0.3)
+        axis.legend(loc="upper right", fontsize="small")
+    if surface is not None:
+        axis = axes[3 + extra.index("surface")]
+        clearance, fix = surface
+        clearance = np.asarray(clearance, dtype=float)
+        axis.plot(time, clearance, color="tab:purple", linewidth=1.0, label="antenna clearance")
+        axis.axhline(0.0, color="0.4", linewidth=0.8)
+        if fix is not None:
+            axis.fill_between(time, 0.0, 1.0, where=np.asarray(fix) > 0.5, color="tab:green",
+                              alpha=0.3, transform=axis.get_xaxis_transform(), label="GPS fix")
+        axis.set_ylim(max(-2.0, float(np.min(clearance)) - 0.1),
+                      max(0.5, float(np.max(clearance)) + 0.1))
+        axis.set_ylabel("above the water [m]")
+        axis.grid(True, alpha=0.3)
+        axis.legend(loc="upper right", fontsize="small")
     axes[-1].set_xlabel("time t [s]")
     if title:
         axes[0].set_title(title, fontsize="medium")
@@ -136,27 +156,45 @@ def plot_run(csv_path, png_path, record=None):
     fins = [next((name for name in names if name.endswith(f".{angle}")), None)
             for angle in ("stern_plane_angle", "rudder_angle")]
     fins = fins if all(fins) else []
+    clearance = f"{prefix}.antenna_clearance" if f"{prefix}.antenna_clearance" in names else None
+    fix = next((name for name in names if name.endswith(".gps_fix")), None)
     columns, _ = read_columns(csv_path, ["time", f"{prefix}.z", f"{prefix}.theta",
-                                         f"{prefix}.psi", *filter(None, sensed), *fins])
+                                         f"{prefix}.psi", *filter(None, sensed), *fins,
+                                         *filter(None, (clearance, fix))])
     if len(columns["time"]) < 2:
         return False
     setpoints = (record or {}).get("setpoints") or {}
-    depth = columns[f"{prefix}.z"]
+    depth, time = columns[f"{prefix}.z"], columns["time"]
+    schedule = {key: _scheduled(setpoints, key, time) for key in setpoints
+                if key not in ("instance", "events")}
     pitch_setpoint = None
-    if {"depth_setpoint", "look_ahead", "vehicle_length"} <= set(setpoints):
-        pitch_setpoint = np.array([depth_guidance(z, setpoints["depth_setpoint"],
-                                                  setpoints["look_ahead"],
-                                                  setpoints["vehicle_length"]) for z in depth])
+    if {"depth_setpoint", "look_ahead", "vehicle_length"} <= set(schedule):
+        pitch_setpoint = np.array([depth_guidance(z, *values) for z, *values in zip(
+            depth, schedule["depth_setpoint"], schedule["look_ahead"],
+            schedule["vehicle_length"])])
     title = (record or {}).get("scenario", {}).get("title")
     status = (record or {}).get("status", "ok")
     if status != "ok":
         title = f"{title or ''}\nstopped early ({status}) at t = {columns['time'][-1]:.6g} s"
     plot_depth_pitch_heading(png_path, columns["time"], depth, columns[f"{prefix}.theta"],
-                             columns[f"{prefix}.psi"], setpoints.get("depth_setpoint"),
-                             pitch_setpoint, setpoints.get("heading_setpoint"), title=title,
+                             columns[f"{prefix}.psi"], schedule.get("depth_setpoint"),
+                             pitch_setpoint, schedule.get("heading_setpoint"), title=title,
                              measured=[columns.get(name) for name in sensed],
-                             fins=[columns[name] for name in fins] or None)
+                             fins=[columns[name] for name in fins] or None,
+                             # the surface's panel where the antenna came near the water
+                             surface=(columns[clearance], columns.get(fix))
+                             if clearance and np.max(columns[clearance]) > -1.0 else None)
     return True
+
+
+def _scheduled(setpoints, key, time):
+    """A set-point over the recorded ``time``: its start value, changed from
+    each of the run's events on it (``run.controller_setpoints``) on."""
+    values = np.full(len(time), float(setpoints[key]))
+    for at, name, value in setpoints.get("events", ()):
+        if name == key:
+            values[time >= at - 1e-9 * max(1.0, abs(at))] = value
+    return values
 
 
 #: What an operability plot can be drawn against: a plant parameter a sweep

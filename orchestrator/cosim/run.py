@@ -95,17 +95,23 @@ def _unit(description, name):
 
 def controller_setpoints(scenario, descriptions):
     """Depth and heading set-points and guidance constants of the controller
-    instance (the one with a ``depth_setpoint`` parameter), or None."""
+    instance (the one with a ``depth_setpoint`` parameter), at the start, and
+    the scenario's events that change them (``events``: [time, name, value]
+    in time order), or None."""
+    keys = ("depth_setpoint", "heading_setpoint", "look_ahead", "vehicle_length")
     for name, description in descriptions.items():
         variables = {v.name: v for v in description.modelVariables}
         if "depth_setpoint" not in variables:
             continue
         values = {}
-        for key in ("depth_setpoint", "heading_setpoint", "look_ahead", "vehicle_length"):
+        for key in keys:
             if key in variables:
                 values[key] = float(scenario.instances[name].parameters.get(
                     key, variables[key].start))
         values["instance"] = name
+        values["events"] = [[event.time, event.parameter, float(event.value)]
+                            for event in scenario.events
+                            if event.instance == name and event.parameter in keys]
         return values
     return None
 

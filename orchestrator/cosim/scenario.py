@@ -23,6 +23,12 @@
     from = "sensors.measured_*" # sensors' output of its name with "measured_" before it
     to = "controller.*"         # (where the sensors have one)
 
+    [[events]]                  # optional: a tunable parameter changed at a time
+    time = 30.0                 # s: before the step from the first point at or after it
+    instance = "controller"
+    parameter = "depth_setpoint"
+    value = 5.0
+
     [record]
     variables = ["plant.z"]     # default: every output of every instance
     every = 1                   # record every n-th communication point
@@ -43,15 +49,17 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
-__all__ = ["ScenarioError", "Scenario", "Instance", "Connection", "load_scenario",
+__all__ = ["ScenarioError", "Scenario", "Instance", "Connection", "Event", "load_scenario",
            "parse_scenario", "ALGORITHMS", "value_kind"]
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
-_TOP_KEYS = ("title", "description", "experiment", "instances", "connections", "record")
+_TOP_KEYS = ("title", "description", "experiment", "instances", "connections", "events",
+             "record")
 _EXPERIMENT_KEYS = ("start", "stop", "step", "algorithm", "order", "checkpoint_every")
 _INSTANCE_KEYS = ("fmu", "parameters")
 _CONNECTION_KEYS = ("from", "to")
 _RECORD_KEYS = ("variables", "every")
+_EVENT_KEYS = ("time", "instance", "parameter", "value")
 
 
 #: FMI 2.0 and 3.0 variable types -> the kind of value they hold.
@@ -83,6 +91,22 @@ class Instance:
     name: str
     fmu: str
     parameters: dict
+
+
+@dataclasses.dataclass(frozen=True)
+class Event:
+    """A tunable parameter of an instance set to ``value`` between
+    communication steps: before the step from the first communication point
+    at or after ``time``, so the step from that point runs with it."""
+
+    time: float
+    instance: str
+    parameter: str
+    value: float
+
+    def step(self, start, step):
+        """The number of the communication step the event comes before."""
+        return max(0, math.ceil((self.time - start) / step - 1e-9))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -150,6 +174,7 @@ class Scenario:
     record_every: int
     base_directory: pathlib.Path
     checkpoint_every: float = None
+    events: tuple = ()         # Event, in time order
 
     @property
     def n_steps(self):
@@ -204,6 +229,8 @@ class Scenario:
             data["connections"] = [{"from": c.source, "to": c.target} for c in self.connections]
         if self.record is not None:
             data["record"]["variables"] = list(self.record)
+        if self.events:
+            data["events"] = [dataclasses.asdict(event) for event in self.events]
         return data
 
     # ------------------------------------------------------------------
@@ -278,6 +305,8 @@ class Scenario:
                                     "one connection")
             fed[connection.target] = connection.source
         self._check_fin_inputs(variables, fed)
+        for index, event in enumerate(self.events):
+            self._check_event(variables, event, f"events[{index}]")
         if self.record is None:
             record = [f"{name}.{v.name}" for name, description in descriptions.items()
                       for v in description.modelVariables if v.causality == "output"]
@@ -306,6 +335,23 @@ class Scenario:
                     "value is given, so the controller's moments would go unread; put the "
                     "Actuators FMU between controller and plant (see "
                     "scenarios/natural_seaway_actuators.toml) or set fin_input = 0")
+
+    def _check_event(self, variables, event, key):
+        """An event sets a tunable parameter of the FMU (FMI's variability
+        "tunable"): a fixed one cannot change after initialization."""
+        variable = self._variable(variables, f"{event.instance}.{event.parameter}",
+                                  f"{key}.parameter")
+        if variable.causality != "parameter" or variable.variability != "tunable":
+            tunable = sorted(name for name, v in variables[event.instance].items()
+                             if v.causality == "parameter" and v.variability == "tunable")
+            raise ScenarioError(
+                self.source, f"{key}.parameter", f"'{event.parameter}' of '{event.instance}' "
+                f"is not a tunable parameter (causality '{variable.causality}', variability "
+                f"'{variable.variability}'), so it cannot change while the run goes; "
+                + (f"its tunable parameters are {', '.join(tunable)}" if tunable
+                   else "it has no tunable parameters"))
+        self._check_start_value(event.instance, event.parameter, event.value,
+                                variables[event.instance])
 
     def _variable(self, variables, qualified, key):
         instance, _, name = qualified.partition(".")
@@ -489,12 +535,45 @@ def parse_scenario(data, source="<scenario>", base_directory="."):
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise ScenarioError(source, "record.every", f"{every!r} is not allowed: must be a whole "
                             "number >= 1")
+    events = _events(source, data.get("events", []), instances, start, stop)
     title = data.get("title", pathlib.Path(source).stem)
     return Scenario(source=str(source), title=str(title), start=start, stop=stop, step=step,
                     algorithm=algorithm, order=list(order), instances=instances,
                     connections=connections, record=record, record_every=every,
                     base_directory=pathlib.Path(base_directory),
-                    checkpoint_every=checkpoint_every)
+                    checkpoint_every=checkpoint_every, events=events)
+
+
+def _events(source, data, instances, start, stop):
+    """The [[events]] tables, checked for their structure, in time order."""
+    if not isinstance(data, list):
+        raise ScenarioError(source, "events", "must be an array of tables ([[events]] with "
+                            "time, instance, parameter and value)")
+    events = []
+    for index, spec in enumerate(data):
+        key = f"events[{index}]"
+        _table(source, spec, key, _EVENT_KEYS)
+        for name in _EVENT_KEYS:
+            if name not in spec:
+                raise ScenarioError(source, f"{key}.{name}", "missing; an event has "
+                                    + ", ".join(_EVENT_KEYS))
+        time = _number(source, f"{key}.time", spec["time"])
+        if not start <= time < stop:
+            raise ScenarioError(source, f"{key}.time", f"{time!r} is not allowed: must be from "
+                                f"experiment.start = {start!r} to before experiment.stop = "
+                                f"{stop!r} s")
+        if spec["instance"] not in instances:
+            raise ScenarioError(source, f"{key}.instance", f"{spec['instance']!r} names no "
+                                f"instance; instances are {', '.join(instances)}")
+        if not isinstance(spec["parameter"], str):
+            raise ScenarioError(source, f"{key}.parameter", f"{spec['parameter']!r} is not "
+                                "allowed: must be a parameter's name")
+        value = spec["value"]
+        if not (isinstance(value, (int, float)) and not isinstance(value, bool)):
+            raise ScenarioError(source, f"{key}.value", f"{value!r} is not allowed: must be a "
+                                "number")
+        events.append(Event(time, spec["instance"], spec["parameter"], value))
+    return tuple(sorted(events, key=lambda event: event.time))
 
 
 def load_scenario(path):

@@ -69,6 +69,9 @@ def system_name(scenario):
 
 def export_ssp(scenario, path, fmu_directory=None):
     """Write ``scenario`` (bound to its FMUs) as an SSP 1.0 archive at ``path``."""
+    if scenario.events:
+        raise ScenarioError(scenario.source, "events", "SSP 1.0 has no parameter changes while "
+                            "a system runs: export the scenario without its [[events]]")
     paths, descriptions, connections, record = prepare(scenario, fmu_directory)
     root = ElementTree.Element(_q(SSD, "SystemStructureDescription"),
                                {"version": "1.0", "name": system_name(scenario),

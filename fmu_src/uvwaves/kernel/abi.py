@@ -520,9 +520,12 @@ MODEL_MAGIC = 0x3130_4C44_4F4D_5655   # "UVMODL01"
 MODEL_PLANT, MODEL_LAW, MODEL_SENSORS, MODEL_ACTUATORS = 1, 2, 3, 4
 #: The codes of a variable's type and causality in the native library's
 #: layout (per value reference; the model file's VariableRecord): FMI 3.0's
-#: independent time is a variable of its own type and causality.
+#: independent time is a variable of its own type and causality, and a
+#: tunable parameter (one that may be set between steps) one of its own
+#: causality.
 VARIABLE_TYPES = {"Real": "R", "Integer": "I", "time": "T"}
-CAUSALITIES = {"parameter": "p", "input": "i", "output": "o", "independent": "x"}
+CAUSALITIES = {"parameter": "p", "tunable": "t", "input": "i", "output": "o",
+               "independent": "x"}
 #: Kinds of AllowedRecord (validation.Allowed's "real", "integer", "choice").
 ALLOWED_KINDS = {"real": 0, "integer": 1, "choice": 2}
 

@@ -1,0 +1,74 @@
+"""Through the surface in co-simulation: the plant FMU against uvwaves.simulate
+across the crossing, and the surfacing mission (scenarios/surfacing.toml)."""
+
+import pathlib
+
+import numpy as np
+import pytest
+
+import uvwaves
+from uvwaves_orchestrator.cosim.run import run_scenario
+from uvwaves_orchestrator.cosim.scenario import load_scenario, parse_scenario
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+SCENARIOS = ROOT / "scenarios"
+
+
+@pytest.fixture(scope="module")
+def fmu_dir(fmus):
+    return next(iter(fmus.values())).parent
+
+
+def test_the_plant_fmu_is_simulate_through_the_surface(fmu_dir, tmp_path):
+    """The paper's PD asked for 0.2 m from 3 m in the paper's sea (the hull
+    through the surface from about 8 s on): the co-simulation at 0.02 s is
+    the monolithic run sampled alike, within 1e-9 m over 30 s, and the
+    recorded wetted fraction is the reference model's."""
+    data = load_scenario(SCENARIOS / "natural_seaway.toml").with_overrides(
+        experiment={"stop": 30.0, "step": 0.02},
+        parameters={"controller.depth_setpoint": 0.2, "plant.z0": 3.0}).to_dict()
+    data["record"]["variables"] = ["plant.z", "plant.theta", "plant.wetted_fraction"]
+    outcome = run_scenario(parse_scenario(data, "crossing.toml", SCENARIOS), tmp_path / "run",
+                           fmu_dir, plot=False)
+    assert outcome.ok, outcome.message
+    columns, _ = outcome.results()
+    seaway = uvwaves.Seaway.pierson_moskowitz(10.0, seed=0)
+    reference = uvwaves.simulate(seaway=seaway, controller=uvwaves.DepthHeadingPD(depth_setpoint=0.2),
+                                 duration=30.0, step=0.01, control_period=0.02, record_every=2,
+                                 state0=uvwaves.initial_state((0.0, 0.0, 3.0)))
+    assert np.max(np.abs(columns["plant.z"] - reference.z)) < 1e-9
+    model = uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters())
+    fractions = np.array([model.outputs(state, seaway, t)["wetted_fraction"]
+                          for t, state in zip(reference.time, reference.state)])
+    np.testing.assert_allclose(columns["plant.wetted_fraction"], fractions, rtol=0, atol=1e-9)
+    assert 0.05 < np.mean(fractions < 1.0) < 0.9
+
+
+def test_the_surfacing_mission_rises_floats_and_dives(fmu_dir, tmp_path):
+    """scenarios/surfacing.toml: on its 1 % reserve, thrust cut, the vehicle
+    breaks the surface within 25 s; awash in the paper's sea until the event
+    at 90 s it has broken the surface some of the time and its GPS a fix
+    now and then (each fix within 5 sigma = 7.5 m of the truth, the last one
+    held in between);
+    after the event it dives, within 1.5 m of 5 m from 110 s on."""
+    outcome = run_scenario(SCENARIOS / "surfacing.toml", tmp_path / "mission", fmu_dir,
+                           plot=False)
+    assert outcome.ok, outcome.message
+    columns, _ = outcome.results()
+    time = columns["time"]
+    broken = columns["plant.wetted_fraction"] < 1.0
+    assert np.any(broken[time < 25.0])
+    afloat = (time > 25.0) & (time < 90.0)
+    assert 0.02 < np.mean(broken[afloat]) < 0.6
+    fix = columns["sensors.gps_fix"] == 1.0
+    assert 0 < np.sum(fix[afloat]) < np.sum(afloat)
+    assert np.all(np.abs(columns["sensors.measured_x"][fix] - columns["plant.x"][fix]) < 7.5)
+    # a fix at a 1 Hz sample is the antenna 5 cm or more above the water then
+    # (the sensors, a feedthrough instance, recorded one step on: their values
+    # at a point are those they gave for the point before, held since the sample)
+    sampled = np.flatnonzero(np.abs(time - np.round(time)) < 1e-6)
+    np.testing.assert_array_equal(fix[sampled[1:]],
+                                  columns["plant.antenna_clearance"][sampled[:-1]] >= 0.05)
+    assert np.all(columns["controller.thrust"][time < 90.0 - 1e-9] == 0.0)
+    assert np.all(columns["controller.thrust"][time > 90.0 + 1e-9] == 50.0)
+    assert np.max(np.abs(columns["plant.z"][time >= 110.0] - 5.0)) < 1.5
