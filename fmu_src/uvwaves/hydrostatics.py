@@ -101,6 +101,16 @@ def segment_moment(u):
     return 2.0 / 3.0 * (1.0 - u * u) ** 1.5 / math.pi
 
 
+def _segments(depth, reach):
+    """The wet fraction and first moment (:func:`segment_fraction`,
+    :func:`segment_moment`) of discs whose centres lie ``depth`` under the
+    plane and whose points reach ``reach`` either side of that (0: a disc
+    edge-on, all wet or all dry)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.where(reach > 0.0, depth / reach, np.where(depth >= 0.0, 1.0, -1.0))
+    return segment_fraction(u), segment_moment(u)
+
+
 def disc_shares(discs):
     """Each disc's share of the hull's volume: ``r^2`` times its half-spacing
     to its neighbours along the axis (the trapezoidal rule; the discs in
@@ -167,10 +177,7 @@ def wetted_discs(discs, shares, rotation, depth, slope=(0.0, 0.0)):
     centre_depth = depth + centres @ normal
     across = math.hypot(normal[1], normal[2])
     # a disc's points lie centre_depth + rho across cos(angle) below the plane
-    reach = across * radii
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = np.where(reach > 0.0, centre_depth / reach, np.where(centre_depth >= 0.0, 1.0, -1.0))
-    wet = segment_fraction(u)
+    wet, first = _segments(centre_depth, across * radii)
     if np.all(wet == 1.0):
         return 1.0, np.zeros(3)
     fraction = float(shares @ wet)
@@ -181,7 +188,7 @@ def wetted_discs(discs, shares, rotation, depth, slope=(0.0, 0.0)):
     # the whole hull's centroid is the CB and the moment is continuous there
     centres = centres - shares @ centres
     moment = (shares @ (wet[:, None] * centres)
-              + float(shares @ (radii * segment_moment(u))) * towards_water)
+              + float(shares @ (radii * first)) * towards_water)
     return fraction, moment / fraction
 
 
@@ -229,10 +236,7 @@ def wetted_sections(x, shapes, rotation, depths, slopes):
     slopes = np.asarray(slopes, dtype=float)
     normals = np.column_stack((slopes, np.ones(len(x)))) @ rotation   # rows: R^T n_i
     reach = np.hypot(normals[:, 1] * half_width, normals[:, 2] * half_height)
-    depths = np.asarray(depths, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = np.where(reach > 0.0, depths / reach, np.where(depths >= 0.0, 1.0, -1.0))
-    wet = segment_fraction(u)
+    wet, first = _segments(np.asarray(depths, dtype=float), reach)
     if np.all(wet == 1.0):
         return 1.0, np.zeros(3)
     fraction = float(share @ wet)
@@ -241,7 +245,7 @@ def wetted_sections(x, shapes, rotation, depths, slopes):
     moment = np.zeros(3)
     moment[0] = share @ (wet * (x - share @ x))
     with np.errstate(divide="ignore", invalid="ignore"):
-        lever = np.where(reach > 0.0, share * segment_moment(u) / reach, 0.0)
+        lever = np.where(reach > 0.0, share * first / reach, 0.0)
     moment[1] = lever @ (half_width ** 2 * normals[:, 1])
     moment[2] = lever @ (half_height ** 2 * normals[:, 2])
     return fraction, moment / fraction

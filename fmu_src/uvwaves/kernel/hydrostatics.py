@@ -3,7 +3,7 @@
 
 import math
 
-from . import compiled
+from . import compiled, compiled_inline
 from .abi import MODEL
 from .seaway import surface
 
@@ -46,6 +46,20 @@ def wetted_ellipsoid(model, rot, depth, slope_x, slope_y):
     return fraction, a * m0 * offset, b * m1 * offset, c * m2 * offset
 
 
+@compiled_inline
+def _segment(depth, reach):
+    """A disc's wet fraction and first moment over pi, in its radius, towards
+    the water (uvwaves.hydrostatics.segment_fraction, segment_moment), its
+    centre ``depth`` under the plane and its points ``reach`` either side."""
+    if depth >= reach:
+        return 1.0, 0.0
+    if depth <= -reach:
+        return 0.0, 0.0
+    u = depth / reach
+    root = math.sqrt(1.0 - u * u)
+    return (math.acos(-u) + u * root) / math.pi, 2.0 / 3.0 * root * root * root / math.pi
+
+
 @compiled
 def hull_wetted(s, rot, t, model, waves):
     """VehicleModel.wetted at the state ``s`` (its rotation ``rot``): 1 and no
@@ -77,19 +91,12 @@ def wetted_sections(s, rot, t, model, waves):
         n1 = r01 * slope_x + r11 * slope_y + r21      # R^T (slope_x, slope_y, 1), y and z
         n2 = r02 * slope_x + r12 * slope_y + r22
         reach = math.sqrt((n1 * half_width) ** 2 + (n2 * half_height) ** 2)
-        if depth >= reach:
-            wet = 1.0
-        elif depth <= -reach:
-            whole = False
-            continue
-        else:
-            u = depth / reach
-            root = math.sqrt(1.0 - u * u)
-            wet = (math.acos(-u) + u * root) / math.pi
-            lever = share * (2.0 / 3.0 * root * root * root / math.pi) / reach
+        wet, first = _segment(depth, reach)
+        whole = whole and wet == 1.0
+        if first != 0.0:
+            lever = share * first / reach
             cy += lever * half_width * half_width * n1
             cz += lever * half_height * half_height * n2
-            whole = False
         fraction += share * wet
         cx += share * wet * x
     if whole:
@@ -128,18 +135,9 @@ def wetted_discs(model, rot, depth, slope_x, slope_y):
         mean_y += share * y
         mean_z += share * z
         centre_depth = depth + n0 * x + n1 * y + n2 * z
-        reach = across * radius
-        if centre_depth >= reach:       # all of the disc under the plane
-            wet = 1.0
-        elif centre_depth <= -reach:    # all of it above
-            whole = False
-            continue
-        else:
-            u = centre_depth / reach
-            root = math.sqrt(1.0 - u * u)
-            wet = (math.acos(-u) + u * root) / math.pi
-            segment += share * radius * (2.0 / 3.0 * root * root * root / math.pi)
-            whole = False
+        wet, first = _segment(centre_depth, across * radius)
+        whole = whole and wet == 1.0
+        segment += share * radius * first
         fraction += share * wet
         cx += share * wet * x
         cy += share * wet * y
