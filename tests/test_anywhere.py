@@ -434,11 +434,13 @@ def test_the_fmu_state_continues_bit_for_bit_on_windows(windows, unzipped):
 # --------------------------------------------------------------------------
 # a plant built for a vehicle file: its vehicle packed by the build, no Python
 
-#: The REMUS 100 plant's runs: the point model, and the strip model in 12
-#: sections with the fins taking angles (the stern planes held at 0.05 rad).
+#: The REMUS 100 plant's runs: the point model, the strip model in 12
+#: sections with the fins taking angles (the stern planes held at 0.05 rad),
+#: and the hull of discs through the surface (1 % reserve, the CB 5 cm deep).
 VEHICLE_RUNS = {"point": {},
                 "strip": {"wave_forcing": 1, "n_sections": 12, "fin_input": 1,
-                          "stern_plane_angle": 0.05}}
+                          "stern_plane_angle": 0.05},
+                "surface": {"z0": 0.05, "reserve_buoyancy": 0.01}}
 
 
 @pytest.fixture(scope="module")
@@ -488,10 +490,27 @@ def test_a_vehicle_files_plant_runs_with_no_python(native_host, unzipped, remus,
     assert result["log"] == [], result["lines"]
 
 
+@pytest.mark.parametrize("forcing", [0, 1], ids=["point", "strip"])
+def test_the_plant_crosses_the_surface_with_no_python(native_host, unzipped, fmus, forcing):
+    """The paper's plant with 1 % reserve started with its CB 5 cm deep in the
+    paper's sea (the hull through the surface: the wetted ellipsoid, or the
+    strip sections under their own surfaces), 3 s at 50 N in the C host with
+    no interpreter anywhere: the Python slave's z to 1e-12, nothing logged."""
+    values = {"z0": 0.05, "reserve_buoyancy": 0.01, "wave_forcing": forcing}
+    folder = unzipped["UnderwaterVehicle"]
+    run = run_without_python([str(native_host), *vehicle_plant_arguments(folder, values)],
+                             folder)
+    assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
+    result = parse(run.stdout)
+    reference = python_slave_z(fmus["UnderwaterVehicle"], values)
+    assert abs(result["z"][0] - reference) <= 1e-12, (result["z"], reference)
+    assert result["z"][0] != 0.05 and result["log"] == [], result["lines"]
+
+
 def test_the_vehicle_files_models_differ(remus):
     """The strip run is another model (not a parameter lost on the way)."""
     path, _ = remus
-    point, strip = (python_slave_z(path, values) for values in VEHICLE_RUNS.values())
+    point, strip = (python_slave_z(path, VEHICLE_RUNS[name]) for name in ("point", "strip"))
     assert abs(point - strip) > 1e-3, (point, strip)
 
 
