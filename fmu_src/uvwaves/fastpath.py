@@ -442,8 +442,10 @@ class FastPlant:
             return np.array([values[name] for name in OUTPUT_NAMES] + [
                 self.reference_model.immersion(state, self.seaway, t)])
         out = np.empty(IMMERSION + 1)
-        look = body.look if self.kernels is None else self.kernels.outputs
-        look(float(t), state, out, self.arrays)
+        if self.kernels is None:
+            body.look(float(t), state, out, self.arrays, True)
+        else:   # the precompiled entry reports them all
+            self.kernels.outputs(float(t), state, out, self.arrays)
         return out
 
     def advance(self, t, state, step, substeps, control):

@@ -11,7 +11,7 @@ import math
 from . import compiled, compiled_inline
 from ..dynamics import OUTPUT_NAMES
 from .abi import IMMERSION, FLOW, MODEL
-from .hydrostatics import hull_wetted, reach_along, surely_submerged
+from .hydrostatics import hull_wetted, reach_along, surely_submerged, wetted_under
 from .seaway import (current_at, exact_phases, flow_at, place, reach, shifted_sums,
                      sums, surface, with_current)
 
@@ -307,9 +307,11 @@ def plant_outputs(s, rot, flow, out, model):
 
 
 @compiled
-def outputs(t, s, out, plant, fresh, flow_out):
+def outputs(t, s, out, plant, fresh, flow_out, reported):
     """The plant outputs (``dynamics.OUTPUT_NAMES``) into ``out[:abi.N_OUTPUTS]``, and the
-    seaway's flow at the CB into ``flow_out``, for the next step.
+    seaway's flow at the CB into ``flow_out``, for the next step; without
+    ``reported`` only the kinematic ones a law reads (the wetted fraction and
+    the antenna's clearance, which only the FMU reports, are left as they are).
 
     The flow comes from the plant's ``base`` phases (see abi.FLOW) unless a
     step as long as the one from the point of its ``flow`` would then carry
@@ -344,11 +346,14 @@ def outputs(t, s, out, plant, fresh, flow_out):
         # the lowest point lies deeper than the CB (which is inside the hull)
         out[_IMMERSION] = depth
     else:
-        _, slope_x, slope_y = surface(x, y, t, waves)
-        out[_WETTED] = hull_wetted(s, rot, t, model, waves)[0]
+        eta, slope_x, slope_y = surface(x, y, t, waves)
+        if reported:
+            out[_WETTED] = wetted_under(s, rot, t, model, waves, eta, slope_x, slope_y)[0]
         out[_IMMERSION] = depth + reach_along(model, r00 * slope_x + r10 * slope_y + r20,
                                               r01 * slope_x + r11 * slope_y + r21,
                                               r02 * slope_x + r12 * slope_y + r22)
+    if not reported:
+        return renew
     antenna_x, antenna_z = model[_ANTENNA], model[_ANTENNA + 1]
     ax, ay = x + r00 * antenna_x + r02 * antenna_z, y + r10 * antenna_x + r12 * antenna_z
     out[_ANTENNA_CLEARANCE] = -(z + r20 * antenna_x + r22 * antenna_z) - surface(
@@ -357,9 +362,9 @@ def outputs(t, s, out, plant, fresh, flow_out):
 
 
 @compiled
-def look(t, s, out, plant):
+def look(t, s, out, plant, reported):
     """:func:`outputs` at (s, t), moving the plant's ``flow`` (and ``base``) there."""
-    renewed = outputs(t, s, out, plant, plant.base, plant.flow)
+    renewed = outputs(t, s, out, plant, plant.base, plant.flow, reported)
     place(plant.flow, s[0], s[1], s[2], t, renewed)
 
 

@@ -62,7 +62,7 @@ def _step_entry(t, t_end, step_size, substeps, state, values, n_values, referenc
 def _outputs_entry(t, state, out, model, waves, n_waves, coefficients, flow, phases):
     # the outputs need no phase scratch: ``phases`` stands in for it
     look(t, numba.carray(state, 13), numba.carray(out, _IMMERSION + 1),
-         _plant_arrays(model, waves, n_waves, coefficients, flow, phases, phases))
+         _plant_arrays(model, waves, n_waves, coefficients, flow, phases, phases), True)
     return 0
 
 

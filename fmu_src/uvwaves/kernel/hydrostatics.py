@@ -7,7 +7,7 @@ from . import compiled, compiled_inline
 from .abi import MODEL
 from .seaway import surface
 
-__all__ = ["surely_submerged", "hull_wetted", "wetted", "wetted_ellipsoid", "wetted_discs",
+__all__ = ["surely_submerged", "hull_wetted", "wetted_under", "wetted_ellipsoid", "wetted_discs",
            "wetted_sections", "reach_along"]
 
 _SEMI_AXES, _SLOPE, _CREST, _HULL_REACH = (MODEL.semi_axes, MODEL.slope, MODEL.crest,
@@ -71,7 +71,18 @@ def hull_wetted(s, rot, t, model, waves):
     if model[_N_SECTIONS] > 0.0:
         return wetted_sections(s, rot, t, model, waves)
     eta, slope_x, slope_y = surface(s[0], s[1], t, waves)
-    return wetted(model, rot, s[2] + eta, slope_x, slope_y)
+    return wetted_under(s, rot, t, model, waves, eta, slope_x, slope_y)
+
+
+@compiled
+def wetted_under(s, rot, t, model, waves, eta, slope_x, slope_y):
+    """:func:`hull_wetted` given the surface over the CB (its elevation and
+    slopes), which the strip sections leave for their own."""
+    if model[_N_SECTIONS] > 0.0:
+        return wetted_sections(s, rot, t, model, waves)
+    if model[_N_DISCS] == 0.0:
+        return wetted_ellipsoid(model, rot, s[2] + eta, slope_x, slope_y)
+    return wetted_discs(model, rot, s[2] + eta, slope_x, slope_y)
 
 
 @compiled
@@ -105,15 +116,6 @@ def wetted_sections(s, rot, t, model, waves):
         return 0.0, 0.0, 0.0, 0.0
     cx -= fraction * mean_x
     return fraction, cx / fraction, cy / fraction, cz / fraction
-
-
-@compiled
-def wetted(model, rot, depth, slope_x, slope_y):
-    """The hull's wetted fraction and centroid (VehicleModel.wetted): the
-    ellipsoid's, or the discs' of a hull of discs."""
-    if model[_N_DISCS] == 0.0:
-        return wetted_ellipsoid(model, rot, depth, slope_x, slope_y)
-    return wetted_discs(model, rot, depth, slope_x, slope_y)
 
 
 @compiled

@@ -122,7 +122,7 @@ def initialize(t, parameters, table, state, values, references, plant, work, gen
         for i in range(n):
             base[row, i] = 0.0
     out = work[:_IMMERSION + 1]
-    look(t, state, out, plant)
+    look(t, state, out, plant, True)
     if out[_IMMERSION] < 0.0:
         report[_HEIGHT] = -out[_IMMERSION]
         return INIT_ABOVE_SURFACE

@@ -127,7 +127,7 @@ def step(t, t_end, step_size, substeps, state, values, references, scratch, plan
         if not math.isfinite(new[i]):
             return STEP_NOT_FINITE
     out = scratch[_S_OUTPUTS:_S_OUTPUTS + _IMMERSION + 1]
-    renewed = outputs(t_end, new, out, plant, next_base, new_flow)
+    renewed = outputs(t_end, new, out, plant, next_base, new_flow, True)
     for i in range(_IMMERSION + 1):
         if not math.isfinite(out[i]):
             return STEP_NOT_FINITE
@@ -183,7 +183,8 @@ def simulate(schedule, k_begin, k_end, state, control, law, plant, out, record, 
         for i in range(13):
             if not math.isfinite(new[i]):
                 return n_recorded, 1, k
-        look(t_next, new, out, plant)
+        # what the law and the check read; the outputs only the FMU reports are left out
+        look(t_next, new, out, plant, False)
         for i in range(13):
             state[i] = new[i]
         out_of_water = check_surface and out[_IMMERSION] < 0.0
