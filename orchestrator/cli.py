@@ -7,6 +7,7 @@ work is a function in the module of its topic, named in :data:`COMMANDS`
                                  for it; ``fmus``)
 ``scenarios``                    the shipped scenarios, sweeps and vehicles (``project``)
 ``vehicle compute FILE``         hull coefficients of a vehicle file by BEM (``bem``)
+``vehicle surface FILE``         an ellipsoid's added mass and wave damping near the surface (``bem``)
 ``vehicle excitation FILE``      BEM wave excitation on the fixed hull (``bem``)
 ``linearize``                    the trim and named open-loop modes (``design``)
 ``design-lqr SCENARIO``          an LQR controller written into a scenario (``design``)
@@ -127,7 +128,16 @@ COMMANDS = {
             "depth, headings 0, 45, 90 deg, omega 0.6-2 rad/s, per metre of wave amplitude: "
             "the data the strip model's tests compare with.",
             (option("file", help="vehicle file"),
-             option("--out", required=True, help="JSON file to write")), vehicle_file=True)}),
+             option("--out", required=True, help="JSON file to write")), vehicle_file=True),
+        "surface": Command(
+            "studies.bem:surface_command", "added mass and wave damping near the surface (minutes)",
+            "capytaine's added mass and radiation damping of the level ellipsoid at 19 CB "
+            "submergences from half out of the water to 17 half heights down, each mode at the "
+            "floating hull's natural frequency (1 % reserve), on two meshes extrapolated; written "
+            "dimensionless as the module uvwaves.ellipsoid_surface_table the plant reads.",
+            (option("file", help="an ellipsoid's vehicle file, e.g. vehicles/paper_ellipsoid.toml"),
+             option("--out", default=None, help="module file to write (default: the package's)")),
+            vehicle_file=True)}),
     "linearize": Command(
         "studies.controller_design:linearize_command", "trim and open-loop modes of the linearized plant",
         "Find the steady level trim at a thrust, linearize the plant about it (central "

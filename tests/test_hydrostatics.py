@@ -13,6 +13,7 @@ from uvwaves.attitude import quaternion_from_euler, rotation_matrix
 from uvwaves.dynamics import initial_state
 from uvwaves.hull import CLEARANCE_DISCS, _cosine_stations
 from uvwaves.hydrostatics import cap_fraction, disc_shares, wetted_discs, wetted_ellipsoid
+from uvwaves.radiation import SurfaceRadiation
 from uvwaves.vehicle import VehicleParameters
 from uvwaves.vehicle_file import load_vehicle
 
@@ -313,6 +314,17 @@ FLOATER = VehicleParameters(reserve_buoyancy=RESERVE, cd0=0.0, cd1=0.0, cl_alpha
                             roll_damping=0.0, pitch_damping=0.0, yaw_damping=0.0)
 
 
+def floater(surface):
+    """FLOATER's vehicle with the near-surface table's added mass and its
+    radiation damping off (``surface`` "undamped"), or ("deep") with the
+    deep added mass everywhere: no table."""
+    vehicle = FLOATER.vehicle()
+    table = vehicle.surface_radiation
+    return dataclasses.replace(vehicle, surface_radiation=None if surface == "deep" else
+                               SurfaceRadiation(table.depths, table.added_mass,
+                                                table.damping * 0.0))
+
+
 def floating_depth(reserve=RESERVE):
     """The CB's depth at which the level hull's wetted volume is V / (1 +
     reserve), from the slices' closed form (test_the_level_ellipsoid...)."""
@@ -345,22 +357,29 @@ def test_the_floating_vehicle_rests_where_it_displaces_its_weight():
     assert np.max(np.abs(run.theta)) < 1e-9
 
 
-def test_the_floating_vehicle_heaves_at_its_hydrostatic_period():
+@pytest.mark.parametrize("surface", ["undamped", "deep"])
+def test_the_floating_vehicle_heaves_at_its_hydrostatic_period(surface):
     """Displaced 0.1 mm down from its floating depth d, the vehicle heaves at
     2 pi sqrt((m + A33) / k), k = (B / V) A_wp the hydrostatic stiffness of the
-    buoyancy B = 1.01 m g spread over the volume V, A_wp = pi a b (1 - d^2 / c^2)
-    the waterplane (the added mass held at its deep value): within 1 %."""
+    buoyancy B = 1.01 m g spread over the volume V (the paper's neutral vehicle
+    displaces its own mass: B / V = 1.0305 rho g), A_wp = pi a b (1 - d^2 /
+    c^2) the waterplane, A33 the near-surface table's at d with its damping
+    off (or the deep added mass without the table): within 1 %."""
     a, b, c = SEMI_AXES
     rest = floating_depth()
-    model = VehicleModel.from_parameters(FLOATER)
-    run = simulate(parameters=FLOATER, seaway=Seaway.calm(), inputs=(0.0, 0.0, 0.0),
+    vehicle = floater(surface)
+    model = VehicleModel.from_vehicle(vehicle)
+    run = simulate(vehicle=vehicle, seaway=Seaway.calm(), inputs=(0.0, 0.0, 0.0),
                    duration=30.0, step=0.002, state0=level_state(rest + 1e-4))
     offset = run.z - rest
     upward = np.flatnonzero((offset[:-1] > 0.0) & (offset[1:] <= 0.0))
     crossings = run.time[upward] + offset[upward] / (offset[upward] - offset[upward + 1]) * 0.002
     period = np.mean(np.diff(crossings))
     stiffness = model.buoyancy / FLOATER.volume * math.pi * a * b * (1 - rest ** 2 / c ** 2)
-    expected = 2 * math.pi * math.sqrt(model.mass_matrix[2, 2] / stiffness)
+    near = model.near_surface(level_state(rest), Seaway.calm(), 0.0)
+    heave_mass = (model.mass_matrix if near is None else near[1])[2, 2]
+    expected = 2 * math.pi * math.sqrt(heave_mass / stiffness)
+    assert (near is None) == (surface == "deep")
     assert len(crossings) > 5
     assert period == pytest.approx(expected, rel=0.01)
 
@@ -373,9 +392,10 @@ def test_the_floating_vehicle_keeps_its_energy():
     within 1e-6 of the energy that moves."""
     from uvwaves.attitude import rotation_matrix as rotation_of
     from uvwaves.hydrostatics import wetted_ellipsoid as wetted
-    model = VehicleModel.from_parameters(FLOATER)
+    vehicle = floater("deep")
+    model = VehicleModel.from_vehicle(vehicle)
     start = level_state(floating_depth() + 0.03, theta=0.05, velocity=(0.0, 0.0, 0.05, 0, 0.02, 0))
-    run = simulate(parameters=FLOATER, seaway=Seaway.calm(), inputs=(0.0, 0.0, 0.0),
+    run = simulate(vehicle=vehicle, seaway=Seaway.calm(), inputs=(0.0, 0.0, 0.0),
                    duration=270.0, step=0.002, state0=start,
                    record_every=50)
 
@@ -433,9 +453,11 @@ def test_the_generalized_force_is_continuous_through_the_crossing():
     epsilon = 1e-9 m, its generalized force (M nu_dot: buoyancy, its moment,
     the flow's forces on the wetted part) changes by at most C epsilon, C =
     rho g (1 + r) A + (A / V + 2 k_max) |F| with A the hull's largest
-    section (pi a b c / min(a, b, c)) and |F| the largest entry."""
+    section (pi a b c / min(a, b, c)) and |F| the largest entry. (Without the
+    near-surface table, whose own continuity test_radiation checks.)"""
     parameters = VehicleParameters(reserve_buoyancy=0.01)
-    model = VehicleModel.from_parameters(parameters)
+    model = VehicleModel.from_vehicle(dataclasses.replace(parameters.vehicle(),
+                                                          surface_radiation=None))
     seaway = Seaway.pierson_moskowitz(10.0, seed=0)
     a, b, c = SEMI_AXES
     section = math.pi * a * b * c / min(a, b, c)
@@ -449,8 +471,8 @@ def test_the_generalized_force_is_continuous_through_the_crossing():
         state[2] = generator.uniform(-0.15, 0.15) - seaway.elevation(state[0], state[1], 2.0)
         lower = state.copy()
         lower[2] += epsilon
-        force = model.mass_matrix @ model.derivative(2.0, state, seaway)[7:13]
-        moved = model.mass_matrix @ model.derivative(2.0, lower, seaway)[7:13]
+        force = model.generalized_force(2.0, state, seaway)
+        moved = model.generalized_force(2.0, lower, seaway)
         bound = (parameters.rho * parameters.g * 1.01 * section
                  + (section / parameters.volume + 2 * k_max) * np.max(np.abs(force))) * epsilon
         assert np.max(np.abs(moved - force)) <= bound + 1e-12 * np.max(np.abs(force))

@@ -160,6 +160,9 @@ class VehicleModel:
         The vehicle's own mass [kg] (its weight's moment arm); default ``mass``.
     antenna : array_like, shape (3,)
         The GPS antenna's point, body axes from the CB [m].
+    surface_radiation : uvwaves.radiation.SurfaceRadiation, optional
+        The change of ``M_f`` and the radiation damping near the surface
+        (:meth:`near_surface`); none: the deep ``M_f`` everywhere.
     """
 
     def __init__(self, mass, rigid_body_mass, added_mass, center_of_mass=(0.0, 0.0, 0.0),
@@ -167,7 +170,8 @@ class VehicleModel:
                  cd0=0.0, cd1=0.0, cl_alpha=0.0, damping=(0.0, 0.0, 0.0),
                  r_sp=1.0, fin_moment_limit=0.0, heave_fin_sign=1, semi_axes=None,
                  hull_discs=None, body_mass=None, fin_input="moments", fin_lift_scale=0.0,
-                 fin_position=-1.0, fin_stall_angle=0.0, antenna=(0.0, 0.0, 0.0)):
+                 fin_position=-1.0, fin_stall_angle=0.0, antenna=(0.0, 0.0, 0.0),
+                 surface_radiation=None):
         self.mass = require_positive("mass", mass)
         body_mass = self.mass if body_mass is None else require_positive("body_mass", body_mass)
         self.rigid_body_mass = np.array(rigid_body_mass, dtype=float)
@@ -207,6 +211,19 @@ class VehicleModel:
         self.body_mass_excess = self.rigid_body_mass - mass_bar  # M_b - Mbar
         self.inverse_mass = inverse(self.mass_matrix)
         self.weight_moment_arm = body_mass * self.gravity * self.center_of_mass
+        #: the added mass and wave damping near the surface (uvwaves.radiation)
+        self.surface_radiation = surface_radiation
+        if surface_radiation is not None:
+            change = surface_radiation.added_mass
+            #: M_f + Mbar, M_b + M_f and B at each of its depths
+            self.surface_fluid = self.fluid_mass + change
+            self.surface_mass = self.mass_matrix + change
+            for depth, mass in zip(surface_radiation.depths, self.surface_mass):
+                if np.min(np.linalg.eigvalsh(mass)) <= 0.0:
+                    raise ValueError(f"parameter 'surface_radiation' is not allowed: its added "
+                                     f"mass at depth {depth!r} m leaves a mass matrix that is "
+                                     "not positive definite")
+            self.surface_damping = surface_radiation.damping
 
     @classmethod
     def from_parameters(cls, parameters, wave_forcing="point", n_sections=16,
@@ -293,7 +310,7 @@ class VehicleModel:
             semi_axes=v.hull.semi_axes if discs is None else None, hull_discs=discs,
             fin_input=fin_input, fin_lift_scale=0.5 * v.rho * v.fin_area * v.fin_lift_slope,
             fin_position=v.fin_position, fin_stall_angle=v.fin_stall_angle,
-            antenna=(v.antenna_x, 0.0, v.antenna_z))
+            antenna=(v.antenna_x, 0.0, v.antenna_z), surface_radiation=v.surface_radiation)
 
     # ------------------------------------------------------------------
     def lift_drag(self, relative_velocity):
@@ -324,7 +341,8 @@ class VehicleModel:
         return flow, phi, flow_rate
 
     def derivative(self, t, state, seaway, control=(0.0, 0.0, 0.0)):
-        """Time derivative of the 13-entry state at time ``t`` [s].
+        """Time derivative of the 13-entry state at time ``t`` [s]: the
+        kinematics, and ``nu_dot = M^-1 f`` of :meth:`generalized_force`.
 
         Parameters
         ----------
@@ -340,13 +358,30 @@ class VehicleModel:
             ``fin_input`` "angles": ``(thrust [N], stern_plane_angle [rad],
             rudder_angle [rad])`` (:meth:`fin_forcing`).
         """
+        force, near = self._generalized_force(t, state, seaway, control)
+        derivative = np.empty(STATE_SIZE)
+        derivative[0:3] = rotation_matrix(state[3:7]) @ state[7:10]
+        derivative[3:7] = quaternion_derivative(state[3:7], state[10:13])
+        derivative[7:13] = self.inverse_mass @ force if near is None else np.linalg.solve(
+            near[1], force)
+        return derivative
+
+    def generalized_force(self, t, state, seaway, control=(0.0, 0.0, 0.0)):
+        """The generalized force ``f`` of eq. (3) [N; N m], body axes, with the
+        flow's part ``(M_f + Mbar)[:, :3] vf_dot`` in it: ``M nu_dot = f``
+        (arguments as :meth:`derivative`)."""
+        return self._generalized_force(t, state, seaway, control)[0]
+
+    def _generalized_force(self, t, state, seaway, control):
         position, quaternion = state[0:3], state[3:7]
         velocity, omega = state[7:10], state[10:13]
         rotation = rotation_matrix(quaternion)
         flow_velocity, flow_gradient, flow_acceleration = seaway.kinematics(position, t)
         flow, phi, flow_rate = self.flow_in_body(rotation, velocity, omega, flow_velocity,
                                                  flow_gradient, flow_acceleration)
-        flow_force = self.flow_forcing(t, state, rotation, seaway, flow_rate)
+        near = self.near_surface(state, seaway, t)
+        fluid = self.fluid_mass if near is None else near[0]
+        flow_force = self.flow_forcing(t, state, rotation, seaway, flow_rate, fluid)
         wetted = self.wetted(state, rotation, seaway, t)
         if wetted is not None and wetted[0] < 1.0:
             # the flow acts on the wetted part only (docs/theory.rst §16)
@@ -354,7 +389,7 @@ class VehicleModel:
             flow, phi, flow_force = fraction * flow, fraction * phi, fraction * flow_force
         relative = velocity - flow
 
-        fluid_momentum = self.fluid_mass @ np.concatenate((relative, omega))
+        fluid_momentum = fluid @ np.concatenate((relative, omega))
         body_momentum = self.body_mass_excess @ state[7:13]
         fluid_linear, fluid_angular = fluid_momentum[:3], fluid_momentum[3:]
         body_linear, body_angular = body_momentum[:3], body_momentum[3:]
@@ -380,12 +415,24 @@ class VehicleModel:
             force = force + self.buoyancy * (1.0 - fraction) * down
             moment = moment - self.buoyancy * fraction * _cross(centroid, down)
         generalized = np.concatenate((force, moment)) + flow_force
+        if near is not None:
+            generalized = generalized - near[2] @ np.concatenate((relative, omega))
+        return generalized, near
 
-        derivative = np.empty(STATE_SIZE)
-        derivative[0:3] = rotation @ velocity
-        derivative[3:7] = quaternion_derivative(quaternion, omega)
-        derivative[7:13] = self.inverse_mass @ generalized
-        return derivative
+    def near_surface(self, state, seaway, t):
+        """``(M_f + Mbar, M_b + M_f, B)`` of the hull at its submergence
+        (the CB's depth below the surface over it), interpolated in the
+        :class:`~uvwaves.radiation.SurfaceRadiation` table, or None from the
+        table's last depth on (and without a table): the deep model."""
+        table = self.surface_radiation
+        if table is None or state[2] - seaway.highest_crest >= table.deepest:
+            return None
+        depth = state[2] + seaway.surface(state[0], state[1], t)[0]
+        if depth >= table.deepest:
+            return None
+        k, w = table.interval(depth)
+        return tuple((1.0 - w) * values[k] + w * values[k + 1] for values in (
+            self.surface_fluid, self.surface_mass, self.surface_damping))
 
     def wetted(self, state, rotation, seaway, t):
         """The hull's wetted volume fraction and centroid (body axes, from the
@@ -426,12 +473,13 @@ class VehicleModel:
         return fin_wrench(control[1], control[2], self.fin_velocity(t, state, rotation, seaway),
                           self.fin_lift_scale, self.fin_position, self.fin_stall_angle)
 
-    def flow_forcing(self, t, state, rotation, seaway, flow_rate):
+    def flow_forcing(self, t, state, rotation, seaway, flow_rate, fluid=None):
         """The force and moment [6] of the flow's rate of change, ``flow_rate`` at
         the CB: ``(M_f + Mbar)[:, :3] vf_dot`` (the point model), plus the strip
         model's share of its variation along the hull (:meth:`strip_sections`).
-        On a hull held still it is the whole linear wave force."""
-        total = self.fluid_mass[:, :3] @ flow_rate
+        On a hull held still it is the whole linear wave force. ``fluid``: the
+        ``M_f + Mbar`` in use where it is not the deep one (:meth:`near_surface`)."""
+        total = (self.fluid_mass if fluid is None else fluid)[:, :3] @ flow_rate
         if self.strip is None:
             return total
         velocity, omega = state[7:10], state[10:13]

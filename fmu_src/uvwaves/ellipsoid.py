@@ -14,7 +14,7 @@ from .jit import jitable
 from .validation import require_nonnegative, require_positive
 
 __all__ = ["volume", "carlson_rd", "carlson_rd_unchecked", "lamb_coefficients", "added_mass", "uniform_inertia",
-           "rigid_body_mass", "hat", "rotational_added_inertia"]
+           "rigid_body_mass", "hat", "rotational_added_inertia", "surface_radiation"]
 
 
 def hat(vector):
@@ -144,6 +144,19 @@ def added_mass(a, b, c, rho):
         rotational_added_inertia(displaced_mass, a2, b2, alpha0, beta0),
     )
     return np.diag(diagonal)
+
+
+def surface_radiation(a, b, c, rho, g):
+    """The ellipsoid's added mass and radiation damping near the free surface
+    (:class:`~uvwaves.radiation.SurfaceRadiation`): the paper's ellipsoid's
+    BEM table (:mod:`uvwaves.ellipsoid_surface_table`) carried to these
+    semi-axes [m], density [kg/m^3] and gravity [m/s^2] by
+    :func:`~uvwaves.radiation.scaled_table` on the half height ``c`` and
+    Lamb's deep added mass (docs/theory.rst §17)."""
+    from . import ellipsoid_surface_table as table
+    from .radiation import scaled_table
+    deep = np.diag(added_mass(a, b, c, rho))
+    return scaled_table(table.DEPTHS, table.ADDED_MASS, table.DAMPING, c, deep, g)
 
 
 def uniform_inertia(mass, a, b, c):

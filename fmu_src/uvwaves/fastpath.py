@@ -259,6 +259,15 @@ def pack_model(model):
         packed[MODEL.sections:MODEL.sections + 4 * len(x)] = np.column_stack((x, masses)).ravel()
         packed[MODEL.section_shapes:MODEL.section_shapes + 3 * len(x)] = \
             model.strip_shapes.ravel()
+    if model.surface_radiation is not None:
+        n = len(model.surface_radiation.depths)
+        packed[MODEL.n_depths] = n
+        packed[MODEL.surface_depths:MODEL.surface_depths + n] = model.surface_radiation.depths
+        for name, values in (("surface_fluid", model.surface_fluid),
+                             ("surface_mass", model.surface_mass),
+                             ("surface_damping", model.surface_damping)):
+            start = getattr(MODEL, name)
+            packed[start:start + 36 * n] = values.ravel()
     return packed
 
 
@@ -285,8 +294,12 @@ def pack_table(vehicle):
         table[TABLE.has_finless] = 1.0
         table[TABLE["finless_damping"]] = vehicle.finless_damping
     packed = pack_model(hull)
-    for field in ("semi_axes", "hull_reach", "n_discs", "discs", "disc_shares"):
+    for field in ("semi_axes", "hull_reach", "n_discs", "discs", "disc_shares", "n_depths",
+                  "surface_depths", "surface_damping"):
         table[TABLE[field]] = packed[MODEL[field]]
+    if vehicle.surface_radiation is not None:
+        change = vehicle.surface_radiation.added_mass.ravel()
+        table[TABLE.surface_added:TABLE.surface_added + len(change)] = change
     try:
         strips = [vehicle.hull.sections(n) for n in range(1, MAX_SECTIONS + 1)]
     except ValueError:   # a hull known by its tabulated properties: no cross-sections

@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from .ellipsoid import added_mass
+from .ellipsoid import added_mass, surface_radiation
 from .hull import EllipsoidHull
 from .validation import (DENSITIES, ParameterSet, parameter, parameter_fields, require_choice,
                          require_positive, up_to, within)
@@ -146,6 +146,9 @@ class Vehicle:
     antenna_x, antenna_z : float
         The GPS antenna's point on the centre plane, body axes from the CB
         [m]: the plant reports its height above the free surface.
+    surface_radiation : uvwaves.radiation.SurfaceRadiation or None
+        The hull's added mass and wave-making damping near the free surface
+        (at density ``rho``); ``None``: the deep added mass everywhere.
     """
 
     name: str
@@ -174,6 +177,7 @@ class Vehicle:
     finless_damping: tuple = None
     antenna_x: float = 0.0
     antenna_z: float = -0.2
+    surface_radiation: object = None
 
     def __post_init__(self):
         # the plant parameters' ranges (VehicleParameters) where a field is one
@@ -206,7 +210,7 @@ class Vehicle:
         """A copy with some fields changed, the dependent ones following: a new
         ``mass`` scales the inertia with it (the same distribution) and, for a
         neutrally buoyant vehicle, the displaced mass; a new ``rho`` scales the
-        added mass."""
+        added mass and its near-surface table."""
         mass = changes.get("mass", self.mass)
         rho = changes.get("rho", self.rho)
         if mass != self.mass:
@@ -215,6 +219,9 @@ class Vehicle:
                 changes.setdefault("displaced_mass", mass)
         if rho != self.rho:
             changes.setdefault("added_mass", np.asarray(self.added_mass) * (rho / self.rho))
+            if self.surface_radiation is not None:
+                changes.setdefault("surface_radiation",
+                                   self.surface_radiation.scaled(rho / self.rho))
             if self.displaced_mass == self.rho * self.hull.volume:   # Mbar holds rho V
                 changes.setdefault("displaced_mass", rho * self.hull.volume)
         return dataclasses.replace(self, **changes)
@@ -387,7 +394,7 @@ class VehicleParameters(ParameterSet):
             fin_area=self.fin_area, fin_lift_slope=self.fin_lift_slope,
             fin_position=self.fin_position, fin_stall_angle=self.fin_stall_angle,
             reserve_buoyancy=self.reserve_buoyancy, antenna_x=self.antenna_x,
-            antenna_z=self.antenna_z)
+            antenna_z=self.antenna_z, surface_radiation=surface_radiation(a, b, c, self.rho, self.g))
 
 
 #: The plant parameters' ranges by name, which a :class:`Vehicle`'s fields of

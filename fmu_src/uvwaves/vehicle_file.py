@@ -60,6 +60,7 @@ import re
 import numpy as np
 
 from .ellipsoid import added_mass as lamb_added_mass
+from .ellipsoid import surface_radiation as ellipsoid_surface_radiation
 from .hull import EllipsoidHull, MyringHull, TabulatedHull
 from .vehicle import PAPER_FIN_STALL_ANGLE, Vehicle, inertia_about_cb
 
@@ -151,12 +152,15 @@ def vehicle_from_mapping(data, coefficients=None, where="vehicle"):
     g = reader.number("hydrodynamics", "g", default=9.81, nonnegative=True)
     method = reader.choice("added_mass", "method", _METHODS,
                            "lamb" if hull.shape == "ellipsoid" else "bem")
+    radiation = None   # the deep added mass everywhere, but for the ellipsoid's table
     if method == "lamb":
         if hull.shape != "ellipsoid":
             reader.fail("added_mass", "method", method,
                         f"Lamb's formulas hold for ellipsoids only, not a {hull.shape} hull: "
                         "use \"bem\" (uvwaves vehicle compute) or \"given\"")
         matrix = lamb_added_mass(*hull.semi_axes, rho)
+        # near the surface, the paper's ellipsoid's BEM table carried to these semi-axes
+        radiation = ellipsoid_surface_radiation(*hull.semi_axes, rho, g)
     elif method == "given":
         matrix = reader.matrix("added_mass", "matrix", 6)
     else:
@@ -188,7 +192,8 @@ def vehicle_from_mapping(data, coefficients=None, where="vehicle"):
             finless_damping=(reader.vector("fins", "finless_damping", 3)
                              if reader.get("fins", "finless_damping") is not None else None),
             antenna_x=reader.number("antenna", "x", Vehicle.antenna_x),
-            antenna_z=reader.number("antenna", "z", Vehicle.antenna_z))
+            antenna_z=reader.number("antenna", "z", Vehicle.antenna_z),
+            surface_radiation=radiation)
     except ValueError as error:   # a check across keys (inertia, added mass)
         raise VehicleFileError(f"{where}: {error}") from None
 

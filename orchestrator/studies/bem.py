@@ -15,13 +15,16 @@ pi about x, so vectors and matrices map through ``diag(1, -1, -1)`` for
 both forces and moments.
 """
 
+import dataclasses
 import json
+import math
 import pathlib
 import sys
 
 import numpy as np
 
 from uvwaves.hull import MeshHull
+from uvwaves.hydrostatics import reach_along
 from uvwaves.vehicle_file import (VehicleFileError, coefficients_path, hull_from_mapping,
                                   load_vehicle, read_vehicle_file)
 
@@ -251,4 +254,248 @@ def excitation_command(file, out):
     table = excitation_table(file, report=lambda line: print(line, file=sys.stderr))
     pathlib.Path(out).write_text(json.dumps(table, indent=1) + "\n")
     print(f"wrote {out}")
+    return 0
+
+
+#: Submergences of the surface tables: the CB's depth below the calm surface
+#: over the hull's half height (0: half out of the water, 1: the top awash).
+#: The last is deep enough to be taken as unbounded fluid (the table's ends).
+#: Not 1 itself: a hull touching the surface from below is BEM's singular
+#: case (its two meshes 19 kg apart in the heave added mass there, against
+#: under 4 kg at 0.94 and 0.5 kg at 1.08).
+SURFACE_DEPTHS = (0.0, 0.25, 0.5, 0.65, 0.75, 0.82, 0.88, 0.94, 1.08, 1.2, 1.4, 1.7,
+                  2.2, 3.0, 4.5, 7.0, 11.0, 17.0)
+#: The reserve buoyancy of the floating condition whose natural frequencies the
+#: table is taken at (the issue's 1 %: real AUVs carry 0.5-2 %)
+SURFACE_RESERVE = 0.01
+#: (panels along, around the half hull) of the surface tables' two meshes
+SURFACE_MESHES = ((30, 12), (60, 24))
+_RESTORED = (2, 3, 4)          # heave, roll, pitch: the modes with a natural frequency
+_FREQUENCY_OF = (2, 2, 2, 3, 4, 2)   # whose frequency each mode's column is taken at
+
+
+def radiation(body, omegas, rho, g=9.81):
+    """Added mass and radiation damping of ``body`` in deep water with its
+    free surface at z = 0, column j from the problem radiating dof j at
+    ``omegas[j]`` [rad/s], in uvwaves' body axes (6 x 6 each, symmetrized)."""
+    cpt = _capytaine()
+    added, damping = np.zeros((6, 6)), np.zeros((6, 6))
+    solver = _solver(True)
+    for omega in sorted(set(omegas)):
+        dofs = [j for j in range(6) if omegas[j] == omega]
+        problems = [cpt.RadiationProblem(body=body, radiating_dof=DOF_NAMES[j], omega=omega,
+                                         free_surface=0.0, water_depth=np.inf, rho=rho, g=g)
+                    for j in dofs]
+        for j, result in zip(dofs, solver.solve_all(problems, progress_bar=False)):
+            added[:, j] = [result.added_mass[dof] for dof in DOF_NAMES]
+            damping[:, j] = [result.radiation_damping[dof] for dof in DOF_NAMES]
+    flip = _FLIP[:, None] * _FLIP[None, :]
+    return 0.5 * (added + added.T) * flip, 0.5 * (damping + damping.T) * flip
+
+
+def floating_condition(vehicle, reserve=SURFACE_RESERVE):
+    """The level floating hull of ``vehicle`` with ``reserve`` buoyancy: its CB's
+    depth [m], the model's hydrostatic stiffness diagonal (heave [N/m], roll,
+    pitch [N m/rad], by central differences of the plant's own force) and
+    the rigid-body mass matrix (6 x 6)."""
+    from scipy.optimize import brentq
+
+    import uvwaves
+    from uvwaves.dynamics import VehicleModel
+    floating = dataclasses.replace(vehicle, reserve_buoyancy=reserve, surface_radiation=None)
+    model = VehicleModel.from_vehicle(floating)
+    calm = uvwaves.Seaway.calm()
+
+    def force(depth, roll=0.0, pitch=0.0):
+        state = uvwaves.dynamics.initial_state((0.0, 0.0, depth), (roll, pitch, 0.0))
+        return model.generalized_force(0.0, state, calm, (0.0, 0.0, 0.0))
+
+    depth = brentq(lambda z: force(z)[2], -0.99 * model.hull_reach, model.hull_reach,
+                   xtol=1e-14)
+    step = 1e-5
+    stiffness = np.array((
+        -(force(depth + step)[2] - force(depth - step)[2]) / (2 * step),
+        -(force(depth, step)[3] - force(depth, -step)[3]) / (2 * step),
+        -(force(depth, 0.0, step)[4] - force(depth, 0.0, -step)[4]) / (2 * step)))
+    return depth, stiffness, model.rigid_body_mass
+
+
+def natural_frequencies(vehicle, depth, stiffness, rigid, mesh, report=print):
+    """Heave, roll and pitch natural frequencies [rad/s] of the floating hull at
+    CB ``depth``: omega = sqrt(C / (M_b + A(omega))), iterated on capytaine's
+    added mass at ``mesh`` from the deep value."""
+    body = hull_body(vehicle.hull, mesh, depth=depth).immersed_part()
+    deep = np.diag(vehicle.added_mass)
+    omegas = {}
+    for mode, c in zip(_RESTORED, stiffness):
+        omega = math.sqrt(c / (rigid[mode, mode] + deep[mode]))
+        for _ in range(6):
+            added, _ = radiation(body, (omega,) * 6, vehicle.rho, vehicle.g)
+            new = math.sqrt(c / (rigid[mode, mode] + added[mode, mode]))
+            converged = abs(new - omega) < 1e-4 * omega
+            omega = new
+            if converged:
+                break
+        omegas[mode] = omega
+        report(f"  {DOF_NAMES[mode]}: C = {c:.5g}, natural frequency {omega:.4f} rad/s "
+               f"(period {2 * math.pi / omega:.3f} s)")
+    return omegas
+
+
+def surface_table(vehicle, depths=SURFACE_DEPTHS, meshes=SURFACE_MESHES, report=print):
+    """capytaine's added mass and radiation damping of ``vehicle``'s level hull
+    at each CB submergence of ``depths`` (over the hull's half height),
+    frequency-independent: each mode at the floating hull's natural frequency
+    (heave, roll, pitch; surge, sway and yaw, which have none, at heave's).
+    The added mass is kept as its change from the unbounded fluid's on the
+    same mesh (so that the mesh's volume error cancels), extrapolated over
+    the two ``meshes`` as for the deep coefficients; the last depth is
+    taken as unbounded (both set to 0 there, what they were reported).
+    Returns a JSON-ready dict (dimensional: m, kg, kg m^2, kg/s ...)."""
+    cpt = _capytaine()
+    discs = vehicle.hull.clearance_discs()
+    half_height = float(reach_along(None if discs is not None else vehicle.hull.semi_axes, discs,
+                                    (0.0, 0.0, 1.0)))
+    floating, stiffness, rigid = floating_condition(vehicle)
+    report(f"{vehicle.name}: floating with {SURFACE_RESERVE:.0%} reserve at CB depth "
+           f"{floating:.6f} m ({floating / half_height:.4f} half heights)")
+    omegas = natural_frequencies(vehicle, floating, stiffness, rigid, meshes[-1], report)
+    by_mode = tuple(omegas[_FREQUENCY_OF[j]] for j in range(6))
+    changes, dampings = [], []
+    for mesh in meshes:
+        unbounded = added_mass(hull_body(vehicle.hull, mesh), vehicle.rho)
+        rows_a, rows_b = [], []
+        for depth in depths:
+            body = hull_body(vehicle.hull, mesh, depth=depth * half_height).immersed_part()
+            added, damping = radiation(body, by_mode, vehicle.rho, vehicle.g)
+            rows_a.append(added - unbounded)
+            rows_b.append(damping)
+        changes.append(np.array(rows_a))
+        dampings.append(np.array(rows_b))
+        report(f"  mesh {mesh}: done")
+    ratio = meshes[-1][0] / meshes[0][0]
+    change = changes[-1] + (changes[-1] - changes[0]) / (ratio**2 - 1.0)
+    damping = dampings[-1] + (dampings[-1] - dampings[0]) / (ratio**2 - 1.0)
+    deep = np.diag(vehicle.added_mass)
+    report(f"  at the deepest point ({depths[-1]:g} half heights) the change of the heave "
+           f"added mass is {change[-1, 2, 2] / deep[2]:.2e} of the deep value, its damping "
+           f"{damping[-1, 2, 2]:.3g} kg/s: both taken as 0 there")
+    change[-1], damping[-1] = 0.0, 0.0
+    for k, depth in enumerate(depths):
+        report(f"  h/c {depth:6.3f}: A33 {deep[2] + change[k, 2, 2]:8.3f} A55 "
+               f"{deep[4] + change[k, 4, 4]:7.3f} A22 {deep[1] + change[k, 1, 1]:8.3f}  "
+               f"B33 {damping[k, 2, 2]:8.4f} B55 {damping[k, 4, 4]:8.4f} B22 "
+               f"{damping[k, 1, 1]:8.4f}   (mesh spread A33 "
+               f"{abs(changes[-1][k, 2, 2] - changes[0][k, 2, 2]):.2g})")
+    return {"capytaine": cpt.__version__, "meshes": [list(mesh) for mesh in meshes],
+            "reserve": SURFACE_RESERVE, "half_height": half_height,
+            "floating_depth": floating, "stiffness": stiffness.tolist(),
+            "frequencies": list(by_mode), "submergences": list(depths),
+            "depths": [d * half_height for d in depths],
+            "added_mass_change": change.tolist(), "damping": damping.tolist()}
+
+
+#: Relative size under which a surface table's entry is BEM round-off (the
+#: terms the level hull's symmetries make zero: measured below 1e-5; the
+#: smallest of the others 1e-2)
+_TABLE_ROUND_OFF = 1e-4
+
+
+def dimensionless_table(table, vehicle, report=print):
+    """A :func:`surface_table` made dimensionless as
+    :func:`uvwaves.radiation.scaled_table` reads it: depths over the half
+    height, added-mass changes over ``sqrt(A_ii A_jj)``, damping over that
+    times ``sqrt(g / c)`` (``A`` the deep added mass's diagonal); the added
+    mass's positive part (:func:`_positive_part`); entries under 1e-4 of
+    their matrix's largest set to 0."""
+    deep = np.diag(vehicle.added_mass)
+    scale = np.sqrt(np.outer(deep, deep))
+    height = table["half_height"]
+    frequency = math.sqrt(vehicle.g / height)
+    result = {"depths": list(table["submergences"])}
+    for name, divisor in (("added_mass_change", scale), ("damping", scale * frequency)):
+        matrices = np.array(table[name]) / divisor
+        for k, matrix in enumerate(matrices):
+            if name == "added_mass_change":
+                matrix[:] = _positive_part(matrix, table["submergences"][k], report)
+            matrix[np.abs(matrix) < _TABLE_ROUND_OFF * np.max(np.abs(matrix), initial=0.0)] = 0.0
+        result[name] = matrices.ravel().tolist()
+    return result
+
+
+def _positive_part(change, submergence, report):
+    """A dimensionless added-mass change whose added mass ``I + change`` is
+    positive semi-definite: its negative eigenvalues (a mode's added mass at
+    its frequency below zero, which a time-domain model cannot take) set to
+    0. Being so over ``sqrt(A_ii A_jj)``, it stays so for every hull the
+    table is carried to, and ``M_b`` + it is positive definite."""
+    values, vectors = np.linalg.eigh(np.eye(6) + change)
+    if values[0] >= 0.0:
+        return change
+    report(f"  h/c {submergence:g}: the added mass's eigenvalues "
+           + ", ".join(f"{value:.3g}" for value in values[values < 0.0])
+           + " (of the deep) set to 0, along " + ", ".join(
+               "(" + " ".join(f"{x:.2f}" for x in vectors[:, i]) + ")"
+               for i in np.flatnonzero(values < 0.0)))
+    return vectors @ np.diag(np.clip(values, 0.0, None)) @ vectors.T - np.eye(6)
+
+
+def _rows(values, width=6):
+    """A flat tuple's text, ``width`` numbers (a matrix row) to a line."""
+    lines = ["    " + " ".join(f"{value!r}," for value in values[i:i + width])
+             for i in range(0, len(values), width)]
+    return "(\n" + "\n".join(lines) + "\n)"
+
+
+def write_ellipsoid_table(table, vehicle_file, vehicle, path, report=print):
+    """Write the ellipsoid's surface table as the Python module
+    ``uvwaves.ellipsoid_surface_table`` (numbers the kernel compiles in)."""
+    scaled = dimensionless_table(table, vehicle, report)
+    import textwrap
+    story = (f"Written by ``uvwaves vehicle surface {vehicle_file}``: do not edit. capytaine "
+             f"{table['capytaine']}, direct BEM, Liang-Wu-Noblesse Green function, deep water, "
+             f"the level hull clipped at the surface, meshes {table['meshes']} (half hull) "
+             f"extrapolated. Each mode at the floating hull's natural frequency "
+             f"({table['reserve']:.0%} reserve, CB {table['floating_depth']:.6f} m deep): "
+             + ", ".join(f"{name} {omega:.4f}" for name, omega in zip(
+                 ("surge", "sway", "heave", "roll", "pitch", "yaw"), table["frequencies"]))
+             + " rad/s.")
+    lines = [
+        '"""The paper\'s ellipsoid near the free surface, dimensionless',
+        "(uvwaves.radiation.scaled_table).",
+        "",
+        *textwrap.wrap(story, 79),
+        '"""',
+        "",
+        "#: the semi-axes the table was computed for [m]",
+        f"SEMI_AXES = {tuple(float(x) for x in vehicle.hull.semi_axes)!r}",
+        "#: the frequencies each mode's column is taken at [rad/s] (surge ... yaw)",
+        f"FREQUENCIES = {tuple(table['frequencies'])!r}",
+        "#: the meshes (panels along, around the half hull), extrapolated",
+        f"MESHES = {tuple(tuple(mesh) for mesh in table['meshes'])!r}",
+        "#: the submergences over the half height c",
+        f"DEPTHS = {tuple(scaled['depths'])!r}",
+        "#: the added mass's change from the deep one over sqrt(A_ii A_jj), 6 x 6 per depth",
+        f"ADDED_MASS = {_rows(scaled['added_mass_change'])}",
+        "#: the radiation damping over sqrt(A_ii A_jj) sqrt(g / c), 6 x 6 per depth",
+        f"DAMPING = {_rows(scaled['damping'])}",
+    ]
+    text = "\n".join(lines) + "\n"
+    pathlib.Path(path).write_text(text)
+    return path
+
+
+def surface_command(file, out=None):
+    """``uvwaves vehicle surface``: :func:`surface_table` of an ellipsoid vehicle
+    file, written as ``uvwaves.ellipsoid_surface_table`` (or to ``out``)."""
+    vehicle = load_vehicle(file)
+    if vehicle.hull.shape != "ellipsoid":
+        raise VehicleFileError(f"{file}: key 'hull.shape' = {vehicle.hull.shape!r} is not "
+                               "allowed here: surface tables are computed for the ellipsoid")
+    table = surface_table(vehicle, report=lambda line: print(line, file=sys.stderr))
+    import uvwaves
+    target = out or pathlib.Path(uvwaves.__file__).parent / "ellipsoid_surface_table.py"
+    write_ellipsoid_table(table, file, vehicle, target,
+                          report=lambda line: print(line, file=sys.stderr))
+    print(f"wrote {target}")
     return 0

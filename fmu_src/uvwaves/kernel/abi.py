@@ -29,6 +29,7 @@ from ..hull import CLEARANCE_DISCS, MAX_SECTIONS, NO_SECTIONS
 from ..plant import MIN_MAX_STEP, plant_fields
 from ..vehicle import HULL_PARAMETERS, VehicleParameters
 from ..matrices import SINGULAR
+from ..radiation import MAX_DEPTHS
 from ..sensors import MEASURED, SENSED
 from ..waves import SeawayParameters
 from .levels import (CPU_LEVELS, CPU_VARIABLE, CpuLevelError, choose_level, level_features,
@@ -140,6 +141,13 @@ MODEL = Layout("model", "the vehicle constants, packed by fastpath.pack_model", 
     ("section_shapes", 3 * MAX_SECTIONS, "each section's share of the volume and its mean "
                                          "half-width and half-height [m] "
                                          "(hydrostatics.section_shapes)"),
+    ("n_depths", 1, "depths of the near-surface table (0: none; uvwaves.radiation)"),
+    ("surface_depths", MAX_DEPTHS, "its submergences: the CB's depth below the surface [m]"),
+    ("surface_fluid", 36 * MAX_DEPTHS, "M_f + Mbar at each, 6 x 6 row-major"),
+    ("surface_mass", 36 * MAX_DEPTHS, "M_b + M_f at each"),
+    ("surface_damping", 36 * MAX_DEPTHS, "the radiation damping B at each"),
+    ("surface_scratch", 144, "not a constant: the derivative's scratch near the surface, the "
+                             "interpolated M_b + M_f, its inverse and the inversion's work"),
 ))
 
 def parameter_layout(name, description, fields, extra=()):
@@ -189,6 +197,11 @@ TABLE = Layout("table", "a vehicle file's vehicle, packed by the build (fastpath
     ("length", 1, "the hull's length along b1, which its sections divide [m]"),
     ("sections", table_sections(MAX_SECTIONS + 1), "the hull in n = 1 ... MAX_SECTIONS "
                                                      "sections (table_sections)"),
+    ("n_depths", 1, "depths of the near-surface table (0: none; uvwaves.radiation)"),
+    ("surface_depths", MAX_DEPTHS, "its submergences [m]"),
+    ("surface_added", 36 * MAX_DEPTHS, "the added mass's change from M_f at each, at the file's "
+                                       "density, 6 x 6"),
+    ("surface_damping", 36 * MAX_DEPTHS, "the radiation damping B at each, at that density"),
 ))
 
 #: A seaway's parameters (its gravity is the vehicle's ``g``).

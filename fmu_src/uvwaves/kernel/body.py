@@ -12,6 +12,8 @@ from . import compiled, compiled_inline
 from ..dynamics import OUTPUT_NAMES
 from .abi import IMMERSION, FLOW, MODEL
 from .hydrostatics import hull_wetted, reach_along, surely_submerged, wetted_under
+from .radiation import blended_product, blended_row, near_surface
+from ..matrices import invert
 from .seaway import (current_at, exact_phases, flow_at, place, reach, shifted_sums,
                      sums, surface, with_current)
 
@@ -31,6 +33,8 @@ _WETTED, _ANTENNA_CLEARANCE = (OUTPUT_NAMES.index("wetted_fraction"),
                                OUTPUT_NAMES.index("antenna_clearance"))
 _ANTENNA = MODEL.antenna
 _POINT, _ORIGIN = FLOW.point, FLOW.origin
+_S_FLUID, _S_MASS, _S_DAMPING = MODEL.surface_fluid, MODEL.surface_mass, MODEL.surface_damping
+_SCRATCH = MODEL.surface_scratch
 
 
 @compiled
@@ -190,10 +194,15 @@ def derivative_in_flow(s, control, out, plant, flow, t):
     vr = v - fv
     wr = w - fw
 
-    # --- momenta: (M_f + Mbar) nu_r and (M_b - Mbar) nu (model[0:36], model[36:72])
+    # --- momenta: (M_f + Mbar) nu_r and (M_b - Mbar) nu (model[0:36], model[36:72]);
+    # near the surface M_f from the table, interval k at weight wk (VehicleModel.near_surface)
     relative = (ur, vr, wr, p, q, r)
     absolute = (u, v, w, p, q, r)
-    fl0, fl1, fl2, fa0, fa1, fa2 = product(model, _FLUID, relative)
+    k, wk = near_surface(s, t, model, plant.waves)
+    if k < 0:
+        fl0, fl1, fl2, fa0, fa1, fa2 = product(model, _FLUID, relative)
+    else:
+        fl0, fl1, fl2, fa0, fa1, fa2 = blended_product(model, _S_FLUID, k, wk, relative)
     bl0, bl1, bl2, ba0, ba1, ba2 = product(model, _BODY, absolute)
 
     # --- lift and drag on the relative velocity (VehicleModel.lift_drag)
@@ -257,9 +266,29 @@ def derivative_in_flow(s, control, out, plant, flow, t):
     m1 += s4
     m2 += s5
     rate = (du, dv, dw)     # (M_f + Mbar)[:, :3] vf_dot joins the generalized force
-    total = (row(model, _FLUID, 0, rate, 3, f0), row(model, _FLUID, 1, rate, 3, f1),
-             row(model, _FLUID, 2, rate, 3, f2), row(model, _FLUID, 3, rate, 3, m0),
-             row(model, _FLUID, 4, rate, 3, m1), row(model, _FLUID, 5, rate, 3, m2))
+    if k < 0:
+        total = (row(model, _FLUID, 0, rate, 3, f0), row(model, _FLUID, 1, rate, 3, f1),
+                 row(model, _FLUID, 2, rate, 3, f2), row(model, _FLUID, 3, rate, 3, m0),
+                 row(model, _FLUID, 4, rate, 3, m1), row(model, _FLUID, 5, rate, 3, m2))
+        rates = product(model, _INVERSE, total)
+    else:
+        # and the radiation damping -B nu_r
+        b0, b1, b2, b3, b4, b5 = blended_product(model, _S_DAMPING, k, wk, relative)
+        total = (blended_row(model, _S_FLUID, k, wk, 0, rate, 3, f0 - b0),
+                 blended_row(model, _S_FLUID, k, wk, 1, rate, 3, f1 - b1),
+                 blended_row(model, _S_FLUID, k, wk, 2, rate, 3, f2 - b2),
+                 blended_row(model, _S_FLUID, k, wk, 3, rate, 3, m0 - b3),
+                 blended_row(model, _S_FLUID, k, wk, 4, rate, 3, m1 - b4),
+                 blended_row(model, _S_FLUID, k, wk, 5, rate, 3, m2 - b5))
+        # nu_dot = M(h)^-1 (...), M(h) interpolated and inverted in the model's scratch
+        scratch = model[_SCRATCH:_SCRATCH + 144]
+        for i in range(36):
+            low = _S_MASS + 36 * k + i
+            scratch[i] = (1.0 - wk) * model[low] + wk * model[low + 36]
+        if not invert(scratch[0:36], scratch[36:72], scratch[72:144]):
+            for i in range(36):
+                scratch[36 + i] = math.nan    # (a singular mass: the step is refused)
+        rates = product(scratch, 36, total)
 
     # --- kinematics and nu_dot = M^-1 (...)
     out[0] = r00 * u + r01 * v + r02 * w
@@ -269,7 +298,6 @@ def derivative_in_flow(s, control, out, plant, flow, t):
     out[4] = 0.5 * (q0 * p + q2 * r - q3 * q)
     out[5] = 0.5 * (q0 * q + q3 * p - q1 * r)
     out[6] = 0.5 * (q0 * r + q1 * q - q2 * p)
-    rates = product(model, _INVERSE, total)
     for i in range(6):
         out[7 + i] = rates[i]
 

@@ -29,6 +29,7 @@ import math
 
 import numpy as np
 
+from .. import ellipsoid_surface_table
 from ..ellipsoid import carlson_rd_unchecked, rotational_added_inertia
 from ..matrices import invert
 from .synthesis import pairwise_sum
@@ -85,6 +86,25 @@ _T_DISC_SHARES, _DISC_SHARES = TABLE.disc_shares, MODEL.disc_shares
 _DISC_SHARE_VALUES = TABLE["disc_shares"].stop - TABLE["disc_shares"].start
 # abi's offset of a strip model in the table, compiled
 _table_sections = compiled(table_sections)
+# the near-surface table (uvwaves.radiation): the model's, the table's, the ellipsoid's
+_N_DEPTHS, _DEPTHS = MODEL.n_depths, MODEL.surface_depths
+_S_FLUID, _S_MASS, _S_DAMPING = MODEL.surface_fluid, MODEL.surface_mass, MODEL.surface_damping
+_T_N_DEPTHS, _T_DEPTHS = TABLE.n_depths, TABLE.surface_depths
+_T_S_ADDED, _T_S_DAMPING = TABLE.surface_added, TABLE.surface_damping
+_E_DEPTHS = ellipsoid_surface_table.DEPTHS
+_E_ADDED, _E_DAMPING = ellipsoid_surface_table.ADDED_MASS, ellipsoid_surface_table.DAMPING
+_E_COUNT = len(_E_DEPTHS)
+
+
+@compiled
+def _surface_matrices(packed, total, k, change):
+    """The near-surface table's ``M_f + Mbar`` and ``M_b + M_f`` at its depth
+    ``k`` (VehicleModel.surface_fluid, surface_mass) from the deep ones
+    (``packed``'s fluid; ``total``) and that depth's change of the added
+    mass ``change`` (36)."""
+    for i in range(36):
+        packed[_S_FLUID + 36 * k + i] = packed[_FLUID + i] + change[i]
+        packed[_S_MASS + 36 * k + i] = total[i] + change[i]
 
 
 @compiled
@@ -208,6 +228,20 @@ def pack_ellipsoid(parameters, packed, work, n_sections):
         total[7 * i] = rigid[7 * i] + added[i]
     if not invert(total, packed[_INVERSE:_INVERSE + 36], work[36:108]):
         return False
+    # near the surface: the paper's ellipsoid's table carried to these semi-axes
+    # (ellipsoid.surface_radiation, radiation.scaled_table)
+    packed[_N_DEPTHS] = _E_COUNT
+    frequency = math.sqrt(g / c)
+    change = work[108:144]        # (the rigid-body mass is packed)
+    for k in range(_E_COUNT):
+        packed[_DEPTHS + k] = _E_DEPTHS[k] * c
+        for i in range(6):
+            for j in range(6):
+                scale = math.sqrt(added[i] * added[j])
+                change[6 * i + j] = _E_ADDED[36 * k + 6 * i + j] * scale
+                packed[_S_DAMPING + 36 * k + 6 * i + j] = (
+                    _E_DAMPING[36 * k + 6 * i + j] * scale * frequency)
+        _surface_matrices(packed, total, k, change)
     total_added = work[36:72]     # the added mass, 6 x 6 (the inversion's scratch is done)
     for i in range(36):
         total_added[i] = 0.0
@@ -288,6 +322,17 @@ def pack_tuned(table, parameters, packed, work, n_sections, angles):
         total[i] = rigid[i] + added[i]
     if not invert(total, packed[_INVERSE:_INVERSE + 36], work[36:108]):
         return False
+    # near the surface: the file's table, at the plant's density (Vehicle.tuned)
+    n_depths = int(table[_T_N_DEPTHS])
+    packed[_N_DEPTHS] = n_depths
+    change = work[108:144]        # (the rigid-body mass is packed)
+    for k in range(n_depths):
+        packed[_DEPTHS + k] = table[_T_DEPTHS + k]
+        for i in range(36):
+            value, damping = table[_T_S_ADDED + 36 * k + i], table[_T_S_DAMPING + 36 * k + i]
+            change[i] = value * added_scale if new_density else value
+            packed[_S_DAMPING + 36 * k + i] = damping * added_scale if new_density else damping
+        _surface_matrices(packed, total, k, change)
     for i in range(3):
         packed[_SEMI_AXES + i] = table[_T_SEMI_AXES + i]
     packed[_HULL_REACH] = table[_T_HULL_REACH]
