@@ -1,4 +1,8 @@
-"""The FMU tests drive FMUs through the orchestrator's low-level layer."""
+"""The FMU tests drive FMUs through the orchestrator's low-level layer; a plain
+fmpy process's site."""
+
+import importlib.util
+import pathlib
 
 import numpy as np
 
@@ -84,3 +88,19 @@ def check_refusals(path, bad_parameter, parameter_message, nan_input, step=0.01)
                                             f"'{nan_input}' = nan is not finite")
     finally:
         instance.close()
+
+
+def isolated_site(folder):
+    """``folder`` made a site holding only fmpy, numpy and scipy (and fmpy's own
+    dependencies), as links: on the path of a process started with ``-I -S``
+    it reaches neither uvwaves nor pythonfmu nor numba."""
+    folder = pathlib.Path(folder)
+    folder.mkdir(exist_ok=True)
+    for name in ("numpy", "scipy", "fmpy", "attr", "attrs", "lxml"):
+        origin = pathlib.Path(importlib.util.find_spec(name).origin).parent
+        if not (folder / name).exists():
+            (folder / name).symlink_to(origin)
+        for libs in origin.parent.glob(f"{name}.libs"):
+            if not (folder / libs.name).exists():
+                (folder / libs.name).symlink_to(libs)
+    return folder

@@ -1,6 +1,5 @@
 """The UnderwaterVehicle and DepthHeadingPD FMUs, driven through fmpy."""
 
-import importlib.util
 import json
 import math
 import pathlib
@@ -14,7 +13,7 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 import uvwaves
-from fmu_instance import Instance
+from fmu_instance import Instance, isolated_site
 
 MEASUREMENTS = ["z", "phi", "theta", "psi", "q", "r"]
 COMMANDS = ["thrust", "fin_pitch_moment", "fin_yaw_moment"]
@@ -327,13 +326,7 @@ def test_fmus_run_with_only_fmpy_numpy_and_scipy(fmus, tmp_path):
     """A subprocess without site-packages: only fmpy, numpy, scipy (and fmpy's own
     dependencies) are reachable; neither uvwaves nor pythonfmu is, nor numba: the
     plant then steps with the reference implementation and gives the same numbers."""
-    allowed = tmp_path / "site"
-    allowed.mkdir()
-    for name in ("numpy", "scipy", "fmpy", "attr", "attrs", "lxml"):
-        origin = pathlib.Path(importlib.util.find_spec(name).origin).parent
-        (allowed / name).symlink_to(origin)
-        for libs in origin.parent.glob(f"{name}.libs"):
-            (allowed / libs.name).symlink_to(libs)
+    allowed = isolated_site(tmp_path / "site")
     code = textwrap.dedent(f"""
         import sys
         sys.path.insert(0, {str(allowed)!r})

@@ -125,3 +125,120 @@ def test_bad_tables_are_refused_by_name():
                                             np.ones(6), 9.81)).deepest == pytest.approx(0.075)
     assert surface_radiation(1.0, 0.135, 0.15, 1025.0, 9.81).deepest == pytest.approx(
         ellipsoid_surface_table.DEPTHS[-1] * 0.15)
+
+
+# --------------------------------------------------------------------------
+# the floating vehicle against capytaine's frequency-domain response
+
+#: away from the pitch (1.54 rad/s) and heave (2.35 rad/s) resonances by 15 % or more
+RAO_FREQUENCIES = (0.5, 1.0, 1.9, 2.8, 3.0)
+RAO_AMPLITUDE = 0.003      # [m]: a few millimetres, the response linear
+RAO_MESH = (60, 24)        # the table's finer mesh: its waterplane within 1 % of the hull's
+
+
+@pytest.fixture(scope="module")
+def floating():
+    """The paper's vehicle with 1 % reserve, its floating CB depth, and the
+    capytaine body of its wetted hull there (capytaine's study functions)."""
+    bem = bem_study()
+    vehicle = VehicleParameters(reserve_buoyancy=0.01).vehicle()
+    depth, stiffness, rigid = bem.floating_condition(vehicle)
+    body = bem.hull_body(vehicle.hull, RAO_MESH, depth=depth).immersed_part()
+    return bem, vehicle, depth, stiffness, rigid, body
+
+
+def capytaine_heave(floating, omega):
+    """capytaine's heave response [m/m] in head waves: (-omega^2 (m + A33) - i
+    omega B33 + C33) xi = X3 (heave is uncoupled on the level, fore-aft
+    symmetric hull) with its A, B and excitation at omega and the plant's
+    stiffness C33."""
+    bem, vehicle, _, stiffness, rigid, body = floating
+    added, damping = bem.radiation(body, (omega,) * 6, vehicle.rho, vehicle.g)
+    excitation = bem.excitation(body, omega, 0.0, vehicle.rho, vehicle.g)
+    return abs(excitation[2] / (-omega ** 2 * (rigid[2, 2] + added[2, 2])
+                                - 1j * omega * damping[2, 2] + stiffness[0]))
+
+
+def simulated_heave(vehicle, omega, depth, forcing):
+    """The plant's heave amplitude at ``omega`` over the wave's in a regular
+    head wave of RAO_AMPLITUDE, started at rest afloat: least squares from
+    40 s on, with the free heave the start sets ringing (its frequency found
+    within 3 % of the table's)."""
+    from uvwaves import simulate
+    run = simulate(vehicle=vehicle, seaway=Seaway.regular(RAO_AMPLITUDE, omega, 0.0, 0.0),
+                   inputs=(0.0, 0.0, 0.0), duration=max(240.0, 60 * 2 * math.pi / omega),
+                   step=0.01, state0=initial_state((0.0, 0.0, depth)), record_every=5,
+                   wave_forcing=forcing)
+    keep = run.time > 40.0
+    t, z = run.time[keep], run.z[keep]
+    best = None
+    for free in ellipsoid_surface_table.FREQUENCIES[2] * np.linspace(0.97, 1.03, 61):
+        basis = np.column_stack((np.ones_like(t), t, np.cos(omega * t), np.sin(omega * t),
+                                 np.cos(free * t), np.sin(free * t)))
+        coefficients, residual, *_ = np.linalg.lstsq(basis, z, rcond=None)
+        if best is None or residual[0] < best[0]:
+            best = (residual[0], math.hypot(coefficients[2], coefficients[3]))
+    return best[1] / RAO_AMPLITUDE
+
+
+def test_the_floating_vehicle_heaves_in_head_waves_as_capytaine(floating):
+    """Afloat at zero speed in regular head waves of 3 mm, the vehicle's heave
+    per metre of wave at omega = 0.5-3 rad/s away from its resonance (the
+    strip model), against capytaine's frequency-domain response of the same
+    hull (its added mass, damping and excitation at each frequency): within
+    15 % (measured: +4.8 % at 0.5 rad/s, +11.2 % at 1.9, -11.7 % at 2.8). Part of the gap is the stiffness: the plant's buoyancy is 1.01 times
+    the weight over the volume, 1.0305 rho g for the paper's vehicle, which
+    displaces its own mass (the long-wave limit, 1 m/m, is BEM's 0.955 m/m).
+    The point model's heave, the flow taken at the CB, is 17 % above BEM's
+    at 3 rad/s (docs/theory.rst §17)."""
+    bem, vehicle, depth, *_ = floating
+    lines, worst = [], 0.0
+    for omega in RAO_FREQUENCIES:
+        reference = capytaine_heave(floating, omega)
+        got = simulated_heave(vehicle, omega, depth, "strip")
+        worst = max(worst, abs(got / reference - 1.0))
+        lines.append(f"omega {omega:4.2f}: heave {got:.4f} m/m (BEM {reference:.4f}, "
+                     f"{100 * (got / reference - 1.0):+.1f} %)")
+    print("\nstrip model:\n" + "\n".join(lines))
+    assert worst < 0.15, "\n".join(lines)
+
+
+def free_frequency(vehicle, displacement):
+    """The plant's free oscillation frequency [rad/s] afloat in calm water,
+    started at rest with ``displacement`` (index 2: heave [m], 4: pitch
+    [rad]) from rest: upward zero crossings over 120 s."""
+    from uvwaves import simulate
+    bem = bem_study()
+    depth = bem.floating_condition(vehicle)[0]
+    index, size = displacement
+    position, euler = [0.0, 0.0, depth + (size if index == 2 else 0.0)], [0.0, 0.0, 0.0]
+    euler[1] = size if index == 4 else 0.0
+    run = simulate(vehicle=vehicle, seaway=Seaway.calm(), inputs=(0.0, 0.0, 0.0),
+                   duration=120.0, step=0.005, state0=initial_state(position, euler))
+    signal = (run.z - depth) if index == 2 else run.theta
+    up = np.flatnonzero((signal[:-1] < 0.0) & (signal[1:] >= 0.0))
+    exact = run.time[up] - signal[up] / (signal[up + 1] - signal[up]) * 0.005
+    return 2 * math.pi / np.mean(np.diff(exact))
+
+
+def test_the_floating_vehicles_resonances_are_capytaines(floating):
+    """The heave and pitch natural frequencies of the floating vehicle (free
+    oscillations of 0.1 mm and 0.005 rad, its damping that small) against
+    capytaine's undamped resonances of the same hull, iterated on its added
+    mass at each frequency: heave sqrt(C33 / (m + A33)), pitch with surge
+    free, C55 = omega^2 (M55 - M15^2 / M11) (M = M_b + A): within 3 %
+    (measured 2.3511 against 2.3477 rad/s and 1.5528 against 1.5489)."""
+    bem, vehicle, depth, stiffness, rigid, body = floating
+    heave, pitch = ellipsoid_surface_table.FREQUENCIES[2], ellipsoid_surface_table.FREQUENCIES[4]
+    for _ in range(2):      # from the table's (uncoupled) frequencies: converged to 1e-4
+        added, _ = bem.radiation(body, (heave,) * 6, vehicle.rho, vehicle.g)
+        heave = math.sqrt(stiffness[0] / (rigid[2, 2] + added[2, 2]))
+        added, _ = bem.radiation(body, (pitch,) * 6, vehicle.rho, vehicle.g)
+        mass = rigid + added
+        pitch = math.sqrt(stiffness[2] / (mass[4, 4] - mass[0, 4] ** 2 / mass[0, 0]))
+    heave_plant = free_frequency(vehicle, (2, 1e-4))
+    pitch_plant = free_frequency(vehicle, (4, 0.005))
+    print(f"\nheave {heave_plant:.4f} rad/s (BEM {heave:.4f}), pitch {pitch_plant:.4f} "
+          f"(BEM {pitch:.4f})")
+    assert heave_plant == pytest.approx(heave, rel=0.03)
+    assert pitch_plant == pytest.approx(pitch, rel=0.03)

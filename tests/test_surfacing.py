@@ -1,14 +1,21 @@
 """Through the surface in co-simulation: the plant FMU against uvwaves.simulate
 across the crossing, and the surfacing mission (scenarios/surfacing.toml)."""
 
+import math
 import pathlib
+import subprocess
+import sys
+import textwrap
 
 import numpy as np
 import pytest
+from scipy import optimize
 
 import uvwaves
 from uvwaves_orchestrator.cosim.run import run_scenario
 from uvwaves_orchestrator.cosim.scenario import load_scenario, parse_scenario
+
+from fmu_instance import isolated_site
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
@@ -72,3 +79,47 @@ def test_the_surfacing_mission_rises_floats_and_dives(fmu_dir, tmp_path):
     assert np.all(columns["controller.thrust"][time < 90.0 - 1e-9] == 0.0)
     assert np.all(columns["controller.thrust"][time > 90.0 + 1e-9] == 50.0)
     assert np.max(np.abs(columns["plant.z"][time >= 110.0] - 5.0)) < 1.5
+
+
+def test_a_buoyant_vehicle_released_at_5_m_comes_to_rest_afloat(fmus, tmp_path):
+    """The plant FMU alone in a plain fmpy process (fmpy.simulate_fmu; uvwaves,
+    numba and pythonfmu not importable): the paper's vehicle with 1 % reserve
+    buoyancy released at rest at 5 m in calm water, no thrust, rises, breaks
+    the surface and comes to rest where the level hull displaces V / 1.01:
+    after 6000 s its CB within 1 mm of that depth and its pitch within 0.01
+    deg (measured: 0.1 mm, 0.004 deg). It takes that long because little
+    damps it there: its pitch (1.54 rad/s) makes almost no waves, so the
+    paper's linear damping (0.1 N m s) alone decays it, by e in about 800 s;
+    its heave's wave damping nearly vanishes at its natural frequency
+    (docs/theory.rst §17)."""
+    allowed = isolated_site(tmp_path / "site")
+    code = textwrap.dedent(f"""
+        import sys
+        sys.path.insert(0, {str(allowed)!r})
+        for forbidden in ("uvwaves", "pythonfmu", "numba"):
+            try:
+                __import__(forbidden)
+            except ImportError:
+                pass
+            else:
+                raise SystemExit(forbidden + " is importable")
+        from fmpy import simulate_fmu
+        result = simulate_fmu({str(fmus["UnderwaterVehicle"])!r}, stop_time=6000.0,
+                              output_interval=1.0, output=["z", "theta", "wetted_fraction"],
+                              start_values={{"reserve_buoyancy": 0.01, "z0": 5.0,
+                                             "wave_model": 0, "max_step": 0.02}})
+        print(repr(float(result["z"][-1])), repr(float(result["theta"][-1])),
+              repr(float(result["wetted_fraction"][-1])), repr(float(result["z"][60])))
+    """)
+    process = subprocess.run([sys.executable, "-I", "-S", "-c", code], capture_output=True,
+                             text=True, timeout=300)
+    assert process.returncode == 0, process.stderr
+    depth, pitch, fraction, at_a_minute = (float(value) for value in process.stdout.split())
+    a, b, c = uvwaves.VehicleParameters().semi_axes
+    wet = lambda d: math.pi * a * b * ((c + d) - (c ** 3 + d ** 3) / (3 * c ** 2))  # noqa: E731
+    rest = optimize.brentq(lambda d: wet(d) * 1.01 / (4 / 3 * math.pi * a * b * c) - 1.0,
+                           -c, c, xtol=1e-15)
+    assert at_a_minute < 1.0                      # it has risen from 5 m
+    assert abs(depth - rest) < 1e-3
+    assert abs(math.degrees(pitch)) < 0.01
+    assert fraction == pytest.approx(1.0 / 1.01, abs=1e-4)

@@ -25,7 +25,7 @@ __all__ = ["SurfaceRadiation", "MAX_DEPTHS", "scaled_table"]
 MAX_DEPTHS = 24
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)
 class SurfaceRadiation:
     """A hull's added mass and radiation damping over its submergence.
 
@@ -64,6 +64,13 @@ class SurfaceRadiation:
                 raise ValueError(f"parameter 'surface_radiation.{name}' is not allowed: must be "
                                  "zero at the last depth (the unbounded fluid)")
             object.__setattr__(self, name, table)
+
+    def __eq__(self, other):
+        return isinstance(other, SurfaceRadiation) and all(
+            np.array_equal(getattr(self, name), getattr(other, name))
+            for name in ("depths", "added_mass", "damping"))
+
+    __hash__ = None
 
     @property
     def deepest(self):
