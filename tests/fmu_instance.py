@@ -3,6 +3,9 @@ fmpy process's site."""
 
 import importlib.util
 import pathlib
+import subprocess
+import sys
+import textwrap
 
 import numpy as np
 
@@ -90,10 +93,11 @@ def check_refusals(path, bad_parameter, parameter_message, nan_input, step=0.01)
         instance.close()
 
 
-def isolated_site(folder):
-    """``folder`` made a site holding only fmpy, numpy and scipy (and fmpy's own
-    dependencies), as links: on the path of a process started with ``-I -S``
-    it reaches neither uvwaves nor pythonfmu nor numba."""
+def run_plain_fmpy(folder, code, timeout=120):
+    """Run ``code`` in a plain Python process (``-I -S``) whose only site is
+    ``folder`` made to hold fmpy, numpy and scipy (and fmpy's own
+    dependencies), as links: it checks first that neither uvwaves nor
+    pythonfmu nor numba is importable. Returns the finished process."""
     folder = pathlib.Path(folder)
     folder.mkdir(exist_ok=True)
     for name in ("numpy", "scipy", "fmpy", "attr", "attrs", "lxml"):
@@ -103,4 +107,16 @@ def isolated_site(folder):
         for libs in origin.parent.glob(f"{name}.libs"):
             if not (folder / libs.name).exists():
                 (folder / libs.name).symlink_to(libs)
-    return folder
+    prologue = textwrap.dedent(f"""
+        import sys
+        sys.path.insert(0, {str(folder)!r})
+        for forbidden in ("uvwaves", "pythonfmu", "orchestrator", "numba"):
+            try:
+                __import__(forbidden)
+            except ImportError:
+                pass
+            else:
+                raise SystemExit(forbidden + " is importable")
+    """)
+    return subprocess.run([sys.executable, "-I", "-S", "-c", prologue + textwrap.dedent(code)],
+                          capture_output=True, text=True, timeout=timeout)

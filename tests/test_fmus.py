@@ -13,7 +13,7 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 import uvwaves
-from fmu_instance import Instance, isolated_site
+from fmu_instance import Instance, run_plain_fmpy
 
 MEASUREMENTS = ["z", "phi", "theta", "psi", "q", "r"]
 COMMANDS = ["thrust", "fin_pitch_moment", "fin_yaw_moment"]
@@ -326,17 +326,7 @@ def test_fmus_run_with_only_fmpy_numpy_and_scipy(fmus, tmp_path):
     """A subprocess without site-packages: only fmpy, numpy, scipy (and fmpy's own
     dependencies) are reachable; neither uvwaves nor pythonfmu is, nor numba: the
     plant then steps with the reference implementation and gives the same numbers."""
-    allowed = isolated_site(tmp_path / "site")
-    code = textwrap.dedent(f"""
-        import sys
-        sys.path.insert(0, {str(allowed)!r})
-        for forbidden in ("uvwaves", "pythonfmu", "orchestrator", "numba"):
-            try:
-                __import__(forbidden)
-            except ImportError:
-                pass
-            else:
-                raise SystemExit(forbidden + " is importable")
+    code = f"""
         from fmpy import simulate_fmu
         plant = simulate_fmu({str(fmus["UnderwaterVehicle"])!r}, stop_time=2.0,
                              output_interval=0.05, start_values={{"thrust": 50.0}})
@@ -344,9 +334,8 @@ def test_fmus_run_with_only_fmpy_numpy_and_scipy(fmus, tmp_path):
                                   output_interval=0.05, start_values={{"z": 11.0}})
         assert "uvwaves" not in sys.modules
         print(repr(float(plant["z"][-1])), repr(float(controller["fin_pitch_moment"][-1])))
-    """)
-    process = subprocess.run([sys.executable, "-I", "-S", "-c", code], capture_output=True,
-                             text=True, timeout=120)
+    """
+    process = run_plain_fmpy(tmp_path / "site", code)
     assert process.returncode == 0, process.stderr
     final_depth, pitch_command = (float(value) for value in process.stdout.split())
     reference = uvwaves.simulate(seaway=NATURAL, inputs=(50.0, 0, 0), duration=2.0, step=0.01)

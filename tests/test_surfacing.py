@@ -3,9 +3,6 @@ across the crossing, and the surfacing mission (scenarios/surfacing.toml)."""
 
 import math
 import pathlib
-import subprocess
-import sys
-import textwrap
 
 import numpy as np
 import pytest
@@ -15,7 +12,7 @@ import uvwaves
 from uvwaves_orchestrator.cosim.run import run_scenario
 from uvwaves_orchestrator.cosim.scenario import load_scenario, parse_scenario
 
-from fmu_instance import isolated_site
+from fmu_instance import run_plain_fmpy
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
@@ -92,17 +89,7 @@ def test_a_buoyant_vehicle_released_at_5_m_comes_to_rest_afloat(fmus, tmp_path):
     paper's linear damping (0.1 N m s) alone decays it, by e in about 800 s;
     its heave's wave damping nearly vanishes at its natural frequency
     (docs/theory.rst §17)."""
-    allowed = isolated_site(tmp_path / "site")
-    code = textwrap.dedent(f"""
-        import sys
-        sys.path.insert(0, {str(allowed)!r})
-        for forbidden in ("uvwaves", "pythonfmu", "numba"):
-            try:
-                __import__(forbidden)
-            except ImportError:
-                pass
-            else:
-                raise SystemExit(forbidden + " is importable")
+    code = f"""
         from fmpy import simulate_fmu
         result = simulate_fmu({str(fmus["UnderwaterVehicle"])!r}, stop_time=6000.0,
                               output_interval=1.0, output=["z", "theta", "wetted_fraction"],
@@ -110,9 +97,8 @@ def test_a_buoyant_vehicle_released_at_5_m_comes_to_rest_afloat(fmus, tmp_path):
                                              "wave_model": 0, "max_step": 0.02}})
         print(repr(float(result["z"][-1])), repr(float(result["theta"][-1])),
               repr(float(result["wetted_fraction"][-1])), repr(float(result["z"][60])))
-    """)
-    process = subprocess.run([sys.executable, "-I", "-S", "-c", code], capture_output=True,
-                             text=True, timeout=300)
+    """
+    process = run_plain_fmpy(tmp_path / "site", code, timeout=300)
     assert process.returncode == 0, process.stderr
     depth, pitch, fraction, at_a_minute = (float(value) for value in process.stdout.split())
     a, b, c = uvwaves.VehicleParameters().semi_axes
