@@ -7,7 +7,7 @@ work is a function in the module of its topic, named in :data:`COMMANDS`
                                  for it; ``fmus``)
 ``scenarios``                    the shipped scenarios, sweeps and vehicles (``project``)
 ``vehicle compute FILE``         hull coefficients of a vehicle file by BEM (``bem``)
-``vehicle surface FILE``         an ellipsoid's added mass and wave damping near the surface (``bem``)
+``vehicle surface FILE``         added mass and wave damping near the surface (``bem``)
 ``vehicle excitation FILE``      BEM wave excitation on the fixed hull (``bem``)
 ``linearize``                    the trim and named open-loop modes (``design``)
 ``design-lqr SCENARIO``          an LQR controller written into a scenario (``design``)
@@ -131,11 +131,12 @@ COMMANDS = {
              option("--out", required=True, help="JSON file to write")), vehicle_file=True),
         "surface": Command(
             "studies.bem:surface_command", "added mass and wave damping near the surface (minutes)",
-            "capytaine's added mass and radiation damping of the level ellipsoid at 19 CB "
+            "capytaine's added mass and radiation damping of the level hull at 18 CB "
             "submergences from half out of the water to 17 half heights down, each mode at the "
             "floating hull's natural frequency (1 % reserve), on two meshes extrapolated; written "
-            "dimensionless as the module uvwaves.ellipsoid_surface_table the plant reads.",
-            (option("file", help="an ellipsoid's vehicle file, e.g. vehicles/paper_ellipsoid.toml"),
+            "dimensionless: for an ellipsoid as the module uvwaves.ellipsoid_surface_table, which "
+            "every ellipsoid takes, for a Myring hull into its hull-coefficients file.",
+            (option("file", help="vehicle file, e.g. vehicles/paper_ellipsoid.toml"),
              option("--out", default=None, help="module file to write (default: the package's)")),
             vehicle_file=True)}),
     "linearize": Command(

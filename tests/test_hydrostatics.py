@@ -240,7 +240,7 @@ def test_a_buoyant_remus_floats_where_the_profile_displaces_its_weight():
     model = VehicleModel.from_vehicle(dataclasses.replace(REMUS, reserve_buoyancy=RESERVE))
     calm = Seaway.calm()
     radius = PROFILE.diameter / 2
-    rest = optimize.brentq(lambda d: model.derivative(0.0, level_state(d), calm)[9],
+    rest = optimize.brentq(lambda d: model.generalized_force(0.0, level_state(d), calm)[2],
                            -0.9 * radius, radius, xtol=1e-12)
     exact = optimize.brentq(lambda d: wetted_profile(np.eye(3), d)[0] * (1 + RESERVE) - 1.0,
                             -0.9 * radius, radius, xtol=1e-12)
@@ -384,15 +384,21 @@ def test_the_floating_vehicle_heaves_at_its_hydrostatic_period(surface):
     assert period == pytest.approx(expected, rel=0.01)
 
 
-def test_the_floating_vehicle_keeps_its_energy():
-    """Drag, lift and damping off, the added mass at one value, calm water:
-    kinetic energy 1/2 nu^T (M_b + M_f) nu, the weight's potential - m g z_cm
-    and the buoyancy's (B / V) int_wet z dV = B f (z_B + (R c_w)_z) sum to a
-    constant over 100 heave periods, crossing the surface all the while,
-    within 1e-6 of the energy that moves."""
+@pytest.mark.parametrize("surface", ["deep", "undamped"])
+def test_the_floating_vehicle_keeps_its_energy(surface):
+    """Drag, lift and damping off, calm water: kinetic energy 1/2 nu^T (M_b +
+    M_f) nu, the weight's potential - m g z_cm and the buoyancy's (B / V)
+    int_wet z dV = B f (z_B + (R c_w)_z) sum to a constant over 100 heave
+    periods, crossing the surface all the while: within 1e-6 of the energy
+    that moves with the added mass at its deep value; with the near-surface
+    table's added mass varying with the depth (its radiation damping off),
+    within 5e-3 (measured 2.3e-3 at this 2 ms step, over the first 60 s 5.8e-4
+    and 3.5e-4 at 1 ms: RK4 across the kinks of the table's linear
+    interpolation), where without the terms of the added mass's rate
+    (docs/theory.rst §17) it is 0.3 in the first 60 s."""
     from uvwaves.attitude import rotation_matrix as rotation_of
     from uvwaves.hydrostatics import wetted_ellipsoid as wetted
-    vehicle = floater("deep")
+    vehicle = floater(surface)
     model = VehicleModel.from_vehicle(vehicle)
     start = level_state(floating_depth() + 0.03, theta=0.05, velocity=(0.0, 0.0, 0.05, 0, 0.02, 0))
     run = simulate(vehicle=vehicle, seaway=Seaway.calm(), inputs=(0.0, 0.0, 0.0),
@@ -402,7 +408,9 @@ def test_the_floating_vehicle_keeps_its_energy():
     def energy(state):
         rotation = rotation_of(state[3:7])
         fraction, centroid = wetted(SEMI_AXES, rotation, state[2])
-        kinetic = 0.5 * state[7:13] @ model.mass_matrix @ state[7:13]
+        near = model.near_surface(state, Seaway.calm(), 0.0)
+        mass = model.mass_matrix if near is None else near[1]
+        kinetic = 0.5 * state[7:13] @ mass @ state[7:13]
         weight = -FLOATER.mass * FLOATER.g * (state[2] + (rotation @ model.center_of_mass)[2])
         buoyancy = model.buoyancy * fraction * (state[2] + (rotation @ centroid)[2])
         return kinetic + weight + buoyancy
@@ -411,7 +419,8 @@ def test_the_floating_vehicle_keeps_its_energy():
     moving = max(0.5 * s[7:13] @ model.mass_matrix @ s[7:13] for s in run.state)
     fractions = [wetted(SEMI_AXES, rotation_of(s[3:7]), s[2])[0] for s in run.state]
     assert min(fractions) < 0.97 and max(fractions) == 1.0   # under and partly out
-    assert np.max(np.abs(energies - energies[0])) < 1e-6 * moving
+    bound = 1e-6 if surface == "deep" else 5e-3
+    assert np.max(np.abs(energies - energies[0])) < bound * moving
 
 
 # --------------------------------------------------------------------------

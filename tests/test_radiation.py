@@ -5,6 +5,7 @@ motion with it."""
 
 import dataclasses
 import math
+import pathlib
 
 import numpy as np
 import pytest
@@ -242,3 +243,24 @@ def test_the_floating_vehicles_resonances_are_capytaines(floating):
           f"(BEM {pitch:.4f})")
     assert heave_plant == pytest.approx(heave, rel=0.03)
     assert pitch_plant == pytest.approx(pitch, rel=0.03)
+
+
+def test_remus_carries_a_surface_table_of_its_own_hull():
+    """REMUS 100's hull-coefficients file holds its near-surface table
+    (``uvwaves vehicle surface vehicles/remus100.toml``), of this vehicle:
+    computed where the plant floats it with 1 % reserve (its CB's depth
+    again within 1e-9 m), over submergences from half out to 17 radii down,
+    and the vehicle loads with it, zero at its last depth."""
+    from uvwaves.vehicle_file import load_vehicle, read_vehicle_file
+    from uvwaves_orchestrator.studies.bem import SURFACE_RESERVE, floating_condition
+    root = pathlib.Path(__file__).resolve().parents[1] / "vehicles"
+    remus = load_vehicle(root / "remus100.toml")
+    stored = read_vehicle_file(root / "remus100.hull.toml")["surface_radiation"]
+    assert stored["reserve"] == SURFACE_RESERVE
+    assert floating_condition(remus)[0] == pytest.approx(stored["floating_depth"], abs=1e-9)
+    table = remus.surface_radiation
+    assert table.depths[0] == 0.0
+    assert table.deepest == pytest.approx(17.0 * stored["half_height"])
+    assert stored["half_height"] == pytest.approx(remus.hull.diameter / 2, rel=1e-3)
+    model = VehicleModel.from_vehicle(remus)
+    assert np.all([np.min(np.linalg.eigvalsh(mass)) > 0.0 for mass in model.surface_mass])

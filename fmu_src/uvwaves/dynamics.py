@@ -416,23 +416,41 @@ class VehicleModel:
             moment = moment - self.buoyancy * fraction * _cross(centroid, down)
         generalized = np.concatenate((force, moment)) + flow_force
         if near is not None:
-            generalized = generalized - near[2] @ np.concatenate((relative, omega))
+            # the radiation damping, and the rate of the added mass (docs/theory.rst §17):
+            # T = 1/2 nu_r^T M_f(h) nu_r gives -dM_f/dh h_dot nu_r + 1/2 (nu_r^T dM_f/dh
+            # nu_r) dh/dX, h = z + eta(x, y, t) the submergence, dh/dX = R^T (eta_x, eta_y, 1)
+            _, _, damping, gradient, (slope_x, slope_y, rise) = near
+            moving = np.concatenate((relative, omega))
+            earth = rotation @ velocity
+            h_rate = earth[2] + rise + slope_x * earth[0] + slope_y * earth[1]
+            change = gradient @ moving
+            generalized = generalized - damping @ moving - h_rate * change
+            generalized[:3] += 0.5 * (moving @ change) * (rotation.T @ (slope_x, slope_y, 1.0))
         return generalized, near
 
     def near_surface(self, state, seaway, t):
-        """``(M_f + Mbar, M_b + M_f, B)`` of the hull at its submergence
-        (the CB's depth below the surface over it), interpolated in the
-        :class:`~uvwaves.radiation.SurfaceRadiation` table, or None from the
-        table's last depth on (and without a table): the deep model."""
+        """``(M_f + Mbar, M_b + M_f, B, dM_f/dh, (eta_x, eta_y, eta_t))`` of
+        the hull at its submergence ``h`` (the CB's depth below the surface
+        over it), interpolated in the
+        :class:`~uvwaves.radiation.SurfaceRadiation` table (the slope of its
+        interval; 0 above its first depth), with the surface's slopes and
+        rate of rise over the CB; or None from the table's last depth on (and
+        without a table): the deep model."""
         table = self.surface_radiation
         if table is None or state[2] - seaway.highest_crest >= table.deepest:
             return None
-        depth = state[2] + seaway.surface(state[0], state[1], t)[0]
+        elevation, slope_x, slope_y = seaway.surface(state[0], state[1], t)
+        depth = state[2] + elevation
         if depth >= table.deepest:
             return None
         k, w = table.interval(depth)
-        return tuple((1.0 - w) * values[k] + w * values[k + 1] for values in (
-            self.surface_fluid, self.surface_mass, self.surface_damping))
+        above = depth <= table.depths[0]
+        gradient = 0.0 * self.surface_fluid[k] if above else (
+            (self.surface_fluid[k + 1] - self.surface_fluid[k])
+            / (table.depths[k + 1] - table.depths[k]))
+        return (*((1.0 - w) * values[k] + w * values[k + 1] for values in (
+            self.surface_fluid, self.surface_mass, self.surface_damping)), gradient,
+            (slope_x, slope_y, seaway.rise_rate(state[0], state[1], t)))
 
     def wetted(self, state, rotation, seaway, t):
         """The hull's wetted volume fraction and centroid (body axes, from the

@@ -61,6 +61,7 @@ import numpy as np
 
 from .ellipsoid import added_mass as lamb_added_mass
 from .ellipsoid import surface_radiation as ellipsoid_surface_radiation
+from .radiation import scaled_table
 from .hull import EllipsoidHull, MyringHull, TabulatedHull
 from .vehicle import PAPER_FIN_STALL_ANGLE, Vehicle, inertia_about_cb
 
@@ -165,6 +166,7 @@ def vehicle_from_mapping(data, coefficients=None, where="vehicle"):
         matrix = reader.matrix("added_mass", "matrix", 6)
     else:
         matrix = reader.bem_added_mass(coefficients, rho)
+        radiation = reader.surface_radiation(coefficients, matrix, g)
     area = reader.get("hydrodynamics", "reference_area")
     area = hull.frontal_area if area is None else reader.number(
         "hydrodynamics", "reference_area", positive=True)
@@ -301,3 +303,13 @@ class _Reader:
         matrix = np.array(table["matrix"], dtype=float)
         # BEM added mass is proportional to the density it was computed at
         return matrix * (rho / float(table["rho"]))
+
+    def surface_radiation(self, coefficients, added_mass, g):
+        """The hull-coefficients file's near-surface table (``uvwaves vehicle
+        surface``), dimensionless, carried to the deep ``added_mass`` (at the
+        vehicle's density) and gravity; None where the file has none."""
+        table = (coefficients or {}).get("surface_radiation")
+        if table is None:
+            return None
+        return scaled_table(table["depths"], table["added_mass"], table["damping"],
+                            float(table["half_height"]), np.diag(added_mass), g)

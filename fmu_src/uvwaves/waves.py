@@ -577,6 +577,11 @@ class Seaway:
         return (float(np.sum(rise)), -float(np.sum(self._kx * fall)),
                 -float(np.sum(self._ky * fall)))
 
+    def rise_rate(self, x, y, t):
+        """``d eta/dt`` over one point [m/s]: how fast the surface rises there."""
+        theta = self._phase(x, y, t)
+        return float(np.sum(self.absolute_frequency * self.amplitude * np.sin(theta)))
+
     @functools.cached_property
     def highest_crest(self):
         """``sum(A)`` [m]: no crest rises higher."""

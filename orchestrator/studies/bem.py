@@ -208,6 +208,9 @@ def compute_coefficients(vehicle_file, meshes=DEFAULT_MESHES, report=print):
                "meshes' within " + f"{max(max(map(abs, c)) for _, c in checks):.1e} m)")
         _report_matrix(report, matrices, matrix, faces)
     table["added_mass"] = {"rho": rho, "matrix": matrix.tolist()}
+    if target.is_file() and "surface_radiation" in read_vehicle_file(target):
+        report(f"  the near-surface table of {target.name} is not kept (it was of the old "
+               f"coefficients): run `uvwaves vehicle surface {vehicle_file}` again")
     write_coefficients(target, table, vehicle_file)
     load_vehicle(vehicle_file)   # the file now loads with its coefficients
     report(f"wrote {target}")
@@ -414,7 +417,10 @@ def dimensionless_table(table, vehicle, report=print):
     frequency = math.sqrt(vehicle.g / height)
     result = {"depths": list(table["submergences"])}
     for name, divisor in (("added_mass_change", scale), ("damping", scale * frequency)):
-        matrices = np.array(table[name]) / divisor
+        # a mode with no deep added mass (a body of revolution's roll) has none near
+        # the surface either: 0 over 0 is 0
+        matrices = np.divide(table[name], divisor, out=np.zeros((len(table[name]), 6, 6)),
+                             where=divisor > 0.0)
         for k, matrix in enumerate(matrices):
             if name == "added_mass_change":
                 matrix[:] = _positive_part(matrix, table["submergences"][k], report)
@@ -485,17 +491,43 @@ def write_ellipsoid_table(table, vehicle_file, vehicle, path, report=print):
     return path
 
 
+def write_surface_coefficients(table, vehicle_file, vehicle, report=print):
+    """Add the surface table, dimensionless, to the hull-coefficients file the
+    vehicle file names (``[surface_radiation]``); returns its path."""
+    vehicle_file = pathlib.Path(vehicle_file)
+    target = coefficients_path(vehicle_file, read_vehicle_file(vehicle_file))
+    if target is None or not target.is_file():
+        raise VehicleFileError(f"{vehicle_file}: its hull-coefficients file is missing: run "
+                               "`uvwaves vehicle compute` on it first")
+    coefficients = read_vehicle_file(target)
+    scaled = dimensionless_table(table, vehicle, report)
+    coefficients["surface_radiation"] = {
+        "capytaine": table["capytaine"], "meshes": table["meshes"],
+        "reserve": table["reserve"], "floating_depth": table["floating_depth"],
+        "frequencies": table["frequencies"], "half_height": table["half_height"],
+        "depths": scaled["depths"], "added_mass": scaled["added_mass_change"],
+        "damping": scaled["damping"]}
+    write_coefficients(target, coefficients, vehicle_file)
+    return target
+
+
 def surface_command(file, out=None):
-    """``uvwaves vehicle surface``: :func:`surface_table` of an ellipsoid vehicle
-    file, written as ``uvwaves.ellipsoid_surface_table`` (or to ``out``)."""
+    """``uvwaves vehicle surface``: :func:`surface_table` of a vehicle file:
+    for an ellipsoid written as ``uvwaves.ellipsoid_surface_table`` (or to
+    ``out``), which every ellipsoid takes; for any other hull into its
+    hull-coefficients file."""
     vehicle = load_vehicle(file)
-    if vehicle.hull.shape != "ellipsoid":
-        raise VehicleFileError(f"{file}: key 'hull.shape' = {vehicle.hull.shape!r} is not "
-                               "allowed here: surface tables are computed for the ellipsoid")
-    table = surface_table(vehicle, report=lambda line: print(line, file=sys.stderr))
-    import uvwaves
-    target = out or pathlib.Path(uvwaves.__file__).parent / "ellipsoid_surface_table.py"
-    write_ellipsoid_table(table, file, vehicle, target,
-                          report=lambda line: print(line, file=sys.stderr))
+    if vehicle.hull.shape == "mesh":
+        raise VehicleFileError(f"{file}: key 'hull.shape' = 'mesh' is not allowed here: surface "
+                               "tables are computed for the analytic hulls (ellipsoid, myring)")
+    report = lambda line: print(line, file=sys.stderr)  # noqa: E731
+    table = surface_table(vehicle, report=report)
+    if vehicle.hull.shape == "ellipsoid":
+        import uvwaves
+        target = out or pathlib.Path(uvwaves.__file__).parent / "ellipsoid_surface_table.py"
+        write_ellipsoid_table(table, file, vehicle, target, report=report)
+    else:
+        target = write_surface_coefficients(table, file, vehicle, report)
+    load_vehicle(file)   # the file loads with its table
     print(f"wrote {target}")
     return 0

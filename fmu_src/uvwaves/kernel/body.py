@@ -12,7 +12,7 @@ from . import compiled, compiled_inline
 from ..dynamics import OUTPUT_NAMES
 from .abi import IMMERSION, FLOW, MODEL
 from .hydrostatics import hull_wetted, reach_along, surely_submerged, wetted_under
-from .radiation import blended_product, blended_row, near_surface
+from .radiation import blended_product, blended_row, near_surface, slope_row
 from ..matrices import invert
 from .seaway import (current_at, exact_phases, flow_at, place, reach, shifted_sums,
                      sums, surface, with_current)
@@ -198,7 +198,7 @@ def derivative_in_flow(s, control, out, plant, flow, t):
     # near the surface M_f from the table, interval k at weight wk (VehicleModel.near_surface)
     relative = (ur, vr, wr, p, q, r)
     absolute = (u, v, w, p, q, r)
-    k, wk = near_surface(s, t, model, plant.waves)
+    k, wk, gk, sx, sy, rise = near_surface(s, t, model, plant.waves)
     if k < 0:
         fl0, fl1, fl2, fa0, fa1, fa2 = product(model, _FLUID, relative)
     else:
@@ -272,14 +272,30 @@ def derivative_in_flow(s, control, out, plant, flow, t):
                  row(model, _FLUID, 4, rate, 3, m1), row(model, _FLUID, 5, rate, 3, m2))
         rates = product(model, _INVERSE, total)
     else:
-        # and the radiation damping -B nu_r
+        # the radiation damping -B nu_r, and the added mass's own rate: -dA/dh
+        # h_dot nu_r + 1/2 (nu_r^T dA/dh nu_r) R^T (eta_x, eta_y, 1) (VehicleModel.near_surface)
         b0, b1, b2, b3, b4, b5 = blended_product(model, _S_DAMPING, k, wk, relative)
-        total = (blended_row(model, _S_FLUID, k, wk, 0, rate, 3, f0 - b0),
-                 blended_row(model, _S_FLUID, k, wk, 1, rate, 3, f1 - b1),
-                 blended_row(model, _S_FLUID, k, wk, 2, rate, 3, f2 - b2),
-                 blended_row(model, _S_FLUID, k, wk, 3, rate, 3, m0 - b3),
-                 blended_row(model, _S_FLUID, k, wk, 4, rate, 3, m1 - b4),
-                 blended_row(model, _S_FLUID, k, wk, 5, rate, 3, m2 - b5))
+        h_rate = ((r20 * u + r21 * v + r22 * w) + rise + sx * (r00 * u + r01 * v + r02 * w)
+                  + sy * (r10 * u + r11 * v + r12 * w))
+        d0, d1, d2, d3, d4, d5 = (slope_row(model, _S_FLUID, k, gk, 0, relative),
+                                  slope_row(model, _S_FLUID, k, gk, 1, relative),
+                                  slope_row(model, _S_FLUID, k, gk, 2, relative),
+                                  slope_row(model, _S_FLUID, k, gk, 3, relative),
+                                  slope_row(model, _S_FLUID, k, gk, 4, relative),
+                                  slope_row(model, _S_FLUID, k, gk, 5, relative))
+        half = 0.5 * (ur * d0 + vr * d1 + wr * d2 + p * d3 + q * d4 + r * d5)
+        n0 = r00 * sx + r10 * sy + r20      # R^T (eta_x, eta_y, 1)
+        n1 = r01 * sx + r11 * sy + r21
+        n2 = r02 * sx + r12 * sy + r22
+        total = (blended_row(model, _S_FLUID, k, wk, 0, rate, 3,
+                             f0 - b0 - h_rate * d0 + half * n0),
+                 blended_row(model, _S_FLUID, k, wk, 1, rate, 3,
+                             f1 - b1 - h_rate * d1 + half * n1),
+                 blended_row(model, _S_FLUID, k, wk, 2, rate, 3,
+                             f2 - b2 - h_rate * d2 + half * n2),
+                 blended_row(model, _S_FLUID, k, wk, 3, rate, 3, m0 - b3 - h_rate * d3),
+                 blended_row(model, _S_FLUID, k, wk, 4, rate, 3, m1 - b4 - h_rate * d4),
+                 blended_row(model, _S_FLUID, k, wk, 5, rate, 3, m2 - b5 - h_rate * d5))
         # nu_dot = M(h)^-1 (...), M(h) interpolated and inverted in the model's scratch
         scratch = model[_SCRATCH:_SCRATCH + 144]
         for i in range(36):

@@ -4,35 +4,38 @@ over the packed table (``abi.MODEL``'s surface fields)."""
 
 from . import compiled
 from .abi import MODEL
-from .seaway import surface
+from .seaway import surface_motion
 
-__all__ = ["near_surface", "blended_row", "blended_product"]
+__all__ = ["near_surface", "blended_row", "blended_product", "slope_row"]
 
 _CREST, _N_DEPTHS, _DEPTHS = MODEL.crest, MODEL.n_depths, MODEL.surface_depths
 
 
 @compiled
 def near_surface(s, t, model, waves):
-    """``(k, w)``: the table's interval holding the hull's submergence at the
-    state ``s`` (the CB's depth below the surface over it) and the weight
-    of its upper end (SurfaceRadiation.interval); ``k`` -1 from the table's
-    last depth on, and without a table: the deep model."""
+    """``(k, w, g, slope_x, slope_y, rise)``: the table's interval holding the
+    hull's submergence at the state ``s`` (the CB's depth below the surface
+    over it), the weight of its upper end (SurfaceRadiation.interval), one
+    over its length (0 above the table: its values held), and the surface's
+    slopes and rate of rise over the CB (VehicleModel.near_surface); ``k``
+    -1 from the table's last depth on, and without a table: the deep model."""
     n = int(model[_N_DEPTHS])
     if n == 0:
-        return -1, 0.0
+        return -1, 0.0, 0.0, 0.0, 0.0, 0.0
     deepest = model[_DEPTHS + n - 1]
     if s[2] - model[_CREST] >= deepest:
-        return -1, 0.0
-    eta, _, _ = surface(s[0], s[1], t, waves)
+        return -1, 0.0, 0.0, 0.0, 0.0, 0.0
+    eta, slope_x, slope_y, rise = surface_motion(s[0], s[1], t, waves)
     depth = s[2] + eta
     if depth >= deepest:
-        return -1, 0.0
+        return -1, 0.0, 0.0, 0.0, 0.0, 0.0
     if depth <= model[_DEPTHS]:
-        return 0, 0.0
+        return 0, 0.0, 0.0, slope_x, slope_y, rise
     k = 0
     while model[_DEPTHS + k + 1] <= depth:
         k += 1
-    return k, (depth - model[_DEPTHS + k]) / (model[_DEPTHS + k + 1] - model[_DEPTHS + k])
+    length = model[_DEPTHS + k + 1] - model[_DEPTHS + k]
+    return k, (depth - model[_DEPTHS + k]) / length, 1.0 / length, slope_x, slope_y, rise
 
 
 @compiled
@@ -44,6 +47,17 @@ def blended_row(model, offset, k, w, i, vector, n, start):
     low = offset + 36 * k + 6 * i
     for j in range(n):
         value += ((1.0 - w) * model[low + j] + w * model[low + 36 + j]) * vector[j]
+    return value
+
+
+@compiled
+def slope_row(model, offset, k, g, i, vector):
+    """``sum_j dM[i, j]/dh vector[j]`` for the table's matrices at
+    ``model[offset]`` in interval ``k``, ``g`` one over its length."""
+    value = 0.0
+    low = offset + 36 * k + 6 * i
+    for j in range(6):
+        value += (model[low + 36 + j] - model[low + j]) * g * vector[j]
     return value
 
 

@@ -14,7 +14,7 @@ from .abi import FLOW, MODEL, WAVE_ROWS, WEIGHT_ROWS
 
 __all__ = ["WAVE_ROWS", "WEIGHT_ROWS", "MAX_SHIFT", "MAX_DECAY", "exact_phases", "sums",
            "flow_at", "shifted_sums", "current_at", "with_current", "reach", "flow_near", "renew",
-           "place", "surface"]
+           "place", "surface", "surface_motion"]
 
 _K_MAX, _OMEGA_MAX, _CURRENT = MODEL.k_max, MODEL.omega_max, MODEL.current
 
@@ -241,3 +241,18 @@ def surface(x, y, t, waves):
         slope_x -= waves[0, i] * fall
         slope_y -= waves[1, i] * fall
     return total, slope_x, slope_y
+
+
+@compiled
+def surface_motion(x, y, t, waves):
+    """:func:`surface` and the rate the surface rises at [m/s]
+    (Seaway.surface, Seaway.rise_rate), in one sum."""
+    total = slope_x = slope_y = rate = 0.0
+    for i in range(waves.shape[1]):
+        theta = waves[0, i] * x + waves[1, i] * y - waves[2, i] * t + waves[3, i]
+        total += waves[6, i] * math.cos(theta)
+        fall = waves[6, i] * math.sin(theta)
+        slope_x -= waves[0, i] * fall
+        slope_y -= waves[1, i] * fall
+        rate += waves[2, i] * fall
+    return total, slope_x, slope_y, rate
