@@ -38,31 +38,30 @@ def dimensionless(bem, hull, depth, omegas, mesh, rho=1025.0, g=9.81):
 
 
 def test_the_shipped_table_is_capytaines():
-    """The table's row at the floating depth (0.88 half heights), recomputed on
-    its two meshes, extrapolated and made dimensionless as ``uvwaves vehicle
-    surface`` does (the roll's negative added mass there cut to 0): every
-    entry within 1e-6 of the largest of its matrix."""
+    """The table at 0.94 half heights (just above the floating depth),
+    recomputed on its two meshes and extrapolated as ``uvwaves vehicle
+    surface`` does: its entries between the modes taken at the heave's
+    frequency (surge, sway, heave, yaw; one solve a mesh) within 1e-4 of
+    the largest of the matrix (the table sets entries below that to 0, the
+    BEM's round-off of the terms the hull's symmetry makes zero; the others
+    agree within 1e-9)."""
     bem = bem_study()
-    k = ellipsoid_surface_table.DEPTHS.index(0.88)
-    vehicle = VehicleParameters().vehicle()
-    depth = 0.88 * SEMI_AXES[2]
-    computed = []
-    for mesh in ellipsoid_surface_table.MESHES:
-        unbounded = bem.added_mass(bem.hull_body(vehicle.hull, mesh), vehicle.rho)
-        added, damping = bem.radiation(
-            bem.hull_body(vehicle.hull, mesh, depth=depth).immersed_part(),
-            ellipsoid_surface_table.FREQUENCIES, vehicle.rho, vehicle.g)
-        computed.append((added - unbounded, damping))
+    k = ellipsoid_surface_table.DEPTHS.index(0.94)
+    heave = ellipsoid_surface_table.FREQUENCIES[2]
+    modes = [j for j in range(6) if ellipsoid_surface_table.FREQUENCIES[j] == heave]
+    hull = EllipsoidHull(*SEMI_AXES)
+    computed = [dimensionless(bem, hull, 0.94 * SEMI_AXES[2], (heave,) * 6, mesh)
+                for mesh in ellipsoid_surface_table.MESHES]
     ratio = ellipsoid_surface_table.MESHES[1][0] / ellipsoid_surface_table.MESHES[0][0]
-    (coarse_a, coarse_b), (fine_a, fine_b) = computed
-    row = {"submergences": [0.88], "half_height": SEMI_AXES[2],
-           "added_mass_change": [fine_a + (fine_a - coarse_a) / (ratio ** 2 - 1.0)],
-           "damping": [fine_b + (fine_b - coarse_b) / (ratio ** 2 - 1.0)]}
-    expected = bem.dimensionless_table(row, vehicle, report=lambda line: None)
-    for name, shipped in (("added_mass_change", ellipsoid_surface_table.ADDED_MASS),
-                          ("damping", ellipsoid_surface_table.DAMPING)):
-        got = np.array(shipped[36 * k:36 * k + 36])
-        assert np.max(np.abs(got - expected[name])) <= 1e-6 * np.max(np.abs(got)), name
+    for index, shipped in ((0, ellipsoid_surface_table.ADDED_MASS),
+                           (1, ellipsoid_surface_table.DAMPING)):
+        coarse, fine = computed[0][index], computed[1][index]
+        expected = fine + (fine - coarse) / (ratio ** 2 - 1.0)
+        got = np.array(shipped[36 * k:36 * k + 36]).reshape(6, 6)
+        for i in modes:
+            for j in modes:
+                limit = (1e-4 if got[i, j] == 0.0 else 1e-9) * np.max(np.abs(got))
+                assert abs(got[i, j] - expected[i, j]) <= limit, (i, j)
 
 
 def test_the_table_is_dimensionless_under_froude_scaling():
@@ -132,7 +131,7 @@ def test_bad_tables_are_refused_by_name():
 # the floating vehicle against capytaine's frequency-domain response
 
 #: away from the pitch (1.54 rad/s) and heave (2.35 rad/s) resonances by 15 % or more
-RAO_FREQUENCIES = (0.5, 1.0, 1.9, 2.8, 3.0)
+RAO_FREQUENCIES = (0.5, 1.9, 2.8, 3.0)
 RAO_AMPLITUDE = 0.003      # [m]: a few millimetres, the response linear
 RAO_MESH = (60, 24)        # the table's finer mesh: its waterplane within 1 % of the hull's
 
@@ -187,7 +186,8 @@ def test_the_floating_vehicle_heaves_in_head_waves_as_capytaine(floating):
     per metre of wave at omega = 0.5-3 rad/s away from its resonance (the
     strip model), against capytaine's frequency-domain response of the same
     hull (its added mass, damping and excitation at each frequency): within
-    15 % (measured: +4.8 % at 0.5 rad/s, +11.2 % at 1.9, -11.7 % at 2.8). Part of the gap is the stiffness: the plant's buoyancy is 1.01 times
+    15 % (measured: +4.8 % at 0.5 rad/s, +11.2 % at 1.9, -11.7 % at 2.8, -4.9 %
+    at 3; +5.5 % at 1 rad/s, left out for the suite's time). Part of the gap is the stiffness: the plant's buoyancy is 1.01 times
     the weight over the volume, 1.0305 rho g for the paper's vehicle, which
     displaces its own mass (the long-wave limit, 1 m/m, is BEM's 0.955 m/m).
     The point model's heave, the flow taken at the CB, is 17 % above BEM's

@@ -40,6 +40,9 @@ class UniformFlow:
     def surface(self, x, y, t):
         return 0.0, 0.0, 0.0
 
+    def rise_rate(self, x, y, t):
+        return 0.0
+
 
 def models(name, n_sections=16):
     vehicle = load_vehicle(VEHICLES[name])

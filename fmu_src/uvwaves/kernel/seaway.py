@@ -233,20 +233,15 @@ def place(flow, x, y, z, t, origin):
 def surface(x, y, t, waves):
     """The free surface over (x, y): its elevation [m] and its slopes
     (d eta/dx, d eta/dy) [-], summed directly (Seaway.surface)."""
-    total = slope_x = slope_y = 0.0
-    for i in range(waves.shape[1]):
-        theta = waves[0, i] * x + waves[1, i] * y - waves[2, i] * t + waves[3, i]
-        total += waves[6, i] * math.cos(theta)
-        fall = waves[6, i] * math.sin(theta)
-        slope_x -= waves[0, i] * fall
-        slope_y -= waves[1, i] * fall
+    total, slope_x, slope_y, _ = surface_motion(x, y, t, waves)
     return total, slope_x, slope_y
 
 
 @compiled
 def surface_motion(x, y, t, waves):
-    """:func:`surface` and the rate the surface rises at [m/s]
-    (Seaway.surface, Seaway.rise_rate), in one sum."""
+    """The free surface over (x, y): its elevation [m], its slopes [-] and
+    the rate it rises at [m/s] (Seaway.surface, Seaway.rise_rate), in one
+    sum."""
     total = slope_x = slope_y = rate = 0.0
     for i in range(waves.shape[1]):
         theta = waves[0, i] * x + waves[1, i] * y - waves[2, i] * t + waves[3, i]

@@ -91,9 +91,12 @@ _N_DEPTHS, _DEPTHS = MODEL.n_depths, MODEL.surface_depths
 _S_FLUID, _S_MASS, _S_DAMPING = MODEL.surface_fluid, MODEL.surface_mass, MODEL.surface_damping
 _T_N_DEPTHS, _T_DEPTHS = TABLE.n_depths, TABLE.surface_depths
 _T_S_ADDED, _T_S_DAMPING = TABLE.surface_added, TABLE.surface_damping
-_E_DEPTHS = ellipsoid_surface_table.DEPTHS
-_E_ADDED, _E_DAMPING = ellipsoid_surface_table.ADDED_MASS, ellipsoid_surface_table.DAMPING
-_E_COUNT = len(_E_DEPTHS)
+# (as arrays, which numba compiles in as data: indexing a tuple this long by a
+# variable compiles to a branch for every entry)
+_E_DEPTHS = np.array(ellipsoid_surface_table.DEPTHS)
+_E_ADDED = np.array(ellipsoid_surface_table.ADDED_MASS)
+_E_DAMPING = np.array(ellipsoid_surface_table.DAMPING)
+_E_COUNT = len(ellipsoid_surface_table.DEPTHS)
 
 
 @compiled
