@@ -40,8 +40,8 @@ class UniformFlow:
     def surface(self, x, y, t):
         return 0.0, 0.0, 0.0
 
-    def rise_rate(self, x, y, t):
-        return 0.0
+    def surface_motion(self, x, y, t):
+        return 0.0, 0.0, 0.0, 0.0
 
 
 def models(name, n_sections=16):

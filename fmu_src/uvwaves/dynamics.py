@@ -439,18 +439,17 @@ class VehicleModel:
         table = self.surface_radiation
         if table is None or state[2] - seaway.highest_crest >= table.deepest:
             return None
-        elevation, slope_x, slope_y = seaway.surface(state[0], state[1], t)
+        elevation, slope_x, slope_y, rise = seaway.surface_motion(state[0], state[1], t)
         depth = state[2] + elevation
         if depth >= table.deepest:
             return None
         k, w = table.interval(depth)
-        above = depth <= table.depths[0]
-        gradient = 0.0 * self.surface_fluid[k] if above else (
+        gradient = np.zeros((6, 6)) if depth <= table.depths[0] else (
             (self.surface_fluid[k + 1] - self.surface_fluid[k])
             / (table.depths[k + 1] - table.depths[k]))
         return (*((1.0 - w) * values[k] + w * values[k + 1] for values in (
             self.surface_fluid, self.surface_mass, self.surface_damping)), gradient,
-            (slope_x, slope_y, seaway.rise_rate(state[0], state[1], t)))
+            (slope_x, slope_y, rise))
 
     def wetted(self, state, rotation, seaway, t):
         """The hull's wetted volume fraction and centroid (body axes, from the

@@ -577,10 +577,14 @@ class Seaway:
         return (float(np.sum(rise)), -float(np.sum(self._kx * fall)),
                 -float(np.sum(self._ky * fall)))
 
-    def rise_rate(self, x, y, t):
-        """``d eta/dt`` over one point [m/s]: how fast the surface rises there."""
+    def surface_motion(self, x, y, t):
+        """:meth:`surface` and ``d eta/dt`` [m/s], how fast the surface rises
+        there, from one evaluation of the phases (the near-surface added mass's
+        rate, :meth:`~uvwaves.dynamics.VehicleModel.near_surface`)."""
         theta = self._phase(x, y, t)
-        return float(np.sum(self.absolute_frequency * self.amplitude * np.sin(theta)))
+        rise, fall = self.amplitude * np.cos(theta), self.amplitude * np.sin(theta)
+        return (float(np.sum(rise)), -float(np.sum(self._kx * fall)),
+                -float(np.sum(self._ky * fall)), float(np.sum(self.absolute_frequency * fall)))
 
     @functools.cached_property
     def highest_crest(self):

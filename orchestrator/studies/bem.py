@@ -20,6 +20,7 @@ import json
 import math
 import pathlib
 import sys
+import textwrap
 
 import numpy as np
 
@@ -457,7 +458,6 @@ def write_ellipsoid_table(table, vehicle_file, vehicle, path, report=print):
     """Write the ellipsoid's surface table as the Python module
     ``uvwaves.ellipsoid_surface_table`` (numbers the kernel compiles in)."""
     scaled = dimensionless_table(table, vehicle, report)
-    import textwrap
     story = (f"Written by ``uvwaves vehicle surface {vehicle_file}``: do not edit. capytaine "
              f"{table['capytaine']}, direct BEM, Liang-Wu-Noblesse Green function, deep water, "
              f"the level hull clipped at the surface, meshes {table['meshes']} (half hull) "

@@ -240,7 +240,7 @@ def surface(x, y, t, waves):
 @compiled
 def surface_motion(x, y, t, waves):
     """The free surface over (x, y): its elevation [m], its slopes [-] and
-    the rate it rises at [m/s] (Seaway.surface, Seaway.rise_rate), in one
+    the rate it rises at [m/s] (Seaway.surface_motion), in one
     sum."""
     total = slope_x = slope_y = rate = 0.0
     for i in range(waves.shape[1]):
