@@ -11,10 +11,10 @@ its GPS antenna (5 cm above the hull) clearing the water now and then. At
 is ``scenarios/surfacing.toml`` without the sensors, in process (the
 scenario changes the law's parameters by its ``[[events]]``).
 
-The floating hull heaves and pitches damped by its drag alone: the added
-mass and wave-making damping of a hull at the surface are not modelled yet
-(docs/theory.rst, section 16), so the pitch while awash is larger than a
-real vehicle's.
+Near and at the surface the hull's added mass and wave-making damping are
+capytaine's for its submergence (docs/theory.rst, section 17), each mode's
+at the floating hull's natural frequency; green water, slamming and spray
+are left out.
 """
 
 import math

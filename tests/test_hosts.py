@@ -23,8 +23,9 @@ from fmpy.fmi2 import FMU2Slave
 
 from uvwaves_orchestrator.toolchain import build
 from uvwaves_orchestrator.cosim.run import run_scenario
-from uvwaves_orchestrator.cosim.scenario import load_scenario
+from uvwaves_orchestrator.cosim.scenario import load_scenario, parse_scenario
 from uvwaves_orchestrator.cosim.ssp import export_ssp
+from machines import run_without_python
 from test_native import CLEAN_ENVIRONMENT, unzip
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -311,6 +312,62 @@ def test_the_cross_check_files_are_what_fmusim_gets(fmus, tmp_path, name):
         ours = np.array([float(row[column]) for row in reference[1:]])
         theirs = np.array([float(row[header.index(variable)]) for row in rows[1:]])
         np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-12, err_msg=variable)
+
+
+def test_the_surfacing_missions_plant_runs_in_fmusim_with_no_python(fmus, unzipped, tmp_path):
+    """scenarios/surfacing.toml's plant (up from 10 m through the surface,
+    60 s awash in the paper's sea, the dive at 90 s) in fmusim in a mount
+    namespace where no interpreter can be found, given the scenario's plant
+    parameters and, at each communication point, the thrust and fin moments
+    the master gave the plant for that step (recorded from the
+    co-simulation): it runs the 150 s with no error, Discard or Fatal, and
+    up to the event its z, pitch and wetted fraction are the
+    co-simulation's within 1e-6 (measured 5e-8 m at 90 s: the
+    no-Python backend and the master's Python slave start 5e-15 m apart
+    after the first step, and a hull awash in the waves lets that grow).
+    The dive after it is the commands replayed open loop on a vehicle
+    unstable in pitch without feedback, so it drifts from the closed loop's
+    (by centimetres within 10 s): not compared. fmusim has no events; the
+    plant has none (the mission's are the controller's)."""
+    inputs = ("thrust", "fin_pitch_moment", "fin_yaw_moment")
+    compared = ("z", "theta", "wetted_fraction")
+    scenario = load_scenario(ROOT / "scenarios" / "surfacing.toml")
+    data = scenario.to_dict()
+    data["record"] = {"variables": [f"plant.{name}" for name in inputs + compared], "every": 1}
+    outcome = run_scenario(parse_scenario(data, "surfacing.toml", ROOT / "scenarios"),
+                           tmp_path / "mission", pathlib.Path(fmus["UnderwaterVehicle"]).parent,
+                           plot=False)
+    assert outcome.ok, outcome.message
+    columns, _ = outcome.results()
+    time = columns["time"]
+    assert np.any(columns["plant.wetted_fraction"] < 1.0) and time[-1] == scenario.stop
+    # an input read back after a step is the one that step used: due at its start
+    with (tmp_path / "inputs.csv").open("w", newline="") as handle:
+        writer = csv.writer(handle, quoting=csv.QUOTE_NONNUMERIC)
+        writer.writerow(["time", *inputs])
+        for k in range(len(time) - 1):
+            writer.writerow([float(time[k])] + [float(columns[f"plant.{name}"][k + 1])
+                                                for name in inputs])
+    start_values = [item for name, value in data["instances"]["plant"]["parameters"].items()
+                    for item in ("--start-value", name, repr(value))]
+    output, calls = tmp_path / "fmusim.csv", tmp_path / "calls.log"
+    run = run_without_python(
+        [str(host("fmusim")), "--interface-type", "cs", "--stop-time", repr(scenario.stop),
+         "--output-interval", repr(scenario.step), *start_values, "--input-file",
+         str(tmp_path / "inputs.csv"), "--output-file", str(output), "--log-fmi-calls",
+         "--fmi-log-file", str(calls), str(fmus["UnderwaterVehicle"])],
+        unzipped["UnderwaterVehicle"])
+    log = calls.read_text() if calls.exists() else ""
+    assert run.returncode == 0, (run.stdout + run.stderr)[-2000:] + log[-2000:]
+    assert "-> Error" not in log and "-> Fatal" not in log and "-> Discard" not in log
+    rows = list(csv.reader(output.open()))
+    header = rows[0]
+    assert len(rows) - 1 == len(time)
+    closed_loop = time <= scenario.events[0].time
+    for name in compared:
+        theirs = np.array([float(row[header.index(name)]) for row in rows[1:]])
+        np.testing.assert_allclose(theirs[closed_loop], columns[f"plant.{name}"][closed_loop],
+                                   rtol=0, atol=1e-6, err_msg=name)
 
 
 def test_fmusim_stops_cleanly_at_a_refused_step(fmus, tmp_path):
