@@ -71,6 +71,49 @@ def test_second_process_loads_the_kernels(filled, tmp_path):
     assert cache_files(cache, "manifest.sha256")
 
 
+def test_processes_started_at_once_compile_a_kernel_once(tmp_path):
+    """Two processes started together on an empty cache: one compiles the
+    controllers' kernel while the other waits on the cache's compile lock and
+    then loads what the first wrote (without the lock both compile it, each
+    for about 8 s); both compute the same commands."""
+    env = {**os.environ, "UVWAVES_CACHE_DIR": str(tmp_path)}
+    runs = [subprocess.Popen([sys.executable, "-c", _PROBE], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, env=env) for _ in range(2)]
+    results = []
+    for run in runs:
+        out, err = run.communicate(timeout=300)
+        assert run.returncode == 0, err[-3000:]
+        results.append(json.loads(out.strip().splitlines()[-1]))
+    compiled, loaded = sorted(results, key=lambda result: result["misses"], reverse=True)
+    assert compiled["misses"] > 0 and loaded["misses"] == 0 and loaded["hits"] >= 1
+    assert compiled["commands"] == loaded["commands"]
+
+
+def test_a_kernel_compiles_once_for_its_integer_arguments_types():
+    """A kernel called from compiled code with constant integers (the packed
+    arrays' field offsets, row indices) is compiled for their type, not once
+    per constant value as numba's own dispatcher does
+    (uvwaves.jit.KernelDispatcher): the plant's matrix-row helper called
+    with three constant (offset, row) pairs has no specialization on a
+    literal, and gives the rows of the packed matrices."""
+    import numpy as np
+    from uvwaves import jit
+    numba = jit.load()
+    from uvwaves.kernel import body
+
+    @numba.njit
+    def rows(model, vector):
+        return (body.row(model, 0, 0, vector, 6, 0.0), body.row(model, 36, 1, vector, 6, 0.0),
+                body.row(model, 72, 2, vector, 6, 1.0))
+
+    model, vector = np.arange(120.0), (1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
+    assert rows(model, vector) == (model[0:6] @ vector, model[42:48] @ vector,
+                                   1.0 + model[84:90] @ vector)
+    assert body.row.overloads and not any(isinstance(argument, numba.types.Literal)
+                                          for signature in body.row.overloads
+                                          for argument in signature)
+
+
 def test_corrupted_entry_is_rebuilt_not_loaded(filled, tmp_path):
     tmp_path, reference = copy_of(filled, tmp_path), filled[1]
     victim = next(path for path in cache_files(tmp_path, ".nbc")

@@ -14,8 +14,9 @@ import importlib.util
 import os
 import platform
 import sys
+import threading
 
-__all__ = ["AVAILABLE", "kernel", "jitable", "load"]
+__all__ = ["AVAILABLE", "kernel", "jitable", "load", "KernelDispatcher"]
 
 #: True when numba is installed and not disabled (``NUMBA_DISABLE_JIT``).
 AVAILABLE = (importlib.util.find_spec("numba") is not None
@@ -72,15 +73,74 @@ def load():
     kernel_cache.install()
     for function, options in _jitables:
         (register_jitable(**options) if options else register_jitable)(function)
+    global KernelDispatcher
+    KernelDispatcher = _kernel_dispatcher(numba, kernel_cache.compile_lock)
     for placeholder in _kernels:
+        dispatcher = KernelDispatcher(py_func=placeholder.function, locals={},
+                                      targetoptions={"nopython": True, **placeholder.options})
         try:
-            placeholder.dispatcher = numba.njit(cache=True, **placeholder.options)(
-                placeholder.function)
+            dispatcher.enable_caching()
         except RuntimeError:   # no cache folder numba can use: compile in each process
-            placeholder.dispatcher = numba.njit(**placeholder.options)(placeholder.function)
+            pass
+        placeholder.dispatcher = dispatcher
     _replace_placeholders()
     _numba.append(numba)
     return numba
+
+
+def __getattr__(name):
+    # the dispatchers' class exists once numba is loaded (unpickling one loads it)
+    if name == "KernelDispatcher":
+        load()
+        return globals()[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _kernel_dispatcher(numba, lock):
+    """numba's CPU dispatcher, as the package's kernels take it (see the class)."""
+    from numba.core import errors, types
+    from numba.core.registry import CPUDispatcher
+    compiling = threading.local()
+
+    class KernelDispatcher(CPUDispatcher):
+        """numba's dispatcher with two changes for the package's kernels.
+
+        A kernel called from compiled code with a constant integer argument
+        (a field's offset, a row's index) is compiled once for the integer's
+        type: numba's own specializes it on each constant's value (the
+        plant's kernels were 172 specializations of 104 signatures, 9 % of
+        their compile time). Where a kernel needs the constant (a tuple
+        indexed by an argument), the constant's specialization is made as
+        numba's would be.
+
+        A process's outermost compile holds the cache's lock
+        (:func:`uvwaves.kernel_cache.compile_lock`), so that processes
+        started at once compile a kernel once: the others wait for it, then
+        load it from the cache.
+        """
+
+        def get_call_template(self, args, kws):
+            plain = tuple(types.unliteral(a) for a in args)
+            plain_keywords = {key: types.unliteral(value) for key, value in kws.items()}
+            if plain != tuple(args) or plain_keywords != kws:
+                try:
+                    return super().get_call_template(plain, plain_keywords)
+                except errors.TypingError:
+                    pass
+            return super().get_call_template(args, kws)
+
+        def compile(self, sig):
+            if getattr(compiling, "active", False):
+                return super().compile(sig)
+            compiling.active = True
+            try:
+                with lock():
+                    return super().compile(sig)
+            finally:
+                compiling.active = False
+
+    KernelDispatcher.__module__ = __name__
+    return KernelDispatcher
 
 
 def _replace_placeholders():

@@ -23,13 +23,14 @@ This is the one module of the physics package that touches the file system,
 and only for numba's compiled code.
 """
 
+import contextlib
 import hashlib
 import os
 import sys
 import tempfile
 import warnings
 
-__all__ = ["install", "cache_root", "verify", "record", "clear"]
+__all__ = ["install", "cache_root", "compile_lock", "verify", "record", "clear"]
 
 MANIFEST = "manifest.sha256"
 _sources = {}        # source file -> its cache folder, or None when unusable
@@ -43,6 +44,32 @@ def cache_root():
         return chosen
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     return os.path.join(base, "uvwaves")
+
+
+@contextlib.contextmanager
+def compile_lock():
+    """Hold the cache's compile lock (``kernels/compile.lock``, an exclusive
+    ``flock``) for the block: processes that start at once (test workers,
+    Dask workers) compile a kernel one at a time, each after the other has
+    written it to the cache, so the later ones load it instead (``uvwaves.jit``
+    takes it around a process's outermost compile). Where the folder cannot be
+    written, or the system has no ``fcntl`` (Windows), the block runs unlocked."""
+    handle = None
+    try:
+        import fcntl
+        folder = os.path.join(cache_root(), "kernels")
+        os.makedirs(folder, exist_ok=True)
+        handle = open(os.path.join(folder, "compile.lock"), "a")
+        fcntl.flock(handle, fcntl.LOCK_EX)
+    except (ImportError, OSError):
+        if handle is not None:
+            handle.close()
+            handle = None
+    try:
+        yield
+    finally:
+        if handle is not None:
+            handle.close()   # releases the lock
 
 
 def _folder_for(source_file, module):
