@@ -4,10 +4,14 @@ Surfacing: up on reserve buoyancy, awash, and down again
 
 The paper's vehicle with 1 % reserve buoyancy, 10 m deep in the paper's
 Pierson-Moskowitz sea, its thrust cut and its planes neutral: it rises on its
-reserve and breaks the surface, where only its wetted part buoys it and the
-waves push only that part. With 1 % reserve in a 2 m sea it floats awash,
-its GPS antenna (5 cm above the hull) clearing the water now and then. At
-90 s the paper's law takes over with a 5 m set-point and it dives. The run
+reserve and breaks the surface at about 19 s, where only its wetted part
+buoys it and the waves push only that part. Its 1 % reserve (8.7 N) does not
+keep it there in a 2 m sea: the waves carry it down again, as deep as 6.6 m,
+and it comes back to the surface three times before 90 s, its GPS antenna
+(5 cm above the hull) clearing the water 3.6 % of the time from 25 s to
+90 s. (With the deep added mass kept up to the surface it goes down to
+4.4 m; no reference here checks that descent.) At 90 s the paper's law takes
+over with a 5 m set-point and it dives. The run
 is ``scenarios/surfacing.toml`` without the sensors, in process (the
 scenario changes the law's parameters by its ``[[events]]``).
 

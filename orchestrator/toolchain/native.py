@@ -220,7 +220,7 @@ def compile_kernels(directory=None):
     """The plant's and the controllers' kernel compiled ahead of time into a
     shared library per target with a compiler here ({target name: path} in
     ``directory``, default :func:`kernels_folder`; reused while the package
-    and numba are unchanged: emitting takes about a minute), without those
+    and numba are unchanged: emitting takes about 140 s of one core per level), without those
     where that cannot be done (no numba, not x86-64 Linux; a one-line note
     where numba or the linker fails).
 
