@@ -139,7 +139,7 @@ def _kernel_dispatcher(numba, lock):
             finally:
                 compiling.active = False
 
-    KernelDispatcher.__module__ = __name__
+    KernelDispatcher.__module__, KernelDispatcher.__qualname__ = __name__, "KernelDispatcher"
     return KernelDispatcher
 
 
