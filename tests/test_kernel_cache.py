@@ -95,7 +95,9 @@ def test_a_kernel_compiles_once_for_its_integer_arguments_types():
     per constant value as numba's own dispatcher does
     (uvwaves.jit.KernelDispatcher): the plant's matrix-row helper called
     with three constant (offset, row) pairs has no specialization on a
-    literal, and gives the rows of the packed matrices."""
+    literal, and gives the rows of the packed matrices; pickled (as Dask may
+    send it) it comes back as itself."""
+    import pickle
     import numpy as np
     from uvwaves import jit
     numba = jit.load()
@@ -112,6 +114,7 @@ def test_a_kernel_compiles_once_for_its_integer_arguments_types():
     assert body.row.overloads and not any(isinstance(argument, numba.types.Literal)
                                           for signature in body.row.overloads
                                           for argument in signature)
+    assert pickle.loads(pickle.dumps(body.row)) is body.row
 
 
 def test_corrupted_entry_is_rebuilt_not_loaded(filled, tmp_path):
