@@ -99,6 +99,7 @@ def __getattr__(name):
 def _kernel_dispatcher(numba, lock):
     """numba's CPU dispatcher, as the package's kernels take it (see the class)."""
     from numba.core import errors, types
+    from numba.core.compiler_lock import global_compiler_lock
     from numba.core.registry import CPUDispatcher
     compiling = threading.local()
 
@@ -108,8 +109,9 @@ def _kernel_dispatcher(numba, lock):
         A kernel called from compiled code with a constant integer argument
         (a field's offset, a row's index) is compiled once for the integer's
         type: numba's own specializes it on each constant's value (the
-        plant's kernels were 172 specializations of 104 signatures, 9 % of
-        their compile time). Where a kernel needs the constant (a tuple
+        plant's kernels were 172 specializations of 104 signatures; without
+        them numba's JIT of every kernel takes 26 % less time, a CPU level's
+        emission for the FMUs 14 % less). Where a kernel needs the constant (a tuple
         indexed by an argument), the constant's specialization is made as
         numba's would be.
 
@@ -132,12 +134,15 @@ def _kernel_dispatcher(numba, lock):
         def compile(self, sig):
             if getattr(compiling, "active", False):
                 return super().compile(sig)
-            compiling.active = True
-            try:
-                with lock():
-                    return super().compile(sig)
-            finally:
-                compiling.active = False
+            # numba's own (in-process, reentrant) lock first, then the cache's:
+            # a thread inside another compile holds numba's when it gets here
+            with global_compiler_lock:
+                compiling.active = True
+                try:
+                    with lock():
+                        return super().compile(sig)
+                finally:
+                    compiling.active = False
 
     KernelDispatcher.__module__, KernelDispatcher.__qualname__ = __name__, "KernelDispatcher"
     return KernelDispatcher
