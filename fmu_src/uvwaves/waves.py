@@ -571,11 +571,9 @@ class Seaway:
     def surface(self, x, y, t):
         """The free surface over one point: its elevation ``eta`` [m] and its
         slopes ``(d eta/dx, d eta/dy)`` [-] (for the hydrostatics of a hull
-        at the surface, :mod:`uvwaves.hydrostatics`)."""
-        theta = self._phase(x, y, t)
-        rise, fall = self.amplitude * np.cos(theta), self.amplitude * np.sin(theta)
-        return (float(np.sum(rise)), -float(np.sum(self._kx * fall)),
-                -float(np.sum(self._ky * fall)))
+        at the surface, :mod:`uvwaves.hydrostatics`): the first three of
+        :meth:`surface_motion`, as the kernel's ``surface``."""
+        return self.surface_motion(x, y, t)[:3]
 
     def surface_motion(self, x, y, t):
         """:meth:`surface` and ``d eta/dt`` [m/s], how fast the surface rises
