@@ -105,6 +105,9 @@ class _UniformFlow:
     def surface(self, x, y, t):
         return 0.0, 0.0, 0.0
 
+    def surface_motion(self, x, y, t):   # still: it does not rise (near_surface)
+        return 0.0, 0.0, 0.0, 0.0
+
 
 @dataclasses.dataclass(frozen=True)
 class Trim:
