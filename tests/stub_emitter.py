@@ -2,10 +2,12 @@
 same arguments): it writes object files that are not object code, for a test
 whose linker fails anyway."""
 
+import json
 import pathlib
 import sys
 
 if __name__ == "__main__":
-    _, level, folder, *pairs = sys.argv[1:]
-    for target in pairs[::2]:
-        pathlib.Path(folder, f"kernels-{level}-{target}.o").write_text("object")
+    folder, group, job = sys.argv[1:]
+    for level, pairs in json.loads(job)["levels"].items():
+        for target, _ in pairs:
+            pathlib.Path(folder, f"kernels-{group}-{level}-{target}.o").write_text("object")

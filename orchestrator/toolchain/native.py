@@ -17,6 +17,7 @@ Every compilation goes through :func:`compile_library`.
 """
 
 import hashlib
+import json
 import os
 import pathlib
 import platform
@@ -178,7 +179,7 @@ def write_abi(directory):
     return folder
 
 
-#: The module that emits a level's object code in a process of its own.
+#: The module that emits a group of entries' object code in a process of its own.
 _EMITTER = "uvwaves_orchestrator.toolchain.emit_kernels"
 #: Names of kernel libraries that failed to emit or link in this process: the FMUs
 #: built after the first do without them, without trying (and waiting) again.
@@ -192,27 +193,41 @@ def kernels_folder():
     return pathlib.Path(cache_root()) / "precompiled"
 
 
-def _emit(jobs, folder):
-    """Object code emitted by numba in fresh processes at once (numba's cache
-    keeps no IR; each process targets its level from its import on): ``jobs``
-    is {level: (targets, the emitter's kind, the environment it needs)}.
-    Returns ({(level, target): object file}, {level: the reason it failed})."""
-    runs = {}
-    for level, (targets, kind, settings) in jobs.items():
-        pairs = [part for target in targets for part in (target, TARGETS[target].triple or "")]
-        environment = {**os.environ, "UVWAVES_CACHE_DIR": str(folder / f"cache-{level}"),
-                       **settings}
-        runs[level] = subprocess.Popen([sys.executable, "-m", _EMITTER, kind, level,
-                                        str(folder), *pairs], env=environment,
-                                       stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    objects, failures = {}, {}
-    for level, run in runs.items():
-        _, errors = run.communicate()
-        for target in jobs[level][0]:
-            objects[level, target] = folder / f"kernels-{level}-{target}.o"
-        if run.returncode != 0 or not all(objects[level, t].exists() for t in jobs[level][0]):
-            lines = errors.decode(errors="replace").strip().splitlines()
-            failures[level] = f"{level}: {lines[-1] if lines else 'nothing emitted'}"
+def _entry_groups():
+    """The entries each emitting process compiles, one group a process: the
+    plant's step is about half of numba's work, the other entries the rest."""
+    from uvwaves.kernel.entries import ENTRY_NAMES
+    return (("step",), tuple(name for name in ENTRY_NAMES if name != "step"))
+
+
+def _emit(levels, folder):
+    """Object code emitted by numba in fresh processes at once, one per group
+    of entries (:func:`_entry_groups`; numba's cache keeps no IR): ``levels``
+    is {level: [target, ...]}. Returns ({(level, target): [object file per
+    group]}, {level: the reason it failed})."""
+    job = {"levels": {level: [[target, TARGETS[target].triple or ""] for target in targets]
+                      for level, targets in levels.items()}}
+    runs = []
+    for group, names in enumerate(_entry_groups()):
+        environment = {**os.environ, "UVWAVES_CACHE_DIR": str(folder / f"cache-{group}"),
+                       "NUMBA_OPT": "0",
+                       "PYTHONWARNINGS": "ignore"}   # numba's notes on its cache: not errors
+        runs.append(subprocess.Popen(
+            [sys.executable, "-m", _EMITTER, str(folder), str(group),
+             json.dumps({**job, "entries": list(names)})],
+            env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE))
+    objects = {(level, target): [folder / f"kernels-{group}-{level}-{target}.o"
+                                 for group in range(len(runs))]
+               for level, targets in levels.items() for target in targets}
+    errors = [run.communicate()[1].decode(errors="replace").strip().splitlines()
+              for run in runs]
+    failures = {}
+    for level, targets in levels.items():
+        for group, lines in enumerate(errors):
+            if level not in failures and not all(
+                    objects[level, target][group].exists() for target in targets):
+                named = [line for line in lines if line.startswith(f"{level}: ")]
+                failures[level] = (named or lines or [f"{level}: nothing emitted"])[-1]
     return objects, failures
 
 
@@ -220,19 +235,20 @@ def compile_kernels(directory=None):
     """The plant's and the controllers' kernel compiled ahead of time into a
     shared library per target with a compiler here ({target name: path} in
     ``directory``, default :func:`kernels_folder`; reused while the package
-    and numba are unchanged: emitting takes about 140 s of one core per level), without those
-    where that cannot be done (no numba, not x86-64 Linux; a one-line note
+    and numba are unchanged: numba's front end, once for every target, is
+    most of the time), without those where that cannot be done (no numba, not x86-64 Linux; a one-line note
     where numba or the linker fails).
 
     Each library holds the kernel for each x86-64 level of
     ``uvwaves.kernel.abi.CPU_LEVELS`` and runs the best one the CPU has
     (CPUID), or the one ``UVWAVES_CPU`` names. An FMU that carries it runs
     with no Python (the native library's compiled backend), and its Python
-    slave without importing numba. Each level's code is numba's for that
-    level (``uvwaves.kernel.entries.native_objects``), so on Linux the
-    library computes what the JIT kernel, which targets the same level
-    (``uvwaves.jit``), does, bit for bit; on Windows the same code calls
-    that system's libm.
+    slave without importing numba. numba lowers the entries to LLVM IR once
+    (two processes, each a group of entries) and LLVM optimizes it for each
+    level and architecture (``uvwaves.kernel.entries.level_objects``); on
+    Linux the library computes what the JIT kernel, which targets the same
+    level (``uvwaves.jit``), does, bit for bit; on Windows the same code
+    calls that system's libm.
     """
     from uvwaves.kernel.abi import CPU_LEVELS
     if platform.machine() != "x86_64" or not sys.platform.startswith("linux"):
@@ -276,12 +292,10 @@ def _emit_and_link(libraries, levels):
         temp = pathlib.Path(temp)
         portable = [target for target in libraries if TARGETS[target].portable]
         levelled = [target for target in libraries if target not in portable]
-        jobs = {level: (levelled, "levelled", {"NUMBA_CPU_NAME": level,
-                                               "NUMBA_CPU_FEATURES": ""})
-                for level in (levels if levelled else ())}
+        emitted = {level: levelled for level in (levels if levelled else ())}
         if portable:
-            jobs[PORTABLE_LEVEL] = (portable, "portable", {"NUMBA_OPT": "0"})
-        objects, refused = _emit(jobs, temp)
+            emitted[PORTABLE_LEVEL] = portable
+        objects, refused = _emit(emitted, temp)
         failure = next((refused[level] for level in levels if level in refused), None)
         failure_portable = refused.get(PORTABLE_LEVEL)
         abi = write_abi(temp)
@@ -292,9 +306,10 @@ def _emit_and_link(libraries, levels):
                 continue
             partial = library.with_suffix(f".{os.getpid()}.tmp")
             undefined = ("-Wl,--no-undefined",) if target == "linux" else ()
-            sources = ((abi / "kernels_portable.c", objects[PORTABLE_LEVEL, target])
+            sources = ((abi / "kernels_portable.c", *objects[PORTABLE_LEVEL, target])
                        if target in portable else
-                       (abi / "kernels.c", *(objects[level, target] for level in levels)))
+                       (abi / "kernels.c", *(path for level in levels
+                                             for path in objects[level, target])))
             try:
                 compile_library(sources, partial, (abi,), (), undefined,
                                 f"the precompiled kernel ({target})", target)

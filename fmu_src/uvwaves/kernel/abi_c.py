@@ -136,7 +136,7 @@ def _c_constants():
 
 def c_kernels_source(levels=None):
     """The C entry points over the objects numba emits for each CPU level
-    (entries.native_objects), whose functions ``uvwaves_<name>_kernel_<suffix>``
+    (entries.level_objects), whose functions ``uvwaves_<name>_kernel_<suffix>``
     use numba's calling convention: a status (0 when the function returned),
     a pointer for the result and one for exception details, then the
     arguments. The kernels cannot raise (they allocate nothing and run with

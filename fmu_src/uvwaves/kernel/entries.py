@@ -3,9 +3,10 @@
 Each entry of ``abi.ENTRIES`` (the plant's, the laws', the devices') is a function of
 flat pointers and sizes that wraps them as arrays (``numba.carray``) and
 calls the kernel: :func:`cfunc` compiles it as a numba ``cfunc`` (the
-address the FMU's native library calls when numba is at hand), and
-:func:`native_objects` emits them as one relocatable object for the
-precompiled library the build links (``orchestrator/toolchain/build.py``).
+address the FMU's native library calls when numba is at hand);
+:func:`kernel_ir` lowers them to LLVM IR once and :func:`level_objects`
+emits it as relocatable objects for each CPU level of the precompiled
+library the build links (``orchestrator/toolchain/native.py``).
 """
 
 import re
@@ -21,7 +22,7 @@ from .laws import control
 from .random import GENERATOR_WORDS
 from .seaway import WAVE_ROWS, WEIGHT_ROWS
 
-__all__ = ["cfunc", "native_objects", "portable_objects"]
+__all__ = ["ENTRY_NAMES", "cfunc", "kernel_ir", "level_objects"]
 
 #: numba, once loaded (jit.load); the entries call numba.carray
 numba = None
@@ -140,6 +141,8 @@ _ENTRY_FUNCTIONS = {"control": _control_entry, "step": _step_entry, "outputs": _
                     "actuators_start": _actuators_start_entry,
                     "actuators_update": _actuators_update_entry,
                     "actuators_step": _actuators_step_entry}
+#: The entries' names, in the order of the table above
+ENTRY_NAMES = tuple(_ENTRY_FUNCTIONS)
 _C_OPTIONS = {"nopython": True, "error_model": "numpy"}
 _cfuncs = {}
 
@@ -173,107 +176,86 @@ def cfunc(name):
     return _cfuncs[name]
 
 
-def native_objects(level, triples=(None,)):
-    """The kernel's entry points as one relocatable object file (bytes) for an
-    ahead-of-time library, for the CPU level ``level`` (``abi.CPU_LEVELS``),
-    for each target of ``triples`` ({triple: bytes}; None: this machine's,
-    e.g. "x86_64-w64-windows-gnu" for Windows' COFF):
-    ``uvwaves_<name>_kernel_<suffix>`` for each C entry
-    (``abi.level_suffix``), every other symbol local.
+def kernel_ir(names):
+    """The C entries ``names`` (of ``abi.ENTRIES``) as numba lowers them,
+    before any optimization, in one LLVM module (its text): the entry
+    ``uvwaves_<name>_kernel`` (:func:`level_objects` adds a level's suffix),
+    every other symbol local, no attribute naming a CPU. numba must be
+    loaded with ``NUMBA_OPT=0`` (its optimized IR holds this machine's
+    intrinsics) and compile them in this process (its cache keeps no IR):
+    call it in a fresh process with an empty kernel cache. It reads numba's
+    code generator's internals (a library's final module), which is why
+    numba is pinned to the versions tested (pyproject.toml).
 
-    Each takes numba's calling convention, ``int32 f(int64 *result, void
-    **exception, arguments...)`` with the arguments of the entry's C
-    signature (abi.ENTRIES); it returns 0 (no kernel raises: they allocate
-    nothing and use IEEE arithmetic), and ``abi_c.c_kernels_source`` gives
-    them C signatures. The code is numba's for that level (position-
-    independent), so the library computes what the JIT kernel compiled for
-    the level computes, bit for bit, and needs only libm. Another triple
-    takes numba's optimized IR (x86-64 both: the same data layout) and
-    emits it for that system's object format and calling convention. numba
-    must target the level from its import on (``NUMBA_CPU_NAME`` = the
-    level, ``NUMBA_CPU_FEATURES`` empty: its optimizations then assume no
-    more), and the kernels must be compiled in this process (numba's cache
-    keeps no IR): call it in a fresh process with an empty kernel cache.
-    This reads numba's code generator's internals (its target machine and a
-    library's final module), which is why numba is pinned to the versions
-    tested (pyproject.toml).
-    """
-    import llvmlite.binding as llvm
+    numba's front end (typing and lowering) is most of a compile, and the
+    IR is the same for every CPU: one front end serves every level and
+    architecture, and entries compiled in separate processes (their
+    internal symbols local to each) link into one library."""
     _load()
     from numba.core import config
-    if config.CPU_NAME != level or config.CPU_FEATURES != "":
-        raise RuntimeError(f"numba targets {config.CPU_NAME!r} (features "
-                           f"{config.CPU_FEATURES!r}), not {level!r}: set NUMBA_CPU_NAME and "
-                           "an empty NUMBA_CPU_FEATURES before importing it")
-    merged, codegen = _entry_module(abi.level_suffix(level))
-    objects = {}
-    for triple in triples:
-        machine = llvm.Target.from_triple(triple or codegen._tm.triple).create_target_machine(
-            cpu=level, features="", opt=3, reloc="pic", codemodel="default")
-        module = llvm.parse_bitcode(merged.as_bitcode())
-        module.triple = triple or codegen._tm.triple
-        module.data_layout = str(machine.target_data)
-        objects[triple] = machine.emit_object(module)
-    return objects
+    if config.OPT != 0:
+        raise RuntimeError("numba optimizes its IR for this machine's CPU: set NUMBA_OPT=0 "
+                           "before importing it")
+    return _CPU_ATTRIBUTES.sub("", str(_entry_module(names)))
 
 
 #: The function attributes that tie numba's IR to the CPU it was made for.
 _CPU_ATTRIBUTES = re.compile(r'"target-(?:cpu|features)"="[^"]*"')
 
 
-def portable_objects(triples):
-    """The kernel's entry points as one relocatable object (bytes) for each
-    target of ``triples`` of another architecture ({triple: bytes}; aarch64:
-    "aarch64-unknown-linux-gnu"), at its baseline (``abi.PORTABLE_LEVEL``,
-    the symbols' suffix): numba's IR before its optimizations (numba loaded
-    with ``NUMBA_OPT=0``: the optimized IR holds x86-64 intrinsics), without
-    the attributes naming this machine's CPU, optimized (LLVM's O3 pipeline)
-    and emitted for the target. Not the x86-64 code's bits: the same model,
-    compiled for another instruction set."""
+def level_objects(ir, level, triples):
+    """The entries of ``ir`` (:func:`kernel_ir`) as relocatable object code
+    for the CPU level ``level`` ({triple: bytes} for each of ``triples``, the
+    first of which sets the architecture; x86-64 Linux and Windows share
+    one): ``uvwaves_<name>_kernel_<suffix>`` (``abi.level_suffix``), optimized
+    by LLVM's O3 pipeline for that level (an x86-64 level of
+    ``abi.CPU_LEVELS``, features from the level's CPU name alone; another
+    architecture's baseline, ``abi.PORTABLE_LEVEL``) and position-independent.
+
+    On x86-64 the code computes what numba's JIT kernel compiled for the same
+    level does, bit for bit (tested): neither allows fast-math or contracted
+    multiply-adds, so no optimization may change a result, and both call
+    the same libm functions."""
     import llvmlite.binding as llvm
-    _load()
-    from numba.core import config
-    if config.OPT != 0:
-        raise RuntimeError("numba optimizes its IR for this machine's CPU: set NUMBA_OPT=0 "
-                           "before importing it")
     llvm.initialize_all_targets()      # the other architectures' backends
     llvm.initialize_all_asmprinters()
-    merged, _ = _entry_module(abi.PORTABLE_LEVEL)
-    text = _CPU_ATTRIBUTES.sub("", str(merged))
+    suffix = abi.level_suffix(level)
+    machines = [llvm.Target.from_triple(triple).create_target_machine(
+        cpu=level, features="", opt=3, reloc="pic", codemodel="default") for triple in triples]
+    module = llvm.parse_assembly(ir)
+    for function in module.functions:
+        if function.name.startswith("uvwaves_") and function.name.endswith("_kernel"):
+            function.name = f"{function.name}_{suffix}"
+    module.triple = triples[0]
+    module.data_layout = str(machines[0].target_data)
+    builder = llvm.create_pass_builder(machines[0], llvm.create_pipeline_tuning_options(
+        speed_level=3))
+    builder.getModulePassManager().run(module, builder)
     objects = {}
-    for triple in triples:
-        machine = llvm.Target.from_triple(triple).create_target_machine(
-            cpu=abi.PORTABLE_LEVEL, features="", opt=3, reloc="pic", codemodel="default")
-        module = llvm.parse_assembly(text)
+    for triple, machine in zip(triples, machines):
         module.triple = triple
-        module.data_layout = str(machine.target_data)
-        builder = llvm.create_pass_builder(machine, llvm.create_pipeline_tuning_options(
-            speed_level=3))
-        builder.getModulePassManager().run(module, builder)
         objects[triple] = machine.emit_object(module)
     return objects
 
 
-def _entry_module(suffix):
-    """Every C entry compiled by numba, linked into one LLVM module: the
-    entry ``uvwaves_<name>_kernel_<suffix>``, every other symbol local; and
-    numba's code generator."""
+def _entry_module(names):
+    """The C entries ``names`` compiled by numba, linked into one LLVM module:
+    the entry ``uvwaves_<name>_kernel``, every other symbol local."""
     import llvmlite.binding as llvm
-    merged, codegen = None, None
-    for name in _ENTRY_FUNCTIONS:
+    merged = None
+    for name in names:
         entry, signature = _entry(name)
         dispatcher = numba.njit(signature, no_cpython_wrapper=True, no_cfunc_wrapper=True,
                                 **OPTIONS)(entry)
         compiled = dispatcher.overloads[signature.args]
         library = compiled.library
         library._ensure_finalized()
-        codegen = library._codegen
         module = llvm.parse_bitcode(library._final_module.as_bitcode())
         for symbol in module.functions:
             if symbol.is_declaration:
                 continue
             if symbol.name == compiled.fndesc.mangled_name:
-                symbol.name = f"uvwaves_{name}_kernel_{suffix}"
+                symbol.name = f"uvwaves_{name}_kernel"
             else:
                 symbol.linkage = "internal"
         for variable in module.global_variables:
@@ -283,4 +265,4 @@ def _entry_module(suffix):
             merged = module
         else:
             merged.link_in(module)
-    return merged, codegen
+    return merged
