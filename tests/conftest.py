@@ -1,10 +1,26 @@
 """Shared fixtures: the FMUs built once per test session, and a small fmpy wrapper."""
 
 import pathlib
+import threading
 
 import pytest
 
+from uvwaves import fastpath
 from uvwaves_orchestrator.toolchain import build
+
+
+@pytest.fixture(scope="session", autouse=True)
+def kernels_compiling():
+    """numba's kernels (``fastpath.ensure_compiled``) compiled or loaded in the
+    background from each worker's first test on, while the first tests build
+    the FMUs (whose kernel library numba emits in processes of their own):
+    from an empty cache the two take about 2 minutes each, and a test that
+    needs a kernel before it is ready waits for numba's compile lock. One
+    worker compiles, the others load what it wrote (the cache's lock)."""
+    thread = threading.Thread(target=fastpath.ensure_compiled, name="kernels compiling",
+                              daemon=True)
+    thread.start()
+    return thread
 
 
 @pytest.fixture(scope="session")
