@@ -71,6 +71,14 @@ def _seed(text):
     return value
 
 
+def _comparison_case(text):
+    from .studies.compare import CASES   # on use: the studies load scenario files
+    if text not in CASES:
+        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: must be one of "
+                                         f"{', '.join(CASES)}")
+    return text
+
+
 def option(*flags, **settings):
     """An argument of a command: ``add_argument``'s flags and settings."""
     return flags, settings
@@ -206,6 +214,8 @@ COMMANDS = {
         "of the project's controllers (near the surface with the point and the strip model); "
         "print the RMS depth error over t in [20, 60] s.", (
             _json("print one JSON object (metres)"),
+            option("--case", dest="cases", action="append", type=_comparison_case,
+                   metavar="CASE", help="run only this case (repeatable; default every case)"),
             option("--out", default="results/compare-controllers", help="folder for the runs"),
             FMU_DIR, option("--quiet", action="store_true", help="no progress bars"))),
     "simulate": Command(

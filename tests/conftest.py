@@ -1,5 +1,8 @@
 """Shared fixtures: the FMUs built once per test session, and a small fmpy wrapper."""
 
+import fcntl   # the suite runs on Linux (its hosts, Wine and qemu are Linux's)
+import json
+import os
 import pathlib
 import threading
 
@@ -31,8 +34,22 @@ def build_fmu():
 
 @pytest.fixture(scope="session")
 def built_fmus(tmp_path_factory, build_fmu):
-    """{(model identifier, FMI version): path} of FMUs built from the working tree."""
-    return build_fmu.build_all(tmp_path_factory.mktemp("fmus"), fmi=3)
+    """{(model identifier, FMI version): path} of FMUs built from the working
+    tree, once for the session: under pytest-xdist the first worker builds
+    them into the session's folder (its workers' common parent) and the others
+    wait for it and read the list it wrote."""
+    if os.environ.get("PYTEST_XDIST_WORKER") is None:
+        return build_fmu.build_all(tmp_path_factory.mktemp("fmus"), fmi=3)
+    shared = tmp_path_factory.getbasetemp().parent   # the session's, not the worker's
+    listing = shared / "fmus.json"
+    with open(shared / "fmus.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not listing.exists():
+            built = build_fmu.build_all(shared / "fmus", fmi=3)
+            listing.write_text(json.dumps([[name, version, str(path)]
+                                           for (name, version), path in built.items()]))
+    return {(name, version): pathlib.Path(path)
+            for name, version, path in json.loads(listing.read_text())}
 
 
 @pytest.fixture(scope="session")

@@ -112,6 +112,15 @@ def test_compare_controllers_json(tmp_path, fmu_dir, capsys):
         pytest.approx(math.radians(30.0), rel=1e-6))
 
 
+def test_compare_controllers_refuses_a_case_it_does_not_have(capsys):
+    with pytest.raises(SystemExit) as refused:
+        main(["compare-controllers", "--case", "natural_seaway", "--case", "high_seas"])
+    assert refused.value.code == 2
+    message = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "argument --case: 'high_seas' is not allowed: must be one of regular_wave, " \
+           "natural_seaway," in message
+
+
 def test_simulate_writes_results_record_and_plot(tmp_path):
     out = tmp_path / "run"
     assert main(["simulate", "regular_wave", "--duration", "20", "--out", str(out), "--quiet"]) == 0
@@ -146,17 +155,6 @@ def test_bad_arguments_give_one_clear_error(args, message):
     assert process.returncode == 2
     assert message in process.stderr
     assert "Traceback" not in process.stderr
-
-
-def test_verify_prints_every_figure_within_its_requirement(capsys):
-    assert main(["verify", "--json"]) == 0
-    figures = json.loads(capsys.readouterr().out)
-    drifts = [value for name, value in figures.items() if "drift" in name]
-    assert len(drifts) == 8 and max(drifts) < 1e-9
-    assert figures["neutral body vs fluid particle after 40 s [m]"] < 1e-6
-    assert figures["cylinder (paper case): first-harmonic relative difference"] < 1e-6
-    low, high = json.loads(figures["natural_seaway: depth range for t >= 15 s [m]"])
-    assert 9.0 < low < 10.0 < high < 11.0
 
 
 def test_bench_json_prints_every_figure(monkeypatch, capsys, fmus):

@@ -1,5 +1,8 @@
-"""Eq. (3) against invariants, exact limits and RK4's convergence order."""
+"""Eq. (3) against invariants, exact limits and RK4's convergence order;
+and ``uvwaves verify``, which prints the same checks' figures."""
 
+import functools
+import json
 import math
 
 import numpy as np
@@ -13,6 +16,11 @@ from uvwaves.vehicle import VehicleParameters
 from uvwaves.waves import Seaway
 
 STATE0 = verification.TUMBLING_START
+#: The reference integrations of these checks (DOP853 on the Python model, about
+#: 50 s of one core in all), each computed once in this module: its tests and the
+#: verify command's test below read the same figures.
+FIGURES = {name: functools.cache(getattr(verification, name)) for name in (
+    "kirchhoff_drifts", "restoring_drifts", "jacobi_drift", "fluid_following_error")}
 
 
 def test_kirchhoff_limit_invariants():
@@ -20,14 +28,14 @@ def test_kirchhoff_limit_invariants():
 
     Tolerance 1e-9 relative, as required; DOP853 at rtol 1e-12 gives ~1e-11.
     """
-    drifts = verification.kirchhoff_drifts()
+    drifts = FIGURES["kirchhoff_drifts"]()
     for name, drift in drifts.items():
         assert drift < 1e-9, name
 
 
 def test_restoring_only_invariants():
     """Neutral, bottom-heavy, no flow: E + U, R P and the vertical angular impulse."""
-    drifts = verification.restoring_drifts()
+    drifts = FIGURES["restoring_drifts"]()
     assert drifts["energy_plus_potential"] < 1e-9
     assert drifts["linear_impulse"] < 1e-9
     assert drifts["vertical_angular_impulse"] < 1e-9
@@ -37,7 +45,7 @@ def test_restoring_only_invariants():
 @pytest.mark.parametrize("heading", [0.0, 0.7])
 def test_single_wave_jacobi_integral(heading):
     """docs/theory.rst §1.7: in the frame moving with the phase speed, E' is conserved."""
-    jacobi, energy = verification.jacobi_drift(heading)
+    jacobi, energy = FIGURES["jacobi_drift"](heading)
     assert jacobi < 1e-9
     assert energy > 1e-3  # the wave really drives the body
 
@@ -62,9 +70,24 @@ def test_invariants_detect_a_wrong_sign():
 
 def test_neutral_body_follows_the_fluid_particle():
     """r_cm = 0, released with the local flow velocity: it moves with the fluid (< 1e-6 m, 40 s)."""
-    error, travelled = verification.fluid_following_error()
+    error, travelled = FIGURES["fluid_following_error"]()
     assert error < 1e-6
     assert travelled > 0.1  # the particle did move
+
+
+def test_verify_prints_every_figure_within_its_requirement(capsys, monkeypatch):
+    """``uvwaves verify --json``: every check's figure, within what it must meet."""
+    from uvwaves_orchestrator.cli import main
+    for name, cached in FIGURES.items():
+        monkeypatch.setattr(verification, name, cached)
+    assert main(["verify", "--json"]) == 0
+    figures = json.loads(capsys.readouterr().out)
+    drifts = [value for name, value in figures.items() if "drift" in name]
+    assert len(drifts) == 8 and max(drifts) < 1e-9
+    assert figures["neutral body vs fluid particle after 40 s [m]"] < 1e-6
+    assert figures["cylinder (paper case): first-harmonic relative difference"] < 1e-6
+    low, high = json.loads(figures["natural_seaway: depth range for t >= 15 s [m]"])
+    assert 9.0 < low < 10.0 < high < 11.0
 
 
 def test_fixed_sphere_feels_froude_krylov_plus_added_mass():

@@ -204,16 +204,17 @@ def format_table(table):
 
 
 def compare_command(out="results/compare-controllers", fmu_dir=None, quiet=False,
-                    json_output=False):
-    """``uvwaves compare-controllers``: every case with every controller,
-    printed as a table or JSON; returns 1 when a run stopped early."""
+                    json_output=False, cases=None):
+    """``uvwaves compare-controllers``: every case of ``cases`` (default all of
+    CASES) with every controller, printed as a table or JSON; returns 1 when a
+    run stopped early."""
     from ..cosim.progress import StepProgress
     from ..cosim.run import run_scenario
 
     def run(scenario, case_out, label):
         with StepProgress(label, quiet) as progress:
             return run_scenario(scenario, case_out, fmu_dir, progress)
-    table = compare_controllers(run, pathlib.Path(out))
+    table = compare_controllers(run, pathlib.Path(out), cases)
     print(json.dumps(table) if json_output else format_table(table))
     stopped = [f"{case} {controller}: {result['status']}" for case, values in table.items()
                for controller, result in values.items() if result["status"] != "ok"]

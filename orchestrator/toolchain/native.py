@@ -194,10 +194,13 @@ def kernels_folder():
 
 
 def _entry_groups():
-    """The entries each emitting process compiles, one group a process: the
-    plant's step is about half of numba's work, the other entries the rest."""
+    """The entries each emitting process compiles, one group a process, about
+    equal in numba's work (from an empty cache, one core: the step 45 s, the
+    outputs and the laws 3 s more beside it, 23 s on their own; the
+    initialization 25 s, the sensors and actuators 16 s)."""
     from uvwaves.kernel.entries import ENTRY_NAMES
-    return (("step",), tuple(name for name in ENTRY_NAMES if name != "step"))
+    first = ("step", "outputs", "control")
+    return (first, tuple(name for name in ENTRY_NAMES if name not in first))
 
 
 def _emit(levels, folder):
