@@ -4,26 +4,30 @@ import fcntl   # the suite runs on Linux (its hosts, Wine and qemu are Linux's)
 import json
 import os
 import pathlib
-import threading
+import subprocess
+import sys
 
 import pytest
 
-from uvwaves import fastpath
 from uvwaves_orchestrator.toolchain import build
 
 
 @pytest.fixture(scope="session", autouse=True)
 def kernels_compiling():
-    """numba's kernels (``fastpath.ensure_compiled``) compiled or loaded in the
-    background from each worker's first test on, while the first tests build
-    the FMUs (whose kernel library numba emits in processes of their own):
-    from an empty cache the two take about 2 minutes each, and a test that
-    needs a kernel before it is ready waits for numba's compile lock. One
-    worker compiles, the others load what it wrote (the cache's lock)."""
-    thread = threading.Thread(target=fastpath.ensure_compiled, name="kernels compiling",
-                              daemon=True)
-    thread.start()
-    return thread
+    """numba's kernels (``fastpath.ensure_compiled``) compiled into the cache by
+    a process of their own from the session's first test on, while the first
+    tests build the FMUs (whose kernel library numba emits in processes of
+    their own): from an empty cache each takes about 2 minutes. A test that
+    needs a kernel before it is ready waits for the cache's compile lock and
+    loads what that process wrote. One per session (the first worker's); a
+    process, not a thread, so that the worker's own Python runs meanwhile."""
+    if os.environ.get("PYTEST_XDIST_WORKER", "gw0") != "gw0":
+        yield None
+        return
+    compiling = subprocess.Popen([sys.executable, "-c", "from uvwaves import fastpath; "
+                                  "fastpath.ensure_compiled()"])
+    yield compiling
+    compiling.wait()
 
 
 @pytest.fixture(scope="session")
