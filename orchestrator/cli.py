@@ -216,7 +216,9 @@ COMMANDS = {
             _json("print one JSON object (metres)"),
             option("--case", dest="cases", action="append", type=_comparison_case,
                    metavar="CASE", help="run only this case (repeatable; default every case)"),
-            option("--out", default="results/compare-controllers", help="folder for the runs"),
+            option("--out", default="results/compare-controllers",
+                   help="folder for the runs (their results.csv and run.json, no plots: "
+                        "`uvwaves plot` draws one)"),
             FMU_DIR, option("--quiet", action="store_true", help="no progress bars"))),
     "simulate": Command(
         "studies.monolithic:simulate_command", "run a paper case in process (no FMI)",

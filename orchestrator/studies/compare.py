@@ -212,8 +212,10 @@ def compare_command(out="results/compare-controllers", fmu_dir=None, quiet=False
     from ..cosim.run import run_scenario
 
     def run(scenario, case_out, label):
+        # each run's results.csv and run.json, no plot: drawing one costs as much as
+        # the run (0.7 s); `uvwaves plot` draws any of them
         with StepProgress(label, quiet) as progress:
-            return run_scenario(scenario, case_out, fmu_dir, progress)
+            return run_scenario(scenario, case_out, fmu_dir, progress, plot=False)
     table = compare_controllers(run, pathlib.Path(out), cases)
     print(json.dumps(table) if json_output else format_table(table))
     stopped = [f"{case} {controller}: {result['status']}" for case, values in table.items()
