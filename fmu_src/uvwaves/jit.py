@@ -110,8 +110,8 @@ def _kernel_dispatcher(numba, lock):
         (a field's offset, a row's index) is compiled once for the integer's
         type: numba's own specializes it on each constant's value (the
         plant's kernels were 172 specializations of 104 signatures; without
-        them numba's JIT of every kernel takes 26 % less time, a CPU level's
-        emission for the FMUs 14 % less). Where a kernel needs the constant (a tuple
+        them numba's JIT of every kernel takes 26 % less time, and numba's
+        lowering for the FMUs' kernel library 14 % less). Where a kernel needs the constant (a tuple
         indexed by an argument), the constant's specialization is made as
         numba's would be.
 

@@ -45,7 +45,7 @@ def _announce(names, directory):
     """One line before a build: the first on a machine takes minutes."""
     print(f"uvwaves: building {', '.join(f'{name}.fmu' for name in names)} into {directory} "
           "(missing or older than their sources; the first build on a machine also compiles "
-          "their kernel for three CPU levels: 3 to 4 minutes on 2 cores)", file=sys.stderr)
+          "their kernel for three CPU levels: about 2 minutes on 2 cores)", file=sys.stderr)
 
 
 def ensure_fmus(directory=None, names=None, fmi=2):

@@ -226,11 +226,11 @@ def _emit(levels, folder):
               for run in runs]
     failures = {}
     for level, targets in levels.items():
-        for group, lines in enumerate(errors):
-            if level not in failures and not all(
-                    objects[level, target][group].exists() for target in targets):
-                named = [line for line in lines if line.startswith(f"{level}: ")]
-                failures[level] = (named or lines or [f"{level}: nothing emitted"])[-1]
+        lines = next((lines for group, lines in enumerate(errors) if not all(
+            objects[level, target][group].exists() for target in targets)), None)
+        if lines is not None:   # the first group that did not write all of the level's
+            named = [line for line in lines if line.startswith(f"{level}: ")]
+            failures[level] = (named or lines or [f"{level}: nothing emitted"])[-1]
     return objects, failures
 
 
@@ -239,8 +239,8 @@ def compile_kernels(directory=None):
     shared library per target with a compiler here ({target name: path} in
     ``directory``, default :func:`kernels_folder`; reused while the package
     and numba are unchanged: numba's front end, once for every target, is
-    most of the time), without those where that cannot be done (no numba, not x86-64 Linux; a one-line note
-    where numba or the linker fails).
+    most of the time), without those where that cannot be done (no numba,
+    not x86-64 Linux; a one-line note where numba or the linker fails).
 
     Each library holds the kernel for each x86-64 level of
     ``uvwaves.kernel.abi.CPU_LEVELS`` and runs the best one the CPU has
