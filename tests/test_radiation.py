@@ -15,6 +15,7 @@ from uvwaves.dynamics import initial_state
 from uvwaves.ellipsoid import added_mass as lamb_added_mass
 from uvwaves.ellipsoid import surface_radiation
 from uvwaves.hull import EllipsoidHull
+from uvwaves.hydrostatics import cap_fraction
 from uvwaves.radiation import SurfaceRadiation, scaled_table
 
 SEMI_AXES = ellipsoid_surface_table.SEMI_AXES
@@ -127,23 +128,82 @@ def test_bad_tables_are_refused_by_name():
         ellipsoid_surface_table.DEPTHS[-1] * 0.15)
 
 
+def waterplane_and_volume(vertices, faces, depth):
+    """The waterline's vertices (z = -depth, fore to aft), the waterplane's
+    area (the polygon they span with their mirror) and the wetted volume
+    (the integral of x n_x over the panels, triangles, both halves; the
+    waterplane adds nothing to it) of a half mesh of the wetted surface."""
+    line = vertices[np.abs(vertices[:, 2] + depth) < 1e-15]
+    line = line[np.argsort(line[:, 0])]
+    area = np.sum(np.diff(line[:, 0]) * (line[1:, 1] + line[:-1, 1]))
+    volume = 0.0
+    for quad in faces:
+        for corners in ((quad[0], quad[1], quad[2]), (quad[0], quad[2], quad[3])):
+            p = vertices[list(corners)]
+            volume += p[:, 0].mean() * 0.5 * np.cross(p[1] - p[0], p[2] - p[0])[0]
+    return line, area, 2.0 * abs(volume)
+
+
+@pytest.mark.parametrize("submergence", (0.8828, 0.3, -0.5))
+def test_the_wetted_surface_mesh_carries_the_waterline(submergence):
+    """The mesh of the level hull's wetted surface the floating checks give
+    capytaine (EllipsoidHull.wetted_panels) at CB depths 0.88 c (floating),
+    0.3 c and -0.5 c: its waterline vertices on the exact waterline ellipse
+    (1e-12), nothing above the surface, and the waterplane's area and the
+    wetted volume converging to the closed forms as the square of the
+    panels. size (the error at least 3 times smaller at twice the panels;
+    measured at the floating depth: the area -8.4e-3, -2.1e-3, -5.2e-4 on
+    30 x 12, 60 x 24, 120 x 48 panels, against capytaine's clipping of the
+    whole hull's mesh: -5.9e-2, -1.5e-2, -3.5e-3)."""
+    hull = EllipsoidHull(*SEMI_AXES)
+    a, b, c = SEMI_AXES
+    depth = submergence * c
+    area = math.pi * a * b * (1.0 - submergence ** 2)
+    volume = hull.volume * cap_fraction(1.0 + submergence)
+    errors = []
+    for mesh in ((30, 12), (60, 24), (120, 48)):
+        vertices, faces = hull.wetted_panels(*mesh, depth)
+        line, got_area, got_volume = waterplane_and_volume(vertices, faces, depth)
+        assert len(line) > mesh[0] // 3
+        assert np.max(np.abs((line[:, 0] / a) ** 2 + (line[:, 1] / b) ** 2
+                             - (1.0 - submergence ** 2))) < 1e-12
+        assert np.min(vertices[:, 2]) >= -depth - 1e-15
+        errors.append((abs(got_area / area - 1.0), abs(got_volume / volume - 1.0)))
+    for coarse, fine in zip(errors, errors[1:]):
+        assert fine[0] < coarse[0] / 3.0 and fine[1] < coarse[1] / 3.0
+    assert errors[1][0] < 3e-3 and errors[1][1] < 4e-3
+
+
 # --------------------------------------------------------------------------
 # the floating vehicle against capytaine's frequency-domain response
 
 #: away from the pitch (1.54 rad/s) and heave (2.35 rad/s) resonances by 15 % or more
 RAO_FREQUENCIES = (0.5, 1.9, 2.8, 3.0)
 RAO_AMPLITUDE = 0.003      # [m]: a few millimetres, the response linear
-RAO_MESH = (60, 24)        # the table's finer mesh: its waterplane within 1 % of the hull's
+RAO_MESH = (60, 24)        # the table's finer mesh; the waterplane's area within 0.25 %
+
+
+def displacing_vehicle():
+    """The paper's vehicle with 1 % reserve and the mass that makes its
+    buoyancy rho g times its wetted volume, as in the BEM's fluid: 86.08 kg.
+    The paper's 88.7 kg in its ellipsoid of 86.94 kg of water would make the
+    plant's buoyancy, (1 + r) times the weight over the volume, that of a
+    fluid 3 % denser than the one the BEM solves for: a long wave would then
+    heave and pitch the plant and the reference by different stiffnesses."""
+    paper = VehicleParameters(reserve_buoyancy=0.01)
+    volume = paper.vehicle().hull.volume
+    return dataclasses.replace(paper, mass=paper.rho * volume / 1.01).vehicle()
 
 
 @pytest.fixture(scope="module")
 def floating():
-    """The paper's vehicle with 1 % reserve, its floating CB depth, and the
-    capytaine body of its wetted hull there (capytaine's study functions)."""
+    """:func:`displacing_vehicle`, its floating CB depth, and the capytaine body
+    of its wetted hull there (capytaine's study functions; the mesh of the
+    wetted surface itself, whose waterline is exact)."""
     bem = bem_study()
-    vehicle = VehicleParameters(reserve_buoyancy=0.01).vehicle()
+    vehicle = displacing_vehicle()
     depth, stiffness, rigid = bem.floating_condition(vehicle)
-    body = bem.hull_body(vehicle.hull, RAO_MESH, depth=depth).immersed_part()
+    body = bem.hull_body(vehicle.hull, RAO_MESH, depth=depth, wetted=True)
     return bem, vehicle, depth, stiffness, rigid, body
 
 
@@ -185,13 +245,14 @@ def test_the_floating_vehicle_heaves_in_head_waves_as_capytaine(floating):
     """Afloat at zero speed in regular head waves of 3 mm, the vehicle's heave
     per metre of wave at omega = 0.5-3 rad/s away from its resonance (the
     strip model), against capytaine's frequency-domain response of the same
-    hull (its added mass, damping and excitation at each frequency): within
-    15 % (measured: +4.8 % at 0.5 rad/s, +11.2 % at 1.9, -11.7 % at 2.8, -4.9 %
-    at 3; +5.5 % at 1 rad/s, left out for the suite's time). Part of the gap is the stiffness: the plant's buoyancy is 1.01 times
-    the weight over the volume, 1.0305 rho g for the paper's vehicle, which
-    displaces its own mass (the long-wave limit, 1 m/m, is BEM's 0.955 m/m).
-    The point model's heave, the flow taken at the CB, is 17 % above BEM's
-    at 3 rad/s (docs/theory.rst §17)."""
+    hull (its added mass, damping and excitation at each frequency, on the
+    mesh of its wetted surface): within 5 %, the issue's bound 15 %
+    (measured: +0.3 % at 0.5 rad/s, +2.3 % at 1.9, -1.0 % at 2.8, +1.5 % at
+    3; +0.5 % at 1 rad/s, left out for the suite's time). The long-wave
+    limit is 1 m/m in both: :func:`displacing_vehicle`'s buoyancy is the
+    BEM fluid's (with the paper's mass the reference's is 0.955 m/m, the
+    plant's 1.001). The point model's heave, the flow taken at the CB, is
+    25 % above BEM's at 3 rad/s (docs/theory.rst §17)."""
     bem, vehicle, depth, *_ = floating
     lines, worst = [], 0.0
     for omega in RAO_FREQUENCIES:
@@ -201,7 +262,7 @@ def test_the_floating_vehicle_heaves_in_head_waves_as_capytaine(floating):
         lines.append(f"omega {omega:4.2f}: heave {got:.4f} m/m (BEM {reference:.4f}, "
                      f"{100 * (got / reference - 1.0):+.1f} %)")
     print("\nstrip model:\n" + "\n".join(lines))
-    assert worst < 0.15, "\n".join(lines)
+    assert worst < 0.05, "\n".join(lines)
 
 
 def free_frequency(vehicle, displacement):
@@ -228,7 +289,7 @@ def test_the_floating_vehicles_resonances_are_capytaines(floating):
     capytaine's undamped resonances of the same hull, iterated on its added
     mass at each frequency: heave sqrt(C33 / (m + A33)), pitch with surge
     free, C55 = omega^2 (M55 - M15^2 / M11) (M = M_b + A): within 3 %
-    (measured 2.3511 against 2.3477 rad/s and 1.5528 against 1.5489)."""
+    (measured 2.3336 against 2.3406 rad/s and 1.5410 against 1.5415)."""
     bem, vehicle, depth, stiffness, rigid, body = floating
     heave, pitch = ellipsoid_surface_table.FREQUENCIES[2], ellipsoid_surface_table.FREQUENCIES[4]
     for _ in range(2):      # from the table's (uncoupled) frequencies: converged to 1e-4

@@ -100,6 +100,41 @@ class EllipsoidHull:
         radius = np.sqrt(np.clip(1.0 - (stations / self.a) ** 2, 0.0, None))
         return _revolve(stations, radius, n_around, scale=(self.b, self.c))
 
+    def wetted_panels(self, n_axial, n_around, depth):
+        """The starboard half of the level hull's wetted surface with its CB
+        ``depth`` [m] under the calm surface (the plane z = -depth in body
+        axes), the waterline a line of the mesh: each station's ring runs
+        from the waterline down to the keel, and the stations cluster at
+        the nose, the tail and the waterline's two ends, where the waterplane
+        narrows (the whole hull's :meth:`panels` where it is all under or
+        all above). Clipping the whole hull's panels at the surface instead
+        cuts them along chords that miss the waterline's ends: on 60 x 24
+        panels at the floating depth of the paper's hull the waterplane's
+        area comes out 1.5 % small, against 0.25 % here
+        (``tests/test_bem.py``)."""
+        depth = float(depth)
+        if not -self.c < depth < self.c:
+            return self.panels(n_axial, n_around)
+        n = require_integer("n_axial", n_axial, 6)
+        end = self.a * math.sqrt(1.0 - (depth / self.c) ** 2)   # the waterline's ends
+        if depth >= 0.0:    # wetted from nose to tail, the waterline on the middle part
+            outer = min(max(2, round(n * (self.a - end) / (2.0 * self.a))), (n - 2) // 2)
+            stations = np.concatenate((_cosine_stations(self.a, end, outer),
+                                       _cosine_stations(end, -end, n - 2 * outer)[1:],
+                                       _cosine_stations(-end, -self.a, outer)[1:]))
+        else:               # a cap under the surface, between the waterline's ends
+            stations = _cosine_stations(end, -end, n)
+        radius = np.sqrt(np.clip(1.0 - (stations / self.a) ** 2, 0.0, None))
+        # a ring's angle runs from its top (0) to the keel (pi), wetted where
+        # -c r cos(angle) >= -depth: from arccos(depth / (c r)) on
+        half_height = self.c * radius
+        ratio = np.divide(depth, half_height, out=np.ones_like(half_height),
+                          where=half_height > abs(depth))
+        if depth < 0.0:
+            ratio[half_height <= abs(depth)] = -1.0     # the waterline's ends: the keel
+        tops = np.arccos(np.clip(ratio, -1.0, 1.0))
+        return _revolve(stations, radius, n_around, scale=(self.b, self.c), tops=tops)
+
 
 class MyringHull:
     """Myring's hull profile: a nose, a parallel middle body and a tail.
@@ -381,19 +416,23 @@ def _cosine_stations(start, end, n_intervals):
     return start + (end - start) * 0.5 * (1.0 - np.cos(np.linspace(0.0, math.pi, n + 1)))
 
 
-def _revolve(x, radius, n_around, scale=(1.0, 1.0)):
+def _revolve(x, radius, n_around, scale=(1.0, 1.0), tops=None):
     """The starboard half (y >= 0) of the surface of revolution of ``radius``
-    at stations ``x``, in ``n_around`` angular steps, with flat end caps where
-    the radius does not close; y and z scaled by ``scale``."""
+    at stations ``x``, in ``n_around`` angular steps from the top (angle 0)
+    to the keel (pi), with flat end caps where the radius does not close; or
+    from each station's angle ``tops`` on, open there (a wetted surface, its
+    rings ending at the waterline); y and z scaled by ``scale``."""
     n_around = require_integer("n_around", n_around, 2)
-    angle = np.linspace(0.0, math.pi, n_around + 1)
-    ring_y, ring_z = np.sin(angle) * scale[0], -np.cos(angle) * scale[1]
-    vertices = [(xs, r * ry, r * rz) for xs, r in zip(x, radius) for ry, rz in zip(ring_y, ring_z)]
+    vertices = []
+    for xs, r, top in zip(x, radius, np.zeros(len(x)) if tops is None else tops):
+        angle = np.linspace(top, math.pi, n_around + 1)
+        vertices.extend(zip(np.full(n_around + 1, xs), r * (np.sin(angle) * scale[0]),
+                            r * (-np.cos(angle) * scale[1])))
     width = n_around + 1
     faces = [(i * width + j, (i + 1) * width + j, (i + 1) * width + j + 1, i * width + j + 1)
              for i in range(len(x) - 1) for j in range(n_around)]
     for end, station in ((0, 0), (1, len(x) - 1)):
-        if radius[station] > 0.0:   # a flat cap, fanned from a centre vertex
+        if radius[station] > 0.0 and tops is None:   # a flat cap, fanned from a centre vertex
             centre = len(vertices)
             vertices.append((x[station], 0.0, 0.0))
             ring = [station * width + j for j in range(width)]

@@ -55,14 +55,23 @@ def _capytaine():
     return capytaine
 
 
-def hull_body(hull, mesh=DEFAULT_MESHES[0], depth=None, vertices_faces=None):
+def hull_body(hull, mesh=DEFAULT_MESHES[0], depth=None, vertices_faces=None, wetted=False):
     """A capytaine FloatingBody of the hull with its six rigid-body dofs about
     the CB: the half hull (``mesh`` = panels along, around) mirrored about
     the vertical centre plane, or a full mesh ``vertices_faces`` (body axes,
     origin at the CB); its CB ``depth`` [m] below the free surface, or
-    centred at the origin for the unbounded fluid."""
+    centred at the origin for the unbounded fluid. ``wetted``: only the
+    level hull's wetted surface, its waterline a line of the mesh
+    (``EllipsoidHull.wetted_panels``), for the floating hull's waterplane;
+    otherwise the whole hull, which ``immersed_part()`` clips."""
     cpt = _capytaine()
-    vertices, faces = vertices_faces if vertices_faces is not None else hull.panels(*mesh)
+    if wetted and (depth is None or not hasattr(hull, "wetted_panels")):
+        raise ValueError(f"a wetted-surface mesh is made for an ellipsoid at a depth, not a "
+                         f"{hull.shape} hull at depth {depth!r}")
+    if vertices_faces is not None:
+        vertices, faces = vertices_faces
+    else:
+        vertices, faces = hull.wetted_panels(*mesh, depth) if wetted else hull.panels(*mesh)
     vertices = vertices * _FLIP[:3]
     centre = np.zeros(3)
     if depth is not None:
