@@ -313,7 +313,11 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
     work = pathlib.Path(dest) / ".native"
     libraries, kernels = {}, {}
     if native:
-        libraries = {name: native_code.compile_native(fmi, work, name) for name in TARGETS}
+        try:   # kept with the kernels, for every build (its name carries its sources' digest)
+            libraries = {name: native_code.compile_native(fmi, native_code.kernels_folder(), name)
+                         for name in TARGETS}
+        except OSError:   # no usable cache folder: keep the library with the build
+            libraries = {name: native_code.compile_native(fmi, work, name) for name in TARGETS}
         libraries = {name: path for name, path in libraries.items() if path is not None}
         if "linux" not in libraries:
             print(f"{model_identifier}: no C compiler found (set CC); using pythonfmu's Linux "

@@ -187,8 +187,9 @@ _UNEMITTED = set()
 
 
 def kernels_folder():
-    """Where compiled kernel libraries are kept: the user's uvwaves cache
-    (``$UVWAVES_CACHE_DIR`` or ``~/.cache/uvwaves``), shared by every build."""
+    """Where compiled kernel libraries and the native FMI libraries are kept:
+    the user's uvwaves cache (``$UVWAVES_CACHE_DIR`` or ``~/.cache/uvwaves``),
+    shared by every build."""
     from uvwaves.kernel_cache import cache_root
     return pathlib.Path(cache_root()) / "precompiled"
 
