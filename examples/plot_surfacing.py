@@ -33,9 +33,9 @@ seaway = uvwaves.Seaway.pierson_moskowitz(10.0, n_waves=15, seed=0)
 adrift = uvwaves.DepthHeadingPD(depth_setpoint=0.0, thrust_command=0.0, moment_limit=0.0)
 dive = uvwaves.DepthHeadingPD(depth_setpoint=5.0)
 up = uvwaves.simulate(vehicle, seaway=seaway, controller=adrift, duration=90.0,
-                      state0=uvwaves.initial_state(position=(0.0, 0.0, 10.0)))
+                      state0=uvwaves.initial_state(position=(0.0, 0.0, 10.0)), record_every=5)
 down = uvwaves.simulate(vehicle, seaway=seaway, controller=dive, duration=60.0,
-                        state0=up.state[-1], start_time=90.0)
+                        state0=up.state[-1], start_time=90.0, record_every=5)
 time = np.concatenate((up.time, down.time[1:]))
 states = np.concatenate((up.state, down.state[1:]))
 model = uvwaves.VehicleModel.from_parameters(vehicle)

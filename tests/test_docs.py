@@ -32,6 +32,10 @@ def site(tmp_path_factory):
     build's seconds)."""
     pytest.importorskip("sphinx", reason="the docs extra is not installed: pip install -e '.[docs]'")
     pytest.importorskip("sphinx_gallery", reason="the docs extra is not installed")
+    # the examples' budget is their own run: numba's kernels compiled first, as
+    # after any first use (or loaded, once the suite's compiling process has them)
+    from uvwaves import fastpath
+    fastpath.ensure_compiled("simulate")
     work = tmp_path_factory.mktemp("docs")
     out = work / "html"
     started = time.perf_counter()
