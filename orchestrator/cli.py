@@ -146,6 +146,19 @@ COMMANDS = {
             "every ellipsoid takes, for a Myring hull into its hull-coefficients file.",
             (option("file", help="vehicle file, e.g. vehicles/paper_ellipsoid.toml"),
              option("--out", default=None, help="module file to write (default: the package's)")),
+            vehicle_file=True),
+        "rao": Command(
+            "studies.seakeeping:rao_command", "the floating vehicle's heave and pitch in waves against BEM (minutes)",
+            "Float the vehicle with 1 % reserve buoyancy (its mass set so that its buoyancy is "
+            "rho g times its wetted volume) at zero speed in regular head waves of 3 mm, and "
+            "print its heave and pitch per metre of wave from the plant's time domain against "
+            "capytaine's frequency-domain response of its wetted hull (docs/theory.rst §17).",
+            (option("file", help="vehicle file, e.g. vehicles/paper_ellipsoid.toml"),
+             option("--omega", dest="frequencies", type=_positive, action="append",
+                    help="wave frequency in rad/s (repeatable; default 0.5, 1, 1.9, 2.8, 3)"),
+             option("--forcing", dest="wave_forcing", choices=("point", "strip"),
+                    default="strip", help="the wave forcing model (default strip)"),
+             _json("print JSON")),
             vehicle_file=True)}),
     "linearize": Command(
         "studies.controller_design:linearize_command", "trim and open-loop modes of the linearized plant",

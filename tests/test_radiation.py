@@ -4,6 +4,7 @@ carries it to other hulls, its interpolation, and the floating vehicle's
 motion with it."""
 
 import dataclasses
+import json
 import math
 import pathlib
 
@@ -179,66 +180,37 @@ def test_the_wetted_surface_mesh_carries_the_waterline(submergence):
 
 #: away from the pitch (1.54 rad/s) and heave (2.35 rad/s) resonances by 15 % or more
 RAO_FREQUENCIES = (0.5, 1.9, 2.8, 3.0)
-RAO_AMPLITUDE = 0.003      # [m]: a few millimetres, the response linear
-RAO_MESH = (60, 24)        # the table's finer mesh; the waterplane's area within 0.25 %
 
 
-def displacing_vehicle():
-    """The paper's vehicle with 1 % reserve and the mass that makes its
-    buoyancy rho g times its wetted volume, as in the BEM's fluid: 86.08 kg.
-    The paper's 88.7 kg in its ellipsoid of 86.94 kg of water would make the
-    plant's buoyancy, (1 + r) times the weight over the volume, that of a
-    fluid 3 % denser than the one the BEM solves for: a long wave would then
-    heave and pitch the plant and the reference by different stiffnesses."""
-    paper = VehicleParameters(reserve_buoyancy=0.01)
-    volume = paper.vehicle().hull.volume
-    return dataclasses.replace(paper, mass=paper.rho * volume / 1.01).vehicle()
+def seakeeping_study():
+    bem_study()
+    from uvwaves_orchestrator.studies import seakeeping
+    return seakeeping
 
 
 @pytest.fixture(scope="module")
 def floating():
-    """:func:`displacing_vehicle`, its floating CB depth, and the capytaine body
-    of its wetted hull there (capytaine's study functions; the mesh of the
-    wetted surface itself, whose waterline is exact)."""
-    bem = bem_study()
-    vehicle = displacing_vehicle()
-    depth, stiffness, rigid = bem.floating_condition(vehicle)
-    body = bem.hull_body(vehicle.hull, RAO_MESH, depth=depth, wetted=True)
-    return bem, vehicle, depth, stiffness, rigid, body
+    """The paper's vehicle with 1 % reserve and the mass that makes its
+    buoyancy rho g times its wetted volume, as in the BEM's fluid (86.08 kg:
+    ``seakeeping.displacing``), afloat, with the capytaine body of its wetted
+    hull (the mesh of the wetted surface itself, whose waterline is exact)."""
+    seakeeping = seakeeping_study()
+    return seakeeping.floating(seakeeping.displacing(VehicleParameters().vehicle()))
 
 
-def capytaine_heave(floating, omega):
-    """capytaine's heave response [m/m] in head waves: (-omega^2 (m + A33) - i
-    omega B33 + C33) xi = X3 (heave is uncoupled on the level, fore-aft
-    symmetric hull) with its A, B and excitation at omega and the plant's
-    stiffness C33."""
-    bem, vehicle, _, stiffness, rigid, body = floating
-    added, damping = bem.radiation(body, (omega,) * 6, vehicle.rho, vehicle.g)
-    excitation = bem.excitation(body, omega, 0.0, vehicle.rho, vehicle.g)
-    return abs(excitation[2] / (-omega ** 2 * (rigid[2, 2] + added[2, 2])
-                                - 1j * omega * damping[2, 2] + stiffness[0]))
-
-
-def simulated_heave(vehicle, omega, depth, forcing):
-    """The plant's heave amplitude at ``omega`` over the wave's in a regular
-    head wave of RAO_AMPLITUDE, started at rest afloat: least squares from
-    40 s on, with the free heave the start sets ringing (its frequency found
-    within 3 % of the table's)."""
-    from uvwaves import simulate
-    run = simulate(vehicle=vehicle, seaway=Seaway.regular(RAO_AMPLITUDE, omega, 0.0, 0.0),
-                   inputs=(0.0, 0.0, 0.0), duration=max(240.0, 60 * 2 * math.pi / omega),
-                   step=0.01, state0=initial_state((0.0, 0.0, depth)), record_every=5,
-                   wave_forcing=forcing)
-    keep = run.time > 40.0
-    t, z = run.time[keep], run.z[keep]
-    best = None
-    for free in ellipsoid_surface_table.FREQUENCIES[2] * np.linspace(0.97, 1.03, 61):
-        basis = np.column_stack((np.ones_like(t), t, np.cos(omega * t), np.sin(omega * t),
-                                 np.cos(free * t), np.sin(free * t)))
-        coefficients, residual, *_ = np.linalg.lstsq(basis, z, rcond=None)
-        if best is None or residual[0] < best[0]:
-            best = (residual[0], math.hypot(coefficients[2], coefficients[3]))
-    return best[1] / RAO_AMPLITUDE
+def test_a_displacing_vehicle_has_the_buoyancy_of_the_bem_fluid():
+    """``seakeeping.displacing``: the plant's buoyancy, (1 + r) times the
+    weight over the volume, is then rho g V exactly; the paper's 88.7 kg
+    would make it 3 % more. The inertia scales with the mass."""
+    seakeeping = seakeeping_study()
+    paper = VehicleParameters(reserve_buoyancy=0.01).vehicle()
+    vehicle = seakeeping.displacing(paper)
+    buoyancy = lambda v: (1.0 + v.reserve_buoyancy) * v.mass * v.g   # noqa: E731
+    assert buoyancy(vehicle) == pytest.approx(vehicle.rho * vehicle.g * vehicle.hull.volume,
+                                              rel=1e-14)
+    np.testing.assert_allclose(vehicle.inertia, paper.inertia * vehicle.mass / paper.mass,
+                               rtol=1e-14)
+    assert buoyancy(paper) / buoyancy(vehicle) == pytest.approx(1.0304, abs=1e-4)
 
 
 def test_the_floating_vehicle_heaves_in_head_waves_as_capytaine(floating):
@@ -246,18 +218,18 @@ def test_the_floating_vehicle_heaves_in_head_waves_as_capytaine(floating):
     per metre of wave at omega = 0.5-3 rad/s away from its resonance (the
     strip model), against capytaine's frequency-domain response of the same
     hull (its added mass, damping and excitation at each frequency, on the
-    mesh of its wetted surface): within 5 %, the issue's bound 15 %
-    (measured: +0.3 % at 0.5 rad/s, +2.3 % at 1.9, -1.0 % at 2.8, +1.5 % at
-    3; +0.5 % at 1 rad/s, left out for the suite's time). The long-wave
-    limit is 1 m/m in both: :func:`displacing_vehicle`'s buoyancy is the
-    BEM fluid's (with the paper's mass the reference's is 0.955 m/m, the
-    plant's 1.001). The point model's heave, the flow taken at the CB, is
-    25 % above BEM's at 3 rad/s (docs/theory.rst §17)."""
-    bem, vehicle, depth, *_ = floating
+    mesh of its wetted surface; ``uvwaves vehicle rao`` prints the same
+    with the pitch): within 5 %, the issue's bound 15 % (measured: +0.3 % at
+    0.5 rad/s, +2.3 % at 1.9, -1.0 % at 2.8, +1.5 % at 3; +0.5 % at 1 rad/s,
+    left out for the suite's time). The long-wave limit is 1 m/m in both
+    (with the paper's mass the reference's is 0.955 m/m, the plant's 1.001).
+    The point model's heave, the flow taken at the CB, is 25 % above BEM's
+    at 3 rad/s (docs/theory.rst §17)."""
+    seakeeping = seakeeping_study()
     lines, worst = [], 0.0
     for omega in RAO_FREQUENCIES:
-        reference = capytaine_heave(floating, omega)
-        got = simulated_heave(vehicle, omega, depth, "strip")
+        reference = abs(seakeeping.reference_response(floating, omega)[1])
+        got = seakeeping.plant_response(floating, omega)[0]
         worst = max(worst, abs(got / reference - 1.0))
         lines.append(f"omega {omega:4.2f}: heave {got:.4f} m/m (BEM {reference:.4f}, "
                      f"{100 * (got / reference - 1.0):+.1f} %)")
@@ -290,7 +262,9 @@ def test_the_floating_vehicles_resonances_are_capytaines(floating):
     mass at each frequency: heave sqrt(C33 / (m + A33)), pitch with surge
     free, C55 = omega^2 (M55 - M15^2 / M11) (M = M_b + A): within 3 %
     (measured 2.3336 against 2.3406 rad/s and 1.5410 against 1.5415)."""
-    bem, vehicle, depth, stiffness, rigid, body = floating
+    bem = bem_study()
+    vehicle, stiffness, rigid, body = (floating.vehicle, floating.stiffness, floating.rigid,
+                                       floating.body)
     heave, pitch = ellipsoid_surface_table.FREQUENCIES[2], ellipsoid_surface_table.FREQUENCIES[4]
     for _ in range(2):      # from the table's (uncoupled) frequencies: converged to 1e-4
         added, _ = bem.radiation(body, (heave,) * 6, vehicle.rho, vehicle.g)
@@ -325,3 +299,22 @@ def test_remus_carries_a_surface_table_of_its_own_hull():
     assert stored["half_height"] == pytest.approx(remus.hull.diameter / 2, rel=1e-3)
     model = VehicleModel.from_vehicle(remus)
     assert np.all([np.min(np.linalg.eigvalsh(mass)) > 0.0 for mass in model.surface_mass])
+
+
+def test_vehicle_rao_prints_the_plant_against_capytaine(capsys):
+    """``uvwaves vehicle rao FILE --omega W --json``: the rows the heave test
+    judges, with the pitch (which does not agree: -40 % at 1.9 rad/s,
+    docs/theory.rst §17, not judged here) and the mass the comparison gives
+    the vehicle; its stdout is the JSON alone (capytaine's warnings go to
+    stderr)."""
+    seakeeping_study()
+    from uvwaves_orchestrator.cli import main
+    file = pathlib.Path(__file__).resolve().parents[1] / "vehicles" / "paper_ellipsoid.toml"
+    assert main(["vehicle", "rao", str(file), "--omega", "1.9", "--json"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert printed["mass"] == pytest.approx(86.083, abs=1e-3)
+    (row,) = printed["rows"]
+    assert row["omega"] == 1.9 and abs(row["heave_error"]) < 0.05
+    for mode in ("heave", "pitch"):
+        assert row[f"{mode}_error"] == pytest.approx(row[mode] / row[f"{mode}_bem"] - 1.0,
+                                                     rel=1e-12)
