@@ -318,3 +318,14 @@ def test_vehicle_rao_prints_the_plant_against_capytaine(capsys):
     for mode in ("heave", "pitch"):
         assert row[f"{mode}_error"] == pytest.approx(row[mode] / row[f"{mode}_bem"] - 1.0,
                                                      rel=1e-12)
+
+
+def test_vehicle_rao_refuses_a_hull_that_trims_afloat(capsys):
+    """REMUS's Myring hull is not symmetric fore and aft: the reference's
+    uncoupled stiffness does not hold for it, and the command says so."""
+    seakeeping_study()
+    from uvwaves_orchestrator.cli import main
+    file = pathlib.Path(__file__).resolve().parents[1] / "vehicles" / "remus100.toml"
+    assert main(["vehicle", "rao", str(file)]) == 2
+    error = capsys.readouterr().err
+    assert "key 'hull.shape' = 'myring' is not allowed here: must be 'ellipsoid'" in error

@@ -12,8 +12,11 @@ The reference is the hull's physics only where the plant's buoyancy is the
 BEM fluid's: :func:`displacing` gives the vehicle the mass that makes it so
 (the paper's 88.7 kg in an ellipsoid of 86.94 kg of water would make the
 plant's waterplane 3 % stiffer than the fluid capytaine solves for). An
-ellipsoid is meshed on its wetted surface itself (its waterline exact); any
-other hull's panels are clipped at the surface.
+ellipsoid is meshed on its wetted surface itself (its waterline exact). The
+command takes only ellipsoids: a hull that is not symmetric fore and aft
+(REMUS's) trims afloat and couples heave and pitch through its stiffness,
+which :func:`reference_response` leaves out (for REMUS 100 its pitch comes out
+30 times the wave slope at 0.5 rad/s: not a reference).
 """
 
 import contextlib
@@ -141,8 +144,13 @@ def rao_table(vehicle, frequencies=FREQUENCIES, wave_forcing="strip", mesh=MESH,
 def rao_command(file, frequencies=None, wave_forcing="strip", json_output=False):
     """``uvwaves vehicle rao``: :func:`rao_table` of a vehicle file, printed
     (or as JSON)."""
-    from uvwaves.vehicle_file import load_vehicle
+    from uvwaves.vehicle_file import VehicleFileError, load_vehicle
     vehicle = load_vehicle(file)
+    if vehicle.hull.shape != "ellipsoid":
+        raise VehicleFileError(
+            f"{file}: key 'hull.shape' = {vehicle.hull.shape!r} is not allowed here: must be "
+            "'ellipsoid' (a hull symmetric fore and aft floats level, its heave and pitch "
+            "stiffness uncoupled, as the reference takes them; another trims and couples them)")
     frequencies = tuple(frequencies) if frequencies else FREQUENCIES
     quiet = (lambda line: None) if json_output else print  # noqa: E731
     mass = displacing(vehicle).mass
