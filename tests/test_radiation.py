@@ -152,7 +152,7 @@ def test_the_wetted_surface_mesh_carries_the_waterline(submergence):
     0.3 c and -0.5 c: its waterline vertices on the exact waterline ellipse
     (1e-12), nothing above the surface, and the waterplane's area and the
     wetted volume converging to the closed forms as the square of the
-    panels. size (the error at least 3 times smaller at twice the panels;
+    panels' size (the error at least 3 times smaller at twice the panels;
     measured at the floating depth: the area -8.4e-3, -2.1e-3, -5.2e-4 on
     30 x 12, 60 x 24, 120 x 48 panels, against capytaine's clipping of the
     whole hull's mesh: -5.9e-2, -1.5e-2, -3.5e-3)."""

@@ -111,7 +111,7 @@ class EllipsoidHull:
         cuts them along chords that miss the waterline's ends: on 60 x 24
         panels at the floating depth of the paper's hull the waterplane's
         area comes out 1.5 % small, against 0.25 % here
-        (``tests/test_bem.py``)."""
+        (``tests/test_radiation.py``)."""
         depth = float(depth)
         if not -self.c < depth < self.c:
             return self.panels(n_axial, n_around)

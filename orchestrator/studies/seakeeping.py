@@ -16,7 +16,7 @@ ellipsoid is meshed on its wetted surface itself (its waterline exact). The
 command takes only ellipsoids: a hull that is not symmetric fore and aft
 (REMUS's) trims afloat and couples heave and pitch through its stiffness,
 which :func:`reference_response` leaves out (for REMUS 100 its pitch comes out
-30 times the wave slope at 0.5 rad/s: not a reference).
+about 28 times the wave slope at 0.5 rad/s: not a reference).
 """
 
 import contextlib
@@ -124,8 +124,8 @@ def rao_table(vehicle, frequencies=FREQUENCIES, wave_forcing="strip", mesh=MESH,
               report=print):
     """One row a frequency: ``omega`` [rad/s], the plant's and capytaine's
     heave [m/m] and pitch [rad/m] amplitudes and their relative errors, for
-    :func:`displacing` of ``vehicle`` afloat (minutes of BEM: one solve a
-    frequency)."""
+    :func:`displacing` of ``vehicle`` afloat (one BEM solve and one run a
+    frequency: some 10 s each)."""
     condition = floating(displacing(vehicle), mesh)
     rows = []
     for omega in frequencies:

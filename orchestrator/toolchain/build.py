@@ -314,8 +314,8 @@ def build_one(model_identifier, dest=DEFAULT_DEST, fmi=2, native=True, vehicle=N
     libraries, kernels = {}, {}
     if native:
         try:   # kept with the kernels, for every build (its name carries its sources' digest)
-            libraries = {name: native_code.compile_native(fmi, native_code.kernels_folder(), name)
-                         for name in TARGETS}
+            shared = native_code.precompiled_folder()
+            libraries = {name: native_code.compile_native(fmi, shared, name) for name in TARGETS}
         except OSError:   # no usable cache folder: keep the library with the build
             libraries = {name: native_code.compile_native(fmi, work, name) for name in TARGETS}
         libraries = {name: path for name, path in libraries.items() if path is not None}

@@ -31,7 +31,7 @@ from typing import NamedTuple
 from ..project import NATIVE, package_folder
 
 __all__ = ["Target", "TARGETS", "compiler", "compile_library", "compile_native", "write_abi",
-           "kernels_folder", "compile_kernels", "HOST", "compile_host"]
+           "precompiled_folder", "compile_kernels", "HOST", "compile_host"]
 
 #: A C host of the FMI 2.0 co-simulation API with no Python of its own
 #: (``uvwaves bench`` times the plant's start in it; the tests run the FMUs
@@ -186,7 +186,7 @@ _EMITTER = "uvwaves_orchestrator.toolchain.emit_kernels"
 _UNEMITTED = set()
 
 
-def kernels_folder():
+def precompiled_folder():
     """Where compiled kernel libraries and the native FMI libraries are kept:
     the user's uvwaves cache (``$UVWAVES_CACHE_DIR`` or ``~/.cache/uvwaves``),
     shared by every build."""
@@ -238,7 +238,7 @@ def _emit(levels, folder):
 def compile_kernels(directory=None):
     """The plant's and the controllers' kernel compiled ahead of time into a
     shared library per target with a compiler here ({target name: path} in
-    ``directory``, default :func:`kernels_folder`; reused while the package
+    ``directory``, default :func:`precompiled_folder`; reused while the package
     and numba are unchanged: numba's front end, once for every target, is
     most of the time), without those where that cannot be done (no numba,
     not x86-64 Linux; a one-line note where numba or the linker fails).
@@ -265,7 +265,7 @@ def compile_kernels(directory=None):
     for path in sorted(package_folder("uvwaves").rglob("*.py")):
         if "__pycache__" not in path.parts:
             digest.update(path.read_bytes())
-    folder = pathlib.Path(directory or kernels_folder())
+    folder = pathlib.Path(directory or precompiled_folder())
     libraries = {}
     for target in TARGETS.values():
         command = compiler(target.name)
