@@ -198,6 +198,8 @@ class VehicleModel:
         self.strip = None   # the strip model's sections: (x [m], masses [kg] (n, 3))
         #: the strip sections as slabs for the hydrostatics (hydrostatics.section_shapes)
         self.strip_shapes = None
+        #: the strip sections' added masses near the surface (surface_sections)
+        self.surface_strip = None
         #: no hull point is farther from the CB than this [m]
         if self.hull_discs is not None:
             self.hull_reach = float(np.max(np.linalg.norm(self.hull_discs[:, :3], axis=1)
@@ -261,21 +263,69 @@ class VehicleModel:
         axis, no free-surface or depth effect on the section added masses,
         the relative-velocity terms (lift, drag, Munk) still at the CB.
 
+        Near the surface the sections' added-mass parts change with the
+        table's (:meth:`surface_sections`).
+
         Returns
         -------
-        (x, masses) : ndarray (n,), ndarray (n, 3)
-            Section centroids [m] and their masses along b1, b2, b3 [kg].
+        (x, masses, added) : ndarray (n,), ndarray (n, 3), ndarray (n, 3)
+            Section centroids [m], their masses along b1, b2, b3 [kg] and the
+            added-mass part of those [kg].
         """
         x, volume, sway, heave = hull.sections(n_sections)
         share = volume / volume.sum()
         fluid = np.diag(self.fluid_mass)[:3]
         added = np.diag(self.added_mass)[:3]
         froude_krylov = fluid - added
-        masses = np.empty((len(x), 3))
+        masses, parts = np.empty((len(x), 3)), np.empty((len(x), 3))
+        parts[:, 0] = added[0] * share
+        parts[:, 1] = added[1] * sway / sway.sum()
+        parts[:, 2] = added[2] * heave / heave.sum()
         masses[:, 0] = fluid[0] * share
-        masses[:, 1] = froude_krylov[1] * share + added[1] * sway / sway.sum()
-        masses[:, 2] = froude_krylov[2] * share + added[2] * heave / heave.sum()
-        return x, masses
+        masses[:, 1] = froude_krylov[1] * share + parts[:, 1]
+        masses[:, 2] = froude_krylov[2] * share + parts[:, 2]
+        return x, masses, parts
+
+    def surface_sections(self):
+        """The strip sections' added masses at each depth of the near-surface
+        table (docs/theory.rst §17): section ``i``'s added-mass part along
+        ``b_j`` becomes ``a_ij (1 + alpha_j + beta_j x_i^2)``, with ``alpha``
+        and ``beta`` making the sections' sum grow as the table's translational
+        added mass does, and their second moment ``sum x^2 a`` as its
+        rotational one (b2: sway and yaw; b3: heave and pitch; b1: surge, its
+        sum only). So the flow's variation along the hull forces and turns
+        the hull at the surface by the table's added mass, not the deep one.
+
+        Returns
+        -------
+        ndarray, shape (n_depths, 6)
+            ``(alpha_1, beta_1, alpha_2, beta_2, alpha_3, beta_3)`` at each
+            depth [-, 1/m^2]; 0 at the table's last (the deep fluid).
+        """
+        x, _, parts = self.strip
+        coefficients = np.zeros((len(self.surface_radiation.depths), 6))
+        for k, fluid in enumerate(self.surface_fluid):
+            for j, rotational in ((0, None), (1, 5), (2, 4)):
+                growth = ((fluid[j, j] - self.fluid_mass[j, j]) / self.added_mass[j, j])
+                if rotational is None:
+                    coefficients[k, 2 * j] = growth
+                    continue
+                turning = ((fluid[rotational, rotational] - self.fluid_mass[rotational, rotational])
+                           / self.added_mass[rotational, rotational])
+                s0 = s2 = s4 = 0.0
+                for position, part in zip(x, parts[:, j]):
+                    square = position * position
+                    s0 += part
+                    s2 += square * part
+                    s4 += square * square * part
+                determinant = s0 * s4 - s2 * s2
+                if determinant <= 1e-9 * s0 * s4:
+                    # (one or two sections: their second moment follows their sum)
+                    coefficients[k, 2 * j] = growth
+                    continue
+                coefficients[k, 2 * j] = (growth * s0 * s4 - turning * s2 * s2) / determinant
+                coefficients[k, 2 * j + 1] = s0 * s2 * (turning - growth) / determinant
+        return coefficients
 
     @classmethod
     def from_vehicle(cls, vehicle, wave_forcing="point", n_sections=16, fin_input="moments"):
@@ -288,6 +338,8 @@ class VehicleModel:
         if wave_forcing == "strip":
             model.strip = model.strip_sections(vehicle.hull, n_sections)
             model.strip_shapes = section_shapes(vehicle.hull, n_sections)
+            if model.surface_radiation is not None:
+                model.surface_strip = model.surface_sections()
         return model
 
     @classmethod
@@ -380,8 +432,8 @@ class VehicleModel:
         flow, phi, flow_rate = self.flow_in_body(rotation, velocity, omega, flow_velocity,
                                                  flow_gradient, flow_acceleration)
         near = self.near_surface(state, seaway, t)
-        fluid = self.fluid_mass if near is None else near[0]
-        flow_force = self.flow_forcing(t, state, rotation, seaway, flow_rate, fluid)
+        fluid, strip = (self.fluid_mass, None) if near is None else (near[0], near[5])
+        flow_force = self.flow_forcing(t, state, rotation, seaway, flow_rate, fluid, strip)
         wetted = self.wetted(state, rotation, seaway, t)
         if wetted is not None and wetted[0] < 1.0:
             # the flow acts on the wetted part only (docs/theory.rst §16)
@@ -419,7 +471,7 @@ class VehicleModel:
             # the radiation damping, and the rate of the added mass (docs/theory.rst §17):
             # T = 1/2 nu_r^T M_f(h) nu_r gives -dM_f/dh h_dot nu_r + 1/2 (nu_r^T dM_f/dh
             # nu_r) dh/dX, h = z + eta(x, y, t) the submergence, dh/dX = R^T (eta_x, eta_y, 1)
-            _, _, damping, gradient, (slope_x, slope_y, rise) = near
+            _, _, damping, gradient, (slope_x, slope_y, rise), _ = near
             moving = np.concatenate((relative, omega))
             earth = rotation @ velocity
             h_rate = earth[2] + rise + slope_x * earth[0] + slope_y * earth[1]
@@ -429,13 +481,15 @@ class VehicleModel:
         return generalized, near
 
     def near_surface(self, state, seaway, t):
-        """``(M_f + Mbar, M_b + M_f, B, dM_f/dh, (eta_x, eta_y, eta_t))`` of
+        """``(M_f + Mbar, M_b + M_f, B, dM_f/dh, (eta_x, eta_y, eta_t), S)`` of
         the hull at its submergence ``h`` (the CB's depth below the surface
         over it), interpolated in the
         :class:`~uvwaves.radiation.SurfaceRadiation` table (the slope of its
         interval; 0 above its first depth), with the surface's slopes and
-        rate of rise over the CB; or None from the table's last depth on (and
-        without a table): the deep model."""
+        rate of rise over the CB and the strip sections' added-mass
+        coefficients ``S`` (:meth:`surface_sections`; None for the point
+        model); or None from the table's last depth on (and without a
+        table): the deep model."""
         table = self.surface_radiation
         if table is None or state[2] - seaway.highest_crest >= table.deepest:
             return None
@@ -447,9 +501,11 @@ class VehicleModel:
         gradient = np.zeros((6, 6)) if depth <= table.depths[0] else (
             (self.surface_fluid[k + 1] - self.surface_fluid[k])
             / (table.depths[k + 1] - table.depths[k]))
+        strip = None if self.surface_strip is None else (
+            (1.0 - w) * self.surface_strip[k] + w * self.surface_strip[k + 1])
         return (*((1.0 - w) * values[k] + w * values[k + 1] for values in (
             self.surface_fluid, self.surface_mass, self.surface_damping)), gradient,
-            (slope_x, slope_y, rise))
+            (slope_x, slope_y, rise), strip)
 
     def wetted(self, state, rotation, seaway, t):
         """The hull's wetted volume fraction and centroid (body axes, from the
@@ -490,17 +546,20 @@ class VehicleModel:
         return fin_wrench(control[1], control[2], self.fin_velocity(t, state, rotation, seaway),
                           self.fin_lift_scale, self.fin_position, self.fin_stall_angle)
 
-    def flow_forcing(self, t, state, rotation, seaway, flow_rate, fluid=None):
+    def flow_forcing(self, t, state, rotation, seaway, flow_rate, fluid=None, strip=None):
         """The force and moment [6] of the flow's rate of change, ``flow_rate`` at
         the CB: ``(M_f + Mbar)[:, :3] vf_dot`` (the point model), plus the strip
         model's share of its variation along the hull (:meth:`strip_sections`).
         On a hull held still it is the whole linear wave force. ``fluid``: the
-        ``M_f + Mbar`` in use where it is not the deep one (:meth:`near_surface`)."""
+        ``M_f + Mbar`` in use where it is not the deep one, ``strip`` the
+        sections' added-mass coefficients there (:meth:`near_surface`)."""
         total = (self.fluid_mass if fluid is None else fluid)[:, :3] @ flow_rate
         if self.strip is None:
             return total
         velocity, omega = state[7:10], state[10:13]
-        for x, masses in zip(*self.strip):
+        for x, masses, parts in zip(*self.strip):
+            if strip is not None:
+                masses = masses + parts * (strip[0::2] + strip[1::2] * (x * x))
             arm = np.array((x, 0.0, 0.0))
             point = state[0:3] + rotation @ arm
             flow_velocity, flow_gradient, flow_acceleration = seaway.kinematics(point, t)

@@ -251,12 +251,13 @@ def pack_model(model):
         packed[MODEL.discs:MODEL.discs + discs.size] = discs.ravel()
         packed[MODEL.disc_shares:MODEL.disc_shares + len(discs)] = model.disc_shares
     if model.strip is not None:
-        x, masses = model.strip
+        x, masses, parts = model.strip
         if len(x) > MAX_SECTIONS:
             raise ValueError(f"parameter 'n_sections' = {len(x)} is not allowed: at most "
                              f"{MAX_SECTIONS}")
         packed[MODEL.n_sections] = len(x)
         packed[MODEL.sections:MODEL.sections + 4 * len(x)] = np.column_stack((x, masses)).ravel()
+        packed[MODEL.section_added:MODEL.section_added + 3 * len(x)] = parts.ravel()
         packed[MODEL.section_shapes:MODEL.section_shapes + 3 * len(x)] = \
             model.strip_shapes.ravel()
     if model.surface_radiation is not None:
@@ -268,6 +269,9 @@ def pack_model(model):
                              ("surface_damping", model.surface_damping)):
             start = getattr(MODEL, name)
             packed[start:start + 36 * n] = values.ravel()
+        if model.surface_strip is not None:
+            packed[MODEL.surface_sections:MODEL.surface_sections + 6 * n] = \
+                model.surface_strip.ravel()
     return packed
 
 

@@ -138,6 +138,8 @@ MODEL = Layout("model", "the vehicle constants, packed by fastpath.pack_model", 
                                      "(hydrostatics.disc_shares)"),
     ("n_sections", 1, "strip-model sections (0: the point model)"),
     ("sections", 4 * MAX_SECTIONS, "x, then the masses along b1, b2, b3 of each section"),
+    ("section_added", 3 * MAX_SECTIONS, "the added-mass part of each section's masses "
+                                        "along b1, b2, b3"),
     ("section_shapes", 3 * MAX_SECTIONS, "each section's share of the volume and its mean "
                                          "half-width and half-height [m] "
                                          "(hydrostatics.section_shapes)"),
@@ -146,6 +148,9 @@ MODEL = Layout("model", "the vehicle constants, packed by fastpath.pack_model", 
     ("surface_fluid", 36 * MAX_DEPTHS, "M_f + Mbar at each, 6 x 6 row-major"),
     ("surface_mass", 36 * MAX_DEPTHS, "M_b + M_f at each"),
     ("surface_damping", 36 * MAX_DEPTHS, "the radiation damping B at each"),
+    ("surface_sections", 6 * MAX_DEPTHS, "the strip sections' added-mass coefficients "
+                                         "alpha, beta along b1, b2, b3 at each "
+                                         "(VehicleModel.surface_sections)"),
     ("surface_scratch", 144, "not a constant: the derivative's scratch near the surface, the "
                              "interpolated M_b + M_f, its inverse and the inversion's work"),
 ))

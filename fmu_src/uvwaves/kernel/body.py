@@ -28,6 +28,7 @@ _BUOYANCY = MODEL.buoyancy
 _ARM, _WEIGHT_ARM, _HEAVE_SIGN = MODEL.arm, MODEL.weight_arm, MODEL.heave_sign
 _FINS = MODEL.fins
 _N_SECTIONS, _SECTIONS = MODEL.n_sections, MODEL.sections
+_SECTION_ADDED, _SURFACE_SECTIONS = MODEL.section_added, MODEL.surface_sections
 _IMMERSION = IMMERSION
 _WETTED, _ANTENNA_CLEARANCE = (OUTPUT_NAMES.index("wetted_fraction"),
                                OUTPUT_NAMES.index("antenna_clearance"))
@@ -84,17 +85,35 @@ def body_flow(rot, flow, u, v, w, p, q, r, shear):
 
 
 @compiled
-def strip_forcing(t, s, rot, plant, du, dv, dw):
+def strip_forcing(t, s, rot, plant, du, dv, dw, k, wk):
     """The strip model's share of the flow's variation along the hull
     (VehicleModel.strip_sections): force and moment, given the flow's rate
-    (du, dv, dw) at the CB; the plant's ``work`` is the seaway's scratch."""
+    (du, dv, dw) at the CB; near the surface (``k`` >= 0: the table's
+    interval, ``wk`` the weight of its upper end) with the sections' added
+    masses there (VehicleModel.surface_sections). The plant's ``work`` is
+    the seaway's scratch."""
     model = plant.model
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
     u, v, w, p, q, r = s[7], s[8], s[9], s[10], s[11], s[12]
     f0 = f1 = f2 = m1 = m2 = 0.0
+    c = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    if k >= 0:
+        low = _SURFACE_SECTIONS + 6 * k
+        c = ((1.0 - wk) * model[low] + wk * model[low + 6],
+             (1.0 - wk) * model[low + 1] + wk * model[low + 7],
+             (1.0 - wk) * model[low + 2] + wk * model[low + 8],
+             (1.0 - wk) * model[low + 3] + wk * model[low + 9],
+             (1.0 - wk) * model[low + 4] + wk * model[low + 10],
+             (1.0 - wk) * model[low + 5] + wk * model[low + 11])
     for i in range(int(model[_N_SECTIONS])):
         section = _SECTIONS + 4 * i
         x = model[section]
+        mass0, mass1, mass2 = model[section + 1], model[section + 2], model[section + 3]
+        if k >= 0:
+            square, added = x * x, _SECTION_ADDED + 3 * i
+            mass0 = mass0 + model[added] * (c[0] + c[1] * square)
+            mass1 = mass1 + model[added + 1] * (c[2] + c[3] * square)
+            mass2 = mass2 + model[added + 2] * (c[4] + c[5] * square)
         depth = s[2] + r20 * x
         flow = flow_at(s[0] + r00 * x, s[1] + r10 * x, depth, t, plant.waves,
                        plant.coefficients, plant.work, model)
@@ -102,9 +121,9 @@ def strip_forcing(t, s, rot, plant, du, dv, dw):
         # the section moves with v + omega x (x, 0, 0) = (u, v + r x, w - q x)
         _, _, _, su, sv, sw, _ = body_flow(rot, flow, u, v + r * x, w - q * x, p, q, r,
                                            (shear_x, shear_y))
-        g0 = model[section + 1] * (su - du)
-        g1 = model[section + 2] * (sv - dv)
-        g2 = model[section + 3] * (sw - dw)
+        g0 = mass0 * (su - du)
+        g1 = mass1 * (sv - dv)
+        g2 = mass2 * (sw - dw)
         f0 += g0
         f1 += g1
         f2 += g2
@@ -174,8 +193,10 @@ def derivative_in_flow(s, control, out, plant, flow, t):
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
     _, _, shear_x, shear_y = current_at(s[2], model)
     fu, fv, fw, du, dv, dw, phi = body_flow(rot, flow, u, v, w, p, q, r, (shear_x, shear_y))
+    # near the surface: the table's interval k at weight wk (VehicleModel.near_surface)
+    k, wk, gk, sx, sy, rise = near_surface(s, t, model, plant.waves)
     if model[_N_SECTIONS] > 0.0:
-        s0, s1, s2, s3, s4, s5 = strip_forcing(t, s, rot, plant, du, dv, dw)
+        s0, s1, s2, s3, s4, s5 = strip_forcing(t, s, rot, plant, du, dv, dw, k, wk)
     else:
         s0 = s1 = s2 = s3 = s4 = s5 = 0.0
     # the hull at the surface: its wetted fraction and centroid (VehicleModel.wetted)
@@ -195,10 +216,9 @@ def derivative_in_flow(s, control, out, plant, flow, t):
     wr = w - fw
 
     # --- momenta: (M_f + Mbar) nu_r and (M_b - Mbar) nu (model[0:36], model[36:72]);
-    # near the surface M_f from the table, interval k at weight wk (VehicleModel.near_surface)
+    # near the surface M_f from the table
     relative = (ur, vr, wr, p, q, r)
     absolute = (u, v, w, p, q, r)
-    k, wk, gk, sx, sy, rise = near_surface(s, t, model, plant.waves)
     if k < 0:
         fl0, fl1, fl2, fa0, fa1, fa2 = product(model, _FLUID, relative)
     else:

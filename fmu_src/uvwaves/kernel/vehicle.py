@@ -48,6 +48,7 @@ _ARM, _WEIGHT_ARM, _HEAVE_SIGN = MODEL.arm, MODEL.weight_arm, MODEL.heave_sign
 _DISCS = MODEL.discs
 _FINS = MODEL.fins
 _N_DISCS, _N_SECTIONS, _SECTIONS = MODEL.n_discs, MODEL.n_sections, MODEL.sections
+_SECTION_ADDED, _SURFACE_SECTIONS = MODEL.section_added, MODEL.surface_sections
 # hull._sections' 16-point Gauss-Legendre rule, numpy's numbers
 _NODES, _WEIGHTS = (tuple(float(value) for value in values)
                     for values in np.polynomial.legendre.leggauss(16))
@@ -171,10 +172,44 @@ def _strip(packed, geometry, n, added, displaced_mass, length):
         packed[_SECTIONS + 4 * i + 2] = (fluid1 - across) * share + across * sway[i] / total_sway
         packed[_SECTIONS + 4 * i + 3] = ((fluid2 - upright) * share
                                          + upright * heave[i] / total_heave)
+        packed[_SECTION_ADDED + 3 * i] = surge * share
+        packed[_SECTION_ADDED + 3 * i + 1] = across * sway[i] / total_sway
+        packed[_SECTION_ADDED + 3 * i + 2] = upright * heave[i] / total_heave
         packed[_SHAPES + 3 * i] = share
         packed[_SHAPES + 3 * i + 1] = math.sqrt(heave[i] / (math.pi * (length / n)))
         packed[_SHAPES + 3 * i + 2] = math.sqrt(sway[i] / (math.pi * (length / n)))
     packed[_N_SECTIONS] = n
+
+
+@compiled
+def _surface_sections(packed, n, added):
+    """The strip sections' added-mass coefficients at each depth of the
+    near-surface table (VehicleModel.surface_sections, in its operations)
+    from the packed sections and tables; ``added`` the deep added mass (a
+    6 x 6 row-major)."""
+    for k in range(int(packed[_N_DEPTHS])):
+        fluid = _S_FLUID + 36 * k
+        coefficients = _SURFACE_SECTIONS + 6 * k
+        for j in range(3):
+            rotational = (-1, 5, 4)[j]
+            growth = (packed[fluid + 7 * j] - packed[_FLUID + 7 * j]) / added[7 * j]
+            packed[coefficients + 2 * j], packed[coefficients + 2 * j + 1] = growth, 0.0
+            if rotational < 0:
+                continue
+            turning = ((packed[fluid + 7 * rotational] - packed[_FLUID + 7 * rotational])
+                       / added[7 * rotational])
+            s0 = s2 = s4 = 0.0
+            for i in range(n):
+                position, part = packed[_SECTIONS + 4 * i], packed[_SECTION_ADDED + 3 * i + j]
+                square = position * position
+                s0 += part
+                s2 += square * part
+                s4 += square * square * part
+            determinant = s0 * s4 - s2 * s2
+            if determinant > 1e-9 * s0 * s4:
+                packed[coefficients + 2 * j] = ((growth * s0 * s4 - turning * s2 * s2)
+                                                / determinant)
+                packed[coefficients + 2 * j + 1] = s0 * s2 * (turning - growth) / determinant
 
 
 @compiled
@@ -280,6 +315,7 @@ def pack_ellipsoid(parameters, packed, work, n_sections):
         geometry = work[144:144 + 4 * n_sections]
         _ellipsoid_sections(a, b, c, n_sections, geometry, work[144 + 4 * MAX_SECTIONS:])
         _strip(packed, geometry, n_sections, total_added, body_mass, 2.0 * a)
+        _surface_sections(packed, n_sections, total_added)
     return True
 
 
@@ -372,4 +408,5 @@ def pack_tuned(table, parameters, packed, work, n_sections, angles):
         start = _T_SECTIONS + _table_sections(n_sections)
         _strip(packed, table[start:start + 4 * n_sections], n_sections, added, displaced,
                table[_T_LENGTH])
+        _surface_sections(packed, n_sections, added)
     return True
