@@ -80,7 +80,7 @@ def crossing_states(count, seed):
 @requires_numba
 @pytest.mark.parametrize("name", ["paper", "spread_finite_depth", "calm", "current"])
 @pytest.mark.parametrize("hull, forcing", [("ellipsoid", "point"), ("ellipsoid", "strip"),
-                                           ("discs", "point")])
+                                           ("discs", "point"), ("discs", "strip")])
 def test_compiled_derivative_matches_the_reference_through_the_surface(name, hull, forcing):
     """States whose hull crosses the surface of a vehicle with 1 % reserve
     buoyancy: the kernel's hydrostatics (the wetted ellipsoid, or the discs'

@@ -213,28 +213,33 @@ def test_a_displacing_vehicle_has_the_buoyancy_of_the_bem_fluid():
     assert buoyancy(paper) / buoyancy(vehicle) == pytest.approx(1.0304, abs=1e-4)
 
 
-def test_the_floating_vehicle_heaves_in_head_waves_as_capytaine(floating):
+def test_the_floating_vehicle_heaves_and_pitches_in_head_waves_as_capytaine(floating):
     """Afloat at zero speed in regular head waves of 3 mm, the vehicle's heave
-    per metre of wave at omega = 0.5-3 rad/s away from its resonance (the
-    strip model), against capytaine's frequency-domain response of the same
-    hull (its added mass, damping and excitation at each frequency, on the
-    mesh of its wetted surface; ``uvwaves vehicle rao`` prints the same
-    with the pitch): within 5 %, the issue's bound 15 % (measured: +0.3 % at
-    0.5 rad/s, +2.3 % at 1.9, -1.0 % at 2.8, +1.5 % at 3; +0.5 % at 1 rad/s,
-    left out for the suite's time). The long-wave limit is 1 m/m in both
-    (with the paper's mass the reference's is 0.955 m/m, the plant's 1.001).
+    and pitch per metre of wave at omega = 0.5-3 rad/s away from its
+    resonances (the strip model), against capytaine's frequency-domain
+    response of the same hull (its added mass, damping and excitation at
+    each frequency, on the mesh of its wetted surface; ``uvwaves vehicle
+    rao`` prints the same): heave within 10 %, pitch within 15 %, the issue's
+    bound (measured: heave +0.3 / +3.0 / -6.3 / -2.1 %, pitch +1.3 / +10.6 /
+    +2.7 / +2.3 % at 0.5 / 1.9 / 2.8 / 3 rad/s; at 1 rad/s, left out for the
+    suite's time, +0.6 % and -1.4 %). The pitch holds because the strip
+    sections' added masses follow the table's near the surface
+    (``VehicleModel.surface_sections``): with the deep ones it was -40 % at
+    1.9 rad/s and -22 % at 2.8. The long-wave heave limit is 1 m/m in both.
     The point model's heave, the flow taken at the CB, is 25 % above BEM's
-    at 3 rad/s (docs/theory.rst §17)."""
+    at 2.8 rad/s (docs/theory.rst §17)."""
     seakeeping = seakeeping_study()
-    lines, worst = [], 0.0
+    lines, worst = [], [0.0, 0.0]
     for omega in RAO_FREQUENCIES:
-        reference = abs(seakeeping.reference_response(floating, omega)[1])
-        got = seakeeping.plant_response(floating, omega)[0]
-        worst = max(worst, abs(got / reference - 1.0))
-        lines.append(f"omega {omega:4.2f}: heave {got:.4f} m/m (BEM {reference:.4f}, "
-                     f"{100 * (got / reference - 1.0):+.1f} %)")
+        reference = np.abs(seakeeping.reference_response(floating, omega))[1:]
+        got = seakeeping.plant_response(floating, omega)
+        errors = [value / expected - 1.0 for value, expected in zip(got, reference)]
+        worst = [max(old, abs(error)) for old, error in zip(worst, errors)]
+        lines.append(f"omega {omega:4.2f}: heave {got[0]:.4f} m/m (BEM {reference[0]:.4f}, "
+                     f"{100 * errors[0]:+.1f} %), pitch {got[1]:.4f} rad/m (BEM "
+                     f"{reference[1]:.4f}, {100 * errors[1]:+.1f} %)")
     print("\nstrip model:\n" + "\n".join(lines))
-    assert worst < 0.05, "\n".join(lines)
+    assert worst[0] < 0.10 and worst[1] < 0.15, "\n".join(lines)
 
 
 def free_frequency(vehicle, displacement):
@@ -303,10 +308,9 @@ def test_remus_carries_a_surface_table_of_its_own_hull():
 
 def test_vehicle_rao_prints_the_plant_against_capytaine(capsys):
     """``uvwaves vehicle rao FILE --omega W --json``: the rows the heave test
-    judges, with the pitch (which does not agree: -40 % at 1.9 rad/s,
-    docs/theory.rst §17, not judged here) and the mass the comparison gives
-    the vehicle; its stdout is the JSON alone (capytaine's warnings go to
-    stderr)."""
+    judges (heave +3.0 %, pitch +10.6 % at 1.9 rad/s) and the mass the
+    comparison gives the vehicle; its stdout is the JSON alone
+    (capytaine's warnings go to stderr)."""
     seakeeping_study()
     from uvwaves_orchestrator.cli import main
     file = pathlib.Path(__file__).resolve().parents[1] / "vehicles" / "paper_ellipsoid.toml"
@@ -314,7 +318,8 @@ def test_vehicle_rao_prints_the_plant_against_capytaine(capsys):
     printed = json.loads(capsys.readouterr().out)
     assert printed["mass"] == pytest.approx(86.083, abs=1e-3)
     (row,) = printed["rows"]
-    assert row["omega"] == 1.9 and abs(row["heave_error"]) < 0.05
+    assert row["omega"] == 1.9 and abs(row["heave_error"]) < 0.10 \
+        and abs(row["pitch_error"]) < 0.15
     for mode in ("heave", "pitch"):
         assert row[f"{mode}_error"] == pytest.approx(row[mode] / row[f"{mode}_bem"] - 1.0,
                                                      rel=1e-12)

@@ -260,11 +260,9 @@ class VehicleModel:
         so that in a uniform flow both are the point model's exactly. The
         variation gives the pitch and yaw moments of a long hull in shorter
         waves that the point model lacks. Assumed: sections on the hull's
-        axis, no free-surface or depth effect on the section added masses,
-        the relative-velocity terms (lift, drag, Munk) still at the CB.
-
-        Near the surface the sections' added-mass parts change with the
-        table's (:meth:`surface_sections`).
+        axis, the section added masses the deep fluid's but near the surface
+        (:meth:`surface_sections`), the relative-velocity terms (lift, drag,
+        Munk) still at the CB.
 
         Returns
         -------
