@@ -154,6 +154,54 @@ def test_the_point_model_has_no_pitch_moment_on_a_symmetric_hull_in_head_seas():
     assert np.max(np.abs(fixed_hull_force(point, 2.0, 0.0, 1.4)[3:])) < 1e-12
 
 
+class LinearFlow(UniformFlow):
+    """A flow at rest whose acceleration varies along x: ``gradient * x``
+    (a 3-vector per metre), over the flat surface at z = 0."""
+
+    def __init__(self, gradient):
+        super().__init__((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+        self.gradient = np.array(gradient, dtype=float)
+
+    def kinematics(self, position, t):
+        return self.velocity, np.zeros((3, 3)), self.gradient * position[0]
+
+
+@pytest.mark.parametrize("depth_over_c", [0.0, 0.5, 0.8828, 1.5, 4.0, 17.0])
+def test_near_the_surface_the_sections_turn_the_hull_by_the_tables_added_mass(depth_over_c):
+    """A level hull at CB depth ``h`` in a flow whose acceleration varies
+    linearly along it (the flow's part that pitches and yaws a long hull):
+    the strip model's moment changes from the deep one by the table's
+    relative change of the pitch (yaw) added mass times the sections'
+    second moment, ``-gamma (Delta A55 / A55) sum x^2 a_i`` (heave), and
+    ``+gamma (Delta A66 / A66) sum x^2 a_i`` (sway), within 1e-12; the
+    force not at all; from the table's last depth (17 c) on, the deep model."""
+    _, model = models("paper_ellipsoid")
+    table = model.surface_radiation
+    depth = depth_over_c * model.semi_axes[2]
+    state = uvwaves.initial_state((0.0, 0.0, depth))
+    gamma = (0.0, 0.7, -1.3)
+    flow = LinearFlow(gamma)
+    near = model.near_surface(state, flow, 0.0)
+    rate = np.zeros(3)
+    deep = model.flow_forcing(0.0, state, np.eye(3), flow, rate)
+    if near is None:
+        assert depth >= table.deepest
+        return
+    got = model.flow_forcing(0.0, state, np.eye(3), flow, rate, model.fluid_mass, near[5])
+    x, _, parts = model.strip
+    k, w = table.interval(depth)
+    change = (1.0 - w) * table.added_mass[k] + w * table.added_mass[k + 1]
+    added = model.added_mass
+    expected_pitch = -gamma[2] * change[4, 4] / added[4, 4] * np.sum(x ** 2 * parts[:, 2])
+    expected_yaw = gamma[1] * change[5, 5] / added[5, 5] * np.sum(x ** 2 * parts[:, 1])
+    scale = np.max(np.abs(deep))
+    assert abs(got[4] - deep[4] - expected_pitch) <= 1e-12 * scale
+    assert abs(got[5] - deep[5] - expected_yaw) <= 1e-12 * scale
+    np.testing.assert_allclose(got[:3], deep[:3], rtol=0, atol=1e-12 * scale)
+    if depth_over_c == 0.8828:   # afloat: the pitch added mass 43 % over the deep one
+        assert change[4, 4] / added[4, 4] == pytest.approx(0.427, abs=0.01)
+
+
 def test_the_section_count_is_converged():
     """The pitch moment in head seas at 2 m changes by less than 1 % from the default
     16 sections to 32 (measured 0.5 %)."""
