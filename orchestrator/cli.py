@@ -194,6 +194,10 @@ COMMANDS = {
             option("--engine", choices=("fmpy", "libcosim"), default="fmpy",
                    help="co-simulation engine: the uvwaves master on fmpy (default) or Open "
                         "Simulation Platform's libcosim (Jacobi)"),
+            option("--step-loop", choices=("auto", "compiled", "python"), default="auto",
+                   help="who runs the fmpy master's steps: compiled (C, the same results bit "
+                        "for bit), python (the reference), or auto (compiled where it can: a C "
+                        "compiler here, Real connections)"),
             QUIET,
             option("--resume", action="store_true",
                    help="continue from the last checkpoint in the output folder (a scenario "

@@ -23,10 +23,11 @@ def fmu_dir(fmus):
 
 
 def run(fmu_dir, tmp_path, name="natural_seaway", experiment=None, parameters=None, fmus=None,
-        progress=None, tag="run"):
+        progress=None, tag="run", step_loop="auto"):
     scenario = load_scenario(SCENARIOS / f"{name}.toml")
     scenario = scenario.with_overrides(experiment=experiment, parameters=parameters, fmus=fmus)
-    outcome = run_scenario(scenario, tmp_path / tag, fmu_dir, progress, plot=False)
+    outcome = run_scenario(scenario, tmp_path / tag, fmu_dir, progress, plot=False,
+                           step_loop=step_loop)
     columns, _ = outcome.results()
     return outcome, columns
 
@@ -109,8 +110,13 @@ def test_invalid_parameter_stops_before_the_first_step(fmu_dir, tmp_path):
     assert len(columns["time"]) == 0
 
 
+@pytest.mark.parametrize("step_loop", ["python", "compiled"])
 @pytest.mark.parametrize("ending", ["ok", "discard", "interrupt"])
-def test_every_instance_is_freed(fmu_dir, tmp_path, monkeypatch, ending):
+def test_every_instance_is_freed(fmu_dir, tmp_path, monkeypatch, ending, step_loop):
+    """On every ending, both loops: a Ctrl-C (here raised by the progress
+    callback once 50 steps are done) ends the run at the last step done,
+    recorded: the Python loop's after step 50, the compiled loop's at the end
+    of the chunk it was in (its first: 100 steps)."""
     closed = []
     original = master.FMUInstance.close
 
@@ -122,16 +128,18 @@ def test_every_instance_is_freed(fmu_dir, tmp_path, monkeypatch, ending):
     parameters = GROUNDING if ending == "discard" else None
 
     def progress(done, total):
-        if ending == "interrupt" and done == 50:
+        if ending == "interrupt" and done >= 50:
             raise KeyboardInterrupt
 
     outcome, columns = run(fmu_dir, tmp_path, "regular_wave", experiment={"stop": 20.0},
-                           parameters=parameters, progress=progress)
+                           parameters=parameters, progress=progress, step_loop=step_loop)
     assert outcome.status == {"ok": "ok", "discard": "discard", "interrupt": "interrupted"}[ending]
+    assert outcome.record["step_loop"] == step_loop
     assert sorted(closed) == ["controller", "plant"]
     if ending == "interrupt":
-        assert outcome.record["end_time_s"] == pytest.approx(0.5)
-        assert columns["time"][-1] == pytest.approx(0.5)
+        stopped = {"python": 0.5, "compiled": 1.0}[step_loop]
+        assert outcome.record["end_time_s"] == pytest.approx(stopped)
+        assert columns["time"][-1] == pytest.approx(stopped)
 
 
 def test_one_get_and_one_set_per_fmu_and_step(fmu_dir, tmp_path, monkeypatch):
@@ -147,7 +155,7 @@ def test_one_get_and_one_set_per_fmu_and_step(fmu_dir, tmp_path, monkeypatch):
         return (counted, *rest)
 
     monkeypatch.setattr(master.FMUInstance, "_raw_real", counting)
-    outcome, _ = run(fmu_dir, tmp_path, experiment={"stop": 2.0})
+    outcome, _ = run(fmu_dir, tmp_path, experiment={"stop": 2.0}, step_loop="python")
     assert outcome.ok
     steps = 200
     # per step: one get per FMU; one set per FMU with inputs; plus initialization
@@ -181,3 +189,35 @@ def test_an_event_changes_the_law_between_steps(fmu_dir, tmp_path, algorithm):
     # recorded at a point before the event there is applied (after it: from 10.02 s on)
     np.testing.assert_array_equal(setpoint, np.where(columns["time"] <= 10.0 + 1e-9, 10.0, 8.0))
     assert abs(columns["plant.z"][-1] - 8.0) < abs(columns["plant.z"][-1] - 10.0)
+
+
+#: every shipped scenario, and the cases they leave out: Jacobi, FMI 3.0, a Discard
+LOOP_CASES = {**{path.stem: (path.stem, {}) for path in sorted(SCENARIOS.glob("*.toml"))},
+              "jacobi": ("natural_seaway", {"experiment": {"algorithm": "jacobi"}}),
+              "fmi3": ("natural_seaway", {"fmi3": True}),
+              "discard": ("regular_wave", {"parameters": GROUNDING})}
+
+
+@pytest.mark.parametrize("case", LOOP_CASES)
+def test_the_compiled_loop_is_the_python_loop_bit_for_bit(fmu_dir, fmus3, tmp_path, case):
+    """The same results.csv, byte for byte, the same status, message, steps and
+    end time from the compiled loop as from the Python loop, for every
+    shipped scenario, with Jacobi, with the FMI 3.0 FMUs and through a
+    Discard; and the compiled loop is the one ``auto`` takes here."""
+    name, overrides = LOOP_CASES[case]
+    fmus = None
+    if overrides.get("fmi3"):
+        scenario = load_scenario(SCENARIOS / f"{name}.toml")
+        fmus = {instance: str(fmus3[pathlib.Path(spec.fmu).stem])
+                for instance, spec in scenario.instances.items()}
+    outcomes = {}
+    for step_loop in ("python", "auto"):
+        outcomes[step_loop] = run(fmu_dir, tmp_path, name, overrides.get("experiment"),
+                                  overrides.get("parameters"), fmus, tag=step_loop,
+                                  step_loop=step_loop)[0]
+    python, compiled = outcomes["python"], outcomes["auto"]
+    assert (python.record["step_loop"], compiled.record["step_loop"]) == ("python", "compiled")
+    for key in ("status", "message", "steps", "end_time_s"):
+        assert python.record[key] == compiled.record[key], key
+    assert (python.out / "results.csv").read_bytes() == (compiled.out / "results.csv").read_bytes()
+    assert python.status == ("discard" if case == "discard" else "ok")

@@ -41,9 +41,15 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.fmi3 import FMU3Slave
 
+from . import compiled_loop
 from .scenario import value_kind
 
-__all__ = ["FMUInstance", "CosimulationResult", "cosimulate", "STATUS_NAMES"]
+__all__ = ["FMUInstance", "CosimulationResult", "cosimulate", "STATUS_NAMES", "STEP_LOOPS"]
+
+#: who runs a co-simulation's steps (:func:`cosimulate`'s ``step_loop``)
+STEP_LOOPS = ("auto", "compiled", "python")
+#: the compiled loop's chunks last about this long [s]: Ctrl-C and progress between them
+CHUNK_SECONDS = 0.05
 
 STATUS_NAMES = ("ok", "warning", "discard", "error", "fatal", "pending")
 _libc = ctypes.CDLL(None)
@@ -165,17 +171,22 @@ class FMUInstance:
         return function, component, size, references, buffer
 
     def _raw_call(self, kind, vrs):
-        """``(call, buffer)`` for kind "Get" or "Set" of Real variables ``vrs``."""
+        """``(call, buffer, access)`` for kind "Get" or "Set" of Real variables
+        ``vrs``: ``access`` is ``(function, component, size, references,
+        buffer)``, what the compiled loop calls (compiled_loop)."""
         name = f"fmi3{kind}Float64" if self.fmi3 else f"fmi2{kind}Real"
-        function, component, size, references, buffer = self._raw_real(name, vrs)
+        access = self._raw_real(name, vrs)
+        function, component, size, references, buffer = access
         if self.fmi3:
-            return (lambda: function(component, references, size, buffer, size)), buffer
-        return (lambda: function(component, references, size, buffer)), buffer
+            return (lambda: function(component, references, size, buffer, size)), buffer, access
+        return (lambda: function(component, references, size, buffer)), buffer, access
 
     def buffered_getter(self, names):
-        """``(get, buffer)``: ``get()`` reads ``names`` into the ctypes array
-        ``buffer`` (by position) and returns the FMI status; one FMI call for
-        Real variables, through fmpy's wrappers per type otherwise."""
+        """``(get, buffer, access)``: ``get()`` reads ``names`` into the ctypes
+        array ``buffer`` (by position) and returns the FMI status; one FMI call
+        for Real variables (``access`` its function and arguments, see
+        :meth:`_raw_call`), through fmpy's wrappers per type otherwise
+        (``access`` None)."""
         groups = self._groups(names)
         if list(groups) == ["Real"]:
             return self._raw_call("Get", groups["Real"][0])
@@ -187,11 +198,12 @@ class FMUInstance:
                 for position, value in zip(positions, functions[kind](vrs)):
                     buffer[position] = float(value)
             return 0
-        return get, buffer
+        return get, buffer, None
 
     def buffered_setter(self, names):
-        """``(set, buffer)``: ``set()`` writes the ctypes array ``buffer`` to
-        ``names`` (by position) and returns the FMI status."""
+        """``(set, buffer, access)``: ``set()`` writes the ctypes array
+        ``buffer`` to ``names`` (by position) and returns the FMI status
+        (``access`` as :meth:`buffered_getter`'s)."""
         groups = self._groups(names)
         if list(groups) == ["Real"]:
             return self._raw_call("Set", groups["Real"][0])
@@ -202,11 +214,11 @@ class FMUInstance:
             for kind, (vrs, positions) in groups.items():
                 functions[kind](vrs, [buffer[p] for p in positions])
             return 0
-        return set_, buffer
+        return set_, buffer, None
 
     def setter(self, names):
         """A function that sets ``names`` from a list of values, one FMI call per type."""
-        call, buffer = self.buffered_setter(names)
+        call, buffer, _ = self.buffered_setter(names)
         size = len(names)
 
         def set_values(values):
@@ -229,7 +241,7 @@ class FMUInstance:
                         result[position] = value
                 return result
             return get
-        call, buffer = self._raw_call("Get", groups["Real"][0])
+        call, buffer, _ = self._raw_call("Get", groups["Real"][0])
         size = len(names)
 
         def get_real():
@@ -239,11 +251,15 @@ class FMUInstance:
             return buffer[:size]
         return get_real
 
+    def step_function(self):
+        """fmpy's ctypes function of the FMU's doStep (fmi2DoStep, fmi3DoStep)."""
+        return self._fmu._functions["fmi3DoStep" if self.fmi3 else "fmi2DoStep"]
+
     def raw_step(self):
         """A function ``(time, step) -> status`` calling doStep directly."""
         component = self._fmu.component
+        function = self.step_function()
         if self.fmi3:
-            function = self._fmu._functions["fmi3DoStep"]
             flags = [ctypes.c_bool(False) for _ in range(3)]
             last = ctypes.c_double()
             pointers = [ctypes.byref(flag) for flag in flags] + [ctypes.byref(last)]
@@ -255,7 +271,6 @@ class FMUInstance:
                     return 3
                 return status
             return do_step
-        function = self._fmu._functions["fmi2DoStep"]
         return lambda time, step: function(component, time, step, 1)
 
     def step_status(self, status):
@@ -358,7 +373,8 @@ class CosimulationResult:
 
     ``status`` is "ok", "discard", "error", "fatal" or "interrupted";
     ``message`` says why it stopped early (with the FMU's own log message);
-    ``time`` is the last communication point reached [s].
+    ``time`` is the last communication point reached [s]; ``step_loop``
+    who ran the steps ("compiled" or "python").
     """
 
     status: str
@@ -367,6 +383,7 @@ class CosimulationResult:
     steps: int
     wall_time: float
     guids: dict
+    step_loop: str = "python"
 
 
 class _Wiring:
@@ -402,8 +419,9 @@ class _Stage:
         self.feedthrough = any(v.name in inputs for unknown in instance.description.outputs
                                for v in unknown.dependencies or ())
         self.do_step = instance.raw_step()
-        self.get, self.outputs = instance.buffered_getter(reads)
-        self.set, self.inputs = instance.buffered_setter(targets) if targets else (None, None)
+        self.get, self.outputs, self.get_access = instance.buffered_getter(reads)
+        self.set, self.inputs, self.set_access = (instance.buffered_setter(targets) if targets
+                                                  else (None, None, None))
         self.feeds = []
         self.copies = []
 
@@ -457,7 +475,7 @@ class _StepLoop:
 
 
 def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress=None,
-               descriptions=None, checkpoint=None, resume=None):
+               descriptions=None, checkpoint=None, resume=None, step_loop="auto"):
     """Run a bound scenario.
 
     Parameters
@@ -483,11 +501,19 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
     resume : (int, dict), optional
         ``(steps_done, states)`` of a checkpoint: the FMUs are initialized,
         put in those states, and the run goes on from there.
+    step_loop : {"auto", "compiled", "python"}
+        Who runs the steps: the compiled loop (:mod:`.compiled_loop`; the
+        same calls, so the same results bit for bit), the Python loop (the
+        reference), or (auto) the compiled one wherever it can (a C compiler
+        here, Real connections and records), else the Python one.
 
     Returns
     -------
     CosimulationResult
     """
+    if step_loop not in STEP_LOOPS:
+        raise ValueError(f"parameter 'step_loop' = {step_loop!r} is not allowed: one of "
+                         f"{', '.join(STEP_LOOPS)}")
     started = clock.perf_counter()
     instances = {}
     status, message, steps_done = "ok", "", 0
@@ -533,6 +559,13 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
         events = {}
         for event in scenario.events:
             events.setdefault(event.step(scenario.start, step), []).append(event)
+        compiled = step_loop != "python" and compiled_loop.available(loop)
+        if step_loop == "compiled" and not compiled:
+            raise ValueError("step_loop 'compiled' is not possible here: it needs a C compiler "
+                             "and Real connections and records only")
+        if compiled:
+            return _run_compiled(scenario, instances, loop, events, first, recorder, progress,
+                                 checkpoint, started)
         for k in range(first, n_steps):
             time_now = scenario.start + k * step
             if k == last:
@@ -579,6 +612,68 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
             instance.close()
 
 
+def _run_compiled(scenario, instances, loop, events, first, recorder, progress, checkpoint,
+                  started):
+    """:func:`cosimulate`'s steps from ``first`` on in the compiled loop, in
+    chunks that end at every event, checkpoint and full record buffer and
+    last about :data:`CHUNK_SECONDS` (Ctrl-C and the progress bar between
+    them); the same results and outcomes as the Python loop."""
+    steps = compiled_loop.CompiledSteps(loop, scenario.algorithm == "jacobi")
+    n_steps, every = scenario.n_steps, scenario.checkpoint_steps
+    k, chunk, time_now = first, 100, scenario.start + first * scenario.step
+    try:
+        while k < n_steps:
+            time_now = scenario.start + k * scenario.step
+            if k in events:
+                problem = _apply_events(instances, events[k], time_now)
+                if problem:
+                    return _result("error", problem, time_now, k, started, instances,
+                                   "compiled")
+                loop.read_all()
+            end = min(n_steps, k + chunk, *(event for event in events if event > k))
+            if every:
+                end = min(end, (k // every + 1) * every)
+            began = clock.perf_counter()
+            failed, rows = steps.run(scenario, k, end)
+            elapsed = clock.perf_counter() - began
+            if recorder is not None:
+                for row_time, values in rows:
+                    recorder(row_time, values)
+            done, time_now = steps.outcome.steps_done, steps.outcome.time
+            if failed:
+                return _compiled_failure(steps.outcome, loop, started, instances)
+            if done > k and elapsed > 0.0:
+                chunk = max(1, min(100_000, int((done - k) * CHUNK_SECONDS / elapsed)))
+            k = done
+            if checkpoint is not None and every and k % every == 0 and k < n_steps:
+                checkpoint(k, time_now,
+                           {name: instance.save_state() for name, instance in instances.items()})
+            if progress is not None:
+                progress(k, n_steps)
+        return _result("ok", "", time_now, k, started, instances, "compiled")
+    except KeyboardInterrupt:
+        return _result("interrupted", f"interrupted by the user at t = {time_now:.6g} s",
+                       time_now, k, started, instances, "compiled")
+
+
+def _compiled_failure(outcome, loop, started, instances):
+    """The compiled loop's failure as the Python loop reports it: a refused
+    get or set raises, a refused step is the run's outcome with the FMU's
+    message."""
+    stage, call = loop.stages[outcome.stage], compiled_loop.CALLS[outcome.call]
+    if call == "set":
+        raise FMICallException("set", outcome.status)
+    if call == "get":
+        raise FMICallException("get/set", 3)
+    if call == "terminate":
+        stage.instance.messages.append(("error", "the FMU asked to terminate the simulation"))
+    status = stage.instance.step_status(outcome.status)
+    message = (f"{stage.name} returned {status} in the step from t = {outcome.time:.6g} s: "
+               f"{stage.instance.last_problem() or 'no message'}")
+    return _result(status, message, outcome.time, outcome.steps_done, started, instances,
+                   "compiled")
+
+
 def _apply_events(instances, events, time_now):
     """Set the events' parameters; the first refusal's message, or None."""
     for event in events:
@@ -592,7 +687,7 @@ def _apply_events(instances, events, time_now):
     return None
 
 
-def _result(status, message, time_now, steps, started, instances):
+def _result(status, message, time_now, steps, started, instances, step_loop="python"):
     guids = {name: instance.description.guid for name, instance in instances.items()}
     return CosimulationResult(status, message, time_now, steps,
-                              clock.perf_counter() - started, guids)
+                              clock.perf_counter() - started, guids, step_loop)

@@ -9,7 +9,8 @@ __all__ = ["StepProgress", "SweepProgress"]
 class StepProgress:
     """A bar of simulation steps, fed by a ``progress(done, total)`` callback
     (the master's, ``uvwaves.simulate``'s); made on the first call, updated
-    every 100 steps. ``keep`` leaves it on screen when closed."""
+    100 steps or more on (the compiled loop reports once a chunk of steps).
+    ``keep`` leaves it on screen when closed."""
 
     def __init__(self, label, quiet=False, keep=False):
         self.label, self.quiet, self.keep, self.bar = label, quiet, keep, None
@@ -18,7 +19,7 @@ class StepProgress:
         if self.bar is None:
             self.bar = tqdm(total=total, unit="step", desc=self.label, disable=self.quiet,
                             mininterval=0.5, leave=self.keep)
-        if done % 100 == 0 or done == total:
+        if done - self.bar.n >= 100 or done == total:
             self.bar.update(done - self.bar.n)
 
     def close(self):

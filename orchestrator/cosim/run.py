@@ -120,7 +120,7 @@ ENGINES = ("fmpy", "libcosim")
 
 
 def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, engine="fmpy",
-                 resume=False):
+                 resume=False, step_loop="auto"):
     """Co-simulate a scenario (a path or a loaded Scenario) into ``out``.
 
     ``engine`` is ``"fmpy"`` (the master of :mod:`uvwaves_orchestrator.cosim.master`) or
@@ -131,6 +131,8 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
     With ``experiment.checkpoint_every`` the FMUs' states are saved in
     ``out/checkpoint/`` as the run goes; ``resume=True`` continues the run
     from the last checkpoint there (the same numbers as a run never stopped).
+    ``step_loop`` chooses who runs the fmpy master's steps
+    (:func:`~uvwaves_orchestrator.cosim.master.cosimulate`).
     """
     if engine not in ENGINES:
         raise ValueError(f"parameter 'engine' = {engine!r} is not allowed: must be one of "
@@ -157,7 +159,8 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
             result = cosimulate(
                 scenario, paths, connections, record, recorder, progress, descriptions,
                 checkpoint=checkpoints.saver(recorder) if scenario.checkpoint_every else None,
-                resume=None if restart is None else (restart["steps"], restart["states"]))
+                resume=None if restart is None else (restart["steps"], restart["states"]),
+                step_loop=step_loop)
     seeds = {f"{name}.seed": value for name, instance in scenario.instances.items()
              for key, value in instance.parameters.items() if key == "seed"}
     for name, description in descriptions.items():
@@ -166,7 +169,7 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
             seeds[f"{name}.seed"] = int(variables["seed"].start)
     run_record = {
         "scenario": scenario.to_dict(), "scenario_file": scenario.source, "started": started,
-        "engine": engine,
+        "engine": engine, "step_loop": result.step_loop if engine == "fmpy" else None,
         "algorithm": "jacobi" if engine == "libcosim" else scenario.algorithm,
         "fmus": {name: {"path": str(paths[name]), "guid": descriptions[name].guid,
                         "model": descriptions[name].coSimulation.modelIdentifier,
@@ -186,14 +189,15 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
     return RunOutcome(result.status, result.message, out, run_record)
 
 
-def run_command(scenario, out=None, fmu_dir=None, engine="fmpy", quiet=False, resume=False):
+def run_command(scenario, out=None, fmu_dir=None, engine="fmpy", quiet=False, resume=False,
+                step_loop="auto"):
     """``uvwaves run``: co-simulate a scenario with a progress bar and report
     in one line; returns the exit status (1: the run stopped early)."""
     scenario_path = pathlib.Path(scenario)
     out = pathlib.Path(out or pathlib.Path("results") / scenario_path.stem)
     with StepProgress(scenario_path.stem, quiet) as progress:
         outcome = run_scenario(scenario_path, out, fmu_dir, progress, engine=engine,
-                               resume=resume)
+                               resume=resume, step_loop=step_loop)
     record = outcome.record
     if record["algorithm"] != record["scenario"]["experiment"]["algorithm"]:
         print(f"uvwaves: note: {engine} runs {record['algorithm']}; the scenario asks "

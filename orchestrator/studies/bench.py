@@ -12,11 +12,15 @@ ratios come from one run of a shared, noisy machine:
 * ``cosim_rtf``, ``cosim_step_us`` - the same case co-simulated through the
   UnderwaterVehicle and DepthHeadingPD FMUs by the fmpy master at h = 0.01 s
   with max_step = 0.01 s (no recording), per step in steady state: timed
-  from the tenth of the run to its end (start-up is its own figure);
+  from the tenth of the run to its end (start-up is its own figure), in
+  the master's compiled loop; ``cosim_over_monolithic`` their ratio to
+  ``monolithic_rtf``; ``cosim_step_us_python`` the step in the master's
+  Python loop;
 * ``cosim_rtf_strip`` - the same with the strip model of the wave forcing
   (16 sections);
 * ``empty_step_us`` - the same master loop over two FMUs with the same
   variables whose step does nothing (EmptyPlant, EmptyController);
+  ``empty_step_us_python`` the same in the Python loop;
 * ``waves_1000_over_15`` - the co-simulation's step cost with 1000 wave
   components over that with 15 (the median ratio of runs of each in turn);
 * ``startup_process_s`` - instantiating and initializing the plant FMU in a
@@ -72,8 +76,11 @@ FIGURES = {
     "monolithic_rtf": ("x", "uvwaves.simulate real-time factor, natural seaway, 0.01 s"),
     "cosim_rtf": ("x", "co-simulation real-time factor, plant + DepthHeadingPD FMUs, h = 0.01 s"),
     "cosim_step_us": ("us", "co-simulation wall time per communication step"),
+    "cosim_over_monolithic": ("x", "cosim_rtf over monolithic_rtf"),
+    "cosim_step_us_python": ("us", "the same step in the master's Python loop (the reference)"),
     "cosim_rtf_strip": ("x", "co-simulation real-time factor with the strip model (16 sections)"),
     "empty_step_us": ("us", "the same master loop over two do-nothing FMUs"),
+    "empty_step_us_python": ("us", "the same in the master's Python loop"),
     "waves_1000_over_15": ("x", "co-simulation step cost, 1000 waves over 15"),
     "startup_process_s": ("s", "plant FMU instantiation + initialization in a fresh process"),
     "startup_next_s": ("s", "later plant FMU instantiation + initialization"),
@@ -94,31 +101,35 @@ def _median_time(function, repeats):
     return statistics.median(times)
 
 
-def _step_timer(scenario, fmu_dir):
-    """A function that co-simulates ``scenario`` once and returns its
-    steady-state wall time per communication step: the time from the tenth of
-    the run to its end over the steps in between (start-up excluded). Its
-    first run, a warm-up, is made here."""
+def _step_timer(scenario, fmu_dir, step_loop="auto"):
+    """A function that co-simulates ``scenario`` once (by ``step_loop``,
+    see ``cosimulate``) and returns its steady-state wall time per
+    communication step: the time from the tenth of the run (or the first
+    report after it, or the compiled loop's first chunk of steps) to its end
+    over the steps in between (start-up excluded). Its first run, a warm-up,
+    is made here."""
     paths, _, connections, _ = prepare(scenario, fmu_dir)
     first = max(1, scenario.n_steps // 10)
 
     def one_run():
-        stamps = {}
+        stamps = []
 
         def progress(done, total):
-            if done == first or done == total:
-                stamps[done] = time.perf_counter()
-        result = cosimulate(scenario, paths, connections, [], None, progress)
+            if done == total or not stamps or stamps[-1][0] < first:
+                stamps.append((done, time.perf_counter()))
+        result = cosimulate(scenario, paths, connections, [], None, progress,
+                            step_loop=step_loop)
         if result.status != "ok":
             raise RuntimeError(f"benchmark run stopped: {result.message}")
-        return (stamps[scenario.n_steps] - stamps[first]) / (scenario.n_steps - first)
+        (start, began), (end, ended) = stamps[-2], stamps[-1]
+        return (ended - began) / (end - start)
     one_run()
     return one_run
 
 
-def _step_seconds(scenario, fmu_dir, repeats):
+def _step_seconds(scenario, fmu_dir, repeats, step_loop="auto"):
     """Median over ``repeats`` runs of :func:`_step_timer`'s figure."""
-    one_run = _step_timer(scenario, fmu_dir)
+    one_run = _step_timer(scenario, fmu_dir, step_loop)
     return statistics.median(one_run() for _ in range(repeats))
 
 
@@ -271,6 +282,8 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
     step_seconds = _step_seconds(natural, fmu_dir, repeats)
     figures["cosim_rtf"] = 0.01 / step_seconds
     figures["cosim_step_us"] = step_seconds * 1e6
+    figures["cosim_over_monolithic"] = figures["cosim_rtf"] / figures["monolithic_rtf"]
+    figures["cosim_step_us_python"] = _step_seconds(natural, fmu_dir, repeats, "python") * 1e6
     strip = natural.with_overrides(parameters={"plant.wave_forcing": 1})
     figures["cosim_rtf_strip"] = 0.01 / _step_seconds(strip, fmu_dir, repeats)
 
@@ -281,6 +294,8 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
                  "controller": build.build_one("EmptyController", folder)}
         empty_scenario = natural.with_overrides(fmus=empty)
         figures["empty_step_us"] = _step_seconds(empty_scenario, folder, repeats) * 1e6
+        figures["empty_step_us_python"] = _step_seconds(empty_scenario, folder, repeats,
+                                                        "python") * 1e6
 
     progress("1000 waves ...")
     many = natural.with_overrides(parameters={"plant.n_waves": 1000})
