@@ -198,6 +198,11 @@ COMMANDS = {
                    help="who runs the fmpy master's steps: compiled (C, the same results bit "
                         "for bit), python (the reference), or auto (compiled where it can: a C "
                         "compiler here, Real connections)"),
+            option("--real-time", type=float, default=None, metavar="FACTOR",
+                   help="pace the steps to the wall clock at this real-time factor (1: real "
+                        "time, 10: ten times faster), from the first step; run.json reports "
+                        "the late steps (default: the scenario's experiment.real_time, else "
+                        "as fast as it goes)"),
             QUIET,
             option("--resume", action="store_true",
                    help="continue from the last checkpoint in the output folder (a scenario "

@@ -221,3 +221,55 @@ def test_the_compiled_loop_is_the_python_loop_bit_for_bit(fmu_dir, fmus3, tmp_pa
         assert python.record[key] == compiled.record[key], key
     assert (python.out / "results.csv").read_bytes() == (compiled.out / "results.csv").read_bytes()
     assert python.status == ("discard" if case == "discard" else "ok")
+
+
+@pytest.mark.parametrize("step_loop", ["python", "compiled"])
+def test_a_paced_run_keeps_to_the_wall_clock_and_its_results(fmu_dir, tmp_path, step_loop):
+    """Paced at 10x (``real_time``, a scenario key and ``uvwaves run
+    --real-time``), 3 s of the natural seaway take at least 0.3 s of wall
+    time from the first step (absolute deadlines: never less) and give the
+    unpaced run's results.csv byte for byte; run.json gives the factor asked
+    for and achieved, the late steps and the worst lateness. (How close to
+    0.3 s it ends is the bench's ``paced_10x_error_ms``: a timing, not a
+    test.)"""
+    paced = run(fmu_dir, tmp_path, experiment={"stop": 3.0, "real_time": 10.0},
+                step_loop=step_loop, tag="paced")[0]
+    unpaced = run(fmu_dir, tmp_path, experiment={"stop": 3.0}, step_loop=step_loop,
+                  tag="unpaced")[0]
+    assert paced.ok and unpaced.ok
+    assert (paced.out / "results.csv").read_bytes() == (unpaced.out / "results.csv").read_bytes()
+    pacing = paced.record["real_time"]
+    assert pacing["asked"] == 10.0 and paced.record["step_loop"] == step_loop
+    assert paced.record["stepping_wall_time_s"] >= 0.3
+    assert pacing["achieved"] == pytest.approx(3.0 / paced.record["stepping_wall_time_s"])
+    assert pacing["late_steps"] >= 0 and pacing["worst_lateness_s"] >= 0.0
+    assert "real_time" not in unpaced.record
+
+
+@pytest.mark.parametrize("factor", [0.0, -1.0, float("nan"), float("inf"), "fast"])
+def test_a_real_time_factor_must_be_positive_and_finite(tmp_path, factor):
+    scenario = load_scenario(SCENARIOS / "natural_seaway.toml").to_dict()
+    scenario["experiment"]["real_time"] = factor
+    with pytest.raises(Exception) as error:
+        parse_scenario(scenario, "paced.toml", SCENARIOS)
+    assert "experiment.real_time" in str(error.value)
+    if isinstance(factor, float):
+        with pytest.raises(ValueError, match="'real_time'"):
+            master.Pacer(factor, 0.0)
+
+
+@pytest.mark.parametrize("step_loop", ["python", "compiled"])
+def test_each_instance_s_step_is_timed(fmu_dir, tmp_path, step_loop):
+    """run.json's ``step_timing``: every instance's doStep sampled on one
+    step in 16 from the start (2 s at 0.01 s: steps 0, 16, ..., 192, 13
+    samples), its median at most its 99th percentile, both positive and
+    under the step's wall time; the master's own share between 0 and 1."""
+    outcome, _ = run(fmu_dir, tmp_path, experiment={"stop": 2.0}, step_loop=step_loop)
+    timing = outcome.record["step_timing"]
+    per_step = outcome.record["stepping_wall_time_s"] / 200 * 1e6
+    for name in ("controller", "plant"):
+        figures = timing[name]
+        assert figures["samples"] == 13
+        assert 0.0 < figures["median_us"] <= figures["p99_us"]
+        assert figures["median_us"] < per_step
+    assert 0.0 < timing["master_share"] < 1.0

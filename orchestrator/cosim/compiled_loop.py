@@ -41,12 +41,21 @@ STAGE = type("STAGE", (ctypes.Structure,), {"_fields_": [
     ("inputs", ctypes.POINTER(ctypes.c_double)),
     ("n_copies", ctypes.c_size_t),
     ("copy_to", ctypes.POINTER(ctypes.c_void_p)), ("copy_from", ctypes.POINTER(ctypes.c_void_p)),
-    ("copy_count", ctypes.POINTER(ctypes.c_size_t))]})
+    ("copy_count", ctypes.POINTER(ctypes.c_size_t)),
+    ("step_times", ctypes.POINTER(ctypes.c_double)), ("n_step_times", ctypes.c_size_t)]})
 
-#: ``uvw_outcome``: where a run of steps ended
+#: ``uvw_outcome``: where a run of steps ended (and, paced, its late steps)
 OUTCOME = type("OUTCOME", (ctypes.Structure,), {"_fields_": [
     ("steps_done", ctypes.c_long), ("rows", ctypes.c_long), ("stage", ctypes.c_int),
-    ("status", ctypes.c_int), ("call", ctypes.c_int), ("time", ctypes.c_double)]})
+    ("status", ctypes.c_int), ("call", ctypes.c_int), ("time", ctypes.c_double),
+    ("late", ctypes.c_long), ("worst_late", ctypes.c_double)]})
+
+#: ``uvw_pacing``: wall seconds per simulated second (0: not paced), the
+#: origin on the monotonic clock [s], the simulated time there [s], and how
+#: far behind its deadline a step counts as late [s] (master.Pacer)
+PACING = type("PACING", (ctypes.Structure,), {"_fields_": [
+    ("pace", ctypes.c_double), ("origin", ctypes.c_double), ("origin_time", ctypes.c_double),
+    ("late_after", ctypes.c_double)]})
 
 #: the ``UVW_CALL_*`` codes: which call of a stage failed
 CALLS = {1: "set", 2: "get", 3: "step", 4: "terminate"}
@@ -76,7 +85,8 @@ def _load():
                 ctypes.POINTER(STAGE), ctypes.c_int, ctypes.c_int, ctypes.c_double,
                 ctypes.c_double, ctypes.c_double, ctypes.c_double, ctypes.c_long, ctypes.c_long,
                 ctypes.c_long, ctypes.c_long, ctypes.POINTER(ctypes.c_void_p), ctypes.c_int,
-                ctypes.POINTER(ctypes.c_double), ctypes.c_long, ctypes.POINTER(OUTCOME))
+                ctypes.POINTER(ctypes.c_double), ctypes.c_long, ctypes.POINTER(PACING),
+                ctypes.c_long, ctypes.POINTER(OUTCOME))
             _library = function
     return _library or None
 
@@ -96,11 +106,17 @@ def _address(function):
 
 class CompiledSteps:
     """The master's ``loop`` (``master._StepLoop``) as the C loop's stages,
-    with room for ``capacity`` recorded rows a chunk. :meth:`run` runs
-    steps ``first ... end - 1`` of the scenario's ``n_steps``."""
+    with room for ``capacity`` recorded rows a chunk, paced by ``pacer``
+    (``master.Pacer``; its origin, taken when it was made, is the C loop's
+    too). :meth:`run` runs steps ``first ... end - 1`` of the scenario's
+    ``n_steps``; ``outcome.late`` and ``outcome.worst_late`` count over all
+    of them."""
 
-    def __init__(self, loop, jacobi, capacity=4096):
+    def __init__(self, loop, jacobi, pacer=None, timing=None, capacity=4096):
         self._run = _load()
+        self.timing = timing
+        self.pacing = PACING() if pacer is None else PACING(
+            pacer.pace, pacer.origin, pacer.origin_time, pacer.LATE_AFTER)
         self.jacobi = jacobi
         self.stages = (STAGE * len(loop.stages))()
         self._kept = []     # the arrays the stages point into
@@ -123,7 +139,9 @@ class CompiledSteps:
                 copy_to[i], copy_from[i], copy_count[i] = to, source, size // _DOUBLE
             target.n_copies, target.copy_to, target.copy_from, target.copy_count = (
                 count, copy_to, copy_from, copy_count)
-            self._kept += [copy_to, copy_from, copy_count]
+            times = (ctypes.c_double * capacity)()
+            target.step_times, target.n_step_times = times, 0
+            self._kept += [copy_to, copy_from, copy_count, times]
         self.n_record = len(loop.record)
         self.record = (ctypes.c_void_p * max(1, self.n_record))(
             *(ctypes.addressof(buffer) + index * _DOUBLE for buffer, index in loop.record))
@@ -132,14 +150,23 @@ class CompiledSteps:
         self.outcome = OUTCOME()
 
     def run(self, scenario, first, end):
-        """Steps ``first ... end - 1``, or fewer: up to a failure or a full
-        record buffer. Returns ``(failed, rows)``: ``failed`` True at a
-        failure (``self.outcome`` says where), ``rows`` the recorded
-        ``(time, values)`` pairs; ``self.outcome.steps_done`` the steps done."""
+        """Steps ``first ... end - 1`` (at most ``capacity`` of them), or
+        fewer: up to a failure or a full record buffer. Returns ``(failed,
+        rows)``: ``failed`` True at a failure (``self.outcome`` says where),
+        ``rows`` the recorded ``(time, values)`` pairs;
+        ``self.outcome.steps_done`` the steps done. The sampled doStep times
+        go to the ``timing`` (``master.StepTiming``)."""
+        end = min(end, first + self.capacity)
+        every = 0 if self.timing is None else self.timing.SAMPLE_EVERY
         failed = self._run(self.stages, len(self.stages), int(self.jacobi), scenario.start,
                            scenario.step, scenario.last_step, scenario.stop, first, end,
                            scenario.n_steps, scenario.record_every, self.record, self.n_record,
-                           self.rows, self.capacity, ctypes.byref(self.outcome))
+                           self.rows, self.capacity, ctypes.byref(self.pacing), every,
+                           ctypes.byref(self.outcome))
+        if self.timing is not None:
+            for index, stage in enumerate(self.stages):
+                self.timing.add(index, stage.step_times[:stage.n_step_times])
+                stage.n_step_times = 0
         width = 1 + self.n_record
         values = self.rows[:self.outcome.rows * width]
         return bool(failed), [(values[i], values[i + 1:i + width])

@@ -31,8 +31,10 @@ Jacobi: every instance gets the outputs of ``t_k``, then all step.
 import atexit
 import ctypes
 import dataclasses
+import math
 import os
 import shutil
+import statistics
 import time as clock
 
 from fmpy import extract, read_model_description
@@ -44,7 +46,8 @@ from fmpy.fmi3 import FMU3Slave
 from . import compiled_loop
 from .scenario import value_kind
 
-__all__ = ["FMUInstance", "CosimulationResult", "cosimulate", "STATUS_NAMES", "STEP_LOOPS"]
+__all__ = ["FMUInstance", "CosimulationResult", "cosimulate", "Pacer", "StepTiming",
+           "STATUS_NAMES", "STEP_LOOPS"]
 
 #: who runs a co-simulation's steps (:func:`cosimulate`'s ``step_loop``)
 STEP_LOOPS = ("auto", "compiled", "python")
@@ -374,7 +377,11 @@ class CosimulationResult:
     ``status`` is "ok", "discard", "error", "fatal" or "interrupted";
     ``message`` says why it stopped early (with the FMU's own log message);
     ``time`` is the last communication point reached [s]; ``step_loop``
-    who ran the steps ("compiled" or "python").
+    who ran the steps ("compiled" or "python"); ``stepping_time`` the wall
+    time from the first step to the end [s]; paced runs (``real_time``, the
+    factor asked for) count the steps later than ``Pacer.LATE_AFTER`` and the
+    worst lateness [s]; ``step_timing`` is :meth:`StepTiming.summary` (None
+    untimed).
     """
 
     status: str
@@ -384,6 +391,80 @@ class CosimulationResult:
     wall_time: float
     guids: dict
     step_loop: str = "python"
+    stepping_time: float = 0.0
+    real_time: float = None
+    late_steps: int = 0
+    worst_lateness: float = 0.0
+    step_timing: dict = None
+
+
+class Pacer:
+    """Real-time pacing: each communication step ends at an absolute
+    deadline from the origin (the monotonic clock when this is made, the
+    simulated time ``origin_time`` there), ``origin + (t - origin_time) /
+    factor``, so that no drift builds up; a step whose end (or wake-up from
+    the sleep to its deadline) is more than :attr:`LATE_AFTER` behind it is
+    late. The compiled loop does the same in C (``step_loop.c``)."""
+
+    #: how far behind its deadline a step counts as late [s]
+    LATE_AFTER = 1e-3
+
+    def __init__(self, factor, origin_time):
+        if not (isinstance(factor, (int, float)) and math.isfinite(factor) and factor > 0):
+            raise ValueError(f"parameter 'real_time' = {factor!r} is not allowed: a real-time "
+                             "factor > 0 (1: real time, 10: ten times faster)")
+        self.factor, self.pace = float(factor), 1.0 / float(factor)
+        self.origin, self.origin_time = clock.monotonic(), origin_time
+        self.late, self.worst_late = 0, 0.0
+
+    def __call__(self, t):
+        """Sleep to the deadline of the step that ended at ``t`` [s]."""
+        deadline = self.origin + (t - self.origin_time) * self.pace
+        now = clock.monotonic()
+        if now < deadline:
+            clock.sleep(deadline - now)
+            now = clock.monotonic()
+        self.worst_late = max(self.worst_late, now - deadline)
+        self.late += now - deadline > self.LATE_AFTER
+
+
+class StepTiming:
+    """Each instance's doStep wall time, sampled every
+    :attr:`SAMPLE_EVERY`-th step (counted from the run's start) by either
+    loop, and the master's own share of the stepping time: what is not the
+    instances' steps (their mean sampled time times the steps), that is the
+    gets, sets, copies, recording and the loop itself. Two clock reads per
+    instance on one step in sixteen cost the loop about 0.1 % of a 5 us step."""
+
+    #: one step in this many is timed
+    SAMPLE_EVERY = 16
+
+    def __init__(self, names):
+        self.names = list(names)
+        self.samples = [[] for _ in self.names]
+
+    def add(self, index, times):
+        """The sampled doStep times [s] of instance ``index``."""
+        self.samples[index].extend(times)
+
+    def summary(self, stepping_time, steps):
+        """``{instance: {median_us, p99_us, samples}, "master_share": ...}``
+        for a run of ``steps`` steps in ``stepping_time`` [s] (the share None
+        without samples)."""
+        summary, stepped = {}, 0.0
+        for name, samples in zip(self.names, self.samples):
+            ordered = sorted(samples)
+            if not ordered:
+                summary[name] = {"median_us": None, "p99_us": None, "samples": 0}
+                continue
+            summary[name] = {"median_us": 1e6 * statistics.median(ordered),
+                             "p99_us": 1e6 * ordered[min(len(ordered) - 1,
+                                                         int(0.99 * len(ordered)))],
+                             "samples": len(ordered)}
+            stepped += statistics.fmean(ordered) * steps
+        sampled = all(self.samples) and stepping_time > 0.0
+        summary["master_share"] = 1.0 - stepped / stepping_time if sampled else None
+        return summary
 
 
 class _Wiring:
@@ -475,7 +556,8 @@ class _StepLoop:
 
 
 def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress=None,
-               descriptions=None, checkpoint=None, resume=None, step_loop="auto"):
+               descriptions=None, checkpoint=None, resume=None, step_loop="auto",
+               real_time=None, timing=True):
     """Run a bound scenario.
 
     Parameters
@@ -506,6 +588,11 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
         same calls, so the same results bit for bit), the Python loop (the
         reference), or (auto) the compiled one wherever it can (a C compiler
         here, Real connections and records), else the Python one.
+    real_time : float, optional
+        Pace the steps to the wall clock at this real-time factor (1: real
+        time; :class:`Pacer`), from the first step.
+    timing : bool
+        Sample each instance's doStep time (:class:`StepTiming`).
 
     Returns
     -------
@@ -514,8 +601,10 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
     if step_loop not in STEP_LOOPS:
         raise ValueError(f"parameter 'step_loop' = {step_loop!r} is not allowed: one of "
                          f"{', '.join(STEP_LOOPS)}")
-    started = clock.perf_counter()
+    if real_time is not None:
+        Pacer(real_time, 0.0)    # checks the factor before anything is loaded
     instances = {}
+    run = _Run(clock.perf_counter(), instances)
     status, message, steps_done = "ok", "", 0
     time_now = scenario.start
     try:
@@ -528,7 +617,7 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
             if outcome != "ok" or problem:
                 status = outcome if outcome in ("error", "fatal") else "error"
                 message = f"{name}: {problem[-1] if problem else 'initialization ' + outcome}"
-                return _result(status, message, time_now, 0, started, instances)
+                return _result(status, message, time_now, 0, run)
 
         wiring = _Wiring(instances, connections, record)
         loop = _StepLoop(instances, wiring, scenario.order)
@@ -563,9 +652,16 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
         if step_loop == "compiled" and not compiled:
             raise ValueError("step_loop 'compiled' is not possible here: it needs a C compiler "
                              "and Real connections and records only")
+        run.stepping, run.first = clock.perf_counter(), first
+        run.pacer = None if real_time is None else Pacer(real_time, scenario.start
+                                                         + first * scenario.step)
+        pacer = run.pacer
+        run.timing = StepTiming(stage.name for stage in loop.stages) if timing else None
+        timed = run.timing is not None
         if compiled:
-            return _run_compiled(scenario, instances, loop, events, first, recorder, progress,
-                                 checkpoint, started)
+            run.step_loop = "compiled"
+            return _run_compiled(scenario, run, loop, events, first, recorder, progress,
+                                 checkpoint)
         for k in range(first, n_steps):
             time_now = scenario.start + k * step
             if k == last:
@@ -573,52 +669,55 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
             if k in events:
                 problem = _apply_events(instances, events[k], time_now)
                 if problem:
-                    return _result("error", problem, time_now, k, started, instances)
+                    return _result("error", problem, time_now, k, run)
                 loop.read_all()   # the commands of the new parameters, for either algorithm
             if jacobi:
                 for stage in stages:
                     feed(stage)
-            for stage in stages:
+            for index, stage in enumerate(stages):
                 if not jacobi and stage.feeds:
                     feed(stage)
                 if not jacobi and stage.feedthrough and stage.get() > 1:
                     loop.check(stage, 3)
-                status = stage.do_step(time_now, step)
+                if timed and k % StepTiming.SAMPLE_EVERY == 0:
+                    began = clock.monotonic()
+                    status = stage.do_step(time_now, step)
+                    run.timing.add(index, (clock.monotonic() - began,))
+                else:
+                    status = stage.do_step(time_now, step)
                 if status > 1:
                     status = stage.instance.step_status(status)
                     message = (f"{stage.name} returned {status} in the step from "
                                f"t = {time_now:.6g} s: "
                                f"{stage.instance.last_problem() or 'no message'}")
-                    return _result(status, message, time_now, k, started, instances)
+                    return _result(status, message, time_now, k, run)
                 if not jacobi and not stage.feedthrough and stage.get() > 1:
                     loop.check(stage, 3)
             if jacobi:
                 loop.read_all()
             steps_done = k + 1
             time_now = scenario.stop if k == last else scenario.start + steps_done * step
+            if pacer is not None:
+                pacer(time_now)
             if steps_done % scenario.record_every == 0 or steps_done == n_steps:
                 emit(time_now)
-            if checkpoint is not None and every and steps_done % every == 0 and k < last:
-                checkpoint(steps_done, time_now,
-                           {name: instance.save_state() for name, instance in instances.items()})
-            if progress is not None:
-                progress(steps_done, n_steps)
-        return _result("ok", "", time_now, steps_done, started, instances)
+            _between_steps(instances, steps_done, time_now, n_steps, every, checkpoint,
+                           progress)
+        return _result("ok", "", time_now, steps_done, run)
     except KeyboardInterrupt:
-        return _result("interrupted", f"interrupted by the user at t = {time_now:.6g} s",
-                       time_now, steps_done, started, instances)
+        return _interrupted(time_now, steps_done, run)
     finally:
         for instance in instances.values():
             instance.close()
 
 
-def _run_compiled(scenario, instances, loop, events, first, recorder, progress, checkpoint,
-                  started):
+def _run_compiled(scenario, run, loop, events, first, recorder, progress, checkpoint):
     """:func:`cosimulate`'s steps from ``first`` on in the compiled loop, in
     chunks that end at every event, checkpoint and full record buffer and
     last about :data:`CHUNK_SECONDS` (Ctrl-C and the progress bar between
     them); the same results and outcomes as the Python loop."""
-    steps = compiled_loop.CompiledSteps(loop, scenario.algorithm == "jacobi")
+    instances, pacer = run.instances, run.pacer
+    steps = compiled_loop.CompiledSteps(loop, scenario.algorithm == "jacobi", pacer, run.timing)
     n_steps, every = scenario.n_steps, scenario.checkpoint_steps
     k, chunk, time_now = first, 100, scenario.start + first * scenario.step
     try:
@@ -627,8 +726,7 @@ def _run_compiled(scenario, instances, loop, events, first, recorder, progress, 
             if k in events:
                 problem = _apply_events(instances, events[k], time_now)
                 if problem:
-                    return _result("error", problem, time_now, k, started, instances,
-                                   "compiled")
+                    return _result("error", problem, time_now, k, run)
                 loop.read_all()
             end = min(n_steps, k + chunk, *(event for event in events if event > k))
             if every:
@@ -640,23 +738,35 @@ def _run_compiled(scenario, instances, loop, events, first, recorder, progress, 
                 for row_time, values in rows:
                     recorder(row_time, values)
             done, time_now = steps.outcome.steps_done, steps.outcome.time
+            if pacer is not None:
+                pacer.late, pacer.worst_late = steps.outcome.late, steps.outcome.worst_late
             if failed:
-                return _compiled_failure(steps.outcome, loop, started, instances)
+                return _compiled_failure(steps.outcome, loop, run)
             if done > k and elapsed > 0.0:
                 chunk = max(1, min(100_000, int((done - k) * CHUNK_SECONDS / elapsed)))
             k = done
-            if checkpoint is not None and every and k % every == 0 and k < n_steps:
-                checkpoint(k, time_now,
-                           {name: instance.save_state() for name, instance in instances.items()})
-            if progress is not None:
-                progress(k, n_steps)
-        return _result("ok", "", time_now, k, started, instances, "compiled")
+            _between_steps(instances, k, time_now, n_steps, every, checkpoint, progress)
+        return _result("ok", "", time_now, k, run)
     except KeyboardInterrupt:
-        return _result("interrupted", f"interrupted by the user at t = {time_now:.6g} s",
-                       time_now, k, started, instances, "compiled")
+        return _interrupted(time_now, k, run)
 
 
-def _compiled_failure(outcome, loop, started, instances):
+def _between_steps(instances, steps_done, time_now, n_steps, every, checkpoint, progress):
+    """After ``steps_done`` steps (either loop): a checkpoint where one is
+    due (not after the last step), and the progress report."""
+    if checkpoint is not None and every and steps_done % every == 0 and steps_done < n_steps:
+        checkpoint(steps_done, time_now,
+                   {name: instance.save_state() for name, instance in instances.items()})
+    if progress is not None:
+        progress(steps_done, n_steps)
+
+
+def _interrupted(time_now, steps_done, run):
+    return _result("interrupted", f"interrupted by the user at t = {time_now:.6g} s", time_now,
+                   steps_done, run)
+
+
+def _compiled_failure(outcome, loop, run):
     """The compiled loop's failure as the Python loop reports it: a refused
     get or set raises, a refused step is the run's outcome with the FMU's
     message."""
@@ -670,8 +780,7 @@ def _compiled_failure(outcome, loop, started, instances):
     status = stage.instance.step_status(outcome.status)
     message = (f"{stage.name} returned {status} in the step from t = {outcome.time:.6g} s: "
                f"{stage.instance.last_problem() or 'no message'}")
-    return _result(status, message, outcome.time, outcome.steps_done, started, instances,
-                   "compiled")
+    return _result(status, message, outcome.time, outcome.steps_done, run)
 
 
 def _apply_events(instances, events, time_now):
@@ -687,7 +796,27 @@ def _apply_events(instances, events, time_now):
     return None
 
 
-def _result(status, message, time_now, steps, started, instances, step_loop="python"):
-    guids = {name: instance.description.guid for name, instance in instances.items()}
-    return CosimulationResult(status, message, time_now, steps,
-                              clock.perf_counter() - started, guids, step_loop)
+@dataclasses.dataclass
+class _Run:
+    """A run's bookkeeping for its result: when it started (perf_counter),
+    its instances, who steps it, its pacer and when its steps began."""
+
+    started: float
+    instances: dict
+    step_loop: str = "python"
+    pacer: object = None
+    stepping: float = None
+    timing: object = None
+    first: int = 0
+
+
+def _result(status, message, time_now, steps, run):
+    guids = {name: instance.description.guid for name, instance in run.instances.items()}
+    now = clock.perf_counter()
+    pacer, stepping = run.pacer, 0.0 if run.stepping is None else now - run.stepping
+    return CosimulationResult(status, message, time_now, steps, now - run.started, guids,
+                              run.step_loop, stepping, None if pacer is None else pacer.factor,
+                              0 if pacer is None else pacer.late,
+                              0.0 if pacer is None else pacer.worst_late,
+                              None if run.timing is None else run.timing.summary(
+                                  stepping, steps - run.first))

@@ -16,7 +16,7 @@ import time
 
 from .binding import prepare
 from .libcosim_engine import cosimulate_libcosim
-from .master import cosimulate
+from .master import Pacer, cosimulate
 from .plots import plot_run
 from .progress import StepProgress
 from .results import CsvRecorder, package_versions, read_csv, write_run_record
@@ -120,7 +120,7 @@ ENGINES = ("fmpy", "libcosim")
 
 
 def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, engine="fmpy",
-                 resume=False, step_loop="auto"):
+                 resume=False, step_loop="auto", real_time=None):
     """Co-simulate a scenario (a path or a loaded Scenario) into ``out``.
 
     ``engine`` is ``"fmpy"`` (the master of :mod:`uvwaves_orchestrator.cosim.master`) or
@@ -132,13 +132,20 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
     ``out/checkpoint/`` as the run goes; ``resume=True`` continues the run
     from the last checkpoint there (the same numbers as a run never stopped).
     ``step_loop`` chooses who runs the fmpy master's steps
-    (:func:`~uvwaves_orchestrator.cosim.master.cosimulate`).
+    (:func:`~uvwaves_orchestrator.cosim.master.cosimulate`); ``real_time``
+    (or the scenario's ``experiment.real_time``) paces them to the wall
+    clock at that factor.
     """
     if engine not in ENGINES:
         raise ValueError(f"parameter 'engine' = {engine!r} is not allowed: must be one of "
                          f"{', '.join(ENGINES)}")
     if not hasattr(scenario, "instances"):
         scenario = load_system(scenario)
+    if real_time is None:
+        real_time = scenario.real_time
+    if real_time is not None and engine != "fmpy":
+        raise ValueError(f"real-time pacing (real_time = {real_time!r}) is the fmpy master's; "
+                         f"engine {engine!r} does not pace")
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths, descriptions, connections, record = prepare(scenario, fmu_directory)
@@ -160,7 +167,7 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
                 scenario, paths, connections, record, recorder, progress, descriptions,
                 checkpoint=checkpoints.saver(recorder) if scenario.checkpoint_every else None,
                 resume=None if restart is None else (restart["steps"], restart["states"]),
-                step_loop=step_loop)
+                step_loop=step_loop, real_time=real_time)
     seeds = {f"{name}.seed": value for name, instance in scenario.instances.items()
              for key, value in instance.parameters.items() if key == "seed"}
     for name, description in descriptions.items():
@@ -181,6 +188,14 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
         "steps": result.steps, "wall_time_s": result.wall_time,
         "real_time_factor": (result.time - scenario.start) / result.wall_time
         if result.wall_time > 0 else math.inf,
+        "stepping_wall_time_s": result.stepping_time,
+        **({} if result.step_timing is None else {"step_timing": result.step_timing}),
+        **({} if real_time is None else {
+            "real_time": {"asked": real_time, "achieved": (result.time - scenario.start)
+                          / result.stepping_time if result.stepping_time > 0 else math.inf,
+                          "late_steps": result.late_steps,
+                          "late_after_s": Pacer.LATE_AFTER,
+                          "worst_lateness_s": result.worst_lateness}}),
         "versions": package_versions(),
     }
     write_run_record(out / "run.json", run_record)
@@ -190,14 +205,14 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
 
 
 def run_command(scenario, out=None, fmu_dir=None, engine="fmpy", quiet=False, resume=False,
-                step_loop="auto"):
+                step_loop="auto", real_time=None):
     """``uvwaves run``: co-simulate a scenario with a progress bar and report
     in one line; returns the exit status (1: the run stopped early)."""
     scenario_path = pathlib.Path(scenario)
     out = pathlib.Path(out or pathlib.Path("results") / scenario_path.stem)
     with StepProgress(scenario_path.stem, quiet) as progress:
         outcome = run_scenario(scenario_path, out, fmu_dir, progress, engine=engine,
-                               resume=resume, step_loop=step_loop)
+                               resume=resume, step_loop=step_loop, real_time=real_time)
     record = outcome.record
     if record["algorithm"] != record["scenario"]["experiment"]["algorithm"]:
         print(f"uvwaves: note: {engine} runs {record['algorithm']}; the scenario asks "
@@ -206,7 +221,12 @@ def run_command(scenario, out=None, fmu_dir=None, engine="fmpy", quiet=False, re
         print(f"uvwaves: run stopped ({outcome.status}): {outcome.message}; partial results in "
               f"{out}/", file=sys.stderr)
         return 1
+    paced = record.get("real_time")
+    pacing = "" if paced is None else (
+        f", paced at {paced['asked']:g}x: {paced['achieved']:.4g}x from the first step, "
+        f"{paced['late_steps']} steps late by over {1e3 * paced['late_after_s']:g} ms, the "
+        f"worst by {1e3 * paced['worst_lateness_s']:.2f} ms")
     print(f"{scenario_path.stem}: {record['end_time_s']:.1f} s simulated in "
-          f"{record['wall_time_s']:.1f} s ({record['real_time_factor']:.0f}x real time); "
+          f"{record['wall_time_s']:.1f} s ({record['real_time_factor']:.0f}x real time{pacing}); "
           f"results in {out}/")
     return 0

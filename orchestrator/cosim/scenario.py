@@ -9,6 +9,8 @@
     algorithm = "gauss-seidel"  # or "jacobi"
     order = ["controller", "plant"]   # Gauss-Seidel order (default: as listed)
     checkpoint_every = 600.0    # s, optional: save every FMU's state (uvwaves run --resume)
+    real_time = 1.0             # optional: pace the steps to the wall clock at this factor
+                                # (1: real time; uvwaves run --real-time)
 
     [instances.plant]
     fmu = "UnderwaterVehicle.fmu"     # a path (relative to this file) or a built FMU's name
@@ -55,7 +57,8 @@ __all__ = ["ScenarioError", "Scenario", "Instance", "Connection", "Event", "load
 ALGORITHMS = ("gauss-seidel", "jacobi")
 _TOP_KEYS = ("title", "description", "experiment", "instances", "connections", "events",
              "record")
-_EXPERIMENT_KEYS = ("start", "stop", "step", "algorithm", "order", "checkpoint_every")
+_EXPERIMENT_KEYS = ("start", "stop", "step", "algorithm", "order", "checkpoint_every",
+                    "real_time")
 _INSTANCE_KEYS = ("fmu", "parameters")
 _CONNECTION_KEYS = ("from", "to")
 _RECORD_KEYS = ("variables", "every")
@@ -175,6 +178,7 @@ class Scenario:
     base_directory: pathlib.Path
     checkpoint_every: float = None
     events: tuple = ()         # Event, in time order
+    real_time: float = None    # the pacing's real-time factor (None: as fast as it goes)
 
     @property
     def n_steps(self):
@@ -221,7 +225,9 @@ class Scenario:
                 "experiment": {"start": self.start, "stop": self.stop, "step": self.step,
                                "algorithm": self.algorithm, "order": list(self.order),
                                **({} if self.checkpoint_every is None else
-                                  {"checkpoint_every": self.checkpoint_every})},
+                                  {"checkpoint_every": self.checkpoint_every}),
+                               **({} if self.real_time is None else
+                                  {"real_time": self.real_time})},
                 "instances": {name: {"fmu": instance.fmu, "parameters": dict(instance.parameters)}
                               for name, instance in self.instances.items()},
                 "record": {"every": self.record_every}}
@@ -475,6 +481,12 @@ def parse_scenario(data, source="<scenario>", base_directory="."):
         if checkpoint_every <= 0.0 or abs(multiple - round(multiple)) > 1e-9 * max(1.0, multiple):
             raise ScenarioError(source, "experiment.checkpoint_every", f"{checkpoint_every!r} is "
                                 f"not allowed: must be a whole number of steps of {step!r} s")
+    real_time = experiment.get("real_time")
+    if real_time is not None:
+        real_time = _number(source, "experiment.real_time", real_time)
+        if not real_time > 0.0 or not math.isfinite(real_time):
+            raise ScenarioError(source, "experiment.real_time", f"{real_time!r} is not allowed: "
+                                "a real-time factor > 0 (1: real time, 10: ten times faster)")
     algorithm = experiment.get("algorithm", "gauss-seidel")
     if algorithm not in ALGORITHMS:
         raise ScenarioError(source, "experiment.algorithm", f"{algorithm!r} is not allowed: "
@@ -541,7 +553,7 @@ def parse_scenario(data, source="<scenario>", base_directory="."):
                     algorithm=algorithm, order=list(order), instances=instances,
                     connections=connections, record=record, record_every=every,
                     base_directory=pathlib.Path(base_directory),
-                    checkpoint_every=checkpoint_every, events=events)
+                    checkpoint_every=checkpoint_every, events=events, real_time=real_time)
 
 
 def _events(source, data, instances, start, stop):

@@ -18,6 +18,16 @@ ratios come from one run of a shared, noisy machine:
   Python loop;
 * ``cosim_rtf_strip`` - the same with the strip model of the wave forcing
   (16 sections);
+* ``plant_step_us``, ``plant_step_p99_us``, ``controller_step_us``,
+  ``master_share`` - the natural seaway's per-instance doStep times (median,
+  99th percentile of the steps the master samples, one in 16;
+  ``master.StepTiming``) and the master's own share of the stepping time;
+  ``timing_cost`` the step with that sampling over without (the median of
+  ratios of runs made in turn);
+* ``paced_10x_error_ms``, ``paced_10x_late_steps``, ``paced_10x_worst_late_ms``
+  - 20 s of the co-simulation paced at 10x real time (``real_time``): its
+  wall time from the first step less 2 s, its steps more than
+  ``Pacer.LATE_AFTER`` behind their deadlines and the worst lateness;
 * ``empty_step_us`` - the same master loop over two FMUs with the same
   variables whose step does nothing (EmptyPlant, EmptyController);
   ``empty_step_us_python`` the same in the Python loop;
@@ -80,6 +90,16 @@ FIGURES = {
     "cosim_step_us_python": ("us", "the same step in the master's Python loop (the reference)"),
     "cosim_rtf_strip": ("x", "co-simulation real-time factor with the strip model (16 sections)"),
     "empty_step_us": ("us", "the same master loop over two do-nothing FMUs"),
+    "plant_step_us": ("us", "the plant's doStep in it, median of the sampled steps "
+                            "(one in 16)"),
+    "plant_step_p99_us": ("us", "its 99th percentile"),
+    "controller_step_us": ("us", "the controller's doStep, median"),
+    "master_share": ("", "the master's own share of the stepping time (not the FMUs' doSteps)"),
+    "timing_cost": ("x", "the co-simulation's step with its per-instance timing over without"),
+    "paced_10x_error_ms": ("ms", "20 s of it paced at 10x: its wall time from the first step "
+                                 "less 2 s"),
+    "paced_10x_late_steps": ("", "its steps more than 1 ms behind their deadlines"),
+    "paced_10x_worst_late_ms": ("ms", "its worst lateness"),
     "empty_step_us_python": ("us", "the same in the master's Python loop"),
     "waves_1000_over_15": ("x", "co-simulation step cost, 1000 waves over 15"),
     "startup_process_s": ("s", "plant FMU instantiation + initialization in a fresh process"),
@@ -101,7 +121,7 @@ def _median_time(function, repeats):
     return statistics.median(times)
 
 
-def _step_timer(scenario, fmu_dir, step_loop="auto"):
+def _step_timer(scenario, fmu_dir, step_loop="auto", timing=True):
     """A function that co-simulates ``scenario`` once (by ``step_loop``,
     see ``cosimulate``) and returns its steady-state wall time per
     communication step: the time from the tenth of the run (or the first
@@ -118,7 +138,7 @@ def _step_timer(scenario, fmu_dir, step_loop="auto"):
             if done == total or not stamps or stamps[-1][0] < first:
                 stamps.append((done, time.perf_counter()))
         result = cosimulate(scenario, paths, connections, [], None, progress,
-                            step_loop=step_loop)
+                            step_loop=step_loop, timing=timing)
         if result.status != "ok":
             raise RuntimeError(f"benchmark run stopped: {result.message}")
         (start, began), (end, ended) = stamps[-2], stamps[-1]
@@ -286,6 +306,24 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
     figures["cosim_step_us_python"] = _step_seconds(natural, fmu_dir, repeats, "python") * 1e6
     strip = natural.with_overrides(parameters={"plant.wave_forcing": 1})
     figures["cosim_rtf_strip"] = 0.01 / _step_seconds(strip, fmu_dir, repeats)
+
+    progress("per-instance timing ...")
+    paths, _, connections, _ = prepare(natural, fmu_dir)
+    timing = cosimulate(natural, paths, connections, []).step_timing
+    figures["plant_step_us"] = timing["plant"]["median_us"]
+    figures["plant_step_p99_us"] = timing["plant"]["p99_us"]
+    figures["controller_step_us"] = timing["controller"]["median_us"]
+    figures["master_share"] = timing["master_share"]
+    untimed, timed = (_step_timer(natural, fmu_dir, timing=False), _step_timer(natural, fmu_dir))
+    figures["timing_cost"] = statistics.median(timed() / untimed() for _ in range(2 * repeats + 1))
+
+    progress("paced co-simulation ...")
+    paced = natural.with_overrides(experiment={"stop": 20.0})
+    paths, _, connections, _ = prepare(paced, fmu_dir)
+    result = cosimulate(paced, paths, connections, [], real_time=10.0)
+    figures["paced_10x_error_ms"] = (result.stepping_time - 2.0) * 1e3
+    figures["paced_10x_late_steps"] = result.late_steps
+    figures["paced_10x_worst_late_ms"] = result.worst_lateness * 1e3
 
     progress("empty co-simulation ...")
     with tempfile.TemporaryDirectory(prefix="uvwaves_bench_") as folder:
