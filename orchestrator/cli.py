@@ -203,6 +203,9 @@ COMMANDS = {
                         "time, 10: ten times faster), from the first step; run.json reports "
                         "the late steps (default: the scenario's experiment.real_time, else "
                         "as fast as it goes)"),
+            option("--no-plot", action="store_true",
+                   help="write results.csv and run.json only: no plot.png, and no import of "
+                        "matplotlib"),
             QUIET,
             option("--resume", action="store_true",
                    help="continue from the last checkpoint in the output folder (a scenario "

@@ -45,6 +45,11 @@ def test_run_plot_end_to_end(tmp_path, fmu_dir, capsys):
     (out / "plot.png").unlink()
     assert main(["plot", str(out / "results.csv"), "--out", str(tmp_path / "again.png")]) == 0
     assert is_png(tmp_path / "again.png")
+    bare = tmp_path / "bare"
+    assert main(["run", str(ROOT / "scenarios" / "natural_seaway.toml"), "--out", str(bare),
+                 "--fmu-dir", fmu_dir, "--quiet", "--no-plot"]) == 0
+    assert not (bare / "plot.png").exists()
+    assert (bare / "results.csv").read_bytes() == (out / "results.csv").read_bytes()
 
 
 def test_failed_run_exits_nonzero_with_one_line(tmp_path, fmu_dir):

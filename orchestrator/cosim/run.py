@@ -17,7 +17,6 @@ import time
 from .binding import prepare
 from .libcosim_engine import cosimulate_libcosim
 from .master import Pacer, cosimulate
-from .plots import plot_run
 from .progress import StepProgress
 from .results import CsvRecorder, package_versions, read_csv, write_run_record
 from .scenario import ScenarioError
@@ -200,19 +199,22 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
     }
     write_run_record(out / "run.json", run_record)
     if plot:
+        from .plots import plot_run   # matplotlib's import only for a plot
         plot_run(out / "results.csv", out / "plot.png", run_record)
     return RunOutcome(result.status, result.message, out, run_record)
 
 
 def run_command(scenario, out=None, fmu_dir=None, engine="fmpy", quiet=False, resume=False,
-                step_loop="auto", real_time=None):
+                step_loop="auto", real_time=None, no_plot=False):
     """``uvwaves run``: co-simulate a scenario with a progress bar and report
-    in one line; returns the exit status (1: the run stopped early)."""
+    in one line (``no_plot``: the results and run.json only); returns the
+    exit status (1: the run stopped early)."""
     scenario_path = pathlib.Path(scenario)
     out = pathlib.Path(out or pathlib.Path("results") / scenario_path.stem)
     with StepProgress(scenario_path.stem, quiet) as progress:
-        outcome = run_scenario(scenario_path, out, fmu_dir, progress, engine=engine,
-                               resume=resume, step_loop=step_loop, real_time=real_time)
+        outcome = run_scenario(scenario_path, out, fmu_dir, progress, plot=not no_plot,
+                               engine=engine, resume=resume, step_loop=step_loop,
+                               real_time=real_time)
     record = outcome.record
     if record["algorithm"] != record["scenario"]["experiment"]["algorithm"]:
         print(f"uvwaves: note: {engine} runs {record['algorithm']}; the scenario asks "
