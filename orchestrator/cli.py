@@ -288,7 +288,10 @@ COMMANDS = {
         "co-simulated natural seaway, the master's floor, the cost of 1000 waves, start-up and "
         "peak memory (medians after a warm-up).", (
             _json("print one JSON object"),
-            option("--repeats", type=int, default=3, help="runs per figure (default 3)"))),
+            option("--repeats", type=int, default=3, help="runs per figure (default 3)"),
+            option("--omsimulator", default=None, metavar="PROGRAM",
+                   help="OMSimulator, to time the main command beside it (default: "
+                        "OMSimulator on the PATH; without it those figures are left out)"))),
     "verify": Command(
         "studies.verify:verify_command", "print the physics checks with their measured figures",
         "Run the model against theory (invariants, limits, convergence, the cylinder check, the "

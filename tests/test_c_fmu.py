@@ -86,7 +86,7 @@ def test_a_run_resumed_from_its_checkpoint_is_the_uninterrupted_run(fmu_dir, tmp
     _, whole = run(fmu_dir, tmp_path / "whole", experiment=experiment)
 
     def interrupt(done, total):
-        if done == 1234:
+        if done >= 1234:   # (the compiled loop reports once a chunk of steps)
             raise KeyboardInterrupt
     scenario = load_scenario(NATURAL).with_overrides(experiment=experiment)
     stopped = run_scenario(scenario, tmp_path / "cut", fmu_dir, interrupt, plot=False)

@@ -202,17 +202,20 @@ LOOP_CASES = {**{path.stem: (path.stem, {}) for path in sorted(SCENARIOS.glob("*
 def test_the_compiled_loop_is_the_python_loop_bit_for_bit(fmu_dir, fmus3, tmp_path, case):
     """The same results.csv, byte for byte, the same status, message, steps and
     end time from the compiled loop as from the Python loop, for every
-    shipped scenario, with Jacobi, with the FMI 3.0 FMUs and through a
+    shipped scenario (its first 20 s; the surfacing mission, whose events
+    come later, whole), with Jacobi, with the FMI 3.0 FMUs and through a
     Discard; and the compiled loop is the one ``auto`` takes here."""
     name, overrides = LOOP_CASES[case]
-    fmus = None
+    scenario, fmus = load_scenario(SCENARIOS / f"{name}.toml"), None
     if overrides.get("fmi3"):
-        scenario = load_scenario(SCENARIOS / f"{name}.toml")
         fmus = {instance: str(fmus3[pathlib.Path(spec.fmu).stem])
                 for instance, spec in scenario.instances.items()}
+    # 20 s of each (for the suite's time), the whole of one with events
+    experiment = {**({} if scenario.events else {"stop": min(scenario.stop, 20.0)}),
+                  **overrides.get("experiment", {})}
     outcomes = {}
     for step_loop in ("python", "auto"):
-        outcomes[step_loop] = run(fmu_dir, tmp_path, name, overrides.get("experiment"),
+        outcomes[step_loop] = run(fmu_dir, tmp_path, name, experiment,
                                   overrides.get("parameters"), fmus, tag=step_loop,
                                   step_loop=step_loop)[0]
     python, compiled = outcomes["python"], outcomes["auto"]
@@ -273,3 +276,19 @@ def test_each_instance_s_step_is_timed(fmu_dir, tmp_path, step_loop):
         assert 0.0 < figures["median_us"] <= figures["p99_us"]
         assert figures["median_us"] < per_step
     assert 0.0 < timing["master_share"] < 1.0
+
+
+def test_the_progress_bar_shows_the_real_time_factor():
+    """``StepProgress`` given the communication step: its bar's postfix is
+    the rate in steps per second times the step (here some 1000 steps/s at
+    0.01 s: about 10x real time, judged loosely, the sleep's timing is the
+    machine's)."""
+    import time
+    from uvwaves_orchestrator.cosim.progress import StepProgress
+    with StepProgress("paced", step=0.01, keep=True) as progress:
+        for done in range(0, 1001, 100):
+            progress(done, 1000)
+            time.sleep(0.1)
+        postfix = progress.bar.postfix
+    assert postfix.endswith("x real time")
+    assert 1.0 < float(postfix.split("x")[0]) < 20.0

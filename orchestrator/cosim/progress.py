@@ -10,10 +10,11 @@ class StepProgress:
     """A bar of simulation steps, fed by a ``progress(done, total)`` callback
     (the master's, ``uvwaves.simulate``'s); made on the first call, updated
     100 steps or more on (the compiled loop reports once a chunk of steps).
-    ``keep`` leaves it on screen when closed."""
+    ``keep`` leaves it on screen when closed. Given the communication
+    ``step`` [s] it shows the real-time factor the run goes at."""
 
-    def __init__(self, label, quiet=False, keep=False):
-        self.label, self.quiet, self.keep, self.bar = label, quiet, keep, None
+    def __init__(self, label, quiet=False, keep=False, step=None):
+        self.label, self.quiet, self.keep, self.step, self.bar = label, quiet, keep, step, None
 
     def __call__(self, done, total):
         if self.bar is None:
@@ -21,6 +22,9 @@ class StepProgress:
                             mininterval=0.5, leave=self.keep)
         if done - self.bar.n >= 100 or done == total:
             self.bar.update(done - self.bar.n)
+            rate = self.bar.format_dict.get("rate")
+            if self.step is not None and rate:
+                self.bar.set_postfix_str(f"{rate * self.step:.3g}x real time", refresh=False)
 
     def close(self):
         if self.bar is not None:

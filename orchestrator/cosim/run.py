@@ -211,8 +211,9 @@ def run_command(scenario, out=None, fmu_dir=None, engine="fmpy", quiet=False, re
     exit status (1: the run stopped early)."""
     scenario_path = pathlib.Path(scenario)
     out = pathlib.Path(out or pathlib.Path("results") / scenario_path.stem)
-    with StepProgress(scenario_path.stem, quiet) as progress:
-        outcome = run_scenario(scenario_path, out, fmu_dir, progress, plot=not no_plot,
+    system = load_system(scenario_path)
+    with StepProgress(scenario_path.stem, quiet, step=system.step) as progress:
+        outcome = run_scenario(system, out, fmu_dir, progress, plot=not no_plot,
                                engine=engine, resume=resume, step_loop=step_loop,
                                real_time=real_time)
     record = outcome.record

@@ -24,6 +24,9 @@ ratios come from one run of a shared, noisy machine:
   ``master.StepTiming``) and the master's own share of the stepping time;
   ``timing_cost`` the step with that sampling over without (the median of
   ratios of runs made in turn);
+* ``sweep_wall_s``, ``sweep_speedup`` - the operability sweep (168 runs) on
+  an embedded two-worker cluster, its start included, with the compiled
+  loop, and its wall time with the Python loop over that;
 * ``paced_10x_error_ms``, ``paced_10x_late_steps``, ``paced_10x_worst_late_ms``
   - 20 s of the co-simulation paced at 10x real time (``real_time``): its
   wall time from the first step less 2 s, its steps more than
@@ -47,6 +50,7 @@ ratios come from one run of a shared, noisy machine:
 * ``peak_rss_mb`` - peak resident memory of this process.
 """
 
+import dataclasses
 import json
 import pathlib
 import re
@@ -66,12 +70,13 @@ from uvwaves.vehicle_file import load_vehicle
 
 from ..toolchain import native
 from ..toolchain.fmus import builder, ensure_fmus, fmu_directory
-from ..project import SCENARIOS, VEHICLES
+from ..project import SCENARIOS, SWEEPS, VEHICLES
 from ..cosim.master import FMUInstance, cosimulate
 from ..cosim.binding import prepare
 from ..cosim.scenario import load_scenario
+from .sweep import load_sweep, run_sweep
 
-__all__ = ["bench_command", "run_benchmark", "FIGURES"]
+__all__ = ["bench_command", "run_benchmark", "FIGURES", "HOST_FIGURES"]
 
 #: name -> (unit, description), in the order printed.
 FIGURES = {
@@ -96,6 +101,9 @@ FIGURES = {
     "controller_step_us": ("us", "the controller's doStep, median"),
     "master_share": ("", "the master's own share of the stepping time (not the FMUs' doSteps)"),
     "timing_cost": ("x", "the co-simulation's step with its per-instance timing over without"),
+    "sweep_wall_s": ("s", "sweeps/operability.toml (168 runs) on an embedded two-worker cluster, "
+                          "its start included, the compiled loop"),
+    "sweep_speedup": ("x", "the same sweep's wall time with the Python loop over the compiled"),
     "paced_10x_error_ms": ("ms", "20 s of it paced at 10x: its wall time from the first step "
                                  "less 2 s"),
     "paced_10x_late_steps": ("", "its steps more than 1 ms behind their deadlines"),
@@ -119,6 +127,15 @@ def _median_time(function, repeats):
         function()
         times.append(time.perf_counter() - started)
     return statistics.median(times)
+
+#: the figures measured beside another host, where it is found (``--omsimulator``)
+HOST_FIGURES = {
+    "run_over_omsimulator": ("x", "the main command (uvwaves run natural_seaway, its plot) over "
+                                  "OMSimulator on the SSP uvwaves export-ssp writes, whole "
+                                  "processes in turn, medians"),
+    "run_no_plot_over_omsimulator": ("x", "the same with --no-plot"),
+    "omsimulator_s": ("s", "OMSimulator's wall time on that SSP"),
+}
 
 
 def _step_timer(scenario, fmu_dir, step_loop="auto", timing=True):
@@ -248,8 +265,12 @@ def _steps(model, seaway, state, calls):
     return run
 
 
-def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
-    """Measure every figure of :data:`FIGURES`; returns {name: value}."""
+def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0, sweep_runs=None,
+                  omsimulator=None):
+    """Measure every figure of :data:`FIGURES` (and, given the
+    ``omsimulator`` program, of :data:`HOST_FIGURES`); returns {name:
+    value}. ``sweep_runs`` keeps the first that many values of each of the
+    sweep's varied keys (None: the whole sweep)."""
     fmu_dir = fmu_directory()
     ensure_fmus(fmu_dir)
     figures = {}
@@ -317,6 +338,29 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
     untimed, timed = (_step_timer(natural, fmu_dir, timing=False), _step_timer(natural, fmu_dir))
     figures["timing_cost"] = statistics.median(timed() / untimed() for _ in range(2 * repeats + 1))
 
+    progress("the operability sweep, compiled and Python loops ...")
+    operability = load_sweep(SWEEPS / "operability.toml")
+    if sweep_runs is not None:
+        operability = dataclasses.replace(operability, values={
+            name: values[:sweep_runs] for name, values in operability.values.items()})
+    walls = {}
+    with tempfile.TemporaryDirectory(prefix="uvwaves_bench_") as folder:
+        for step_loop in ("python", "compiled"):
+            summary = run_sweep(operability, pathlib.Path(folder) / step_loop, workers=2,
+                                fmu_directory=fmu_dir, step_loop=step_loop)
+            if summary["failed"]:
+                raise RuntimeError(f"the benchmark's sweep had {summary['failed']} failed runs")
+            walls[step_loop] = summary["wall_time"]
+    figures["sweep_wall_s"] = walls["compiled"]
+    figures["sweep_speedup"] = walls["python"] / walls["compiled"]
+
+    if omsimulator is not None:
+        progress("the main command beside OMSimulator ...")
+        with tempfile.TemporaryDirectory(prefix="uvwaves_bench_") as folder:
+            (figures["run_over_omsimulator"], figures["run_no_plot_over_omsimulator"],
+             figures["omsimulator_s"]) = _side_by_side(omsimulator, fmu_dir, folder,
+                                                       2 * repeats - 1)
+
     progress("paced co-simulation ...")
     paced = natural.with_overrides(experiment={"stop": 20.0})
     paths, _, connections, _ = prepare(paced, fmu_dir)
@@ -368,15 +412,53 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0):
     return figures
 
 
+def _side_by_side(omsimulator, fmu_dir, folder, repeats):
+    """The natural seaway as whole processes, in turn: OMSimulator on the SSP
+    ``uvwaves export-ssp`` writes (60 s, h = 0.01 s), ``uvwaves run`` with its
+    plot and with ``--no-plot``; the medians of ``repeats`` rounds: (with the
+    plot over OMSimulator, without over OMSimulator, OMSimulator's [s])."""
+    from ..cosim.ssp import export_ssp
+    folder = pathlib.Path(folder)
+    scenario = SCENARIOS / "natural_seaway.toml"
+    ssp = export_ssp(load_scenario(scenario), folder / "natural_seaway.ssp", fmu_dir)
+    commands = {"omsimulator": [str(omsimulator), str(ssp), "--stopTime=60", "--stepSize=0.01",
+                                f"--resultFile={folder / 'oms.csv'}"],
+                "plot": [sys.executable, "-m", "uvwaves_orchestrator.cli", "run", str(scenario),
+                         "--out", str(folder / "plot"), "--quiet", "--fmu-dir", str(fmu_dir)],
+                "no_plot": [sys.executable, "-m", "uvwaves_orchestrator.cli", "run",
+                            str(scenario), "--out", str(folder / "bare"), "--quiet",
+                            "--no-plot", "--fmu-dir", str(fmu_dir)]}
+    walls = {name: [] for name in commands}
+    for _ in range(repeats):
+        for name, command in commands.items():
+            started = time.perf_counter()
+            run = subprocess.run(command, capture_output=True, text=True, cwd=folder)
+            walls[name].append(time.perf_counter() - started)
+            if run.returncode != 0:
+                raise RuntimeError(f"{' '.join(command)} failed: {run.stderr.strip()[-500:]}")
+    medians = {name: statistics.median(values) for name, values in walls.items()}
+    return (medians["plot"] / medians["omsimulator"], medians["no_plot"] / medians["omsimulator"],
+            medians["omsimulator"])
+
+
 def format_figures(figures):
     """:func:`run_benchmark`'s figures as text, one line each with its unit."""
     return "\n".join(f"{name:<20}{figures[name]:>12.4g} {unit:<3} {description}"
-                     for name, (unit, description) in FIGURES.items())
+                     for name, (unit, description) in {**FIGURES, **HOST_FIGURES}.items()
+                     if name in figures)
 
 
-def bench_command(repeats=3, json_output=False):
-    """``uvwaves bench``: the figures as a table (progress on stderr) or JSON."""
+def bench_command(repeats=3, json_output=False, omsimulator=None):
+    """``uvwaves bench``: the figures as a table (progress on stderr) or JSON;
+    the side-by-side with OMSimulator where it is found (``omsimulator``, or
+    on the PATH), a note on stderr where it is not."""
+    import shutil
+    host = omsimulator or shutil.which("OMSimulator")
+    if host is None:
+        print("uvwaves bench: OMSimulator is not on the PATH (--omsimulator PROGRAM): the "
+              f"side-by-side figures ({', '.join(HOST_FIGURES)}) are left out", file=sys.stderr)
     figures = run_benchmark(repeats, progress=(lambda message: None) if json_output
-                            else (lambda message: print(message, file=sys.stderr)))
+                            else (lambda message: print(message, file=sys.stderr)),
+                            omsimulator=host)
     print(json.dumps(figures) if json_output else format_figures(figures))
     return 0

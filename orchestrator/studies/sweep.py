@@ -197,8 +197,10 @@ def _metrics(time, depth, pitch, heading, wetted, start, settling, depth_setpoin
             "time_broached": float(np.mean(wetted[window] < 1.0))}
 
 
-def run_one(identifier, values, base, base_directory, fmu_blobs, settling_time):
-    """One run of a sweep; returns its row (never raises).
+def run_one(identifier, values, base, base_directory, fmu_blobs, settling_time,
+            step_loop="auto"):
+    """One run of a sweep (its steps by ``step_loop``, see ``cosimulate``);
+    returns its row (never raises).
 
     ``fmu_blobs`` maps instance name -> the bytes of its FMU, or, for a
     varied ``INSTANCE.fmu``, a dict from FMU name to bytes.
@@ -226,7 +228,8 @@ def run_one(identifier, values, base, base_directory, fmu_blobs, settling_time):
         record = ["plant.z", "plant.theta", "plant.psi", "plant.wetted_fraction"]
         samples = []
         result = cosimulate(scenario, files, connections, record,
-                            lambda t, v: samples.append((t, *v)), descriptions=descriptions)
+                            lambda t, v: samples.append((t, *v)), descriptions=descriptions,
+                            step_loop=step_loop)
         setpoints = controller_setpoints(scenario, descriptions)
         series = np.array(samples, dtype=float).reshape(-1, 1 + len(record))
         if len(series):
@@ -288,8 +291,9 @@ def _fmu_blobs(sweep, fmu_directory):
 
 
 def run_sweep(sweep, out, scheduler=None, workers=None, resume=False, progress=None,
-              fmu_directory=None):
+              fmu_directory=None, step_loop="auto"):
     """Run every (missing) run of ``sweep`` into ``out``; returns a summary dict.
+    ``step_loop`` chooses who runs each run's steps (``cosimulate``).
 
     Without ``scheduler`` an embedded ``LocalCluster`` with ``workers``
     processes (default: one per core) is started and stopped; with it the
@@ -324,7 +328,8 @@ def run_sweep(sweep, out, scheduler=None, workers=None, resume=False, progress=N
             base = sweep.scenario.to_dict()
             futures = [client.submit(run_one, identifier, values, base,
                                      sweep.scenario.base_directory, shared,
-                                     sweep.settling_time, key=f"run-{identifier}", pure=False)
+                                     sweep.settling_time, step_loop, key=f"run-{identifier}",
+                                     pure=False)
                        for identifier, values in todo]
             new_file = not csv_path.exists()
             with open(csv_path, "a", newline="") as handle:
