@@ -169,8 +169,9 @@ def test_bench_json_prints_every_figure(monkeypatch, capsys, fmus):
     full = bench.run_benchmark
     monkeypatch.setenv("UVWAVES_FMU_DIR", str(next(iter(fmus.values())).parent))
     monkeypatch.setattr(bench, "run_benchmark",
-                        lambda repeats, progress: full(1, duration=2.0, progress=progress,
-                                                       long_run=120.0, sweep_runs=1))
+                        lambda repeats, progress, omsimulator=None: full(
+                            1, duration=2.0, progress=progress, long_run=120.0, sweep_runs=1,
+                            omsimulator=omsimulator))
     assert main(["bench", "--json"]) == 0
     figures = json.loads(capsys.readouterr().out)
     assert set(figures) - set(bench.HOST_FIGURES) == set(bench.FIGURES)

@@ -13,7 +13,10 @@ Two layers, as in fmpy itself:
   connections before the first step, one get and one set call per FMU and
   step, results handed to a recorder as they are produced, and every
   instance terminated and freed on every path (success, FMU failure,
-  Ctrl-C).
+  Ctrl-C). Its steps run in the compiled loop (:mod:`.compiled_loop`, the
+  same calls) where it can, else in the Python loop here, the reference;
+  either paces them to the wall clock (:class:`Pacer`) and samples each
+  instance's step time (:class:`StepTiming`).
 
 Gauss-Seidel: for each instance in order, set its inputs from the latest
 outputs, step it, read its outputs; a later instance sees the new outputs
