@@ -292,3 +292,23 @@ def test_the_progress_bar_shows_the_real_time_factor():
         postfix = progress.bar.postfix
     assert postfix.endswith("x real time")
     assert 1.0 < float(postfix.split("x")[0]) < 20.0
+
+
+def test_without_its_compiled_loop_the_master_warns_and_runs_the_python_one(
+        fmu_dir, tmp_path, monkeypatch):
+    """The step loop cannot be built here (the compiler refuses, the cache
+    is empty): ``auto`` runs the Python loop with one warning saying why,
+    ``compiled`` is refused in one line."""
+    from uvwaves_orchestrator.cosim import compiled_loop
+    from uvwaves_orchestrator.toolchain import native
+
+    def refuse(*args, **kwargs):
+        raise RuntimeError("compiling the master's step loop failed: no room")
+    monkeypatch.setattr(compiled_loop, "_library", None)
+    monkeypatch.setattr(native, "precompiled_folder", lambda: tmp_path / "empty")
+    monkeypatch.setattr(native, "compile_library", refuse)
+    with pytest.warns(RuntimeWarning, match="no room"):
+        outcome, _ = run(fmu_dir, tmp_path, experiment={"stop": 1.0})
+    assert outcome.ok and outcome.record["step_loop"] == "python"
+    with pytest.raises(ValueError, match="step_loop 'compiled' is not possible"):
+        run(fmu_dir, tmp_path, experiment={"stop": 1.0}, step_loop="compiled", tag="compiled")

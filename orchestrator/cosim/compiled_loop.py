@@ -24,6 +24,7 @@ Python loop.
 import ctypes
 import hashlib
 import pathlib
+import warnings
 
 __all__ = ["available", "CompiledSteps", "STAGE", "OUTCOME", "CALLS"]
 
@@ -66,20 +67,27 @@ _library = None
 def _load():
     """The compiled loop's ``uvw_run_steps``, built into the precompiled
     folder on first use (named by the digest of its source and compiler);
-    None without a C compiler for this machine."""
+    None without a C compiler for this machine, or (with one warning) where
+    it cannot be built or loaded: the master keeps its Python loop."""
     global _library
     if _library is None:
         from ..toolchain import native
         command = native.compiler()
         if command is None:
             _library = False
-        else:
-            digest = hashlib.sha256(_SOURCE.read_bytes() + command.encode()).hexdigest()[:12]
-            path = native.precompiled_folder() / f"uvwaves-step-loop-{digest}.so"
+            return None
+        digest = hashlib.sha256(_SOURCE.read_bytes() + command.encode()).hexdigest()[:12]
+        path = native.precompiled_folder() / f"uvwaves-step-loop-{digest}.so"
+        try:
             if not path.exists():
                 native.compile_library((_SOURCE,), path, flags=("-fPIC",),
                                        what="the master's step loop")
             function = ctypes.CDLL(str(path)).uvw_run_steps
+        except (OSError, RuntimeError) as error:
+            warnings.warn(f"the master's compiled step loop is not available ({error}); "
+                          "running the Python loop", RuntimeWarning, stacklevel=2)
+            _library = False
+        else:
             function.restype = ctypes.c_int
             function.argtypes = (
                 ctypes.POINTER(STAGE), ctypes.c_int, ctypes.c_int, ctypes.c_double,

@@ -746,7 +746,7 @@ def _run_compiled(scenario, run, loop, events, first, recorder, progress, checkp
             if failed:
                 return _compiled_failure(steps.outcome, loop, run)
             if done > k and elapsed > 0.0:
-                chunk = max(1, min(100_000, int((done - k) * CHUNK_SECONDS / elapsed)))
+                chunk = max(1, min(steps.capacity, int((done - k) * CHUNK_SECONDS / elapsed)))
             k = done
             _between_steps(instances, k, time_now, n_steps, every, checkpoint, progress)
         return _result("ok", "", time_now, k, run)
