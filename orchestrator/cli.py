@@ -198,7 +198,7 @@ COMMANDS = {
                    help="who runs the fmpy master's steps: compiled (C, the same results bit "
                         "for bit), python (the reference), or auto (compiled where it can: a C "
                         "compiler here, Real connections)"),
-            option("--real-time", type=float, default=None, metavar="FACTOR",
+            option("--real-time", type=_positive, default=None, metavar="FACTOR",
                    help="pace the steps to the wall clock at this real-time factor (1: real "
                         "time, 10: ten times faster), from the first step; run.json reports "
                         "the late steps (default: the scenario's experiment.real_time, else "

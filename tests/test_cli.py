@@ -153,6 +153,9 @@ def test_results_csv_round_trips_exactly(tmp_path):
     (["simulate", "rough_sea"], "invalid choice"),
     (["simulate", "calm_water", "--step", "-0.01"], "must be a finite number > 0"),
     (["simulate", "calm_water", "--seed", "-3"], "must be a whole number >= 0"),
+    (["run", "natural_seaway", "--real-time", "0"], "must be a finite number > 0"),
+    (["run", "natural_seaway", "--real-time", "10", "--engine", "libcosim"],
+     "pacing is the fmpy master's"),
 ])
 def test_bad_arguments_give_one_clear_error(args, message):
     process = subprocess.run([sys.executable, "-m", "uvwaves_orchestrator.cli", *args],

@@ -143,8 +143,9 @@ def run_scenario(scenario, out, fmu_directory=None, progress=None, plot=True, en
     if real_time is None:
         real_time = scenario.real_time
     if real_time is not None and engine != "fmpy":
-        raise ValueError(f"real-time pacing (real_time = {real_time!r}) is the fmpy master's; "
-                         f"engine {engine!r} does not pace")
+        raise ScenarioError(scenario.source, "experiment.real_time",
+                            f"{real_time!r}: pacing is the fmpy master's; engine {engine!r} "
+                            "does not pace")
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths, descriptions, connections, record = prepare(scenario, fmu_directory)
