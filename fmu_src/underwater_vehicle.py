@@ -140,9 +140,8 @@ class UnderwaterVehicle(AdapterSlave):
             return None
         scratch = self.plant.scratch
         new = scratch[STEP_SCRATCH["state"]]   # the refused state
-        listing = ", ".join(f"'{name}' = {value!r}" for name, value in self.nonfinite_inputs())
         return STEP_MESSAGES[outcome].format(
-            t=time, t_end=time + step, x=new[0], y=new[1], listing=listing,
+            t=time, t_end=time + step, x=new[0], y=new[1], listing=self.nonfinite_listing(),
             height=-scratch[STEP_SCRATCH.outputs + IMMERSION], bottom=scratch[STEP_SCRATCH.bottom],
             water_depth=self.water_depth, range=POSITION_RANGE)
 

@@ -178,7 +178,11 @@ def test_bench_json_prints_every_figure(monkeypatch, capsys, fmus):
     assert main(["bench", "--json"]) == 0
     figures = json.loads(capsys.readouterr().out)
     assert set(figures) - set(bench.HOST_FIGURES) == set(bench.FIGURES)
-    assert all(value > 0 for value in figures.values())
+    assert all(math.isfinite(value) for value in figures.values())
+    # a paced run may end a little before or after its last deadline, with no step late
+    signed, counts = {"paced_10x_error_ms"}, {"paced_10x_late_steps", "paced_10x_worst_late_ms"}
+    assert all(figures[name] >= 0 for name in counts)
+    assert all(value > 0 for name, value in figures.items() if name not in signed | counts)
 
 
 def test_linearize_json(capsys):

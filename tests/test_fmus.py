@@ -13,7 +13,7 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 import uvwaves
-from fmu_instance import Instance, run_plain_fmpy
+from fmu_instance import Instance, check_refusals, run_plain_fmpy
 
 MEASUREMENTS = ["z", "phi", "theta", "psi", "q", "r"]
 COMMANDS = ["thrust", "fin_pitch_moment", "fin_yaw_moment"]
@@ -535,3 +535,42 @@ def test_a_law_takes_a_new_set_point_between_steps(fmus, monkeypatch, python_sla
         assert "fixed after initialization" in plant.messages[-1][1]
     finally:
         plant.close()
+
+
+@pytest.fixture(scope="module")
+def empty_fmus(build_fmu, tmp_path_factory):
+    """The benchmark's fixtures, EmptyPlant and EmptyController (FMI 2.0)."""
+    folder = tmp_path_factory.mktemp("empty")
+    return {name: build_fmu.build_one(name, folder) for name in build_fmu.BENCHMARK_FMUS}
+
+
+@pytest.mark.parametrize("python_slave", [False, True], ids=["compiled", "python"])
+@pytest.mark.parametrize("name, bad, message, nan_input", [
+    ("EmptyPlant", {"n_waves": -1},
+     "parameter 'n_waves' = -1 is not allowed: must be a whole number from 1 to 20000", "thrust"),
+    ("EmptyController", {"vehicle_length": -1.0},
+     "parameter 'vehicle_length' = -1.0 is not allowed: must be > 0 and at most 200 m", "z")],
+    ids=["plant", "controller"])
+def test_the_empty_fmus_run_compiled_keep_their_outputs_at_zero_and_refuse_alike(
+        empty_fmus, monkeypatch, python_slave, name, bad, message, nan_input):
+    """``uvwaves bench``'s floor (``empty_step_us``) is that of a compiled FMU,
+    as the plant is: the native library runs the empty FMUs with no Python
+    unless asked for its Python slave; in both, every output stays 0 through
+    steps with inputs set, and a bad parameter and a NaN input are refused
+    with the other FMUs' messages."""
+    monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "1" if python_slave else "0")
+    instance = Instance(empty_fmus[name], "empty")
+    try:
+        assert instance.initialization == "ok"
+        assert instance.messages[0][1].endswith("asks for it" if python_slave
+                                                else "without Python")
+        inputs = [v.name for v in instance.description.modelVariables if v.causality == "input"]
+        outputs = [v.name for v in instance.description.modelVariables
+                   if v.causality == "output"]
+        for k in range(5):
+            instance.set({input_name: 1.0 + k for input_name in inputs})
+            assert instance.step(0.01 * k, 0.01) == "ok"
+            assert instance.get(outputs) == [0.0] * len(outputs)
+    finally:
+        instance.close()
+    check_refusals(empty_fmus[name], bad, message, nan_input)

@@ -32,6 +32,33 @@ def test_read_columns_thins_every_nth_row_and_keeps_the_last(tmp_path, rows, max
     assert thin_units == {"time": "s", "plant.theta": "rad"} and units["plant.z"] == "m"
 
 
+def test_the_recorder_writes_what_the_csv_module_writes_and_keeps_each_flushed_row(tmp_path):
+    """Every row, flushed every 3 rows, is the text ``csv.writer`` gives
+    the rows' reprs (numpy and Python floats, -0, NaN, infinities, the
+    extremes), and reads back to the same floats; the file holds every
+    flushed row while the recorder is still open."""
+    import csv
+    import io
+    values = [[0.1, -0.0, np.float64(1e-310)], [float("nan"), np.inf, -np.inf],
+              [1.7976931348623157e308, np.float32(0.5), 2.0 ** -1074],
+              [123456789012345678.0, -1.5, 0.0]] * 2
+    path = tmp_path / "results.csv"
+    recorder = CsvRecorder(path, ["a", "b", "c"], ["m", "m", "m"], flush_every=3)
+    with recorder:
+        for k, row in enumerate(values):
+            recorder(0.01 * k, row)
+            if k == 4:   # one flush of 3 rows so far
+                assert path.read_text().count("\n") == 1 + 3
+    expected = io.StringIO(newline="")
+    writer = csv.writer(expected)
+    writer.writerow(["time [s]", "a [m]", "b [m]", "c [m]"])
+    for k, row in enumerate(values):
+        writer.writerow([repr(float(0.01 * k))] + [repr(float(value)) for value in row])
+    assert path.read_bytes() == expected.getvalue().encode()
+    columns, _ = read_csv(path)
+    np.testing.assert_array_equal(columns["b"], [float(row[1]) for row in values])
+
+
 def test_read_columns_names_a_missing_column(tmp_path):
     path = tmp_path / "results.csv"
     write_table(path, 3)

@@ -389,6 +389,7 @@ static const KindOps *kind_ops(int64_t kind)
     case UVWAVES_MODEL_LAW: return &LAW_OPS;
     case UVWAVES_MODEL_SENSORS: return &SENSORS_OPS;
     case UVWAVES_MODEL_ACTUATORS: return &ACTUATORS_OPS;
+    case UVWAVES_MODEL_EMPTY: return &EMPTY_OPS;
     default: return NULL;
     }
 }

@@ -1,7 +1,7 @@
 /* The compiled backend's model: an FMU run by its kernel library alone, with
  * no Python in the process (compiled.c), one table of operations per kind of
- * FMU (the plant: compiled_plant.c; a law and the devices, the sensors and
- * the actuators: compiled_devices.c) and the model file they are read from
+ * FMU (the plant: compiled_plant.c; a law, the devices, the sensors and
+ * the actuators, and the empty FMU: compiled_devices.c) and the model file they are read from
  * (compiled_model.c).
  *
  * Every function returns an FMI status; where it writes a ``message``, the
@@ -23,7 +23,7 @@ typedef struct Model Model;
 typedef struct {
     const char *device;  /* a device's entries' name ("sensors": uvwaves_sensors_*), or NULL */
     int64_t device_size; /* its state's length */
-    int64_t n_inputs;    /* how many inputs and outputs it has (-1: any number of inputs) */
+    int64_t n_inputs;    /* how many inputs and outputs it has (-1: any number) */
     int64_t n_outputs;
     int stateless;   /* a step only checks the inputs (a law) */
     int feedthrough; /* the outputs follow the inputs at once */
@@ -44,7 +44,7 @@ typedef struct {
     void (*describe)(Slave *slave, Model *model);
 } KindOps;
 
-extern const KindOps PLANT_OPS, LAW_OPS, SENSORS_OPS, ACTUATORS_OPS;
+extern const KindOps PLANT_OPS, LAW_OPS, SENSORS_OPS, ACTUATORS_OPS, EMPTY_OPS;
 
 struct Model {
     const KindOps *ops;

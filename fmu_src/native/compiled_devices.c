@@ -1,7 +1,7 @@
 /* The compiled backend's law (a controller, stateless, its outputs following
- * its inputs at once) and devices (the sensors, the actuators: a state and a
- * generator stepped by the kernel's entries of the Sensors' shape). See
- * compiled.h. */
+ * its inputs at once), devices (the sensors, the actuators: a state and a
+ * generator stepped by the kernel's entries of the Sensors' shape) and the
+ * empty FMU (no model: the benchmarks' floor). See compiled.h. */
 #include <stdlib.h>
 
 #include "compiled.h"
@@ -166,3 +166,49 @@ const KindOps SENSORS_OPS =
     DEVICE_OPS("sensors", UVWAVES_SENSORS_SIZE, UVWAVES_SENSED, UVWAVES_MEASURED, 1);
 const KindOps ACTUATORS_OPS =
     DEVICE_OPS("actuators", UVWAVES_ACTUATORS_SIZE, UVWAVES_ACTUATED, UVWAVES_ACTUATOR_OUTPUTS, 0);
+
+/* ---- the empty FMU (the benchmarks' floor) ---- */
+
+static int find_no_references(Slave *slave, Model *model)
+{
+    (void)slave, (void)model;
+    return STATUS_OK;
+}
+
+/* Its outputs are 0 from initialization on. */
+static int initialize_empty(Slave *slave, Model *model, char *message, size_t size)
+{
+    (void)model, (void)message, (void)size;
+    for (int vr = 0; vr < slave->n; ++vr)
+        if (slave->causalities[vr] == UVWAVES_CAUSALITY_OUTPUT) slave->reals[vr] = 0.0;
+    return STATUS_OK;
+}
+
+static int keep_outputs(Slave *slave, Model *model)
+{
+    (void)slave, (void)model;
+    return STATUS_OK;
+}
+
+static void describe_nothing(Slave *slave, Model *model)
+{
+    (void)slave, (void)model;
+}
+
+/* Stateless: its step only checks the inputs (slave.c), as a law's. */
+const KindOps EMPTY_OPS = {
+    .device = NULL,
+    .device_size = 0,
+    .n_inputs = -1,
+    .n_outputs = -1,
+    .stateless = 1,
+    .feedthrough = 0,
+    .find_references = find_no_references,
+    .initialize = initialize_empty,
+    .refresh_outputs = keep_outputs,
+    .retune = keep_outputs,
+    .do_step = step_law,
+    .state_arrays = no_arrays,
+    .reserve = no_reserve,
+    .describe = describe_nothing,
+};

@@ -38,8 +38,8 @@ import numpy as np
 
 from uvwaves.actuators import ActuatorSettings
 from uvwaves.fastpath import FastActuators, FastLaw, FastSensors, ensure_compiled
-from uvwaves.kernel.abi import (MODEL_ACTUATORS, MODEL_LAW, MODEL_SENSORS, STEP_BAD_INPUT,
-                                STEP_MESSAGES, STEP_SIZE_MESSAGE)
+from uvwaves.kernel.abi import (MODEL_ACTUATORS, MODEL_EMPTY, MODEL_LAW, MODEL_SENSORS,
+                                STEP_BAD_INPUT, STEP_MESSAGES, STEP_SIZE_MESSAGE)
 from uvwaves.sensors import SensorSettings
 
 from .kernels import choice, precompiled
@@ -340,6 +340,14 @@ class SlaveCore:
         return [(name, getattr(self, name)) for name in self._inputs
                 if not math.isfinite(getattr(self, name))]
 
+    def nonfinite_listing(self):
+        """The inputs that are NaN or infinite, as a refusal lists them."""
+        return ", ".join(f"'{name}' = {value!r}" for name, value in self.nonfinite_inputs())
+
+    def bad_input_refusal(self, time):
+        """The refusal of a step at ``time`` whose inputs are not all finite."""
+        return STEP_MESSAGES[STEP_BAD_INPUT].format(t=time, listing=self.nonfinite_listing())
+
     # ------------------------------------------------------------------
     # FMU state: every variable plus the subclass's internal state
     def _get_fmu_state(self):
@@ -427,11 +435,7 @@ class FeedthroughCore:
         self.initialize_model()
 
     def advance(self, time, step):
-        bad = self.nonfinite_inputs()
-        if bad:
-            listing = ", ".join(f"'{name}' = {value!r}" for name, value in bad)
-            return STEP_MESSAGES[STEP_BAD_INPUT].format(t=time, listing=listing)
-        return None
+        return self.bad_input_refusal(time) if self.nonfinite_inputs() else None
 
     def restore_internal_state(self, state):
         self.initialize_model()
@@ -461,10 +465,7 @@ class DeviceCore:
             self.device.update()
 
     def advance(self, time, step):
-        if self.device.step(time, step) != 0:
-            listing = ", ".join(f"'{name}' = {value!r}" for name, value in self.nonfinite_inputs())
-            return STEP_MESSAGES[STEP_BAD_INPUT].format(t=time, listing=listing)
-        return None
+        return self.bad_input_refusal(time) if self.device.step(time, step) != 0 else None
 
     def internal_state(self):
         # the generator's words as text: JSON numbers are doubles
@@ -497,11 +498,14 @@ class ActuatorsCore(DeviceCore):
 
 class EmptyCore:
     """An interface with no model (a mixin): outputs stay 0, a step changes
-    nothing. Benchmark fixtures use it to measure the master's floor."""
+    nothing but check the inputs. Benchmark fixtures use it to measure the
+    master's floor; the native library runs it compiled, as it runs the plant."""
+
+    MODEL_KIND = MODEL_EMPTY
 
     def initialize_model(self):
         for name in self._outputs:
             setattr(self, name, 0.0)
 
     def advance(self, time, step):
-        return None
+        return self.bad_input_refusal(time) if self.nonfinite_inputs() else None

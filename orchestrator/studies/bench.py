@@ -52,6 +52,7 @@ ratios come from one run of a shared, noisy machine:
 
 import dataclasses
 import json
+import os
 import pathlib
 import re
 import resource
@@ -187,8 +188,19 @@ sys.exit(status)
 """
 
 
+def _as_installed(folder):
+    """The environment of a ``uvwaves`` process as an installed package runs:
+    its modules' bytecode cached (pip compiles it at install) under
+    ``folder``, so that the source tree stays clean, whatever
+    PYTHONDONTWRITEBYTECODE says in this process."""
+    environment = {name: value for name, value in os.environ.items()
+                   if name != "PYTHONDONTWRITEBYTECODE"}
+    return {**environment, "PYTHONPYCACHEPREFIX": str(pathlib.Path(folder) / "bytecode")}
+
+
 def _run_command(scenario_path, out, stop=None):
-    """``uvwaves run`` in a fresh process: (wall time [s], peak RSS [kB])."""
+    """``uvwaves run`` in a fresh process (:func:`_as_installed`, the bytecode
+    cached beside ``out``): (wall time [s], peak RSS [kB])."""
     path = pathlib.Path(scenario_path)
     if stop is not None:
         text = path.read_text()
@@ -199,7 +211,8 @@ def _run_command(scenario_path, out, stop=None):
         path.write_text(changed)
     started = time.perf_counter()
     run = subprocess.run([sys.executable, "-c", _RUN, "run", str(path), "--out", str(out),
-                          "--quiet"], capture_output=True, text=True)
+                          "--quiet"], capture_output=True, text=True,
+                         env=_as_installed(pathlib.Path(out).parent))
     elapsed = time.perf_counter() - started
     if run.returncode != 0:
         raise RuntimeError(f"'uvwaves run {path}' failed: {run.stderr.strip()[-500:]}")
@@ -415,8 +428,9 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0, swe
 def _side_by_side(omsimulator, fmu_dir, folder, repeats):
     """The natural seaway as whole processes, in turn: OMSimulator on the SSP
     ``uvwaves export-ssp`` writes (60 s, h = 0.01 s), ``uvwaves run`` with its
-    plot and with ``--no-plot``; the medians of ``repeats`` rounds: (with the
-    plot over OMSimulator, without over OMSimulator, OMSimulator's [s])."""
+    plot and with ``--no-plot`` (:func:`_as_installed`); the medians of
+    ``repeats`` rounds after one not counted (each program's files read once):
+    (with the plot over OMSimulator, without over OMSimulator, OMSimulator's [s])."""
     from ..cosim.ssp import export_ssp
     folder = pathlib.Path(folder)
     scenario = SCENARIOS / "natural_seaway.toml"
@@ -429,14 +443,16 @@ def _side_by_side(omsimulator, fmu_dir, folder, repeats):
                             str(scenario), "--out", str(folder / "bare"), "--quiet",
                             "--no-plot", "--fmu-dir", str(fmu_dir)]}
     walls = {name: [] for name in commands}
-    for _ in range(repeats):
+    environment = _as_installed(folder)
+    for _ in range(repeats + 1):
         for name, command in commands.items():
             started = time.perf_counter()
-            run = subprocess.run(command, capture_output=True, text=True, cwd=folder)
+            run = subprocess.run(command, capture_output=True, text=True, cwd=folder,
+                                 env=environment)
             walls[name].append(time.perf_counter() - started)
             if run.returncode != 0:
                 raise RuntimeError(f"{' '.join(command)} failed: {run.stderr.strip()[-500:]}")
-    medians = {name: statistics.median(values) for name, values in walls.items()}
+    medians = {name: statistics.median(values[1:]) for name, values in walls.items()}
     return (medians["plot"] / medians["omsimulator"], medians["no_plot"] / medians["omsimulator"],
             medians["omsimulator"])
 

@@ -483,7 +483,7 @@ DESCRIPTORS = {
     # vehicle file, its TABLE (n_table doubles).
     "model": ("ModelRecord", (
         ("magic", "integer", "MODEL_MAGIC"),
-        ("kind", "integer", "MODEL_PLANT, MODEL_LAW, MODEL_SENSORS or MODEL_ACTUATORS"),
+        ("kind", "integer", "MODEL_PLANT, MODEL_LAW, MODEL_SENSORS, MODEL_ACTUATORS or MODEL_EMPTY"),
         ("law", "integer", "a controller's law number (control.LawNumber)"),
         ("n_variables", "integer", "variable records that follow"),
         ("n_allowed", "integer", "check records after them"),
@@ -535,7 +535,9 @@ assert len(STEP_VARIABLES) == STEP_REFERENCES
 FIN_INPUT_VARIABLES = (("fin_pitch_moment", "fin_yaw_moment"), ("stern_plane_angle", "rudder_angle"))
 #: The model file's first word, and its kinds of FMU.
 MODEL_MAGIC = 0x3130_4C44_4F4D_5655   # "UVMODL01"
-MODEL_PLANT, MODEL_LAW, MODEL_SENSORS, MODEL_ACTUATORS = 1, 2, 3, 4
+#: MODEL_EMPTY is the benchmarks' FMU with no model (outputs 0, a step that
+#: only checks its inputs): the floor of a compiled FMU's cost.
+MODEL_PLANT, MODEL_LAW, MODEL_SENSORS, MODEL_ACTUATORS, MODEL_EMPTY = 1, 2, 3, 4, 5
 #: The codes of a variable's type and causality in the native library's
 #: layout (per value reference; the model file's VariableRecord): FMI 3.0's
 #: independent time is a variable of its own type and causality, and a

@@ -71,7 +71,7 @@ def c_numbers():
                "MAX_REFERENCES": max(abi.STEP_REFERENCES, len(SENSED) + len(MEASURED),
                                      len(ACTUATED) + len(ACTUATOR_OUTPUTS)),
                "MODEL_LAW": abi.MODEL_LAW, "MODEL_SENSORS": abi.MODEL_SENSORS,
-               "MODEL_ACTUATORS": abi.MODEL_ACTUATORS,
+               "MODEL_ACTUATORS": abi.MODEL_ACTUATORS, "MODEL_EMPTY": abi.MODEL_EMPTY,
                "SENSED": len(SENSED), "MEASURED": len(MEASURED),
                "ACTUATED": len(ACTUATED), "ACTUATOR_OUTPUTS": len(ACTUATOR_OUTPUTS), "INIT_OK": abi.INIT_OK,
                **{f"ALLOWED_{kind.upper()}": code for kind, code in abi.ALLOWED_KINDS.items()},
