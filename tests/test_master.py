@@ -232,7 +232,8 @@ def test_a_paced_run_keeps_to_the_wall_clock_and_its_results(fmu_dir, tmp_path, 
     --real-time``), 3 s of the natural seaway take at least 0.3 s of wall
     time from the first step (absolute deadlines: never less) and give the
     unpaced run's results.csv byte for byte; run.json gives the factor asked
-    for and achieved, the late steps and the worst lateness. (How close to
+    for and achieved, the late steps and the worst lateness, and a master's
+    share of the stepping time without the sleeps. (How close to
     0.3 s it ends is the bench's ``paced_10x_error_ms``: a timing, not a
     test.)"""
     paced = run(fmu_dir, tmp_path, experiment={"stop": 3.0, "real_time": 10.0},
@@ -247,6 +248,8 @@ def test_a_paced_run_keeps_to_the_wall_clock_and_its_results(fmu_dir, tmp_path, 
     assert pacing["achieved"] == pytest.approx(3.0 / paced.record["stepping_wall_time_s"])
     assert pacing["late_steps"] >= 0 and pacing["worst_lateness_s"] >= 0.0
     assert "real_time" not in unpaced.record
+    # the sleeps (over 90 % of the stepping time) are not the master's work
+    assert 0.0 <= paced.record["step_timing"]["master_share"] < 0.9
 
 
 @pytest.mark.parametrize("factor", [0.0, -1.0, float("nan"), float("inf"), "fast"])

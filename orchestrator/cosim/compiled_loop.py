@@ -49,7 +49,7 @@ STAGE = type("STAGE", (ctypes.Structure,), {"_fields_": [
 OUTCOME = type("OUTCOME", (ctypes.Structure,), {"_fields_": [
     ("steps_done", ctypes.c_long), ("rows", ctypes.c_long), ("stage", ctypes.c_int),
     ("status", ctypes.c_int), ("call", ctypes.c_int), ("time", ctypes.c_double),
-    ("late", ctypes.c_long), ("worst_late", ctypes.c_double)]})
+    ("late", ctypes.c_long), ("worst_late", ctypes.c_double), ("waited", ctypes.c_double)]})
 
 #: ``uvw_pacing``: wall seconds per simulated second (0: not paced), the
 #: origin on the monotonic clock [s], the simulated time there [s], and how
@@ -117,8 +117,8 @@ class CompiledSteps:
     with room for ``capacity`` recorded rows a chunk, paced by ``pacer``
     (``master.Pacer``; its origin, taken when it was made, is the C loop's
     too). :meth:`run` runs steps ``first ... end - 1`` of the scenario's
-    ``n_steps``; ``outcome.late`` and ``outcome.worst_late`` count over all
-    of them."""
+    ``n_steps``; ``outcome.late``, ``outcome.worst_late`` and
+    ``outcome.waited`` count over all of them."""
 
     def __init__(self, loop, jacobi, pacer=None, timing=None, capacity=4096):
         self._run = _load()

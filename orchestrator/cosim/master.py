@@ -418,7 +418,7 @@ class Pacer:
                              "factor > 0 (1: real time, 10: ten times faster)")
         self.factor, self.pace = float(factor), 1.0 / float(factor)
         self.origin, self.origin_time = clock.monotonic(), origin_time
-        self.late, self.worst_late = 0, 0.0
+        self.late, self.worst_late, self.waited = 0, 0.0, 0.0
 
     def __call__(self, t):
         """Sleep to the deadline of the step that ended at ``t`` [s]."""
@@ -426,7 +426,9 @@ class Pacer:
         now = clock.monotonic()
         if now < deadline:
             clock.sleep(deadline - now)
-            now = clock.monotonic()
+            woken = clock.monotonic()
+            self.waited += woken - now
+            now = woken
         self.worst_late = max(self.worst_late, now - deadline)
         self.late += now - deadline > self.LATE_AFTER
 
@@ -435,8 +437,9 @@ class StepTiming:
     """Each instance's doStep wall time, sampled every
     :attr:`SAMPLE_EVERY`-th step (counted from the run's start) by either
     loop, and the master's own share of the stepping time: what is not the
-    instances' steps (their mean sampled time times the steps), that is the
-    gets, sets, copies, recording and the loop itself. Two clock reads per
+    instances' steps (their mean sampled time times the steps) nor a paced
+    run's sleeps, that is the gets, sets, copies, recording and the loop
+    itself. Two clock reads per
     instance on one step in sixteen cost the loop about 0.1 % of a 5 us step."""
 
     #: one step in this many is timed
@@ -450,10 +453,11 @@ class StepTiming:
         """The sampled doStep times [s] of instance ``index``."""
         self.samples[index].extend(times)
 
-    def summary(self, stepping_time, steps):
+    def summary(self, stepping_time, steps, waited=0.0):
         """``{instance: {median_us, p99_us, samples}, "master_share": ...}``
-        for a run of ``steps`` steps in ``stepping_time`` [s] (the share None
-        without samples)."""
+        for a run of ``steps`` steps in ``stepping_time`` [s] of which it
+        slept ``waited`` [s] to its deadlines (the share None without
+        samples)."""
         summary, stepped = {}, 0.0
         for name, samples in zip(self.names, self.samples):
             ordered = sorted(samples)
@@ -465,8 +469,9 @@ class StepTiming:
                                                          int(0.99 * len(ordered)))],
                              "samples": len(ordered)}
             stepped += statistics.fmean(ordered) * steps
-        sampled = all(self.samples) and stepping_time > 0.0
-        summary["master_share"] = 1.0 - stepped / stepping_time if sampled else None
+        working = stepping_time - waited
+        sampled = all(self.samples) and working > 0.0
+        summary["master_share"] = 1.0 - stepped / working if sampled else None
         return summary
 
 
@@ -742,7 +747,8 @@ def _run_compiled(scenario, run, loop, events, first, recorder, progress, checkp
                     recorder(row_time, values)
             done, time_now = steps.outcome.steps_done, steps.outcome.time
             if pacer is not None:
-                pacer.late, pacer.worst_late = steps.outcome.late, steps.outcome.worst_late
+                pacer.late, pacer.worst_late, pacer.waited = (
+                    steps.outcome.late, steps.outcome.worst_late, steps.outcome.waited)
             if failed:
                 return _compiled_failure(steps.outcome, loop, run)
             if done > k and elapsed > 0.0:
@@ -822,4 +828,5 @@ def _result(status, message, time_now, steps, run):
                               0 if pacer is None else pacer.late,
                               0.0 if pacer is None else pacer.worst_late,
                               None if run.timing is None else run.timing.summary(
-                                  stepping, steps - run.first))
+                                  stepping, steps - run.first,
+                                  0.0 if pacer is None else pacer.waited))

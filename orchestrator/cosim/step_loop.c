@@ -58,8 +58,8 @@ typedef struct {
     long steps_done, rows;
     int stage, status, call; /* the failing stage, its status, UVW_CALL_* */
     double time;
-    long late; /* paced: the late steps so far, the worst lateness [s] */
-    double worst_late;
+    long late; /* paced: the late steps so far, the worst lateness [s], the time slept [s] */
+    double worst_late, waited;
 } uvw_outcome;
 
 /* Real-time pacing: compiled_loop.PACING. */
@@ -85,7 +85,9 @@ static void pace_to(const uvw_pacing *pacing, double t, uvw_outcome *outcome)
         until.tv_nsec = (long)((deadline - (double)until.tv_sec) * 1e9);
         while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &until, NULL) == EINTR)
             ;
-        now = monotonic();
+        double woken = monotonic();
+        outcome->waited += woken - now;
+        now = woken;
     }
     double late = now - deadline;
     if (late > outcome->worst_late) outcome->worst_late = late;
