@@ -75,6 +75,55 @@ def test_step_and_outputs_equal_numba_bit_for_bit(kernels, vehicle, forcing, sub
     assert not np.array_equal(state_a, uvwaves.initial_state())   # it moved
 
 
+@pytest.mark.parametrize("vehicle, forcing", [(None, "point"), (None, "strip"),
+                                             ("vehicles/remus100.toml", "point")])
+def test_the_model_exchange_derivative_is_eq_3_and_pulls_the_quaternion_to_the_sphere(
+        kernels, vehicle, forcing):
+    """The "derivative" entry (a Model Exchange host's right-hand side), on
+    random states through the surface: the precompiled library's equals
+    numba's bit for bit; with a unit quaternion it is the plant's eq. (3)
+    derivative (FastPlant.derivative; 1e-13, the quaternion's rounding
+    normalized away); off the sphere (|q| =
+    0.98, 1.02) the other rates are those of the normalized state (1e-13
+    relative) and d|q|^2/dt = 2 QUATERNION_PULL (1 - |q|^2) |q|^2 (1e-12); a
+    NaN input and a zero quaternion are refused."""
+    model = _model(None if vehicle is None else ROOT / vehicle, forcing)
+    seaway = uvwaves.Seaway.pierson_moskowitz(10.0, seed=4)
+    plants = [fastpath.FastPlant(model, seaway, kernels=chosen) for chosen in (None, kernels)]
+    rng = np.random.default_rng(7)
+    values, references = np.zeros(abi.STEP_REFERENCES), np.arange(abi.STEP_REFERENCES)
+    others = [0, 1, 2, *range(7, 13)]
+    for _ in range(40):
+        state = uvwaves.initial_state(
+            position=(rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(-0.3, 12.0)),
+            euler=tuple(rng.uniform(-0.4, 0.4, 3)),
+            velocity=(*rng.uniform(-0.5, 2.5, 1), *rng.uniform(-0.4, 0.4, 5)))
+        values[:3] = (rng.uniform(0, 80), rng.uniform(-20, 20), rng.uniform(-20, 20))
+        t = rng.uniform(0.0, 100.0)
+        (outcome, numba_rate), (precompiled_outcome, library_rate) = (
+            plant.continuous_derivative(t, state, values, references) for plant in plants)
+        assert outcome == precompiled_outcome == fastpath.STEP_OK
+        np.testing.assert_array_equal(library_rate, numba_rate)
+        np.testing.assert_allclose(numba_rate, plants[0].derivative(t, state, values[:3]),
+                                   rtol=1e-13, atol=1e-13)
+        for norm in (0.98, 1.02):
+            scaled = state.copy()
+            scaled[3:7] *= norm
+            outcome, rate = plants[1].continuous_derivative(t, scaled, values, references)
+            assert outcome == fastpath.STEP_OK
+            np.testing.assert_allclose(rate[others], numba_rate[others], rtol=1e-13, atol=1e-13)
+            growth = 2.0 * scaled[3:7] @ rate[3:7]
+            expected = 2.0 * abi.QUATERNION_PULL * (1.0 - norm ** 2) * norm ** 2
+            assert growth == pytest.approx(expected, rel=1e-12, abs=1e-15)
+    values[1] = np.nan
+    assert plants[1].continuous_derivative(0.0, state, values, references)[0] == \
+        fastpath.STEP_BAD_INPUT
+    values[1] = 0.0
+    state[3:7] = 0.0
+    assert plants[1].continuous_derivative(0.0, state, values, references)[0] == \
+        fastpath.STEP_NOT_FINITE
+
+
 def test_refused_steps_give_the_same_outcomes(kernels):
     model = _model(None, "point")
     seaway = uvwaves.Seaway.calm()

@@ -465,6 +465,17 @@ class FastPlant:
             self.kernels.outputs(float(t), state, out, self.arrays)
         return out
 
+    def continuous_derivative(self, t, state, values, references):
+        """The state derivative [13] a Model Exchange host integrates, the
+        inputs read from ``values[references[0:3]]`` as :meth:`step` reads
+        them (``kernel.body.continuous_derivative``): ``(outcome, derivative)``
+        with a ``STEP_*`` outcome."""
+        out, unit = np.empty(13), np.empty(13)
+        state = np.ascontiguousarray(state, dtype=float)
+        kernel = body.continuous_derivative if self.kernels is None else \
+            self.kernels.continuous_derivative
+        return kernel(float(t), state, values, references, unit, out, self.arrays), out
+
     def advance(self, t, state, step, substeps, control):
         """The state after ``substeps`` RK4 steps of ``step`` [s] from ``t``."""
         state = np.asarray(state, dtype=float)

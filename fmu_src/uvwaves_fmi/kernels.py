@@ -35,7 +35,7 @@ def _data(array):
 
 class PrecompiledKernels:
     """The kernel library's functions in place of the numba kernels
-    ``integrator.step``, ``body.look``, ``laws.control``,
+    ``integrator.step``, ``body.look``, ``body.continuous_derivative``, ``laws.control``,
     ``initialization.initialize`` and ``n_components`` and those of
     ``sensors`` in ``uvwaves.kernel``, taking the same arguments, for
     ``FastPlant``, ``FastLaw``, ``FastSensors`` and ``FastActuators`` (their ``kernels`` argument). Arrays must be C-contiguous
@@ -80,6 +80,12 @@ class PrecompiledKernels:
                                    _data(plant.waves), plant.waves.shape[1],
                                    _data(plant.coefficients), _data(plant.flow),
                                    _data(plant.base))
+
+    def continuous_derivative(self, t, state, values, references, unit, out, plant):
+        return self._functions["derivative"](
+            t, _data(state), _data(values), values.size, _data(references), _data(unit),
+            _data(out), _data(plant.model), _data(plant.waves), plant.waves.shape[1],
+            _data(plant.coefficients), _data(plant.flow), _data(plant.base), _data(plant.work))
 
     def n_components(self, parameters):
         return self._functions["components"](_data(parameters))

@@ -106,6 +106,10 @@ STEP_REFERENCES = STEP_INPUTS + N_OUTPUTS
 #: STEP_OK commits the step.
 (STEP_OK, STEP_BAD_INPUT, STEP_NOT_FINITE, STEP_OUT_OF_WATER, STEP_GROUNDED,
  STEP_OUT_OF_RANGE) = range(6)
+#: The rate [1/s] at which the Model Exchange derivative ("derivative" entry)
+#: pulls the quaternion back to the unit sphere: slow beside the vehicle's
+#: modes, so that it adds no stiffness, and fast beside a run's drift.
+QUATERNION_PULL = 1.0
 
 MODEL = Layout("model", "the vehicle constants, packed by fastpath.pack_model", (
     ("fluid", 36, "M_f + Mbar, 6 x 6 row-major"),
@@ -424,6 +428,12 @@ ENTRIES = {entry.name: entry for entry in (
           "1 for a non-finite input", _SENSOR_ARGUMENTS),
     Entry("sensors_step", "the Sensors FMU's step (kernel.sensors.step); 0 or STEP_BAD_INPUT",
           (("t", "real"), ("step_size", "real")) + _SENSOR_ARGUMENTS),
+    Entry("derivative", "the plant's state derivative as a Model Exchange host integrates it "
+          "(kernel.body.continuous_derivative); 0 or a STEP_ outcome",
+          (("t", "real"), ("state", "reals"), ("values", "reals"), ("n_values", "integer"),
+           ("references", "integers"), ("unit", "reals"), ("out", "reals"), ("model", "reals"),
+           ("waves", "reals"), ("n_waves", "integer"), ("coefficients", "reals"),
+           ("flow", "reals"), ("phases", "reals"), ("work", "reals"))),
     Entry("outputs", "the plant's outputs at a point (FastPlant.outputs); 0",
           (("t", "real"), ("state", "reals"), ("out", "reals"), ("model", "reals"),
            ("waves", "reals"), ("n_waves", "integer"), ("coefficients", "reals"),

@@ -10,14 +10,15 @@ import math
 
 from . import compiled, compiled_inline
 from ..dynamics import OUTPUT_NAMES
-from .abi import IMMERSION, FLOW, MODEL
+from .abi import IMMERSION, FLOW, MODEL, QUATERNION_PULL, STEP_BAD_INPUT, STEP_NOT_FINITE, STEP_OK
 from .hydrostatics import hull_wetted, reach_along, surely_submerged, wetted_under
 from .radiation import blended_product, blended_row, near_surface, slope_row
 from ..matrices import invert
 from .seaway import (current_at, exact_phases, flow_at, place, reach, shifted_sums,
                      sums, surface, with_current)
 
-__all__ = ["rotation", "body_flow", "strip_forcing", "derivative", "derivative_in_flow",
+__all__ = ["rotation", "body_flow", "strip_forcing", "derivative", "continuous_derivative",
+           "derivative_in_flow",
            "euler_angles", "pose_outputs", "plant_outputs", "outputs", "look", "hull_bottom",
            "fin_forcing"]
 
@@ -179,6 +180,35 @@ def derivative(t, s, control, out, plant):
     ``out``, for the plant's arrays (:class:`~uvwaves.kernel.PlantArrays`)."""
     flow = flow_at(s[0], s[1], s[2], t, plant.waves, plant.coefficients, plant.work, plant.model)
     derivative_in_flow(s, control, out, plant, flow, t)
+
+
+@compiled
+def continuous_derivative(t, s, values, references, unit, out, plant):
+    """The state derivative a Model Exchange host integrates (docs/theory.rst
+    §12): eq. (3) at the state with its quaternion normalized (into ``unit``),
+    the inputs read from ``values`` at ``references[0:3]`` as the plant's step
+    reads them, and the quaternion's rate ``|q| qdot(q/|q|) + QUATERNION_PULL
+    (1 - |q|^2) q``, whose last term makes the unit sphere attract: ``d|q|^2/dt
+    = 2 QUATERNION_PULL (1 - |q|^2) |q|^2``. Returns STEP_OK, STEP_BAD_INPUT
+    (an input not finite) or STEP_NOT_FINITE (the state or its derivative)."""
+    control = (values[references[0]], values[references[1]], values[references[2]])
+    for i in range(3):
+        if not math.isfinite(control[i]):
+            return STEP_BAD_INPUT
+    norm_sq = s[3] * s[3] + s[4] * s[4] + s[5] * s[5] + s[6] * s[6]
+    if not (math.isfinite(norm_sq) and norm_sq > 0.0):
+        return STEP_NOT_FINITE
+    norm = math.sqrt(norm_sq)
+    for i in range(13):
+        unit[i] = s[i] / norm if 3 <= i < 7 else s[i]
+    derivative(t, unit, control, out, plant)
+    pull = QUATERNION_PULL * (1.0 - norm_sq)
+    for i in range(3, 7):
+        out[i] = norm * out[i] + pull * s[i]
+    for i in range(13):
+        if not math.isfinite(out[i]):
+            return STEP_NOT_FINITE
+    return STEP_OK
 
 
 @compiled

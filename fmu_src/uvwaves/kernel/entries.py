@@ -15,7 +15,7 @@ from .. import jit
 from ..actuators import ACTUATED, ACTUATOR_OUTPUTS
 from ..sensors import MEASURED, SENSED
 from . import OPTIONS, PlantArrays, abi, actuators, sensors
-from .body import look
+from .body import continuous_derivative, look
 from .initialization import initialize, n_components
 from .integrator import step
 from .laws import control
@@ -65,6 +65,15 @@ def _outputs_entry(t, state, out, model, waves, n_waves, coefficients, flow, pha
     look(t, numba.carray(state, 13), numba.carray(out, _IMMERSION + 1),
          _plant_arrays(model, waves, n_waves, coefficients, flow, phases, phases), True)
     return 0
+
+
+def _derivative_entry(t, state, values, n_values, references, unit, out, model, waves, n_waves,
+                      coefficients, flow, phases, work):
+    return continuous_derivative(t, numba.carray(state, 13), numba.carray(values, n_values),
+                                 numba.carray(references, _STEP_REFERENCES),
+                                 numba.carray(unit, 13), numba.carray(out, 13),
+                                 _plant_arrays(model, waves, n_waves, coefficients, flow,
+                                               phases, work))
 
 
 def _initialize_entry(t, parameters, table, n_table, state, values, n_values, references, model,
@@ -135,6 +144,7 @@ def _actuators_step_entry(t, step_size, settings, n_settings, state, generator, 
 
 #: abi.ENTRIES name -> the function numba compiles for it
 _ENTRY_FUNCTIONS = {"control": _control_entry, "step": _step_entry, "outputs": _outputs_entry,
+                    "derivative": _derivative_entry,
                     "initialize": _initialize_entry, "components": _components_entry,
                     "sensors_start": _sensors_start_entry, "sensors_update": _sensors_update_entry,
                     "sensors_step": _sensors_step_entry,
