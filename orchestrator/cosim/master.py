@@ -439,8 +439,8 @@ class StepTiming:
     loop, and the master's own share of the stepping time: what is not the
     instances' steps (their mean sampled time times the steps) nor a paced
     run's sleeps, that is the gets, sets, copies, recording and the loop
-    itself. Two clock reads per
-    instance on one step in sixteen cost the loop about 0.1 % of a 5 us step."""
+    itself. Two clock reads per instance on one step in sixteen cost the
+    loop about 0.1 % of a 5 us step."""
 
     #: one step in this many is timed
     SAMPLE_EVERY = 16
