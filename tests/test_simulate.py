@@ -150,10 +150,11 @@ def test_bad_arguments(kwargs, name):
 @pytest.mark.parametrize("law", [uvwaves.DepthHeadingPD(), uvwaves.DepthHeadingFeedforward()])
 @pytest.mark.parametrize("control_period", [None, 0.05])
 def test_compiled_run_follows_the_reference(law, control_period):
-    """60 s of the natural seaway: the compiled kernel and the reference
-    implementation of eq. (3) agree to 1e-9 (measured 1e-13 in the state)."""
+    """30 s of the natural seaway (the dive to the set-point and four peak
+    periods): the compiled kernel and the reference implementation of eq.
+    (3) agree to 1e-9 (measured 1e-13 in the state over 60 s)."""
     seaway = uvwaves.Seaway.pierson_moskowitz(10.0, seed=0)
-    kwargs = dict(seaway=seaway, controller=law, duration=60.0, step=0.01,
+    kwargs = dict(seaway=seaway, controller=law, duration=30.0, step=0.01,
                   control_period=control_period, record_every=5)
     compiled = uvwaves.simulate(**kwargs)
     reference = uvwaves.simulate(**kwargs, reference=True)

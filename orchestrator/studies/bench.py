@@ -415,12 +415,12 @@ def run_benchmark(repeats=3, duration=60.0, progress=print, long_run=3600.0, swe
     scenario_path = SCENARIOS / "natural_seaway.toml"
     with tempfile.TemporaryDirectory(prefix="uvwaves_bench_") as folder:
         _run_command(scenario_path, pathlib.Path(folder) / "warm")
-        figures["run_command_s"] = statistics.median(
-            _run_command(scenario_path, pathlib.Path(folder) / f"run{k}")[0]
-            for k in range(repeats))
-        _, short_rss = _run_command(scenario_path, pathlib.Path(folder) / "short", 60.0)
+        # the scenario's own 60 s: the one-minute run of the memory ratio too
+        walls, short_rss = zip(*(_run_command(scenario_path, pathlib.Path(folder) / f"run{k}")
+                                 for k in range(repeats)))
+        figures["run_command_s"] = statistics.median(walls)
         _, long_rss = _run_command(scenario_path, pathlib.Path(folder) / "long", long_run)
-        figures["long_run_rss_ratio"] = long_rss / short_rss
+        figures["long_run_rss_ratio"] = long_rss / statistics.median(short_rss)
     figures["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return figures
 
