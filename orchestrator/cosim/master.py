@@ -34,7 +34,6 @@ Jacobi: every instance gets the outputs of ``t_k``, then all step.
 import atexit
 import ctypes
 import dataclasses
-import math
 import os
 import shutil
 import statistics
@@ -47,7 +46,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 from fmpy.fmi3 import FMU3Slave
 
 from . import compiled_loop
-from .scenario import value_kind
+from .scenario import REAL_TIME_ALLOWED, is_real_time_factor, value_kind
 
 __all__ = ["FMUInstance", "CosimulationResult", "cosimulate", "Pacer", "StepTiming",
            "STATUS_NAMES", "STEP_LOOPS"]
@@ -413,9 +412,7 @@ class Pacer:
     LATE_AFTER = 1e-3
 
     def __init__(self, factor, origin_time):
-        if not (isinstance(factor, (int, float)) and math.isfinite(factor) and factor > 0):
-            raise ValueError(f"parameter 'real_time' = {factor!r} is not allowed: a real-time "
-                             "factor > 0 (1: real time, 10: ten times faster)")
+        check_real_time(factor)
         self.factor, self.pace = float(factor), 1.0 / float(factor)
         self.origin, self.origin_time = clock.monotonic(), origin_time
         self.late, self.worst_late, self.waited = 0, 0.0, 0.0
@@ -431,6 +428,13 @@ class Pacer:
             now = woken
         self.worst_late = max(self.worst_late, now - deadline)
         self.late += now - deadline > self.LATE_AFTER
+
+
+def check_real_time(factor):
+    """A ValueError naming ``real_time`` where ``factor`` is no real-time factor."""
+    if not is_real_time_factor(factor):
+        raise ValueError(f"parameter 'real_time' = {factor!r} is not allowed: "
+                         f"{REAL_TIME_ALLOWED}")
 
 
 class StepTiming:
@@ -610,7 +614,7 @@ def cosimulate(scenario, fmu_paths, connections, record, recorder=None, progress
         raise ValueError(f"parameter 'step_loop' = {step_loop!r} is not allowed: one of "
                          f"{', '.join(STEP_LOOPS)}")
     if real_time is not None:
-        Pacer(real_time, 0.0)    # checks the factor before anything is loaded
+        check_real_time(real_time)   # before anything is loaded
     instances = {}
     run = _Run(clock.perf_counter(), instances)
     status, message, steps_done = "ok", "", 0

@@ -55,6 +55,15 @@ __all__ = ["ScenarioError", "Scenario", "Instance", "Connection", "Event", "load
            "parse_scenario", "ALGORITHMS", "value_kind"]
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
+#: What a real-time factor (experiment.real_time, the master's pacing) must be.
+REAL_TIME_ALLOWED = "a real-time factor > 0 (1: real time, 10: ten times faster)"
+
+
+def is_real_time_factor(value):
+    """Whether ``value`` is a real-time factor :data:`REAL_TIME_ALLOWED` allows."""
+    return isinstance(value, (int, float)) and math.isfinite(value) and value > 0
+
+
 _TOP_KEYS = ("title", "description", "experiment", "instances", "connections", "events",
              "record")
 _EXPERIMENT_KEYS = ("start", "stop", "step", "algorithm", "order", "checkpoint_every",
@@ -484,9 +493,9 @@ def parse_scenario(data, source="<scenario>", base_directory="."):
     real_time = experiment.get("real_time")
     if real_time is not None:
         real_time = _number(source, "experiment.real_time", real_time)
-        if not real_time > 0.0 or not math.isfinite(real_time):
-            raise ScenarioError(source, "experiment.real_time", f"{real_time!r} is not allowed: "
-                                "a real-time factor > 0 (1: real time, 10: ten times faster)")
+        if not is_real_time_factor(real_time):
+            raise ScenarioError(source, "experiment.real_time",
+                                f"{real_time!r} is not allowed: {REAL_TIME_ALLOWED}")
     algorithm = experiment.get("algorithm", "gauss-seidel")
     if algorithm not in ALGORITHMS:
         raise ScenarioError(source, "experiment.algorithm", f"{algorithm!r} is not allowed: "
