@@ -7,13 +7,19 @@ wheel they are data of the installed distribution (the packages
 ``.vehicles``, folders beside this module). Either way the same files, so an
 FMU built from a wheel has the tag (and the kernel cache entry) of one built
 from the checkout it came from.
+
+The temporary folders a command needs (an SSP archive's FMUs, a sweep
+worker's copies of the FMUs) are made here too, and go when the process ends.
 """
 
+import atexit
 import importlib.util
 import pathlib
+import shutil
+import tempfile
 
 __all__ = ["FMU_SOURCES", "NATIVE", "SCENARIOS", "SWEEPS", "VEHICLES", "package_folder",
-           "shipped", "SHIPPED_KINDS", "shipped_files", "shipped_command"]
+           "shipped", "SHIPPED_KINDS", "shipped_files", "shipped_command", "scratch_folder"]
 
 _HERE = pathlib.Path(__file__).resolve().parent
 
@@ -40,6 +46,14 @@ def package_folder(package):
     if spec is None or not spec.submodule_search_locations:
         raise ModuleNotFoundError(f"the package {package!r} is not installed")
     return pathlib.Path(next(iter(spec.submodule_search_locations))).resolve()
+
+
+def scratch_folder(purpose):
+    """A new temporary folder ``uvwaves_<purpose>_*``, removed with all it holds
+    when this process exits (a sweep's worker processes included)."""
+    folder = tempfile.mkdtemp(prefix=f"uvwaves_{purpose}_")
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+    return folder
 
 
 def shipped(kind, name):

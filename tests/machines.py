@@ -3,6 +3,7 @@ namespace hiding every interpreter, venv, site-packages and cache), and
 Windows x86-64 under Wine. The hosts run there are C programs
 (``orchestrator/toolchain/plant_host.c``), so nothing of this process comes along."""
 
+import atexit
 import glob
 import os
 import pathlib
@@ -90,12 +91,24 @@ def wine():
 _WINE_PREFIX = []
 
 
+def _remove_wine_prefix(environment):
+    """Stop the prefix's wineserver (it holds the folder open), then delete the
+    prefix: some 700 MB a test process would otherwise leave behind."""
+    server = shutil.which("wineserver") or "/usr/lib/wine/wineserver"
+    if os.access(server, os.X_OK):
+        subprocess.run([server, "-k"], env=environment, capture_output=True, timeout=60)
+    shutil.rmtree(environment["WINEPREFIX"], ignore_errors=True)
+
+
 def wine_environment():
     """The environment for Wine: this process's own prefix (made by the first
-    run, a few seconds; one process's runs follow each other), no debug output."""
+    run, a few seconds; one process's runs follow each other; removed when the
+    process exits), no debug output."""
     if not _WINE_PREFIX:
-        _WINE_PREFIX.append(tempfile.mkdtemp(prefix="uvwaves-wine-"))
-    return {**os.environ, "WINEPREFIX": _WINE_PREFIX[0], "WINEDEBUG": "-all"}
+        _WINE_PREFIX.append({**os.environ, "WINEPREFIX": tempfile.mkdtemp(prefix="uvwaves-wine-"),
+                             "WINEDEBUG": "-all"})
+        atexit.register(_remove_wine_prefix, _WINE_PREFIX[0])
+    return _WINE_PREFIX[0]
 
 
 def windows_host(folder):

@@ -12,6 +12,7 @@ import math
 import pathlib
 import shutil
 import subprocess
+import tempfile
 
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
@@ -96,37 +97,39 @@ def fmpy_loop(plant_path, controller_path, inputs=LOOP_INPUTS, outputs=LOOP_OUTP
     ({name: value}, Integer or Real) are set in initialization mode;
     ``outputs`` are names alike on both or (controller output, plant input)
     pairs."""
-    fmus = {}
-    for name, path, values in (("plant", plant_path, plant_values),
-                               ("controller", controller_path, controller_values)):
-        description = read_model_description(str(path))
-        fmu = FMU2Slave(guid=description.guid, unzipDirectory=extract(str(path)),
-                        modelIdentifier=description.coSimulation.modelIdentifier,
-                        instanceName=name)
-        fmu.instantiate()
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        variables = {v.name: v for v in description.modelVariables}
-        for key, value in (values or {}).items():
-            setter = fmu.setInteger if variables[key].type == "Integer" else fmu.setReal
-            setter([variables[key].valueReference], [value])
-        fmu.exitInitializationMode()
-        vrs = {v.name: v.valueReference for v in description.modelVariables}
-        fmus[name] = (fmu, vrs)
-    (plant, p), (controller, c) = fmus["plant"], fmus["controller"]
-    plant.setReal([p["thrust"]], [50.0])
-    pairs = _pairs(outputs)
-    for k in range(STEPS):
-        controller.setReal([c[n] for n in inputs], plant.getReal([p[n] for n in inputs]))
-        if pairs:
-            plant.setReal([p[target] for _, target in pairs],
-                          controller.getReal([c[source] for source, _ in pairs]))
-        controller.doStep(k * 0.01, 0.01)
-        plant.doStep(k * 0.01, 0.01)
-    z, output = plant.getReal([p["z"]])[0], controller.getReal([c[read]])[0]
-    for fmu in (plant, controller):
-        fmu.terminate()
-        fmu.freeInstance()
+    with tempfile.TemporaryDirectory(prefix="uvwaves_loop_") as folder:
+        fmus = {}
+        for name, path, values in (("plant", plant_path, plant_values),
+                                   ("controller", controller_path, controller_values)):
+            description = read_model_description(str(path))
+            fmu = FMU2Slave(guid=description.guid,
+                            unzipDirectory=extract(str(path), f"{folder}/{name}"),
+                            modelIdentifier=description.coSimulation.modelIdentifier,
+                            instanceName=name)
+            fmu.instantiate()
+            fmu.setupExperiment(startTime=0.0)
+            fmu.enterInitializationMode()
+            variables = {v.name: v for v in description.modelVariables}
+            for key, value in (values or {}).items():
+                setter = fmu.setInteger if variables[key].type == "Integer" else fmu.setReal
+                setter([variables[key].valueReference], [value])
+            fmu.exitInitializationMode()
+            vrs = {v.name: v.valueReference for v in description.modelVariables}
+            fmus[name] = (fmu, vrs)
+        (plant, p), (controller, c) = fmus["plant"], fmus["controller"]
+        plant.setReal([p["thrust"]], [50.0])
+        pairs = _pairs(outputs)
+        for k in range(STEPS):
+            controller.setReal([c[n] for n in inputs], plant.getReal([p[n] for n in inputs]))
+            if pairs:
+                plant.setReal([p[target] for _, target in pairs],
+                              controller.getReal([c[source] for source, _ in pairs]))
+            controller.doStep(k * 0.01, 0.01)
+            plant.doStep(k * 0.01, 0.01)
+        z, output = plant.getReal([p["z"]])[0], controller.getReal([c[read]])[0]
+        for fmu in (plant, controller):
+            fmu.terminate()
+            fmu.freeInstance()
     return z, output
 
 

@@ -110,7 +110,7 @@ def test_the_c_fmu_refuses_what_it_cannot_do(fmu_dir, fmus, tmp_path):
     messages = []
     logger = fmpy.fmi2.fmi2CallbackLoggerTYPE(
         lambda env, name, status, category, message: messages.append(message.decode()))
-    slave = fmpy.fmi2.FMU2Slave(guid=description.guid, unzipDirectory=fmpy.extract(path),
+    slave = fmpy.fmi2.FMU2Slave(guid=description.guid, unzipDirectory=fmpy.extract(path, str(tmp_path / "c")),
                                 modelIdentifier="DepthHeadingPDC", instanceName="c")
     slave.instantiate(callbacks=fmpy.fmi2.fmi2CallbackFunctions(
         logger=logger, allocateMemory=fmpy.fmi2.fmi2CallbackAllocateMemoryTYPE(),

@@ -310,7 +310,9 @@ def test_ecos_runs_the_natural_seaway(ecos, fmus, tmp_path):
     system = export_ssp(scenario, tmp_path / "natural_seaway.ssp", fmu_dir)
     run = subprocess.run([str(ecos), "simulate", "--path", str(system), "--stepSize", "0.01",
                           "--stopTime", "60", "--noParallel"], cwd=tmp_path, capture_output=True,
-                         text=True, env=CLEAN_ENVIRONMENT, timeout=600)
+                         # ecos unpacks the archive in $TMPDIR and leaves it there
+                         text=True, env={**CLEAN_ENVIRONMENT, "TMPDIR": str(tmp_path)},
+                         timeout=600)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     with open(tmp_path / "natural_seaway.csv") as table:
         rows = list(csv.reader(table, skipinitialspace=True))

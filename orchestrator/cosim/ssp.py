@@ -22,12 +22,12 @@ import json
 import pathlib
 import re
 import shutil
-import tempfile
 import zipfile
 from xml.etree import ElementTree
 
 from fmpy.ssp.ssd import read_ssd
 
+from ..project import scratch_folder
 from .binding import prepare
 from .scenario import ScenarioError, parse_scenario
 
@@ -162,7 +162,7 @@ def _annotation(parent, kind, child=None):
 
 def load_ssp(path, directory=None):
     """Read an SSP archive as a Scenario; its FMUs are extracted to ``directory``
-    (a new temporary folder by default). The SSD is validated on reading."""
+    (by default a temporary folder, removed when the process exits). The SSD is validated on reading."""
     path = pathlib.Path(path)
     try:
         ssd = read_ssd(str(path))
@@ -171,7 +171,7 @@ def load_ssp(path, directory=None):
     except Exception as error:
         raise ScenarioError(path, "SystemStructure.ssd", f"not a valid SSP 1.0 archive: "
                             f"{str(error).splitlines()[0]}") from None
-    directory = pathlib.Path(directory or tempfile.mkdtemp(prefix="uvwaves_ssp_"))
+    directory = pathlib.Path(directory or scratch_folder("ssp"))
     with zipfile.ZipFile(path) as archive:
         root = ElementTree.fromstring(archive.read("SystemStructure.ssd"))
         for name in archive.namelist():

@@ -33,12 +33,12 @@ import math
 import os
 import pathlib
 import sys
-import tempfile
 import time
 
 import numpy as np
 
 from ..cosim.scenario import ScenarioError, load_scenario, parse_scenario, read_toml
+from ..project import scratch_folder
 
 __all__ = ["operability_command", "sweep_command", "Sweep", "load_sweep", "run_sweep", "run_one", "METRICS", "read_runs"]
 
@@ -174,7 +174,7 @@ def _materialize(blob):
     digest = hashlib.sha256(blob).hexdigest()[:16]
     path = _WORKER_FMUS.get(digest)
     if path is None or not os.path.exists(path):
-        folder = tempfile.mkdtemp(prefix="uvwaves_sweep_")
+        folder = scratch_folder("sweep")
         path = os.path.join(folder, f"{digest}.fmu")
         with open(path, "wb") as handle:
             handle.write(blob)
