@@ -17,7 +17,8 @@ import numpy as np
 
 from uvwaves.dynamics import OUTPUT_NAMES
 from uvwaves.fastpath import FastPlant, ensure_compiled, pack_table
-from uvwaves.kernel.abi import (IMMERSION, FIN_INPUT_VARIABLES, INIT_OK, MAX_SUBSTEPS,
+from uvwaves.kernel.abi import (DERIVATIVE_VARIABLES, IMMERSION, FIN_INPUT_VARIABLES, INIT_OK, MAX_SUBSTEPS,
+                                STATE_VARIABLES,
                                 MODEL_PLANT, PLANT, STEP_MESSAGES, STEP_OK, STEP_SCRATCH,
                                 SUBSTEPS_MESSAGE)
 from uvwaves.vehicle_file import vehicle_from_mapping
@@ -101,6 +102,7 @@ class UnderwaterVehicle(AdapterSlave):
         self._step_references = self.references(
             ("thrust", *FIN_INPUT_VARIABLES[self.fin_input]) + OUTPUT_NAMES).astype(np.int64)
         self._clock = np.zeros(1)
+        self._local_references = self.references(STATE_VARIABLES + DERIVATIVE_VARIABLES)
 
     def initialize_model(self):
         if self.kernels is None:   # numba's kernel, compiled or from the kernel cache
@@ -144,6 +146,18 @@ class UnderwaterVehicle(AdapterSlave):
             t=time, t_end=time + step, x=new[0], y=new[1], listing=self.nonfinite_listing(),
             height=-scratch[STEP_SCRATCH.outputs + IMMERSION], bottom=scratch[STEP_SCRATCH.bottom],
             water_depth=self.water_depth, range=POSITION_RANGE)
+
+    def refresh_locals(self):
+        """The quaternion's and the derivatives' variables (those a Model Exchange
+        host reads) at the present state, the inputs as set."""
+        if self.in_initialization:
+            self._before_get()   # the model of the values set so far
+        if getattr(self, "plant", None) is None:
+            return
+        outcome, rate = self.plant.continuous_derivative(self.time, self.state, self.reals,
+                                                         self._step_references)
+        self.reals[self._local_references] = np.concatenate(
+            (self.state, rate if outcome == STEP_OK else np.full(len(rate), np.nan)))
 
     def internal_state(self):
         plant = self.plant

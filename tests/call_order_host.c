@@ -2,22 +2,28 @@
  *
  *   call_order_host FMU_DIR MODEL_IDENTIFIER GUID VR_INPUT VR_OUTPUT VR_PARAMETER BAD_VALUE
  *
- * FMU_DIR is an unzipped co-simulation FMU. For each state of FMI 2.0's
- * co-simulation state machine (Instantiated, InitializationMode,
- * StepComplete, StepFailed, Terminated, Error) and each function taking an
+ * FMU_DIR is an unzipped FMU; with CALL_ORDER_INTERFACE=me in the environment
+ * it is instantiated for Model Exchange, else for co-simulation. For each
+ * state of FMI 2.0's state machine of that interface (co-simulation:
+ * Instantiated, InitializationMode, StepComplete, StepFailed, Terminated,
+ * Error; Model Exchange: Instantiated, InitializationMode, EventMode,
+ * ContinuousTimeMode, Terminated, Error) and each function taking an
  * instance, a fresh instance is driven into that state and the function is
  * called once with valid arguments; then the instance is freed (so
  * fmi2FreeInstance runs in every state too). The states are reached by:
  *
- *   StepComplete  exitInitializationMode, then one doStep of 0.01 s
- *   StepFailed    the input VR_INPUT set to NaN, then a doStep (Discard)
- *   Terminated    from StepComplete, fmi2Terminate
- *   Error         the parameter VR_PARAMETER set to BAD_VALUE before
- *                 exitInitializationMode (Error)
+ *   StepComplete        exitInitializationMode, then one doStep of 0.01 s
+ *   StepFailed          the input VR_INPUT set to NaN, then a doStep (Discard)
+ *   EventMode           exitInitializationMode
+ *   ContinuousTimeMode  from EventMode, newDiscreteStates and enterContinuousTimeMode
+ *   Terminated          from StepComplete (ContinuousTimeMode), fmi2Terminate
+ *   Error               the parameter VR_PARAMETER set to BAD_VALUE before
+ *                       exitInitializationMode (Error)
  *
  * It prints a line per (function, state), as call_order.h says; VALUE is
- * fmi2GetReal's output, fmi2GetBooleanStatus's fmi2Terminated or
- * fmi2GetRealStatus's last successful time.
+ * fmi2GetReal's output, fmi2GetBooleanStatus's fmi2Terminated,
+ * fmi2GetRealStatus's last successful time, or the third entry (z) of the
+ * continuous states, derivatives or nominals got.
  */
 #include <math.h>
 #include <stdio.h>
@@ -27,41 +33,29 @@
 #include "call_order.h"
 #include "fmi2Functions.h"
 
-static const char *STATES[] = {"Instantiated", "InitializationMode", "StepComplete",
-                               "StepFailed",   "Terminated",         "Error"};
+static const char *COSIMULATION_STATES[] = {"Instantiated", "InitializationMode", "StepComplete",
+                                            "StepFailed",   "Terminated",         "Error"};
+static const char *EXCHANGE_STATES[] = {"Instantiated",       "InitializationMode", "EventMode",
+                                        "ContinuousTimeMode", "Terminated",         "Error"};
 enum { N_STATES = 6 };
+static const char **STATES = COSIMULATION_STATES;
+static int model_exchange; /* CALL_ORDER_INTERFACE=me */
 
-static const char *FUNCTIONS[] = {"fmi2SetDebugLogging",
-                                  "fmi2SetupExperiment",
-                                  "fmi2EnterInitializationMode",
-                                  "fmi2ExitInitializationMode",
-                                  "fmi2Terminate",
-                                  "fmi2Reset",
-                                  "fmi2GetReal",
-                                  "fmi2GetInteger",
-                                  "fmi2GetBoolean",
-                                  "fmi2GetString",
-                                  "fmi2SetReal",
-                                  "fmi2SetInteger",
-                                  "fmi2SetBoolean",
-                                  "fmi2SetString",
-                                  "fmi2GetFMUstate",
-                                  "fmi2SetFMUstate",
-                                  "fmi2FreeFMUstate",
-                                  "fmi2SerializedFMUstateSize",
-                                  "fmi2SerializeFMUstate",
-                                  "fmi2DeSerializeFMUstate",
-                                  "fmi2GetDirectionalDerivative",
-                                  "fmi2SetRealInputDerivatives",
-                                  "fmi2GetRealOutputDerivatives",
-                                  "fmi2DoStep",
-                                  "fmi2CancelStep",
-                                  "fmi2GetStatus",
-                                  "fmi2GetRealStatus",
-                                  "fmi2GetIntegerStatus",
-                                  "fmi2GetBooleanStatus",
-                                  "fmi2GetStringStatus"};
-enum { N_FUNCTIONS = sizeof(FUNCTIONS) / sizeof(FUNCTIONS[0]) };
+static const char *FUNCTIONS[] = {
+    "fmi2SetDebugLogging", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset", "fmi2GetReal", "fmi2GetInteger",
+    "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean",
+    "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+    /* Model Exchange's (called where the library has them) */
+    "fmi2EnterEventMode", "fmi2NewDiscreteStates", "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep", "fmi2SetTime", "fmi2SetContinuousStates",
+    "fmi2GetEventIndicators", "fmi2GetContinuousStates", "fmi2GetDerivatives",
+    "fmi2GetNominalsOfContinuousStates"};
+enum { N_FUNCTIONS = sizeof(FUNCTIONS) / sizeof(FUNCTIONS[0]), N_EXCHANGE_FUNCTIONS = 10 };
 
 static void logger(fmi2ComponentEnvironment environment, fmi2String name, fmi2Status status,
                    fmi2String category, fmi2String message, ...)
@@ -76,8 +70,9 @@ static fmi2Component instantiate(const Fmu *fmu)
 {
     char uri[4200];
     snprintf(uri, sizeof(uri), "file://%s/resources", fmu->directory);
-    return F(fmi2InstantiateTYPE, "fmi2Instantiate")("instance", fmi2CoSimulation, fmu->token, uri,
-                                                     &callbacks, fmi2False, fmi2False);
+    return F(fmi2InstantiateTYPE,
+             "fmi2Instantiate")("instance", model_exchange ? fmi2ModelExchange : fmi2CoSimulation,
+                                fmu->token, uri, &callbacks, fmi2False, fmi2False);
 }
 
 /* Drive a fresh instance into state ``state``; NULL (after printing why) if it fails. */
@@ -101,6 +96,16 @@ static void *reach(const Fmu *fmu, int state, double *time)
         F(fmi2SetRealTYPE, "fmi2SetReal")(c, &fmu->parameter, 1, &bad);
         if (F(fmi2ExitInitializationModeTYPE, "fmi2ExitInitializationMode")(c) != fmi2Error)
             failed = "exitInitializationMode with the bad parameter did not return Error";
+    } else if (!failed && state >= 2 && model_exchange) {
+        fmi2EventInfo events;
+        if (F(fmi2ExitInitializationModeTYPE, "fmi2ExitInitializationMode")(c) != fmi2OK)
+            failed = "exitInitializationMode";
+        else if (state >= 3 &&
+                 (F(fmi2NewDiscreteStatesTYPE, "fmi2NewDiscreteStates")(c, &events) != fmi2OK ||
+                  F(fmi2EnterContinuousTimeModeTYPE, "fmi2EnterContinuousTimeMode")(c) != fmi2OK))
+            failed = "continuous-time mode";
+        if (!failed && state == 4 && F(fmi2TerminateTYPE, "fmi2Terminate")(c) != fmi2OK)
+            failed = "terminate";
     } else if (!failed && state >= 2) {
         if (F(fmi2ExitInitializationModeTYPE, "fmi2ExitInitializationMode")(c) != fmi2OK ||
             F(fmi2DoStepTYPE, "fmi2DoStep")(c, 0.0, 0.01, fmi2True) != fmi2OK)
@@ -214,6 +219,34 @@ static int call(const char *name, void *c, const Fmu *fmu, double time)
         value = boolean;
     } else if (IS("fmi2GetStringStatus")) {
         status = F(fmi2GetStringStatusTYPE, name)(c, fmi2PendingStatus, &string);
+    } else if (IS("fmi2EnterEventMode")) {
+        status = F(fmi2EnterEventModeTYPE, name)(c);
+    } else if (IS("fmi2NewDiscreteStates")) {
+        fmi2EventInfo events;
+        status = F(fmi2NewDiscreteStatesTYPE, name)(c, &events);
+    } else if (IS("fmi2EnterContinuousTimeMode")) {
+        status = F(fmi2EnterContinuousTimeModeTYPE, name)(c);
+    } else if (IS("fmi2CompletedIntegratorStep")) {
+        fmi2Boolean event = fmi2False, terminate = fmi2False;
+        status = F(fmi2CompletedIntegratorStepTYPE, name)(c, fmi2True, &event, &terminate);
+        value = terminate;
+    } else if (IS("fmi2SetTime")) {
+        status = F(fmi2SetTimeTYPE, name)(c, 0.01);
+    } else if (IS("fmi2GetEventIndicators")) {
+        status = F(fmi2GetEventIndicatorsTYPE, name)(c, &real, 0);
+    } else if (IS("fmi2SetContinuousStates") || IS("fmi2GetContinuousStates") ||
+               IS("fmi2GetDerivatives") || IS("fmi2GetNominalsOfContinuousStates")) {
+        /* the plant's 13: its own states set back (or those at rest: 12 m deep, level) */
+        fmi2Real x[13] = {0, 0, 12, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+        if (IS("fmi2SetContinuousStates"))
+            status = F(fmi2SetContinuousStatesTYPE, name)(c, x, 13);
+        else if (IS("fmi2GetContinuousStates"))
+            status = F(fmi2GetContinuousStatesTYPE, name)(c, x, 13);
+        else if (IS("fmi2GetDerivatives"))
+            status = F(fmi2GetDerivativesTYPE, name)(c, x, 13);
+        else
+            status = F(fmi2GetNominalsOfContinuousStatesTYPE, name)(c, x, 13);
+        value = x[2];
     } else {
         printf("unknown function %s\n", name);
         exit(2);
@@ -231,7 +264,20 @@ static void release(void *c)
 
 int main(int argc, char **argv)
 {
-    const Host host = {"linux64", STATES, N_STATES, FUNCTIONS, N_FUNCTIONS,
+    const char *interface = getenv("CALL_ORDER_INTERFACE");
+    model_exchange = interface != NULL && strcmp(interface, "me") == 0;
+    if (model_exchange) STATES = EXCHANGE_STATES;
+    /* a co-simulation FMU's library may have no Model Exchange functions */
+    int n_functions = N_FUNCTIONS;
+    if (argc == 8) {
+        char path[4096];
+        snprintf(path, sizeof(path), "%s/binaries/linux64/%s.so", argv[1], argv[2]);
+        void *probe = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+        if (probe != NULL && dlsym(probe, "fmi2GetDerivatives") == NULL)
+            n_functions -= N_EXCHANGE_FUNCTIONS;
+        if (probe != NULL) dlclose(probe);
+    }
+    const Host host = {"linux64", STATES, N_STATES, FUNCTIONS, n_functions,
                        reach,     call,   release,  &donor};
     return run_calls(&host, argc, argv);
 }

@@ -1,9 +1,9 @@
 """FMI's state machine on every call: each function from each state, in native
-C hosts (``call_order_host.c`` for FMI 2.0, ``call_order_host3.c`` for 3.0),
-against the standards' tables.
+C hosts (``call_order_host.c`` for FMI 2.0, co-simulation and Model Exchange,
+``call_order_host3.c`` for 3.0), against the standards' tables.
 
-The tables below are written from FMI 2.0 section 4.2.4 and FMI 3.0 section
-4.3 (co-simulation, no event mode), not from the FMUs' own mask tables, with
+The tables below are written from FMI 2.0 sections 4.2.4 and 3.2.3 and FMI
+3.0 section 4.3 (co-simulation, no event mode), not from the FMUs' own mask tables, with
 the project's one stated deviation: terminate is also taken in the Error state. A call where it is not
 allowed must answer Error with one logged line naming the call and the
 state; an allowed call must do its work. The plant runs once more under
@@ -55,6 +55,37 @@ UNSUPPORTED = {"fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives",
                "fmi2GetRealOutputDerivatives"}
 #: status kinds the FMUs do not have: Discard (section 4.2.3), not Error
 NO_STATUS = {"fmi2GetStatus", "fmi2GetIntegerStatus", "fmi2GetStringStatus"}
+
+#: Model Exchange's own functions (FMI 2.0 section 3.2.3): the states of a
+#: Model Exchange instance each may be called in
+EXCHANGE_STATES = ("Instantiated", "InitializationMode", "EventMode", "ContinuousTimeMode",
+                   "Terminated", "Error")
+_MODES = {"EventMode", "ContinuousTimeMode"}
+_EXCHANGE_READABLE = {"InitializationMode", "Terminated", "Error"} | _MODES
+EXCHANGE_ONLY = {
+    "fmi2EnterEventMode": _MODES, "fmi2NewDiscreteStates": {"EventMode"},
+    "fmi2EnterContinuousTimeMode": {"EventMode"},
+    "fmi2CompletedIntegratorStep": {"ContinuousTimeMode"}, "fmi2SetTime": _MODES,
+    "fmi2SetContinuousStates": {"ContinuousTimeMode"},
+    "fmi2GetEventIndicators": _EXCHANGE_READABLE, "fmi2GetContinuousStates": _EXCHANGE_READABLE,
+    "fmi2GetDerivatives": _MODES | {"Terminated", "Error"},
+    "fmi2GetNominalsOfContinuousStates": _MODES | {"Instantiated", "Terminated", "Error"},
+}
+#: the plant as a Model Exchange instance: every function, the co-simulation's
+#: own refused in every state
+ALLOWED_EXCHANGE = {
+    **{function: set() for function in ALLOWED},
+    "fmi2SetDebugLogging": set(EXCHANGE_STATES), "fmi2SetupExperiment": {"Instantiated"},
+    "fmi2EnterInitializationMode": {"Instantiated"},
+    "fmi2ExitInitializationMode": {"InitializationMode"},
+    "fmi2Terminate": _MODES | {"Error"}, "fmi2Reset": set(EXCHANGE_STATES),
+    **{f"fmi2Get{kind}": _EXCHANGE_READABLE for kind in ("Real", "Integer", "Boolean", "String")},
+    **{f"fmi2Set{kind}": {"Instantiated", "InitializationMode"} | _MODES
+       for kind in ("Real", "Integer", "Boolean", "String")},
+    **{name: set(EXCHANGE_STATES) for name in _STATE_FUNCTIONS},
+    "fmi2GetDirectionalDerivative": _EXCHANGE_READABLE,
+    **EXCHANGE_ONLY,
+}
 
 #: FMU -> (input set to NaN for StepFailed, output read, parameter and a bad value for Error)
 CASES = {
@@ -113,10 +144,11 @@ def calls(stdout):
     return found
 
 
-def run_calls(executable, fmus, name, directory, allowed, states):
+def run_calls(executable, fmus, name, directory, allowed, states, environment=None):
     """The host's calls for one FMU: every function of ``allowed`` from every state."""
     run = subprocess.run(host_command(executable, fmus, name, directory), capture_output=True,
-                         text=True, env=CLEAN_ENVIRONMENT, timeout=300)
+                         text=True, env={**CLEAN_ENVIRONMENT, **(environment or {})},
+                         timeout=300)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     found = calls(run.stdout)
     assert len(found) == len(allowed) * len(states)
@@ -142,10 +174,14 @@ def check(found, allowed, expected):
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_every_function_from_every_state(call_order_host, fmus, tmp_path, name):
-    found = run_calls(call_order_host, fmus, name, tmp_path / name, ALLOWED, STATES)
+    """The co-simulation instances; the native library's FMUs also have Model
+    Exchange's functions, refused in every state of a co-simulation instance."""
+    allowed = ALLOWED if name == "DepthHeadingPDC" else \
+        {**ALLOWED, **{function: set() for function in EXCHANGE_ONLY}}
+    found = run_calls(call_order_host, fmus, name, tmp_path / name, allowed, STATES)
     # the C FMU has no FMU state, on purpose
     unsupported = UNSUPPORTED | (set(_STATE_FUNCTIONS) if name == "DepthHeadingPDC" else set())
-    check(found, ALLOWED, {**{f: (3, "not supported") for f in unsupported},
+    check(found, allowed, {**{f: (3, "not supported") for f in unsupported},
                            **{f: (2, "no status") for f in NO_STATUS}})
     # fmi2Terminated: true only where the instance cannot go on
     assert found["fmi2GetBooleanStatus", "StepComplete"][1] == 0.0
@@ -153,6 +189,27 @@ def test_every_function_from_every_state(call_order_host, fmus, tmp_path, name):
     assert found["fmi2GetBooleanStatus", "Terminated"][1] == 0.0
     # the last successful time: the end of the one good step
     assert found["fmi2GetRealStatus", "StepFailed"][1] == pytest.approx(0.01, abs=1e-15)
+
+
+def test_every_function_from_every_state_of_model_exchange(call_order_host, fmus, tmp_path):
+    """The plant as a Model Exchange instance (FMI 2.0 section 3.2.3's table):
+    its continuous states are those at rest (z = 12 m), their nominals
+    z's 10 m; where no model was initialized (Error) the states and
+    derivatives are refused with why."""
+    found = run_calls(call_order_host, fmus, "UnderwaterVehicle", tmp_path / "plant",
+                      ALLOWED_EXCHANGE, EXCHANGE_STATES, {"CALL_ORDER_INTERFACE": "me"})
+    uninitialized = {key: found.pop(key) for key in [("fmi2GetContinuousStates", "Error"),
+                                                     ("fmi2GetDerivatives", "Error")]}
+    for (function, state), (status, _, count, message) in uninitialized.items():
+        assert status == 3 and count == 1 and "the model is not initialized" in message, message
+    check(found, ALLOWED_EXCHANGE, {"fmi2GetDirectionalDerivative": (3, "not supported")})
+    for state in ("InitializationMode", "EventMode", "ContinuousTimeMode", "Terminated"):
+        assert found["fmi2GetContinuousStates", state][1] == 12.0
+    assert found["fmi2GetNominalsOfContinuousStates", "Instantiated"][1] == 10.0
+    assert found["fmi2CompletedIntegratorStep", "ContinuousTimeMode"][1] == 0.0   # go on
+    # a co-simulation function in a Model Exchange instance says so
+    assert "it is a co-simulation function and this is a Model Exchange instance" in \
+        found["fmi2DoStep", "ContinuousTimeMode"][3]
 
 
 @pytest.mark.parametrize("name", ["UnderwaterVehicle", "DepthHeadingPD"])
@@ -164,8 +221,11 @@ def test_every_function_from_every_state_fmi3(call_order_host3, fmus3, tmp_path,
     assert found["fmi3DoStep", "StepMode"][1] == 0.0
 
 
-def test_every_function_from_every_state_under_valgrind(call_order_host, fmus, tmp_path):
-    """The plant's library, every call in every state: no invalid read, write or free."""
+@pytest.mark.parametrize("interface", ["cs", "me"])
+def test_every_function_from_every_state_under_valgrind(call_order_host, fmus, tmp_path,
+                                                        interface):
+    """The plant's library, every call in every state of either interface: no
+    invalid read, write or free."""
     valgrind = shutil.which("valgrind")
     if valgrind is None:
         pytest.skip("valgrind is not installed (Debian package valgrind)")
@@ -173,11 +233,12 @@ def test_every_function_from_every_state_under_valgrind(call_order_host, fmus, t
     command = host_command(call_order_host, fmus, "UnderwaterVehicle", tmp_path / "plant")
     # the kernel library's x86-64-v3 level runs under valgrind (no AVX-512 there:
     # CPUID says so); numba's JIT is off in case it did not
-    environment = {**CLEAN_ENVIRONMENT, "PYTHONMALLOC": "malloc", "NUMBA_DISABLE_JIT": "1"}
+    environment = {**CLEAN_ENVIRONMENT, "PYTHONMALLOC": "malloc", "NUMBA_DISABLE_JIT": "1",
+                   "CALL_ORDER_INTERFACE": interface}
     run = subprocess.run([valgrind, f"--log-file={log}", "--num-callers=30", *command],
                          capture_output=True, text=True, env=environment, timeout=900)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
-    assert len(calls(run.stdout)) == len(ALLOWED) * len(STATES)   # all reached
+    assert len(calls(run.stdout)) == len(ALLOWED_EXCHANGE) * len(STATES)   # all reached
     report = log.read_text()
     assert "ERROR SUMMARY" in report
     assert [record for record in re.split(r"^==\d+== $", report, flags=re.MULTILINE)

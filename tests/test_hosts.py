@@ -220,10 +220,11 @@ def test_fmi3_do_step_says_when_the_simulation_must_end(fmus3, tmp_path):
 # --------------------------------------------------------------------------
 # fmusim, the Modelica Association's reference simulator
 
-def fmusim(fmu, directory, *options):
-    """Run fmusim under ``env -i``; returns (exit status, its CSV rows, the FMI call log)."""
+def fmusim(fmu, directory, *options, interface="cs"):
+    """Run fmusim under ``env -i`` (``interface`` "cs" or "me"); returns (exit
+    status, its CSV rows, the FMI call log)."""
     output, calls = directory / "fmusim.csv", directory / "calls.log"
-    run = subprocess.run([str(host("fmusim")), "--interface-type", "cs", *map(str, options),
+    run = subprocess.run([str(host("fmusim")), "--interface-type", interface, *map(str, options),
                           "--output-file", str(output), "--log-fmi-calls", "--fmi-log-file",
                           str(calls), str(fmu)], capture_output=True, text=True,
                          env=CLEAN_ENVIRONMENT, cwd=directory, timeout=300)

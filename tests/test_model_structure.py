@@ -16,6 +16,7 @@ import pytest
 from fmpy import read_model_description
 
 from test_hosts import _slave
+from uvwaves.kernel.abi import DERIVATIVE_VARIABLES, STATE_VARIABLES
 
 
 def structure(path):
@@ -49,7 +50,16 @@ def test_every_output_of_every_fmu_declares_its_dependencies(built_fmus):
         parameters = {v.name for v in description.modelVariables if v.causality == "parameter"}
         outputs, initial = structure(path)
         assert set(outputs) == {n for n, c in causality.items() if c == "output"}, name
-        assert set(initial) == set(outputs), name
+        exchange = set(initial) - set(outputs)
+        if name in ("UnderwaterVehicle", "REMUS100") and version == 2:
+            # the Model Exchange interface's: the quaternion, after the
+            # parameters, and every state's derivative, after the inputs too
+            assert exchange == set(STATE_VARIABLES[3:7]) | set(DERIVATIVE_VARIABLES), name
+            for unknown in exchange:
+                expected = parameters | (set(inputs) if unknown.startswith("der(") else set())
+                assert set(initial[unknown]) == expected, (name, unknown)
+        else:
+            assert not exchange, (name, version)
         for output, dependencies in outputs.items():
             assert all(causality[d] == "input" for d in dependencies), (name, output)
             # at initialization: the same inputs and every parameter

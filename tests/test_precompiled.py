@@ -124,6 +124,40 @@ def test_the_model_exchange_derivative_is_eq_3_and_pulls_the_quaternion_to_the_s
         fastpath.STEP_NOT_FINITE
 
 
+def test_observe_gives_the_outputs_and_the_outcome_a_step_would(kernels):
+    """The "observe" entry (a Model Exchange host's outputs): precompiled
+    equals numba bit for bit; at a state with |q| = 1.03 the outputs are
+    FastPlant.outputs at the normalized state (1e-12); on the bottom and out
+    of the water it names the outcome a step ending there has, and still
+    gives finite outputs; a zero quaternion is STEP_NOT_FINITE."""
+    model = _model(None, "point")
+    references = np.arange(abi.STEP_REFERENCES)
+    seaway = uvwaves.Seaway.pierson_moskowitz(10.0, seed=4, water_depth=30.0)
+    plants = [fastpath.FastPlant(model, seaway, kernels=chosen) for chosen in (None, kernels)]
+    state = uvwaves.initial_state((3.0, -2.0, 8.0), (0.1, 0.2, -0.3), (1.2, 0.1, 0.0, 0, 0, 0))
+    off = state.copy()
+    off[3:7] *= 1.03
+    found = []
+    for plant in plants:
+        values = np.zeros(abi.STEP_REFERENCES)
+        assert plant.observe(7.5, off, values, references) == fastpath.STEP_OK
+        found.append(values[abi.STEP_INPUTS:].copy())
+    np.testing.assert_array_equal(found[0], found[1])
+    np.testing.assert_allclose(found[1], plants[1].outputs(7.5, state)[:abi.N_OUTPUTS],
+                               rtol=1e-12, atol=1e-12)
+    grounded = uvwaves.initial_state((0.0, 0.0, 29.99))
+    dry = uvwaves.initial_state((0.0, 0.0, -5.0))
+    for plant in plants:
+        for where, outcome in ((grounded, fastpath.STEP_GROUNDED), (dry, fastpath.STEP_OUT_OF_WATER)):
+            values = np.zeros(abi.STEP_REFERENCES)
+            assert plant.observe(0.0, where, values, references) == outcome
+            assert np.all(np.isfinite(values)) and values[abi.STEP_INPUTS + 2] == where[2]
+        zero = state.copy()
+        zero[3:7] = 0.0
+        assert plant.observe(0.0, zero, np.zeros(abi.STEP_REFERENCES), references) == \
+            fastpath.STEP_NOT_FINITE
+
+
 def test_refused_steps_give_the_same_outcomes(kernels):
     model = _model(None, "point")
     seaway = uvwaves.Seaway.calm()

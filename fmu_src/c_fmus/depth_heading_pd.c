@@ -59,7 +59,7 @@ static int allowed(Instance *instance, int allowed_states, const char *call)
 {
     if (instance->phase & allowed_states) return 1;
     char where[160];
-    state_names(allowed_states, 2, where, sizeof where);
+    state_names(allowed_states & STATES_COSIMULATION, 2, where, sizeof where);
     log_message(instance, fmi2Error, "logStatusError",
                 "%s is not allowed in state %s; it is "
                 "allowed in: %s",

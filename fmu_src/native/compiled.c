@@ -143,6 +143,59 @@ static int terminate(Slave *slave)
     return STATUS_OK;
 }
 
+/* The locals follow the values set so far in initialization mode, as the outputs do. */
+static int refresh_locals(Slave *slave)
+{
+    Model *model = slave->model;
+    if (model->ops->refresh_locals == NULL) return STATUS_OK;
+    if (!model->initialized || (slave->state == STATE_INITIALIZATION && slave->dirty)) {
+        char message[SLAVE_MESSAGE];
+        if (initialize(slave, message, sizeof(message)) != STATUS_OK) return STATUS_OK;
+    }
+    return model->ops->refresh_locals(slave, model);
+}
+
+static int has_model_exchange(Slave *slave)
+{
+    return ((Model *)slave->model)->ops->continuous_states != NULL;
+}
+
+/* The model's continuous states: in initialization mode those the values set so far give. */
+static int continuous_states(Slave *slave, double *states, int set)
+{
+    Model *model = slave->model;
+    if (slave->state == STATE_INITIALIZATION) {
+        char message[SLAVE_MESSAGE];
+        if (initialize(slave, message, sizeof(message)) != STATUS_OK) {
+            slave_log(slave, STATUS_ERROR, "uvwaves: getContinuousStates: %s", message);
+            return STATUS_ERROR;
+        }
+    }
+    if (!model->initialized) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: the model is not initialized (%s)",
+                  slave->cause[0] != '\0' ? slave->cause : "no initialization succeeded");
+        return STATUS_ERROR;
+    }
+    return model->ops->continuous_states(slave, model, states, set);
+}
+
+static int derivatives(Slave *slave, double *derivatives)
+{
+    Model *model = slave->model;
+    if (!model->initialized) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: getDerivatives: the model is not initialized (%s)",
+                  slave->cause[0] != '\0' ? slave->cause : "no initialization succeeded");
+        return STATUS_ERROR;
+    }
+    return model->ops->derivatives(slave, model, derivatives);
+}
+
+static int integrator_step(Slave *slave, int *stop)
+{
+    Model *model = slave->model;
+    return model->ops->integrator_step(slave, model, stop);
+}
+
 static int reset(Slave *slave)
 {
     Model *model = slave->model;
@@ -270,8 +323,12 @@ static int set_state(Slave *slave, void *state)
     fast_path_clear(&model->fast);
     if (model->initialized) {
         model->ops->describe(slave, model);
-        /* a state of an initialized instance takes it back to stepping */
-        slave_enter_state(slave, STATE_STEP_COMPLETE, NULL);
+        /* a state of an initialized instance takes it back to stepping (Model
+         * Exchange: to the mode it was saved in, or Event Mode) */
+        int stepping = STATE_STEP_COMPLETE;
+        if (slave->model_exchange)
+            stepping = header.state & STATES_EXCHANGE ? (int)header.state : STATE_EVENT;
+        slave_enter_state(slave, stepping, NULL);
     } else {
         header.cause[sizeof(header.cause) - 1] = '\0';
         slave_enter_state(slave, (int)header.state, header.cause);
@@ -344,6 +401,8 @@ static int open_library(Slave *slave, Model *model, char *why, size_t size)
     *(void **)&model->components = library_symbol(model->library, "uvwaves_components");
     *(void **)&model->step = library_symbol(model->library, "uvwaves_step");
     *(void **)&model->control = library_symbol(model->library, "uvwaves_control");
+    *(void **)&model->derivative = library_symbol(model->library, "uvwaves_derivative");
+    *(void **)&model->observe = library_symbol(model->library, "uvwaves_observe");
     /* every build's library has every entry (a device's by the kind's name) */
     const char *device = model->ops->device != NULL ? model->ops->device : "sensors";
     char name[64];
@@ -354,8 +413,9 @@ static int open_library(Slave *slave, Model *model, char *why, size_t size)
     snprintf(name, sizeof(name), "uvwaves_%s_step", device);
     *(void **)&model->device_step = library_symbol(model->library, name);
     if (select == NULL || level == NULL || model->initialize == NULL || model->components == NULL ||
-        model->step == NULL || model->control == NULL || model->device_start == NULL ||
-        model->device_update == NULL || model->device_step == NULL) {
+        model->step == NULL || model->control == NULL || model->derivative == NULL ||
+        model->observe == NULL || model->device_start == NULL || model->device_update == NULL ||
+        model->device_step == NULL) {
         snprintf(why, size, "its kernel library is of another build");
         return STATUS_DISCARD;
     }

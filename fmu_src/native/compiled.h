@@ -42,6 +42,12 @@ typedef struct {
     int (*reserve)(Model *model, int64_t n_waves);
     /* the fast path over the arrays (after initialization or a state set) */
     void (*describe)(Slave *slave, Model *model);
+    /* the local variables at the present state (NULL: it has none) */
+    int (*refresh_locals)(Slave *slave, Model *model);
+    /* Model Exchange (NULL: the kind has none; see Backend) */
+    int (*continuous_states)(Slave *slave, Model *model, double *states, int set);
+    int (*derivatives)(Slave *slave, Model *model, double *derivatives);
+    int (*integrator_step)(Slave *slave, Model *model, int *stop);
 } KindOps;
 
 extern const KindOps PLANT_OPS, LAW_OPS, SENSORS_OPS, ACTUATORS_OPS, EMPTY_OPS;
@@ -53,6 +59,8 @@ struct Model {
     ComponentsEntry components;
     StepEntry step;
     ControlEntry control;
+    DerivativeEntry derivative; /* the plant's, for Model Exchange */
+    ObserveEntry observe;
     /* a device's (the sensors' or the actuators': the same arguments) */
     Sensors_startEntry device_start;
     Sensors_updateEntry device_update;
@@ -65,7 +73,9 @@ struct Model {
                                                    outputs */
     int64_t n_inputs, n_gains;
     int64_t plant_references[UVWAVES_PLANT_SIZE]; /* each PLANT field's value reference */
-    int max_step, water_depth;                    /* value references */
+    /* the plant's states' and their derivatives' value references (abi.STATE_VARIABLES) */
+    int64_t state_references[UVWAVES_STATE_SIZE], derivative_references[UVWAVES_STATE_SIZE];
+    int max_step, water_depth; /* value references */
     double start_time;
     int initialized;
     FastPath fast;

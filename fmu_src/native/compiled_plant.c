@@ -21,6 +21,11 @@ static int find_references(Slave *slave, Model *model)
         int absent = model->header.n_table > 0 && UVWAVES_PLANT_HULL[i];
         if (model->plant_references[i] < 0 && !absent) return STATUS_ERROR;
     }
+    for (int i = 0; i < UVWAVES_STATE_SIZE; ++i)
+        if ((model->state_references[i] = model_find_variable(slave, UVWAVES_STATE_NAMES[i])) < 0 ||
+            (model->derivative_references[i] =
+                 model_find_variable(slave, UVWAVES_DERIVATIVE_NAMES[i])) < 0)
+            return STATUS_ERROR;
     model->max_step = model_find_variable(slave, "max_step");
     model->water_depth = model_find_variable(slave, "water_depth");
     return model->max_step >= 0 && model->water_depth >= 0 ? STATUS_OK : STATUS_ERROR;
@@ -122,22 +127,17 @@ static int initialize(Slave *slave, Model *model, char *message, size_t size)
     return STATUS_ERROR;
 }
 
-/* A step by the compiled step; one it refused (or could not take) is a
- * Discard with its message, for good but for a step size not > 0. */
-static int do_step(Slave *slave, Model *model, double time, double step)
+/* The slots of a refused state's words (abi's _REFUSALS) after ``count``
+ * of the caller's, from the scratch the kernel left (the refused state,
+ * outputs and immersion); ``listing`` the inputs not finite. Returns the
+ * number of slots. */
+static size_t refusal_slots(Slave *slave, Model *model, Slot *slots, size_t count, char *listing,
+                            size_t size)
 {
-    if (fast_path_step(&model->fast, slave, time, step) == STATUS_OK) return STATUS_OK;
-    char listing[SLAVE_MESSAGE] = "", text[SLAVE_MESSAGE];
-    double *refused = model->scratch + UVWAVES_SCRATCH_STATE;
-    double substeps = ceil(step / slave->reals[model->max_step] - 1e-9);
-    slave_bad_inputs(slave, listing, sizeof(listing));
-    Slot slots[] = {
-        {"t", time, NULL, 0},
-        {"t_end", time + step, NULL, 0},
-        {"step", step, NULL, 0},
-        {"substeps", substeps < 1.0 ? 1.0 : substeps, NULL, 1},
-        {"max_step", slave->reals[model->max_step], NULL, 0},
-        {"max_substeps", (double)UVWAVES_MAX_SUBSTEPS, NULL, 1},
+    const double *refused = model->scratch + UVWAVES_SCRATCH_STATE;
+    listing[0] = '\0';
+    slave_bad_inputs(slave, listing, size);
+    Slot shared[] = {
         {"x", refused[0], NULL, 0},
         {"y", refused[1], NULL, 0},
         {"listing", 0.0, listing, 0},
@@ -146,7 +146,26 @@ static int do_step(Slave *slave, Model *model, double time, double step)
         {"water_depth", slave->reals[model->water_depth], NULL, 0},
         {"range", UVWAVES_POSITION_RANGE, NULL, 0},
     };
-    size_t n = sizeof(slots) / sizeof(*slots);
+    memcpy(slots + count, shared, sizeof(shared));
+    return count + sizeof(shared) / sizeof(*shared);
+}
+
+/* A step by the compiled step; one it refused (or could not take) is a
+ * Discard with its message, for good but for a step size not > 0. */
+static int do_step(Slave *slave, Model *model, double time, double step)
+{
+    if (fast_path_step(&model->fast, slave, time, step) == STATUS_OK) return STATUS_OK;
+    char listing[SLAVE_MESSAGE], text[SLAVE_MESSAGE];
+    double substeps = ceil(step / slave->reals[model->max_step] - 1e-9);
+    Slot slots[16] = {
+        {"t", time, NULL, 0},
+        {"t_end", time + step, NULL, 0},
+        {"step", step, NULL, 0},
+        {"substeps", substeps < 1.0 ? 1.0 : substeps, NULL, 1},
+        {"max_step", slave->reals[model->max_step], NULL, 0},
+        {"max_substeps", (double)UVWAVES_MAX_SUBSTEPS, NULL, 1},
+    };
+    size_t n = refusal_slots(slave, model, slots, 6, listing, sizeof(listing));
     if (!(step > 0.0) || !isfinite(step)) { /* another step size may do: not for good */
         slave_render(text, sizeof(text), UVWAVES_STEP_SIZE_MESSAGE, slots, n);
         slave_log(slave, STATUS_DISCARD, "%s", text);
@@ -183,11 +202,96 @@ static size_t state_arrays(Model *model, int64_t n_waves, double **arrays, size_
     return 6;
 }
 
-/* The plant's outputs follow its state alone: nothing to do once stepping. */
+/* The words of a state a step could not end at (CONTINUOUS_MESSAGES), from
+ * the scratch the kernel left: the normalized state, outputs and immersion. */
+static void render_refusal(Slave *slave, Model *model, int64_t outcome, char *text, size_t size)
+{
+    char listing[SLAVE_MESSAGE];
+    Slot slots[8] = {{"t", slave->time, NULL, 0}};
+    size_t n = refusal_slots(slave, model, slots, 1, listing, sizeof(listing));
+    if (outcome > 0 && outcome < (int64_t)(sizeof(UVWAVES_CONTINUOUS_MESSAGES) / sizeof(char *)))
+        slave_render(text, size, UVWAVES_CONTINUOUS_MESSAGES[outcome], slots, n);
+    else
+        snprintf(text, size, "at t = %g s the kernel failed (outcome %lld)", slave->time,
+                 (long long)outcome);
+}
+
+/* The outputs at the Model Exchange host's time and state (the kernel's
+ * "observe"), and the outcome a step ending there would have. */
+static int64_t observe(Slave *slave, Model *model)
+{
+    return model->observe(slave->time, model->state, slave->reals, slave->n, model->references,
+                          model->scratch, model->model, model->waves, model->n_waves,
+                          model->coefficients, model->flow, model->phases, model->work);
+}
+
+/* Once stepping a plant's outputs follow its state alone: nothing to do in
+ * co-simulation; under Model Exchange they follow the time and states set. */
 static int refresh_outputs(Slave *slave, Model *model)
 {
-    (void)slave, (void)model;
+    if (!(slave->state & STATES_EXCHANGE)) return STATUS_OK;
+    int64_t outcome = observe(slave, model);
+    if (outcome != UVWAVES_STEP_NOT_FINITE) return STATUS_OK; /* a refusal waits for the step */
+    char text[SLAVE_MESSAGE];
+    render_refusal(slave, model, outcome, text, sizeof(text));
+    slave_log(slave, STATUS_DISCARD, "uvwaves: getReal: %s", text);
+    return STATUS_DISCARD;
+}
+
+/* The state derivative at the host's time and state into ``out`` (the
+ * kernel's "derivative": the quaternion's pulled to the unit sphere). */
+static int derivatives(Slave *slave, Model *model, double *out)
+{
+    double unit[UVWAVES_STATE_SIZE];
+    int64_t outcome =
+        model->derivative(slave->time, model->state, slave->reals, slave->n, model->references,
+                          unit, out, model->model, model->waves, model->n_waves,
+                          model->coefficients, model->flow, model->phases, model->work);
+    if (outcome == UVWAVES_STEP_OK) return STATUS_OK;
+    char text[SLAVE_MESSAGE];
+    memcpy(model->scratch + UVWAVES_SCRATCH_STATE, model->state, sizeof(model->state));
+    render_refusal(slave, model, outcome, text, sizeof(text));
+    /* a non-finite input is the host's error; a state with no derivative one
+     * the integrator may step back from */
+    int status = outcome == UVWAVES_STEP_BAD_INPUT ? STATUS_ERROR : STATUS_DISCARD;
+    slave_log(slave, status, "uvwaves: getDerivatives: %s", text);
+    return status;
+}
+
+/* The quaternion and the derivatives' variables at the present state. */
+static int refresh_locals(Slave *slave, Model *model)
+{
+    double rate[UVWAVES_STATE_SIZE];
+    int status = derivatives(slave, model, rate);
+    for (int i = 0; i < UVWAVES_STATE_SIZE; ++i) {
+        slave->reals[model->state_references[i]] = model->state[i];
+        slave->reals[model->derivative_references[i]] = status == STATUS_OK ? rate[i] : NAN;
+    }
+    return status;
+}
+
+static int continuous_states(Slave *slave, Model *model, double *states, int set)
+{
+    (void)slave;
+    if (set)
+        memcpy(model->state, states, sizeof(model->state));
+    else
+        memcpy(states, model->state, sizeof(model->state));
     return STATUS_OK;
+}
+
+/* A completed integrator step at a state a co-simulation step could not end
+ * at (out of the water, on the bottom, out of range, not finite) tells the
+ * host to stop, with the co-simulation's reason, as a Warning. */
+static int integrator_step(Slave *slave, Model *model, int *stop)
+{
+    int64_t outcome = observe(slave, model);
+    if (outcome == UVWAVES_STEP_OK) return STATUS_OK;
+    char text[SLAVE_MESSAGE];
+    render_refusal(slave, model, outcome, text, sizeof(text));
+    slave_log(slave, STATUS_WARNING, "uvwaves: completedIntegratorStep: %s", text);
+    *stop = 1;
+    return STATUS_WARNING;
 }
 
 const KindOps PLANT_OPS = {
@@ -204,4 +308,8 @@ const KindOps PLANT_OPS = {
     .state_arrays = state_arrays,
     .reserve = reserve,
     .describe = describe,
+    .refresh_locals = refresh_locals,
+    .continuous_states = continuous_states,
+    .derivatives = derivatives,
+    .integrator_step = integrator_step,
 };

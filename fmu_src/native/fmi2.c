@@ -1,4 +1,4 @@
-/* FMI 2.0 co-simulation API over slave.c (the official FMI 2.0 headers). */
+/* FMI 2.0 co-simulation and Model Exchange API over slave.c (the official FMI 2.0 headers). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -46,14 +46,17 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                     .host = host,
                     .logger = log_fmi2};
     char resources[RESOURCE_PATH];
-    if (fmuType != fmi2CoSimulation) {
-        slave_log(&failed, STATUS_ERROR, "uvwaves: this FMU supports co-simulation only");
+    if (fmuType != fmi2CoSimulation && fmuType != fmi2ModelExchange) {
+        slave_log(&failed, STATUS_ERROR,
+                  "uvwaves: fmuType %d is neither fmi2ModelExchange (0) "
+                  "nor fmi2CoSimulation (1)",
+                  (int)fmuType);
     } else if (resource_path(fmuResourceLocation, resources, sizeof(resources)) != STATUS_OK) {
         slave_log(&failed, STATUS_ERROR, "uvwaves: fmuResourceLocation '%s' is not a file URI",
                   fmuResourceLocation != NULL ? fmuResourceLocation : "(null)");
     } else {
-        Slave *slave =
-            slave_new(2, instanceName, resources, fmuGUID, visible, loggingOn, log_fmi2, host);
+        Slave *slave = slave_new(2, fmuType == fmi2ModelExchange, instanceName, resources, fmuGUID,
+                                 visible, loggingOn, log_fmi2, host);
         if (slave != NULL) return slave;
     }
     free(host);
@@ -313,4 +316,95 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
     BEGIN(c, fmi2GetStringStatus);
     (void)s, (void)value;
     return no_status(slave, "fmi2GetStringStatus");
+}
+
+/* ---- Model Exchange: the plant's 13 continuous states, no event indicators ---- */
+
+fmi2Status fmi2EnterEventMode(fmi2Component c)
+{
+    BEGIN(c, fmi2EnterEventMode);
+    return (fmi2Status)slave_enter_mode(slave, STATE_EVENT);
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *fmi2eventInfo)
+{
+    BEGIN(c, fmi2NewDiscreteStates);
+    if (fmi2eventInfo == NULL) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: fmi2NewDiscreteStates: the event info is NULL");
+        return fmi2Error;
+    }
+    /* no discrete states, no time events: the event iteration ends at once */
+    *fmi2eventInfo = (fmi2EventInfo){.newDiscreteStatesNeeded = fmi2False,
+                                     .terminateSimulation = fmi2False,
+                                     .nominalsOfContinuousStatesChanged = fmi2False,
+                                     .valuesOfContinuousStatesChanged = fmi2False,
+                                     .nextEventTimeDefined = fmi2False,
+                                     .nextEventTime = 0.0};
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c)
+{
+    BEGIN(c, fmi2EnterContinuousTimeMode);
+    return (fmi2Status)slave_enter_mode(slave, STATE_CONTINUOUS);
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c,
+                                       fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean *enterEventMode,
+                                       fmi2Boolean *terminateSimulation)
+{
+    BEGIN(c, fmi2CompletedIntegratorStep);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (enterEventMode == NULL || terminateSimulation == NULL) {
+        slave_log(slave, STATUS_ERROR,
+                  "uvwaves: fmi2CompletedIntegratorStep: enterEventMode or terminateSimulation is "
+                  "NULL");
+        return fmi2Error;
+    }
+    int stop = 0;
+    fmi2Status status = (fmi2Status)slave_completed_integrator_step(slave, &stop);
+    *enterEventMode = fmi2False;
+    *terminateSimulation = stop ? fmi2True : fmi2False;
+    return status;
+}
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time)
+{
+    BEGIN(c, fmi2SetTime);
+    return (fmi2Status)slave_set_time(slave, time);
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx)
+{
+    BEGIN(c, fmi2SetContinuousStates);
+    return (fmi2Status)slave_continuous_states(slave, (double *)x, nx, 1);
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx)
+{
+    BEGIN(c, fmi2GetDerivatives);
+    return (fmi2Status)slave_derivatives(slave, derivatives, nx);
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni)
+{
+    BEGIN(c, fmi2GetEventIndicators);
+    (void)eventIndicators;
+    if (ni == 0) return fmi2OK;
+    slave_log(slave, STATUS_ERROR,
+              "uvwaves: fmi2GetEventIndicators: %zu indicators asked for; this FMU has none", ni);
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx)
+{
+    BEGIN(c, fmi2GetContinuousStates);
+    return (fmi2Status)slave_continuous_states(slave, x, nx, 0);
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx)
+{
+    BEGIN(c, fmi2GetNominalsOfContinuousStates);
+    return (fmi2Status)slave_nominals(slave, x_nominal, nx);
 }

@@ -56,8 +56,8 @@ fmi3Instance fmi3InstantiateCoSimulation(
         slave_log(&failed, STATUS_ERROR, "uvwaves: resourcePath '%s' is not a folder",
                   resourcePath != NULL ? resourcePath : "(null)");
     } else {
-        Slave *slave = slave_new(3, instanceName, resources, instantiationToken, visible, loggingOn,
-                                 log_fmi3, host);
+        Slave *slave = slave_new(3, 0, instanceName, resources, instantiationToken, visible,
+                                 loggingOn, log_fmi3, host);
         if (slave != NULL) return slave;
     }
     free(host);

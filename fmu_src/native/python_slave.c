@@ -408,6 +408,40 @@ static int deserialize(Slave *slave, const char *buffer, size_t size, void **sta
     return result != NULL ? STATUS_OK : STATUS_ERROR;
 }
 
+/* The Python slave fills its locals (the plant's quaternion and derivatives). */
+static int refresh_locals(Slave *slave)
+{
+    int status;
+    WITH_GIL(call_status(slave, "refresh_locals", NULL));
+    return status;
+}
+
+/* Model Exchange runs on the compiled backend alone: an instance asking for
+ * it is refused at instantiation (slave_new), so these are never reached. */
+static int has_model_exchange(Slave *slave)
+{
+    (void)slave;
+    return 0;
+}
+
+static int continuous_states(Slave *slave, double *states, int set)
+{
+    (void)states, (void)set;
+    slave_log(slave, STATUS_ERROR, "uvwaves: no Model Exchange through Python");
+    return STATUS_ERROR;
+}
+
+static int derivatives(Slave *slave, double *derivatives)
+{
+    return continuous_states(slave, derivatives, 0);
+}
+
+static int integrator_step(Slave *slave, int *stop)
+{
+    (void)stop;
+    return continuous_states(slave, NULL, 0);
+}
+
 static const Backend PYTHON_BACKEND = SLAVE_BACKEND("python");
 
 int python_open(Slave *slave, const OpenRequest *request, char *why, size_t size)

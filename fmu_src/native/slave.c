@@ -20,9 +20,20 @@ static char *copy_text(const char *text)
 
 int slave_allowed(Slave *slave, int allowed, const char *function)
 {
+    int exchange = slave->model_exchange;
+    if ((allowed & (exchange ? ONLY_COSIMULATION : ONLY_EXCHANGE)) != 0) {
+        slave_log(slave, STATUS_ERROR,
+                  "uvwaves: %s is not allowed in state %s: it is a %s function and this is a %s "
+                  "instance",
+                  function, state_name(slave->state, slave->fmi),
+                  exchange ? "co-simulation" : "Model Exchange",
+                  exchange ? "Model Exchange" : "co-simulation");
+        return 0;
+    }
     if (slave->state & allowed) return 1;
     char where[160];
-    state_names(allowed, slave->fmi, where, sizeof(where));
+    state_names(allowed & (slave->model_exchange ? STATES_MODEL_EXCHANGE : STATES_COSIMULATION),
+                slave->fmi, where, sizeof(where));
     slave_log(slave, STATUS_ERROR,
               "uvwaves: %s is not allowed in state %s%s%s%s; it is "
               "allowed in: %s",
@@ -36,12 +47,13 @@ int slave_cannot_continue(const Slave *slave)
     return (slave->state & (STATE_STEP_FAILED | STATE_ERROR)) != 0;
 }
 
-Slave *slave_new(int fmi, const char *name, const char *resources, const char *token, int visible,
-                 int logging_on, SlaveLogger logger, void *host)
+Slave *slave_new(int fmi, int model_exchange, const char *name, const char *resources,
+                 const char *token, int visible, int logging_on, SlaveLogger logger, void *host)
 {
     Slave *slave = calloc(1, sizeof(Slave));
     if (slave == NULL) return NULL;
     slave->fmi = fmi;
+    slave->model_exchange = model_exchange;
     slave->name = copy_text(name != NULL ? name : "");
     slave->resources = copy_text(resources);
     slave->logger = logger;
@@ -49,15 +61,27 @@ Slave *slave_new(int fmi, const char *name, const char *resources, const char *t
     slave->logging_on = logging_on;
     slave_enter_state(slave, STATE_INSTANTIATED, NULL);
     /* each backend in turn, told why those before could not run the slave */
-    char why[SLAVE_MESSAGE] = "", before[SLAVE_MESSAGE] = "";
+    char why[SLAVE_MESSAGE] = "", before[SLAVE_MESSAGE] = "", first[SLAVE_MESSAGE] = "";
     OpenRequest request = {token, visible, before};
     int status = slave->name != NULL && slave->resources != NULL ? STATUS_DISCARD : STATUS_ERROR;
-    for (size_t i = 0; status == STATUS_DISCARD && i < N_SLAVE_BACKENDS; ++i) {
+    size_t tried = 0;
+    for (; status == STATUS_DISCARD && tried < N_SLAVE_BACKENDS; ++tried) {
         why[0] = '\0';
-        status = SLAVE_BACKENDS[i](slave, &request, why, sizeof(why));
+        status = SLAVE_BACKENDS[tried](slave, &request, why, sizeof(why));
         snprintf(before, sizeof(before), "%s", why);
+        if (tried == 0) snprintf(first, sizeof(first), "%s", why); /* why not the compiled one */
     }
     if (status == STATUS_DISCARD) slave_log(slave, STATUS_ERROR, "uvwaves: %s", why);
+    if (status == STATUS_OK && model_exchange && !slave->backend->has_model_exchange(slave)) {
+        if (tried > 1) /* the compiled backend, the only one with it, could not run it */
+            slave_log(slave, STATUS_ERROR,
+                      "uvwaves: this FMU's Model Exchange interface needs its compiled kernel, "
+                      "which cannot run here (%s); its co-simulation interface can",
+                      first);
+        else
+            slave_log(slave, STATUS_ERROR, "uvwaves: this FMU has no Model Exchange interface");
+        status = STATUS_ERROR;
+    }
     if (status != STATUS_OK) {
         slave_free(slave);
         return NULL;
@@ -98,7 +122,8 @@ int slave_enter_initialization(Slave *slave)
 int slave_exit_initialization(Slave *slave)
 {
     int status = slave->backend->exit_initialization(slave);
-    if (status < STATUS_ERROR) slave_enter_state(slave, STATE_STEP_COMPLETE, NULL);
+    if (status < STATUS_ERROR)
+        slave_enter_state(slave, slave->model_exchange ? STATE_EVENT : STATE_STEP_COMPLETE, NULL);
     slave->dirty = 0;
     return status;
 }
@@ -178,12 +203,21 @@ int slave_get(Slave *slave, char kind, const unsigned int *references, size_t n,
     int status = check_references(slave, kind, references, n, values, "get");
     if (status != STATUS_OK) return status;
     int refresh = slave->dirty && (slave->state == STATE_INITIALIZATION ||
-                                   (slave->state == STATE_STEP_COMPLETE && slave->feedthrough));
+                                   (slave->state == STATE_STEP_COMPLETE && slave->feedthrough) ||
+                                   (slave->state & STATES_EXCHANGE));
     for (size_t i = 0; refresh && i < n; ++i) {
         if (slave->causalities[references[i]] == UVWAVES_CAUSALITY_OUTPUT) {
             status = slave->backend->refresh_outputs(slave);
             if (status > STATUS_WARNING) return status;
             slave->dirty = 0;
+            break;
+        }
+    }
+    /* the locals (the plant's derivatives) are made only when read */
+    for (size_t i = 0; i < n; ++i) {
+        if (slave->causalities[references[i]] == UVWAVES_CAUSALITY_LOCAL) {
+            status = slave->backend->refresh_locals(slave);
+            if (status > STATUS_WARNING) return status;
             break;
         }
     }
@@ -207,10 +241,13 @@ int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
     for (size_t i = 0; i < n; ++i) {
         unsigned int vr = references[i];
         char causality = slave->causalities[vr];
-        if (causality == UVWAVES_CAUSALITY_OUTPUT || causality == UVWAVES_CAUSALITY_INDEPENDENT) {
+        if (causality == UVWAVES_CAUSALITY_OUTPUT || causality == UVWAVES_CAUSALITY_INDEPENDENT ||
+            causality == UVWAVES_CAUSALITY_LOCAL) {
             slave_log(slave, STATUS_ERROR, "uvwaves: set: variable '%s' is %s and cannot be set",
                       slave->names[vr],
-                      causality == UVWAVES_CAUSALITY_OUTPUT ? "an output" : "the independent time");
+                      causality == UVWAVES_CAUSALITY_OUTPUT  ? "an output"
+                      : causality == UVWAVES_CAUSALITY_LOCAL ? "calculated (a local)"
+                                                             : "the independent time");
             return STATUS_ERROR;
         }
         if (causality == UVWAVES_CAUSALITY_PARAMETER && !initializing) {
@@ -251,6 +288,80 @@ int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
         free(before);
     }
     return status;
+}
+
+/* ---- Model Exchange ---- */
+
+int slave_set_time(Slave *slave, double time)
+{
+    if (!isfinite(time)) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: setTime: time %g is not finite", time);
+        return STATUS_ERROR;
+    }
+    slave->time = time;
+    slave->dirty = 1;
+    return STATUS_OK;
+}
+
+/* STATUS_OK when the host's array of ``n`` values is one of the 13 states. */
+static int check_states(Slave *slave, const double *values, size_t n, const char *function)
+{
+    if (values == NULL) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: %s: the array is NULL", function);
+        return STATUS_ERROR;
+    }
+    if (n != UVWAVES_STATE_SIZE) {
+        slave_log(slave, STATUS_ERROR,
+                  "uvwaves: %s: %zu values given; this FMU has %d continuous states", function, n,
+                  UVWAVES_STATE_SIZE);
+        return STATUS_ERROR;
+    }
+    return STATUS_OK;
+}
+
+int slave_continuous_states(Slave *slave, double *states, size_t n, int set)
+{
+    const char *function = set ? "setContinuousStates" : "getContinuousStates";
+    if (check_states(slave, states, n, function) != STATUS_OK) return STATUS_ERROR;
+    if (set) {
+        for (size_t i = 0; i < n; ++i)
+            if (!isfinite(states[i])) {
+                slave_log(slave, STATUS_ERROR,
+                          "uvwaves: setContinuousStates: state %zu (%s) = %g is not finite", i,
+                          UVWAVES_STATE_NAMES[i], states[i]);
+                return STATUS_ERROR;
+            }
+        slave->dirty = 1;
+    }
+    return slave->backend->continuous_states(slave, states, set);
+}
+
+int slave_derivatives(Slave *slave, double *derivatives, size_t n)
+{
+    if (check_states(slave, derivatives, n, "getDerivatives") != STATUS_OK) return STATUS_ERROR;
+    return slave->backend->derivatives(slave, derivatives);
+}
+
+int slave_nominals(Slave *slave, double *nominals, size_t n)
+{
+    if (check_states(slave, nominals, n, "getNominalsOfContinuousStates") != STATUS_OK)
+        return STATUS_ERROR;
+    memcpy(nominals, UVWAVES_STATE_NOMINALS, sizeof(UVWAVES_STATE_NOMINALS));
+    return STATUS_OK;
+}
+
+int slave_completed_integrator_step(Slave *slave, int *stop)
+{
+    *stop = 0;
+    int status = slave->backend->integrator_step(slave, stop);
+    if (status <= STATUS_WARNING) slave->dirty = 0; /* the outputs are those of this state */
+    return status;
+}
+
+int slave_enter_mode(Slave *slave, int state)
+{
+    slave_enter_state(slave, state, NULL);
+    return STATUS_OK;
 }
 
 /* STATUS_OK when ``pointer`` is not NULL; else an Error naming ``what``. */

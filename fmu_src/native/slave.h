@@ -55,6 +55,15 @@ typedef struct {
     int (*serialized_size)(Slave *slave, void *state, size_t *size);
     int (*serialize)(Slave *slave, void *state, char *buffer, size_t size);
     int (*deserialize)(Slave *slave, const char *buffer, size_t size, void **state);
+    /* the local variables (the plant's quaternion and derivatives) at the present state */
+    int (*refresh_locals)(Slave *slave);
+    /* Model Exchange: 1 when the backend runs it for this slave; the continuous
+     * states out of (``set`` 0) or into the model; their derivatives; the check
+     * of a completed integrator step (1 into ``stop`` when the host must stop) */
+    int (*has_model_exchange)(Slave *slave);
+    int (*continuous_states)(Slave *slave, double *states, int set);
+    int (*derivatives)(Slave *slave, double *derivatives);
+    int (*integrator_step)(Slave *slave, int *stop);
 } Backend;
 
 /* A backend's table, from its static functions of the Backend's names (the
@@ -63,7 +72,8 @@ typedef struct {
     {                                                                                              \
         label, setup_experiment, enter_initialization, exit_initialization, refresh_outputs,       \
             retune, do_step, terminate, reset, release, get_state, set_state, free_state,          \
-            serialized_size, serialize, deserialize                                                \
+            serialized_size, serialize, deserialize, refresh_locals, has_model_exchange,           \
+            continuous_states, derivatives, integrator_step                                        \
     }
 
 struct Slave {
@@ -82,20 +92,22 @@ struct Slave {
     char **names;
     char *name_buffer;
     int feedthrough;
-    int stateless;   /* a step only checks the inputs: done here, not in the backend */
-    int dirty;       /* values set since the outputs were last brought up to date */
-    int fmi;         /* the FMI version, 2 or 3 */
-    int state;       /* one STATE_* */
-    char cause[512]; /* why the instance is in STATE_STEP_FAILED or STATE_ERROR */
-    double time;     /* the last communication point reached */
+    int stateless;      /* a step only checks the inputs: done here, not in the backend */
+    int dirty;          /* values set since the outputs were last brought up to date */
+    int fmi;            /* the FMI version, 2 or 3 */
+    int model_exchange; /* 1: a Model Exchange instance (FMI 2.0), 0: co-simulation */
+    int state;          /* one STATE_* */
+    char cause[512];    /* why the instance is in STATE_STEP_FAILED or STATE_ERROR */
+    double time;        /* the last communication point reached (Model Exchange: the time set) */
 };
 
 /* NULL (after logging one line saying why) when the slave cannot be made;
  * ``fmi`` is the FMI version (2 or 3: the states' names in messages), ``token``
  * the GUID (FMI 2.0) or instantiation token (FMI 3.0) the host read from the
- * modelDescription, checked against the slave's. */
-Slave *slave_new(int fmi, const char *name, const char *resources, const char *token, int visible,
-                 int logging_on, SlaveLogger logger, void *host);
+ * modelDescription, checked against the slave's; ``model_exchange`` 1 for a
+ * Model Exchange instance. */
+Slave *slave_new(int fmi, int model_exchange, const char *name, const char *resources,
+                 const char *token, int visible, int logging_on, SlaveLogger logger, void *host);
 void slave_free(Slave *slave);
 
 /* printf-like, through the logger; '%' in the text is escaped for the host. */
@@ -120,6 +132,16 @@ int slave_reset(Slave *slave);
 int slave_get(Slave *slave, char kind, const unsigned int *references, size_t n, void *values);
 int slave_set(Slave *slave, char kind, const unsigned int *references, size_t n,
               const void *values);
+
+/* Model Exchange: the time, the continuous states (``n`` of them: the host's
+ * count, checked), their derivatives and nominals, the check of a completed
+ * integrator step (``stop`` 1: the host must stop), and the modes. */
+int slave_set_time(Slave *slave, double time);
+int slave_continuous_states(Slave *slave, double *states, size_t n, int set);
+int slave_derivatives(Slave *slave, double *derivatives, size_t n);
+int slave_nominals(Slave *slave, double *nominals, size_t n);
+int slave_completed_integrator_step(Slave *slave, int *stop);
+int slave_enter_mode(Slave *slave, int state);
 
 /* The FMU state is the backend's object, held by the layer. */
 int slave_get_state(Slave *slave, void **state);

@@ -1,7 +1,7 @@
-/* FMI's statuses, and its co-simulation states, a bit each, so that every entry point states
- * where it may be called as one mask, and the tables of those masks for FMI
- * 2.0 (section 4.2.4: fmi2.c and the C FMUs) and FMI 3.0 (section 4.3:
- * fmi3.c), side by side. These FMUs never run a step asynchronously, so they
+/* FMI's statuses, and its co-simulation and Model Exchange states, a bit each, so that every
+ * entry point states where it may be called as one mask, and the tables of those masks for FMI
+ * 2.0 (co-simulation, section 4.2.4: fmi2.c and the C FMUs; Model Exchange, section 3.2.3) and
+ * FMI 3.0 (section 4.3: fmi3.c), side by side. These FMUs never run a step asynchronously, so they
  * have no StepInProgress or StepCanceled state; Terminate is also taken in
  * the Error state (it only ends the instance, and hosts call it whatever
  * happened). Header only: a C FMU includes it without the library.
@@ -22,22 +22,34 @@ enum {
     STATE_STEP_FAILED = 1 << 3,   /* a doStep was refused and the instance cannot go on
                                      (FMI 3.0: Step Discarded) */
     STATE_TERMINATED = 1 << 4,
-    STATE_ERROR = 1 << 5, /* initialization failed or the model's state is lost */
+    STATE_ERROR = 1 << 5,      /* initialization failed or the model's state is lost */
+    STATE_EVENT = 1 << 6,      /* Model Exchange: Event Mode */
+    STATE_CONTINUOUS = 1 << 7, /* Model Exchange: Continuous-Time Mode */
 };
 #define STATES_ALL                                                                                 \
     (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED |         \
-     STATE_TERMINATED | STATE_ERROR)
+     STATE_TERMINATED | STATE_ERROR | STATE_EVENT | STATE_CONTINUOUS)
+/* where a Model Exchange instance has its model initialized */
+#define STATES_EXCHANGE (STATE_EVENT | STATE_CONTINUOUS)
+/* A function of one interface alone (a bit beyond the states): refused in an
+ * instance of the other whatever its state. */
+#define ONLY_COSIMULATION (1 << 16)
+#define ONLY_EXCHANGE (1 << 17)
+/* the states an instance of each interface can be in (the "allowed in" a message lists) */
+#define STATES_COSIMULATION (STATES_ALL & ~STATES_EXCHANGE)
+#define STATES_MODEL_EXCHANGE (STATES_ALL & ~(STATE_STEP_COMPLETE | STATE_STEP_FAILED))
 
 #define FMI2_READABLE                                                                              \
     (STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED |           \
-     STATE_ERROR)
-#define FMI2_WRITABLE (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE)
+     STATE_ERROR | STATES_EXCHANGE)
+#define FMI2_WRITABLE                                                                              \
+    (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATES_EXCHANGE)
 #define FMI2_STEPPED (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED)
 #define MASK_fmi2SetDebugLogging STATES_ALL
 #define MASK_fmi2SetupExperiment STATE_INSTANTIATED
 #define MASK_fmi2EnterInitializationMode STATE_INSTANTIATED
 #define MASK_fmi2ExitInitializationMode STATE_INITIALIZATION
-#define MASK_fmi2Terminate (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_ERROR)
+#define MASK_fmi2Terminate (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_ERROR | STATES_EXCHANGE)
 #define MASK_fmi2Reset STATES_ALL
 #define MASK_fmi2GetReal FMI2_READABLE
 #define MASK_fmi2GetInteger FMI2_READABLE
@@ -54,15 +66,28 @@ enum {
 #define MASK_fmi2SerializeFMUstate STATES_ALL
 #define MASK_fmi2DeSerializeFMUstate STATES_ALL
 #define MASK_fmi2GetDirectionalDerivative FMI2_READABLE
-#define MASK_fmi2SetRealInputDerivatives FMI2_WRITABLE
-#define MASK_fmi2GetRealOutputDerivatives (FMI2_STEPPED | STATE_ERROR)
-#define MASK_fmi2DoStep STATE_STEP_COMPLETE
-#define MASK_fmi2CancelStep 0
-#define MASK_fmi2GetStatus FMI2_STEPPED
-#define MASK_fmi2GetRealStatus FMI2_STEPPED
-#define MASK_fmi2GetIntegerStatus FMI2_STEPPED
-#define MASK_fmi2GetBooleanStatus FMI2_STEPPED
-#define MASK_fmi2GetStringStatus FMI2_STEPPED
+#define MASK_fmi2SetRealInputDerivatives (FMI2_WRITABLE | ONLY_COSIMULATION)
+#define MASK_fmi2GetRealOutputDerivatives (FMI2_STEPPED | STATE_ERROR | ONLY_COSIMULATION)
+#define MASK_fmi2DoStep (STATE_STEP_COMPLETE | ONLY_COSIMULATION)
+#define MASK_fmi2CancelStep ONLY_COSIMULATION
+#define MASK_fmi2GetStatus (FMI2_STEPPED | ONLY_COSIMULATION)
+#define MASK_fmi2GetRealStatus (FMI2_STEPPED | ONLY_COSIMULATION)
+#define MASK_fmi2GetIntegerStatus (FMI2_STEPPED | ONLY_COSIMULATION)
+#define MASK_fmi2GetBooleanStatus (FMI2_STEPPED | ONLY_COSIMULATION)
+#define MASK_fmi2GetStringStatus (FMI2_STEPPED | ONLY_COSIMULATION)
+/* Model Exchange (section 3.2.3's table) */
+#define MASK_fmi2EnterEventMode (STATES_EXCHANGE | ONLY_EXCHANGE)
+#define MASK_fmi2NewDiscreteStates (STATE_EVENT | ONLY_EXCHANGE)
+#define MASK_fmi2EnterContinuousTimeMode (STATE_EVENT | ONLY_EXCHANGE)
+#define MASK_fmi2CompletedIntegratorStep (STATE_CONTINUOUS | ONLY_EXCHANGE)
+#define MASK_fmi2SetTime (STATES_EXCHANGE | ONLY_EXCHANGE)
+#define MASK_fmi2SetContinuousStates (STATE_CONTINUOUS | ONLY_EXCHANGE)
+#define MASK_fmi2GetEventIndicators                                                                \
+    (STATE_INITIALIZATION | STATES_EXCHANGE | STATE_TERMINATED | STATE_ERROR | ONLY_EXCHANGE)
+#define MASK_fmi2GetContinuousStates MASK_fmi2GetEventIndicators
+#define MASK_fmi2GetDerivatives (STATES_EXCHANGE | STATE_TERMINATED | STATE_ERROR | ONLY_EXCHANGE)
+#define MASK_fmi2GetNominalsOfContinuousStates                                                     \
+    (STATE_INSTANTIATED | STATES_EXCHANGE | STATE_TERMINATED | STATE_ERROR | ONLY_EXCHANGE)
 
 /* Where each entry may be called: FMI 3.0's co-simulation state machine
  * (section 4.3) for an FMU without event mode or clocks (StepComplete is Step
@@ -103,6 +128,8 @@ static inline const char *state_name(int state, int fmi)
     case STATE_STEP_FAILED: return fmi == 3 ? "StepDiscarded" : "StepFailed";
     case STATE_TERMINATED: return "Terminated";
     case STATE_ERROR: return "Error";
+    case STATE_EVENT: return "EventMode";
+    case STATE_CONTINUOUS: return "ContinuousTimeMode";
     default: return "?";
     }
 }

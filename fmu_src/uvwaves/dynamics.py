@@ -33,6 +33,7 @@ from .matrices import inverse
 from .validation import require_choice, require_finite, require_positive
 
 __all__ = ["STATE_SIZE", "OUTPUTS", "OUTPUT_NAMES", "KINEMATIC_OUTPUT_NAMES", "STATE_OUTPUT_NAMES", "WAVE_FORCINGS", "VehicleModel",
+           "STATES",
            "initial_state", "rk4_step"]
 
 #: The wave forcing models: the paper's point model, the strip model.
@@ -40,6 +41,20 @@ WAVE_FORCINGS = ("point", "strip")
 
 #: Length of the state vector ``(X, q, nu)``.
 STATE_SIZE = 13
+
+#: The state's entries as a Model Exchange host sees them (docs/theory.rst
+#: §12): name, unit, nominal magnitude (what a variable-step solver scales its
+#: error by) and description. Position and velocity are the outputs of the same
+#: names; the quaternion's four are variables of their own.
+STATES = (
+    ("x", "m", 10.0, None), ("y", "m", 10.0, None), ("z", "m", 10.0, None),
+    ("quaternion_0", "1", 1.0, "Attitude quaternion q0, scalar part (body to NED)"),
+    ("quaternion_1", "1", 1.0, "Attitude quaternion q1, first vector part (body to NED)"),
+    ("quaternion_2", "1", 1.0, "Attitude quaternion q2, second vector part (body to NED)"),
+    ("quaternion_3", "1", 1.0, "Attitude quaternion q3, third vector part (body to NED)"),
+    ("u", "m/s", 1.0, None), ("v", "m/s", 1.0, None), ("w", "m/s", 1.0, None),
+    ("p", "rad/s", 0.1, None), ("q", "rad/s", 0.1, None), ("r", "rad/s", 0.1, None))
+assert len(STATES) == STATE_SIZE
 
 #: What the plant reports (:meth:`VehicleModel.outputs`), as named in the plant
 #: FMU: name, unit and description of each.

@@ -476,6 +476,16 @@ class FastPlant:
             self.kernels.continuous_derivative
         return kernel(float(t), state, values, references, unit, out, self.arrays), out
 
+    def observe(self, t, state, values, references):
+        """The outputs at a Model Exchange host's state into
+        ``values[references[STEP_INPUTS:]]`` as :meth:`step` writes them
+        (``kernel.integrator.observe``, the quaternion normalized): the
+        ``STEP_*`` outcome a step ending there would have. The normalized state
+        and the outputs with the immersion are in :attr:`scratch`."""
+        state = np.ascontiguousarray(state, dtype=float)
+        kernel = integrator.observe if self.kernels is None else self.kernels.observe
+        return kernel(float(t), state, values, references, self.scratch, self.arrays)
+
     def advance(self, t, state, step, substeps, control):
         """The state after ``substeps`` RK4 steps of ``step`` [s] from ``t``."""
         state = np.asarray(state, dtype=float)

@@ -208,6 +208,15 @@ class NativeSlave:
             return self._failed("output update", error, ERROR)
         return OK
 
+    def refresh_locals(self):
+        """Bring the local variables (the plant's quaternion and its states'
+        derivatives) up to date with the present state."""
+        try:
+            self.slave.refresh_locals()
+        except Exception as error:
+            return self._failed("the local variables' update", error, ERROR)
+        return OK
+
     def do_step(self, time, step):
         # the hot path: no wrappers
         slave = self.slave

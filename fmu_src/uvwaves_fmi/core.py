@@ -59,7 +59,9 @@ UNITS = {
     "rad": ({"rad": 1}, (("deg", 180.0 / math.pi),)),
     "m/s": ({"m": 1, "s": -1}, ()),
     "rad/s": ({"rad": 1, "s": -1}, (("deg/s", 180.0 / math.pi),)),
+    "1/s": ({"s": -1}, ()),
     "m/s2": ({"m": 1, "s": -2}, ()),
+    "rad/s2": ({"rad": 1, "s": -2}, (("deg/s2", 180.0 / math.pi),)),
     "kg/m3": ({"kg": 1, "m": -3}, ()),
     "N": ({"kg": 1, "m": 1, "s": -2}, ()),
     "N.m": ({"kg": 1, "m": 2, "s": -2}, ()),
@@ -79,7 +81,9 @@ class Retryable(str):
 class Variable(NamedTuple):
     """One FMI variable of an FMU interface.
 
-    ``causality`` is ``"parameter"``, ``"input"`` or ``"output"``; ``kind``
+    ``causality`` is ``"parameter"``, ``"input"``, ``"output"`` or ``"local"``
+    (the plant's quaternion and its states' derivatives, for a Model Exchange
+    host; calculated, never set); ``kind``
     is ``"Real"`` or ``"Integer"`` (Float64 and Int32 in FMI 3.0).
     Parameters and inputs need a ``start``; outputs are calculated at
     initialization and have none. ``depends_on`` names the inputs an output
@@ -90,6 +94,8 @@ class Variable(NamedTuple):
     in the native library alike. A ``tunable`` parameter may also be set
     between steps (FMI's variability "tunable"): the FMU checks it then and
     takes it from the next output on (a law's set-points and gains).
+    ``nominal`` is a continuous state's magnitude [its unit], and
+    ``derivative_of`` names the state a derivative's variable is the rate of.
     """
 
     name: str
@@ -101,6 +107,8 @@ class Variable(NamedTuple):
     depends_on: tuple = ()
     allowed: tuple = ()
     tunable: bool = False
+    nominal: float = None
+    derivative_of: str = None
 
 
 def output_dependencies(variables, key, initial=False):
@@ -123,7 +131,8 @@ def fmi_roles(variable):
         variability = fixed if causality == "parameter" else "discrete"
     else:
         variability = fixed if causality == "parameter" else "continuous"
-    initial = {"parameter": "exact", "input": None, "output": "calculated"}[causality]
+    initial = {"parameter": "exact", "input": None, "output": "calculated",
+               "local": "calculated"}[causality]
     return causality, variability, initial
 
 
@@ -290,6 +299,9 @@ class SlaveCore:
 
     def _after_set(self):
         """Hook after values are set (feedthrough slaves recompute outputs)."""
+
+    def refresh_locals(self):
+        """Hook before local variables are read (the plant fills its own)."""
 
     def exit_initialization_mode(self):
         self.in_initialization = False

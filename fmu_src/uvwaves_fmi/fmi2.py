@@ -41,24 +41,70 @@ class AdapterSlave(SlaveCore, Fmi2Slave):
 
     def to_xml(self, model_options=dict()):
         root = super().to_xml(model_options)
+        variables = type(self).VARIABLES
         elements = {scalar.get("name"): scalar.find("Real")
                     for scalar in root.find("ModelVariables")}
-        insert_unit_definitions(root, type(self).VARIABLES, elements)
+        insert_unit_definitions(root, variables, elements)
+        names = [scalar.get("name") for scalar in root.find("ModelVariables")]
+        index = {name: position + 1 for position, name in enumerate(names)}   # 1-based
+        derivatives = [v for v in variables if v.derivative_of is not None]
+        for variable in variables:
+            if variable.nominal is not None:
+                elements[variable.name].set("nominal", repr(variable.nominal))
+            if variable.derivative_of is not None:
+                elements[variable.name].set("derivative", str(index[variable.derivative_of]))
         structure = root.find("ModelStructure")
+        unknowns = {}   # index -> the dependencies attribute at initialization (None: all)
         outputs = structure.find("Outputs")
         if outputs is not None:
-            variables = type(self).VARIABLES
-            stepping = output_dependencies(variables, lambda index: index + 1)   # 1-based
-            starting = output_dependencies(variables, lambda index: index + 1, initial=True)
-            names = [scalar.get("name") for scalar in root.find("ModelVariables")]
-            initial = structure.makeelement("InitialUnknowns", {})
-            structure.append(initial)
+            stepping = output_dependencies(variables, lambda position: position + 1)
+            starting = output_dependencies(variables, lambda position: position + 1, initial=True)
             for unknown in outputs:
                 name = names[int(unknown.get("index")) - 1]
                 unknown.set("dependencies", stepping[name])
-                initial.append(initial.makeelement("Unknown", {"index": unknown.get("index"),
-                                                               "dependencies": starting[name]}))
+                unknowns[index[name]] = starting[name]
+        if derivatives:
+            def indices(names):
+                return " ".join(str(index[name]) for name in names)
+            inputs = [v.name for v in variables if v.causality == "input"]
+            parameters = [v.name for v in variables if v.causality == "parameter"]
+            states = [v.derivative_of for v in derivatives]
+            # a derivative follows the states and the inputs; at initialization a
+            # state follows the parameters, a derivative the inputs too
+            _add_model_exchange(root, structure, derivatives, index, indices(states + inputs))
+            for state in states:
+                unknowns.setdefault(index[state], indices(parameters))
+            for variable in derivatives:
+                unknowns[index[variable.name]] = indices(inputs + parameters)
+        if unknowns:
+            initial = structure.makeelement("InitialUnknowns", {})
+            structure.append(initial)
+            for position in sorted(unknowns):
+                initial.append(initial.makeelement("Unknown", {
+                    "index": str(position), "dependencies": unknowns[position]}))
         return root
+
+
+def _add_model_exchange(root, structure, derivatives, index, dependencies):
+    """The Model Exchange interface beside co-simulation (the plant's): its
+    element with the co-simulation's identifier and capabilities, no event
+    indicators, and the ``Derivatives`` of the model structure (each with
+    these ``dependencies``)."""
+    cosimulation = root.find("CoSimulation")
+    shared = ("modelIdentifier", "needsExecutionTool", "canNotUseMemoryManagementFunctions",
+              "canGetAndSetFMUstate", "canSerializeFMUstate")
+    exchange = root.makeelement("ModelExchange", {
+        key: cosimulation.get(key) for key in shared if cosimulation.get(key) is not None})
+    exchange.set("completedIntegratorStepNotNeeded", "false")
+    exchange.set("providesDirectionalDerivative", "false")
+    root.insert(list(root).index(cosimulation), exchange)
+    root.set("numberOfEventIndicators", "0")
+    element = structure.makeelement("Derivatives", {})
+    for variable in derivatives:
+        element.append(element.makeelement("Unknown", {"index": str(index[variable.name]),
+                                                       "dependencies": dependencies}))
+    outputs = structure.find("Outputs")
+    structure.insert(0 if outputs is None else list(structure).index(outputs) + 1, element)
 
 
 class FeedthroughSlave(FeedthroughCore, AdapterSlave):

@@ -9,7 +9,7 @@ tools and other controller FMUs rely on these names.
 """
 
 from uvwaves.control import LAWS
-from uvwaves.dynamics import OUTPUTS
+from uvwaves.dynamics import OUTPUTS, STATES
 from uvwaves.actuators import ACTUATED, ACTUATOR_OUTPUTS, ActuatorSettings
 from uvwaves.plant import plant_fields
 from uvwaves.sensors import MEASURED, ONE_FOR_ONE, REPORTED, SENSED, SensorSettings
@@ -41,6 +41,12 @@ def _parameters(settings):
     return parameter_variables(parameter_fields(settings))
 
 
+#: A continuous state's nominal by name, and the unit of a rate of each unit.
+_NOMINALS = {name: nominal for name, _, nominal, _ in STATES}
+_RATE_UNITS = {"m": "m/s", "1": "1/s", "m/s": "m/s2", "rad/s": "rad/s2"}
+
+#: The plant's variables: its inputs, its outputs, its parameters, then the
+#: quaternion and every state's derivative (the Model Exchange interface's).
 PLANT_VARIABLES = (
     Variable("thrust", "input", "N", "Propeller thrust along the body x axis", 0.0),
     Variable("fin_pitch_moment", "input", "N.m",
@@ -53,8 +59,12 @@ PLANT_VARIABLES = (
     Variable("rudder_angle", "input", "rad",
              "Rudder angle delta_r, read when fin_input = 1 (positive: the stern pushed to "
              "starboard, the nose turned to port)", 0.0),
-) + tuple(Variable(name, "output", unit, description) for name, unit, description in OUTPUTS
-          ) + parameter_variables(plant_fields())
+) + tuple(Variable(name, "output", unit, description, nominal=_NOMINALS.get(name))
+          for name, unit, description in OUTPUTS) + parameter_variables(plant_fields()) + tuple(
+    Variable(name, "local", unit, description, nominal=nominal)
+    for name, unit, nominal, description in STATES if description is not None) + tuple(
+    Variable(f"der({name})", "local", _RATE_UNITS[unit], f"Time derivative of {name}",
+             derivative_of=name) for name, unit, _, _ in STATES)
 
 
 def plant_variables(vehicle):

@@ -35,7 +35,7 @@ def _data(array):
 
 class PrecompiledKernels:
     """The kernel library's functions in place of the numba kernels
-    ``integrator.step``, ``body.look``, ``body.continuous_derivative``, ``laws.control``,
+    ``integrator.step``, ``body.look``, ``body.continuous_derivative``, ``integrator.observe``, ``laws.control``,
     ``initialization.initialize`` and ``n_components`` and those of
     ``sensors`` in ``uvwaves.kernel``, taking the same arguments, for
     ``FastPlant``, ``FastLaw``, ``FastSensors`` and ``FastActuators`` (their ``kernels`` argument). Arrays must be C-contiguous
@@ -85,6 +85,12 @@ class PrecompiledKernels:
         return self._functions["derivative"](
             t, _data(state), _data(values), values.size, _data(references), _data(unit),
             _data(out), _data(plant.model), _data(plant.waves), plant.waves.shape[1],
+            _data(plant.coefficients), _data(plant.flow), _data(plant.base), _data(plant.work))
+
+    def observe(self, t, state, values, references, scratch, plant):
+        return self._functions["observe"](
+            t, _data(state), _data(values), values.size, _data(references), _data(scratch),
+            _data(plant.model), _data(plant.waves), plant.waves.shape[1],
             _data(plant.coefficients), _data(plant.flow), _data(plant.base), _data(plant.work))
 
     def n_components(self, parameters):

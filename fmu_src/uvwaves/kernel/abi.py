@@ -24,7 +24,7 @@ No numba here: the FMU's Python half and the build read it too.
 
 import ctypes
 
-from ..dynamics import OUTPUT_NAMES, STATE_SIZE
+from ..dynamics import OUTPUT_NAMES, STATE_SIZE, STATES
 from ..hull import CLEARANCE_DISCS, MAX_SECTIONS, NO_SECTIONS
 from ..plant import MIN_MAX_STEP, plant_fields
 from ..vehicle import HULL_PARAMETERS, VehicleParameters
@@ -37,7 +37,7 @@ from .levels import (CPU_LEVELS, CPU_VARIABLE, CpuLevelError, choose_level, leve
 
 __all__ = ["Layout", "Entry", "STATE_SIZE", "MAX_SECTIONS", "MIN_MAX_STEP", "MAX_SUBSTEPS", "CPU_LEVELS", "CPU_VARIABLE", "CpuLevelError", "level_suffix",
            "level_features", "choose_level", "STEP_OK", "STEP_BAD_INPUT", "STEP_NOT_FINITE",
-           "STEP_OUT_OF_WATER", "STEP_GROUNDED", "FIN_INPUT_VARIABLES", "KERNELS_SUFFIXES", "PORTABLE_LEVEL", "STEP_OUT_OF_RANGE", "MODEL", "VEHICLE", "TABLE", "HULL_PARAMETERS", "table_sections", "parameter_layout", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS", "ACTUATORS",
+           "STEP_OUT_OF_WATER", "STEP_GROUNDED", "FIN_INPUT_VARIABLES", "KERNELS_SUFFIXES", "PORTABLE_LEVEL", "STEP_OUT_OF_RANGE", "CONTINUOUS_MESSAGES", "STATE_VARIABLES", "DERIVATIVE_VARIABLES", "STATE_NOMINALS", "MODEL", "VEHICLE", "TABLE", "HULL_PARAMETERS", "table_sections", "parameter_layout", "SEAWAY", "FLOW", "STEP_SCRATCH", "SENSORS", "ACTUATORS",
            "RK_SCRATCH", "LAYOUTS", "ENTRIES", "DESCRIPTORS", "ctypes_arguments", "numba_signature", "descriptor_type"]
 
 
@@ -290,16 +290,28 @@ INIT_MESSAGES = {
     INIT_SINGULAR: SINGULAR,
     INIT_NO_SECTIONS: NO_SECTIONS,
 }
+#: What a state refused by the co-simulation's step has (a STEP_ outcome's reason).
+_REFUSALS = {
+    STEP_NOT_FINITE: "the state became non-finite",
+    STEP_OUT_OF_WATER: "the vehicle left the water (all of the hull above the free surface, its "
+                       "lowest point {height:.3g} m above it " + _WHERE + ")",
+    STEP_GROUNDED: "the hull hit the sea bottom (its lowest point {bottom:.4g} m deep, "
+                   "water_depth = {water_depth!r} m, " + _WHERE + ")",
+    STEP_OUT_OF_RANGE: "the vehicle left the {range:g} m around the origin in which the wave "
+                       "phases keep their precision (" + _WHERE + ")",
+}
 #: A refused step: by STEP_ outcome.
 STEP_MESSAGES = {
     STEP_BAD_INPUT: "doStep at t = {t!r} s refused: input {listing} is not finite",
-    STEP_NOT_FINITE: _REFUSED + "the state became non-finite",
-    STEP_OUT_OF_WATER: _REFUSED + "the vehicle left the water (all of the hull above the free "
-                       "surface, its lowest point {height:.3g} m above it " + _WHERE + ")",
-    STEP_GROUNDED: _REFUSED + "the hull hit the sea bottom (its lowest point {bottom:.4g} m deep, "
-                   "water_depth = {water_depth!r} m, " + _WHERE + ")",
-    STEP_OUT_OF_RANGE: _REFUSED + "the vehicle left the {range:g} m around the origin in which "
-                       "the wave phases keep their precision (" + _WHERE + ")",
+    **{outcome: _REFUSED + reason for outcome, reason in _REFUSALS.items()},
+}
+#: A Model Exchange host's integration that reached a state the co-simulation
+#: refuses (the "observe" entry's outcome; the host is told to stop), or whose
+#: inputs are not finite: by STEP_ outcome.
+CONTINUOUS_MESSAGES = {
+    STEP_BAD_INPUT: "at t = {t!r} s input {listing} is not finite",
+    **{outcome: "the integration stops at t = {t!r} s: " + reason
+       for outcome, reason in _REFUSALS.items()},
 }
 #: A step refused for its size: not > 0 (every FMU), or too many substeps (the plant's).
 STEP_SIZE_MESSAGE = "doStep at t = {t!r} s refused: step size {step!r} must be > 0"
@@ -434,6 +446,13 @@ ENTRIES = {entry.name: entry for entry in (
            ("references", "integers"), ("unit", "reals"), ("out", "reals"), ("model", "reals"),
            ("waves", "reals"), ("n_waves", "integer"), ("coefficients", "reals"),
            ("flow", "reals"), ("phases", "reals"), ("work", "reals"))),
+    Entry("observe", "the plant's outputs at a Model Exchange host's state, into values as a "
+          "step writes them (kernel.integrator.observe); 0 or the STEP_ outcome of a step "
+          "ending there", (("t", "real"), ("state", "reals"), ("values", "reals"),
+                           ("n_values", "integer"), ("references", "integers"),
+                           ("scratch", "reals"), ("model", "reals"), ("waves", "reals"),
+                           ("n_waves", "integer"), ("coefficients", "reals"), ("flow", "reals"),
+                           ("phases", "reals"), ("work", "reals"))),
     Entry("outputs", "the plant's outputs at a point (FastPlant.outputs); 0",
           (("t", "real"), ("state", "reals"), ("out", "reals"), ("model", "reals"),
            ("waves", "reals"), ("n_waves", "integer"), ("coefficients", "reals"),
@@ -555,7 +574,13 @@ MODEL_PLANT, MODEL_LAW, MODEL_SENSORS, MODEL_ACTUATORS, MODEL_EMPTY = 1, 2, 3, 4
 #: causality.
 VARIABLE_TYPES = {"Real": "R", "Integer": "I", "time": "T"}
 CAUSALITIES = {"parameter": "p", "tunable": "t", "input": "i", "output": "o",
-               "independent": "x"}
+               "independent": "x", "local": "l"}
+#: The plant's continuous states as a Model Exchange host reads them (the
+#: state vector's order, dynamics.STATES), their derivatives' variables and
+#: their nominal values.
+STATE_VARIABLES = tuple(name for name, _, _, _ in STATES)
+DERIVATIVE_VARIABLES = tuple(f"der({name})" for name in STATE_VARIABLES)
+STATE_NOMINALS = tuple(nominal for _, _, nominal, _ in STATES)
 #: Kinds of AllowedRecord (validation.Allowed's "real", "integer", "choice").
 ALLOWED_KINDS = {"real": 0, "integer": 1, "choice": 2}
 

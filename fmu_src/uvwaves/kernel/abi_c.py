@@ -106,7 +106,8 @@ def _c_constants():
               f"#define UVWAVES_KERNEL_CHOICE {_c_text(abi.KERNEL_CHOICE)}",
               f"#define UVWAVES_KERNEL_FORCED {_c_text(abi.KERNEL_FORCED)}",
               f"#define UVWAVES_KERNEL_BEST {_c_text(abi.KERNEL_BEST)}"]
-    for name, messages in (("INIT_MESSAGES", abi.INIT_MESSAGES), ("STEP_MESSAGES", abi.STEP_MESSAGES)):
+    for name, messages in (("INIT_MESSAGES", abi.INIT_MESSAGES), ("STEP_MESSAGES", abi.STEP_MESSAGES),
+                           ("CONTINUOUS_MESSAGES", abi.CONTINUOUS_MESSAGES)):
         size = max(messages) + 1
         lines.append(f"static const char *const UVWAVES_{name}[{size}] UVWAVES_UNUSED = {{")
         lines += [f"    {_c_text(messages.get(code, ''))}," for code in range(size)]
@@ -115,6 +116,13 @@ def _c_constants():
                  "UVWAVES_UNUSED = {")
     lines += [f"    {_c_text(name)}," for name in abi.STEP_VARIABLES]
     lines.append("};")
+    for name, texts in (("STATE_NAMES", abi.STATE_VARIABLES),
+                        ("DERIVATIVE_NAMES", abi.DERIVATIVE_VARIABLES)):
+        lines.append(f"static const char *const UVWAVES_{name}[{abi.STATE_SIZE}] UVWAVES_UNUSED = {{")
+        lines += [f"    {_c_text(text)}," for text in texts]
+        lines.append("};")
+    lines.append(f"static const double UVWAVES_STATE_NOMINALS[{abi.STATE_SIZE}] UVWAVES_UNUSED = {{"
+                 + ", ".join(repr(nominal) for nominal in abi.STATE_NOMINALS) + "};")
     lines.append(f"static const char *const UVWAVES_FIN_INPUT_NAMES[{len(abi.FIN_INPUT_VARIABLES)}][2] "
                  "UVWAVES_UNUSED = {")
     lines += [f"    {{{_c_text(pitch)}, {_c_text(yaw)}}}," for pitch, yaw in abi.FIN_INPUT_VARIABLES]

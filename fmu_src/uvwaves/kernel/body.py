@@ -183,6 +183,20 @@ def derivative(t, s, control, out, plant):
 
 
 @compiled
+def normalized(s, unit):
+    """The state ``s`` with its quaternion normalized, into ``unit``; returns
+    the quaternion's squared norm, or 0.0 (``unit`` not written) where that is
+    not finite or is 0: a Model Exchange host's state may have any quaternion."""
+    norm_sq = s[3] * s[3] + s[4] * s[4] + s[5] * s[5] + s[6] * s[6]
+    if not (math.isfinite(norm_sq) and norm_sq > 0.0):
+        return 0.0
+    norm = math.sqrt(norm_sq)
+    for i in range(13):
+        unit[i] = s[i] / norm if 3 <= i < 7 else s[i]
+    return norm_sq
+
+
+@compiled
 def continuous_derivative(t, s, values, references, unit, out, plant):
     """The state derivative a Model Exchange host integrates (docs/theory.rst
     §12): eq. (3) at the state with its quaternion normalized (into ``unit``),
@@ -195,12 +209,10 @@ def continuous_derivative(t, s, values, references, unit, out, plant):
     for i in range(3):
         if not math.isfinite(control[i]):
             return STEP_BAD_INPUT
-    norm_sq = s[3] * s[3] + s[4] * s[4] + s[5] * s[5] + s[6] * s[6]
-    if not (math.isfinite(norm_sq) and norm_sq > 0.0):
+    norm_sq = normalized(s, unit)
+    if norm_sq == 0.0:
         return STEP_NOT_FINITE
     norm = math.sqrt(norm_sq)
-    for i in range(13):
-        unit[i] = s[i] / norm if 3 <= i < 7 else s[i]
     derivative(t, unit, control, out, plant)
     pull = QUATERNION_PULL * (1.0 - norm_sq)
     for i in range(3, 7):

@@ -17,7 +17,7 @@ from ..sensors import MEASURED, SENSED
 from . import OPTIONS, PlantArrays, abi, actuators, sensors
 from .body import continuous_derivative, look
 from .initialization import initialize, n_components
-from .integrator import step
+from .integrator import observe, step
 from .laws import control
 from .random import GENERATOR_WORDS
 from .seaway import WAVE_ROWS, WEIGHT_ROWS
@@ -74,6 +74,14 @@ def _derivative_entry(t, state, values, n_values, references, unit, out, model, 
                                  numba.carray(unit, 13), numba.carray(out, 13),
                                  _plant_arrays(model, waves, n_waves, coefficients, flow,
                                                phases, work))
+
+
+def _observe_entry(t, state, values, n_values, references, scratch, model, waves, n_waves,
+                   coefficients, flow, phases, work):
+    return observe(t, numba.carray(state, 13), numba.carray(values, n_values),
+                   numba.carray(references, _STEP_REFERENCES),
+                   numba.carray(scratch, _SCRATCH_SIZE),
+                   _plant_arrays(model, waves, n_waves, coefficients, flow, phases, work))
 
 
 def _initialize_entry(t, parameters, table, n_table, state, values, n_values, references, model,
@@ -144,7 +152,7 @@ def _actuators_step_entry(t, step_size, settings, n_settings, state, generator, 
 
 #: abi.ENTRIES name -> the function numba compiles for it
 _ENTRY_FUNCTIONS = {"control": _control_entry, "step": _step_entry, "outputs": _outputs_entry,
-                    "derivative": _derivative_entry,
+                    "derivative": _derivative_entry, "observe": _observe_entry,
                     "initialize": _initialize_entry, "components": _components_entry,
                     "sensors_start": _sensors_start_entry, "sensors_update": _sensors_update_entry,
                     "sensors_step": _sensors_step_entry,

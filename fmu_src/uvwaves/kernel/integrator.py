@@ -16,11 +16,11 @@ from . import LawArrays, compiled, compiled_inline
 from .abi import (IMMERSION, FLOW, MODEL, N_OUTPUTS, RK_SCRATCH, STEP_BAD_INPUT, STEP_OUT_OF_WATER,
                   STEP_GROUNDED, STEP_INPUTS, STEP_NOT_FINITE, STEP_OK, STEP_OUT_OF_RANGE,
                   STEP_SCRATCH)
-from .body import derivative_in_flow, hull_bottom, look, outputs, rotation
+from .body import derivative_in_flow, hull_bottom, look, normalized, outputs, rotation
 from .laws import commands
 from .seaway import flow_near, place, renew
 
-__all__ = ["advance", "step", "simulate"]
+__all__ = ["advance", "step", "refusal", "observe", "simulate"]
 
 _WATER_DEPTH, _HULL_REACH = MODEL.water_depth, MODEL.hull_reach
 _POINT = FLOW.point
@@ -96,6 +96,49 @@ def advance(t, state, step, substeps, control, plant, rk, law):
 
 
 @compiled
+def refusal(new, out, plant, scratch):
+    """Whether a step may end at the state ``new`` with its outputs ``out``
+    (the hull's immersion last): STEP_OK, or the STEP_ outcome that refuses
+    it (the hull's lowest point into ``scratch``'s ``bottom`` when it is
+    grounded)."""
+    for i in range(_IMMERSION + 1):
+        if not math.isfinite(out[i]):
+            return STEP_NOT_FINITE
+    if out[_IMMERSION] < 0.0:
+        return STEP_OUT_OF_WATER
+    model = plant.model
+    if new[2] + model[_HULL_REACH] >= model[_WATER_DEPTH]:
+        bottom = hull_bottom(new, rotation(new[3], new[4], new[5], new[6]), model)
+        if bottom >= model[_WATER_DEPTH]:
+            scratch[_S_BOTTOM] = bottom
+            return STEP_GROUNDED
+    if not (abs(new[0]) <= POSITION_RANGE and abs(new[1]) <= POSITION_RANGE):
+        return STEP_OUT_OF_RANGE
+    return STEP_OK
+
+
+@compiled
+def observe(t, state, values, references, scratch, plant):
+    """The outputs at a Model Exchange host's state (docs/theory.rst §12):
+    the state with its quaternion normalized into ``scratch``'s ``state``,
+    its outputs and the hull's immersion into ``scratch``'s ``outputs``, the
+    outputs also into ``values`` at ``references[STEP_INPUTS:]`` when finite,
+    and the plant's ``flow`` moved there. Returns the outcome a step ending
+    at that state would have (:func:`refusal`; STEP_NOT_FINITE for a state
+    not finite or a zero quaternion)."""
+    new = scratch[0:13]
+    if normalized(state, new) == 0.0:
+        return STEP_NOT_FINITE
+    out = scratch[_S_OUTPUTS:_S_OUTPUTS + _IMMERSION + 1]
+    look(t, new, out, plant, True)
+    outcome = refusal(new, out, plant, scratch)
+    if outcome != STEP_NOT_FINITE:
+        for i in range(_N_OUTPUTS):
+            values[references[_STEP_INPUTS + i]] = out[i]
+    return outcome
+
+
+@compiled
 def step(t, t_end, step_size, substeps, state, values, references, scratch, plant, next_base):
     """One communication step of the plant FMU, committed only when it succeeds
     (``substeps`` RK4 steps of ``step_size`` from ``t``; the outputs at ``t_end``).
@@ -128,19 +171,9 @@ def step(t, t_end, step_size, substeps, state, values, references, scratch, plan
             return STEP_NOT_FINITE
     out = scratch[_S_OUTPUTS:_S_OUTPUTS + _IMMERSION + 1]
     renewed = outputs(t_end, new, out, plant, next_base, new_flow, True)
-    for i in range(_IMMERSION + 1):
-        if not math.isfinite(out[i]):
-            return STEP_NOT_FINITE
-    if out[_IMMERSION] < 0.0:
-        return STEP_OUT_OF_WATER
-    model = plant.model
-    if new[2] + model[_HULL_REACH] >= model[_WATER_DEPTH]:
-        bottom = hull_bottom(new, rotation(new[3], new[4], new[5], new[6]), model)
-        if bottom >= model[_WATER_DEPTH]:
-            scratch[_S_BOTTOM] = bottom
-            return STEP_GROUNDED
-    if not (abs(new[0]) <= POSITION_RANGE and abs(new[1]) <= POSITION_RANGE):
-        return STEP_OUT_OF_RANGE
+    outcome = refusal(new, out, plant, scratch)
+    if outcome != STEP_OK:
+        return outcome
     for i in range(13):
         state[i] = new[i]
         flow[i] = new_flow[i]
