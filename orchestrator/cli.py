@@ -215,7 +215,12 @@ COMMANDS = {
         "Write SystemStructure.ssd (components, connectors, connections, parameter values) and "
         "the FMUs into one .ssp file that uvwaves, libcosim, ecos and OMSimulator run.", (
             option("scenario", help="scenario file"),
-            option("-o", "--output", required=True, help="the .ssp file to write"), FMU_DIR)),
+            option("-o", "--output", required=True, help="the .ssp file to write"), FMU_DIR,
+            option("--model-exchange", action="append", metavar="INSTANCE",
+                   help="integrate this instance (the plant) as Model Exchange in OMSimulator: "
+                        "it goes into a system of its own with OMSimulator's variable-step "
+                        "solver (repeatable); such an archive is for OMSimulator, not for "
+                        "uvwaves run"))),
     "plot": Command(
         "cosim.plots:plot_command", "redraw the plot of a run",
         "Plot depth, pitch and heading of a results.csv (set-points from the run.json beside "

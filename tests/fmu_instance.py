@@ -1,13 +1,17 @@
 """The FMU tests drive FMUs through the orchestrator's low-level layer; a plain
 fmpy process's site."""
 
+import ctypes
 import importlib.util
 import pathlib
 import subprocess
 import sys
 import textwrap
+import zipfile
 
 import numpy as np
+from fmpy import read_model_description
+from fmpy.fmi2 import FMU2Model, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Real
 
 from uvwaves_orchestrator.cosim.master import FMUInstance
 
@@ -120,3 +124,58 @@ def run_plain_fmpy(folder, code, timeout=120):
     """)
     return subprocess.run([sys.executable, "-I", "-S", "-c", prologue + textwrap.dedent(code)],
                           capture_output=True, text=True, timeout=timeout)
+
+
+class Exchanged:
+    """The plant as a Model Exchange instance in plain fmpy: initialized with
+    ``start_values``, in continuous-time mode; logged messages kept."""
+
+    def __init__(self, path, directory, start_values=None):
+        description = read_model_description(str(path))
+        self.references = {v.name: v.valueReference for v in description.modelVariables}
+        self.messages = []
+        self._logger = fmi2CallbackLoggerTYPE(
+            lambda env, name, status, category, message: self.messages.append(
+                (status, message.decode())))
+        self.fmu = FMU2Model(guid=description.guid, unzipDirectory=str(_unzip(path, directory)),
+                             modelIdentifier=description.modelExchange.modelIdentifier,
+                             instanceName="plant")
+        self.fmu.instantiate(callbacks=fmi2CallbackFunctions(logger=self._logger))
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        for name, value in (start_values or {}).items():
+            self.fmu.setReal([self.references[name]], [value])
+        self.fmu.exitInitializationMode()
+        self.fmu.newDiscreteStates()
+        self.fmu.enterContinuousTimeMode()
+        self.x, self.dx = np.zeros(13), np.zeros(13)
+        self._x = self.x.ctypes.data_as(ctypes.POINTER(fmi2Real))
+        self._dx = self.dx.ctypes.data_as(ctypes.POINTER(fmi2Real))
+        self.fmu.getContinuousStates(self._x, 13)
+        self.time = 0.0
+
+    def euler(self, step, stop):
+        """Explicit Euler to ``stop``: True, or False where the FMU said stop."""
+        for k in range(round(stop / step)):
+            self.fmu.getDerivatives(self._dx, 13)
+            self.x += step * self.dx
+            self.time = (k + 1) * step
+            self.fmu.setTime(self.time)
+            self.fmu.setContinuousStates(self._x, 13)
+            if self.fmu.completedIntegratorStep()[1]:
+                return False
+        return True
+
+    def get(self, *names):
+        return self.fmu.getReal([self.references[name] for name in names])
+
+    def close(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+
+
+def _unzip(path, directory):
+    directory.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(path) as archive:
+        archive.extractall(directory)
+    return directory

@@ -18,7 +18,7 @@ import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 
-from fmu_instance import Instance
+from fmu_instance import Exchanged, Instance
 from machines import run_without_python, windows_host, wine, wine_environment
 from uvwaves_orchestrator.toolchain import native as native_code
 from uvwaves.sensors import SENSED
@@ -133,8 +133,31 @@ def fmpy_loop(plant_path, controller_path, inputs=LOOP_INPUTS, outputs=LOOP_OUTP
     return z, output
 
 
+def fmpy_euler_z(path, directory, steps=STEPS):
+    """z after ``steps`` explicit Euler steps of 0.01 s at 50 N of the plant as a
+    Model Exchange FMU in fmpy (the C host's --model-exchange run)."""
+    plant = Exchanged(path, directory, {"thrust": 50.0})
+    assert plant.euler(0.01, steps * 0.01)
+    z = plant.get("z")[0]
+    plant.close()
+    return z
+
+
 # --------------------------------------------------------------------------
 # a machine with no Python
+
+def test_the_plant_runs_as_model_exchange_with_no_python(native_host, unzipped, fmus, tmp_path):
+    """The plant as a Model Exchange FMU, explicit Euler over its derivatives
+    in a C host with no interpreter anywhere: fmpy's Euler loop's z to the
+    last bit, twice."""
+    run = run_without_python([str(native_host), *plant_arguments(unzipped["UnderwaterVehicle"]),
+                              "--model-exchange"], unzipped["UnderwaterVehicle"])
+    assert run.returncode == 0 and run.stderr == "", (run.stdout, run.stderr)
+    result = parse(run.stdout)
+    reference = fmpy_euler_z(fmus["UnderwaterVehicle"], tmp_path / "plant")
+    assert result["z"] == [reference, reference] and result["log"] == [], result["lines"]
+    assert reference != 12.0
+
 
 def test_the_plant_runs_with_no_python_on_the_machine(native_host, unzipped, fmus):
     """300 steps at 50 N in a C host with no interpreter anywhere: the z fmpy
@@ -321,6 +344,19 @@ def test_the_plant_runs_on_windows_under_wine(windows, unzipped, fmus):
     reference = fmpy_plant_z(fmus["UnderwaterVehicle"])
     assert len(parsed["z"]) == 2 and parsed["z"][0] == parsed["z"][1], parsed["lines"]
     assert abs(parsed["z"][0] - reference) <= 1e-9, (parsed["z"], reference)
+
+
+def test_the_plant_runs_as_model_exchange_on_windows_under_wine(windows, unzipped, fmus,
+                                                               tmp_path):
+    """The win64 binary's Model Exchange interface in the Windows C host:
+    fmpy's Euler loop on Linux to 1e-12, twice."""
+    run, plant = windows
+    result = run([plant, *plant_arguments(unzipped["UnderwaterVehicle"])[1:], "--model-exchange"])
+    assert result.returncode == 0, (result.stdout, result.stderr[-2000:])
+    parsed = parse(result.stdout)
+    reference = fmpy_euler_z(fmus["UnderwaterVehicle"], tmp_path / "plant")
+    assert len(parsed["z"]) == 2 and parsed["z"][0] == parsed["z"][1], parsed["lines"]
+    assert abs(parsed["z"][0] - reference) <= 1e-12, (parsed["z"], reference)
 
 
 def test_a_bad_parameter_gives_its_message_on_windows(windows, unzipped):

@@ -23,8 +23,8 @@ from fmpy.fmi2 import FMU2Slave
 
 from uvwaves_orchestrator.toolchain import build
 from uvwaves_orchestrator.cosim.run import run_scenario
-from uvwaves_orchestrator.cosim.scenario import load_scenario, parse_scenario
-from uvwaves_orchestrator.cosim.ssp import export_ssp
+from uvwaves_orchestrator.cosim.scenario import ScenarioError, load_scenario, parse_scenario
+from uvwaves_orchestrator.cosim.ssp import export_ssp, load_ssp
 from machines import run_without_python
 from test_native import CLEAN_ENVIRONMENT, unzip
 
@@ -416,6 +416,49 @@ def test_omsimulator_runs_the_exported_ssp_unmodified(fmus, tmp_path, name):
     assert ours.ok
     tolerance = 5e-5 if "actuators" in scenario.instances else 1e-6
     assert depth == pytest.approx(float(ours.results()[0]["plant.z"][-1]), abs=tolerance)
+
+
+def test_omsimulator_integrates_the_plant_as_model_exchange(fmus, tmp_path):
+    """The plant in a system of its own with OMSimulator's CVODE (relative
+    tolerance 1e-6), the PD as co-simulation: OMSimulator's master takes that
+    system's step from the values at t_k, as our Jacobi does, so its z(60)
+    lies within 1e-4 m of our Jacobi run (measured: 5.4e-5) and within 1e-3 m
+    of ``uvwaves run`` (Gauss-Seidel; measured: 1.0e-4)."""
+    executable = host("omsimulator/bin/OMSimulator")
+    fmu_dir = fmus["UnderwaterVehicle"].parent
+    scenario = load_scenario(ROOT / "scenarios" / "natural_seaway.toml")
+    system = export_ssp(scenario, tmp_path / "natural_seaway.ssp", fmu_dir,
+                        model_exchange=("plant",))
+    run = subprocess.run([str(executable), str(system), "--stopTime=60", "--resultFile=oms.csv"],
+                         cwd=tmp_path, capture_output=True, text=True, env=CLEAN_ENVIRONMENT,
+                         timeout=600)
+    log = run.stdout + run.stderr
+    assert run.returncode == 0 and "0 errors" in log, log[-3000:]
+    assert "NumRhsEvals" in log   # CVODE integrated it
+    rows = list(csv.reader((tmp_path / "oms.csv").open(), skipinitialspace=True))
+    header, last = rows[0], rows[-1]
+    assert float(last[0]) == pytest.approx(60.0)
+    depth = float(last[header.index("natural_seaway.system.plant_me.plant.z")])
+    ours = {algorithm: float(run_scenario(scenario.with_overrides(
+        experiment={"algorithm": algorithm}), tmp_path / algorithm, fmu_dir,
+        plot=False).results()[0]["plant.z"][-1]) for algorithm in ("gauss-seidel", "jacobi")}
+    assert depth == pytest.approx(ours["jacobi"], abs=1e-4)
+    assert depth == pytest.approx(ours["gauss-seidel"], abs=1e-3)
+    assert depth != ours["gauss-seidel"]   # not the co-simulation interface
+
+
+def test_an_ssp_for_model_exchange_is_refused_where_it_cannot_be(fmus, tmp_path):
+    """Only an FMU with a Model Exchange interface goes into such a system,
+    and uvwaves does not run the archive back, saying why."""
+    fmu_dir = fmus["UnderwaterVehicle"].parent
+    scenario = load_scenario(ROOT / "scenarios" / "natural_seaway.toml")
+    with pytest.raises(ScenarioError, match="'controller' is not an instance with a Model "
+                                            r"Exchange interface \(those with one: plant\)"):
+        export_ssp(scenario, tmp_path / "x.ssp", fmu_dir, model_exchange=("controller",))
+    system = export_ssp(scenario, tmp_path / "me.ssp", fmu_dir, model_exchange=("plant",))
+    with pytest.raises(ScenarioError, match="System 'plant_me'.*export the scenario without "
+                                            "--model-exchange"):
+        load_ssp(system)
 
 
 _OMSIMULATOR_PYTHON = """

@@ -12,18 +12,17 @@ bottom) stops the integration with the same reason; the Python slave, which
 has no Model Exchange interface, is refused at instantiation.
 """
 
-import ctypes
-
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
-from fmpy.fmi2 import FMU2Model, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Real
+from fmpy.fmi2 import FMU2Model, FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.validation import validate_fmu
 from scipy.integrate import solve_ivp
 
 import uvwaves
 from uvwaves.attitude import euler_from_quaternion
 from uvwaves.kernel.abi import DERIVATIVE_VARIABLES, STATE_NOMINALS, STATE_VARIABLES
+from fmu_instance import Exchanged
 from test_hosts import fmusim
 from test_native import unzip
 
@@ -103,54 +102,6 @@ def test_fmusim_model_exchange_with_cvode_lands_there_too(fmus, tmp_path, cosimu
     np.testing.assert_allclose(exchanged, reference, rtol=0, atol=BOUND)
     # fmusim integrates the FMU's states with the nominals the FMU gives
     assert "fmi2GetNominalsOfContinuousStates(x_nominal={10, 10, 10, 1" in calls
-
-
-class Exchanged:
-    """The plant as a Model Exchange instance in plain fmpy: initialized with
-    ``start_values``, in continuous-time mode; logged messages kept."""
-
-    def __init__(self, path, directory, start_values=None):
-        description = read_model_description(str(path))
-        self.references = {v.name: v.valueReference for v in description.modelVariables}
-        self.messages = []
-        self._logger = fmi2CallbackLoggerTYPE(
-            lambda env, name, status, category, message: self.messages.append(
-                (status, message.decode())))
-        self.fmu = FMU2Model(guid=description.guid, unzipDirectory=str(unzip(path, directory)),
-                             modelIdentifier=description.modelExchange.modelIdentifier,
-                             instanceName="plant")
-        self.fmu.instantiate(callbacks=fmi2CallbackFunctions(logger=self._logger))
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        for name, value in (start_values or {}).items():
-            self.fmu.setReal([self.references[name]], [value])
-        self.fmu.exitInitializationMode()
-        self.fmu.newDiscreteStates()
-        self.fmu.enterContinuousTimeMode()
-        self.x, self.dx = np.zeros(13), np.zeros(13)
-        self._x = self.x.ctypes.data_as(ctypes.POINTER(fmi2Real))
-        self._dx = self.dx.ctypes.data_as(ctypes.POINTER(fmi2Real))
-        self.fmu.getContinuousStates(self._x, 13)
-        self.time = 0.0
-
-    def euler(self, step, stop):
-        """Explicit Euler to ``stop``: True, or False where the FMU said stop."""
-        for k in range(round(stop / step)):
-            self.fmu.getDerivatives(self._dx, 13)
-            self.x += step * self.dx
-            self.time = (k + 1) * step
-            self.fmu.setTime(self.time)
-            self.fmu.setContinuousStates(self._x, 13)
-            if self.fmu.completedIntegratorStep()[1]:
-                return False
-        return True
-
-    def get(self, *names):
-        return self.fmu.getReal([self.references[name] for name in names])
-
-    def close(self):
-        self.fmu.terminate()
-        self.fmu.freeInstance()
 
 
 def test_explicit_euler_in_plain_fmpy_converges_at_first_order(fmus, tmp_path):
@@ -245,3 +196,37 @@ def test_the_python_slave_has_no_model_exchange(fmus, tmp_path, monkeypatch):
                             "it); its co-simulation interface can")
     result = simulate_fmu(path, stop_time=0.1, output_interval=0.01)
     assert result["time"][-1] == pytest.approx(0.1)
+
+
+@pytest.mark.parametrize("python_slave", ["0", "1"], ids=["compiled", "python"])
+def test_a_cosimulation_host_reads_the_derivatives_too(fmus, tmp_path, monkeypatch,
+                                                       python_slave):
+    """The der(·) and quaternion variables of a co-simulation instance, on either
+    backend: after a step, what a Model Exchange instance's getDerivatives
+    gives at the same state (1e-12); with an input not finite, NaN read with an
+    OK status (the step, not a read, refuses the input)."""
+    monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", python_slave)
+    path = fmus["UnderwaterVehicle"]
+    description = read_model_description(str(path))
+    references = {v.name: v.valueReference for v in description.modelVariables}
+    slave = FMU2Slave(guid=description.guid, unzipDirectory=str(unzip(path, tmp_path / "cs")),
+                      modelIdentifier="UnderwaterVehicle", instanceName="cs")
+    slave.instantiate()
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    slave.setReal([references["thrust"]], [THRUST])
+    slave.doStep(0.0, 0.5)
+    read = slave.getReal([references[name] for name in (*STATE_VARIABLES, *DERIVATIVE_VARIABLES)])
+    monkeypatch.setenv("UVWAVES_PYTHON_SLAVE", "0")
+    exchanged = Exchanged(path, tmp_path / "me", {"thrust": THRUST})
+    exchanged.x[:] = read[:13]
+    exchanged.fmu.setTime(0.5)
+    exchanged.fmu.setContinuousStates(exchanged._x, 13)
+    exchanged.fmu.getDerivatives(exchanged._dx, 13)
+    np.testing.assert_allclose(read[13:], exchanged.dx, rtol=1e-12, atol=1e-12)
+    exchanged.close()
+    slave.setReal([references["thrust"]], [float("nan")])
+    assert np.all(np.isnan(slave.getReal([references[name] for name in DERIVATIVE_VARIABLES])))
+    slave.terminate()
+    slave.freeInstance()

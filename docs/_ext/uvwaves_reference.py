@@ -6,6 +6,9 @@ Directives:
     the FMU's variables (name, causality, unit, start, allowed values,
     description) from ``uvwaves_fmi.interfaces``, which the FMUs' modelDescriptions
     are built from;
+``.. uvwaves-continuous-states::``
+    the plant's continuous states as a Model Exchange host sees them (order,
+    variable, unit, nominal, derivative's variable), from ``uvwaves.dynamics.STATES``;
 ``.. uvwaves-file-keys:: scenario|sweep|vehicle``
     the keys of a file format, from the module that reads it.
 """
@@ -84,6 +87,17 @@ class FmuVariables(_Generated):
         return self._parse(variables_table(fmu_variables(self.arguments[0])))
 
 
+class ContinuousStates(_Generated):
+    required_arguments = 0
+
+    def run(self):
+        from uvwaves.dynamics import STATES
+        rows = [(str(index), f"``{name}``", unit, f"{nominal:g}", f"``der({name})``")
+                for index, (name, unit, nominal, _) in enumerate(STATES)]
+        return self._parse(_table(("index", "state", "unit", "nominal", "derivative"), rows,
+                                  (10, 30, 15, 15, 30)))
+
+
 def _file_keys(kind):
     if kind == "scenario":
         from uvwaves_orchestrator.cosim import scenario
@@ -110,4 +124,5 @@ class FileKeys(_Generated):
 def setup(app):
     app.add_directive("uvwaves-fmu-variables", FmuVariables)
     app.add_directive("uvwaves-file-keys", FileKeys)
+    app.add_directive("uvwaves-continuous-states", ContinuousStates)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

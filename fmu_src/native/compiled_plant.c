@@ -238,15 +238,20 @@ static int refresh_outputs(Slave *slave, Model *model)
     return STATUS_DISCARD;
 }
 
-/* The state derivative at the host's time and state into ``out`` (the
- * kernel's "derivative": the quaternion's pulled to the unit sphere). */
-static int derivatives(Slave *slave, Model *model, double *out)
+/* The state derivative at the present time and state into ``out`` (the
+ * kernel's "derivative": the quaternion's pulled to the unit sphere); its outcome. */
+static int64_t derivative(Slave *slave, Model *model, double *out)
 {
     double unit[UVWAVES_STATE_SIZE];
-    int64_t outcome =
-        model->derivative(slave->time, model->state, slave->reals, slave->n, model->references,
-                          unit, out, model->model, model->waves, model->n_waves,
-                          model->coefficients, model->flow, model->phases, model->work);
+    return model->derivative(slave->time, model->state, slave->reals, slave->n, model->references,
+                             unit, out, model->model, model->waves, model->n_waves,
+                             model->coefficients, model->flow, model->phases, model->work);
+}
+
+/* A Model Exchange host's derivatives: refused with why where there are none. */
+static int derivatives(Slave *slave, Model *model, double *out)
+{
+    int64_t outcome = derivative(slave, model, out);
     if (outcome == UVWAVES_STEP_OK) return STATUS_OK;
     char text[SLAVE_MESSAGE];
     memcpy(model->scratch + UVWAVES_SCRATCH_STATE, model->state, sizeof(model->state));
@@ -258,16 +263,18 @@ static int derivatives(Slave *slave, Model *model, double *out)
     return status;
 }
 
-/* The quaternion and the derivatives' variables at the present state. */
+/* The quaternion and the derivatives' variables at the present state: NaN
+ * derivatives where there are none (a co-simulation host may read them before
+ * it sets the inputs; a step refuses a NaN input, a read does not). */
 static int refresh_locals(Slave *slave, Model *model)
 {
     double rate[UVWAVES_STATE_SIZE];
-    int status = derivatives(slave, model, rate);
+    int defined = derivative(slave, model, rate) == UVWAVES_STEP_OK;
     for (int i = 0; i < UVWAVES_STATE_SIZE; ++i) {
         slave->reals[model->state_references[i]] = model->state[i];
-        slave->reals[model->derivative_references[i]] = status == STATUS_OK ? rate[i] : NAN;
+        slave->reals[model->derivative_references[i]] = defined ? rate[i] : NAN;
     }
-    return status;
+    return STATUS_OK;
 }
 
 static int continuous_states(Slave *slave, Model *model, double *states, int set)

@@ -67,12 +67,31 @@ def system_name(scenario):
     return name if name[0].isalpha() or name[0] == "_" else f"_{name}"
 
 
-def export_ssp(scenario, path, fmu_directory=None):
-    """Write ``scenario`` (bound to its FMUs) as an SSP 1.0 archive at ``path``."""
+#: The suffix of the system that holds a component integrated as Model
+#: Exchange (OMSimulator's strongly coupled system), and its relative tolerance.
+EXCHANGE_SYSTEM = "_me"
+EXCHANGE_TOLERANCE = 1e-6
+
+
+def export_ssp(scenario, path, fmu_directory=None, model_exchange=()):
+    """Write ``scenario`` (bound to its FMUs) as an SSP 1.0 archive at ``path``.
+
+    Each instance named in ``model_exchange`` goes into a system of its own,
+    ``<instance>_me``, with OMSimulator's variable-step solver (CVODE,
+    relative tolerance EXCHANGE_TOLERANCE, steps of at most the scenario's):
+    OMSimulator then integrates that FMU through its Model Exchange
+    interface, the others stepping as co-simulation. :func:`load_ssp` does
+    not read such an archive back."""
     if scenario.events:
         raise ScenarioError(scenario.source, "events", "SSP 1.0 has no parameter changes while "
                             "a system runs: export the scenario without its [[events]]")
     paths, descriptions, connections, record = prepare(scenario, fmu_directory)
+    exchangeable = [n for n in scenario.order if descriptions[n].modelExchange is not None]
+    for name in model_exchange:
+        if name not in exchangeable:
+            raise ScenarioError(scenario.source, "model_exchange",
+                                f"'{name}' is not an instance with a Model Exchange interface "
+                                f"(those with one: {', '.join(exchangeable) or 'none'})")
     root = ElementTree.Element(_q(SSD, "SystemStructureDescription"),
                                {"version": "1.0", "name": system_name(scenario),
                                 "description": scenario.title, "generationTool": "uvwaves"})
@@ -83,7 +102,9 @@ def export_ssp(scenario, path, fmu_directory=None):
         description = descriptions[name]
         resource = f"resources/{pathlib.Path(paths[name]).name}"
         resources[resource] = paths[name]
-        component = ElementTree.SubElement(elements, _q(SSD, "Component"), {
+        parent = elements if name not in model_exchange else \
+            _exchange_system(elements, name, description, scenario.step)
+        component = ElementTree.SubElement(parent, _q(SSD, "Component"), {
             "name": name, "type": "application/x-fmu-sharedlibrary", "source": resource})
         connectors = ElementTree.SubElement(component, _q(SSD, "Connectors"))
         for variable in description.modelVariables:
@@ -114,11 +135,14 @@ def export_ssp(scenario, path, fmu_directory=None):
                     else value
                 _value_element(entry, kind, value, variable.unit if kind == "Real" else None)
     wires = ElementTree.SubElement(system, _q(SSD, "Connections"))
+    def element(instance):   # an instance integrated as Model Exchange is its system's
+        return instance + EXCHANGE_SYSTEM if instance in model_exchange else instance
     for connection in connections:
         ElementTree.SubElement(wires, _q(SSD, "Connection"), {
-            "startElement": connection.source_instance,
+            "startElement": element(connection.source_instance),
             "startConnector": connection.source_variable,
-            "endElement": connection.target_instance, "endConnector": connection.target_variable})
+            "endElement": element(connection.target_instance),
+            "endConnector": connection.target_variable})
     if units:
         unit_list = ElementTree.SubElement(root, _q(SSD, "Units"))
         for name, definition in sorted(units.items()):
@@ -150,6 +174,38 @@ def export_ssp(scenario, path, fmu_directory=None):
         for resource, source in resources.items():
             archive.write(source, resource)
     return path
+
+
+def _exchange_system(elements, name, description, step):
+    """The system ``<name>_me`` in ``elements`` for the component ``name``
+    (added to the returned Elements by the caller, then completed here): a
+    connector per input and output of the FMU, each wired to the component's
+    of the same name, and OMSimulator's variable-step solver. The
+    ``Connections`` and ``Annotations`` follow the Elements, as SSP 1.0 orders
+    them."""
+    inner = ElementTree.SubElement(elements, _q(SSD, "System"), {"name": name + EXCHANGE_SYSTEM})
+    connectors = ElementTree.SubElement(inner, _q(SSD, "Connectors"))
+    contents = ElementTree.SubElement(inner, _q(SSD, "Elements"))
+    wires = ElementTree.SubElement(inner, _q(SSD, "Connections"))
+    for variable in description.modelVariables:
+        if variable.causality not in ("input", "output"):
+            continue
+        connector = ElementTree.SubElement(connectors, _q(SSD, "Connector"), {
+            "name": variable.name, "kind": variable.causality})
+        ElementTree.SubElement(connector, _q(SSC, variable.type),
+                               {"unit": variable.unit} if variable.unit else {})
+        # "" is the system itself: an output leaves the component for it, an input enters
+        start, end = (name, "") if variable.causality == "output" else ("", name)
+        ElementTree.SubElement(wires, _q(SSD, "Connection"), {
+            "startElement": start, "startConnector": variable.name, "endElement": end,
+            "endConnector": variable.name})
+    information = _annotation(inner, OPENMODELICA_TYPE, _q(OMS, "Annotations"))
+    ElementTree.SubElement(ElementTree.SubElement(information, _q(OMS, "SimulationInformation")),
+                           _q(OMS, "VariableStepSolver"),
+                           {"description": "cvode", "relativeTolerance": repr(EXCHANGE_TOLERANCE),
+                            "minimumStepSize": "1e-12", "maximumStepSize": repr(step),
+                            "initialStepSize": "1e-06"})
+    return contents
 
 
 def _annotation(parent, kind, child=None):
@@ -190,6 +246,11 @@ def load_ssp(path, directory=None):
                             "communication step; export the system with uvwaves export-ssp")
     instances = {}
     for component in ssd.system.elements:
+        if not hasattr(component, "source"):
+            raise ScenarioError(path, f"System '{component.name}'",
+                                "a system within the system (how an FMU is integrated as Model "
+                                "Exchange in OMSimulator) is not run here: export the scenario "
+                                "without --model-exchange to run it with uvwaves")
         parameters = {}
         for binding in component.parameterBindings:
             for parameter_set in binding.parameterValues:

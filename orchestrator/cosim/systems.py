@@ -17,8 +17,8 @@ def load_system(path):
     return load_ssp(path) if path.suffix.lower() == ".ssp" else load_scenario(path)
 
 
-def export_command(scenario, output, fmu_dir=None):
+def export_command(scenario, output, fmu_dir=None, model_exchange=()):
     """``uvwaves export-ssp``: the scenario as an SSP archive; prints its path and size."""
-    path = export_ssp(load_system(scenario), output, fmu_dir)
+    path = export_ssp(load_system(scenario), output, fmu_dir, model_exchange or ())
     print(f"{path} ({path.stat().st_size / 1024:.0f} kB)")
     return 0

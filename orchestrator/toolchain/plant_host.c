@@ -16,6 +16,10 @@
  *                      any FMU fed by the plant, such as the sensors (M = 0)
  *     --controller-output VR  also print "output VALUE" of the controller's
  *                      output VR where z is printed (and with --state)
+ *     --model-exchange the plant as a Model Exchange FMU instead, integrated by
+ *                      explicit Euler over fmi2GetDerivatives and
+ *                      fmi2SetContinuousStates in STEPS steps of 0.01 s (no
+ *                      controller, no --state); "stopped T" where the FMU said stop
  *
  * PLANT_DIR is an unzipped FMU. The plant runs STEPS steps of 0.01 s at 50 N
  * thrust (or the controller's commands) and prints "z VALUE"; then the
@@ -63,6 +67,14 @@ typedef struct {
     fmi2SerializedFMUstateSizeTYPE *serialized_size;
     fmi2SerializeFMUstateTYPE *serialize;
     fmi2DeSerializeFMUstateTYPE *deserialize;
+    /* Model Exchange's (NULL in an FMU without it) */
+    fmi2NewDiscreteStatesTYPE *new_discrete_states;
+    fmi2EnterContinuousTimeModeTYPE *enter_continuous_time;
+    fmi2GetContinuousStatesTYPE *get_states;
+    fmi2SetContinuousStatesTYPE *set_states;
+    fmi2GetDerivativesTYPE *get_derivatives;
+    fmi2SetTimeTYPE *set_time;
+    fmi2CompletedIntegratorStepTYPE *completed_step;
 } Fmu;
 
 static double now_ms(void)
@@ -128,6 +140,13 @@ static int open_fmu(Fmu *fmu, const char *directory, const char *identifier)
     LOAD(serialized_size, "fmi2SerializedFMUstateSize");
     LOAD(serialize, "fmi2SerializeFMUstate");
     LOAD(deserialize, "fmi2DeSerializeFMUstate");
+    LOAD(new_discrete_states, "fmi2NewDiscreteStates");
+    LOAD(enter_continuous_time, "fmi2EnterContinuousTimeMode");
+    LOAD(get_states, "fmi2GetContinuousStates");
+    LOAD(set_states, "fmi2SetContinuousStates");
+    LOAD(get_derivatives, "fmi2GetDerivatives");
+    LOAD(set_time, "fmi2SetTime");
+    LOAD(completed_step, "fmi2CompletedIntegratorStep");
 #undef LOAD
     return fmu->instantiate != NULL && fmu->deserialize != NULL ? 0 : -1;
 }
@@ -142,14 +161,14 @@ static void close_fmu(Fmu *fmu)
 }
 
 static fmi2Component instantiate(Fmu *fmu, const char *directory, const char *guid,
-                                 const char *name)
+                                 const char *name, fmi2Type type)
 {
     char uri[4200];
     /* a file URI: file:///dir on Linux, file:///C:/dir on Windows */
     snprintf(uri, sizeof(uri), "file://%s%s/resources", directory[0] == '/' ? "" : "/", directory);
     for (char *c = uri; *c != '\0'; ++c)
         if (*c == '\\') *c = '/';
-    return fmu->instantiate(name, fmi2CoSimulation, guid, uri, &callbacks, fmi2False, fmi2False);
+    return fmu->instantiate(name, type, guid, uri, &callbacks, fmi2False, fmi2False);
 }
 
 static int failed(fmi2Status status, const char *what)
@@ -167,7 +186,7 @@ typedef struct {
 
 typedef struct {
     const char *directory, *identifier, *guid;
-    int steps, n_set, n_set_integer, state, print_output;
+    int steps, n_set, n_set_integer, state, print_output, model_exchange;
     unsigned thrust, z, output, set[32], set_integer[32];
     double set_value[32];
     int set_integer_value[32];
@@ -197,6 +216,41 @@ static int loop_step(Run *run, Fmu *plant, Fmu *controller, double t)
             return -1;
     }
     return failed(plant->do_step(plant->instance, t, 0.01, fmi2True), "doStep") ? -1 : 0;
+}
+
+enum { STATES = 13 }; /* the plant's continuous states */
+
+/* The plant's Model Exchange run: event mode to continuous-time mode, then
+ * explicit Euler in ``steps`` steps of 0.01 s; -1 on a failed call, 1 where
+ * the FMU said stop (after printing "stopped T"). */
+static int euler_run(Fmu *plant, int steps)
+{
+    fmi2EventInfo events;
+    fmi2Boolean event = fmi2False, stop = fmi2False;
+    double x[STATES], dx[STATES];
+    if (plant->get_derivatives == NULL) {
+        printf("failed no Model Exchange functions 0\n");
+        return -1;
+    }
+    if (failed(plant->new_discrete_states(plant->instance, &events), "newDiscreteStates") ||
+        failed(plant->enter_continuous_time(plant->instance), "enterContinuousTimeMode") ||
+        failed(plant->get_states(plant->instance, x, STATES), "getContinuousStates"))
+        return -1;
+    for (int k = 0; k < steps; ++k) {
+        if (failed(plant->get_derivatives(plant->instance, dx, STATES), "getDerivatives"))
+            return -1;
+        for (int i = 0; i < STATES; ++i) x[i] += 0.01 * dx[i];
+        if (failed(plant->set_time(plant->instance, (k + 1) * 0.01), "setTime") ||
+            failed(plant->set_states(plant->instance, x, STATES), "setContinuousStates") ||
+            failed(plant->completed_step(plant->instance, fmi2True, &event, &stop),
+                   "completedIntegratorStep"))
+            return -1;
+        if (stop) {
+            printf("stopped %.17g\n", (k + 1) * 0.01);
+            return 1;
+        }
+    }
+    return 0;
 }
 
 /* Set up and initialize with ``n_set`` Real and ``n_integers`` Integer values set. */
@@ -274,7 +328,8 @@ static int run_round(Run *run, const char *name)
         open_fmu(&controller, run->controller.directory, run->controller.identifier) != 0)
         return 2;
     double start = now_ms();
-    plant.instance = instantiate(&plant, run->directory, run->guid, name);
+    plant.instance = instantiate(&plant, run->directory, run->guid, name,
+                                 run->model_exchange ? fmi2ModelExchange : fmi2CoSimulation);
     if (plant.instance == NULL) {
         printf("instantiate NULL\n");
         close_fmu(&plant);
@@ -285,13 +340,17 @@ static int run_round(Run *run, const char *name)
                             run->set_integer, run->set_integer_value) ||
                  failed(plant.set_real(plant.instance, &run->thrust, 1, &thrust), "set");
     if (!result && run->with_controller) {
-        controller.instance =
-            instantiate(&controller, run->controller.directory, run->controller.guid, "control");
+        controller.instance = instantiate(&controller, run->controller.directory,
+                                          run->controller.guid, "control", fmi2CoSimulation);
         result = controller.instance == NULL ||
                  initialize(&controller, run->controller.n_set, run->controller.set,
                             run->controller.set_value, 0, NULL, NULL);
     }
     int half = run->state ? run->steps / 2 : run->steps;
+    if (!result && run->model_exchange) {
+        result = euler_run(&plant, run->steps) < 0;
+        half = 0;
+    }
     for (int k = 0; !result && k < half; ++k) {
         result = loop_step(run, &plant, &controller, k * 0.01);
         if (k == 0) printf("startup_ms %.4f\n", now_ms() - start);
@@ -349,6 +408,8 @@ int main(int argc, char **argv)
             run.print_output = 1;
         } else if (strcmp(argv[i], "--state") == 0) {
             run.state = 1;
+        } else if (strcmp(argv[i], "--model-exchange") == 0) {
+            run.model_exchange = 1;
         } else if (strcmp(argv[i], "--controller") == 0 && i + 4 < argc) {
             Controller *c = &run.controller;
             c->directory = argv[i + 1], c->identifier = argv[i + 2], c->guid = argv[i + 3];
@@ -369,6 +430,10 @@ int main(int argc, char **argv)
     }
     if (run.print_output && !run.with_controller) {
         fprintf(stderr, "plant_host: --controller-output needs --controller\n");
+        return 64;
+    }
+    if (run.model_exchange && (run.with_controller || run.state)) {
+        fprintf(stderr, "plant_host: --model-exchange takes neither --controller nor --state\n");
         return 64;
     }
     for (int round = 0; round < 2; ++round) { /* the second after unloading and loading again */
