@@ -72,7 +72,7 @@ def test_the_fmu_pages_list_every_variable_of_the_built_fmus(site, fmus):
     sections = _sections((out / "reference" / "fmus.html").read_text())
     for name in build.FMUS:
         section = next(body for key, body in sections.items() if key.startswith(name.lower()))
-        listed = re.findall(r'<span class="pre">(\w+)</span>', section)
+        listed = re.findall(r'<span class="pre">([\w()]+)</span>', section)   # der(x) too
         description = read_model_description(str(fmus[name]))
         variables = [v.name for v in description.modelVariables]
         assert listed == variables, name

@@ -128,13 +128,14 @@ def test_every_shell_block_is_run_or_says_why_not():
 
 
 def _hosts_path(tmp_path):
-    """A folder of the FMI hosts the blocks name (OMSimulator, ecos) where the
+    """A folder of the FMI hosts the blocks name (OMSimulator, fmusim, ecos) where the
     suite finds them; skips the block where one is missing."""
     folder = tmp_path / "hosts"
     folder.mkdir()
-    omsimulator = HOSTS / "omsimulator" / "bin" / "OMSimulator"
-    if omsimulator.exists():
-        (folder / "OMSimulator").symlink_to(omsimulator)
+    for name, host in (("OMSimulator", HOSTS / "omsimulator" / "bin" / "OMSimulator"),
+                       ("fmusim", HOSTS / "fmusim")):
+        if host.exists():
+            (folder / name).symlink_to(host)
     try:
         import ecospy
         binaries = pathlib.Path(ecospy.__file__).parent / "binaries"
@@ -160,12 +161,14 @@ def test_a_shell_block_runs_as_written(tmp_path, fmus, name, code):
             pytest.importorskip(module, reason=f"the block needs {what}")
     for part in ("scenarios", "vehicles", "sweeps"):
         shutil.copytree(ROOT / part, tmp_path / part)
+    fmu_dir = next(iter(fmus.values())).parent
+    (tmp_path / "build").mkdir()
+    (tmp_path / "build" / "fmus").symlink_to(fmu_dir)   # as after the first run
     hosts = _hosts_path(tmp_path)
-    for tool in ("OMSimulator", "ecos"):
+    for tool in ("OMSimulator", "fmusim", "ecos"):
         if f" {tool} " in code and not (hosts / tool).exists():
             pytest.skip(f"{tool} is not on this machine (the suite's hosts: {HOSTS}; ecospy)")
     script = code.replace("env -i PATH=/usr/bin:/bin", f"env -i PATH={hosts}:/usr/bin:/bin")
-    fmu_dir = next(iter(fmus.values())).parent
     path = os.pathsep.join((str(pathlib.Path(sys.executable).parent), os.environ["PATH"]))
     run = subprocess.run(["bash", "-e", "-c", script], cwd=tmp_path, capture_output=True,
                          text=True, timeout=900,
