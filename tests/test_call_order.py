@@ -108,7 +108,7 @@ ALLOWED3 = {
     **{name.replace("fmi2", "fmi3").replace("FMUstate", "FMUState").replace("DeSerialize",
                                                                              "Deserialize"):
        set(STATES3) for name in _STATE_FUNCTIONS},
-    "fmi3DoStep": {"StepMode"}, "fmi3EnterEventMode": None,
+    "fmi3DoStep": {"StepMode"}, "fmi3EnterEventMode": set(),   # Model Exchange's
     "fmi3GetDirectionalDerivative": None,
 }
 

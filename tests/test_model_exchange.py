@@ -75,9 +75,27 @@ def test_the_plant_declares_its_states_derivatives_and_nominals(fmus):
         assert {v.name for v in derivative.dependencies} == set(STATE_VARIABLES) | inputs
 
 
+def test_the_fmi3_plant_declares_them_too(fmus3):
+    """FMI 3.0: the states' derivatives as ContinuousStateDerivative in the
+    kernel's order, each naming its state by value reference, with the
+    nominals; fmpy's validation passes."""
+    path = fmus3["UnderwaterVehicle"]
+    assert validate_fmu(str(path)) == []
+    description = read_model_description(str(path))
+    assert description.modelExchange.modelIdentifier == "UnderwaterVehicle"
+    derivatives = description.derivatives
+    assert [d.variable.name for d in derivatives] == list(DERIVATIVE_VARIABLES)
+    assert [d.variable.derivative.name for d in derivatives] == list(STATE_VARIABLES)
+    assert [float(d.variable.derivative.nominal) for d in derivatives] == list(STATE_NOMINALS)
+
+
+@pytest.mark.parametrize("version", [2, 3])
 def test_fmpy_model_exchange_lands_where_cosimulation_and_the_reference_do(
-        fmus, cosimulation, reference):
-    result = simulate_fmu(fmus["UnderwaterVehicle"], fmi_type="ModelExchange", solver="CVode",
+        fmus, fmus3, cosimulation, reference, version):
+    """FMI 2.0 and 3.0 alike (the FMI 3.0 plant's co-simulation is the FMI 2.0
+    one's to the last bit)."""
+    plant = (fmus if version == 2 else fmus3)["UnderwaterVehicle"]
+    result = simulate_fmu(plant, fmi_type="ModelExchange", solver="CVode",
                           relative_tolerance=1e-10, stop_time=10.0, output_interval=0.1,
                           start_values={"thrust": THRUST}, output=["z", "theta", "u"])
     assert result["time"][-1] == pytest.approx(10.0)
@@ -87,9 +105,11 @@ def test_fmpy_model_exchange_lands_where_cosimulation_and_the_reference_do(
     np.testing.assert_allclose(cosimulation, reference, rtol=0, atol=BOUND)
 
 
-def test_fmusim_model_exchange_with_cvode_lands_there_too(fmus, tmp_path, cosimulation,
-                                                         reference):
-    status, rows, calls = fmusim(fmus["UnderwaterVehicle"], tmp_path, "--solver", "cvode",
+@pytest.mark.parametrize("version", [2, 3])
+def test_fmusim_model_exchange_with_cvode_lands_there_too(fmus, fmus3, tmp_path, cosimulation,
+                                                         reference, version):
+    plant = (fmus if version == 2 else fmus3)["UnderwaterVehicle"]
+    status, rows, calls = fmusim(plant, tmp_path, "--solver", "cvode",
                                  "--tolerance", "1e-10", "--stop-time", "10",
                                  "--output-interval", "0.1", "--start-value", "thrust", "50",
                                  interface="me")
@@ -101,7 +121,8 @@ def test_fmusim_model_exchange_with_cvode_lands_there_too(fmus, tmp_path, cosimu
     np.testing.assert_allclose(exchanged, cosimulation, rtol=0, atol=BOUND)
     np.testing.assert_allclose(exchanged, reference, rtol=0, atol=BOUND)
     # fmusim integrates the FMU's states with the nominals the FMU gives
-    assert "fmi2GetNominalsOfContinuousStates(x_nominal={10, 10, 10, 1" in calls
+    assert f"fmi{version}GetNominalsOfContinuousStates(" in calls
+    assert "{10, 10, 10, 1, 1, 1, 1, 1, 1, 1, 0.1, 0.1, 0.1}" in calls
 
 
 def test_explicit_euler_in_plain_fmpy_converges_at_first_order(fmus, tmp_path):

@@ -51,7 +51,7 @@ def test_every_output_of_every_fmu_declares_its_dependencies(built_fmus):
         outputs, initial = structure(path)
         assert set(outputs) == {n for n, c in causality.items() if c == "output"}, name
         exchange = set(initial) - set(outputs)
-        if name in ("UnderwaterVehicle", "REMUS100") and version == 2:
+        if name in ("UnderwaterVehicle", "REMUS100"):
             # the Model Exchange interface's: the quaternion, after the
             # parameters, and every state's derivative, after the inputs too
             assert exchange == set(STATE_VARIABLES[3:7]) | set(DERIVATIVE_VARIABLES), name

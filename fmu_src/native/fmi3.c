@@ -1,4 +1,4 @@
-/* FMI 3.0 co-simulation API over slave.c (the official FMI 3.0 headers).
+/* FMI 3.0 co-simulation and Model Exchange API over slave.c (the official FMI 3.0 headers).
  *
  * The interfaces use Float64, Int32 and the independent time only; every
  * other function of the standard is exported, as hosts expect, and answers
@@ -33,6 +33,35 @@ const char *fmi3GetVersion(void)
     return fmi3Version;
 }
 
+/* A new instance (Model Exchange or co-simulation), or NULL after one logged line. */
+static fmi3Instance instantiate(fmi3String instanceName, fmi3String instantiationToken,
+                                fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                int model_exchange, const char *refused,
+                                fmi3InstanceEnvironment instanceEnvironment,
+                                fmi3LogMessageCallback logMessage)
+{
+    Host *host = calloc(1, sizeof(Host));
+    if (host == NULL) return NULL;
+    host->environment = instanceEnvironment;
+    host->log_message = logMessage;
+    Slave failed = {.name = (char *)(instanceName != NULL ? instanceName : ""),
+                    .host = host,
+                    .logger = log_fmi3};
+    char resources[RESOURCE_PATH];
+    if (refused != NULL) {
+        slave_log(&failed, STATUS_ERROR, "uvwaves: %s", refused);
+    } else if (resource_path(resourcePath, resources, sizeof(resources)) != STATUS_OK) {
+        slave_log(&failed, STATUS_ERROR, "uvwaves: resourcePath '%s' is not a folder",
+                  resourcePath != NULL ? resourcePath : "(null)");
+    } else {
+        Slave *slave = slave_new(3, model_exchange, instanceName, resources, instantiationToken,
+                                 visible, loggingOn, log_fmi3, host);
+        if (slave != NULL) return slave;
+    }
+    free(host);
+    return NULL;
+}
+
 fmi3Instance fmi3InstantiateCoSimulation(
     fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
     fmi3Boolean visible, fmi3Boolean loggingOn, fmi3Boolean eventModeUsed,
@@ -42,26 +71,9 @@ fmi3Instance fmi3InstantiateCoSimulation(
 {
     (void)earlyReturnAllowed, (void)requiredIntermediateVariables,
         (void)nRequiredIntermediateVariables, (void)intermediateUpdate;
-    Host *host = calloc(1, sizeof(Host));
-    if (host == NULL) return NULL;
-    host->environment = instanceEnvironment;
-    host->log_message = logMessage;
-    Slave failed = {.name = (char *)(instanceName != NULL ? instanceName : ""),
-                    .host = host,
-                    .logger = log_fmi3};
-    char resources[RESOURCE_PATH];
-    if (eventModeUsed) {
-        slave_log(&failed, STATUS_ERROR, "uvwaves: this FMU has no event mode");
-    } else if (resource_path(resourcePath, resources, sizeof(resources)) != STATUS_OK) {
-        slave_log(&failed, STATUS_ERROR, "uvwaves: resourcePath '%s' is not a folder",
-                  resourcePath != NULL ? resourcePath : "(null)");
-    } else {
-        Slave *slave = slave_new(3, 0, instanceName, resources, instantiationToken, visible,
-                                 loggingOn, log_fmi3, host);
-        if (slave != NULL) return slave;
-    }
-    free(host);
-    return NULL;
+    return instantiate(instanceName, instantiationToken, resourcePath, visible, loggingOn, 0,
+                       eventModeUsed ? "this FMU has no event mode in co-simulation" : NULL,
+                       instanceEnvironment, logMessage);
 }
 
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
@@ -70,12 +82,8 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
                                           fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage)
 {
-    (void)instantiationToken, (void)resourcePath, (void)visible, (void)loggingOn;
-    if (logMessage != NULL)
-        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                   "uvwaves: this FMU supports co-simulation only");
-    (void)instanceName;
-    return NULL;
+    return instantiate(instanceName, instantiationToken, resourcePath, visible, loggingOn, 1, NULL,
+                       instanceEnvironment, logMessage);
 }
 
 fmi3Instance fmi3InstantiateScheduledExecution(
@@ -85,8 +93,9 @@ fmi3Instance fmi3InstantiateScheduledExecution(
     fmi3LockPreemptionCallback lockPreemption, fmi3UnlockPreemptionCallback unlockPreemption)
 {
     (void)clockUpdate, (void)lockPreemption, (void)unlockPreemption;
-    return fmi3InstantiateModelExchange(instanceName, instantiationToken, resourcePath, visible,
-                                        loggingOn, instanceEnvironment, logMessage);
+    return instantiate(instanceName, instantiationToken, resourcePath, visible, loggingOn, 0,
+                       "this FMU has no scheduled execution interface", instanceEnvironment,
+                       logMessage);
 }
 
 void fmi3FreeInstance(fmi3Instance instance)
@@ -318,11 +327,9 @@ fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueRef
     return no_variables(instance, MASK_NO_SETTER, "fmi3SetClock", nValueReferences, "Clock");
 }
 
-UNSUPPORTED(fmi3EnterEventMode, (fmi3Instance instance))
 UNSUPPORTED(fmi3EnterConfigurationMode, (fmi3Instance instance))
 UNSUPPORTED(fmi3ExitConfigurationMode, (fmi3Instance instance))
 UNSUPPORTED(fmi3EvaluateDiscreteStates, (fmi3Instance instance))
-UNSUPPORTED(fmi3EnterContinuousTimeMode, (fmi3Instance instance))
 UNSUPPORTED(fmi3GetNumberOfVariableDependencies,
             (fmi3Instance instance, fmi3ValueReference valueReference, size_t *nDependencies))
 UNSUPPORTED(fmi3GetVariableDependencies,
@@ -361,30 +368,126 @@ UNSUPPORTED(fmi3SetShiftDecimal, (fmi3Instance instance, const fmi3ValueReferenc
 UNSUPPORTED(fmi3SetShiftFraction,
             (fmi3Instance instance, const fmi3ValueReference valueReferences[],
              size_t nValueReferences, const fmi3UInt64 counters[], const fmi3UInt64 resolutions[]))
-UNSUPPORTED(fmi3UpdateDiscreteStates,
-            (fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
-             fmi3Boolean *terminateSimulation, fmi3Boolean *nominalsOfContinuousStatesChanged,
-             fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined,
-             fmi3Float64 *nextEventTime))
-UNSUPPORTED(fmi3CompletedIntegratorStep,
-            (fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
-             fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation))
-UNSUPPORTED(fmi3SetTime, (fmi3Instance instance, fmi3Float64 time))
-UNSUPPORTED(fmi3SetContinuousStates,
-            (fmi3Instance instance, const fmi3Float64 continuousStates[], size_t nContinuousStates))
-UNSUPPORTED(fmi3GetContinuousStateDerivatives,
-            (fmi3Instance instance, fmi3Float64 derivatives[], size_t nContinuousStates))
-UNSUPPORTED(fmi3GetEventIndicators,
-            (fmi3Instance instance, fmi3Float64 eventIndicators[], size_t nEventIndicators))
-UNSUPPORTED(fmi3GetContinuousStates,
-            (fmi3Instance instance, fmi3Float64 continuousStates[], size_t nContinuousStates))
-UNSUPPORTED(fmi3GetNominalsOfContinuousStates,
-            (fmi3Instance instance, fmi3Float64 nominals[], size_t nContinuousStates))
-UNSUPPORTED(fmi3GetNumberOfEventIndicators, (fmi3Instance instance, size_t *nEventIndicators))
-UNSUPPORTED(fmi3GetNumberOfContinuousStates, (fmi3Instance instance, size_t *nContinuousStates))
 UNSUPPORTED(fmi3GetOutputDerivatives,
             (fmi3Instance instance, const fmi3ValueReference valueReferences[],
              size_t nValueReferences, const fmi3Int32 orders[], fmi3Float64 values[],
              size_t nValues))
 UNSUPPORTED(fmi3ActivateModelPartition,
             (fmi3Instance instance, fmi3ValueReference clockReference, fmi3Float64 activationTime))
+
+/* ---- Model Exchange: the plant's 13 continuous states, no event indicators ---- */
+
+fmi3Status fmi3EnterEventMode(fmi3Instance instance)
+{
+    BEGIN(instance, MASK_fmi3EnterEventMode, "fmi3EnterEventMode");
+    return (fmi3Status)slave_enter_mode(slave, STATE_EVENT);
+}
+
+/* No discrete states, no time events: the event iteration ends at once. */
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
+                                    fmi3Boolean *terminateSimulation,
+                                    fmi3Boolean *nominalsOfContinuousStatesChanged,
+                                    fmi3Boolean *valuesOfContinuousStatesChanged,
+                                    fmi3Boolean *nextEventTimeDefined, fmi3Float64 *nextEventTime)
+{
+    BEGIN(instance, MASK_fmi3UpdateDiscreteStates, "fmi3UpdateDiscreteStates");
+    fmi3Boolean *flags[] = {discreteStatesNeedUpdate, terminateSimulation,
+                            nominalsOfContinuousStatesChanged, valuesOfContinuousStatesChanged,
+                            nextEventTimeDefined};
+    for (size_t i = 0; i < sizeof(flags) / sizeof(*flags); ++i)
+        if (flags[i] != NULL) *flags[i] = fmi3False;
+    if (nextEventTime != NULL) *nextEventTime = 0.0;
+    return fmi3OK;
+}
+
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance)
+{
+    BEGIN(instance, MASK_fmi3EnterContinuousTimeMode, "fmi3EnterContinuousTimeMode");
+    return (fmi3Status)slave_enter_mode(slave, STATE_CONTINUOUS);
+}
+
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
+                                       fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi3Boolean *enterEventMode,
+                                       fmi3Boolean *terminateSimulation)
+{
+    BEGIN(instance, MASK_fmi3CompletedIntegratorStep, "fmi3CompletedIntegratorStep");
+    (void)noSetFMUStatePriorToCurrentPoint;
+    int stop = 0;
+    fmi3Status status = (fmi3Status)slave_completed_integrator_step(slave, &stop);
+    if (enterEventMode != NULL) *enterEventMode = fmi3False;
+    if (terminateSimulation != NULL) *terminateSimulation = stop ? fmi3True : fmi3False;
+    return status;
+}
+
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time)
+{
+    BEGIN(instance, MASK_fmi3SetTime, "fmi3SetTime");
+    return (fmi3Status)slave_set_time(slave, time);
+}
+
+fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
+                                   size_t nContinuousStates)
+{
+    BEGIN(instance, MASK_fmi3SetContinuousStates, "fmi3SetContinuousStates");
+    return (fmi3Status)slave_continuous_states(slave, (double *)continuousStates, nContinuousStates,
+                                               1);
+}
+
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
+                                             size_t nContinuousStates)
+{
+    BEGIN(instance, MASK_fmi3GetContinuousStateDerivatives, "fmi3GetContinuousStateDerivatives");
+    return (fmi3Status)slave_derivatives(slave, derivatives, nContinuousStates);
+}
+
+fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[],
+                                  size_t nEventIndicators)
+{
+    BEGIN(instance, MASK_fmi3GetEventIndicators, "fmi3GetEventIndicators");
+    (void)eventIndicators;
+    if (nEventIndicators == 0) return fmi3OK;
+    slave_log(slave, STATUS_ERROR,
+              "uvwaves: fmi3GetEventIndicators: %zu indicators asked for; this FMU has none",
+              nEventIndicators);
+    return fmi3Error;
+}
+
+fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[],
+                                   size_t nContinuousStates)
+{
+    BEGIN(instance, MASK_fmi3GetContinuousStates, "fmi3GetContinuousStates");
+    return (fmi3Status)slave_continuous_states(slave, continuousStates, nContinuousStates, 0);
+}
+
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[],
+                                             size_t nContinuousStates)
+{
+    BEGIN(instance, MASK_fmi3GetNominalsOfContinuousStates, "fmi3GetNominalsOfContinuousStates");
+    return (fmi3Status)slave_nominals(slave, nominals, nContinuousStates);
+}
+
+/* The counts a Model Exchange host sizes its arrays with. */
+static fmi3Status count(fmi3Instance instance, int mask, const char *function, size_t *n,
+                        size_t value)
+{
+    BEGIN(instance, mask, function);
+    if (n == NULL) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: %s: the count's pointer is NULL", function);
+        return fmi3Error;
+    }
+    *n = value;
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators)
+{
+    return count(instance, MASK_fmi3GetNumberOfEventIndicators, "fmi3GetNumberOfEventIndicators",
+                 nEventIndicators, 0);
+}
+
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates)
+{
+    return count(instance, MASK_fmi3GetNumberOfContinuousStates, "fmi3GetNumberOfContinuousStates",
+                 nContinuousStates, UVWAVES_STATE_SIZE);
+}

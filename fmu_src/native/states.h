@@ -1,9 +1,9 @@
 /* FMI's statuses, and its co-simulation and Model Exchange states, a bit each, so that every
  * entry point states where it may be called as one mask, and the tables of those masks for FMI
  * 2.0 (co-simulation, section 4.2.4: fmi2.c and the C FMUs; Model Exchange, section 3.2.3) and
- * FMI 3.0 (section 4.3: fmi3.c), side by side. These FMUs never run a step asynchronously, so they
- * have no StepInProgress or StepCanceled state; Terminate is also taken in
- * the Error state (it only ends the instance, and hosts call it whatever
+ * FMI 3.0 (co-simulation, section 4.3; Model Exchange, section 3.2: fmi3.c), side by side. These
+ * FMUs never run a step asynchronously, so they have no StepInProgress or StepCanceled state;
+ * Terminate is also taken in the Error state (it only ends the instance, and hosts call it whatever
  * happened). Header only: a C FMU includes it without the library.
  */
 #ifndef UVWAVES_STATES_H
@@ -93,15 +93,14 @@ enum {
  * (section 4.3) for an FMU without event mode or clocks (StepComplete is Step
  * Mode, StepFailed Step Discarded), with Terminate also taken after an Error
  * (it only ends the instance, and hosts call it whatever happened). */
-#define FMI3_READABLE                                                                              \
-    (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED |         \
-     STATE_TERMINATED | STATE_ERROR)
-#define FMI3_WRITABLE (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE)
+#define FMI3_READABLE STATES_ALL
+#define FMI3_WRITABLE                                                                              \
+    (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATES_EXCHANGE)
 #define MASK_fmi3SetDebugLogging STATES_ALL
 #define MASK_fmi3EnterInitializationMode STATE_INSTANTIATED
 #define MASK_fmi3ExitInitializationMode STATE_INITIALIZATION
-#define MASK_fmi3EnterStepMode STATE_STEP_COMPLETE
-#define MASK_fmi3Terminate (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_ERROR)
+#define MASK_fmi3EnterStepMode (STATE_STEP_COMPLETE | ONLY_COSIMULATION)
+#define MASK_fmi3Terminate (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_ERROR | STATES_EXCHANGE)
 #define MASK_fmi3Reset STATES_ALL
 #define MASK_fmi3GetFloat64 FMI3_READABLE
 #define MASK_fmi3GetInt32 FMI3_READABLE
@@ -113,7 +112,21 @@ enum {
 #define MASK_fmi3SerializedFMUStateSize STATES_ALL
 #define MASK_fmi3SerializeFMUState STATES_ALL
 #define MASK_fmi3DeserializeFMUState STATES_ALL
-#define MASK_fmi3DoStep STATE_STEP_COMPLETE
+#define MASK_fmi3DoStep (STATE_STEP_COMPLETE | ONLY_COSIMULATION)
+/* Model Exchange (section 3.2's state machine, no event indicators) */
+#define FMI3_EVALUATED (STATE_INITIALIZATION | STATES_EXCHANGE | STATE_TERMINATED | ONLY_EXCHANGE)
+#define MASK_fmi3EnterEventMode (STATE_CONTINUOUS | ONLY_EXCHANGE)
+#define MASK_fmi3UpdateDiscreteStates (STATE_EVENT | ONLY_EXCHANGE)
+#define MASK_fmi3EnterContinuousTimeMode (STATE_EVENT | ONLY_EXCHANGE)
+#define MASK_fmi3CompletedIntegratorStep (STATE_CONTINUOUS | ONLY_EXCHANGE)
+#define MASK_fmi3SetTime (STATES_EXCHANGE | ONLY_EXCHANGE)
+#define MASK_fmi3SetContinuousStates (STATE_CONTINUOUS | ONLY_EXCHANGE)
+#define MASK_fmi3GetContinuousStateDerivatives FMI3_EVALUATED
+#define MASK_fmi3GetEventIndicators FMI3_EVALUATED
+#define MASK_fmi3GetContinuousStates FMI3_EVALUATED
+#define MASK_fmi3GetNominalsOfContinuousStates FMI3_EVALUATED
+#define MASK_fmi3GetNumberOfEventIndicators (STATES_ALL | ONLY_EXCHANGE)
+#define MASK_fmi3GetNumberOfContinuousStates (STATES_ALL | ONLY_EXCHANGE)
 /* the getters and setters of types these FMUs have no variables of */
 #define MASK_NO_GETTER FMI3_READABLE
 #define MASK_NO_SETTER FMI3_WRITABLE

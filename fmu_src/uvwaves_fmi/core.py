@@ -122,6 +122,39 @@ def output_dependencies(variables, key, initial=False):
             for v in variables if v.causality == "output"}
 
 
+def exchange_dependencies(variables, key):
+    """The Model Exchange structure of an interface with continuous states
+    (its variables with ``derivative_of``), FMI 2.0 and 3.0 alike: ``[(a
+    derivative's name, its dependencies)]`` (the states and the inputs), and
+    ``{a state's or a derivative's name: its dependencies at initialization}``
+    (a state the parameters, a derivative the inputs too), each spelled as
+    ``key(name)`` spells a variable (FMI 2.0 its 1-based index, 3.0 its value
+    reference), space separated; empty for an interface without states."""
+    derivatives = [v for v in variables if v.derivative_of is not None]
+    inputs = [v.name for v in variables if v.causality == "input"]
+    parameters = [v.name for v in variables if v.causality == "parameter"]
+    states = [v.derivative_of for v in derivatives]
+
+    def spelled(names):
+        return " ".join(str(key(name)) for name in names)
+    initial = {state: spelled(parameters) for state in states}
+    initial.update({v.name: spelled(inputs + parameters) for v in derivatives})
+    return [(v.name, spelled(states + inputs)) for v in derivatives], initial
+
+
+def state_attributes(variables, key):
+    """``{name: attributes}`` of the variables of the continuous states and
+    their derivatives: a state's ``nominal``, a derivative's ``derivative``
+    (its state as ``key(name)`` spells it, as in :func:`exchange_dependencies`)."""
+    attributes = {}
+    for variable in variables:
+        if variable.nominal is not None:
+            attributes.setdefault(variable.name, {})["nominal"] = repr(variable.nominal)
+        if variable.derivative_of is not None:
+            attributes.setdefault(variable.name, {})["derivative"] = str(key(variable.derivative_of))
+    return attributes
+
+
 def fmi_roles(variable):
     """``(causality, variability, initial)`` names of a variable in FMI 2.0 and 3.0
     alike (``initial`` None where the standard's default applies)."""

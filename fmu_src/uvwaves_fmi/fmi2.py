@@ -4,8 +4,9 @@ from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
-from .core import (ActuatorsCore, EmptyCore, FeedthroughCore, SensorsCore, SlaveCore, fmi_roles, insert_unit_definitions,
-                   output_dependencies)
+from .core import (ActuatorsCore, EmptyCore, FeedthroughCore, SensorsCore, SlaveCore,
+                   exchange_dependencies, fmi_roles, insert_unit_definitions, output_dependencies,
+                   state_attributes)
 
 __all__ = ["AdapterSlave", "FeedthroughSlave", "SensorsSlave", "ActuatorsSlave", "EmptySlave"]
 
@@ -47,14 +48,10 @@ class AdapterSlave(SlaveCore, Fmi2Slave):
         insert_unit_definitions(root, variables, elements)
         names = [scalar.get("name") for scalar in root.find("ModelVariables")]
         index = {name: position + 1 for position, name in enumerate(names)}   # 1-based
-        derivatives = [v for v in variables if v.derivative_of is not None]
-        for variable in variables:
-            if variable.nominal is not None:
-                elements[variable.name].set("nominal", repr(variable.nominal))
-            if variable.derivative_of is not None:
-                elements[variable.name].set("derivative", str(index[variable.derivative_of]))
+        for name, attributes in state_attributes(variables, index.get).items():
+            elements[name].attrib.update(attributes)
         structure = root.find("ModelStructure")
-        unknowns = {}   # index -> the dependencies attribute at initialization (None: all)
+        unknowns = {}   # index -> its dependencies at initialization
         outputs = structure.find("Outputs")
         if outputs is not None:
             stepping = output_dependencies(variables, lambda position: position + 1)
@@ -63,19 +60,11 @@ class AdapterSlave(SlaveCore, Fmi2Slave):
                 name = names[int(unknown.get("index")) - 1]
                 unknown.set("dependencies", stepping[name])
                 unknowns[index[name]] = starting[name]
-        if derivatives:
-            def indices(names):
-                return " ".join(str(index[name]) for name in names)
-            inputs = [v.name for v in variables if v.causality == "input"]
-            parameters = [v.name for v in variables if v.causality == "parameter"]
-            states = [v.derivative_of for v in derivatives]
-            # a derivative follows the states and the inputs; at initialization a
-            # state follows the parameters, a derivative the inputs too
-            _add_model_exchange(root, structure, derivatives, index, indices(states + inputs))
-            for state in states:
-                unknowns.setdefault(index[state], indices(parameters))
-            for variable in derivatives:
-                unknowns[index[variable.name]] = indices(inputs + parameters)
+        stepping, initially = exchange_dependencies(variables, index.get)
+        if stepping:
+            _add_model_exchange(root, structure, stepping, index)
+            for name, dependencies in initially.items():
+                unknowns.setdefault(index[name], dependencies)
         if unknowns:
             initial = structure.makeelement("InitialUnknowns", {})
             structure.append(initial)
@@ -85,11 +74,11 @@ class AdapterSlave(SlaveCore, Fmi2Slave):
         return root
 
 
-def _add_model_exchange(root, structure, derivatives, index, dependencies):
+def _add_model_exchange(root, structure, derivatives, index):
     """The Model Exchange interface beside co-simulation (the plant's): its
     element with the co-simulation's identifier and capabilities, no event
-    indicators, and the ``Derivatives`` of the model structure (each with
-    these ``dependencies``)."""
+    indicators, and the ``Derivatives`` of the model structure (``derivatives``:
+    each one's name and dependencies)."""
     cosimulation = root.find("CoSimulation")
     shared = ("modelIdentifier", "needsExecutionTool", "canNotUseMemoryManagementFunctions",
               "canGetAndSetFMUstate", "canSerializeFMUstate")
@@ -100,8 +89,8 @@ def _add_model_exchange(root, structure, derivatives, index, dependencies):
     root.insert(list(root).index(cosimulation), exchange)
     root.set("numberOfEventIndicators", "0")
     element = structure.makeelement("Derivatives", {})
-    for variable in derivatives:
-        element.append(element.makeelement("Unknown", {"index": str(index[variable.name]),
+    for name, dependencies in derivatives:
+        element.append(element.makeelement("Unknown", {"index": str(index[name]),
                                                        "dependencies": dependencies}))
     outputs = structure.find("Outputs")
     structure.insert(0 if outputs is None else list(structure).index(outputs) + 1, element)

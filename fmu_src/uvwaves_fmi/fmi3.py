@@ -5,8 +5,9 @@ from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variabi
 from pythonfmu3.fmi3slave import Fmi3StepResult
 from pythonfmu3.variables import Float64, Int32
 
-from .core import (ActuatorsCore, EmptyCore, FeedthroughCore, SensorsCore, SlaveCore, fmi_roles, insert_unit_definitions,
-                   output_dependencies)
+from .core import (ActuatorsCore, EmptyCore, FeedthroughCore, SensorsCore, SlaveCore,
+                   exchange_dependencies, fmi_roles, insert_unit_definitions, output_dependencies,
+                   state_attributes)
 
 __all__ = ["AdapterSlave", "FeedthroughSlave", "SensorsSlave", "ActuatorsSlave", "EmptySlave"]
 
@@ -57,17 +58,52 @@ class AdapterSlave(SlaveCore, Fmi3Slave):
         root = super().to_xml(model_options)
         elements = {element.get("name"): element for element in root.find("ModelVariables")
                     if element.tag == "Float64"}
-        insert_unit_definitions(root, type(self).VARIABLES, elements)
+        variables = type(self).VARIABLES
+        insert_unit_definitions(root, variables, elements)
         # value references follow VARIABLES
-        stepping = output_dependencies(type(self).VARIABLES, lambda index: index)
-        starting = output_dependencies(type(self).VARIABLES, lambda index: index, initial=True)
+        stepping = output_dependencies(variables, lambda index: index)
+        starting = output_dependencies(variables, lambda index: index, initial=True)
         names = {element.get("valueReference"): element.get("name")
                  for element in root.find("ModelVariables")}
+        references = {name: reference for reference, name in names.items()}
         structure = root.find("ModelStructure")
         for kind, dependencies in (("Output", stepping), ("InitialUnknown", starting)):
             for unknown in structure.iter(kind):
                 unknown.set("dependencies", dependencies[names[unknown.get("valueReference")]])
+        for name, attributes in state_attributes(variables, references.get).items():
+            elements[name].attrib.update(attributes)
+        derivatives, initially = exchange_dependencies(variables, references.get)
+        if derivatives:
+            _add_model_exchange(root, structure, derivatives, initially, references)
         return root
+
+
+def _add_model_exchange(root, structure, derivatives, initially, references):
+    """The Model Exchange interface beside co-simulation (the plant's): its
+    element with the co-simulation's identifier and capabilities, and in the
+    model structure a ``ContinuousStateDerivative`` per derivative (after the
+    outputs) and the states' and derivatives' ``InitialUnknown``, the
+    initial unknowns in value reference order."""
+    cosimulation = root.find("CoSimulation")
+    shared = ("modelIdentifier", "needsExecutionTool", "canBeInstantiatedOnlyOncePerProcess",
+              "canGetAndSetFMUState", "canSerializeFMUState")
+    exchange = root.makeelement("ModelExchange", {
+        key: cosimulation.get(key) for key in shared if cosimulation.get(key) is not None})
+    exchange.set("needsCompletedIntegratorStep", "true")
+    exchange.set("providesDirectionalDerivatives", "false")
+    root.insert(list(root).index(cosimulation), exchange)
+    initial = {unknown.get("valueReference"): unknown
+               for unknown in structure.findall("InitialUnknown")}
+    for unknown in initial.values():
+        structure.remove(unknown)
+    for name, dependencies in initially.items():
+        initial.setdefault(references[name], structure.makeelement("InitialUnknown", {
+            "valueReference": references[name], "dependencies": dependencies}))
+    for name, dependencies in derivatives:
+        structure.append(structure.makeelement("ContinuousStateDerivative", {
+            "valueReference": references[name], "dependencies": dependencies}))
+    for reference in sorted(initial, key=int):
+        structure.append(initial[reference])
 
 
 class FeedthroughSlave(FeedthroughCore, AdapterSlave):
