@@ -1,12 +1,15 @@
-/* call_order_host.c for FMI 3.0: every function of a co-simulation FMU that
- * takes an instance, called from every state.
+/* call_order_host.c for FMI 3.0: every function of an FMU that takes an
+ * instance, called from every state.
  *
  *   call_order_host3 FMU_DIR MODEL_IDENTIFIER TOKEN VR_INPUT VR_OUTPUT VR_PARAMETER BAD_VALUE
  *
- * The states (Instantiated, InitializationMode, StepMode, StepDiscarded,
- * Terminated, Error) are reached as in call_order_host.c; the lines are those
- * of call_order.h, VALUE the Float64 read (fmi3GetFloat64) or doStep's
- * terminateSimulation.
+ * The states of co-simulation (Instantiated, InitializationMode, StepMode,
+ * StepDiscarded, Terminated, Error), or with CALL_ORDER_INTERFACE=me in the
+ * environment those of Model Exchange (Instantiated, InitializationMode,
+ * EventMode, ContinuousTimeMode, Terminated, Error), are reached as in
+ * call_order_host.c; the lines are those of call_order.h, VALUE the Float64
+ * read (fmi3GetFloat64), doStep's terminateSimulation, the third continuous
+ * state (z) or derivative, or the number of continuous states.
  */
 #include <math.h>
 #include <stdio.h>
@@ -16,9 +19,13 @@
 #include "call_order.h"
 #include "fmi3Functions.h"
 
-static const char *STATES[] = {"Instantiated",  "InitializationMode", "StepMode",
-                               "StepDiscarded", "Terminated",         "Error"};
+static const char *COSIMULATION_STATES[] = {"Instantiated",  "InitializationMode", "StepMode",
+                                            "StepDiscarded", "Terminated",         "Error"};
+static const char *EXCHANGE_STATES[] = {"Instantiated",       "InitializationMode", "EventMode",
+                                        "ContinuousTimeMode", "Terminated",         "Error"};
 enum { N_STATES = 6 };
+static const char **STATES = COSIMULATION_STATES;
+static int model_exchange; /* CALL_ORDER_INTERFACE=me */
 
 static const char *FUNCTIONS[] = {"fmi3SetDebugLogging",
                                   "fmi3EnterInitializationMode",
@@ -40,7 +47,18 @@ static const char *FUNCTIONS[] = {"fmi3SetDebugLogging",
                                   "fmi3DeserializeFMUState",
                                   "fmi3DoStep",
                                   "fmi3EnterEventMode",
-                                  "fmi3GetDirectionalDerivative"};
+                                  "fmi3GetDirectionalDerivative",
+                                  "fmi3UpdateDiscreteStates",
+                                  "fmi3EnterContinuousTimeMode",
+                                  "fmi3CompletedIntegratorStep",
+                                  "fmi3SetTime",
+                                  "fmi3SetContinuousStates",
+                                  "fmi3GetContinuousStateDerivatives",
+                                  "fmi3GetEventIndicators",
+                                  "fmi3GetContinuousStates",
+                                  "fmi3GetNominalsOfContinuousStates",
+                                  "fmi3GetNumberOfEventIndicators",
+                                  "fmi3GetNumberOfContinuousStates"};
 enum { N_FUNCTIONS = sizeof(FUNCTIONS) / sizeof(FUNCTIONS[0]) };
 
 static void logger(fmi3InstanceEnvironment environment, fmi3Status status, fmi3String category,
@@ -54,6 +72,9 @@ static fmi3Instance instantiate(const Fmu *fmu)
 {
     char resources[4200];
     snprintf(resources, sizeof(resources), "%s/resources/", fmu->directory);
+    if (model_exchange)
+        return F(fmi3InstantiateModelExchangeTYPE, "fmi3InstantiateModelExchange")(
+            "instance", fmu->token, resources, fmi3False, fmi3False, NULL, logger);
     return F(fmi3InstantiateCoSimulationTYPE,
              "fmi3InstantiateCoSimulation")("instance", fmu->token, resources, fmi3False, fmi3False,
                                             fmi3False, fmi3False, NULL, 0, NULL, logger, NULL);
@@ -85,6 +106,18 @@ static void *reach(const Fmu *fmu, int state, double *time)
         F(fmi3SetFloat64TYPE, "fmi3SetFloat64")(c, &fmu->parameter, 1, &bad, 1);
         if (F(fmi3ExitInitializationModeTYPE, "fmi3ExitInitializationMode")(c) != fmi3Error)
             failed = "exitInitializationMode with the bad parameter did not return Error";
+    } else if (!failed && state >= 2 && model_exchange) {
+        fmi3Boolean flags[5];
+        fmi3Float64 next;
+        if (F(fmi3ExitInitializationModeTYPE, "fmi3ExitInitializationMode")(c) != fmi3OK)
+            failed = "exitInitializationMode";
+        else if (state >= 3 &&
+                 (F(fmi3UpdateDiscreteStatesTYPE, "fmi3UpdateDiscreteStates")(
+                      c, &flags[0], &flags[1], &flags[2], &flags[3], &flags[4], &next) != fmi3OK ||
+                  F(fmi3EnterContinuousTimeModeTYPE, "fmi3EnterContinuousTimeMode")(c) != fmi3OK))
+            failed = "continuous-time mode";
+        if (!failed && state == 4 && F(fmi3TerminateTYPE, "fmi3Terminate")(c) != fmi3OK)
+            failed = "terminate";
     } else if (!failed && state >= 2) {
         if (F(fmi3ExitInitializationModeTYPE, "fmi3ExitInitializationMode")(c) != fmi3OK ||
             do_step(c, 0.0, &terminate) != fmi3OK)
@@ -140,6 +173,44 @@ static int call(const char *name, void *c, const Fmu *fmu, double time)
         return status;
     }
     if (IS("fmi3EnterEventMode")) return F(fmi3EnterEventModeTYPE, name)(c);
+    if (IS("fmi3UpdateDiscreteStates")) {
+        fmi3Boolean flags[5];
+        fmi3Float64 next;
+        return F(fmi3UpdateDiscreteStatesTYPE, name)(c, &flags[0], &flags[1], &flags[2], &flags[3],
+                                                     &flags[4], &next);
+    }
+    if (IS("fmi3EnterContinuousTimeMode")) return F(fmi3EnterContinuousTimeModeTYPE, name)(c);
+    if (IS("fmi3CompletedIntegratorStep")) {
+        fmi3Boolean event = fmi3False, terminate = fmi3False;
+        status = F(fmi3CompletedIntegratorStepTYPE, name)(c, fmi3True, &event, &terminate);
+        value = terminate;
+        return status;
+    }
+    if (IS("fmi3SetTime")) return F(fmi3SetTimeTYPE, name)(c, 0.01);
+    if (IS("fmi3GetEventIndicators")) return F(fmi3GetEventIndicatorsTYPE, name)(c, &real, 0);
+    if (IS("fmi3GetNumberOfEventIndicators") || IS("fmi3GetNumberOfContinuousStates")) {
+        size_t n = 0;
+        status = IS("fmi3GetNumberOfEventIndicators")
+                     ? F(fmi3GetNumberOfEventIndicatorsTYPE, name)(c, &n)
+                     : F(fmi3GetNumberOfContinuousStatesTYPE, name)(c, &n);
+        value = (double)n;
+        return status;
+    }
+    if (IS("fmi3SetContinuousStates") || IS("fmi3GetContinuousStates") ||
+        IS("fmi3GetContinuousStateDerivatives") || IS("fmi3GetNominalsOfContinuousStates")) {
+        /* the plant's 13: those at rest (12 m deep, level) set, or its own got */
+        fmi3Float64 x[13] = {0, 0, 12, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+        if (IS("fmi3SetContinuousStates"))
+            status = F(fmi3SetContinuousStatesTYPE, name)(c, x, 13);
+        else if (IS("fmi3GetContinuousStates"))
+            status = F(fmi3GetContinuousStatesTYPE, name)(c, x, 13);
+        else if (IS("fmi3GetContinuousStateDerivatives"))
+            status = F(fmi3GetContinuousStateDerivativesTYPE, name)(c, x, 13);
+        else
+            status = F(fmi3GetNominalsOfContinuousStatesTYPE, name)(c, x, 13);
+        value = x[2];
+        return status;
+    }
     if (IS("fmi3GetDirectionalDerivative"))
         return F(fmi3GetDirectionalDerivativeTYPE, name)(c, &fmu->output, 1, &fmu->input, 1, &one,
                                                          1, &real, 1);
@@ -191,6 +262,9 @@ static void release(void *c)
 
 int main(int argc, char **argv)
 {
+    const char *interface = getenv("CALL_ORDER_INTERFACE");
+    model_exchange = interface != NULL && strcmp(interface, "me") == 0;
+    if (model_exchange) STATES = EXCHANGE_STATES;
     const Host host = {"x86_64-linux", STATES, N_STATES, FUNCTIONS, N_FUNCTIONS,
                        reach,          call,   release,  &donor};
     return run_calls(&host, argc, argv);

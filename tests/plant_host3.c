@@ -2,13 +2,15 @@
  * cross-compiled and run under qemu-aarch64) and Windows (cross-compiled with
  * mingw-w64 and run under Wine): the plant FMU at a constant thrust.
  *
- *   plant_host3 FMU_DIR MODEL_IDENTIFIER TOKEN STEPS VR_THRUST VR_Z
+ *   plant_host3 FMU_DIR MODEL_IDENTIFIER TOKEN STEPS VR_THRUST VR_Z [--model-exchange]
  *
  * FMU_DIR is an unzipped FMU; its binary for this platform (x86_64-linux,
  * aarch64-linux or x86_64-windows) is loaded, instantiated for co-simulation, initialized,
- * given 50 N of thrust and stepped STEPS times by 0.01 s; printed: "log
- * STATUS MESSAGE" per logged message, then "z VALUE", or "failed CALL STATUS"
- * for a failed call (exit status 2).
+ * given 50 N of thrust and stepped STEPS times by 0.01 s (with --model-exchange:
+ * instantiated for Model Exchange and integrated by explicit Euler over its
+ * derivatives in STEPS steps of 0.01 s); printed: "log STATUS MESSAGE" per
+ * logged message, then "z VALUE", or "failed CALL STATUS" for a failed call
+ * (exit status 2).
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -52,10 +54,50 @@ static int failed(fmi3Status status, const char *what)
     return status > fmi3Warning;
 }
 
+enum { STATES = 13 }; /* the plant's continuous states */
+
+/* The Model Exchange run: event mode to continuous-time mode, then explicit
+ * Euler in ``steps`` steps of 0.01 s; 1 on a failed call. */
+static int euler_run(void *library, fmi3Instance instance, int steps)
+{
+    fmi3UpdateDiscreteStatesTYPE *update = NULL;
+    fmi3EnterContinuousTimeModeTYPE *continuous = NULL;
+    fmi3GetContinuousStatesTYPE *get_states = NULL;
+    fmi3GetContinuousStateDerivativesTYPE *get_derivatives = NULL;
+    fmi3SetTimeTYPE *set_time = NULL;
+    fmi3SetContinuousStatesTYPE *set_states = NULL;
+    fmi3CompletedIntegratorStepTYPE *completed = NULL;
+    *(void **)&update = symbol(library, "fmi3UpdateDiscreteStates");
+    *(void **)&continuous = symbol(library, "fmi3EnterContinuousTimeMode");
+    *(void **)&get_states = symbol(library, "fmi3GetContinuousStates");
+    *(void **)&get_derivatives = symbol(library, "fmi3GetContinuousStateDerivatives");
+    *(void **)&set_time = symbol(library, "fmi3SetTime");
+    *(void **)&set_states = symbol(library, "fmi3SetContinuousStates");
+    *(void **)&completed = symbol(library, "fmi3CompletedIntegratorStep");
+    fmi3Boolean flags[6];
+    fmi3Float64 next = 0.0, x[STATES], dx[STATES];
+    if (failed(update(instance, &flags[0], &flags[1], &flags[2], &flags[3], &flags[4], &next),
+               "updateDiscreteStates") ||
+        failed(continuous(instance), "enterContinuousTimeMode") ||
+        failed(get_states(instance, x, STATES), "getContinuousStates"))
+        return 1;
+    for (int k = 0; k < steps; ++k) {
+        if (failed(get_derivatives(instance, dx, STATES), "getContinuousStateDerivatives"))
+            return 1;
+        for (int i = 0; i < STATES; ++i) x[i] += 0.01 * dx[i];
+        if (failed(set_time(instance, (k + 1) * 0.01), "setTime") ||
+            failed(set_states(instance, x, STATES), "setContinuousStates") ||
+            failed(completed(instance, fmi3True, &flags[4], &flags[5]), "completedIntegratorStep"))
+            return 1;
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     setvbuf(stdout, NULL, _IONBF, 0);
-    if (argc != 7) {
+    int model_exchange = argc == 8 && strcmp(argv[7], "--model-exchange") == 0;
+    if (argc != 7 && !model_exchange) {
         fprintf(stderr, "usage: see plant_host3.c\n");
         return 64;
     }
@@ -76,6 +118,7 @@ int main(int argc, char **argv)
         return 2;
     }
     fmi3InstantiateCoSimulationTYPE *instantiate = NULL;
+    fmi3InstantiateModelExchangeTYPE *instantiate_exchange = NULL;
     fmi3EnterInitializationModeTYPE *enter = NULL;
     fmi3ExitInitializationModeTYPE *exit_initialization = NULL;
     fmi3SetFloat64TYPE *set_float64 = NULL;
@@ -84,6 +127,7 @@ int main(int argc, char **argv)
     fmi3TerminateTYPE *terminate = NULL;
     fmi3FreeInstanceTYPE *free_instance = NULL;
     *(void **)&instantiate = symbol(library, "fmi3InstantiateCoSimulation");
+    *(void **)&instantiate_exchange = symbol(library, "fmi3InstantiateModelExchange");
     *(void **)&enter = symbol(library, "fmi3EnterInitializationMode");
     *(void **)&exit_initialization = symbol(library, "fmi3ExitInitializationMode");
     *(void **)&set_float64 = symbol(library, "fmi3SetFloat64");
@@ -97,8 +141,11 @@ int main(int argc, char **argv)
         printf("failed symbols 0\n");
         return 2;
     }
-    fmi3Instance instance = instantiate("plant", token, resources, fmi3False, fmi3True, fmi3False,
-                                        fmi3False, NULL, 0, NULL, logger, NULL);
+    fmi3Instance instance =
+        model_exchange
+            ? instantiate_exchange("plant", token, resources, fmi3False, fmi3True, NULL, logger)
+            : instantiate("plant", token, resources, fmi3False, fmi3True, fmi3False, fmi3False,
+                          NULL, 0, NULL, logger, NULL);
     if (instance == NULL) {
         printf("instantiate NULL\n");
         return 2;
@@ -107,7 +154,8 @@ int main(int argc, char **argv)
     int result = failed(enter(instance, fmi3False, 0.0, 0.0, fmi3False, 0.0), "enter") ||
                  failed(exit_initialization(instance), "exit") ||
                  failed(set_float64(instance, &thrust, 1, &value, 1), "set");
-    for (int k = 0; !result && k < steps; ++k) {
+    if (!result && model_exchange) result = euler_run(library, instance, steps);
+    for (int k = 0; !result && !model_exchange && k < steps; ++k) {
         fmi3Boolean event = fmi3False, terminated = fmi3False, early = fmi3False;
         fmi3Float64 reached = 0.0;
         result = failed(

@@ -384,15 +384,16 @@ AARCH64_ROOT = pathlib.Path("/usr/aarch64-linux-gnu")
 
 @pytest.fixture(scope="module")
 def fmi3_host(tmp_path_factory):
-    """``run(target, plant)``: tests/plant_host3.c, compiled for ``target``
-    ("linux"; "windows" under Wine; "linux-aarch64" under qemu-aarch64), on
-    it, running the unzipped FMI 3.0 plant ``plant`` for STEPS steps at 50 N;
-    its z. Skips where the target's tools are missing."""
+    """``run(target, plant, *options)``: tests/plant_host3.c, compiled for
+    ``target`` ("linux"; "windows" under Wine; "linux-aarch64" under
+    qemu-aarch64), on it, running the unzipped FMI 3.0 plant ``plant`` for
+    STEPS steps at 50 N (``--model-exchange``: as Model Exchange, explicit
+    Euler); its z. Skips where the target's tools are missing."""
     folder = tmp_path_factory.mktemp("fmi3_host")
     runners = {"linux": [], "windows": [wine()],
                "linux-aarch64": [shutil.which("qemu-aarch64"), "-L", str(AARCH64_ROOT)]}
 
-    def run(target, plant):
+    def run(target, plant, *options):
         runner = runners[target]
         if native_code.compiler(target) is None or None in runner:
             pytest.skip(f"the tools for {target} are missing (mingw-w64 and Wine; "
@@ -409,7 +410,8 @@ def fmi3_host(tmp_path_factory):
         arguments = [description.coSimulation.modelIdentifier, description.instantiationToken,
                      str(STEPS), str(variables["thrust"]), str(variables["z"])]
         where = "Z:" + str(plant) if target == "windows" else str(plant)
-        result = subprocess.run([*runner, str(host), where, *arguments], capture_output=True,
+        result = subprocess.run([*runner, str(host), where, *arguments, *options],
+                                capture_output=True,
                                 text=True, env=wine_environment(), timeout=600)
         assert result.returncode == 0, (target, result.stdout, result.stderr[-2000:])
         return parse(result.stdout)["z"]
@@ -460,6 +462,18 @@ def test_the_fmi3_plant_runs_on_other_platforms(fmi3_host, fmi3_plants, fmi3_lin
                     "is here")
     z = fmi3_host(target, path)
     assert len(z) == 1 and abs(z[0] - fmi3_linux_z[plant]) <= 1e-12, (z, fmi3_linux_z)
+
+
+@pytest.mark.parametrize("target", ["linux", "windows", "linux-aarch64"])
+def test_the_fmi3_plant_runs_as_model_exchange_on_every_platform(fmi3_host, fmi3_plants, fmus,
+                                                                 tmp_path, target):
+    """The FMI 3.0 paper plant as Model Exchange, explicit Euler in the C host
+    on x86-64 Linux, Windows (Wine) and aarch64 (qemu): the FMI 2.0 plant's
+    Euler loop in fmpy to 1e-12 (x86-64 Linux: to the last bit)."""
+    reference = fmpy_euler_z(fmus["UnderwaterVehicle"], tmp_path / "plant")
+    z = fmi3_host(target, fmi3_plants["UnderwaterVehicle"], "--model-exchange")
+    assert len(z) == 1 and abs(z[0] - reference) <= 1e-12, (z, reference)
+    assert target != "linux" or z[0] == reference
 
 
 def test_the_fmu_state_continues_bit_for_bit_on_windows(windows, unzipped):

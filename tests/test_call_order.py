@@ -108,8 +108,35 @@ ALLOWED3 = {
     **{name.replace("fmi2", "fmi3").replace("FMUstate", "FMUState").replace("DeSerialize",
                                                                              "Deserialize"):
        set(STATES3) for name in _STATE_FUNCTIONS},
-    "fmi3DoStep": {"StepMode"}, "fmi3EnterEventMode": set(),   # Model Exchange's
+    "fmi3DoStep": {"StepMode"}, "fmi3GetDirectionalDerivative": None,
+    # Model Exchange's (FMI 3.0 section 3.2.1): refused in a co-simulation instance
+    **{name: set() for name in (
+        "fmi3EnterEventMode", "fmi3UpdateDiscreteStates", "fmi3EnterContinuousTimeMode",
+        "fmi3CompletedIntegratorStep", "fmi3SetTime", "fmi3SetContinuousStates",
+        "fmi3GetContinuousStateDerivatives", "fmi3GetEventIndicators", "fmi3GetContinuousStates",
+        "fmi3GetNominalsOfContinuousStates", "fmi3GetNumberOfEventIndicators",
+        "fmi3GetNumberOfContinuousStates")},
+}
+_EVALUATED3 = {"InitializationMode", "Terminated"} | _MODES
+#: the FMI 3.0 plant as a Model Exchange instance
+ALLOWED3_EXCHANGE = {
+    **{function: set(EXCHANGE_STATES) for function, states in ALLOWED3.items()
+       if states == set(STATES3)},
+    "fmi3EnterInitializationMode": {"Instantiated"},
+    "fmi3ExitInitializationMode": {"InitializationMode"}, "fmi3EnterStepMode": set(),
+    "fmi3Terminate": _MODES | {"Error"}, "fmi3DoStep": set(),
+    **{f"fmi3Set{kind}": {"Instantiated", "InitializationMode"} | _MODES
+       for kind in ("Float64", "Int32", "Boolean")},
     "fmi3GetDirectionalDerivative": None,
+    "fmi3EnterEventMode": {"ContinuousTimeMode"}, "fmi3UpdateDiscreteStates": {"EventMode"},
+    "fmi3EnterContinuousTimeMode": {"EventMode"},
+    "fmi3CompletedIntegratorStep": {"ContinuousTimeMode"}, "fmi3SetTime": _MODES,
+    "fmi3SetContinuousStates": {"ContinuousTimeMode"},
+    **{name: _EVALUATED3 for name in ("fmi3GetContinuousStateDerivatives",
+                                      "fmi3GetEventIndicators", "fmi3GetContinuousStates",
+                                      "fmi3GetNominalsOfContinuousStates")},
+    "fmi3GetNumberOfEventIndicators": set(EXCHANGE_STATES),
+    "fmi3GetNumberOfContinuousStates": set(EXCHANGE_STATES),
 }
 
 
@@ -210,6 +237,20 @@ def test_every_function_from_every_state_of_model_exchange(call_order_host, fmus
     # a co-simulation function in a Model Exchange instance says so
     assert "it is a co-simulation function and this is a Model Exchange instance" in \
         found["fmi2DoStep", "ContinuousTimeMode"][3]
+
+
+def test_every_function_from_every_state_of_model_exchange_fmi3(call_order_host3, fmus3,
+                                                                tmp_path):
+    """The FMI 3.0 plant as a Model Exchange instance (FMI 3.0 section 3.2.1's
+    table); where no model was initialized (Error) its states and
+    derivatives are refused with why."""
+    found = run_calls(call_order_host3, fmus3, "UnderwaterVehicle", tmp_path / "plant",
+                      ALLOWED3_EXCHANGE, EXCHANGE_STATES, {"CALL_ORDER_INTERFACE": "me"})
+    check(found, ALLOWED3_EXCHANGE, {"fmi3GetDirectionalDerivative": (3, "not supported")})
+    for state in ("InitializationMode", "EventMode", "ContinuousTimeMode", "Terminated"):
+        assert found["fmi3GetContinuousStates", state][1] == 12.0
+    assert found["fmi3GetNumberOfContinuousStates", "Instantiated"][1] == 13.0
+    assert found["fmi3GetNumberOfEventIndicators", "Error"][1] == 0.0
 
 
 @pytest.mark.parametrize("name", ["UnderwaterVehicle", "DepthHeadingPD"])

@@ -12,6 +12,9 @@ bottom) stops the integration with the same reason; the Python slave, which
 has no Model Exchange interface, is refused at instantiation.
 """
 
+import shutil
+import subprocess
+
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
@@ -87,6 +90,21 @@ def test_the_fmi3_plant_declares_them_too(fmus3):
     assert [d.variable.name for d in derivatives] == list(DERIVATIVE_VARIABLES)
     assert [d.variable.derivative.name for d in derivatives] == list(STATE_VARIABLES)
     assert [float(d.variable.derivative.nominal) for d in derivatives] == list(STATE_NOMINALS)
+
+
+def test_the_fmu_manipulation_toolbox_finds_every_fmu_conforming(built_fmus):
+    """The FMU Manipulation Toolbox's checks (the standard's schemas and its
+    semantic checks) on every FMU, both versions."""
+    fmutool = shutil.which("fmutool")
+    if fmutool is None:
+        pytest.skip("the FMU Manipulation Toolbox (fmutool) is not installed: the test extra has it")
+    for (name, version), path in built_fmus.items():
+        run = subprocess.run([fmutool, "-input", str(path), "-check"], capture_output=True,
+                             text=True, timeout=300)
+        report = run.stdout + run.stderr
+        assert run.returncode == 0, report
+        assert f"This FMU seems to be compliant with FMI-{version}.0." in report, (name, report)
+        assert f"No semantic error against the FMI-{version} standard." in report, (name, report)
 
 
 @pytest.mark.parametrize("version", [2, 3])

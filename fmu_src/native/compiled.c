@@ -160,33 +160,38 @@ static int has_model_exchange(Slave *slave)
     return ((Model *)slave->model)->ops->continuous_states != NULL;
 }
 
-/* The model's continuous states: in initialization mode those the values set so far give. */
-static int continuous_states(Slave *slave, double *states, int set)
+/* STATUS_OK when the model is there for a Model Exchange call (in
+ * initialization mode, that of the values set so far); else an Error naming
+ * ``function``. */
+static int exchange_model(Slave *slave, const char *function)
 {
     Model *model = slave->model;
-    if (slave->state == STATE_INITIALIZATION) {
-        char message[SLAVE_MESSAGE];
-        if (initialize(slave, message, sizeof(message)) != STATUS_OK) {
-            slave_log(slave, STATUS_ERROR, "uvwaves: getContinuousStates: %s", message);
-            return STATUS_ERROR;
-        }
+    char message[SLAVE_MESSAGE];
+    if (slave->state == STATE_INITIALIZATION &&
+        initialize(slave, message, sizeof(message)) != STATUS_OK) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: %s: %s", function, message);
+        return STATUS_ERROR;
     }
     if (!model->initialized) {
-        slave_log(slave, STATUS_ERROR, "uvwaves: the model is not initialized (%s)",
+        slave_log(slave, STATUS_ERROR, "uvwaves: %s: the model is not initialized (%s)", function,
                   slave->cause[0] != '\0' ? slave->cause : "no initialization succeeded");
         return STATUS_ERROR;
     }
+    return STATUS_OK;
+}
+
+static int continuous_states(Slave *slave, double *states, int set)
+{
+    Model *model = slave->model;
+    if (exchange_model(slave, set ? "setContinuousStates" : "getContinuousStates") != STATUS_OK)
+        return STATUS_ERROR;
     return model->ops->continuous_states(slave, model, states, set);
 }
 
 static int derivatives(Slave *slave, double *derivatives)
 {
     Model *model = slave->model;
-    if (!model->initialized) {
-        slave_log(slave, STATUS_ERROR, "uvwaves: getDerivatives: the model is not initialized (%s)",
-                  slave->cause[0] != '\0' ? slave->cause : "no initialization succeeded");
-        return STATUS_ERROR;
-    }
+    if (exchange_model(slave, "getDerivatives") != STATUS_OK) return STATUS_ERROR;
     return model->ops->derivatives(slave, model, derivatives);
 }
 
