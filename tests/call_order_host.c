@@ -198,6 +198,7 @@ static int call(const char *name, void *c, const Fmu *fmu, double time)
     } else if (IS("fmi2GetDirectionalDerivative")) {
         status = F(fmi2GetDirectionalDerivativeTYPE, name)(c, &fmu->output, 1, &fmu->input, 1, &one,
                                                            &real);
+        value = real;
     } else if (IS("fmi2SetRealInputDerivatives")) {
         status = F(fmi2SetRealInputDerivativesTYPE, name)(c, &fmu->input, 1, &order, &one);
     } else if (IS("fmi2GetRealOutputDerivatives")) {

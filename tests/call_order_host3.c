@@ -211,9 +211,12 @@ static int call(const char *name, void *c, const Fmu *fmu, double time)
         value = x[2];
         return status;
     }
-    if (IS("fmi3GetDirectionalDerivative"))
-        return F(fmi3GetDirectionalDerivativeTYPE, name)(c, &fmu->output, 1, &fmu->input, 1, &one,
-                                                         1, &real, 1);
+    if (IS("fmi3GetDirectionalDerivative")) {
+        status = F(fmi3GetDirectionalDerivativeTYPE, name)(c, &fmu->output, 1, &fmu->input, 1, &one,
+                                                           1, &real, 1);
+        value = real;
+        return status;
+    }
     if (IS("fmi3GetFMUState")) {
         fmi3FMUState state = NULL;
         status = F(fmi3GetFMUStateTYPE, name)(c, &state);

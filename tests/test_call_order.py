@@ -108,7 +108,9 @@ ALLOWED3 = {
     **{name.replace("fmi2", "fmi3").replace("FMUstate", "FMUState").replace("DeSerialize",
                                                                              "Deserialize"):
        set(STATES3) for name in _STATE_FUNCTIONS},
-    "fmi3DoStep": {"StepMode"}, "fmi3GetDirectionalDerivative": None,
+    "fmi3DoStep": {"StepMode"},
+    # Model Exchange's alone ("not supported" in co-simulation where it is allowed)
+    "fmi3GetDirectionalDerivative": {"InitializationMode", "StepMode", "Terminated"},
     # Model Exchange's (FMI 3.0 section 3.2.1): refused in a co-simulation instance
     **{name: set() for name in (
         "fmi3EnterEventMode", "fmi3UpdateDiscreteStates", "fmi3EnterContinuousTimeMode",
@@ -127,7 +129,7 @@ ALLOWED3_EXCHANGE = {
     "fmi3Terminate": _MODES | {"Error"}, "fmi3DoStep": set(),
     **{f"fmi3Set{kind}": {"Instantiated", "InitializationMode"} | _MODES
        for kind in ("Float64", "Int32", "Boolean")},
-    "fmi3GetDirectionalDerivative": None,
+    "fmi3GetDirectionalDerivative": {"InitializationMode", "Terminated"} | _MODES,
     "fmi3EnterEventMode": {"ContinuousTimeMode"}, "fmi3UpdateDiscreteStates": {"EventMode"},
     "fmi3EnterContinuousTimeMode": {"EventMode"},
     "fmi3CompletedIntegratorStep": {"ContinuousTimeMode"}, "fmi3SetTime": _MODES,
@@ -225,11 +227,14 @@ def test_every_function_from_every_state_of_model_exchange(call_order_host, fmus
     derivatives are refused with why."""
     found = run_calls(call_order_host, fmus, "UnderwaterVehicle", tmp_path / "plant",
                       ALLOWED_EXCHANGE, EXCHANGE_STATES, {"CALL_ORDER_INTERFACE": "me"})
-    uninitialized = {key: found.pop(key) for key in [("fmi2GetContinuousStates", "Error"),
-                                                     ("fmi2GetDerivatives", "Error")]}
+    uninitialized = {key: found.pop(key) for key in [
+        ("fmi2GetContinuousStates", "Error"), ("fmi2GetDerivatives", "Error"),
+        ("fmi2GetDirectionalDerivative", "Error")]}
     for (function, state), (status, _, count, message) in uninitialized.items():
         assert status == 3 and count == 1 and "the model is not initialized" in message, message
-    check(found, ALLOWED_EXCHANGE, {"fmi2GetDirectionalDerivative": (3, "not supported")})
+    check(found, ALLOWED_EXCHANGE, {})
+    # d z / d thrust: the plant has no direct feedthrough
+    assert found["fmi2GetDirectionalDerivative", "ContinuousTimeMode"][1] == 0.0
     for state in ("InitializationMode", "EventMode", "ContinuousTimeMode", "Terminated"):
         assert found["fmi2GetContinuousStates", state][1] == 12.0
     assert found["fmi2GetNominalsOfContinuousStates", "Instantiated"][1] == 10.0
@@ -246,7 +251,7 @@ def test_every_function_from_every_state_of_model_exchange_fmi3(call_order_host3
     derivatives are refused with why."""
     found = run_calls(call_order_host3, fmus3, "UnderwaterVehicle", tmp_path / "plant",
                       ALLOWED3_EXCHANGE, EXCHANGE_STATES, {"CALL_ORDER_INTERFACE": "me"})
-    check(found, ALLOWED3_EXCHANGE, {"fmi3GetDirectionalDerivative": (3, "not supported")})
+    check(found, ALLOWED3_EXCHANGE, {})
     for state in ("InitializationMode", "EventMode", "ContinuousTimeMode", "Terminated"):
         assert found["fmi3GetContinuousStates", state][1] == 12.0
     assert found["fmi3GetNumberOfContinuousStates", "Instantiated"][1] == 13.0
@@ -257,7 +262,7 @@ def test_every_function_from_every_state_of_model_exchange_fmi3(call_order_host3
 def test_every_function_from_every_state_fmi3(call_order_host3, fmus3, tmp_path, name):
     found = run_calls(call_order_host3, fmus3, name, tmp_path / name, ALLOWED3, STATES3)
     check(found, ALLOWED3, {f: (3, "not supported") for f, states in ALLOWED3.items()
-                            if states is None})
+                            if states is None or f == "fmi3GetDirectionalDerivative"})
     # doStep's terminateSimulation: the one step taken in Step Mode can go on
     assert found["fmi3DoStep", "StepMode"][1] == 0.0
 

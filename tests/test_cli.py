@@ -179,10 +179,15 @@ def test_bench_json_prints_every_figure(monkeypatch, capsys, fmus):
     figures = json.loads(capsys.readouterr().out)
     assert set(figures) - set(bench.HOST_FIGURES) == set(bench.FIGURES)
     assert all(math.isfinite(value) for value in figures.values())
-    # a paced run may end a little before or after its last deadline, with no step late
-    signed, counts = {"paced_10x_error_ms"}, {"paced_10x_late_steps", "paced_10x_worst_late_ms"}
+    # a paced run may end a little before or after its last deadline, with no step late; the
+    # master's share is 1 - (sampled doStep time)/(loop time), a difference of two measurements
+    # that in this 2-s run on a loaded machine can come out just below 0 (seen here under load)
+    signed, counts = {"paced_10x_error_ms", "master_share"}, {"paced_10x_late_steps",
+                                                             "paced_10x_worst_late_ms"}
+    assert figures["master_share"] < 1.0
     assert all(figures[name] >= 0 for name in counts)
-    assert all(value > 0 for name, value in figures.items() if name not in signed | counts)
+    assert [name for name, value in figures.items()
+            if name not in signed | counts and not value > 0] == []
 
 
 def test_linearize_json(capsys):

@@ -24,7 +24,9 @@ from scipy.integrate import solve_ivp
 
 import uvwaves
 from uvwaves.attitude import euler_from_quaternion
-from uvwaves.kernel.abi import DERIVATIVE_VARIABLES, STATE_NOMINALS, STATE_VARIABLES
+from uvwaves.fastpath import FastPlant
+from uvwaves.kernel.abi import (DERIVATIVE_VARIABLES, STATE_NOMINALS, STATE_VARIABLES,
+                                STEP_REFERENCES, STEP_VARIABLES)
 from fmu_instance import Exchanged
 from test_hosts import fmusim
 from test_native import unzip
@@ -269,3 +271,39 @@ def test_a_cosimulation_host_reads_the_derivatives_too(fmus, tmp_path, monkeypat
     assert np.all(np.isnan(slave.getReal([references[name] for name in DERIVATIVE_VARIABLES])))
     slave.terminate()
     slave.freeInstance()
+
+
+def test_the_directional_derivative_is_the_jacobian_along_the_seed(fmus, tmp_path):
+    """fmi2GetDirectionalDerivative of the derivatives and two outputs over
+    the 13 states and the three inputs, along a random seed, at a state
+    mid-run: a central difference of the kernel's derivative and outputs
+    (FastPlant, step 1e-6) to 1e-5 relative (the FMU's forward difference
+    carries about 1e-7); the state and the inputs are as they were after it."""
+    plant = Exchanged(fmus["UnderwaterVehicle"], tmp_path / "plant", {"thrust": THRUST})
+    assert plant.euler(0.01, 2.0)
+    inputs = ("thrust", "fin_pitch_moment", "fin_yaw_moment")
+    knowns = [plant.references[name] for name in (*STATE_VARIABLES, *inputs)]
+    unknowns = [plant.references[name]
+                for name in (*DERIVATIVE_VARIABLES, "theta", "wave_elevation")]
+    seed = np.random.default_rng(3).normal(size=len(knowns))
+    sensitivity = np.array(plant.fmu.getDirectionalDerivative(unknowns, knowns, seed.tolist()))
+    x, t = plant.x.copy(), plant.time
+    fast = FastPlant(uvwaves.VehicleModel.from_parameters(uvwaves.VehicleParameters(), "point"),
+                     NATURAL)
+    references = np.arange(STEP_REFERENCES)
+
+    def evaluate(epsilon):
+        state = x + epsilon * seed[:13]
+        values = np.zeros(STEP_REFERENCES)
+        values[:3] = np.array([THRUST, 0.0, 0.0]) + epsilon * seed[13:]
+        outcome, rate = fast.continuous_derivative(t, state, values, references)
+        assert outcome == 0 and fast.observe(t, state, values, references) == 0
+        outputs = dict(zip(STEP_VARIABLES, values))
+        return np.concatenate((rate, [outputs["theta"], outputs["wave_elevation"]]))
+    central = (evaluate(1e-6) - evaluate(-1e-6)) / 2e-6
+    np.testing.assert_allclose(sensitivity, central, rtol=1e-5,
+                               atol=1e-6 * np.abs(central).max())
+    plant.fmu.getContinuousStates(plant._x, 13)
+    np.testing.assert_array_equal(plant.x, x)
+    assert plant.get("thrust") == [THRUST]
+    plant.close()

@@ -246,9 +246,8 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
                                         fmi2Real dvUnknown[])
 {
     BEGIN(c, fmi2GetDirectionalDerivative);
-    (void)vUnknown_ref, (void)nUnknown, (void)vKnown_ref, (void)nKnown, (void)dvKnown,
-        (void)dvUnknown;
-    return unsupported(slave, "fmi2GetDirectionalDerivative");
+    return (fmi2Status)slave_directional_derivative(slave, vUnknown_ref, nUnknown, vKnown_ref,
+                                                    nKnown, dvKnown, dvUnknown);
 }
 
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,

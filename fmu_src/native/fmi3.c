@@ -337,10 +337,6 @@ UNSUPPORTED(fmi3GetVariableDependencies,
              size_t elementIndicesOfDependent[], fmi3ValueReference independents[],
              size_t elementIndicesOfIndependents[], fmi3DependencyKind dependencyKinds[],
              size_t nDependencies))
-UNSUPPORTED(fmi3GetDirectionalDerivative,
-            (fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
-             const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
-             size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity))
 UNSUPPORTED(fmi3GetAdjointDerivative,
             (fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
              const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
@@ -490,4 +486,21 @@ fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nConti
 {
     return count(instance, MASK_fmi3GetNumberOfContinuousStates, "fmi3GetNumberOfContinuousStates",
                  nContinuousStates, UVWAVES_STATE_SIZE);
+}
+
+fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[],
+                                        size_t nUnknowns, const fmi3ValueReference knowns[],
+                                        size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
+                                        fmi3Float64 sensitivity[], size_t nSensitivity)
+{
+    BEGIN(instance, MASK_fmi3GetDirectionalDerivative, "fmi3GetDirectionalDerivative");
+    if (nSeed != nKnowns || nSensitivity != nUnknowns) {
+        slave_log(slave, STATUS_ERROR,
+                  "uvwaves: fmi3GetDirectionalDerivative: %zu seeds for %zu knowns, %zu "
+                  "sensitivities for %zu unknowns (this FMU's variables are scalars)",
+                  nSeed, nKnowns, nSensitivity, nUnknowns);
+        return fmi3Error;
+    }
+    return (fmi3Status)slave_directional_derivative(slave, unknowns, nUnknowns, knowns, nKnowns,
+                                                    seed, sensitivity);
 }

@@ -4,6 +4,7 @@
 #include "backends.h"
 #include "slave_shared.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -204,7 +205,8 @@ int slave_get(Slave *slave, char kind, const unsigned int *references, size_t n,
     if (status != STATUS_OK) return status;
     int refresh = slave->dirty && (slave->state == STATE_INITIALIZATION ||
                                    (slave->state == STATE_STEP_COMPLETE && slave->feedthrough) ||
-                                   (slave->state & STATES_EXCHANGE));
+                                   (slave->state & STATES_EXCHANGE) ||
+                                   (slave->model_exchange && slave->state == STATE_TERMINATED));
     for (size_t i = 0; refresh && i < n; ++i) {
         if (slave->causalities[references[i]] == UVWAVES_CAUSALITY_OUTPUT) {
             status = slave->backend->refresh_outputs(slave);
@@ -362,6 +364,111 @@ int slave_enter_mode(Slave *slave, int state)
 {
     slave_enter_state(slave, state, NULL);
     return STATUS_OK;
+}
+
+/* The index of variable ``vr`` in ``names`` (the 13 states' or derivatives'), or -1. */
+static int state_index(const Slave *slave, unsigned int vr, const char *const *names)
+{
+    for (int i = 0; i < UVWAVES_STATE_SIZE; ++i)
+        if (strcmp(slave->names[vr], names[i]) == 0) return i;
+    return -1;
+}
+
+/* The unknowns' values (a derivative's from ``rate``, an output's read) into ``values``. */
+static int unknown_values(Slave *slave, const unsigned int *unknowns, size_t n, const double *rate,
+                          double *values)
+{
+    for (size_t i = 0; i < n; ++i) {
+        int k = state_index(slave, unknowns[i], UVWAVES_DERIVATIVE_NAMES);
+        if (k >= 0)
+            values[i] = rate[k];
+        else if (slave_get(slave, UVWAVES_TYPE_REAL, &unknowns[i], 1, &values[i]) > STATUS_WARNING)
+            return STATUS_ERROR;
+    }
+    return STATUS_OK;
+}
+
+/* A forward difference along the seed: the knowns moved by h times it, with
+ * h = sqrt(DBL_EPSILON) max(1, |largest known|) / |largest seed entry|, the
+ * unknowns' change over h (about 1e-8 of their scale: half of a double's
+ * digits). The state and the inputs are set back afterwards. */
+int slave_directional_derivative(Slave *slave, const unsigned int *unknowns, size_t n_unknowns,
+                                 const unsigned int *knowns, size_t n_knowns, const double *seed,
+                                 double *sensitivity)
+{
+    const char *function = "getDirectionalDerivative";
+    if (!slave->model_exchange) {
+        slave_log(slave, STATUS_ERROR,
+                  "uvwaves: %s is not supported by this FMU in co-simulation (its Model Exchange "
+                  "interface has it)",
+                  function);
+        return STATUS_ERROR;
+    }
+    if ((n_unknowns > 0 && (unknowns == NULL || sensitivity == NULL)) ||
+        (n_knowns > 0 && (knowns == NULL || seed == NULL))) {
+        slave_log(slave, STATUS_ERROR, "uvwaves: %s: an array is NULL", function);
+        return STATUS_ERROR;
+    }
+    for (size_t i = 0; i < n_unknowns + n_knowns; ++i) {
+        int unknown = i < n_unknowns;
+        unsigned int vr = unknown ? unknowns[i] : knowns[i - n_unknowns];
+        int fits = vr < (unsigned int)slave->n &&
+                   (unknown ? state_index(slave, vr, UVWAVES_DERIVATIVE_NAMES) >= 0 ||
+                                  slave->causalities[vr] == UVWAVES_CAUSALITY_OUTPUT
+                            : state_index(slave, vr, UVWAVES_STATE_NAMES) >= 0 ||
+                                  slave->causalities[vr] == UVWAVES_CAUSALITY_INPUT);
+        if (!fits) {
+            slave_log(slave, STATUS_ERROR, "uvwaves: %s: value reference %u is not %s of this FMU",
+                      function, vr,
+                      unknown ? "a state's derivative or an output"
+                              : "a continuous state or an input");
+            return STATUS_ERROR;
+        }
+    }
+    double x[UVWAVES_STATE_SIZE], moved[UVWAVES_STATE_SIZE], rate[UVWAVES_STATE_SIZE];
+    double *before = malloc((n_unknowns + 1) * sizeof(double));
+    double *inputs = malloc((n_knowns + 1) * sizeof(double));
+    int status = before == NULL || inputs == NULL ? STATUS_ERROR : STATUS_OK;
+    if (status == STATUS_OK) status = slave->backend->continuous_states(slave, x, 0);
+    if (status == STATUS_OK) status = slave->backend->derivatives(slave, rate);
+    if (status == STATUS_OK) status = unknown_values(slave, unknowns, n_unknowns, rate, before);
+    double scale = 1.0, largest = 0.0;
+    for (size_t j = 0; status == STATUS_OK && j < n_knowns; ++j) {
+        int k = state_index(slave, knowns[j], UVWAVES_STATE_NAMES);
+        inputs[j] = slave->reals[knowns[j]];
+        scale = fmax(scale, fabs(k >= 0 ? x[k] : inputs[j]));
+        largest = fmax(largest, fabs(seed[j]));
+    }
+    if (status == STATUS_OK && !(largest > 0.0 && isfinite(largest))) {
+        for (size_t i = 0; i < n_unknowns; ++i) sensitivity[i] = largest == 0.0 ? 0.0 : NAN;
+    } else if (status == STATUS_OK) {
+        double h = sqrt(DBL_EPSILON) * scale / largest;
+        memcpy(moved, x, sizeof(x));
+        for (size_t j = 0; j < n_knowns; ++j) {
+            int k = state_index(slave, knowns[j], UVWAVES_STATE_NAMES);
+            if (k >= 0)
+                moved[k] += h * seed[j];
+            else
+                slave->reals[knowns[j]] += h * seed[j];
+        }
+        slave->dirty = 1;
+        status = slave->backend->continuous_states(slave, moved, 1);
+        if (status == STATUS_OK) status = slave->backend->derivatives(slave, rate);
+        if (status == STATUS_OK)
+            status = unknown_values(slave, unknowns, n_unknowns, rate, sensitivity);
+        for (size_t i = 0; status == STATUS_OK && i < n_unknowns; ++i)
+            sensitivity[i] = (sensitivity[i] - before[i]) / h;
+        for (size_t j = n_knowns; j-- > 0;) /* in reverse: a known given twice gets its first */
+            if (state_index(slave, knowns[j], UVWAVES_STATE_NAMES) < 0)
+                slave->reals[knowns[j]] = inputs[j];
+        slave->backend->continuous_states(slave, x, 1);
+        slave->dirty = 1;
+    }
+    if (before == NULL || inputs == NULL)
+        slave_log(slave, STATUS_ERROR, "uvwaves: %s: no memory", function);
+    free(before);
+    free(inputs);
+    return status;
 }
 
 /* STATUS_OK when ``pointer`` is not NULL; else an Error naming ``what``. */

@@ -142,6 +142,12 @@ int slave_derivatives(Slave *slave, double *derivatives, size_t n);
 int slave_nominals(Slave *slave, double *nominals, size_t n);
 int slave_completed_integrator_step(Slave *slave, int *stop);
 int slave_enter_mode(Slave *slave, int state);
+/* Model Exchange's directional derivative: the change of the ``unknowns``
+ * (derivatives' variables or outputs) along ``seed`` over the ``knowns``
+ * (states or inputs), by a forward difference (see slave.c). */
+int slave_directional_derivative(Slave *slave, const unsigned int *unknowns, size_t n_unknowns,
+                                 const unsigned int *knowns, size_t n_knowns, const double *seed,
+                                 double *sensitivity);
 
 /* The FMU state is the backend's object, held by the layer. */
 int slave_get_state(Slave *slave, void **state);

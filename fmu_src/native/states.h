@@ -125,6 +125,8 @@ enum {
 #define MASK_fmi3GetEventIndicators FMI3_EVALUATED
 #define MASK_fmi3GetContinuousStates FMI3_EVALUATED
 #define MASK_fmi3GetNominalsOfContinuousStates FMI3_EVALUATED
+#define MASK_fmi3GetDirectionalDerivative                                                          \
+    (STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATES_EXCHANGE | STATE_TERMINATED)
 #define MASK_fmi3GetNumberOfEventIndicators (STATES_ALL | ONLY_EXCHANGE)
 #define MASK_fmi3GetNumberOfContinuousStates (STATES_ALL | ONLY_EXCHANGE)
 /* the getters and setters of types these FMUs have no variables of */

@@ -85,7 +85,7 @@ def _add_model_exchange(root, structure, derivatives, index):
     exchange = root.makeelement("ModelExchange", {
         key: cosimulation.get(key) for key in shared if cosimulation.get(key) is not None})
     exchange.set("completedIntegratorStepNotNeeded", "false")
-    exchange.set("providesDirectionalDerivative", "false")
+    exchange.set("providesDirectionalDerivative", "true")
     root.insert(list(root).index(cosimulation), exchange)
     root.set("numberOfEventIndicators", "0")
     element = structure.makeelement("Derivatives", {})

@@ -90,7 +90,7 @@ def _add_model_exchange(root, structure, derivatives, initially, references):
     exchange = root.makeelement("ModelExchange", {
         key: cosimulation.get(key) for key in shared if cosimulation.get(key) is not None})
     exchange.set("needsCompletedIntegratorStep", "true")
-    exchange.set("providesDirectionalDerivatives", "false")
+    exchange.set("providesDirectionalDerivatives", "true")
     root.insert(list(root).index(cosimulation), exchange)
     initial = {unknown.get("valueReference"): unknown
                for unknown in structure.findall("InitialUnknown")}

@@ -100,7 +100,9 @@ FIGURES = {
                             "(one in 16)"),
     "plant_step_p99_us": ("us", "its 99th percentile"),
     "controller_step_us": ("us", "the controller's doStep, median"),
-    "master_share": ("", "the master's own share of the stepping time (not the FMUs' doSteps)"),
+    "master_share": ("", "the master's own share of the stepping time (not the FMUs' doSteps; "
+                         "1 - sampled doStep time / loop time, so noise can take a short run's "
+                         "below 0)"),
     "timing_cost": ("x", "the co-simulation's step with its per-instance timing over without"),
     "sweep_wall_s": ("s", "sweeps/operability.toml (168 runs) on an embedded two-worker cluster, "
                           "its start included, the compiled loop"),
