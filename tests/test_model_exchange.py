@@ -277,8 +277,9 @@ def test_the_directional_derivative_is_the_jacobian_along_the_seed(fmus, tmp_pat
     """fmi2GetDirectionalDerivative of the derivatives and two outputs over
     the 13 states and the three inputs, along a random seed, at a state
     mid-run: a central difference of the kernel's derivative and outputs
-    (FastPlant, step 1e-6) to 1e-5 relative (the FMU's forward difference
-    carries about 1e-7); the state and the inputs are as they were after it."""
+    (FastPlant, step 1e-6) to 1e-5 relative (measured: 4.7e-6 at worst, the
+    FMU's being a forward difference); the state and the inputs are as they
+    were after it."""
     plant = Exchanged(fmus["UnderwaterVehicle"], tmp_path / "plant", {"thrust": THRUST})
     assert plant.euler(0.01, 2.0)
     inputs = ("thrust", "fin_pitch_moment", "fin_yaw_moment")
