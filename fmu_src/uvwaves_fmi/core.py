@@ -45,7 +45,8 @@ from uvwaves.sensors import SensorSettings
 from .kernels import choice, precompiled
 
 __all__ = ["Variable", "UNITS", "SlaveCore", "FeedthroughCore", "EmptyCore", "Retryable",
-           "escape", "fmi_roles", "output_dependencies", "unit_definitions"]
+           "escape", "fmi_roles", "output_dependencies", "unit_definitions",
+           "exchange_dependencies", "state_attributes", "insert_model_exchange"]
 
 #: SI units used by the interfaces: name -> (base-unit exponents, display units).
 #: A display unit is (name, factor) with value_display = factor * value.
@@ -140,6 +141,17 @@ def exchange_dependencies(variables, key):
     initial = {state: spelled(parameters) for state in states}
     initial.update({v.name: spelled(inputs + parameters) for v in derivatives})
     return [(v.name, spelled(states + inputs)) for v in derivatives], initial
+
+
+def insert_model_exchange(root, shared, capabilities):
+    """A ``ModelExchange`` element before the modelDescription's
+    ``CoSimulation``, with the co-simulation's ``shared`` attributes (those of
+    them it has) and the ``capabilities`` ({attribute: value}) of its own."""
+    cosimulation = root.find("CoSimulation")
+    exchange = root.makeelement("ModelExchange", {
+        key: cosimulation.get(key) for key in shared if cosimulation.get(key) is not None})
+    exchange.attrib.update(capabilities)
+    root.insert(list(root).index(cosimulation), exchange)
 
 
 def state_attributes(variables, key):

@@ -5,8 +5,8 @@ from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variabil
 from pythonfmu.variables import Integer, Real
 
 from .core import (ActuatorsCore, EmptyCore, FeedthroughCore, SensorsCore, SlaveCore,
-                   exchange_dependencies, fmi_roles, insert_unit_definitions, output_dependencies,
-                   state_attributes)
+                   exchange_dependencies, fmi_roles, insert_model_exchange, insert_unit_definitions,
+                   output_dependencies, state_attributes)
 
 __all__ = ["AdapterSlave", "FeedthroughSlave", "SensorsSlave", "ActuatorsSlave", "EmptySlave"]
 
@@ -79,14 +79,11 @@ def _add_model_exchange(root, structure, derivatives, index):
     element with the co-simulation's identifier and capabilities, no event
     indicators, and the ``Derivatives`` of the model structure (``derivatives``:
     each one's name and dependencies)."""
-    cosimulation = root.find("CoSimulation")
-    shared = ("modelIdentifier", "needsExecutionTool", "canNotUseMemoryManagementFunctions",
-              "canGetAndSetFMUstate", "canSerializeFMUstate")
-    exchange = root.makeelement("ModelExchange", {
-        key: cosimulation.get(key) for key in shared if cosimulation.get(key) is not None})
-    exchange.set("completedIntegratorStepNotNeeded", "false")
-    exchange.set("providesDirectionalDerivative", "true")
-    root.insert(list(root).index(cosimulation), exchange)
+    insert_model_exchange(root, ("modelIdentifier", "needsExecutionTool",
+                                 "canNotUseMemoryManagementFunctions", "canGetAndSetFMUstate",
+                                 "canSerializeFMUstate"),
+                          {"completedIntegratorStepNotNeeded": "false",
+                           "providesDirectionalDerivative": "true"})
     root.set("numberOfEventIndicators", "0")
     element = structure.makeelement("Derivatives", {})
     for name, dependencies in derivatives:

@@ -6,8 +6,8 @@ from pythonfmu3.fmi3slave import Fmi3StepResult
 from pythonfmu3.variables import Float64, Int32
 
 from .core import (ActuatorsCore, EmptyCore, FeedthroughCore, SensorsCore, SlaveCore,
-                   exchange_dependencies, fmi_roles, insert_unit_definitions, output_dependencies,
-                   state_attributes)
+                   exchange_dependencies, fmi_roles, insert_model_exchange, insert_unit_definitions,
+                   output_dependencies, state_attributes)
 
 __all__ = ["AdapterSlave", "FeedthroughSlave", "SensorsSlave", "ActuatorsSlave", "EmptySlave"]
 
@@ -84,14 +84,11 @@ def _add_model_exchange(root, structure, derivatives, initially, references):
     model structure a ``ContinuousStateDerivative`` per derivative (after the
     outputs) and the states' and derivatives' ``InitialUnknown``, the
     initial unknowns in value reference order."""
-    cosimulation = root.find("CoSimulation")
-    shared = ("modelIdentifier", "needsExecutionTool", "canBeInstantiatedOnlyOncePerProcess",
-              "canGetAndSetFMUState", "canSerializeFMUState")
-    exchange = root.makeelement("ModelExchange", {
-        key: cosimulation.get(key) for key in shared if cosimulation.get(key) is not None})
-    exchange.set("needsCompletedIntegratorStep", "true")
-    exchange.set("providesDirectionalDerivatives", "true")
-    root.insert(list(root).index(cosimulation), exchange)
+    insert_model_exchange(root, ("modelIdentifier", "needsExecutionTool",
+                                 "canBeInstantiatedOnlyOncePerProcess", "canGetAndSetFMUState",
+                                 "canSerializeFMUState"),
+                          {"needsCompletedIntegratorStep": "true",
+                           "providesDirectionalDerivatives": "true"})
     initial = {unknown.get("valueReference"): unknown
                for unknown in structure.findall("InitialUnknown")}
     for unknown in initial.values():
