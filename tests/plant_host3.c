@@ -48,6 +48,11 @@ static void *symbol(void *library, const char *name)
 #endif
 }
 
+/* ``function`` of the FMU's ``library`` as the local ``name`` of its type (NULL if absent). */
+#define LOAD(name, function)                                                                       \
+    function##TYPE *name;                                                                          \
+    *(void **)&name = symbol(library, #function)
+
 static int failed(fmi3Status status, const char *what)
 {
     if (status > fmi3Warning) printf("failed %s %d\n", what, (int)status);
@@ -60,20 +65,13 @@ enum { STATES = 13 }; /* the plant's continuous states */
  * Euler in ``steps`` steps of 0.01 s; 1 on a failed call. */
 static int euler_run(void *library, fmi3Instance instance, int steps)
 {
-    fmi3UpdateDiscreteStatesTYPE *update = NULL;
-    fmi3EnterContinuousTimeModeTYPE *continuous = NULL;
-    fmi3GetContinuousStatesTYPE *get_states = NULL;
-    fmi3GetContinuousStateDerivativesTYPE *get_derivatives = NULL;
-    fmi3SetTimeTYPE *set_time = NULL;
-    fmi3SetContinuousStatesTYPE *set_states = NULL;
-    fmi3CompletedIntegratorStepTYPE *completed = NULL;
-    *(void **)&update = symbol(library, "fmi3UpdateDiscreteStates");
-    *(void **)&continuous = symbol(library, "fmi3EnterContinuousTimeMode");
-    *(void **)&get_states = symbol(library, "fmi3GetContinuousStates");
-    *(void **)&get_derivatives = symbol(library, "fmi3GetContinuousStateDerivatives");
-    *(void **)&set_time = symbol(library, "fmi3SetTime");
-    *(void **)&set_states = symbol(library, "fmi3SetContinuousStates");
-    *(void **)&completed = symbol(library, "fmi3CompletedIntegratorStep");
+    LOAD(update, fmi3UpdateDiscreteStates);
+    LOAD(continuous, fmi3EnterContinuousTimeMode);
+    LOAD(get_states, fmi3GetContinuousStates);
+    LOAD(get_derivatives, fmi3GetContinuousStateDerivatives);
+    LOAD(set_time, fmi3SetTime);
+    LOAD(set_states, fmi3SetContinuousStates);
+    LOAD(completed, fmi3CompletedIntegratorStep);
     fmi3Boolean flags[6];
     fmi3Float64 next = 0.0, x[STATES], dx[STATES];
     if (failed(update(instance, &flags[0], &flags[1], &flags[2], &flags[3], &flags[4], &next),
@@ -117,24 +115,15 @@ int main(int argc, char **argv)
         printf("load failed: %s\n", path);
         return 2;
     }
-    fmi3InstantiateCoSimulationTYPE *instantiate = NULL;
-    fmi3InstantiateModelExchangeTYPE *instantiate_exchange = NULL;
-    fmi3EnterInitializationModeTYPE *enter = NULL;
-    fmi3ExitInitializationModeTYPE *exit_initialization = NULL;
-    fmi3SetFloat64TYPE *set_float64 = NULL;
-    fmi3GetFloat64TYPE *get_float64 = NULL;
-    fmi3DoStepTYPE *do_step = NULL;
-    fmi3TerminateTYPE *terminate = NULL;
-    fmi3FreeInstanceTYPE *free_instance = NULL;
-    *(void **)&instantiate = symbol(library, "fmi3InstantiateCoSimulation");
-    *(void **)&instantiate_exchange = symbol(library, "fmi3InstantiateModelExchange");
-    *(void **)&enter = symbol(library, "fmi3EnterInitializationMode");
-    *(void **)&exit_initialization = symbol(library, "fmi3ExitInitializationMode");
-    *(void **)&set_float64 = symbol(library, "fmi3SetFloat64");
-    *(void **)&get_float64 = symbol(library, "fmi3GetFloat64");
-    *(void **)&do_step = symbol(library, "fmi3DoStep");
-    *(void **)&terminate = symbol(library, "fmi3Terminate");
-    *(void **)&free_instance = symbol(library, "fmi3FreeInstance");
+    LOAD(instantiate, fmi3InstantiateCoSimulation);
+    LOAD(instantiate_exchange, fmi3InstantiateModelExchange);
+    LOAD(enter, fmi3EnterInitializationMode);
+    LOAD(exit_initialization, fmi3ExitInitializationMode);
+    LOAD(set_float64, fmi3SetFloat64);
+    LOAD(get_float64, fmi3GetFloat64);
+    LOAD(do_step, fmi3DoStep);
+    LOAD(terminate, fmi3Terminate);
+    LOAD(free_instance, fmi3FreeInstance);
     if (instantiate == NULL || enter == NULL || exit_initialization == NULL ||
         set_float64 == NULL || get_float64 == NULL || do_step == NULL || terminate == NULL ||
         free_instance == NULL) {
